@@ -1,0 +1,150 @@
+//! `dynfts design`: the gauge-placement study (Figs. 2 and 3).
+
+use super::{ModelArgs, write_text};
+use clap::Args;
+use dynfts::design::{DesignPoint, DesignSetup, MAX_DESIGN_MODES, check_tolerance};
+use dynfts::error::{Bound, Result, format_intervals};
+use dynfts::plot::{self, Panel, Series};
+
+#[derive(Args, Debug)]
+pub struct DesignArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Placement tolerance as a fraction of L: h* keeps h* +/- tolerance*L admissible.
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
+    pub tolerance: f64,
+    /// Number of sweep points over the open interval (0, L).
+    #[arg(long, default_value_t = 500)]
+    pub points: usize,
+    /// Evaluate only at these gauge positions [m] instead of sweeping.
+    #[arg(long = "h", num_args = 1.., allow_negative_numbers = true)]
+    pub h: Vec<f64>,
+    /// Emit JSON on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the sigma_min curve with the admissible region shaded and h* marked (SVG).
+    #[arg(long)]
+    pub plot: Option<std::path::PathBuf>,
+}
+
+pub fn run(a: &DesignArgs) -> Result<()> {
+    let s = a.model.resolve(MAX_DESIGN_MODES)?;
+    let tol = check_tolerance("--tolerance", a.tolerance)?;
+    if a.points < 2 || a.points > 100_000 {
+        return Err(dynfts::Error::InvalidParameter {
+            name: "--points".into(),
+            value: a.points.to_string(),
+            valid: "an integer in [2, 100000]".into(),
+        });
+    }
+    let setup = DesignSetup::new(s.beam, s.c, s.modes)?;
+    let l = s.beam.length;
+    for h in &a.h {
+        Bound::open(0.0, l).check("--h", *h, "m (the open interval (0, L))")?;
+    }
+    let sweep: Vec<DesignPoint> = if a.h.is_empty() {
+        setup.sweep(a.points)?
+    } else {
+        a.h.iter()
+            .map(|h| setup.evaluate(*h))
+            .collect::<Result<_>>()?
+    };
+    // The admissible intervals always come from a full sweep, not from the --h points.
+    let grid: Vec<(f64, bool)> = if a.h.is_empty() {
+        sweep.iter().map(|p| (p.h, p.admissible)).collect()
+    } else {
+        setup.admissibility_sweep(a.points)?
+    };
+    let intervals = setup.admissible_intervals(&grid)?;
+    let opt = if a.h.is_empty() {
+        setup.optimal_placement(&sweep, &intervals, tol)?
+    } else {
+        None
+    };
+    if a.json {
+        let out = serde_json::json!({
+            "modes": s.modes,
+            "beam": s.beam_json(),
+            "tolerance": tol,
+            "points": sweep,
+            "admissible_intervals": intervals.iter().map(|(a, b)| [a, b]).collect::<Vec<_>>(),
+            "h_opt": opt.map(|p| p.h),
+            "sigma_min_at_h_opt": opt.map(|p| p.sigma_min),
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).expect("JSON of finite values")
+        );
+    } else {
+        println!(
+            "design: {} beam, L = {l} m, N = {} modes, c = {} m, tolerance {} L",
+            s.preset.name, s.modes, s.c, tol
+        );
+        println!(
+            "{:>12} {:>16} {:>18} {:>11}",
+            "h [m]", "sigma_min", "max Re(z) [rad/s]", "admissible"
+        );
+        let stride = (sweep.len() / 25).max(1);
+        for (i, p) in sweep.iter().enumerate() {
+            if i % stride == 0 || i + 1 == sweep.len() {
+                let z = p
+                    .max_zero_real
+                    .map_or("none".into(), |v| format!("{v:.6e}"));
+                println!(
+                    "{:>12.6} {:>16.9e} {:>18} {:>11}",
+                    p.h, p.sigma_min, z, p.admissible
+                );
+            }
+        }
+        println!("admissible intervals: {}", format_intervals(&intervals));
+        match opt {
+            Some(p) => println!(
+                "h* = {:.6} m ({:.4} L), sigma_min = {:.9e}",
+                p.h,
+                p.h / l,
+                p.sigma_min
+            ),
+            None if a.h.is_empty() => {
+                println!("h*: no admissible interval is wider than the tolerance band 2 x {tol} L")
+            }
+            None => {}
+        }
+    }
+    if let Some(path) = &a.plot {
+        let panel = Panel {
+            title: format!(
+                "sigma_min(M(h)), N = {} ({} beam); shaded: minimum phase",
+                s.modes, s.preset.name
+            ),
+            xlabel: "gauge position h [m]".into(),
+            ylabel: "log10 sigma_min".into(),
+            series: vec![Series {
+                name: "sigma_min".into(),
+                x: sweep.iter().map(|p| p.h).collect(),
+                y: sweep.iter().map(|p| p.sigma_min.log10()).collect(),
+            }],
+            shade: intervals.clone(),
+            markers: opt
+                .map(|p| (p.h, format!("h* = {:.3} m", p.h)))
+                .into_iter()
+                .collect(),
+        };
+        let sign = Panel {
+            title: "sign of the largest real part of the zeros of G(s)".into(),
+            xlabel: "gauge position h [m]".into(),
+            ylabel: "sign max Re(z)".into(),
+            series: vec![Series {
+                name: "sign".into(),
+                x: sweep.iter().map(|p| p.h).collect(),
+                y: sweep
+                    .iter()
+                    .map(|p| if p.admissible { -1.0 } else { 1.0 })
+                    .collect(),
+            }],
+            shade: intervals,
+            markers: Vec::new(),
+        };
+        write_text(path, &plot::render(&[panel, sign]))?;
+    }
+    Ok(())
+}

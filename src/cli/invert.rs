@@ -1,0 +1,60 @@
+//! `dynfts invert`: offline inversion of a recorded strain signal.
+
+use super::simulate::inverse_model;
+use super::{INVERTER_MODES, ModelArgs};
+use clap::Args;
+use dynfts::error::{Error, Result};
+use dynfts::inverter::{Inverter, quasi_static_force};
+use dynfts::record::{read_strain_csv, write_atomically, write_csv};
+
+#[derive(Args, Debug)]
+pub struct InvertArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Input CSV with the header `time,strain` and uniform time steps.
+    #[arg(long)]
+    pub input: std::path::PathBuf,
+    /// Output CSV `time,force,force_quasi_static`; row j is the estimate for sample j.
+    #[arg(long)]
+    pub output: std::path::PathBuf,
+    /// Invert even when h is not minimum phase for N (the estimate may diverge).
+    #[arg(long)]
+    pub allow_unstable: bool,
+}
+
+pub fn run(a: &InvertArgs) -> Result<()> {
+    let s = a.model.resolve(INVERTER_MODES)?;
+    let model = inverse_model(&s, a.allow_unstable)?;
+    let name = a.input.display().to_string();
+    let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
+    let rec = read_strain_csv(&name, std::io::BufReader::new(file))?;
+    let mut inv = Inverter::new(&model, rec.tau, s.alpha)?;
+    let force = inv.invert(&rec.strain);
+    if let Some(j) = force.iter().position(|v| !v.is_finite()) {
+        return Err(Error::Numerical(format!(
+            "the estimate became non-finite at sample {j} (t = {} s): the inverse diverged",
+            rec.time[j]
+        )));
+    }
+    let quasi: Vec<f64> = rec
+        .strain
+        .iter()
+        .map(|y| quasi_static_force(&model, *y))
+        .collect();
+    write_atomically(&a.output, |w| {
+        write_csv(
+            w,
+            &["time", "force", "force_quasi_static"],
+            &[&rec.time, &force, &quasi],
+        )
+    })?;
+    eprintln!(
+        "inverted {} samples at tau = {} s with N = {}, alpha = {} into {}",
+        rec.strain.len(),
+        rec.tau,
+        s.modes,
+        s.alpha,
+        a.output.display()
+    );
+    Ok(())
+}

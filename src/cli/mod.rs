@@ -1,0 +1,218 @@
+//! Argument parsing and the subcommands. Every flag is validated here with its own
+//! name, before any output file is created.
+
+mod design;
+mod invert;
+mod simulate;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use dynfts::beam::{self, Beam, Preset};
+use dynfts::error::{Bound, Error, Result, check_count};
+use dynfts::inverter::{ALPHA, MAX_INVERTER_MODES};
+
+/// Dynamic force sensing on a cantilever: gauge placement, simulation and inversion.
+///
+/// Without a subcommand it runs the demo on the embedded defaults (the steel beam).
+#[derive(Parser, Debug)]
+#[command(name = "dynfts", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Gauge placement: sigma_min(M(h)), minimum phase, admissible intervals, h*.
+    Design(design::DesignArgs),
+    /// Plant plus inverse in process on a test force; reports the error metrics.
+    Simulate(simulate::SimulateArgs),
+    /// Invert a recorded strain signal (CSV `time,strain`) offline.
+    Invert(invert::InvertArgs),
+    /// The demo: design and a hammer simulation on the defaults, plots in target/dynfts-demo.
+    Demo(ModelArgs),
+}
+
+/// The named beams.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum BeamName {
+    /// 0.2 m steel strip, 20 mm x 2 mm, gauge at 0.1 m, 2 kHz (the seed's experiment).
+    Steel,
+    /// L = EI = m = 1, xi = 0.001, c = 1, gauge at 0.5 (the seed's simulations).
+    Unit,
+}
+
+/// Model flags shared by every subcommand.
+#[derive(Args, Debug, Clone)]
+pub struct ModelArgs {
+    /// Beam preset; the flags below override its fields.
+    #[arg(long, value_enum, default_value = "steel")]
+    pub beam: BeamName,
+    /// Beam length L [m].
+    #[arg(long, allow_negative_numbers = true)]
+    pub length: Option<f64>,
+    /// Bending stiffness EI [N m^2].
+    #[arg(long, allow_negative_numbers = true)]
+    pub ei: Option<f64>,
+    /// Mass per unit length m [kg/m].
+    #[arg(long, allow_negative_numbers = true)]
+    pub mass_per_length: Option<f64>,
+    /// Structural damping xi of PDE (1) [N m^2 s].
+    #[arg(long, allow_negative_numbers = true)]
+    pub damping: Option<f64>,
+    /// Gauge position h [m], in (0, L). Default: the preset's.
+    #[arg(long, allow_negative_numbers = true)]
+    pub gauge_position: Option<f64>,
+    /// Gauge distance from the neutral axis c [m] (strain = c * curvature).
+    #[arg(long, allow_negative_numbers = true)]
+    pub strain_per_curvature: Option<f64>,
+    /// Number of modes N of the model.
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
+    pub modes: i64,
+    /// Regularisation alpha of eq. (12), >= 1/2 (1/2 is backward Euler).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    pub alpha: f64,
+}
+
+/// The model flags, checked.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    pub preset: Preset,
+    pub beam: Beam,
+    pub h: f64,
+    pub c: f64,
+    pub modes: usize,
+    pub alpha: f64,
+}
+
+impl ModelArgs {
+    /// Checks every flag by its own name; `max_modes` is the subcommand's N range.
+    pub fn resolve(&self, max_modes: usize) -> Result<Setup> {
+        let preset = match self.beam {
+            BeamName::Steel => beam::steel(),
+            BeamName::Unit => beam::unit(),
+        };
+        let p = preset.beam;
+        let beam = Beam {
+            length: Bound::POSITIVE.check("--length", self.length.unwrap_or(p.length), "m")?,
+            ei: Bound::POSITIVE.check("--ei", self.ei.unwrap_or(p.ei), "N m^2")?,
+            mass_per_length: Bound::POSITIVE.check(
+                "--mass-per-length",
+                self.mass_per_length.unwrap_or(p.mass_per_length),
+                "kg/m",
+            )?,
+            damping: Bound::NON_NEGATIVE.check(
+                "--damping",
+                self.damping.unwrap_or(p.damping),
+                "N m^2 s",
+            )?,
+        };
+        let default_h = preset.gauge_position / p.length * beam.length;
+        let h = Bound::open(0.0, beam.length).check(
+            "--gauge-position",
+            self.gauge_position.unwrap_or(default_h),
+            "m (the open interval (0, L))",
+        )?;
+        let c = Bound::POSITIVE.check(
+            "--strain-per-curvature",
+            self.strain_per_curvature
+                .unwrap_or(preset.strain_per_curvature),
+            "m",
+        )?;
+        let modes = check_count("--modes", self.modes, 1, max_modes)?;
+        let alpha = ALPHA.check("--alpha", self.alpha, "")?;
+        Ok(Setup {
+            preset,
+            beam,
+            h,
+            c,
+            modes,
+            alpha,
+        })
+    }
+}
+
+impl Setup {
+    /// The beam as JSON, with the gauge factor.
+    pub fn beam_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "name": self.preset.name,
+            "length": self.beam.length,
+            "ei": self.beam.ei,
+            "mass_per_length": self.beam.mass_per_length,
+            "damping": self.beam.damping,
+            "strain_per_curvature": self.c,
+        })
+    }
+
+    /// First natural period T1 [s].
+    pub fn first_period(&self) -> f64 {
+        2.0 * std::f64::consts::PI / self.beam.natural_frequency(1)
+    }
+}
+
+/// Writes an SVG atomically.
+pub fn write_text(path: &std::path::Path, text: &str) -> Result<()> {
+    dynfts::record::write_atomically(path, |w| std::io::Write::write_all(w, text.as_bytes()))
+}
+
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Some(Command::Design(a)) => design::run(&a),
+        Some(Command::Simulate(a)) => simulate::run(&a),
+        Some(Command::Invert(a)) => invert::run(&a),
+        Some(Command::Demo(m)) => demo(&m),
+        None => demo(&ModelArgs::parse_defaults()),
+    }
+}
+
+impl ModelArgs {
+    fn parse_defaults() -> ModelArgs {
+        #[derive(Parser)]
+        struct Only {
+            #[command(flatten)]
+            m: ModelArgs,
+        }
+        Only::parse_from(["dynfts"]).m
+    }
+}
+
+/// The main job on the defaults: the design study and a hammer simulation.
+fn demo(model: &ModelArgs) -> Result<()> {
+    let dir = std::path::Path::new("target/dynfts-demo");
+    std::fs::create_dir_all(dir).map_err(|e| Error::Io(format!("{}: {e}", dir.display())))?;
+    let design = design::DesignArgs {
+        model: model.clone(),
+        tolerance: 0.05,
+        points: 200,
+        h: Vec::new(),
+        json: false,
+        plot: Some(dir.join("design.svg")),
+    };
+    design::run(&design)?;
+    println!();
+    let sim = simulate::SimulateArgs {
+        model: model.clone(),
+        scenario: dynfts::simulation::Scenario::Hammer,
+        plant_modes: 4,
+        dt: None,
+        duration: None,
+        amplitude: 1.0,
+        noise: 0.0,
+        adc_bits: None,
+        adc_range: None,
+        seed: 1,
+        allow_unstable: false,
+        json: false,
+        csv: Some(dir.join("hammer.csv")),
+        plot: Some(dir.join("hammer.svg")),
+    };
+    simulate::run(&sim)?;
+    println!(
+        "\nwrote {}/{{design.svg, hammer.csv, hammer.svg}}",
+        dir.display()
+    );
+    Ok(())
+}
+
+/// The valid N range of the inverter, for messages.
+pub const INVERTER_MODES: usize = MAX_INVERTER_MODES;

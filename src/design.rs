@@ -1,0 +1,350 @@
+//! Gauge placement (Section 3): the invertibility matrix M(h), its smallest singular
+//! value, the minimum-phase test, the admissible intervals of h and the optimum (10).
+//!
+//! M is (4N-1) x 2N with `M[i][j] = C A^(i-j) B` for i >= j (errata point 5). Row i
+//! grows like omega_N^i, so its singular values span 16 decades at N = 3 and over 80 at
+//! N = 8. sigma_min is then ill-conditioned with respect to unstructured perturbations
+//! of the entries (one f64 ulp moves it by percents at N = 6) but well-conditioned with
+//! respect to the physical parameters. So the Markov parameters are summed mode by mode
+//! in double-double and M's singular values come from one-sided Jacobi in
+//! double-double, whose rotations keep the relative accuracy of each column.
+
+use crate::beam::Beam;
+use crate::dd::Dd;
+use crate::error::{Error, Result, check_count};
+use crate::model::ModalModel;
+use nalgebra::DMatrix;
+
+/// Largest N for which sigma_min is computed. It is verified against an
+/// extended-precision reference for N <= 9 (agreement about 1e-10); at N = 10
+/// double-double itself is no longer enough (errors of percents), so larger N is refused
+/// rather than answered wrongly. Zeros and admissibility work for any model N.
+pub const MAX_DESIGN_MODES: usize = 9;
+
+/// The invertibility matrix M(h) in f64, for display and plain-SVD comparisons.
+pub fn invertibility_matrix(model: &ModalModel) -> DMatrix<f64> {
+    let n = model.modes();
+    let hk: Vec<f64> = model
+        .markov_dd(4 * n - 1)
+        .iter()
+        .map(|d| d.to_f64())
+        .collect();
+    DMatrix::from_fn(
+        4 * n - 1,
+        2 * n,
+        |i, j| if i >= j { hk[i - j] } else { 0.0 },
+    )
+}
+
+/// A column scaled to unit max-magnitude: `col = 2^exp * scaled`.
+struct ScaledColumn {
+    exp: i32,
+    v: Vec<Dd>,
+}
+
+impl ScaledColumn {
+    fn new(v: Vec<Dd>) -> ScaledColumn {
+        let mut c = ScaledColumn { exp: 0, v };
+        c.rescale();
+        c
+    }
+
+    fn rescale(&mut self) {
+        let m = self.v.iter().map(|x| x.hi.abs()).fold(0.0, f64::max);
+        if m > 0.0 && m.is_finite() {
+            let e = m.log2().floor() as i32;
+            for x in &mut self.v {
+                *x = x.scale_pow2(-e);
+            }
+            self.exp += e;
+        }
+    }
+
+    /// Norm of the scaled vector (the true norm is `2^exp` times it).
+    fn scaled_norm(&self) -> Dd {
+        self.v.iter().fold(Dd::ZERO, |s, x| s + *x * *x).sqrt()
+    }
+
+    fn log2_norm(&self) -> f64 {
+        self.scaled_norm().to_f64().log2() + self.exp as f64
+    }
+}
+
+/// Singular values of the lower-triangular Toeplitz matrix built from `markov` with
+/// `cols` columns, as log2 values (they overflow f64 for large N), ascending.
+///
+/// One-sided (Hestenes) Jacobi in double-double: columns are rotated pairwise until
+/// orthogonal to 1e-30; the column norms are then the singular values.
+pub fn toeplitz_log2_singular_values(markov: &[Dd], cols: usize) -> Result<Vec<f64>> {
+    let rows = markov.len();
+    let mut g: Vec<ScaledColumn> = (0..cols)
+        .map(|j| {
+            ScaledColumn::new(
+                (0..rows)
+                    .map(|i| if i >= j { markov[i - j] } else { Dd::ZERO })
+                    .collect(),
+            )
+        })
+        .collect();
+    let tol = 1e-30;
+    let mut converged = false;
+    for _sweep in 0..80 {
+        let mut rotated = false;
+        for p in 0..cols {
+            for q in p + 1..cols {
+                let (gp, gq) = {
+                    let (l, r) = g.split_at_mut(q);
+                    (&mut l[p], &mut r[0])
+                };
+                let np = gp.scaled_norm();
+                let nq = gq.scaled_norm();
+                if np.hi == 0.0 || nq.hi == 0.0 {
+                    continue;
+                }
+                let dot =
+                    gp.v.iter()
+                        .zip(&gq.v)
+                        .fold(Dd::ZERO, |s, (x, y)| s + *x * *y);
+                let cosine = dot / (np * nq);
+                if cosine.hi.abs() <= tol {
+                    continue;
+                }
+                rotated = true;
+                // ratio = |q| / |p| in true scale.
+                let ratio = (nq / np).scale_pow2(gq.exp - gp.exp);
+                let zeta = (ratio - Dd::ONE / ratio) / (cosine * Dd::from_f64(2.0));
+                let t = {
+                    let az = zeta.abs();
+                    let t = Dd::ONE / (az + (Dd::ONE + az * az).sqrt());
+                    if zeta.hi < 0.0 { -t } else { t }
+                };
+                let cs = Dd::ONE / (Dd::ONE + t * t).sqrt();
+                let sn = cs * t;
+                // Bring both columns to a common exponent before mixing them.
+                let e = gp.exp.max(gq.exp);
+                let (sp, sq) = (gp.exp - e, gq.exp - e);
+                for (x, y) in gp.v.iter_mut().zip(gq.v.iter_mut()) {
+                    let a = x.scale_pow2(sp);
+                    let b = y.scale_pow2(sq);
+                    *x = cs * a - sn * b;
+                    *y = sn * a + cs * b;
+                }
+                gp.exp = e;
+                gq.exp = e;
+                gp.rescale();
+                gq.rescale();
+            }
+        }
+        if !rotated {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return Err(Error::Numerical(
+            "one-sided Jacobi SVD of M(h) did not converge in 80 sweeps".into(),
+        ));
+    }
+    let mut s: Vec<f64> = g.iter().map(|c| c.log2_norm()).collect();
+    s.sort_by(f64::total_cmp);
+    Ok(s)
+}
+
+/// sigma_min(M(h)) [in M's units], accurate to about 1e-10 relative for N <= 9.
+pub fn sigma_min(model: &ModalModel) -> Result<f64> {
+    let n = model.modes();
+    check_count("N (for sigma_min)", n as i64, 1, MAX_DESIGN_MODES)?;
+    let s = toeplitz_log2_singular_values(&model.markov_dd(4 * n - 1), 2 * n)?;
+    Ok(s[0].exp2())
+}
+
+/// One gauge position of the design sweep.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct DesignPoint {
+    /// Gauge position h [m].
+    pub h: f64,
+    /// Smallest singular value of M(h).
+    pub sigma_min: f64,
+    /// Largest real part of the transmission zeros [rad/s]; `None` when G has none.
+    pub max_zero_real: Option<f64>,
+    /// Whether the inverse is stable here (every zero in the open left half-plane).
+    pub admissible: bool,
+}
+
+/// Everything the design study needs besides h.
+#[derive(Clone, Copy, Debug)]
+pub struct DesignSetup {
+    /// The beam.
+    pub beam: Beam,
+    /// Gauge factor c [m].
+    pub c: f64,
+    /// Number of modes N.
+    pub modes: usize,
+}
+
+impl DesignSetup {
+    /// Checks the beam and N against the model's range (sigma_min narrows it further).
+    pub fn new(beam: Beam, c: f64, modes: usize) -> Result<DesignSetup> {
+        check_count("N", modes as i64, 1, crate::model::MAX_MODES)?;
+        beam.validate()?;
+        Ok(DesignSetup { beam, c, modes })
+    }
+
+    /// The model at h.
+    pub fn model(&self, h: f64) -> Result<ModalModel> {
+        ModalModel::new(&self.beam, h, self.c, self.modes)
+    }
+
+    /// The design point at h.
+    pub fn evaluate(&self, h: f64) -> Result<DesignPoint> {
+        let m = self.model(h)?;
+        let max_zero_real = m.max_zero_real()?;
+        Ok(DesignPoint {
+            h,
+            sigma_min: sigma_min(&m)?,
+            max_zero_real,
+            admissible: max_zero_real.is_none_or(|r| r < 0.0),
+        })
+    }
+
+    fn admissible_at(&self, h: f64) -> Result<bool> {
+        self.model(h)?.is_minimum_phase()
+    }
+
+    /// `points` gauge positions spread evenly over the open interval (0, L).
+    pub fn grid(&self, points: usize) -> Vec<f64> {
+        let l = self.beam.length;
+        (1..=points)
+            .map(|i| l * i as f64 / (points + 1) as f64)
+            .collect()
+    }
+
+    /// The sweep over the grid.
+    pub fn sweep(&self, points: usize) -> Result<Vec<DesignPoint>> {
+        self.grid(points)
+            .into_iter()
+            .map(|h| self.evaluate(h))
+            .collect()
+    }
+
+    /// Admissibility alone (no sigma_min) over `points` grid positions.
+    pub fn admissibility_sweep(&self, points: usize) -> Result<Vec<(f64, bool)>> {
+        self.grid(points)
+            .into_iter()
+            .map(|h| Ok((h, self.admissible_at(h)?)))
+            .collect()
+    }
+
+    /// Admissible intervals [m] from a sweep of (h, admissible): runs of admissible
+    /// points, with each interior boundary refined by bisection to 1e-9 L. A run that
+    /// reaches the grid's end is extended to the beam's end (0 or L), which itself is
+    /// excluded (open interval).
+    pub fn admissible_intervals(&self, sweep: &[(f64, bool)]) -> Result<Vec<(f64, f64)>> {
+        let l = self.beam.length;
+        let mut out = Vec::new();
+        let mut i = 0;
+        while i < sweep.len() {
+            if !sweep[i].1 {
+                i += 1;
+                continue;
+            }
+            let start = i;
+            while i < sweep.len() && sweep[i].1 {
+                i += 1;
+            }
+            let a = if start == 0 {
+                0.0
+            } else {
+                self.boundary(sweep[start - 1].0, sweep[start].0)?
+            };
+            let b = if i == sweep.len() {
+                l
+            } else {
+                self.boundary(sweep[i].0, sweep[i - 1].0)?
+            };
+            out.push((a, b));
+        }
+        Ok(out)
+    }
+
+    /// Bisects between an inadmissible and an admissible h; returns the admissible side.
+    fn boundary(&self, mut bad: f64, mut good: f64) -> Result<f64> {
+        let tol = 1e-9 * self.beam.length;
+        while (good - bad).abs() > tol {
+            let mid = 0.5 * (good + bad);
+            if self.admissible_at(mid)? {
+                good = mid;
+            } else {
+                bad = mid;
+            }
+        }
+        Ok(good)
+    }
+
+    /// The optimum (10) with a placement tolerance `tol_fraction * L`: the h maximising
+    /// sigma_min among positions whose whole tolerance band lies in one admissible
+    /// interval. Candidates are the sweep points and each interval's left end plus the
+    /// band (where a sigma_min falling with h peaks). `None` if no band fits.
+    pub fn optimal_placement(
+        &self,
+        sweep: &[DesignPoint],
+        intervals: &[(f64, f64)],
+        tol_fraction: f64,
+    ) -> Result<Option<DesignPoint>> {
+        let band = tol_fraction * self.beam.length;
+        let fits = |h: f64| {
+            intervals
+                .iter()
+                .any(|(a, b)| h - band >= *a && h + band <= *b)
+        };
+        let mut best: Option<DesignPoint> = None;
+        let mut consider = |p: DesignPoint| {
+            if fits(p.h) && best.is_none_or(|b| p.sigma_min > b.sigma_min) {
+                best = Some(p);
+            }
+        };
+        for p in sweep {
+            consider(*p);
+        }
+        for (a, _) in intervals {
+            let h = a + band;
+            if h > 0.0 && h < self.beam.length && fits(h) {
+                consider(self.evaluate(h)?);
+            }
+        }
+        Ok(best)
+    }
+}
+
+/// Checks a placement tolerance fraction in [0, 0.5).
+pub fn check_tolerance(name: &str, tol: f64) -> Result<f64> {
+    crate::error::Bound {
+        lo: 0.0,
+        hi: 0.5,
+        lo_inclusive: true,
+        hi_inclusive: false,
+    }
+    .check(name, tol, "(fraction of L)")
+}
+
+/// Points of the admissibility sweep behind [`require_minimum_phase`].
+pub const ADMISSIBILITY_POINTS: usize = 400;
+
+/// `Ok` when the model's inverse is stable; else `NotMinimumPhase` with the admissible
+/// intervals for its N, so the user learns where the gauge may go.
+pub fn require_minimum_phase(model: &ModalModel) -> Result<()> {
+    let max_zero_real = model.max_zero_real()?;
+    match max_zero_real {
+        Some(r) if r >= 0.0 => {
+            let setup = DesignSetup::new(model.beam, model.c, model.modes())?;
+            let sweep = setup.admissibility_sweep(ADMISSIBILITY_POINTS)?;
+            Err(Error::NotMinimumPhase {
+                h: model.h,
+                modes: model.modes(),
+                max_zero_real: r,
+                admissible: setup.admissible_intervals(&sweep)?,
+            })
+        }
+        _ => Ok(()),
+    }
+}

@@ -1,0 +1,16 @@
+//! dynfts: dynamic force sensing on a cantilever beam.
+//!
+//! The physics core (`beam`, `model`, `design`, `inverter`, `simulation`) implements
+//! the paper "Dynamic Force/Torque Sensors: Theory and Experiments" with its errata.
+
+pub mod beam;
+pub mod dd;
+pub mod design;
+pub mod error;
+pub mod inverter;
+pub mod model;
+pub mod plot;
+pub mod record;
+pub mod simulation;
+
+pub use error::{Error, Result};
