@@ -103,7 +103,8 @@ impl Discretisation {
                  usable inverse (try a different sampling period or gauge position)"
             ))
         };
-        let inv = lhs.clone().lu().try_inverse().ok_or_else(singular)?;
+        let lu = lhs.clone().lu();
+        let inv = lu.try_inverse().ok_or_else(singular)?;
         // Condition of the row- and column-equilibrated matrix, so the check measures
         // the problem and not the units of q, qdot and F.
         let (r, c) = equilibration(&lhs);
@@ -112,8 +113,9 @@ impl Discretisation {
         if norm1(&scaled) * norm1(&scaled_inv) > 1e13 {
             return Err(singular());
         }
-        let p = &inv * rhs;
-        let q = &inv * (g * tau);
+        // Solves rather than products with the inverse: smaller backward error.
+        let p = lu.solve(&rhs).ok_or_else(singular)?;
+        let q = lu.solve(&(g * tau)).ok_or_else(singular)?;
         if p.iter().chain(q.iter()).any(|v| !v.is_finite()) {
             return Err(Error::Numerical(format!(
                 "eq. (12) at tau = {tau} s, alpha = {alpha} gives a non-finite one-step map"
