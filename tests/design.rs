@@ -142,8 +142,8 @@ fn paper_sigma_min_falls_with_h_and_barely_changes_with_n() {
         );
     }
     // Same shape across N: within 25 % where the gauge can usefully go.
-    for i in 0..60 {
-        assert!(rel(curves[0][i], curves[2][i]) < 0.25, "point {i}");
+    for (i, (a, b)) in curves[0].iter().zip(&curves[2]).take(60).enumerate() {
+        assert!(rel(*a, *b) < 0.25, "point {i}");
     }
 }
 

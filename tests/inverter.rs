@@ -72,7 +72,10 @@ fn its_own_scheme_is_inverted_exactly() {
             let y = theta_scheme_strain(&m, tau, alpha, &force);
             let est = Inverter::new(&m, tau, alpha).unwrap().invert(&y);
             let err = metrics(&force, &est, 0);
-            assert!(err.rel_rms < 1e-9 && err.peak_error < 1e-9, "alpha {alpha}: {err:?}");
+            assert!(
+                err.rel_rms < 1e-9 && err.peak_error < 1e-9,
+                "alpha {alpha}: {err:?}"
+            );
         }
     }
 }
@@ -95,7 +98,10 @@ fn error_falls_at_first_order_against_the_exact_plant() {
             .collect();
         for w in errs.windows(2) {
             let order = (w[0] / w[1]).log2();
-            assert!((0.85..1.15).contains(&order), "alpha {alpha}: errors {errs:?}");
+            assert!(
+                (0.85..1.15).contains(&order),
+                "alpha {alpha}: errors {errs:?}"
+            );
         }
     }
 }
@@ -133,11 +139,17 @@ fn invalid_inverter_settings_name_the_parameter() {
     assert!(e.contains("alpha = 0.4") && e.contains("[0.5, inf)"), "{e}");
     let e = Inverter::new(&m, -1.0, 0.5).unwrap_err().to_string();
     assert!(e.contains("tau = -1"), "{e}");
-    let e = Inverter::new(&unit(0.5, 21), 1e-3, 0.5).unwrap_err().to_string();
+    let e = Inverter::new(&unit(0.5, 21), 1e-3, 0.5)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("N = 21") && e.contains("[1, 20]"), "{e}");
     let mut inv = Inverter::new(&m, 1e-3, 0.5).unwrap();
     assert!(inv.set_alpha(f64::NAN).is_err());
-    assert_eq!(inv.alpha(), 0.5, "a rejected alpha leaves the old one in force");
+    assert_eq!(
+        inv.alpha(),
+        0.5,
+        "a rejected alpha leaves the old one in force"
+    );
 }
 
 #[test]
@@ -145,24 +157,38 @@ fn paper_f1_dynamic_estimate_beats_quasi_static_threefold() {
     // Section 5: 4-mode plant, 3-mode inverse, h = 0.5, alpha = 1/2.
     let tau = 1e-3;
     let f = scenario(Scenario::F1, tau, 4.0);
-    let y = Plant::new(&unit(0.5, 4), tau, Hold::First).unwrap().simulate(&f);
+    let y = Plant::new(&unit(0.5, 4), tau, Hold::First)
+        .unwrap()
+        .simulate(&f);
     let inverse = unit(0.5, 3);
-    let dynamic = metrics(&f, &Inverter::new(&inverse, tau, 0.5).unwrap().invert(&y), 0);
+    let dynamic = metrics(
+        &f,
+        &Inverter::new(&inverse, tau, 0.5).unwrap().invert(&y),
+        0,
+    );
     let qs: Vec<f64> = y.iter().map(|s| quasi_static_force(&inverse, *s)).collect();
     let quasi = metrics(&f, &qs, 0);
-    assert!(dynamic.rel_rms < quasi.rel_rms / 3.0, "{dynamic:?} vs {quasi:?}");
+    assert!(
+        dynamic.rel_rms < quasi.rel_rms / 3.0,
+        "{dynamic:?} vs {quasi:?}"
+    );
 }
 
 #[test]
 fn paper_f2_larger_alpha_reduces_the_spike_at_the_jump() {
     let tau = 1e-3;
     let f = scenario(Scenario::F2, tau, 4.0);
-    let y = Plant::new(&unit(0.5, 4), tau, Hold::First).unwrap().simulate(&f);
+    let y = Plant::new(&unit(0.5, 4), tau, Hold::First)
+        .unwrap()
+        .simulate(&f);
     let inverse = unit(0.5, 3);
     let peaks: Vec<f64> = [0.5, 2.0, 5.0]
         .iter()
         .map(|a| metrics(&f, &Inverter::new(&inverse, tau, *a).unwrap().invert(&y), 0).peak_error)
         .collect();
-    assert!(peaks[0] > 1.0, "alpha = 1/2 shows a spike larger than the jump: {peaks:?}");
+    assert!(
+        peaks[0] > 1.0,
+        "alpha = 1/2 shows a spike larger than the jump: {peaks:?}"
+    );
     assert!(peaks[1] < peaks[0] && peaks[2] < peaks[1], "{peaks:?}");
 }

@@ -29,7 +29,10 @@ fn zero_order_hold_step_matches_the_closed_form_response() {
                 m.output_gain[k] * q
             })
             .sum();
-        assert!((y - exact).abs() < 1e-10 * m.static_gain(), "t = {t}: {y} vs {exact}");
+        assert!(
+            (y - exact).abs() < 1e-10 * m.static_gain(),
+            "t = {t}: {y} vs {exact}"
+        );
     }
 }
 
@@ -55,8 +58,14 @@ fn first_order_hold_matches_a_fine_runge_kutta_integration() {
                 let t1 = (s as f64 + 0.5) / sub as f64;
                 let t2 = (s as f64 + 1.0) / sub as f64;
                 let k1 = f(*xk, u(t0));
-                let k2 = f([xk[0] + 0.5 * hsub * k1[0], xk[1] + 0.5 * hsub * k1[1]], u(t1));
-                let k3 = f([xk[0] + 0.5 * hsub * k2[0], xk[1] + 0.5 * hsub * k2[1]], u(t1));
+                let k2 = f(
+                    [xk[0] + 0.5 * hsub * k1[0], xk[1] + 0.5 * hsub * k1[1]],
+                    u(t1),
+                );
+                let k3 = f(
+                    [xk[0] + 0.5 * hsub * k2[0], xk[1] + 0.5 * hsub * k2[1]],
+                    u(t1),
+                );
                 let k4 = f([xk[0] + hsub * k3[0], xk[1] + hsub * k3[1]], u(t2));
                 for i in 0..2 {
                     xk[i] += hsub / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
@@ -64,7 +73,11 @@ fn first_order_hold_matches_a_fine_runge_kutta_integration() {
             }
         }
         let rk: f64 = (0..3).map(|k| m.output_gain[k] * x[k][0]).sum();
-        assert!((y[j + 1] - rk).abs() < 1e-8 * 6.0 * m.static_gain(), "sample {}", j + 1);
+        assert!(
+            (y[j + 1] - rk).abs() < 1e-8 * 6.0 * m.static_gain(),
+            "sample {}",
+            j + 1
+        );
     }
 }
 
@@ -81,7 +94,10 @@ fn a_constant_force_keeps_the_static_equilibrium() {
 
 #[test]
 fn adc_quantises_to_the_lsb_grid_and_reports_clipping() {
-    let adc = Adc { bits: 12, range: 1e-3 };
+    let adc = Adc {
+        bits: 12,
+        range: 1e-3,
+    };
     assert_eq!(adc.lsb(), 2e-3 / 4096.0);
     let (q, c) = adc.quantise(3.3e-4);
     assert!(!c && (q - 3.3e-4).abs() <= adc.lsb() / 2.0);
@@ -96,7 +112,10 @@ fn gaussian_noise_has_unit_variance_and_is_reproducible() {
     let v: Vec<f64> = (0..200_000).map(|_| g.standard()).collect();
     let mean = v.iter().sum::<f64>() / v.len() as f64;
     let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64;
-    assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.01, "{mean} {var}");
+    assert!(
+        mean.abs() < 0.01 && (var - 1.0).abs() < 0.01,
+        "{mean} {var}"
+    );
     assert_eq!(Gaussian::new(42).standard(), v[0]);
 }
 
