@@ -6,26 +6,113 @@
 //! N = 8. sigma_min is then ill-conditioned with respect to unstructured perturbations
 //! of the entries (one f64 ulp moves it by percents at N = 6) but well-conditioned with
 //! respect to the physical parameters. So the Markov parameters are summed mode by mode
-//! in double-double and M's singular values come from one-sided Jacobi in
-//! double-double, whose rotations keep the relative accuracy of each column.
+//! in extended precision and M's singular values come from one-sided Jacobi in the same
+//! arithmetic: double-double up to N = 9, 4-component expansions (about 212 bits) up to
+//! N = 12.
 
 use crate::beam::Beam;
 use crate::dd::Dd;
 use crate::error::{Error, Result, check_count};
+use crate::mf::Mf;
 use crate::model::ModalModel;
 use nalgebra::DMatrix;
+use std::ops::{Add, Div, Mul, Neg, Sub};
 
-/// Largest N for which sigma_min is computed. It is verified against an
-/// extended-precision reference for N <= 9 (agreement about 1e-10); at N = 10
-/// double-double itself is no longer enough (errors of percents), so larger N is refused
-/// rather than answered wrongly. Zeros and admissibility work for any model N.
-pub const MAX_DESIGN_MODES: usize = 9;
+/// The extended-precision arithmetic the Jacobi SVD runs in.
+pub trait Extended:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// Zero.
+    const ZERO: Self;
+    /// The exact value of an f64.
+    fn from_f64(x: f64) -> Self;
+    /// The exact product of two f64.
+    fn exact_product(a: f64, b: f64) -> Self;
+    /// Leading f64 component.
+    fn hi(self) -> f64;
+    /// Rounded to f64.
+    fn to_f64(self) -> f64;
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// Multiplication by 2^k.
+    fn scale_pow2(self, k: i32) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self {
+        if self.hi() < 0.0 { -self } else { self }
+    }
+    /// Relative precision of the arithmetic.
+    const EPSILON: f64;
+}
+
+impl Extended for Dd {
+    const ZERO: Dd = Dd::ZERO;
+    const EPSILON: f64 = 1e-31;
+    fn from_f64(x: f64) -> Dd {
+        Dd::from_f64(x)
+    }
+    fn exact_product(a: f64, b: f64) -> Dd {
+        Dd::mul_f64(a, b)
+    }
+    fn hi(self) -> f64 {
+        self.hi
+    }
+    fn to_f64(self) -> f64 {
+        Dd::to_f64(self)
+    }
+    fn sqrt(self) -> Dd {
+        Dd::sqrt(self)
+    }
+    fn scale_pow2(self, k: i32) -> Dd {
+        Dd::scale_pow2(self, k)
+    }
+}
+
+/// `Extended` for K-component expansions; `$eps` is the orthogonality the Jacobi
+/// rotations reach in practice (measured: about 2^-165 for K = 4).
+macro_rules! extended_mf {
+    ($k:literal, $eps:expr) => {
+        impl Extended for Mf<$k> {
+            const ZERO: Mf<$k> = Mf::ZERO;
+            const EPSILON: f64 = $eps;
+            fn from_f64(x: f64) -> Mf<$k> {
+                Mf::from_f64(x)
+            }
+            fn exact_product(a: f64, b: f64) -> Mf<$k> {
+                Mf::from_dd(Dd::mul_f64(a, b))
+            }
+            fn hi(self) -> f64 {
+                Mf::hi(self)
+            }
+            fn to_f64(self) -> f64 {
+                Mf::to_f64(self)
+            }
+            fn sqrt(self) -> Mf<$k> {
+                Mf::sqrt(self)
+            }
+            fn scale_pow2(self, k: i32) -> Mf<$k> {
+                Mf::scale_pow2(self, k)
+            }
+        }
+    };
+}
+extended_mf!(4, 1e-49);
+
+/// Largest N for which sigma_min is computed (zeros and admissibility work for any N).
+pub const MAX_DESIGN_MODES: usize = 12;
+/// Up to this N, double-double suffices (about 1e-10 against mpmath at N = 9); from
+/// N = 10 it errs by percents, so the Jacobi SVD switches to 4-component expansions.
+pub const MAX_DOUBLE_DOUBLE_MODES: usize = 9;
 
 /// The invertibility matrix M(h) in f64, for display and plain-SVD comparisons.
 pub fn invertibility_matrix(model: &ModalModel) -> DMatrix<f64> {
     let n = model.modes();
     let hk: Vec<f64> = model
-        .markov_dd(4 * n - 1)
+        .markov::<Dd>(4 * n - 1)
         .iter()
         .map(|d| d.to_f64())
         .collect();
@@ -37,20 +124,20 @@ pub fn invertibility_matrix(model: &ModalModel) -> DMatrix<f64> {
 }
 
 /// A column scaled to unit max-magnitude: `col = 2^exp * scaled`.
-struct ScaledColumn {
+struct ScaledColumn<T> {
     exp: i32,
-    v: Vec<Dd>,
+    v: Vec<T>,
 }
 
-impl ScaledColumn {
-    fn new(v: Vec<Dd>) -> ScaledColumn {
+impl<T: Extended> ScaledColumn<T> {
+    fn new(v: Vec<T>) -> ScaledColumn<T> {
         let mut c = ScaledColumn { exp: 0, v };
         c.rescale();
         c
     }
 
     fn rescale(&mut self) {
-        let m = self.v.iter().map(|x| x.hi.abs()).fold(0.0, f64::max);
+        let m = self.v.iter().map(|x| x.hi().abs()).fold(0.0, f64::max);
         if m > 0.0 && m.is_finite() {
             let e = m.log2().floor() as i32;
             for x in &mut self.v {
@@ -61,8 +148,8 @@ impl ScaledColumn {
     }
 
     /// Norm of the scaled vector (the true norm is `2^exp` times it).
-    fn scaled_norm(&self) -> Dd {
-        self.v.iter().fold(Dd::ZERO, |s, x| s + *x * *x).sqrt()
+    fn scaled_norm(&self) -> T {
+        self.v.iter().fold(T::ZERO, |s, x| s + *x * *x).sqrt()
     }
 
     fn log2_norm(&self) -> f64 {
@@ -73,20 +160,22 @@ impl ScaledColumn {
 /// Singular values of the lower-triangular Toeplitz matrix built from `markov` with
 /// `cols` columns, as log2 values (they overflow f64 for large N), ascending.
 ///
-/// One-sided (Hestenes) Jacobi in double-double: columns are rotated pairwise until
-/// orthogonal to 1e-30; the column norms are then the singular values.
-pub fn toeplitz_log2_singular_values(markov: &[Dd], cols: usize) -> Result<Vec<f64>> {
+/// One-sided (Hestenes) Jacobi in the arithmetic `T`: columns are rotated pairwise
+/// until orthogonal to 10 x T's precision; the column norms are then the singular values.
+pub fn toeplitz_log2_singular_values<T: Extended>(markov: &[T], cols: usize) -> Result<Vec<f64>> {
     let rows = markov.len();
-    let mut g: Vec<ScaledColumn> = (0..cols)
+    let mut g: Vec<ScaledColumn<T>> = (0..cols)
         .map(|j| {
             ScaledColumn::new(
                 (0..rows)
-                    .map(|i| if i >= j { markov[i - j] } else { Dd::ZERO })
+                    .map(|i| if i >= j { markov[i - j] } else { T::ZERO })
                     .collect(),
             )
         })
         .collect();
-    let tol = 1e-30;
+    let tol = 10.0 * T::EPSILON;
+    let one = T::from_f64(1.0);
+    let two = T::from_f64(2.0);
     let mut converged = false;
     for _sweep in 0..80 {
         let mut rotated = false;
@@ -98,27 +187,32 @@ pub fn toeplitz_log2_singular_values(markov: &[Dd], cols: usize) -> Result<Vec<f
                 };
                 let np = gp.scaled_norm();
                 let nq = gq.scaled_norm();
-                if np.hi == 0.0 || nq.hi == 0.0 {
+                if np.hi() == 0.0 || nq.hi() == 0.0 {
                     continue;
                 }
                 let dot =
                     gp.v.iter()
                         .zip(&gq.v)
-                        .fold(Dd::ZERO, |s, (x, y)| s + *x * *y);
+                        .fold(T::ZERO, |s, (x, y)| s + *x * *y);
                 let cosine = dot / (np * nq);
-                if cosine.hi.abs() <= tol {
+                if cosine.hi().abs() <= tol {
                     continue;
                 }
                 rotated = true;
                 // ratio = |q| / |p| in true scale.
                 let ratio = (nq / np).scale_pow2(gq.exp - gp.exp);
-                let zeta = (ratio - Dd::ONE / ratio) / (cosine * Dd::from_f64(2.0));
+                let zeta = (ratio - one / ratio) / (cosine * two);
                 let t = {
                     let az = zeta.abs();
-                    let t = Dd::ONE / (az + (Dd::ONE + az * az).sqrt());
-                    if zeta.hi < 0.0 { -t } else { t }
+                    // Beyond 1e100, az^2 would overflow; t = 1/(2 az) is then exact.
+                    let t = if az.hi() > 1e100 {
+                        one / (two * az)
+                    } else {
+                        one / (az + (one + az * az).sqrt())
+                    };
+                    if zeta.hi() < 0.0 { -t } else { t }
                 };
-                let cs = Dd::ONE / (Dd::ONE + t * t).sqrt();
+                let cs = one / (one + t * t).sqrt();
                 let sn = cs * t;
                 // Bring both columns to a common exponent before mixing them.
                 let e = gp.exp.max(gq.exp);
@@ -150,11 +244,16 @@ pub fn toeplitz_log2_singular_values(markov: &[Dd], cols: usize) -> Result<Vec<f
     Ok(s)
 }
 
-/// sigma_min(M(h)) [in M's units], accurate to about 1e-10 relative for N <= 9.
+/// sigma_min(M(h)) [in M's units]: double-double to N = 9, 4-component expansions to
+/// N = 12; both agree with mpmath to better than 1e-6 (see the tests).
 pub fn sigma_min(model: &ModalModel) -> Result<f64> {
     let n = model.modes();
     check_count("N (for sigma_min)", n as i64, 1, MAX_DESIGN_MODES)?;
-    let s = toeplitz_log2_singular_values(&model.markov_dd(4 * n - 1), 2 * n)?;
+    let s = if n <= MAX_DOUBLE_DOUBLE_MODES {
+        toeplitz_log2_singular_values(&model.markov::<Dd>(4 * n - 1), 2 * n)?
+    } else {
+        toeplitz_log2_singular_values(&model.markov::<Mf<4>>(4 * n - 1), 2 * n)?
+    };
     Ok(s[0].exp2())
 }
 

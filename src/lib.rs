@@ -8,6 +8,7 @@ pub mod dd;
 pub mod design;
 pub mod error;
 pub mod inverter;
+pub mod mf;
 pub mod model;
 pub mod plot;
 pub mod record;

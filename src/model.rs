@@ -5,7 +5,7 @@
 //! input the tip force F [N], output the strain `s = c y''(h)` [1].
 
 use crate::beam::{Beam, Mode};
-use crate::dd::Dd;
+use crate::design::Extended;
 use crate::error::{Bound, Error, Result, check_count};
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -165,16 +165,16 @@ impl ModalModel {
             .collect()
     }
 
-    /// The first `count` Markov parameters C A^k B [1/(N s^(k+1))] in double-double,
-    /// summed mode by mode from each mode's exact recursion
+    /// The first `count` Markov parameters C A^k B [1/(N s^(k+1))] in the extended
+    /// arithmetic `T`, summed mode by mode from each mode's exact recursion
     /// `g_(k+2) = -2 zeta omega g_(k+1) - omega^2 g_k` (g_0 = 0, g_1 = 1).
-    pub fn markov_dd(&self, count: usize) -> Vec<Dd> {
-        let mut h = vec![Dd::ZERO; count];
+    pub fn markov<T: Extended>(&self, count: usize) -> Vec<T> {
+        let mut h = vec![T::ZERO; count];
         for ((w, z), r) in self.omega.iter().zip(&self.zeta).zip(self.residues()) {
-            let a1 = Dd::mul_f64(2.0 * z, *w);
-            let a0 = Dd::mul_f64(*w, *w);
-            let rr = Dd::from_f64(r);
-            let (mut g0, mut g1) = (Dd::ZERO, Dd::ONE);
+            let a1 = T::exact_product(2.0 * z, *w);
+            let a0 = T::exact_product(*w, *w);
+            let rr = T::from_f64(r);
+            let (mut g0, mut g1) = (T::ZERO, T::from_f64(1.0));
             for hk in h.iter_mut() {
                 *hk = *hk + rr * g0;
                 let g2 = -(a1 * g1) - a0 * g0;

@@ -178,7 +178,7 @@ fn bad_model_flags_name_the_flag_value_and_range() {
         &["design", "--beam", "unit", "--gauge-position", "0"],
         &["--gauge-position", "= 0"],
     );
-    assert_fails(&["design", "--modes", "13"], &["--modes", "13", "[1, 9]"]);
+    assert_fails(&["design", "--modes", "13"], &["--modes", "13", "[1, 12]"]);
     assert_fails(
         &["simulate", "--scenario", "f1", "--modes", "21"],
         &["--modes", "21", "[1, 20]"],

@@ -24,6 +24,30 @@ const MPMATH_SIGMA_MIN_AT_HALF: [(usize, f64); 6] = [
     (8, 3.738_571_273_62),
 ];
 
+/// The same at 300 digits for N = 9..12, where double-double is no longer enough.
+const MPMATH_SIGMA_MIN_LARGE_N: [(usize, f64, f64); 8] = [
+    (9, 0.5, 3.649_497_866_429_24),
+    (9, 0.3, 6.335_379_308_092_05),
+    (10, 0.5, 3.563_375_619_607_7),
+    (10, 0.3, 6.184_419_404_315_09),
+    (11, 0.5, 3.479_848_382_036_35),
+    (11, 0.3, 6.038_263_370_101_66),
+    (12, 0.5, 3.398_887_740_013_65),
+    (12, 0.3, 5.896_867_314_400_19),
+];
+
+#[test]
+fn sigma_min_matches_the_reference_up_to_twelve_modes() {
+    for (n, h, reference) in MPMATH_SIGMA_MIN_LARGE_N {
+        let m = ModalModel::new(&beam::unit().beam, h, 1.0, n).unwrap();
+        let ours = sigma_min(&m).unwrap();
+        assert!(
+            rel(ours, reference) < 1e-6,
+            "N = {n}, h = {h}: {ours} vs {reference}"
+        );
+    }
+}
+
 #[test]
 fn sigma_min_matches_the_extended_precision_reference() {
     for (n, reference) in MPMATH_SIGMA_MIN_AT_HALF {
@@ -72,10 +96,10 @@ fn m_has_the_errata_shape() {
 
 #[test]
 fn sigma_min_refuses_n_beyond_its_verified_range() {
-    let m = ModalModel::new(&beam::unit().beam, 0.5, 1.0, 10).unwrap();
+    let m = ModalModel::new(&beam::unit().beam, 0.5, 1.0, 13).unwrap();
     let e = sigma_min(&m).unwrap_err().to_string();
     assert!(
-        e.contains("N (for sigma_min) = 10") && e.contains("[1, 9]"),
+        e.contains("N (for sigma_min) = 13") && e.contains("[1, 12]"),
         "{e}"
     );
 }

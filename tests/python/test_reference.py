@@ -3,7 +3,8 @@
 Everything is recomputed here in mpmath at 120 digits from PDE (1): the roots of
 cos(bL) cosh(bL) = -1, the textbook mode shapes (their cancellation is harmless at
 this precision), the modal mass by quadrature, the Markov parameters and a plain SVD.
-The CLI's sigma_min must agree to 1e-6 for N = 3..8 (the foundation issue).
+The CLI's sigma_min must agree to 1e-6 for N = 3..8 (the foundation issue), and at N = 10
+where the CLI switches from double-double to 4-component expansions.
 """
 import json
 import os
@@ -13,7 +14,7 @@ import mpmath as mp
 import pytest
 
 BIN = os.environ.get("DYNFTS_BIN", "target/release/dynfts")
-mp.mp.dps = 120
+mp.mp.dps = 160
 
 
 def roots(n):
@@ -65,6 +66,12 @@ def test_sigma_min_matches_mpmath_on_the_unit_beam(n):
         ref = sigma_min_reference(n, h)
         rel = abs(point["sigma_min"] - float(ref)) / float(ref)
         assert rel < 1e-6, f"N={n} h={h}: {point['sigma_min']} vs {mp.nstr(ref, 15)}"
+
+
+def test_sigma_min_matches_mpmath_past_double_double():
+    got = design_json("--beam", "unit", "--modes", "10", "--h", "0.4")
+    ref = sigma_min_reference(10, "0.4")
+    assert abs(got["points"][0]["sigma_min"] - float(ref)) / float(ref) < 1e-6
 
 
 def test_sigma_min_matches_mpmath_on_the_steel_beam():
