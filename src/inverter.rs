@@ -24,7 +24,9 @@ pub const ALPHA: Bound = Bound {
 /// Valid sampling period tau [s]: finite and positive.
 pub const SAMPLE_PERIOD: Bound = Bound::POSITIVE;
 /// How many (tau, alpha) factorisations are kept.
-const CACHE_SLOTS: usize = 8;
+pub const CACHE_SLOTS: usize = 8;
+/// Relative difference below which two sampling periods count as the same.
+pub const TAU_MATCH: f64 = 1e-9;
 
 /// One force estimate, tagged with the strain sample it belongs to.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -190,13 +192,15 @@ impl Inverter {
     }
 
     /// Selects (tau, alpha) for the following steps, factorising only on a cache miss.
+    /// A tau within [`TAU_MATCH`] (relative) of a cached one reuses it, so step sizes
+    /// with round-off jitter (0.1 vs 0.10000000000000003) do not refactor.
     pub fn configure(&mut self, tau: f64, alpha: f64) -> Result<()> {
         SAMPLE_PERIOD.check("tau", tau, "s")?;
         ALPHA.check("alpha", alpha, "")?;
         if let Some(i) = self
             .cache
             .iter()
-            .position(|d| d.tau == tau && d.alpha == alpha)
+            .position(|d| (d.tau - tau).abs() <= TAU_MATCH * d.tau && d.alpha == alpha)
         {
             self.active = i;
             return Ok(());
@@ -211,6 +215,39 @@ impl Inverter {
             self.evict = (self.evict + 1) % CACHE_SLOTS;
         }
         Ok(())
+    }
+
+    /// The cached (tau, alpha) pairs in slot order, the active slot and the next slot
+    /// to evict: enough to rebuild an identical inverter with [`Inverter::with_cache`].
+    pub fn cache_layout(&self) -> (Vec<(f64, f64)>, usize, usize) {
+        let keys = self.cache.iter().map(|d| (d.tau, d.alpha)).collect();
+        (keys, self.active, self.evict)
+    }
+
+    /// An inverter whose cache holds exactly `keys` (as from [`Inverter::cache_layout`]).
+    pub fn with_cache(
+        model: &ModalModel,
+        keys: &[(f64, f64)],
+        active: usize,
+        evict: usize,
+    ) -> Result<Inverter> {
+        let (first, rest) = keys
+            .split_first()
+            .ok_or_else(|| Error::Numerical("an inverter needs one (tau, alpha)".into()))?;
+        let mut inv = Inverter::new(model, first.0, first.1)?;
+        if rest.len() >= CACHE_SLOTS || active >= keys.len() || evict >= CACHE_SLOTS {
+            return Err(Error::Numerical(
+                "inconsistent inverter cache layout".into(),
+            ));
+        }
+        for (tau, alpha) in rest {
+            SAMPLE_PERIOD.check("tau", *tau, "s")?;
+            ALPHA.check("alpha", *alpha, "")?;
+            inv.cache.push(Discretisation::new(model, *tau, *alpha)?);
+        }
+        inv.active = active;
+        inv.evict = evict;
+        Ok(inv)
     }
 
     /// Sets alpha for the following steps (keeps tau).

@@ -7,11 +7,13 @@ pub mod beam;
 pub mod dd;
 pub mod design;
 pub mod error;
+pub mod fmi;
 pub mod inverter;
 pub mod mf;
 pub mod model;
 pub mod plot;
 pub mod record;
+pub mod sensor_fmu;
 pub mod simulation;
 
 pub use error::{Error, Result};

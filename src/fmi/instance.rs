@@ -1,0 +1,442 @@
+//! One FMU instance: the FMI 2.0 Co-Simulation state machine, value-reference
+//! dispatch and logging, generic over the hosted [`Model`].
+
+use super::types::{CallbackFunctions, ComponentEnvironment, Status};
+use super::{Kind, LOG_CATEGORIES, Model};
+use std::ffi::{CString, c_int};
+
+/// States of the FMI 2.0 CS state machine, as bit flags for the allowed-state masks.
+pub mod state {
+    /// After Instantiate or Reset.
+    pub const INSTANTIATED: u32 = 1 << 0;
+    /// Between Enter- and ExitInitializationMode.
+    pub const INITIALIZATION_MODE: u32 = 1 << 1;
+    /// Initialised, between steps.
+    pub const STEP_COMPLETE: u32 = 1 << 2;
+    /// A step failed (Discard); only Terminate, getters and status calls remain.
+    pub const STEP_FAILED: u32 = 1 << 3;
+    /// A step was cancelled (never: steps are synchronous).
+    pub const STEP_CANCELED: u32 = 1 << 4;
+    /// After Terminate.
+    pub const TERMINATED: u32 = 1 << 5;
+    /// After any fmi2Error: getters, Reset, state restore and FreeInstance remain.
+    pub const ERROR: u32 = 1 << 6;
+    /// After fmi2Fatal: only FreeInstance.
+    pub const FATAL: u32 = 1 << 7;
+
+    /// Every state an instance can be in but Fatal.
+    pub const ANY_BUT_FATAL: u32 = INSTANTIATED
+        | INITIALIZATION_MODE
+        | STEP_COMPLETE
+        | STEP_FAILED
+        | STEP_CANCELED
+        | TERMINATED
+        | ERROR;
+    /// Where getters are allowed.
+    pub const GETTERS: u32 =
+        INITIALIZATION_MODE | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+    /// Where setters are allowed.
+    pub const SETTERS: u32 = INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE;
+    /// Where the status inquiries are allowed.
+    pub const STATUS: u32 = STEP_COMPLETE | STEP_FAILED | TERMINATED;
+
+    /// The name of one state.
+    pub fn name(s: u32) -> &'static str {
+        match s {
+            INSTANTIATED => "Instantiated",
+            INITIALIZATION_MODE => "InitializationMode",
+            STEP_COMPLETE => "StepComplete",
+            STEP_FAILED => "StepFailed",
+            STEP_CANCELED => "StepCanceled",
+            TERMINATED => "Terminated",
+            ERROR => "Error",
+            FATAL => "Fatal",
+            _ => "?",
+        }
+    }
+}
+
+/// The master's logger with this instance's name and the enabled categories.
+pub struct Log {
+    callbacks: CallbackFunctions,
+    instance_name: CString,
+    debug: bool,
+    enabled: [bool; LOG_CATEGORIES.len()],
+}
+
+impl Log {
+    fn new(callbacks: CallbackFunctions, instance_name: CString, debug: bool) -> Log {
+        Log {
+            callbacks,
+            instance_name,
+            debug,
+            enabled: [true; LOG_CATEGORIES.len()],
+        }
+    }
+
+    /// The instance name given at Instantiate.
+    pub fn instance_name(&self) -> &str {
+        self.instance_name.to_str().unwrap_or("?")
+    }
+
+    /// The master's componentEnvironment.
+    pub fn environment(&self) -> ComponentEnvironment {
+        self.callbacks.component_environment
+    }
+
+    /// Logs `message` under the category that goes with `status`. Warnings and errors
+    /// always reach the master; events only with debug logging on for "logEvents".
+    pub fn log(&self, status: Status, message: &str) {
+        let category = match status {
+            Status::Ok | Status::Pending => 0,
+            Status::Warning | Status::Discard => 1,
+            Status::Error => 2,
+            Status::Fatal => 3,
+        };
+        if category == 0 && !(self.debug && self.enabled[0]) {
+            return;
+        }
+        let Some(logger) = self.callbacks.logger else {
+            return;
+        };
+        // '#' starts a value-reference escape in FMI messages; a literal one is "##".
+        let escaped = message.replace('#', "##").replace('\0', " ");
+        let msg = CString::new(escaped).unwrap_or_default();
+        let cat = CString::new(LOG_CATEGORIES[category]).unwrap_or_default();
+        let fmt = c"%s";
+        // SAFETY: the master supplied a C-variadic logger; "%s" takes one C string and
+        // every pointer stays valid for the call.
+        unsafe {
+            logger(
+                self.callbacks.component_environment,
+                self.instance_name.as_ptr(),
+                status as c_int,
+                cat.as_ptr(),
+                fmt.as_ptr(),
+                msg.as_ptr(),
+            );
+        }
+    }
+
+    /// A debug event (logged only when enabled).
+    pub fn event(&self, message: &str) {
+        self.log(Status::Ok, message);
+    }
+}
+
+/// A saved state: the state machine's state and the model.
+#[derive(Clone)]
+pub struct Snapshot<M> {
+    state: u32,
+    model: M,
+}
+
+/// One instance.
+pub struct Instance<M: Model> {
+    /// The logger.
+    pub log: Log,
+    state: u32,
+    start_time: f64,
+    model: M,
+}
+
+/// Version tag at the head of a serialised state.
+const SERIAL_MAGIC: &[u8; 8] = b"DFSFMU01";
+
+impl<M: Model> Instance<M> {
+    /// Checks the arguments of fmi2Instantiate; None (after logging) if they are wrong.
+    pub fn new(
+        callbacks: CallbackFunctions,
+        instance_name: CString,
+        fmu_type: c_int,
+        guid: Option<&str>,
+        logging_on: bool,
+    ) -> Option<Instance<M>> {
+        let log = Log::new(callbacks, instance_name, logging_on);
+        if guid != Some(M::GUID) {
+            log.log(
+                Status::Error,
+                &format!(
+                    "fmi2Instantiate: GUID {:?} does not match this binary's {} ({}): the \
+                     modelDescription.xml and the binary come from different builds",
+                    guid.unwrap_or("(null)"),
+                    M::GUID,
+                    M::MODEL_IDENTIFIER
+                ),
+            );
+            return None;
+        }
+        if fmu_type != super::types::CO_SIMULATION {
+            log.log(
+                Status::Error,
+                &format!(
+                    "fmi2Instantiate: fmuType = {fmu_type}, but {} supports only \
+                     Co-Simulation (fmi2CoSimulation = 1)",
+                    M::MODEL_IDENTIFIER
+                ),
+            );
+            return None;
+        }
+        Some(Instance {
+            log,
+            state: state::INSTANTIATED,
+            start_time: 0.0,
+            model: M::new(),
+        })
+    }
+
+    /// The current state.
+    pub fn state(&self) -> u32 {
+        self.state
+    }
+
+    /// The hosted model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// Logs an error and enters the Error state.
+    pub fn fail(&mut self, function: &str, message: &str) -> Status {
+        self.log
+            .log(Status::Error, &format!("{function}: {message}"));
+        if self.state != state::FATAL {
+            self.state = state::ERROR;
+        }
+        Status::Error
+    }
+
+    /// Ok if the call is allowed in the current state, else logs and fails.
+    pub fn check_state(&mut self, function: &str, allowed: u32) -> Result<(), Status> {
+        if self.state & allowed != 0 {
+            Ok(())
+        } else {
+            let s = state::name(self.state);
+            Err(self.fail(
+                function,
+                &format!("not allowed in state {s} (illegal call sequence)"),
+            ))
+        }
+    }
+
+    /// fmi2SetDebugLogging.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[Option<String>]) -> Status {
+        if let Err(s) = self.check_state("fmi2SetDebugLogging", state::ANY_BUT_FATAL) {
+            return s;
+        }
+        self.log.debug = on;
+        if categories.is_empty() {
+            self.log.enabled = [on; LOG_CATEGORIES.len()];
+            return Status::Ok;
+        }
+        for c in categories {
+            match c
+                .as_deref()
+                .and_then(|c| LOG_CATEGORIES.iter().position(|k| *k == c))
+            {
+                Some(i) => self.log.enabled[i] = on,
+                None => {
+                    let msg = format!(
+                        "unknown log category {:?}; the categories are {}",
+                        c.as_deref().unwrap_or("(null)"),
+                        LOG_CATEGORIES.join(", ")
+                    );
+                    return self.fail("fmi2SetDebugLogging", &msg);
+                }
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(&mut self, start_time: f64) -> Status {
+        if let Err(s) = self.check_state("fmi2SetupExperiment", state::INSTANTIATED) {
+            return s;
+        }
+        if !start_time.is_finite() {
+            return self.fail(
+                "fmi2SetupExperiment",
+                &format!("startTime = {start_time} is not finite"),
+            );
+        }
+        self.start_time = start_time;
+        Status::Ok
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.check_state("fmi2EnterInitializationMode", state::INSTANTIATED) {
+            return s;
+        }
+        self.state = state::INITIALIZATION_MODE;
+        Status::Ok
+    }
+
+    /// fmi2ExitInitializationMode: the model validates and initialises.
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.check_state("fmi2ExitInitializationMode", state::INITIALIZATION_MODE) {
+            return s;
+        }
+        match self.model.exit_initialization(self.start_time, &self.log) {
+            Ok(()) => {
+                self.state = state::STEP_COMPLETE;
+                Status::Ok
+            }
+            Err(m) => self.fail("fmi2ExitInitializationMode", &m),
+        }
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> Status {
+        if let Err(s) = self.check_state("fmi2Terminate", state::STEP_COMPLETE | state::STEP_FAILED)
+        {
+            return s;
+        }
+        self.state = state::TERMINATED;
+        Status::Ok
+    }
+
+    /// fmi2Reset: back to the start values in Instantiated.
+    pub fn reset(&mut self) -> Status {
+        if let Err(s) = self.check_state("fmi2Reset", state::ANY_BUT_FATAL) {
+            return s;
+        }
+        self.model = M::new();
+        self.start_time = 0.0;
+        self.state = state::INSTANTIATED;
+        Status::Ok
+    }
+
+    fn lookup(
+        &mut self,
+        function: &str,
+        vr: u32,
+        kind: Kind,
+    ) -> Result<&'static super::Variable, Status> {
+        M::variable(vr, kind)
+            .ok_or_else(|| self.fail(function, &format!("unknown {kind:?} value reference {vr}")))
+    }
+
+    /// fmi2GetReal / fmi2GetInteger / fmi2GetBoolean: `read` fills `out[i]` for `vrs[i]`.
+    pub fn get<T>(
+        &mut self,
+        function: &str,
+        kind: Kind,
+        vrs: &[u32],
+        out: &mut [T],
+        read: impl Fn(&M, u32) -> T,
+    ) -> Status {
+        if let Err(s) = self.check_state(function, state::GETTERS) {
+            return s;
+        }
+        for vr in vrs {
+            if let Err(s) = self.lookup(function, *vr, kind) {
+                return s;
+            }
+        }
+        for (o, vr) in out.iter_mut().zip(vrs) {
+            *o = read(&self.model, *vr);
+        }
+        Status::Ok
+    }
+
+    /// fmi2SetReal / fmi2SetInteger / fmi2SetBoolean. All values are checked before
+    /// any is applied, so a rejected call changes nothing.
+    pub fn set<T: Copy + std::fmt::Debug>(
+        &mut self,
+        function: &str,
+        kind: Kind,
+        vrs: &[u32],
+        values: &[T],
+        write: impl Fn(&mut M, u32, T, bool) -> Result<(), String>,
+    ) -> Status {
+        if let Err(s) = self.check_state(function, state::SETTERS) {
+            return s;
+        }
+        let during_steps = self.state == state::STEP_COMPLETE;
+        for vr in vrs {
+            let v = match self.lookup(function, *vr, kind) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            if !v.settable(during_steps) {
+                let when = if during_steps {
+                    "after initialisation"
+                } else {
+                    "at all"
+                };
+                let msg = format!(
+                    "{} (value reference {vr}) is a {:?} {:?} variable and cannot be set {when}",
+                    v.name, v.variability, v.causality
+                );
+                return self.fail(function, &msg);
+            }
+        }
+        let mut trial = self.model.clone();
+        for (vr, value) in vrs.iter().zip(values) {
+            if let Err(m) = write(&mut trial, *vr, *value, during_steps) {
+                return self.fail(function, &m);
+            }
+        }
+        self.model = trial;
+        Status::Ok
+    }
+
+    /// fmi2DoStep.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        if let Err(s) = self.check_state("fmi2DoStep", state::STEP_COMPLETE) {
+            return s;
+        }
+        match self.model.do_step(t, h, &self.log) {
+            Ok(status) => status,
+            Err(m) => self.fail("fmi2DoStep", &m),
+        }
+    }
+
+    /// fmi2GetFMUstate.
+    pub fn snapshot(&mut self) -> Result<Snapshot<M>, Status> {
+        self.check_state("fmi2GetFMUstate", state::ANY_BUT_FATAL)?;
+        Ok(Snapshot {
+            state: self.state,
+            model: self.model.clone(),
+        })
+    }
+
+    /// fmi2SetFMUstate.
+    pub fn restore(&mut self, s: &Snapshot<M>) -> Status {
+        if let Err(st) = self.check_state("fmi2SetFMUstate", state::ANY_BUT_FATAL) {
+            return st;
+        }
+        self.state = s.state;
+        self.model = s.model.clone();
+        Status::Ok
+    }
+
+    /// The bytes of fmi2SerializeFMUstate.
+    pub fn serialize(s: &Snapshot<M>) -> Vec<u8> {
+        let mut out = SERIAL_MAGIC.to_vec();
+        out.extend_from_slice(&s.state.to_le_bytes());
+        s.model.serialize(&mut out);
+        out
+    }
+
+    /// fmi2DeSerializeFMUstate's parsing.
+    pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
+        self.check_state("fmi2DeSerializeFMUstate", state::ANY_BUT_FATAL)?;
+        let bad = |m: &str| {
+            format!(
+                "the serialized state is invalid ({m}); pass bytes from fmi2SerializeFMUstate of this FMU"
+            )
+        };
+        if bytes.len() < 12 || &bytes[..8] != SERIAL_MAGIC {
+            return Err(self.fail("fmi2DeSerializeFMUstate", &bad("wrong header")));
+        }
+        let st = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+        if st.count_ones() != 1 || st & state::ANY_BUT_FATAL == 0 {
+            return Err(self.fail("fmi2DeSerializeFMUstate", &bad("unknown machine state")));
+        }
+        match M::deserialize(&bytes[12..]) {
+            Ok(model) => Ok(Snapshot { state: st, model }),
+            Err(m) => Err(self.fail("fmi2DeSerializeFMUstate", &bad(&m))),
+        }
+    }
+}

@@ -1,0 +1,135 @@
+//! The FMI 2.0 Co-Simulation layer: generic glue (state machine, value-reference
+//! dispatch, status handling and logging) written once, with one model plugged in
+//! through the [`Model`] trait. It knows nothing of the physics.
+
+pub mod exports;
+pub mod instance;
+pub mod types;
+
+use instance::Log;
+use types::Status;
+
+/// Base type of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// fmi2Real.
+    Real,
+    /// fmi2Integer.
+    Integer,
+    /// fmi2Boolean.
+    Boolean,
+}
+
+/// Causality of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    /// Set by the master before initialisation (or while stepping, if tunable).
+    Parameter,
+    /// Computed by the FMU from parameters during initialisation.
+    CalculatedParameter,
+    /// Set by the master before each step.
+    Input,
+    /// Computed by the FMU.
+    Output,
+    /// Internal, exposed for logging.
+    Local,
+}
+
+/// Variability of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    /// Fixed after initialisation.
+    Fixed,
+    /// May change at communication points.
+    Tunable,
+    /// Changes at any time.
+    Continuous,
+}
+
+/// One model variable, as declared in `modelDescription.xml`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Variable {
+    /// Value reference.
+    pub vr: u32,
+    /// Variable name.
+    pub name: &'static str,
+    /// Base type.
+    pub kind: Kind,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+}
+
+impl Variable {
+    /// Whether the master may set it in initialisation (`during_steps = false`) or
+    /// between steps (`true`).
+    pub fn settable(&self, during_steps: bool) -> bool {
+        match self.causality {
+            Causality::Input => true,
+            Causality::Parameter => !during_steps || self.variability == Variability::Tunable,
+            _ => false,
+        }
+    }
+}
+
+/// The log categories the glue logs under; `modelDescription.xml` declares the same.
+pub const LOG_CATEGORIES: [&str; 4] = [
+    "logEvents",
+    "logStatusWarning",
+    "logStatusError",
+    "logStatusFatal",
+];
+
+/// What a step reports besides success.
+pub type StepOutcome = std::result::Result<Status, String>;
+
+/// A model the FMI layer can host. Value references passed in are always declared
+/// variables of the right kind, and setters are only called when the variable is
+/// settable in the current state; the model checks values.
+pub trait Model: Clone + Sized {
+    /// modelIdentifier (the binary's file stem) and modelName.
+    const MODEL_IDENTIFIER: &'static str;
+    /// The fixed GUID of `modelDescription.xml`.
+    const GUID: &'static str;
+
+    /// Every variable.
+    fn variables() -> &'static [Variable];
+    /// A fresh instance holding the start values.
+    fn new() -> Self;
+
+    /// Value of a Real variable.
+    fn get_real(&self, vr: u32) -> f64;
+    /// Value of an Integer variable.
+    fn get_integer(&self, vr: u32) -> i32;
+    /// Value of a Boolean variable.
+    fn get_boolean(&self, vr: u32) -> bool;
+    /// Sets a Real; `during_steps` tells whether the instance is past initialisation.
+    fn set_real(&mut self, vr: u32, value: f64, during_steps: bool) -> Result<(), String>;
+    /// Sets an Integer.
+    fn set_integer(&mut self, vr: u32, value: i32, during_steps: bool) -> Result<(), String>;
+    /// Sets a Boolean.
+    fn set_boolean(&mut self, vr: u32, value: bool, during_steps: bool) -> Result<(), String>;
+
+    /// Validates the parameters and computes what initialisation yields. On error the
+    /// message names the variable, its value and the valid range.
+    fn exit_initialization(&mut self, start_time: f64, log: &Log) -> Result<(), String>;
+    /// One communication step from `t` of length `h` [s]: Ok(fmi2OK or fmi2Warning),
+    /// or Err with a message (fmi2Error). On Err the model is unchanged.
+    fn do_step(&mut self, t: f64, h: f64, log: &Log) -> StepOutcome;
+
+    /// Time [s] at the end of the last successful step (fmi2LastSuccessfulTime).
+    fn last_successful_time(&self) -> f64;
+
+    /// Appends the serialised state.
+    fn serialize(&self, out: &mut Vec<u8>);
+    /// Rebuilds a model from [`Model::serialize`]'s bytes.
+    fn deserialize(bytes: &[u8]) -> Result<Self, String>;
+
+    /// The variable with value reference `vr` of kind `kind`.
+    fn variable(vr: u32, kind: Kind) -> Option<&'static Variable> {
+        Self::variables()
+            .iter()
+            .find(|v| v.vr == vr && v.kind == kind)
+    }
+}

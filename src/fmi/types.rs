@@ -1,0 +1,82 @@
+//! The C types of the FMI 2.0 API (fmi2TypesPlatform.h, fmi2FunctionTypes.h).
+
+use std::ffi::{c_char, c_int, c_uint, c_void};
+
+/// fmi2Component: an opaque instance pointer.
+pub type Component = *mut c_void;
+/// fmi2ComponentEnvironment: the master's pointer, handed back to the logger.
+pub type ComponentEnvironment = *mut c_void;
+/// fmi2FMUstate: an opaque saved state.
+pub type FmuState = *mut c_void;
+/// fmi2ValueReference.
+pub type ValueReference = c_uint;
+/// fmi2Real.
+pub type Real = f64;
+/// fmi2Integer.
+pub type Integer = c_int;
+/// fmi2Boolean (C int; 0 is false).
+pub type Boolean = c_int;
+/// fmi2String.
+pub type FmiString = *const c_char;
+/// fmi2Byte.
+pub type Byte = c_char;
+
+/// fmi2Status.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    /// fmi2OK.
+    Ok = 0,
+    /// fmi2Warning.
+    Warning = 1,
+    /// fmi2Discard.
+    Discard = 2,
+    /// fmi2Error.
+    Error = 3,
+    /// fmi2Fatal.
+    Fatal = 4,
+    /// fmi2Pending.
+    Pending = 5,
+}
+
+impl Status {
+    /// The status name as the standard spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "fmi2OK",
+            Status::Warning => "fmi2Warning",
+            Status::Discard => "fmi2Discard",
+            Status::Error => "fmi2Error",
+            Status::Fatal => "fmi2Fatal",
+            Status::Pending => "fmi2Pending",
+        }
+    }
+}
+
+/// fmi2Type: 0 = ModelExchange, 1 = CoSimulation.
+pub const CO_SIMULATION: c_int = 1;
+
+/// fmi2StatusKind.
+pub type StatusKind = c_int;
+/// fmi2Terminated, the status kind fmpy asks after a Discard.
+pub const TERMINATED_KIND: StatusKind = 3;
+
+/// The logger: `void logger(env, instanceName, status, category, message, ...)`.
+pub type Logger =
+    unsafe extern "C" fn(ComponentEnvironment, FmiString, c_int, FmiString, FmiString, ...);
+
+/// fmi2CallbackFunctions, field by field in the standard's order.
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct CallbackFunctions {
+    /// Message sink (may be NULL, then nothing is logged).
+    pub logger: Option<Logger>,
+    /// calloc-like allocator (unused: canNotUseMemoryManagementFunctions).
+    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    /// free-like deallocator (unused).
+    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    /// Asynchronous step callback (unused; may be NULL).
+    pub step_finished: Option<unsafe extern "C" fn(ComponentEnvironment, c_int)>,
+    /// Passed back to the logger unchanged; may be NULL.
+    pub component_environment: ComponentEnvironment,
+}

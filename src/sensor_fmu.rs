@@ -1,0 +1,537 @@
+//! The DynamicForceSensor FMU model: strain in, estimated tip force out, with the eq. (12)
+//! inverter of the physics core behind it. It plugs into the generic FMI layer through
+//! [`Model`]; the variable table here must match `modelDescription/modelDescription.xml`
+//! (a test checks every entry).
+
+use crate::beam::{self, Beam};
+use crate::design::{MAX_DESIGN_MODES, require_minimum_phase, sigma_min};
+use crate::error::{Bound, Error, check_count, format_intervals};
+use crate::fmi::instance::Log;
+use crate::fmi::types::Status;
+use crate::fmi::{Causality, Kind, Model, StepOutcome, Variability, Variable};
+use crate::inverter::{ALPHA, Inverter, quasi_static_force};
+use crate::model::ModalModel;
+
+/// Value references.
+pub mod vr {
+    pub const BEAM_LENGTH: u32 = 1;
+    pub const BEAM_EI: u32 = 2;
+    pub const BEAM_MASS_PER_LENGTH: u32 = 3;
+    pub const BEAM_DAMPING: u32 = 4;
+    pub const GAUGE_POSITION: u32 = 5;
+    pub const GAUGE_STRAIN_PER_CURVATURE: u32 = 6;
+    pub const MODES: u32 = 7;
+    pub const ALPHA: u32 = 8;
+    pub const STRAIN: u32 = 9;
+    pub const FORCE: u32 = 10;
+    pub const FORCE_QUASI_STATIC: u32 = 11;
+    pub const SIGMA_MIN: u32 = 12;
+    pub const MINIMUM_PHASE: u32 = 13;
+    pub const FIRST_NATURAL_FREQUENCY: u32 = 14;
+    /// estimator.q[k] is Q + k - 1.
+    pub const Q: u32 = 100;
+    /// estimator.qdot[k] is QDOT + k - 1.
+    pub const QDOT: u32 = 200;
+}
+
+/// Largest `modes` the FMU accepts (design.sigmaMin is computed up to this N).
+pub const MAX_FMU_MODES: usize = MAX_DESIGN_MODES;
+
+/// The sampling period assumed until the second sample fixes it [s]
+/// (DefaultExperiment stepSize).
+pub const DEFAULT_STEP: f64 = 0.0005;
+
+const fn var(
+    name: &'static str,
+    vr: u32,
+    kind: Kind,
+    causality: Causality,
+    variability: Variability,
+) -> Variable {
+    Variable {
+        vr,
+        name,
+        kind,
+        causality,
+        variability,
+    }
+}
+const fn fixed(name: &'static str, vr: u32) -> Variable {
+    var(
+        name,
+        vr,
+        Kind::Real,
+        Causality::Parameter,
+        Variability::Fixed,
+    )
+}
+const fn local(name: &'static str, vr: u32) -> Variable {
+    var(
+        name,
+        vr,
+        Kind::Real,
+        Causality::Local,
+        Variability::Continuous,
+    )
+}
+
+static VARIABLES: [Variable; 38] = [
+    fixed("beam.length", vr::BEAM_LENGTH),
+    fixed("beam.EI", vr::BEAM_EI),
+    fixed("beam.massPerLength", vr::BEAM_MASS_PER_LENGTH),
+    fixed("beam.damping", vr::BEAM_DAMPING),
+    fixed("gauge.position", vr::GAUGE_POSITION),
+    fixed("gauge.strainPerCurvature", vr::GAUGE_STRAIN_PER_CURVATURE),
+    var(
+        "modes",
+        vr::MODES,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    var(
+        "alpha",
+        vr::ALPHA,
+        Kind::Real,
+        Causality::Parameter,
+        Variability::Tunable,
+    ),
+    var(
+        "strain",
+        vr::STRAIN,
+        Kind::Real,
+        Causality::Input,
+        Variability::Continuous,
+    ),
+    var(
+        "force",
+        vr::FORCE,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
+    ),
+    var(
+        "forceQuasiStatic",
+        vr::FORCE_QUASI_STATIC,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
+    ),
+    var(
+        "design.sigmaMin",
+        vr::SIGMA_MIN,
+        Kind::Real,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+    ),
+    var(
+        "design.minimumPhase",
+        vr::MINIMUM_PHASE,
+        Kind::Boolean,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+    ),
+    var(
+        "design.firstNaturalFrequency",
+        vr::FIRST_NATURAL_FREQUENCY,
+        Kind::Real,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+    ),
+    local("estimator.q[1]", 100),
+    local("estimator.q[2]", 101),
+    local("estimator.q[3]", 102),
+    local("estimator.q[4]", 103),
+    local("estimator.q[5]", 104),
+    local("estimator.q[6]", 105),
+    local("estimator.q[7]", 106),
+    local("estimator.q[8]", 107),
+    local("estimator.q[9]", 108),
+    local("estimator.q[10]", 109),
+    local("estimator.q[11]", 110),
+    local("estimator.q[12]", 111),
+    local("estimator.qdot[1]", 200),
+    local("estimator.qdot[2]", 201),
+    local("estimator.qdot[3]", 202),
+    local("estimator.qdot[4]", 203),
+    local("estimator.qdot[5]", 204),
+    local("estimator.qdot[6]", 205),
+    local("estimator.qdot[7]", 206),
+    local("estimator.qdot[8]", 207),
+    local("estimator.qdot[9]", 208),
+    local("estimator.qdot[10]", 209),
+    local("estimator.qdot[11]", 210),
+    local("estimator.qdot[12]", 211),
+];
+
+/// What initialisation builds.
+#[derive(Clone, Debug)]
+struct Run {
+    model: ModalModel,
+    inverter: Inverter,
+    /// Time of the last strain sample the inverter consumed [s].
+    last_sample_time: f64,
+    /// The FMU's communication time [s].
+    time: f64,
+    /// Preallocated copy of the inverter state, to undo a failed step.
+    backup: Vec<f64>,
+}
+
+/// The FMU's variables and, once initialised, its estimator.
+#[derive(Clone, Debug)]
+pub struct ForceSensorFmu {
+    beam: Beam,
+    h: f64,
+    c: f64,
+    modes: i32,
+    alpha: f64,
+    strain: f64,
+    force: f64,
+    force_quasi_static: f64,
+    sigma_min: f64,
+    minimum_phase: bool,
+    first_natural_frequency: f64,
+    run: Option<Run>,
+}
+
+/// Relative tolerance for "the same communication point".
+const TIME_MATCH: f64 = 1e-9;
+
+fn same_time(a: f64, b: f64, scale: f64) -> bool {
+    (a - b).abs() <= TIME_MATCH * scale.max(a.abs()).max(f64::MIN_POSITIVE)
+}
+
+impl ForceSensorFmu {
+    /// The validated model, named by FMI variables.
+    fn build_model(&self) -> Result<ModalModel, String> {
+        let e = |e: Error| e.to_string();
+        self.beam
+            .validate_named([
+                "beam.length",
+                "beam.EI",
+                "beam.massPerLength",
+                "beam.damping",
+            ])
+            .map_err(e)?;
+        Bound::open(0.0, self.beam.length)
+            .check(
+                "gauge.position",
+                self.h,
+                "m (the open interval (0, beam.length))",
+            )
+            .map_err(e)?;
+        Bound::POSITIVE
+            .check("gauge.strainPerCurvature", self.c, "m")
+            .map_err(e)?;
+        let n = check_count("modes", self.modes as i64, 1, MAX_FMU_MODES).map_err(e)?;
+        ALPHA.check("alpha", self.alpha, "").map_err(e)?;
+        ModalModel::new(&self.beam, self.h, self.c, n).map_err(e)
+    }
+}
+
+impl Model for ForceSensorFmu {
+    const MODEL_IDENTIFIER: &'static str = "DynamicForceSensor";
+    const GUID: &'static str = "{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+
+    fn variables() -> &'static [Variable] {
+        &VARIABLES
+    }
+
+    fn new() -> ForceSensorFmu {
+        let p = beam::steel();
+        ForceSensorFmu {
+            beam: p.beam,
+            h: p.gauge_position,
+            c: p.strain_per_curvature,
+            modes: 3,
+            alpha: 0.5,
+            strain: 0.0,
+            force: 0.0,
+            force_quasi_static: 0.0,
+            sigma_min: 0.0,
+            minimum_phase: false,
+            first_natural_frequency: 0.0,
+            run: None,
+        }
+    }
+
+    fn get_real(&self, r: u32) -> f64 {
+        let modal = |k: u32, velocity: bool| {
+            self.run.as_ref().map_or(0.0, |run| {
+                let n = run.model.modes() as u32;
+                if k < n {
+                    run.inverter.state()[(k + if velocity { n } else { 0 }) as usize]
+                } else {
+                    0.0
+                }
+            })
+        };
+        match r {
+            vr::BEAM_LENGTH => self.beam.length,
+            vr::BEAM_EI => self.beam.ei,
+            vr::BEAM_MASS_PER_LENGTH => self.beam.mass_per_length,
+            vr::BEAM_DAMPING => self.beam.damping,
+            vr::GAUGE_POSITION => self.h,
+            vr::GAUGE_STRAIN_PER_CURVATURE => self.c,
+            vr::ALPHA => self.alpha,
+            vr::STRAIN => self.strain,
+            vr::FORCE => self.force,
+            vr::FORCE_QUASI_STATIC => self.force_quasi_static,
+            vr::SIGMA_MIN => self.sigma_min,
+            vr::FIRST_NATURAL_FREQUENCY => self.first_natural_frequency,
+            r if (vr::Q..vr::Q + 12).contains(&r) => modal(r - vr::Q, false),
+            r if (vr::QDOT..vr::QDOT + 12).contains(&r) => modal(r - vr::QDOT, true),
+            _ => 0.0,
+        }
+    }
+
+    fn get_integer(&self, _vr: u32) -> i32 {
+        self.modes
+    }
+
+    fn get_boolean(&self, _vr: u32) -> bool {
+        self.minimum_phase
+    }
+
+    fn set_real(&mut self, r: u32, v: f64, during_steps: bool) -> Result<(), String> {
+        match r {
+            vr::BEAM_LENGTH => self.beam.length = v,
+            vr::BEAM_EI => self.beam.ei = v,
+            vr::BEAM_MASS_PER_LENGTH => self.beam.mass_per_length = v,
+            vr::BEAM_DAMPING => self.beam.damping = v,
+            vr::GAUGE_POSITION => self.h = v,
+            vr::GAUGE_STRAIN_PER_CURVATURE => self.c = v,
+            vr::ALPHA => {
+                // While stepping it takes effect at once, so it is checked at once.
+                if during_steps {
+                    ALPHA.check("alpha", v, "").map_err(|e| e.to_string())?;
+                }
+                self.alpha = v;
+            }
+            // Non-finite strain is accepted here and handled by fmi2DoStep.
+            vr::STRAIN => self.strain = v,
+            _ => return Err(format!("value reference {r} is not settable")),
+        }
+        Ok(())
+    }
+
+    fn set_integer(&mut self, _vr: u32, v: i32, _during_steps: bool) -> Result<(), String> {
+        self.modes = v;
+        Ok(())
+    }
+
+    fn set_boolean(&mut self, r: u32, _v: bool, _during_steps: bool) -> Result<(), String> {
+        Err(format!("value reference {r} is not settable"))
+    }
+
+    fn exit_initialization(&mut self, start_time: f64, log: &Log) -> Result<(), String> {
+        let model = self.build_model()?;
+        if !self.strain.is_finite() {
+            return Err(format!(
+                "strain = {} at initialisation is not finite; the estimator starts from the \
+                 static equilibrium of the first strain sample, which must be a number",
+                self.strain
+            ));
+        }
+        require_minimum_phase(&model).map_err(|e| match e {
+            Error::NotMinimumPhase {
+                h,
+                modes,
+                max_zero_real,
+                admissible,
+            } => format!(
+                "gauge.position = {h} m is not minimum phase for modes = {modes}: a transmission \
+                 zero has real part {max_zero_real:.6e} rad/s >= 0, so the inverse would diverge. \
+                 Admissible gauge.position for modes = {modes}: {}; or lower modes",
+                format_intervals(&admissible)
+            ),
+            other => other.to_string(),
+        })?;
+        self.sigma_min = sigma_min(&model).map_err(|e| e.to_string())?;
+        self.minimum_phase = true;
+        self.first_natural_frequency =
+            self.beam.natural_frequency(1) / (2.0 * std::f64::consts::PI);
+        let mut inverter =
+            Inverter::new(&model, DEFAULT_STEP, self.alpha).map_err(|e| e.to_string())?;
+        self.force = inverter.start(self.strain).force;
+        self.force_quasi_static = quasi_static_force(&model, self.strain);
+        let backup = inverter.state().to_vec();
+        log.event(&format!(
+            "initialised: N = {}, h = {} m, sigma_min = {:.6e}, f1 = {:.3} Hz, force(t0) = {} N",
+            model.modes(),
+            self.h,
+            self.sigma_min,
+            self.first_natural_frequency,
+            self.force
+        ));
+        self.run = Some(Run {
+            model,
+            inverter,
+            last_sample_time: start_time,
+            time: start_time,
+            backup,
+        });
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, log: &Log) -> StepOutcome {
+        let run = self.run.as_mut().ok_or("the FMU is not initialised")?;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!(
+                "communicationStepSize = {h} s must be positive and finite"
+            ));
+        }
+        if !t.is_finite() || !same_time(t, run.time, h) {
+            return Err(format!(
+                "currentCommunicationPoint = {t} s, but the FMU is at {} s: steps must follow \
+                 each other without gaps (or restore a saved FMU state first)",
+                run.time
+            ));
+        }
+        let y = self.strain;
+        if !y.is_finite() {
+            log.log(
+                Status::Warning,
+                &format!(
+                    "fmi2DoStep: strain = {y} at t = {t} s is not finite; the force estimate is \
+                     held and the estimator resumes with the next finite sample"
+                ),
+            );
+            run.time = t + h;
+            return Ok(Status::Warning);
+        }
+        let estimate = if same_time(t, run.last_sample_time, h) {
+            // The sample at t0 was taken at initialisation; take it again in case the
+            // master set a new value since.
+            run.inverter.start(y)
+        } else {
+            let tau = t - run.last_sample_time;
+            run.inverter
+                .configure(tau, self.alpha)
+                .map_err(|e| e.to_string())?;
+            run.backup.copy_from_slice(run.inverter.state());
+            let history = run.inverter.history();
+            let e = run.inverter.step(y);
+            if !e.force.is_finite() {
+                run.inverter.restore(&run.backup, history.0, history.1);
+                return Err(format!(
+                    "the force estimate at t = {t} s became non-finite from strain = {y}; the \
+                     state is left as before this step"
+                ));
+            }
+            e
+        };
+        self.force = estimate.force;
+        self.force_quasi_static = quasi_static_force(&run.model, y);
+        run.last_sample_time = t;
+        run.time = t + h;
+        Ok(Status::Ok)
+    }
+
+    fn last_successful_time(&self) -> f64 {
+        self.run.as_ref().map_or(0.0, |r| r.time)
+    }
+
+    fn serialize(&self, out: &mut Vec<u8>) {
+        let mut put = |v: f64| out.extend_from_slice(&v.to_le_bytes());
+        for v in [
+            self.beam.length,
+            self.beam.ei,
+            self.beam.mass_per_length,
+            self.beam.damping,
+            self.h,
+            self.c,
+            self.modes as f64,
+            self.alpha,
+            self.strain,
+            self.force,
+            self.force_quasi_static,
+            self.sigma_min,
+            self.minimum_phase as u8 as f64,
+            self.first_natural_frequency,
+        ] {
+            put(v);
+        }
+        match &self.run {
+            None => put(0.0),
+            Some(run) => {
+                put(1.0);
+                put(run.last_sample_time);
+                put(run.time);
+                let (keys, active, evict) = run.inverter.cache_layout();
+                put(keys.len() as f64);
+                for (tau, alpha) in keys {
+                    put(tau);
+                    put(alpha);
+                }
+                put(active as f64);
+                put(evict as f64);
+                let (y_prev, sample) = run.inverter.history();
+                put(y_prev);
+                put(sample.map_or(-1.0, |s| s as f64));
+                for w in run.inverter.state() {
+                    put(*w);
+                }
+            }
+        }
+    }
+
+    fn deserialize(bytes: &[u8]) -> Result<ForceSensorFmu, String> {
+        let mut at = 0usize;
+        let mut get = || -> Result<f64, String> {
+            let b = bytes.get(at..at + 8).ok_or("truncated")?;
+            at += 8;
+            Ok(f64::from_le_bytes(b.try_into().expect("8 bytes")))
+        };
+        let mut m = ForceSensorFmu::new();
+        m.beam.length = get()?;
+        m.beam.ei = get()?;
+        m.beam.mass_per_length = get()?;
+        m.beam.damping = get()?;
+        m.h = get()?;
+        m.c = get()?;
+        m.modes = get()? as i32;
+        m.alpha = get()?;
+        m.strain = get()?;
+        m.force = get()?;
+        m.force_quasi_static = get()?;
+        m.sigma_min = get()?;
+        m.minimum_phase = get()? != 0.0;
+        m.first_natural_frequency = get()?;
+        if get()? != 0.0 {
+            let model = m.build_model()?;
+            let last_sample_time = get()?;
+            let time = get()?;
+            let nkeys = get()? as usize;
+            if nkeys == 0 || nkeys > crate::inverter::CACHE_SLOTS {
+                return Err("bad cache size".into());
+            }
+            let mut keys = Vec::with_capacity(nkeys);
+            for _ in 0..nkeys {
+                keys.push((get()?, get()?));
+            }
+            let active = get()? as usize;
+            let evict = get()? as usize;
+            let y_prev = get()?;
+            let sample = get()?;
+            let mut inverter =
+                Inverter::with_cache(&model, &keys, active, evict).map_err(|e| e.to_string())?;
+            let mut w = vec![0.0; 2 * model.modes() + 1];
+            for x in w.iter_mut() {
+                *x = get()?;
+            }
+            inverter.restore(&w, y_prev, (sample >= 0.0).then_some(sample as u64));
+            m.run = Some(Run {
+                model,
+                inverter,
+                last_sample_time,
+                time,
+                backup: w,
+            });
+        }
+        if at != bytes.len() {
+            return Err(format!("{} trailing bytes", bytes.len() - at));
+        }
+        Ok(m)
+    }
+}
