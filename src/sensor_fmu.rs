@@ -293,7 +293,17 @@ impl Model for ForceSensorFmu {
         self.minimum_phase
     }
 
-    fn set_real(&mut self, r: u32, v: f64, during_steps: bool) -> Result<(), String> {
+    fn check_real(&self, r: u32, v: f64, during_steps: bool) -> Result<(), String> {
+        // While stepping alpha takes effect at once, so it is checked at once; the fixed
+        // parameters are checked together at ExitInitializationMode; a non-finite strain
+        // is accepted here and handled by fmi2DoStep.
+        if r == vr::ALPHA && during_steps {
+            ALPHA.check("alpha", v, "").map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+
+    fn set_real(&mut self, r: u32, v: f64) {
         match r {
             vr::BEAM_LENGTH => self.beam.length = v,
             vr::BEAM_EI => self.beam.ei = v,
@@ -301,28 +311,17 @@ impl Model for ForceSensorFmu {
             vr::BEAM_DAMPING => self.beam.damping = v,
             vr::GAUGE_POSITION => self.h = v,
             vr::GAUGE_STRAIN_PER_CURVATURE => self.c = v,
-            vr::ALPHA => {
-                // While stepping it takes effect at once, so it is checked at once.
-                if during_steps {
-                    ALPHA.check("alpha", v, "").map_err(|e| e.to_string())?;
-                }
-                self.alpha = v;
-            }
-            // Non-finite strain is accepted here and handled by fmi2DoStep.
+            vr::ALPHA => self.alpha = v,
             vr::STRAIN => self.strain = v,
-            _ => return Err(format!("value reference {r} is not settable")),
+            _ => {}
         }
-        Ok(())
     }
 
-    fn set_integer(&mut self, _vr: u32, v: i32, _during_steps: bool) -> Result<(), String> {
+    fn set_integer(&mut self, _vr: u32, v: i32) {
         self.modes = v;
-        Ok(())
     }
 
-    fn set_boolean(&mut self, r: u32, _v: bool, _during_steps: bool) -> Result<(), String> {
-        Err(format!("value reference {r} is not settable"))
-    }
+    fn set_boolean(&mut self, _vr: u32, _v: bool) {}
 
     fn exit_initialization(&mut self, start_time: f64, log: &Log) -> Result<(), String> {
         let model = self.build_model()?;

@@ -235,7 +235,7 @@ getter!(
 );
 
 macro_rules! setter {
-    ($fname:ident, $name:literal, $ty:ty, $kind:expr, $write:expr) => {
+    ($fname:ident, $name:literal, $ty:ty, $kind:expr, $check:expr, $write:expr) => {
         /// # Safety
         /// `vr` and `value` hold `nvr` elements (or are NULL with nvr = 0).
         #[unsafe(no_mangle)]
@@ -251,7 +251,7 @@ macro_rules! setter {
                 else {
                     return null_arg(inst, $name, "vr[] or value[]");
                 };
-                inst.set($name, $kind, vrs, vals, $write)
+                inst.set($name, $kind, vrs, vals, $check, $write)
             })
         }
     };
@@ -262,21 +262,24 @@ setter!(
     "fmi2SetReal",
     Real,
     Kind::Real,
-    |m: &mut Hosted, vr, v, s| m.set_real(vr, v, s)
+    |m: &Hosted, vr, v, s| m.check_real(vr, v, s),
+    |m: &mut Hosted, vr, v| m.set_real(vr, v)
 );
 setter!(
     fmi2SetInteger,
     "fmi2SetInteger",
     Integer,
     Kind::Integer,
-    |m: &mut Hosted, vr, v, s| m.set_integer(vr, v, s)
+    |m: &Hosted, vr, v, s| m.check_integer(vr, v, s),
+    |m: &mut Hosted, vr, v| m.set_integer(vr, v)
 );
 setter!(
     fmi2SetBoolean,
     "fmi2SetBoolean",
     Boolean,
     Kind::Boolean,
-    |m: &mut Hosted, vr, v: Boolean, s| m.set_boolean(vr, v != 0, s)
+    |m: &Hosted, vr, v: Boolean, s| m.check_boolean(vr, v != 0, s),
+    |m: &mut Hosted, vr, v: Boolean| m.set_boolean(vr, v != 0)
 );
 
 /// # Safety

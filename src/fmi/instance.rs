@@ -341,13 +341,14 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetReal / fmi2SetInteger / fmi2SetBoolean. All values are checked before
     /// any is applied, so a rejected call changes nothing.
-    pub fn set<T: Copy + std::fmt::Debug>(
+    pub fn set<T: Copy>(
         &mut self,
         function: &str,
         kind: Kind,
         vrs: &[u32],
         values: &[T],
-        write: impl Fn(&mut M, u32, T, bool) -> Result<(), String>,
+        check: impl Fn(&M, u32, T, bool) -> Result<(), String>,
+        write: impl Fn(&mut M, u32, T),
     ) -> Status {
         if let Err(s) = self.check_state(function, state::SETTERS) {
             return s;
@@ -371,13 +372,14 @@ impl<M: Model> Instance<M> {
                 return self.fail(function, &msg);
             }
         }
-        let mut trial = self.model.clone();
         for (vr, value) in vrs.iter().zip(values) {
-            if let Err(m) = write(&mut trial, *vr, *value, during_steps) {
+            if let Err(m) = check(&self.model, *vr, *value, during_steps) {
                 return self.fail(function, &m);
             }
         }
-        self.model = trial;
+        for (vr, value) in vrs.iter().zip(values) {
+            write(&mut self.model, *vr, *value);
+        }
         Status::Ok
     }
 

@@ -104,12 +104,25 @@ pub trait Model: Clone + Sized {
     fn get_integer(&self, vr: u32) -> i32;
     /// Value of a Boolean variable.
     fn get_boolean(&self, vr: u32) -> bool;
-    /// Sets a Real; `during_steps` tells whether the instance is past initialisation.
-    fn set_real(&mut self, vr: u32, value: f64, during_steps: bool) -> Result<(), String>;
-    /// Sets an Integer.
-    fn set_integer(&mut self, vr: u32, value: i32, during_steps: bool) -> Result<(), String>;
-    /// Sets a Boolean.
-    fn set_boolean(&mut self, vr: u32, value: bool, during_steps: bool) -> Result<(), String>;
+    /// Checks a Real before it is set; `during_steps` tells whether the instance is past
+    /// initialisation. The glue checks every value of a call before applying any.
+    fn check_real(&self, _vr: u32, _value: f64, _during_steps: bool) -> Result<(), String> {
+        Ok(())
+    }
+    /// Checks an Integer before it is set.
+    fn check_integer(&self, _vr: u32, _value: i32, _during_steps: bool) -> Result<(), String> {
+        Ok(())
+    }
+    /// Checks a Boolean before it is set.
+    fn check_boolean(&self, _vr: u32, _value: bool, _during_steps: bool) -> Result<(), String> {
+        Ok(())
+    }
+    /// Sets a checked Real.
+    fn set_real(&mut self, vr: u32, value: f64);
+    /// Sets a checked Integer.
+    fn set_integer(&mut self, vr: u32, value: i32);
+    /// Sets a checked Boolean.
+    fn set_boolean(&mut self, vr: u32, value: bool);
 
     /// Validates the parameters and computes what initialisation yields. On error the
     /// message names the variable, its value and the valid range.

@@ -1,0 +1,192 @@
+//! `modelDescription/modelDescription.xml` is the source of truth: the Rust variable
+//! table, the start values, the GUID and the log categories must agree with it.
+
+use dynfts::fmi::{Causality, Kind, LOG_CATEGORIES, Model, Variability};
+use dynfts::sensor_fmu::ForceSensorFmu;
+use quick_xml::Reader;
+use quick_xml::events::Event;
+use std::collections::HashMap;
+
+#[derive(Debug, Default, Clone)]
+struct XmlVar {
+    name: String,
+    vr: u32,
+    causality: String,
+    variability: String,
+    kind: String,
+    start: Option<String>,
+}
+
+struct Description {
+    root: HashMap<String, String>,
+    cosim: HashMap<String, String>,
+    vars: Vec<XmlVar>,
+    categories: Vec<String>,
+    outputs: Vec<usize>,
+    initial_unknowns: Vec<usize>,
+}
+
+fn attrs(e: &quick_xml::events::BytesStart) -> HashMap<String, String> {
+    e.attributes()
+        .map(|a| {
+            let a = a.unwrap();
+            (
+                String::from_utf8(a.key.as_ref().to_vec()).unwrap(),
+                a.unescape_value().unwrap().into_owned(),
+            )
+        })
+        .collect()
+}
+
+fn parse() -> Description {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/modelDescription/modelDescription.xml"
+    ))
+    .unwrap();
+    let mut r = Reader::from_str(&text);
+    let mut d = Description {
+        root: HashMap::new(),
+        cosim: HashMap::new(),
+        vars: Vec::new(),
+        categories: Vec::new(),
+        outputs: Vec::new(),
+        initial_unknowns: Vec::new(),
+    };
+    let mut section = String::new();
+    loop {
+        match r.read_event().unwrap() {
+            Event::Start(e) | Event::Empty(e) => {
+                let name = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
+                let a = attrs(&e);
+                match name.as_str() {
+                    "fmiModelDescription" => d.root = a,
+                    "CoSimulation" => d.cosim = a,
+                    "Category" => d.categories.push(a["name"].clone()),
+                    "ScalarVariable" => d.vars.push(XmlVar {
+                        name: a["name"].clone(),
+                        vr: a["valueReference"].parse().unwrap(),
+                        causality: a.get("causality").cloned().unwrap_or_default(),
+                        variability: a.get("variability").cloned().unwrap_or_default(),
+                        ..XmlVar::default()
+                    }),
+                    "Real" | "Integer" | "Boolean" => {
+                        let v = d.vars.last_mut().unwrap();
+                        v.kind = name.clone();
+                        v.start = a.get("start").cloned();
+                    }
+                    "Outputs" | "InitialUnknowns" => section = name,
+                    "Unknown" => {
+                        let i = a["index"].parse().unwrap();
+                        if section == "Outputs" {
+                            d.outputs.push(i)
+                        } else {
+                            d.initial_unknowns.push(i)
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    d
+}
+
+#[test]
+fn every_variable_agrees_with_the_rust_table() {
+    let d = parse();
+    let table = ForceSensorFmu::variables();
+    assert_eq!(d.vars.len(), table.len(), "variable count");
+    for (x, v) in d.vars.iter().zip(table) {
+        assert_eq!(x.name, v.name);
+        assert_eq!(x.vr, v.vr, "{}", v.name);
+        let kind = match v.kind {
+            Kind::Real => "Real",
+            Kind::Integer => "Integer",
+            Kind::Boolean => "Boolean",
+        };
+        assert_eq!(x.kind, kind, "{}", v.name);
+        let causality = match v.causality {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+        };
+        assert_eq!(x.causality, causality, "{}", v.name);
+        let variability = match v.variability {
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Continuous => "continuous",
+        };
+        assert_eq!(x.variability, variability, "{}", v.name);
+    }
+}
+
+#[test]
+fn start_values_are_the_models_start_values() {
+    let d = parse();
+    let m = ForceSensorFmu::new();
+    for (x, v) in d.vars.iter().zip(ForceSensorFmu::variables()) {
+        let Some(start) = &x.start else {
+            assert!(
+                matches!(
+                    v.causality,
+                    Causality::Output | Causality::CalculatedParameter | Causality::Local
+                ),
+                "{} needs a start value",
+                v.name
+            );
+            continue;
+        };
+        match v.kind {
+            Kind::Real => assert_eq!(
+                start.parse::<f64>().unwrap(),
+                m.get_real(v.vr),
+                "{}",
+                v.name
+            ),
+            Kind::Integer => assert_eq!(
+                start.parse::<i32>().unwrap(),
+                m.get_integer(v.vr),
+                "{}",
+                v.name
+            ),
+            Kind::Boolean => assert_eq!(start == "true", m.get_boolean(v.vr), "{}", v.name),
+        }
+    }
+}
+
+#[test]
+fn identity_capabilities_and_structure_match() {
+    let d = parse();
+    assert_eq!(d.root["guid"], ForceSensorFmu::GUID);
+    assert_eq!(d.root["modelName"], ForceSensorFmu::MODEL_IDENTIFIER);
+    assert_eq!(d.cosim["modelIdentifier"], ForceSensorFmu::MODEL_IDENTIFIER);
+    for cap in [
+        "canHandleVariableCommunicationStepSize",
+        "canGetAndSetFMUstate",
+        "canSerializeFMUstate",
+        "canNotUseMemoryManagementFunctions",
+    ] {
+        assert_eq!(d.cosim[cap], "true", "{cap}");
+    }
+    assert_eq!(d.categories, LOG_CATEGORIES);
+    // ModelStructure indices are 1-based positions in ModelVariables.
+    let index_of = |name: &str| d.vars.iter().position(|v| v.name == name).unwrap() + 1;
+    assert_eq!(
+        d.outputs,
+        vec![index_of("force"), index_of("forceQuasiStatic")]
+    );
+    let mut expected: Vec<usize> = d
+        .vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == "output" || v.causality == "calculatedParameter")
+        .map(|(i, _)| i + 1)
+        .collect();
+    expected.sort();
+    assert_eq!(d.initial_unknowns, expected);
+}
