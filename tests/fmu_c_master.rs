@@ -594,3 +594,22 @@ fn an_induced_panic_is_an_error_and_the_host_lives() {
     assert_eq!(inst.reset(), OK);
     assert_eq!(inst.init(0.0, 1e-4), OK);
 }
+
+#[test]
+fn the_binary_exports_the_34_fmi_functions_and_nothing_else() {
+    let so = packaged_so();
+    let out = std::process::Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(&so)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let mut exported: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().nth(2).map(str::to_string))
+        .collect();
+    exported.sort();
+    let mut expected: Vec<String> = SYMBOLS.iter().map(|s| s.to_string()).collect();
+    expected.sort();
+    assert_eq!(exported, expected);
+}

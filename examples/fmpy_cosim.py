@@ -1,0 +1,41 @@
+"""Drive the DynamicForceSensor FMU in fmpy with a simulated hammer strain record.
+
+    cargo run --release -p fmu_build                      # builds target/fmu/DynamicForceSensor.fmu
+    .venv/bin/python examples/fmpy_cosim.py               # (the venv that scripts/test creates)
+
+The strain comes from `dynfts simulate` (an 8-mode plant of the steel beam at 2 kHz with
+12-bit A/D). fmpy sets `strain` at the start of each step; after the step `force` is the
+estimate for that sample, so the FMU's output at t_(j+1) is compared with the true force at t_j.
+"""
+import os
+import subprocess
+import tempfile
+
+import fmpy
+import numpy as np
+
+root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+fmu = os.path.join(root, "target/fmu/DynamicForceSensor.fmu")
+dynfts = os.path.join(root, "target/release/dynfts")
+
+with tempfile.TemporaryDirectory() as tmp:
+    csv = os.path.join(tmp, "rig.csv")
+    subprocess.run([dynfts, "simulate", "--scenario", "hammer", "--plant-modes", "8", "--adc-bits", "12",
+                    "--amplitude", "10", "--duration", "0.1", "--csv", csv], check=True, capture_output=True)
+    rig = np.genfromtxt(csv, delimiter=",", names=True)
+
+t, strain, true_force = rig["time"], rig["strain"], rig["force"]
+signal = np.array(list(zip(t, strain)), dtype=[("time", np.float64), ("strain", np.float64)])
+result = fmpy.simulate_fmu(fmu, start_time=0.0, stop_time=t[-1], step_size=t[1] - t[0], input=signal,
+                           output=["force", "forceQuasiStatic", "design.sigmaMin", "design.firstNaturalFrequency"])
+
+# One-step delay: result row j + 1 is the estimate for sample j.
+estimate = result["force"][1:]
+quasi = result["forceQuasiStatic"][1:]
+truth = true_force[:-1]
+impulse = lambda f: np.trapezoid(f, dx=t[1] - t[0])
+print(f"first natural frequency {result['design.firstNaturalFrequency'][0]:.1f} Hz, "
+      f"sigma_min(M(h)) {result['design.sigmaMin'][0]:.4g}")
+print(f"peak force: true {truth.max():.3f} N, dynamic {estimate.max():.3f} N, quasi-static {quasi.max():.3f} N")
+print(f"impulse:    true {impulse(truth):.5f} N s, dynamic {impulse(estimate):.5f} N s, "
+      f"quasi-static {impulse(quasi):.5f} N s")

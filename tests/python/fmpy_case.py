@@ -1,0 +1,48 @@
+"""One fmpy case per process (fmpy was seen to crash when a failed instantiation and a
+later run shared a process). Usage:
+
+    python fmpy_case.py simulate FMU STRAIN_CSV OUT_CSV [name=value ...]
+    python fmpy_case.py expect-error FMU [name=value ...]
+"""
+import sys
+
+import fmpy
+import numpy as np
+
+
+def start_values(args):
+    out = {}
+    for a in args:
+        name, value = a.split("=", 1)
+        out[name] = int(value) if name == "modes" else float(value)
+    return out
+
+
+def simulate(fmu, strain_csv, out_csv, *rest):
+    rec = np.genfromtxt(strain_csv, delimiter=",", names=True)
+    t, y = rec["time"], rec["strain"]
+    inputs = np.array(list(zip(t, y)), dtype=[("time", np.float64), ("strain", np.float64)])
+    res = fmpy.simulate_fmu(
+        fmu,
+        start_time=t[0],
+        stop_time=t[-1],
+        step_size=t[1] - t[0],
+        input=inputs,
+        start_values=start_values(rest),
+        output=["force", "forceQuasiStatic", "estimator.q[1]"],
+    )
+    np.savetxt(out_csv, np.column_stack([res["time"], res["force"], res["forceQuasiStatic"]]),
+               delimiter=",", header="time,force,force_quasi_static", comments="", fmt="%.17g")
+
+
+def expect_error(fmu, *rest):
+    try:
+        fmpy.simulate_fmu(fmu, stop_time=0.01, start_values=start_values(rest))
+    except Exception as e:  # fmpy raises FMICallException on fmi2Error
+        print("raised:", e)
+        return
+    sys.exit("the FMU accepted the invalid start values")
+
+
+if __name__ == "__main__":
+    {"simulate": simulate, "expect-error": expect_error}[sys.argv[1]](*sys.argv[2:])
