@@ -613,3 +613,60 @@ fn the_binary_exports_the_34_fmi_functions_and_nothing_else() {
     expected.sort();
     assert_eq!(exported, expected);
 }
+
+#[test]
+fn every_resource_uri_form_is_accepted() {
+    let lib = fmu();
+    let g = CString::new(GUID).unwrap();
+    for uri in [
+        Some("file:///tmp/some%20dir/resources"),
+        Some("file:/tmp/resources/"),
+        Some("file://localhost/tmp/resources"),
+        Some("/not/even/a/uri"),
+        None,
+    ] {
+        let mut sink = Sink::new();
+        let cb = lib.callbacks(&mut sink);
+        let u = uri.map(|u| CString::new(u).unwrap());
+        let p = u.as_ref().map_or(std::ptr::null(), |u| u.as_ptr());
+        let c = unsafe { (lib.f.fmi2Instantiate)(c"uri".as_ptr(), 1, g.as_ptr(), p, &cb, 0, 0) };
+        assert!(!c.is_null(), "{uri:?}: {}", sink.text());
+        unsafe { (lib.f.fmi2FreeInstance)(c) };
+    }
+}
+
+#[test]
+fn the_archive_is_reproducible_with_sorted_entries_and_fixed_times() {
+    packaged_so();
+    let fmu =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu/DynamicForceSensor.fmu");
+    let first = std::fs::read(&fmu).unwrap();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = std::process::Command::new(cargo)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["run", "--quiet", "--release", "-p", "fmu_build"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert_eq!(
+        std::fs::read(&fmu).unwrap(),
+        first,
+        "a rebuild changed the archive"
+    );
+    let mut zip = zip::ZipArchive::new(std::io::Cursor::new(first)).unwrap();
+    let names: Vec<String> = (0..zip.len())
+        .map(|i| zip.by_index(i).unwrap().name().to_string())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "binaries/linux64/DynamicForceSensor.so",
+            "documentation/index.html",
+            "modelDescription.xml"
+        ]
+    );
+    for i in 0..zip.len() {
+        let t = zip.by_index(i).unwrap().last_modified().unwrap();
+        assert_eq!((t.year(), t.month(), t.day()), (1980, 1, 1));
+    }
+}
