@@ -7,7 +7,7 @@
 use dynfts::beam;
 use dynfts::design::DesignSetup;
 use dynfts::error::format_intervals;
-use dynfts::plot::{self, Panel, Series};
+use dynfts::plot;
 
 fn main() -> dynfts::Result<()> {
     let out = std::path::Path::new("target/paper");
@@ -37,38 +37,8 @@ fn main() -> dynfts::Result<()> {
         let first = sweep[0].sigma_min;
         let last = sweep[sweep.len() - 1].sigma_min;
         println!("  sigma_min clamp -> tip  paper: falls to 0 ours: {first:.3} -> {last:.2e}");
-        let panels = [
-            Panel {
-                title: format!("Fig. {}: sigma_min(M(h)), N = {n}, unit beam", &fig[3..]),
-                xlabel: "h / L".into(),
-                ylabel: "sigma_min".into(),
-                series: vec![Series {
-                    name: "sigma_min".into(),
-                    x: sweep.iter().map(|q| q.h).collect(),
-                    y: sweep.iter().map(|q| q.sigma_min).collect(),
-                }],
-                shade: iv.clone(),
-                markers: opt
-                    .map(|o| (o.h, format!("h* = {:.3}", o.h)))
-                    .into_iter()
-                    .collect(),
-            },
-            Panel {
-                title: "sign of max Re(z_i(G)) (-1: admissible)".into(),
-                xlabel: "h / L".into(),
-                ylabel: "sign".into(),
-                series: vec![Series {
-                    name: "sign".into(),
-                    x: sweep.iter().map(|q| q.h).collect(),
-                    y: sweep
-                        .iter()
-                        .map(|q| if q.admissible { -1.0 } else { 1.0 })
-                        .collect(),
-                }],
-                shade: iv,
-                markers: Vec::new(),
-            },
-        ];
+        let title = format!("Fig. {}: sigma_min(M(h)), N = {n}, unit beam", &fig[3..]);
+        let panels = plot::design_figure(&title, &sweep, &iv, opt.map(|o| o.h));
         let path = out.join(format!("{fig}.svg"));
         std::fs::write(&path, plot::render(&panels))
             .map_err(|e| dynfts::Error::Io(e.to_string()))?;

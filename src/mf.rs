@@ -7,21 +7,8 @@
 //! then a top-down pass that drops zero components. Only the truncation to `K`
 //! components rounds.
 
-use crate::dd::Dd;
+use crate::dd::{Dd, two_prod, two_sum};
 use std::ops::{Add, Div, Mul, Neg, Sub};
-
-#[inline]
-fn two_sum(a: f64, b: f64) -> (f64, f64) {
-    let s = a + b;
-    let bb = s - a;
-    (s, (a - (s - bb)) + (b - bb))
-}
-
-#[inline]
-fn two_prod(a: f64, b: f64) -> (f64, f64) {
-    let p = a * b;
-    (p, a.mul_add(b, -p))
-}
 
 /// A K-component expansion.
 #[derive(Clone, Copy, Debug, PartialEq)]

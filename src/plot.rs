@@ -199,3 +199,46 @@ fn fmt_tick(t: f64) -> String {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     }
 }
+
+/// The seed's Figs. 2/3: sigma_min(M(h)) with the admissible intervals shaded and h*
+/// marked, over the sign of the largest zero real part (-1 admissible, +1 not).
+pub fn design_figure(
+    title: &str,
+    sweep: &[crate::design::DesignPoint],
+    intervals: &[(f64, f64)],
+    h_opt: Option<f64>,
+) -> Vec<Panel> {
+    let h: Vec<f64> = sweep.iter().map(|p| p.h).collect();
+    vec![
+        Panel {
+            title: title.to_string(),
+            xlabel: "gauge position h [m]".into(),
+            ylabel: "sigma_min".into(),
+            series: vec![Series {
+                name: "sigma_min".into(),
+                x: h.clone(),
+                y: sweep.iter().map(|p| p.sigma_min).collect(),
+            }],
+            shade: intervals.to_vec(),
+            markers: h_opt
+                .map(|h| (h, format!("h* = {h:.4} m")))
+                .into_iter()
+                .collect(),
+        },
+        Panel {
+            title: "sign of the largest real part of the zeros of G(s) (-1: admissible)".into(),
+            xlabel: "gauge position h [m]".into(),
+            ylabel: "sign max Re(z)".into(),
+            series: vec![Series {
+                name: "sign".into(),
+                x: h,
+                y: sweep
+                    .iter()
+                    .map(|p| if p.admissible { -1.0 } else { 1.0 })
+                    .collect(),
+            }],
+            shade: intervals.to_vec(),
+            markers: Vec::new(),
+        },
+    ]
+}

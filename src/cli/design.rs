@@ -4,7 +4,7 @@ use super::{ModelArgs, write_text};
 use clap::Args;
 use dynfts::design::{DesignPoint, DesignSetup, MAX_DESIGN_MODES, check_tolerance};
 use dynfts::error::{Bound, Result, format_intervals};
-use dynfts::plot::{self, Panel, Series};
+use dynfts::plot;
 
 #[derive(Args, Debug)]
 pub struct DesignArgs {
@@ -111,40 +111,12 @@ pub fn run(a: &DesignArgs) -> Result<()> {
         }
     }
     if let Some(path) = &a.plot {
-        let panel = Panel {
-            title: format!(
-                "sigma_min(M(h)), N = {} ({} beam); shaded: minimum phase",
-                s.modes, s.preset.name
-            ),
-            xlabel: "gauge position h [m]".into(),
-            ylabel: "log10 sigma_min".into(),
-            series: vec![Series {
-                name: "sigma_min".into(),
-                x: sweep.iter().map(|p| p.h).collect(),
-                y: sweep.iter().map(|p| p.sigma_min.log10()).collect(),
-            }],
-            shade: intervals.clone(),
-            markers: opt
-                .map(|p| (p.h, format!("h* = {:.3} m", p.h)))
-                .into_iter()
-                .collect(),
-        };
-        let sign = Panel {
-            title: "sign of the largest real part of the zeros of G(s)".into(),
-            xlabel: "gauge position h [m]".into(),
-            ylabel: "sign max Re(z)".into(),
-            series: vec![Series {
-                name: "sign".into(),
-                x: sweep.iter().map(|p| p.h).collect(),
-                y: sweep
-                    .iter()
-                    .map(|p| if p.admissible { -1.0 } else { 1.0 })
-                    .collect(),
-            }],
-            shade: intervals,
-            markers: Vec::new(),
-        };
-        write_text(path, &plot::render(&[panel, sign]))?;
+        let title = format!(
+            "sigma_min(M(h)), N = {} ({} beam); shaded: minimum phase",
+            s.modes, s.preset.name
+        );
+        let figure = plot::design_figure(&title, &sweep, &intervals, opt.map(|p| p.h));
+        write_text(path, &plot::render(&figure))?;
     }
     Ok(())
 }
