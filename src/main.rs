@@ -1,6 +1,7 @@
 //! The `dynfts` command line: design, simulate and invert (see README.md).
 
 mod cli;
+mod master;
 
 use clap::Parser;
 

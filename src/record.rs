@@ -34,34 +34,53 @@ fn parse_field(source: &str, line: usize, name: &str, text: &str) -> Result<f64>
     Ok(v)
 }
 
-/// Reads `time,strain` with uniform, increasing time steps and finite values.
-pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord> {
-    let mut time = Vec::new();
-    let mut strain = Vec::new();
+/// A numeric CSV: a header of column names, then columns of finite values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    /// Column names from the header line.
+    pub header: Vec<String>,
+    /// One vector per column.
+    pub columns: Vec<Vec<f64>>,
+}
+
+/// Reads a numeric CSV whose first column is `time`, strictly increasing; every value
+/// must be a finite number. With `expected`, the header must be exactly that. Problems
+/// are reported with their line.
+pub fn read_table(source: &str, input: impl BufRead, expected: Option<&[&str]>) -> Result<Table> {
+    let data = |line: usize, message: String| Error::Data {
+        source: source.to_string(),
+        line,
+        message,
+    };
     let mut lines = input.lines().enumerate();
     let io = |e: std::io::Error| Error::Io(format!("{source}: {e}"));
     let header = match lines.next() {
         Some((_, l)) => l.map_err(io)?,
-        None => {
-            return Err(Error::Data {
-                source: source.into(),
-                line: 1,
-                message: "the file is empty; expected the header 'time,strain'".into(),
-            });
-        }
+        None => return Err(data(1, "the file is empty; expected a header line".into())),
     };
-    let cols: Vec<String> = header
+    let header: Vec<String> = header
         .trim_start_matches('\u{feff}')
         .split(',')
         .map(|c| c.trim().to_string())
         .collect();
-    if cols != ["time", "strain"] {
-        return Err(Error::Data {
-            source: source.into(),
-            line: 1,
-            message: format!("header is '{}', expected 'time,strain'", header.trim()),
-        });
+    if let Some(expected) = expected {
+        if header != expected {
+            return Err(data(
+                1,
+                format!("header is '{}', expected '{}'", header.join(","), expected.join(",")),
+            ));
+        }
     }
+    if header.first().map(String::as_str) != Some("time") {
+        return Err(data(
+            1,
+            format!("header is '{}', but the first column must be 'time'", header.join(",")),
+        ));
+    }
+    if let Some(dup) = header.iter().enumerate().find(|(i, h)| header[..*i].contains(h)) {
+        return Err(data(1, format!("column '{}' appears twice", dup.1)));
+    }
+    let mut columns = vec![Vec::new(); header.len()];
     for (i, l) in lines {
         let line = i + 1;
         let l = l.map_err(io)?;
@@ -69,45 +88,32 @@ pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord
             continue;
         }
         let fields: Vec<&str> = l.split(',').collect();
-        if fields.len() != 2 {
-            return Err(Error::Data {
-                source: source.into(),
+        if fields.len() != header.len() {
+            return Err(data(
                 line,
-                message: format!("expected 2 fields (time,strain), found {}", fields.len()),
-            });
+                format!("expected {} fields ({}), found {}", header.len(), header.join(","), fields.len()),
+            ));
         }
-        let t = parse_field(source, line, "time", fields[0])?;
-        let s = parse_field(source, line, "strain", fields[1])?;
-        if let Some(&prev) = time.last() {
-            if t <= prev {
-                return Err(Error::Data {
-                    source: source.into(),
-                    line,
-                    message: format!("time {t} s does not increase (previous {prev} s)"),
-                });
-            }
-            if time.len() >= 2 {
-                let tau0 = time[1] - time[0];
-                let step = t - prev;
-                // Compare against the nominal grid, so slow drift is caught too.
-                let expected = time[0] + tau0 * time.len() as f64;
-                if (step - tau0).abs() > UNIFORM_STEP_TOLERANCE * tau0
-                    || (t - expected).abs() > 0.5 * tau0
-                {
-                    return Err(Error::Data {
-                        source: source.into(),
-                        line,
-                        message: format!(
-                            "time step {step} s differs from the first step {tau0} s; the \
-                             inverter needs uniform sampling (resample the record)"
-                        ),
-                    });
+        for (c, (name, text)) in header.iter().zip(&fields).enumerate() {
+            let v = parse_field(source, line, name, text)?;
+            if c == 0 {
+                if let Some(&prev) = columns[0].last() {
+                    if v <= prev {
+                        return Err(data(line, format!("time {v} s does not increase (previous {prev} s)")));
+                    }
                 }
             }
+            columns[c].push(v);
         }
-        time.push(t);
-        strain.push(s);
     }
+    Ok(Table { header, columns })
+}
+
+/// Reads `time,strain` with uniform, increasing time steps and finite values.
+pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord> {
+    let table = read_table(source, input, Some(&["time", "strain"]))?;
+    let mut columns = table.columns.into_iter();
+    let (time, strain) = (columns.next().unwrap_or_default(), columns.next().unwrap_or_default());
     if time.len() < 2 {
         return Err(Error::Data {
             source: source.into(),
@@ -117,6 +123,22 @@ pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord
                 time.len()
             ),
         });
+    }
+    let tau0 = time[1] - time[0];
+    for j in 2..time.len() {
+        let step = time[j] - time[j - 1];
+        // Against the first step and against the nominal grid, so drift is caught too.
+        let expected = time[0] + tau0 * j as f64;
+        if (step - tau0).abs() > UNIFORM_STEP_TOLERANCE * tau0 || (time[j] - expected).abs() > 0.5 * tau0 {
+            return Err(Error::Data {
+                source: source.into(),
+                line: j + 2,
+                message: format!(
+                    "time step {step} s differs from the first step {tau0} s; the inverter \
+                     needs uniform sampling (resample the record)"
+                ),
+            });
+        }
     }
     let tau = (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64;
     Ok(StrainRecord { time, strain, tau })

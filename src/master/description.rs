@@ -1,0 +1,147 @@
+//! `modelDescription.xml` as a master needs it, parsed with quick-xml.
+
+use quick_xml::Reader;
+use quick_xml::events::{BytesStart, Event};
+use std::collections::HashMap;
+
+/// Base type of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Real,
+    Integer,
+    Boolean,
+    String,
+    Enumeration,
+}
+
+/// One ScalarVariable.
+#[derive(Clone, Debug)]
+pub struct ScalarVariable {
+    pub name: String,
+    pub vr: u32,
+    pub kind: Kind,
+    pub causality: String,
+    pub variability: String,
+    pub start: Option<String>,
+    pub unit: Option<String>,
+    pub description: Option<String>,
+}
+
+/// The parts of a model description the logger uses.
+#[derive(Clone, Debug, Default)]
+pub struct ModelDescription {
+    pub fmi_version: String,
+    pub model_name: String,
+    pub guid: String,
+    pub generation_tool: String,
+    /// modelIdentifier of the CoSimulation element; None if the FMU has no CS interface.
+    pub model_identifier: Option<String>,
+    pub can_handle_variable_step: bool,
+    pub default_start: Option<f64>,
+    pub default_stop: Option<f64>,
+    pub default_step: Option<f64>,
+    pub variables: Vec<ScalarVariable>,
+}
+
+fn attributes(e: &BytesStart) -> Result<HashMap<String, String>, String> {
+    let mut out = HashMap::new();
+    for a in e.attributes() {
+        let a = a.map_err(|e| format!("malformed attribute: {e}"))?;
+        let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
+        let value = a.unescape_value().map_err(|e| format!("malformed attribute value: {e}"))?;
+        out.insert(key, value.into_owned());
+    }
+    Ok(out)
+}
+
+impl ModelDescription {
+    /// Parses the XML text; errors say what is missing or malformed and where.
+    pub fn parse(xml: &str) -> Result<ModelDescription, String> {
+        let mut reader = Reader::from_str(xml);
+        let mut md = ModelDescription::default();
+        let mut in_variable = false;
+        let mut saw_root = false;
+        loop {
+            let pos = reader.buffer_position();
+            let event = reader
+                .read_event()
+                .map_err(|e| format!("XML error at byte {pos}: {e}"))?;
+            match event {
+                Event::Start(e) | Event::Empty(e) => {
+                    let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                    let a = attributes(&e).map_err(|m| format!("<{name}> at byte {pos}: {m}"))?;
+                    let get = |k: &str| a.get(k).cloned();
+                    match name.as_str() {
+                        "fmiModelDescription" => {
+                            saw_root = true;
+                            md.fmi_version = get("fmiVersion").unwrap_or_default();
+                            md.model_name = get("modelName").unwrap_or_default();
+                            md.guid = get("guid").ok_or("fmiModelDescription has no guid")?;
+                            md.generation_tool = get("generationTool").unwrap_or_default();
+                        }
+                        "CoSimulation" => {
+                            md.model_identifier = get("modelIdentifier");
+                            md.can_handle_variable_step =
+                                get("canHandleVariableCommunicationStepSize").as_deref() == Some("true");
+                        }
+                        "DefaultExperiment" => {
+                            let num = |k: &str| get(k).and_then(|v| v.parse().ok());
+                            md.default_start = num("startTime");
+                            md.default_stop = num("stopTime");
+                            md.default_step = num("stepSize");
+                        }
+                        "ScalarVariable" => {
+                            let vr = get("valueReference")
+                                .and_then(|v| v.parse().ok())
+                                .ok_or_else(|| format!("ScalarVariable at byte {pos} has no valid valueReference"))?;
+                            md.variables.push(ScalarVariable {
+                                name: get("name").ok_or_else(|| format!("ScalarVariable at byte {pos} has no name"))?,
+                                vr,
+                                kind: Kind::Real,
+                                causality: get("causality").unwrap_or_else(|| "local".into()),
+                                variability: get("variability").unwrap_or_else(|| "continuous".into()),
+                                start: None,
+                                unit: None,
+                                description: get("description"),
+                            });
+                            in_variable = true;
+                        }
+                        "Real" | "Integer" | "Boolean" | "String" | "Enumeration" if in_variable => {
+                            let v = md.variables.last_mut().expect("inside a ScalarVariable");
+                            v.kind = match name.as_str() {
+                                "Real" => Kind::Real,
+                                "Integer" => Kind::Integer,
+                                "Boolean" => Kind::Boolean,
+                                "String" => Kind::String,
+                                _ => Kind::Enumeration,
+                            };
+                            v.start = get("start");
+                            v.unit = get("unit");
+                        }
+                        _ => {}
+                    }
+                }
+                Event::End(e) if e.name().as_ref() == b"ScalarVariable" => in_variable = false,
+                Event::Eof => break,
+                _ => {}
+            }
+        }
+        if !saw_root {
+            return Err("no <fmiModelDescription> element".into());
+        }
+        if md.fmi_version != "2.0" {
+            return Err(format!("fmiVersion is '{}'; this master runs FMI 2.0 only", md.fmi_version));
+        }
+        Ok(md)
+    }
+
+    /// The variable called `name`.
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// Variables of one causality, in file order.
+    pub fn with_causality<'a>(&'a self, causality: &'a str) -> impl Iterator<Item = &'a ScalarVariable> + 'a {
+        self.variables.iter().filter(move |v| v.causality == causality)
+    }
+}

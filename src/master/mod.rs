@@ -1,0 +1,316 @@
+//! An FMI 2.0 Co-Simulation master, used by `dynfts run`. It reaches an FMU only as any
+//! master would: it unpacks the archive, parses `modelDescription.xml`, dlopens the
+//! platform binary and calls its C ABI with a complete callbacks struct. It knows nothing
+//! of the physics core.
+
+pub mod description;
+
+use description::ModelDescription;
+use std::cell::RefCell;
+use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::path::{Path, PathBuf};
+
+/// fmi2Status values.
+pub const OK: c_int = 0;
+pub const WARNING: c_int = 1;
+pub const DISCARD: c_int = 2;
+pub const ERROR: c_int = 3;
+pub const FATAL: c_int = 4;
+
+/// The status name.
+pub fn status_name(s: c_int) -> &'static str {
+    match s {
+        OK => "fmi2OK",
+        WARNING => "fmi2Warning",
+        DISCARD => "fmi2Discard",
+        ERROR => "fmi2Error",
+        FATAL => "fmi2Fatal",
+        5 => "fmi2Pending",
+        _ => "an unknown status",
+    }
+}
+
+unsafe extern "C" {
+    /// The C shim (logger_shim.c): formats with vsnprintf, then calls the sink.
+    fn dynfts_fmi2_logger(env: *mut c_void, instance: *const c_char, status: c_int, category: *const c_char, format: *const c_char, ...);
+}
+
+type Component = *mut c_void;
+type Vr = *const u32;
+
+#[repr(C)]
+struct Callbacks {
+    logger: *const c_void,
+    allocate_memory: *const c_void,
+    free_memory: *const c_void,
+    step_finished: *const c_void,
+    component_environment: *mut c_void,
+}
+
+/// What the shim hands over: see logger_shim.c.
+#[repr(C)]
+struct LogSink {
+    deliver: extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
+    context: *mut c_void,
+}
+
+/// One message the FMU logged.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LogMessage {
+    pub instance: String,
+    pub status: c_int,
+    pub category: String,
+    pub message: String,
+}
+
+fn text(p: *const c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        // SAFETY: the shim passes NUL-terminated strings that live for the call.
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}
+
+extern "C" fn deliver(context: *mut c_void, instance: *const c_char, status: c_int, category: *const c_char, message: *const c_char) {
+    let _ = std::panic::catch_unwind(|| {
+        // SAFETY: context is the RefCell the Instance owns, alive while it is.
+        let store = unsafe { &*(context as *const RefCell<Vec<LogMessage>>) };
+        if let Ok(mut v) = store.try_borrow_mut() {
+            v.push(LogMessage {
+                instance: text(instance),
+                status,
+                category: text(category),
+                message: text(message),
+            });
+        }
+    });
+}
+
+macro_rules! functions {
+    ($($name:ident : $ty:ty),* $(,)?) => {
+        #[allow(non_snake_case)]
+        struct Functions { $($name: $ty,)* }
+        impl Functions {
+            fn resolve(handle: *mut c_void, so: &Path) -> Result<Functions, String> {
+                Ok(Functions { $($name: {
+                    let name = CString::new(stringify!($name)).expect("no NUL");
+                    // SAFETY: dlsym on a live handle.
+                    let p = unsafe { libc::dlsym(handle, name.as_ptr()) };
+                    if p.is_null() {
+                        return Err(format!("{} does not export {} (an FMI 2.0 binary exports all 34 functions)", so.display(), stringify!($name)));
+                    }
+                    // SAFETY: the FMI 2.0 standard fixes this symbol's signature.
+                    unsafe { std::mem::transmute::<*mut c_void, $ty>(p) }
+                },)* })
+            }
+        }
+    };
+}
+
+functions! {
+    fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
+    fmi2GetVersion: unsafe extern "C" fn() -> *const c_char,
+    fmi2SetDebugLogging: unsafe extern "C" fn(Component, c_int, usize, *const *const c_char) -> c_int,
+    fmi2Instantiate: unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> Component,
+    fmi2FreeInstance: unsafe extern "C" fn(Component),
+    fmi2SetupExperiment: unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> c_int,
+    fmi2EnterInitializationMode: unsafe extern "C" fn(Component) -> c_int,
+    fmi2ExitInitializationMode: unsafe extern "C" fn(Component) -> c_int,
+    fmi2Terminate: unsafe extern "C" fn(Component) -> c_int,
+    fmi2Reset: unsafe extern "C" fn(Component) -> c_int,
+    fmi2GetReal: unsafe extern "C" fn(Component, Vr, usize, *mut f64) -> c_int,
+    fmi2GetInteger: unsafe extern "C" fn(Component, Vr, usize, *mut c_int) -> c_int,
+    fmi2GetBoolean: unsafe extern "C" fn(Component, Vr, usize, *mut c_int) -> c_int,
+    fmi2GetString: unsafe extern "C" fn(Component, Vr, usize, *mut *const c_char) -> c_int,
+    fmi2SetReal: unsafe extern "C" fn(Component, Vr, usize, *const f64) -> c_int,
+    fmi2SetInteger: unsafe extern "C" fn(Component, Vr, usize, *const c_int) -> c_int,
+    fmi2SetBoolean: unsafe extern "C" fn(Component, Vr, usize, *const c_int) -> c_int,
+    fmi2SetString: unsafe extern "C" fn(Component, Vr, usize, *const *const c_char) -> c_int,
+    fmi2GetFMUstate: unsafe extern "C" fn(Component, *mut *mut c_void) -> c_int,
+    fmi2SetFMUstate: unsafe extern "C" fn(Component, *mut c_void) -> c_int,
+    fmi2FreeFMUstate: unsafe extern "C" fn(Component, *mut *mut c_void) -> c_int,
+    fmi2SerializedFMUstateSize: unsafe extern "C" fn(Component, *mut c_void, *mut usize) -> c_int,
+    fmi2SerializeFMUstate: unsafe extern "C" fn(Component, *mut c_void, *mut c_char, usize) -> c_int,
+    fmi2DeSerializeFMUstate: unsafe extern "C" fn(Component, *const c_char, usize, *mut *mut c_void) -> c_int,
+    fmi2GetDirectionalDerivative: unsafe extern "C" fn(Component, Vr, usize, Vr, usize, *const f64, *mut f64) -> c_int,
+    fmi2SetRealInputDerivatives: unsafe extern "C" fn(Component, Vr, usize, *const c_int, *const f64) -> c_int,
+    fmi2GetRealOutputDerivatives: unsafe extern "C" fn(Component, Vr, usize, *const c_int, *mut f64) -> c_int,
+    fmi2DoStep: unsafe extern "C" fn(Component, f64, f64, c_int) -> c_int,
+    fmi2CancelStep: unsafe extern "C" fn(Component) -> c_int,
+    fmi2GetStatus: unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int,
+    fmi2GetRealStatus: unsafe extern "C" fn(Component, c_int, *mut f64) -> c_int,
+    fmi2GetIntegerStatus: unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int,
+    fmi2GetBooleanStatus: unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int,
+    fmi2GetStringStatus: unsafe extern "C" fn(Component, c_int, *mut *const c_char) -> c_int,
+}
+
+/// An unpacked FMU with its binary loaded.
+pub struct Fmu {
+    /// The parsed model description.
+    pub description: ModelDescription,
+    /// The model description's text, as in the archive.
+    pub description_xml: String,
+    /// Where the archive came from.
+    pub path: PathBuf,
+    f: Functions,
+    handle: *mut c_void,
+    dir: PathBuf,
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        // SAFETY: every instance borrowed this Fmu and is gone by now.
+        unsafe { libc::dlclose(self.handle) };
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+fn unpack(path: &Path, dir: &Path) -> Result<(), String> {
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot open the FMU: {e}"))?;
+    let mut zip = zip::ZipArchive::new(file)
+        .map_err(|e| format!("is not a valid FMU archive (zip): {e}"))?;
+    zip.extract(dir).map_err(|e| format!("cannot unpack the archive: {e}"))
+}
+
+impl Fmu {
+    /// Unpacks and loads the FMU at `path`; errors name the file and the problem.
+    pub fn load(path: &Path) -> Result<Fmu, String> {
+        static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!("dynfts-fmu-{}-{n}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        let fail = |m: String| {
+            let _ = std::fs::remove_dir_all(&dir);
+            format!("{}: {m}", path.display())
+        };
+        unpack(path, &dir).map_err(fail)?;
+        let xml_path = dir.join("modelDescription.xml");
+        let xml = std::fs::read_to_string(&xml_path)
+            .map_err(|e| fail(format!("has no readable modelDescription.xml ({e})")))?;
+        let description = ModelDescription::parse(&xml)
+            .map_err(|m| fail(format!("modelDescription.xml: {m}")))?;
+        let id = description
+            .model_identifier
+            .clone()
+            .ok_or_else(|| fail("modelDescription.xml declares no <CoSimulation> interface; this master runs Co-Simulation FMUs".into()))?;
+        let platform = if cfg!(target_os = "linux") && cfg!(target_pointer_width = "64") { "linux64" } else { "unsupported" };
+        let so = dir.join("binaries").join(platform).join(format!("{id}.so"));
+        if !so.exists() {
+            return Err(fail(format!("has no binary for this platform (expected binaries/{platform}/{id}.so)")));
+        }
+        let c = CString::new(so.to_string_lossy().as_bytes()).map_err(|_| fail("bad path".into()))?;
+        // SAFETY: loading a library runs its initialisers; an FMU is trusted code here.
+        let handle = unsafe { libc::dlopen(c.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
+        if handle.is_null() {
+            // SAFETY: dlerror returns a static C string or NULL.
+            let why = text(unsafe { libc::dlerror() });
+            return Err(fail(format!("cannot load binaries/{platform}/{id}.so: {why}")));
+        }
+        let f = match Functions::resolve(handle, &so) {
+            Ok(f) => f,
+            Err(m) => {
+                unsafe { libc::dlclose(handle) };
+                return Err(fail(m));
+            }
+        };
+        Ok(Fmu { description, description_xml: xml, path: path.to_path_buf(), f, handle, dir })
+    }
+
+    /// Instantiates for Co-Simulation; the FMU's log messages gather in the instance.
+    pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Instance<'_>, String> {
+        let log = Box::new(RefCell::new(Vec::new()));
+        let sink = Box::new(LogSink { deliver, context: &*log as *const RefCell<Vec<LogMessage>> as *mut c_void });
+        let callbacks = Callbacks {
+            logger: dynfts_fmi2_logger as *const c_void,
+            allocate_memory: std::ptr::null(),
+            free_memory: std::ptr::null(),
+            step_finished: std::ptr::null(),
+            component_environment: &*sink as *const LogSink as *mut c_void,
+        };
+        let n = CString::new(name).map_err(|_| "instance name contains NUL")?;
+        let guid = CString::new(self.description.guid.as_str()).map_err(|_| "GUID contains NUL")?;
+        let resources = CString::new(format!("file://{}/resources", self.dir.display())).map_err(|_| "bad path")?;
+        // SAFETY: all pointers are valid for the call; the FMU copies what it keeps.
+        let c = unsafe { (self.f.fmi2Instantiate)(n.as_ptr(), 1, guid.as_ptr(), resources.as_ptr(), &callbacks, 0, logging_on as c_int) };
+        let inst = Instance { fmu: self, c, log, _sink: sink };
+        if c.is_null() {
+            let why: Vec<String> = inst.take_log().into_iter().map(|m| m.message).collect();
+            return Err(format!("fmi2Instantiate returned NULL: {}", if why.is_empty() { "no reason logged".into() } else { why.join("; ") }));
+        }
+        Ok(inst)
+    }
+}
+
+/// One FMU instance. Every call returns the raw fmi2Status; `check` turns a status
+/// worse than Warning into an error that names the call.
+pub struct Instance<'a> {
+    fmu: &'a Fmu,
+    c: Component,
+    log: Box<RefCell<Vec<LogMessage>>>,
+    _sink: Box<LogSink>,
+}
+
+impl Drop for Instance<'_> {
+    fn drop(&mut self) {
+        if !self.c.is_null() {
+            // SAFETY: c came from fmi2Instantiate and is freed once.
+            unsafe { (self.fmu.f.fmi2FreeInstance)(self.c) };
+        }
+    }
+}
+
+/// Ok for OK and Warning, else an error naming the call and the status.
+pub fn check(call: &str, status: c_int) -> Result<c_int, String> {
+    if status <= WARNING {
+        Ok(status)
+    } else {
+        Err(format!("{call} returned {}", status_name(status)))
+    }
+}
+
+impl Instance<'_> {
+    /// Messages logged since the last call.
+    pub fn take_log(&self) -> Vec<LogMessage> {
+        std::mem::take(&mut *self.log.borrow_mut())
+    }
+
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> c_int {
+        unsafe { (self.fmu.f.fmi2SetupExperiment)(self.c, 0, 0.0, start, stop.is_some() as c_int, stop.unwrap_or(0.0)) }
+    }
+    pub fn enter_initialization_mode(&mut self) -> c_int {
+        unsafe { (self.fmu.f.fmi2EnterInitializationMode)(self.c) }
+    }
+    pub fn exit_initialization_mode(&mut self) -> c_int {
+        unsafe { (self.fmu.f.fmi2ExitInitializationMode)(self.c) }
+    }
+    pub fn terminate(&mut self) -> c_int {
+        unsafe { (self.fmu.f.fmi2Terminate)(self.c) }
+    }
+    pub fn do_step(&mut self, t: f64, h: f64) -> c_int {
+        unsafe { (self.fmu.f.fmi2DoStep)(self.c, t, h, 1) }
+    }
+    pub fn set_real(&mut self, vr: &[u32], v: &[f64]) -> c_int {
+        unsafe { (self.fmu.f.fmi2SetReal)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
+    }
+    pub fn set_integer(&mut self, vr: &[u32], v: &[c_int]) -> c_int {
+        unsafe { (self.fmu.f.fmi2SetInteger)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
+    }
+    pub fn set_boolean(&mut self, vr: &[u32], v: &[c_int]) -> c_int {
+        unsafe { (self.fmu.f.fmi2SetBoolean)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
+    }
+    pub fn set_string(&mut self, vr: &[u32], v: &[CString]) -> c_int {
+        let ptrs: Vec<*const c_char> = v.iter().map(|s| s.as_ptr()).collect();
+        unsafe { (self.fmu.f.fmi2SetString)(self.c, vr.as_ptr(), vr.len().min(ptrs.len()), ptrs.as_ptr()) }
+    }
+    pub fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> c_int {
+        unsafe { (self.fmu.f.fmi2GetReal)(self.c, vr.as_ptr(), vr.len().min(out.len()), out.as_mut_ptr()) }
+    }
+    pub fn get_integer(&mut self, vr: &[u32], out: &mut [c_int]) -> c_int {
+        unsafe { (self.fmu.f.fmi2GetInteger)(self.c, vr.as_ptr(), vr.len().min(out.len()), out.as_mut_ptr()) }
+    }
+    pub fn get_boolean(&mut self, vr: &[u32], out: &mut [c_int]) -> c_int {
+        unsafe { (self.fmu.f.fmi2GetBoolean)(self.c, vr.as_ptr(), vr.len().min(out.len()), out.as_mut_ptr()) }
+    }
+}
