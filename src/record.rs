@@ -67,17 +67,28 @@ pub fn read_table(source: &str, input: impl BufRead, expected: Option<&[&str]>) 
         if header != expected {
             return Err(data(
                 1,
-                format!("header is '{}', expected '{}'", header.join(","), expected.join(",")),
+                format!(
+                    "header is '{}', expected '{}'",
+                    header.join(","),
+                    expected.join(",")
+                ),
             ));
         }
     }
     if header.first().map(String::as_str) != Some("time") {
         return Err(data(
             1,
-            format!("header is '{}', but the first column must be 'time'", header.join(",")),
+            format!(
+                "header is '{}', but the first column must be 'time'",
+                header.join(",")
+            ),
         ));
     }
-    if let Some(dup) = header.iter().enumerate().find(|(i, h)| header[..*i].contains(h)) {
+    if let Some(dup) = header
+        .iter()
+        .enumerate()
+        .find(|(i, h)| header[..*i].contains(h))
+    {
         return Err(data(1, format!("column '{}' appears twice", dup.1)));
     }
     let mut columns = vec![Vec::new(); header.len()];
@@ -91,7 +102,12 @@ pub fn read_table(source: &str, input: impl BufRead, expected: Option<&[&str]>) 
         if fields.len() != header.len() {
             return Err(data(
                 line,
-                format!("expected {} fields ({}), found {}", header.len(), header.join(","), fields.len()),
+                format!(
+                    "expected {} fields ({}), found {}",
+                    header.len(),
+                    header.join(","),
+                    fields.len()
+                ),
             ));
         }
         for (c, (name, text)) in header.iter().zip(&fields).enumerate() {
@@ -99,7 +115,10 @@ pub fn read_table(source: &str, input: impl BufRead, expected: Option<&[&str]>) 
             if c == 0 {
                 if let Some(&prev) = columns[0].last() {
                     if v <= prev {
-                        return Err(data(line, format!("time {v} s does not increase (previous {prev} s)")));
+                        return Err(data(
+                            line,
+                            format!("time {v} s does not increase (previous {prev} s)"),
+                        ));
                     }
                 }
             }
@@ -113,7 +132,10 @@ pub fn read_table(source: &str, input: impl BufRead, expected: Option<&[&str]>) 
 pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord> {
     let table = read_table(source, input, Some(&["time", "strain"]))?;
     let mut columns = table.columns.into_iter();
-    let (time, strain) = (columns.next().unwrap_or_default(), columns.next().unwrap_or_default());
+    let (time, strain) = (
+        columns.next().unwrap_or_default(),
+        columns.next().unwrap_or_default(),
+    );
     if time.len() < 2 {
         return Err(Error::Data {
             source: source.into(),
@@ -129,7 +151,9 @@ pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord
         let step = time[j] - time[j - 1];
         // Against the first step and against the nominal grid, so drift is caught too.
         let expected = time[0] + tau0 * j as f64;
-        if (step - tau0).abs() > UNIFORM_STEP_TOLERANCE * tau0 || (time[j] - expected).abs() > 0.5 * tau0 {
+        if (step - tau0).abs() > UNIFORM_STEP_TOLERANCE * tau0
+            || (time[j] - expected).abs() > 0.5 * tau0
+        {
             return Err(Error::Data {
                 source: source.into(),
                 line: j + 2,

@@ -3,6 +3,10 @@
 
 mod design;
 mod invert;
+mod mcap_log;
+mod recover;
+mod ros2;
+mod run;
 mod simulate;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -28,6 +32,10 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Invert a recorded strain signal (CSV `time,strain`) offline.
     Invert(invert::InvertArgs),
+    /// Run an FMI 2.0 Co-Simulation FMU and log every signal to MCAP.
+    Run(run::RunArgs),
+    /// Rebuild an MCAP file whose writer died, keeping every finished chunk.
+    Recover(recover::RecoverArgs),
     /// The demo: design and a hammer simulation on the defaults, plots in target/dynfts-demo.
     Demo(ModelArgs),
 }
@@ -143,11 +151,6 @@ impl Setup {
             "strain_per_curvature": self.c,
         })
     }
-
-    /// First natural period T1 [s].
-    pub fn first_period(&self) -> f64 {
-        2.0 * std::f64::consts::PI / self.beam.natural_frequency(1)
-    }
 }
 
 /// Writes an SVG atomically.
@@ -160,6 +163,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Design(a)) => design::run(&a),
         Some(Command::Simulate(a)) => simulate::run(&a),
         Some(Command::Invert(a)) => invert::run(&a),
+        Some(Command::Run(a)) => run::run(&a),
+        Some(Command::Recover(a)) => recover::run(&a),
         Some(Command::Demo(m)) => demo(&m),
         None => demo(&ModelArgs::parse_defaults()),
     }
@@ -193,14 +198,16 @@ fn demo(model: &ModelArgs) -> Result<()> {
     let sim = simulate::SimulateArgs {
         model: model.clone(),
         scenario: dynfts::simulation::Scenario::Hammer,
-        plant_modes: 4,
-        dt: None,
-        duration: None,
-        amplitude: 1.0,
-        noise: 0.0,
-        adc_bits: None,
-        adc_range: None,
-        seed: 1,
+        rig: simulate::RigArgs {
+            plant_modes: 4,
+            dt: None,
+            duration: None,
+            amplitude: 1.0,
+            noise: 0.0,
+            adc_bits: None,
+            adc_range: None,
+            seed: 1,
+        },
         allow_unstable: false,
         json: false,
         csv: Some(dir.join("hammer.csv")),

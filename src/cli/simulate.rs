@@ -2,6 +2,7 @@
 
 use super::{INVERTER_MODES, ModelArgs, Setup, write_text};
 use clap::Args;
+use dynfts::beam::Beam;
 use dynfts::design::require_minimum_phase;
 use dynfts::error::{Bound, Error, Result, check_count};
 use dynfts::inverter::{Inverter, SAMPLE_PERIOD, quasi_static_force};
@@ -17,6 +18,25 @@ pub struct SimulateArgs {
     /// The test force: f1 (continuous, kinks), f2 (jumps), hammer (half-sine impact).
     #[arg(long, value_parser = parse_scenario)]
     pub scenario: Scenario,
+    #[command(flatten)]
+    pub rig: RigArgs,
+    /// Invert even when h is not minimum phase for N (the estimate may diverge).
+    #[arg(long)]
+    pub allow_unstable: bool,
+    /// Emit the metrics as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Write `time,force,strain,force_dynamic,force_quasi_static`.
+    #[arg(long)]
+    pub csv: Option<std::path::PathBuf>,
+    /// Plot the true, dynamic and quasi-static forces and the strain (SVG).
+    #[arg(long)]
+    pub plot: Option<std::path::PathBuf>,
+}
+
+/// The simulated test rig: plant, gauge noise and A/D converter.
+#[derive(Args, Debug, Clone)]
+pub struct RigArgs {
     /// Modes of the plant that generates the strain ("truth").
     #[arg(long, default_value_t = 4)]
     pub plant_modes: usize,
@@ -41,21 +61,93 @@ pub struct SimulateArgs {
     /// Seed of the gauge noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Invert even when h is not minimum phase for N (the estimate may diverge).
-    #[arg(long)]
-    pub allow_unstable: bool,
-    /// Emit the metrics as JSON on stdout.
-    #[arg(long)]
-    pub json: bool,
-    /// Write `time,force,strain,force_dynamic,force_quasi_static`.
-    #[arg(long)]
-    pub csv: Option<std::path::PathBuf>,
-    /// Plot the true, dynamic and quasi-static forces and the strain (SVG).
-    #[arg(long)]
-    pub plot: Option<std::path::PathBuf>,
 }
 
-fn parse_scenario(name: &str) -> std::result::Result<Scenario, String> {
+/// What the rig records: the true force and the gauge's strain at each sample.
+pub struct RigRecord {
+    pub time: Vec<f64>,
+    pub force: Vec<f64>,
+    pub strain: Vec<f64>,
+    pub adc: Option<Adc>,
+    pub clipped: usize,
+    pub plant_modes: usize,
+    pub dt: f64,
+    pub noise: f64,
+}
+
+impl RigArgs {
+    /// Checks the flags and records `scenario` on the beam with the gauge at h, c;
+    /// `default_dt` [s] applies when --dt is absent.
+    pub fn record(
+        &self,
+        scenario: Scenario,
+        beam: &Beam,
+        h: f64,
+        c: f64,
+        default_dt: f64,
+    ) -> Result<RigRecord> {
+        let plant_modes = check_count("--plant-modes", self.plant_modes as i64, 1, MAX_MODES)?;
+        let dt = SAMPLE_PERIOD.check("--dt", self.dt.unwrap_or(default_dt), "s")?;
+        let t1 = 2.0 * std::f64::consts::PI / beam.natural_frequency(1);
+        let duration = Bound::POSITIVE.check(
+            "--duration",
+            self.duration.unwrap_or(scenario.default_periods() * t1),
+            "s",
+        )?;
+        let samples = (duration / dt).round() as usize + 1;
+        if !(2..=50_000_000).contains(&samples) {
+            return Err(Error::InvalidParameter {
+                name: "--duration / --dt".into(),
+                value: format!("{samples} samples"),
+                valid: "2 to 50000000 samples".into(),
+            });
+        }
+        let amplitude =
+            Bound::open(-f64::MAX, f64::MAX).check("--amplitude", self.amplitude, "N")?;
+        let noise = Bound::NON_NEGATIVE.check("--noise", self.noise, "(strain)")?;
+        let plant_model = ModalModel::new(beam, h, c, plant_modes)?;
+        let time: Vec<f64> = (0..samples).map(|j| j as f64 * dt).collect();
+        let force: Vec<f64> = time
+            .iter()
+            .map(|t| scenario.force(*t, t1, amplitude))
+            .collect();
+        let clean = Plant::new(&plant_model, dt, Hold::First)?.simulate(&force);
+        let mut rng = Gaussian::new(self.seed);
+        let mut strain: Vec<f64> = clean.iter().map(|y| y + noise * rng.standard()).collect();
+        let mut clipped = 0usize;
+        let adc = match self.adc_bits {
+            None => None,
+            Some(b) => {
+                let bits = check_count("--adc-bits", b, 1, 32)? as u32;
+                let peak = clean.iter().fold(0.0f64, |m, y| m.max(y.abs()));
+                let range = match self.adc_range {
+                    Some(r) => Bound::POSITIVE.check("--adc-range", r, "(strain)")?,
+                    None if peak > 0.0 => 1.25 * peak,
+                    None => 1.0,
+                };
+                let adc = Adc { bits, range };
+                for y in strain.iter_mut() {
+                    let (q, c) = adc.quantise(*y);
+                    *y = q;
+                    clipped += c as usize;
+                }
+                Some(adc)
+            }
+        };
+        Ok(RigRecord {
+            time,
+            force,
+            strain,
+            adc,
+            clipped,
+            plant_modes,
+            dt,
+            noise,
+        })
+    }
+}
+
+pub fn parse_scenario(name: &str) -> std::result::Result<Scenario, String> {
     Scenario::from_name(name)
         .ok_or_else(|| format!("unknown scenario '{name}'; use f1, f2 or hammer"))
 }
@@ -77,55 +169,20 @@ pub fn inverse_model(s: &Setup, allow_unstable: bool) -> Result<ModalModel> {
 
 pub fn run(a: &SimulateArgs) -> Result<()> {
     let s = a.model.resolve(INVERTER_MODES)?;
-    let plant_modes = check_count("--plant-modes", a.plant_modes as i64, 1, MAX_MODES)?;
-    let dt = SAMPLE_PERIOD.check("--dt", a.dt.unwrap_or(s.preset.sample_period), "s")?;
-    let t1 = s.first_period();
-    let duration = Bound::POSITIVE.check(
-        "--duration",
-        a.duration.unwrap_or(a.scenario.default_periods() * t1),
-        "s",
-    )?;
-    let samples = (duration / dt).round() as usize + 1;
-    if !(2..=50_000_000).contains(&samples) {
-        return Err(Error::InvalidParameter {
-            name: "--duration / --dt".into(),
-            value: format!("{samples} samples"),
-            valid: "2 to 50000000 samples".into(),
-        });
-    }
-    let amplitude = Bound::open(-f64::MAX, f64::MAX).check("--amplitude", a.amplitude, "N")?;
-    let noise = Bound::NON_NEGATIVE.check("--noise", a.noise, "(strain)")?;
     let inverse = inverse_model(&s, a.allow_unstable)?;
-    let plant_model = ModalModel::new(&s.beam, s.h, s.c, plant_modes)?;
-
-    let time: Vec<f64> = (0..samples).map(|j| j as f64 * dt).collect();
-    let force: Vec<f64> = time
-        .iter()
-        .map(|t| a.scenario.force(*t, t1, amplitude))
-        .collect();
-    let clean = Plant::new(&plant_model, dt, Hold::First)?.simulate(&force);
-    let mut rng = Gaussian::new(a.seed);
-    let mut strain: Vec<f64> = clean.iter().map(|y| y + noise * rng.standard()).collect();
-    let mut clipped = 0usize;
-    let adc = match a.adc_bits {
-        None => None,
-        Some(b) => {
-            let bits = check_count("--adc-bits", b, 1, 32)? as u32;
-            let peak = clean.iter().fold(0.0f64, |m, y| m.max(y.abs()));
-            let range = match a.adc_range {
-                Some(r) => Bound::POSITIVE.check("--adc-range", r, "(strain)")?,
-                None if peak > 0.0 => 1.25 * peak,
-                None => 1.0,
-            };
-            let adc = Adc { bits, range };
-            for y in strain.iter_mut() {
-                let (q, c) = adc.quantise(*y);
-                *y = q;
-                clipped += c as usize;
-            }
-            Some(adc)
-        }
-    };
+    let RigRecord {
+        time,
+        force,
+        strain,
+        adc,
+        clipped,
+        plant_modes,
+        dt,
+        noise,
+    } = a
+        .rig
+        .record(a.scenario, &s.beam, s.h, s.c, s.preset.sample_period)?;
+    let samples = time.len();
     let mut inv = Inverter::new(&inverse, dt, s.alpha)?;
     let dynamic = inv.invert(&strain);
     let quasi: Vec<f64> = strain

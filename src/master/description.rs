@@ -48,7 +48,9 @@ fn attributes(e: &BytesStart) -> Result<HashMap<String, String>, String> {
     for a in e.attributes() {
         let a = a.map_err(|e| format!("malformed attribute: {e}"))?;
         let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
-        let value = a.unescape_value().map_err(|e| format!("malformed attribute value: {e}"))?;
+        let value = a
+            .unescape_value()
+            .map_err(|e| format!("malformed attribute value: {e}"))?;
         out.insert(key, value.into_owned());
     }
     Ok(out)
@@ -82,7 +84,8 @@ impl ModelDescription {
                         "CoSimulation" => {
                             md.model_identifier = get("modelIdentifier");
                             md.can_handle_variable_step =
-                                get("canHandleVariableCommunicationStepSize").as_deref() == Some("true");
+                                get("canHandleVariableCommunicationStepSize").as_deref()
+                                    == Some("true");
                         }
                         "DefaultExperiment" => {
                             let num = |k: &str| get(k).and_then(|v| v.parse().ok());
@@ -93,20 +96,29 @@ impl ModelDescription {
                         "ScalarVariable" => {
                             let vr = get("valueReference")
                                 .and_then(|v| v.parse().ok())
-                                .ok_or_else(|| format!("ScalarVariable at byte {pos} has no valid valueReference"))?;
+                                .ok_or_else(|| {
+                                    format!(
+                                        "ScalarVariable at byte {pos} has no valid valueReference"
+                                    )
+                                })?;
                             md.variables.push(ScalarVariable {
-                                name: get("name").ok_or_else(|| format!("ScalarVariable at byte {pos} has no name"))?,
+                                name: get("name").ok_or_else(|| {
+                                    format!("ScalarVariable at byte {pos} has no name")
+                                })?,
                                 vr,
                                 kind: Kind::Real,
                                 causality: get("causality").unwrap_or_else(|| "local".into()),
-                                variability: get("variability").unwrap_or_else(|| "continuous".into()),
+                                variability: get("variability")
+                                    .unwrap_or_else(|| "continuous".into()),
                                 start: None,
                                 unit: None,
                                 description: get("description"),
                             });
                             in_variable = true;
                         }
-                        "Real" | "Integer" | "Boolean" | "String" | "Enumeration" if in_variable => {
+                        "Real" | "Integer" | "Boolean" | "String" | "Enumeration"
+                            if in_variable =>
+                        {
                             let v = md.variables.last_mut().expect("inside a ScalarVariable");
                             v.kind = match name.as_str() {
                                 "Real" => Kind::Real,
@@ -130,7 +142,10 @@ impl ModelDescription {
             return Err("no <fmiModelDescription> element".into());
         }
         if md.fmi_version != "2.0" {
-            return Err(format!("fmiVersion is '{}'; this master runs FMI 2.0 only", md.fmi_version));
+            return Err(format!(
+                "fmiVersion is '{}'; this master runs FMI 2.0 only",
+                md.fmi_version
+            ));
         }
         Ok(md)
     }
@@ -141,7 +156,12 @@ impl ModelDescription {
     }
 
     /// Variables of one causality, in file order.
-    pub fn with_causality<'a>(&'a self, causality: &'a str) -> impl Iterator<Item = &'a ScalarVariable> + 'a {
-        self.variables.iter().filter(move |v| v.causality == causality)
+    pub fn with_causality<'a>(
+        &'a self,
+        causality: &'a str,
+    ) -> impl Iterator<Item = &'a ScalarVariable> + 'a {
+        self.variables
+            .iter()
+            .filter(move |v| v.causality == causality)
     }
 }

@@ -32,7 +32,14 @@ pub fn status_name(s: c_int) -> &'static str {
 
 unsafe extern "C" {
     /// The C shim (logger_shim.c): formats with vsnprintf, then calls the sink.
-    fn dynfts_fmi2_logger(env: *mut c_void, instance: *const c_char, status: c_int, category: *const c_char, format: *const c_char, ...);
+    fn dynfts_fmi2_logger(
+        env: *mut c_void,
+        instance: *const c_char,
+        status: c_int,
+        category: *const c_char,
+        format: *const c_char,
+        ...
+    );
 }
 
 type Component = *mut c_void;
@@ -72,7 +79,13 @@ fn text(p: *const c_char) -> String {
     }
 }
 
-extern "C" fn deliver(context: *mut c_void, instance: *const c_char, status: c_int, category: *const c_char, message: *const c_char) {
+extern "C" fn deliver(
+    context: *mut c_void,
+    instance: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
     let _ = std::panic::catch_unwind(|| {
         // SAFETY: context is the RefCell the Instance owns, alive while it is.
         let store = unsafe { &*(context as *const RefCell<Vec<LogMessage>>) };
@@ -168,9 +181,10 @@ impl Drop for Fmu {
 
 fn unpack(path: &Path, dir: &Path) -> Result<(), String> {
     let file = std::fs::File::open(path).map_err(|e| format!("cannot open the FMU: {e}"))?;
-    let mut zip = zip::ZipArchive::new(file)
-        .map_err(|e| format!("is not a valid FMU archive (zip): {e}"))?;
-    zip.extract(dir).map_err(|e| format!("cannot unpack the archive: {e}"))
+    let mut zip =
+        zip::ZipArchive::new(file).map_err(|e| format!("is not a valid FMU archive (zip): {e}"))?;
+    zip.extract(dir)
+        .map_err(|e| format!("cannot unpack the archive: {e}"))
 }
 
 impl Fmu {
@@ -180,7 +194,8 @@ impl Fmu {
         let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let dir = std::env::temp_dir().join(format!("dynfts-fmu-{}-{n}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
         let fail = |m: String| {
             let _ = std::fs::remove_dir_all(&dir);
             format!("{}: {m}", path.display())
@@ -195,18 +210,27 @@ impl Fmu {
             .model_identifier
             .clone()
             .ok_or_else(|| fail("modelDescription.xml declares no <CoSimulation> interface; this master runs Co-Simulation FMUs".into()))?;
-        let platform = if cfg!(target_os = "linux") && cfg!(target_pointer_width = "64") { "linux64" } else { "unsupported" };
+        let platform = if cfg!(target_os = "linux") && cfg!(target_pointer_width = "64") {
+            "linux64"
+        } else {
+            "unsupported"
+        };
         let so = dir.join("binaries").join(platform).join(format!("{id}.so"));
         if !so.exists() {
-            return Err(fail(format!("has no binary for this platform (expected binaries/{platform}/{id}.so)")));
+            return Err(fail(format!(
+                "has no binary for this platform (expected binaries/{platform}/{id}.so)"
+            )));
         }
-        let c = CString::new(so.to_string_lossy().as_bytes()).map_err(|_| fail("bad path".into()))?;
+        let c =
+            CString::new(so.to_string_lossy().as_bytes()).map_err(|_| fail("bad path".into()))?;
         // SAFETY: loading a library runs its initialisers; an FMU is trusted code here.
         let handle = unsafe { libc::dlopen(c.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
         if handle.is_null() {
             // SAFETY: dlerror returns a static C string or NULL.
             let why = text(unsafe { libc::dlerror() });
-            return Err(fail(format!("cannot load binaries/{platform}/{id}.so: {why}")));
+            return Err(fail(format!(
+                "cannot load binaries/{platform}/{id}.so: {why}"
+            )));
         }
         let f = match Functions::resolve(handle, &so) {
             Ok(f) => f,
@@ -215,13 +239,23 @@ impl Fmu {
                 return Err(fail(m));
             }
         };
-        Ok(Fmu { description, description_xml: xml, path: path.to_path_buf(), f, handle, dir })
+        Ok(Fmu {
+            description,
+            description_xml: xml,
+            path: path.to_path_buf(),
+            f,
+            handle,
+            dir,
+        })
     }
 
     /// Instantiates for Co-Simulation; the FMU's log messages gather in the instance.
     pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Instance<'_>, String> {
         let log = Box::new(RefCell::new(Vec::new()));
-        let sink = Box::new(LogSink { deliver, context: &*log as *const RefCell<Vec<LogMessage>> as *mut c_void });
+        let sink = Box::new(LogSink {
+            deliver,
+            context: &*log as *const RefCell<Vec<LogMessage>> as *mut c_void,
+        });
         let callbacks = Callbacks {
             logger: dynfts_fmi2_logger as *const c_void,
             allocate_memory: std::ptr::null(),
@@ -231,13 +265,36 @@ impl Fmu {
         };
         let n = CString::new(name).map_err(|_| "instance name contains NUL")?;
         let guid = CString::new(self.description.guid.as_str()).map_err(|_| "GUID contains NUL")?;
-        let resources = CString::new(format!("file://{}/resources", self.dir.display())).map_err(|_| "bad path")?;
+        let resources = CString::new(format!("file://{}/resources", self.dir.display()))
+            .map_err(|_| "bad path")?;
         // SAFETY: all pointers are valid for the call; the FMU copies what it keeps.
-        let c = unsafe { (self.f.fmi2Instantiate)(n.as_ptr(), 1, guid.as_ptr(), resources.as_ptr(), &callbacks, 0, logging_on as c_int) };
-        let inst = Instance { fmu: self, c, log, _sink: sink };
+        let c = unsafe {
+            (self.f.fmi2Instantiate)(
+                n.as_ptr(),
+                1,
+                guid.as_ptr(),
+                resources.as_ptr(),
+                &callbacks,
+                0,
+                logging_on as c_int,
+            )
+        };
+        let inst = Instance {
+            fmu: self,
+            c,
+            log,
+            _sink: sink,
+        };
         if c.is_null() {
             let why: Vec<String> = inst.take_log().into_iter().map(|m| m.message).collect();
-            return Err(format!("fmi2Instantiate returned NULL: {}", if why.is_empty() { "no reason logged".into() } else { why.join("; ") }));
+            return Err(format!(
+                "fmi2Instantiate returned NULL: {}",
+                if why.is_empty() {
+                    "no reason logged".into()
+                } else {
+                    why.join("; ")
+                }
+            ));
         }
         Ok(inst)
     }
@@ -277,7 +334,16 @@ impl Instance<'_> {
     }
 
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> c_int {
-        unsafe { (self.fmu.f.fmi2SetupExperiment)(self.c, 0, 0.0, start, stop.is_some() as c_int, stop.unwrap_or(0.0)) }
+        unsafe {
+            (self.fmu.f.fmi2SetupExperiment)(
+                self.c,
+                0,
+                0.0,
+                start,
+                stop.is_some() as c_int,
+                stop.unwrap_or(0.0),
+            )
+        }
     }
     pub fn enter_initialization_mode(&mut self) -> c_int {
         unsafe { (self.fmu.f.fmi2EnterInitializationMode)(self.c) }
@@ -295,22 +361,49 @@ impl Instance<'_> {
         unsafe { (self.fmu.f.fmi2SetReal)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
     }
     pub fn set_integer(&mut self, vr: &[u32], v: &[c_int]) -> c_int {
-        unsafe { (self.fmu.f.fmi2SetInteger)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
+        unsafe {
+            (self.fmu.f.fmi2SetInteger)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr())
+        }
     }
     pub fn set_boolean(&mut self, vr: &[u32], v: &[c_int]) -> c_int {
-        unsafe { (self.fmu.f.fmi2SetBoolean)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
+        unsafe {
+            (self.fmu.f.fmi2SetBoolean)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr())
+        }
     }
     pub fn set_string(&mut self, vr: &[u32], v: &[CString]) -> c_int {
         let ptrs: Vec<*const c_char> = v.iter().map(|s| s.as_ptr()).collect();
-        unsafe { (self.fmu.f.fmi2SetString)(self.c, vr.as_ptr(), vr.len().min(ptrs.len()), ptrs.as_ptr()) }
+        unsafe {
+            (self.fmu.f.fmi2SetString)(self.c, vr.as_ptr(), vr.len().min(ptrs.len()), ptrs.as_ptr())
+        }
     }
     pub fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> c_int {
-        unsafe { (self.fmu.f.fmi2GetReal)(self.c, vr.as_ptr(), vr.len().min(out.len()), out.as_mut_ptr()) }
+        unsafe {
+            (self.fmu.f.fmi2GetReal)(
+                self.c,
+                vr.as_ptr(),
+                vr.len().min(out.len()),
+                out.as_mut_ptr(),
+            )
+        }
     }
     pub fn get_integer(&mut self, vr: &[u32], out: &mut [c_int]) -> c_int {
-        unsafe { (self.fmu.f.fmi2GetInteger)(self.c, vr.as_ptr(), vr.len().min(out.len()), out.as_mut_ptr()) }
+        unsafe {
+            (self.fmu.f.fmi2GetInteger)(
+                self.c,
+                vr.as_ptr(),
+                vr.len().min(out.len()),
+                out.as_mut_ptr(),
+            )
+        }
     }
     pub fn get_boolean(&mut self, vr: &[u32], out: &mut [c_int]) -> c_int {
-        unsafe { (self.fmu.f.fmi2GetBoolean)(self.c, vr.as_ptr(), vr.len().min(out.len()), out.as_mut_ptr()) }
+        unsafe {
+            (self.fmu.f.fmi2GetBoolean)(
+                self.c,
+                vr.as_ptr(),
+                vr.len().min(out.len()),
+                out.as_mut_ptr(),
+            )
+        }
     }
 }

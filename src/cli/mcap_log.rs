@@ -1,0 +1,204 @@
+//! The MCAP side of `dynfts run`: one ROS 2 JointState channel per signal group, a ROS 2
+//! Log channel, metadata and attachments, zstd chunks flushed at least once per
+//! simulated or wall-clock second.
+//!
+//! Log time (and publish time) is the simulation time t in nanoseconds, round(t * 1e9),
+//! with t = 0 s at the Unix epoch, which is how viewers display it.
+
+use super::ros2::{self, JointStateEncoder};
+use dynfts::error::{Error, Result};
+use std::collections::BTreeMap;
+use std::io::BufWriter;
+use std::time::{Duration, Instant};
+
+/// Converts a simulation time [s] to log time [ns].
+pub fn log_time(t: f64) -> u64 {
+    (t * 1e9).round().max(0.0) as u64
+}
+
+/// One JointState channel.
+pub struct Group {
+    /// Topic, e.g. `/fmu/outputs`.
+    pub topic: String,
+    /// Series names (`name[]`).
+    pub names: Vec<String>,
+    channel: u16,
+    encoder: JointStateEncoder,
+    sequence: u32,
+}
+
+/// An open MCAP file being written.
+pub struct McapLog {
+    writer: mcap::Writer<BufWriter<std::fs::File>>,
+    log_channel: u16,
+    log_sequence: u32,
+    log_buf: Vec<u8>,
+    last_flush_sim: f64,
+    last_flush_wall: Instant,
+    /// Path of the file.
+    pub path: std::path::PathBuf,
+}
+
+fn mcap_err(path: &std::path::Path) -> impl Fn(mcap::McapError) -> Error + '_ {
+    move |e| Error::Io(format!("{}: {e}", path.display()))
+}
+
+impl McapLog {
+    /// Creates the file with a ros2msg schema per message type.
+    pub fn create(path: &std::path::Path, start_time: f64) -> Result<McapLog> {
+        let file = std::fs::File::create(path)
+            .map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+        let options = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .compression_level(1)
+            // One thread: per-message writes into a multithreaded zstd stream cost more
+            // in locking than the compression itself.
+            .compression_threads(0)
+            .chunk_size(Some(4 << 20))
+            .library(format!("dynfts {}", env!("CARGO_PKG_VERSION")));
+        let mut writer = options
+            .create(BufWriter::with_capacity(1 << 20, file))
+            .map_err(mcap_err(path))?;
+        let log_schema = writer
+            .add_schema(
+                "rcl_interfaces/msg/Log",
+                "ros2msg",
+                ros2::LOG_SCHEMA.as_bytes(),
+            )
+            .map_err(mcap_err(path))?;
+        let log_channel = writer
+            .add_channel(log_schema, "/fmu/log", "cdr", &BTreeMap::new())
+            .map_err(mcap_err(path))?;
+        Ok(McapLog {
+            writer,
+            log_channel,
+            log_sequence: 0,
+            log_buf: Vec::new(),
+            last_flush_sim: start_time,
+            last_flush_wall: Instant::now(),
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Adds a signal group.
+    pub fn group(&mut self, topic: &str, names: Vec<String>) -> Result<Group> {
+        let path = self.path.clone();
+        let schema = self
+            .writer
+            .add_schema(
+                "sensor_msgs/msg/JointState",
+                "ros2msg",
+                ros2::JOINT_STATE_SCHEMA.as_bytes(),
+            )
+            .map_err(mcap_err(&path))?;
+        let channel = self
+            .writer
+            .add_channel(schema, topic, "cdr", &BTreeMap::new())
+            .map_err(mcap_err(&path))?;
+        Ok(Group {
+            topic: topic.to_string(),
+            encoder: JointStateEncoder::new(&names),
+            names,
+            channel,
+            sequence: 0,
+        })
+    }
+
+    /// Writes one sample of a group.
+    pub fn write(&mut self, g: &mut Group, t: f64, values: &[f64]) -> Result<()> {
+        let ns = log_time(t);
+        let data = g.encoder.encode(ns, values);
+        let header = mcap::records::MessageHeader {
+            channel_id: g.channel,
+            sequence: g.sequence,
+            log_time: ns,
+            publish_time: ns,
+        };
+        g.sequence = g.sequence.wrapping_add(1);
+        self.writer
+            .write_to_known_channel(&header, data)
+            .map_err(|e| Error::Io(format!("{}: {e}", self.path.display())))
+    }
+
+    /// Writes one log message (`level` from [`ros2::level`]).
+    pub fn log(
+        &mut self,
+        t: f64,
+        level: u8,
+        name: &str,
+        message: &str,
+        function: &str,
+    ) -> Result<()> {
+        let ns = log_time(t);
+        ros2::encode_log(&mut self.log_buf, ns, level, name, message, function);
+        let header = mcap::records::MessageHeader {
+            channel_id: self.log_channel,
+            sequence: self.log_sequence,
+            log_time: ns,
+            publish_time: ns,
+        };
+        self.log_sequence = self.log_sequence.wrapping_add(1);
+        self.writer
+            .write_to_known_channel(&header, &self.log_buf)
+            .map_err(|e| Error::Io(format!("{}: {e}", self.path.display())))
+    }
+
+    /// A metadata record.
+    pub fn metadata(&mut self, name: &str, entries: BTreeMap<String, String>) -> Result<()> {
+        let path = self.path.clone();
+        self.writer
+            .write_metadata(&mcap::records::Metadata {
+                name: name.into(),
+                metadata: entries,
+            })
+            .map_err(mcap_err(&path))
+    }
+
+    /// An attachment.
+    pub fn attach(&mut self, name: &str, media_type: &str, data: &[u8]) -> Result<()> {
+        let path = self.path.clone();
+        self.writer
+            .attach(&mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: name.into(),
+                media_type: media_type.into(),
+                data: std::borrow::Cow::Borrowed(data),
+            })
+            .map_err(mcap_err(&path))
+    }
+
+    /// Flushes when a simulated second has passed since the last flush, or (checked
+    /// every call with `check_wall`) a wall-clock second.
+    pub fn maybe_flush(&mut self, t: f64, check_wall: bool) -> Result<()> {
+        if t - self.last_flush_sim >= 1.0
+            || (check_wall && self.last_flush_wall.elapsed() >= Duration::from_secs(1))
+        {
+            self.flush(t)?;
+        }
+        Ok(())
+    }
+
+    /// Closes the current chunk and pushes it to the file.
+    pub fn flush(&mut self, t: f64) -> Result<()> {
+        let path = self.path.clone();
+        self.writer.flush().map_err(mcap_err(&path))?;
+        self.last_flush_sim = t;
+        self.last_flush_wall = Instant::now();
+        Ok(())
+    }
+
+    /// Writes the summary and footer; the file is then complete and indexed.
+    pub fn finish(mut self) -> Result<u64> {
+        let path = self.path.clone();
+        self.writer.finish().map_err(mcap_err(&path))?;
+        let io = |e: std::io::Error| Error::Io(format!("{}: {e}", path.display()));
+        let file = self
+            .writer
+            .into_inner()
+            .into_inner()
+            .map_err(|e| io(e.into_error()))?;
+        file.sync_all().map_err(io)?;
+        Ok(file.metadata().map(|m| m.len()).unwrap_or(0))
+    }
+}

@@ -1,0 +1,294 @@
+"""`dynfts run`: the MCAP logger, read back with the Python mcap reader, the Rerun
+converter and Rerun's own MCAP reader; killed and interrupted writers; bad input."""
+import csv
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import zipfile
+
+import pytest
+from mcap.reader import NonSeekingReader, make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BIN = os.environ.get("DYNFTS_BIN", os.path.join(ROOT, "target/release/dynfts"))
+FMU = os.path.join(ROOT, "target/fmu/DynamicForceSensor.fmu")
+RERUN = os.path.join(os.path.dirname(sys.executable), "rerun")
+GROUPS = ["/fmu/inputs", "/fmu/outputs", "/fmu/locals", "/scenario/truth", "/scenario/error"]
+
+
+def run(*args, check=True):
+    return subprocess.run([str(a) for a in args], capture_output=True, text=True, check=check)
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    return rows[0], [[float(x) for x in r] for r in rows[1:]]
+
+
+def decoded(path):
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        messages = [(c.topic, m.log_time, m.publish_time, d) for _, c, m, d in reader.iter_decoded_messages()]
+        metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+        attachments = {a.name: a.data for a in reader.iter_attachments()}
+    return summary, messages, metadata, attachments
+
+
+@pytest.fixture(scope="module")
+def hammer(tmp_path_factory):
+    d = tmp_path_factory.mktemp("hammer")
+    out, table = d / "run.mcap", d / "run.csv"
+    res = run(BIN, "run", "--fmu", FMU, "--scenario", "hammer", "--plant-modes", "6", "--adc-bits", "12",
+              "--noise", "1e-7", "--set", "alpha=1.5", "--out", out, "--csv", table)
+    return out, table, res
+
+
+def test_every_message_decodes_one_sample_per_step_at_the_simulated_times(hammer):
+    out, table, _ = hammer
+    header, rows = read_csv(table)
+    summary, messages, _, _ = decoded(out)
+    times = [r[0] for r in rows]
+    for topic in GROUPS:
+        stamps = [t for (tp, t, p, _) in messages if tp == topic]
+        assert stamps == [round(t * 1e9) for t in times], topic
+        assert all(b > a for a, b in zip(stamps, stamps[1:]))
+    assert all(t == p for (_, t, p, _) in messages), "publish time = log time"
+    # The summary is present: the file is finished and indexed.
+    assert summary is not None and summary.statistics.message_count == len(messages)
+
+
+def test_values_in_the_mcap_equal_the_csv_exactly(hammer):
+    out, table, _ = hammer
+    header, rows = read_csv(table)
+    _, messages, _, _ = decoded(out)
+    by_topic = {}
+    for topic, _, _, msg in messages:
+        by_topic.setdefault(topic, []).append(msg)
+    col = 1
+    for topic in GROUPS:
+        names = list(by_topic[topic][0].name)
+        assert header[col:col + len(names)] == names, topic
+        for j, msg in enumerate(by_topic[topic]):
+            assert list(msg.position) == rows[j][col:col + len(names)], (topic, j)
+        col += len(names)
+    assert col == len(header)
+    # The inputs, outputs and locals are all the FMU's.
+    assert names_of(by_topic, "/fmu/outputs") == ["force", "forceQuasiStatic"]
+    assert len(names_of(by_topic, "/fmu/locals")) == 24
+
+
+def names_of(by_topic, topic):
+    return list(by_topic[topic][0].name)
+
+
+def test_metadata_and_model_description_are_recorded(hammer):
+    out, _, _ = hammer
+    _, _, metadata, attachments = decoded(out)
+    run_meta = metadata["dynfts.run"]
+    assert run_meta["fmu.modelName"] == "DynamicForceSensor"
+    assert run_meta["fmu.guid"] == "{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}"
+    assert run_meta["fmu.generationTool"].startswith("dynfts")
+    assert run_meta["parameter.alpha"] == "1.5"
+    assert float(run_meta["parameter.design.sigmaMin"]) > 0
+    assert run_meta["run.drive"] == "scenario hammer"
+    assert "--set alpha=1.5" in run_meta["tool.commandLine"]
+    assert run_meta["scenario.adcBits"] == "12"
+    with zipfile.ZipFile(FMU) as z:
+        assert attachments["modelDescription.xml"] == z.read("modelDescription.xml")
+    assert metadata["dynfts.summary"]["status"] == "completed"
+
+
+def test_rerun_sees_every_signal_as_named_scalars(hammer, tmp_path):
+    import rerun.chunk as rc
+
+    out, table, _ = hammer
+    header, rows = read_csv(table)
+    rrd = tmp_path / "run.rrd"
+    res = run(RERUN, "mcap", "convert", out, "-o", rrd)
+    assert rrd.exists() and rrd.stat().st_size > 0, res.stderr
+    col = 1
+    for reader in (rc.McapReader(str(out)), rc.RrdReader(str(rrd))):
+        chunks = reader.stream().to_chunks()
+        found = {}
+        for c in chunks:
+            if c.entity_path.endswith("/position"):
+                table_rows = c.to_record_batch().to_pylist()
+                found.setdefault(c.entity_path, []).extend(table_rows)
+        col = 1
+        for topic in GROUPS:
+            entries = found[topic + "/position"]
+            names = entries[0]["SeriesLines:names"]
+            assert names == header[col:col + len(names)], topic
+            assert len(entries) == len(rows)
+            assert [e["Scalars:scalars"] for e in entries] == [r[col:col + len(names)] for r in rows]
+            col += len(names)
+
+
+def test_the_foxglove_layout_names_existing_series(hammer):
+    out, _, _ = hammer
+    _, messages, _, _ = decoded(out)
+    names = {}
+    for topic, _, _, msg in messages:
+        if hasattr(msg, "position"):
+            names.setdefault(topic, list(msg.name))
+    with open(os.path.join(ROOT, "examples/foxglove-layout.json")) as f:
+        layout = json.load(f)
+    plots = [c for k, c in layout["configById"].items() if k.startswith("Plot!")]
+    assert plots
+    for p in plots:
+        for path in p["paths"]:
+            topic, field = path["value"].split(".", 1)
+            index = int(field[len("position["):-1])
+            assert names[topic][index] == path["label"].split(" ")[0], path
+
+
+def wait_until_writing(p, out, size=2 << 20, timeout=60):
+    """Waits until the writer has put `size` bytes out, so the signal lands mid-run."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        assert p.poll() is None, "the run ended before it could be interrupted"
+        if out.exists() and out.stat().st_size > size:
+            return
+        time.sleep(0.05)
+    raise AssertionError("the run did not start writing")
+
+
+def test_sigkill_then_recover_keeps_everything_up_to_the_last_flush(tmp_path):
+    out = tmp_path / "killed.mcap"
+    p = subprocess.Popen([BIN, "run", "--fmu", FMU, "--scenario", "f1", "--duration", "2000", "--out", str(out)],
+                         stderr=subprocess.DEVNULL)
+    wait_until_writing(p, out)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    assert out.exists()
+    with pytest.raises(Exception):
+        with open(out, "rb") as f:
+            make_reader(f).get_summary().statistics
+    # What a streaming reader can still get out of the damaged file.
+    stream = []
+    with open(out, "rb") as f:
+        try:
+            for _, c, m in NonSeekingReader(f).iter_messages(log_time_order=False):
+                stream.append((c.topic, m.log_time))
+        except Exception:
+            pass
+    fixed = tmp_path / "fixed.mcap"
+    res = run(BIN, "recover", out, fixed)
+    summary, messages, metadata, attachments = decoded(fixed)
+    assert summary.statistics.message_count == len(messages) == len(stream) > 0, res.stderr
+    assert [(t, lt) for (t, lt, _, _) in messages] == stream
+    # Whole rows only (a flush never splits a step), contiguous from t = 0.
+    counts = {t: sum(1 for m in messages if m[0] == t) for t in GROUPS}
+    assert len(set(counts.values())) == 1, counts
+    stamps = [lt for (t, lt, _, _) in messages if t == "/fmu/outputs"]
+    assert stamps == [round(j * 0.0005 * 1e9) for j in range(len(stamps))]
+    # At least all but the last simulated second of what ran (2000 steps at 2 kHz).
+    assert len(stamps) > 2000
+    assert "dynfts.run" in metadata and "modelDescription.xml" in attachments
+
+
+def test_sigint_finishes_the_file(tmp_path):
+    out = tmp_path / "interrupted.mcap"
+    p = subprocess.Popen([BIN, "run", "--fmu", FMU, "--scenario", "f1", "--duration", "2000", "--out", str(out)],
+                         stderr=subprocess.PIPE, text=True)
+    wait_until_writing(p, out)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode != 0
+    assert "interrupted by SIGINT" in err
+    summary, messages, metadata, _ = decoded(out)
+    assert summary.statistics.message_count == len(messages) > 1000
+    logs = [m for (t, _, _, m) in messages if t == "/fmu/log"]
+    assert any("interrupted by SIGINT" in m.msg for m in logs)
+    assert metadata["dynfts.summary"]["status"].startswith("interrupted by SIGINT")
+
+
+def broken_fmu(tmp_path, name, edit):
+    src = zipfile.ZipFile(FMU)
+    path = tmp_path / name
+    with zipfile.ZipFile(path, "w") as z:
+        for info in src.infolist():
+            data = edit(info.filename, src.read(info.filename))
+            if data is not None:
+                z.writestr(info.filename, data)
+    return path
+
+
+def assert_refused(tmp_path, args, *fragments):
+    out = tmp_path / "out.mcap"
+    res = run(BIN, "run", *args, "--out", out, check=False)
+    assert res.returncode != 0, res.stderr
+    for f in fragments:
+        assert f in res.stderr, res.stderr
+    assert not out.exists(), "a refused run left an MCAP behind"
+
+
+def test_bad_fmus_are_refused_with_the_reason(tmp_path):
+    assert_refused(tmp_path, ["--fmu", tmp_path / "missing.fmu", "--scenario", "f1"], "cannot open the FMU")
+    junk = tmp_path / "junk.fmu"
+    junk.write_bytes(b"not a zip at all")
+    assert_refused(tmp_path, ["--fmu", junk, "--scenario", "f1"], "is not a valid FMU archive")
+    bad_xml = broken_fmu(tmp_path, "badxml.fmu", lambda n, d: d[: len(d) // 2] if n == "modelDescription.xml" else d)
+    assert_refused(tmp_path, ["--fmu", bad_xml, "--scenario", "f1"], "modelDescription.xml")
+    no_xml = broken_fmu(tmp_path, "noxml.fmu", lambda n, d: None if n == "modelDescription.xml" else d)
+    assert_refused(tmp_path, ["--fmu", no_xml, "--scenario", "f1"], "has no readable modelDescription.xml")
+    no_bin = broken_fmu(tmp_path, "nobin.fmu", lambda n, d: None if n.startswith("binaries/") else d)
+    assert_refused(tmp_path, ["--fmu", no_bin, "--scenario", "f1"], "has no binary for this platform",
+                   "binaries/linux64/DynamicForceSensor.so")
+
+
+def test_bad_sets_and_inputs_are_refused(tmp_path):
+    assert_refused(tmp_path, ["--fmu", FMU, "--scenario", "f1", "--set", "nonsense=1"], "no 'nonsense'", "alpha")
+    assert_refused(tmp_path, ["--fmu", FMU, "--scenario", "f1", "--set", "modes=2.5"], "modes is an Integer")
+    assert_refused(tmp_path, ["--fmu", FMU, "--scenario", "f1", "--set", "alpha=abc"], "alpha is a Real")
+    assert_refused(tmp_path, ["--fmu", FMU, "--scenario", "f1", "--set", "force=1"], "'force' is a continuous output")
+    assert_refused(tmp_path, ["--fmu", FMU, "--scenario", "f1", "--set", "gauge.position=0.05"],
+                   "not minimum phase", "fmi2ExitInitializationMode returned fmi2Error")
+    wrong_col = tmp_path / "wrong.csv"
+    wrong_col.write_text("time,stress\n0,0\n0.0005,0\n")
+    assert_refused(tmp_path, ["--fmu", FMU, "--input", wrong_col], "column 'stress' matches no input", "strain")
+    backwards = tmp_path / "backwards.csv"
+    backwards.write_text("time,strain\n0,0\n0.001,0\n0.0005,0\n")
+    assert_refused(tmp_path, ["--fmu", FMU, "--input", backwards], "line 4", "does not increase")
+
+
+def test_an_fmu_error_mid_run_finishes_the_file_with_the_error_logged(tmp_path):
+    rows = ["time,strain"] + [f"{j * 0.0005!r},{1e-5 * j!r}" for j in range(50)] + ["0.025,1e308"] + \
+           [f"{(51 + j) * 0.0005!r},0" for j in range(10)]
+    drive = tmp_path / "drive.csv"
+    drive.write_text("\n".join(rows) + "\n")
+    out = tmp_path / "err.mcap"
+    res = run(BIN, "run", "--fmu", FMU, "--input", drive, "--out", out, check=False)
+    assert res.returncode != 0
+    assert "fmi2DoStep" in res.stderr and "fmi2Error" in res.stderr, res.stderr
+    summary, messages, metadata, _ = decoded(out)
+    logs = [m.msg for (t, _, _, m) in messages if t == "/fmu/log"]
+    assert any("became non-finite" in m for m in logs), logs
+    assert any("returned fmi2Error" in m for m in logs), logs
+    outputs = [m for m in messages if m[0] == "/fmu/outputs"]
+    assert len(outputs) == 51  # rows 0..50: the step from row 50 failed
+    assert "fmi2Error" in metadata["dynfts.summary"]["status"]
+
+
+def test_csv_input_drives_the_fmu_by_column_name(tmp_path):
+    sim = tmp_path / "sim.csv"
+    run(BIN, "simulate", "--scenario", "f2", "--csv", sim)
+    header, rows = read_csv(sim)
+    drive = tmp_path / "drive.csv"
+    with open(drive, "w") as f:
+        f.write("time,strain\n")
+        for r in rows:
+            f.write(f"{r[0]!r},{r[2]!r}\n")
+    out, table = tmp_path / "in.mcap", tmp_path / "in.csv"
+    run(BIN, "run", "--fmu", FMU, "--input", drive, "--out", out, "--csv", table)
+    h, logged = read_csv(table)
+    # Row j + 1 carries the estimate for sample j, which simulate computed in process.
+    force = h.index("force")
+    assert [r[force] for r in logged[1:]] == [r[3] for r in rows[:-1]]
