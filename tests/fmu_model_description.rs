@@ -126,6 +126,21 @@ fn every_variable_agrees_with_the_rust_table() {
 }
 
 #[test]
+fn the_variable_table_is_sorted_by_value_reference_for_lookup() {
+    let vrs: Vec<u32> = ForceSensorFmu::variables().iter().map(|v| v.vr).collect();
+    assert!(vrs.windows(2).all(|w| w[0] < w[1]), "{vrs:?}");
+    for v in ForceSensorFmu::variables() {
+        assert_eq!(ForceSensorFmu::variable(v.vr, v.kind), Some(v));
+    }
+    assert_eq!(ForceSensorFmu::variable(999, Kind::Real), None);
+    assert_eq!(
+        ForceSensorFmu::variable(7, Kind::Real),
+        None,
+        "modes is an Integer"
+    );
+}
+
+#[test]
 fn start_values_are_the_models_start_values() {
     let d = parse();
     let m = ForceSensorFmu::new();

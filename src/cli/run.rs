@@ -43,12 +43,27 @@ pub struct RunArgs {
     /// Turn on the FMU's debug logging (all categories).
     #[arg(long)]
     pub debug_logging: bool,
+    /// How signals map to channels: `combined` puts every FMU variable in `/fmu` and the
+    /// scenario's truth and errors in `/scenario` (two messages a step, the fastest);
+    /// `causality` writes `/fmu/inputs`, `/fmu/outputs`, `/fmu/locals`,
+    /// `/scenario/truth` and `/scenario/error`.
+    #[arg(long, value_enum, default_value = "combined")]
+    pub channels: Channels,
     /// Output MCAP file.
     #[arg(long)]
     pub out: PathBuf,
     /// Also write every logged signal as CSV (same values, full precision).
     #[arg(long)]
     pub csv: Option<PathBuf>,
+}
+
+/// The channel layout of the signals.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Channels {
+    /// `/fmu` and `/scenario`.
+    Combined,
+    /// One channel per causality, and truth and errors apart.
+    Causality,
 }
 
 /// The last SIGINT/SIGTERM received (0: none).
@@ -513,32 +528,42 @@ pub fn run(a: &RunArgs) -> Result<()> {
         .filter(|(_, v)| v.kind == Kind::Real && v.unit.as_deref() == Some("N"))
         .map(|(i, _)| i)
         .collect();
-    let mut log = McapLog::create(&a.out, t0)?;
-    let mut g_inputs = log.group(
-        "/fmu/inputs",
-        drive.inputs.iter().map(|v| v.name.clone()).collect(),
-    )?;
-    let mut g_outputs = log.group("/fmu/outputs", outputs.names.clone())?;
-    let mut g_locals = if locals.names.is_empty() {
-        None
-    } else {
-        Some(log.group("/fmu/locals", locals.names.clone())?)
-    };
+    // One row per step: [inputs | outputs | locals | true force | errors].
     let truth = drive.truth.as_ref();
-    let mut g_truth = None;
-    let mut g_error = None;
+    let (ni, no, nl) = (drive.inputs.len(), outputs.names.len(), locals.names.len());
+    let ne = if truth.is_some() { estimates.len() } else { 0 };
+    let mut names: Vec<String> = drive.inputs.iter().map(|v| v.name.clone()).collect();
+    names.extend(outputs.names.iter().cloned());
+    names.extend(locals.names.iter().cloned());
     if truth.is_some() {
-        g_truth = Some(log.group("/scenario/truth", vec!["force_true".into()])?);
-        g_error = Some(
-            log.group(
-                "/scenario/error",
-                estimates
-                    .iter()
-                    .map(|i| format!("{}_error", outputs.names[*i]))
-                    .collect(),
-            )?,
+        names.push("force_true".into());
+        names.extend(
+            estimates
+                .iter()
+                .map(|i| format!("{}_error", outputs.names[*i])),
         );
     }
+    let (o0, l0, t0i, e0) = (ni, ni + no, ni + no + nl, ni + no + nl + 1);
+    let mut ranges: Vec<(&str, std::ops::Range<usize>)> = match a.channels {
+        Channels::Combined => vec![("/fmu", 0..t0i), ("/scenario", t0i..t0i + 1 + ne)],
+        Channels::Causality => vec![
+            ("/fmu/inputs", 0..o0),
+            ("/fmu/outputs", o0..l0),
+            ("/fmu/locals", l0..t0i),
+            ("/scenario/truth", t0i..t0i + 1),
+            ("/scenario/error", e0..e0 + ne),
+        ],
+    };
+    if truth.is_none() {
+        ranges.retain(|(t, _)| !t.starts_with("/scenario"));
+    }
+    ranges.retain(|(_, r)| !r.is_empty());
+    let mut log = McapLog::create(&a.out, t0)?;
+    let mut channels: Vec<(Group, std::ops::Range<usize>)> = Vec::new();
+    for (topic, r) in ranges {
+        channels.push((log.group(topic, names[r.clone()].to_vec())?, r));
+    }
+    let mut row = vec![0.0; names.len()];
     // Metadata of the run and the model description.
     let mut meta = BTreeMap::new();
     meta.insert("fmu.path".into(), a.fmu.display().to_string());
@@ -591,18 +616,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
                 .map_err(|e| Error::Io(format!("{}: {e}", tmp.display())))?;
             let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
             let mut header = vec!["time".to_string()];
-            for g in [
-                Some(&g_inputs),
-                Some(&g_outputs),
-                g_locals.as_ref(),
-                g_truth.as_ref(),
-                g_error.as_ref(),
-            ]
-            .into_iter()
-            .flatten()
-            {
-                header.extend(g.names.iter().cloned());
-            }
+            header.extend(names.iter().cloned());
             writeln!(w, "{}", header.join(",")).map_err(|e| Error::Io(e.to_string()))?;
             Some((w, tmp, p.clone()))
         }
@@ -622,9 +636,6 @@ pub fn run(a: &RunArgs) -> Result<()> {
         bar
     });
     let wall = Instant::now();
-    let mut out_values = vec![0.0; outputs.names.len()];
-    let mut local_values = vec![0.0; locals.names.len()];
-    let mut err_values = vec![0.0; estimates.len()];
     let mut sums = vec![ErrorSums::default(); estimates.len()];
     let mut line = String::new();
     let mut outcome: std::result::Result<(), String> = Ok(());
@@ -671,44 +682,32 @@ pub fn run(a: &RunArgs) -> Result<()> {
                 break;
             }
         }
+        row[..o0].copy_from_slice(&input_row);
+        let (out_values, rest) = row[o0..].split_at_mut(no);
         if let Err(m) = outputs
-            .read(&mut inst, &mut out_values)
-            .and_then(|()| locals.read(&mut inst, &mut local_values))
+            .read(&mut inst, out_values)
+            .and_then(|()| locals.read(&mut inst, &mut rest[..nl]))
         {
             outcome = Err(format!("{m} at t = {t} s"));
             break;
         }
-        log.write(&mut g_inputs, t, &input_row)?;
-        log.write(&mut g_outputs, t, &out_values)?;
-        if let Some(g) = g_locals.as_mut() {
-            log.write(g, t, &local_values)?;
-        }
-        if let (Some(truth), Some(gt), Some(ge)) = (truth, g_truth.as_mut(), g_error.as_mut()) {
+        if let Some(truth) = truth {
             let aligned = truth[k.saturating_sub(a.estimate_delay)];
-            for ((e, i), s) in err_values.iter_mut().zip(&estimates).zip(sums.iter_mut()) {
-                *e = out_values[*i] - aligned;
-                s.add(*e, aligned);
+            row[t0i] = truth[k];
+            for (j, (i, s)) in estimates.iter().zip(sums.iter_mut()).enumerate() {
+                let e = row[o0 + i] - aligned;
+                row[e0 + j] = e;
+                s.add(e, aligned);
             }
-            log.write(gt, t, &truth[k..k + 1])?;
-            log.write(ge, t, &err_values)?;
+        }
+        for (g, r) in channels.iter_mut() {
+            log.write(g, t, &row[r.clone()])?;
         }
         if let Some((w, _, _)) = csv.as_mut() {
             line.clear();
             use std::fmt::Write as _;
             let _ = write!(line, "{t:?}");
-            let tv = truth.map(|tr| tr[k]);
-            let rows = [
-                &input_row[..],
-                &out_values[..],
-                &local_values[..],
-                tv.as_slice(),
-                if truth.is_some() {
-                    &err_values[..]
-                } else {
-                    &[]
-                },
-            ];
-            for v in rows.iter().flat_map(|r| r.iter()) {
+            for v in &row {
                 let _ = write!(line, ",{v:?}");
             }
             line.push('\n');

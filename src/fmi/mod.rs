@@ -139,10 +139,12 @@ pub trait Model: Clone + Sized {
     /// Rebuilds a model from [`Model::serialize`]'s bytes.
     fn deserialize(bytes: &[u8]) -> Result<Self, String>;
 
-    /// The variable with value reference `vr` of kind `kind`.
+    /// The variable with value reference `vr` of kind `kind`. `variables()` is sorted by
+    /// value reference (a test checks), so this is a binary search: a master's GetReal of
+    /// every output and local each step stays cheap.
     fn variable(vr: u32, kind: Kind) -> Option<&'static Variable> {
-        Self::variables()
-            .iter()
-            .find(|v| v.vr == vr && v.kind == kind)
+        let vars = Self::variables();
+        let i = vars.binary_search_by_key(&vr, |v| v.vr).ok()?;
+        Some(&vars[i]).filter(|v| v.kind == kind)
     }
 }

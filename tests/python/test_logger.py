@@ -18,7 +18,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 BIN = os.environ.get("DYNFTS_BIN", os.path.join(ROOT, "target/release/dynfts"))
 FMU = os.path.join(ROOT, "target/fmu/DynamicForceSensor.fmu")
 RERUN = os.path.join(os.path.dirname(sys.executable), "rerun")
-GROUPS = ["/fmu/inputs", "/fmu/outputs", "/fmu/locals", "/scenario/truth", "/scenario/error"]
+GROUPS = ["/fmu", "/scenario"]
+BY_CAUSALITY = ["/fmu/inputs", "/fmu/outputs", "/fmu/locals", "/scenario/truth", "/scenario/error"]
 
 
 def run(*args, check=True):
@@ -64,28 +65,38 @@ def test_every_message_decodes_one_sample_per_step_at_the_simulated_times(hammer
     assert summary is not None and summary.statistics.message_count == len(messages)
 
 
-def test_values_in_the_mcap_equal_the_csv_exactly(hammer):
-    out, table, _ = hammer
+def check_values(out, table, groups):
     header, rows = read_csv(table)
     _, messages, _, _ = decoded(out)
     by_topic = {}
     for topic, _, _, msg in messages:
         by_topic.setdefault(topic, []).append(msg)
     col = 1
-    for topic in GROUPS:
+    for topic in groups:
         names = list(by_topic[topic][0].name)
         assert header[col:col + len(names)] == names, topic
         for j, msg in enumerate(by_topic[topic]):
             assert list(msg.position) == rows[j][col:col + len(names)], (topic, j)
         col += len(names)
     assert col == len(header)
-    # The inputs, outputs and locals are all the FMU's.
-    assert names_of(by_topic, "/fmu/outputs") == ["force", "forceQuasiStatic"]
-    assert len(names_of(by_topic, "/fmu/locals")) == 24
+    return header, by_topic
 
 
-def names_of(by_topic, topic):
-    return list(by_topic[topic][0].name)
+def test_values_in_the_mcap_equal_the_csv_exactly(hammer):
+    out, table, _ = hammer
+    header, by_topic = check_values(out, table, GROUPS)
+    # Every input, output and local of the FMU, then the truth and each estimate's error.
+    locals_ = [f"estimator.q[{k}]" for k in range(1, 13)] + [f"estimator.qdot[{k}]" for k in range(1, 13)]
+    assert list(by_topic["/fmu"][0].name) == ["strain", "force", "forceQuasiStatic"] + locals_
+    assert list(by_topic["/scenario"][0].name) == ["force_true", "force_error", "forceQuasiStatic_error"]
+
+
+def test_one_channel_per_causality_on_request(tmp_path):
+    out, table = tmp_path / "c.mcap", tmp_path / "c.csv"
+    run(BIN, "run", "--fmu", FMU, "--scenario", "f2", "--channels", "causality", "--out", out, "--csv", table)
+    header, by_topic = check_values(out, table, BY_CAUSALITY)
+    assert list(by_topic["/fmu/outputs"][0].name) == ["force", "forceQuasiStatic"]
+    assert len(by_topic["/fmu/locals"][0].name) == 24
 
 
 def test_metadata_and_model_description_are_recorded(hammer):
@@ -187,7 +198,7 @@ def test_sigkill_then_recover_keeps_everything_up_to_the_last_flush(tmp_path):
     # Whole rows only (a flush never splits a step), contiguous from t = 0.
     counts = {t: sum(1 for m in messages if m[0] == t) for t in GROUPS}
     assert len(set(counts.values())) == 1, counts
-    stamps = [lt for (t, lt, _, _) in messages if t == "/fmu/outputs"]
+    stamps = [lt for (t, lt, _, _) in messages if t == "/fmu"]
     assert stamps == [round(j * 0.0005 * 1e9) for j in range(len(stamps))]
     # At least all but the last simulated second of what ran (2000 steps at 2 kHz).
     assert len(stamps) > 2000
@@ -272,7 +283,7 @@ def test_an_fmu_error_mid_run_finishes_the_file_with_the_error_logged(tmp_path):
     logs = [m.msg for (t, _, _, m) in messages if t == "/fmu/log"]
     assert any("became non-finite" in m for m in logs), logs
     assert any("returned fmi2Error" in m for m in logs), logs
-    outputs = [m for m in messages if m[0] == "/fmu/outputs"]
+    outputs = [m for m in messages if m[0] == "/fmu"]
     assert len(outputs) == 51  # rows 0..50: the step from row 50 failed
     assert "fmi2Error" in metadata["dynfts.summary"]["status"]
 
