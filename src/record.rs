@@ -63,8 +63,10 @@ pub fn read_table(source: &str, input: impl BufRead, expected: Option<&[&str]>) 
         .split(',')
         .map(|c| c.trim().to_string())
         .collect();
-    if let Some(expected) = expected {
-        if header != expected {
+    if let Some(expected) = expected
+        && header != expected
+    {
+        {
             return Err(data(
                 1,
                 format!(
@@ -112,15 +114,14 @@ pub fn read_table(source: &str, input: impl BufRead, expected: Option<&[&str]>) 
         }
         for (c, (name, text)) in header.iter().zip(&fields).enumerate() {
             let v = parse_field(source, line, name, text)?;
-            if c == 0 {
-                if let Some(&prev) = columns[0].last() {
-                    if v <= prev {
-                        return Err(data(
-                            line,
-                            format!("time {v} s does not increase (previous {prev} s)"),
-                        ));
-                    }
-                }
+            if c == 0
+                && let Some(&prev) = columns[0].last()
+                && v <= prev
+            {
+                return Err(data(
+                    line,
+                    format!("time {v} s does not increase (previous {prev} s)"),
+                ));
             }
             columns[c].push(v);
         }

@@ -18,10 +18,6 @@ pub fn log_time(t: f64) -> u64 {
 
 /// One JointState channel.
 pub struct Group {
-    /// Topic, e.g. `/fmu/outputs`.
-    pub topic: String,
-    /// Series names (`name[]`).
-    pub names: Vec<String>,
     channel: u16,
     encoder: JointStateEncoder,
     sequence: u32,
@@ -96,9 +92,7 @@ impl McapLog {
             .add_channel(schema, topic, "cdr", &BTreeMap::new())
             .map_err(mcap_err(&path))?;
         Ok(Group {
-            topic: topic.to_string(),
             encoder: JointStateEncoder::new(&names),
-            names,
             channel,
             sequence: 0,
         })

@@ -214,11 +214,78 @@ fn demo(model: &ModelArgs) -> Result<()> {
         plot: Some(dir.join("hammer.svg")),
     };
     simulate::run(&sim)?;
+    println!();
+    let setup = model.resolve(INVERTER_MODES)?;
+    match demo_fmu() {
+        Ok(fmu) => {
+            let set = vec![
+                format!("beam.length={:?}", setup.beam.length),
+                format!("beam.EI={:?}", setup.beam.ei),
+                format!("beam.massPerLength={:?}", setup.beam.mass_per_length),
+                format!("beam.damping={:?}", setup.beam.damping),
+                format!("gauge.position={:?}", setup.h),
+                format!("gauge.strainPerCurvature={:?}", setup.c),
+                format!("modes={}", setup.modes),
+                format!("alpha={:?}", setup.alpha),
+            ];
+            let out = dir.join("hammer.mcap");
+            let logger = run::RunArgs {
+                fmu,
+                scenario: Some(dynfts::simulation::Scenario::Hammer),
+                input: None,
+                rig: simulate::RigArgs {
+                    plant_modes: 10,
+                    adc_bits: Some(12),
+                    noise: 0.0,
+                    amplitude: 10.0,
+                    ..sim.rig.clone()
+                },
+                set,
+                estimate_delay: 1,
+                debug_logging: false,
+                channels: run::Channels::Combined,
+                out: out.clone(),
+                csv: None,
+            };
+            println!(
+                "logging the FMU on a 10-mode, 12-bit hammer rig to {}:",
+                out.display()
+            );
+            run::run(&logger)?;
+            println!(
+                "\nopen it with `rerun {}` or in Foxglove with examples/foxglove-layout.json",
+                out.display()
+            );
+        }
+        Err(why) => println!("(skipping the FMU log: {why})"),
+    }
     println!(
-        "\nwrote {}/{{design.svg, hammer.csv, hammer.svg}}",
+        "\nwrote {}/{{design.svg, hammer.csv, hammer.svg, hammer.mcap}}",
         dir.display()
     );
     Ok(())
+}
+
+/// The packaged FMU, built with fmu_build when this is a source checkout and it is missing.
+fn demo_fmu() -> std::result::Result<std::path::PathBuf, String> {
+    let fmu = std::path::PathBuf::from("target/fmu/DynamicForceSensor.fmu");
+    if fmu.exists() {
+        return Ok(fmu);
+    }
+    if !std::path::Path::new("fmu_build/Cargo.toml").exists() {
+        return Err("no target/fmu/DynamicForceSensor.fmu, and this is not the source tree".into());
+    }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    println!("building the FMU: {cargo} run --release -p fmu_build");
+    let status = std::process::Command::new(&cargo)
+        .args(["run", "--quiet", "--release", "-p", "fmu_build"])
+        .status()
+        .map_err(|e| format!("cannot run {cargo}: {e}"))?;
+    if status.success() && fmu.exists() {
+        Ok(fmu)
+    } else {
+        Err(format!("fmu_build failed ({status})"))
+    }
 }
 
 /// The valid N range of the inverter, for messages.

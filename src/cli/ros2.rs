@@ -56,7 +56,7 @@ impl<'a> Cdr<'a> {
     }
     /// Alignment counts from the end of the encapsulation header.
     fn align(&mut self, n: usize) {
-        while (self.buf.len() - 4) % n != 0 {
+        while !(self.buf.len() - 4).is_multiple_of(n) {
             self.buf.push(0);
         }
     }

@@ -398,7 +398,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         .instantiate(&md.model_name, a.debug_logging)
         .map_err(&fail)?;
     let mut pending_log: Vec<(String, LogMessage)> = Vec::new();
-    let mut collect = |inst: &Instance, call: &str, pending: &mut Vec<(String, LogMessage)>| {
+    let collect = |inst: &Instance, call: &str, pending: &mut Vec<(String, LogMessage)>| {
         pending.extend(inst.take_log().into_iter().map(|m| (call.to_string(), m)));
     };
     let report = |pending: &[(String, LogMessage)]| {
@@ -426,10 +426,10 @@ pub fn run(a: &RunArgs) -> Result<()> {
     }
     // The drive: rows of input values from the CSV, or the rig built on the FMU's beam.
     let t0 = csv_input.as_ref().map_or(0.0, |d| d.time[0]);
-    let mut step = |inst: &mut Instance,
-                    call: &str,
-                    s: c_int,
-                    pending: &mut Vec<(String, LogMessage)>|
+    let step = |inst: &mut Instance,
+                call: &str,
+                s: c_int,
+                pending: &mut Vec<(String, LogMessage)>|
      -> Result<c_int> {
         pending.extend(inst.take_log().into_iter().map(|m| (call.to_string(), m)));
         if s > master::WARNING {
@@ -715,10 +715,8 @@ pub fn run(a: &RunArgs) -> Result<()> {
                 .map_err(|e| Error::Io(e.to_string()))?;
         }
         log.maybe_flush(t, k % 1024 == 0)?;
-        if let Some(p) = &progress {
-            if k % 4096 == 0 {
-                p.set_position(k as u64);
-            }
+        if let Some(p) = progress.as_ref().filter(|_| k % 4096 == 0) {
+            p.set_position(k as u64);
         }
         last_t = t;
     }

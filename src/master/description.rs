@@ -24,7 +24,6 @@ pub struct ScalarVariable {
     pub variability: String,
     pub start: Option<String>,
     pub unit: Option<String>,
-    pub description: Option<String>,
 }
 
 /// The parts of a model description the logger uses.
@@ -112,7 +111,6 @@ impl ModelDescription {
                                     .unwrap_or_else(|| "continuous".into()),
                                 start: None,
                                 unit: None,
-                                description: get("description"),
                             });
                             in_variable = true;
                         }

@@ -102,7 +102,9 @@ extern "C" fn deliver(
 
 macro_rules! functions {
     ($($name:ident : $ty:ty),* $(,)?) => {
-        #[allow(non_snake_case)]
+        // All 34 are resolved, as fmpy does, so an incomplete binary is refused up front;
+        // the logger calls a subset.
+        #[allow(non_snake_case, dead_code)]
         struct Functions { $($name: $ty,)* }
         impl Functions {
             fn resolve(handle: *mut c_void, so: &Path) -> Result<Functions, String> {
@@ -164,8 +166,6 @@ pub struct Fmu {
     pub description: ModelDescription,
     /// The model description's text, as in the archive.
     pub description_xml: String,
-    /// Where the archive came from.
-    pub path: PathBuf,
     f: Functions,
     handle: *mut c_void,
     dir: PathBuf,
@@ -242,7 +242,6 @@ impl Fmu {
         Ok(Fmu {
             description,
             description_xml: xml,
-            path: path.to_path_buf(),
             f,
             handle,
             dir,
