@@ -260,7 +260,8 @@ impl Model for ForceSensorFmu {
             self.run.as_ref().map_or(0.0, |run| {
                 let n = run.model.modes() as u32;
                 if k < n {
-                    run.inverter.state()[(k + if velocity { n } else { 0 }) as usize]
+                    run.inverter
+                        .modal_coordinate((k + if velocity { n } else { 0 }) as usize)
                 } else {
                     0.0
                 }
@@ -515,7 +516,7 @@ impl Model for ForceSensorFmu {
             let sample = get()?;
             let mut inverter =
                 Inverter::with_cache(&model, &keys, active, evict).map_err(|e| e.to_string())?;
-            let mut w = vec![0.0; 2 * model.modes() + 1];
+            let mut w = vec![0.0; inverter.state().len()];
             for x in w.iter_mut() {
                 *x = get()?;
             }

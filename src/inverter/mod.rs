@@ -4,12 +4,18 @@
 //! `(E - tau theta F) w(j+1) = (E + tau (1 - theta) F) w(j) + tau G [theta (y(j+1) - y(j)) + y(j)]`
 //!
 //! with `theta = 1/2 + alpha` and `alpha >= 1/2` (alpha = 1/2 is backward Euler).
-//! Each (tau, alpha) pair is factorised once into the one-step map
-//! `w(j+1) = P w(j) + q [theta (y(j+1) - y(j)) + y(j)]` and cached, so alpha may change
-//! at every step and a step allocates nothing.
+//!
+//! Each (tau, alpha) is prepared once and cached, so alpha may change at every step and a
+//! step allocates nothing. The kernel is the decoupled modal form of [`modal`]; the dense
+//! map of [`dense`] is the reference and the fallback where the modal form is refused.
+
+pub mod dense;
+pub mod modal;
 
 use crate::error::{Bound, Error, Result, check_count};
 use crate::model::ModalModel;
+use dense::DenseMap;
+use modal::ModalMap;
 use nalgebra::{DMatrix, DVector};
 
 /// Largest N the inverter supports.
@@ -37,43 +43,6 @@ pub struct Estimate {
     pub force: f64,
 }
 
-/// The one-step map of eq. (12) for one (tau, alpha).
-#[derive(Clone, Debug)]
-struct Discretisation {
-    tau: f64,
-    alpha: f64,
-    theta: f64,
-    /// Row-major (2N+1) x (2N+1).
-    p: Vec<f64>,
-    q: Vec<f64>,
-}
-
-/// Row and column scalings (powers of two) that bring every row and column max to ~1.
-fn equilibration(m: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>) {
-    let pow2 = |x: f64| {
-        if x > 0.0 {
-            2f64.powi(-(x.log2().round() as i32))
-        } else {
-            1.0
-        }
-    };
-    let r: Vec<f64> = m
-        .row_iter()
-        .map(|row| pow2(row.iter().fold(0.0, |a: f64, v| a.max(v.abs()))))
-        .collect();
-    let c: Vec<f64> = (0..m.ncols())
-        .map(|j| pow2((0..m.nrows()).fold(0.0, |a: f64, i| a.max((m[(i, j)] * r[i]).abs()))))
-        .collect();
-    (r, c)
-}
-
-/// Maximum absolute column sum.
-fn norm1(m: &DMatrix<f64>) -> f64 {
-    m.column_iter()
-        .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
-        .fold(0.0, f64::max)
-}
-
 /// Builds E, F and G of the implicit system (11).
 pub fn implicit_system(model: &ModalModel) -> (DMatrix<f64>, DMatrix<f64>, DVector<f64>) {
     let n2 = 2 * model.modes();
@@ -92,65 +61,73 @@ pub fn implicit_system(model: &ModalModel) -> (DMatrix<f64>, DMatrix<f64>, DVect
     (e, f, g)
 }
 
-impl Discretisation {
-    fn new(model: &ModalModel, tau: f64, alpha: f64) -> Result<Discretisation> {
-        let (e, f, g) = implicit_system(model);
-        let theta = 0.5 + alpha;
-        let lhs = &e - &f * (tau * theta);
-        let rhs = &e + &f * (tau * (1.0 - theta));
-        let dim = lhs.nrows();
-        let singular = || {
-            Error::Numerical(format!(
-                "eq. (12) is singular at tau = {tau} s, alpha = {alpha}: E - tau theta F has no \
-                 usable inverse (try a different sampling period or gauge position)"
-            ))
+/// The prepared recursion for one (tau, alpha).
+#[derive(Clone, Debug)]
+enum Kernel {
+    Modal(ModalMap),
+    Dense(DenseMap),
+}
+
+#[derive(Clone, Debug)]
+struct Entry {
+    tau: f64,
+    alpha: f64,
+    kernel: Kernel,
+}
+
+impl Entry {
+    fn new(model: &ModalModel, tau: f64, alpha: f64) -> Result<Entry> {
+        let kernel = match ModalMap::new(model, tau, alpha) {
+            Ok(m) => Kernel::Modal(m),
+            Err(_) => Kernel::Dense(DenseMap::new(model, tau, alpha)?),
         };
-        let lu = lhs.clone().lu();
-        let inv = lu.try_inverse().ok_or_else(singular)?;
-        // Condition of the row- and column-equilibrated matrix, so the check measures
-        // the problem and not the units of q, qdot and F.
-        let (r, c) = equilibration(&lhs);
-        let scaled = DMatrix::from_fn(dim, dim, |i, j| lhs[(i, j)] * r[i] * c[j]);
-        let scaled_inv = DMatrix::from_fn(dim, dim, |i, j| inv[(i, j)] / (c[i] * r[j]));
-        if norm1(&scaled) * norm1(&scaled_inv) > 1e13 {
-            return Err(singular());
+        Ok(Entry { tau, alpha, kernel })
+    }
+
+    fn state_len(&self) -> usize {
+        match &self.kernel {
+            Kernel::Modal(m) => m.state_len(),
+            Kernel::Dense(d) => d.state_len(),
         }
-        // Solves rather than products with the inverse: smaller backward error.
-        let p = lu.solve(&rhs).ok_or_else(singular)?;
-        let q = lu.solve(&(g * tau)).ok_or_else(singular)?;
-        if p.iter().chain(q.iter()).any(|v| !v.is_finite()) {
-            return Err(Error::Numerical(format!(
-                "eq. (12) at tau = {tau} s, alpha = {alpha} gives a non-finite one-step map"
-            )));
+    }
+
+    /// Physical coordinate i of x from a kernel state, with y the last sample taken.
+    fn coordinate(&self, s: &[f64], y: f64, i: usize) -> f64 {
+        match &self.kernel {
+            Kernel::Modal(m) => m.coordinate(s, y, i),
+            Kernel::Dense(_) => s[i],
         }
-        let mut pr = vec![0.0; dim * dim];
-        for i in 0..dim {
-            for j in 0..dim {
-                pr[i * dim + j] = p[(i, j)];
+    }
+
+    fn load_physical(&self, x: &[f64], u: f64, s: &mut [f64]) {
+        match &self.kernel {
+            Kernel::Modal(m) => m.load_physical(x, u, s),
+            Kernel::Dense(_) => {
+                s[..x.len()].copy_from_slice(x);
+                s[x.len()] = u;
             }
         }
-        Ok(Discretisation {
-            tau,
-            alpha,
-            theta,
-            p: pr,
-            q: q.iter().copied().collect(),
-        })
     }
 }
+
+/// Magnitude below which a decaying state is set to zero, long before it would become
+/// subnormal (subnormal arithmetic is 10-100x slower on x86).
+pub const TINY: f64 = 1e-200;
 
 /// The eq. (12) force estimator for one model.
 #[derive(Clone, Debug)]
 pub struct Inverter {
     model: ModalModel,
     static_gain: f64,
-    cache: Vec<Discretisation>,
+    cache: Vec<Entry>,
     /// Index into `cache` of the active (tau, alpha).
     active: usize,
     /// Next cache slot to overwrite when full.
     evict: usize,
-    w: Vec<f64>,
-    w_next: Vec<f64>,
+    /// Kernel state (opaque; the physical one comes from [`Inverter::modal_coordinate`]).
+    state: Vec<f64>,
+    scratch: Vec<f64>,
+    x: Vec<f64>,
     y_prev: f64,
     sample: Option<u64>,
 }
@@ -161,16 +138,20 @@ impl Inverter {
         check_count("N", model.modes() as i64, 1, MAX_INVERTER_MODES)?;
         SAMPLE_PERIOD.check("tau", tau, "s")?;
         ALPHA.check("alpha", alpha, "")?;
-        let d = Discretisation::new(model, tau, alpha)?;
-        let dim = 2 * model.modes() + 1;
+        let entry = Entry::new(model, tau, alpha)?;
+        let n2 = 2 * model.modes();
+        let len = entry.state_len();
+        let mut state = vec![0.0; n2 + 1];
+        state.truncate(len);
         Ok(Inverter {
             model: model.clone(),
             static_gain: model.static_gain(),
-            cache: vec![d],
+            cache: vec![entry],
             active: 0,
             evict: 1 % CACHE_SLOTS,
-            w: vec![0.0; dim],
-            w_next: vec![0.0; dim],
+            state,
+            scratch: vec![0.0; n2 + 1],
+            x: vec![0.0; n2],
             y_prev: 0.0,
             sample: None,
         })
@@ -191,30 +172,64 @@ impl Inverter {
         self.cache[self.active].alpha
     }
 
-    /// Selects (tau, alpha) for the following steps, factorising only on a cache miss.
+    /// `"modal"` or `"dense"`: which kernel runs the current (tau, alpha).
+    pub fn kernel(&self) -> &'static str {
+        match self.cache[self.active].kernel {
+            Kernel::Modal(_) => "modal",
+            Kernel::Dense(_) => "dense",
+        }
+    }
+
+    /// Selects (tau, alpha) for the following steps, preparing it only on a cache miss.
     /// A tau within [`TAU_MATCH`] (relative) of a cached one reuses it, so step sizes
     /// with round-off jitter (0.1 vs 0.10000000000000003) do not refactor.
     pub fn configure(&mut self, tau: f64, alpha: f64) -> Result<()> {
         SAMPLE_PERIOD.check("tau", tau, "s")?;
         ALPHA.check("alpha", alpha, "")?;
-        if let Some(i) = self
+        let hit = self
             .cache
             .iter()
-            .position(|d| (d.tau - tau).abs() <= TAU_MATCH * d.tau && d.alpha == alpha)
-        {
-            self.active = i;
-            return Ok(());
-        }
-        let d = Discretisation::new(&self.model, tau, alpha)?;
-        if self.cache.len() < CACHE_SLOTS {
-            self.cache.push(d);
-            self.active = self.cache.len() - 1;
-        } else {
-            self.cache[self.evict] = d;
-            self.active = self.evict;
-            self.evict = (self.evict + 1) % CACHE_SLOTS;
-        }
+            .position(|d| (d.tau - tau).abs() <= TAU_MATCH * d.tau && d.alpha == alpha);
+        let next = match hit {
+            Some(i) => i,
+            None => {
+                let e = Entry::new(&self.model, tau, alpha)?;
+                if self.cache.len() < CACHE_SLOTS {
+                    self.cache.push(e);
+                    self.cache.len() - 1
+                } else {
+                    // The active entry converts the state below, so never evict it.
+                    if self.evict == self.active {
+                        self.evict = (self.evict + 1) % CACHE_SLOTS;
+                    }
+                    let slot = self.evict;
+                    self.evict = (self.evict + 1) % CACHE_SLOTS;
+                    let old = std::mem::replace(&mut self.cache[slot], e);
+                    drop(old);
+                    slot
+                }
+            }
+        };
+        self.switch_to(next);
         Ok(())
+    }
+
+    /// Makes cache entry `next` active, carrying the state over through physical x.
+    fn switch_to(&mut self, next: usize) {
+        if next == self.active {
+            return;
+        }
+        let n2 = self.x.len();
+        let old = &self.cache[self.active];
+        for i in 0..n2 {
+            self.x[i] = old.coordinate(&self.state, self.y_prev, i);
+        }
+        let u = self.state[self.state.len() - 1];
+        let new = &self.cache[next];
+        let len = new.state_len();
+        self.state.resize(len, 0.0);
+        new.load_physical(&self.x, u, &mut self.state);
+        self.active = next;
     }
 
     /// The cached (tau, alpha) pairs in slot order, the active slot and the next slot
@@ -243,9 +258,10 @@ impl Inverter {
         for (tau, alpha) in rest {
             SAMPLE_PERIOD.check("tau", *tau, "s")?;
             ALPHA.check("alpha", *alpha, "")?;
-            inv.cache.push(Discretisation::new(model, *tau, *alpha)?);
+            inv.cache.push(Entry::new(model, *tau, *alpha)?);
         }
         inv.active = active;
+        inv.state.resize(inv.cache[active].state_len(), 0.0);
         inv.evict = evict;
         Ok(inv)
     }
@@ -262,10 +278,10 @@ impl Inverter {
         let force = y0 / self.static_gain;
         for k in 0..n {
             let w = self.model.omega[k];
-            self.w[k] = self.model.input_gain[k] * force / (w * w);
-            self.w[n + k] = 0.0;
+            self.x[k] = self.model.input_gain[k] * force / (w * w);
+            self.x[n + k] = 0.0;
         }
-        self.w[2 * n] = force;
+        self.cache[self.active].load_physical(&self.x, force, &mut self.state);
         self.y_prev = y0;
         self.sample = Some(0);
         Estimate { sample: 0, force }
@@ -278,34 +294,47 @@ impl Inverter {
         let Some(j) = self.sample else {
             return self.start(y);
         };
-        let d = &self.cache[self.active];
-        let drive = d.theta * (y - self.y_prev) + self.y_prev;
-        let dim = self.w.len();
-        for i in 0..dim {
-            let row = &d.p[i * dim..(i + 1) * dim];
-            let mut acc = d.q[i] * drive;
-            for (pij, wj) in row.iter().zip(&self.w) {
-                acc += pij * wj;
+        let force = match &self.cache[self.active].kernel {
+            Kernel::Modal(m) => m.step(&mut self.state, y, self.y_prev),
+            Kernel::Dense(d) => {
+                let len = self.state.len();
+                d.step(&self.state, &mut self.scratch[..len], y, self.y_prev);
+                self.state.copy_from_slice(&self.scratch[..len]);
+                self.state[len - 1]
             }
-            self.w_next[i] = acc;
+        };
+        // Flush decaying states to zero before they turn subnormal; a select per
+        // element, which costs less than one subnormal operation.
+        for v in self.state.iter_mut() {
+            *v = if v.abs() < TINY { 0.0 } else { *v };
         }
-        std::mem::swap(&mut self.w, &mut self.w_next);
         self.y_prev = y;
         self.sample = Some(j + 1);
         Estimate {
             sample: j + 1,
-            force: self.w[dim - 1],
+            force,
         }
     }
 
-    /// The implicit state w = [q_1..q_N, qdot_1..qdot_N, u] after the last step.
+    /// The kernel state after the last step (for saving; its layout is the kernel's).
     pub fn state(&self) -> &[f64] {
-        &self.w
+        &self.state
     }
 
-    /// Overwrites the state (for FMU state restore). `w` has length 2N + 1.
-    pub fn restore(&mut self, w: &[f64], y_prev: f64, sample: Option<u64>) {
-        self.w.copy_from_slice(w);
+    /// Physical coordinate i of the estimator: q_(i+1) for i < N, qdot_(i+1-N) after.
+    pub fn modal_coordinate(&self, i: usize) -> f64 {
+        self.cache[self.active].coordinate(&self.state, self.y_prev, i)
+    }
+
+    /// The estimated force of the last step [N].
+    pub fn force(&self) -> f64 {
+        self.state[self.state.len() - 1]
+    }
+
+    /// Overwrites the state with one from [`Inverter::state`] of an inverter with the
+    /// same cache layout.
+    pub fn restore(&mut self, state: &[f64], y_prev: f64, sample: Option<u64>) {
+        self.state.copy_from_slice(state);
         self.y_prev = y_prev;
         self.sample = sample;
     }

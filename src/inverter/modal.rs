@@ -1,0 +1,270 @@
+//! Eq. (12) in a decoupled modal form, the fast kernel.
+//!
+//! With the static start the constraint row of (12) holds exactly, C x(j) = y(j), and the
+//! recursion splits into
+//! - `x(j+1) = K x(j) + k y(j+1)` with `M = (I - tau theta A)^-1 (I + tau (1-theta) A)`,
+//!   `g = tau (I - tau theta A)^-1 B`, `K = M - g C M / (C g)` and `k = g / (C g)`;
+//! - `u(j+1) = (y(j+1) - C M x(j)) / (theta C g) + ((theta - 1) / theta) u(j)`.
+//!
+//! x lives on the affine set C x = y, so it is written `x = V xi + C^+ y` with V an
+//! orthonormal basis of ker C; the (2N-1)-square `V^T K V` has the sampled zeros of the
+//! scheme as eigenvalues, which are distinct, and it is diagonalised into real 2x2 rotation
+//! blocks and real scalars. Each sample then costs one small block update per mode pair,
+//! with no coupling between blocks: the recursion's latency is that of one 2x2 block.
+//! The construction checks the eigenvector residuals and the basis condition number and
+//! refuses (the caller falls back to the dense map) when either is poor.
+
+use crate::error::{Error, Result};
+use crate::model::ModalModel;
+use nalgebra::{Complex, DMatrix, DVector};
+
+/// The decoupled one-step map for one (tau, alpha).
+#[derive(Clone, Debug)]
+pub struct ModalMap {
+    pairs: usize,
+    /// Per complex pair: Re and Im of the eigenvalue.
+    re: Vec<f64>,
+    im: Vec<f64>,
+    /// Per real eigenvalue.
+    lam: Vec<f64>,
+    /// Input of y(j+1) and of y(j) into each modal coordinate.
+    e0: Vec<f64>,
+    e1: Vec<f64>,
+    /// Output row of the modal coordinates into u(j+1).
+    c: Vec<f64>,
+    rho: f64,
+    d0: f64,
+    d1: f64,
+    /// x = to_x eta + c_plus y, row-major 2N x (2N-1).
+    to_x: Vec<f64>,
+    c_plus: Vec<f64>,
+    /// eta = from_x x, row-major (2N-1) x 2N.
+    from_x: Vec<f64>,
+}
+
+fn refuse(m: &str) -> Error {
+    Error::Numerical(format!("modal form of eq. (12) not usable: {m}"))
+}
+
+/// An orthonormal basis of the orthogonal complement of `c` (Householder).
+fn complement_basis(c: &DVector<f64>) -> DMatrix<f64> {
+    let n = c.len();
+    let norm = c.norm();
+    let mut v = c.clone();
+    v[0] += if c[0] >= 0.0 { norm } else { -norm };
+    let vv = v.dot(&v);
+    let h = DMatrix::identity(n, n) - (&v * v.transpose()) * (2.0 / vv);
+    h.columns(1, n - 1).into_owned()
+}
+
+/// An eigenvector of `k` for the (approximate) eigenvalue `lambda`, by inverse iteration.
+fn eigenvector(k: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> Option<DVector<Complex<f64>>> {
+    let n = k.nrows();
+    // Eigenvalues of a stable sampled map are of order 1, hence the floor.
+    let scale = k.iter().map(|v| v.norm()).fold(0.0, f64::max).max(1.0);
+    // A shift a hair off the eigenvalue keeps the factorisation regular.
+    let shift = lambda + Complex::new(scale * 1e-13, scale * 1e-13);
+    let a = k - DMatrix::identity(n, n) * shift;
+    let lu = a.lu();
+    let mut x = DVector::from_fn(n, |i, _| {
+        Complex::new(1.0 + 0.37 * i as f64, 0.1 * i as f64)
+    });
+    for _ in 0..3 {
+        x = lu.solve(&x)?;
+        let nrm = x.norm();
+        if !nrm.is_finite() || nrm == 0.0 {
+            return None;
+        }
+        x /= Complex::new(nrm, 0.0);
+    }
+    Some(x)
+}
+
+impl ModalMap {
+    /// Builds the decoupled map; Err when the configuration is not well decoupled.
+    pub fn new(model: &ModalModel, tau: f64, alpha: f64) -> Result<ModalMap> {
+        let theta = 0.5 + alpha;
+        let n2 = 2 * model.modes();
+        let (a, b, c) = (model.a(), model.b(), model.c_row());
+        let eye = DMatrix::<f64>::identity(n2, n2);
+        let lu = (&eye - &a * (tau * theta)).lu();
+        let m = lu
+            .solve(&(&eye + &a * (tau * (1.0 - theta))))
+            .ok_or_else(|| refuse("I - tau theta A is singular"))?;
+        let g = lu
+            .solve(&b)
+            .ok_or_else(|| refuse("I - tau theta A is singular"))?
+            * tau;
+        let cg = c.dot(&g);
+        if cg.is_nan() || cg.abs() <= 1e-12 * c.norm() * g.norm() {
+            return Err(refuse(
+                "C g vanishes: the sampled system has no direct effect of u on y",
+            ));
+        }
+        let cm = m.transpose() * &c; // (C M)^T
+        let k_full = &m - (&g * cm.transpose()) / cg;
+        let k_in = &g / cg;
+        let c_plus = &c / c.dot(&c);
+        let v = complement_basis(&c);
+        let kr = v.transpose() * &k_full * &v;
+        let b0 = v.transpose() * &k_in;
+        let b1 = v.transpose() * (&k_full * &c_plus);
+        let cmv = v.transpose() * &cm;
+        let cmc = cm.dot(&c_plus);
+
+        let dim = n2 - 1;
+        let mut eig: Vec<Complex<f64>> = kr.complex_eigenvalues().iter().copied().collect();
+        if eig.iter().any(|e| !e.re.is_finite() || !e.im.is_finite()) {
+            return Err(refuse("non-finite eigenvalues"));
+        }
+        let big = eig.iter().map(|e| e.norm()).fold(0.0, f64::max).max(1e-300);
+        for e in eig.iter_mut() {
+            if e.im.abs() <= 1e-12 * big {
+                e.im = 0.0;
+            }
+        }
+        for i in 0..eig.len() {
+            for j in 0..i {
+                if (eig[i] - eig[j]).norm() <= 1e-9 * big {
+                    return Err(refuse("repeated eigenvalues"));
+                }
+            }
+        }
+        let mut pairs: Vec<Complex<f64>> = eig.iter().filter(|e| e.im > 0.0).copied().collect();
+        let mut reals: Vec<f64> = eig.iter().filter(|e| e.im == 0.0).map(|e| e.re).collect();
+        pairs.sort_by(|x, y| x.norm().total_cmp(&y.norm()));
+        reals.sort_by(f64::total_cmp);
+        if 2 * pairs.len() + reals.len() != dim {
+            return Err(refuse("eigenvalues do not come in conjugate pairs"));
+        }
+        let kc = kr.map(|x| Complex::new(x, 0.0));
+        let mut w = DMatrix::<f64>::zeros(dim, dim);
+        let kr_scale = super::dense::norm1(&kr).max(1e-300);
+        let check = |vc: &DVector<Complex<f64>>, l: Complex<f64>| -> Result<()> {
+            let r = (&kc * vc - vc * l).norm();
+            if r <= 1e-10 * kr_scale * vc.norm() {
+                Ok(())
+            } else {
+                Err(refuse("an eigenvector did not converge"))
+            }
+        };
+        for (p, l) in pairs.iter().enumerate() {
+            let vc = eigenvector(&kc, *l).ok_or_else(|| refuse("inverse iteration failed"))?;
+            check(&vc, *l)?;
+            for i in 0..dim {
+                w[(i, 2 * p)] = vc[i].re;
+                w[(i, 2 * p + 1)] = vc[i].im;
+            }
+        }
+        for (r, l) in reals.iter().enumerate() {
+            let vc = eigenvector(&kc, Complex::new(*l, 0.0))
+                .ok_or_else(|| refuse("inverse iteration failed"))?;
+            check(&vc, Complex::new(*l, 0.0))?;
+            // A real eigenvector up to a complex phase: rotate it real.
+            let (imax, _) = vc.iter().enumerate().fold((0, 0.0), |acc, (i, x)| {
+                if x.norm() > acc.1 { (i, x.norm()) } else { acc }
+            });
+            let phase = vc[imax].conj() / vc[imax].norm();
+            for i in 0..dim {
+                w[(i, 2 * pairs.len() + r)] = (vc[i] * phase).re;
+            }
+        }
+        let w_inv = w
+            .clone()
+            .try_inverse()
+            .ok_or_else(|| refuse("singular eigenvector basis"))?;
+        let cond = super::dense::norm1(&w) * super::dense::norm1(&w_inv);
+        if cond.is_nan() || cond >= 1e8 {
+            return Err(refuse("ill-conditioned eigenvector basis"));
+        }
+        let e0 = &w_inv * b0;
+        let e1 = &w_inv * b1;
+        let cvec = (w.transpose() * cmv) * (-1.0 / (theta * cg));
+        let to_x = &v * &w;
+        let from_x = &w_inv * v.transpose();
+        let all = e0
+            .iter()
+            .chain(e1.iter())
+            .chain(cvec.iter())
+            .chain(to_x.iter())
+            .chain(from_x.iter());
+        if all.clone().any(|x| !x.is_finite()) {
+            return Err(refuse("non-finite coefficients"));
+        }
+        let row_major = |m: &DMatrix<f64>| {
+            let mut out = Vec::with_capacity(m.len());
+            for i in 0..m.nrows() {
+                for j in 0..m.ncols() {
+                    out.push(m[(i, j)]);
+                }
+            }
+            out
+        };
+        Ok(ModalMap {
+            pairs: pairs.len(),
+            re: pairs.iter().map(|l| l.re).collect(),
+            im: pairs.iter().map(|l| l.im).collect(),
+            lam: reals,
+            e0: e0.iter().copied().collect(),
+            e1: e1.iter().copied().collect(),
+            c: cvec.iter().copied().collect(),
+            rho: (theta - 1.0) / theta,
+            d0: 1.0 / (theta * cg),
+            d1: -cmc / (theta * cg),
+            to_x: row_major(&to_x),
+            c_plus: c_plus.iter().copied().collect(),
+            from_x: row_major(&from_x),
+        })
+    }
+
+    /// Length of the kernel state `[eta; u]`.
+    pub fn state_len(&self) -> usize {
+        self.c.len() + 1
+    }
+
+    /// One step of `[eta; u]` driven by y(j) = `y_prev` and y(j+1) = `y`; returns u(j+1).
+    #[inline]
+    pub fn step(&self, s: &mut [f64], y: f64, y_prev: f64) -> f64 {
+        let m = self.c.len();
+        let (eta, u) = s.split_at_mut(m);
+        let mut acc = self.d0 * y + self.d1 * y_prev + self.rho * u[0];
+        for (ci, ei) in self.c.iter().zip(eta.iter()) {
+            acc += ci * ei;
+        }
+        let (pairs, reals) = eta.split_at_mut(2 * self.pairs);
+        let (e0p, e0r) = self.e0.split_at(2 * self.pairs);
+        let (e1p, e1r) = self.e1.split_at(2 * self.pairs);
+        for p in 0..self.pairs {
+            let (r, i) = (pairs[2 * p], pairs[2 * p + 1]);
+            let (a, b) = (self.re[p], self.im[p]);
+            pairs[2 * p] = a * r + b * i + e0p[2 * p] * y + e1p[2 * p] * y_prev;
+            pairs[2 * p + 1] = a * i - b * r + e0p[2 * p + 1] * y + e1p[2 * p + 1] * y_prev;
+        }
+        for (k, x) in reals.iter_mut().enumerate() {
+            *x = self.lam[k] * *x + e0r[k] * y + e1r[k] * y_prev;
+        }
+        u[0] = acc;
+        acc
+    }
+
+    /// Physical coordinate i of x (q_1..q_N, qdot_1..qdot_N) from the kernel state.
+    pub fn coordinate(&self, s: &[f64], y: f64, i: usize) -> f64 {
+        let m = self.c.len();
+        let row = &self.to_x[i * m..(i + 1) * m];
+        row.iter().zip(&s[..m]).map(|(a, b)| a * b).sum::<f64>() + self.c_plus[i] * y
+    }
+
+    /// Writes the kernel state for physical `x` and force `u`.
+    pub fn load_physical(&self, x: &[f64], u: f64, s: &mut [f64]) {
+        let m = self.c.len();
+        let n2 = x.len();
+        for (i, si) in s.iter_mut().take(m).enumerate() {
+            *si = self.from_x[i * n2..(i + 1) * n2]
+                .iter()
+                .zip(x)
+                .map(|(a, b)| a * b)
+                .sum();
+        }
+        s[m] = u;
+    }
+}

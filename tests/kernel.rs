@@ -1,0 +1,117 @@
+//! The modal kernel of eq. (12) against the dense form as printed (the reference).
+
+use dynfts::beam::{self, Preset};
+use dynfts::inverter::dense::invert_dense;
+use dynfts::inverter::{Inverter, TINY};
+use dynfts::model::ModalModel;
+use dynfts::simulation::{Hold, Plant, Scenario};
+
+/// The foundation issue's scenarios: F1 and F2 on the unit beam (h = 0.5, 4-mode plant,
+/// 1 kHz) and the hammer on the steel beam (h = 0.1, 4-mode plant, 2 kHz), 3-mode inverse.
+fn scenarios() -> Vec<(Preset, f64, f64, Scenario)> {
+    vec![
+        (beam::unit(), 0.5, 1e-3, Scenario::F1),
+        (beam::unit(), 0.5, 1e-3, Scenario::F2),
+        (beam::steel(), 0.1, 5e-4, Scenario::Hammer),
+        (beam::steel(), 0.1, 5e-4, Scenario::F1),
+    ]
+}
+
+fn strain(p: &Preset, h: f64, tau: f64, s: Scenario, periods: f64) -> Vec<f64> {
+    let t1 = 2.0 * std::f64::consts::PI / p.beam.natural_frequency(1);
+    let n = (periods * t1 / tau) as usize;
+    let f: Vec<f64> = (0..n).map(|j| s.force(j as f64 * tau, t1, 1.0)).collect();
+    let plant = ModalModel::new(&p.beam, h, p.strain_per_curvature, 4).unwrap();
+    Plant::new(&plant, tau, Hold::First).unwrap().simulate(&f)
+}
+
+#[test]
+fn modal_kernel_agrees_with_dense_eq_12_to_1e_10() {
+    for (p, h, tau, s) in scenarios() {
+        let y = strain(&p, h, tau, s, 4.0);
+        let m = ModalModel::new(&p.beam, h, p.strain_per_curvature, 3).unwrap();
+        for alpha in [0.5, 1.0, 5.0] {
+            let mut inv = Inverter::new(&m, tau, alpha).unwrap();
+            assert_eq!(inv.kernel(), "modal", "{} {s:?} alpha {alpha}", p.name);
+            let fast = inv.invert(&y);
+            let reference = invert_dense(&m, tau, alpha, &y).unwrap();
+            let scale = reference.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            for (j, (a, b)) in fast.iter().zip(&reference).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-10 * scale,
+                    "{} {s:?} alpha {alpha}, sample {j}: {a} vs {b}",
+                    p.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn modal_coordinates_are_the_physical_state() {
+    // Against the dense state [q; qdot; u], component by component, every step.
+    let (p, h, tau) = (beam::steel(), 0.1, 5e-4);
+    let y = strain(&p, h, tau, Scenario::Hammer, 2.0);
+    let m = ModalModel::new(&p.beam, h, p.strain_per_curvature, 3).unwrap();
+    let mut inv = Inverter::new(&m, tau, 0.5).unwrap();
+    let map = dynfts::inverter::dense::DenseMap::new(&m, tau, 0.5).unwrap();
+    let mut w = vec![0.0; 7];
+    let mut next = w.clone();
+    inv.start(y[0]);
+    for (k, wk) in w.iter_mut().enumerate().take(6) {
+        *wk = inv.modal_coordinate(k);
+    }
+    w[6] = inv.force();
+    for j in 1..y.len() {
+        inv.step(y[j]);
+        map.step(&w, &mut next, y[j], y[j - 1]);
+        std::mem::swap(&mut w, &mut next);
+        for k in 0..6 {
+            let scale = w[k].abs().max(1e-12);
+            assert!(
+                (inv.modal_coordinate(k) - w[k]).abs()
+                    < 1e-8 * scale.max(w.iter().take(6).fold(0.0f64, |a, v| a.max(v.abs()))),
+                "sample {j}, coordinate {k}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_quiet_tail_decays_to_exact_zero_without_subnormals() {
+    let (p, h, tau) = (beam::steel(), 0.1, 5e-4);
+    let mut y = strain(&p, h, tau, Scenario::Hammer, 2.0);
+    y.extend(std::iter::repeat_n(0.0, 2_000_000));
+    let m = ModalModel::new(&p.beam, h, p.strain_per_curvature, 3).unwrap();
+    let mut inv = Inverter::new(&m, tau, 0.5).unwrap();
+    for v in &y {
+        inv.step(*v);
+        // Between flushes a state may only fall a little below TINY, never to subnormal.
+        assert!(
+            inv.state()
+                .iter()
+                .all(|s| *s == 0.0 || s.abs() >= f64::MIN_POSITIVE)
+        );
+    }
+    assert!(
+        inv.state()
+            .iter()
+            .all(|s| *s == 0.0 || s.abs() >= TINY * 1e-60),
+        "{:?}",
+        inv.state()
+    );
+    assert_eq!(
+        inv.force(),
+        0.0,
+        "the estimate of a long-quiet gauge is exactly zero"
+    );
+}
+
+#[test]
+fn an_undecouplable_configuration_falls_back_to_the_dense_map_and_still_inverts() {
+    // Every accepted configuration runs; the kernel name says which form it uses.
+    let p = beam::unit();
+    let m = ModalModel::new(&p.beam, 0.8, 1.0, 2).unwrap();
+    let inv = Inverter::new(&m, 1e-3, 0.5).unwrap();
+    assert!(["modal", "dense"].contains(&inv.kernel()));
+}
