@@ -130,6 +130,8 @@ pub struct Inverter {
     x: Vec<f64>,
     y_prev: f64,
     sample: Option<u64>,
+    /// Steps left until the next flush of tiny states.
+    countdown: u64,
 }
 
 impl Inverter {
@@ -154,6 +156,7 @@ impl Inverter {
             x: vec![0.0; n2],
             y_prev: 0.0,
             sample: None,
+            countdown: 0,
         })
     }
 
@@ -186,10 +189,11 @@ impl Inverter {
     pub fn configure(&mut self, tau: f64, alpha: f64) -> Result<()> {
         SAMPLE_PERIOD.check("tau", tau, "s")?;
         ALPHA.check("alpha", alpha, "")?;
-        let hit = self
-            .cache
-            .iter()
-            .position(|d| (d.tau - tau).abs() <= TAU_MATCH * d.tau && d.alpha == alpha);
+        let matches = |d: &Entry| (d.tau - tau).abs() <= TAU_MATCH * d.tau && d.alpha == alpha;
+        if matches(&self.cache[self.active]) {
+            return Ok(());
+        }
+        let hit = self.cache.iter().position(matches);
         let next = match hit {
             Some(i) => i,
             None => {
@@ -281,7 +285,13 @@ impl Inverter {
             self.x[k] = self.model.input_gain[k] * force / (w * w);
             self.x[n + k] = 0.0;
         }
-        self.cache[self.active].load_physical(&self.x, force, &mut self.state);
+        let entry = &self.cache[self.active];
+        entry.load_physical(&self.x, force, &mut self.state);
+        // Flushes fall on the same samples as in the batch path's chunks.
+        self.countdown = match &entry.kernel {
+            Kernel::Modal(m) => m.flush_period - 1,
+            Kernel::Dense(_) => 0,
+        };
         self.y_prev = y0;
         self.sample = Some(0);
         Estimate { sample: 0, force }
@@ -294,20 +304,29 @@ impl Inverter {
         let Some(j) = self.sample else {
             return self.start(y);
         };
+        // Decaying states are flushed to zero before they turn subnormal: a select per
+        // element costs less than one subnormal operation.
         let force = match &self.cache[self.active].kernel {
-            Kernel::Modal(m) => m.step(&mut self.state, y, self.y_prev),
+            Kernel::Modal(m) => {
+                // A countdown rather than a modulo: a division per sample costs more
+                // than the step.
+                if self.countdown == 0 {
+                    self.countdown = m.flush_period - 1;
+                    m.step(&mut self.state, y, self.y_prev, TINY)
+                } else {
+                    self.countdown -= 1;
+                    m.step_raw(&mut self.state, y, self.y_prev)
+                }
+            }
             Kernel::Dense(d) => {
                 let len = self.state.len();
                 d.step(&self.state, &mut self.scratch[..len], y, self.y_prev);
-                self.state.copy_from_slice(&self.scratch[..len]);
+                for (v, n) in self.state.iter_mut().zip(&self.scratch[..len]) {
+                    *v = if n.abs() < TINY { 0.0 } else { *n };
+                }
                 self.state[len - 1]
             }
         };
-        // Flush decaying states to zero before they turn subnormal; a select per
-        // element, which costs less than one subnormal operation.
-        for v in self.state.iter_mut() {
-            *v = if v.abs() < TINY { 0.0 } else { *v };
-        }
         self.y_prev = y;
         self.sample = Some(j + 1);
         Estimate {
@@ -346,8 +365,30 @@ impl Inverter {
 
     /// Inverts a whole record sampled at the current tau; row j is u(j).
     pub fn invert(&mut self, strain: &[f64]) -> Vec<f64> {
-        self.sample = None;
-        strain.iter().map(|y| self.step(*y).force).collect()
+        let mut out = vec![0.0; strain.len()];
+        self.invert_into(strain, &mut out);
+        out
+    }
+
+    /// [`Inverter::invert`] into a caller's buffer of the same length (no allocation).
+    pub fn invert_into(&mut self, strain: &[f64], out: &mut [f64]) {
+        assert_eq!(strain.len(), out.len(), "one estimate per strain sample");
+        let Some((first, rest)) = strain.split_first() else {
+            return;
+        };
+        out[0] = self.start(*first).force;
+        match &self.cache[self.active].kernel {
+            Kernel::Modal(m) => {
+                m.run(&mut self.state, *first, rest, &mut out[1..], TINY);
+                self.y_prev = *strain.last().expect("non-empty");
+                self.sample = Some(rest.len() as u64);
+            }
+            Kernel::Dense(_) => {
+                for (o, y) in out[1..].iter_mut().zip(rest) {
+                    *o = self.step(*y).force;
+                }
+            }
+        }
     }
 }
 

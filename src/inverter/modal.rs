@@ -35,6 +35,10 @@ pub struct ModalMap {
     rho: f64,
     d0: f64,
     d1: f64,
+    /// Steps between flushes of tiny states: short enough that the fastest-decaying
+    /// coordinate loses at most 100 decades in between, so a state flushed at 1e-200
+    /// never reaches the subnormal range (below 2.2e-308) on the way.
+    pub(crate) flush_period: u64,
     /// x = to_x eta + c_plus y, row-major 2N x (2N-1).
     to_x: Vec<f64>,
     c_plus: Vec<f64>,
@@ -200,7 +204,21 @@ impl ModalMap {
             }
             out
         };
+        let rho = (theta - 1.0) / theta;
+        let slowest_decay = pairs
+            .iter()
+            .map(|l| l.norm())
+            .chain(reals.iter().map(|l| l.abs()))
+            .chain(std::iter::once(rho))
+            .filter(|m| *m > 0.0)
+            .fold(1.0f64, f64::min);
+        let flush_period = if slowest_decay >= 1.0 {
+            64
+        } else {
+            (100.0 / -slowest_decay.log10()).floor().clamp(1.0, 64.0) as u64
+        };
         Ok(ModalMap {
+            flush_period,
             pairs: pairs.len(),
             re: pairs.iter().map(|l| l.re).collect(),
             im: pairs.iter().map(|l| l.im).collect(),
@@ -208,7 +226,7 @@ impl ModalMap {
             e0: e0.iter().copied().collect(),
             e1: e1.iter().copied().collect(),
             c: cvec.iter().copied().collect(),
-            rho: (theta - 1.0) / theta,
+            rho,
             d0: 1.0 / (theta * cg),
             d1: -cmc / (theta * cg),
             to_x: row_major(&to_x),
@@ -223,28 +241,140 @@ impl ModalMap {
     }
 
     /// One step of `[eta; u]` driven by y(j) = `y_prev` and y(j+1) = `y`; returns u(j+1).
+    /// States that fall below `tiny` are set to zero (no subnormals on a quiet gauge).
+    ///
+    /// The order keeps the loop-carried chains short: the output sum and the input terms
+    /// do not depend on the previous step's result, so u costs a multiply and an add on
+    /// the chain and each 2x2 block a multiply and two adds. (No `mul_add`: without the
+    /// FMA target feature it is a library call.)
     #[inline]
-    pub fn step(&self, s: &mut [f64], y: f64, y_prev: f64) -> f64 {
+    pub fn step(&self, s: &mut [f64], y: f64, y_prev: f64, tiny: f64) -> f64 {
+        let u = self.step_raw(s, y, y_prev);
+        flush_all(s, tiny);
+        u
+    }
+
+    /// [`ModalMap::step`] without the flush (the caller flushes every `flush_period`).
+    #[inline]
+    pub fn step_raw(&self, s: &mut [f64], y: f64, y_prev: f64) -> f64 {
         let m = self.c.len();
         let (eta, u) = s.split_at_mut(m);
-        let mut acc = self.d0 * y + self.d1 * y_prev + self.rho * u[0];
-        for (ci, ei) in self.c.iter().zip(eta.iter()) {
-            acc += ci * ei;
+        let np = self.pairs;
+        // The same operations in the same order as `run_fixed`, so the step-by-step and
+        // the batch paths agree bit for bit.
+        let mut out = self.d0 * y + self.d1 * y_prev;
+        for (ci, ei) in self.c[2 * np..].iter().zip(&eta[2 * np..]) {
+            out += ci * ei;
         }
-        let (pairs, reals) = eta.split_at_mut(2 * self.pairs);
-        let (e0p, e0r) = self.e0.split_at(2 * self.pairs);
-        let (e1p, e1r) = self.e1.split_at(2 * self.pairs);
-        for p in 0..self.pairs {
-            let (r, i) = (pairs[2 * p], pairs[2 * p + 1]);
-            let (a, b) = (self.re[p], self.im[p]);
-            pairs[2 * p] = a * r + b * i + e0p[2 * p] * y + e1p[2 * p] * y_prev;
-            pairs[2 * p + 1] = a * i - b * r + e0p[2 * p + 1] * y + e1p[2 * p + 1] * y_prev;
+        for (cp, ep) in self.c[..2 * np]
+            .chunks_exact(2)
+            .zip(eta[..2 * np].chunks_exact(2))
+        {
+            out += cp[0] * ep[0] + cp[1] * ep[1];
         }
-        for (k, x) in reals.iter_mut().enumerate() {
-            *x = self.lam[k] * *x + e0r[k] * y + e1r[k] * y_prev;
+        u[0] = self.rho * u[0] + out;
+        let (pairs, reals) = eta.split_at_mut(2 * np);
+        for (((blk, (a, b)), e0), e1) in pairs
+            .chunks_exact_mut(2)
+            .zip(self.re.iter().zip(&self.im))
+            .zip(self.e0.chunks_exact(2))
+            .zip(self.e1.chunks_exact(2))
+        {
+            let (r, i) = (blk[0], blk[1]);
+            let in_r = e0[0] * y + e1[0] * y_prev;
+            let in_i = e0[1] * y + e1[1] * y_prev;
+            blk[0] = a * r + (b * i + in_r);
+            blk[1] = a * i + (in_i - b * r);
         }
-        u[0] = acc;
-        acc
+        for (((x, l), e0), e1) in reals
+            .iter_mut()
+            .zip(&self.lam)
+            .zip(&self.e0[2 * np..])
+            .zip(&self.e1[2 * np..])
+        {
+            *x = l * *x + (e0 * y + e1 * y_prev);
+        }
+        u[0]
+    }
+
+    /// Steps through a whole record: `out[j]` = u after consuming `ys[j]`, starting from
+    /// state `s` with previous sample `y_prev`. The same arithmetic as [`ModalMap::step`],
+    /// with the state held in registers for the common shapes (one real eigenvalue and up
+    /// to six rotation blocks, N = 2..7).
+    pub fn run(&self, s: &mut [f64], mut y_prev: f64, ys: &[f64], out: &mut [f64], tiny: f64) {
+        macro_rules! fixed {
+            ($($p:literal),*) => {
+                match (self.pairs, self.lam.len()) {
+                    $(($p, 1) => return self.run_fixed::<$p>(s, y_prev, ys, out, tiny),)*
+                    _ => {}
+                }
+            };
+        }
+        fixed!(1, 2, 3, 4, 5, 6);
+        let period = self.flush_period as usize;
+        for (yc, oc) in ys.chunks(period).zip(out.chunks_mut(period)) {
+            for (y, o) in yc.iter().zip(oc.iter_mut()) {
+                *o = self.step_raw(s, *y, y_prev);
+                y_prev = *y;
+            }
+            flush_all(s, tiny);
+        }
+    }
+
+    fn run_fixed<const P: usize>(
+        &self,
+        s: &mut [f64],
+        mut y_prev: f64,
+        ys: &[f64],
+        out: &mut [f64],
+        tiny: f64,
+    ) {
+        let flush = |v: f64| if v.abs() < tiny { 0.0 } else { v };
+        let period = self.flush_period as usize;
+        let mut re = [0.0; P];
+        let mut im = [0.0; P];
+        let (mut a, mut b, mut e0r, mut e0i, mut e1r, mut e1i, mut cr, mut ci) = (
+            [0.0; P], [0.0; P], [0.0; P], [0.0; P], [0.0; P], [0.0; P], [0.0; P], [0.0; P],
+        );
+        for p in 0..P {
+            (re[p], im[p]) = (s[2 * p], s[2 * p + 1]);
+            (a[p], b[p]) = (self.re[p], self.im[p]);
+            (e0r[p], e0i[p]) = (self.e0[2 * p], self.e0[2 * p + 1]);
+            (e1r[p], e1i[p]) = (self.e1[2 * p], self.e1[2 * p + 1]);
+            (cr[p], ci[p]) = (self.c[2 * p], self.c[2 * p + 1]);
+        }
+        let k = 2 * P;
+        let (mut x, l, e0x, e1x, cx) = (s[k], self.lam[0], self.e0[k], self.e1[k], self.c[k]);
+        let mut u = s[k + 1];
+        let (d0, d1, rho) = (self.d0, self.d1, self.rho);
+        for (yc, oc) in ys.chunks(period).zip(out.chunks_mut(period)) {
+            for (y, o) in yc.iter().zip(oc.iter_mut()) {
+                let y = *y;
+                let mut acc = d0 * y + d1 * y_prev + cx * x;
+                for p in 0..P {
+                    acc += cr[p] * re[p] + ci[p] * im[p];
+                }
+                u = rho * u + acc;
+                for p in 0..P {
+                    let (r, i) = (re[p], im[p]);
+                    re[p] = a[p] * r + (b[p] * i + (e0r[p] * y + e1r[p] * y_prev));
+                    im[p] = a[p] * i + ((e0i[p] * y + e1i[p] * y_prev) - b[p] * r);
+                }
+                x = l * x + (e0x * y + e1x * y_prev);
+                *o = u;
+                y_prev = y;
+            }
+            for p in 0..P {
+                re[p] = flush(re[p]);
+                im[p] = flush(im[p]);
+            }
+            x = flush(x);
+            u = flush(u);
+        }
+        for p in 0..P {
+            (s[2 * p], s[2 * p + 1]) = (re[p], im[p]);
+        }
+        (s[k], s[k + 1]) = (x, u);
     }
 
     /// Physical coordinate i of x (q_1..q_N, qdot_1..qdot_N) from the kernel state.
@@ -266,5 +396,13 @@ impl ModalMap {
                 .sum();
         }
         s[m] = u;
+    }
+}
+
+/// Sets every state below `tiny` in magnitude to zero.
+#[inline]
+fn flush_all(s: &mut [f64], tiny: f64) {
+    for v in s.iter_mut() {
+        *v = if v.abs() < tiny { 0.0 } else { *v };
     }
 }
