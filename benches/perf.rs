@@ -24,8 +24,9 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Median seconds of `runs` calls of `f`.
+/// Median seconds of `runs` calls of `f`, after one untimed warm-up call.
 fn time(runs: usize, mut f: impl FnMut()) -> f64 {
+    f();
     median(
         (0..runs)
             .map(|_| {
@@ -138,7 +139,32 @@ fn open_fmu() -> Fmu {
     }
 }
 
+/// Writes the dense eq. (12) map of the steel beam (N = 3, h = 0.1 m, 2 kHz, alpha = 1/2),
+/// a strain record, its static start and our estimates, for benches/peers.py.
+fn export(path: &str) {
+    let steel = beam::steel();
+    let tau = steel.sample_period;
+    let m = ModalModel::new(&steel.beam, 0.1, steel.strain_per_curvature, 3).unwrap();
+    let map = DenseMap::new(&m, tau, 0.5).unwrap();
+    let (p, q, theta) = map.parts();
+    let y = record(&steel, 0.1, tau, 100_000);
+    let mut inv = Inverter::new(&m, tau, 0.5).unwrap();
+    let u = inv.invert(&y);
+    let force0 = y[0] / m.static_gain();
+    let mut w0: Vec<f64> = (0..3)
+        .map(|k| m.input_gain[k] * force0 / m.omega[k].powi(2))
+        .collect();
+    w0.extend([0.0, 0.0, 0.0, force0]);
+    let out = serde_json::json!({"p": p, "q": q, "theta": theta, "tau": tau, "w0": w0, "strain": y, "force": u});
+    std::fs::write(path, out.to_string()).unwrap();
+}
+
 fn main() {
+    if let Some(i) = std::env::args().position(|a| a == "--export") {
+        let path = std::env::args().nth(i + 1).expect("--export PATH");
+        export(&path);
+        return;
+    }
     let json = std::env::args().any(|a| a == "--json");
     let mut figures = serde_json::Map::new();
     let mut report = |key: &str, label: &str, seconds: f64, count: f64, unit: &str| {

@@ -102,11 +102,39 @@ macro_rules! extended_mf {
 }
 extended_mf!(4, 1e-49);
 
+impl Extended for f64 {
+    const ZERO: f64 = 0.0;
+    const EPSILON: f64 = 1e-15;
+    fn from_f64(x: f64) -> f64 {
+        x
+    }
+    fn exact_product(a: f64, b: f64) -> f64 {
+        a * b
+    }
+    fn hi(self) -> f64 {
+        self
+    }
+    fn to_f64(self) -> f64 {
+        self
+    }
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
+    }
+    fn scale_pow2(self, k: i32) -> f64 {
+        self * 2f64.powi(k)
+    }
+}
+
 /// Largest N for which sigma_min is computed (zeros and admissibility work for any N).
 pub const MAX_DESIGN_MODES: usize = 12;
 /// Up to this N, double-double suffices (about 1e-10 against mpmath at N = 9); from
 /// N = 10 it errs by percents, so the Jacobi SVD switches to 4-component expansions.
 pub const MAX_DOUBLE_DOUBLE_MODES: usize = 9;
+/// Up to this N, one-sided Jacobi in plain f64 on the double-double Markov parameters
+/// stays within 1e-10 of the double-double result along the whole beam (a test sweeps
+/// it). At N = 4 it errs by up to 1e-7 and at N = 5 by 7e-6, too close to the 1e-6
+/// requirement, so larger N use double-double.
+pub const MAX_F64_MODES: usize = 3;
 
 /// The invertibility matrix M(h) in f64, for display and plain-SVD comparisons.
 pub fn invertibility_matrix(model: &ModalModel) -> DMatrix<f64> {
@@ -244,12 +272,20 @@ pub fn toeplitz_log2_singular_values<T: Extended>(markov: &[T], cols: usize) -> 
     Ok(s)
 }
 
-/// sigma_min(M(h)) [in M's units]: double-double to N = 9, 4-component expansions to
-/// N = 12; both agree with mpmath to better than 1e-6 (see the tests).
+/// sigma_min(M(h)) [in M's units]: f64 Jacobi to N = 5, double-double to N = 9,
+/// 4-component expansions to N = 12; all agree with mpmath to better than 1e-6 (see the
+/// tests).
 pub fn sigma_min(model: &ModalModel) -> Result<f64> {
     let n = model.modes();
     check_count("N (for sigma_min)", n as i64, 1, MAX_DESIGN_MODES)?;
-    let s = if n <= MAX_DOUBLE_DOUBLE_MODES {
+    let s = if n <= MAX_F64_MODES {
+        let markov: Vec<f64> = model
+            .markov::<Dd>(4 * n - 1)
+            .iter()
+            .map(|d| d.to_f64())
+            .collect();
+        toeplitz_log2_singular_values(&markov, 2 * n)?
+    } else if n <= MAX_DOUBLE_DOUBLE_MODES {
         toeplitz_log2_singular_values(&model.markov::<Dd>(4 * n - 1), 2 * n)?
     } else {
         toeplitz_log2_singular_values(&model.markov::<Mf<4>>(4 * n - 1), 2 * n)?

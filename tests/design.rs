@@ -61,6 +61,25 @@ fn sigma_min_matches_the_extended_precision_reference() {
 }
 
 #[test]
+fn the_f64_fast_path_agrees_with_double_double_along_the_beam() {
+    use dynfts::dd::Dd;
+    use dynfts::design::toeplitz_log2_singular_values;
+    for n in 1..=dynfts::design::MAX_F64_MODES {
+        for i in 1..100 {
+            let m = ModalModel::new(&beam::unit().beam, i as f64 / 100.0, 1.0, n).unwrap();
+            let dd =
+                toeplitz_log2_singular_values(&m.markov::<Dd>(4 * n - 1), 2 * n).unwrap()[0].exp2();
+            let fast = sigma_min(&m).unwrap();
+            assert!(
+                rel(fast, dd) < 1e-10,
+                "N = {n}, h = {}: {fast} vs {dd}",
+                i as f64 / 100.0
+            );
+        }
+    }
+}
+
+#[test]
 fn plain_f64_svd_is_not_enough_from_four_modes() {
     // Why the double-double path exists: the same M through nalgebra's f64 SVD.
     let m = ModalModel::new(&beam::unit().beam, 0.5, 1.0, 4).unwrap();

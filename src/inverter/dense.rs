@@ -87,6 +87,11 @@ impl DenseMap {
         })
     }
 
+    /// The one-step map: row-major P, q and theta (for peers and exports).
+    pub fn parts(&self) -> (&[f64], &[f64], f64) {
+        (&self.p, &self.q, self.theta)
+    }
+
     /// Length of the state `[x; u]`.
     pub fn state_len(&self) -> usize {
         self.q.len()
