@@ -175,6 +175,10 @@ struct Run {
     time: f64,
     /// Preallocated copy of the inverter state, to undo a failed step.
     backup: Vec<f64>,
+    /// The (tau, alpha) last passed to the inverter.
+    configured: (f64, f64),
+    /// EI / (c (L - h)) [N]: the quasi-static estimate per unit strain.
+    quasi_static_gain: f64,
 }
 
 /// The FMU's variables and, once initialised, its estimator.
@@ -235,6 +239,17 @@ impl Model for ForceSensorFmu {
 
     fn variables() -> &'static [Variable] {
         &VARIABLES
+    }
+
+    #[inline]
+    fn variable_index(r: u32) -> Option<usize> {
+        // The table's layout: 1..=14, then q[1..12] from 100, then qdot[1..12] from 200.
+        match r {
+            1..=14 => Some(r as usize - 1),
+            100..=111 => Some(14 + (r - 100) as usize),
+            200..=211 => Some(26 + (r - 200) as usize),
+            _ => None,
+        }
     }
 
     fn new() -> ForceSensorFmu {
@@ -354,7 +369,7 @@ impl Model for ForceSensorFmu {
         let mut inverter =
             Inverter::new(&model, DEFAULT_STEP, self.alpha).map_err(|e| e.to_string())?;
         self.force = inverter.start(self.strain).force;
-        self.force_quasi_static = quasi_static_force(&model, self.strain);
+        self.force_quasi_static = self.strain * quasi_static_force(&model, 1.0);
         let backup = inverter.state().to_vec();
         log.event(&format!(
             "initialised: N = {}, h = {} m, sigma_min = {:.6e}, f1 = {:.3} Hz, force(t0) = {} N",
@@ -365,6 +380,8 @@ impl Model for ForceSensorFmu {
             self.force
         ));
         self.run = Some(Run {
+            quasi_static_gain: quasi_static_force(&model, 1.0),
+            configured: (inverter.tau(), inverter.alpha()),
             model,
             inverter,
             last_sample_time: start_time,
@@ -400,15 +417,20 @@ impl Model for ForceSensorFmu {
             run.time = t + h;
             return Ok(Status::Warning);
         }
-        let estimate = if same_time(t, run.last_sample_time, h) {
-            // The sample at t0 was taken at initialisation; take it again in case the
-            // master set a new value since.
+        // Only before the first step are the two times equal (both the start time): the
+        // sample at t0 was taken at initialisation; take it again in case the master set
+        // a new value since.
+        let estimate = if run.time == run.last_sample_time {
             run.inverter.start(y)
         } else {
             let tau = t - run.last_sample_time;
-            run.inverter
-                .configure(tau, self.alpha)
-                .map_err(|e| e.to_string())?;
+            // Most steps repeat the last (tau, alpha): skip the cache lookup then.
+            if (tau, self.alpha) != run.configured {
+                run.inverter
+                    .configure(tau, self.alpha)
+                    .map_err(|e| e.to_string())?;
+                run.configured = (tau, self.alpha);
+            }
             run.backup.copy_from_slice(run.inverter.state());
             let history = run.inverter.history();
             let e = run.inverter.step(y);
@@ -422,7 +444,7 @@ impl Model for ForceSensorFmu {
             e
         };
         self.force = estimate.force;
-        self.force_quasi_static = quasi_static_force(&run.model, y);
+        self.force_quasi_static = y * run.quasi_static_gain;
         run.last_sample_time = t;
         run.time = t + h;
         Ok(Status::Ok)
@@ -522,6 +544,8 @@ impl Model for ForceSensorFmu {
             }
             inverter.restore(&w, y_prev, (sample >= 0.0).then_some(sample as u64));
             m.run = Some(Run {
+                quasi_static_gain: quasi_static_force(&model, 1.0),
+                configured: (inverter.tau(), inverter.alpha()),
                 model,
                 inverter,
                 last_sample_time,

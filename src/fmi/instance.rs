@@ -206,16 +206,22 @@ impl<M: Model> Instance<M> {
     }
 
     /// Ok if the call is allowed in the current state, else logs and fails.
+    #[inline]
     pub fn check_state(&mut self, function: &str, allowed: u32) -> Result<(), Status> {
         if self.state & allowed != 0 {
             Ok(())
         } else {
-            let s = state::name(self.state);
-            Err(self.fail(
-                function,
-                &format!("not allowed in state {s} (illegal call sequence)"),
-            ))
+            Err(self.wrong_state(function))
         }
+    }
+
+    #[cold]
+    fn wrong_state(&mut self, function: &str) -> Status {
+        let s = state::name(self.state);
+        self.fail(
+            function,
+            &format!("not allowed in state {s} (illegal call sequence)"),
+        )
     }
 
     /// fmi2SetDebugLogging.
@@ -306,6 +312,7 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
+    #[inline]
     fn lookup(
         &mut self,
         function: &str,

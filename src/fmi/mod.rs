@@ -142,9 +142,18 @@ pub trait Model: Clone + Sized {
     /// The variable with value reference `vr` of kind `kind`. `variables()` is sorted by
     /// value reference (a test checks), so this is a binary search: a master's GetReal of
     /// every output and local each step stays cheap.
+    #[inline]
     fn variable(vr: u32, kind: Kind) -> Option<&'static Variable> {
-        let vars = Self::variables();
-        let i = vars.binary_search_by_key(&vr, |v| v.vr).ok()?;
-        Some(&vars[i]).filter(|v| v.kind == kind)
+        let i = Self::variable_index(vr)?;
+        Self::variables()
+            .get(i)
+            .filter(|v| v.vr == vr && v.kind == kind)
+    }
+
+    /// Position of value reference `vr` in `variables()`. The default is a binary search;
+    /// a model may give a direct formula (every step's SetReal and GetReal go through
+    /// here). The glue checks the answer either way.
+    fn variable_index(vr: u32) -> Option<usize> {
+        Self::variables().binary_search_by_key(&vr, |v| v.vr).ok()
     }
 }
