@@ -190,17 +190,29 @@ impl<T: Extended> ScaledColumn<T> {
 ///
 /// One-sided (Hestenes) Jacobi in the arithmetic `T`: columns are rotated pairwise
 /// until orthogonal to 10 x T's precision; the column norms are then the singular values.
-pub fn toeplitz_log2_singular_values<T: Extended>(markov: &[T], cols: usize) -> Result<Vec<f64>> {
+pub fn toeplitz_log2_singular_values<T: Extended>(
+    markov: &[T],
+    cols: usize,
+    precondition: bool,
+) -> Result<Vec<f64>> {
     let rows = markov.len();
-    let mut g: Vec<ScaledColumn<T>> = (0..cols)
+    let columns: Vec<Vec<T>> = (0..cols)
         .map(|j| {
-            ScaledColumn::new(
-                (0..rows)
-                    .map(|i| if i >= j { markov[i - j] } else { T::ZERO })
-                    .collect(),
-            )
+            (0..rows)
+                .map(|i| if i >= j { markov[i - j] } else { T::ZERO })
+                .collect()
         })
         .collect();
+    // With `precondition`, Jacobi runs on the rows of R from a row-sorted, column-pivoted
+    // QR of M: the same singular values, a square matrix of 2N instead of 4N-1 rows, and
+    // far fewer sweeps (the preconditioning of LAPACK's xGEJSV). The small f64 case skips
+    // it: there the QR's own rounding would cost accuracy and saves little time.
+    let columns = if precondition {
+        qrcp_rows(columns)
+    } else {
+        columns
+    };
+    let mut g: Vec<ScaledColumn<T>> = columns.into_iter().map(ScaledColumn::new).collect();
     let tol = 10.0 * T::EPSILON;
     let one = T::from_f64(1.0);
     let two = T::from_f64(2.0);
@@ -272,6 +284,86 @@ pub fn toeplitz_log2_singular_values<T: Extended>(markov: &[T], cols: usize) -> 
     Ok(s)
 }
 
+/// `s * sqrt(sum (v_i / s)^2)` with s a power of two near max |v_i|: no overflow or
+/// underflow over M's 80-plus decades.
+fn scaled_norm<T: Extended>(v: &[T]) -> T {
+    let m = v.iter().map(|x| x.hi().abs()).fold(0.0, f64::max);
+    if m == 0.0 || !m.is_finite() {
+        return T::ZERO;
+    }
+    let e = m.log2().floor() as i32;
+    v.iter()
+        .fold(T::ZERO, |acc, x| {
+            let y = x.scale_pow2(-e);
+            acc + y * y
+        })
+        .sqrt()
+        .scale_pow2(e)
+}
+
+/// The rows of R in `A P = Q R` (Householder with column pivoting, after sorting A's rows
+/// by decreasing norm), from A's columns. Singular values of R are those of A.
+fn qrcp_rows<T: Extended>(mut a: Vec<Vec<T>>) -> Vec<Vec<T>> {
+    let cols = a.len();
+    let rows = a.first().map_or(0, |c| c.len());
+    // Row sorting by norm, for the accuracy of Householder QR on row-graded matrices.
+    let row_norm =
+        |i: usize, a: &Vec<Vec<T>>| scaled_norm(&a.iter().map(|c| c[i]).collect::<Vec<_>>()).hi();
+    let mut order: Vec<usize> = (0..rows).collect();
+    let norms: Vec<f64> = (0..rows).map(|i| row_norm(i, &a)).collect();
+    order.sort_by(|x, y| norms[*y].total_cmp(&norms[*x]));
+    for c in a.iter_mut() {
+        let sorted: Vec<T> = order.iter().map(|i| c[*i]).collect();
+        *c = sorted;
+    }
+    let n = cols.min(rows);
+    for k in 0..n {
+        // Pivot: the remaining column of largest norm below row k.
+        let (piv, _) = (k..cols)
+            .map(|j| (j, scaled_norm(&a[j][k..]).hi()))
+            .fold((k, -1.0), |best, c| if c.1 > best.1 { c } else { best });
+        a.swap(k, piv);
+        let alpha = scaled_norm(&a[k][k..]);
+        if alpha.hi() == 0.0 {
+            continue;
+        }
+        let alpha = if a[k][k].hi() > 0.0 { -alpha } else { alpha };
+        // v = x - alpha e_1, normalised; H = I - 2 v v^T.
+        let mut v: Vec<T> = a[k][k..].to_vec();
+        v[0] = v[0] - alpha;
+        let vn = scaled_norm(&v);
+        if vn.hi() == 0.0 {
+            continue;
+        }
+        let inv = T::from_f64(1.0) / vn;
+        for x in v.iter_mut() {
+            *x = *x * inv;
+        }
+        let two = T::from_f64(2.0);
+        for col in a.iter_mut().skip(k + 1) {
+            let d = v
+                .iter()
+                .zip(&col[k..])
+                .fold(T::ZERO, |s, (x, y)| s + *x * *y)
+                * two;
+            for (y, x) in col[k..].iter_mut().zip(&v) {
+                *y = *y - d * *x;
+            }
+        }
+        a[k][k] = alpha;
+        for y in a[k][k + 1..].iter_mut() {
+            *y = T::ZERO;
+        }
+    }
+    (0..n)
+        .map(|i| {
+            (0..cols)
+                .map(|j| if j >= i { a[j][i] } else { T::ZERO })
+                .collect()
+        })
+        .collect()
+}
+
 /// sigma_min(M(h)) [in M's units]: f64 Jacobi to N = 5, double-double to N = 9,
 /// 4-component expansions to N = 12; all agree with mpmath to better than 1e-6 (see the
 /// tests).
@@ -284,11 +376,11 @@ pub fn sigma_min(model: &ModalModel) -> Result<f64> {
             .iter()
             .map(|d| d.to_f64())
             .collect();
-        toeplitz_log2_singular_values(&markov, 2 * n)?
+        toeplitz_log2_singular_values(&markov, 2 * n, false)?
     } else if n <= MAX_DOUBLE_DOUBLE_MODES {
-        toeplitz_log2_singular_values(&model.markov::<Dd>(4 * n - 1), 2 * n)?
+        toeplitz_log2_singular_values(&model.markov::<Dd>(4 * n - 1), 2 * n, true)?
     } else {
-        toeplitz_log2_singular_values(&model.markov::<Mf<4>>(4 * n - 1), 2 * n)?
+        toeplitz_log2_singular_values(&model.markov::<Mf<4>>(4 * n - 1), 2 * n, true)?
     };
     Ok(s[0].exp2())
 }
@@ -354,12 +446,37 @@ impl DesignSetup {
             .collect()
     }
 
-    /// The sweep over the grid.
+    /// The sweep over the grid, its positions shared out over the machine's cores (each
+    /// position is independent; the result is in grid order and identical to a serial run).
     pub fn sweep(&self, points: usize) -> Result<Vec<DesignPoint>> {
-        self.grid(points)
-            .into_iter()
-            .map(|h| self.evaluate(h))
-            .collect()
+        let grid = self.grid(points);
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(8)
+            .min(grid.len().max(1));
+        if threads <= 1 || grid.len() < 16 {
+            return grid.into_iter().map(|h| self.evaluate(h)).collect();
+        }
+        let chunk = grid.len().div_ceil(threads);
+        let parts: Vec<Result<Vec<DesignPoint>>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = grid
+                .chunks(chunk)
+                .map(|hs| scope.spawn(move || hs.iter().map(|h| self.evaluate(*h)).collect()))
+                .collect();
+            handles
+                .into_iter()
+                .map(|t| {
+                    t.join().unwrap_or_else(|_| {
+                        Err(Error::Numerical("a design sweep worker panicked".into()))
+                    })
+                })
+                .collect()
+        });
+        let mut out = Vec::with_capacity(grid.len());
+        for p in parts {
+            out.extend(p?);
+        }
+        Ok(out)
     }
 
     /// Admissibility alone (no sigma_min) over `points` grid positions.

@@ -67,8 +67,9 @@ fn the_f64_fast_path_agrees_with_double_double_along_the_beam() {
     for n in 1..=dynfts::design::MAX_F64_MODES {
         for i in 1..100 {
             let m = ModalModel::new(&beam::unit().beam, i as f64 / 100.0, 1.0, n).unwrap();
-            let dd =
-                toeplitz_log2_singular_values(&m.markov::<Dd>(4 * n - 1), 2 * n).unwrap()[0].exp2();
+            let dd = toeplitz_log2_singular_values(&m.markov::<Dd>(4 * n - 1), 2 * n, true)
+                .unwrap()[0]
+                .exp2();
             let fast = sigma_min(&m).unwrap();
             assert!(
                 rel(fast, dd) < 1e-10,
