@@ -16,6 +16,27 @@ pub fn log_time(t: f64) -> u64 {
     (t * 1e9).round().max(0.0) as u64
 }
 
+/// Writes one message stamped `ns` (log time = publish time) and advances `sequence`.
+fn put(
+    writer: &mut mcap::Writer<BufWriter<std::fs::File>>,
+    path: &std::path::Path,
+    channel: u16,
+    sequence: &mut u32,
+    ns: u64,
+    data: &[u8],
+) -> Result<()> {
+    let header = mcap::records::MessageHeader {
+        channel_id: channel,
+        sequence: *sequence,
+        log_time: ns,
+        publish_time: ns,
+    };
+    *sequence = sequence.wrapping_add(1);
+    writer
+        .write_to_known_channel(&header, data)
+        .map_err(|e| Error::Io(format!("{}: {e}", path.display())))
+}
+
 /// One JointState channel.
 pub struct Group {
     channel: u16,
@@ -102,16 +123,14 @@ impl McapLog {
     pub fn write(&mut self, g: &mut Group, t: f64, values: &[f64]) -> Result<()> {
         let ns = log_time(t);
         let data = g.encoder.encode(ns, values);
-        let header = mcap::records::MessageHeader {
-            channel_id: g.channel,
-            sequence: g.sequence,
-            log_time: ns,
-            publish_time: ns,
-        };
-        g.sequence = g.sequence.wrapping_add(1);
-        self.writer
-            .write_to_known_channel(&header, data)
-            .map_err(|e| Error::Io(format!("{}: {e}", self.path.display())))
+        put(
+            &mut self.writer,
+            &self.path,
+            g.channel,
+            &mut g.sequence,
+            ns,
+            data,
+        )
     }
 
     /// Writes one log message (`level` from [`ros2::level`]).
@@ -125,16 +144,14 @@ impl McapLog {
     ) -> Result<()> {
         let ns = log_time(t);
         ros2::encode_log(&mut self.log_buf, ns, level, name, message, function);
-        let header = mcap::records::MessageHeader {
-            channel_id: self.log_channel,
-            sequence: self.log_sequence,
-            log_time: ns,
-            publish_time: ns,
-        };
-        self.log_sequence = self.log_sequence.wrapping_add(1);
-        self.writer
-            .write_to_known_channel(&header, &self.log_buf)
-            .map_err(|e| Error::Io(format!("{}: {e}", self.path.display())))
+        put(
+            &mut self.writer,
+            &self.path,
+            self.log_channel,
+            &mut self.log_sequence,
+            ns,
+            &self.log_buf,
+        )
     }
 
     /// A metadata record.
