@@ -36,6 +36,8 @@ pub enum Error {
     },
     /// A numerical failure that inputs did not predict (singular system, no convergence).
     Numerical(String),
+    /// A request refused with the reason and what to do instead.
+    Refused(String),
     /// An I/O failure.
     Io(String),
 }
@@ -84,6 +86,7 @@ impl fmt::Display for Error {
                 }
             }
             Error::Numerical(m) => write!(f, "numerical failure: {m}"),
+            Error::Refused(m) => write!(f, "{m}"),
             Error::Io(m) => write!(f, "I/O error: {m}"),
         }
     }

@@ -157,7 +157,7 @@ pub fn inverse_model(s: &Setup, allow_unstable: bool) -> Result<ModalModel> {
     let model = ModalModel::new(&s.beam, s.h, s.c, s.modes)?;
     if !allow_unstable {
         require_minimum_phase(&model).map_err(|e| match e {
-            Error::NotMinimumPhase { .. } => Error::Numerical(format!(
+            Error::NotMinimumPhase { .. } => Error::Refused(format!(
                 "{e}. Choose --gauge-position in an admissible interval, lower --modes, \
                  or pass --allow-unstable to invert anyway"
             )),
