@@ -115,3 +115,27 @@ fn an_undecouplable_configuration_falls_back_to_the_dense_map_and_still_inverts(
     let inv = Inverter::new(&m, 1e-3, 0.5).unwrap();
     assert!(["modal", "dense"].contains(&inv.kernel()));
 }
+
+#[test]
+fn batch_and_step_paths_agree_bit_for_bit_through_a_quiet_tail_and_a_restore() {
+    // Flushes of tiny states fall on the same samples in both paths, and a restored
+    // inverter continues on the same schedule.
+    let (p, h, tau) = (beam::steel(), 0.1, 5e-4);
+    let mut y = strain(&p, h, tau, Scenario::Hammer, 2.0);
+    y.extend(std::iter::repeat_n(0.0, 300_000));
+    let m = ModalModel::new(&p.beam, h, p.strain_per_curvature, 3).unwrap();
+    let batch = Inverter::new(&m, tau, 0.5).unwrap().invert(&y);
+    let mut inv = Inverter::new(&m, tau, 0.5).unwrap();
+    let mut stepped = vec![inv.start(y[0]).force];
+    let half = y.len() / 2 + 7;
+    for v in &y[1..half] {
+        stepped.push(inv.step(*v).force);
+    }
+    let (saved, (y_prev, sample)) = (inv.state().to_vec(), inv.history());
+    let mut other = Inverter::new(&m, tau, 0.5).unwrap();
+    other.restore(&saved, y_prev, sample);
+    for v in &y[half..] {
+        stepped.push(other.step(*v).force);
+    }
+    assert_eq!(stepped, batch);
+}

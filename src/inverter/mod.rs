@@ -218,6 +218,17 @@ impl Inverter {
         Ok(())
     }
 
+    /// Flushes fall on the samples k with k mod period = 0, as in the batch path's chunks,
+    /// whatever happened before (a restore, a new tau or alpha): the countdown is derived
+    /// from the sample index.
+    fn sync_countdown(&mut self) {
+        let k = self.sample.unwrap_or(0);
+        self.countdown = match &self.cache[self.active].kernel {
+            Kernel::Modal(m) => m.flush_period - 1 - k % m.flush_period,
+            Kernel::Dense(_) => 0,
+        };
+    }
+
     /// Makes cache entry `next` active, carrying the state over through physical x.
     fn switch_to(&mut self, next: usize) {
         if next == self.active {
@@ -234,6 +245,7 @@ impl Inverter {
         self.state.resize(len, 0.0);
         new.load_physical(&self.x, u, &mut self.state);
         self.active = next;
+        self.sync_countdown();
     }
 
     /// The cached (tau, alpha) pairs in slot order, the active slot and the next slot
@@ -285,15 +297,10 @@ impl Inverter {
             self.x[k] = self.model.input_gain[k] * force / (w * w);
             self.x[n + k] = 0.0;
         }
-        let entry = &self.cache[self.active];
-        entry.load_physical(&self.x, force, &mut self.state);
-        // Flushes fall on the same samples as in the batch path's chunks.
-        self.countdown = match &entry.kernel {
-            Kernel::Modal(m) => m.flush_period - 1,
-            Kernel::Dense(_) => 0,
-        };
+        self.cache[self.active].load_physical(&self.x, force, &mut self.state);
         self.y_prev = y0;
         self.sample = Some(0);
+        self.sync_countdown();
         Estimate { sample: 0, force }
     }
 
@@ -356,6 +363,7 @@ impl Inverter {
         self.state.copy_from_slice(state);
         self.y_prev = y_prev;
         self.sample = sample;
+        self.sync_countdown();
     }
 
     /// The last strain sample consumed and the index of the last estimate.
@@ -382,6 +390,7 @@ impl Inverter {
                 m.run(&mut self.state, *first, rest, &mut out[1..], TINY);
                 self.y_prev = *strain.last().expect("non-empty");
                 self.sample = Some(rest.len() as u64);
+                self.sync_countdown();
             }
             Kernel::Dense(_) => {
                 for (o, y) in out[1..].iter_mut().zip(rest) {
