@@ -37,10 +37,6 @@ pub mod vr {
 /// Largest `modes` the FMU accepts (design.sigmaMin is computed up to this N).
 pub const MAX_FMU_MODES: usize = MAX_DESIGN_MODES;
 
-/// The sampling period assumed until the second sample fixes it [s]
-/// (DefaultExperiment stepSize).
-pub const DEFAULT_STEP: f64 = 0.0005;
-
 const fn var(
     name: &'static str,
     vr: u32,
@@ -366,8 +362,11 @@ impl Model for ForceSensorFmu {
         self.minimum_phase = true;
         self.first_natural_frequency =
             self.beam.natural_frequency(1) / (2.0 * std::f64::consts::PI);
-        let mut inverter =
-            Inverter::new(&model, DEFAULT_STEP, self.alpha).map_err(|e| e.to_string())?;
+        // The sampling period is only known from the second sample on; until then the
+        // inverter holds the well-conditioned omega_N tau = 1 (the static start does not
+        // depend on it).
+        let tau0 = 1.0 / model.omega[model.modes() - 1];
+        let mut inverter = Inverter::new(&model, tau0, self.alpha).map_err(|e| e.to_string())?;
         self.force = inverter.start(self.strain).force;
         self.force_quasi_static = self.strain * quasi_static_force(&model, 1.0);
         let backup = inverter.state().to_vec();

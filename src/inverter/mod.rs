@@ -75,13 +75,91 @@ struct Entry {
     kernel: Kernel,
 }
 
-impl Entry {
-    fn new(model: &ModalModel, tau: f64, alpha: f64) -> Result<Entry> {
-        let kernel = match ModalMap::new(model, tau, alpha) {
-            Ok(m) => Kernel::Modal(m),
-            Err(_) => Kernel::Dense(DenseMap::new(model, tau, alpha)?),
+/// Largest error (relative to the peak) a kernel may show on the probe record.
+pub const PROBE_TOLERANCE: f64 = 1e-6;
+
+/// Max |u_est - u| / max |u| of `kernel` on a record that eq. (12)'s own scheme produced
+/// from a known force: zero in exact arithmetic, so this measures the rounding the
+/// configuration costs in f64.
+fn probe_error(kernel: &Kernel, model: &ModalModel, tau: f64, alpha: f64) -> f64 {
+    let force: Vec<f64> = (0..96)
+        .map(|j| 1.0 + (0.3 * j as f64).sin() + 0.5 * (0.11 * j as f64).cos())
+        .collect();
+    let y = crate::simulation::theta_scheme_strain(model, tau, alpha, &force);
+    let n = model.modes();
+    let f0 = y[0] / model.static_gain();
+    let mut x: Vec<f64> = (0..n)
+        .map(|k| model.input_gain[k] * f0 / (model.omega[k] * model.omega[k]))
+        .collect();
+    x.extend(std::iter::repeat_n(0.0, n));
+    let mut worst = 0.0f64;
+    let mut est = Vec::with_capacity(force.len());
+    match kernel {
+        Kernel::Modal(m) => {
+            let mut s = vec![0.0; m.state_len()];
+            m.load_physical(&x, f0, &mut s);
+            est.push(f0);
+            for j in 1..y.len() {
+                est.push(m.step_raw(&mut s, y[j], y[j - 1]));
+            }
+        }
+        Kernel::Dense(d) => {
+            let mut w = x.clone();
+            w.push(f0);
+            let mut next = w.clone();
+            est.push(f0);
+            for j in 1..y.len() {
+                d.step(&w, &mut next, y[j], y[j - 1]);
+                std::mem::swap(&mut w, &mut next);
+                est.push(w[2 * n]);
+            }
+        }
+    }
+    let peak = force.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    for (e, f) in est.iter().zip(&force) {
+        let err = (e - f).abs() / peak;
+        worst = if err.is_finite() {
+            worst.max(err)
+        } else {
+            f64::INFINITY
         };
-        Ok(Entry { tau, alpha, kernel })
+    }
+    worst
+}
+
+impl Entry {
+    /// The modal kernel if it passes the probe, else the dense map if that does, else a
+    /// refusal: a configuration is inverted accurately or not at all.
+    fn new(model: &ModalModel, tau: f64, alpha: f64) -> Result<Entry> {
+        let modal = ModalMap::new(model, tau, alpha).map(Kernel::Modal);
+        let modal_error = modal
+            .as_ref()
+            .map_or(f64::INFINITY, |k| probe_error(k, model, tau, alpha));
+        if modal_error <= PROBE_TOLERANCE {
+            return Ok(Entry {
+                tau,
+                alpha,
+                kernel: modal.expect("checked"),
+            });
+        }
+        let dense = DenseMap::new(model, tau, alpha).map(Kernel::Dense);
+        let dense_error = dense
+            .as_ref()
+            .map_or(f64::INFINITY, |k| probe_error(k, model, tau, alpha));
+        if dense_error <= PROBE_TOLERANCE {
+            return Ok(Entry {
+                tau,
+                alpha,
+                kernel: dense.expect("checked"),
+            });
+        }
+        let w_n = model.omega[model.modes() - 1];
+        Err(Error::Refused(format!(
+            "eq. (12) cannot be evaluated accurately in double precision at tau = {tau} s,              alpha = {alpha} (omega_N tau = {:.3e}; probe errors {:.1e} modal, {:.1e} dense,              tolerance {PROBE_TOLERANCE:e}); choose a sampling period with omega_N tau              nearer 1, or fewer modes",
+            w_n * tau,
+            modal_error,
+            dense_error
+        )))
     }
 
     fn state_len(&self) -> usize {

@@ -89,7 +89,16 @@ impl ModalMap {
     pub fn new(model: &ModalModel, tau: f64, alpha: f64) -> Result<ModalMap> {
         let theta = 0.5 + alpha;
         let n2 = 2 * model.modes();
-        let (a, b, c) = (model.a(), model.b(), model.c_row());
+        // Balanced coordinates xb = D x with D = diag(omega_k, 1): omega q and qdot have
+        // the same scale, so the map below is computed well whatever the units. The
+        // similarity leaves the recursion unchanged; physical x comes back through D^-1.
+        let nm = model.modes();
+        let d: Vec<f64> = (0..n2)
+            .map(|i| if i < nm { model.omega[i] } else { 1.0 })
+            .collect();
+        let (a0, b, c0) = (model.a(), model.b(), model.c_row());
+        let a = DMatrix::from_fn(n2, n2, |i, j| a0[(i, j)] * d[i] / d[j]);
+        let c = DVector::from_fn(n2, |i, _| c0[i] / d[i]);
         let eye = DMatrix::<f64>::identity(n2, n2);
         let lu = (&eye - &a * (tau * theta)).lu();
         let m = lu
@@ -184,8 +193,11 @@ impl ModalMap {
         let e0 = &w_inv * b0;
         let e1 = &w_inv * b1;
         let cvec = (w.transpose() * cmv) * (-1.0 / (theta * cg));
-        let to_x = &v * &w;
-        let from_x = &w_inv * v.transpose();
+        let vw = &v * &w;
+        let to_x = DMatrix::from_fn(n2, dim, |i, j| vw[(i, j)] / d[i]);
+        let from_x_b = &w_inv * v.transpose();
+        let from_x = DMatrix::from_fn(dim, n2, |i, j| from_x_b[(i, j)] * d[j]);
+        let c_plus = DVector::from_fn(n2, |i, _| c_plus[i] / d[i]);
         let all = e0
             .iter()
             .chain(e1.iter())

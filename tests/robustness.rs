@@ -1,0 +1,117 @@
+//! Numerical robustness: sampling from omega_N tau = 1e-6 to 1e3 and beams scaled over six
+//! decades in L, EI and m. The FMU either stays accurate against the dense eq. (12)
+//! reference or refuses with fmi2Error; it never reports NaN or Inf.
+
+use dynfts::beam::{self, Beam};
+use dynfts::fmi::exports::*;
+use dynfts::fmi::types::{CallbackFunctions, Status};
+use dynfts::model::ModalModel;
+use dynfts::simulation::theta_scheme_strain;
+
+const GUID: &std::ffi::CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+
+/// Runs the FMU; Ok(forces) or Err(at which call it refused).
+fn fmu_run(b: &Beam, h: f64, c: f64, tau: f64, strain: &[f64]) -> Result<Vec<f64>, &'static str> {
+    let cb = CallbackFunctions {
+        logger: None,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    };
+    let vrs = [1u32, 2, 3, 4, 5, 6];
+    let vals = [b.length, b.ei, b.mass_per_length, b.damping, h, c];
+    let mut out = Vec::new();
+    unsafe {
+        let inst = fmi2Instantiate(c"r".as_ptr(), 1, GUID.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        assert_eq!(
+            fmi2SetReal(inst, vrs.as_ptr(), 6, vals.as_ptr()),
+            Status::Ok
+        );
+        assert_eq!(fmi2EnterInitializationMode(inst), Status::Ok);
+        assert_eq!(fmi2SetReal(inst, &9, 1, &strain[0]), Status::Ok);
+        let result = (|| {
+            if fmi2ExitInitializationMode(inst) != Status::Ok {
+                return Err("exit");
+            }
+            for (j, y) in strain.iter().enumerate() {
+                assert_eq!(fmi2SetReal(inst, &9, 1, y), Status::Ok);
+                match fmi2DoStep(inst, j as f64 * tau, tau, 1) {
+                    Status::Ok => {}
+                    Status::Error => return Err("step"),
+                    s => panic!("unexpected {s:?}"),
+                }
+                let mut f = [0.0; 2];
+                assert_eq!(
+                    fmi2GetReal(inst, [10u32, 11].as_ptr(), 2, f.as_mut_ptr()),
+                    Status::Ok
+                );
+                assert!(
+                    f.iter().all(|v| v.is_finite()),
+                    "non-finite output {f:?} at sample {j}"
+                );
+                out.push(f[0]);
+            }
+            Ok(())
+        })();
+        fmi2FreeInstance(inst);
+        result.map(|()| out)
+    }
+}
+
+#[test]
+fn accurate_or_refused_never_non_finite_across_scales_and_sampling() {
+    let base = beam::steel();
+    let (mut accurate, mut refused) = (0, 0);
+    for ls in [1e-3, 1.0, 1e3] {
+        for es in [1e-3, 1.0, 1e3] {
+            for ms in [1e-3, 1.0, 1e3] {
+                let mut b = Beam {
+                    length: base.beam.length * ls,
+                    ei: base.beam.ei * es,
+                    mass_per_length: base.beam.mass_per_length * ms,
+                    damping: 0.0,
+                };
+                // Keep the seed's 0.5 % damping on mode 1 at every scale.
+                b.damping = 0.005 * b.ei / b.natural_frequency(1);
+                let (h, c) = (0.6 * b.length, base.strain_per_curvature * ls);
+                let m = ModalModel::new(&b, h, c, 3).unwrap();
+                for wt in [1e-6, 1e-3, 0.3, 3.0, 1e3] {
+                    let tau = wt / b.natural_frequency(3);
+                    // A record eq. (12)'s own scheme made from a known force: an accurate
+                    // inverse returns that force (the output after the step from t_j
+                    // estimates sample j).
+                    let f: Vec<f64> = (0..300)
+                        .map(|j| 1.0 + (0.05 * j as f64).sin() + 0.3 * (0.31 * j as f64).cos())
+                        .collect();
+                    let y = theta_scheme_strain(&m, tau, 0.5, &f);
+                    match fmu_run(&b, h, c, tau, &y) {
+                        Ok(got) => {
+                            for (j, (a, r)) in got.iter().zip(&f).enumerate() {
+                                assert!(
+                                    (a - r).abs() <= 1e-6 * 1.8,
+                                    "L x{ls} EI x{es} m x{ms} wt {wt}: sample {j}: {a} vs {r}"
+                                );
+                            }
+                            accurate += 1;
+                        }
+                        Err(_) => refused += 1,
+                    }
+                }
+            }
+        }
+    }
+    // Every scale is usable somewhere in the range; only extreme sampling is refused.
+    eprintln!("accurate {accurate}, refused {refused}");
+    assert!(accurate >= 3 * 27, "accurate {accurate}, refused {refused}");
+}
+
+#[test]
+fn huge_strain_steps_give_finite_outputs() {
+    let b = beam::steel();
+    let mut y = vec![0.0; 50];
+    y.extend(std::iter::repeat_n(1e12, 50));
+    y.extend(std::iter::repeat_n(-1e12, 50));
+    let out = fmu_run(&b.beam, 0.1, b.strain_per_curvature, 0.0005, &y).expect("runs");
+    assert!(out.iter().all(|v| v.is_finite()));
+}
