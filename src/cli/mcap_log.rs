@@ -34,7 +34,7 @@ fn put(
     *sequence = sequence.wrapping_add(1);
     writer
         .write_to_known_channel(&header, data)
-        .map_err(|e| Error::Io(format!("{}: {e}", path.display())))
+        .map_err(|e| write_error(path, &e))
 }
 
 /// One JointState channel.
@@ -56,8 +56,25 @@ pub struct McapLog {
     pub path: std::path::PathBuf,
 }
 
+/// The error with its chain of causes ("No space left on device" sits at the bottom) and
+/// what the user can do about the file.
+fn write_error(path: &std::path::Path, e: &dyn std::error::Error) -> Error {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(&format!(": {c}"));
+        cause = c.source();
+    }
+    Error::Io(format!(
+        "{}: writing failed ({text}); the file holds every chunk flushed so far, and \
+         `dynfts recover {} FIXED.mcap` rebuilds it into a finished file",
+        path.display(),
+        path.display()
+    ))
+}
+
 fn mcap_err(path: &std::path::Path) -> impl Fn(mcap::McapError) -> Error + '_ {
-    move |e| Error::Io(format!("{}: {e}", path.display()))
+    move |e| write_error(path, &e)
 }
 
 impl McapLog {

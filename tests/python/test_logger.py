@@ -303,3 +303,23 @@ def test_csv_input_drives_the_fmu_by_column_name(tmp_path):
     # Row j + 1 carries the estimate for sample j, which simulate computed in process.
     force = h.index("force")
     assert [r[force] for r in logged[1:]] == [r[3] for r in rows[:-1]]
+
+
+def test_a_full_disk_gives_a_clear_error_and_a_recoverable_file(tmp_path):
+    # A 2 MiB tmpfs stands in for a full disk; mounting it needs root (CI runs as root).
+    mnt = tmp_path / "tiny"
+    mnt.mkdir()
+    if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(mnt)]).returncode:
+        pytest.skip("cannot mount a small tmpfs here")
+    try:
+        out = mnt / "full.mcap"
+        res = run(BIN, "run", "--fmu", FMU, "--scenario", "f1", "--duration", "100", "--out", out, check=False)
+        assert res.returncode != 0
+        assert "No space left on device" in res.stderr and "dynfts recover" in res.stderr, res.stderr
+        fixed = tmp_path / "fixed.mcap"
+        run(BIN, "recover", out, fixed)
+        summary, messages, metadata, attachments = decoded(fixed)
+        assert summary.statistics.message_count == len(messages) > 1000
+        assert "dynfts.run" in metadata
+    finally:
+        subprocess.run(["umount", str(mnt)])
