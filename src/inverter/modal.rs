@@ -269,6 +269,44 @@ impl ModalMap {
     /// [`ModalMap::step`] without the flush (the caller flushes every `flush_period`).
     #[inline]
     pub fn step_raw(&self, s: &mut [f64], y: f64, y_prev: f64) -> f64 {
+        if self.lam.len() == 1 {
+            match self.pairs {
+                1 => return self.step_fixed::<1>(s, y, y_prev),
+                2 => return self.step_fixed::<2>(s, y, y_prev),
+                3 => return self.step_fixed::<3>(s, y, y_prev),
+                4 => return self.step_fixed::<4>(s, y, y_prev),
+                5 => return self.step_fixed::<5>(s, y, y_prev),
+                6 => return self.step_fixed::<6>(s, y, y_prev),
+                _ => {}
+            }
+        }
+        self.step_generic(s, y, y_prev)
+    }
+
+    /// One step of the common shapes, unrolled; the expressions of `run_fixed`'s loop.
+    #[inline(always)]
+    fn step_fixed<const P: usize>(&self, s: &mut [f64], y: f64, y_prev: f64) -> f64 {
+        let k = 2 * P;
+        let s = &mut s[..k + 2];
+        let (x, cx) = (s[k], self.c[k]);
+        let mut acc = self.d0 * y + self.d1 * y_prev + cx * x;
+        for p in 0..P {
+            acc += self.c[2 * p] * s[2 * p] + self.c[2 * p + 1] * s[2 * p + 1];
+        }
+        let u = self.rho * s[k + 1] + acc;
+        for p in 0..P {
+            let (r, i) = (s[2 * p], s[2 * p + 1]);
+            let (a, b) = (self.re[p], self.im[p]);
+            s[2 * p] = a * r + (b * i + (self.e0[2 * p] * y + self.e1[2 * p] * y_prev));
+            s[2 * p + 1] = a * i + ((self.e0[2 * p + 1] * y + self.e1[2 * p + 1] * y_prev) - b * r);
+        }
+        s[k] = self.lam[0] * x + (self.e0[k] * y + self.e1[k] * y_prev);
+        s[k + 1] = u;
+        u
+    }
+
+    /// One step of any shape (several real eigenvalues, or more than six blocks).
+    fn step_generic(&self, s: &mut [f64], y: f64, y_prev: f64) -> f64 {
         let m = self.c.len();
         let (eta, u) = s.split_at_mut(m);
         let np = self.pairs;
