@@ -2,19 +2,15 @@
 //! runs: no shared mutable state in the FMU. `scripts/valgrind-concurrency` runs this
 //! test under valgrind memcheck.
 
+mod common;
+
 use dynfts::fmi::exports::*;
-use dynfts::fmi::types::{CallbackFunctions, Status};
+use dynfts::fmi::types::Status;
 
 const GUID: &std::ffi::CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
 
 fn run(seed: usize, steps: usize) -> Vec<f64> {
-    let cb = CallbackFunctions {
-        logger: None,
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    };
+    let cb = common::null_callbacks();
     let (alpha, strain, force) = (8u32, 9u32, 10u32);
     let mut out = Vec::with_capacity(steps);
     unsafe {

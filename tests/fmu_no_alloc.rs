@@ -1,8 +1,10 @@
 //! Once initialised, a step (SetReal + DoStep + GetReal) allocates nothing: counted with
 //! a global allocator around the FMI entry points of the rlib.
 
+mod common;
+
 use dynfts::fmi::exports::*;
-use dynfts::fmi::types::{CallbackFunctions, Status};
+use dynfts::fmi::types::Status;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -28,13 +30,7 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn do_step_does_not_allocate_once_initialised() {
-    let cb = CallbackFunctions {
-        logger: None,
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    };
+    let cb = common::null_callbacks();
     let guid = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
     unsafe {
         let c = fmi2Instantiate(

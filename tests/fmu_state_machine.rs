@@ -2,8 +2,10 @@
 //! the FMI 2.0 Co-Simulation state table (written here from the standard, not from the
 //! implementation). Runs on the rlib's exported functions, in process.
 
+mod common;
+
 use dynfts::fmi::exports::*;
-use dynfts::fmi::types::{CallbackFunctions, Status};
+use dynfts::fmi::types::Status;
 use proptest::prelude::*;
 use std::ffi::c_void;
 
@@ -110,16 +112,6 @@ impl Oracle {
     }
     fn setters_allowed(&self) -> bool {
         matches!(self.state, S::Instantiated | S::Init | S::Step)
-    }
-}
-
-fn callbacks() -> CallbackFunctions {
-    CallbackFunctions {
-        logger: None,
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
     }
 }
 
@@ -371,7 +363,7 @@ proptest! {
     ) {
         // Most cases start initialised, so stepping, tunables and Terminate get exercised.
         let ops: Vec<Op> = started.then_some(Op::Start).into_iter().chain(tail).collect();
-        let cb = callbacks();
+        let cb = common::null_callbacks();
         unsafe {
             let c = fmi2Instantiate(c"pt".as_ptr(), 1, GUID.as_ptr(), std::ptr::null(), &cb, 0, 0);
             prop_assert!(!c.is_null());
@@ -398,7 +390,7 @@ proptest! {
         prefix in prop::collection::vec(op(), 0..16),
         strain in prop::collection::vec(-1e-4f64..1e-4, 1..200),
     ) {
-        let cb = callbacks();
+        let cb = common::null_callbacks();
         unsafe {
             let fresh = fmi2Instantiate(c"a".as_ptr(), 1, GUID.as_ptr(), std::ptr::null(), &cb, 0, 0);
             let reference = run_valid(fresh, &strain);

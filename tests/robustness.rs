@@ -2,9 +2,11 @@
 //! decades in L, EI and m. The FMU either stays accurate against the dense eq. (12)
 //! reference or refuses with fmi2Error; it never reports NaN or Inf.
 
+mod common;
+
 use dynfts::beam::{self, Beam};
 use dynfts::fmi::exports::*;
-use dynfts::fmi::types::{CallbackFunctions, Status};
+use dynfts::fmi::types::Status;
 use dynfts::model::ModalModel;
 use dynfts::simulation::theta_scheme_strain;
 
@@ -12,13 +14,7 @@ const GUID: &std::ffi::CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
 
 /// Runs the FMU; Ok(forces) or Err(at which call it refused).
 fn fmu_run(b: &Beam, h: f64, c: f64, tau: f64, strain: &[f64]) -> Result<Vec<f64>, &'static str> {
-    let cb = CallbackFunctions {
-        logger: None,
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    };
+    let cb = common::null_callbacks();
     let vrs = [1u32, 2, 3, 4, 5, 6];
     let vals = [b.length, b.ei, b.mass_per_length, b.damping, h, c];
     let mut out = Vec::new();

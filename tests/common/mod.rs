@@ -44,3 +44,14 @@ pub fn integrate(f: impl Fn(f64) -> f64, a: f64, b: f64, panels: usize) -> f64 {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / a.abs().max(b.abs()).max(1e-300)
 }
+
+/// FMI callbacks with no logger and no memory functions (both allowed to be NULL).
+pub fn null_callbacks() -> dynfts::fmi::types::CallbackFunctions {
+    dynfts::fmi::types::CallbackFunctions {
+        logger: None,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    }
+}
