@@ -1,10 +1,10 @@
 //! `dynfts invert`: offline inversion of a recorded strain signal.
 
+use super::ModelArgs;
 use super::simulate::inverse_model;
-use super::{INVERTER_MODES, ModelArgs};
 use clap::Args;
 use dynfts::error::{Error, Result};
-use dynfts::inverter::{Inverter, quasi_static_force};
+use dynfts::inverter::{Inverter, MAX_INVERTER_MODES, quasi_static_force};
 use dynfts::record::{read_strain_csv, write_atomically, write_csv};
 
 #[derive(Args, Debug)]
@@ -23,7 +23,7 @@ pub struct InvertArgs {
 }
 
 pub fn run(a: &InvertArgs) -> Result<()> {
-    let s = a.model.resolve(INVERTER_MODES)?;
+    let s = a.model.resolve(MAX_INVERTER_MODES)?;
     let model = inverse_model(&s, a.allow_unstable)?;
     let name = a.input.display().to_string();
     let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;

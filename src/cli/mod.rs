@@ -215,7 +215,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
     };
     simulate::run(&sim)?;
     println!();
-    let setup = model.resolve(INVERTER_MODES)?;
+    let setup = model.resolve(MAX_INVERTER_MODES)?;
     match demo_fmu() {
         Ok(fmu) => {
             let set = vec![
@@ -287,6 +287,3 @@ fn demo_fmu() -> std::result::Result<std::path::PathBuf, String> {
         Err(format!("fmu_build failed ({status})"))
     }
 }
-
-/// The valid N range of the inverter, for messages.
-pub const INVERTER_MODES: usize = MAX_INVERTER_MODES;

@@ -1,9 +1,9 @@
 //! `dynfts run`: the companion logger. An FMI 2.0 Co-Simulation master that steps any FMU
 //! and records every input, output and local variable to MCAP (and optionally CSV).
 
-use super::mcap_log::{Group, McapLog, log_time};
+use super::mcap_log::{Group, McapLog};
 use super::ros2::level;
-use super::simulate::{RigArgs, RigRecord, parse_scenario};
+use super::simulate::{RigArgs, parse_scenario};
 use crate::master::description::{Kind, ModelDescription, ScalarVariable};
 use crate::master::{self, Fmu, Instance, LogMessage, check, status_name};
 use clap::Args;
@@ -337,6 +337,17 @@ fn fmu_beam(
     ))
 }
 
+/// Writes one FMU log message to the log channel at time t, tagged with the FMI call.
+fn forward(log: &mut McapLog, t: f64, call: &str, m: &LogMessage) -> Result<()> {
+    log.log(
+        t,
+        level_of(m.status),
+        &m.instance,
+        &format!("[{}] {}", m.category, m.message),
+        call,
+    )
+}
+
 fn level_of(status: c_int) -> u8 {
     match status {
         master::OK => level::INFO,
@@ -431,7 +442,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
                 s: c_int,
                 pending: &mut Vec<(String, LogMessage)>|
      -> Result<c_int> {
-        pending.extend(inst.take_log().into_iter().map(|m| (call.to_string(), m)));
+        collect(inst, call, pending);
         if s > master::WARNING {
             report(pending);
             return Err(fail(format!("{call} returned {}", status_name(s))));
@@ -452,42 +463,32 @@ pub fn run(a: &RunArgs) -> Result<()> {
         (Some(scenario), None) => {
             let (beam, h, c) = fmu_beam(&mut inst, &md).map_err(&fail)?;
             let default_dt = md.default_step.unwrap_or(0.0005);
-            let RigRecord {
-                time,
-                force,
-                strain,
-                adc,
-                clipped,
-                plant_modes,
-                dt,
-                noise,
-            } = a.rig.record(scenario, &beam, h, c, default_dt)?;
+            let rig = a.rig.record(scenario, &beam, h, c, default_dt)?;
             let mut extra = BTreeMap::new();
-            extra.insert("scenario.plantModes".into(), plant_modes.to_string());
-            extra.insert("scenario.dt".into(), format!("{dt:?}"));
-            extra.insert("scenario.noise".into(), format!("{noise:?}"));
+            extra.insert("scenario.plantModes".into(), rig.plant_modes.to_string());
+            extra.insert("scenario.dt".into(), format!("{:?}", rig.dt));
+            extra.insert("scenario.noise".into(), format!("{:?}", rig.noise));
             extra.insert(
                 "scenario.amplitude".into(),
                 format!("{:?}", a.rig.amplitude),
             );
             extra.insert("scenario.seed".into(), a.rig.seed.to_string());
-            if let Some(adc) = adc {
+            if let Some(adc) = rig.adc {
                 extra.insert("scenario.adcBits".into(), adc.bits.to_string());
                 extra.insert("scenario.adcRange".into(), format!("{:?}", adc.range));
-                extra.insert("scenario.adcClipped".into(), clipped.to_string());
+                extra.insert("scenario.adcClipped".into(), rig.clipped.to_string());
             }
             Drive {
-                time,
+                time: rig.time,
                 inputs: vec![md.variable("strain").expect("checked").clone()],
-                columns: vec![strain],
-                truth: Some(force),
+                columns: vec![rig.strain],
+                truth: Some(rig.force),
                 describe: format!("scenario {}", scenario.name()),
                 extra,
             }
         }
         (None, None) => unreachable!("clap requires --scenario or --input"),
     };
-    let input_vrs: Vec<u32> = drive.inputs.iter().map(|v| v.vr).collect();
     let mut input_row = vec![0.0; drive.inputs.len()];
     let set_inputs = |inst: &mut Instance, row: usize, buf: &mut [f64]| -> c_int {
         for (b, c) in buf.iter_mut().zip(&drive.columns) {
@@ -505,7 +506,6 @@ pub fn run(a: &RunArgs) -> Result<()> {
         }
         worst
     };
-    let _ = &input_vrs;
     let s = set_inputs(&mut inst, 0, &mut input_row);
     step(&mut inst, "fmi2SetReal", s, &mut pending_log)?;
     let s = inst.exit_initialization_mode();
@@ -596,13 +596,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         fmu.description_xml.as_bytes(),
     )?;
     for (call, m) in pending_log.drain(..) {
-        log.log(
-            t0,
-            level_of(m.status),
-            &m.instance,
-            &format!("[{}] {}", m.category, m.message),
-            &call,
-        )?;
+        forward(&mut log, t0, &call, &m)?;
     }
 
     let mut csv = match &a.csv {
@@ -656,13 +650,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
             }
             let s = inst.do_step(drive.time[k - 1], t - drive.time[k - 1]);
             for m in inst.take_log() {
-                log.log(
-                    t,
-                    level_of(m.status),
-                    &m.instance,
-                    &format!("[{}] {}", m.category, m.message),
-                    "fmi2DoStep",
-                )?;
+                forward(&mut log, t, "fmi2DoStep", &m)?;
             }
             if s > master::WARNING {
                 outcome = Err(format!(
@@ -727,13 +715,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
     if outcome.is_ok() {
         let s = inst.terminate();
         for m in inst.take_log() {
-            log.log(
-                last_t,
-                level_of(m.status),
-                &m.instance,
-                &format!("[{}] {}", m.category, m.message),
-                "fmi2Terminate",
-            )?;
+            forward(&mut log, last_t, "fmi2Terminate", &m)?;
         }
         if s > master::WARNING {
             outcome = Err(format!("fmi2Terminate returned {}", status_name(s)));
@@ -787,7 +769,6 @@ pub fn run(a: &RunArgs) -> Result<()> {
             s.peak()
         );
     }
-    let _ = log_time;
     match outcome {
         Ok(()) => Ok(()),
         Err(m) => {

@@ -1,11 +1,11 @@
 //! `dynfts simulate`: plant, sensor and inverse in process (Figs. 4-7).
 
-use super::{INVERTER_MODES, ModelArgs, Setup, write_text};
+use super::{ModelArgs, Setup, write_text};
 use clap::Args;
 use dynfts::beam::Beam;
 use dynfts::design::require_minimum_phase;
 use dynfts::error::{Bound, Error, Result, check_count};
-use dynfts::inverter::{Inverter, SAMPLE_PERIOD, quasi_static_force};
+use dynfts::inverter::{Inverter, MAX_INVERTER_MODES, SAMPLE_PERIOD, quasi_static_force};
 use dynfts::model::{MAX_MODES, ModalModel};
 use dynfts::plot::{self, Panel, Series};
 use dynfts::record::{write_atomically, write_csv};
@@ -168,7 +168,7 @@ pub fn inverse_model(s: &Setup, allow_unstable: bool) -> Result<ModalModel> {
 }
 
 pub fn run(a: &SimulateArgs) -> Result<()> {
-    let s = a.model.resolve(INVERTER_MODES)?;
+    let s = a.model.resolve(MAX_INVERTER_MODES)?;
     let inverse = inverse_model(&s, a.allow_unstable)?;
     let RigRecord {
         time,
