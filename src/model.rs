@@ -256,8 +256,26 @@ impl ModalModel {
         let q = stacked.qr().q();
         let v = q.columns(r, n2 - r).into_owned();
         let z = v.transpose() * a_cl * &v;
-        let mut zeros: Vec<Complex<f64>> =
-            z.complex_eigenvalues().iter().map(|e| e * s_ref).collect();
+        // Bounded iterations: nalgebra's default (unbounded) QR iteration never returns
+        // on some non-finite or extremely scaled matrices (found by fuzzing).
+        let schur = z
+            .iter()
+            .all(|v| v.is_finite())
+            .then(|| nalgebra::linalg::Schur::try_new(z, f64::EPSILON, 1000 * n2))
+            .flatten()
+            .ok_or_else(|| {
+                Error::Numerical(format!(
+                    "the transmission zeros at h = {} m could not be computed (the zero \
+                     dynamics are not finite or their eigenvalue iteration did not converge); \
+                     check that L, EI, m and xi are physically scaled",
+                    self.h
+                ))
+            })?;
+        let mut zeros: Vec<Complex<f64>> = schur
+            .complex_eigenvalues()
+            .iter()
+            .map(|e| e * s_ref)
+            .collect();
         if zeros.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
             return Err(Error::Numerical(format!(
                 "transmission zeros at h = {} m are not finite",

@@ -369,7 +369,9 @@ impl Model for ForceSensorFmu {
         let mut inverter = Inverter::new(&model, tau0, self.alpha).map_err(|e| e.to_string())?;
         self.force = inverter.start(self.strain).force;
         self.force_quasi_static = self.strain * quasi_static_force(&model, 1.0);
-        let backup = inverter.state().to_vec();
+        // Room for the largest kernel state (dense, 2N + 1): switching (tau, alpha) can
+        // change the kernel, and with it the state's length.
+        let backup = vec![0.0; 2 * model.modes() + 1];
         log.event(&format!(
             "initialised: N = {}, h = {} m, sigma_min = {:.6e}, f1 = {:.3} Hz, force(t0) = {} N",
             model.modes(),
@@ -430,11 +432,13 @@ impl Model for ForceSensorFmu {
                     .map_err(|e| e.to_string())?;
                 run.configured = (tau, self.alpha);
             }
-            run.backup.copy_from_slice(run.inverter.state());
+            let len = run.inverter.state().len();
+            run.backup[..len].copy_from_slice(run.inverter.state());
             let history = run.inverter.history();
             let e = run.inverter.step(y);
             if !e.force.is_finite() {
-                run.inverter.restore(&run.backup, history.0, history.1);
+                run.inverter
+                    .restore(&run.backup[..len], history.0, history.1);
                 return Err(format!(
                     "the force estimate at t = {t} s became non-finite from strain = {y}; the \
                      state is left as before this step"
@@ -542,6 +546,7 @@ impl Model for ForceSensorFmu {
                 *x = get()?;
             }
             inverter.restore(&w, y_prev, (sample >= 0.0).then_some(sample as u64));
+            let backup = vec![0.0; 2 * model.modes() + 1];
             m.run = Some(Run {
                 quasi_static_gain: quasi_static_force(&model, 1.0),
                 configured: (inverter.tau(), inverter.alpha()),
@@ -549,7 +554,7 @@ impl Model for ForceSensorFmu {
                 inverter,
                 last_sample_time,
                 time,
-                backup: w,
+                backup,
             });
         }
         if at != bytes.len() {

@@ -1,0 +1,225 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="DynamicForceSensor"
+  guid="{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}"
+  description="Dynamic force sensor: estimates the tip force of a clamped-free beam from one strain gauge by inverting its truncated modal model with the regularised backward-Euler scheme, eq. (12) of Dynamic Force/Torque Sensors: Theory and Experiments. The force output after fmi2DoStep(t_j, h) is the estimate for the strain sample taken at t_j (one-step delay)."
+  generationTool="dynfts 0.1.0"
+  variableNamingConvention="structured"
+  numberOfEventIndicators="0">
+
+  <CoSimulation
+    modelIdentifier="DynamicForceSensor"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="false"
+    maxOutputDerivativeOrder="0"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
+
+  <UnitDefinitions>
+    <Unit name="1"/>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
+    <Unit name="N.m2"><BaseUnit kg="1" m="3" s="-2"/></Unit>
+    <Unit name="N.m2.s"><BaseUnit kg="1" m="3" s="-1"/></Unit>
+    <Unit name="kg/m"><BaseUnit kg="1" m="-1"/></Unit>
+    <Unit name="Hz"><BaseUnit s="-1"/></Unit>
+  </UnitDefinitions>
+
+  <LogCategories>
+    <Category name="logEvents" description="Initialisation and other events (with debug logging on)"/>
+    <Category name="logStatusWarning" description="Warnings, e.g. a non-finite strain sample"/>
+    <Category name="logStatusError" description="Errors: the variable, its value and the valid range"/>
+    <Category name="logStatusFatal" description="Fatal errors"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0" stopTime="0.1" stepSize="0.0005"/>
+
+  <ModelVariables>
+    <!-- 1 -->
+    <ScalarVariable name="beam.length" valueReference="1" causality="parameter" variability="fixed" initial="exact"
+      description="Beam length L [m], &gt; 0">
+      <Real start="0.2" unit="m"/>
+    </ScalarVariable>
+    <!-- 2 -->
+    <ScalarVariable name="beam.EI" valueReference="2" causality="parameter" variability="fixed" initial="exact"
+      description="Bending stiffness EI [N m2], &gt; 0">
+      <Real start="2.6666666666666665" unit="N.m2"/>
+    </ScalarVariable>
+    <!-- 3 -->
+    <ScalarVariable name="beam.massPerLength" valueReference="3" causality="parameter" variability="fixed" initial="exact"
+      description="Mass per unit length m [kg/m], &gt; 0">
+      <Real start="0.314" unit="kg/m"/>
+    </ScalarVariable>
+    <!-- 4 -->
+    <ScalarVariable name="beam.damping" valueReference="4" causality="parameter" variability="fixed" initial="exact"
+      description="Structural damping xi of PDE (1) [N m2 s], &gt;= 0 (zeta_k = xi omega_k / EI; the default gives 0.5 % on mode 1)">
+      <Real start="5.205092280604698e-5" unit="N.m2.s"/>
+    </ScalarVariable>
+    <!-- 5 -->
+    <ScalarVariable name="gauge.position" valueReference="5" causality="parameter" variability="fixed" initial="exact"
+      description="Gauge position h [m] from the clamp, in (0, beam.length); must be minimum phase for modes">
+      <Real start="0.1" unit="m"/>
+    </ScalarVariable>
+    <!-- 6 -->
+    <ScalarVariable name="gauge.strainPerCurvature" valueReference="6" causality="parameter" variability="fixed" initial="exact"
+      description="Gauge distance from the neutral axis c [m]: strain = c * curvature, &gt; 0">
+      <Real start="0.001" unit="m"/>
+    </ScalarVariable>
+    <!-- 7 -->
+    <ScalarVariable name="modes" valueReference="7" causality="parameter" variability="fixed" initial="exact"
+      description="Number of modes N of the inverse model, 1 to 12">
+      <Integer start="3" min="1" max="12"/>
+    </ScalarVariable>
+    <!-- 8 -->
+    <ScalarVariable name="alpha" valueReference="8" causality="parameter" variability="tunable" initial="exact"
+      description="Regularisation alpha of eq. (12), &gt;= 0.5 (0.5 is backward Euler; larger low-passes the estimate)">
+      <Real start="0.5" min="0.5" unit="1"/>
+    </ScalarVariable>
+    <!-- 9 -->
+    <ScalarVariable name="strain" valueReference="9" causality="input" variability="continuous"
+      description="Gauge strain sample [1] at the start of the step; a non-finite sample is skipped with a warning">
+      <Real start="0" unit="1"/>
+    </ScalarVariable>
+    <!-- 10 -->
+    <ScalarVariable name="force" valueReference="10" causality="output" variability="continuous" initial="calculated"
+      description="Dynamic tip-force estimate [N]. After fmi2DoStep(t_j, h) it is the estimate for the strain sample taken at t_j, computed from the samples up to and including t_j (one-step delay)">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 11 -->
+    <ScalarVariable name="forceQuasiStatic" valueReference="11" causality="output" variability="continuous" initial="calculated"
+      description="Quasi-static estimate strain EI / (c (L - h)) [N] of the same sample, for comparison">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 12 -->
+    <ScalarVariable name="design.sigmaMin" valueReference="12" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="Smallest singular value of the invertibility matrix M(h) for this gauge position and N">
+      <Real/>
+    </ScalarVariable>
+    <!-- 13 -->
+    <ScalarVariable name="design.minimumPhase" valueReference="13" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="Whether every transmission zero of G(s) is in the open left half-plane (always true once initialised)">
+      <Boolean/>
+    </ScalarVariable>
+    <!-- 14 -->
+    <ScalarVariable name="design.firstNaturalFrequency" valueReference="14" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="First natural frequency of the beam [Hz]">
+      <Real unit="Hz"/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.q[1]" valueReference="100" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal displacement of mode 1 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.q[2]" valueReference="101" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal displacement of mode 2 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.q[3]" valueReference="102" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal displacement of mode 3 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.q[4]" valueReference="103" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal displacement of mode 4 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.q[5]" valueReference="104" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal displacement of mode 5 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.q[6]" valueReference="105" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal displacement of mode 6 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.q[7]" valueReference="106" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal displacement of mode 7 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.q[8]" valueReference="107" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal displacement of mode 8 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.q[9]" valueReference="108" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal displacement of mode 9 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.q[10]" valueReference="109" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal displacement of mode 10 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.q[11]" valueReference="110" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal displacement of mode 11 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.q[12]" valueReference="111" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal displacement of mode 12 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.qdot[1]" valueReference="200" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal velocity of mode 1 [kg^1/2 m/s] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.qdot[2]" valueReference="201" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal velocity of mode 2 [kg^1/2 m/s] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.qdot[3]" valueReference="202" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal velocity of mode 3 [kg^1/2 m/s] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.qdot[4]" valueReference="203" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal velocity of mode 4 [kg^1/2 m/s] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.qdot[5]" valueReference="204" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal velocity of mode 5 [kg^1/2 m/s] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.qdot[6]" valueReference="205" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal velocity of mode 6 [kg^1/2 m/s] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.qdot[7]" valueReference="206" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal velocity of mode 7 [kg^1/2 m/s] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.qdot[8]" valueReference="207" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal velocity of mode 8 [kg^1/2 m/s] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.qdot[9]" valueReference="208" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal velocity of mode 9 [kg^1/2 m/s] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.qdot[10]" valueReference="209" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal velocity of mode 10 [kg^1/2 m/s] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.qdot[11]" valueReference="210" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal velocity of mode 11 [kg^1/2 m/s] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator.qdot[12]" valueReference="211" causality="local" variability="continuous" initial="calculated"
+      description="Estimator modal velocity of mode 12 [kg^1/2 m/s] (mass-normalised modes); 0 for k &gt; modes">
+      <Real/>
+    </ScalarVariable>
+  </ModelVariables>
+
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+    </InitialUnknowns>
+  </ModelStructure>
+
+</fmiModelDescription>
