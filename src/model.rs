@@ -50,6 +50,18 @@ pub fn mode_poles(omega: f64, zeta: f64) -> [Complex<f64>; 2] {
     }
 }
 
+/// The eigenvalues of a square matrix, or None when it holds a non-finite entry or the
+/// Schur iteration does not converge: nalgebra's default iteration is unbounded and never
+/// returns on some non-finite or extremely scaled matrices (found by fuzzing).
+pub(crate) fn eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+    if !m.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let limit = 1000 * m.nrows().max(1);
+    let schur = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, limit)?;
+    Some(schur.complex_eigenvalues().iter().copied().collect())
+}
+
 impl ModalModel {
     /// The N-mode model of `beam` with the gauge at h [m] and gauge factor c [m].
     /// Checks the beam, `h in (0, L)`, `c > 0` and `N in [1, MAX_MODES]`.
@@ -256,26 +268,15 @@ impl ModalModel {
         let q = stacked.qr().q();
         let v = q.columns(r, n2 - r).into_owned();
         let z = v.transpose() * a_cl * &v;
-        // Bounded iterations: nalgebra's default (unbounded) QR iteration never returns
-        // on some non-finite or extremely scaled matrices (found by fuzzing).
-        let schur = z
-            .iter()
-            .all(|v| v.is_finite())
-            .then(|| nalgebra::linalg::Schur::try_new(z, f64::EPSILON, 1000 * n2))
-            .flatten()
-            .ok_or_else(|| {
-                Error::Numerical(format!(
-                    "the transmission zeros at h = {} m could not be computed (the zero \
-                     dynamics are not finite or their eigenvalue iteration did not converge); \
-                     check that L, EI, m and xi are physically scaled",
-                    self.h
-                ))
-            })?;
-        let mut zeros: Vec<Complex<f64>> = schur
-            .complex_eigenvalues()
-            .iter()
-            .map(|e| e * s_ref)
-            .collect();
+        let eigenvalues = eigenvalues(z).ok_or_else(|| {
+            Error::Numerical(format!(
+                "the transmission zeros at h = {} m could not be computed (the zero \
+                 dynamics are not finite or their eigenvalue iteration did not converge); \
+                 check that L, EI, m and xi are physically scaled",
+                self.h
+            ))
+        })?;
+        let mut zeros: Vec<Complex<f64>> = eigenvalues.iter().map(|e| e * s_ref).collect();
         if zeros.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
             return Err(Error::Numerical(format!(
                 "transmission zeros at h = {} m are not finite",

@@ -126,7 +126,9 @@ impl ModalMap {
         let cmc = cm.dot(&c_plus);
 
         let dim = n2 - 1;
-        let mut eig: Vec<Complex<f64>> = kr.complex_eigenvalues().iter().copied().collect();
+        let Some(mut eig) = crate::model::eigenvalues(kr.clone()) else {
+            return Err(refuse("the eigenvalue iteration did not converge"));
+        };
         if eig.iter().any(|e| !e.re.is_finite() || !e.im.is_finite()) {
             return Err(refuse("non-finite eigenvalues"));
         }
