@@ -8,12 +8,15 @@ pub mod dd;
 pub mod design;
 pub mod error;
 pub mod fmi;
+pub mod identification;
 pub mod inverter;
 pub mod mf;
 pub mod model;
 pub mod plot;
 pub mod record;
+pub mod regularisation;
 pub mod sensor_fmu;
 pub mod simulation;
+pub mod spectrum;
 
 pub use error::{Error, Result};

@@ -129,14 +129,8 @@ pub fn read_table(source: &str, input: impl BufRead, expected: Option<&[&str]>) 
     Ok(Table { header, columns })
 }
 
-/// Reads `time,strain` with uniform, increasing time steps and finite values.
-pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord> {
-    let table = read_table(source, input, Some(&["time", "strain"]))?;
-    let mut columns = table.columns.into_iter();
-    let (time, strain) = (
-        columns.next().unwrap_or_default(),
-        columns.next().unwrap_or_default(),
-    );
+/// Checks that `time` is uniformly sampled; returns the sampling period [s].
+fn uniform_period(source: &str, time: &[f64]) -> Result<f64> {
     if time.len() < 2 {
         return Err(Error::Data {
             source: source.into(),
@@ -165,8 +159,50 @@ pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord
             });
         }
     }
-    let tau = (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64;
+    Ok((time[time.len() - 1] - time[0]) / (time.len() - 1) as f64)
+}
+
+/// Reads `time,strain` with uniform, increasing time steps and finite values.
+pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord> {
+    let table = read_table(source, input, Some(&["time", "strain"]))?;
+    let mut columns = table.columns.into_iter();
+    let (time, strain) = (
+        columns.next().unwrap_or_default(),
+        columns.next().unwrap_or_default(),
+    );
+    let tau = uniform_period(source, &time)?;
     Ok(StrainRecord { time, strain, tau })
+}
+
+/// Reads a uniformly sampled CSV whose first column is `time` and which holds (at least)
+/// the columns `names`, in any order; other columns are ignored. Returns the time, the
+/// named columns in the order asked, and the sampling period [s].
+pub fn read_named_columns(
+    source: &str,
+    input: impl BufRead,
+    names: &[&str],
+) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
+    let table = read_table(source, input, None)?;
+    let mut picked = Vec::with_capacity(names.len());
+    for name in names {
+        let i = table
+            .header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| Error::Data {
+                source: source.into(),
+                line: 1,
+                message: format!(
+                    "no column '{name}' in the header '{}'; the record needs time,{}",
+                    table.header.join(","),
+                    names.join(",")
+                ),
+            })?;
+        picked.push(table.columns[i].clone());
+    }
+    let time = table.columns.into_iter().next().unwrap_or_default();
+    let tau = uniform_period(source, &time)?;
+    Ok((time, picked, tau))
 }
 
 /// Writes a CSV with a header and columns of equal length; values in full precision.

@@ -178,6 +178,26 @@ impl Plant {
         self.output()
     }
 
+    /// The frequency response G_d(z) [strain per newton] of the sampled plant at z
+    /// (e.g. `exp(i omega tau)`), for the plant's hold.
+    pub fn frequency_response(&self, z: nalgebra::Complex<f64>) -> nalgebra::Complex<f64> {
+        let mut g = nalgebra::Complex::new(0.0, 0.0);
+        for m in &self.modes {
+            // Input vector b(z) = Gamma0 + Gamma1 (z - 1) for first-order hold.
+            let slope = match self.hold {
+                Hold::Zero => nalgebra::Complex::new(0.0, 0.0),
+                Hold::First => z - 1.0,
+            };
+            let b0 = slope * m.gamma1[0] + m.gamma0[0];
+            let b1 = slope * m.gamma1[1] + m.gamma0[1];
+            // First row of (zI - Phi)^-1 times b, by the 2x2 adjugate.
+            let (a, b, c, d) = (z - m.phi[0][0], -m.phi[0][1], -m.phi[1][0], z - m.phi[1][1]);
+            let det = a * d - b * c;
+            g += (d * b0 - b * b1) / det * m.output;
+        }
+        g
+    }
+
     /// The strain record for a force record, starting at the static equilibrium.
     pub fn simulate(&mut self, force: &[f64]) -> Vec<f64> {
         let mut out = Vec::with_capacity(force.len());
@@ -257,7 +277,8 @@ impl Scenario {
     /// - F1: 0 until 0.25 T1, ramp to 1 at T1, hold to 2 T1, ramp to -0.5 at 2.5 T1,
     ///   back to 0 at 3.5 T1.
     /// - F2: 1 on [0.5 T1, 2.5 T1), else 0.
-    /// - Hammer: a half-sine of width 0.04 T1 (0.98 ms on the steel beam) at 0.5 T1.
+    /// - Hammer: the seed's experiment, a train of [`HAMMER_IMPACTS`] half-sine impacts
+    ///   (see [`hammer_impact`]).
     pub fn force(self, t: f64, t1: f64, amplitude: f64) -> f64 {
         let x = t / t1;
         let shape = match self {
@@ -273,11 +294,17 @@ impl Scenario {
                 }
             }
             Scenario::Hammer => {
-                let (start, width) = (0.5, 0.04);
-                if x > start && x < start + width {
-                    (std::f64::consts::PI * (x - start) / width).sin()
-                } else {
+                let i = ((x - HAMMER_LEAD) / HAMMER_SPACING).floor();
+                if i < 0.0 || i >= HAMMER_IMPACTS as f64 {
                     0.0
+                } else {
+                    let imp = hammer_impact(i as usize);
+                    let local = x - imp.start;
+                    if local > 0.0 && local < imp.width {
+                        imp.amplitude * (std::f64::consts::PI * local / imp.width).sin()
+                    } else {
+                        0.0
+                    }
                 }
             }
         };
@@ -286,7 +313,46 @@ impl Scenario {
 
     /// Default duration in units of T1.
     pub fn default_periods(self) -> f64 {
-        4.0
+        match self {
+            Scenario::Hammer => HAMMER_LEAD + HAMMER_SPACING * HAMMER_IMPACTS as f64,
+            _ => 4.0,
+        }
+    }
+}
+
+/// Number of impacts in the hammer train.
+pub const HAMMER_IMPACTS: usize = 9;
+/// Time before the first impact [T1].
+pub const HAMMER_LEAD: f64 = 0.5;
+/// Time between impact starts [T1] (10 T1 = 0.245 s on the steel beam).
+pub const HAMMER_SPACING: f64 = 10.0;
+/// Pulse widths [s] on the steel beam: three in each of the bands 0.5-1, 1-2 and 2-5 ms.
+const HAMMER_WIDTHS_ON_STEEL: [f64; HAMMER_IMPACTS] = [
+    0.0006, 0.0025, 0.0012, 0.0008, 0.0040, 0.0016, 0.0010, 0.0030, 0.0019,
+];
+
+/// One impact of the hammer train, in units of T1 and of the scenario's amplitude.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Impact {
+    /// Start [T1].
+    pub start: f64,
+    /// Half-sine width [T1].
+    pub width: f64,
+    /// Peak [fraction of the amplitude], in [0.4, 1].
+    pub amplitude: f64,
+}
+
+/// Impact i (0-based) of the hammer train: it starts at `HAMMER_LEAD + i HAMMER_SPACING`
+/// T1, with the i-th width of 0.6-4 ms (as measured on the steel beam) and a
+/// pseudo-random peak in [0.4, 1] of the amplitude, fixed by i so the train is the same
+/// in every run.
+pub fn hammer_impact(i: usize) -> Impact {
+    let steel_t1 = 2.0 * std::f64::consts::PI / crate::beam::steel().beam.natural_frequency(1);
+    let mut g = Gaussian::new(0x4841_4D4D_4552 ^ (i as u64).wrapping_mul(0x9E37_79B9));
+    Impact {
+        start: HAMMER_LEAD + HAMMER_SPACING * i as f64,
+        width: HAMMER_WIDTHS_ON_STEEL[i % HAMMER_IMPACTS] / steel_t1,
+        amplitude: 0.4 + 0.6 * g.uniform(),
     }
 }
 
@@ -396,5 +462,210 @@ pub fn metrics(truth: &[f64], estimate: &[f64], delay: usize) -> Metrics {
     Metrics {
         rel_rms: (e2 / t2).sqrt(),
         peak_error: emax / tmax,
+    }
+}
+
+/// One impact found in a force record, and how an estimate reproduces it.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct ImpactError {
+    /// Time of the impact's first sample above the threshold [s].
+    pub time: f64,
+    /// Samples above the threshold, times tau [s] (about the pulse width).
+    pub duration: f64,
+    /// Peak of the reference force [N].
+    pub peak: f64,
+    /// Integral of the reference force over the window [N s].
+    pub impulse: f64,
+    /// Estimated peak over reference peak [1].
+    pub peak_ratio: f64,
+    /// Estimated impulse over reference impulse [1].
+    pub impulse_ratio: f64,
+}
+
+/// The impacts of `reference` (runs above 5 % of its largest magnitude, closer than
+/// `gap` samples merged) and the peak and impulse ratios of `estimate` over each, in a
+/// window of 2 samples either side of the run (the estimate may lead or lag by a sample).
+pub fn impact_errors(reference: &[f64], estimate: &[f64], tau: f64) -> Vec<ImpactError> {
+    let n = reference.len().min(estimate.len());
+    let top = reference[..n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let threshold = 0.05 * top;
+    let mut out = Vec::new();
+    let mut j = 0;
+    while j < n {
+        if reference[j].abs() <= threshold {
+            j += 1;
+            continue;
+        }
+        let start = j;
+        while j < n && reference[j].abs() > threshold {
+            j += 1;
+        }
+        let end = j; // exclusive
+        let lo = start.saturating_sub(2);
+        let hi = (end + 2).min(n);
+        let sum = |x: &[f64]| x[lo..hi].iter().sum::<f64>() * tau;
+        let peak_of = |x: &[f64]| {
+            x[lo..hi]
+                .iter()
+                .fold(0.0f64, |m, v| if v.abs() > m.abs() { *v } else { m })
+        };
+        let (peak, est_peak) = (peak_of(reference), peak_of(estimate));
+        let (impulse, est_impulse) = (sum(reference), sum(estimate));
+        out.push(ImpactError {
+            time: start as f64 * tau,
+            duration: (end - start) as f64 * tau,
+            peak,
+            impulse,
+            peak_ratio: est_peak / peak,
+            impulse_ratio: est_impulse / impulse,
+        });
+    }
+    out
+}
+
+/// A simulated test rig: the beam with `plant_modes` modes as "truth", gauge noise and
+/// A/D converters on the strain and the force.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rig {
+    /// Modes of the plant that generates the strain.
+    pub plant_modes: usize,
+    /// Sampling period [s].
+    pub dt: f64,
+    /// Duration [s]; None for the scenario's default (in units of T1).
+    pub duration: Option<f64>,
+    /// Peak force [N].
+    pub amplitude: f64,
+    /// Gauge noise standard deviation [strain]; None for the scenario's default (half an
+    /// LSB of the strain A/D for the hammer, else 0).
+    pub noise: Option<f64>,
+    /// Strain A/D resolution [bits], None for none.
+    pub adc_bits: Option<u32>,
+    /// Strain A/D full scale [strain]; None for 1.25 x the noise-free peak.
+    pub adc_range: Option<f64>,
+    /// Force A/D resolution [bits] over +/- 1.25 x the amplitude, None for none.
+    pub force_adc_bits: Option<u32>,
+    /// Seed of the gauge noise.
+    pub seed: u64,
+}
+
+/// What a rig records, with the truth beside it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RigRecord {
+    /// Sample times [s].
+    pub time: Vec<f64>,
+    /// The true force [N].
+    pub force: Vec<f64>,
+    /// The force as the rig's A/D records it [N] (the true force without a force A/D).
+    pub force_measured: Vec<f64>,
+    /// The gauge's strain as recorded [strain].
+    pub strain: Vec<f64>,
+    /// The strain A/D, if any.
+    pub adc: Option<Adc>,
+    /// The force A/D, if any.
+    pub force_adc: Option<Adc>,
+    /// Strain samples clipped by the A/D.
+    pub clipped: usize,
+    /// Modes of the plant.
+    pub plant_modes: usize,
+    /// Sampling period [s].
+    pub dt: f64,
+    /// Gauge noise standard deviation used [strain].
+    pub noise: f64,
+    /// Peak force [N].
+    pub amplitude: f64,
+}
+
+impl Rig {
+    /// The scenario's rig: for `hammer` the seed's experiment (12-mode truth, 20 N,
+    /// 12-bit A/D on force and strain, gauge noise of half an LSB); for F1 and F2 the
+    /// seed's simulations (4-mode plant, 1 N, no noise, no A/D). `dt` is 0.5 ms.
+    pub fn defaults(scenario: Scenario) -> Rig {
+        let hammer = scenario == Scenario::Hammer;
+        Rig {
+            plant_modes: if hammer { 12 } else { 4 },
+            dt: 0.0005,
+            duration: None,
+            amplitude: if hammer { 20.0 } else { 1.0 },
+            noise: None,
+            adc_bits: hammer.then_some(12),
+            adc_range: None,
+            force_adc_bits: hammer.then_some(12),
+            seed: 1,
+        }
+    }
+
+    /// Records `scenario` on `beam` with the gauge at h [m] and gauge factor c [m].
+    pub fn record(
+        &self,
+        scenario: Scenario,
+        beam: &crate::beam::Beam,
+        h: f64,
+        c: f64,
+    ) -> Result<RigRecord> {
+        let t1 = 2.0 * std::f64::consts::PI / beam.natural_frequency(1);
+        let dt = Bound::POSITIVE.check("dt", self.dt, "s")?;
+        let duration = self.duration.unwrap_or(scenario.default_periods() * t1);
+        let samples = (duration / dt).round() as usize + 1;
+        if !(2..=50_000_000).contains(&samples) {
+            return Err(Error::InvalidParameter {
+                name: "samples".into(),
+                value: format!("{samples} samples"),
+                valid: "2 to 50000000 samples".into(),
+            });
+        }
+        let plant_model = ModalModel::new(beam, h, c, self.plant_modes)?;
+        let time: Vec<f64> = (0..samples).map(|j| j as f64 * dt).collect();
+        let force: Vec<f64> = time
+            .iter()
+            .map(|t| scenario.force(*t, t1, self.amplitude))
+            .collect();
+        let clean = Plant::new(&plant_model, dt, Hold::First)?.simulate(&force);
+        let adc = self.adc_bits.map(|bits| {
+            let peak = clean.iter().fold(0.0f64, |m, y| m.max(y.abs()));
+            let range = self
+                .adc_range
+                .unwrap_or(if peak > 0.0 { 1.25 * peak } else { 1.0 });
+            Adc { bits, range }
+        });
+        let noise = match (self.noise, adc) {
+            (Some(n), _) => n,
+            (None, Some(adc)) if scenario == Scenario::Hammer => 0.5 * adc.lsb(),
+            (None, _) => 0.0,
+        };
+        let mut rng = Gaussian::new(self.seed);
+        let mut strain: Vec<f64> = clean.iter().map(|y| y + noise * rng.standard()).collect();
+        let mut clipped = 0usize;
+        if let Some(adc) = adc {
+            for y in strain.iter_mut() {
+                let (q, c) = adc.quantise(*y);
+                *y = q;
+                clipped += c as usize;
+            }
+        }
+        let force_adc = self.force_adc_bits.map(|bits| Adc {
+            bits,
+            range: if self.amplitude != 0.0 {
+                1.25 * self.amplitude.abs()
+            } else {
+                1.0
+            },
+        });
+        let force_measured = match force_adc {
+            Some(adc) => force.iter().map(|f| adc.quantise(*f).0).collect(),
+            None => force.clone(),
+        };
+        Ok(RigRecord {
+            time,
+            force,
+            force_measured,
+            strain,
+            adc,
+            force_adc,
+            clipped,
+            plant_modes: self.plant_modes,
+            dt,
+            noise,
+            amplitude: self.amplitude,
+        })
     }
 }

@@ -410,3 +410,39 @@ proptest! {
         }
     }
 }
+
+/// Found by the property test: fmi2SetupExperiment's start time is part of the saved
+/// state, so save, set up at 1.5 s, restore, initialise and step from 0 s works.
+#[test]
+fn restoring_a_state_restores_its_start_time() {
+    let cb = common::null_callbacks();
+    unsafe {
+        let c = fmi2Instantiate(c"r".as_ptr(), 1, GUID.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        let mut s: *mut c_void = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut s), Status::Ok);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 1.5, 0, 0.0), Status::Ok);
+        // Through the serialised form as well as directly.
+        let mut n = 0usize;
+        assert_eq!(fmi2SerializedFMUstateSize(c, s, &mut n), Status::Ok);
+        let mut bytes = vec![0i8; n];
+        assert_eq!(
+            fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), n),
+            Status::Ok
+        );
+        let mut back: *mut c_void = std::ptr::null_mut();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(c, bytes.as_ptr(), n, &mut back),
+            Status::Ok
+        );
+        for state in [s, back] {
+            assert_eq!(fmi2SetFMUstate(c, state), Status::Ok);
+            assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+            assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+            assert_eq!(fmi2DoStep(c, 0.0, TAU, 1), Status::Ok);
+            assert_eq!(fmi2Reset(c), Status::Ok);
+        }
+        fmi2FreeFMUstate(c, &mut s);
+        fmi2FreeFMUstate(c, &mut back);
+        fmi2FreeInstance(c);
+    }
+}

@@ -28,7 +28,8 @@ pub fn run(a: &InvertArgs) -> Result<()> {
     let name = a.input.display().to_string();
     let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
     let rec = read_strain_csv(&name, std::io::BufReader::new(file))?;
-    let mut inv = Inverter::new(&model, rec.tau, s.alpha)?;
+    let (alpha, choice) = s.alpha_for(&model, rec.tau, &rec.strain)?;
+    let mut inv = Inverter::new(&model, rec.tau, alpha)?;
     let force = inv.invert(&rec.strain);
     if let Some(j) = force.iter().position(|v| !v.is_finite()) {
         return Err(Error::Numerical(format!(
@@ -49,12 +50,14 @@ pub fn run(a: &InvertArgs) -> Result<()> {
         )
     })?;
     eprintln!(
-        "inverted {} samples at tau = {} s with N = {}, alpha = {} into {}",
+        "inverted {} samples at tau = {} s with N = {}, alpha = {alpha} into {}",
         rec.strain.len(),
         rec.tau,
         s.modes,
-        s.alpha,
         a.output.display()
     );
+    if let Some(c) = choice {
+        eprintln!("{}", super::describe_choice(&c));
+    }
     Ok(())
 }

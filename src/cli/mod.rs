@@ -2,8 +2,10 @@
 //! name, before any output file is created.
 
 mod design;
+mod identify;
 mod invert;
 mod mcap_log;
+mod params;
 mod recover;
 mod ros2;
 mod run;
@@ -34,6 +36,8 @@ pub enum Command {
     Invert(invert::InvertArgs),
     /// Run an FMI 2.0 Co-Simulation FMU and log every signal to MCAP.
     Run(run::RunArgs),
+    /// Fit EI, damping and gauge factor to a hammer test (time,force,strain).
+    Identify(identify::IdentifyArgs),
     /// Rebuild an MCAP file whose writer died, keeping every finished chunk.
     Recover(recover::RecoverArgs),
     /// The demo: design and a hammer simulation on the defaults, plots in target/dynfts-demo.
@@ -76,9 +80,36 @@ pub struct ModelArgs {
     /// Number of modes N of the model.
     #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
     pub modes: i64,
-    /// Regularisation alpha of eq. (12), >= 1/2 (1/2 is backward Euler).
-    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
-    pub alpha: f64,
+    /// Regularisation alpha of eq. (12), >= 1/2 (1/2 is backward Euler), or `auto`: the
+    /// alpha that minimises the predicted force error for the record's noise level.
+    #[arg(long, default_value = "0.5", allow_negative_numbers = true, value_parser = parse_alpha)]
+    pub alpha: AlphaSetting,
+    /// Gauge noise standard deviation [strain] for --alpha auto. Default: estimated from
+    /// the record (its A/D step, or its spectral floor).
+    #[arg(long, allow_negative_numbers = true)]
+    pub noise_std: Option<f64>,
+    /// Beam and gauge parameters from `dynfts identify --write-params` (JSON); the flags
+    /// above override its values.
+    #[arg(long)]
+    pub params: Option<std::path::PathBuf>,
+}
+
+/// alpha as given on the command line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AlphaSetting {
+    /// A fixed alpha.
+    Fixed(f64),
+    /// Chosen from the data (dynfts::regularisation).
+    Auto,
+}
+
+fn parse_alpha(text: &str) -> std::result::Result<AlphaSetting, String> {
+    if text == "auto" {
+        return Ok(AlphaSetting::Auto);
+    }
+    text.parse::<f64>()
+        .map(AlphaSetting::Fixed)
+        .map_err(|_| format!("'{text}' is neither a number nor 'auto'"))
 }
 
 /// The model flags, checked.
@@ -89,7 +120,9 @@ pub struct Setup {
     pub h: f64,
     pub c: f64,
     pub modes: usize,
-    pub alpha: f64,
+    pub alpha: AlphaSetting,
+    /// --noise-std [strain], checked.
+    pub noise_std: Option<f64>,
 }
 
 impl ModelArgs {
@@ -99,7 +132,14 @@ impl ModelArgs {
             BeamName::Steel => beam::steel(),
             BeamName::Unit => beam::unit(),
         };
-        let p = preset.beam;
+        let params = match &self.params {
+            Some(path) => Some(params::read(path)?),
+            None => None,
+        };
+        let p = match &params {
+            Some(f) => f.beam,
+            None => preset.beam,
+        };
         let beam = Beam {
             length: Bound::POSITIVE.check("--length", self.length.unwrap_or(p.length), "m")?,
             ei: Bound::POSITIVE.check("--ei", self.ei.unwrap_or(p.ei), "N m^2")?,
@@ -114,7 +154,10 @@ impl ModelArgs {
                 "N m^2 s",
             )?,
         };
-        let default_h = preset.gauge_position / p.length * beam.length;
+        let default_h = match &params {
+            Some(f) => f.gauge_position,
+            None => preset.gauge_position / p.length * beam.length,
+        };
         let h = Bound::open(0.0, beam.length).check(
             "--gauge-position",
             self.gauge_position.unwrap_or(default_h),
@@ -122,12 +165,22 @@ impl ModelArgs {
         )?;
         let c = Bound::POSITIVE.check(
             "--strain-per-curvature",
-            self.strain_per_curvature
-                .unwrap_or(preset.strain_per_curvature),
+            self.strain_per_curvature.unwrap_or(
+                params
+                    .as_ref()
+                    .map_or(preset.strain_per_curvature, |f| f.strain_per_curvature),
+            ),
             "m",
         )?;
         let modes = check_count("--modes", self.modes, 1, max_modes)?;
-        let alpha = ALPHA.check("--alpha", self.alpha, "")?;
+        let alpha = match self.alpha {
+            AlphaSetting::Fixed(a) => AlphaSetting::Fixed(ALPHA.check("--alpha", a, "")?),
+            AlphaSetting::Auto => AlphaSetting::Auto,
+        };
+        let noise_std = self
+            .noise_std
+            .map(|n| Bound::POSITIVE.check("--noise-std", n, "(strain)"))
+            .transpose()?;
         Ok(Setup {
             preset,
             beam,
@@ -135,11 +188,39 @@ impl ModelArgs {
             c,
             modes,
             alpha,
+            noise_std,
         })
     }
 }
 
 impl Setup {
+    /// The fixed alpha, or the automatic choice for `strain` sampled at tau [s] (with
+    /// the choice's details).
+    pub fn alpha_for(
+        &self,
+        model: &dynfts::model::ModalModel,
+        tau: f64,
+        strain: &[f64],
+    ) -> Result<(f64, Option<dynfts::regularisation::AlphaChoice>)> {
+        use dynfts::regularisation::{NoiseLevel, NoiseSource, adc_step, choose_alpha};
+        match self.alpha {
+            AlphaSetting::Fixed(a) => Ok((a, None)),
+            AlphaSetting::Auto => {
+                let noise = self.noise_std.map(|sigma| NoiseLevel {
+                    sigma,
+                    lsb: adc_step(strain),
+                    source: NoiseSource::Given,
+                });
+                let choice = choose_alpha(model, tau, strain, noise).map_err(|e| {
+                    Error::Refused(format!(
+                        "--alpha auto: {e}; give a fixed --alpha (or --noise-std)"
+                    ))
+                })?;
+                Ok((choice.alpha, Some(choice)))
+            }
+        }
+    }
+
     /// The beam as JSON, with the gauge factor.
     pub fn beam_json(&self) -> serde_json::Value {
         serde_json::json!({
@@ -151,6 +232,25 @@ impl Setup {
             "strain_per_curvature": self.c,
         })
     }
+}
+
+/// One line on an automatic alpha choice.
+pub fn describe_choice(c: &dynfts::regularisation::AlphaChoice) -> String {
+    format!(
+        "alpha auto: {:.4} (predicted RMS force error {:.3e} N) for gauge noise {:.3e} ({})",
+        c.alpha,
+        c.predicted_rms_error,
+        c.noise.sigma,
+        match c.noise.source {
+            dynfts::regularisation::NoiseSource::Given => "given by --noise-std".to_string(),
+            dynfts::regularisation::NoiseSource::AdcStep => format!(
+                "quantisation of the A/D step {:.3e} found in the record",
+                c.noise.lsb.unwrap_or(0.0)
+            ),
+            dynfts::regularisation::NoiseSource::SpectralFloor =>
+                "the record's spectral floor".to_string(),
+        }
+    )
 }
 
 /// Writes an SVG atomically.
@@ -165,6 +265,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Invert(a)) => invert::run(&a),
         Some(Command::Run(a)) => run::run(&a),
         Some(Command::Recover(a)) => recover::run(&a),
+        Some(Command::Identify(a)) => identify::run(&a),
         Some(Command::Demo(m)) => demo(&m),
         None => demo(&ModelArgs::parse_defaults()),
     }
@@ -199,14 +300,8 @@ fn demo(model: &ModelArgs) -> Result<()> {
         model: model.clone(),
         scenario: dynfts::simulation::Scenario::Hammer,
         rig: simulate::RigArgs {
-            plant_modes: 4,
-            dt: None,
-            duration: None,
-            amplitude: 1.0,
-            noise: 0.0,
-            adc_bits: None,
-            adc_range: None,
             seed: 1,
+            ..simulate::RigArgs::default()
         },
         allow_unstable: false,
         json: false,
@@ -226,21 +321,19 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 format!("gauge.position={:?}", setup.h),
                 format!("gauge.strainPerCurvature={:?}", setup.c),
                 format!("modes={}", setup.modes),
-                format!("alpha={:?}", setup.alpha),
+                match setup.alpha {
+                    AlphaSetting::Fixed(a) => format!("alpha={a:?}"),
+                    AlphaSetting::Auto => "alpha=0".into(),
+                },
             ];
             let out = dir.join("hammer.mcap");
             let logger = run::RunArgs {
                 fmu,
                 scenario: Some(dynfts::simulation::Scenario::Hammer),
                 input: None,
-                rig: simulate::RigArgs {
-                    plant_modes: 10,
-                    adc_bits: Some(12),
-                    noise: 0.0,
-                    amplitude: 10.0,
-                    ..sim.rig.clone()
-                },
+                rig: sim.rig.clone(),
                 set,
+                params: None,
                 estimate_delay: 1,
                 debug_logging: false,
                 channels: run::Channels::Combined,
@@ -248,7 +341,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 csv: None,
             };
             println!(
-                "logging the FMU on a 10-mode, 12-bit hammer rig to {}:",
+                "logging the FMU on the 12-mode, 12-bit hammer rig to {}:",
                 out.display()
             );
             run::run(&logger)?;

@@ -36,6 +36,10 @@ pub struct RunArgs {
     /// model description (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
+    /// Parameters from `dynfts identify --write-params`, set by their FMU names before
+    /// any --set (so --set overrides them).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
     /// With --scenario: the estimate's delay in steps when computing its error (1 for
     /// DynamicForceSensor: its output after the step from t_j estimates the sample at t_j).
     #[arg(long, default_value_t = 1)]
@@ -384,9 +388,13 @@ impl ErrorSums {
 pub fn run(a: &RunArgs) -> Result<()> {
     let fmu = Fmu::load(&a.fmu).map_err(fmu_error(&a.fmu))?;
     let md = fmu.description.clone();
-    let sets: Vec<(ScalarVariable, Value)> = a
-        .set
+    let from_params = match &a.params {
+        Some(p) => super::params::read(p)?.fmu_settings(),
+        None => Vec::new(),
+    };
+    let sets: Vec<(ScalarVariable, Value)> = from_params
         .iter()
+        .chain(&a.set)
         .map(|s| parse_set(&md, s))
         .collect::<Result<_>>()?;
     let csv_input = match &a.input {
@@ -468,10 +476,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
             extra.insert("scenario.plantModes".into(), rig.plant_modes.to_string());
             extra.insert("scenario.dt".into(), format!("{:?}", rig.dt));
             extra.insert("scenario.noise".into(), format!("{:?}", rig.noise));
-            extra.insert(
-                "scenario.amplitude".into(),
-                format!("{:?}", a.rig.amplitude),
-            );
+            extra.insert("scenario.amplitude".into(), format!("{:?}", rig.amplitude));
             extra.insert("scenario.seed".into(), a.rig.seed.to_string());
             if let Some(adc) = rig.adc {
                 extra.insert("scenario.adcBits".into(), adc.bits.to_string());

@@ -9,7 +9,7 @@ use dynfts::inverter::{Inverter, MAX_INVERTER_MODES, SAMPLE_PERIOD, quasi_static
 use dynfts::model::{MAX_MODES, ModalModel};
 use dynfts::plot::{self, Panel, Series};
 use dynfts::record::{write_atomically, write_csv};
-use dynfts::simulation::{Adc, Gaussian, Hold, Metrics, Plant, Scenario, metrics};
+use dynfts::simulation::{Metrics, Rig, RigRecord, Scenario, impact_errors, metrics};
 
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
@@ -26,7 +26,8 @@ pub struct SimulateArgs {
     /// Emit the metrics as JSON on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Write `time,force,strain,force_dynamic,force_quasi_static`.
+    /// Write `time,force,strain,force_dynamic,force_quasi_static`: the first three as
+    /// the rig records them (force through its A/D), then the two estimates.
     #[arg(long)]
     pub csv: Option<std::path::PathBuf>,
     /// Plot the true, dynamic and quasi-static forces and the strain (SVG).
@@ -34,50 +35,54 @@ pub struct SimulateArgs {
     pub plot: Option<std::path::PathBuf>,
 }
 
-/// The simulated test rig: plant, gauge noise and A/D converter.
-#[derive(Args, Debug, Clone)]
+/// The simulated test rig: plant, gauge noise and A/D converters. Defaults depend on
+/// the scenario: `hammer` is the seed's experiment (12-mode truth, 20 N, 12-bit A/D on
+/// force and strain, gauge noise of half an LSB); `f1` and `f2` are the seed's
+/// simulations (4-mode plant, 1 N, no noise, no A/D).
+#[derive(Args, Debug, Clone, Default)]
 pub struct RigArgs {
-    /// Modes of the plant that generates the strain ("truth").
-    #[arg(long, default_value_t = 4)]
-    pub plant_modes: usize,
+    /// Modes of the plant that generates the strain ("truth"). Default: 12 for hammer, else 4.
+    #[arg(long)]
+    pub plant_modes: Option<usize>,
     /// Sampling period [s]. Default: the preset's (steel 0.5 ms, unit 1 ms).
     #[arg(long, allow_negative_numbers = true)]
     pub dt: Option<f64>,
-    /// Duration [s]. Default: 4 first natural periods.
+    /// Duration [s]. Default: 4 first natural periods (hammer: 90.5, the whole train).
     #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
-    /// Peak force [N].
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    pub amplitude: f64,
-    /// Gauge noise, standard deviation [strain].
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub noise: f64,
-    /// A/D resolution of the strain [bits]; none means no quantisation.
+    /// Peak force [N]. Default: 20 for hammer, else 1.
+    #[arg(long, allow_negative_numbers = true)]
+    pub amplitude: Option<f64>,
+    /// Gauge noise, standard deviation [strain]. Default: half an LSB of the strain A/D
+    /// for hammer, else 0.
+    #[arg(long, allow_negative_numbers = true)]
+    pub noise: Option<f64>,
+    /// A/D resolution of the strain [bits], 0 for none. Default: 12 for hammer, else none.
     #[arg(long)]
     pub adc_bits: Option<i64>,
     /// A/D full scale, +/- this strain. Default: 1.25 x the noise-free peak strain.
     #[arg(long, allow_negative_numbers = true)]
     pub adc_range: Option<f64>,
+    /// A/D resolution of the recorded force [bits], 0 for none, over +/- 1.25 x the
+    /// amplitude. Default: as --adc-bits.
+    #[arg(long)]
+    pub force_adc_bits: Option<i64>,
     /// Seed of the gauge noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
 }
 
-/// What the rig records: the true force and the gauge's strain at each sample.
-pub struct RigRecord {
-    pub time: Vec<f64>,
-    pub force: Vec<f64>,
-    pub strain: Vec<f64>,
-    pub adc: Option<Adc>,
-    pub clipped: usize,
-    pub plant_modes: usize,
-    pub dt: f64,
-    pub noise: f64,
+/// An A/D resolution flag: 0 means none.
+fn adc_bits(name: &str, bits: Option<i64>) -> Result<Option<u32>> {
+    match bits {
+        None | Some(0) => Ok(None),
+        Some(b) => Ok(Some(check_count(name, b, 1, 32)? as u32)),
+    }
 }
 
 impl RigArgs {
-    /// Checks the flags and records `scenario` on the beam with the gauge at h, c;
-    /// `default_dt` [s] applies when --dt is absent.
+    /// Checks the flags (by their names) and records `scenario` on the beam with the
+    /// gauge at h, c; `default_dt` [s] applies when --dt is absent.
     pub fn record(
         &self,
         scenario: Scenario,
@@ -86,63 +91,59 @@ impl RigArgs {
         c: f64,
         default_dt: f64,
     ) -> Result<RigRecord> {
-        let plant_modes = check_count("--plant-modes", self.plant_modes as i64, 1, MAX_MODES)?;
-        let dt = SAMPLE_PERIOD.check("--dt", self.dt.unwrap_or(default_dt), "s")?;
-        let t1 = 2.0 * std::f64::consts::PI / beam.natural_frequency(1);
-        let duration = Bound::POSITIVE.check(
-            "--duration",
-            self.duration.unwrap_or(scenario.default_periods() * t1),
-            "s",
+        let defaults = Rig::defaults(scenario);
+        let plant_modes = check_count(
+            "--plant-modes",
+            self.plant_modes.unwrap_or(defaults.plant_modes) as i64,
+            1,
+            MAX_MODES,
         )?;
-        let samples = (duration / dt).round() as usize + 1;
-        if !(2..=50_000_000).contains(&samples) {
-            return Err(Error::InvalidParameter {
-                name: "--duration / --dt".into(),
-                value: format!("{samples} samples"),
-                valid: "2 to 50000000 samples".into(),
-            });
-        }
-        let amplitude =
-            Bound::open(-f64::MAX, f64::MAX).check("--amplitude", self.amplitude, "N")?;
-        let noise = Bound::NON_NEGATIVE.check("--noise", self.noise, "(strain)")?;
-        let plant_model = ModalModel::new(beam, h, c, plant_modes)?;
-        let time: Vec<f64> = (0..samples).map(|j| j as f64 * dt).collect();
-        let force: Vec<f64> = time
-            .iter()
-            .map(|t| scenario.force(*t, t1, amplitude))
-            .collect();
-        let clean = Plant::new(&plant_model, dt, Hold::First)?.simulate(&force);
-        let mut rng = Gaussian::new(self.seed);
-        let mut strain: Vec<f64> = clean.iter().map(|y| y + noise * rng.standard()).collect();
-        let mut clipped = 0usize;
-        let adc = match self.adc_bits {
-            None => None,
-            Some(b) => {
-                let bits = check_count("--adc-bits", b, 1, 32)? as u32;
-                let peak = clean.iter().fold(0.0f64, |m, y| m.max(y.abs()));
-                let range = match self.adc_range {
-                    Some(r) => Bound::POSITIVE.check("--adc-range", r, "(strain)")?,
-                    None if peak > 0.0 => 1.25 * peak,
-                    None => 1.0,
-                };
-                let adc = Adc { bits, range };
-                for y in strain.iter_mut() {
-                    let (q, c) = adc.quantise(*y);
-                    *y = q;
-                    clipped += c as usize;
-                }
-                Some(adc)
-            }
+        let dt = SAMPLE_PERIOD.check("--dt", self.dt.unwrap_or(default_dt), "s")?;
+        let duration = self
+            .duration
+            .map(|d| Bound::POSITIVE.check("--duration", d, "s"))
+            .transpose()?;
+        let amplitude = Bound::open(-f64::MAX, f64::MAX).check(
+            "--amplitude",
+            self.amplitude.unwrap_or(defaults.amplitude),
+            "N",
+        )?;
+        let noise = self
+            .noise
+            .map(|n| Bound::NON_NEGATIVE.check("--noise", n, "(strain)"))
+            .transpose()?;
+        let strain_bits = match self.adc_bits {
+            Some(b) => adc_bits("--adc-bits", Some(b))?,
+            None => defaults.adc_bits,
         };
-        Ok(RigRecord {
-            time,
-            force,
-            strain,
-            adc,
-            clipped,
+        let force_bits = match self.force_adc_bits {
+            Some(b) => adc_bits("--force-adc-bits", Some(b))?,
+            None => strain_bits,
+        };
+        let adc_range = self
+            .adc_range
+            .map(|r| Bound::POSITIVE.check("--adc-range", r, "(strain)"))
+            .transpose()?;
+        let rig = Rig {
             plant_modes,
             dt,
+            duration,
+            amplitude,
             noise,
+            adc_bits: strain_bits,
+            adc_range,
+            force_adc_bits: force_bits,
+            seed: self.seed,
+        };
+        rig.record(scenario, beam, h, c).map_err(|e| match e {
+            Error::InvalidParameter { name, value, valid } if name == "samples" => {
+                Error::InvalidParameter {
+                    name: "--duration / --dt".into(),
+                    value,
+                    valid,
+                }
+            }
+            other => other,
         })
     }
 }
@@ -173,17 +174,21 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     let RigRecord {
         time,
         force,
+        force_measured,
         strain,
         adc,
+        force_adc,
         clipped,
         plant_modes,
         dt,
         noise,
+        amplitude,
     } = a
         .rig
         .record(a.scenario, &s.beam, s.h, s.c, s.preset.sample_period)?;
     let samples = time.len();
-    let mut inv = Inverter::new(&inverse, dt, s.alpha)?;
+    let (alpha, choice) = s.alpha_for(&inverse, dt, &strain)?;
+    let mut inv = Inverter::new(&inverse, dt, alpha)?;
     let dynamic = inv.invert(&strain);
     let quasi: Vec<f64> = strain
         .iter()
@@ -196,6 +201,13 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     }
     let md = metrics(&force, &dynamic, 0);
     let mq = metrics(&force, &quasi, 0);
+    let impacts = if a.scenario == Scenario::Hammer {
+        let d = impact_errors(&force_measured, &dynamic, dt);
+        let q = impact_errors(&force_measured, &quasi, dt);
+        d.into_iter().zip(q).collect::<Vec<_>>()
+    } else {
+        Vec::new()
+    };
 
     if let Some(path) = &a.csv {
         write_atomically(path, |w| {
@@ -208,7 +220,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
                     "force_dynamic",
                     "force_quasi_static",
                 ],
-                &[&time, &force, &strain, &dynamic, &quasi],
+                &[&time, &force_measured, &strain, &dynamic, &quasi],
             )
         })?;
     }
@@ -225,7 +237,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
                 plant_modes,
                 s.modes,
                 s.h,
-                s.alpha
+                alpha
             ),
             xlabel: "time [s]".into(),
             ylabel: "force [N]".into(),
@@ -253,13 +265,27 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
             "h": s.h,
             "modes": s.modes,
             "plant_modes": plant_modes,
-            "alpha": s.alpha,
+            "alpha": alpha,
+            "alpha_auto": choice.as_ref().map(|c| serde_json::json!({
+                "predicted_rms_error": c.predicted_rms_error,
+                "noise": c.noise,
+            })),
             "dt": dt,
             "samples": samples,
             "noise": noise,
+            "amplitude": amplitude,
             "adc": adc.map(|a| serde_json::json!({"bits": a.bits, "range": a.range, "clipped_samples": clipped})),
+            "force_adc": force_adc.map(|a| serde_json::json!({"bits": a.bits, "range": a.range})),
             "dynamic": m(md),
             "quasi_static": m(mq),
+            "impacts": impacts.iter().map(|(d, q)| serde_json::json!({
+                "time": d.time,
+                "duration": d.duration,
+                "peak": d.peak,
+                "impulse": d.impulse,
+                "dynamic": {"peak_ratio": d.peak_ratio, "impulse_ratio": d.impulse_ratio},
+                "quasi_static": {"peak_ratio": q.peak_ratio, "impulse_ratio": q.impulse_ratio},
+            })).collect::<Vec<_>>(),
         });
         println!(
             "{}",
@@ -273,8 +299,11 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
             s.h,
             plant_modes,
             s.modes,
-            s.alpha
+            alpha
         );
+        if let Some(c) = &choice {
+            println!("{}", super::describe_choice(c));
+        }
         if let Some(adc) = adc {
             println!(
                 "A/D: {} bits over +/-{:.4e}, LSB {:.3e}, {clipped} clipped samples",
@@ -292,6 +321,24 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
             "{:>14} {:>10.4} {:>11.4}",
             "quasi-static", mq.rel_rms, mq.peak_error
         );
+        if !impacts.is_empty() {
+            println!(
+                "per impact (estimate over hammer; window of 2 samples either side):\n{:>9} {:>8} {:>8} | {:>9} {:>9} | {:>9} {:>9}",
+                "t [s]", "dur [ms]", "peak [N]", "dyn peak", "dyn impl", "qs peak", "qs impl"
+            );
+            for (d, q) in &impacts {
+                println!(
+                    "{:>9.4} {:>8.1} {:>8.2} | {:>9.3} {:>9.3} | {:>9.3} {:>9.3}",
+                    d.time,
+                    d.duration * 1e3,
+                    d.peak,
+                    d.peak_ratio,
+                    d.impulse_ratio,
+                    q.peak_ratio,
+                    q.impulse_ratio
+                );
+            }
+        }
     }
     if clipped > 0 {
         eprintln!("warning: {clipped} strain samples clipped at the A/D range; raise --adc-range");

@@ -128,6 +128,9 @@ impl Log {
 #[derive(Clone)]
 pub struct Snapshot<M> {
     state: u32,
+    /// fmi2SetupExperiment's start time belongs to the state too (found by the
+    /// property test: save, set up, restore must give back the old start time).
+    start_time: f64,
     model: M,
 }
 
@@ -141,7 +144,7 @@ pub struct Instance<M: Model> {
 }
 
 /// Version tag at the head of a serialised state.
-const SERIAL_MAGIC: &[u8; 8] = b"DFSFMU01";
+const SERIAL_MAGIC: &[u8; 8] = b"DFSFMU02";
 
 impl<M: Model> Instance<M> {
     /// Checks the arguments of fmi2Instantiate; None (after logging) if they are wrong.
@@ -406,6 +409,7 @@ impl<M: Model> Instance<M> {
         self.check_state("fmi2GetFMUstate", state::ANY_BUT_FATAL)?;
         Ok(Snapshot {
             state: self.state,
+            start_time: self.start_time,
             model: self.model.clone(),
         })
     }
@@ -416,6 +420,7 @@ impl<M: Model> Instance<M> {
             return st;
         }
         self.state = s.state;
+        self.start_time = s.start_time;
         self.model = s.model.clone();
         Status::Ok
     }
@@ -424,6 +429,7 @@ impl<M: Model> Instance<M> {
     pub fn serialize(s: &Snapshot<M>) -> Vec<u8> {
         let mut out = SERIAL_MAGIC.to_vec();
         out.extend_from_slice(&s.state.to_le_bytes());
+        out.extend_from_slice(&s.start_time.to_le_bytes());
         s.model.serialize(&mut out);
         out
     }
@@ -436,15 +442,23 @@ impl<M: Model> Instance<M> {
                 "the serialized state is invalid ({m}); pass bytes from fmi2SerializeFMUstate of this FMU"
             )
         };
-        if bytes.len() < 12 || &bytes[..8] != SERIAL_MAGIC {
+        if bytes.len() < 20 || &bytes[..8] != SERIAL_MAGIC {
             return Err(self.fail("fmi2DeSerializeFMUstate", &bad("wrong header")));
         }
         let st = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
         if st.count_ones() != 1 || st & state::ANY_BUT_FATAL == 0 {
             return Err(self.fail("fmi2DeSerializeFMUstate", &bad("unknown machine state")));
         }
-        match M::deserialize(&bytes[12..]) {
-            Ok(model) => Ok(Snapshot { state: st, model }),
+        let start_time = f64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
+        if !start_time.is_finite() {
+            return Err(self.fail("fmi2DeSerializeFMUstate", &bad("start time not finite")));
+        }
+        match M::deserialize(&bytes[20..]) {
+            Ok(model) => Ok(Snapshot {
+                state: st,
+                start_time,
+                model,
+            }),
             Err(m) => Err(self.fail("fmi2DeSerializeFMUstate", &bad(&m))),
         }
     }

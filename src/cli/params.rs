@@ -1,0 +1,93 @@
+//! The parameter file of `dynfts identify --write-params`, read by `--params` of
+//! invert, simulate and design, and by `run`, which maps it onto the FMU's parameters.
+
+use dynfts::beam::Beam;
+use dynfts::error::{Bound, Error, Result};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Format tag of the file.
+pub const FORMAT: &str = "dynfts-params/1";
+
+/// Beam and gauge parameters, in SI units.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ParamsFile {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// L [m], EI [N m^2], m [kg/m], xi [N m^2 s].
+    pub beam: Beam,
+    /// Gauge position h [m].
+    pub gauge_position: f64,
+    /// Gauge distance from the neutral axis c [m].
+    pub strain_per_curvature: f64,
+    /// The same values under the FMU's variable names (what `dynfts run` sets).
+    pub fmu: BTreeMap<String, f64>,
+    /// How the values were obtained (free-form; `identify` writes its fit here).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<serde_json::Value>,
+}
+
+impl ParamsFile {
+    /// A file for these values.
+    pub fn new(beam: Beam, h: f64, c: f64, provenance: Option<serde_json::Value>) -> ParamsFile {
+        let fmu = [
+            ("beam.length", beam.length),
+            ("beam.EI", beam.ei),
+            ("beam.massPerLength", beam.mass_per_length),
+            ("beam.damping", beam.damping),
+            ("gauge.position", h),
+            ("gauge.strainPerCurvature", c),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        ParamsFile {
+            format: FORMAT.into(),
+            beam,
+            gauge_position: h,
+            strain_per_curvature: c,
+            fmu,
+            provenance,
+        }
+    }
+
+    /// `--set` entries for the FMU, in a stable order.
+    pub fn fmu_settings(&self) -> Vec<String> {
+        self.fmu.iter().map(|(k, v)| format!("{k}={v:?}")).collect()
+    }
+}
+
+/// Reads and checks a parameter file; every problem names the file and the field.
+pub fn read(path: &Path) -> Result<ParamsFile> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io(format!("{name}: {e}")))?;
+    let f: ParamsFile = serde_json::from_str(&text).map_err(|e| Error::Data {
+        source: name.clone(),
+        line: e.line(),
+        message: format!("not a dynfts parameter file: {e}"),
+    })?;
+    if f.format != FORMAT {
+        return Err(Error::Data {
+            source: name,
+            line: 0,
+            message: format!("format is '{}', this dynfts reads '{FORMAT}'", f.format),
+        });
+    }
+    let field = |k: &str| format!("{name}: {k}");
+    f.beam.validate_named([
+        &field("beam.length"),
+        &field("beam.ei"),
+        &field("beam.mass_per_length"),
+        &field("beam.damping"),
+    ])?;
+    Bound::open(0.0, f.beam.length).check(&field("gauge_position"), f.gauge_position, "m")?;
+    Bound::POSITIVE.check(&field("strain_per_curvature"), f.strain_per_curvature, "m")?;
+    Ok(f)
+}
+
+/// Writes a parameter file atomically.
+pub fn write(path: &Path, f: &ParamsFile) -> Result<()> {
+    let text = serde_json::to_string_pretty(f).expect("JSON of finite values");
+    super::write_text(path, &(text + "\n"))
+}

@@ -1,0 +1,325 @@
+//! Identification of EI, xi and c from a hammer test, and the automatic alpha.
+
+use dynfts::beam;
+use dynfts::identification::{Known, Parameters, check_record, clipping, identify, predict};
+use dynfts::inverter::Inverter;
+use dynfts::model::ModalModel;
+use dynfts::regularisation::{NoiseLevel, NoiseSource, adc_step, alpha_grid, choose_alpha};
+use dynfts::simulation::{Rig, RigRecord, Scenario, metrics};
+
+fn steel_known(modes: usize) -> Known {
+    let s = beam::steel();
+    Known {
+        length: s.beam.length,
+        mass_per_length: s.beam.mass_per_length,
+        gauge_position: s.gauge_position,
+        modes,
+    }
+}
+
+fn truth() -> Parameters {
+    let s = beam::steel();
+    Parameters {
+        ei: s.beam.ei,
+        damping: s.beam.damping,
+        strain_per_curvature: s.strain_per_curvature,
+    }
+}
+
+/// The seed's rig: 12-mode steel truth, 12-bit force and strain, half-LSB gauge noise.
+fn rig_record() -> RigRecord {
+    let s = beam::steel();
+    Rig::defaults(Scenario::Hammer)
+        .record(
+            Scenario::Hammer,
+            &s.beam,
+            s.gauge_position,
+            s.strain_per_curvature,
+        )
+        .unwrap()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn the_rig_is_the_seeds_experiment() {
+    let r = rig_record();
+    assert_eq!(r.plant_modes, 12);
+    assert_eq!(r.dt, 0.0005);
+    let (adc, fadc) = (r.adc.unwrap(), r.force_adc.unwrap());
+    assert_eq!((adc.bits, fadc.bits), (12, 12));
+    assert_eq!(r.clipped, 0);
+    // Both recorded signals sit on their A/D grids, and the step found is the LSB.
+    assert!(rel(adc_step(&r.strain).unwrap(), adc.lsb()) < 1e-9);
+    assert!(rel(adc_step(&r.force_measured).unwrap(), fadc.lsb()) < 1e-9);
+    // Nine half-sine impacts of 0.5-5 ms.
+    let impacts = dynfts::simulation::impact_errors(&r.force, &r.force, r.dt);
+    assert_eq!(impacts.len(), 9);
+    for i in 0..9 {
+        let imp = dynfts::simulation::hammer_impact(i);
+        let t1 = 2.0 * std::f64::consts::PI / beam::steel().beam.natural_frequency(1);
+        let width = imp.width * t1;
+        assert!((0.0005..=0.005).contains(&width), "impact {i}: {width} s");
+    }
+}
+
+#[test]
+fn an_exact_model_is_recovered_exactly() {
+    // No mismatch, no noise, no A/D: the least-squares minimum is the truth itself.
+    let s = beam::steel();
+    let rig = Rig {
+        plant_modes: 3,
+        adc_bits: None,
+        force_adc_bits: None,
+        noise: Some(0.0),
+        ..Rig::defaults(Scenario::Hammer)
+    };
+    let r = rig
+        .record(
+            Scenario::Hammer,
+            &s.beam,
+            s.gauge_position,
+            s.strain_per_curvature,
+        )
+        .unwrap();
+    let fit = identify(&steel_known(3), r.dt, &r.force_measured, &r.strain, None).unwrap();
+    let t = truth();
+    assert!(rel(fit.parameters.ei, t.ei) < 1e-7, "{:?}", fit.parameters);
+    assert!(rel(fit.parameters.damping, t.damping) < 1e-6);
+    assert!(rel(fit.parameters.strain_per_curvature, t.strain_per_curvature) < 1e-7);
+    assert!(fit.normalised_rms < 1e-7);
+    // The predicted strain is the model's.
+    let again = predict(&steel_known(3), &fit.parameters, r.dt, &r.force_measured).unwrap();
+    assert_eq!(again, fit.predicted);
+}
+
+#[test]
+fn the_12_bit_rig_with_12_true_modes_gives_the_beam_within_the_tolerances() {
+    let r = rig_record();
+    let fit = identify(&steel_known(3), r.dt, &r.force_measured, &r.strain, None).unwrap();
+    let (p, t) = (fit.parameters, truth());
+    assert!(rel(p.ei, t.ei) < 0.01, "EI {} vs {}", p.ei, t.ei);
+    assert!(rel(p.strain_per_curvature, t.strain_per_curvature) < 0.05);
+    assert!(rel(p.damping, t.damping) < 0.20);
+    let se = fit.standard_errors;
+    for v in [se.ei, se.damping, se.strain_per_curvature] {
+        assert!(v.is_finite() && v > 0.0);
+    }
+    assert!(fit.normalised_rms < 0.05, "{}", fit.normalised_rms);
+    for i in 0..3 {
+        assert!((fit.correlation[i][i] - 1.0).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn the_fit_converges_from_starts_30_percent_off() {
+    let r = rig_record();
+    let reference = identify(&steel_known(3), r.dt, &r.force_measured, &r.strain, None)
+        .unwrap()
+        .parameters;
+    let t = truth();
+    for (fe, fx, fc) in [
+        (1.3, 1.3, 1.3),
+        (0.7, 0.7, 0.7),
+        (1.3, 0.7, 1.3),
+        (0.7, 1.3, 0.7),
+    ] {
+        let start = Parameters {
+            ei: t.ei * fe,
+            damping: t.damping * fx,
+            strain_per_curvature: t.strain_per_curvature * fc,
+        };
+        let fit = identify(
+            &steel_known(3),
+            r.dt,
+            &r.force_measured,
+            &r.strain,
+            Some(start),
+        )
+        .unwrap();
+        assert_eq!(fit.start, start);
+        let p = fit.parameters;
+        assert!(rel(p.ei, reference.ei) < 1e-6, "{start:?}: {p:?}");
+        assert!(rel(p.damping, reference.damping) < 1e-4, "{start:?}: {p:?}");
+        assert!(rel(p.strain_per_curvature, reference.strain_per_curvature) < 1e-6);
+    }
+}
+
+#[test]
+fn bad_records_are_refused_with_the_reason() {
+    let r = rig_record();
+    let msg = |e: dynfts::Error| e.to_string();
+    let short = check_record(r.dt, &r.force_measured[..100], &r.strain[..100]).unwrap_err();
+    assert!(msg(short).contains("too short"));
+    let flat = vec![0.0; r.strain.len()];
+    let none = check_record(r.dt, &flat, &r.strain).unwrap_err();
+    assert!(msg(none).contains("no excitation"));
+    let dead = check_record(r.dt, &r.force_measured, &flat).unwrap_err();
+    assert!(msg(dead).contains("no response"));
+    // A strain A/D range at half the peak clips every large swing.
+    let s = beam::steel();
+    let peak = r.strain.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let clipped = Rig {
+        adc_range: Some(0.5 * peak),
+        ..Rig::defaults(Scenario::Hammer)
+    }
+    .record(
+        Scenario::Hammer,
+        &s.beam,
+        s.gauge_position,
+        s.strain_per_curvature,
+    )
+    .unwrap();
+    assert!(clipped.clipped > 0);
+    let (run, _) = clipping(&clipped.strain).expect("clipping is detected");
+    assert!(run >= 3);
+    let e = identify(
+        &steel_known(3),
+        r.dt,
+        &clipped.force_measured,
+        &clipped.strain,
+        None,
+    );
+    assert!(msg(e.unwrap_err()).contains("clipped"));
+    // The unclipped rig has no run of 3 samples at its extremes.
+    assert!(clipping(&r.strain).is_none() && clipping(&r.force_measured).is_none());
+    let mut nan = r.strain.clone();
+    nan[7] = f64::NAN;
+    assert!(msg(check_record(r.dt, &r.force_measured, &nan).unwrap_err()).contains("sample 7"));
+}
+
+/// Relative RMS error of eq. (12) at alpha on a record, against the true force.
+fn error_at(model: &ModalModel, r: &RigRecord, alpha: f64) -> f64 {
+    let u = Inverter::new(model, r.dt, alpha).unwrap().invert(&r.strain);
+    metrics(&r.force, &u, 0).rel_rms
+}
+
+/// The best fixed alpha on the grid (8 per octave, 1/2 to 2048) and its error.
+fn best_fixed(model: &ModalModel, r: &RigRecord) -> (f64, f64) {
+    alpha_grid()
+        .into_iter()
+        .filter(|a| *a <= 2048.0)
+        .map(|a| (a, error_at(model, r, a)))
+        .min_by(|x, y| x.1.total_cmp(&y.1))
+        .unwrap()
+}
+
+#[test]
+fn automatic_alpha_on_the_unit_beam_at_1_khz_12_bit() {
+    let u = beam::unit();
+    let r = Rig {
+        dt: 0.001,
+        adc_bits: Some(12),
+        ..Rig::defaults(Scenario::F1)
+    }
+    .record(Scenario::F1, &u.beam, 0.5, 1.0)
+    .unwrap();
+    let model = ModalModel::new(&u.beam, 0.5, 1.0, 3).unwrap();
+    // The case of the issue: alpha = 1/2 amplifies the quantisation noise past 1, while
+    // alpha near 5 is below 0.1.
+    assert!(error_at(&model, &r, 0.5) > 1.0);
+    let (best_alpha, best) = best_fixed(&model, &r);
+    assert!(best < 0.1 && best_alpha > 2.0, "{best_alpha} {best}");
+    let choice = choose_alpha(&model, r.dt, &r.strain, None).unwrap();
+    // The noise level is the record's own A/D quantisation.
+    assert_eq!(choice.noise.source, NoiseSource::AdcStep);
+    let lsb = r.adc.unwrap().lsb();
+    assert!(rel(choice.noise.sigma, lsb / 12f64.sqrt()) < 1e-9);
+    let auto = error_at(&model, &r, choice.alpha);
+    assert!(
+        auto <= 1.2 * best,
+        "auto alpha {} gives {auto}, best {best_alpha} gives {best}",
+        choice.alpha
+    );
+}
+
+#[test]
+fn automatic_alpha_on_the_rig_with_fitted_parameters() {
+    let r = rig_record();
+    let known = steel_known(3);
+    let fit = identify(&known, r.dt, &r.force_measured, &r.strain, None).unwrap();
+    let model = ModalModel::new(
+        &fit.beam(&known),
+        known.gauge_position,
+        fit.parameters.strain_per_curvature,
+        3,
+    )
+    .unwrap();
+    let (_, best) = best_fixed(&model, &r);
+    let choice = choose_alpha(&model, r.dt, &r.strain, None).unwrap();
+    let auto = error_at(&model, &r, choice.alpha);
+    assert!(
+        auto <= 1.2 * best,
+        "auto {} gives {auto}, best {best}",
+        choice.alpha
+    );
+}
+
+#[test]
+fn the_predicted_error_grows_with_the_noise_and_alpha_with_it() {
+    let u = beam::unit();
+    let r = Rig {
+        dt: 0.001,
+        adc_bits: Some(12),
+        ..Rig::defaults(Scenario::F1)
+    }
+    .record(Scenario::F1, &u.beam, 0.5, 1.0)
+    .unwrap();
+    let model = ModalModel::new(&u.beam, 0.5, 1.0, 3).unwrap();
+    let at = |sigma: f64| {
+        choose_alpha(
+            &model,
+            r.dt,
+            &r.strain,
+            Some(NoiseLevel {
+                sigma,
+                lsb: None,
+                source: NoiseSource::Given,
+            }),
+        )
+        .unwrap()
+    };
+    // From the record's true noise level (its quantisation) to ten times more. (Far
+    // below the true level the noise passes for force content that eq. (12) cannot
+    // follow, which also calls for a large alpha, so the rule is not monotone there.)
+    let lsb = r.adc.unwrap().lsb();
+    let (quiet, loud) = (at(lsb / 12f64.sqrt()), at(10.0 * lsb / 12f64.sqrt()));
+    assert!(loud.alpha > quiet.alpha, "{} {}", loud.alpha, quiet.alpha);
+    assert!(loud.predicted_rms_error > quiet.predicted_rms_error);
+    // Too short a record is refused, not guessed at.
+    assert!(choose_alpha(&model, r.dt, &r.strain[..100], None).is_err());
+}
+
+#[test]
+fn the_truncated_static_gain_is_a_few_percent_off_but_the_fitted_c_is_not() {
+    // The bias the issue asks to quantify: the 3-mode static gain against the 12-mode
+    // truth's at the gauge, both against the exact static strain c F (L - h) / EI. The
+    // fit weighs the resonant response, where three modes are accurate, so c does not
+    // absorb the static bias.
+    let s = beam::steel();
+    let exact = s.strain_per_curvature * (s.beam.length - s.gauge_position) / s.beam.ei;
+    let g = |n| {
+        ModalModel::new(&s.beam, s.gauge_position, s.strain_per_curvature, n)
+            .unwrap()
+            .static_gain()
+    };
+    let (g3, g12) = (g(3), g(12));
+    assert!(rel(g12, exact) < 0.01);
+    assert!(
+        rel(g3, exact) < 0.05,
+        "3-mode static gain off by {}",
+        rel(g3, exact)
+    );
+    eprintln!(
+        "static gain: 3 modes {:+.3} %, 12 modes {:+.3} % of the exact beam",
+        100.0 * (g3 / exact - 1.0),
+        100.0 * (g12 / exact - 1.0)
+    );
+    let r = rig_record();
+    let fit = identify(&steel_known(3), r.dt, &r.force_measured, &r.strain, None).unwrap();
+    let c_err = rel(fit.parameters.strain_per_curvature, s.strain_per_curvature);
+    assert!(c_err < 0.5 * rel(g3, exact), "c off by {c_err}");
+    eprintln!("fitted c off by {:+.3} %", 100.0 * c_err);
+}
