@@ -110,6 +110,21 @@
       description="First natural frequency of the beam [Hz]">
       <Real unit="Hz"/>
     </ScalarVariable>
+    <!-- 15 -->
+    <ScalarVariable name="alphaAuto" valueReference="15" causality="parameter" variability="fixed" initial="exact"
+      description="Choose alpha automatically from the data: every 512 samples, the alpha of least predicted force error (propagated gauge noise plus smoothing and discretisation bias) over the last 4096 samples, on the grid 0.5 sqrt(2)^k, k = 0..15; alpha is the value used until the first choice (after 1024 samples)">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- 16 -->
+    <ScalarVariable name="gauge.noiseStd" valueReference="16" causality="parameter" variability="fixed" initial="exact"
+      description="Gauge noise standard deviation [1] (strain) for alphaAuto, &gt;= 0; 0 estimates it from the data (A/D step or spectral floor)">
+      <Real start="0" min="0" unit="1"/>
+    </ScalarVariable>
+    <!-- 17 -->
+    <ScalarVariable name="alphaActive" valueReference="17" causality="local" variability="continuous" initial="calculated"
+      description="The alpha in use at this step [1] (alpha, or the automatic choice with alphaAuto)">
+      <Real unit="1"/>
+    </ScalarVariable>
     <ScalarVariable name="estimator.q[1]" valueReference="100" causality="local" variability="continuous" initial="calculated"
       description="Estimator modal displacement of mode 1 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
       <Real/>

@@ -221,3 +221,324 @@ pub fn choose_alpha(
         curve,
     })
 }
+
+/// Grid points of the online choice: `1/2 * sqrt(2)^k`, k = 0..16 (1/2 to about 90).
+pub const ONLINE_GRID: usize = 16;
+/// Samples of strain the online choice looks back on.
+pub const ONLINE_WINDOW: usize = 4096;
+/// Samples between two online choices.
+pub const ONLINE_EVERY: usize = 512;
+/// Fewest samples before the first online choice.
+pub const ONLINE_FIRST: usize = 1024;
+/// Welch segment of the online choice.
+const ONLINE_SEG: usize = 256;
+
+/// The alpha of grid point k of the online choice.
+pub fn online_alpha(k: usize) -> f64 {
+    0.5 * 2f64.powf(k as f64 / 2.0)
+}
+
+/// The automatic choice of alpha while streaming (the FMU's `alphaAuto`): the rule of
+/// [`choose_alpha`] on the last [`ONLINE_WINDOW`] samples, re-evaluated every
+/// [`ONLINE_EVERY`] samples over the fixed grid [`online_alpha`]. Everything is
+/// precomputed for one sampling period, so [`OnlineAlpha::push`] allocates nothing.
+#[derive(Clone, Debug)]
+pub struct OnlineAlpha {
+    tau: f64,
+    /// The backward-Euler estimate, whose spectrum estimates the force's.
+    reference: Inverter,
+    /// Gauge noise variance [strain^2]; None to estimate it from the window.
+    given_variance: Option<f64>,
+    strain: Vec<f64>,
+    force: Vec<f64>,
+    head: usize,
+    filled: usize,
+    since: usize,
+    chosen: usize,
+    // Per bin k = 1..=ONLINE_SEG/2: weight, |H_1/2|^2 and |H_1/2 G_d|^2; per grid point and
+    // bin, |H_alpha G_d - 1|^2 and |H_alpha|^2.
+    weight: Vec<f64>,
+    reference_gain: Vec<f64>,
+    reference_fidelity: Vec<f64>,
+    bias: Vec<f64>,
+    amplification: Vec<f64>,
+    window: Vec<f64>,
+    buf: Vec<Complex<f64>>,
+    power: Vec<f64>,
+    scratch: Vec<f64>,
+}
+
+impl OnlineAlpha {
+    /// The online choice for `model` at sampling period tau [s], starting from the
+    /// static equilibrium of strain y0 (as the inverter does) and from grid point `start`.
+    /// `sigma` [strain] is the gauge noise, None to estimate it.
+    pub fn new(
+        model: &ModalModel,
+        tau: f64,
+        y0: f64,
+        sigma: Option<f64>,
+        start: usize,
+    ) -> Result<OnlineAlpha> {
+        let mut reference = Inverter::new(model, tau, 0.5)?;
+        reference.start(y0);
+        let plant = Plant::new(model, tau, Hold::First)?;
+        let bins = ONLINE_SEG / 2;
+        let mut o = OnlineAlpha {
+            tau,
+            reference,
+            given_variance: sigma.map(|s| s * s),
+            strain: vec![y0; ONLINE_WINDOW],
+            force: vec![0.0; ONLINE_WINDOW],
+            head: 0,
+            filled: 0,
+            since: 0,
+            chosen: start.min(ONLINE_GRID - 1),
+            weight: Vec::with_capacity(bins),
+            reference_gain: Vec::with_capacity(bins),
+            reference_fidelity: Vec::with_capacity(bins),
+            bias: vec![0.0; ONLINE_GRID * bins],
+            amplification: vec![0.0; ONLINE_GRID * bins],
+            window: (0..ONLINE_SEG)
+                .map(|t| {
+                    0.5 - 0.5 * (2.0 * std::f64::consts::PI * t as f64 / ONLINE_SEG as f64).cos()
+                })
+                .collect(),
+            buf: vec![Complex::new(0.0, 0.0); ONLINE_SEG],
+            power: vec![0.0; bins + 1],
+            scratch: vec![0.0; bins + 1],
+        };
+        for k in 1..=bins {
+            let w = 2.0 * std::f64::consts::PI * k as f64 / ONLINE_SEG as f64;
+            let z = Complex::from_polar(1.0, w);
+            let g = plant.frequency_response(z);
+            let h = inverse_response(model, tau, 0.5, z);
+            o.weight
+                .push(if k == bins { 1.0 } else { 2.0 } / ONLINE_SEG as f64);
+            o.reference_gain.push(h.norm_sqr());
+            o.reference_fidelity.push((h * g).norm_sqr());
+            for i in 0..ONLINE_GRID {
+                let ha = inverse_response(model, tau, online_alpha(i), z);
+                o.bias[i * bins + k - 1] = (ha * g - 1.0).norm_sqr();
+                o.amplification[i * bins + k - 1] = ha.norm_sqr();
+            }
+        }
+        if o.bias
+            .iter()
+            .chain(&o.amplification)
+            .any(|v| !v.is_finite())
+        {
+            return Err(Error::Numerical(format!(
+                "automatic alpha: the frequency responses at tau = {tau} s are not finite"
+            )));
+        }
+        Ok(o)
+    }
+
+    /// The sampling period the tables were built for [s].
+    pub fn tau(&self) -> f64 {
+        self.tau
+    }
+
+    /// The grid point in use.
+    pub fn chosen(&self) -> usize {
+        self.chosen
+    }
+
+    /// Consumes strain sample y; returns the grid point to use from this sample on.
+    pub fn push(&mut self, y: f64) -> usize {
+        let mut v = self.reference.step(y).force;
+        if !v.is_finite() {
+            // An overflowing sample: restart the reference there rather than carry a NaN
+            // through the window.
+            v = self.reference.start(y).force;
+        }
+        self.strain[self.head] = y;
+        self.force[self.head] = v;
+        self.head = (self.head + 1) % ONLINE_WINDOW;
+        self.filled = (self.filled + 1).min(ONLINE_WINDOW);
+        self.since += 1;
+        if self.filled >= ONLINE_FIRST && self.since >= ONLINE_EVERY {
+            self.since = 0;
+            if let Some(k) = self.choose() {
+                self.chosen = k;
+            }
+        }
+        self.chosen
+    }
+
+    /// Welch power of the last `filled` samples of `ring` (in time order) into `power`.
+    fn welch_ring(&mut self, use_strain: bool) -> usize {
+        let n = self.filled;
+        let first = (self.head + ONLINE_WINDOW - n) % ONLINE_WINDOW;
+        let w2: f64 = self.window.iter().map(|w| w * w).sum();
+        self.power.iter_mut().for_each(|p| *p = 0.0);
+        let mut segments = 0;
+        let mut start = 0;
+        while start + ONLINE_SEG <= n {
+            let ring = if use_strain {
+                &self.strain
+            } else {
+                &self.force
+            };
+            let at = |t: usize| ring[(first + start + t) % ONLINE_WINDOW];
+            let mean = (0..ONLINE_SEG).map(at).sum::<f64>() / ONLINE_SEG as f64;
+            for t in 0..ONLINE_SEG {
+                self.buf[t] = Complex::new((at(t) - mean) * self.window[t], 0.0);
+            }
+            crate::spectrum::fft(&mut self.buf);
+            for (p, b) in self.power.iter_mut().zip(&self.buf) {
+                *p += b.norm_sqr() / w2;
+            }
+            segments += 1;
+            start += ONLINE_SEG / 2;
+        }
+        for p in self.power.iter_mut() {
+            *p /= segments.max(1) as f64;
+        }
+        segments
+    }
+
+    /// The noise variance of the window: given, or as [`noise_level`] estimates it.
+    fn variance(&mut self) -> f64 {
+        if let Some(v) = self.given_variance {
+            return v;
+        }
+        let n = self.filled;
+        let first = (self.head + ONLINE_WINDOW - n) % ONLINE_WINDOW;
+        let at = |t: usize| self.strain[(first + t) % ONLINE_WINDOW];
+        let mut step = f64::INFINITY;
+        for t in 1..n {
+            let d = (at(t) - at(t - 1)).abs();
+            if d > 0.0 {
+                step = step.min(d);
+            }
+        }
+        let on_grid = step.is_finite()
+            && (1..n).all(|t| {
+                let k = (at(t) - at(t - 1)) / step;
+                (k - k.round()).abs() <= 1e-6 * k.abs().max(1.0)
+            });
+        let quantisation = if on_grid { step * step / 12.0 } else { 0.0 };
+        self.welch_ring(true);
+        let bins = ONLINE_SEG / 2;
+        let upper = &mut self.scratch[..bins + 1 - bins / 2];
+        upper.copy_from_slice(&self.power[bins / 2..]);
+        let mid = upper.len() / 2;
+        let (_, median, _) = upper.select_nth_unstable_by(mid, f64::total_cmp);
+        quantisation.max(*median)
+    }
+
+    /// The grid point of least predicted error over the window, if the window allows one.
+    fn choose(&mut self) -> Option<usize> {
+        let var = self.variance();
+        if !(var.is_finite() && var > 0.0) {
+            return None;
+        }
+        self.welch_ring(false);
+        let bins = ONLINE_SEG / 2;
+        let mut best = (f64::INFINITY, self.chosen);
+        for i in 0..ONLINE_GRID {
+            let mut risk = 0.0;
+            for k in 1..=bins {
+                let noise = var * self.reference_gain[k - 1];
+                let p = self.power[k];
+                let force = if p > SIGNAL_THRESHOLD * noise {
+                    (p - noise) / self.reference_fidelity[k - 1]
+                } else {
+                    0.0
+                };
+                risk += self.weight[k - 1]
+                    * (self.bias[i * bins + k - 1] * force
+                        + var * self.amplification[i * bins + k - 1]);
+            }
+            if risk < best.0 {
+                best = (risk, i);
+            }
+        }
+        best.0.is_finite().then_some(best.1)
+    }
+}
+
+impl OnlineAlpha {
+    /// The state as numbers (for the FMU's serialised state); tables are not included,
+    /// [`OnlineAlpha::from_values`] rebuilds them.
+    pub fn to_values(&self) -> Vec<f64> {
+        let mut v = vec![
+            self.tau,
+            self.given_variance.map_or(-1.0, f64::sqrt),
+            self.head as f64,
+            self.filled as f64,
+            self.since as f64,
+            self.chosen as f64,
+        ];
+        let (keys, active, evict) = self.reference.cache_layout();
+        v.push(keys.len() as f64);
+        for (tau, alpha) in keys {
+            v.push(tau);
+            v.push(alpha);
+        }
+        v.push(active as f64);
+        v.push(evict as f64);
+        let (y_prev, sample) = self.reference.history();
+        v.push(y_prev);
+        v.push(sample.map_or(-1.0, |s| s as f64));
+        v.push(self.reference.state().len() as f64);
+        v.extend_from_slice(self.reference.state());
+        v.extend_from_slice(&self.strain);
+        v.extend_from_slice(&self.force);
+        v
+    }
+
+    /// Rebuilds a chooser from [`OnlineAlpha::to_values`], taking its numbers from `get`.
+    pub fn from_values(
+        model: &ModalModel,
+        mut get: impl FnMut() -> std::result::Result<f64, String>,
+    ) -> std::result::Result<OnlineAlpha, String> {
+        let count = |v: f64, max: usize| -> std::result::Result<usize, String> {
+            if v.is_finite() && v >= 0.0 && v <= max as f64 && v.fract() == 0.0 {
+                Ok(v as usize)
+            } else {
+                Err(format!("count {v} out of range"))
+            }
+        };
+        let tau = get()?;
+        let sigma = get()?;
+        let sigma = (sigma >= 0.0).then_some(sigma);
+        let head = count(get()?, ONLINE_WINDOW - 1)?;
+        let filled = count(get()?, ONLINE_WINDOW)?;
+        let since = count(get()?, ONLINE_WINDOW)?;
+        let chosen = count(get()?, ONLINE_GRID - 1)?;
+        let mut o = OnlineAlpha::new(model, tau, 0.0, sigma, chosen).map_err(|e| e.to_string())?;
+        let nkeys = count(get()?, crate::inverter::CACHE_SLOTS)?;
+        let mut keys = Vec::with_capacity(nkeys);
+        for _ in 0..nkeys {
+            keys.push((get()?, get()?));
+        }
+        let active = count(get()?, crate::inverter::CACHE_SLOTS)?;
+        let evict = count(get()?, crate::inverter::CACHE_SLOTS)?;
+        let y_prev = get()?;
+        let sample = get()?;
+        let mut reference =
+            Inverter::with_cache(model, &keys, active, evict).map_err(|e| e.to_string())?;
+        let len = count(get()?, 2 * model.modes() + 1)?;
+        if len != reference.state().len() {
+            return Err("reference state length does not match its kernel".into());
+        }
+        let mut state = vec![0.0; len];
+        for s in state.iter_mut() {
+            *s = get()?;
+        }
+        reference.restore(&state, y_prev, (sample >= 0.0).then_some(sample as u64));
+        for i in 0..ONLINE_WINDOW {
+            o.strain[i] = get()?;
+        }
+        for i in 0..ONLINE_WINDOW {
+            o.force[i] = get()?;
+        }
+        o.reference = reference;
+        o.head = head;
+        o.filled = filled;
+        o.since = since;
+        Ok(o)
+    }
+}

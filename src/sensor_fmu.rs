@@ -11,6 +11,7 @@ use crate::fmi::types::Status;
 use crate::fmi::{Causality, Kind, Model, StepOutcome, Variability, Variable};
 use crate::inverter::{ALPHA, Inverter, quasi_static_force};
 use crate::model::ModalModel;
+use crate::regularisation::{ONLINE_GRID, OnlineAlpha, online_alpha};
 
 /// Value references.
 pub mod vr {
@@ -28,6 +29,9 @@ pub mod vr {
     pub const SIGMA_MIN: u32 = 12;
     pub const MINIMUM_PHASE: u32 = 13;
     pub const FIRST_NATURAL_FREQUENCY: u32 = 14;
+    pub const ALPHA_AUTO: u32 = 15;
+    pub const GAUGE_NOISE_STD: u32 = 16;
+    pub const ALPHA_ACTIVE: u32 = 17;
     /// estimator.q[k] is Q + k - 1.
     pub const Q: u32 = 100;
     /// estimator.qdot[k] is QDOT + k - 1.
@@ -71,7 +75,7 @@ const fn local(name: &'static str, vr: u32) -> Variable {
     )
 }
 
-static VARIABLES: [Variable; 38] = [
+static VARIABLES: [Variable; 41] = [
     fixed("beam.length", vr::BEAM_LENGTH),
     fixed("beam.EI", vr::BEAM_EI),
     fixed("beam.massPerLength", vr::BEAM_MASS_PER_LENGTH),
@@ -134,6 +138,15 @@ static VARIABLES: [Variable; 38] = [
         Causality::CalculatedParameter,
         Variability::Fixed,
     ),
+    var(
+        "alphaAuto",
+        vr::ALPHA_AUTO,
+        Kind::Boolean,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    fixed("gauge.noiseStd", vr::GAUGE_NOISE_STD),
+    local("alphaActive", vr::ALPHA_ACTIVE),
     local("estimator.q[1]", 100),
     local("estimator.q[2]", 101),
     local("estimator.q[3]", 102),
@@ -175,6 +188,8 @@ struct Run {
     configured: (f64, f64),
     /// EI / (c (L - h)) [N]: the quasi-static estimate per unit strain.
     quasi_static_gain: f64,
+    /// With alphaAuto: the online choice, built at the first step (when tau is known).
+    auto: Option<Box<OnlineAlpha>>,
 }
 
 /// The FMU's variables and, once initialised, its estimator.
@@ -191,7 +206,41 @@ pub struct ForceSensorFmu {
     sigma_min: f64,
     minimum_phase: bool,
     first_natural_frequency: f64,
+    alpha_auto: bool,
+    noise_std: f64,
     run: Option<Run>,
+}
+
+/// With alphaAuto: feeds strain y to the online choice (built, with the kernels of its
+/// whole grid, on the first step and again when the sampling period changes) and returns
+/// the alpha to use.
+fn auto_alpha(run: &mut Run, tau: f64, start: f64, noise_std: f64, y: f64) -> Result<f64, String> {
+    let stale = run
+        .auto
+        .as_ref()
+        .is_none_or(|a| (a.tau() - tau).abs() > crate::inverter::TAU_MATCH * a.tau());
+    if stale {
+        let first = (0..ONLINE_GRID)
+            .min_by(|a, b| {
+                (online_alpha(*a) / start)
+                    .ln()
+                    .abs()
+                    .total_cmp(&(online_alpha(*b) / start).ln().abs())
+            })
+            .unwrap_or(0);
+        let sigma = (noise_std > 0.0).then_some(noise_std);
+        let y_prev = run.inverter.history().0;
+        let auto = OnlineAlpha::new(&run.model, tau, y_prev, sigma, first)
+            .map_err(|e| format!("alphaAuto: {e}"))?;
+        for k in 0..ONLINE_GRID {
+            run.inverter
+                .prepare(tau, online_alpha(k))
+                .map_err(|e| format!("alphaAuto: {e}"))?;
+        }
+        run.auto = Some(Box::new(auto));
+    }
+    let auto = run.auto.as_mut().expect("built above");
+    Ok(online_alpha(auto.push(y)))
 }
 
 /// Relative tolerance for "the same communication point".
@@ -225,6 +274,13 @@ impl ForceSensorFmu {
             .map_err(e)?;
         let n = check_count("modes", self.modes as i64, 1, MAX_FMU_MODES).map_err(e)?;
         ALPHA.check("alpha", self.alpha, "").map_err(e)?;
+        Bound::NON_NEGATIVE
+            .check(
+                "gauge.noiseStd",
+                self.noise_std,
+                "(strain; 0 estimates it from the data)",
+            )
+            .map_err(e)?;
         ModalModel::new(&self.beam, self.h, self.c, n).map_err(e)
     }
 }
@@ -239,11 +295,11 @@ impl Model for ForceSensorFmu {
 
     #[inline]
     fn variable_index(r: u32) -> Option<usize> {
-        // The table's layout: 1..=14, then q[1..12] from 100, then qdot[1..12] from 200.
+        // The table's layout: 1..=17, then q[1..12] from 100, then qdot[1..12] from 200.
         match r {
-            1..=14 => Some(r as usize - 1),
-            100..=111 => Some(14 + (r - 100) as usize),
-            200..=211 => Some(26 + (r - 200) as usize),
+            1..=17 => Some(r as usize - 1),
+            100..=111 => Some(17 + (r - 100) as usize),
+            200..=211 => Some(29 + (r - 200) as usize),
             _ => None,
         }
     }
@@ -262,6 +318,8 @@ impl Model for ForceSensorFmu {
             sigma_min: 0.0,
             minimum_phase: false,
             first_natural_frequency: 0.0,
+            alpha_auto: false,
+            noise_std: 0.0,
             run: None,
         }
     }
@@ -291,6 +349,8 @@ impl Model for ForceSensorFmu {
             vr::FORCE_QUASI_STATIC => self.force_quasi_static,
             vr::SIGMA_MIN => self.sigma_min,
             vr::FIRST_NATURAL_FREQUENCY => self.first_natural_frequency,
+            vr::GAUGE_NOISE_STD => self.noise_std,
+            vr::ALPHA_ACTIVE => self.run.as_ref().map_or(self.alpha, |r| r.inverter.alpha()),
             r if (vr::Q..vr::Q + 12).contains(&r) => modal(r - vr::Q, false),
             r if (vr::QDOT..vr::QDOT + 12).contains(&r) => modal(r - vr::QDOT, true),
             _ => 0.0,
@@ -301,8 +361,11 @@ impl Model for ForceSensorFmu {
         self.modes
     }
 
-    fn get_boolean(&self, _vr: u32) -> bool {
-        self.minimum_phase
+    fn get_boolean(&self, r: u32) -> bool {
+        match r {
+            vr::ALPHA_AUTO => self.alpha_auto,
+            _ => self.minimum_phase,
+        }
     }
 
     fn check_real(&self, r: u32, v: f64, during_steps: bool) -> Result<(), String> {
@@ -325,6 +388,7 @@ impl Model for ForceSensorFmu {
             vr::GAUGE_STRAIN_PER_CURVATURE => self.c = v,
             vr::ALPHA => self.alpha = v,
             vr::STRAIN => self.strain = v,
+            vr::GAUGE_NOISE_STD => self.noise_std = v,
             _ => {}
         }
     }
@@ -333,7 +397,11 @@ impl Model for ForceSensorFmu {
         self.modes = v;
     }
 
-    fn set_boolean(&mut self, _vr: u32, _v: bool) {}
+    fn set_boolean(&mut self, r: u32, v: bool) {
+        if r == vr::ALPHA_AUTO {
+            self.alpha_auto = v;
+        }
+    }
 
     fn exit_initialization(&mut self, start_time: f64, log: &Log) -> Result<(), String> {
         let model = self.build_model()?;
@@ -388,6 +456,7 @@ impl Model for ForceSensorFmu {
             last_sample_time: start_time,
             time: start_time,
             backup,
+            auto: None,
         });
         Ok(())
     }
@@ -425,12 +494,17 @@ impl Model for ForceSensorFmu {
             run.inverter.start(y)
         } else {
             let tau = t - run.last_sample_time;
+            let alpha = if self.alpha_auto {
+                auto_alpha(run, tau, self.alpha, self.noise_std, y)?
+            } else {
+                self.alpha
+            };
             // Most steps repeat the last (tau, alpha): skip the cache lookup then.
-            if (tau, self.alpha) != run.configured {
+            if (tau, alpha) != run.configured {
                 run.inverter
-                    .configure(tau, self.alpha)
+                    .configure(tau, alpha)
                     .map_err(|e| e.to_string())?;
-                run.configured = (tau, self.alpha);
+                run.configured = (tau, alpha);
             }
             let len = run.inverter.state().len();
             run.backup[..len].copy_from_slice(run.inverter.state());
@@ -474,6 +548,8 @@ impl Model for ForceSensorFmu {
             self.sigma_min,
             self.minimum_phase as u8 as f64,
             self.first_natural_frequency,
+            self.alpha_auto as u8 as f64,
+            self.noise_std,
         ] {
             put(v);
         }
@@ -496,6 +572,15 @@ impl Model for ForceSensorFmu {
                 put(sample.map_or(-1.0, |s| s as f64));
                 for w in run.inverter.state() {
                     put(*w);
+                }
+                match &run.auto {
+                    None => put(0.0),
+                    Some(a) => {
+                        put(1.0);
+                        for v in a.to_values() {
+                            put(v);
+                        }
+                    }
                 }
             }
         }
@@ -523,6 +608,8 @@ impl Model for ForceSensorFmu {
         m.sigma_min = get()?;
         m.minimum_phase = get()? != 0.0;
         m.first_natural_frequency = get()?;
+        m.alpha_auto = get()? != 0.0;
+        m.noise_std = get()?;
         if get()? != 0.0 {
             let model = m.build_model()?;
             let last_sample_time = get()?;
@@ -547,6 +634,11 @@ impl Model for ForceSensorFmu {
             }
             inverter.restore(&w, y_prev, (sample >= 0.0).then_some(sample as u64));
             let backup = vec![0.0; 2 * model.modes() + 1];
+            let auto = if get()? != 0.0 {
+                Some(Box::new(OnlineAlpha::from_values(&model, &mut get)?))
+            } else {
+                None
+            };
             m.run = Some(Run {
                 quasi_static_gain: quasi_static_force(&model, 1.0),
                 configured: (inverter.tau(), inverter.alpha()),
@@ -555,6 +647,7 @@ impl Model for ForceSensorFmu {
                 last_sample_time,
                 time,
                 backup,
+                auto,
             });
         }
         if at != bytes.len() {

@@ -6,21 +6,33 @@ mod common;
 use dynfts::fmi::exports::*;
 use dynfts::fmi::types::Status;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    // Per thread: the test harness and the other test allocate on their own threads.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(p, l, n) }
     }
 }
@@ -30,6 +42,21 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn do_step_does_not_allocate_once_initialised() {
+    steps_allocate_nothing(false);
+}
+
+/// With alphaAuto the online choice runs its spectra and switches kernels (about 19
+/// choices in 10,000 steps), still without allocating.
+#[test]
+fn do_step_with_automatic_alpha_does_not_allocate_once_initialised() {
+    steps_allocate_nothing(true);
+}
+
+fn steps_allocate_nothing(auto: bool) {
+    // The counter sees this thread's allocations (else the test could not fail).
+    let probe = allocations();
+    let v = std::hint::black_box(vec![1u8; 16]);
+    assert!(allocations() > probe && v.len() == 16);
     let cb = common::null_callbacks();
     let guid = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
     unsafe {
@@ -44,6 +71,8 @@ fn do_step_does_not_allocate_once_initialised() {
         );
         assert!(!c.is_null());
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+        let on = auto as i32;
+        assert_eq!(fmi2SetBoolean(c, &15, 1, &on), Status::Ok);
         assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
         assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
         let tau = 0.0005;
@@ -55,15 +84,23 @@ fn do_step_does_not_allocate_once_initialised() {
             assert_eq!(fmi2SetReal(c, &strain, 1, &y), Status::Ok);
             assert_eq!(fmi2DoStep(c, j as f64 * tau, tau, 1), Status::Ok);
         }
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = allocations();
         for j in 2..10_000 {
-            let y = 1e-4 * (j as f64 * 0.01).sin();
+            let y = 1e-4 * (j as f64 * 0.01).sin() + 1e-7 * (j as f64 * 1.7).sin();
             assert_eq!(fmi2SetReal(c, &strain, 1, &y), Status::Ok);
             assert_eq!(fmi2DoStep(c, j as f64 * tau, tau, 1), Status::Ok);
             assert_eq!(fmi2GetReal(c, &force, 1, &mut out), Status::Ok);
         }
-        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        let after = allocations();
         assert!(out.is_finite());
+        let (alpha_active, mut active) = (17u32, 0.0);
+        assert_eq!(fmi2GetReal(c, &alpha_active, 1, &mut active), Status::Ok);
+        if auto {
+            // The noise-free sine is best inverted with little smoothing; a choice was made.
+            assert!(active >= 0.5 && active.is_finite());
+        } else {
+            assert_eq!(active, 0.5);
+        }
         assert_eq!(after - before, 0, "allocations in 9998 steps");
         fmi2FreeInstance(c);
     }

@@ -29,8 +29,9 @@ pub const ALPHA: Bound = Bound {
 };
 /// Valid sampling period tau [s]: finite and positive.
 pub const SAMPLE_PERIOD: Bound = Bound::POSITIVE;
-/// How many (tau, alpha) factorisations are kept.
-pub const CACHE_SLOTS: usize = 8;
+/// How many (tau, alpha) factorisations are kept: room for the automatic choice's grid
+/// ([`crate::regularisation::ONLINE_GRID`]) and a few more.
+pub const CACHE_SLOTS: usize = 24;
 /// Relative difference below which two sampling periods count as the same.
 pub const TAU_MATCH: f64 = 1e-9;
 
@@ -293,6 +294,22 @@ impl Inverter {
             }
         };
         self.switch_to(next);
+        Ok(())
+    }
+
+    /// Prepares (tau, alpha) in the cache without selecting it, so a later
+    /// [`Inverter::configure`] to it is a hit (no allocation). Does nothing when cached or
+    /// when the cache is full.
+    pub fn prepare(&mut self, tau: f64, alpha: f64) -> Result<()> {
+        SAMPLE_PERIOD.check("tau", tau, "s")?;
+        ALPHA.check("alpha", alpha, "")?;
+        let cached = self
+            .cache
+            .iter()
+            .any(|d| (d.tau - tau).abs() <= TAU_MATCH * d.tau && d.alpha == alpha);
+        if !cached && self.cache.len() < CACHE_SLOTS {
+            self.cache.push(Entry::new(&self.model, tau, alpha)?);
+        }
         Ok(())
     }
 

@@ -81,7 +81,7 @@ pub fn run(data: &[u8]) {
     let mut states: Vec<*mut c_void> = Vec::new();
     while let Some(op) = b.u8() {
         let s = unsafe {
-            match op % 20 {
+            match op % 21 {
                 0 => fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
                 1 => fmi2EnterInitializationMode(c),
                 2 => fmi2ExitInitializationMode(c),
@@ -165,6 +165,12 @@ pub fn run(data: &[u8]) {
                 17 => {
                     let mut v = 0.0;
                     fmi2GetReal(c, std::ptr::null(), 1, &mut v)
+                }
+                19 => {
+                    // Booleans: alphaAuto (15) among them.
+                    let vr = u32::from(b.u8().unwrap_or(15) % 20);
+                    let v = i32::from(b.u8().unwrap_or(1) & 1);
+                    fmi2SetBoolean(c, &vr, 1, &v)
                 }
                 18 => {
                     let on = b.u8().unwrap_or(0) & 1;
