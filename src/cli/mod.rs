@@ -323,7 +323,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 format!("modes={}", setup.modes),
                 match setup.alpha {
                     AlphaSetting::Fixed(a) => format!("alpha={a:?}"),
-                    AlphaSetting::Auto => "alpha=0".into(),
+                    AlphaSetting::Auto => "alphaAuto=true".into(),
                 },
             ];
             let out = dir.join("hammer.mcap");
