@@ -162,15 +162,11 @@ fn uniform_period(source: &str, time: &[f64]) -> Result<f64> {
     Ok((time[time.len() - 1] - time[0]) / (time.len() - 1) as f64)
 }
 
-/// Reads `time,strain` with uniform, increasing time steps and finite values.
+/// Reads `time,strain` (other columns, such as a rig's `force`, are ignored) with
+/// uniform, increasing time steps and finite values.
 pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord> {
-    let table = read_table(source, input, Some(&["time", "strain"]))?;
-    let mut columns = table.columns.into_iter();
-    let (time, strain) = (
-        columns.next().unwrap_or_default(),
-        columns.next().unwrap_or_default(),
-    );
-    let tau = uniform_period(source, &time)?;
+    let (time, mut columns, tau) = read_named_columns(source, input, &["strain"])?;
+    let strain = columns.pop().unwrap_or_default();
     Ok(StrainRecord { time, strain, tau })
 }
 

@@ -242,7 +242,11 @@ fn invert_fails(csv: &str, fragments: &[&str]) {
 fn bad_csv_input_names_the_line_and_leaves_no_output() {
     invert_fails(
         "t,strain\n0,0\n0.001,0\n",
-        &["line 1", "expected 'time,strain'"],
+        &["line 1", "the first column must be 'time'"],
+    );
+    invert_fails(
+        "time,force\n0,0\n0.001,0\n",
+        &["line 1", "no column 'strain'"],
     );
     invert_fails(
         "time,strain\n0,0\n0.001,0\n0.0025,0\n",
@@ -313,5 +317,205 @@ fn the_demo_runs_on_the_defaults() {
     assert!(
         text.contains("h* =") && text.contains("quasi-static"),
         "{text}"
+    );
+}
+
+/// A hammer record from `simulate` (time,force,strain,... as a rig records it).
+fn hammer_csv(dir: &Path, extra: &[&str]) -> String {
+    let csv = dir.join("hammer.csv");
+    let csv = csv.to_str().unwrap().to_string();
+    let mut args = vec!["simulate", "--scenario", "hammer", "--json", "--csv", &csv];
+    args.extend_from_slice(extra);
+    let _ = json(&args);
+    csv
+}
+
+#[test]
+fn identify_fits_the_rig_and_its_parameters_drive_the_other_commands() {
+    let d = tmpdir("identify");
+    let csv = hammer_csv(&d, &[]);
+    let params = d.join("params.json");
+    let plot = d.join("fit.svg");
+    let fit = json(&[
+        "identify",
+        "--input",
+        &csv,
+        "--json",
+        "--write-params",
+        params.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    for k in [
+        "estimates",
+        "standard_errors",
+        "correlation",
+        "normalised_rms",
+        "known",
+        "start",
+    ] {
+        assert!(fit.get(k).is_some(), "missing key {k}");
+    }
+    let steel_ei = 200e9 * 0.020 * 0.002f64.powi(3) / 12.0;
+    let ei = fit["estimates"]["ei"].as_f64().unwrap();
+    assert!((ei / steel_ei - 1.0).abs() < 0.01, "EI {ei}");
+    assert!(fit["normalised_rms"].as_f64().unwrap() < 0.05);
+    assert!(std::fs::read_to_string(&plot).unwrap().starts_with("<svg"));
+    // The parameter file carries the fit under both vocabularies.
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&params).unwrap()).unwrap();
+    assert_eq!(file["format"], "dynfts-params/1");
+    assert_eq!(file["beam"]["ei"].as_f64().unwrap(), ei);
+    assert_eq!(file["fmu"]["beam.EI"].as_f64().unwrap(), ei);
+    let p = params.to_str().unwrap();
+    // simulate and invert take it; invert reads the rig's CSV, ignoring its other columns.
+    let sim = json(&["simulate", "--scenario", "hammer", "--params", p, "--json"]);
+    assert_eq!(sim["beam"]["ei"].as_f64().unwrap(), ei);
+    let out = d.join("force.csv");
+    let o = dynfts(&[
+        "invert",
+        "--params",
+        p,
+        "--input",
+        &csv,
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A flag overrides the file.
+    let sim = json(&[
+        "simulate",
+        "--scenario",
+        "f1",
+        "--params",
+        p,
+        "--ei",
+        "3.0",
+        "--json",
+    ]);
+    assert_eq!(sim["beam"]["ei"].as_f64().unwrap(), 3.0);
+    // A damaged file is refused with its name and the field.
+    let bad = d.join("bad.json");
+    let text = std::fs::read_to_string(&params).unwrap().replacen(
+        &format!("\"ei\": {ei}"),
+        "\"ei\": -1.0",
+        1,
+    );
+    std::fs::write(&bad, text).unwrap();
+    assert_fails(
+        &[
+            "simulate",
+            "--scenario",
+            "f1",
+            "--params",
+            bad.to_str().unwrap(),
+        ],
+        &["bad.json: beam.ei", "out of range"],
+    );
+}
+
+#[test]
+fn identify_refuses_bad_records_with_the_reason() {
+    let d = tmpdir("identify-bad");
+    let csv = hammer_csv(&d, &[]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    // Too short.
+    let short: String = text.lines().take(100).map(|l| format!("{l}\n")).collect();
+    let short = write(&d.join("short.csv"), &short);
+    assert_fails(
+        &["identify", "--input", &short],
+        &["short.csv", "too short", "at least 256"],
+    );
+    // No excitation: the force column all zero.
+    let flat: String = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == 0 {
+                format!("{l}\n")
+            } else {
+                let mut f: Vec<&str> = l.split(',').collect();
+                f[1] = "0";
+                format!("{}\n", f.join(","))
+            }
+        })
+        .collect();
+    let flat = write(&d.join("flat.csv"), &flat);
+    assert_fails(&["identify", "--input", &flat], &["no excitation"]);
+    // A clipped strain: the A/D range at a fifth of the peak.
+    let clipped = d.join("clipped");
+    std::fs::create_dir_all(&clipped).unwrap();
+    let c = hammer_csv(&clipped, &["--adc-range", "1.4e-4"]);
+    assert_fails(
+        &["identify", "--input", &c],
+        &["strain is clipped", "consecutive samples"],
+    );
+    // A start a mode away ends in a wrong minimum, which is refused with the reason.
+    assert_fails(
+        &["identify", "--input", &csv, "--start-ei", "1e-4"],
+        &["did not converge to the beam", "normalised RMS"],
+    );
+    // A record without a force column.
+    let strain_only = write(&d.join("strain.csv"), "time,strain\n0,0\n0.001,1\n");
+    assert_fails(
+        &["identify", "--input", &strain_only],
+        &["no column 'force'"],
+    );
+    assert_fails(&["identify", "--input", &csv, "--modes", "0"], &["--modes"]);
+}
+
+#[test]
+fn alpha_auto_is_reported_and_a_bad_alpha_is_named() {
+    let auto = json(&[
+        "simulate",
+        "--beam",
+        "unit",
+        "--scenario",
+        "f1",
+        "--adc-bits",
+        "12",
+        "--alpha",
+        "auto",
+        "--json",
+    ]);
+    let alpha = auto["alpha"].as_f64().unwrap();
+    assert!(alpha > 2.0, "alpha {alpha}");
+    assert_eq!(auto["alpha_auto"]["noise"]["source"], "adc_step");
+    let fixed = json(&[
+        "simulate",
+        "--beam",
+        "unit",
+        "--scenario",
+        "f1",
+        "--adc-bits",
+        "12",
+        "--alpha",
+        "0.5",
+        "--json",
+    ]);
+    assert!(
+        auto["dynamic"]["rel_rms"].as_f64().unwrap()
+            < 0.1 * fixed["dynamic"]["rel_rms"].as_f64().unwrap()
+    );
+    assert!(fixed["alpha_auto"].is_null());
+    assert_fails(
+        &["simulate", "--scenario", "f1", "--alpha", "often"],
+        &["--alpha", "neither a number nor 'auto'"],
+    );
+    assert_fails(
+        &["simulate", "--scenario", "f1", "--alpha", "0.3"],
+        &["--alpha = 0.3"],
+    );
+    assert_fails(
+        &[
+            "simulate",
+            "--scenario",
+            "f1",
+            "--alpha",
+            "auto",
+            "--noise-std",
+            "-1",
+        ],
+        &["--noise-std"],
     );
 }
