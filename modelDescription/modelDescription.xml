@@ -120,11 +120,6 @@
       description="Gauge noise standard deviation [1] (strain) for alphaAuto, &gt;= 0; 0 estimates it from the data (A/D step or spectral floor)">
       <Real start="0" min="0" unit="1"/>
     </ScalarVariable>
-    <!-- 17 -->
-    <ScalarVariable name="alphaActive" valueReference="17" causality="local" variability="continuous" initial="calculated"
-      description="The alpha in use at this step [1] (alpha, or the automatic choice with alphaAuto)">
-      <Real unit="1"/>
-    </ScalarVariable>
     <ScalarVariable name="estimator.q[1]" valueReference="100" causality="local" variability="continuous" initial="calculated"
       description="Estimator modal displacement of mode 1 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
       <Real/>
@@ -220,6 +215,10 @@
     <ScalarVariable name="estimator.qdot[12]" valueReference="211" causality="local" variability="continuous" initial="calculated"
       description="Estimator modal velocity of mode 12 [kg^1/2 m/s] (mass-normalised modes); 0 for k &gt; modes">
       <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="alphaActive" valueReference="300" causality="local" variability="continuous" initial="calculated"
+      description="The alpha in use at this step [1] (alpha, or the automatic choice with alphaAuto)">
+      <Real unit="1"/>
     </ScalarVariable>
   </ModelVariables>
 

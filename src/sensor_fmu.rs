@@ -31,7 +31,8 @@ pub mod vr {
     pub const FIRST_NATURAL_FREQUENCY: u32 = 14;
     pub const ALPHA_AUTO: u32 = 15;
     pub const GAUGE_NOISE_STD: u32 = 16;
-    pub const ALPHA_ACTIVE: u32 = 17;
+    /// After the modal coordinates, so their positions in a logged group stay put.
+    pub const ALPHA_ACTIVE: u32 = 300;
     /// estimator.q[k] is Q + k - 1.
     pub const Q: u32 = 100;
     /// estimator.qdot[k] is QDOT + k - 1.
@@ -146,7 +147,6 @@ static VARIABLES: [Variable; 41] = [
         Variability::Fixed,
     ),
     fixed("gauge.noiseStd", vr::GAUGE_NOISE_STD),
-    local("alphaActive", vr::ALPHA_ACTIVE),
     local("estimator.q[1]", 100),
     local("estimator.q[2]", 101),
     local("estimator.q[3]", 102),
@@ -171,6 +171,7 @@ static VARIABLES: [Variable; 41] = [
     local("estimator.qdot[10]", 209),
     local("estimator.qdot[11]", 210),
     local("estimator.qdot[12]", 211),
+    local("alphaActive", vr::ALPHA_ACTIVE),
 ];
 
 /// What initialisation builds.
@@ -295,11 +296,13 @@ impl Model for ForceSensorFmu {
 
     #[inline]
     fn variable_index(r: u32) -> Option<usize> {
-        // The table's layout: 1..=17, then q[1..12] from 100, then qdot[1..12] from 200.
+        // The table's layout: 1..=16, then q[1..12] from 100, qdot[1..12] from 200, and
+        // alphaActive at 300.
         match r {
-            1..=17 => Some(r as usize - 1),
-            100..=111 => Some(17 + (r - 100) as usize),
-            200..=211 => Some(29 + (r - 200) as usize),
+            1..=16 => Some(r as usize - 1),
+            100..=111 => Some(16 + (r - 100) as usize),
+            200..=211 => Some(28 + (r - 200) as usize),
+            300 => Some(40),
             _ => None,
         }
     }

@@ -44,7 +44,7 @@ fn run_fmu(params: &[(u32, f64)], modes: i32, auto: bool, r: &RigRecord) -> (Vec
             assert_eq!(fmi2DoStep(c, j as f64 * r.dt, r.dt, 1), Status::Ok);
             let (mut f, mut a) = (0.0, 0.0);
             assert_eq!(fmi2GetReal(c, &10, 1, &mut f), Status::Ok);
-            assert_eq!(fmi2GetReal(c, &17, 1, &mut a), Status::Ok);
+            assert_eq!(fmi2GetReal(c, &300, 1, &mut a), Status::Ok);
             assert!(f.is_finite());
             force.push(f);
             alphas.push(a);
@@ -160,7 +160,7 @@ fn a_serialised_state_with_automatic_alpha_continues_bit_identically() {
             assert_eq!(fmi2DoStep(c, j as f64 * r.dt, r.dt, 1), Status::Ok);
             let (mut f, mut a) = (0.0, 0.0);
             assert_eq!(fmi2GetReal(c, &10, 1, &mut f), Status::Ok);
-            assert_eq!(fmi2GetReal(c, &17, 1, &mut a), Status::Ok);
+            assert_eq!(fmi2GetReal(c, &300, 1, &mut a), Status::Ok);
             (f, a)
         };
         for j in 0..2500 {

@@ -93,7 +93,7 @@ fn steps_allocate_nothing(auto: bool) {
         }
         let after = allocations();
         assert!(out.is_finite());
-        let (alpha_active, mut active) = (17u32, 0.0);
+        let (alpha_active, mut active) = (300u32, 0.0);
         assert_eq!(fmi2GetReal(c, &alpha_active, 1, &mut active), Status::Ok);
         if auto {
             // The noise-free sine is best inverted with little smoothing; a choice was made.

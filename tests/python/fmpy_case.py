@@ -27,6 +27,7 @@ def simulate(fmu, strain_csv, out_csv, *rest):
         start_time=t[0],
         stop_time=t[-1],
         step_size=t[1] - t[0],
+        output_interval=t[1] - t[0],
         input=inputs,
         start_values=start_values(rest),
         output=["force", "forceQuasiStatic", "estimator.q[1]"],

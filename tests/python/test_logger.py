@@ -87,6 +87,7 @@ def test_values_in_the_mcap_equal_the_csv_exactly(hammer):
     header, by_topic = check_values(out, table, GROUPS)
     # Every input, output and local of the FMU, then the truth and each estimate's error.
     locals_ = [f"estimator.q[{k}]" for k in range(1, 13)] + [f"estimator.qdot[{k}]" for k in range(1, 13)]
+    locals_ += ["alphaActive"]
     assert list(by_topic["/fmu"][0].name) == ["strain", "force", "forceQuasiStatic"] + locals_
     assert list(by_topic["/scenario"][0].name) == ["force_true", "force_error", "forceQuasiStatic_error"]
 
@@ -96,7 +97,7 @@ def test_one_channel_per_causality_on_request(tmp_path):
     run(BIN, "run", "--fmu", FMU, "--scenario", "f2", "--channels", "causality", "--out", out, "--csv", table)
     header, by_topic = check_values(out, table, BY_CAUSALITY)
     assert list(by_topic["/fmu/outputs"][0].name) == ["force", "forceQuasiStatic"]
-    assert len(by_topic["/fmu/locals"][0].name) == 24
+    assert len(by_topic["/fmu/locals"][0].name) == 25
 
 
 def test_metadata_and_model_description_are_recorded(hammer):
