@@ -576,8 +576,16 @@ pub fn run(a: &RunArgs) -> Result<()> {
     meta.insert("fmu.guid".into(), md.guid.clone());
     meta.insert("fmu.generationTool".into(), md.generation_tool.clone());
     meta.insert("fmu.fmiVersion".into(), md.fmi_version.clone());
-    for (n, v) in params.names.iter().zip(&param_values) {
-        meta.insert(format!("parameter.{n}"), format!("{v:?}"));
+    for (i, (n, v)) in params.names.iter().zip(&param_values).enumerate() {
+        // Each in its own type's spelling: 3 for an Integer, true for a Boolean.
+        let text = if params.bool_slots.contains(&i) {
+            (*v != 0.0).to_string()
+        } else if params.int_slots.contains(&i) {
+            format!("{}", *v as i64)
+        } else {
+            format!("{v:?}")
+        };
+        meta.insert(format!("parameter.{n}"), text);
     }
     meta.insert("run.drive".into(), drive.describe.clone());
     meta.insert("run.steps".into(), (drive.time.len() - 1).to_string());

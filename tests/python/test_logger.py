@@ -324,3 +324,28 @@ def test_a_full_disk_gives_a_clear_error_and_a_recoverable_file(tmp_path):
         assert "dynfts.run" in metadata
     finally:
         subprocess.run(["umount", str(mnt)])
+
+
+def test_identified_parameters_drive_the_fmu_and_auto_alpha_is_logged(tmp_path):
+    """Tap, fit, deploy: identify a hammer record, then run the FMU with the fitted
+    parameters (--params) and the automatic alpha; the metadata holds the fitted values."""
+    rig, params = tmp_path / "hammer.csv", tmp_path / "params.json"
+    run(BIN, "simulate", "--scenario", "hammer", "--csv", rig)
+    run(BIN, "identify", "--input", rig, "--write-params", params)
+    fitted = json.load(open(params))
+    out, table = tmp_path / "p.mcap", tmp_path / "p.csv"
+    run(BIN, "run", "--fmu", FMU, "--scenario", "hammer", "--params", params, "--set", "alphaAuto=true",
+        "--out", out, "--csv", table)
+    _, _, metadata, _ = decoded(out)
+    meta = metadata["dynfts.run"]
+    for name, value in fitted["fmu"].items():
+        assert float(meta[f"parameter.{name}"]) == value, name
+    assert meta["parameter.alphaAuto"] == "true"
+    header, rows = read_csv(table)
+    active = [r[header.index("alphaActive")] for r in rows]
+    # The rig is best inverted at 1/2 (see the experiment), and the choice keeps it there.
+    assert set(active) == {0.5}
+    # A --set after --params wins.
+    out2 = tmp_path / "q.mcap"
+    run(BIN, "run", "--fmu", FMU, "--scenario", "f1", "--params", params, "--set", "beam.EI=3.0", "--out", out2)
+    assert float(decoded(out2)[2]["dynfts.run"]["parameter.beam.EI"]) == 3.0
