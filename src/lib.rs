@@ -10,6 +10,7 @@ pub mod error;
 pub mod fmi;
 pub mod identification;
 pub mod inverter;
+pub mod kalman;
 pub mod mf;
 pub mod model;
 pub mod plot;

@@ -53,7 +53,7 @@ pub fn mode_poles(omega: f64, zeta: f64) -> [Complex<f64>; 2] {
 /// The eigenvalues of a square matrix, or None when it holds a non-finite entry or the
 /// Schur iteration does not converge: nalgebra's default iteration is unbounded and never
 /// returns on some non-finite or extremely scaled matrices (found by fuzzing).
-pub(crate) fn eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+pub fn eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
     if !m.iter().all(|v| v.is_finite()) {
         return None;
     }

@@ -6,7 +6,8 @@ use crate::error::{Bound, Error, Result};
 use crate::model::ModalModel;
 
 /// How the sampled force is held between samples by the plant.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Hold {
     /// Piecewise constant (zero-order hold).
     Zero,
@@ -72,13 +73,18 @@ fn expm4(m: [[f64; 4]; 4]) -> [[f64; 4]; 4] {
     result
 }
 
-/// One mode's exact one-step map.
-#[derive(Clone, Copy, Debug)]
-struct PlantMode {
-    phi: [[f64; 2]; 2],
-    gamma0: [f64; 2],
-    gamma1: [f64; 2],
-    output: f64,
+/// One mode's exact one-step map on (q, qdot):
+/// `x(j+1) = phi x(j) + gamma0 u(j) + gamma1 (u(j+1) - u(j))`, strain `output * q`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantMode {
+    /// Transition matrix [1, s; 1/s, 1].
+    pub phi: [[f64; 2]; 2],
+    /// Response to a held force.
+    pub gamma0: [f64; 2],
+    /// Response to the force's change over the step (first-order hold).
+    pub gamma1: [f64; 2],
+    /// Strain per unit q.
+    pub output: f64,
     static_q: f64,
 }
 
@@ -143,6 +149,11 @@ impl Plant {
     /// Sampling period [s].
     pub fn tau(&self) -> f64 {
         self.tau
+    }
+
+    /// The exact one-step maps of the modes.
+    pub fn modes(&self) -> &[PlantMode] {
+        &self.modes
     }
 
     fn output(&self) -> f64 {

@@ -1,0 +1,536 @@
+//! A joint input-state estimator on the exactly sampled modal model: the augmented
+//! Kalman filter with a random-walk force, in steady state, with optional fixed-lag
+//! smoothing.
+//!
+//! Why this one. Eq. (12) is a theta method on the continuous model, and at realistic
+//! sample rates (omega_3 tau ~ 2 on the steel beam at 2 kHz) its own discretisation error
+//! dominates. Here the model is sampled exactly (per-mode matrix exponential with a first-
+//! or zero-order hold of the force), so no discretisation error is left. Of the joint
+//! input-state estimators, the augmented Kalman filter (force as a random-walk state) is
+//! chosen over Gillijns and De Moor's unbiased minimum-variance estimator because: its
+//! tuning is physical (the gauge noise variance and the force-rate variance, one
+//! random-walk step per sample), and the force prior is the regularisation that the
+//! relative degree 2 of strain-from-force calls for; it needs no direct feedthrough, which
+//! a sampled strain lacks (the MVU estimator then needs its delayed variant); the
+//! well-known drift of the augmented filter arises with acceleration-only measurements,
+//! not with a strain gauge, which sees the static force; and fixed-lag smoothing is the
+//! same filter on a state extended with the last `lag` forces.
+//!
+//! Augmented state (scaled so that every entry is of order one): `z(j) = [x(j); u(j);
+//! u(j-1); ...; u(j-lag)]`, `x = (omega_k q_k, qdot_k)` per mode. Dynamics:
+//! `x(j+1) = Phi x(j) + Gamma0 u(j) + Gamma1 w(j)` (the first-order hold puts the force
+//! change w in x too), `u(j+1) = u(j) + w(j)`, the lags shift; strain `y(j) = C x(j) + v(j)`.
+//! The steady-state covariance solves the filter Riccati equation (structured doubling,
+//! checked against the plain recursion in the tests); a step is then a structured
+//! prediction, one innovation and one gain vector, and allocates nothing.
+//!
+//! Timing: y(j) carries the force up to u(j-1) (strictly, through the hold's slope term,
+//! a little of u(j)), so the estimate reported after y(j) is that of sample `j - lag`,
+//! `lag >= 1`; `lag = 1` is the filter.
+
+use crate::error::{Bound, Error, Result, check_count};
+use crate::inverter::Estimate;
+use crate::model::ModalModel;
+use crate::simulation::{Hold, Plant};
+use nalgebra::{DMatrix, DVector};
+
+/// Largest smoothing lag [samples].
+pub const MAX_LAG: usize = 64;
+
+/// The estimator's tuning, in physical units.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct KalmanSettings {
+    /// Gauge noise standard deviation [strain] (white, per sample).
+    pub noise_std: f64,
+    /// Standard deviation of the force's change per second [N/s]: the random walk steps
+    /// by `force_rate_std * tau` per sample.
+    pub force_rate_std: f64,
+    /// Delay of the reported estimate [samples], >= 1; above 1 it is a fixed-lag smoother.
+    pub lag: usize,
+    /// How the force is held between samples in the model.
+    pub hold: Hold,
+    /// Add the static strain of the truncated modes as a direct feedthrough
+    /// `D = c (L - h) / EI - G_N(0)`, so the model's static gain is the beam's.
+    pub static_correction: bool,
+}
+
+/// The steady-state augmented Kalman filter (module docs).
+#[derive(Clone, Debug)]
+pub struct KalmanEstimator {
+    modes: usize,
+    lag: usize,
+    tau: f64,
+    settings: KalmanSettings,
+    /// Per mode, scaled: phi (4), gamma0 (2), output (1).
+    phi: Vec<[f64; 4]>,
+    gamma0: Vec<[f64; 2]>,
+    output: Vec<f64>,
+    /// Scaled direct feedthrough of u(j) (static correction), 0 without it.
+    feedthrough: f64,
+    /// Steady-state gain, one per augmented state.
+    gain: Vec<f64>,
+    /// Scales: x_scaled = D x, u_scaled = u / force_scale, y_scaled = y / noise_std.
+    omega: Vec<f64>,
+    force_scale: f64,
+    /// Model's static gain [strain/N], for the static start.
+    static_gain: f64,
+    input_gain: Vec<f64>,
+    /// A posteriori state, and scratch for the prediction.
+    z: Vec<f64>,
+    scratch: Vec<f64>,
+    /// Innovation variance in scaled units (R = 1).
+    innovation_variance: f64,
+    sample: Option<u64>,
+}
+
+/// The augmented system's matrices (scaled), for the Riccati solvers and the tests.
+#[derive(Clone, Debug)]
+pub struct Augmented {
+    /// Transition A.
+    pub a: DMatrix<f64>,
+    /// Measurement row C (scaled so that R = 1).
+    pub c: DVector<f64>,
+    /// Process noise covariance Q (rank one).
+    pub q: DMatrix<f64>,
+}
+
+/// The per-mode blocks a step uses (scaled): phi, gamma0 and the output gain.
+struct ModeBlocks {
+    phi: Vec<[f64; 4]>,
+    gamma0: Vec<[f64; 2]>,
+    output: Vec<f64>,
+}
+
+fn scaled_system(
+    model: &ModalModel,
+    tau: f64,
+    s: &KalmanSettings,
+) -> Result<(Augmented, ModeBlocks, f64)> {
+    let n = model.modes();
+    let dim = 2 * n + 1 + s.lag;
+    let plant = Plant::new(model, tau, s.hold)?;
+    let force_scale = s.force_rate_std * tau;
+    let mut a = DMatrix::zeros(dim, dim);
+    let mut g = DVector::zeros(dim);
+    let mut c = DVector::zeros(dim);
+    let (mut phis, mut gammas, mut outputs) = (Vec::new(), Vec::new(), Vec::new());
+    for (k, m) in plant.modes().iter().enumerate() {
+        let w = model.omega[k];
+        // D = diag(omega, 1): D phi D^-1.
+        let phi = [m.phi[0][0], m.phi[0][1] * w, m.phi[1][0] / w, m.phi[1][1]];
+        let gamma0 = [m.gamma0[0] * w * force_scale, m.gamma0[1] * force_scale];
+        let gamma1 = [m.gamma1[0] * w * force_scale, m.gamma1[1] * force_scale];
+        let (i, j) = (2 * k, 2 * k + 1);
+        a[(i, i)] = phi[0];
+        a[(i, j)] = phi[1];
+        a[(j, i)] = phi[2];
+        a[(j, j)] = phi[3];
+        a[(i, 2 * n)] = gamma0[0];
+        a[(j, 2 * n)] = gamma0[1];
+        if s.hold == Hold::First {
+            g[i] = gamma1[0];
+            g[j] = gamma1[1];
+        }
+        let out = m.output / (w * s.noise_std);
+        c[i] = out;
+        phis.push(phi);
+        gammas.push(gamma0);
+        outputs.push(out);
+    }
+    a[(2 * n, 2 * n)] = 1.0;
+    g[2 * n] = 1.0;
+    if s.static_correction {
+        c[2 * n] = static_residual(model) * force_scale / s.noise_std;
+    }
+    for l in 0..s.lag {
+        a[(2 * n + 1 + l, 2 * n + l)] = 1.0;
+    }
+    let q = &g * g.transpose();
+    if a.iter()
+        .chain(c.iter())
+        .chain(q.iter())
+        .any(|v| !v.is_finite())
+    {
+        return Err(Error::Numerical(format!(
+            "the sampled model at tau = {tau} s is not finite"
+        )));
+    }
+    let blocks = ModeBlocks {
+        phi: phis,
+        gamma0: gammas,
+        output: outputs,
+    };
+    Ok((Augmented { a, c, q }, blocks, force_scale))
+}
+
+/// The static strain per newton of the modes beyond N [strain/N]: the exact beam's
+/// `c (L - h) / EI` less the N-mode model's static gain.
+pub fn static_residual(model: &ModalModel) -> f64 {
+    model.c * (model.beam.length - model.h) / model.beam.ei - model.static_gain()
+}
+
+/// The a priori steady-state covariance of the filter Riccati equation
+/// `P = A P A^T - A P C^T (C P C^T + 1)^-1 C P A^T + Q`, by structured doubling
+/// (quadratic convergence). Errors if it does not converge.
+pub fn steady_covariance(sys: &Augmented) -> Result<DMatrix<f64>> {
+    let dim = sys.a.nrows();
+    let eye = DMatrix::<f64>::identity(dim, dim);
+    // The filter equation is the control one for (A^T, C^T): A0 = A^T, G0 = C^T C, H0 = Q.
+    let mut ak = sys.a.transpose();
+    let mut gk = &sys.c * sys.c.transpose();
+    let mut hk = sys.q.clone();
+    for _ in 0..200 {
+        let w = (&eye + &gk * &hk).lu();
+        let inv = w
+            .try_inverse()
+            .ok_or_else(|| Error::Numerical("Riccati doubling: I + G H is singular".into()))?;
+        let a_next = &ak * &inv * &ak;
+        let g_next = &gk + &ak * &inv * &gk * ak.transpose();
+        let h_next = &hk + ak.transpose() * &hk * &inv * &ak;
+        let change = (&h_next - &hk).amax() / h_next.amax().max(1e-300);
+        ak = a_next;
+        gk = g_next;
+        hk = (&h_next + h_next.transpose()) * 0.5;
+        if !hk.iter().all(|v| v.is_finite()) {
+            return Err(Error::Numerical("Riccati doubling diverged".into()));
+        }
+        if change < 1e-14 {
+            return Ok(hk);
+        }
+    }
+    Err(Error::Numerical(
+        "the steady-state Riccati equation did not converge in 200 doublings".into(),
+    ))
+}
+
+impl KalmanEstimator {
+    /// The estimator for `model` sampled at tau [s] with the tuning `settings`.
+    pub fn new(model: &ModalModel, tau: f64, settings: KalmanSettings) -> Result<KalmanEstimator> {
+        Bound::POSITIVE.check("tau", tau, "s")?;
+        Bound::POSITIVE.check("noise_std", settings.noise_std, "(strain)")?;
+        Bound::POSITIVE.check("force_rate_std", settings.force_rate_std, "N/s")?;
+        check_count("lag", settings.lag as i64, 1, MAX_LAG)?;
+        let (sys, blocks, force_scale) = scaled_system(model, tau, &settings)?;
+        let ModeBlocks {
+            phi,
+            gamma0,
+            output,
+        } = blocks;
+        let p = steady_covariance(&sys)?;
+        let pc = &p * &sys.c;
+        let s = sys.c.dot(&pc) + 1.0;
+        let gain: Vec<f64> = (pc / s).iter().copied().collect();
+        if gain.iter().any(|v| !v.is_finite()) {
+            return Err(Error::Numerical("the Kalman gain is not finite".into()));
+        }
+        let dim = sys.a.nrows();
+        Ok(KalmanEstimator {
+            modes: model.modes(),
+            lag: settings.lag,
+            tau,
+            settings,
+            phi,
+            gamma0,
+            output,
+            feedthrough: sys.c[2 * model.modes()],
+            gain,
+            omega: model.omega.clone(),
+            force_scale,
+            static_gain: model.static_gain(),
+            input_gain: model.input_gain.clone(),
+            z: vec![0.0; dim],
+            scratch: vec![0.0; dim],
+            innovation_variance: s,
+            sample: None,
+        })
+    }
+
+    /// The tuning.
+    pub fn settings(&self) -> KalmanSettings {
+        self.settings
+    }
+
+    /// Sampling period [s].
+    pub fn tau(&self) -> f64 {
+        self.tau
+    }
+
+    /// Delay of the reported estimate [samples].
+    pub fn lag(&self) -> usize {
+        self.lag
+    }
+
+    /// Steady-state gain (scaled state, scaled measurement).
+    pub fn gain(&self) -> &[f64] {
+        &self.gain
+    }
+
+    /// Steady-state innovation variance [strain^2].
+    pub fn innovation_variance(&self) -> f64 {
+        self.innovation_variance * self.settings.noise_std * self.settings.noise_std
+    }
+
+    /// The scaled augmented system behind the filter (for checks and tests).
+    pub fn augmented(&self, model: &ModalModel) -> Result<Augmented> {
+        Ok(scaled_system(model, self.tau, &self.settings)?.0)
+    }
+
+    /// Closed-loop transition `(I - K C) A` of the a posteriori state (scaled): its
+    /// spectral radius below 1 is the filter's stability.
+    pub fn closed_loop(&self, model: &ModalModel) -> Result<DMatrix<f64>> {
+        let (sys, ..) = scaled_system(model, self.tau, &self.settings)?;
+        let k = DVector::from_column_slice(&self.gain);
+        let dim = sys.a.nrows();
+        Ok((DMatrix::identity(dim, dim) - k * sys.c.transpose()) * sys.a)
+    }
+
+    /// Starts at the static equilibrium that explains strain y0 [strain], every force
+    /// slot at that static force; returns it as the estimate of sample 0.
+    pub fn start(&mut self, y0: f64) -> Estimate {
+        let force =
+            y0 / (self.static_gain + self.feedthrough * self.settings.noise_std / self.force_scale);
+        let n = self.modes;
+        for k in 0..n {
+            let w = self.omega[k];
+            self.z[2 * k] = w * self.input_gain[k] * force / (w * w);
+            self.z[2 * k + 1] = 0.0;
+        }
+        for v in self.z[2 * n..].iter_mut() {
+            *v = force / self.force_scale;
+        }
+        self.sample = Some(0);
+        Estimate { sample: 0, force }
+    }
+
+    /// Consumes strain sample y(j) [strain]; returns the estimate of sample j - lag
+    /// (sample 0 until j reaches the lag, from the static start).
+    #[inline]
+    pub fn step(&mut self, y: f64) -> Estimate {
+        let Some(prev) = self.sample else {
+            return self.start(y);
+        };
+        let j = prev + 1;
+        let n = self.modes;
+        let u = self.z[2 * n];
+        let mut predicted = 0.0;
+        for k in 0..n {
+            let (p, g) = (&self.phi[k], &self.gamma0[k]);
+            let (a, b) = (self.z[2 * k], self.z[2 * k + 1]);
+            let na = p[0] * a + p[1] * b + g[0] * u;
+            let nb = p[2] * a + p[3] * b + g[1] * u;
+            self.scratch[2 * k] = na;
+            self.scratch[2 * k + 1] = nb;
+            predicted += self.output[k] * na;
+        }
+        self.scratch[2 * n] = u;
+        predicted += self.feedthrough * u;
+        for l in 0..self.lag {
+            self.scratch[2 * n + 1 + l] = self.z[2 * n + l];
+        }
+        let innovation = y / self.settings.noise_std - predicted;
+        for ((z, s), k) in self.z.iter_mut().zip(&self.scratch).zip(&self.gain) {
+            *z = s + k * innovation;
+        }
+        self.sample = Some(j);
+        let reported = j.saturating_sub(self.lag as u64);
+        let slot = if j >= self.lag as u64 {
+            self.lag
+        } else {
+            j as usize
+        };
+        Estimate {
+            sample: reported,
+            force: self.z[2 * n + slot] * self.force_scale,
+        }
+    }
+
+    /// The estimate of sample `j - i` after consuming y(j), i in 0..=lag [N].
+    pub fn lagged_force(&self, i: usize) -> f64 {
+        self.z[2 * self.modes + i.min(self.lag)] * self.force_scale
+    }
+
+    /// The estimator's modal coordinate i (q_(i+1) for i < N, qdot_(i+1-N) after), in
+    /// physical units.
+    pub fn modal_coordinate(&self, i: usize) -> f64 {
+        let n = self.modes;
+        if i < n {
+            self.z[2 * i] / self.omega[i]
+        } else {
+            self.z[2 * (i - n) + 1]
+        }
+    }
+
+    /// The a posteriori state (scaled; for saving).
+    pub fn state(&self) -> &[f64] {
+        &self.z
+    }
+
+    /// Index of the last sample consumed.
+    pub fn sample(&self) -> Option<u64> {
+        self.sample
+    }
+
+    /// Overwrites the state with one from [`KalmanEstimator::state`] of the same setup.
+    pub fn restore(&mut self, state: &[f64], sample: Option<u64>) {
+        self.z.copy_from_slice(state);
+        self.sample = sample;
+    }
+
+    /// Estimates a whole record, aligned: row j is the estimate of sample j. The last
+    /// `lag` rows come from the lag slots after the last sample, so they are smoothed
+    /// over fewer samples.
+    pub fn invert(&mut self, strain: &[f64]) -> Vec<f64> {
+        let n = strain.len();
+        let mut out = vec![0.0; n];
+        let Some((first, rest)) = strain.split_first() else {
+            return out;
+        };
+        out[0] = self.start(*first).force;
+        for y in rest {
+            let e = self.step(*y);
+            out[e.sample as usize] = e.force;
+        }
+        let last = n - 1;
+        for i in 0..self.lag.min(n) {
+            out[last - i] = self.lagged_force(i);
+        }
+        out
+    }
+
+    /// Sum over samples after a burn-in of `ln S + e^2 / S` (e the innovation, S its
+    /// steady-state variance) for strain record `strain`, in scaled units: the negative
+    /// log-likelihood (up to a constant) that tunes the force-rate variance.
+    pub fn innovation_nll(&mut self, strain: &[f64], burn_in: usize) -> f64 {
+        let mut nll = 0.0;
+        let Some((first, rest)) = strain.split_first() else {
+            return 0.0;
+        };
+        self.start(*first);
+        let n = self.modes;
+        for (j, y) in rest.iter().enumerate() {
+            let mut predicted = 0.0;
+            let u = self.z[2 * n];
+            for k in 0..n {
+                let p = &self.phi[k];
+                let g = &self.gamma0[k];
+                predicted +=
+                    self.output[k] * (p[0] * self.z[2 * k] + p[1] * self.z[2 * k + 1] + g[0] * u);
+            }
+            predicted += self.feedthrough * u;
+            let e = y / self.settings.noise_std - predicted;
+            if j >= burn_in {
+                nll += self.innovation_variance.ln() + e * e / self.innovation_variance;
+            }
+            self.step(*y);
+        }
+        nll
+    }
+}
+
+/// The maximum-likelihood tuning of a record: the gauge noise and the force rate.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Tuning {
+    /// Gauge noise standard deviation [strain].
+    pub noise_std: f64,
+    /// Force-rate standard deviation [N/s].
+    pub force_rate_std: f64,
+}
+
+/// The maximum-likelihood gauge noise and force rate for `strain`, from its innovations.
+/// The gain depends only on their ratio, and for a given ratio the likelihood's best
+/// noise variance is the mean of `e^2 / S` (e the innovations, S their variance): so a
+/// one-dimensional search over the ratio (a coarse scan over twelve decades, then golden
+/// section) gives both. `noise_std` fixes the noise instead of estimating it.
+pub fn tune(
+    model: &ModalModel,
+    tau: f64,
+    strain: &[f64],
+    noise_std: Option<f64>,
+    lag: usize,
+    hold: Hold,
+    static_correction: bool,
+) -> Result<Tuning> {
+    if strain.len() < 64 {
+        return Err(Error::Refused(format!(
+            "tuning the estimator needs at least 64 samples, the record has {}",
+            strain.len()
+        )));
+    }
+    if strain.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Refused(
+            "the strain record holds a non-finite value".into(),
+        ));
+    }
+    let burn_in = (strain.len() / 20).max(8);
+    let scale = strain
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+        .max(f64::MIN_POSITIVE);
+    // Any noise level for the search; only the ratio matters to the gain.
+    let sigma0 = noise_std.unwrap_or(1e-3 * scale);
+    let reference = sigma0 / model.static_gain().abs() / tau;
+    let counted = (strain.len() - 1).saturating_sub(burn_in) as f64;
+    let evaluate = |log_ratio: f64| -> (f64, f64) {
+        let settings = KalmanSettings {
+            noise_std: sigma0,
+            force_rate_std: reference * 10f64.powf(log_ratio),
+            lag,
+            hold,
+            static_correction,
+        };
+        let Ok(mut k) = KalmanEstimator::new(model, tau, settings) else {
+            return (f64::INFINITY, 1.0);
+        };
+        let s = k.innovation_variance;
+        let sum_sq = k.innovation_nll(strain, burn_in) - counted * s.ln();
+        // sum_sq = sum e^2 / S in scaled units.
+        let kappa = sum_sq / counted;
+        let nll = match noise_std {
+            Some(_) => sum_sq + counted * s.ln(),
+            None => counted * (kappa.ln() + s.ln()),
+        };
+        // NaN (possibly negative, which total_cmp would rank first) counts as infinite.
+        (if nll.is_finite() { nll } else { f64::INFINITY }, kappa)
+    };
+    let grid: Vec<f64> = (0..=24).map(|i| -4.0 + 0.5 * i as f64).collect();
+    let values: Vec<f64> = grid.iter().map(|g| evaluate(*g).0).collect();
+    let (best, _) = values
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .expect("non-empty grid");
+    if !values[best].is_finite() {
+        return Err(Error::Numerical(
+            "the innovation likelihood is not finite for any force rate".into(),
+        ));
+    }
+    let (mut lo, mut hi) = (
+        grid[best.saturating_sub(1)],
+        grid[(best + 1).min(grid.len() - 1)],
+    );
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x1, mut x2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
+    let (mut f1, mut f2) = (evaluate(x1).0, evaluate(x2).0);
+    for _ in 0..40 {
+        if f1 < f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - phi * (hi - lo);
+            f1 = evaluate(x1).0;
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + phi * (hi - lo);
+            f2 = evaluate(x2).0;
+        }
+    }
+    let log_ratio = 0.5 * (lo + hi);
+    let (_, kappa) = evaluate(log_ratio);
+    let sigma = sigma0 * kappa.sqrt();
+    Ok(Tuning {
+        noise_std: sigma,
+        force_rate_std: reference * 10f64.powf(log_ratio) * sigma / sigma0,
+    })
+}
