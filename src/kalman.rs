@@ -466,8 +466,11 @@ pub fn tune(
         .iter()
         .fold(0.0f64, |m, v| m.max(v.abs()))
         .max(f64::MIN_POSITIVE);
-    // Any noise level for the search; only the ratio matters to the gain.
+    // Any noise level for the search; only the ratio matters to the gain. The estimated
+    // noise is bounded below by the record's quantisation (or 1e-9 of its peak): else a
+    // model that follows every wiggle drives it to zero.
     let sigma0 = noise_std.unwrap_or(1e-3 * scale);
+    let floor = crate::regularisation::adc_step(strain).map_or(1e-9 * scale, |q| q / 12f64.sqrt());
     let reference = sigma0 / model.static_gain().abs() / tau;
     let counted = (strain.len() - 1).saturating_sub(burn_in) as f64;
     let evaluate = |log_ratio: f64| -> (f64, f64) {
@@ -487,7 +490,12 @@ pub fn tune(
         let kappa = sum_sq / counted;
         let nll = match noise_std {
             Some(_) => sum_sq + counted * s.ln(),
-            None => counted * (kappa.ln() + s.ln()),
+            None if sigma0 * sigma0 * kappa >= floor * floor => counted * (kappa.ln() + s.ln()),
+            None => {
+                // At the floor: sigma is fixed there, kappa = (floor / sigma0)^2.
+                let r = (floor / sigma0).powi(2);
+                counted * (r.ln() + s.ln()) + sum_sq / r
+            }
         };
         // NaN (possibly negative, which total_cmp would rank first) counts as infinite.
         (if nll.is_finite() { nll } else { f64::INFINITY }, kappa)
@@ -528,7 +536,16 @@ pub fn tune(
     }
     let log_ratio = 0.5 * (lo + hi);
     let (_, kappa) = evaluate(log_ratio);
-    let sigma = sigma0 * kappa.sqrt();
+    let sigma = match noise_std {
+        Some(s) => s,
+        None => (sigma0 * kappa.sqrt()).max(floor),
+    };
+    if !(sigma.is_finite() && sigma > 0.0) {
+        return Err(Error::Numerical(format!(
+            "the maximum-likelihood gauge noise is not positive and finite ({sigma}); give \
+             the noise level"
+        )));
+    }
     Ok(Tuning {
         noise_std: sigma,
         force_rate_std: reference * 10f64.powf(log_ratio) * sigma / sigma0,

@@ -7,6 +7,7 @@ pub mod beam;
 pub mod dd;
 pub mod design;
 pub mod error;
+pub mod estimators;
 pub mod fmi;
 pub mod identification;
 pub mod inverter;

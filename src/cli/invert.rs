@@ -4,7 +4,7 @@ use super::ModelArgs;
 use super::simulate::inverse_model;
 use clap::Args;
 use dynfts::error::{Error, Result};
-use dynfts::inverter::{Inverter, MAX_INVERTER_MODES, quasi_static_force};
+use dynfts::inverter::{MAX_INVERTER_MODES, quasi_static_force};
 use dynfts::record::{read_strain_csv, write_atomically, write_csv};
 
 #[derive(Args, Debug)]
@@ -28,9 +28,8 @@ pub fn run(a: &InvertArgs) -> Result<()> {
     let name = a.input.display().to_string();
     let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
     let rec = read_strain_csv(&name, std::io::BufReader::new(file))?;
-    let (alpha, choice) = s.alpha_for(&model, rec.tau, &rec.strain)?;
-    let mut inv = Inverter::new(&model, rec.tau, alpha)?;
-    let force = inv.invert(&rec.strain);
+    let estimated = s.run_estimator(&model, rec.tau, &rec.strain)?;
+    let force = &estimated.force;
     if let Some(j) = force.iter().position(|v| !v.is_finite()) {
         return Err(Error::Numerical(format!(
             "the estimate became non-finite at sample {j} (t = {} s): the inverse diverged",
@@ -46,18 +45,19 @@ pub fn run(a: &InvertArgs) -> Result<()> {
         write_csv(
             w,
             &["time", "force", "force_quasi_static"],
-            &[&rec.time, &force, &quasi],
+            &[&rec.time, force, &quasi],
         )
     })?;
     eprintln!(
-        "inverted {} samples at tau = {} s with N = {}, alpha = {alpha} into {}",
+        "inverted {} samples at tau = {} s with N = {}, {} into {}",
         rec.strain.len(),
         rec.tau,
         s.modes,
+        estimated.estimator.label(),
         a.output.display()
     );
-    if let Some(c) = choice {
-        eprintln!("{}", super::describe_choice(&c));
+    if let Some(line) = super::describe_estimated(&estimated) {
+        eprintln!("{line}");
     }
     Ok(())
 }

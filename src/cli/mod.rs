@@ -1,6 +1,7 @@
 //! Argument parsing and the subcommands. Every flag is validated here with its own
 //! name, before any output file is created.
 
+mod compare;
 mod design;
 mod identify;
 mod invert;
@@ -36,6 +37,9 @@ pub enum Command {
     Invert(invert::InvertArgs),
     /// Run an FMI 2.0 Co-Simulation FMU and log every signal to MCAP.
     Run(run::RunArgs),
+    /// Every estimator and the quasi-static baseline on the same data, with sweeps of
+    /// sample rate and noise.
+    Compare(compare::CompareArgs),
     /// Fit EI, damping and gauge factor to a hammer test (time,force,strain).
     Identify(identify::IdentifyArgs),
     /// Rebuild an MCAP file whose writer died, keeping every finished chunk.
@@ -92,6 +96,25 @@ pub struct ModelArgs {
     /// above override its values.
     #[arg(long)]
     pub params: Option<std::path::PathBuf>,
+    /// The force estimator: seed (eq. (12)) or kalman (the augmented Kalman filter on the
+    /// exactly sampled model, tuned by maximum likelihood).
+    #[arg(long, value_enum, default_value = "seed")]
+    pub estimator: EstimatorName,
+    /// Kalman: delay of the estimate [samples], >= 1 (above 1 a fixed-lag smoother).
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
+    pub lag: i64,
+    /// Kalman: force-rate standard deviation [N/s]. Default: maximum likelihood.
+    #[arg(long, allow_negative_numbers = true)]
+    pub force_rate_std: Option<f64>,
+}
+
+/// The estimators the CLI offers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum EstimatorName {
+    /// The seed's regularised backward Euler, eq. (12).
+    Seed,
+    /// The augmented Kalman filter (dynfts::kalman).
+    Kalman,
 }
 
 /// alpha as given on the command line.
@@ -123,6 +146,8 @@ pub struct Setup {
     pub alpha: AlphaSetting,
     /// --noise-std [strain], checked.
     pub noise_std: Option<f64>,
+    /// The estimator with its settings.
+    pub estimator: dynfts::estimators::Estimator,
 }
 
 impl ModelArgs {
@@ -181,6 +206,20 @@ impl ModelArgs {
             .noise_std
             .map(|n| Bound::POSITIVE.check("--noise-std", n, "(strain)"))
             .transpose()?;
+        let estimator = match self.estimator {
+            EstimatorName::Seed => match alpha {
+                AlphaSetting::Fixed(a) => dynfts::estimators::Estimator::Seed { alpha: a },
+                AlphaSetting::Auto => dynfts::estimators::Estimator::SeedAuto,
+            },
+            EstimatorName::Kalman => dynfts::estimators::Estimator::Kalman {
+                lag: check_count("--lag", self.lag, 1, dynfts::kalman::MAX_LAG)?,
+                noise_std,
+                force_rate_std: self
+                    .force_rate_std
+                    .map(|r| Bound::POSITIVE.check("--force-rate-std", r, "N/s"))
+                    .transpose()?,
+            },
+        };
         Ok(Setup {
             preset,
             beam,
@@ -189,36 +228,44 @@ impl ModelArgs {
             modes,
             alpha,
             noise_std,
+            estimator,
         })
     }
 }
 
 impl Setup {
-    /// The fixed alpha, or the automatic choice for `strain` sampled at tau [s] (with
-    /// the choice's details).
-    pub fn alpha_for(
+    /// Runs the chosen estimator on `strain` sampled at tau [s].
+    pub fn run_estimator(
         &self,
         model: &dynfts::model::ModalModel,
         tau: f64,
         strain: &[f64],
-    ) -> Result<(f64, Option<dynfts::regularisation::AlphaChoice>)> {
-        use dynfts::regularisation::{NoiseLevel, NoiseSource, adc_step, choose_alpha};
-        match self.alpha {
-            AlphaSetting::Fixed(a) => Ok((a, None)),
-            AlphaSetting::Auto => {
-                let noise = self.noise_std.map(|sigma| NoiseLevel {
-                    sigma,
-                    lsb: adc_step(strain),
-                    source: NoiseSource::Given,
-                });
-                let choice = choose_alpha(model, tau, strain, noise).map_err(|e| {
-                    Error::Refused(format!(
-                        "--alpha auto: {e}; give a fixed --alpha (or --noise-std)"
-                    ))
-                })?;
-                Ok((choice.alpha, Some(choice)))
-            }
-        }
+    ) -> Result<dynfts::estimators::Estimated> {
+        use dynfts::estimators::Estimator;
+        dynfts::estimators::estimate(self.estimator, model, tau, strain, self.noise_std).map_err(
+            |e| match self.estimator {
+                Estimator::SeedAuto => Error::Refused(format!(
+                    "--alpha auto: {e}; give a fixed --alpha (or --noise-std)"
+                )),
+                Estimator::Kalman { .. } => Error::Refused(format!(
+                    "--estimator kalman: {e}; give --noise-std and --force-rate-std"
+                )),
+                _ => e,
+            },
+        )
+    }
+
+    /// The estimator's settings as JSON (alpha, or the Kalman tuning).
+    pub fn estimator_json(&self, e: &dynfts::estimators::Estimated) -> serde_json::Value {
+        serde_json::json!({
+            "estimator": e.estimator,
+            "alpha": e.alpha,
+            "alpha_auto": e.alpha_choice.as_ref().map(|c| serde_json::json!({
+                "predicted_rms_error": c.predicted_rms_error,
+                "noise": c.noise,
+            })),
+            "kalman": e.kalman,
+        })
     }
 
     /// The beam as JSON, with the gauge factor.
@@ -232,6 +279,25 @@ impl Setup {
             "strain_per_curvature": self.c,
         })
     }
+}
+
+/// One line on the estimator's configuration.
+pub fn describe_estimated(e: &dynfts::estimators::Estimated) -> Option<String> {
+    if let Some(c) = &e.alpha_choice {
+        return Some(describe_choice(c));
+    }
+    e.kalman.map(|t| {
+        format!(
+            "kalman: gauge noise {:.3e}, force rate {:.3e} N/s{}",
+            t.noise_std,
+            t.force_rate_std,
+            match e.estimator {
+                dynfts::estimators::Estimator::Kalman { lag, .. } =>
+                    format!(", delay {lag} samples"),
+                _ => String::new(),
+            }
+        )
+    })
 }
 
 /// One line on an automatic alpha choice.
@@ -266,6 +332,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Run(a)) => run::run(&a),
         Some(Command::Recover(a)) => recover::run(&a),
         Some(Command::Identify(a)) => identify::run(&a),
+        Some(Command::Compare(a)) => compare::run(&a),
         Some(Command::Demo(m)) => demo(&m),
         None => demo(&ModelArgs::parse_defaults()),
     }

@@ -5,7 +5,7 @@ use clap::Args;
 use dynfts::beam::Beam;
 use dynfts::design::require_minimum_phase;
 use dynfts::error::{Bound, Error, Result, check_count};
-use dynfts::inverter::{Inverter, MAX_INVERTER_MODES, SAMPLE_PERIOD, quasi_static_force};
+use dynfts::inverter::{MAX_INVERTER_MODES, SAMPLE_PERIOD, quasi_static_force};
 use dynfts::model::{MAX_MODES, ModalModel};
 use dynfts::plot::{self, Panel, Series};
 use dynfts::record::{write_atomically, write_csv};
@@ -187,9 +187,9 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         .rig
         .record(a.scenario, &s.beam, s.h, s.c, s.preset.sample_period)?;
     let samples = time.len();
-    let (alpha, choice) = s.alpha_for(&inverse, dt, &strain)?;
-    let mut inv = Inverter::new(&inverse, dt, alpha)?;
-    let dynamic = inv.invert(&strain);
+    let estimated = s.run_estimator(&inverse, dt, &strain)?;
+    let dynamic = estimated.force.clone();
+    let label = estimated.estimator.label();
     let quasi: Vec<f64> = strain
         .iter()
         .map(|y| quasi_static_force(&inverse, *y))
@@ -232,18 +232,17 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         };
         let forces = Panel {
             title: format!(
-                "{}: {}-mode plant, {}-mode inverse, h = {} m, alpha = {}",
+                "{}: {}-mode plant, {}-mode model, h = {} m, {label}",
                 a.scenario.name(),
                 plant_modes,
                 s.modes,
                 s.h,
-                alpha
             ),
             xlabel: "time [s]".into(),
             ylabel: "force [N]".into(),
             series: vec![
                 series("true", &force),
-                series("dynamic (12)", &dynamic),
+                series(&label, &dynamic),
                 series("quasi-static", &quasi),
             ],
             ..Panel::default()
@@ -265,8 +264,9 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
             "h": s.h,
             "modes": s.modes,
             "plant_modes": plant_modes,
-            "alpha": alpha,
-            "alpha_auto": choice.as_ref().map(|c| serde_json::json!({
+            "estimator": s.estimator_json(&estimated),
+            "alpha": estimated.alpha,
+            "alpha_auto": estimated.alpha_choice.as_ref().map(|c| serde_json::json!({
                 "predicted_rms_error": c.predicted_rms_error,
                 "noise": c.noise,
             })),
@@ -293,16 +293,15 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         );
     } else {
         println!(
-            "simulate {}: {} beam, h = {} m, {}-mode plant, {}-mode inverse, alpha = {}, dt = {dt} s, {samples} samples",
+            "simulate {}: {} beam, h = {} m, {}-mode plant, {}-mode model, {label}, dt = {dt} s, {samples} samples",
             a.scenario.name(),
             s.preset.name,
             s.h,
             plant_modes,
             s.modes,
-            alpha
         );
-        if let Some(c) = &choice {
-            println!("{}", super::describe_choice(c));
+        if let Some(line) = super::describe_estimated(&estimated) {
+            println!("{line}");
         }
         if let Some(adc) = adc {
             println!(
