@@ -28,6 +28,7 @@
     <Unit name="N.m2.s"><BaseUnit kg="1" m="3" s="-1"/></Unit>
     <Unit name="kg/m"><BaseUnit kg="1" m="-1"/></Unit>
     <Unit name="Hz"><BaseUnit s="-1"/></Unit>
+    <Unit name="N/s"><BaseUnit kg="1" m="1" s="-3"/></Unit>
   </UnitDefinitions>
 
   <LogCategories>
@@ -119,6 +120,26 @@
     <ScalarVariable name="gauge.noiseStd" valueReference="16" causality="parameter" variability="fixed" initial="exact"
       description="Gauge noise standard deviation [1] (strain) for alphaAuto, &gt;= 0; 0 estimates it from the data (A/D step or spectral floor)">
       <Real start="0" min="0" unit="1"/>
+    </ScalarVariable>
+    <!-- 17 -->
+    <ScalarVariable name="estimator" valueReference="17" causality="parameter" variability="fixed" initial="exact"
+      description="Force estimator: 0 = eq. (12) of the seed (regularised backward Euler, alpha); 1 = the augmented Kalman filter on the exactly sampled modal model (random-walk force, static correction of the truncated modes; needs gauge.noiseStd &gt; 0 and kalman.forceRateStd), whose estimate is kalman.lag samples late">
+      <Integer start="0" min="0" max="1"/>
+    </ScalarVariable>
+    <!-- 18 -->
+    <ScalarVariable name="kalman.forceRateStd" valueReference="18" causality="parameter" variability="fixed" initial="exact"
+      description="Kalman: standard deviation of the force's rate of change [N/s] (the random walk steps by this times the sampling period), &gt; 0; dynfts simulate --estimator kalman --json reports a maximum-likelihood value for a record">
+      <Real start="1500" min="0" unit="N/s"/>
+    </ScalarVariable>
+    <!-- 19 -->
+    <ScalarVariable name="kalman.lag" valueReference="19" causality="parameter" variability="fixed" initial="exact"
+      description="Kalman: delay of the estimate [samples], 1..64; above 1 a fixed-lag smoother">
+      <Integer start="1" min="1" max="64"/>
+    </ScalarVariable>
+    <!-- 20 -->
+    <ScalarVariable name="estimator.delaySamples" valueReference="20" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="Samples by which force lags the seed's timing: 0 for eq. (12), kalman.lag for the Kalman filter (after fmi2DoStep(t_j, h), force estimates the sample at t_j minus this many periods)">
+      <Integer/>
     </ScalarVariable>
     <ScalarVariable name="estimator.q[1]" valueReference="100" causality="local" variability="continuous" initial="calculated"
       description="Estimator modal displacement of mode 1 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
@@ -233,6 +254,7 @@
       <Unknown index="12"/>
       <Unknown index="13"/>
       <Unknown index="14"/>
+      <Unknown index="20"/>
     </InitialUnknowns>
   </ModelStructure>
 

@@ -360,6 +360,34 @@ impl KalmanEstimator {
         }
     }
 
+    /// The state in physical units: `[q_1..q_N, qdot_1..qdot_N]` and the force slots
+    /// `[u(j), u(j-1), ..., u(j-lag)]` [N], to carry it over to another sampling period.
+    pub fn physical_state(&self, x: &mut [f64], forces: &mut [f64]) {
+        let n = self.modes;
+        for k in 0..n {
+            x[k] = self.z[2 * k] / self.omega[k];
+            x[n + k] = self.z[2 * k + 1];
+        }
+        for (f, z) in forces.iter_mut().zip(&self.z[2 * n..]) {
+            *f = z * self.force_scale;
+        }
+    }
+
+    /// Loads a physical state (as [`KalmanEstimator::physical_state`] gives) and the
+    /// index of the last sample consumed; force slots beyond those given repeat the last.
+    pub fn load_physical_state(&mut self, x: &[f64], forces: &[f64], sample: Option<u64>) {
+        let n = self.modes;
+        for k in 0..n {
+            self.z[2 * k] = x[k] * self.omega[k];
+            self.z[2 * k + 1] = x[n + k];
+        }
+        let last = forces.last().copied().unwrap_or(0.0);
+        for (i, z) in self.z[2 * n..].iter_mut().enumerate() {
+            *z = forces.get(i).copied().unwrap_or(last) / self.force_scale;
+        }
+        self.sample = sample;
+    }
+
     /// The a posteriori state (scaled; for saving).
     pub fn state(&self) -> &[f64] {
         &self.z

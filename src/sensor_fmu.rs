@@ -10,8 +10,10 @@ use crate::fmi::instance::Log;
 use crate::fmi::types::Status;
 use crate::fmi::{Causality, Kind, Model, StepOutcome, Variability, Variable};
 use crate::inverter::{ALPHA, Inverter, quasi_static_force};
+use crate::kalman::{KalmanEstimator, KalmanSettings, MAX_LAG};
 use crate::model::ModalModel;
 use crate::regularisation::{ONLINE_GRID, OnlineAlpha, online_alpha};
+use crate::simulation::Hold;
 
 /// Value references.
 pub mod vr {
@@ -31,6 +33,10 @@ pub mod vr {
     pub const FIRST_NATURAL_FREQUENCY: u32 = 14;
     pub const ALPHA_AUTO: u32 = 15;
     pub const GAUGE_NOISE_STD: u32 = 16;
+    pub const ESTIMATOR: u32 = 17;
+    pub const KALMAN_FORCE_RATE_STD: u32 = 18;
+    pub const KALMAN_LAG: u32 = 19;
+    pub const DELAY_SAMPLES: u32 = 20;
     /// After the modal coordinates, so their positions in a logged group stay put.
     pub const ALPHA_ACTIVE: u32 = 300;
     /// estimator.q[k] is Q + k - 1.
@@ -76,7 +82,7 @@ const fn local(name: &'static str, vr: u32) -> Variable {
     )
 }
 
-static VARIABLES: [Variable; 41] = [
+static VARIABLES: [Variable; 45] = [
     fixed("beam.length", vr::BEAM_LENGTH),
     fixed("beam.EI", vr::BEAM_EI),
     fixed("beam.massPerLength", vr::BEAM_MASS_PER_LENGTH),
@@ -147,6 +153,28 @@ static VARIABLES: [Variable; 41] = [
         Variability::Fixed,
     ),
     fixed("gauge.noiseStd", vr::GAUGE_NOISE_STD),
+    var(
+        "estimator",
+        vr::ESTIMATOR,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    fixed("kalman.forceRateStd", vr::KALMAN_FORCE_RATE_STD),
+    var(
+        "kalman.lag",
+        vr::KALMAN_LAG,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    var(
+        "estimator.delaySamples",
+        vr::DELAY_SAMPLES,
+        Kind::Integer,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+    ),
     local("estimator.q[1]", 100),
     local("estimator.q[2]", 101),
     local("estimator.q[3]", 102),
@@ -191,6 +219,8 @@ struct Run {
     quasi_static_gain: f64,
     /// With alphaAuto: the online choice, built at the first step (when tau is known).
     auto: Option<Box<OnlineAlpha>>,
+    /// With estimator = 1: the Kalman filter, built at the first step (when tau is known).
+    kalman: Option<Box<KalmanEstimator>>,
 }
 
 /// The FMU's variables and, once initialised, its estimator.
@@ -209,7 +239,62 @@ pub struct ForceSensorFmu {
     first_natural_frequency: f64,
     alpha_auto: bool,
     noise_std: f64,
+    /// 0: eq. (12); 1: the augmented Kalman filter.
+    estimator: i32,
+    kalman_force_rate_std: f64,
+    kalman_lag: i32,
     run: Option<Run>,
+}
+
+impl Run {
+    /// One Kalman step on strain y at time t, undone if the estimate is not finite.
+    fn kalman_estimate(&mut self, y: f64, t: f64) -> Result<crate::inverter::Estimate, String> {
+        let k = self
+            .kalman
+            .as_mut()
+            .ok_or("the Kalman filter is not built")?;
+        let len = k.state().len();
+        self.backup[..len].copy_from_slice(k.state());
+        let sample = k.sample();
+        let e = k.step(y);
+        if !e.force.is_finite() {
+            k.restore(&self.backup[..len], sample);
+            return Err(format!(
+                "the force estimate at t = {t} s became non-finite from strain = {y}; the \
+                 state is left as before this step"
+            ));
+        }
+        Ok(e)
+    }
+}
+
+/// With estimator = 1: builds the Kalman filter at the first step (starting from the
+/// sample taken at initialisation) and again when the sampling period changes (carrying
+/// the state over).
+fn kalman_step(run: &mut Run, tau: f64, settings: KalmanSettings) -> Result<(), String> {
+    let stale = run
+        .kalman
+        .as_ref()
+        .is_none_or(|k| (k.tau() - tau).abs() > crate::inverter::TAU_MATCH * k.tau());
+    if !stale {
+        return Ok(());
+    }
+    let mut fresh = KalmanEstimator::new(&run.model, tau, settings)
+        .map_err(|e| format!("estimator = 1 (kalman) at sampling period {tau} s: {e}"))?;
+    match &run.kalman {
+        None => {
+            fresh.start(run.inverter.history().0);
+        }
+        Some(old) => {
+            let n = run.model.modes();
+            let mut x = vec![0.0; 2 * n];
+            let mut forces = vec![0.0; settings.lag + 1];
+            old.physical_state(&mut x, &mut forces);
+            fresh.load_physical_state(&x, &forces, old.sample());
+        }
+    }
+    run.kalman = Some(Box::new(fresh));
+    Ok(())
 }
 
 /// With alphaAuto: feeds strain y to the online choice (built, with the kernels of its
@@ -252,6 +337,26 @@ fn same_time(a: f64, b: f64, scale: f64) -> bool {
 }
 
 impl ForceSensorFmu {
+    /// Samples between the strain sample and the force estimate that answers it.
+    fn delay_samples(&self) -> i32 {
+        if self.estimator == 1 {
+            self.kalman_lag
+        } else {
+            0
+        }
+    }
+
+    /// The Kalman filter's settings from the parameters.
+    fn kalman_settings(&self) -> KalmanSettings {
+        KalmanSettings {
+            noise_std: self.noise_std,
+            force_rate_std: self.kalman_force_rate_std,
+            lag: self.kalman_lag.max(1) as usize,
+            hold: Hold::First,
+            static_correction: true,
+        }
+    }
+
     /// The validated model, named by FMI variables.
     fn build_model(&self) -> Result<ModalModel, String> {
         let e = |e: Error| e.to_string();
@@ -282,6 +387,20 @@ impl ForceSensorFmu {
                 "(strain; 0 estimates it from the data)",
             )
             .map_err(e)?;
+        check_count("estimator", self.estimator as i64, 0, 1).map_err(e)?;
+        if self.estimator == 1 {
+            Bound::POSITIVE
+                .check(
+                    "gauge.noiseStd",
+                    self.noise_std,
+                    "(strain) with estimator = 1 (kalman)",
+                )
+                .map_err(e)?;
+            Bound::POSITIVE
+                .check("kalman.forceRateStd", self.kalman_force_rate_std, "N/s")
+                .map_err(e)?;
+            check_count("kalman.lag", self.kalman_lag as i64, 1, MAX_LAG).map_err(e)?;
+        }
         ModalModel::new(&self.beam, self.h, self.c, n).map_err(e)
     }
 }
@@ -296,13 +415,13 @@ impl Model for ForceSensorFmu {
 
     #[inline]
     fn variable_index(r: u32) -> Option<usize> {
-        // The table's layout: 1..=16, then q[1..12] from 100, qdot[1..12] from 200, and
+        // The table's layout: 1..=20, then q[1..12] from 100, qdot[1..12] from 200, and
         // alphaActive at 300.
         match r {
-            1..=16 => Some(r as usize - 1),
-            100..=111 => Some(16 + (r - 100) as usize),
-            200..=211 => Some(28 + (r - 200) as usize),
-            300 => Some(40),
+            1..=20 => Some(r as usize - 1),
+            100..=111 => Some(20 + (r - 100) as usize),
+            200..=211 => Some(32 + (r - 200) as usize),
+            300 => Some(44),
             _ => None,
         }
     }
@@ -323,6 +442,9 @@ impl Model for ForceSensorFmu {
             first_natural_frequency: 0.0,
             alpha_auto: false,
             noise_std: 0.0,
+            estimator: 0,
+            kalman_force_rate_std: 1500.0,
+            kalman_lag: 1,
             run: None,
         }
     }
@@ -331,11 +453,12 @@ impl Model for ForceSensorFmu {
         let modal = |k: u32, velocity: bool| {
             self.run.as_ref().map_or(0.0, |run| {
                 let n = run.model.modes() as u32;
-                if k < n {
-                    run.inverter
-                        .modal_coordinate((k + if velocity { n } else { 0 }) as usize)
-                } else {
-                    0.0
+                let i = (k + if velocity { n } else { 0 }) as usize;
+                match &run.kalman {
+                    _ if k >= n => 0.0,
+                    Some(kf) => kf.modal_coordinate(i),
+                    // eq. (12), or the static start before the Kalman filter exists.
+                    None => run.inverter.modal_coordinate(i),
                 }
             })
         };
@@ -353,6 +476,8 @@ impl Model for ForceSensorFmu {
             vr::SIGMA_MIN => self.sigma_min,
             vr::FIRST_NATURAL_FREQUENCY => self.first_natural_frequency,
             vr::GAUGE_NOISE_STD => self.noise_std,
+            vr::KALMAN_FORCE_RATE_STD => self.kalman_force_rate_std,
+            vr::ALPHA_ACTIVE if self.estimator == 1 => 0.0,
             vr::ALPHA_ACTIVE => self.run.as_ref().map_or(self.alpha, |r| r.inverter.alpha()),
             r if (vr::Q..vr::Q + 12).contains(&r) => modal(r - vr::Q, false),
             r if (vr::QDOT..vr::QDOT + 12).contains(&r) => modal(r - vr::QDOT, true),
@@ -360,8 +485,13 @@ impl Model for ForceSensorFmu {
         }
     }
 
-    fn get_integer(&self, _vr: u32) -> i32 {
-        self.modes
+    fn get_integer(&self, r: u32) -> i32 {
+        match r {
+            vr::ESTIMATOR => self.estimator,
+            vr::KALMAN_LAG => self.kalman_lag,
+            vr::DELAY_SAMPLES => self.delay_samples(),
+            _ => self.modes,
+        }
     }
 
     fn get_boolean(&self, r: u32) -> bool {
@@ -392,12 +522,17 @@ impl Model for ForceSensorFmu {
             vr::ALPHA => self.alpha = v,
             vr::STRAIN => self.strain = v,
             vr::GAUGE_NOISE_STD => self.noise_std = v,
+            vr::KALMAN_FORCE_RATE_STD => self.kalman_force_rate_std = v,
             _ => {}
         }
     }
 
-    fn set_integer(&mut self, _vr: u32, v: i32) {
-        self.modes = v;
+    fn set_integer(&mut self, r: u32, v: i32) {
+        match r {
+            vr::ESTIMATOR => self.estimator = v,
+            vr::KALMAN_LAG => self.kalman_lag = v,
+            _ => self.modes = v,
+        }
     }
 
     fn set_boolean(&mut self, r: u32, v: bool) {
@@ -442,7 +577,7 @@ impl Model for ForceSensorFmu {
         self.force_quasi_static = self.strain * quasi_static_force(&model, 1.0);
         // Room for the largest kernel state (dense, 2N + 1): switching (tau, alpha) can
         // change the kernel, and with it the state's length.
-        let backup = vec![0.0; 2 * model.modes() + 1];
+        let backup = vec![0.0; 2 * model.modes() + 1 + self.kalman_lag.max(1) as usize];
         log.event(&format!(
             "initialised: N = {}, h = {} m, sigma_min = {:.6e}, f1 = {:.3} Hz, force(t0) = {} N",
             model.modes(),
@@ -460,11 +595,13 @@ impl Model for ForceSensorFmu {
             time: start_time,
             backup,
             auto: None,
+            kalman: None,
         });
         Ok(())
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &Log) -> StepOutcome {
+        let kalman = self.kalman_settings();
         let run = self.run.as_mut().ok_or("the FMU is not initialised")?;
         if !(h.is_finite() && h > 0.0) {
             return Err(format!(
@@ -495,6 +632,10 @@ impl Model for ForceSensorFmu {
         // a new value since.
         let estimate = if run.time == run.last_sample_time {
             run.inverter.start(y)
+        } else if self.estimator == 1 {
+            let tau = t - run.last_sample_time;
+            kalman_step(run, tau, kalman)?;
+            run.kalman_estimate(y, t)?
         } else {
             let tau = t - run.last_sample_time;
             let alpha = if self.alpha_auto {
@@ -553,6 +694,9 @@ impl Model for ForceSensorFmu {
             self.first_natural_frequency,
             self.alpha_auto as u8 as f64,
             self.noise_std,
+            self.estimator as f64,
+            self.kalman_force_rate_std,
+            self.kalman_lag as f64,
         ] {
             put(v);
         }
@@ -585,6 +729,18 @@ impl Model for ForceSensorFmu {
                         }
                     }
                 }
+                match &run.kalman {
+                    None => put(0.0),
+                    Some(k) => {
+                        put(1.0);
+                        put(k.tau());
+                        put(k.sample().map_or(-1.0, |s| s as f64));
+                        put(k.state().len() as f64);
+                        for v in k.state() {
+                            put(*v);
+                        }
+                    }
+                }
             }
         }
     }
@@ -613,6 +769,9 @@ impl Model for ForceSensorFmu {
         m.first_natural_frequency = get()?;
         m.alpha_auto = get()? != 0.0;
         m.noise_std = get()?;
+        m.estimator = get()? as i32;
+        m.kalman_force_rate_std = get()?;
+        m.kalman_lag = get()? as i32;
         if get()? != 0.0 {
             let model = m.build_model()?;
             let last_sample_time = get()?;
@@ -636,9 +795,27 @@ impl Model for ForceSensorFmu {
                 *x = get()?;
             }
             inverter.restore(&w, y_prev, (sample >= 0.0).then_some(sample as u64));
-            let backup = vec![0.0; 2 * model.modes() + 1];
+            let backup = vec![0.0; 2 * model.modes() + 1 + m.kalman_lag.max(1) as usize];
             let auto = if get()? != 0.0 {
                 Some(Box::new(OnlineAlpha::from_values(&model, &mut get)?))
+            } else {
+                None
+            };
+            let kalman = if get()? != 0.0 {
+                let tau = get()?;
+                let sample = get()?;
+                let mut k = KalmanEstimator::new(&model, tau, m.kalman_settings())
+                    .map_err(|e| e.to_string())?;
+                let len = get()?;
+                if len != k.state().len() as f64 {
+                    return Err("Kalman state length does not match its settings".into());
+                }
+                let mut z = vec![0.0; k.state().len()];
+                for v in z.iter_mut() {
+                    *v = get()?;
+                }
+                k.restore(&z, (sample >= 0.0).then_some(sample as u64));
+                Some(Box::new(k))
             } else {
                 None
             };
@@ -651,6 +828,7 @@ impl Model for ForceSensorFmu {
                 time,
                 backup,
                 auto,
+                kalman,
             });
         }
         if at != bytes.len() {

@@ -42,17 +42,24 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn do_step_does_not_allocate_once_initialised() {
-    steps_allocate_nothing(false);
+    steps_allocate_nothing(false, false);
+}
+
+/// With estimator = 1 the Kalman filter is built at the first real step, then a step is
+/// a structured prediction and one gain update.
+#[test]
+fn do_step_with_the_kalman_filter_does_not_allocate_once_initialised() {
+    steps_allocate_nothing(false, true);
 }
 
 /// With alphaAuto the online choice runs its spectra and switches kernels (about 19
 /// choices in 10,000 steps), still without allocating.
 #[test]
 fn do_step_with_automatic_alpha_does_not_allocate_once_initialised() {
-    steps_allocate_nothing(true);
+    steps_allocate_nothing(true, false);
 }
 
-fn steps_allocate_nothing(auto: bool) {
+fn steps_allocate_nothing(auto: bool, kalman: bool) {
     // The counter sees this thread's allocations (else the test could not fail).
     let probe = allocations();
     let v = std::hint::black_box(vec![1u8; 16]);
@@ -73,6 +80,10 @@ fn steps_allocate_nothing(auto: bool) {
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
         let on = auto as i32;
         assert_eq!(fmi2SetBoolean(c, &15, 1, &on), Status::Ok);
+        if kalman {
+            assert_eq!(fmi2SetInteger(c, &17, 1, &1), Status::Ok);
+            assert_eq!(fmi2SetReal(c, &16, 1, &1e-7), Status::Ok);
+        }
         assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
         assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
         let tau = 0.0005;
@@ -98,6 +109,8 @@ fn steps_allocate_nothing(auto: bool) {
         if auto {
             // The noise-free sine is best inverted with little smoothing; a choice was made.
             assert!(active >= 0.5 && active.is_finite());
+        } else if kalman {
+            assert_eq!(active, 0.0);
         } else {
             assert_eq!(active, 0.5);
         }

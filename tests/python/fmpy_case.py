@@ -14,7 +14,7 @@ def start_values(args):
     out = {}
     for a in args:
         name, value = a.split("=", 1)
-        out[name] = int(value) if name == "modes" else float(value)
+        out[name] = int(value) if name in ("modes", "estimator", "kalman.lag") else float(value)
     return out
 
 

@@ -34,17 +34,22 @@ def strain_record(tmp_path, *flags):
     return strain
 
 
+KALMAN = ["--estimator", "kalman", "--noise-std", "6.5e-7", "--force-rate-std", "1400", "--lag", "2"]
+
+
 @pytest.mark.parametrize(
-    "flags, start",
+    "flags, start, delay",
     [
-        (["--scenario", "hammer", "--plant-modes", "8", "--noise", "1e-7", "--adc-bits", "12"], []),
+        (["--scenario", "hammer", "--plant-modes", "8", "--noise", "1e-7", "--adc-bits", "12"], [], 0),
         (["--scenario", "f2", "--alpha", "2", "--modes", "2", "--gauge-position", "0.12"],
-         ["alpha=2", "modes=2", "gauge.position=0.12"]),
+         ["alpha=2", "modes=2", "gauge.position=0.12"], 0),
+        (["--scenario", "hammer"] + KALMAN,
+         ["estimator=1", "gauge.noiseStd=6.5e-7", "kalman.forceRateStd=1400", "kalman.lag=2"], 2),
     ],
 )
-def test_fmpy_cosimulation_reproduces_dynfts_invert(tmp_path, flags, start):
+def test_fmpy_cosimulation_reproduces_dynfts_invert(tmp_path, flags, start, delay):
     strain = strain_record(tmp_path, *flags)
-    model_flags = [f for f in flags if f.startswith("--") and f in ("--alpha", "--modes", "--gauge-position")]
+    model_flags = ("--alpha", "--modes", "--gauge-position", "--estimator", "--noise-std", "--force-rate-std", "--lag")
     cli = []
     for i, f in enumerate(flags):
         if f in model_flags:
@@ -57,11 +62,14 @@ def test_fmpy_cosimulation_reproduces_dynfts_invert(tmp_path, flags, start):
     got = np.genfromtxt(cosim, delimiter=",", names=True)
     # One-step alignment: the row at t_(j+1) holds the estimate for the sample at t_j;
     # the first row (after initialisation) is the estimate for sample 0 as well.
+    # With the Kalman filter the FMU's estimate is `delay` samples later still; the CLI's
+    # last `delay` rows are extrapolations that the FMU never reports.
     n = len(ref)
     assert len(got) == n
     scale = np.max(np.abs(ref["force"]))
-    assert got["force"][0] == ref["force"][0]
-    err = np.max(np.abs(got["force"][1:] - ref["force"][: n - 1])) / scale
+    if delay == 0:
+        assert got["force"][0] == ref["force"][0]
+    err = np.max(np.abs(got["force"][1 + delay:] - ref["force"][: n - 1 - delay])) / scale
     assert err < 1e-9, err
     qs = np.max(np.abs(got["force_quasi_static"][1:] - ref["force_quasi_static"][: n - 1]))
     assert qs <= 1e-12 * np.max(np.abs(ref["force_quasi_static"]))

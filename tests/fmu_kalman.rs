@@ -1,0 +1,184 @@
+//! The FMU with estimator = 1 (the augmented Kalman filter), through the exported C ABI:
+//! the same numbers as the library filter, its delay, state save and restore, and its
+//! parameter checks.
+
+mod common;
+
+use dynfts::beam;
+use dynfts::fmi::exports::*;
+use dynfts::fmi::types::Status;
+use dynfts::kalman::{KalmanEstimator, KalmanSettings};
+use dynfts::model::ModalModel;
+use dynfts::simulation::{Hold, Rig, Scenario};
+use std::ffi::c_void;
+
+const GUID: &std::ffi::CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+const NOISE: f64 = 6.5e-7;
+const RATE: f64 = 1400.0;
+
+unsafe fn kalman_instance(lag: i32, noise: f64) -> (*mut c_void, Status) {
+    let cb = common::null_callbacks();
+    unsafe {
+        let c = fmi2Instantiate(c"k".as_ptr(), 1, GUID.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        assert!(!c.is_null());
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+        assert_eq!(fmi2SetInteger(c, &17, 1, &1), Status::Ok);
+        assert_eq!(fmi2SetInteger(c, &19, 1, &lag), Status::Ok);
+        assert_eq!(fmi2SetReal(c, &16, 1, &noise), Status::Ok);
+        assert_eq!(fmi2SetReal(c, &18, 1, &RATE), Status::Ok);
+        assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+        (c, fmi2ExitInitializationMode(c))
+    }
+}
+
+unsafe fn step(c: *mut c_void, j: usize, y: f64, dt: f64) -> f64 {
+    unsafe {
+        assert_eq!(fmi2SetReal(c, &9, 1, &y), Status::Ok);
+        assert_eq!(fmi2DoStep(c, j as f64 * dt, dt, 1), Status::Ok);
+        let mut f = 0.0;
+        assert_eq!(fmi2GetReal(c, &10, 1, &mut f), Status::Ok);
+        f
+    }
+}
+
+#[test]
+fn the_fmu_equals_the_library_filter_with_its_delay() {
+    let s = beam::steel();
+    let r = Rig::defaults(Scenario::Hammer)
+        .record(
+            Scenario::Hammer,
+            &s.beam,
+            s.gauge_position,
+            s.strain_per_curvature,
+        )
+        .unwrap();
+    let model = ModalModel::new(&s.beam, s.gauge_position, s.strain_per_curvature, 3).unwrap();
+    for lag in [1, 3] {
+        let mut k = KalmanEstimator::new(
+            &model,
+            r.dt,
+            KalmanSettings {
+                noise_std: NOISE,
+                force_rate_std: RATE,
+                lag,
+                hold: Hold::First,
+                static_correction: true,
+            },
+        )
+        .unwrap();
+        unsafe {
+            let (c, st) = kalman_instance(lag as i32, NOISE);
+            assert_eq!(st, Status::Ok);
+            let mut delay = 0;
+            assert_eq!(fmi2GetInteger(c, &20, 1, &mut delay), Status::Ok);
+            assert_eq!(delay, lag as i32);
+            // The FMU starts from the sample at initialisation (0 here), as the library.
+            let mut reference = vec![k.start(r.strain[0]).force];
+            let mut got = Vec::new();
+            for (j, y) in r.strain.iter().enumerate() {
+                got.push(step(c, j, *y, r.dt));
+                if j > 0 {
+                    reference.push(k.step(*y).force);
+                }
+            }
+            // Both report the estimate of sample j - lag after consuming sample j.
+            assert_eq!(got, reference, "lag {lag}");
+            fmi2FreeInstance(c);
+        }
+    }
+}
+
+#[test]
+fn kalman_state_save_restore_and_serialise_continue_bit_identically() {
+    let s = beam::steel();
+    let r = Rig::defaults(Scenario::Hammer)
+        .record(
+            Scenario::Hammer,
+            &s.beam,
+            s.gauge_position,
+            s.strain_per_curvature,
+        )
+        .unwrap();
+    unsafe {
+        let (c, st) = kalman_instance(2, NOISE);
+        assert_eq!(st, Status::Ok);
+        for j in 0..1500 {
+            step(c, j, r.strain[j], r.dt);
+        }
+        let mut saved: *mut c_void = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut saved), Status::Ok);
+        let mut n = 0usize;
+        assert_eq!(fmi2SerializedFMUstateSize(c, saved, &mut n), Status::Ok);
+        let mut bytes = vec![0i8; n];
+        assert_eq!(
+            fmi2SerializeFMUstate(c, saved, bytes.as_mut_ptr(), n),
+            Status::Ok
+        );
+        let first: Vec<f64> = (1500..3000)
+            .map(|j| step(c, j, r.strain[j], r.dt))
+            .collect();
+        assert_eq!(fmi2SetFMUstate(c, saved), Status::Ok);
+        let again: Vec<f64> = (1500..3000)
+            .map(|j| step(c, j, r.strain[j], r.dt))
+            .collect();
+        assert_eq!(first, again);
+        let cb = common::null_callbacks();
+        let d = fmi2Instantiate(c"d".as_ptr(), 1, GUID.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        let mut back: *mut c_void = std::ptr::null_mut();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(d, bytes.as_ptr(), n, &mut back),
+            Status::Ok
+        );
+        assert_eq!(fmi2SetFMUstate(d, back), Status::Ok);
+        let third: Vec<f64> = (1500..3000)
+            .map(|j| step(d, j, r.strain[j], r.dt))
+            .collect();
+        assert_eq!(first, third);
+        fmi2FreeFMUstate(c, &mut saved);
+        fmi2FreeFMUstate(d, &mut back);
+        fmi2FreeInstance(c);
+        fmi2FreeInstance(d);
+    }
+}
+
+#[test]
+fn kalman_needs_a_noise_level_and_says_so() {
+    unsafe {
+        let (c, st) = kalman_instance(1, 0.0);
+        assert_eq!(st, Status::Error);
+        fmi2FreeInstance(c);
+        let (c, st) = kalman_instance(0, NOISE);
+        assert_eq!(st, Status::Error);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn a_changed_step_size_carries_the_filter_state_over() {
+    let s = beam::steel();
+    let model = ModalModel::new(&s.beam, s.gauge_position, s.strain_per_curvature, 3).unwrap();
+    let static_strain = 10.0 * model.static_gain();
+    unsafe {
+        let (c, st) = kalman_instance(1, NOISE);
+        assert_eq!(st, Status::Ok);
+        // A constant load: the estimate settles on it at one period and stays there at
+        // another (the static correction makes the static gain the beam's).
+        let mut t = 0.0;
+        let mut f = 0.0;
+        for dt in [0.0005, 0.00025] {
+            for _ in 0..4000 {
+                assert_eq!(fmi2SetReal(c, &9, 1, &static_strain), Status::Ok);
+                assert_eq!(fmi2DoStep(c, t, dt, 1), Status::Ok);
+                t += dt;
+                assert_eq!(fmi2GetReal(c, &10, 1, &mut f), Status::Ok);
+            }
+            let exact = static_strain
+                / (s.strain_per_curvature * (s.beam.length - s.gauge_position) / s.beam.ei);
+            assert!(
+                (f - exact).abs() < 1e-6 * exact.abs(),
+                "dt {dt}: {f} vs {exact}"
+            );
+        }
+        fmi2FreeInstance(c);
+    }
+}
