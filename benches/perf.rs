@@ -13,6 +13,7 @@ use dynfts::beam::{self, Preset};
 use dynfts::design::DesignSetup;
 use dynfts::inverter::Inverter;
 use dynfts::inverter::dense::DenseMap;
+use dynfts::kalman::{KalmanEstimator, KalmanSettings};
 use dynfts::model::ModalModel;
 use dynfts::simulation::{Hold, Plant, Scenario};
 use std::ffi::{CString, c_char, c_int, c_void};
@@ -222,6 +223,38 @@ fn main() {
         report(
             &format!("step_dense_n{n}"),
             &format!("    dense eq. (12) (2N+1)^2 map, N = {n}"),
+            s,
+            y.len() as f64,
+            "sample",
+        );
+    }
+
+    // (a') the Kalman filter's step beside eq. (12)'s, same records.
+    for (n, lag) in [(3, 1), (3, 8), (6, 1), (12, 1)] {
+        let h = if n == 3 { 0.1 } else { admissible_h(&steel, n) };
+        let m = ModalModel::new(&steel.beam, h, steel.strain_per_curvature, n).unwrap();
+        let y = record(&steel, h, tau, 1_000_000);
+        let mut k = KalmanEstimator::new(
+            &m,
+            tau,
+            KalmanSettings {
+                noise_std: 6.5e-7,
+                force_rate_std: 1400.0,
+                lag,
+                hold: Hold::First,
+                static_correction: true,
+            },
+        )
+        .unwrap();
+        let s = time(7, || {
+            k.start(y[0]);
+            for v in &y[1..] {
+                black_box(k.step(*v));
+            }
+        });
+        report(
+            &format!("step_kalman_n{n}_lag{lag}"),
+            &format!("(a') Kalman filter step, N = {n}, lag {lag}"),
             s,
             y.len() as f64,
             "sample",
