@@ -393,6 +393,29 @@ fn demo(model: &ModelArgs) -> Result<()> {
                     AlphaSetting::Auto => "alphaAuto=true".into(),
                 },
             ];
+            // The Kalman filter side by side, tuned by maximum likelihood on the same rig.
+            let rig = sim.rig.record(
+                dynfts::simulation::Scenario::Hammer,
+                &setup.beam,
+                setup.h,
+                setup.c,
+                setup.preset.sample_period,
+            )?;
+            let model = dynfts::model::ModalModel::new(&setup.beam, setup.h, setup.c, setup.modes)?;
+            let tuning = dynfts::kalman::tune(
+                &model,
+                rig.dt,
+                &rig.strain,
+                None,
+                1,
+                dynfts::simulation::Hold::First,
+                true,
+            )?;
+            let compare_set = vec![
+                "estimator=1".to_string(),
+                format!("gauge.noiseStd={:?}", tuning.noise_std),
+                format!("kalman.forceRateStd={:?}", tuning.force_rate_std),
+            ];
             let out = dir.join("hammer.mcap");
             let logger = run::RunArgs {
                 fmu,
@@ -401,15 +424,19 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 rig: sim.rig.clone(),
                 set,
                 params: None,
-                estimate_delay: 1,
+                compare_set,
+                estimate_delay: None,
                 debug_logging: false,
                 channels: run::Channels::Combined,
                 out: out.clone(),
                 csv: None,
             };
             println!(
-                "logging the FMU on the 12-mode, 12-bit hammer rig to {}:",
-                out.display()
+                "logging the FMU on the 12-mode, 12-bit hammer rig to {}, with the Kalman filter \
+                 (noise {:.3e}, force rate {:.0} N/s by maximum likelihood) side by side on /compare:",
+                out.display(),
+                tuning.noise_std,
+                tuning.force_rate_std
             );
             run::run(&logger)?;
             println!(

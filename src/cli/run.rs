@@ -40,10 +40,17 @@ pub struct RunArgs {
     /// any --set (so --set overrides them).
     #[arg(long)]
     pub params: Option<PathBuf>,
-    /// With --scenario: the estimate's delay in steps when computing its error (1 for
-    /// DynamicForceSensor: its output after the step from t_j estimates the sample at t_j).
-    #[arg(long, default_value_t = 1)]
-    pub estimate_delay: usize,
+    /// Run a second instance side by side, with the same parameters plus these
+    /// (NAME=VALUE, repeatable; e.g. `--compare-set estimator=1` for the other
+    /// estimator), and log its estimates and their errors on `/compare`.
+    #[arg(long = "compare-set", value_name = "NAME=VALUE")]
+    pub compare_set: Vec<String>,
+    /// With --scenario: the estimate's delay in steps when computing its error. Default:
+    /// 1 plus the FMU's `estimator.delaySamples` if it has one (DynamicForceSensor: its
+    /// output after the step from t_j estimates the sample at t_j, or kalman.lag samples
+    /// earlier with the Kalman filter).
+    #[arg(long)]
+    pub estimate_delay: Option<usize>,
     /// Turn on the FMU's debug logging (all categories).
     #[arg(long)]
     pub debug_logging: bool,
@@ -515,6 +522,42 @@ pub fn run(a: &RunArgs) -> Result<()> {
     step(&mut inst, "fmi2SetReal", s, &mut pending_log)?;
     let s = inst.exit_initialization_mode();
     step(&mut inst, "fmi2ExitInitializationMode", s, &mut pending_log)?;
+    // The side-by-side instance: the same settings, then --compare-set, the same drive.
+    let mut twin = if a.compare_set.is_empty() {
+        None
+    } else {
+        let extra: Vec<(ScalarVariable, Value)> = a
+            .compare_set
+            .iter()
+            .map(|s| parse_set(&md, s))
+            .collect::<Result<_>>()?;
+        let mut t = fmu
+            .instantiate(&format!("{} (compare)", md.model_name), a.debug_logging)
+            .map_err(&fail)?;
+        for (v, value) in sets.iter().chain(&extra) {
+            let s = apply(&mut t, v, value);
+            step(&mut t, "fmi2Set (compare)", s, &mut pending_log)?;
+        }
+        let s = t.setup_experiment(t0, None);
+        step(&mut t, "fmi2SetupExperiment (compare)", s, &mut pending_log)?;
+        let s = t.enter_initialization_mode();
+        step(
+            &mut t,
+            "fmi2EnterInitializationMode (compare)",
+            s,
+            &mut pending_log,
+        )?;
+        let s = set_inputs(&mut t, 0, &mut input_row);
+        step(&mut t, "fmi2SetReal (compare)", s, &mut pending_log)?;
+        let s = t.exit_initialization_mode();
+        step(
+            &mut t,
+            "fmi2ExitInitializationMode (compare)",
+            s,
+            &mut pending_log,
+        )?;
+        Some(t)
+    };
 
     // Everything is checked: open the outputs.
     let mut outputs = Reader::new(md.with_causality("output"));
@@ -526,6 +569,15 @@ pub fn run(a: &RunArgs) -> Result<()> {
     );
     let mut param_values = vec![0.0; params.names.len()];
     params.read(&mut inst, &mut param_values).map_err(&fail)?;
+    // One step, plus the FMU's own estimate delay when it declares one (DynamicForceSensor:
+    // estimator.delaySamples, the Kalman filter's lag).
+    let estimate_delay = a.estimate_delay.unwrap_or_else(|| {
+        1 + params
+            .names
+            .iter()
+            .position(|n| n == "estimator.delaySamples")
+            .map_or(0, |i| param_values[i].max(0.0) as usize)
+    });
     let estimates: Vec<usize> = md
         .with_causality("output")
         .filter(|v| v.kind != Kind::String)
@@ -549,6 +601,31 @@ pub fn run(a: &RunArgs) -> Result<()> {
         );
     }
     let (o0, l0, t0i, e0) = (ni, ni + no, ni + no + nl, ni + no + nl + 1);
+    // The twin's estimates (and their errors) follow everything else.
+    let c0 = names.len();
+    let mut twin_outputs = Reader::new(md.with_causality("output"));
+    let mut twin_values = vec![0.0; no];
+    let mut twin_delay = 1;
+    let mut twin_sums = vec![ErrorSums::default(); estimates.len()];
+    if let Some(t) = twin.as_mut() {
+        for i in &estimates {
+            names.push(format!("compare.{}", outputs.names[*i]));
+        }
+        if truth.is_some() {
+            for i in &estimates {
+                names.push(format!("compare.{}_error", outputs.names[*i]));
+            }
+        }
+        let mut tp = vec![0.0; params.names.len()];
+        params.read(t, &mut tp).map_err(&fail)?;
+        twin_delay = a.estimate_delay.unwrap_or_else(|| {
+            1 + params
+                .names
+                .iter()
+                .position(|n| n == "estimator.delaySamples")
+                .map_or(0, |i| tp[i].max(0.0) as usize)
+        });
+    }
     let mut ranges: Vec<(&str, std::ops::Range<usize>)> = match a.channels {
         Channels::Combined => vec![("/fmu", 0..t0i), ("/scenario", t0i..t0i + 1 + ne)],
         Channels::Causality => vec![
@@ -561,6 +638,9 @@ pub fn run(a: &RunArgs) -> Result<()> {
     };
     if truth.is_none() {
         ranges.retain(|(t, _)| !t.starts_with("/scenario"));
+    }
+    if twin.is_some() {
+        ranges.push(("/compare", c0..names.len()));
     }
     ranges.retain(|(_, r)| !r.is_empty());
     let mut log = McapLog::create(&a.out, t0)?;
@@ -590,10 +670,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
     meta.insert("run.drive".into(), drive.describe.clone());
     meta.insert("run.steps".into(), (drive.time.len() - 1).to_string());
     meta.insert("run.startTime".into(), format!("{t0:?}"));
-    meta.insert(
-        "run.estimateDelaySteps".into(),
-        a.estimate_delay.to_string(),
-    );
+    meta.insert("run.estimateDelaySteps".into(), estimate_delay.to_string());
     meta.insert("run.timeEpoch".into(), "log_time = publish_time = round(t * 1e9) ns of simulation time t; t = 0 s is shown as the Unix epoch".into());
     meta.insert("tool.name".into(), "dynfts".into());
     meta.insert("tool.version".into(), env!("CARGO_PKG_VERSION").into());
@@ -673,6 +750,25 @@ pub fn run(a: &RunArgs) -> Result<()> {
                 ));
                 break;
             }
+            if let Some(tw) = twin.as_mut() {
+                let s = tw.do_step(drive.time[k - 1], t - drive.time[k - 1]);
+                for m in tw.take_log() {
+                    forward(&mut log, t, "fmi2DoStep (compare)", &m)?;
+                }
+                let s2 = if s <= master::WARNING {
+                    set_inputs(tw, k, &mut input_row)
+                } else {
+                    s
+                };
+                if s2 > master::WARNING {
+                    outcome = Err(format!(
+                        "the compare instance's step from t = {} s returned {}",
+                        drive.time[k - 1],
+                        status_name(s2)
+                    ));
+                    break;
+                }
+            }
             steps_done += 1;
             let s = set_inputs(&mut inst, k, &mut input_row);
             if s > master::WARNING {
@@ -693,12 +789,27 @@ pub fn run(a: &RunArgs) -> Result<()> {
             break;
         }
         if let Some(truth) = truth {
-            let aligned = truth[k.saturating_sub(a.estimate_delay)];
+            let aligned = truth[k.saturating_sub(estimate_delay)];
             row[t0i] = truth[k];
             for (j, (i, s)) in estimates.iter().zip(sums.iter_mut()).enumerate() {
                 let e = row[o0 + i] - aligned;
                 row[e0 + j] = e;
                 s.add(e, aligned);
+            }
+        }
+        if let Some(tw) = twin.as_mut() {
+            if let Err(m) = twin_outputs.read(tw, &mut twin_values) {
+                outcome = Err(format!("{m} (compare instance) at t = {t} s"));
+                break;
+            }
+            let aligned = truth.map(|tr| tr[k.saturating_sub(twin_delay)]);
+            for (j, i) in estimates.iter().enumerate() {
+                row[c0 + j] = twin_values[*i];
+                if let Some(al) = aligned {
+                    let e = twin_values[*i] - al;
+                    row[c0 + estimates.len() + j] = e;
+                    twin_sums[j].add(e, al);
+                }
             }
         }
         for (g, r) in channels.iter_mut() {
@@ -758,6 +869,15 @@ pub fn run(a: &RunArgs) -> Result<()> {
             format!("{:?}", s.peak()),
         );
     }
+    if twin.is_some() {
+        for (i, s) in estimates.iter().zip(&twin_sums) {
+            summary.insert(
+                format!("compare.{}.relRms", outputs.names[*i]),
+                format!("{:?}", s.rel_rms()),
+            );
+        }
+        summary.insert("compare.set".into(), a.compare_set.join(" "));
+    }
     log.metadata("dynfts.summary", summary)?;
     let out_path = log.path.clone();
     let size = log.finish()?;
@@ -781,6 +901,17 @@ pub fn run(a: &RunArgs) -> Result<()> {
             s.rel_rms(),
             s.peak()
         );
+    }
+    if twin.is_some() {
+        for (i, s) in estimates.iter().zip(&twin_sums) {
+            eprintln!(
+                "  compare.{} ({}): rel. RMS error {:.4}, peak error {:.4}",
+                outputs.names[*i],
+                a.compare_set.join(" "),
+                s.rel_rms(),
+                s.peak()
+            );
+        }
     }
     match outcome {
         Ok(()) => Ok(()),

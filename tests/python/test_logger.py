@@ -349,3 +349,30 @@ def test_identified_parameters_drive_the_fmu_and_auto_alpha_is_logged(tmp_path):
     out2 = tmp_path / "q.mcap"
     run(BIN, "run", "--fmu", FMU, "--scenario", "f1", "--params", params, "--set", "beam.EI=3.0", "--out", out2)
     assert float(decoded(out2)[2]["dynfts.run"]["parameter.beam.EI"]) == 3.0
+
+
+def test_a_second_estimator_side_by_side_on_compare(tmp_path):
+    """--compare-set runs a second instance in lockstep: its estimates are logged on
+    /compare and equal a run of that configuration alone, bit for bit."""
+    kalman = ["estimator=1", "gauge.noiseStd=6.5e-7", "kalman.forceRateStd=1400"]
+    both, both_csv = tmp_path / "both.mcap", tmp_path / "both.csv"
+    args = []
+    for k in kalman:
+        args += ["--compare-set", k]
+    run(BIN, "run", "--fmu", FMU, "--scenario", "hammer", *args, "--out", both, "--csv", both_csv)
+    alone_csv = tmp_path / "alone.csv"
+    sets = []
+    for k in kalman:
+        sets += ["--set", k]
+    run(BIN, "run", "--fmu", FMU, "--scenario", "hammer", *sets, "--out", tmp_path / "alone.mcap", "--csv", alone_csv)
+    header, rows = read_csv(both_csv)
+    h2, rows2 = read_csv(alone_csv)
+    assert [r[header.index("compare.force")] for r in rows] == [r[h2.index("force")] for r in rows2]
+    # Its error is aligned with its own delay (1 + kalman.lag): the same as alone.
+    assert [r[header.index("compare.force_error")] for r in rows] == [r[h2.index("force_error")] for r in rows2]
+    summary, messages, metadata, _ = decoded(both)
+    compare = [d for topic, _, _, d in messages if topic == "/compare"]
+    assert len(compare) == len(rows)
+    assert list(compare[0].name) == ["compare.force", "compare.forceQuasiStatic", "compare.force_error",
+                                     "compare.forceQuasiStatic_error"]
+    assert float(metadata["dynfts.summary"]["compare.force.relRms"]) < 0.2
