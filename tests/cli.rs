@@ -519,3 +519,117 @@ fn alpha_auto_is_reported_and_a_bad_alpha_is_named() {
         &["--noise-std"],
     );
 }
+
+#[test]
+fn the_kalman_estimator_is_selectable_and_compare_reports_every_estimator() {
+    let k = json(&[
+        "simulate",
+        "--scenario",
+        "hammer",
+        "--estimator",
+        "kalman",
+        "--json",
+    ]);
+    assert_eq!(k["estimator"]["estimator"]["kalman"]["lag"], 1);
+    let tuning = &k["estimator"]["kalman"];
+    assert!(
+        tuning["noise_std"].as_f64().unwrap() > 0.0
+            && tuning["force_rate_std"].as_f64().unwrap() > 0.0
+    );
+    let seed = json(&["simulate", "--scenario", "hammer", "--json"]);
+    let (rk, rs) = (
+        k["dynamic"]["rel_rms"].as_f64().unwrap(),
+        seed["dynamic"]["rel_rms"].as_f64().unwrap(),
+    );
+    assert!(rk < 0.25 * rs, "kalman {rk} vs eq. (12) {rs}");
+    // Given both tunings, no search runs and the values are used as given.
+    let fixed = json(&[
+        "simulate",
+        "--scenario",
+        "hammer",
+        "--estimator",
+        "kalman",
+        "--noise-std",
+        "6.5e-7",
+        "--force-rate-std",
+        "1400",
+        "--lag",
+        "3",
+        "--json",
+    ]);
+    assert_eq!(
+        fixed["estimator"]["kalman"]["noise_std"].as_f64().unwrap(),
+        6.5e-7
+    );
+    assert_eq!(fixed["estimator"]["estimator"]["kalman"]["lag"], 3);
+    assert_fails(
+        &[
+            "simulate",
+            "--scenario",
+            "f1",
+            "--estimator",
+            "kalman",
+            "--lag",
+            "0",
+        ],
+        &["--lag"],
+    );
+    assert_fails(
+        &[
+            "simulate",
+            "--scenario",
+            "f1",
+            "--estimator",
+            "kalman",
+            "--force-rate-std",
+            "-5",
+        ],
+        &["--force-rate-std"],
+    );
+    assert_fails(
+        &["simulate", "--scenario", "f1", "--estimator", "wiener"],
+        &["--estimator"],
+    );
+    let d = tmpdir("compare");
+    let plot = d.join("sweep.svg");
+    let c = json(&[
+        "compare",
+        "--scenario",
+        "hammer",
+        "--json",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    let labels: Vec<String> = c["estimators"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["label"].as_str().unwrap().to_string())
+        .collect();
+    for want in [
+        "quasi-static",
+        "eq. (12), alpha 0.5",
+        "alpha auto",
+        "kalman, lag 1",
+        "oracle",
+    ] {
+        assert!(
+            labels.iter().any(|l| l.contains(want)),
+            "{want} missing from {labels:?}"
+        );
+    }
+    assert_eq!(c["sample_rate_sweep"].as_array().unwrap().len(), 5);
+    assert_eq!(c["noise_sweep"].as_array().unwrap().len(), 4);
+    assert!(std::fs::read_to_string(&plot).unwrap().starts_with("<svg"));
+    assert_fails(
+        &[
+            "compare",
+            "--scenario",
+            "f1",
+            "--no-sweep",
+            "--plot",
+            "x.svg",
+        ],
+        &["--plot"],
+    );
+}

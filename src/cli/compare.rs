@@ -54,19 +54,30 @@ fn estimators(s: &Setup) -> Vec<Estimator> {
 fn score_all(s: &Setup, model: &ModalModel, r: &RigRecord, hammer: bool) -> Result<Vec<Score>> {
     let mut rows = Vec::new();
     for e in estimators(s) {
-        let est = estimate(e, model, r.dt, &r.strain, s.noise_std)?;
-        let label = match est.alpha {
-            Some(a) if e == Estimator::SeedAuto => format!("eq. (12), alpha auto ({a:.3})"),
-            _ => e.label(),
-        };
-        rows.push(score(
-            &label,
-            &r.force,
-            &r.force_measured,
-            &est.force,
-            r.dt,
-            hammer,
-        ));
+        match estimate(e, model, r.dt, &r.strain, s.noise_std) {
+            Ok(est) => {
+                let label = match est.alpha {
+                    Some(a) if e == Estimator::SeedAuto => format!("eq. (12), alpha auto ({a:.3})"),
+                    _ => e.label(),
+                };
+                rows.push(score(
+                    &label,
+                    &r.force,
+                    &r.force_measured,
+                    &est.force,
+                    r.dt,
+                    hammer,
+                ));
+            }
+            // A refusal (e.g. too short a record for the automatic alpha) is reported in
+            // the row, not hidden and not fatal to the others.
+            Err(why) => rows.push(Score {
+                label: format!("{} (refused: {why})", e.label()),
+                rel_rms: f64::NAN,
+                peak_error: f64::NAN,
+                impacts: Vec::new(),
+            }),
+        }
     }
     let mut best: Option<(f64, Score)> = None;
     for alpha in dynfts::regularisation::alpha_grid()
@@ -113,6 +124,13 @@ fn band(sc: &Score, t1: f64, lo: f64, hi: f64) -> Option<[f64; 4]> {
 }
 
 pub fn run(a: &CompareArgs) -> Result<()> {
+    if a.no_sweep && a.plot.is_some() {
+        return Err(Error::InvalidParameter {
+            name: "--plot".into(),
+            value: "with --no-sweep".into(),
+            valid: "the plot shows the sample-rate sweep; drop --no-sweep".into(),
+        });
+    }
     let s = a.model.resolve(MAX_INVERTER_MODES)?;
     let model = inverse_model(&s, false)?;
     let hammer = a.scenario == Scenario::Hammer;
@@ -151,7 +169,12 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         );
         println!("{:<48} {:>9} {:>10}", "estimator", "rel_rms", "peak_error");
         for r in &rows {
-            println!("{:<48} {:>9.4} {:>10.4}", r.label, r.rel_rms, r.peak_error);
+            println!(
+                "{:<48} {:>9} {:>10}",
+                r.label,
+                cell(r.rel_rms),
+                cell(r.peak_error)
+            );
         }
         if hammer {
             println!(
@@ -210,7 +233,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
                 println!(
                     "{khz:>7} {spp:>9.2} {}",
                     sc.iter()
-                        .map(|r| format!("{:>14.4}", r.rel_rms))
+                        .map(|r| format!("{:>14}", cell(r.rel_rms)))
                         .collect::<String>()
                 );
             }
@@ -227,7 +250,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
                 println!(
                     "{rel:>16e} {}",
                     sc.iter()
-                        .map(|r| format!("{:>14.4}", r.rel_rms))
+                        .map(|r| format!("{:>14}", cell(r.rel_rms)))
                         .collect::<String>()
                 );
             }
@@ -266,12 +289,6 @@ pub fn run(a: &CompareArgs) -> Result<()> {
             };
             write_text(path, &plot::render(&[panel]))?;
         }
-    } else if a.plot.is_some() {
-        return Err(Error::InvalidParameter {
-            name: "--plot".into(),
-            value: "with --no-sweep".into(),
-            valid: "the plot shows the sample-rate sweep; drop --no-sweep".into(),
-        });
     }
     if a.json {
         println!(
@@ -280,6 +297,15 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// A table cell: the figure, or "refused" where the estimator refused the record.
+fn cell(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.4}")
+    } else {
+        "refused".into()
+    }
 }
 
 /// A column heading for an estimator label.
