@@ -20,7 +20,63 @@ pub struct Recovered {
     pub stopped_by: Option<String>,
 }
 
-/// Copies every decodable record of `bytes` into a new MCAP at `out`.
+/// Largest uncompressed chunk accepted: 1024 times its compressed size, at least 64 MiB,
+/// at most 4 GiB. A corrupted size field must not make the reader allocate without bound
+/// (the mcap crate reserves a chunk's inner record lengths before checking them, which
+/// aborted the process on a fuzzed file), so chunks are decompressed here, into at most
+/// their declared size, and their records read with a length limit.
+fn chunk_limit(compressed: usize) -> usize {
+    compressed.saturating_mul(1024).clamp(64 << 20, 4 << 30)
+}
+
+/// What to do with one record; Err stops the recovery there with the reason.
+fn keep<W: std::io::Write + std::io::Seek>(
+    w: &mut mcap::Writer<W>,
+    kept: &mut Recovered,
+    record: mcap::records::Record<'_>,
+) -> std::result::Result<(), String> {
+    use mcap::records::Record;
+    let e = |e: mcap::McapError| e.to_string();
+    match record {
+        Record::Schema { header, data } => {
+            w.add_schema_with_id(header.id, &header.name, &header.encoding, &data)
+                .map_err(e)?;
+        }
+        Record::Channel(c) => {
+            w.add_channel_with_id(
+                c.id,
+                c.schema_id,
+                &c.topic,
+                &c.message_encoding,
+                &c.metadata,
+            )
+            .map_err(e)?;
+        }
+        Record::Message { header, data } => {
+            w.write_to_known_channel(&header, &data).map_err(e)?;
+            kept.messages += 1;
+            kept.last_log_time = Some(
+                kept.last_log_time
+                    .map_or(header.log_time, |t| t.max(header.log_time)),
+            );
+        }
+        Record::Metadata(m) => w.write_metadata(&m).map_err(e)?,
+        Record::Attachment { header, data, .. } => w
+            .attach(&mcap::Attachment {
+                log_time: header.log_time,
+                create_time: header.create_time,
+                name: header.name,
+                media_type: header.media_type,
+                data,
+            })
+            .map_err(e)?,
+        _ => {}
+    }
+    Ok(())
+}
+
+/// Copies every decodable record of `bytes` into a new MCAP at `out`, stopping at the
+/// first record that cannot be read (or kept: a message on a channel never declared).
 pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
     use mcap::records::Record;
     let io = |e: mcap::McapError| Error::Io(format!("{}: {e}", out.display()));
@@ -35,7 +91,9 @@ pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
         last_log_time: None,
         stopped_by: None,
     };
-    let reader = mcap::read::ChunkFlattener::new_with_options(
+    // Top-level records with chunks as they are (each record's length is checked against
+    // the file by the reader).
+    let reader = mcap::read::LinearReader::new_with_options(
         bytes,
         mcap::read::Options::IgnoreEndMagic.into(),
     )
@@ -44,7 +102,8 @@ pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
         line: 0,
         message: format!("not an MCAP file: {e}"),
     })?;
-    for record in reader {
+    let mut buf: Vec<u8>;
+    'records: for record in reader {
         let record = match record {
             Ok(r) => r,
             Err(e) => {
@@ -52,40 +111,46 @@ pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
                 break;
             }
         };
-        match record {
-            Record::Schema { header, data } => {
-                w.add_schema_with_id(header.id, &header.name, &header.encoding, &data)
-                    .map_err(io)?;
+        let Record::Chunk { header, data } = record else {
+            if let Err(why) = keep(&mut w, &mut kept, record) {
+                kept.stopped_by = Some(why);
+                break;
             }
-            Record::Channel(c) => {
-                w.add_channel_with_id(
-                    c.id,
-                    c.schema_id,
-                    &c.topic,
-                    &c.message_encoding,
-                    &c.metadata,
-                )
-                .map_err(io)?;
+            continue;
+        };
+        let declared = usize::try_from(header.uncompressed_size).unwrap_or(usize::MAX);
+        if declared > chunk_limit(data.len()) {
+            kept.stopped_by = Some(format!(
+                "a chunk declares {declared} bytes uncompressed from {}, which cannot be right",
+                data.len()
+            ));
+            break;
+        }
+        let inner: &[u8] = match header.compression.as_str() {
+            "" => &data,
+            "zstd" => match zstd::bulk::decompress(&data, declared) {
+                Ok(d) => {
+                    buf = d;
+                    &buf
+                }
+                Err(e) => {
+                    kept.stopped_by = Some(format!("a chunk does not decompress: {e}"));
+                    break;
+                }
+            },
+            other => {
+                kept.stopped_by = Some(format!("a chunk is compressed with '{other}', not zstd"));
+                break;
             }
-            Record::Message { header, data } => {
-                w.write_to_known_channel(&header, &data).map_err(io)?;
-                kept.messages += 1;
-                kept.last_log_time = Some(
-                    kept.last_log_time
-                        .map_or(header.log_time, |t| t.max(header.log_time)),
-                );
+        };
+        for r in mcap::read::LinearReader::sans_magic(inner) {
+            let outcome = r
+                .map_err(|e| e.to_string())
+                .and_then(|r| keep(&mut w, &mut kept, r));
+            if let Err(why) = outcome {
+                kept.stopped_by = Some(why);
+                break 'records;
             }
-            Record::Metadata(m) => w.write_metadata(&m).map_err(io)?,
-            Record::Attachment { header, data, .. } => w
-                .attach(&mcap::Attachment {
-                    log_time: header.log_time,
-                    create_time: header.create_time,
-                    name: header.name,
-                    media_type: header.media_type,
-                    data,
-                })
-                .map_err(io)?,
-            _ => {}
         }
     }
     w.finish().map_err(io)?;
