@@ -323,13 +323,20 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         if !impacts.is_empty() {
             println!(
                 "per impact (estimate over hammer; window of 2 samples either side):\n{:>9} {:>8} {:>8} | {:>9} {:>9} | {:>9} {:>9}",
-                "t [s]", "dur [ms]", "peak [N]", "dyn peak", "dyn impl", "qs peak", "qs impl"
+                "t [s]", "width[ms]", "peak [N]", "est peak", "est impl", "qs peak", "qs impl"
             );
-            for (d, q) in &impacts {
+            let t1 = 2.0 * std::f64::consts::PI / s.beam.natural_frequency(1);
+            for (i, (d, q)) in impacts.iter().enumerate() {
+                // The scenario's own pulse width while the impacts are the train's.
+                let width = if impacts.len() == dynfts::simulation::HAMMER_IMPACTS {
+                    dynfts::simulation::hammer_impact(i).width * t1
+                } else {
+                    d.duration
+                };
                 println!(
                     "{:>9.4} {:>8.1} {:>8.2} | {:>9.3} {:>9.3} | {:>9.3} {:>9.3}",
                     d.time,
-                    d.duration * 1e3,
+                    width * 1e3,
                     d.peak,
                     d.peak_ratio,
                     d.impulse_ratio,
