@@ -112,14 +112,7 @@ fn automatic_alpha_in_the_fmu_reaches_the_best_fixed_alpha_on_the_unit_beam() {
 #[test]
 fn automatic_alpha_in_the_fmu_on_the_hammer_rig() {
     let s = beam::steel();
-    let r = Rig::defaults(Scenario::Hammer)
-        .record(
-            Scenario::Hammer,
-            &s.beam,
-            s.gauge_position,
-            s.strain_per_curvature,
-        )
-        .unwrap();
+    let r = common::steel_hammer_rig();
     let model = ModalModel::new(&s.beam, s.gauge_position, s.strain_per_curvature, 3).unwrap();
     let (force, alphas) = run_fmu(&[(8, 0.5)], 3, true, &r);
     let auto = metrics(&r.force, &force, 0).rel_rms;

@@ -9,7 +9,7 @@ use dynfts::fmi::exports::*;
 use dynfts::fmi::types::Status;
 use dynfts::kalman::{KalmanEstimator, KalmanSettings};
 use dynfts::model::ModalModel;
-use dynfts::simulation::{Hold, Rig, Scenario};
+use dynfts::simulation::Hold;
 use std::ffi::c_void;
 
 const GUID: &std::ffi::CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
@@ -44,14 +44,7 @@ unsafe fn step(c: *mut c_void, j: usize, y: f64, dt: f64) -> f64 {
 #[test]
 fn the_fmu_equals_the_library_filter_with_its_delay() {
     let s = beam::steel();
-    let r = Rig::defaults(Scenario::Hammer)
-        .record(
-            Scenario::Hammer,
-            &s.beam,
-            s.gauge_position,
-            s.strain_per_curvature,
-        )
-        .unwrap();
+    let r = common::steel_hammer_rig();
     let model = ModalModel::new(&s.beam, s.gauge_position, s.strain_per_curvature, 3).unwrap();
     for lag in [1, 3] {
         let mut k = KalmanEstimator::new(
@@ -90,15 +83,7 @@ fn the_fmu_equals_the_library_filter_with_its_delay() {
 
 #[test]
 fn kalman_state_save_restore_and_serialise_continue_bit_identically() {
-    let s = beam::steel();
-    let r = Rig::defaults(Scenario::Hammer)
-        .record(
-            Scenario::Hammer,
-            &s.beam,
-            s.gauge_position,
-            s.strain_per_curvature,
-        )
-        .unwrap();
+    let r = common::steel_hammer_rig();
     unsafe {
         let (c, st) = kalman_instance(2, NOISE);
         assert_eq!(st, Status::Ok);

@@ -1,21 +1,13 @@
 //! Identification of EI, xi and c from a hammer test, and the automatic alpha.
 
+mod common;
+
 use dynfts::beam;
-use dynfts::identification::{Known, Parameters, check_record, clipping, identify, predict};
+use dynfts::identification::{Parameters, check_record, clipping, identify, predict};
 use dynfts::inverter::Inverter;
 use dynfts::model::ModalModel;
 use dynfts::regularisation::{NoiseLevel, NoiseSource, adc_step, alpha_grid, choose_alpha};
 use dynfts::simulation::{Rig, RigRecord, Scenario, metrics};
-
-fn steel_known(modes: usize) -> Known {
-    let s = beam::steel();
-    Known {
-        length: s.beam.length,
-        mass_per_length: s.beam.mass_per_length,
-        gauge_position: s.gauge_position,
-        modes,
-    }
-}
 
 fn truth() -> Parameters {
     let s = beam::steel();
@@ -26,17 +18,8 @@ fn truth() -> Parameters {
     }
 }
 
-/// The seed's rig: 12-mode steel truth, 12-bit force and strain, half-LSB gauge noise.
 fn rig_record() -> RigRecord {
-    let s = beam::steel();
-    Rig::defaults(Scenario::Hammer)
-        .record(
-            Scenario::Hammer,
-            &s.beam,
-            s.gauge_position,
-            s.strain_per_curvature,
-        )
-        .unwrap()
+    common::steel_hammer_rig()
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -84,21 +67,41 @@ fn an_exact_model_is_recovered_exactly() {
             s.strain_per_curvature,
         )
         .unwrap();
-    let fit = identify(&steel_known(3), r.dt, &r.force_measured, &r.strain, None).unwrap();
+    let fit = identify(
+        &common::steel_known(3),
+        r.dt,
+        &r.force_measured,
+        &r.strain,
+        None,
+    )
+    .unwrap();
     let t = truth();
     assert!(rel(fit.parameters.ei, t.ei) < 1e-7, "{:?}", fit.parameters);
     assert!(rel(fit.parameters.damping, t.damping) < 1e-6);
     assert!(rel(fit.parameters.strain_per_curvature, t.strain_per_curvature) < 1e-7);
     assert!(fit.normalised_rms < 1e-7);
     // The predicted strain is the model's.
-    let again = predict(&steel_known(3), &fit.parameters, r.dt, &r.force_measured).unwrap();
+    let again = predict(
+        &common::steel_known(3),
+        &fit.parameters,
+        r.dt,
+        &r.force_measured,
+    )
+    .unwrap();
     assert_eq!(again, fit.predicted);
 }
 
 #[test]
 fn the_12_bit_rig_with_12_true_modes_gives_the_beam_within_the_tolerances() {
     let r = rig_record();
-    let fit = identify(&steel_known(3), r.dt, &r.force_measured, &r.strain, None).unwrap();
+    let fit = identify(
+        &common::steel_known(3),
+        r.dt,
+        &r.force_measured,
+        &r.strain,
+        None,
+    )
+    .unwrap();
     let (p, t) = (fit.parameters, truth());
     assert!(rel(p.ei, t.ei) < 0.01, "EI {} vs {}", p.ei, t.ei);
     assert!(rel(p.strain_per_curvature, t.strain_per_curvature) < 0.05);
@@ -116,9 +119,15 @@ fn the_12_bit_rig_with_12_true_modes_gives_the_beam_within_the_tolerances() {
 #[test]
 fn the_fit_converges_from_starts_30_percent_off() {
     let r = rig_record();
-    let reference = identify(&steel_known(3), r.dt, &r.force_measured, &r.strain, None)
-        .unwrap()
-        .parameters;
+    let reference = identify(
+        &common::steel_known(3),
+        r.dt,
+        &r.force_measured,
+        &r.strain,
+        None,
+    )
+    .unwrap()
+    .parameters;
     let t = truth();
     for (fe, fx, fc) in [
         (1.3, 1.3, 1.3),
@@ -132,7 +141,7 @@ fn the_fit_converges_from_starts_30_percent_off() {
             strain_per_curvature: t.strain_per_curvature * fc,
         };
         let fit = identify(
-            &steel_known(3),
+            &common::steel_known(3),
             r.dt,
             &r.force_measured,
             &r.strain,
@@ -176,7 +185,7 @@ fn bad_records_are_refused_with_the_reason() {
     let (run, _) = clipping(&clipped.strain).expect("clipping is detected");
     assert!(run >= 3);
     let e = identify(
-        &steel_known(3),
+        &common::steel_known(3),
         r.dt,
         &clipped.force_measured,
         &clipped.strain,
@@ -238,7 +247,7 @@ fn automatic_alpha_on_the_unit_beam_at_1_khz_12_bit() {
 #[test]
 fn automatic_alpha_on_the_rig_with_fitted_parameters() {
     let r = rig_record();
-    let known = steel_known(3);
+    let known = common::steel_known(3);
     let fit = identify(&known, r.dt, &r.force_measured, &r.strain, None).unwrap();
     let model = ModalModel::new(
         &fit.beam(&known),
@@ -318,7 +327,14 @@ fn the_truncated_static_gain_is_a_few_percent_off_but_the_fitted_c_is_not() {
         100.0 * (g12 / exact - 1.0)
     );
     let r = rig_record();
-    let fit = identify(&steel_known(3), r.dt, &r.force_measured, &r.strain, None).unwrap();
+    let fit = identify(
+        &common::steel_known(3),
+        r.dt,
+        &r.force_measured,
+        &r.strain,
+        None,
+    )
+    .unwrap();
     let c_err = rel(fit.parameters.strain_per_curvature, s.strain_per_curvature);
     assert!(c_err < 0.5 * rel(g3, exact), "c off by {c_err}");
     eprintln!("fitted c off by {:+.3} %", 100.0 * c_err);

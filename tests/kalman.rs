@@ -2,9 +2,11 @@
 //! recovery without noise or mismatch, stability along the admissible gauge positions,
 //! and the acceptance figures on the hammer rig and on F1/F2.
 
+mod common;
+
 use dynfts::beam;
 use dynfts::design::DesignSetup;
-use dynfts::identification::{Known, identify};
+use dynfts::identification::identify;
 use dynfts::inverter::Inverter;
 use dynfts::kalman::{KalmanEstimator, KalmanSettings, steady_covariance, tune};
 use dynfts::model::{ModalModel, eigenvalues};
@@ -134,20 +136,8 @@ fn on_the_hammer_rig_pulses_of_2_to_5_ms_come_back_within_the_targets() {
     // The seed's rig (12 true modes, 12-bit force and strain), the fitted 3-mode model,
     // maximum-likelihood tuning from the strain alone.
     let s = beam::steel();
-    let r = Rig::defaults(Scenario::Hammer)
-        .record(
-            Scenario::Hammer,
-            &s.beam,
-            s.gauge_position,
-            s.strain_per_curvature,
-        )
-        .unwrap();
-    let known = Known {
-        length: s.beam.length,
-        mass_per_length: s.beam.mass_per_length,
-        gauge_position: s.gauge_position,
-        modes: 3,
-    };
+    let r = common::steel_hammer_rig();
+    let known = common::steel_known(3);
     let fit = identify(&known, r.dt, &r.force_measured, &r.strain, None).unwrap();
     let model = ModalModel::new(
         &fit.beam(&known),

@@ -55,3 +55,28 @@ pub fn null_callbacks() -> dynfts::fmi::types::CallbackFunctions {
         component_environment: std::ptr::null_mut(),
     }
 }
+
+/// The seed's hammer rig on the steel beam with its defaults (12 true modes, 2 kHz,
+/// 12-bit force and strain, half-LSB gauge noise).
+pub fn steel_hammer_rig() -> dynfts::simulation::RigRecord {
+    let s = dynfts::beam::steel();
+    dynfts::simulation::Rig::defaults(dynfts::simulation::Scenario::Hammer)
+        .record(
+            dynfts::simulation::Scenario::Hammer,
+            &s.beam,
+            s.gauge_position,
+            s.strain_per_curvature,
+        )
+        .expect("the default rig records")
+}
+
+/// What the seed measured directly on the steel beam (L, m, h), with N modes to fit.
+pub fn steel_known(modes: usize) -> dynfts::identification::Known {
+    let s = dynfts::beam::steel();
+    dynfts::identification::Known {
+        length: s.beam.length,
+        mass_per_length: s.beam.mass_per_length,
+        gauge_position: s.gauge_position,
+        modes,
+    }
+}
