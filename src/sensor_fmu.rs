@@ -221,6 +221,8 @@ struct Run {
     auto: Option<Box<OnlineAlpha>>,
     /// With estimator = 1: the Kalman filter, built at the first step (when tau is known).
     kalman: Option<Box<KalmanEstimator>>,
+    /// Its settings (fixed parameters, so taken once at initialisation).
+    kalman_settings: KalmanSettings,
 }
 
 /// The FMU's variables and, once initialised, its estimator.
@@ -271,7 +273,8 @@ impl Run {
 /// With estimator = 1: builds the Kalman filter at the first step (starting from the
 /// sample taken at initialisation) and again when the sampling period changes (carrying
 /// the state over).
-fn kalman_step(run: &mut Run, tau: f64, settings: KalmanSettings) -> Result<(), String> {
+fn kalman_step(run: &mut Run, tau: f64) -> Result<(), String> {
+    let settings = run.kalman_settings;
     let stale = run
         .kalman
         .as_ref()
@@ -596,12 +599,12 @@ impl Model for ForceSensorFmu {
             backup,
             auto: None,
             kalman: None,
+            kalman_settings: self.kalman_settings(),
         });
         Ok(())
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &Log) -> StepOutcome {
-        let kalman = self.kalman_settings();
         let run = self.run.as_mut().ok_or("the FMU is not initialised")?;
         if !(h.is_finite() && h > 0.0) {
             return Err(format!(
@@ -634,7 +637,7 @@ impl Model for ForceSensorFmu {
             run.inverter.start(y)
         } else if self.estimator == 1 {
             let tau = t - run.last_sample_time;
-            kalman_step(run, tau, kalman)?;
+            kalman_step(run, tau)?;
             run.kalman_estimate(y, t)?
         } else {
             let tau = t - run.last_sample_time;
@@ -829,6 +832,7 @@ impl Model for ForceSensorFmu {
                 backup,
                 auto,
                 kalman,
+                kalman_settings: m.kalman_settings(),
             });
         }
         if at != bytes.len() {
