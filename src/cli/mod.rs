@@ -33,7 +33,7 @@ pub enum Command {
     Design(design::DesignArgs),
     /// Plant plus inverse in process on a test force; reports the error metrics.
     Simulate(simulate::SimulateArgs),
-    /// Invert a recorded strain signal (CSV `time,strain`) offline.
+    /// Invert a recorded strain signal (CSV with time and strain columns) offline.
     Invert(invert::InvertArgs),
     /// Run an FMI 2.0 Co-Simulation FMU and log every signal to MCAP.
     Run(run::RunArgs),
