@@ -213,7 +213,7 @@ struct Run {
     time: f64,
     /// Preallocated copy of the inverter state, to undo a failed step.
     backup: Vec<f64>,
-    /// The (tau, alpha) last passed to the inverter.
+    /// The active (tau, alpha) of the inverter.
     configured: (f64, f64),
     /// EI / (c (L - h)) [N]: the quasi-static estimate per unit strain.
     quasi_static_gain: f64,
@@ -646,12 +646,16 @@ impl Model for ForceSensorFmu {
             } else {
                 self.alpha
             };
-            // Most steps repeat the last (tau, alpha): skip the cache lookup then.
-            if (tau, alpha) != run.configured {
+            // Most steps repeat the last (tau, alpha): skip the cache lookup then. tau comes
+            // from differences of communication points and jitters by round-off, so it is
+            // compared as the cache does (within TAU_MATCH of the active entry's tau);
+            // an exact comparison sent two steps in three through configure().
+            let (tau0, alpha0) = run.configured;
+            if alpha != alpha0 || (tau - tau0).abs() > crate::inverter::TAU_MATCH * tau0 {
                 run.inverter
                     .configure(tau, alpha)
                     .map_err(|e| e.to_string())?;
-                run.configured = (tau, alpha);
+                run.configured = (run.inverter.tau(), run.inverter.alpha());
             }
             let len = run.inverter.state().len();
             run.backup[..len].copy_from_slice(run.inverter.state());
