@@ -286,6 +286,29 @@ fn main() {
         "sample",
     );
 
+    // (b') the same with t = j h, as a master that computes its times: the period then
+    // jitters by round-off from step to step.
+    let fmu2 = open_fmu();
+    let mut j = 0u64;
+    let s = time(7, || {
+        for v in &y {
+            unsafe {
+                (fmu2.set_real)(fmu2.c, &strain, 1, v);
+                (fmu2.do_step)(fmu2.c, j as f64 * tau, tau, 1);
+                (fmu2.get_real)(fmu2.c, &force, 1, &mut out);
+            }
+            j += 1;
+        }
+        black_box(out);
+    });
+    report(
+        "fmu_step_computed_times",
+        "(b') the same, times t = j h (round-off jitter in the period)",
+        s,
+        y.len() as f64,
+        "sample",
+    );
+
     // (c) batch inversion of 10^7 samples.
     let m = ModalModel::new(&steel.beam, 0.1, steel.strain_per_curvature, 3).unwrap();
     let big = record(&steel, 0.1, tau, 10_000_000);
