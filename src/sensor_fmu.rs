@@ -391,6 +391,9 @@ impl ForceSensorFmu {
             )
             .map_err(e)?;
         check_count("estimator", self.estimator as i64, 0, 1).map_err(e)?;
+        // Checked whatever the estimator: it sizes buffers (a deserialised state with a
+        // corrupted lag once asked for 16 GB; found by fuzzing).
+        check_count("kalman.lag", self.kalman_lag as i64, 1, MAX_LAG).map_err(e)?;
         if self.estimator == 1 {
             Bound::POSITIVE
                 .check(
@@ -402,7 +405,6 @@ impl ForceSensorFmu {
             Bound::POSITIVE
                 .check("kalman.forceRateStd", self.kalman_force_rate_std, "N/s")
                 .map_err(e)?;
-            check_count("kalman.lag", self.kalman_lag as i64, 1, MAX_LAG).map_err(e)?;
         }
         ModalModel::new(&self.beam, self.h, self.c, n).map_err(e)
     }
