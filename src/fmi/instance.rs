@@ -338,12 +338,12 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check_state(function, state::GETTERS) {
             return s;
         }
-        for vr in vrs {
+        // One pass; on an unknown reference the values before it are already filled,
+        // which the standard leaves open (the status is fmi2Error either way).
+        for (o, vr) in out.iter_mut().zip(vrs) {
             if let Err(s) = self.lookup(function, *vr, kind) {
                 return s;
             }
-        }
-        for (o, vr) in out.iter_mut().zip(vrs) {
             *o = read(&self.model, *vr);
         }
         Status::Ok
@@ -364,25 +364,15 @@ impl<M: Model> Instance<M> {
             return s;
         }
         let during_steps = self.state == state::STEP_COMPLETE;
-        for vr in vrs {
+        // Every value is checked (one pass) before any is written.
+        for (vr, value) in vrs.iter().zip(values) {
             let v = match self.lookup(function, *vr, kind) {
                 Ok(v) => v,
                 Err(s) => return s,
             };
             if !v.settable(during_steps) {
-                let when = if during_steps {
-                    "after initialisation"
-                } else {
-                    "at all"
-                };
-                let msg = format!(
-                    "{} (value reference {vr}) is a {:?} {:?} variable and cannot be set {when}",
-                    v.name, v.variability, v.causality
-                );
-                return self.fail(function, &msg);
+                return self.not_settable(function, v, *vr, during_steps);
             }
-        }
-        for (vr, value) in vrs.iter().zip(values) {
             if let Err(m) = check(&self.model, *vr, *value, during_steps) {
                 return self.fail(function, &m);
             }
@@ -391,6 +381,26 @@ impl<M: Model> Instance<M> {
             write(&mut self.model, *vr, *value);
         }
         Status::Ok
+    }
+
+    #[cold]
+    fn not_settable(
+        &mut self,
+        function: &str,
+        v: &super::Variable,
+        vr: u32,
+        during_steps: bool,
+    ) -> Status {
+        let when = if during_steps {
+            "after initialisation"
+        } else {
+            "at all"
+        };
+        let msg = format!(
+            "{} (value reference {vr}) is a {:?} {:?} variable and cannot be set {when}",
+            v.name, v.variability, v.causality
+        );
+        self.fail(function, &msg)
     }
 
     /// fmi2DoStep.

@@ -401,7 +401,7 @@ impl Inverter {
 
     /// Consumes strain sample y(j+1) and returns the estimate u(j+1): the one-step
     /// delay of eq. (12). Starts (as [`Inverter::start`]) if not started yet.
-    #[inline]
+    #[inline(always)]
     pub fn step(&mut self, y: f64) -> Estimate {
         let Some(j) = self.sample else {
             return self.start(y);
