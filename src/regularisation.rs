@@ -142,6 +142,29 @@ pub struct AlphaChoice {
     pub curve: Vec<(f64, f64)>,
 }
 
+/// Consecutive noise-level bins that end the force's band.
+pub const BAND_GAP: usize = 16;
+
+/// Keeps the force power only up to the first [`BAND_GAP`] consecutive bins without any:
+/// a force's spectrum is a band from zero frequency, while isolated bins beyond it are
+/// tones of the record (the quantisation of a slowly varying, oversampled signal is
+/// tonal, not white) that would otherwise pass for force that no alpha can follow.
+fn signal_band<T: Copy>(mut bins: Vec<(f64, f64, T, T)>) -> Vec<(f64, f64, T, T)> {
+    let mut quiet = 0;
+    let mut end = bins.len();
+    for (i, b) in bins.iter().enumerate() {
+        quiet = if b.1 > 0.0 { 0 } else { quiet + 1 };
+        if quiet >= BAND_GAP {
+            end = i;
+            break;
+        }
+    }
+    for b in bins[end..].iter_mut() {
+        b.1 = 0.0;
+    }
+    bins
+}
+
 /// The grid: `1/2 * 2^(i / AUTO_ALPHA_PER_OCTAVE)` up to [`AUTO_ALPHA_MAX`].
 pub fn alpha_grid() -> Vec<f64> {
     let octaves = (AUTO_ALPHA_MAX / 0.5).log2().round() as usize;
@@ -176,7 +199,16 @@ pub fn choose_alpha(
     // The force spectrum is estimated from the backward-Euler estimate rather than from
     // the strain: it carries no resonance peaks, so Welch's bins resolve it.
     let reference = Inverter::new(model, tau, 0.5)?.invert(strain);
-    let spec: Spectrum = welch(&reference, segment_length(strain.len()));
+    // Segments long enough to resolve the first mode (four of its periods), so the
+    // smoothing's bias below the first bins is seen; the averaging then thins out on a
+    // heavily oversampled record, which the 3x threshold absorbs.
+    let first_period = 2.0 * std::f64::consts::PI / (model.omega[0] * tau);
+    let longest = 1usize << (usize::BITS - 1 - strain.len().leading_zeros());
+    let wanted = ((4.0 * first_period).min(longest as f64) as usize)
+        .max(1)
+        .next_power_of_two()
+        .min(longest);
+    let spec: Spectrum = welch(&reference, segment_length(strain.len()).max(wanted));
     let plant = Plant::new(model, tau, Hold::First)?;
     // Per bin: weight, the estimated force power, the sampled model G_d, and z.
     let bins: Vec<(f64, f64, Complex<f64>, Complex<f64>)> = (1..=spec.seg / 2)
@@ -194,6 +226,7 @@ pub fn choose_alpha(
             (spec.weight(k) / spec.seg as f64, force, g, z)
         })
         .collect();
+    let bins = signal_band(bins);
     let mut curve = Vec::new();
     for alpha in alpha_grid() {
         ALPHA.check("alpha", alpha, "")?;

@@ -339,3 +339,34 @@ fn the_truncated_static_gain_is_a_few_percent_off_but_the_fitted_c_is_not() {
     assert!(c_err < 0.5 * rel(g3, exact), "c off by {c_err}");
     eprintln!("fitted c off by {:+.3} %", 100.0 * c_err);
 }
+
+#[test]
+fn automatic_alpha_holds_from_1_to_20_khz() {
+    // Heavily oversampled records: the spectrum must still resolve the first mode (its
+    // segments span four periods of it) and tones of the quantisation beyond the force's
+    // band must not pass for force.
+    let u = beam::unit();
+    let model = ModalModel::new(&u.beam, 0.5, 1.0, 3).unwrap();
+    for dt in [0.0005, 0.0001, 0.00005] {
+        let r = Rig {
+            dt,
+            adc_bits: Some(12),
+            ..Rig::defaults(Scenario::F1)
+        }
+        .record(Scenario::F1, &u.beam, 0.5, 1.0)
+        .unwrap();
+        let choice = choose_alpha(&model, r.dt, &r.strain, None).unwrap();
+        let auto = error_at(&model, &r, choice.alpha);
+        let best = alpha_grid()
+            .into_iter()
+            .step_by(2)
+            .filter(|a| *a <= 2048.0)
+            .map(|a| error_at(&model, &r, a))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            auto <= 1.2 * best,
+            "dt {dt}: auto {} gives {auto}, best {best}",
+            choice.alpha
+        );
+    }
+}
