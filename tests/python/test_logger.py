@@ -19,6 +19,10 @@ BIN = os.environ.get("DYNFTS_BIN", os.path.join(ROOT, "target/release/dynfts"))
 FMU = os.path.join(ROOT, "target/fmu/DynamicForceSensor.fmu")
 RERUN = os.path.join(os.path.dirname(sys.executable), "rerun")
 GROUPS = ["/fmu", "/scenario"]
+# The hammer fixture also runs the Kalman filter side by side, as the demo does.
+HAMMER_GROUPS = GROUPS + ["/compare"]
+KALMAN_SIDE_BY_SIDE = ["--compare-set", "estimator=1", "--compare-set", "gauge.noiseStd=6.5e-7",
+                       "--compare-set", "kalman.forceRateStd=1400"]
 BY_CAUSALITY = ["/fmu/inputs", "/fmu/outputs", "/fmu/locals", "/scenario/truth", "/scenario/error"]
 
 
@@ -47,7 +51,7 @@ def hammer(tmp_path_factory):
     d = tmp_path_factory.mktemp("hammer")
     out, table = d / "run.mcap", d / "run.csv"
     res = run(BIN, "run", "--fmu", FMU, "--scenario", "hammer", "--plant-modes", "6", "--adc-bits", "12",
-              "--noise", "1e-7", "--set", "alpha=1.5", "--out", out, "--csv", table)
+              "--noise", "1e-7", "--set", "alpha=1.5", *KALMAN_SIDE_BY_SIDE, "--out", out, "--csv", table)
     return out, table, res
 
 
@@ -56,7 +60,7 @@ def test_every_message_decodes_one_sample_per_step_at_the_simulated_times(hammer
     header, rows = read_csv(table)
     summary, messages, _, _ = decoded(out)
     times = [r[0] for r in rows]
-    for topic in GROUPS:
+    for topic in HAMMER_GROUPS:
         stamps = [t for (tp, t, p, _) in messages if tp == topic]
         assert stamps == [round(t * 1e9) for t in times], topic
         assert all(b > a for a, b in zip(stamps, stamps[1:]))
@@ -84,7 +88,7 @@ def check_values(out, table, groups):
 
 def test_values_in_the_mcap_equal_the_csv_exactly(hammer):
     out, table, _ = hammer
-    header, by_topic = check_values(out, table, GROUPS)
+    header, by_topic = check_values(out, table, HAMMER_GROUPS)
     # Every input, output and local of the FMU, then the truth and each estimate's error.
     locals_ = [f"estimator.q[{k}]" for k in range(1, 13)] + [f"estimator.qdot[{k}]" for k in range(1, 13)]
     locals_ += ["alphaActive"]
@@ -134,7 +138,7 @@ def test_rerun_sees_every_signal_as_named_scalars(hammer, tmp_path):
                 table_rows = c.to_record_batch().to_pylist()
                 found.setdefault(c.entity_path, []).extend(table_rows)
         col = 1
-        for topic in GROUPS:
+        for topic in HAMMER_GROUPS:
             entries = found[topic + "/position"]
             names = entries[0]["SeriesLines:names"]
             assert names == header[col:col + len(names)], topic
