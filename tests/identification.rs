@@ -218,13 +218,7 @@ fn best_fixed(model: &ModalModel, r: &RigRecord) -> (f64, f64) {
 #[test]
 fn automatic_alpha_on_the_unit_beam_at_1_khz_12_bit() {
     let u = beam::unit();
-    let r = Rig {
-        dt: 0.001,
-        adc_bits: Some(12),
-        ..Rig::defaults(Scenario::F1)
-    }
-    .record(Scenario::F1, &u.beam, 0.5, 1.0)
-    .unwrap();
+    let r = common::unit_12_bit(Scenario::F1, 0.001);
     let model = ModalModel::new(&u.beam, 0.5, 1.0, 3).unwrap();
     // The case of the issue: alpha = 1/2 amplifies the quantisation noise past 1, while
     // alpha near 5 is below 0.1.
@@ -269,13 +263,7 @@ fn automatic_alpha_on_the_rig_with_fitted_parameters() {
 #[test]
 fn the_predicted_error_grows_with_the_noise_and_alpha_with_it() {
     let u = beam::unit();
-    let r = Rig {
-        dt: 0.001,
-        adc_bits: Some(12),
-        ..Rig::defaults(Scenario::F1)
-    }
-    .record(Scenario::F1, &u.beam, 0.5, 1.0)
-    .unwrap();
+    let r = common::unit_12_bit(Scenario::F1, 0.001);
     let model = ModalModel::new(&u.beam, 0.5, 1.0, 3).unwrap();
     let at = |sigma: f64| {
         choose_alpha(
@@ -348,13 +336,7 @@ fn automatic_alpha_holds_from_1_to_20_khz() {
     let u = beam::unit();
     let model = ModalModel::new(&u.beam, 0.5, 1.0, 3).unwrap();
     for dt in [0.0005, 0.0001, 0.00005] {
-        let r = Rig {
-            dt,
-            adc_bits: Some(12),
-            ..Rig::defaults(Scenario::F1)
-        }
-        .record(Scenario::F1, &u.beam, 0.5, 1.0)
-        .unwrap();
+        let r = common::unit_12_bit(Scenario::F1, dt);
         let choice = choose_alpha(&model, r.dt, &r.strain, None).unwrap();
         let auto = error_at(&model, &r, choice.alpha);
         let best = alpha_grid()

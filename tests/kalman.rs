@@ -12,7 +12,7 @@ use dynfts::kalman::{KalmanEstimator, KalmanSettings, steady_covariance, tune};
 use dynfts::model::{ModalModel, eigenvalues};
 use dynfts::regularisation::alpha_grid;
 use dynfts::simulation::{
-    HAMMER_IMPACTS, Hold, Plant, Rig, Scenario, hammer_impact, impact_errors, metrics,
+    HAMMER_IMPACTS, Hold, Plant, Scenario, hammer_impact, impact_errors, metrics,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -195,13 +195,7 @@ fn on_f1_and_f2_it_beats_eq_12_at_its_best_fixed_alpha() {
     let u = beam::unit();
     let model = ModalModel::new(&u.beam, 0.5, 1.0, 3).unwrap();
     for sc in [Scenario::F1, Scenario::F2] {
-        let r = Rig {
-            dt: 0.001,
-            adc_bits: Some(12),
-            ..Rig::defaults(sc)
-        }
-        .record(sc, &u.beam, 0.5, 1.0)
-        .unwrap();
+        let r = common::unit_12_bit(sc, 0.001);
         let best = alpha_grid()
             .into_iter()
             .filter(|a| *a <= 2048.0)

@@ -80,3 +80,19 @@ pub fn steel_known(modes: usize) -> dynfts::identification::Known {
         modes,
     }
 }
+
+/// A scenario on the unit beam (4-mode plant, gauge at 0.5) with 12-bit strain, sampled
+/// at dt [s]: the automatic alpha's and the Kalman filter's test case.
+pub fn unit_12_bit(
+    scenario: dynfts::simulation::Scenario,
+    dt: f64,
+) -> dynfts::simulation::RigRecord {
+    let u = dynfts::beam::unit();
+    dynfts::simulation::Rig {
+        dt,
+        adc_bits: Some(12),
+        ..dynfts::simulation::Rig::defaults(scenario)
+    }
+    .record(scenario, &u.beam, 0.5, 1.0)
+    .expect("the unit rig records")
+}
