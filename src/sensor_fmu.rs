@@ -506,6 +506,7 @@ impl Model for ForceSensorFmu {
         }
     }
 
+    #[inline]
     fn check_real(&self, r: u32, v: f64, during_steps: bool) -> Result<(), String> {
         // While stepping alpha takes effect at once, so it is checked at once; the fixed
         // parameters are checked together at ExitInitializationMode; a non-finite strain
@@ -516,6 +517,7 @@ impl Model for ForceSensorFmu {
         Ok(())
     }
 
+    #[inline]
     fn set_real(&mut self, r: u32, v: f64) {
         match r {
             vr::BEAM_LENGTH => self.beam.length = v,
