@@ -661,13 +661,9 @@ impl Model for ForceSensorFmu {
                     .map_err(|e| e.to_string())?;
                 run.configured = (run.inverter.tau(), run.inverter.alpha());
             }
-            let len = run.inverter.state().len();
-            run.backup[..len].copy_from_slice(run.inverter.state());
-            let history = run.inverter.history();
+            // A non-finite estimate leaves the inverter as it was (Inverter::step).
             let e = run.inverter.step(y);
             if !e.force.is_finite() {
-                run.inverter
-                    .restore(&run.backup[..len], history.0, history.1);
                 return Err(format!(
                     "the force estimate at t = {t} s became non-finite from strain = {y}; the \
                      state is left as before this step"

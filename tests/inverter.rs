@@ -192,3 +192,30 @@ fn paper_f2_larger_alpha_reduces_the_spike_at_the_jump() {
     );
     assert!(peaks[1] < peaks[0] && peaks[2] < peaks[1], "{peaks:?}");
 }
+
+#[test]
+fn a_non_finite_estimate_leaves_the_inverter_as_it_was() {
+    // Modal and dense kernels alike: an overflowing sample gives a non-finite estimate
+    // and changes nothing, so the next finite sample continues as if it never came.
+    let p = dynfts::beam::steel();
+    let model = dynfts::model::ModalModel::new(&p.beam, 0.1, p.strain_per_curvature, 3).unwrap();
+    for alpha in [0.5, 2.0] {
+        let mut a = dynfts::inverter::Inverter::new(&model, 0.0005, alpha).unwrap();
+        let mut b = a.clone();
+        let ys: Vec<f64> = (0..300).map(|j| 1e-5 * (0.07 * j as f64).sin()).collect();
+        for y in &ys[..150] {
+            a.step(*y);
+            b.step(*y);
+        }
+        let (state, history) = (a.state().to_vec(), a.history());
+        for bad in [1e308, -1e308, f64::MAX] {
+            let e = a.step(bad);
+            assert!(!e.force.is_finite(), "{bad} gave {}", e.force);
+            assert_eq!(a.state(), &state[..]);
+            assert_eq!(a.history(), history);
+        }
+        for y in &ys[150..] {
+            assert_eq!(a.step(*y), b.step(*y));
+        }
+    }
+}

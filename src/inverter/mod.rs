@@ -400,7 +400,9 @@ impl Inverter {
     }
 
     /// Consumes strain sample y(j+1) and returns the estimate u(j+1): the one-step
-    /// delay of eq. (12). Starts (as [`Inverter::start`]) if not started yet.
+    /// delay of eq. (12). Starts (as [`Inverter::start`]) if not started yet. A
+    /// non-finite estimate (an overflowing sample) leaves the inverter as it was: state,
+    /// last sample and index.
     #[inline(always)]
     pub fn step(&mut self, y: f64) -> Estimate {
         let Some(j) = self.sample else {
@@ -413,24 +415,35 @@ impl Inverter {
                 // A countdown rather than a modulo: a division per sample costs more
                 // than the step.
                 if self.countdown == 0 {
-                    self.countdown = m.flush_period - 1;
-                    m.step(&mut self.state, y, self.y_prev, TINY)
+                    let u = m.step(&mut self.state, y, self.y_prev, TINY);
+                    if u.is_finite() {
+                        self.countdown = m.flush_period - 1;
+                    }
+                    u
                 } else {
-                    self.countdown -= 1;
-                    m.step_raw(&mut self.state, y, self.y_prev)
+                    let u = m.step_raw(&mut self.state, y, self.y_prev);
+                    if u.is_finite() {
+                        self.countdown -= 1;
+                    }
+                    u
                 }
             }
             Kernel::Dense(d) => {
                 let len = self.state.len();
                 d.step(&self.state, &mut self.scratch[..len], y, self.y_prev);
-                for (v, n) in self.state.iter_mut().zip(&self.scratch[..len]) {
-                    *v = if n.abs() < TINY { 0.0 } else { *n };
+                let u = self.scratch[len - 1];
+                if u.is_finite() {
+                    for (v, n) in self.state.iter_mut().zip(&self.scratch[..len]) {
+                        *v = if n.abs() < TINY { 0.0 } else { *n };
+                    }
                 }
-                self.state[len - 1]
+                u
             }
         };
-        self.y_prev = y;
-        self.sample = Some(j + 1);
+        if force.is_finite() {
+            self.y_prev = y;
+            self.sample = Some(j + 1);
+        }
         Estimate {
             sample: j + 1,
             force,

@@ -264,11 +264,15 @@ impl ModalMap {
     #[inline]
     pub fn step(&self, s: &mut [f64], y: f64, y_prev: f64, tiny: f64) -> f64 {
         let u = self.step_raw(s, y, y_prev);
-        flush_all(s, tiny);
+        if u.is_finite() {
+            flush_all(s, tiny);
+        }
         u
     }
 
     /// [`ModalMap::step`] without the flush (the caller flushes every `flush_period`).
+    /// u is computed from the old state first: a non-finite u returns with the state
+    /// untouched, so a caller need not keep a copy to undo the step.
     #[inline]
     pub fn step_raw(&self, s: &mut [f64], y: f64, y_prev: f64) -> f64 {
         if self.lam.len() == 1 {
@@ -296,6 +300,9 @@ impl ModalMap {
             acc += self.c[2 * p] * s[2 * p] + self.c[2 * p + 1] * s[2 * p + 1];
         }
         let u = self.rho * s[k + 1] + acc;
+        if !u.is_finite() {
+            return u;
+        }
         for p in 0..P {
             let (r, i) = (s[2 * p], s[2 * p + 1]);
             let (a, b) = (self.re[p], self.im[p]);
@@ -324,7 +331,11 @@ impl ModalMap {
         {
             out += cp[0] * ep[0] + cp[1] * ep[1];
         }
-        u[0] = self.rho * u[0] + out;
+        let next = self.rho * u[0] + out;
+        if !next.is_finite() {
+            return next;
+        }
+        u[0] = next;
         let (pairs, reals) = eta.split_at_mut(2 * np);
         for (((blk, (a, b)), e0), e1) in pairs
             .chunks_exact_mut(2)
