@@ -372,11 +372,6 @@ impl OnlineAlpha {
         self.tau
     }
 
-    /// The grid point in use.
-    pub fn chosen(&self) -> usize {
-        self.chosen
-    }
-
     /// Consumes strain sample y; returns the grid point to use from this sample on.
     pub fn push(&mut self, y: f64) -> usize {
         let mut v = self.reference.step(y).force;

@@ -54,6 +54,18 @@ fn run_fmu(params: &[(u32, f64)], modes: i32, auto: bool, r: &RigRecord) -> (Vec
     }
 }
 
+/// The least rel. RMS error of eq. (12) at a fixed alpha of the FMU's grid.
+fn best_on_grid(model: &ModalModel, r: &RigRecord) -> f64 {
+    (0..16)
+        .map(|k| {
+            let u = Inverter::new(model, r.dt, online_alpha(k))
+                .unwrap()
+                .invert(&r.strain);
+            metrics(&r.force, &u, 0).rel_rms
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 fn unit_f1() -> (ModalModel, RigRecord, Vec<(u32, f64)>) {
     let u = beam::unit();
     let r = Rig {
@@ -91,14 +103,7 @@ fn automatic_alpha_in_the_fmu_reaches_the_best_fixed_alpha_on_the_unit_beam() {
     let grid: Vec<f64> = (0..16).map(online_alpha).collect();
     assert!(alphas[1100..].iter().all(|a| grid.contains(a)));
     let auto = metrics(&r.force, &force, 0).rel_rms;
-    let best = (0..16)
-        .map(|k| {
-            let u = Inverter::new(&model, r.dt, online_alpha(k))
-                .unwrap()
-                .invert(&r.strain);
-            metrics(&r.force, &u, 0).rel_rms
-        })
-        .fold(f64::INFINITY, f64::min);
+    let best = best_on_grid(&model, &r);
     eprintln!(
         "FMU alphaAuto rel. RMS {auto:.4}, best fixed on the grid {best:.4}, final alpha {}",
         alphas.last().unwrap()
@@ -116,14 +121,7 @@ fn automatic_alpha_in_the_fmu_on_the_hammer_rig() {
     let model = ModalModel::new(&s.beam, s.gauge_position, s.strain_per_curvature, 3).unwrap();
     let (force, alphas) = run_fmu(&[(8, 0.5)], 3, true, &r);
     let auto = metrics(&r.force, &force, 0).rel_rms;
-    let best = (0..16)
-        .map(|k| {
-            let u = Inverter::new(&model, r.dt, online_alpha(k))
-                .unwrap()
-                .invert(&r.strain);
-            metrics(&r.force, &u, 0).rel_rms
-        })
-        .fold(f64::INFINITY, f64::min);
+    let best = best_on_grid(&model, &r);
     eprintln!(
         "FMU alphaAuto on the rig: rel. RMS {auto:.4}, best fixed {best:.4}, alphas used {:?}",
         {
