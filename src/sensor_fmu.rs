@@ -211,7 +211,8 @@ struct Run {
     last_sample_time: f64,
     /// The FMU's communication time [s].
     time: f64,
-    /// Preallocated copy of the inverter state, to undo a failed step.
+    /// Preallocated copy of the Kalman filter's state, to undo a failed step (eq. (12)'s
+    /// inverter leaves itself untouched on a non-finite estimate).
     backup: Vec<f64>,
     /// The active (tau, alpha) of the inverter.
     configured: (f64, f64),
@@ -582,8 +583,7 @@ impl Model for ForceSensorFmu {
         let mut inverter = Inverter::new(&model, tau0, self.alpha).map_err(|e| e.to_string())?;
         self.force = inverter.start(self.strain).force;
         self.force_quasi_static = self.strain * quasi_static_force(&model, 1.0);
-        // Room for the largest kernel state (dense, 2N + 1): switching (tau, alpha) can
-        // change the kernel, and with it the state's length.
+        // The Kalman filter's state: 2N modal states, u(j) and `lag` earlier forces.
         let backup = vec![0.0; 2 * model.modes() + 1 + self.kalman_lag.max(1) as usize];
         log.event(&format!(
             "initialised: N = {}, h = {} m, sigma_min = {:.6e}, f1 = {:.3} Hz, force(t0) = {} N",
