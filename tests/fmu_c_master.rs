@@ -32,9 +32,10 @@ fn the_fmu_reproduces_the_library_inverter_sample_by_sample() {
     let strain = strain_record(400, TAU);
     let p = dynfts::beam::steel();
     let m = dynfts::model::ModalModel::new(&p.beam, 0.1, p.strain_per_curvature, 3).unwrap();
-    let reference = dynfts::inverter::Inverter::new(&m, TAU, 0.5)
-        .unwrap()
-        .invert(&strain);
+    // The FMU steps; the library's scalar batch is the step path's arithmetic.
+    let mut inv = dynfts::inverter::Inverter::new(&m, TAU, 0.5).unwrap();
+    inv.set_vectorised(false);
+    let reference = inv.invert(&strain);
     let mut inst = fmu().instantiate("ref", GUID).unwrap();
     let got = run(&mut inst, &strain);
     assert_eq!(got, reference, "bit-identical to the in-process inverter");

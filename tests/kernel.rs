@@ -116,26 +116,105 @@ fn an_undecouplable_configuration_falls_back_to_the_dense_map_and_still_inverts(
     assert!(["modal", "dense"].contains(&inv.kernel()));
 }
 
-#[test]
-fn batch_and_step_paths_agree_bit_for_bit_through_a_quiet_tail_and_a_restore() {
-    // Flushes of tiny states fall on the same samples in both paths, and a restored
-    // inverter continues on the same schedule.
-    let (p, h, tau) = (beam::steel(), 0.1, 5e-4);
-    let mut y = strain(&p, h, tau, Scenario::Hammer, 2.0);
-    y.extend(std::iter::repeat_n(0.0, 300_000));
-    let m = ModalModel::new(&p.beam, h, p.strain_per_curvature, 3).unwrap();
-    let batch = Inverter::new(&m, tau, 0.5).unwrap().invert(&y);
-    let mut inv = Inverter::new(&m, tau, 0.5).unwrap();
+/// A loop of [`Inverter::step`] over `y`, restored into a fresh inverter half way.
+fn stepped_with_restore(m: &ModalModel, tau: f64, alpha: f64, y: &[f64]) -> Vec<f64> {
+    let mut inv = Inverter::new(m, tau, alpha).unwrap();
     let mut stepped = vec![inv.start(y[0]).force];
     let half = y.len() / 2 + 7;
     for v in &y[1..half] {
         stepped.push(inv.step(*v).force);
     }
     let (saved, (y_prev, sample)) = (inv.state().to_vec(), inv.history());
-    let mut other = Inverter::new(&m, tau, 0.5).unwrap();
+    let mut other = Inverter::new(m, tau, alpha).unwrap();
     other.restore(&saved, y_prev, sample);
     for v in &y[half..] {
         stepped.push(other.step(*v).force);
     }
-    assert_eq!(stepped, batch);
+    stepped
+}
+
+fn peak(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |a, x| a.max(x.abs()))
+}
+
+#[test]
+fn the_vectorised_batch_agrees_with_the_step_path_to_round_off_in_every_shape() {
+    // Every N the design supports, both presets, three alphas, a record of odd length
+    // (the two-sample kernel's remainder) with a quiet tail: the same estimates to
+    // round-off, and exactly zero once the gauge has long been quiet.
+    let (mut worst, mut cases) = (0.0f64, 0);
+    for p in [beam::unit(), beam::steel()] {
+        let l = p.beam.length;
+        let t1 = 2.0 * std::f64::consts::PI / p.beam.natural_frequency(1);
+        for n in 1..=12 {
+            let tau = t1 / 40.0;
+            let m = ModalModel::new(&p.beam, 0.9 * l, p.strain_per_curvature, n).unwrap();
+            let plant = ModalModel::new(&p.beam, 0.9 * l, p.strain_per_curvature, n + 1).unwrap();
+            let f: Vec<f64> = (0..4001)
+                .map(|j| Scenario::F2.force(j as f64 * tau, t1, 1.0))
+                .collect();
+            let mut y = Plant::new(&plant, tau, Hold::First).unwrap().simulate(&f);
+            y.extend(std::iter::repeat_n(0.0, 200_001));
+            for alpha in [0.5, 0.8, 3.0] {
+                let mut inv = Inverter::new(&m, tau, alpha).unwrap();
+                if inv.kernel() != "modal" {
+                    continue;
+                }
+                cases += 1;
+                let batch = inv.invert(&y);
+                let stepped = stepped_with_restore(&m, tau, alpha, &y);
+                let scale = peak(&stepped);
+                let diff = batch
+                    .iter()
+                    .zip(&stepped)
+                    .fold(0.0f64, |a, (b, s)| a.max((b - s).abs()));
+                worst = worst.max(diff / scale);
+                assert!(
+                    diff <= 1e-12 * scale,
+                    "{} N {n} alpha {alpha}: {diff:e} of {scale:e}",
+                    p.name
+                );
+                assert_eq!(batch.last(), Some(&0.0), "{} N {n} alpha {alpha}", p.name);
+                assert!(inv.state().iter().all(|s| *s == 0.0), "{} N {n}", p.name);
+            }
+        }
+    }
+    eprintln!("worst batch vs step difference: {worst:e} of the peak, {cases} cases");
+    assert!(
+        cases >= 60,
+        "only {cases} of 72 configurations use the modal kernel"
+    );
+}
+
+#[test]
+fn a_batch_leaves_the_state_the_step_path_continues_from() {
+    let (p, h, tau) = (beam::steel(), 0.1, 5e-4);
+    let y = strain(&p, h, tau, Scenario::Hammer, 3.0);
+    let m = ModalModel::new(&p.beam, h, p.strain_per_curvature, 3).unwrap();
+    let cut = y.len() / 3;
+    let mut inv = Inverter::new(&m, tau, 0.5).unwrap();
+    let mut got = inv.invert(&y[..cut]);
+    for v in &y[cut..] {
+        got.push(inv.step(*v).force);
+    }
+    let stepped = stepped_with_restore(&m, tau, 0.5, &y);
+    let scale = peak(&stepped);
+    for (j, (a, b)) in got.iter().zip(&stepped).enumerate() {
+        assert!((a - b).abs() <= 1e-12 * scale, "sample {j}: {a} vs {b}");
+    }
+    assert_eq!(inv.history().1, Some(y.len() as u64 - 1));
+}
+
+#[test]
+fn the_scalar_batch_and_step_paths_agree_bit_for_bit_through_a_quiet_tail_and_a_restore() {
+    // Flushes of tiny states fall on the same samples in both paths, and a restored
+    // inverter continues on the same schedule.
+    let (p, h, tau) = (beam::steel(), 0.1, 5e-4);
+    let mut y = strain(&p, h, tau, Scenario::Hammer, 2.0);
+    y.extend(std::iter::repeat_n(0.0, 300_000));
+    let m = ModalModel::new(&p.beam, h, p.strain_per_curvature, 3).unwrap();
+    let mut scalar = Inverter::new(&m, tau, 0.5).unwrap();
+    scalar.set_vectorised(false);
+    let batch = scalar.invert(&y);
+    assert_eq!(stepped_with_restore(&m, tau, 0.5, &y), batch);
 }

@@ -10,6 +10,7 @@
 //! map of [`dense`] is the reference and the fallback where the modal form is refused.
 
 pub mod dense;
+mod lanes;
 pub mod modal;
 
 use crate::error::{Bound, Error, Result, check_count};
@@ -63,6 +64,9 @@ pub fn implicit_system(model: &ModalModel) -> (DMatrix<f64>, DMatrix<f64>, DVect
 }
 
 /// The prepared recursion for one (tau, alpha).
+// Unboxed: a few dozen slots at most, and the step reads the modal map without a
+// pointer chase.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 enum Kernel {
     Modal(ModalMap),
@@ -211,6 +215,8 @@ pub struct Inverter {
     sample: Option<u64>,
     /// Steps left until the next flush of tiny states.
     countdown: u64,
+    /// Whether the batch path may use the vectorised kernel.
+    vectorised: bool,
 }
 
 impl Inverter {
@@ -236,6 +242,7 @@ impl Inverter {
             y_prev: 0.0,
             sample: None,
             countdown: 0,
+            vectorised: true,
         })
     }
 
@@ -479,6 +486,14 @@ impl Inverter {
         (self.y_prev, self.sample)
     }
 
+    /// Chooses the batch path's kernel: vectorised (the default, where the processor has
+    /// AVX2 and FMA; within round-off of the step path, about 1e-15 of the peak) or
+    /// scalar (the step path's arithmetic: [`Inverter::invert`] then equals a loop of
+    /// [`Inverter::step`] bit for bit).
+    pub fn set_vectorised(&mut self, on: bool) {
+        self.vectorised = on;
+    }
+
     /// Inverts a whole record sampled at the current tau; row j is u(j).
     pub fn invert(&mut self, strain: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; strain.len()];
@@ -495,7 +510,13 @@ impl Inverter {
         out[0] = self.start(*first).force;
         match &self.cache[self.active].kernel {
             Kernel::Modal(m) => {
-                m.run(&mut self.state, *first, rest, &mut out[1..], TINY);
+                let batch = modal::Batch {
+                    y_prev: *first,
+                    ys: rest,
+                    out: &mut out[1..],
+                    tiny: TINY,
+                };
+                m.run(&mut self.state, batch, self.vectorised);
                 self.y_prev = *strain.last().expect("non-empty");
                 self.sample = Some(rest.len() as u64);
                 self.sync_countdown();

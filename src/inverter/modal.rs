@@ -14,6 +14,8 @@
 //! The construction checks the eigenvector residuals and the basis condition number and
 //! refuses (the caller falls back to the dense map) when either is poor.
 
+pub use super::lanes::Batch;
+use super::lanes::LaneForm;
 use crate::error::{Error, Result};
 use crate::model::ModalModel;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -44,6 +46,8 @@ pub struct ModalMap {
     c_plus: Vec<f64>,
     /// eta = from_x x, row-major (2N-1) x 2N.
     from_x: Vec<f64>,
+    /// The vectorised batch layout, where the machine has it.
+    lanes: Option<Box<LaneForm>>,
 }
 
 fn refuse(m: &str) -> Error {
@@ -231,18 +235,28 @@ impl ModalMap {
         } else {
             (100.0 / -slowest_decay.log10()).floor().clamp(1.0, 64.0) as u64
         };
+        let re: Vec<f64> = pairs.iter().map(|l| l.re).collect();
+        let im: Vec<f64> = pairs.iter().map(|l| l.im).collect();
+        let (e0, e1, cvec): (Vec<f64>, Vec<f64>, Vec<f64>) = (
+            e0.iter().copied().collect(),
+            e1.iter().copied().collect(),
+            cvec.iter().copied().collect(),
+        );
+        let (d0, d1) = (1.0 / (theta * cg), -cmc / (theta * cg));
+        let lanes = LaneForm::new(&re, &im, &reals, &e0, &e1, &cvec, (d0, d1, rho));
         Ok(ModalMap {
+            lanes,
             flush_period,
             pairs: pairs.len(),
-            re: pairs.iter().map(|l| l.re).collect(),
-            im: pairs.iter().map(|l| l.im).collect(),
+            re,
+            im,
             lam: reals,
-            e0: e0.iter().copied().collect(),
-            e1: e1.iter().copied().collect(),
-            c: cvec.iter().copied().collect(),
+            e0,
+            e1,
+            c: cvec,
             rho,
-            d0: 1.0 / (theta * cg),
-            d1: -cmc / (theta * cg),
+            d0,
+            d1,
             to_x: row_major(&to_x),
             c_plus: c_plus.iter().copied().collect(),
             from_x: row_major(&from_x),
@@ -361,10 +375,22 @@ impl ModalMap {
     }
 
     /// Steps through a whole record: `out[j]` = u after consuming `ys[j]`, starting from
-    /// state `s` with previous sample `y_prev`. The same arithmetic as [`ModalMap::step`],
-    /// with the state held in registers for the common shapes (one real eigenvalue and up
-    /// to six rotation blocks, N = 2..7).
-    pub fn run(&self, s: &mut [f64], mut y_prev: f64, ys: &[f64], out: &mut [f64], tiny: f64) {
+    /// state `s` with previous sample `y_prev`. `vectorised` (and a processor with AVX2
+    /// and FMA) runs the lane kernel of [`super::lanes`], within round-off of
+    /// [`ModalMap::step`]; otherwise the same arithmetic as [`ModalMap::step`], with the
+    /// state held in registers for the common shapes (one real eigenvalue and up to six
+    /// rotation blocks, N = 2..7).
+    pub fn run(&self, s: &mut [f64], batch: Batch, vectorised: bool) {
+        let period = self.flush_period as usize;
+        if vectorised && let Some(l) = &self.lanes {
+            return l.run(s, batch, period);
+        }
+        let Batch {
+            y_prev,
+            ys,
+            out,
+            tiny,
+        } = batch;
         macro_rules! fixed {
             ($($p:literal),*) => {
                 match (self.pairs, self.lam.len()) {
@@ -374,7 +400,7 @@ impl ModalMap {
             };
         }
         fixed!(1, 2, 3, 4, 5, 6);
-        let period = self.flush_period as usize;
+        let mut y_prev = y_prev;
         for (yc, oc) in ys.chunks(period).zip(out.chunks_mut(period)) {
             for (y, o) in yc.iter().zip(oc.iter_mut()) {
                 *o = self.step_raw(s, *y, y_prev);
