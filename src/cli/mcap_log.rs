@@ -5,11 +5,15 @@
 //! Log time (and publish time) is the simulation time t in nanoseconds, round(t * 1e9),
 //! with t = 0 s at the Unix epoch, which is how viewers display it.
 
+use super::mcap_writer::Writer;
 use super::ros2::{self, JointStateEncoder};
 use dynfts::error::{Error, Result};
 use std::collections::BTreeMap;
-use std::io::BufWriter;
 use std::time::{Duration, Instant};
+
+/// Records per chunk before it closes, at most (chunks also close every simulated and
+/// wall-clock second); Foxglove advises chunks of 4 MB or less.
+const CHUNK_SIZE: usize = 4 << 20;
 
 /// Converts a simulation time [s] to log time [ns].
 pub fn log_time(t: f64) -> u64 {
@@ -17,23 +21,19 @@ pub fn log_time(t: f64) -> u64 {
 }
 
 /// Writes one message stamped `ns` (log time = publish time) and advances `sequence`.
+#[inline]
 fn put(
-    writer: &mut mcap::Writer<BufWriter<std::fs::File>>,
+    writer: &mut Writer,
     path: &std::path::Path,
     channel: u16,
     sequence: &mut u32,
     ns: u64,
     data: &[u8],
 ) -> Result<()> {
-    let header = mcap::records::MessageHeader {
-        channel_id: channel,
-        sequence: *sequence,
-        log_time: ns,
-        publish_time: ns,
-    };
+    let s = *sequence;
     *sequence = sequence.wrapping_add(1);
     writer
-        .write_to_known_channel(&header, data)
+        .message(channel, s, ns, ns, data)
         .map_err(|e| write_error(path, &e))
 }
 
@@ -46,7 +46,8 @@ pub struct Group {
 
 /// An open MCAP file being written.
 pub struct McapLog {
-    writer: mcap::Writer<BufWriter<std::fs::File>>,
+    writer: Writer,
+    joint_state_schema: u16,
     log_channel: u16,
     log_sequence: u32,
     log_buf: Vec<u8>,
@@ -73,7 +74,7 @@ fn write_error(path: &std::path::Path, e: &dyn std::error::Error) -> Error {
     ))
 }
 
-fn mcap_err(path: &std::path::Path) -> impl Fn(mcap::McapError) -> Error + '_ {
+fn mcap_err(path: &std::path::Path) -> impl Fn(std::io::Error) -> Error + '_ {
     move |e| write_error(path, &e)
 }
 
@@ -82,17 +83,8 @@ impl McapLog {
     pub fn create(path: &std::path::Path, start_time: f64) -> Result<McapLog> {
         let file = std::fs::File::create(path)
             .map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
-        let options = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .compression_level(1)
-            // One thread: per-message writes into a multithreaded zstd stream cost more
-            // in locking than the compression itself.
-            .compression_threads(0)
-            .chunk_size(Some(4 << 20))
-            .library(format!("dynfts {}", env!("CARGO_PKG_VERSION")));
-        let mut writer = options
-            .create(BufWriter::with_capacity(1 << 20, file))
-            .map_err(mcap_err(path))?;
+        let library = format!("dynfts {}", env!("CARGO_PKG_VERSION"));
+        let mut writer = Writer::new(file, &library, CHUNK_SIZE).map_err(mcap_err(path))?;
         let log_schema = writer
             .add_schema(
                 "rcl_interfaces/msg/Log",
@@ -100,11 +92,19 @@ impl McapLog {
                 ros2::LOG_SCHEMA.as_bytes(),
             )
             .map_err(mcap_err(path))?;
+        let joint_state_schema = writer
+            .add_schema(
+                "sensor_msgs/msg/JointState",
+                "ros2msg",
+                ros2::JOINT_STATE_SCHEMA.as_bytes(),
+            )
+            .map_err(mcap_err(path))?;
         let log_channel = writer
             .add_channel(log_schema, "/fmu/log", "cdr", &BTreeMap::new())
             .map_err(mcap_err(path))?;
         Ok(McapLog {
             writer,
+            joint_state_schema,
             log_channel,
             log_sequence: 0,
             log_buf: Vec::new(),
@@ -116,19 +116,10 @@ impl McapLog {
 
     /// Adds a signal group.
     pub fn group(&mut self, topic: &str, names: Vec<String>) -> Result<Group> {
-        let path = self.path.clone();
-        let schema = self
-            .writer
-            .add_schema(
-                "sensor_msgs/msg/JointState",
-                "ros2msg",
-                ros2::JOINT_STATE_SCHEMA.as_bytes(),
-            )
-            .map_err(mcap_err(&path))?;
         let channel = self
             .writer
-            .add_channel(schema, topic, "cdr", &BTreeMap::new())
-            .map_err(mcap_err(&path))?;
+            .add_channel(self.joint_state_schema, topic, "cdr", &BTreeMap::new())
+            .map_err(mcap_err(&self.path))?;
         Ok(Group {
             encoder: JointStateEncoder::new(&names),
             channel,
@@ -173,27 +164,16 @@ impl McapLog {
 
     /// A metadata record.
     pub fn metadata(&mut self, name: &str, entries: BTreeMap<String, String>) -> Result<()> {
-        let path = self.path.clone();
         self.writer
-            .write_metadata(&mcap::records::Metadata {
-                name: name.into(),
-                metadata: entries,
-            })
-            .map_err(mcap_err(&path))
+            .metadata(name, &entries)
+            .map_err(mcap_err(&self.path))
     }
 
     /// An attachment.
     pub fn attach(&mut self, name: &str, media_type: &str, data: &[u8]) -> Result<()> {
-        let path = self.path.clone();
         self.writer
-            .attach(&mcap::Attachment {
-                log_time: 0,
-                create_time: 0,
-                name: name.into(),
-                media_type: media_type.into(),
-                data: std::borrow::Cow::Borrowed(data),
-            })
-            .map_err(mcap_err(&path))
+            .attach(0, 0, name, media_type, data)
+            .map_err(mcap_err(&self.path))
     }
 
     /// Flushes when a simulated second has passed since the last flush, or (checked
@@ -209,23 +189,17 @@ impl McapLog {
 
     /// Closes the current chunk and pushes it to the file.
     pub fn flush(&mut self, t: f64) -> Result<()> {
-        let path = self.path.clone();
-        self.writer.flush().map_err(mcap_err(&path))?;
+        self.writer.flush().map_err(mcap_err(&self.path))?;
         self.last_flush_sim = t;
         self.last_flush_wall = Instant::now();
         Ok(())
     }
 
     /// Writes the summary and footer; the file is then complete and indexed.
-    pub fn finish(mut self) -> Result<u64> {
-        let path = self.path.clone();
-        self.writer.finish().map_err(mcap_err(&path))?;
+    pub fn finish(self) -> Result<u64> {
+        let path = self.path;
+        let file = self.writer.finish().map_err(mcap_err(&path))?;
         let io = |e: std::io::Error| Error::Io(format!("{}: {e}", path.display()));
-        let file = self
-            .writer
-            .into_inner()
-            .into_inner()
-            .map_err(|e| io(e.into_error()))?;
         file.sync_all().map_err(io)?;
         Ok(file.metadata().map(|m| m.len()).unwrap_or(0))
     }

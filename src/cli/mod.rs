@@ -6,6 +6,7 @@ mod design;
 mod identify;
 mod invert;
 mod mcap_log;
+mod mcap_writer;
 mod params;
 mod recover;
 mod ros2;

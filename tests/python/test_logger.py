@@ -10,6 +10,7 @@ import sys
 import time
 import zipfile
 
+import numpy as np
 import pytest
 from mcap.reader import NonSeekingReader, make_reader
 from mcap_ros2.decoder import DecoderFactory
@@ -305,9 +306,13 @@ def test_csv_input_drives_the_fmu_by_column_name(tmp_path):
     out, table = tmp_path / "in.mcap", tmp_path / "in.csv"
     run(BIN, "run", "--fmu", FMU, "--input", drive, "--out", out, "--csv", table)
     h, logged = read_csv(table)
-    # Row j + 1 carries the estimate for sample j, which simulate computed in process.
+    # Row j + 1 carries the estimate for sample j, which simulate computed in process
+    # with the vectorised batch kernel: the FMU's step path agrees to round-off.
     force = h.index("force")
-    assert [r[force] for r in logged[1:]] == [r[3] for r in rows[:-1]]
+    got = np.array([r[force] for r in logged[1:]])
+    want = np.array([r[3] for r in rows[:-1]])
+    assert len(got) == len(want)
+    assert np.max(np.abs(got - want)) <= 1e-12 * np.max(np.abs(want))
 
 
 def test_a_full_disk_gives_a_clear_error_and_a_recoverable_file(tmp_path):
