@@ -120,7 +120,7 @@ fn an_undecouplable_configuration_falls_back_to_the_dense_map_and_still_inverts(
 fn stepped_with_restore(m: &ModalModel, tau: f64, alpha: f64, y: &[f64]) -> Vec<f64> {
     let mut inv = Inverter::new(m, tau, alpha).unwrap();
     let mut stepped = vec![inv.start(y[0]).force];
-    let half = y.len() / 2 + 7;
+    let half = (y.len() / 2 + 7).min(y.len());
     for v in &y[1..half] {
         stepped.push(inv.step(*v).force);
     }
@@ -217,4 +217,54 @@ fn the_scalar_batch_and_step_paths_agree_bit_for_bit_through_a_quiet_tail_and_a_
     scalar.set_vectorised(false);
     let batch = scalar.invert(&y);
     assert_eq!(stepped_with_restore(&m, tau, 0.5, &y), batch);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: 400,
+        failure_persistence: None,
+        ..proptest::prelude::ProptestConfig::default()
+    })]
+
+    /// Any gauge position, N, sampling rate, alpha and record length (odd or even, so the
+    /// two-sample kernel's remainder and every flush phase occur): the vectorised batch
+    /// equals the step path to round-off.
+    #[test]
+    fn the_vectorised_batch_tracks_the_step_path_on_random_configurations(
+        steel in proptest::bool::ANY,
+        h_frac in 0.05f64..0.99,
+        n in 1usize..=12,
+        per_period in 4.0f64..400.0,
+        alpha in 0.5f64..20.0,
+        len in 2usize..3000,
+        seed in 0u64..1_000_000,
+    ) {
+        let p = if steel { beam::steel() } else { beam::unit() };
+        let t1 = 2.0 * std::f64::consts::PI / p.beam.natural_frequency(1);
+        let tau = t1 / per_period;
+        let m = ModalModel::new(&p.beam, h_frac * p.beam.length, p.strain_per_curvature, n).unwrap();
+        let Ok(mut inv) = Inverter::new(&m, tau, alpha) else {
+            return Ok(());
+        };
+        if inv.kernel() != "modal" {
+            return Ok(());
+        }
+        // A pseudo-random strain record (an LCG): broadband, the hardest input.
+        let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let y: Vec<f64> = (0..len)
+            .map(|_| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                1e-6 * ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+            })
+            .collect();
+        let batch = inv.invert(&y);
+        let stepped = stepped_with_restore(&m, tau, alpha, &y);
+        let scale = peak(&stepped);
+        for (j, (a, b)) in batch.iter().zip(&stepped).enumerate() {
+            proptest::prop_assert!(
+                (a - b).abs() <= 1e-12 * scale,
+                "sample {}: {} vs {} (peak {})", j, a, b, scale
+            );
+        }
+    }
 }
