@@ -743,6 +743,72 @@ mod tests {
     }
 
     #[test]
+    fn a_file_cut_anywhere_recovers_every_chunk_before_the_cut() {
+        // What a killed writer leaves: the file up to some byte. `dynfts recover` keeps
+        // exactly the messages of the chunks that ended before it, in order.
+        let dir = std::env::temp_dir().join(format!("dynfts-cut-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("whole.mcap");
+        let mut w = Writer::new(std::fs::File::create(&path).unwrap(), "test", 4000).unwrap();
+        let schema = w.add_schema("s", "ros2msg", b"int32 x").unwrap();
+        let ids = [
+            w.add_channel(schema, "/a", "cdr", &BTreeMap::new())
+                .unwrap(),
+            w.add_channel(schema, "/b", "cdr", &BTreeMap::new())
+                .unwrap(),
+        ];
+        for k in 0..2000u64 {
+            let data = k.to_le_bytes();
+            w.message(ids[(k % 2) as usize], k as u32, k * 10, k * 10, &data)
+                .unwrap();
+            if k % 300 == 0 {
+                w.flush().unwrap();
+            }
+        }
+        drop(w.finish().unwrap());
+        let bytes = std::fs::read(&path).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        let ends: Vec<(u64, u64)> = summary
+            .chunk_indexes
+            .iter()
+            .map(|c| {
+                let n: usize = summary
+                    .read_message_indexes(&bytes, c)
+                    .unwrap()
+                    .values()
+                    .map(Vec::len)
+                    .sum();
+                (c.chunk_start_offset + c.chunk_length, n as u64)
+            })
+            .collect();
+        let n = bytes.len();
+        for cut in (1..40)
+            .map(|i| n * i / 40)
+            .chain(ends.iter().map(|e| e.0 as usize))
+        {
+            let expected: u64 = ends
+                .iter()
+                .filter(|e| e.0 as usize <= cut)
+                .map(|e| e.1)
+                .sum();
+            let out = dir.join("fixed.mcap");
+            let kept = super::super::recover::recover(&bytes[..cut], &out).unwrap();
+            assert_eq!(kept.messages, expected, "cut at {cut} of {n}");
+            let fixed = std::fs::read(&out).unwrap();
+            let got: Vec<u32> = mcap::MessageStream::new(&fixed)
+                .unwrap()
+                .map(|m| m.unwrap().sequence)
+                .collect();
+            assert_eq!(
+                got,
+                (0..expected as u32).collect::<Vec<_>>(),
+                "cut at {cut}"
+            );
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn an_empty_file_is_valid() {
         let path =
             std::env::temp_dir().join(format!("dynfts-writer-empty-{}.mcap", std::process::id()));
