@@ -1,14 +1,19 @@
 //! The batch path of the modal kernel, vectorised across its blocks (AVX2 + FMA, chosen
 //! at run time; elsewhere the scalar batch path of [`super::modal`] runs).
 //!
-//! Two changes against the scalar step make it fast:
+//! Against the scalar step:
 //! - the input terms are folded into one: with `t(j) = eta(j) - e0 y(j)` the update
 //!   `eta(j+1) = L eta(j) + e0 y(j+1) + e1 y(j)` becomes `t(j+1) = L t(j) + f y(j)`,
 //!   `f = L e0 + e1`, and the output takes `c.eta(j) = c.t(j) + (c.e0) y(j)`;
 //! - every 2x2 rotation block sits in one lane of a pair of vectors (real part, imaginary
 //!   part), each real eigenvalue in a lane of its own with no imaginary part, so a sample
-//!   costs a few vector fused multiply-adds whatever N, and the recursion's loop-carried
-//!   chain is two fused multiply-adds (8 cycles) instead of a multiply and two adds.
+//!   costs a few vector fused multiply-adds for up to four blocks;
+//! - two samples share one step of the loop-carried chain,
+//!   `t(j+2) = L^2 t(j) + L f y(j) + f y(j+1)`, with both estimates computed from t(j)
+//!   (`c.t(j+1) = (L^T c).t(j) + (c.f) y(j)`): two fused multiply-adds per two samples,
+//!   where the scalar step has a multiply and two adds per sample;
+//! - the record is prefetched ahead of the recursion, whose latency leaves the hardware
+//!   prefetcher too little lead on a record larger than the caches.
 //!
 //! The rounding differs from the step path's (fused operations, another order), so the
 //! two agree to round-off (a test bounds it at 1e-12 of the record's peak), not bit for
@@ -220,6 +225,46 @@ mod avx {
         (_mm_cvtsd_f64(s), _mm_cvtsd_f64(_mm_unpackhi_pd(s, s)))
     }
 
+    /// Lane-wise `c . t` over the groups, `c` and `t` split into real and imaginary parts.
+    #[inline(always)]
+    fn dot<const G: usize>(
+        cr: &[__m256d; G],
+        ci: &[__m256d; G],
+        re: &[__m256d; G],
+        im: &[__m256d; G],
+    ) -> __m256d {
+        // SAFETY: the caller (`run`) has checked AVX2 and FMA.
+        unsafe {
+            let mut acc = _mm256_mul_pd(cr[0], re[0]);
+            acc = _mm256_fmadd_pd(ci[0], im[0], acc);
+            for g in 1..G {
+                acc = _mm256_fmadd_pd(cr[g], re[g], acc);
+                acc = _mm256_fmadd_pd(ci[g], im[g], acc);
+            }
+            acc
+        }
+    }
+
+    /// `(a - i b) (r + i i) + (gr + i gi)`, lane-wise: the chain is two fused
+    /// multiply-adds.
+    #[inline(always)]
+    fn rotate(
+        a: __m256d,
+        b: __m256d,
+        r: __m256d,
+        i: __m256d,
+        gr: __m256d,
+        gi: __m256d,
+    ) -> (__m256d, __m256d) {
+        // SAFETY: the caller (`run`) has checked AVX2 and FMA.
+        unsafe {
+            (
+                _mm256_fmadd_pd(a, r, _mm256_fmadd_pd(b, i, gr)),
+                _mm256_fmadd_pd(a, i, _mm256_fnmadd_pd(b, r, gi)),
+            )
+        }
+    }
+
     #[target_feature(enable = "avx2,fma")]
     fn flush(v: __m256d, tiny: __m256d) -> __m256d {
         let magnitude = _mm256_andnot_pd(_mm256_set1_pd(-0.0), v);
@@ -264,16 +309,8 @@ mod avx {
                 j += 2;
                 let (y1, y2) = (y[0], y[1]);
                 // u(j+1) and u(j+2) both from t(j): c.t(j) and (L^T c).t(j).
-                let mut acc1 = _mm256_mul_pd(cr[0], re[0]);
-                let mut acc2 = _mm256_mul_pd(c2r[0], re[0]);
-                acc1 = _mm256_fmadd_pd(ci[0], im[0], acc1);
-                acc2 = _mm256_fmadd_pd(c2i[0], im[0], acc2);
-                for g in 1..G {
-                    acc1 = _mm256_fmadd_pd(cr[g], re[g], acc1);
-                    acc2 = _mm256_fmadd_pd(c2r[g], re[g], acc2);
-                    acc1 = _mm256_fmadd_pd(ci[g], im[g], acc1);
-                    acc2 = _mm256_fmadd_pd(c2i[g], im[g], acc2);
-                }
+                let acc1 = dot(&cr, &ci, &re, &im);
+                let acc2 = dot(&c2r, &c2i, &re, &im);
                 let (dot1, dot2) = hsum2(acc1, acc2);
                 let w1 = d1.mul_add(yp, d0 * y1) + dot1;
                 let w2 = cf.mul_add(yp, d1.mul_add(y1, d0 * y2)) + dot2;
@@ -284,42 +321,27 @@ mod avx {
                 // t(j+2) = L^2 t(j) + L f y(j) + f y(j+1): one chain for two samples.
                 let (ypv, y1v) = (_mm256_set1_pd(yp), _mm256_set1_pd(y1));
                 for g in 0..G {
-                    let (r, i) = (re[g], im[g]);
                     let gr = _mm256_fmadd_pd(fr[g], y1v, _mm256_mul_pd(lfr[g], ypv));
                     let gi = _mm256_fmadd_pd(fi[g], y1v, _mm256_mul_pd(lfi[g], ypv));
-                    re[g] = _mm256_fmadd_pd(a2[g], r, _mm256_fmadd_pd(b2[g], i, gr));
-                    im[g] = _mm256_fmadd_pd(a2[g], i, _mm256_fnmadd_pd(b2[g], r, gi));
+                    (re[g], im[g]) = rotate(a2[g], b2[g], re[g], im[g], gr, gi);
                 }
                 yp = y2;
             }
             // An odd chunk's last sample, one step.
             if let (&[y], [o]) = (&yc[even..], odd) {
                 j += 1;
-                let mut acc = _mm256_mul_pd(cr[0], re[0]);
-                acc = _mm256_fmadd_pd(ci[0], im[0], acc);
-                for g in 1..G {
-                    acc = _mm256_fmadd_pd(cr[g], re[g], acc);
-                    acc = _mm256_fmadd_pd(ci[g], im[g], acc);
-                }
-                u = rho.mul_add(u, d1.mul_add(yp, d0 * y) + hsum2(acc, acc).0);
+                let dot1 = hsum2(dot(&cr, &ci, &re, &im), _mm256_setzero_pd()).0;
+                u = rho.mul_add(u, d1.mul_add(yp, d0 * y) + dot1);
                 *o = u;
                 let ypv = _mm256_set1_pd(yp);
                 for g in 0..G {
-                    let (r, i) = (re[g], im[g]);
-                    re[g] = _mm256_fmadd_pd(
-                        a[g],
-                        r,
-                        _mm256_fmadd_pd(bb[g], i, _mm256_mul_pd(fr[g], ypv)),
-                    );
-                    im[g] = _mm256_fmadd_pd(
-                        a[g],
-                        i,
-                        _mm256_fnmadd_pd(bb[g], r, _mm256_mul_pd(fi[g], ypv)),
-                    );
+                    let (gr, gi) = (_mm256_mul_pd(fr[g], ypv), _mm256_mul_pd(fi[g], ypv));
+                    (re[g], im[g]) = rotate(a[g], bb[g], re[g], im[g], gr, gi);
                 }
                 yp = y;
             }
-            // t = eta wherever it matters: a quiet gauge reads y = 0.
+            // Flushing t rather than eta: they are equal on a quiet gauge (y = 0), where
+            // flushing matters.
             for g in 0..G {
                 re[g] = flush(re[g], tiny);
                 im[g] = flush(im[g], tiny);
