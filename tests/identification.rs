@@ -22,6 +22,18 @@ fn rig_record() -> RigRecord {
     common::steel_hammer_rig()
 }
 
+/// The 3-mode fit of a steel record (known length, mass and gauge position).
+fn fit_3_modes(r: &RigRecord, start: Option<Parameters>) -> dynfts::identification::Fit {
+    identify(
+        &common::steel_known(3),
+        r.dt,
+        &r.force_measured,
+        &r.strain,
+        start,
+    )
+    .unwrap()
+}
+
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
@@ -67,14 +79,7 @@ fn an_exact_model_is_recovered_exactly() {
             s.strain_per_curvature,
         )
         .unwrap();
-    let fit = identify(
-        &common::steel_known(3),
-        r.dt,
-        &r.force_measured,
-        &r.strain,
-        None,
-    )
-    .unwrap();
+    let fit = fit_3_modes(&r, None);
     let t = truth();
     assert!(rel(fit.parameters.ei, t.ei) < 1e-7, "{:?}", fit.parameters);
     assert!(rel(fit.parameters.damping, t.damping) < 1e-6);
@@ -94,14 +99,7 @@ fn an_exact_model_is_recovered_exactly() {
 #[test]
 fn the_12_bit_rig_with_12_true_modes_gives_the_beam_within_the_tolerances() {
     let r = rig_record();
-    let fit = identify(
-        &common::steel_known(3),
-        r.dt,
-        &r.force_measured,
-        &r.strain,
-        None,
-    )
-    .unwrap();
+    let fit = fit_3_modes(&r, None);
     let (p, t) = (fit.parameters, truth());
     assert!(rel(p.ei, t.ei) < 0.01, "EI {} vs {}", p.ei, t.ei);
     assert!(rel(p.strain_per_curvature, t.strain_per_curvature) < 0.05);
@@ -119,15 +117,7 @@ fn the_12_bit_rig_with_12_true_modes_gives_the_beam_within_the_tolerances() {
 #[test]
 fn the_fit_converges_from_starts_30_percent_off() {
     let r = rig_record();
-    let reference = identify(
-        &common::steel_known(3),
-        r.dt,
-        &r.force_measured,
-        &r.strain,
-        None,
-    )
-    .unwrap()
-    .parameters;
+    let reference = fit_3_modes(&r, None).parameters;
     let t = truth();
     for (fe, fx, fc) in [
         (1.3, 1.3, 1.3),
@@ -140,14 +130,7 @@ fn the_fit_converges_from_starts_30_percent_off() {
             damping: t.damping * fx,
             strain_per_curvature: t.strain_per_curvature * fc,
         };
-        let fit = identify(
-            &common::steel_known(3),
-            r.dt,
-            &r.force_measured,
-            &r.strain,
-            Some(start),
-        )
-        .unwrap();
+        let fit = fit_3_modes(&r, Some(start));
         assert_eq!(fit.start, start);
         let p = fit.parameters;
         assert!(rel(p.ei, reference.ei) < 1e-6, "{start:?}: {p:?}");
@@ -315,14 +298,7 @@ fn the_truncated_static_gain_is_a_few_percent_off_but_the_fitted_c_is_not() {
         100.0 * (g12 / exact - 1.0)
     );
     let r = rig_record();
-    let fit = identify(
-        &common::steel_known(3),
-        r.dt,
-        &r.force_measured,
-        &r.strain,
-        None,
-    )
-    .unwrap();
+    let fit = fit_3_modes(&r, None);
     let c_err = rel(fit.parameters.strain_per_curvature, s.strain_per_curvature);
     assert!(c_err < 0.5 * rel(g3, exact), "c off by {c_err}");
     eprintln!("fitted c off by {:+.3} %", 100.0 * c_err);
