@@ -116,7 +116,7 @@ fn main() -> dynfts::Result<()> {
         }
         .record(Scenario::Hammer, &steel.beam, h, c)?;
         let fit = identify(&known, r.dt, &r.force_measured, &r.strain, None)?;
-        let model = ModalModel::new(&fit.beam(&known), h, fit.parameters.strain_per_curvature, 3)?;
+        let model = fit.model(&known, 3)?;
         let spp = 2.0 * std::f64::consts::PI / (model.omega[2] * r.dt);
         let errors = table(
             &format!(

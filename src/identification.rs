@@ -79,6 +79,15 @@ impl Fit {
             damping: self.parameters.damping,
         }
     }
+    /// The fitted `modes`-mode model at the known gauge position, with the fitted c.
+    pub fn model(&self, known: &Known, modes: usize) -> Result<ModalModel> {
+        ModalModel::new(
+            &self.beam(known),
+            known.gauge_position,
+            self.parameters.strain_per_curvature,
+            modes,
+        )
+    }
 }
 
 fn data_error(message: String) -> Error {

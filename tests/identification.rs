@@ -226,13 +226,7 @@ fn automatic_alpha_on_the_rig_with_fitted_parameters() {
     let r = rig_record();
     let known = common::steel_known(3);
     let fit = identify(&known, r.dt, &r.force_measured, &r.strain, None).unwrap();
-    let model = ModalModel::new(
-        &fit.beam(&known),
-        known.gauge_position,
-        fit.parameters.strain_per_curvature,
-        3,
-    )
-    .unwrap();
+    let model = fit.model(&known, 3).unwrap();
     let (_, best) = best_fixed(&model, &r);
     let choice = choose_alpha(&model, r.dt, &r.strain, None).unwrap();
     let auto = error_at(&model, &r, choice.alpha);

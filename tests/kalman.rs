@@ -139,13 +139,7 @@ fn on_the_hammer_rig_pulses_of_2_to_5_ms_come_back_within_the_targets() {
     let r = common::steel_hammer_rig();
     let known = common::steel_known(3);
     let fit = identify(&known, r.dt, &r.force_measured, &r.strain, None).unwrap();
-    let model = ModalModel::new(
-        &fit.beam(&known),
-        known.gauge_position,
-        fit.parameters.strain_per_curvature,
-        3,
-    )
-    .unwrap();
+    let model = fit.model(&known, 3).unwrap();
     let t = tune(&model, r.dt, &r.strain, None, 1, Hold::First, true).unwrap();
     let mut k = KalmanEstimator::new(
         &model,
