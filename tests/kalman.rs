@@ -26,6 +26,18 @@ fn settings(noise_std: f64, force_rate_std: f64, lag: usize, hold: Hold) -> Kalm
     }
 }
 
+/// The lag-1 first-order-hold filter, its noise and force rate tuned by maximum
+/// likelihood from the strain alone.
+fn tuned_from_strain(model: &ModalModel, dt: f64, strain: &[f64]) -> KalmanEstimator {
+    let t = tune(model, dt, strain, None, 1, Hold::First, true).unwrap();
+    KalmanEstimator::new(
+        model,
+        dt,
+        settings(t.noise_std, t.force_rate_std, 1, Hold::First),
+    )
+    .unwrap()
+}
+
 #[test]
 fn the_steady_gain_is_the_converged_riccati_recursion() {
     let s = beam::steel();
@@ -140,13 +152,7 @@ fn on_the_hammer_rig_pulses_of_2_to_5_ms_come_back_within_the_targets() {
     let known = common::steel_known(3);
     let fit = identify(&known, r.dt, &r.force_measured, &r.strain, None).unwrap();
     let model = fit.model(&known, 3).unwrap();
-    let t = tune(&model, r.dt, &r.strain, None, 1, Hold::First, true).unwrap();
-    let mut k = KalmanEstimator::new(
-        &model,
-        r.dt,
-        settings(t.noise_std, t.force_rate_std, 1, Hold::First),
-    )
-    .unwrap();
+    let mut k = tuned_from_strain(&model, r.dt, &r.strain);
     let u = k.invert(&r.strain);
     let seed = Inverter::new(&model, r.dt, 0.5).unwrap().invert(&r.strain);
     let ours = impact_errors(&r.force_measured, &u, r.dt);
@@ -202,13 +208,7 @@ fn on_f1_and_f2_it_beats_eq_12_at_its_best_fixed_alpha() {
                 .rel_rms
             })
             .fold(f64::INFINITY, f64::min);
-        let t = tune(&model, r.dt, &r.strain, None, 1, Hold::First, true).unwrap();
-        let mut k = KalmanEstimator::new(
-            &model,
-            r.dt,
-            settings(t.noise_std, t.force_rate_std, 1, Hold::First),
-        )
-        .unwrap();
+        let mut k = tuned_from_strain(&model, r.dt, &r.strain);
         let ours = metrics(&r.force, &k.invert(&r.strain), 0).rel_rms;
         eprintln!(
             "{}: kalman {ours:.4}, eq. (12) at its best alpha {best:.4}",
