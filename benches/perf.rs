@@ -11,11 +11,12 @@
 
 use dynfts::beam::{self, Preset};
 use dynfts::design::DesignSetup;
-use dynfts::inverter::Inverter;
-use dynfts::inverter::dense::DenseMap;
-use dynfts::kalman::{KalmanEstimator, KalmanSettings};
+use dynfts::estimate::kalman::{KalmanEstimator, KalmanSettings};
+use dynfts::estimate::theta::Inverter;
+use dynfts::estimate::theta::dense::DenseMap;
 use dynfts::model::ModalModel;
-use dynfts::simulation::{Hold, Plant, Scenario};
+use dynfts::model::sampled::{Hold, Plant};
+use dynfts::rig::Scenario;
 use std::ffi::{CString, c_char, c_int, c_void};
 use std::hint::black_box;
 use std::time::Instant;

@@ -8,11 +8,12 @@
 //! Run: `cargo run --release --example compare_estimators`
 
 use dynfts::beam;
-use dynfts::estimators::{Estimator, estimate, score};
+use dynfts::estimate::{Estimator, estimate};
 use dynfts::identification::{Known, identify};
+use dynfts::io::plot::{self, Panel, Series};
 use dynfts::model::ModalModel;
-use dynfts::plot::{self, Panel, Series};
-use dynfts::simulation::{HAMMER_IMPACTS, Rig, RigRecord, Scenario, hammer_impact};
+use dynfts::rig::score;
+use dynfts::rig::{HAMMER_IMPACTS, Rig, RigRecord, Scenario, hammer_impact};
 
 const ESTIMATORS: [Estimator; 4] = [
     Estimator::QuasiStatic,

@@ -14,12 +14,12 @@
 //! Run: `cargo run --release --example paper_experiment`
 
 use dynfts::beam;
+use dynfts::estimate::theta::alpha::choose_alpha;
+use dynfts::estimate::theta::{Inverter, quasi_static_force};
 use dynfts::identification::{Known, identify};
-use dynfts::inverter::{Inverter, quasi_static_force};
+use dynfts::io::plot::{self, Panel, Series};
 use dynfts::model::ModalModel;
-use dynfts::plot::{self, Panel, Series};
-use dynfts::regularisation::choose_alpha;
-use dynfts::simulation::{
+use dynfts::rig::{
     HAMMER_IMPACTS, ImpactError, Rig, Scenario, hammer_impact, impact_errors, metrics,
 };
 

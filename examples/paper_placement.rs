@@ -7,7 +7,7 @@
 use dynfts::beam;
 use dynfts::design::DesignSetup;
 use dynfts::error::format_intervals;
-use dynfts::plot;
+use dynfts::io::plot;
 
 fn main() -> dynfts::Result<()> {
     let out = std::path::Path::new("target/paper");

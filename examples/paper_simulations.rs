@@ -5,10 +5,11 @@
 //! Run: `cargo run --release --example paper_simulations`
 
 use dynfts::beam;
-use dynfts::inverter::{Inverter, quasi_static_force};
+use dynfts::estimate::theta::{Inverter, quasi_static_force};
+use dynfts::io::plot::{self, Panel, Series};
 use dynfts::model::ModalModel;
-use dynfts::plot::{self, Panel, Series};
-use dynfts::simulation::{Hold, Plant, Scenario, metrics};
+use dynfts::model::sampled::{Hold, Plant};
+use dynfts::rig::{Scenario, metrics};
 
 fn main() -> dynfts::Result<()> {
     let out = std::path::Path::new("target/paper");

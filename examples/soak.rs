@@ -5,7 +5,7 @@
 //! Run: `cargo run --release --example soak [STEPS]` (or `bash scripts/soak`)
 
 use dynfts::beam;
-use dynfts::inverter::Inverter;
+use dynfts::estimate::theta::Inverter;
 use dynfts::model::ModalModel;
 
 fn main() {

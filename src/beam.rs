@@ -5,7 +5,8 @@
 //! `omega_k^2 = (EI/m) beta_k^4` and damping ratio `zeta_k = xi omega_k / EI`
 //! (errata point 2: the damping term carries beta^4 too).
 
-use crate::error::{Bound, Result};
+use crate::error::Result;
+use crate::validate::Bound;
 
 /// A uniform clamped-free beam (clamp at x = 0, free end at x = L).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

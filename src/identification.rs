@@ -10,10 +10,11 @@
 //! model mismatch (truncated modes) they are a lower bound on the true uncertainty.
 
 use crate::beam::{Beam, beta_l};
-use crate::error::{Bound, Error, Result, check_count};
+use crate::error::{Error, Result};
+use crate::model::sampled::{Hold, Plant};
 use crate::model::{MAX_MODES, ModalModel};
-use crate::simulation::{Hold, Plant};
 use crate::spectrum::{segment_length, welch};
+use crate::validate::{Bound, check_count};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// Fewest samples `identify` accepts.

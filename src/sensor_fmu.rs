@@ -5,15 +5,16 @@
 
 use crate::beam::{self, Beam};
 use crate::design::{MAX_DESIGN_MODES, require_minimum_phase, sigma_min};
-use crate::error::{Bound, Error, check_count, format_intervals};
+use crate::error::{Error, format_intervals};
+use crate::estimate::kalman::{KalmanEstimator, KalmanSettings, MAX_LAG};
+use crate::estimate::theta::alpha::{ONLINE_GRID, OnlineAlpha, online_alpha};
+use crate::estimate::theta::{ALPHA, Inverter, quasi_static_force};
 use crate::fmi::instance::Log;
 use crate::fmi::types::Status;
 use crate::fmi::{Causality, Kind, Model, StepOutcome, Variability, Variable};
-use crate::inverter::{ALPHA, Inverter, quasi_static_force};
-use crate::kalman::{KalmanEstimator, KalmanSettings, MAX_LAG};
 use crate::model::ModalModel;
-use crate::regularisation::{ONLINE_GRID, OnlineAlpha, online_alpha};
-use crate::simulation::Hold;
+use crate::model::sampled::Hold;
+use crate::validate::{Bound, check_count};
 
 /// Value references.
 pub mod vr {
@@ -251,7 +252,11 @@ pub struct ForceSensorFmu {
 
 impl Run {
     /// One Kalman step on strain y at time t, undone if the estimate is not finite.
-    fn kalman_estimate(&mut self, y: f64, t: f64) -> Result<crate::inverter::Estimate, String> {
+    fn kalman_estimate(
+        &mut self,
+        y: f64,
+        t: f64,
+    ) -> Result<crate::estimate::theta::Estimate, String> {
         let k = self
             .kalman
             .as_mut()
@@ -279,7 +284,7 @@ fn kalman_step(run: &mut Run, tau: f64) -> Result<(), String> {
     let stale = run
         .kalman
         .as_ref()
-        .is_none_or(|k| (k.tau() - tau).abs() > crate::inverter::TAU_MATCH * k.tau());
+        .is_none_or(|k| (k.tau() - tau).abs() > crate::estimate::theta::TAU_MATCH * k.tau());
     if !stale {
         return Ok(());
     }
@@ -308,7 +313,7 @@ fn auto_alpha(run: &mut Run, tau: f64, start: f64, noise_std: f64, y: f64) -> Re
     let stale = run
         .auto
         .as_ref()
-        .is_none_or(|a| (a.tau() - tau).abs() > crate::inverter::TAU_MATCH * a.tau());
+        .is_none_or(|a| (a.tau() - tau).abs() > crate::estimate::theta::TAU_MATCH * a.tau());
     if stale {
         let first = (0..ONLINE_GRID)
             .min_by(|a, b| {
@@ -655,7 +660,7 @@ impl Model for ForceSensorFmu {
             // compared as the cache does (within TAU_MATCH of the active entry's tau);
             // an exact comparison sent two steps in three through configure().
             let (tau0, alpha0) = run.configured;
-            if alpha != alpha0 || (tau - tau0).abs() > crate::inverter::TAU_MATCH * tau0 {
+            if alpha != alpha0 || (tau - tau0).abs() > crate::estimate::theta::TAU_MATCH * tau0 {
                 run.inverter
                     .configure(tau, alpha)
                     .map_err(|e| e.to_string())?;
@@ -784,7 +789,7 @@ impl Model for ForceSensorFmu {
             let last_sample_time = get()?;
             let time = get()?;
             let nkeys = get()? as usize;
-            if nkeys == 0 || nkeys > crate::inverter::CACHE_SLOTS {
+            if nkeys == 0 || nkeys > crate::estimate::theta::CACHE_SLOTS {
                 return Err("bad cache size".into());
             }
             let mut keys = Vec::with_capacity(nkeys);

@@ -62,8 +62,8 @@ fn sigma_min_matches_the_extended_precision_reference() {
 
 #[test]
 fn the_f64_fast_path_agrees_with_double_double_along_the_beam() {
-    use dynfts::dd::Dd;
-    use dynfts::design::toeplitz_log2_singular_values;
+    use dynfts::precision::dd::Dd;
+    use dynfts::precision::svd::toeplitz_log2_singular_values;
     for n in 1..=dynfts::design::MAX_F64_MODES {
         for i in 1..100 {
             let m = ModalModel::new(&beam::unit().beam, i as f64 / 100.0, 1.0, n).unwrap();

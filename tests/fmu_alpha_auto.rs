@@ -4,12 +4,12 @@
 mod common;
 
 use dynfts::beam;
+use dynfts::estimate::theta::Inverter;
+use dynfts::estimate::theta::alpha::online_alpha;
 use dynfts::fmi::exports::*;
 use dynfts::fmi::types::Status;
-use dynfts::inverter::Inverter;
 use dynfts::model::ModalModel;
-use dynfts::regularisation::online_alpha;
-use dynfts::simulation::{Rig, RigRecord, Scenario, metrics};
+use dynfts::rig::{Rig, RigRecord, Scenario, metrics};
 
 const GUID: &std::ffi::CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
 

@@ -33,7 +33,7 @@ fn the_fmu_reproduces_the_library_inverter_sample_by_sample() {
     let p = dynfts::beam::steel();
     let m = dynfts::model::ModalModel::new(&p.beam, 0.1, p.strain_per_curvature, 3).unwrap();
     // The FMU steps; the library's scalar batch is the step path's arithmetic.
-    let mut inv = dynfts::inverter::Inverter::new(&m, TAU, 0.5).unwrap();
+    let mut inv = dynfts::estimate::theta::Inverter::new(&m, TAU, 0.5).unwrap();
     inv.set_vectorised(false);
     let reference = inv.invert(&strain);
     let mut inst = fmu().instantiate("ref", GUID).unwrap();
@@ -285,7 +285,7 @@ fn variable_steps_and_jittered_steps_are_handled() {
     let taus: Vec<f64> = (0..s.len())
         .map(|j| if j % 3 == 0 { 2.0 * TAU } else { TAU })
         .collect();
-    let mut reference = dynfts::inverter::Inverter::new(&m, TAU, 0.5).unwrap();
+    let mut reference = dynfts::estimate::theta::Inverter::new(&m, TAU, 0.5).unwrap();
     let mut expected = vec![reference.start(s[0]).force];
     for j in 1..s.len() {
         reference.configure(taus[j - 1], 0.5).unwrap();
@@ -353,7 +353,7 @@ fn non_finite_strain_warns_holds_and_resumes() {
     let f = inst.sample(53.0 * TAU, TAU, s[53]);
     let p = dynfts::beam::steel();
     let m = dynfts::model::ModalModel::new(&p.beam, 0.1, p.strain_per_curvature, 3).unwrap();
-    let mut reference = dynfts::inverter::Inverter::new(&m, TAU, 0.5).unwrap();
+    let mut reference = dynfts::estimate::theta::Inverter::new(&m, TAU, 0.5).unwrap();
     reference.start(s[0]);
     for y in &s[1..50] {
         reference.step(*y);

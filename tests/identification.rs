@@ -3,11 +3,11 @@
 mod common;
 
 use dynfts::beam;
+use dynfts::estimate::theta::Inverter;
+use dynfts::estimate::theta::alpha::{NoiseLevel, NoiseSource, adc_step, alpha_grid, choose_alpha};
 use dynfts::identification::{Parameters, check_record, clipping, identify, predict};
-use dynfts::inverter::Inverter;
 use dynfts::model::ModalModel;
-use dynfts::regularisation::{NoiseLevel, NoiseSource, adc_step, alpha_grid, choose_alpha};
-use dynfts::simulation::{Rig, RigRecord, Scenario, metrics};
+use dynfts::rig::{Rig, RigRecord, Scenario, metrics};
 
 fn truth() -> Parameters {
     let s = beam::steel();
@@ -50,10 +50,10 @@ fn the_rig_is_the_seeds_experiment() {
     assert!(rel(adc_step(&r.strain).unwrap(), adc.lsb()) < 1e-9);
     assert!(rel(adc_step(&r.force_measured).unwrap(), fadc.lsb()) < 1e-9);
     // Nine half-sine impacts of 0.5-5 ms.
-    let impacts = dynfts::simulation::impact_errors(&r.force, &r.force, r.dt);
+    let impacts = dynfts::rig::impact_errors(&r.force, &r.force, r.dt);
     assert_eq!(impacts.len(), 9);
     for i in 0..9 {
-        let imp = dynfts::simulation::hammer_impact(i);
+        let imp = dynfts::rig::hammer_impact(i);
         let t1 = 2.0 * std::f64::consts::PI / beam::steel().beam.natural_frequency(1);
         let width = imp.width * t1;
         assert!((0.0005..=0.005).contains(&width), "impact {i}: {width} s");

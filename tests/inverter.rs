@@ -3,9 +3,11 @@
 
 mod common;
 use dynfts::beam;
-use dynfts::inverter::{Inverter, implicit_system, quasi_static_force};
+use dynfts::estimate::theta::theta_scheme_strain;
+use dynfts::estimate::theta::{Inverter, implicit_system, quasi_static_force};
 use dynfts::model::ModalModel;
-use dynfts::simulation::{Hold, Plant, Scenario, metrics, theta_scheme_strain};
+use dynfts::model::sampled::{Hold, Plant};
+use dynfts::rig::{Scenario, metrics};
 use nalgebra::DVector;
 
 fn unit(h: f64, n: usize) -> ModalModel {
@@ -200,7 +202,7 @@ fn a_non_finite_estimate_leaves_the_inverter_as_it_was() {
     let p = dynfts::beam::steel();
     let model = dynfts::model::ModalModel::new(&p.beam, 0.1, p.strain_per_curvature, 3).unwrap();
     for alpha in [0.5, 2.0] {
-        let mut a = dynfts::inverter::Inverter::new(&model, 0.0005, alpha).unwrap();
+        let mut a = dynfts::estimate::theta::Inverter::new(&model, 0.0005, alpha).unwrap();
         let mut b = a.clone();
         let ys: Vec<f64> = (0..300).map(|j| 1e-5 * (0.07 * j as f64).sin()).collect();
         for y in &ys[..150] {

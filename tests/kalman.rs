@@ -6,14 +6,13 @@ mod common;
 
 use dynfts::beam;
 use dynfts::design::DesignSetup;
+use dynfts::estimate::kalman::{KalmanEstimator, KalmanSettings, steady_covariance, tune};
+use dynfts::estimate::theta::Inverter;
+use dynfts::estimate::theta::alpha::alpha_grid;
 use dynfts::identification::identify;
-use dynfts::inverter::Inverter;
-use dynfts::kalman::{KalmanEstimator, KalmanSettings, steady_covariance, tune};
+use dynfts::model::sampled::{Hold, Plant};
 use dynfts::model::{ModalModel, eigenvalues};
-use dynfts::regularisation::alpha_grid;
-use dynfts::simulation::{
-    HAMMER_IMPACTS, Hold, Plant, Scenario, hammer_impact, impact_errors, metrics,
-};
+use dynfts::rig::{HAMMER_IMPACTS, Scenario, hammer_impact, impact_errors, metrics};
 use nalgebra::{DMatrix, DVector};
 
 fn settings(noise_std: f64, force_rate_std: f64, lag: usize, hold: Hold) -> KalmanSettings {

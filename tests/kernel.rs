@@ -1,10 +1,11 @@
 //! The modal kernel of eq. (12) against the dense form as printed (the reference).
 
 use dynfts::beam::{self, Preset};
-use dynfts::inverter::dense::invert_dense;
-use dynfts::inverter::{Inverter, TINY};
+use dynfts::estimate::theta::dense::invert_dense;
+use dynfts::estimate::theta::{Inverter, TINY};
 use dynfts::model::ModalModel;
-use dynfts::simulation::{Hold, Plant, Scenario};
+use dynfts::model::sampled::{Hold, Plant};
+use dynfts::rig::Scenario;
 
 /// The foundation issue's scenarios: F1 and F2 on the unit beam (h = 0.5, 4-mode plant,
 /// 1 kHz) and the hammer on the steel beam (h = 0.1, 4-mode plant, 2 kHz), 3-mode inverse.
@@ -54,7 +55,7 @@ fn modal_coordinates_are_the_physical_state() {
     let y = strain(&p, h, tau, Scenario::Hammer, 2.0);
     let m = ModalModel::new(&p.beam, h, p.strain_per_curvature, 3).unwrap();
     let mut inv = Inverter::new(&m, tau, 0.5).unwrap();
-    let map = dynfts::inverter::dense::DenseMap::new(&m, tau, 0.5).unwrap();
+    let map = dynfts::estimate::theta::dense::DenseMap::new(&m, tau, 0.5).unwrap();
     let mut w = vec![0.0; 7];
     let mut next = w.clone();
     inv.start(y[0]);

@@ -5,10 +5,10 @@
 mod common;
 
 use dynfts::beam::{self, Beam};
+use dynfts::estimate::theta::theta_scheme_strain;
 use dynfts::fmi::exports::*;
 use dynfts::fmi::types::Status;
 use dynfts::model::ModalModel;
-use dynfts::simulation::theta_scheme_strain;
 
 const GUID: &std::ffi::CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
 

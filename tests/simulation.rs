@@ -2,7 +2,8 @@
 
 use dynfts::beam;
 use dynfts::model::ModalModel;
-use dynfts::simulation::{Adc, Gaussian, Hold, Plant, metrics};
+use dynfts::model::sampled::{Hold, Plant};
+use dynfts::rig::{Adc, Gaussian, metrics};
 
 fn steel(h: f64, n: usize) -> ModalModel {
     let p = beam::steel();

@@ -5,11 +5,12 @@ use super::simulate::{RigArgs, inverse_model, parse_scenario};
 use super::{ModelArgs, Setup, write_text};
 use clap::Args;
 use dynfts::error::{Error, Result};
-use dynfts::estimators::{Estimator, Score, estimate, score};
-use dynfts::inverter::MAX_INVERTER_MODES;
+use dynfts::estimate::theta::MAX_INVERTER_MODES;
+use dynfts::estimate::{Estimator, estimate};
+use dynfts::io::plot::{self, Panel, Series};
 use dynfts::model::ModalModel;
-use dynfts::plot::{self, Panel, Series};
-use dynfts::simulation::{HAMMER_IMPACTS, RigRecord, Scenario, hammer_impact};
+use dynfts::rig::{HAMMER_IMPACTS, RigRecord, Scenario, hammer_impact};
+use dynfts::rig::{Score, score};
 
 #[derive(Args, Debug)]
 pub struct CompareArgs {
@@ -80,7 +81,7 @@ fn score_all(s: &Setup, model: &ModalModel, r: &RigRecord, hammer: bool) -> Resu
         }
     }
     let mut best: Option<(f64, Score)> = None;
-    for alpha in dynfts::regularisation::alpha_grid()
+    for alpha in dynfts::estimate::theta::alpha::alpha_grid()
         .into_iter()
         .step_by(2)
         .filter(|a| *a <= 1024.0)

@@ -3,8 +3,9 @@
 use super::{ModelArgs, write_text};
 use clap::Args;
 use dynfts::design::{DesignPoint, DesignSetup, MAX_DESIGN_MODES, check_tolerance};
-use dynfts::error::{Bound, Result, format_intervals};
-use dynfts::plot;
+use dynfts::error::{Result, format_intervals};
+use dynfts::io::plot;
+use dynfts::validate::Bound;
 
 #[derive(Args, Debug)]
 pub struct DesignArgs {

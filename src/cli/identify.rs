@@ -1,14 +1,15 @@
 //! `dynfts identify`: fit EI, xi and c to a hammer test (time,force,strain).
 
-use super::params::{self, ParamsFile};
 use super::write_text;
 use clap::Args;
 use dynfts::beam;
-use dynfts::error::{Error, Result, check_count};
+use dynfts::error::{Error, Result};
 use dynfts::identification::{Fit, Known, Parameters, identify};
+use dynfts::io::params::{self, ParamsFile};
+use dynfts::io::plot::{self, Panel, Series};
+use dynfts::io::record::read_named_columns;
 use dynfts::model::MAX_MODES;
-use dynfts::plot::{self, Panel, Series};
-use dynfts::record::read_named_columns;
+use dynfts::validate::check_count;
 
 #[derive(Args, Debug)]
 pub struct IdentifyArgs {
@@ -72,9 +73,9 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
         gauge_position: a.gauge_position.unwrap_or(steel.gauge_position),
         modes,
     };
-    dynfts::error::Bound::POSITIVE.check("--length", known.length, "m")?;
-    dynfts::error::Bound::POSITIVE.check("--mass-per-length", known.mass_per_length, "kg/m")?;
-    dynfts::error::Bound::open(0.0, known.length).check(
+    dynfts::validate::Bound::POSITIVE.check("--length", known.length, "m")?;
+    dynfts::validate::Bound::POSITIVE.check("--mass-per-length", known.mass_per_length, "kg/m")?;
+    dynfts::validate::Bound::open(0.0, known.length).check(
         "--gauge-position",
         known.gauge_position,
         "m (the open interval (0, L))",
@@ -104,8 +105,11 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
         },
         other => other,
     })?;
-    let limit =
-        dynfts::error::Bound::POSITIVE.check("--max-normalised-rms", a.max_normalised_rms, "")?;
+    let limit = dynfts::validate::Bound::POSITIVE.check(
+        "--max-normalised-rms",
+        a.max_normalised_rms,
+        "",
+    )?;
     if fit.normalised_rms > limit {
         let p = fit.parameters;
         return Err(Error::Numerical(format!(

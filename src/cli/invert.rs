@@ -4,8 +4,8 @@ use super::ModelArgs;
 use super::simulate::inverse_model;
 use clap::Args;
 use dynfts::error::{Error, Result};
-use dynfts::inverter::{MAX_INVERTER_MODES, quasi_static_force};
-use dynfts::record::{read_strain_csv, write_atomically, write_csv};
+use dynfts::estimate::theta::{MAX_INVERTER_MODES, quasi_static_force};
+use dynfts::io::record::{read_strain_csv, write_atomically, write_csv};
 
 #[derive(Args, Debug)]
 pub struct InvertArgs {

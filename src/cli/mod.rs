@@ -7,7 +7,6 @@ mod identify;
 mod invert;
 mod mcap_log;
 mod mcap_writer;
-mod params;
 mod recover;
 mod ros2;
 mod run;
@@ -15,8 +14,10 @@ mod simulate;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use dynfts::beam::{self, Beam, Preset};
-use dynfts::error::{Bound, Error, Result, check_count};
-use dynfts::inverter::{ALPHA, MAX_INVERTER_MODES};
+use dynfts::error::{Error, Result};
+use dynfts::estimate::theta::{ALPHA, MAX_INVERTER_MODES};
+use dynfts::io::params;
+use dynfts::validate::{Bound, check_count};
 
 /// Dynamic force sensing on a cantilever: gauge placement, simulation and inversion.
 ///
@@ -114,7 +115,7 @@ pub struct ModelArgs {
 pub enum EstimatorName {
     /// The seed's regularised backward Euler, eq. (12).
     Seed,
-    /// The augmented Kalman filter (dynfts::kalman).
+    /// The augmented Kalman filter (dynfts::estimate::kalman).
     Kalman,
 }
 
@@ -123,7 +124,7 @@ pub enum EstimatorName {
 pub enum AlphaSetting {
     /// A fixed alpha.
     Fixed(f64),
-    /// Chosen from the data (dynfts::regularisation).
+    /// Chosen from the data (dynfts::estimate::theta::alpha).
     Auto,
 }
 
@@ -148,7 +149,7 @@ pub struct Setup {
     /// --noise-std [strain], checked.
     pub noise_std: Option<f64>,
     /// The estimator with its settings.
-    pub estimator: dynfts::estimators::Estimator,
+    pub estimator: dynfts::estimate::Estimator,
 }
 
 impl ModelArgs {
@@ -209,11 +210,11 @@ impl ModelArgs {
             .transpose()?;
         let estimator = match self.estimator {
             EstimatorName::Seed => match alpha {
-                AlphaSetting::Fixed(a) => dynfts::estimators::Estimator::Seed { alpha: a },
-                AlphaSetting::Auto => dynfts::estimators::Estimator::SeedAuto,
+                AlphaSetting::Fixed(a) => dynfts::estimate::Estimator::Seed { alpha: a },
+                AlphaSetting::Auto => dynfts::estimate::Estimator::SeedAuto,
             },
-            EstimatorName::Kalman => dynfts::estimators::Estimator::Kalman {
-                lag: check_count("--lag", self.lag, 1, dynfts::kalman::MAX_LAG)?,
+            EstimatorName::Kalman => dynfts::estimate::Estimator::Kalman {
+                lag: check_count("--lag", self.lag, 1, dynfts::estimate::kalman::MAX_LAG)?,
                 noise_std,
                 force_rate_std: self
                     .force_rate_std
@@ -241,9 +242,9 @@ impl Setup {
         model: &dynfts::model::ModalModel,
         tau: f64,
         strain: &[f64],
-    ) -> Result<dynfts::estimators::Estimated> {
-        use dynfts::estimators::Estimator;
-        dynfts::estimators::estimate(self.estimator, model, tau, strain, self.noise_std).map_err(
+    ) -> Result<dynfts::estimate::Estimated> {
+        use dynfts::estimate::Estimator;
+        dynfts::estimate::estimate(self.estimator, model, tau, strain, self.noise_std).map_err(
             |e| match self.estimator {
                 Estimator::SeedAuto => Error::Refused(format!(
                     "--alpha auto: {e}; give a fixed --alpha (or --noise-std)"
@@ -257,7 +258,7 @@ impl Setup {
     }
 
     /// The estimator's settings as JSON (alpha, or the Kalman tuning).
-    pub fn estimator_json(&self, e: &dynfts::estimators::Estimated) -> serde_json::Value {
+    pub fn estimator_json(&self, e: &dynfts::estimate::Estimated) -> serde_json::Value {
         serde_json::json!({
             "estimator": e.estimator,
             "alpha": e.alpha,
@@ -283,7 +284,7 @@ impl Setup {
 }
 
 /// One line on the estimator's configuration.
-pub fn describe_estimated(e: &dynfts::estimators::Estimated) -> Option<String> {
+pub fn describe_estimated(e: &dynfts::estimate::Estimated) -> Option<String> {
     if let Some(c) = &e.alpha_choice {
         return Some(describe_choice(c));
     }
@@ -293,8 +294,7 @@ pub fn describe_estimated(e: &dynfts::estimators::Estimated) -> Option<String> {
             t.noise_std,
             t.force_rate_std,
             match e.estimator {
-                dynfts::estimators::Estimator::Kalman { lag, .. } =>
-                    format!(", delay {lag} samples"),
+                dynfts::estimate::Estimator::Kalman { lag, .. } => format!(", delay {lag} samples"),
                 _ => String::new(),
             }
         )
@@ -302,19 +302,20 @@ pub fn describe_estimated(e: &dynfts::estimators::Estimated) -> Option<String> {
 }
 
 /// One line on an automatic alpha choice.
-pub fn describe_choice(c: &dynfts::regularisation::AlphaChoice) -> String {
+pub fn describe_choice(c: &dynfts::estimate::theta::alpha::AlphaChoice) -> String {
     format!(
         "alpha auto: {:.4} (predicted RMS force error {:.3e} N) for gauge noise {:.3e} ({})",
         c.alpha,
         c.predicted_rms_error,
         c.noise.sigma,
         match c.noise.source {
-            dynfts::regularisation::NoiseSource::Given => "given by --noise-std".to_string(),
-            dynfts::regularisation::NoiseSource::AdcStep => format!(
+            dynfts::estimate::theta::alpha::NoiseSource::Given =>
+                "given by --noise-std".to_string(),
+            dynfts::estimate::theta::alpha::NoiseSource::AdcStep => format!(
                 "quantisation of the A/D step {:.3e} found in the record",
                 c.noise.lsb.unwrap_or(0.0)
             ),
-            dynfts::regularisation::NoiseSource::SpectralFloor =>
+            dynfts::estimate::theta::alpha::NoiseSource::SpectralFloor =>
                 "the record's spectral floor".to_string(),
         }
     )
@@ -322,7 +323,7 @@ pub fn describe_choice(c: &dynfts::regularisation::AlphaChoice) -> String {
 
 /// Writes an SVG atomically.
 pub fn write_text(path: &std::path::Path, text: &str) -> Result<()> {
-    dynfts::record::write_atomically(path, |w| std::io::Write::write_all(w, text.as_bytes()))
+    dynfts::io::record::write_atomically(path, |w| std::io::Write::write_all(w, text.as_bytes()))
 }
 
 pub fn run(cli: Cli) -> Result<()> {
@@ -366,7 +367,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
     println!();
     let sim = simulate::SimulateArgs {
         model: model.clone(),
-        scenario: dynfts::simulation::Scenario::Hammer,
+        scenario: dynfts::rig::Scenario::Hammer,
         rig: simulate::RigArgs {
             seed: 1,
             ..simulate::RigArgs::default()
@@ -396,20 +397,20 @@ fn demo(model: &ModelArgs) -> Result<()> {
             ];
             // The Kalman filter side by side, tuned by maximum likelihood on the same rig.
             let rig = sim.rig.record(
-                dynfts::simulation::Scenario::Hammer,
+                dynfts::rig::Scenario::Hammer,
                 &setup.beam,
                 setup.h,
                 setup.c,
                 setup.preset.sample_period,
             )?;
             let model = dynfts::model::ModalModel::new(&setup.beam, setup.h, setup.c, setup.modes)?;
-            let tuning = dynfts::kalman::tune(
+            let tuning = dynfts::estimate::kalman::tune(
                 &model,
                 rig.dt,
                 &rig.strain,
                 None,
                 1,
-                dynfts::simulation::Hold::First,
+                dynfts::model::sampled::Hold::First,
                 true,
             )?;
             let compare_set = vec![
@@ -420,7 +421,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
             let out = dir.join("hammer.mcap");
             let logger = run::RunArgs {
                 fmu,
-                scenario: Some(dynfts::simulation::Scenario::Hammer),
+                scenario: Some(dynfts::rig::Scenario::Hammer),
                 input: None,
                 rig: sim.rig.clone(),
                 set,

@@ -9,8 +9,8 @@ use crate::master::{self, Fmu, Instance, LogMessage, check, status_name};
 use clap::Args;
 use dynfts::beam::Beam;
 use dynfts::error::{Error, Result};
-use dynfts::record::read_table;
-use dynfts::simulation::Scenario;
+use dynfts::io::record::read_table;
+use dynfts::rig::Scenario;
 use std::collections::BTreeMap;
 use std::ffi::{CString, c_int};
 use std::io::{IsTerminal, Write};
@@ -396,7 +396,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let fmu = Fmu::load(&a.fmu).map_err(fmu_error(&a.fmu))?;
     let md = fmu.description.clone();
     let from_params = match &a.params {
-        Some(p) => super::params::read(p)?.fmu_settings(),
+        Some(p) => dynfts::io::params::read(p)?.fmu_settings(),
         None => Vec::new(),
     };
     let sets: Vec<(ScalarVariable, Value)> = from_params

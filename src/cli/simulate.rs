@@ -4,12 +4,13 @@ use super::{ModelArgs, Setup, write_text};
 use clap::Args;
 use dynfts::beam::Beam;
 use dynfts::design::require_minimum_phase;
-use dynfts::error::{Bound, Error, Result, check_count};
-use dynfts::inverter::{MAX_INVERTER_MODES, SAMPLE_PERIOD, quasi_static_force};
+use dynfts::error::{Error, Result};
+use dynfts::estimate::theta::{MAX_INVERTER_MODES, SAMPLE_PERIOD, quasi_static_force};
+use dynfts::io::plot::{self, Panel, Series};
+use dynfts::io::record::{write_atomically, write_csv};
 use dynfts::model::{MAX_MODES, ModalModel};
-use dynfts::plot::{self, Panel, Series};
-use dynfts::record::{write_atomically, write_csv};
-use dynfts::simulation::{Metrics, Rig, RigRecord, Scenario, impact_errors, metrics};
+use dynfts::rig::{Metrics, Rig, RigRecord, Scenario, impact_errors, metrics};
+use dynfts::validate::{Bound, check_count};
 
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
@@ -328,8 +329,8 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
             let t1 = 2.0 * std::f64::consts::PI / s.beam.natural_frequency(1);
             for (i, (d, q)) in impacts.iter().enumerate() {
                 // The scenario's own pulse width while the impacts are the train's.
-                let width = if impacts.len() == dynfts::simulation::HAMMER_IMPACTS {
-                    dynfts::simulation::hammer_impact(i).width * t1
+                let width = if impacts.len() == dynfts::rig::HAMMER_IMPACTS {
+                    dynfts::rig::hammer_impact(i).width * t1
                 } else {
                     d.duration
                 };

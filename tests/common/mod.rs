@@ -58,11 +58,11 @@ pub fn null_callbacks() -> dynfts::fmi::types::CallbackFunctions {
 
 /// The seed's hammer rig on the steel beam with its defaults (12 true modes, 2 kHz,
 /// 12-bit force and strain, half-LSB gauge noise).
-pub fn steel_hammer_rig() -> dynfts::simulation::RigRecord {
+pub fn steel_hammer_rig() -> dynfts::rig::RigRecord {
     let s = dynfts::beam::steel();
-    dynfts::simulation::Rig::defaults(dynfts::simulation::Scenario::Hammer)
+    dynfts::rig::Rig::defaults(dynfts::rig::Scenario::Hammer)
         .record(
-            dynfts::simulation::Scenario::Hammer,
+            dynfts::rig::Scenario::Hammer,
             &s.beam,
             s.gauge_position,
             s.strain_per_curvature,
@@ -83,15 +83,12 @@ pub fn steel_known(modes: usize) -> dynfts::identification::Known {
 
 /// A scenario on the unit beam (4-mode plant, gauge at 0.5) with 12-bit strain, sampled
 /// at dt [s]: the automatic alpha's and the Kalman filter's test case.
-pub fn unit_12_bit(
-    scenario: dynfts::simulation::Scenario,
-    dt: f64,
-) -> dynfts::simulation::RigRecord {
+pub fn unit_12_bit(scenario: dynfts::rig::Scenario, dt: f64) -> dynfts::rig::RigRecord {
     let u = dynfts::beam::unit();
-    dynfts::simulation::Rig {
+    dynfts::rig::Rig {
         dt,
         adc_bits: Some(12),
-        ..dynfts::simulation::Rig::defaults(scenario)
+        ..dynfts::rig::Rig::defaults(scenario)
     }
     .record(scenario, &u.beam, 0.5, 1.0)
     .expect("the unit rig records")

@@ -326,7 +326,8 @@ impl Drop for Instance<'_> {
 
 /// A strain record from the physics core: the hammer on a 6-mode steel plant.
 pub fn strain_record(n: usize, tau: f64) -> Vec<f64> {
-    use dynfts::simulation::{Hold, Plant, Scenario};
+    use dynfts::model::sampled::{Hold, Plant};
+    use dynfts::rig::Scenario;
     let p = dynfts::beam::steel();
     let m = dynfts::model::ModalModel::new(&p.beam, 0.1, p.strain_per_curvature, 6).unwrap();
     let t1 = 2.0 * std::f64::consts::PI / p.beam.natural_frequency(1);

@@ -2,10 +2,10 @@
 //! and finite strains, never a panic.
 
 pub fn run(data: &[u8]) {
-    if let Ok(t) = dynfts::record::read_strain_csv("fuzz", data) {
+    if let Ok(t) = dynfts::io::record::read_strain_csv("fuzz", data) {
         assert!(t.strain.iter().all(|v| v.is_finite()));
         assert!(t.time.windows(2).all(|w| w[1] > w[0]));
     }
-    let _ = dynfts::record::read_table("fuzz", data, None);
-    let _ = dynfts::record::read_table("fuzz", data, Some(&["time", "strain"]));
+    let _ = dynfts::io::record::read_table("fuzz", data, None);
+    let _ = dynfts::io::record::read_table("fuzz", data, Some(&["time", "strain"]));
 }

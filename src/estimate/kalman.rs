@@ -28,10 +28,11 @@
 //! a little of u(j)), so the estimate reported after y(j) is that of sample `j - lag`,
 //! `lag >= 1`; `lag = 1` is the filter.
 
-use crate::error::{Bound, Error, Result, check_count};
-use crate::inverter::Estimate;
+use crate::error::{Error, Result};
+use crate::estimate::theta::Estimate;
 use crate::model::ModalModel;
-use crate::simulation::{Hold, Plant};
+use crate::model::sampled::{Hold, Plant};
+use crate::validate::{Bound, check_count};
 use nalgebra::{DMatrix, DVector};
 
 /// Largest smoothing lag [samples].
@@ -498,7 +499,8 @@ pub fn tune(
     // noise is bounded below by the record's quantisation (or 1e-9 of its peak): else a
     // model that follows every wiggle drives it to zero.
     let sigma0 = noise_std.unwrap_or(1e-3 * scale);
-    let floor = crate::regularisation::adc_step(strain).map_or(1e-9 * scale, |q| q / 12f64.sqrt());
+    let floor =
+        crate::estimate::theta::alpha::adc_step(strain).map_or(1e-9 * scale, |q| q / 12f64.sqrt());
     let reference = sigma0 / model.static_gain().abs() / tau;
     let counted = (strain.len() - 1).saturating_sub(burn_in) as f64;
     let evaluate = |log_ratio: f64| -> (f64, f64) {

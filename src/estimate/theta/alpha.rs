@@ -16,9 +16,9 @@
 //! it uses the model and the noise level, never the true force.
 
 use crate::error::{Error, Result};
-use crate::inverter::{ALPHA, Inverter};
+use crate::estimate::theta::{ALPHA, Inverter};
 use crate::model::ModalModel;
-use crate::simulation::{Hold, Plant};
+use crate::model::sampled::{Hold, Plant};
 use crate::spectrum::{Spectrum, segment_length, welch};
 use nalgebra::Complex;
 
@@ -537,13 +537,13 @@ impl OnlineAlpha {
         let since = count(get()?, ONLINE_WINDOW)?;
         let chosen = count(get()?, ONLINE_GRID - 1)?;
         let mut o = OnlineAlpha::new(model, tau, 0.0, sigma, chosen).map_err(|e| e.to_string())?;
-        let nkeys = count(get()?, crate::inverter::CACHE_SLOTS)?;
+        let nkeys = count(get()?, crate::estimate::theta::CACHE_SLOTS)?;
         let mut keys = Vec::with_capacity(nkeys);
         for _ in 0..nkeys {
             keys.push((get()?, get()?));
         }
-        let active = count(get()?, crate::inverter::CACHE_SLOTS)?;
-        let evict = count(get()?, crate::inverter::CACHE_SLOTS)?;
+        let active = count(get()?, crate::estimate::theta::CACHE_SLOTS)?;
+        let evict = count(get()?, crate::estimate::theta::CACHE_SLOTS)?;
         let y_prev = get()?;
         let sample = get()?;
         let mut reference =

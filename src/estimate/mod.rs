@@ -3,12 +3,16 @@
 //! scored against the true force. Used by `dynfts simulate|invert|compare` and the
 //! `compare_estimators` example.
 
+pub mod kalman;
+pub mod online;
+pub mod theta;
+
 use crate::error::Result;
-use crate::inverter::{Inverter, quasi_static_force};
-use crate::kalman::{KalmanEstimator, KalmanSettings, Tuning, tune};
+use crate::estimate::kalman::{KalmanEstimator, KalmanSettings, Tuning, tune};
+use crate::estimate::theta::alpha::{AlphaChoice, NoiseLevel, NoiseSource, adc_step, choose_alpha};
+use crate::estimate::theta::{Inverter, quasi_static_force};
 use crate::model::ModalModel;
-use crate::regularisation::{AlphaChoice, NoiseLevel, NoiseSource, adc_step, choose_alpha};
-use crate::simulation::{Hold, ImpactError, impact_errors, metrics};
+use crate::model::sampled::Hold;
 
 /// Which estimator, with its settings.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -136,40 +140,4 @@ pub fn estimate(
         }
     }
     Ok(out)
-}
-
-/// Scores of one estimate against the truth.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct Score {
-    /// The estimator's label.
-    pub label: String,
-    /// `||F_est - F|| / ||F||` [1].
-    pub rel_rms: f64,
-    /// `max |F_est - F| / max |F|` [1].
-    pub peak_error: f64,
-    /// Per impact of a hammer record (against the recorded hammer force).
-    pub impacts: Vec<ImpactError>,
-}
-
-/// Scores `estimate` against `truth` (and, for impacts, against `reference`, the
-/// recorded force).
-pub fn score(
-    label: &str,
-    truth: &[f64],
-    reference: &[f64],
-    estimate: &[f64],
-    tau: f64,
-    impacts: bool,
-) -> Score {
-    let m = metrics(truth, estimate, 0);
-    Score {
-        label: label.to_string(),
-        rel_rms: m.rel_rms,
-        peak_error: m.peak_error,
-        impacts: if impacts {
-            impact_errors(reference, estimate, tau)
-        } else {
-            Vec::new()
-        },
-    }
 }

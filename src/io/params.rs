@@ -1,8 +1,9 @@
 //! The parameter file of `dynfts identify --write-params`, read by `--params` of
 //! invert, simulate and design, and by `run`, which maps it onto the FMU's parameters.
 
-use dynfts::beam::Beam;
-use dynfts::error::{Bound, Error, Result};
+use crate::beam::Beam;
+use crate::error::{Error, Result};
+use crate::validate::Bound;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -89,5 +90,7 @@ pub fn read(path: &Path) -> Result<ParamsFile> {
 /// Writes a parameter file atomically.
 pub fn write(path: &Path, f: &ParamsFile) -> Result<()> {
     let text = serde_json::to_string_pretty(f).expect("JSON of finite values");
-    super::write_text(path, &(text + "\n"))
+    super::record::write_atomically(path, |w| {
+        std::io::Write::write_all(w, (text + "\n").as_bytes())
+    })
 }

@@ -9,12 +9,17 @@
 //! step allocates nothing. The kernel is the decoupled modal form of [`modal`]; the dense
 //! map of [`dense`] is the reference and the fallback where the modal form is refused.
 
+pub mod alpha;
 pub mod dense;
+mod forward;
 mod lanes;
 pub mod modal;
 
-use crate::error::{Bound, Error, Result, check_count};
+pub use forward::theta_scheme_strain;
+
+use crate::error::{Error, Result};
 use crate::model::ModalModel;
+use crate::validate::{Bound, check_count};
 use dense::DenseMap;
 use modal::ModalMap;
 use nalgebra::{DMatrix, DVector};
@@ -31,7 +36,7 @@ pub const ALPHA: Bound = Bound {
 /// Valid sampling period tau [s]: finite and positive.
 pub const SAMPLE_PERIOD: Bound = Bound::POSITIVE;
 /// How many (tau, alpha) factorisations are kept: room for the automatic choice's grid
-/// ([`crate::regularisation::ONLINE_GRID`]) and a few more.
+/// ([`crate::estimate::theta::alpha::ONLINE_GRID`]) and a few more.
 pub const CACHE_SLOTS: usize = 24;
 /// Relative difference below which two sampling periods count as the same.
 pub const TAU_MATCH: f64 = 1e-9;
@@ -90,7 +95,7 @@ fn probe_error(kernel: &Kernel, model: &ModalModel, tau: f64, alpha: f64) -> f64
     let force: Vec<f64> = (0..96)
         .map(|j| 1.0 + (0.3 * j as f64).sin() + 0.5 * (0.11 * j as f64).cos())
         .collect();
-    let y = crate::simulation::theta_scheme_strain(model, tau, alpha, &force);
+    let y = crate::estimate::theta::theta_scheme_strain(model, tau, alpha, &force);
     let n = model.modes();
     let f0 = y[0] / model.static_gain();
     let mut x: Vec<f64> = (0..n)

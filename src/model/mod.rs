@@ -4,9 +4,12 @@
 //! State `x = [q_1..q_N, qdot_1..qdot_N]` (eq. 4) in modal coordinates [kg^1/2 m],
 //! input the tip force F [N], output the strain `s = c y''(h)` [1].
 
+pub mod sampled;
+
 use crate::beam::{Beam, Mode};
-use crate::design::Extended;
-use crate::error::{Bound, Error, Result, check_count};
+use crate::error::{Error, Result};
+use crate::precision::Extended;
+use crate::validate::{Bound, check_count};
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// Largest N the model supports (the inverter and design narrow this further).

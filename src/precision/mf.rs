@@ -7,7 +7,7 @@
 //! then a top-down pass that drops zero components. Only the truncation to `K`
 //! components rounds.
 
-use crate::dd::{Dd, two_prod, two_sum};
+use crate::precision::dd::{Dd, two_prod, two_sum};
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A K-component expansion.

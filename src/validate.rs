@@ -1,0 +1,99 @@
+//! Bounds and checks for parameters: every refusal names the parameter, its value and
+//! the valid range.
+
+use crate::error::{Error, Result};
+
+/// A closed, open or half-open real interval that a parameter must lie in.
+#[derive(Clone, Copy, Debug)]
+pub struct Bound {
+    /// Lower limit.
+    pub lo: f64,
+    /// Upper limit.
+    pub hi: f64,
+    /// Whether `lo` itself is allowed.
+    pub lo_inclusive: bool,
+    /// Whether `hi` itself is allowed.
+    pub hi_inclusive: bool,
+}
+
+impl Bound {
+    /// `(0, inf)`.
+    pub const POSITIVE: Bound = Bound::open(0.0, f64::INFINITY);
+    /// `[0, inf)`.
+    pub const NON_NEGATIVE: Bound = Bound {
+        lo: 0.0,
+        hi: f64::INFINITY,
+        lo_inclusive: true,
+        hi_inclusive: false,
+    };
+
+    /// The open interval `(lo, hi)`.
+    pub const fn open(lo: f64, hi: f64) -> Bound {
+        Bound {
+            lo,
+            hi,
+            lo_inclusive: false,
+            hi_inclusive: false,
+        }
+    }
+
+    /// The closed interval `[lo, hi]`.
+    pub const fn closed(lo: f64, hi: f64) -> Bound {
+        Bound {
+            lo,
+            hi,
+            lo_inclusive: true,
+            hi_inclusive: true,
+        }
+    }
+
+    /// Whether `v` is finite and inside.
+    pub fn contains(&self, v: f64) -> bool {
+        v.is_finite()
+            && (v > self.lo || (self.lo_inclusive && v == self.lo))
+            && (v < self.hi || (self.hi_inclusive && v == self.hi))
+    }
+
+    /// The interval in words, with a unit.
+    pub fn describe(&self, unit: &str) -> String {
+        let l = if self.lo_inclusive { '[' } else { '(' };
+        let r = if self.hi_inclusive { ']' } else { ')' };
+        let hi = if self.hi.is_infinite() {
+            "inf".to_string()
+        } else {
+            format!("{}", self.hi)
+        };
+        let u = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        format!("{l}{}, {hi}{r}{u}", self.lo)
+    }
+
+    /// `Ok(v)` when inside, else an `InvalidParameter` naming `name`.
+    pub fn check(&self, name: &str, v: f64, unit: &str) -> Result<f64> {
+        if self.contains(v) {
+            Ok(v)
+        } else {
+            Err(Error::InvalidParameter {
+                name: name.to_string(),
+                value: format!("{v}"),
+                valid: self.describe(unit),
+            })
+        }
+    }
+}
+
+/// Checks an integer count against `[lo, hi]`.
+pub fn check_count(name: &str, v: i64, lo: usize, hi: usize) -> Result<usize> {
+    if v >= lo as i64 && v <= hi as i64 {
+        Ok(v as usize)
+    } else {
+        Err(Error::InvalidParameter {
+            name: name.to_string(),
+            value: v.to_string(),
+            valid: format!("an integer in [{lo}, {hi}]"),
+        })
+    }
+}
