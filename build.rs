@@ -1,14 +1,11 @@
-//! Compiles the logger binary's C-variadic FMI logger shim. The object is linked into the
-//! `dynfts` binary only, never into the FMU library.
+//! Compiles the logger's C-variadic FMI logger shim (src/logger/import/logger_shim.c), which
+//! the master hands to the FMUs it loads: Rust cannot define a C-variadic function on stable.
+//! The FMU's own exports never reference it.
 
 fn main() {
-    println!("cargo:rerun-if-changed=src/master/logger_shim.c");
-    let objects = cc::Build::new()
-        .file("src/master/logger_shim.c")
+    println!("cargo:rerun-if-changed=src/logger/import/logger_shim.c");
+    cc::Build::new()
+        .file("src/logger/import/logger_shim.c")
         .warnings(true)
-        .cargo_metadata(false)
-        .compile_intermediates();
-    for o in objects {
-        println!("cargo:rustc-link-arg-bins={}", o.display());
-    }
+        .compile("dynfts_logger_shim");
 }

@@ -116,7 +116,7 @@ fn open_fmu() -> Fmu {
         sym(lib, "fmi2EnterInitializationMode");
     let exit: unsafe extern "C" fn(*mut c_void) -> c_int = sym(lib, "fmi2ExitInitializationMode");
     let cb = Callbacks([std::ptr::null(); 5]);
-    let guid = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+    let guid = dynfts::fmu::GUID;
     let c = unsafe {
         instantiate(
             c"bench".as_ptr(),

@@ -69,7 +69,7 @@ fn main() {
         step_finished: std::ptr::null(),
         env: std::ptr::null_mut(),
     };
-    let guid = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+    let guid = dynfts::fmu::GUID;
     unsafe {
         for i in 0..1000 {
             let name = CString::new(format!("cycle{i}")).unwrap();

@@ -8,12 +8,13 @@ pub mod design;
 pub mod error;
 pub mod estimate;
 pub mod fmi;
+pub mod fmu;
 pub mod identification;
 pub mod io;
+pub mod logger;
 pub mod model;
 pub mod precision;
 pub mod rig;
-pub mod sensor_fmu;
 pub mod spectrum;
 pub mod validate;
 

@@ -1,7 +1,6 @@
 //! The `dynfts` command line: design, simulate and invert (see README.md).
 
 mod cli;
-mod master;
 
 use clap::Parser;
 

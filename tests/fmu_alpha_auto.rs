@@ -6,12 +6,12 @@ mod common;
 use dynfts::beam;
 use dynfts::estimate::theta::Inverter;
 use dynfts::estimate::theta::alpha::online_alpha;
-use dynfts::fmi::exports::*;
+use dynfts::fmi::export::functions::*;
 use dynfts::fmi::types::Status;
 use dynfts::model::ModalModel;
 use dynfts::rig::{Rig, RigRecord, Scenario, metrics};
 
-const GUID: &std::ffi::CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+use dynfts::fmu::GUID;
 
 /// Runs the FMU over the record; returns the force estimate per sample (the output after
 /// the step from t_j belongs to sample j) and the alphas used.

@@ -4,10 +4,10 @@
 
 mod common;
 
-use dynfts::fmi::exports::*;
+use dynfts::fmi::export::functions::*;
 use dynfts::fmi::types::Status;
 
-const GUID: &std::ffi::CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+use dynfts::fmu::GUID;
 
 fn run(seed: usize, steps: usize) -> Vec<f64> {
     let cb = common::null_callbacks();

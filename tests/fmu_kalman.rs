@@ -6,13 +6,13 @@ mod common;
 
 use dynfts::beam;
 use dynfts::estimate::kalman::{KalmanEstimator, KalmanSettings};
-use dynfts::fmi::exports::*;
+use dynfts::fmi::export::functions::*;
 use dynfts::fmi::types::Status;
 use dynfts::model::ModalModel;
 use dynfts::model::sampled::Hold;
 use std::ffi::c_void;
 
-const GUID: &std::ffi::CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+use dynfts::fmu::GUID;
 const NOISE: f64 = 6.5e-7;
 const RATE: f64 = 1400.0;
 

@@ -1,8 +1,9 @@
 //! `modelDescription/modelDescription.xml` is the source of truth: the Rust variable
 //! table, the start values, the GUID and the log categories must agree with it.
 
-use dynfts::fmi::{Causality, Kind, LOG_CATEGORIES, Model, Variability};
-use dynfts::sensor_fmu::ForceSensorFmu;
+use dynfts::fmi::export::{LOG_CATEGORIES, Model};
+use dynfts::fmi::variable::{Causality, Kind, Variability};
+use dynfts::fmu::ForceSensorFmu;
 use quick_xml::Reader;
 use quick_xml::events::Event;
 use std::collections::HashMap;
@@ -106,6 +107,8 @@ fn every_variable_agrees_with_the_rust_table() {
             Kind::Real => "Real",
             Kind::Integer => "Integer",
             Kind::Boolean => "Boolean",
+            Kind::String => "String",
+            Kind::Enumeration => "Enumeration",
         };
         assert_eq!(x.kind, kind, "{}", v.name);
         let causality = match v.causality {
@@ -114,11 +117,14 @@ fn every_variable_agrees_with_the_rust_table() {
             Causality::Input => "input",
             Causality::Output => "output",
             Causality::Local => "local",
+            Causality::Independent => "independent",
         };
         assert_eq!(x.causality, causality, "{}", v.name);
         let variability = match v.variability {
+            Variability::Constant => "constant",
             Variability::Fixed => "fixed",
             Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
             Variability::Continuous => "continuous",
         };
         assert_eq!(x.variability, variability, "{}", v.name);
@@ -170,14 +176,42 @@ fn start_values_are_the_models_start_values() {
                 v.name
             ),
             Kind::Boolean => assert_eq!(start == "true", m.get_boolean(v.vr), "{}", v.name),
+            Kind::String | Kind::Enumeration => panic!("{} has a type the FMU lacks", v.name),
         }
     }
+}
+
+#[test]
+fn the_names_the_logger_reads_are_declared() {
+    use dynfts::logger::drive::{BEAM_PARAMETERS, DELAY_PARAMETER, STRAIN_INPUT};
+    let d = parse();
+    let find = |n: &str| {
+        d.vars
+            .iter()
+            .find(|v| v.name == n)
+            .unwrap_or_else(|| panic!("{n}"))
+    };
+    for n in BEAM_PARAMETERS {
+        let v = find(n);
+        assert_eq!(
+            (v.kind.as_str(), v.causality.as_str()),
+            ("Real", "parameter"),
+            "{n}"
+        );
+    }
+    assert_eq!(find(DELAY_PARAMETER).kind, "Integer");
+    let strain = find(STRAIN_INPUT);
+    assert_eq!(
+        (strain.kind.as_str(), strain.causality.as_str()),
+        ("Real", "input")
+    );
 }
 
 #[test]
 fn identity_capabilities_and_structure_match() {
     let d = parse();
     assert_eq!(d.root["guid"], ForceSensorFmu::GUID);
+    assert_eq!(d.root["guid"], dynfts::fmu::GUID.to_str().unwrap());
     assert_eq!(d.root["modelName"], ForceSensorFmu::MODEL_IDENTIFIER);
     assert_eq!(d.cosim["modelIdentifier"], ForceSensorFmu::MODEL_IDENTIFIER);
     for cap in [

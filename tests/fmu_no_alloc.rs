@@ -3,7 +3,7 @@
 
 mod common;
 
-use dynfts::fmi::exports::*;
+use dynfts::fmi::export::functions::*;
 use dynfts::fmi::types::Status;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -65,7 +65,7 @@ fn steps_allocate_nothing(auto: bool, kalman: bool) {
     let v = std::hint::black_box(vec![1u8; 16]);
     assert!(allocations() > probe && v.len() == 16);
     let cb = common::null_callbacks();
-    let guid = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+    let guid = dynfts::fmu::GUID;
     unsafe {
         let c = fmi2Instantiate(
             c"alloc".as_ptr(),

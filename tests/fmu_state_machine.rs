@@ -4,12 +4,12 @@
 
 mod common;
 
-use dynfts::fmi::exports::*;
+use dynfts::fmi::export::functions::*;
 use dynfts::fmi::types::Status;
 use proptest::prelude::*;
 use std::ffi::c_void;
 
-const GUID: &std::ffi::CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+use dynfts::fmu::GUID;
 const TAU: f64 = 0.0005;
 const LENGTH: u32 = 1;
 const ALPHA: u32 = 8;

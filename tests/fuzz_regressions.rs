@@ -1,13 +1,6 @@
 //! Every input the fuzzers (tests/fuzz, scripts/fuzz) ever crashed or hung on, and the
 //! seed corpora, replayed through the same harnesses in the default test run.
 
-#[path = "../src/master/description.rs"]
-#[allow(dead_code)]
-mod description;
-#[path = "../src/cli/recover.rs"]
-#[allow(dead_code)]
-mod recover;
-
 #[path = "fuzz/harness/csv_reader.rs"]
 mod csv_reader;
 #[path = "fuzz/harness/fmi_calls.rs"]

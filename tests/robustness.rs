@@ -6,11 +6,11 @@ mod common;
 
 use dynfts::beam::{self, Beam};
 use dynfts::estimate::theta::theta_scheme_strain;
-use dynfts::fmi::exports::*;
+use dynfts::fmi::export::functions::*;
 use dynfts::fmi::types::Status;
 use dynfts::model::ModalModel;
 
-const GUID: &std::ffi::CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+use dynfts::fmu::GUID;
 
 /// Runs the FMU; Ok(forces) or Err(at which call it refused).
 fn fmu_run(b: &Beam, h: f64, c: f64, tau: f64, strain: &[f64]) -> Result<Vec<f64>, &'static str> {

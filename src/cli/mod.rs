@@ -5,10 +5,7 @@ mod compare;
 mod design;
 mod identify;
 mod invert;
-mod mcap_log;
-mod mcap_writer;
 mod recover;
-mod ros2;
 mod run;
 mod simulate;
 
@@ -429,7 +426,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 compare_set,
                 estimate_delay: None,
                 debug_logging: false,
-                channels: run::Channels::Combined,
+                channels: dynfts::logger::Channels::Combined,
                 out: out.clone(),
                 csv: None,
             };

@@ -51,6 +51,25 @@ impl Status {
             Status::Pending => "fmi2Pending",
         }
     }
+
+    /// The status a foreign FMU returned as a C int; None when it is not an fmi2Status.
+    pub fn from_raw(raw: c_int) -> Option<Status> {
+        [
+            Status::Ok,
+            Status::Warning,
+            Status::Discard,
+            Status::Error,
+            Status::Fatal,
+            Status::Pending,
+        ]
+        .into_iter()
+        .find(|s| *s as c_int == raw)
+    }
+
+    /// The name of a raw status, "an unknown status" when it is none.
+    pub fn raw_name(raw: c_int) -> &'static str {
+        Status::from_raw(raw).map_or("an unknown status", Status::name)
+    }
 }
 
 /// fmi2Type: 0 = ModelExchange, 1 = CoSimulation.

@@ -1,8 +1,5 @@
 //! Fuzz target: `dynfts recover` (see harness/recover.rs).
 #![no_main]
-#[path = "../../../src/cli/recover.rs"]
-#[allow(dead_code)]
-mod recover;
 #[path = "../harness/recover.rs"]
 mod harness;
 libfuzzer_sys::fuzz_target!(|data: &[u8]| harness::run(data));

@@ -1,11 +1,11 @@
 //! FMI call sequences decoded from bytes, on the exported C ABI functions in process:
 //! any order, any value reference, any value, NULL pointers. Nothing may panic or abort,
 //! every status is one of FMI's, and an output read with fmi2OK is finite.
-use dynfts::fmi::exports::*;
+use dynfts::fmi::export::functions::*;
 use dynfts::fmi::types::{CallbackFunctions, Status};
 use std::ffi::c_void;
 
-const GUID: &std::ffi::CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+use dynfts::fmu::GUID;
 
 struct Bytes<'a>(&'a [u8]);
 

@@ -1,6 +1,5 @@
 //! `dynfts recover` on arbitrary (truncated, corrupted) MCAP bytes: an error, or a
-//! finished, indexed file that a reader decodes completely. Never a panic. The crate
-//! root declares `mod recover` (src/cli/recover.rs).
+//! finished, indexed file that a reader decodes completely. Never a panic.
 
 pub fn run(data: &[u8]) {
     let out = std::env::temp_dir().join(format!(
@@ -8,7 +7,7 @@ pub fn run(data: &[u8]) {
         std::process::id(),
         std::thread::current().id()
     ));
-    if let Ok(kept) = crate::recover::recover(data, &out) {
+    if let Ok(kept) = dynfts::logger::recover::recover(data, &out) {
         let bytes = std::fs::read(&out).expect("recover wrote its output");
         let summary = mcap::Summary::read(&bytes).expect("the rebuilt file has a summary");
         assert!(summary.is_some(), "the rebuilt file is indexed");

@@ -1,28 +1,26 @@
 //! `modelDescription.xml` as a master needs it, parsed with quick-xml.
 
+use crate::fmi::variable::{Causality, Kind, Variability};
 use quick_xml::Reader;
 use quick_xml::events::{BytesStart, Event};
 use std::collections::HashMap;
 
-/// Base type of a variable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kind {
-    Real,
-    Integer,
-    Boolean,
-    String,
-    Enumeration,
-}
-
 /// One ScalarVariable.
 #[derive(Clone, Debug)]
 pub struct ScalarVariable {
+    /// Variable name.
     pub name: String,
+    /// Value reference.
     pub vr: u32,
+    /// Base type.
     pub kind: Kind,
-    pub causality: String,
-    pub variability: String,
+    /// Causality (default local).
+    pub causality: Causality,
+    /// Variability (default continuous).
+    pub variability: Variability,
+    /// The start attribute, as written.
     pub start: Option<String>,
+    /// The unit attribute (Real variables).
     pub unit: Option<String>,
 }
 
@@ -106,9 +104,18 @@ impl ModelDescription {
                                 })?,
                                 vr,
                                 kind: Kind::Real,
-                                causality: get("causality").unwrap_or_else(|| "local".into()),
-                                variability: get("variability")
-                                    .unwrap_or_else(|| "continuous".into()),
+                                causality: match get("causality") {
+                                    None => Causality::Local,
+                                    Some(c) => Causality::parse(&c).map_err(|m| {
+                                        format!("ScalarVariable at byte {pos}: {m}")
+                                    })?,
+                                },
+                                variability: match get("variability") {
+                                    None => Variability::Continuous,
+                                    Some(v) => Variability::parse(&v).map_err(|m| {
+                                        format!("ScalarVariable at byte {pos}: {m}")
+                                    })?,
+                                },
                                 start: None,
                                 unit: None,
                             });
@@ -154,10 +161,10 @@ impl ModelDescription {
     }
 
     /// Variables of one causality, in file order.
-    pub fn with_causality<'a>(
-        &'a self,
-        causality: &'a str,
-    ) -> impl Iterator<Item = &'a ScalarVariable> + 'a {
+    pub fn with_causality(
+        &self,
+        causality: Causality,
+    ) -> impl Iterator<Item = &ScalarVariable> + '_ {
         self.variables
             .iter()
             .filter(move |v| v.causality == causality)

@@ -1,58 +1,36 @@
-//! An FMI 2.0 Co-Simulation master, used by `dynfts run`. It reaches an FMU only as any
+//! The FMI 2.0 Co-Simulation master (FMI import), used by `dynfts run`. It reaches an FMU only as any
 //! master would: it unpacks the archive, parses `modelDescription.xml`, dlopens the
 //! platform binary and calls its C ABI with a complete callbacks struct. It knows nothing
 //! of the physics core.
 
 pub mod description;
 
+use crate::fmi::types::{
+    CallbackFunctions, Component, ComponentEnvironment, FmiString, Status, ValueReference,
+};
 use description::ModelDescription;
 use std::cell::RefCell;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::path::{Path, PathBuf};
 
-/// fmi2Status values.
-pub const OK: c_int = 0;
-pub const WARNING: c_int = 1;
-pub const DISCARD: c_int = 2;
-pub const ERROR: c_int = 3;
-pub const FATAL: c_int = 4;
-
-/// The status name.
-pub fn status_name(s: c_int) -> &'static str {
-    match s {
-        OK => "fmi2OK",
-        WARNING => "fmi2Warning",
-        DISCARD => "fmi2Discard",
-        ERROR => "fmi2Error",
-        FATAL => "fmi2Fatal",
-        5 => "fmi2Pending",
-        _ => "an unknown status",
-    }
+/// Whether a raw status from an FMU is worse than fmi2Warning (the call failed).
+pub fn failed(status: c_int) -> bool {
+    status > Status::Warning as c_int
 }
 
 unsafe extern "C" {
     /// The C shim (logger_shim.c): formats with vsnprintf, then calls the sink.
     fn dynfts_fmi2_logger(
-        env: *mut c_void,
-        instance: *const c_char,
+        env: ComponentEnvironment,
+        instance: FmiString,
         status: c_int,
-        category: *const c_char,
-        format: *const c_char,
+        category: FmiString,
+        format: FmiString,
         ...
     );
 }
 
-type Component = *mut c_void;
-type Vr = *const u32;
-
-#[repr(C)]
-struct Callbacks {
-    logger: *const c_void,
-    allocate_memory: *const c_void,
-    free_memory: *const c_void,
-    step_finished: *const c_void,
-    component_environment: *mut c_void,
-}
+type Vr = *const ValueReference;
 
 /// What the shim hands over: see logger_shim.c.
 #[repr(C)]
@@ -64,9 +42,13 @@ struct LogSink {
 /// One message the FMU logged.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LogMessage {
+    /// The instance name the FMU logged under.
     pub instance: String,
+    /// The raw fmi2Status it logged with.
     pub status: c_int,
+    /// The log category.
     pub category: String,
+    /// The formatted message.
     pub message: String,
 }
 
@@ -102,12 +84,19 @@ extern "C" fn deliver(
 
 macro_rules! functions {
     ($($name:ident : $ty:ty),* $(,)?) => {
-        // All 34 are resolved, as fmpy does, so an incomplete binary is refused up front;
-        // the logger calls a subset.
-        #[allow(non_snake_case, dead_code)]
-        struct Functions { $($name: $ty,)* }
+        /// The 34 FMI 2.0 functions of a loaded binary. All are resolved, as fmpy does,
+        /// so an incomplete binary is refused up front; the logger calls a subset. Raw
+        /// statuses are C ints: a foreign FMU may return any value.
+        #[allow(non_snake_case, missing_docs)]
+        pub struct Functions { $(pub $name: $ty,)* }
         impl Functions {
-            fn resolve(handle: *mut c_void, so: &Path) -> Result<Functions, String> {
+            /// The symbol names, in the standard's order.
+            pub const SYMBOLS: &[&str] = &[$(stringify!($name)),*];
+            /// Resolves every function from a dlopen handle; the error names the missing one.
+            ///
+            /// # Safety
+            /// `handle` is a live handle from `dlopen` of an FMI 2.0 binary.
+            pub unsafe fn resolve(handle: *mut c_void, so: &Path) -> Result<Functions, String> {
                 Ok(Functions { $($name: {
                     let name = CString::new(stringify!($name)).expect("no NUL");
                     // SAFETY: dlsym on a live handle.
@@ -127,7 +116,7 @@ functions! {
     fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
     fmi2GetVersion: unsafe extern "C" fn() -> *const c_char,
     fmi2SetDebugLogging: unsafe extern "C" fn(Component, c_int, usize, *const *const c_char) -> c_int,
-    fmi2Instantiate: unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> Component,
+    fmi2Instantiate: unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const CallbackFunctions, c_int, c_int) -> Component,
     fmi2FreeInstance: unsafe extern "C" fn(Component),
     fmi2SetupExperiment: unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> c_int,
     fmi2EnterInitializationMode: unsafe extern "C" fn(Component) -> c_int,
@@ -232,7 +221,8 @@ impl Fmu {
                 "cannot load binaries/{platform}/{id}.so: {why}"
             )));
         }
-        let f = match Functions::resolve(handle, &so) {
+        // SAFETY: handle was just returned by dlopen.
+        let f = match unsafe { Functions::resolve(handle, &so) } {
             Ok(f) => f,
             Err(m) => {
                 unsafe { libc::dlclose(handle) };
@@ -255,12 +245,12 @@ impl Fmu {
             deliver,
             context: &*log as *const RefCell<Vec<LogMessage>> as *mut c_void,
         });
-        let callbacks = Callbacks {
-            logger: dynfts_fmi2_logger as *const c_void,
-            allocate_memory: std::ptr::null(),
-            free_memory: std::ptr::null(),
-            step_finished: std::ptr::null(),
-            component_environment: &*sink as *const LogSink as *mut c_void,
+        let callbacks = CallbackFunctions {
+            logger: Some(dynfts_fmi2_logger),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: &*sink as *const LogSink as ComponentEnvironment,
         };
         let n = CString::new(name).map_err(|_| "instance name contains NUL")?;
         let guid = CString::new(self.description.guid.as_str()).map_err(|_| "GUID contains NUL")?;
@@ -319,10 +309,10 @@ impl Drop for Instance<'_> {
 
 /// Ok for OK and Warning, else an error naming the call and the status.
 pub fn check(call: &str, status: c_int) -> Result<c_int, String> {
-    if status <= WARNING {
-        Ok(status)
+    if failed(status) {
+        Err(format!("{call} returned {}", Status::raw_name(status)))
     } else {
-        Err(format!("{call} returned {}", status_name(status)))
+        Ok(status)
     }
 }
 

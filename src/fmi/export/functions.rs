@@ -1,14 +1,15 @@
 //! The 34 FMI 2.0 Co-Simulation entry points. Each checks its pointers, catches any
 //! panic, and forwards to [`Instance`]; the hosted model is named once, below.
 
+use super::Model;
 use super::instance::{Instance, Snapshot, state};
-use super::types::*;
-use super::{Kind, Model};
+use crate::fmi::types::*;
+use crate::fmi::variable::Kind;
 use std::ffi::{CStr, CString, c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// The model this binary hosts.
-type Hosted = crate::sensor_fmu::ForceSensorFmu;
+type Hosted = crate::fmu::ForceSensorFmu;
 type Inst = Instance<Hosted>;
 
 fn panic_text(p: &(dyn std::any::Any + Send)) -> String {

@@ -7,7 +7,7 @@
 
 use super::mcap_writer::Writer;
 use super::ros2::{self, JointStateEncoder};
-use dynfts::error::{Error, Result};
+use crate::error::{Error, Result};
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 

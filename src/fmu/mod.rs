@@ -9,12 +9,13 @@ use crate::error::{Error, format_intervals};
 use crate::estimate::kalman::{KalmanEstimator, KalmanSettings, MAX_LAG};
 use crate::estimate::theta::alpha::{ONLINE_GRID, OnlineAlpha, online_alpha};
 use crate::estimate::theta::{ALPHA, Inverter, quasi_static_force};
-use crate::fmi::instance::Log;
+use crate::fmi::export::{Log, Model, StepOutcome};
 use crate::fmi::types::Status;
-use crate::fmi::{Causality, Kind, Model, StepOutcome, Variability, Variable};
+use crate::fmi::variable::{Causality, Kind, Variability, Variable};
 use crate::model::ModalModel;
 use crate::model::sampled::Hold;
 use crate::validate::{Bound, check_count};
+use std::ffi::CStr;
 
 /// Value references.
 pub mod vr {
@@ -45,6 +46,9 @@ pub mod vr {
     /// estimator.qdot[k] is QDOT + k - 1.
     pub const QDOT: u32 = 200;
 }
+
+/// The GUID of `modelDescription/modelDescription.xml` (a test checks they agree).
+pub const GUID: &CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
 
 /// Largest `modes` the FMU accepts (design.sigmaMin is computed up to this N).
 pub const MAX_FMU_MODES: usize = MAX_DESIGN_MODES;
@@ -418,7 +422,10 @@ impl ForceSensorFmu {
 
 impl Model for ForceSensorFmu {
     const MODEL_IDENTIFIER: &'static str = "DynamicForceSensor";
-    const GUID: &'static str = "{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+    const GUID: &'static str = match GUID.to_str() {
+        Ok(s) => s,
+        Err(_) => panic!("the GUID is ASCII"),
+    };
 
     fn variables() -> &'static [Variable] {
         &VARIABLES

@@ -1,0 +1,174 @@
+//! `dynfts recover IN OUT`: rebuilds an MCAP file whose writer died (SIGKILL, power loss)
+//! from every record a linear read can still decode, into a finished, indexed file.
+
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// What was kept.
+pub struct Recovered {
+    /// Messages written to the rebuilt file.
+    pub messages: u64,
+    /// The latest log time among them [ns].
+    pub last_log_time: Option<u64>,
+    /// Why the linear read stopped before the end of the input, if it did.
+    pub stopped_by: Option<String>,
+}
+
+/// Largest uncompressed chunk accepted: 1024 times its compressed size, at least 64 MiB,
+/// at most 4 GiB. A corrupted size field must not make the reader allocate without bound
+/// (the mcap crate reserves a chunk's inner record lengths before checking them, which
+/// aborted the process on a fuzzed file), so chunks are decompressed here, into at most
+/// their declared size, and their records read with a length limit.
+fn chunk_limit(compressed: usize) -> usize {
+    compressed.saturating_mul(1024).clamp(64 << 20, 4 << 30)
+}
+
+/// What to do with one record; Err stops the recovery there with the reason.
+fn keep<W: std::io::Write + std::io::Seek>(
+    w: &mut mcap::Writer<W>,
+    kept: &mut Recovered,
+    record: mcap::records::Record<'_>,
+) -> std::result::Result<(), String> {
+    use mcap::records::Record;
+    let e = |e: mcap::McapError| e.to_string();
+    match record {
+        Record::Schema { header, data } => {
+            w.add_schema_with_id(header.id, &header.name, &header.encoding, &data)
+                .map_err(e)?;
+        }
+        Record::Channel(c) => {
+            w.add_channel_with_id(
+                c.id,
+                c.schema_id,
+                &c.topic,
+                &c.message_encoding,
+                &c.metadata,
+            )
+            .map_err(e)?;
+        }
+        Record::Message { header, data } => {
+            w.write_to_known_channel(&header, &data).map_err(e)?;
+            kept.messages += 1;
+            kept.last_log_time = Some(
+                kept.last_log_time
+                    .map_or(header.log_time, |t| t.max(header.log_time)),
+            );
+        }
+        Record::Metadata(m) => w.write_metadata(&m).map_err(e)?,
+        Record::Attachment { header, data, .. } => w
+            .attach(&mcap::Attachment {
+                log_time: header.log_time,
+                create_time: header.create_time,
+                name: header.name,
+                media_type: header.media_type,
+                data,
+            })
+            .map_err(e)?,
+        _ => {}
+    }
+    Ok(())
+}
+
+/// Copies every decodable record of `bytes` into a new MCAP at `out`, stopping at the
+/// first record that cannot be read (or kept: a message on a channel never declared).
+pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
+    use mcap::records::Record;
+    let io = |e: mcap::McapError| Error::Io(format!("{}: {e}", out.display()));
+    let file =
+        std::fs::File::create(out).map_err(|e| Error::Io(format!("{}: {e}", out.display())))?;
+    let mut w = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .create(std::io::BufWriter::new(file))
+        .map_err(io)?;
+    let mut kept = Recovered {
+        messages: 0,
+        last_log_time: None,
+        stopped_by: None,
+    };
+    // Top-level records with chunks as they are (each record's length is checked against
+    // the file by the reader).
+    let reader = mcap::read::LinearReader::new_with_options(
+        bytes,
+        mcap::read::Options::IgnoreEndMagic.into(),
+    )
+    .map_err(|e| Error::Data {
+        source: "input".into(),
+        line: 0,
+        message: format!("not an MCAP file: {e}"),
+    })?;
+    let mut buf: Vec<u8>;
+    'records: for record in reader {
+        let record = match record {
+            Ok(r) => r,
+            Err(e) => {
+                kept.stopped_by = Some(e.to_string());
+                break;
+            }
+        };
+        let Record::Chunk { header, data } = record else {
+            if let Err(why) = keep(&mut w, &mut kept, record) {
+                kept.stopped_by = Some(why);
+                break;
+            }
+            continue;
+        };
+        let declared = usize::try_from(header.uncompressed_size).unwrap_or(usize::MAX);
+        if declared > chunk_limit(data.len()) {
+            kept.stopped_by = Some(format!(
+                "a chunk declares {declared} bytes uncompressed from {}, which cannot be right",
+                data.len()
+            ));
+            break;
+        }
+        let inner: &[u8] = match header.compression.as_str() {
+            "" => &data,
+            "zstd" => match zstd::bulk::decompress(&data, declared) {
+                Ok(d) => {
+                    buf = d;
+                    &buf
+                }
+                Err(e) => {
+                    kept.stopped_by = Some(format!("a chunk does not decompress: {e}"));
+                    break;
+                }
+            },
+            other => {
+                kept.stopped_by = Some(format!("a chunk is compressed with '{other}', not zstd"));
+                break;
+            }
+        };
+        for r in mcap::read::LinearReader::sans_magic(inner) {
+            let outcome = r
+                .map_err(|e| e.to_string())
+                .and_then(|r| keep(&mut w, &mut kept, r));
+            if let Err(why) = outcome {
+                kept.stopped_by = Some(why);
+                break 'records;
+            }
+        }
+    }
+    w.finish().map_err(io)?;
+    Ok(kept)
+}
+
+/// Rebuilds `input` into `output` (written atomically: nothing is left on error).
+pub fn recover_file(input: &Path, output: &Path) -> Result<Recovered> {
+    if input == output {
+        return Err(Error::InvalidParameter {
+            name: "OUTPUT".into(),
+            value: output.display().to_string(),
+            valid: "a path other than the input".into(),
+        });
+    }
+    let bytes = std::fs::read(input).map_err(|e| Error::Io(format!("{}: {e}", input.display())))?;
+    let tmp = output.with_file_name(format!(".recover.tmp{}", std::process::id()));
+    let kept = match recover(&bytes, &tmp) {
+        Ok(k) => k,
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(e);
+        }
+    };
+    std::fs::rename(&tmp, output).map_err(|e| Error::Io(format!("{}: {e}", output.display())))?;
+    Ok(kept)
+}
