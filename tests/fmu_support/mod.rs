@@ -3,44 +3,43 @@
 //! real C-variadic logger (compiled here with the system C compiler).
 #![allow(dead_code, non_snake_case, clippy::missing_safety_doc)]
 
+use dynfts::fmi::export::Model;
+use dynfts::fmi::types::{CallbackFunctions, Logger};
+use dynfts::fmu::ForceSensorFmu;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-pub type Component = *mut c_void;
+pub use dynfts::fmi::types::Component;
+/// The master's own table of the 34 functions (raw C-int statuses).
+pub use dynfts::logger::import::Functions as Fmi;
+
+/// A raw fmi2Status, as the C ABI returns it.
 pub type Status = c_int;
-pub const OK: Status = 0;
-pub const WARNING: Status = 1;
-pub const DISCARD: Status = 2;
-pub const ERROR: Status = 3;
+pub const OK: Status = dynfts::fmi::types::Status::Ok as c_int;
+pub const WARNING: Status = dynfts::fmi::types::Status::Warning as c_int;
+pub const DISCARD: Status = dynfts::fmi::types::Status::Discard as c_int;
+pub const ERROR: Status = dynfts::fmi::types::Status::Error as c_int;
 
-pub const GUID: &str = "{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+pub const GUID: &str = ForceSensorFmu::GUID;
+pub const SYMBOLS: &[&str] = Fmi::SYMBOLS;
 pub mod vr {
-    pub const LENGTH: u32 = 1;
-    pub const EI: u32 = 2;
-    pub const MASS: u32 = 3;
-    pub const DAMPING: u32 = 4;
-    pub const H: u32 = 5;
-    pub const C: u32 = 6;
-    pub const MODES: u32 = 7;
-    pub const ALPHA: u32 = 8;
-    pub const STRAIN: u32 = 9;
-    pub const FORCE: u32 = 10;
-    pub const FORCE_QS: u32 = 11;
-    pub const SIGMA_MIN: u32 = 12;
-    pub const MINIMUM_PHASE: u32 = 13;
-    pub const F1: u32 = 14;
-    pub const Q1: u32 = 100;
-}
-
-#[repr(C)]
-#[derive(Clone, Copy)]
-pub struct Callbacks {
-    pub logger: *const c_void,
-    pub allocate: *const c_void,
-    pub free: *const c_void,
-    pub step_finished: *const c_void,
-    pub env: *mut c_void,
+    use dynfts::fmu::vr;
+    pub const LENGTH: u32 = vr::BEAM_LENGTH;
+    pub const EI: u32 = vr::BEAM_EI;
+    pub const MASS: u32 = vr::BEAM_MASS_PER_LENGTH;
+    pub const DAMPING: u32 = vr::BEAM_DAMPING;
+    pub const H: u32 = vr::GAUGE_POSITION;
+    pub const C: u32 = vr::GAUGE_STRAIN_PER_CURVATURE;
+    pub const MODES: u32 = vr::MODES;
+    pub const ALPHA: u32 = vr::ALPHA;
+    pub const STRAIN: u32 = vr::STRAIN;
+    pub const FORCE: u32 = vr::FORCE;
+    pub const FORCE_QS: u32 = vr::FORCE_QUASI_STATIC;
+    pub const SIGMA_MIN: u32 = vr::SIGMA_MIN;
+    pub const MINIMUM_PHASE: u32 = vr::MINIMUM_PHASE;
+    pub const F1: u32 = vr::FIRST_NATURAL_FREQUENCY;
+    pub const Q1: u32 = vr::Q;
 }
 
 /// Where the shim logger appends `name|status|category|message\n`.
@@ -84,66 +83,9 @@ void shim_logger(void *env, const char *name, int status, const char *cat, const
 }
 "#;
 
-macro_rules! fmi_functions {
-    ($($name:ident : $ty:ty),* $(,)?) => {
-        pub struct Fmi { $(pub $name: $ty,)* }
-        pub const SYMBOLS: &[&str] = &[$(stringify!($name)),*];
-        impl Fmi {
-            unsafe fn load(lib: *mut c_void) -> Fmi {
-                Fmi { $($name: unsafe { std::mem::transmute::<*mut c_void, $ty>(sym(lib, stringify!($name))) },)* }
-            }
-        }
-    };
-}
-
-fn sym(lib: *mut c_void, name: &str) -> *mut c_void {
-    let c = CString::new(name).unwrap();
-    let p = unsafe { libc::dlsym(lib, c.as_ptr()) };
-    assert!(!p.is_null(), "symbol {name} is missing");
-    p
-}
-
-type Vr = *const u32;
-fmi_functions! {
-    fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
-    fmi2GetVersion: unsafe extern "C" fn() -> *const c_char,
-    fmi2SetDebugLogging: unsafe extern "C" fn(Component, c_int, usize, *const *const c_char) -> Status,
-    fmi2Instantiate: unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> Component,
-    fmi2FreeInstance: unsafe extern "C" fn(Component),
-    fmi2SetupExperiment: unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> Status,
-    fmi2EnterInitializationMode: unsafe extern "C" fn(Component) -> Status,
-    fmi2ExitInitializationMode: unsafe extern "C" fn(Component) -> Status,
-    fmi2Terminate: unsafe extern "C" fn(Component) -> Status,
-    fmi2Reset: unsafe extern "C" fn(Component) -> Status,
-    fmi2GetReal: unsafe extern "C" fn(Component, Vr, usize, *mut f64) -> Status,
-    fmi2GetInteger: unsafe extern "C" fn(Component, Vr, usize, *mut c_int) -> Status,
-    fmi2GetBoolean: unsafe extern "C" fn(Component, Vr, usize, *mut c_int) -> Status,
-    fmi2GetString: unsafe extern "C" fn(Component, Vr, usize, *mut *const c_char) -> Status,
-    fmi2SetReal: unsafe extern "C" fn(Component, Vr, usize, *const f64) -> Status,
-    fmi2SetInteger: unsafe extern "C" fn(Component, Vr, usize, *const c_int) -> Status,
-    fmi2SetBoolean: unsafe extern "C" fn(Component, Vr, usize, *const c_int) -> Status,
-    fmi2SetString: unsafe extern "C" fn(Component, Vr, usize, *const *const c_char) -> Status,
-    fmi2GetFMUstate: unsafe extern "C" fn(Component, *mut *mut c_void) -> Status,
-    fmi2SetFMUstate: unsafe extern "C" fn(Component, *mut c_void) -> Status,
-    fmi2FreeFMUstate: unsafe extern "C" fn(Component, *mut *mut c_void) -> Status,
-    fmi2SerializedFMUstateSize: unsafe extern "C" fn(Component, *mut c_void, *mut usize) -> Status,
-    fmi2SerializeFMUstate: unsafe extern "C" fn(Component, *mut c_void, *mut c_char, usize) -> Status,
-    fmi2DeSerializeFMUstate: unsafe extern "C" fn(Component, *const c_char, usize, *mut *mut c_void) -> Status,
-    fmi2GetDirectionalDerivative: unsafe extern "C" fn(Component, Vr, usize, Vr, usize, *const f64, *mut f64) -> Status,
-    fmi2SetRealInputDerivatives: unsafe extern "C" fn(Component, Vr, usize, *const c_int, *const f64) -> Status,
-    fmi2GetRealOutputDerivatives: unsafe extern "C" fn(Component, Vr, usize, *const c_int, *mut f64) -> Status,
-    fmi2DoStep: unsafe extern "C" fn(Component, f64, f64, c_int) -> Status,
-    fmi2CancelStep: unsafe extern "C" fn(Component) -> Status,
-    fmi2GetStatus: unsafe extern "C" fn(Component, c_int, *mut c_int) -> Status,
-    fmi2GetRealStatus: unsafe extern "C" fn(Component, c_int, *mut f64) -> Status,
-    fmi2GetIntegerStatus: unsafe extern "C" fn(Component, c_int, *mut c_int) -> Status,
-    fmi2GetBooleanStatus: unsafe extern "C" fn(Component, c_int, *mut c_int) -> Status,
-    fmi2GetStringStatus: unsafe extern "C" fn(Component, c_int, *mut *const c_char) -> Status,
-}
-
 pub struct Library {
     pub f: Fmi,
-    pub logger: *const c_void,
+    pub logger: Logger,
 }
 unsafe impl Sync for Library {}
 unsafe impl Send for Library {}
@@ -191,7 +133,7 @@ pub fn packaged_so() -> PathBuf {
     .clone()
 }
 
-fn shim() -> *const c_void {
+fn shim() -> Logger {
     static SHIM_LIB: OnceLock<usize> = OnceLock::new();
     let lib = *SHIM_LIB.get_or_init(|| {
         let dir = scratch();
@@ -204,7 +146,11 @@ fn shim() -> *const c_void {
             .arg(&src));
         open(&so) as usize
     });
-    sym(lib as *mut c_void, "shim_logger")
+    let c = CString::new("shim_logger").unwrap();
+    let p = unsafe { libc::dlsym(lib as *mut c_void, c.as_ptr()) };
+    assert!(!p.is_null(), "the shim exports shim_logger");
+    // SAFETY: shim_logger has the FMI logger's C-variadic signature.
+    unsafe { std::mem::transmute::<*mut c_void, Logger>(p) }
 }
 
 pub fn open(path: &Path) -> *mut c_void {
@@ -218,7 +164,7 @@ pub fn open(path: &Path) -> *mut c_void {
 pub fn load(path: &Path) -> Library {
     let lib = open(path);
     Library {
-        f: unsafe { Fmi::load(lib) },
+        f: unsafe { Fmi::resolve(lib, path) }.unwrap_or_else(|m| panic!("{m}")),
         logger: shim(),
     }
 }
@@ -237,13 +183,13 @@ pub struct Instance<'a> {
 }
 
 impl Library {
-    pub fn callbacks(&self, sink: &mut Sink) -> Callbacks {
-        Callbacks {
-            logger: self.logger,
-            allocate: std::ptr::null(),
-            free: std::ptr::null(),
-            step_finished: std::ptr::null(),
-            env: sink as *mut Sink as *mut c_void,
+    pub fn callbacks(&self, sink: &mut Sink) -> CallbackFunctions {
+        CallbackFunctions {
+            logger: Some(self.logger),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: sink as *mut Sink as *mut c_void,
         }
     }
 

@@ -1,0 +1,90 @@
+//! The serialised FMU state: little-endian f64 values, the 19 parameters and variables
+//! in a fixed order, a 0/1 flag for "initialised", then the two times and the streaming
+//! estimator's own values ([`OnlineEstimator::save`]). The format is the one of every
+//! earlier release (a test round-trips it, the fuzz corpus holds old states).
+
+use super::{ForceSensorFmu, Run};
+use crate::estimate::online::OnlineEstimator;
+use crate::fmi::export::Model;
+
+/// Appends the state of `m`.
+pub fn save(m: &ForceSensorFmu, out: &mut Vec<u8>) {
+    let mut put = |v: f64| out.extend_from_slice(&v.to_le_bytes());
+    for v in [
+        m.beam.length,
+        m.beam.ei,
+        m.beam.mass_per_length,
+        m.beam.damping,
+        m.h,
+        m.c,
+        m.modes as f64,
+        m.alpha,
+        m.strain,
+        m.force,
+        m.force_quasi_static,
+        m.sigma_min,
+        m.minimum_phase as u8 as f64,
+        m.first_natural_frequency,
+        m.alpha_auto as u8 as f64,
+        m.noise_std,
+        m.estimator as f64,
+        m.kalman_force_rate_std,
+        m.kalman_lag as f64,
+    ] {
+        put(v);
+    }
+    match &m.run {
+        None => put(0.0),
+        Some(run) => {
+            put(1.0);
+            put(run.last_sample_time);
+            put(run.time);
+            run.stream.save(&mut put);
+        }
+    }
+}
+
+/// Rebuilds a model from [`save`]'s bytes; errors say what does not fit.
+pub fn load(bytes: &[u8]) -> Result<ForceSensorFmu, String> {
+    let mut at = 0usize;
+    let mut get = || -> Result<f64, String> {
+        let b = bytes.get(at..at + 8).ok_or("truncated")?;
+        at += 8;
+        Ok(f64::from_le_bytes(b.try_into().expect("8 bytes")))
+    };
+    let mut m = ForceSensorFmu::new();
+    m.beam.length = get()?;
+    m.beam.ei = get()?;
+    m.beam.mass_per_length = get()?;
+    m.beam.damping = get()?;
+    m.h = get()?;
+    m.c = get()?;
+    m.modes = get()? as i32;
+    m.alpha = get()?;
+    m.strain = get()?;
+    m.force = get()?;
+    m.force_quasi_static = get()?;
+    m.sigma_min = get()?;
+    m.minimum_phase = get()? != 0.0;
+    m.first_natural_frequency = get()?;
+    m.alpha_auto = get()? != 0.0;
+    m.noise_std = get()?;
+    m.estimator = get()? as i32;
+    m.kalman_force_rate_std = get()?;
+    m.kalman_lag = get()? as i32;
+    if get()? != 0.0 {
+        let model = m.build_model()?;
+        let last_sample_time = get()?;
+        let time = get()?;
+        let stream = OnlineEstimator::restore(model, m.method(), &mut get)?;
+        m.run = Some(Run {
+            stream,
+            last_sample_time,
+            time,
+        });
+    }
+    if at != bytes.len() {
+        return Err(format!("{} trailing bytes", bytes.len() - at));
+    }
+    Ok(m)
+}

@@ -1,0 +1,203 @@
+//! DynamicForceSensor's variable table: value references, names, types, causalities and
+//! variabilities, exactly as `modelDescription/modelDescription.xml` declares them (a
+//! test checks every entry).
+
+use crate::fmi::variable::{Causality, Kind, Variability, Variable};
+
+/// Value references.
+pub mod vr {
+    pub const BEAM_LENGTH: u32 = 1;
+    pub const BEAM_EI: u32 = 2;
+    pub const BEAM_MASS_PER_LENGTH: u32 = 3;
+    pub const BEAM_DAMPING: u32 = 4;
+    pub const GAUGE_POSITION: u32 = 5;
+    pub const GAUGE_STRAIN_PER_CURVATURE: u32 = 6;
+    pub const MODES: u32 = 7;
+    pub const ALPHA: u32 = 8;
+    pub const STRAIN: u32 = 9;
+    pub const FORCE: u32 = 10;
+    pub const FORCE_QUASI_STATIC: u32 = 11;
+    pub const SIGMA_MIN: u32 = 12;
+    pub const MINIMUM_PHASE: u32 = 13;
+    pub const FIRST_NATURAL_FREQUENCY: u32 = 14;
+    pub const ALPHA_AUTO: u32 = 15;
+    pub const GAUGE_NOISE_STD: u32 = 16;
+    pub const ESTIMATOR: u32 = 17;
+    pub const KALMAN_FORCE_RATE_STD: u32 = 18;
+    pub const KALMAN_LAG: u32 = 19;
+    pub const DELAY_SAMPLES: u32 = 20;
+    /// After the modal coordinates, so their positions in a logged group stay put.
+    pub const ALPHA_ACTIVE: u32 = 300;
+    /// estimator.q[k] is Q + k - 1.
+    pub const Q: u32 = 100;
+    /// estimator.qdot[k] is QDOT + k - 1.
+    pub const QDOT: u32 = 200;
+}
+
+const fn var(
+    name: &'static str,
+    vr: u32,
+    kind: Kind,
+    causality: Causality,
+    variability: Variability,
+) -> Variable {
+    Variable {
+        vr,
+        name,
+        kind,
+        causality,
+        variability,
+    }
+}
+const fn fixed(name: &'static str, vr: u32) -> Variable {
+    var(
+        name,
+        vr,
+        Kind::Real,
+        Causality::Parameter,
+        Variability::Fixed,
+    )
+}
+const fn local(name: &'static str, vr: u32) -> Variable {
+    var(
+        name,
+        vr,
+        Kind::Real,
+        Causality::Local,
+        Variability::Continuous,
+    )
+}
+
+/// Every variable, sorted by value reference, as `modelDescription.xml` declares them.
+pub static VARIABLES: [Variable; 45] = [
+    fixed("beam.length", vr::BEAM_LENGTH),
+    fixed("beam.EI", vr::BEAM_EI),
+    fixed("beam.massPerLength", vr::BEAM_MASS_PER_LENGTH),
+    fixed("beam.damping", vr::BEAM_DAMPING),
+    fixed("gauge.position", vr::GAUGE_POSITION),
+    fixed("gauge.strainPerCurvature", vr::GAUGE_STRAIN_PER_CURVATURE),
+    var(
+        "modes",
+        vr::MODES,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    var(
+        "alpha",
+        vr::ALPHA,
+        Kind::Real,
+        Causality::Parameter,
+        Variability::Tunable,
+    ),
+    var(
+        "strain",
+        vr::STRAIN,
+        Kind::Real,
+        Causality::Input,
+        Variability::Continuous,
+    ),
+    var(
+        "force",
+        vr::FORCE,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
+    ),
+    var(
+        "forceQuasiStatic",
+        vr::FORCE_QUASI_STATIC,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
+    ),
+    var(
+        "design.sigmaMin",
+        vr::SIGMA_MIN,
+        Kind::Real,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+    ),
+    var(
+        "design.minimumPhase",
+        vr::MINIMUM_PHASE,
+        Kind::Boolean,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+    ),
+    var(
+        "design.firstNaturalFrequency",
+        vr::FIRST_NATURAL_FREQUENCY,
+        Kind::Real,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+    ),
+    var(
+        "alphaAuto",
+        vr::ALPHA_AUTO,
+        Kind::Boolean,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    fixed("gauge.noiseStd", vr::GAUGE_NOISE_STD),
+    var(
+        "estimator",
+        vr::ESTIMATOR,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    fixed("kalman.forceRateStd", vr::KALMAN_FORCE_RATE_STD),
+    var(
+        "kalman.lag",
+        vr::KALMAN_LAG,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    var(
+        "estimator.delaySamples",
+        vr::DELAY_SAMPLES,
+        Kind::Integer,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+    ),
+    local("estimator.q[1]", 100),
+    local("estimator.q[2]", 101),
+    local("estimator.q[3]", 102),
+    local("estimator.q[4]", 103),
+    local("estimator.q[5]", 104),
+    local("estimator.q[6]", 105),
+    local("estimator.q[7]", 106),
+    local("estimator.q[8]", 107),
+    local("estimator.q[9]", 108),
+    local("estimator.q[10]", 109),
+    local("estimator.q[11]", 110),
+    local("estimator.q[12]", 111),
+    local("estimator.qdot[1]", 200),
+    local("estimator.qdot[2]", 201),
+    local("estimator.qdot[3]", 202),
+    local("estimator.qdot[4]", 203),
+    local("estimator.qdot[5]", 204),
+    local("estimator.qdot[6]", 205),
+    local("estimator.qdot[7]", 206),
+    local("estimator.qdot[8]", 207),
+    local("estimator.qdot[9]", 208),
+    local("estimator.qdot[10]", 209),
+    local("estimator.qdot[11]", 210),
+    local("estimator.qdot[12]", 211),
+    local("alphaActive", vr::ALPHA_ACTIVE),
+];
+
+/// Position of value reference `r` in [`VARIABLES`]: 1..=20, then q[1..12] from 100,
+/// qdot[1..12] from 200, and alphaActive at 300.
+#[inline]
+pub fn index(r: u32) -> Option<usize> {
+    match r {
+        1..=20 => Some(r as usize - 1),
+        100..=111 => Some(20 + (r - 100) as usize),
+        200..=211 => Some(32 + (r - 200) as usize),
+        300 => Some(44),
+        _ => None,
+    }
+}
