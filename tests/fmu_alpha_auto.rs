@@ -6,8 +6,8 @@ mod common;
 use dynfts::beam;
 use dynfts::estimate::theta::Inverter;
 use dynfts::estimate::theta::alpha::online_alpha;
-use dynfts::fmi::export::functions::*;
 use dynfts::fmi::types::Status;
+use dynfts::fmu::exports::*;
 use dynfts::model::ModalModel;
 use dynfts::rig::{Rig, RigRecord, Scenario, metrics};
 

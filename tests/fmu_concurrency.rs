@@ -4,8 +4,8 @@
 
 mod common;
 
-use dynfts::fmi::export::functions::*;
 use dynfts::fmi::types::Status;
+use dynfts::fmu::exports::*;
 
 use dynfts::fmu::GUID;
 

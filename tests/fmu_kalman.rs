@@ -6,8 +6,8 @@ mod common;
 
 use dynfts::beam;
 use dynfts::estimate::kalman::{KalmanEstimator, KalmanSettings};
-use dynfts::fmi::export::functions::*;
 use dynfts::fmi::types::Status;
+use dynfts::fmu::exports::*;
 use dynfts::model::ModalModel;
 use dynfts::model::sampled::Hold;
 use std::ffi::c_void;

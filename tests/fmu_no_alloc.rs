@@ -3,8 +3,8 @@
 
 mod common;
 
-use dynfts::fmi::export::functions::*;
 use dynfts::fmi::types::Status;
+use dynfts::fmu::exports::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

@@ -6,8 +6,8 @@ mod common;
 
 use dynfts::beam::{self, Beam};
 use dynfts::estimate::theta::theta_scheme_strain;
-use dynfts::fmi::export::functions::*;
 use dynfts::fmi::types::Status;
+use dynfts::fmu::exports::*;
 use dynfts::model::ModalModel;
 
 use dynfts::fmu::GUID;

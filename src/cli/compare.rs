@@ -151,51 +151,8 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         "samples_per_period_of_mode_n": 2.0 * std::f64::consts::PI / (w_n * base.dt),
         "estimators": rows,
     });
-    let bands = [
-        (0.0005, 0.001, "0.5-1 ms"),
-        (0.001, 0.002, "1-2 ms"),
-        (0.002, 0.0051, "2-5 ms"),
-    ];
     if !a.json {
-        println!(
-            "compare {}: {} beam, h = {} m, {}-mode truth, {}-mode model, dt = {} s ({:.2} samples per period of mode {})",
-            a.scenario.name(),
-            s.preset.name,
-            s.h,
-            base.plant_modes,
-            s.modes,
-            base.dt,
-            2.0 * std::f64::consts::PI / (w_n * base.dt),
-            s.modes
-        );
-        println!("{:<48} {:>9} {:>10}", "estimator", "rel_rms", "peak_error");
-        for r in &rows {
-            println!(
-                "{:<48} {:>9} {:>10}",
-                r.label,
-                cell(r.rel_rms),
-                cell(r.peak_error)
-            );
-        }
-        if hammer {
-            println!(
-                "\nper band of pulse width: mean (worst) |peak ratio - 1|, mean (worst) |impulse ratio - 1|"
-            );
-            for r in &rows {
-                let cells: Vec<String> = bands
-                    .iter()
-                    .filter_map(|(lo, hi, name)| {
-                        band(r, t1, *lo, *hi).map(|b| {
-                            format!(
-                                "{name}: {:.3} ({:.3}), {:.3} ({:.3})",
-                                b[0], b[2], b[1], b[3]
-                            )
-                        })
-                    })
-                    .collect();
-                println!("  {:<46} {}", r.label, cells.join(" | "));
-            }
-        }
+        print_scores(a, &s, &base, &rows, w_n, t1, hammer);
     }
     if !a.no_sweep {
         // Sample rate 1-20 kHz, then gauge noise at the base rate.
@@ -301,6 +258,63 @@ pub fn run(a: &CompareArgs) -> Result<()> {
 }
 
 /// A table cell: the figure, or "refused" where the estimator refused the record.
+/// The text table of the estimators' scores (and, for the hammer, per band of width).
+#[allow(clippy::too_many_arguments)]
+fn print_scores(
+    a: &CompareArgs,
+    s: &Setup,
+    base: &RigRecord,
+    rows: &[Score],
+    w_n: f64,
+    t1: f64,
+    hammer: bool,
+) {
+    let bands = [
+        (0.0005, 0.001, "0.5-1 ms"),
+        (0.001, 0.002, "1-2 ms"),
+        (0.002, 0.0051, "2-5 ms"),
+    ];
+    println!(
+        "compare {}: {} beam, h = {} m, {}-mode truth, {}-mode model, dt = {} s ({:.2} samples per period of mode {})",
+        a.scenario.name(),
+        s.preset.name,
+        s.h,
+        base.plant_modes,
+        s.modes,
+        base.dt,
+        2.0 * std::f64::consts::PI / (w_n * base.dt),
+        s.modes
+    );
+    println!("{:<48} {:>9} {:>10}", "estimator", "rel_rms", "peak_error");
+    for r in rows {
+        println!(
+            "{:<48} {:>9} {:>10}",
+            r.label,
+            cell(r.rel_rms),
+            cell(r.peak_error)
+        );
+    }
+    if hammer {
+        println!(
+            "\nper band of pulse width: mean (worst) |peak ratio - 1|, mean (worst) |impulse ratio - 1|"
+        );
+        for r in rows {
+            let cells: Vec<String> = bands
+                .iter()
+                .filter_map(|(lo, hi, name)| {
+                    band(r, t1, *lo, *hi).map(|b| {
+                        format!(
+                            "{name}: {:.3} ({:.3}), {:.3} ({:.3})",
+                            b[0], b[2], b[1], b[3]
+                        )
+                    })
+                })
+                .collect();
+            println!("  {:<46} {}", r.label, cells.join(" | "));
+        }
+    }
+}
+
 fn cell(v: f64) -> String {
     if v.is_finite() {
         format!("{v:.4}")

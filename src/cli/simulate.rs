@@ -226,129 +226,225 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         })?;
     }
     if let Some(path) = &a.plot {
-        let series = |name: &str, y: &[f64]| Series {
-            name: name.into(),
-            x: time.clone(),
-            y: y.to_vec(),
-        };
-        let forces = Panel {
-            title: format!(
-                "{}: {}-mode plant, {}-mode model, h = {} m, {label}",
-                a.scenario.name(),
-                plant_modes,
-                s.modes,
-                s.h,
-            ),
-            xlabel: "time [s]".into(),
-            ylabel: "force [N]".into(),
-            series: vec![
-                series("true", &force),
-                series(&label, &dynamic),
-                series("quasi-static", &quasi),
-            ],
-            ..Panel::default()
-        };
-        let gauge = Panel {
-            title: "gauge strain".into(),
-            xlabel: "time [s]".into(),
-            ylabel: "strain [1]".into(),
-            series: vec![series("strain", &strain)],
-            ..Panel::default()
-        };
-        write_text(path, &plot::render(&[forces, gauge]))?;
-    }
-    let m = |m: Metrics| serde_json::json!({"rel_rms": m.rel_rms, "peak_error": m.peak_error});
-    if a.json {
-        let out = serde_json::json!({
-            "scenario": a.scenario,
-            "beam": s.beam_json(),
-            "h": s.h,
-            "modes": s.modes,
-            "plant_modes": plant_modes,
-            "estimator": s.estimator_json(&estimated),
-            "alpha": estimated.alpha,
-            "alpha_auto": estimated.alpha_choice.as_ref().map(|c| serde_json::json!({
-                "predicted_rms_error": c.predicted_rms_error,
-                "noise": c.noise,
-            })),
-            "dt": dt,
-            "samples": samples,
-            "noise": noise,
-            "amplitude": amplitude,
-            "adc": adc.map(|a| serde_json::json!({"bits": a.bits, "range": a.range, "clipped_samples": clipped})),
-            "force_adc": force_adc.map(|a| serde_json::json!({"bits": a.bits, "range": a.range})),
-            "dynamic": m(md),
-            "quasi_static": m(mq),
-            "impacts": impacts.iter().map(|(d, q)| serde_json::json!({
-                "time": d.time,
-                "duration": d.duration,
-                "peak": d.peak,
-                "impulse": d.impulse,
-                "dynamic": {"peak_ratio": d.peak_ratio, "impulse_ratio": d.impulse_ratio},
-                "quasi_static": {"peak_ratio": q.peak_ratio, "impulse_ratio": q.impulse_ratio},
-            })).collect::<Vec<_>>(),
-        });
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&out).expect("JSON of finite values")
-        );
-    } else {
-        println!(
-            "simulate {}: {} beam, h = {} m, {}-mode plant, {}-mode model, {label}, dt = {dt} s, {samples} samples",
-            a.scenario.name(),
-            s.preset.name,
-            s.h,
+        let label = label.as_str();
+        plot(
+            path,
+            a,
+            &s,
+            &time,
+            [&force, &dynamic, &quasi, &strain],
             plant_modes,
-            s.modes,
-        );
-        if let Some(line) = super::describe_estimated(&estimated) {
-            println!("{line}");
-        }
-        if let Some(adc) = adc {
-            println!(
-                "A/D: {} bits over +/-{:.4e}, LSB {:.3e}, {clipped} clipped samples",
-                adc.bits,
-                adc.range,
-                adc.lsb()
-            );
-        }
-        println!("{:>14} {:>10} {:>11}", "estimate", "rel_rms", "peak_error");
-        println!(
-            "{:>14} {:>10.4} {:>11.4}",
-            "dynamic", md.rel_rms, md.peak_error
-        );
-        println!(
-            "{:>14} {:>10.4} {:>11.4}",
-            "quasi-static", mq.rel_rms, mq.peak_error
-        );
-        if !impacts.is_empty() {
-            println!(
-                "per impact (estimate over hammer; window of 2 samples either side):\n{:>9} {:>8} {:>8} | {:>9} {:>9} | {:>9} {:>9}",
-                "t [s]", "width[ms]", "peak [N]", "est peak", "est impl", "qs peak", "qs impl"
-            );
-            let t1 = 2.0 * std::f64::consts::PI / s.beam.natural_frequency(1);
-            for (i, (d, q)) in impacts.iter().enumerate() {
-                // The scenario's own pulse width while the impacts are the train's.
-                let width = if impacts.len() == dynfts::rig::HAMMER_IMPACTS {
-                    dynfts::rig::hammer_impact(i).width * t1
-                } else {
-                    d.duration
-                };
-                println!(
-                    "{:>9.4} {:>8.1} {:>8.2} | {:>9.3} {:>9.3} | {:>9.3} {:>9.3}",
-                    d.time,
-                    width * 1e3,
-                    d.peak,
-                    d.peak_ratio,
-                    d.impulse_ratio,
-                    q.peak_ratio,
-                    q.impulse_ratio
-                );
-            }
-        }
+            label,
+        )?;
+    }
+    let o = Outcome {
+        estimated: &estimated,
+        label: &label,
+        plant_modes,
+        dt,
+        samples,
+        noise,
+        amplitude,
+        adc,
+        force_adc,
+        clipped,
+        md,
+        mq,
+        impacts: &impacts,
+    };
+    if a.json {
+        print_json(a, &s, o);
+    } else {
+        print_text(a, &s, o);
     }
     if clipped > 0 {
         eprintln!("warning: {clipped} strain samples clipped at the A/D range; raise --adc-range");
     }
     Ok(())
+}
+
+/// Draws the forces and the strain of a simulated record.
+#[allow(clippy::too_many_arguments)]
+fn plot(
+    path: &std::path::Path,
+    a: &SimulateArgs,
+    s: &Setup,
+    time: &[f64],
+    [force, dynamic, quasi, strain]: [&[f64]; 4],
+    plant_modes: usize,
+    label: &str,
+) -> Result<()> {
+    let series = |name: &str, y: &[f64]| Series {
+        name: name.into(),
+        x: time.to_vec(),
+        y: y.to_vec(),
+    };
+    let forces = Panel {
+        title: format!(
+            "{}: {}-mode plant, {}-mode model, h = {} m, {label}",
+            a.scenario.name(),
+            plant_modes,
+            s.modes,
+            s.h,
+        ),
+        xlabel: "time [s]".into(),
+        ylabel: "force [N]".into(),
+        series: vec![
+            series("true", force),
+            series(label, dynamic),
+            series("quasi-static", quasi),
+        ],
+        ..Panel::default()
+    };
+    let gauge = Panel {
+        title: "gauge strain".into(),
+        xlabel: "time [s]".into(),
+        ylabel: "strain [1]".into(),
+        series: vec![series("strain", strain)],
+        ..Panel::default()
+    };
+    write_text(path, &plot::render(&[forces, gauge]))
+}
+
+/// What a simulation produced, for the report.
+#[derive(Clone, Copy)]
+struct Outcome<'a> {
+    estimated: &'a dynfts::estimate::Estimated,
+    label: &'a str,
+    plant_modes: usize,
+    dt: f64,
+    samples: usize,
+    noise: f64,
+    amplitude: f64,
+    adc: Option<dynfts::rig::Adc>,
+    force_adc: Option<dynfts::rig::Adc>,
+    clipped: usize,
+    md: Metrics,
+    mq: Metrics,
+    impacts: &'a [(dynfts::rig::ImpactError, dynfts::rig::ImpactError)],
+}
+
+/// The `--json` report.
+fn print_json(a: &SimulateArgs, s: &Setup, o: Outcome) {
+    let Outcome {
+        estimated,
+        label: _,
+        plant_modes,
+        dt,
+        samples,
+        noise,
+        amplitude,
+        adc,
+        force_adc,
+        clipped,
+        md,
+        mq,
+        impacts,
+    } = o;
+    let m = |m: Metrics| serde_json::json!({"rel_rms": m.rel_rms, "peak_error": m.peak_error});
+    let out = serde_json::json!({
+        "scenario": a.scenario,
+        "beam": s.beam_json(),
+        "h": s.h,
+        "modes": s.modes,
+        "plant_modes": plant_modes,
+        "estimator": s.estimator_json(estimated),
+        "alpha": estimated.alpha,
+        "alpha_auto": estimated.alpha_choice.as_ref().map(|c| serde_json::json!({
+            "predicted_rms_error": c.predicted_rms_error,
+            "noise": c.noise,
+        })),
+        "dt": dt,
+        "samples": samples,
+        "noise": noise,
+        "amplitude": amplitude,
+        "adc": adc.map(|a| serde_json::json!({"bits": a.bits, "range": a.range, "clipped_samples": clipped})),
+        "force_adc": force_adc.map(|a| serde_json::json!({"bits": a.bits, "range": a.range})),
+        "dynamic": m(md),
+        "quasi_static": m(mq),
+        "impacts": impacts.iter().map(|(d, q)| serde_json::json!({
+            "time": d.time,
+            "duration": d.duration,
+            "peak": d.peak,
+            "impulse": d.impulse,
+            "dynamic": {"peak_ratio": d.peak_ratio, "impulse_ratio": d.impulse_ratio},
+            "quasi_static": {"peak_ratio": q.peak_ratio, "impulse_ratio": q.impulse_ratio},
+        })).collect::<Vec<_>>(),
+    });
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&out).expect("JSON of finite values")
+    );
+}
+
+/// The text report.
+fn print_text(a: &SimulateArgs, s: &Setup, o: Outcome) {
+    let Outcome {
+        estimated,
+        label,
+        plant_modes,
+        dt,
+        samples,
+        noise: _,
+        amplitude: _,
+        adc,
+        force_adc: _,
+        clipped,
+        md,
+        mq,
+        impacts,
+    } = o;
+    println!(
+        "simulate {}: {} beam, h = {} m, {}-mode plant, {}-mode model, {label}, dt = {dt} s, {samples} samples",
+        a.scenario.name(),
+        s.preset.name,
+        s.h,
+        plant_modes,
+        s.modes,
+    );
+    if let Some(line) = super::describe_estimated(estimated) {
+        println!("{line}");
+    }
+    if let Some(adc) = adc {
+        println!(
+            "A/D: {} bits over +/-{:.4e}, LSB {:.3e}, {clipped} clipped samples",
+            adc.bits,
+            adc.range,
+            adc.lsb()
+        );
+    }
+    println!("{:>14} {:>10} {:>11}", "estimate", "rel_rms", "peak_error");
+    println!(
+        "{:>14} {:>10.4} {:>11.4}",
+        "dynamic", md.rel_rms, md.peak_error
+    );
+    println!(
+        "{:>14} {:>10.4} {:>11.4}",
+        "quasi-static", mq.rel_rms, mq.peak_error
+    );
+    if !impacts.is_empty() {
+        println!(
+            "per impact (estimate over hammer; window of 2 samples either side):\n{:>9} {:>8} {:>8} | {:>9} {:>9} | {:>9} {:>9}",
+            "t [s]", "width[ms]", "peak [N]", "est peak", "est impl", "qs peak", "qs impl"
+        );
+        let t1 = 2.0 * std::f64::consts::PI / s.beam.natural_frequency(1);
+        for (i, (d, q)) in impacts.iter().enumerate() {
+            // The scenario's own pulse width while the impacts are the train's.
+            let width = if impacts.len() == dynfts::rig::HAMMER_IMPACTS {
+                dynfts::rig::hammer_impact(i).width * t1
+            } else {
+                d.duration
+            };
+            println!(
+                "{:>9.4} {:>8.1} {:>8.2} | {:>9.3} {:>9.3} | {:>9.3} {:>9.3}",
+                d.time,
+                width * 1e3,
+                d.peak,
+                d.peak_ratio,
+                d.impulse_ratio,
+                q.peak_ratio,
+                q.impulse_ratio
+            );
+        }
+    }
 }

@@ -22,6 +22,11 @@ use crate::model::sampled::Hold;
 use crate::validate::{Bound, check_count};
 use std::ffi::CStr;
 
+/// The 34 FMI 2.0 entry points of the FMU binary, hosting [`ForceSensorFmu`].
+pub mod exports {
+    crate::fmi2_functions!(super::ForceSensorFmu);
+}
+
 /// The GUID of `modelDescription/modelDescription.xml` (a test checks they agree).
 pub const GUID: &CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
 

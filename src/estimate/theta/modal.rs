@@ -88,6 +88,84 @@ fn eigenvector(k: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> Option<DVecto
     Some(x)
 }
 
+/// The eigenvalues of `kr` (conjugate pairs with positive imaginary part, by modulus;
+/// then the real ones, ascending) and the real basis W of its eigenvectors (a pair's
+/// real and imaginary parts, then the real eigenvectors) with W^-1; Err when they are
+/// not distinct, not converged, or ill-conditioned.
+#[allow(clippy::type_complexity)]
+fn real_eigenbasis(
+    kr: &DMatrix<f64>,
+) -> Result<(Vec<Complex<f64>>, Vec<f64>, DMatrix<f64>, DMatrix<f64>)> {
+    let dim = kr.nrows();
+    let Some(mut eig) = crate::model::eigenvalues(kr.clone()) else {
+        return Err(refuse("the eigenvalue iteration did not converge"));
+    };
+    if eig.iter().any(|e| !e.re.is_finite() || !e.im.is_finite()) {
+        return Err(refuse("non-finite eigenvalues"));
+    }
+    let big = eig.iter().map(|e| e.norm()).fold(0.0, f64::max).max(1e-300);
+    for e in eig.iter_mut() {
+        if e.im.abs() <= 1e-12 * big {
+            e.im = 0.0;
+        }
+    }
+    for i in 0..eig.len() {
+        for j in 0..i {
+            if (eig[i] - eig[j]).norm() <= 1e-9 * big {
+                return Err(refuse("repeated eigenvalues"));
+            }
+        }
+    }
+    let mut pairs: Vec<Complex<f64>> = eig.iter().filter(|e| e.im > 0.0).copied().collect();
+    let mut reals: Vec<f64> = eig.iter().filter(|e| e.im == 0.0).map(|e| e.re).collect();
+    pairs.sort_by(|x, y| x.norm().total_cmp(&y.norm()));
+    reals.sort_by(f64::total_cmp);
+    if 2 * pairs.len() + reals.len() != dim {
+        return Err(refuse("eigenvalues do not come in conjugate pairs"));
+    }
+    let kc = kr.map(|x| Complex::new(x, 0.0));
+    let mut w = DMatrix::<f64>::zeros(dim, dim);
+    let kr_scale = super::dense::norm1(kr).max(1e-300);
+    let check = |vc: &DVector<Complex<f64>>, l: Complex<f64>| -> Result<()> {
+        let r = (&kc * vc - vc * l).norm();
+        if r <= 1e-10 * kr_scale * vc.norm() {
+            Ok(())
+        } else {
+            Err(refuse("an eigenvector did not converge"))
+        }
+    };
+    for (p, l) in pairs.iter().enumerate() {
+        let vc = eigenvector(&kc, *l).ok_or_else(|| refuse("inverse iteration failed"))?;
+        check(&vc, *l)?;
+        for i in 0..dim {
+            w[(i, 2 * p)] = vc[i].re;
+            w[(i, 2 * p + 1)] = vc[i].im;
+        }
+    }
+    for (r, l) in reals.iter().enumerate() {
+        let vc = eigenvector(&kc, Complex::new(*l, 0.0))
+            .ok_or_else(|| refuse("inverse iteration failed"))?;
+        check(&vc, Complex::new(*l, 0.0))?;
+        // A real eigenvector up to a complex phase: rotate it real.
+        let (imax, _) = vc.iter().enumerate().fold((0, 0.0), |acc, (i, x)| {
+            if x.norm() > acc.1 { (i, x.norm()) } else { acc }
+        });
+        let phase = vc[imax].conj() / vc[imax].norm();
+        for i in 0..dim {
+            w[(i, 2 * pairs.len() + r)] = (vc[i] * phase).re;
+        }
+    }
+    let w_inv = w
+        .clone()
+        .try_inverse()
+        .ok_or_else(|| refuse("singular eigenvector basis"))?;
+    let cond = super::dense::norm1(&w) * super::dense::norm1(&w_inv);
+    if cond.is_nan() || cond >= 1e8 {
+        return Err(refuse("ill-conditioned eigenvector basis"));
+    }
+    Ok((pairs, reals, w, w_inv))
+}
+
 impl ModalMap {
     /// Builds the decoupled map; Err when the configuration is not well decoupled.
     pub fn new(model: &ModalModel, tau: f64, alpha: f64) -> Result<ModalMap> {
@@ -130,72 +208,7 @@ impl ModalMap {
         let cmc = cm.dot(&c_plus);
 
         let dim = n2 - 1;
-        let Some(mut eig) = crate::model::eigenvalues(kr.clone()) else {
-            return Err(refuse("the eigenvalue iteration did not converge"));
-        };
-        if eig.iter().any(|e| !e.re.is_finite() || !e.im.is_finite()) {
-            return Err(refuse("non-finite eigenvalues"));
-        }
-        let big = eig.iter().map(|e| e.norm()).fold(0.0, f64::max).max(1e-300);
-        for e in eig.iter_mut() {
-            if e.im.abs() <= 1e-12 * big {
-                e.im = 0.0;
-            }
-        }
-        for i in 0..eig.len() {
-            for j in 0..i {
-                if (eig[i] - eig[j]).norm() <= 1e-9 * big {
-                    return Err(refuse("repeated eigenvalues"));
-                }
-            }
-        }
-        let mut pairs: Vec<Complex<f64>> = eig.iter().filter(|e| e.im > 0.0).copied().collect();
-        let mut reals: Vec<f64> = eig.iter().filter(|e| e.im == 0.0).map(|e| e.re).collect();
-        pairs.sort_by(|x, y| x.norm().total_cmp(&y.norm()));
-        reals.sort_by(f64::total_cmp);
-        if 2 * pairs.len() + reals.len() != dim {
-            return Err(refuse("eigenvalues do not come in conjugate pairs"));
-        }
-        let kc = kr.map(|x| Complex::new(x, 0.0));
-        let mut w = DMatrix::<f64>::zeros(dim, dim);
-        let kr_scale = super::dense::norm1(&kr).max(1e-300);
-        let check = |vc: &DVector<Complex<f64>>, l: Complex<f64>| -> Result<()> {
-            let r = (&kc * vc - vc * l).norm();
-            if r <= 1e-10 * kr_scale * vc.norm() {
-                Ok(())
-            } else {
-                Err(refuse("an eigenvector did not converge"))
-            }
-        };
-        for (p, l) in pairs.iter().enumerate() {
-            let vc = eigenvector(&kc, *l).ok_or_else(|| refuse("inverse iteration failed"))?;
-            check(&vc, *l)?;
-            for i in 0..dim {
-                w[(i, 2 * p)] = vc[i].re;
-                w[(i, 2 * p + 1)] = vc[i].im;
-            }
-        }
-        for (r, l) in reals.iter().enumerate() {
-            let vc = eigenvector(&kc, Complex::new(*l, 0.0))
-                .ok_or_else(|| refuse("inverse iteration failed"))?;
-            check(&vc, Complex::new(*l, 0.0))?;
-            // A real eigenvector up to a complex phase: rotate it real.
-            let (imax, _) = vc.iter().enumerate().fold((0, 0.0), |acc, (i, x)| {
-                if x.norm() > acc.1 { (i, x.norm()) } else { acc }
-            });
-            let phase = vc[imax].conj() / vc[imax].norm();
-            for i in 0..dim {
-                w[(i, 2 * pairs.len() + r)] = (vc[i] * phase).re;
-            }
-        }
-        let w_inv = w
-            .clone()
-            .try_inverse()
-            .ok_or_else(|| refuse("singular eigenvector basis"))?;
-        let cond = super::dense::norm1(&w) * super::dense::norm1(&w_inv);
-        if cond.is_nan() || cond >= 1e8 {
-            return Err(refuse("ill-conditioned eigenvector basis"));
-        }
+        let (pairs, reals, w, w_inv) = real_eigenbasis(&kr)?;
         let e0 = &w_inv * b0;
         let e1 = &w_inv * b1;
         let cvec = (w.transpose() * cmv) * (-1.0 / (theta * cg));

@@ -1,8 +1,8 @@
 //! FMI call sequences decoded from bytes, on the exported C ABI functions in process:
 //! any order, any value reference, any value, NULL pointers. Nothing may panic or abort,
 //! every status is one of FMI's, and an output read with fmi2OK is finite.
-use dynfts::fmi::export::functions::*;
 use dynfts::fmi::types::{CallbackFunctions, Status};
+use dynfts::fmu::exports::*;
 use std::ffi::c_void;
 
 use dynfts::fmu::GUID;

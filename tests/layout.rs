@@ -1,0 +1,458 @@
+//! The layout's rules, checked on the source text: the modules of `src/` depend on each
+//! other one way (no import cycle between the top-level modules, nor between the files
+//! of one folder), no function in `src/` runs past 150 lines, and no test, bench,
+//! example or fuzz target includes a `src/` file by path.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+const LONGEST_FUNCTION: usize = 150;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            if p.file_name().is_some_and(|n| n != "target") {
+                rust_files(&p, out);
+            }
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The text with comments, string and char literals blanked (newlines kept), so that
+/// braces and paths are only those of the code.
+fn code_only(text: &str) -> String {
+    let b: Vec<char> = text.chars().collect();
+    let mut out = String::with_capacity(text.len());
+    let blank = |c: char| if c == '\n' { '\n' } else { ' ' };
+    let mut i = 0;
+    while i < b.len() {
+        let c = b[i];
+        let next = b.get(i + 1).copied().unwrap_or('\0');
+        if c == '/' && next == '/' {
+            while i < b.len() && b[i] != '\n' {
+                out.push(' ');
+                i += 1;
+            }
+        } else if c == '/' && next == '*' {
+            let mut depth = 0;
+            while i < b.len() {
+                if b[i] == '/' && b.get(i + 1) == Some(&'*') {
+                    depth += 1;
+                    out.push_str("  ");
+                    i += 2;
+                } else if b[i] == '*' && b.get(i + 1) == Some(&'/') {
+                    depth -= 1;
+                    out.push_str("  ");
+                    i += 2;
+                    if depth == 0 {
+                        break;
+                    }
+                } else {
+                    out.push(blank(b[i]));
+                    i += 1;
+                }
+            }
+        } else if c == 'r' && (next == '#' || next == '"') && !ident_char(b.get(i.wrapping_sub(1)))
+        {
+            // A raw string r#"..."#.
+            let mut j = i + 1;
+            let mut hashes = 0;
+            while b.get(j) == Some(&'#') {
+                hashes += 1;
+                j += 1;
+            }
+            if b.get(j) != Some(&'"') {
+                out.push(c);
+                i += 1;
+                continue;
+            }
+            j += 1;
+            loop {
+                if j >= b.len() {
+                    break;
+                }
+                if b[j] == '"' && (0..hashes).all(|k| b.get(j + 1 + k) == Some(&'#')) {
+                    j += 1 + hashes;
+                    break;
+                }
+                j += 1;
+            }
+            for ch in &b[i..j.min(b.len())] {
+                out.push(blank(*ch));
+            }
+            i = j;
+        } else if c == '"' {
+            out.push(' ');
+            i += 1;
+            while i < b.len() && b[i] != '"' {
+                if b[i] == '\\' {
+                    out.push(' ');
+                    i += 1;
+                }
+                if i < b.len() {
+                    out.push(blank(b[i]));
+                    i += 1;
+                }
+            }
+            out.push(' ');
+            i += 1;
+        } else if c == '\'' {
+            // A char literal ('x', '\n', '\u{..}') or a lifetime ('a).
+            let end = if next == '\\' {
+                (i + 2..b.len().min(i + 12)).find(|&j| b[j] == '\'')
+            } else if b.get(i + 2) == Some(&'\'') {
+                Some(i + 2)
+            } else {
+                None
+            };
+            match end {
+                Some(e) => {
+                    for _ in i..=e {
+                        out.push(' ');
+                    }
+                    i = e + 1;
+                }
+                None => {
+                    out.push(c);
+                    i += 1;
+                }
+            }
+        } else {
+            out.push(c);
+            i += 1;
+        }
+    }
+    out
+}
+
+fn ident_char(c: Option<&char>) -> bool {
+    c.is_some_and(|c| c.is_alphanumeric() || *c == '_')
+}
+
+/// The module path of a file under `src/` (lib files; `main.rs` and `cli/` are the bin).
+fn module_of(rel: &Path) -> Vec<String> {
+    let mut parts: Vec<String> = rel
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
+    let last = parts.pop().unwrap();
+    match last.as_str() {
+        "mod.rs" | "lib.rs" => {}
+        "main.rs" => parts.push("cli".into()),
+        other => parts.push(other.trim_end_matches(".rs").into()),
+    }
+    parts
+}
+
+/// The module paths a file's code names: `crate::a::b`, `dynfts::a::b` and `super::x`.
+fn references(code: &str, module: &[String]) -> Vec<Vec<String>> {
+    let mut out = Vec::new();
+    let words: Vec<&str> = code
+        .split(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':'))
+        .filter(|w| w.contains("::"))
+        .collect();
+    for w in words {
+        let segs: Vec<&str> = w.split("::").filter(|s| !s.is_empty()).collect();
+        let Some(first) = segs.first() else { continue };
+        let path: Vec<String> = match *first {
+            "crate" | "dynfts" => segs[1..].iter().map(|s| s.to_string()).collect(),
+            "super" => {
+                let mut base = module.to_vec();
+                let mut rest = &segs[..];
+                while rest.first() == Some(&"super") {
+                    base.pop();
+                    rest = &rest[1..];
+                }
+                base.extend(rest.iter().map(|s| s.to_string()));
+                base
+            }
+            _ => continue,
+        };
+        out.push(path);
+    }
+    out
+}
+
+/// Every (file module, referenced module) of `src/`, resolved to existing modules.
+/// A module path, e.g. `["estimate", "theta", "modal"]`.
+type Module = Vec<String>;
+
+fn edges() -> (BTreeSet<Module>, Vec<(Module, Module)>) {
+    let src = root().join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let modules: BTreeSet<Vec<String>> = files
+        .iter()
+        .map(|f| module_of(f.strip_prefix(&src).unwrap()))
+        .collect();
+    let mut out = Vec::new();
+    for f in &files {
+        let rel = f.strip_prefix(&src).unwrap();
+        let m = module_of(rel);
+        let code = code_only(&std::fs::read_to_string(f).unwrap());
+        for r in references(&code, &m) {
+            // The longest existing module that prefixes the path.
+            let target = (1..=r.len())
+                .rev()
+                .map(|k| r[..k].to_vec())
+                .find(|p| modules.contains(p));
+            if let Some(t) = target
+                && t != m
+            {
+                out.push((m.clone(), t));
+            }
+        }
+    }
+    (modules, out)
+}
+
+/// A cycle in the graph, if any (depth-first search).
+fn cycle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
+    fn visit(
+        n: &str,
+        graph: &BTreeMap<String, BTreeSet<String>>,
+        state: &mut BTreeMap<String, u8>,
+        stack: &mut Vec<String>,
+    ) -> Option<Vec<String>> {
+        state.insert(n.to_string(), 1);
+        stack.push(n.to_string());
+        for m in graph.get(n).into_iter().flatten() {
+            match state.get(m.as_str()).copied().unwrap_or(0) {
+                1 => {
+                    let i = stack.iter().position(|s| s == m).unwrap();
+                    let mut c = stack[i..].to_vec();
+                    c.push(m.clone());
+                    return Some(c);
+                }
+                0 => {
+                    if let Some(c) = visit(m, graph, state, stack) {
+                        return Some(c);
+                    }
+                }
+                _ => {}
+            }
+        }
+        stack.pop();
+        state.insert(n.to_string(), 2);
+        None
+    }
+    let mut state = BTreeMap::new();
+    for n in graph.keys() {
+        if state.get(n.as_str()).copied().unwrap_or(0) == 0 {
+            let mut stack = Vec::new();
+            if let Some(c) = visit(n, graph, &mut state, &mut stack) {
+                return Some(c);
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn the_top_level_modules_depend_one_way() {
+    let (_, edges) = edges();
+    let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (from, to) in &edges {
+        let (Some(a), Some(b)) = (from.first(), to.first()) else {
+            continue;
+        };
+        if a != b {
+            graph.entry(a.clone()).or_default().insert(b.clone());
+        }
+    }
+    assert_eq!(cycle(&graph), None, "{graph:#?}");
+    // The direction the layout promises.
+    let uses = |a: &str, b: &str| graph.get(a).is_some_and(|s| s.contains(b));
+    for core in [
+        "beam",
+        "model",
+        "precision",
+        "design",
+        "estimate",
+        "rig",
+        "identification",
+        "spectrum",
+    ] {
+        for outer in ["fmi", "fmu", "logger", "cli", "io"] {
+            assert!(!uses(core, outer), "the core's {core} uses {outer}");
+        }
+    }
+    assert!(
+        !uses("fmi", "fmu"),
+        "the FMI glue names no model but the hosted one"
+    );
+    assert!(
+        !uses("logger", "fmu"),
+        "the logger reaches FMUs only through the C ABI"
+    );
+    assert!(!uses("logger", "estimate"), "the logger knows no estimator");
+    assert!(
+        uses("cli", "logger") && uses("fmu", "estimate"),
+        "{graph:#?}"
+    );
+}
+
+#[test]
+fn the_files_of_each_folder_depend_one_way() {
+    let (modules, edges) = edges();
+    // Siblings: files of one folder (its mod.rs, the folder's own module, aside).
+    let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (from, to) in &edges {
+        let c = from.iter().zip(to).take_while(|(a, b)| a == b).count();
+        if c < from.len() && c < to.len() {
+            graph
+                .entry(from[..=c].join("::"))
+                .or_default()
+                .insert(to[..=c].join("::"));
+        }
+    }
+    assert!(modules.len() > 30, "{modules:?}");
+    assert_eq!(cycle(&graph), None, "{graph:#?}");
+}
+
+/// Every function of `code` as (name, first line, lines).
+fn functions(code: &str) -> Vec<(String, usize, usize)> {
+    let chars: Vec<char> = code.chars().collect();
+    let line_of = |i: usize| chars[..i].iter().filter(|c| **c == '\n').count() + 1;
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i + 2 < chars.len() {
+        let is_fn = chars[i] == 'f'
+            && chars[i + 1] == 'n'
+            && chars[i + 2] == ' '
+            && !ident_char(chars.get(i.wrapping_sub(1)));
+        if !is_fn {
+            i += 1;
+            continue;
+        }
+        let name: String = chars[i + 3..]
+            .iter()
+            .take_while(|c| c.is_alphanumeric() || **c == '_')
+            .collect();
+        if name.is_empty() {
+            i += 3;
+            continue;
+        }
+        // The body: the first `{` outside parentheses, unless a `;` ends a declaration.
+        let mut j = i + 3;
+        let mut parens = 0i32;
+        let mut body = None;
+        while j < chars.len() {
+            match chars[j] {
+                '(' | '[' => parens += 1,
+                ')' | ']' => parens -= 1,
+                ';' if parens == 0 => break,
+                '{' if parens == 0 => {
+                    body = Some(j);
+                    break;
+                }
+                _ => {}
+            }
+            j += 1;
+        }
+        let Some(open) = body else {
+            i = j;
+            continue;
+        };
+        let mut depth = 0;
+        let mut k = open;
+        while k < chars.len() {
+            match chars[k] {
+                '{' => depth += 1,
+                '}' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        break;
+                    }
+                }
+                _ => {}
+            }
+            k += 1;
+        }
+        let (first, last) = (line_of(i), line_of(k.min(chars.len() - 1)));
+        out.push((name, first, last - first + 1));
+        i += 3;
+    }
+    out
+}
+
+#[test]
+fn no_function_in_src_is_longer_than_150_lines() {
+    let src = root().join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let mut long = Vec::new();
+    let mut count = 0;
+    for f in &files {
+        let code = code_only(&std::fs::read_to_string(f).unwrap());
+        for (name, line, len) in functions(&code) {
+            count += 1;
+            if len > LONGEST_FUNCTION {
+                long.push(format!("{}:{line} fn {name}: {len} lines", f.display()));
+            }
+        }
+    }
+    assert!(
+        count > 500,
+        "found only {count} functions: the scan is broken"
+    );
+    assert!(long.is_empty(), "{long:#?}");
+}
+
+#[test]
+fn the_scanners_see_what_they_must() {
+    let code = code_only(
+        "fn a() {\n let s = \"}\"; let c = '{'; let r = r#\"}}\"#;\n // }\n}\nfn b();\nfn c<'x>(v: &'x u8) -> u8 {\n *v\n}\n",
+    );
+    assert_eq!(
+        functions(&code),
+        vec![("a".to_string(), 1, 4), ("c".to_string(), 6, 3)]
+    );
+    let refs = references(
+        "use crate::a::b; x = super::c::d; use dynfts::e;",
+        &["m".into(), "n".into()],
+    );
+    assert_eq!(
+        refs,
+        vec![
+            vec!["a".to_string(), "b".to_string()],
+            vec!["m".to_string(), "c".to_string(), "d".to_string()],
+            vec!["e".to_string()],
+        ]
+    );
+    let mut g = BTreeMap::new();
+    g.insert("a".to_string(), BTreeSet::from(["b".to_string()]));
+    g.insert("b".to_string(), BTreeSet::from(["a".to_string()]));
+    assert!(cycle(&g).is_some());
+}
+
+#[test]
+fn nothing_includes_a_src_file_by_path() {
+    let mut files = Vec::new();
+    for dir in ["tests", "benches", "examples"] {
+        rust_files(&root().join(dir), &mut files);
+    }
+    let offenders: Vec<String> = files
+        .iter()
+        .filter(|f| {
+            std::fs::read_to_string(f)
+                .unwrap()
+                .lines()
+                .any(|l| l.trim_start().starts_with("#[path") && l.contains("src/"))
+        })
+        .map(|f| f.display().to_string())
+        .collect();
+    assert!(files.len() > 20);
+    assert!(offenders.is_empty(), "{offenders:?}");
+}
