@@ -110,7 +110,10 @@ def test_metadata_and_model_description_are_recorded(hammer):
     _, _, metadata, attachments = decoded(out)
     run_meta = metadata["dynfts.run"]
     assert run_meta["fmu.modelName"] == "DynamicForceSensor"
-    assert run_meta["fmu.guid"] == "{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}"
+    import xml.etree.ElementTree as ET
+
+    declared = ET.parse(os.path.join(ROOT, "modelDescription/modelDescription.xml")).getroot()
+    assert run_meta["fmu.guid"] == declared.get("guid")
     assert run_meta["fmu.generationTool"].startswith("dynfts")
     assert run_meta["parameter.alpha"] == "1.5"
     assert float(run_meta["parameter.design.sigmaMin"]) > 0
