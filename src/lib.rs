@@ -1,7 +1,55 @@
 //! dynfts: dynamic force sensing on a cantilever beam.
 //!
-//! The physics core (`beam`, `model`, `design`, `estimate`, `rig`) implements
-//! the paper "Dynamic Force/Torque Sensors: Theory and Experiments" with its errata.
+//! The physics core (`beam`, `model`, `design`, `estimate`, `rig`) implements the paper
+//! "Dynamic Force/Torque Sensors: Theory and Experiments" with its errata. On top of it:
+//! the DynamicForceSensor FMU (`fmu`, hosted by the generic FMI glue in `fmi`) and the
+//! MCAP logger (`logger`), which loads FMUs through their C ABI only.
+//!
+//! A whole record at once, with eq. (12) (the batch path):
+//!
+//! ```
+//! use dynfts::estimate::theta::Inverter;
+//! use dynfts::model::ModalModel;
+//! use dynfts::model::sampled::{Hold, Plant};
+//!
+//! let p = dynfts::beam::steel();
+//! let model = ModalModel::new(&p.beam, p.gauge_position, p.strain_per_curvature, 3)?;
+//! let tau = 0.0005; // [s]
+//! // A 1 N step at the tip, through the same 3-mode plant, then back to force.
+//! let force = vec![1.0; 2000];
+//! let strain = Plant::new(&model, tau, Hold::First)?.simulate(&force);
+//! let estimate = Inverter::new(&model, tau, 0.5)?.invert(&strain);
+//! assert!((estimate[1999] - 1.0).abs() < 1e-6);
+//! # Ok::<(), dynfts::Error>(())
+//! ```
+//!
+//! One sample at a time, as the FMU runs it, with a save and restore in between:
+//!
+//! ```
+//! use dynfts::estimate::online::{Method, OnlineEstimator};
+//! use dynfts::model::ModalModel;
+//! use dynfts::model::sampled::{Hold, Plant};
+//!
+//! let p = dynfts::beam::steel();
+//! let model = ModalModel::new(&p.beam, p.gauge_position, p.strain_per_curvature, 3)?;
+//! let tau = 0.0005; // [s], learnt by the stream from the sample times
+//! let strain = Plant::new(&model, tau, Hold::First)?.simulate(&vec![2.0; 2000]);
+//! let mut stream = OnlineEstimator::new(model.clone(), Method::Seed, 0.5)?;
+//! stream.start(strain[0]);
+//! let mut saved = Vec::new();
+//! for y in &strain[1..] {
+//!     let e = stream.step(*y, tau, 0.5).expect("a finite estimate");
+//!     assert!((e.force - 2.0).abs() < 1e-9); // the 2 N step, sample by sample
+//! }
+//! stream.save(&mut |v| saved.push(v));
+//! let mut values = saved.into_iter();
+//! let again = OnlineEstimator::restore(model, Method::Seed, &mut || {
+//!     values.next().ok_or_else(|| "truncated".to_string())
+//! })
+//! .expect("restores");
+//! assert_eq!(again.alpha_active(), 0.5);
+//! # Ok::<(), dynfts::Error>(())
+//! ```
 
 pub mod beam;
 pub mod design;

@@ -27,16 +27,25 @@ pub struct ScalarVariable {
 /// The parts of a model description the logger uses.
 #[derive(Clone, Debug, Default)]
 pub struct ModelDescription {
+    /// fmiVersion (always "2.0" once parsed).
     pub fmi_version: String,
+    /// modelName.
     pub model_name: String,
+    /// guid, passed back to fmi2Instantiate.
     pub guid: String,
+    /// generationTool.
     pub generation_tool: String,
     /// modelIdentifier of the CoSimulation element; None if the FMU has no CS interface.
     pub model_identifier: Option<String>,
+    /// canHandleVariableCommunicationStepSize.
     pub can_handle_variable_step: bool,
+    /// DefaultExperiment startTime [s].
     pub default_start: Option<f64>,
+    /// DefaultExperiment stopTime [s].
     pub default_stop: Option<f64>,
+    /// DefaultExperiment stepSize [s].
     pub default_step: Option<f64>,
+    /// Every ScalarVariable, in file order.
     pub variables: Vec<ScalarVariable>,
 }
 

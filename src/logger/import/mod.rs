@@ -322,6 +322,7 @@ impl Instance<'_> {
         std::mem::take(&mut *self.log.borrow_mut())
     }
 
+    /// fmi2SetupExperiment from `start` [s], with a stop time if given; the raw status.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> c_int {
         unsafe {
             (self.fmu.f.fmi2SetupExperiment)(
@@ -334,37 +335,46 @@ impl Instance<'_> {
             )
         }
     }
+    /// fmi2EnterInitializationMode; the raw status.
     pub fn enter_initialization_mode(&mut self) -> c_int {
         unsafe { (self.fmu.f.fmi2EnterInitializationMode)(self.c) }
     }
+    /// fmi2ExitInitializationMode; the raw status.
     pub fn exit_initialization_mode(&mut self) -> c_int {
         unsafe { (self.fmu.f.fmi2ExitInitializationMode)(self.c) }
     }
+    /// fmi2Terminate; the raw status.
     pub fn terminate(&mut self) -> c_int {
         unsafe { (self.fmu.f.fmi2Terminate)(self.c) }
     }
+    /// fmi2DoStep from `t` over `h` [s]; the raw status.
     pub fn do_step(&mut self, t: f64, h: f64) -> c_int {
         unsafe { (self.fmu.f.fmi2DoStep)(self.c, t, h, 1) }
     }
+    /// fmi2SetReal of `v` on `vr`; the raw status.
     pub fn set_real(&mut self, vr: &[u32], v: &[f64]) -> c_int {
         unsafe { (self.fmu.f.fmi2SetReal)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
     }
+    /// fmi2SetInteger of `v` on `vr`; the raw status.
     pub fn set_integer(&mut self, vr: &[u32], v: &[c_int]) -> c_int {
         unsafe {
             (self.fmu.f.fmi2SetInteger)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr())
         }
     }
+    /// fmi2SetBoolean of `v` (0 or 1) on `vr`; the raw status.
     pub fn set_boolean(&mut self, vr: &[u32], v: &[c_int]) -> c_int {
         unsafe {
             (self.fmu.f.fmi2SetBoolean)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr())
         }
     }
+    /// fmi2SetString of `v` on `vr`; the raw status.
     pub fn set_string(&mut self, vr: &[u32], v: &[CString]) -> c_int {
         let ptrs: Vec<*const c_char> = v.iter().map(|s| s.as_ptr()).collect();
         unsafe {
             (self.fmu.f.fmi2SetString)(self.c, vr.as_ptr(), vr.len().min(ptrs.len()), ptrs.as_ptr())
         }
     }
+    /// fmi2GetReal of `vr` into `out`; the raw status.
     pub fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> c_int {
         unsafe {
             (self.fmu.f.fmi2GetReal)(
@@ -375,6 +385,7 @@ impl Instance<'_> {
             )
         }
     }
+    /// fmi2GetInteger of `vr` into `out`; the raw status.
     pub fn get_integer(&mut self, vr: &[u32], out: &mut [c_int]) -> c_int {
         unsafe {
             (self.fmu.f.fmi2GetInteger)(
@@ -385,6 +396,7 @@ impl Instance<'_> {
             )
         }
     }
+    /// fmi2GetBoolean of `vr` into `out`; the raw status.
     pub fn get_boolean(&mut self, vr: &[u32], out: &mut [c_int]) -> c_int {
         unsafe {
             (self.fmu.f.fmi2GetBoolean)(
