@@ -438,9 +438,12 @@ pub fn run(c: &RunConfig) -> Result<()> {
         input_row,
         sums: vec![ErrorSums::default(); row.estimates.len()],
         t0,
+        last_message_t: t0,
     };
     let wall = Instant::now();
     let (outcome, steps_done, last_t) = stepper.run(&mut sinks)?;
+    // A failed step's messages are stamped at its end: the error they caused follows them.
+    let error_t = stepper.last_message_t.max(last_t);
     let elapsed = wall.elapsed().as_secs_f64();
     let sums = std::mem::take(&mut stepper.sums);
     finish(
@@ -454,6 +457,7 @@ pub fn run(c: &RunConfig) -> Result<()> {
             outcome,
             steps_done,
             last_t,
+            error_t,
             t0,
             elapsed,
             sums,
@@ -466,6 +470,8 @@ struct Finished {
     outcome: std::result::Result<(), String>,
     steps_done: usize,
     last_t: f64,
+    /// When the run's error is stamped [s]: after every FMU message.
+    error_t: f64,
     t0: f64,
     elapsed: f64,
     sums: Vec<ErrorSums>,
@@ -483,6 +489,8 @@ struct Stepper<'a, 'f> {
     input_row: Vec<f64>,
     sums: Vec<ErrorSums>,
     t0: f64,
+    /// The latest time an FMU message was stamped with [s].
+    last_message_t: f64,
 }
 
 impl Stepper<'_, '_> {
@@ -492,6 +500,7 @@ impl Stepper<'_, '_> {
         let s = self.inst.do_step(t_prev, t - t_prev);
         for m in self.inst.take_log() {
             forward(log, t, "fmi2DoStep", &m)?;
+            self.last_message_t = t;
         }
         if failed(s) {
             return Ok(Err(format!(
@@ -503,6 +512,7 @@ impl Stepper<'_, '_> {
             let s = tw.inst.do_step(t_prev, t - t_prev);
             for m in tw.inst.take_log() {
                 forward(log, t, "fmi2DoStep (compare)", &m)?;
+                self.last_message_t = t;
             }
             let s2 = if failed(s) {
                 s
@@ -633,6 +643,7 @@ fn finish(
         mut outcome,
         steps_done,
         last_t,
+        error_t,
         t0,
         elapsed,
         sums,
@@ -649,7 +660,7 @@ fn finish(
         }
     }
     if let Err(m) = &outcome {
-        log.log(last_t, level::ERROR, "dynfts", m, "run")?;
+        log.log(error_t, level::ERROR, "dynfts", m, "run")?;
     }
     let mut summary = BTreeMap::new();
     summary.insert("steps".into(), steps_done.to_string());

@@ -245,25 +245,29 @@ impl Fmu {
             deliver,
             context: &*log as *const RefCell<Vec<LogMessage>> as *mut c_void,
         });
-        let callbacks = CallbackFunctions {
+        // FMI 2.0 lets an FMU keep the callbacks pointer (the classic FMU SDK does): the
+        // struct lives, boxed, as long as the instance.
+        let callbacks = Box::new(CallbackFunctions {
             logger: Some(dynfts_fmi2_logger),
-            allocate_memory: None,
-            free_memory: None,
+            // The classic FMU SDK allocates its instance through these.
+            allocate_memory: Some(libc::calloc),
+            free_memory: Some(libc::free),
             step_finished: None,
             component_environment: &*sink as *const LogSink as ComponentEnvironment,
-        };
+        });
         let n = CString::new(name).map_err(|_| "instance name contains NUL")?;
         let guid = CString::new(self.description.guid.as_str()).map_err(|_| "GUID contains NUL")?;
         let resources = CString::new(format!("file://{}/resources", self.dir.display()))
             .map_err(|_| "bad path")?;
-        // SAFETY: all pointers are valid for the call; the FMU copies what it keeps.
+        // SAFETY: all pointers are valid for the call; the callbacks and the sink live as
+        // long as the instance.
         let c = unsafe {
             (self.f.fmi2Instantiate)(
                 n.as_ptr(),
                 1,
                 guid.as_ptr(),
                 resources.as_ptr(),
-                &callbacks,
+                &*callbacks,
                 0,
                 logging_on as c_int,
             )
@@ -273,6 +277,7 @@ impl Fmu {
             c,
             log,
             _sink: sink,
+            _callbacks: callbacks,
         };
         if c.is_null() {
             let why: Vec<String> = inst.take_log().into_iter().map(|m| m.message).collect();
@@ -296,6 +301,8 @@ pub struct Instance<'a> {
     c: Component,
     log: Box<RefCell<Vec<LogMessage>>>,
     _sink: Box<LogSink>,
+    /// Freed after fmi2FreeInstance (fields drop after `Drop::drop`).
+    _callbacks: Box<CallbackFunctions>,
 }
 
 impl Drop for Instance<'_> {
