@@ -633,3 +633,88 @@ fn the_kalman_estimator_is_selectable_and_compare_reports_every_estimator() {
         &["--plot"],
     );
 }
+
+#[test]
+fn no_output_overwrites_an_input() {
+    let d = tmpdir("clobber");
+    let csv = d.join("strain.csv");
+    let o = dynfts(&[
+        "simulate",
+        "--scenario",
+        "f1",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let before = std::fs::read(&csv).unwrap();
+    let link = d.join("link.csv");
+    std::os::unix::fs::symlink(&csv, &link).unwrap();
+    let hard = d.join("hard.csv");
+    std::fs::hard_link(&csv, &hard).unwrap();
+    let via_dots = format!(
+        "{}/../{}/strain.csv",
+        d.display(),
+        d.file_name().unwrap().to_str().unwrap()
+    );
+    let input = csv.to_str().unwrap();
+    for out in [
+        input,
+        link.to_str().unwrap(),
+        hard.to_str().unwrap(),
+        &via_dots,
+    ] {
+        assert_fails(
+            &["invert", "--input", input, "--output", out],
+            &["--output", "is the file of --input", "choose another path"],
+        );
+    }
+    let fake_fmu = d.join("a.fmu");
+    std::fs::write(&fake_fmu, b"not touched").unwrap();
+    let fmu = fake_fmu.to_str().unwrap();
+    let mcap = d.join("run.mcap");
+    let mcap = mcap.to_str().unwrap();
+    for (args, fragments) in [
+        (
+            vec![
+                "run", "--fmu", fmu, "--input", input, "--csv", input, "--out", mcap,
+            ],
+            vec!["--csv", "--input"],
+        ),
+        (
+            vec!["run", "--fmu", fmu, "--scenario", "f1", "--out", fmu],
+            vec!["--out", "--fmu"],
+        ),
+        (
+            vec![
+                "run",
+                "--fmu",
+                fmu,
+                "--scenario",
+                "f1",
+                "--out",
+                mcap,
+                "--csv",
+                mcap,
+            ],
+            vec!["--csv", "--out", "both outputs"],
+        ),
+        (vec!["recover", input, input], vec!["OUTPUT", "INPUT"]),
+        (
+            vec![
+                "simulate",
+                "--scenario",
+                "f1",
+                "--params",
+                input,
+                "--csv",
+                input,
+            ],
+            vec!["--csv", "--params"],
+        ),
+    ] {
+        assert_fails(&args, &fragments);
+    }
+    assert_eq!(std::fs::read(&csv).unwrap(), before, "the input is intact");
+    assert_eq!(std::fs::read(&fake_fmu).unwrap(), b"not touched");
+    assert!(!Path::new(mcap).exists(), "a refused run writes nothing");
+}

@@ -125,6 +125,7 @@ fn band(sc: &Score, t1: f64, lo: f64, hi: f64) -> Option<[f64; 4]> {
 }
 
 pub fn run(a: &CompareArgs) -> Result<()> {
+    super::check_outputs(Some(&a.model), &[("--plot", a.plot.as_deref())], &[])?;
     if a.no_sweep && a.plot.is_some() {
         return Err(Error::InvalidParameter {
             name: "--plot".into(),

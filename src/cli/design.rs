@@ -29,6 +29,7 @@ pub struct DesignArgs {
 }
 
 pub fn run(a: &DesignArgs) -> Result<()> {
+    super::check_outputs(Some(&a.model), &[("--plot", a.plot.as_deref())], &[])?;
     let s = a.model.resolve(MAX_DESIGN_MODES)?;
     let tol = check_tolerance("--tolerance", a.tolerance)?;
     if a.points < 2 || a.points > 100_000 {

@@ -160,6 +160,14 @@ pub fn fit_json(id: &Identified, source: &str) -> serde_json::Value {
 }
 
 pub fn run(a: &IdentifyArgs) -> Result<()> {
+    super::check_outputs(
+        None,
+        &[
+            ("--write-params", a.write_params.as_deref()),
+            ("--plot", a.plot.as_deref()),
+        ],
+        &[("--input", &a.input)],
+    )?;
     let id = fit(a)?;
     let source = a.input.display().to_string();
     let json = fit_json(&id, &source);

@@ -23,6 +23,11 @@ pub struct InvertArgs {
 }
 
 pub fn run(a: &InvertArgs) -> Result<()> {
+    super::check_outputs(
+        Some(&a.model),
+        &[("--output", Some(&a.output))],
+        &[("--input", &a.input)],
+    )?;
     let s = a.model.resolve(MAX_INVERTER_MODES)?;
     let model = inverse_model(&s, a.allow_unstable)?;
     let name = a.input.display().to_string();

@@ -319,6 +319,23 @@ pub fn describe_choice(c: &dynfts::estimate::theta::alpha::AlphaChoice) -> Strin
 }
 
 /// Writes an SVG atomically.
+/// Refuses outputs that are one of the inputs (`--params` of `model` and `inputs`).
+pub fn check_outputs(
+    model: Option<&ModelArgs>,
+    outputs: &[(&str, Option<&std::path::Path>)],
+    inputs: &[(&str, &std::path::Path)],
+) -> Result<()> {
+    let mut all: Vec<(&str, &std::path::Path)> = inputs.to_vec();
+    if let Some(p) = model.and_then(|m| m.params.as_deref()) {
+        all.push(("--params", p));
+    }
+    let outputs: Vec<(&str, &std::path::Path)> = outputs
+        .iter()
+        .filter_map(|(f, p)| p.map(|p| (*f, p)))
+        .collect();
+    dynfts::io::paths::check_outputs(&outputs, &all)
+}
+
 pub fn write_text(path: &std::path::Path, text: &str) -> Result<()> {
     dynfts::io::record::write_atomically(path, |w| std::io::Write::write_all(w, text.as_bytes()))
 }

@@ -59,6 +59,14 @@ pub struct RunArgs {
 
 /// Runs the logger on the parsed arguments.
 pub fn run(a: &RunArgs) -> Result<()> {
+    let mut inputs = vec![("--fmu", a.fmu.as_path())];
+    inputs.extend(a.input.as_deref().map(|p| ("--input", p)));
+    inputs.extend(a.params.as_deref().map(|p| ("--params", p)));
+    super::check_outputs(
+        None,
+        &[("--out", Some(&a.out)), ("--csv", a.csv.as_deref())],
+        &inputs,
+    )?;
     let mut set = match &a.params {
         Some(p) => dynfts::io::params::read(p)?.fmu_settings(),
         None => Vec::new(),

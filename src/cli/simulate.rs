@@ -170,6 +170,11 @@ pub fn inverse_model(s: &Setup, allow_unstable: bool) -> Result<ModalModel> {
 }
 
 pub fn run(a: &SimulateArgs) -> Result<()> {
+    super::check_outputs(
+        Some(&a.model),
+        &[("--csv", a.csv.as_deref()), ("--plot", a.plot.as_deref())],
+        &[],
+    )?;
     let s = a.model.resolve(MAX_INVERTER_MODES)?;
     let inverse = inverse_model(&s, a.allow_unstable)?;
     let RigRecord {

@@ -153,13 +153,7 @@ pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
 
 /// Rebuilds `input` into `output` (written atomically: nothing is left on error).
 pub fn recover_file(input: &Path, output: &Path) -> Result<Recovered> {
-    if input == output {
-        return Err(Error::InvalidParameter {
-            name: "OUTPUT".into(),
-            value: output.display().to_string(),
-            valid: "a path other than the input".into(),
-        });
-    }
+    crate::io::paths::check_outputs(&[("OUTPUT", output)], &[("INPUT", input)])?;
     let bytes = std::fs::read(input).map_err(|e| Error::Io(format!("{}: {e}", input.display())))?;
     let tmp = output.with_file_name(format!(".recover.tmp{}", std::process::id()));
     let kept = match recover(&bytes, &tmp) {
