@@ -718,3 +718,31 @@ fn no_output_overwrites_an_input() {
     assert_eq!(std::fs::read(&fake_fmu).unwrap(), b"not touched");
     assert!(!Path::new(mcap).exists(), "a refused run writes nothing");
 }
+
+#[test]
+fn recover_refuses_what_is_not_mcap_and_writes_nothing() {
+    let d = tmpdir("recover-refuses");
+    let random: Vec<u8> = (0u32..5000)
+        .map(|i| (i.wrapping_mul(2654435761) >> 13) as u8)
+        .collect();
+    for (name, bytes, why) in [
+        ("empty.mcap", b"".to_vec(), "nothing to recover"),
+        (
+            "text.mcap",
+            b"time,strain\n0,1\n".to_vec(),
+            "not an MCAP file",
+        ),
+        ("random.mcap", random, "not an MCAP file"),
+    ] {
+        let input = d.join(name);
+        std::fs::write(&input, &bytes).unwrap();
+        let out = d.join(format!("out-{name}"));
+        assert_fails(
+            &["recover", input.to_str().unwrap(), out.to_str().unwrap()],
+            &[name, why],
+        );
+        assert!(!out.exists(), "{name}: no output");
+    }
+    let left: Vec<_> = std::fs::read_dir(&d).unwrap().collect();
+    assert_eq!(left.len(), 3, "no temporary files are left");
+}

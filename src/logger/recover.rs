@@ -69,10 +69,31 @@ fn keep<W: std::io::Write + std::io::Seek>(
     Ok(())
 }
 
+/// The magic every MCAP file starts (and ends) with.
+const MAGIC: &[u8] = b"\x89MCAP0\r\n";
+
+/// Why `bytes` cannot be an MCAP file, if they cannot.
+fn check_magic(bytes: &[u8]) -> std::result::Result<(), String> {
+    if bytes.len() < MAGIC.len() {
+        return Err(format!(
+            "it holds {} bytes, fewer than the MCAP magic: there is nothing to recover",
+            bytes.len()
+        ));
+    }
+    if !bytes.starts_with(MAGIC) {
+        return Err(
+            "it is not an MCAP file (it does not start with the MCAP magic, 0x89 MCAP0 CR LF)"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
 /// Copies every decodable record of `bytes` into a new MCAP at `out`, stopping at the
 /// first record that cannot be read (or kept: a message on a channel never declared).
 pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
     use mcap::records::Record;
+    check_magic(bytes).map_err(Error::Refused)?;
     let io = |e: mcap::McapError| Error::Io(format!("{}: {e}", out.display()));
     let file =
         std::fs::File::create(out).map_err(|e| Error::Io(format!("{}: {e}", out.display())))?;
@@ -155,6 +176,11 @@ pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
 pub fn recover_file(input: &Path, output: &Path) -> Result<Recovered> {
     crate::io::paths::check_outputs(&[("OUTPUT", output)], &[("INPUT", input)])?;
     let bytes = std::fs::read(input).map_err(|e| Error::Io(format!("{}: {e}", input.display())))?;
+    check_magic(&bytes).map_err(|m| Error::Data {
+        source: input.display().to_string(),
+        line: 0,
+        message: m,
+    })?;
     let tmp = output.with_file_name(format!(".recover.tmp{}", std::process::id()));
     let kept = match recover(&bytes, &tmp) {
         Ok(k) => k,

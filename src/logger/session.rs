@@ -214,8 +214,13 @@ fn open_csv(
         p.file_name().and_then(|n| n.to_str()).unwrap_or("run.csv"),
         std::process::id()
     ));
-    let f =
-        std::fs::File::create(&tmp).map_err(|e| Error::Io(format!("{}: {e}", tmp.display())))?;
+    let f = std::fs::File::create(&tmp).map_err(|e| {
+        Error::Io(format!(
+            "--csv {}: cannot write {} beside it: {e}",
+            p.display(),
+            tmp.display()
+        ))
+    })?;
     let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
     let mut header = vec!["time".to_string()];
     header.extend(names.iter().cloned());
@@ -402,25 +407,46 @@ pub fn run(c: &RunConfig) -> Result<()> {
         t.sums = vec![ErrorSums::default(); row.estimates.len()];
     }
     let t0 = started.t0;
-    let mut log = McapLog::create(&c.out, t0)?;
-    let mut channels: Vec<(Group, Range<usize>)> = Vec::new();
-    for (topic, r) in row.channels(c.channels, drive.truth.is_some(), twin.is_some()) {
-        channels.push((log.group(topic, row.names[r.clone()].to_vec())?, r));
-    }
-    let meta = run_metadata(c, &md, &params, &param_values, drive, t0, estimate_delay);
-    log.metadata("dynfts.run", meta)?;
-    log.attach(
-        "modelDescription.xml",
-        "application/xml",
-        fmu.description_xml.as_bytes(),
-    )?;
-    for (call, m) in pending.messages.drain(..) {
-        forward(&mut log, t0, &call, &m)?;
-    }
+    // The CSV first: a refused output leaves no MCAP behind.
     let csv = match &c.csv {
         Some(p) => Some(open_csv(p, &row.names)?),
         None => None,
     };
+    let remove_csv = |csv: &Option<(std::io::BufWriter<std::fs::File>, PathBuf, PathBuf)>| {
+        if let Some((_, tmp, _)) = csv {
+            let _ = std::fs::remove_file(tmp);
+        }
+    };
+    let mut log = match McapLog::create(&c.out, t0) {
+        Ok(l) => l,
+        Err(e) => {
+            remove_csv(&csv);
+            return Err(e);
+        }
+    };
+    let mut channels: Vec<(Group, Range<usize>)> = Vec::new();
+    let opened = (|| -> Result<()> {
+        for (topic, r) in row.channels(c.channels, drive.truth.is_some(), twin.is_some()) {
+            channels.push((log.group(topic, row.names[r.clone()].to_vec())?, r));
+        }
+        let meta = run_metadata(c, &md, &params, &param_values, drive, t0, estimate_delay);
+        log.metadata("dynfts.run", meta)?;
+        log.attach(
+            "modelDescription.xml",
+            "application/xml",
+            fmu.description_xml.as_bytes(),
+        )?;
+        for (call, m) in pending.messages.drain(..) {
+            forward(&mut log, t0, &call, &m)?;
+        }
+        Ok(())
+    })();
+    if let Err(e) = opened {
+        drop(log);
+        let _ = std::fs::remove_file(&c.out);
+        remove_csv(&csv);
+        return Err(e);
+    }
     let mut sinks = Sinks {
         log,
         channels,

@@ -124,3 +124,13 @@ def test_a_failure_mid_run_leaves_a_finished_file_with_the_reason(vendor_fmu, dr
     last = [m.msg for m in logs][-2:]
     assert "failing on request" in last[0] and "returned fmi2Error" in last[1], last
     assert "fmi2Error" in metadata["dynfts.summary"]["status"]
+
+
+def test_a_refused_run_leaves_no_file(vendor_fmu, drive, tmp_path):
+    path, _, _, _ = drive
+    out = tmp_path / "refused.mcap"
+    for bad in (["--csv", "/proc/x.csv"], ["--set", "nosuch=1"], ["--set", "gain=abc"]):
+        res = run(BIN, "run", "--fmu", vendor_fmu, "--input", path, *bad, "--out", out)
+        assert res.returncode == 1 and "error:" in res.stderr, res.stderr
+        assert not out.exists(), bad
+    assert sorted(os.listdir(tmp_path)) == []
