@@ -27,6 +27,10 @@ pub const BEAM_PARAMETERS: [&str; 6] = [
     "gauge.strainPerCurvature",
 ];
 
+/// The column of an `--input` CSV that holds the true force [N] (a rig record's), when
+/// the FMU has no input of that name.
+pub const TRUTH_COLUMN: &str = "force";
+
 /// A parameter an FMU may declare with its estimate's delay [samples] beyond the one
 /// step every estimate lags (DynamicForceSensor: the Kalman filter's lag).
 pub const DELAY_PARAMETER: &str = "estimator.delaySamples";
@@ -142,9 +146,18 @@ impl Drive {
         let file = std::fs::File::open(path).map_err(|e| Error::Io(format!("{name}: {e}")))?;
         let table = read_table(&name, std::io::BufReader::new(file), None)?;
         let mut inputs = Vec::new();
-        for col in &table.header[1..] {
+        let mut columns = Vec::new();
+        let mut truth = None;
+        let mut table_columns = table.columns.into_iter();
+        let time = table_columns.next().expect("time column");
+        for (col, values) in table.header[1..].iter().zip(table_columns) {
             match md.variable(col) {
-                Some(v) if v.causality == Causality::Input => inputs.push(v.clone()),
+                Some(v) if v.causality == Causality::Input => {
+                    inputs.push(v.clone());
+                    columns.push(values);
+                }
+                // A rig record's force, which the FMU estimates: the truth to score against.
+                _ if col == TRUTH_COLUMN && truth.is_none() => truth = Some(values),
                 _ => {
                     let names: Vec<&str> = md
                         .with_causality(Causality::Input)
@@ -154,34 +167,33 @@ impl Drive {
                         source: name,
                         line: 1,
                         message: format!(
-                            "column '{col}' matches no input of the FMU (its inputs: {})",
+                            "column '{col}' matches no input of the FMU (its inputs: {}; a \
+                             '{TRUTH_COLUMN}' column is the true force to score against)",
                             names.join(", ")
                         ),
                     });
                 }
             }
         }
-        if table.columns[0].len() < 2 {
+        if time.len() < 2 {
             return Err(Error::Data {
                 source: name,
                 line: 0,
                 message: "at least 2 rows are needed".into(),
             });
         }
-        if table.columns[0][0] < 0.0 {
+        if time[0] < 0.0 {
             return Err(Error::Data {
                 source: name,
                 line: 2,
                 message: "time must start at or after 0 s (log time counts from t = 0)".into(),
             });
         }
-        let mut columns = table.columns.into_iter();
-        let time = columns.next().expect("time column");
         Ok(Drive {
             time,
             inputs,
-            columns: columns.collect(),
-            truth: None,
+            columns,
+            truth,
             describe: format!("input {name}"),
             extra: BTreeMap::new(),
         })

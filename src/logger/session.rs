@@ -675,6 +675,8 @@ fn finish(
         sums,
     } = f;
     let Sinks { mut log, csv, .. } = sinks;
+    // Error scores exist only against a truth.
+    let scored: &[usize] = if row.ne > 0 { &row.estimates } else { &[] };
     let outputs = Reader::new(md.with_causality(Causality::Output));
     if outcome.is_ok() {
         let s = inst.terminate();
@@ -699,13 +701,13 @@ fn finish(
             Err(m) => m.clone(),
         },
     );
-    for (i, s) in row.estimates.iter().zip(&sums) {
+    for (i, s) in scored.iter().zip(&sums) {
         let name = &outputs.names[*i];
         summary.insert(format!("{name}.relRms"), format!("{:?}", s.rel_rms()));
         summary.insert(format!("{name}.peakError"), format!("{:?}", s.peak()));
     }
     if let Some(tw) = twin {
-        for (i, s) in row.estimates.iter().zip(&tw.sums) {
+        for (i, s) in scored.iter().zip(&tw.sums) {
             summary.insert(
                 format!("compare.{}.relRms", outputs.names[*i]),
                 format!("{:?}", s.rel_rms()),
@@ -728,7 +730,7 @@ fn finish(
         steps_done as f64 / elapsed.max(1e-9),
         out_path.display()
     );
-    for (i, s) in row.estimates.iter().zip(&sums) {
+    for (i, s) in scored.iter().zip(&sums) {
         eprintln!(
             "  {}: rel. RMS error {:.4}, peak error {:.4}",
             outputs.names[*i],
@@ -737,7 +739,7 @@ fn finish(
         );
     }
     if let Some(tw) = twin {
-        for (i, s) in row.estimates.iter().zip(&tw.sums) {
+        for (i, s) in scored.iter().zip(&tw.sums) {
             eprintln!(
                 "  compare.{} ({}): rel. RMS error {:.4}, peak error {:.4}",
                 outputs.names[*i],

@@ -297,6 +297,43 @@ def test_an_fmu_error_mid_run_finishes_the_file_with_the_error_logged(tmp_path):
     assert "fmi2Error" in metadata["dynfts.summary"]["status"]
 
 
+def test_a_rig_records_force_column_is_the_truth(tmp_path):
+    sim = tmp_path / "sim.csv"
+    run(BIN, "simulate", "--scenario", "f2", "--csv", sim)
+    header, rows = read_csv(sim)
+    rig = tmp_path / "rig.csv"
+    with open(rig, "w") as f:
+        f.write("time,force,strain\n")
+        for r in rows:
+            f.write(f"{r[0]!r},{r[1]!r},{r[2]!r}\n")
+    out, table = tmp_path / "rig.mcap", tmp_path / "rig_log.csv"
+    res = run(BIN, "run", "--fmu", FMU, "--input", rig, "--out", out, "--csv", table)
+    assert "force: rel. RMS error" in res.stderr, res.stderr
+    h, logged = read_csv(table)
+    assert h[1:4] == ["strain", "force", "forceQuasiStatic"] and "force_true" in h and "force_error" in h
+    assert [r[h.index("force_true")] for r in logged] == [r[1] for r in rows]
+    # The error is the estimate against the truth one step earlier (the FMU's delay).
+    j = 40
+    assert logged[j][h.index("force_error")] == logged[j][h.index("force")] - rows[j - 1][1]
+    _, _, metadata, _ = decoded(out)
+    aligned = [rows[max(k - 1, 0)][1] for k in range(len(rows))]
+    errors = [logged[k][h.index("force")] - aligned[k] for k in range(len(rows))]
+    want = np.sqrt(sum(e * e for e in errors) / sum(a * a for a in aligned))
+    assert abs(float(metadata["dynfts.summary"]["force.relRms"]) - want) <= 1e-12 * want
+
+
+def test_without_a_truth_there_are_no_error_scores(tmp_path):
+    drive = tmp_path / "drive.csv"
+    drive.write_text("time,strain\n" + "".join(f"{j * 0.0005!r},{1e-6 * j!r}\n" for j in range(20)))
+    out = tmp_path / "nt.mcap"
+    res = run(BIN, "run", "--fmu", FMU, "--input", drive, "--out", out)
+    assert "rel. RMS" not in res.stderr, res.stderr
+    _, _, metadata, _ = decoded(out)
+    summary = metadata["dynfts.summary"]
+    assert not [k for k in summary if k.endswith(("relRms", "peakError"))], summary
+    assert "nan" not in " ".join(summary.values()).lower()
+
+
 def test_csv_input_drives_the_fmu_by_column_name(tmp_path):
     sim = tmp_path / "sim.csv"
     run(BIN, "simulate", "--scenario", "f2", "--csv", sim)
