@@ -179,7 +179,7 @@ fn main() -> dynfts::Result<()> {
     println!(
         "\nnote: a pulse shorter than about 4 samples (2 ms here) cannot have its peak resolved by any\n\
          estimator at 2 kHz; and eq. (12) is backward Euler at omega_3 tau = {:.2}, which rings at\n\
-         the modes it warps. The joint input-state estimator of the next issue addresses both.",
+         the modes it warps. The Kalman estimator (--estimator kalman; dynfts compare) addresses both.",
         model.omega[2] * r.dt
     );
 

@@ -111,3 +111,18 @@ fn huge_strain_steps_give_finite_outputs() {
     let out = fmu_run(&b.beam, 0.1, b.strain_per_curvature, 0.0005, &y).expect("runs");
     assert!(out.iter().all(|v| v.is_finite()));
 }
+
+#[test]
+fn a_refused_period_reads_as_one_sentence() {
+    let p = dynfts::beam::steel();
+    let m = dynfts::model::ModalModel::new(&p.beam, 0.1, p.strain_per_curvature, 5).unwrap();
+    let tau = 1.0 / m.omega[4];
+    let e = dynfts::estimate::theta::Inverter::new(&m, tau, 0.5)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("cannot be evaluated accurately") && e.contains("omega_N tau"),
+        "{e}"
+    );
+    assert!(!e.contains("  "), "runs of spaces: {e}");
+}

@@ -338,7 +338,7 @@ impl Model for ForceSensorFmu {
             self.h,
             self.sigma_min,
             self.first_natural_frequency,
-            self.force
+            self.force + 0.0 // -0 prints as 0
         ));
         self.run = Some(Run {
             stream,

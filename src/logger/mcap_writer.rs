@@ -160,6 +160,9 @@ struct Statistics {
     per_channel: BTreeMap<u16, u64>,
 }
 
+/// The header's profile: the well-known `ros2` (ros2msg schemas, CDR messages).
+pub const PROFILE: &str = "ros2";
+
 /// An MCAP file being written.
 pub struct Writer {
     open: ChunkBuf,
@@ -176,12 +179,13 @@ pub struct Writer {
 }
 
 impl Writer {
-    /// Starts `file` with the magic and a header naming `library`; chunks close at about
+    /// Starts `file` with the magic and a header (profile [`PROFILE`]) naming `library`; chunks close at about
     /// `chunk_size` bytes of records.
     pub fn new(file: std::fs::File, library: &str, chunk_size: usize) -> io::Result<Writer> {
         let mut head = MAGIC.to_vec();
         let r = head.open(op::HEADER);
-        head.str("");
+        // Every channel is ROS 2 (ros2msg schemas, CDR messages): the `ros2` profile.
+        head.str(PROFILE);
         head.str(library);
         head.close(r);
         let (jobs, queue) = mpsc::sync_channel(QUEUE);

@@ -89,6 +89,17 @@ fn check_magic(bytes: &[u8]) -> std::result::Result<(), String> {
     Ok(())
 }
 
+/// The profile of the header that follows the magic, if it is readable.
+fn header_profile(bytes: &[u8]) -> Option<String> {
+    let rest = bytes.get(MAGIC.len()..)?;
+    if *rest.first()? != 0x01 {
+        return None;
+    }
+    let len = u32::from_le_bytes(rest.get(9..13)?.try_into().ok()?) as usize;
+    let text = rest.get(13..13 + len)?;
+    String::from_utf8(text.to_vec()).ok()
+}
+
 /// Copies every decodable record of `bytes` into a new MCAP at `out`, stopping at the
 /// first record that cannot be read (or kept: a message on a channel never declared).
 pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
@@ -98,6 +109,7 @@ pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
     let file =
         std::fs::File::create(out).map_err(|e| Error::Io(format!("{}: {e}", out.display())))?;
     let mut w = mcap::WriteOptions::new()
+        .profile(header_profile(bytes).unwrap_or_default())
         .compression(Some(mcap::Compression::Zstd))
         .create(std::io::BufWriter::new(file))
         .map_err(io)?;

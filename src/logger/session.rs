@@ -296,6 +296,7 @@ fn start<'f>(
     let mut inst = fmu
         .instantiate(&md.model_name, c.debug_logging)
         .map_err(&fail)?;
+    pending.collect(&inst, "fmi2Instantiate");
     for (v, value) in &sets {
         let s = apply(&mut inst, v, value);
         pending.collect(&inst, "fmi2Set");
@@ -361,6 +362,7 @@ fn start_twin<'f>(
     let mut t = fmu
         .instantiate(&format!("{} (compare)", md.model_name), c.debug_logging)
         .map_err(fmu_error(&c.fmu))?;
+    pending.collect(&t, "fmi2Instantiate (compare)");
     for (v, value) in started.sets.iter().chain(&extra) {
         let s = apply(&mut t, v, value);
         pending.step(&t, "fmi2Set (compare)", s)?;

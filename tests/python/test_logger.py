@@ -105,6 +105,13 @@ def test_one_channel_per_causality_on_request(tmp_path):
     assert len(by_topic["/fmu/locals"][0].name) == 25
 
 
+def test_the_header_declares_the_ros2_profile(hammer):
+    out, _, _ = hammer
+    with open(out, "rb") as f:
+        header = make_reader(f).get_header()
+    assert (header.profile, header.library) == ("ros2", "dynfts 0.1.0")
+
+
 def test_metadata_and_model_description_are_recorded(hammer):
     out, _, _ = hammer
     _, _, metadata, attachments = decoded(out)
@@ -324,11 +331,15 @@ def test_a_rig_records_force_column_is_the_truth(tmp_path):
 
 def test_without_a_truth_there_are_no_error_scores(tmp_path):
     drive = tmp_path / "drive.csv"
-    drive.write_text("time,strain\n" + "".join(f"{j * 0.0005!r},{1e-6 * j!r}\n" for j in range(20)))
+    # The first strain is -0.0, as a rig records it: the force at t0 is reported as 0 N.
+    drive.write_text("time,strain\n0.0,-0.0\n" + "".join(f"{j * 0.0005!r},{1e-6 * j!r}\n" for j in range(1, 20)))
     out = tmp_path / "nt.mcap"
-    res = run(BIN, "run", "--fmu", FMU, "--input", drive, "--out", out)
+    res = run(BIN, "run", "--fmu", FMU, "--input", drive, "--out", out, "--debug-logging")
     assert "rel. RMS" not in res.stderr, res.stderr
-    _, _, metadata, _ = decoded(out)
+    _, messages, metadata, _ = decoded(out)
+    logs = [m.msg for (t, _, _, m) in messages if t == "/fmu/log"]
+    assert any("force(t0) = 0 N" in m for m in logs), logs[:3]
+    assert not any("-0 N" in m for m in logs)
     summary = metadata["dynfts.summary"]
     assert not [k for k in summary if k.endswith(("relRms", "peakError"))], summary
     assert "nan" not in " ".join(summary.values()).lower()

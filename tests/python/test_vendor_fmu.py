@@ -96,6 +96,10 @@ def test_a_classic_c_fmu_is_logged_completely(vendor_fmu, drive, tmp_path):
     assert len(steps) == STEPS, [m.msg for m in logs][:5]
     assert steps[0].endswith("(abc)") and "step 1 to t = 0.01 s" in steps[0], steps[0]
     assert metadata["dynfts.run"]["parameter.failAt"] == "0"
+    # Each message is labelled with the call it was logged in.
+    first = [m for m in logs if m.msg.startswith("[logEvents] instantiated")]
+    assert [m.function for m in first] == ["fmi2Instantiate"], [(m.function, m.msg) for m in logs[:3]]
+    assert {m.function for m in logs if "step" in m.msg} == {"fmi2DoStep"}
     assert metadata["dynfts.summary"]["status"] == "completed"
 
 

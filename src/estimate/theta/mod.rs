@@ -165,7 +165,10 @@ impl Entry {
         }
         let w_n = model.omega[model.modes() - 1];
         Err(Error::Refused(format!(
-            "eq. (12) cannot be evaluated accurately in double precision at tau = {tau} s,              alpha = {alpha} (omega_N tau = {:.3e}; probe errors {:.1e} modal, {:.1e} dense,              tolerance {PROBE_TOLERANCE:e}); choose a sampling period with omega_N tau              nearer 1, or fewer modes",
+            "eq. (12) cannot be evaluated accurately in double precision at tau = {tau} s, \
+             alpha = {alpha} (omega_N tau = {:.3e}; probe errors {:.1e} modal, {:.1e} dense, \
+             tolerance {PROBE_TOLERANCE:e}); choose a sampling period with omega_N tau \
+             nearer 1, or fewer modes",
             w_n * tau,
             modal_error,
             dense_error
