@@ -138,3 +138,34 @@ def test_a_refused_run_leaves_no_file(vendor_fmu, drive, tmp_path):
         assert res.returncode == 1 and "error:" in res.stderr, res.stderr
         assert not out.exists(), bad
     assert sorted(os.listdir(tmp_path)) == []
+
+
+def test_an_archive_that_unpacks_too_large_or_outside_is_refused(vendor_fmu, drive, tmp_path):
+    path, _, _, _ = drive
+    with zipfile.ZipFile(vendor_fmu) as z:
+        description = z.read("modelDescription.xml")
+        binary = z.read("binaries/linux64/VendorLag.so")
+    before = set(os.listdir("/tmp"))
+    bomb = tmp_path / "bomb.fmu"
+    with zipfile.ZipFile(bomb, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as z:
+        z.writestr("modelDescription.xml", description)
+        z.writestr("binaries/linux64/VendorLag.so", binary)
+        with z.open("resources/zeros.bin", "w", force_zip64=True) as f:
+            block = bytes(1 << 24)
+            for _ in range(65):  # 1040 MiB
+                f.write(block)
+    assert bomb.stat().st_size < 8 << 20, "a small archive"
+    out = tmp_path / "bomb.mcap"
+    res = run(BIN, "run", "--fmu", bomb, "--input", path, "--out", out)
+    assert res.returncode == 1 and "unpacks to more than 1024 MiB" in res.stderr, res.stderr
+    assert "resources/zeros.bin" in res.stderr and not out.exists()
+    assert not [d for d in set(os.listdir("/tmp")) - before if d.startswith("dynfts-fmu")], "cleaned up"
+
+    escape = tmp_path / "escape.fmu"
+    with zipfile.ZipFile(escape, "w") as z:
+        z.writestr("modelDescription.xml", description)
+        z.writestr("binaries/linux64/VendorLag.so", binary)
+        z.writestr("../../escaped.txt", b"outside")
+    res = run(BIN, "run", "--fmu", escape, "--input", path, "--out", out)
+    assert res.returncode == 1 and "points outside the archive" in res.stderr, res.stderr
+    assert not os.path.exists("/tmp/escaped.txt") and not out.exists()

@@ -168,12 +168,60 @@ impl Drop for Fmu {
     }
 }
 
+/// Largest total an FMU archive may unpack to [bytes]: more is refused (a zip bomb would
+/// fill the disk).
+pub const MAX_UNPACKED_BYTES: u64 = 1 << 30;
+
 fn unpack(path: &Path, dir: &Path) -> Result<(), String> {
     let file = std::fs::File::open(path).map_err(|e| format!("cannot open the FMU: {e}"))?;
     let mut zip =
         zip::ZipArchive::new(file).map_err(|e| format!("is not a valid FMU archive (zip): {e}"))?;
-    zip.extract(dir)
-        .map_err(|e| format!("cannot unpack the archive: {e}"))
+    let mut total = 0u64;
+    for i in 0..zip.len() {
+        let mut entry = zip
+            .by_index(i)
+            .map_err(|e| format!("cannot read archive entry {i}: {e}"))?;
+        let Some(rel) = entry.enclosed_name() else {
+            return Err(format!(
+                "archive entry '{}' points outside the archive ('..' or an absolute path); refused",
+                entry.name()
+            ));
+        };
+        if entry.is_symlink() {
+            return Err(format!(
+                "archive entry '{}' is a symbolic link; an FMU holds files only",
+                entry.name()
+            ));
+        }
+        let out = dir.join(rel);
+        if entry.is_dir() {
+            std::fs::create_dir_all(&out).map_err(|e| format!("cannot unpack: {e}"))?;
+            continue;
+        }
+        if let Some(parent) = out.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| format!("cannot unpack: {e}"))?;
+        }
+        let mut w = std::fs::File::create(&out).map_err(|e| format!("cannot unpack: {e}"))?;
+        // Counted as written, whatever the entry declares.
+        let budget = MAX_UNPACKED_BYTES - total;
+        let n = std::io::copy(&mut std::io::Read::take(&mut entry, budget + 1), &mut w)
+            .map_err(|e| format!("cannot unpack '{}': {e}", entry.name()))?;
+        total += n;
+        if total > MAX_UNPACKED_BYTES {
+            return Err(format!(
+                "unpacks to more than {} MiB (at entry '{}'); an archive this large is refused, \
+                 as it would fill the disk",
+                MAX_UNPACKED_BYTES >> 20,
+                entry.name()
+            ));
+        }
+        #[cfg(unix)]
+        if let Some(mode) = entry.unix_mode() {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = std::fs::set_permissions(&out, std::fs::Permissions::from_mode(mode & 0o777));
+        }
+    }
+    Ok(())
 }
 
 impl Fmu {
