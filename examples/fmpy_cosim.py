@@ -26,7 +26,9 @@ with tempfile.TemporaryDirectory() as tmp:
 
 t, strain, true_force = rig["time"], rig["strain"], rig["force"]
 signal = np.array(list(zip(t, strain)), dtype=[("time", np.float64), ("strain", np.float64)])
-result = fmpy.simulate_fmu(fmu, start_time=0.0, stop_time=t[-1], step_size=t[1] - t[0], input=signal,
+# For Co-Simulation fmpy steps at output_interval (step_size is for Model Exchange solvers);
+# without it fmpy doubles the DefaultExperiment step until a run has at most 1,000 steps.
+result = fmpy.simulate_fmu(fmu, start_time=0.0, stop_time=t[-1], output_interval=t[1] - t[0], input=signal,
                            output=["force", "forceQuasiStatic", "design.sigmaMin", "design.firstNaturalFrequency"])
 
 # One-step delay: result row j + 1 is the estimate for sample j.
