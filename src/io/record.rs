@@ -47,6 +47,17 @@ pub struct Table {
 /// must be a finite number. With `expected`, the header must be exactly that. Problems
 /// are reported with their line.
 pub fn read_table(source: &str, input: impl BufRead, expected: Option<&[&str]>) -> Result<Table> {
+    read_table_with_booleans(source, input, expected, &[])
+}
+
+/// [`read_table`], with the columns named in `booleans` also taking `true` and `false`
+/// (any case; read as 1 and 0).
+pub fn read_table_with_booleans(
+    source: &str,
+    input: impl BufRead,
+    expected: Option<&[&str]>,
+    booleans: &[&str],
+) -> Result<Table> {
     let data = |line: usize, message: String| Error::Data {
         source: source.to_string(),
         line,
@@ -113,7 +124,14 @@ pub fn read_table(source: &str, input: impl BufRead, expected: Option<&[&str]>) 
             ));
         }
         for (c, (name, text)) in header.iter().zip(&fields).enumerate() {
-            let v = parse_field(source, line, name, text)?;
+            let word = text.trim();
+            let v = if booleans.contains(&name.as_str()) && word.eq_ignore_ascii_case("true") {
+                1.0
+            } else if booleans.contains(&name.as_str()) && word.eq_ignore_ascii_case("false") {
+                0.0
+            } else {
+                parse_field(source, line, name, text)?
+            };
             if c == 0
                 && let Some(&prev) = columns[0].last()
                 && v <= prev

@@ -7,7 +7,7 @@ use crate::beam::Beam;
 use crate::error::{Error, Result};
 use crate::fmi::types::Status;
 use crate::fmi::variable::{Causality, Kind, Variability};
-use crate::io::record::read_table;
+use crate::io::record::read_table_with_booleans;
 use crate::rig::{RigRecord, Scenario};
 use std::collections::BTreeMap;
 use std::ffi::{CString, c_int};
@@ -144,7 +144,13 @@ impl Drive {
     pub fn from_csv(md: &ModelDescription, path: &Path) -> Result<Drive> {
         let name = path.display().to_string();
         let file = std::fs::File::open(path).map_err(|e| Error::Io(format!("{name}: {e}")))?;
-        let table = read_table(&name, std::io::BufReader::new(file), None)?;
+        let booleans: Vec<&str> = md
+            .with_causality(Causality::Input)
+            .filter(|v| v.kind == Kind::Boolean)
+            .map(|v| v.name.as_str())
+            .collect();
+        let table =
+            read_table_with_booleans(&name, std::io::BufReader::new(file), None, &booleans)?;
         let mut inputs = Vec::new();
         let mut columns = Vec::new();
         let mut truth = None;

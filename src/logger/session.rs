@@ -11,7 +11,7 @@ use super::ros2::level;
 use crate::beam::Beam;
 use crate::error::{Error, Result};
 use crate::fmi::types::Status;
-use crate::fmi::variable::Causality;
+use crate::fmi::variable::{Causality, Kind};
 use crate::rig::{RigRecord, Scenario};
 use std::collections::BTreeMap;
 use std::ffi::c_int;
@@ -403,6 +403,18 @@ pub fn run(c: &RunConfig) -> Result<()> {
         .read(&mut started.inst, &mut param_values)
         .map_err(&fail)?;
     let estimate_delay = params.estimate_delay(&param_values, c.estimate_delay);
+    // String parameters go to the metadata (a JointState carries numbers only).
+    let mut strings = Vec::new();
+    for v in md.variables.iter().filter(|v| {
+        v.kind == Kind::String
+            && matches!(
+                v.causality,
+                Causality::Parameter | Causality::CalculatedParameter
+            )
+    }) {
+        let value = started.inst.get_string(v.vr).map_err(&fail)?;
+        strings.push((v.name.clone(), value));
+    }
     let drive = &started.drive;
     let row = Row::new(&md, drive, &outputs, &locals, twin.is_some());
     if let Some(t) = twin.as_mut() {
@@ -431,7 +443,12 @@ pub fn run(c: &RunConfig) -> Result<()> {
         for (topic, r) in row.channels(c.channels, drive.truth.is_some(), twin.is_some()) {
             channels.push((log.group(topic, row.names[r.clone()].to_vec())?, r));
         }
-        let meta = run_metadata(c, &md, &params, &param_values, drive, t0, estimate_delay);
+        let mut meta = run_metadata(c, &md, &params, &param_values, drive, t0, estimate_delay);
+        meta.extend(
+            strings
+                .iter()
+                .map(|(n, v)| (format!("parameter.{n}"), v.clone())),
+        );
         log.metadata("dynfts.run", meta)?;
         log.attach(
             "modelDescription.xml",

@@ -49,7 +49,9 @@ def drive(tmp_path_factory):
     with open(path, "w") as f:
         f.write("time,u,enabled\n")
         for row in zip(t, u, enabled):
-            f.write(f"{float(row[0])!r},{float(row[1])!r},{int(row[2])}\n")
+            # A Boolean column as a master writes it: true/false (and 1/0 is read too).
+            word = ["false", "true"][int(row[2])] if row[0] < 0.3 else ["0", "1"][int(row[2])]
+            f.write(f"{float(row[0])!r},{float(row[1])!r},{word}\n")
     return path, t, u, enabled
 
 
@@ -96,6 +98,7 @@ def test_a_classic_c_fmu_is_logged_completely(vendor_fmu, drive, tmp_path):
     assert len(steps) == STEPS, [m.msg for m in logs][:5]
     assert steps[0].endswith("(abc)") and "step 1 to t = 0.01 s" in steps[0], steps[0]
     assert metadata["dynfts.run"]["parameter.failAt"] == "0"
+    assert metadata["dynfts.run"]["parameter.label"] == "abc", "String parameters are in the metadata"
     # Each message is labelled with the call it was logged in.
     first = [m for m in logs if m.msg.startswith("[logEvents] instantiated")]
     assert [m.function for m in first] == ["fmi2Instantiate"], [(m.function, m.msg) for m in logs[:3]]

@@ -451,6 +451,15 @@ impl Instance<'_> {
             )
         }
     }
+    /// fmi2GetString of one variable, copied (the FMU's pointer lives until its next call).
+    pub fn get_string(&mut self, vr: u32) -> Result<String, String> {
+        let mut p: *const c_char = std::ptr::null();
+        // SAFETY: one value reference, one writable pointer.
+        let s = unsafe { (self.fmu.f.fmi2GetString)(self.c, &vr, 1, &mut p) };
+        check("fmi2GetString", s)?;
+        Ok(text(p))
+    }
+
     /// fmi2GetBoolean of `vr` into `out`; the raw status.
     pub fn get_boolean(&mut self, vr: &[u32], out: &mut [c_int]) -> c_int {
         unsafe {
