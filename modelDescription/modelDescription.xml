@@ -128,7 +128,7 @@
     </ScalarVariable>
     <!-- 18 -->
     <ScalarVariable name="kalman.forceRateStd" valueReference="18" causality="parameter" variability="fixed" initial="exact"
-      description="Kalman: standard deviation of the force's rate of change [N/s] (the random walk steps by this times the sampling period), &gt; 0; dynfts simulate --estimator kalman --json reports a maximum-likelihood value for a record">
+      description="Kalman: standard deviation of the force's rate of change [N/s] (the random walk steps by this times the sampling period); &gt; 0 with estimator = 1, where 0 is refused at fmi2ExitInitializationMode (FMI's min is inclusive, so the declared min is 0, which the other estimators accept); dynfts simulate --estimator kalman --json reports a maximum-likelihood value for a record">
       <Real start="1500" min="0" unit="N/s"/>
     </ScalarVariable>
     <!-- 19 -->
@@ -238,7 +238,7 @@
       <Real/>
     </ScalarVariable>
     <ScalarVariable name="alphaActive" valueReference="300" causality="local" variability="continuous" initial="calculated"
-      description="The alpha in use at this step [1] (alpha, or the automatic choice with alphaAuto)">
+      description="The alpha of the next step [1]: alpha from the moment it is set, or the automatic choice with alphaAuto (before it runs, the grid point nearest alpha); 0 with the Kalman filter">
       <Real unit="1"/>
     </ScalarVariable>
   </ModelVariables>

@@ -47,7 +47,7 @@
 //!     values.next().ok_or_else(|| "truncated".to_string())
 //! })
 //! .expect("restores");
-//! assert_eq!(again.alpha_active(), 0.5);
+//! assert_eq!(again.alpha_active(0.5), 0.5);
 //! # Ok::<(), dynfts::Error>(())
 //! ```
 

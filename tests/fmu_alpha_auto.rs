@@ -184,3 +184,48 @@ fn a_serialised_state_with_automatic_alpha_continues_bit_identically() {
         fmi2FreeInstance(d);
     }
 }
+
+/// alphaActive is the alpha of the next step from the moment alpha is set (it takes
+/// effect at once), also before the first step and with alphaAuto before its chooser runs.
+#[test]
+fn alpha_active_follows_alpha_at_once() {
+    for auto in [false, true] {
+        let cb = common::null_callbacks();
+        unsafe {
+            let c = fmi2Instantiate(
+                c"active".as_ptr(),
+                1,
+                GUID.as_ptr(),
+                std::ptr::null(),
+                &cb,
+                0,
+                0,
+            );
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+            let on = auto as i32;
+            assert_eq!(fmi2SetBoolean(c, &15, 1, &on), Status::Ok);
+            assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+            assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+            let active = || {
+                let mut a = 0.0;
+                assert_eq!(fmi2GetReal(c, &300, 1, &mut a), Status::Ok);
+                a
+            };
+            assert_eq!(active(), 0.5);
+            // alpha = 2 between initialisation and the first step (2 is on the grid).
+            assert_eq!(fmi2SetReal(c, &8, 1, &2.0), Status::Ok);
+            assert_eq!(active(), 2.0, "auto {auto}");
+            for j in 0..3 {
+                let y = 1e-6 * j as f64;
+                assert_eq!(fmi2SetReal(c, &9, 1, &y), Status::Ok);
+                assert_eq!(fmi2DoStep(c, j as f64 * 5e-4, 5e-4, 1), Status::Ok);
+                assert_eq!(active(), 2.0, "auto {auto}, after step {j}");
+            }
+            if !auto {
+                assert_eq!(fmi2SetReal(c, &8, 1, &3.0), Status::Ok);
+                assert_eq!(active(), 3.0);
+            }
+            fmi2FreeInstance(c);
+        }
+    }
+}

@@ -167,3 +167,34 @@ fn a_changed_step_size_carries_the_filter_state_over() {
         fmi2FreeInstance(c);
     }
 }
+
+/// kalman.forceRateStd declares min="0" (FMI's bound is inclusive): 0 is accepted with
+/// eq. (12), which does not use it, and refused at initialisation with the Kalman filter.
+#[test]
+fn a_zero_force_rate_is_refused_only_by_the_kalman_filter() {
+    for (estimator, expected) in [(0, Status::Ok), (1, Status::Error)] {
+        let cb = common::null_callbacks();
+        unsafe {
+            let c = fmi2Instantiate(
+                c"rate".as_ptr(),
+                1,
+                GUID.as_ptr(),
+                std::ptr::null(),
+                &cb,
+                0,
+                0,
+            );
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+            assert_eq!(fmi2SetInteger(c, &17, 1, &estimator), Status::Ok);
+            assert_eq!(fmi2SetReal(c, &16, 1, &1e-7), Status::Ok);
+            assert_eq!(fmi2SetReal(c, &18, 1, &0.0), Status::Ok, "0 is within min");
+            assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+            assert_eq!(
+                fmi2ExitInitializationMode(c),
+                expected,
+                "estimator {estimator}"
+            );
+            fmi2FreeInstance(c);
+        }
+    }
+}

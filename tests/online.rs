@@ -103,7 +103,7 @@ fn the_seed_stream_is_eq_12_within_round_off() {
                 worst <= 1e-12 * peak,
                 "N = {n}, alpha {alpha}: {worst:e} of {peak}"
             );
-            assert_eq!(s.alpha_active(), alpha);
+            assert_eq!(s.alpha_active(alpha), alpha);
         }
     }
 }
@@ -121,7 +121,7 @@ fn the_kalman_stream_is_the_batch_kalman_filter() {
     // The batch fills the last sample from the lagged state; the stream has not seen it.
     let last = strain.len() - 1;
     assert_eq!(first_difference(&got[..last], &expected[..last]), None);
-    assert_eq!(s.alpha_active(), 0.0);
+    assert_eq!(s.alpha_active(0.5), 0.0);
     assert_eq!(Method::Kalman(settings).delay_samples(), 1);
 }
 

@@ -35,6 +35,18 @@ impl Method {
     }
 }
 
+/// The point of the automatic alpha's grid nearest `alpha` (in ratio).
+fn nearest_on_grid(alpha: f64) -> usize {
+    (0..ONLINE_GRID)
+        .min_by(|a, b| {
+            (online_alpha(*a) / alpha)
+                .ln()
+                .abs()
+                .total_cmp(&(online_alpha(*b) / alpha).ln().abs())
+        })
+        .unwrap_or(0)
+}
+
 /// Why a sample could not be taken; the estimator is left as before it.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StepError {
@@ -132,11 +144,15 @@ impl OnlineEstimator {
         y * self.quasi_static_gain
     }
 
-    /// The alpha eq. (12) runs at (0 for the Kalman filter).
-    pub fn alpha_active(&self) -> f64 {
+    /// The alpha eq. (12) runs at with `alpha` given for the next sample: `alpha` itself
+    /// (it takes effect at once), the automatic choice once it runs (before, the grid
+    /// point nearest `alpha`, where it starts), 0 for the Kalman filter.
+    pub fn alpha_active(&self, alpha: f64) -> f64 {
         match self.method {
             Method::Kalman(_) => 0.0,
-            _ => self.inverter.alpha(),
+            Method::Seed => alpha,
+            Method::SeedAuto { .. } if self.auto.is_some() => self.inverter.alpha(),
+            Method::SeedAuto { .. } => online_alpha(nearest_on_grid(alpha)),
         }
     }
 
@@ -262,14 +278,7 @@ impl OnlineEstimator {
             .as_ref()
             .is_none_or(|a| (a.tau() - tau).abs() > TAU_MATCH * a.tau());
         if stale {
-            let first = (0..ONLINE_GRID)
-                .min_by(|a, b| {
-                    (online_alpha(*a) / start)
-                        .ln()
-                        .abs()
-                        .total_cmp(&(online_alpha(*b) / start).ln().abs())
-                })
-                .unwrap_or(0);
+            let first = nearest_on_grid(start);
             let sigma = (noise_std > 0.0).then_some(noise_std);
             let y_prev = self.inverter.history().0;
             let auto = OnlineAlpha::new(&self.model, tau, y_prev, sigma, first)

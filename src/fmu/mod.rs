@@ -229,7 +229,7 @@ impl Model for ForceSensorFmu {
             vr::GAUGE_NOISE_STD => self.noise_std,
             vr::KALMAN_FORCE_RATE_STD => self.kalman_force_rate_std,
             vr::ALPHA_ACTIVE => match (&self.run, self.method()) {
-                (Some(run), _) => run.stream.alpha_active(),
+                (Some(run), _) => run.stream.alpha_active(self.alpha),
                 (None, Method::Kalman(_)) => 0.0,
                 (None, _) => self.alpha,
             },
