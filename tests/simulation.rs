@@ -130,3 +130,67 @@ fn metrics_align_the_declared_delay() {
     let off: Vec<f64> = truth.iter().map(|v| v * 1.1).collect();
     assert!((metrics(&truth, &off, 0).rel_rms - 0.1).abs() < 1e-12);
 }
+
+#[test]
+fn the_streamed_rig_is_the_recorded_rig_sample_for_sample() {
+    let p = dynfts::beam::steel();
+    for scenario in dynfts::rig::Scenario::ALL {
+        for rig in [
+            dynfts::rig::Rig::defaults(scenario),
+            dynfts::rig::Rig {
+                adc_bits: Some(10),
+                noise: Some(2e-7),
+                duration: Some(0.3),
+                seed: 7,
+                ..dynfts::rig::Rig::defaults(scenario)
+            },
+        ] {
+            let r = rig
+                .record(scenario, &p.beam, 0.1, p.strain_per_curvature)
+                .unwrap();
+            let mut s = rig
+                .stream(scenario, &p.beam, 0.1, p.strain_per_curvature)
+                .unwrap();
+            assert_eq!(s.samples as usize, r.time.len());
+            for j in 0..r.time.len() {
+                let x = s.next_sample().unwrap();
+                let want = (r.time[j], r.force[j], r.force_measured[j], r.strain[j]);
+                assert_eq!(
+                    (x.time, x.force, x.force_measured, x.strain),
+                    want,
+                    "{scenario:?} {j}"
+                );
+            }
+            assert_eq!(s.next_sample(), None);
+            assert_eq!((s.clipped, s.adc, s.noise), (r.clipped, r.adc, r.noise));
+        }
+    }
+}
+
+#[test]
+fn a_stream_has_no_length_limit_a_record_has_one() {
+    let p = dynfts::beam::steel();
+    let rig = dynfts::rig::Rig {
+        duration: Some(1e6),
+        ..dynfts::rig::Rig::defaults(dynfts::rig::Scenario::F1)
+    };
+    let s = rig
+        .stream(
+            dynfts::rig::Scenario::F1,
+            &p.beam,
+            0.1,
+            p.strain_per_curvature,
+        )
+        .unwrap();
+    assert_eq!(s.samples, 2_000_000_001);
+    let e = rig
+        .record(
+            dynfts::rig::Scenario::F1,
+            &p.beam,
+            0.1,
+            p.strain_per_curvature,
+        )
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("in memory") && e.contains("streams"), "{e}");
+}

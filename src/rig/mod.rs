@@ -85,7 +85,8 @@ impl Rig {
         }
     }
 
-    /// Records `scenario` on `beam` with the gauge at h [m] and gauge factor c [m].
+    /// Records `scenario` on `beam` with the gauge at h [m] and gauge factor c [m], in
+    /// memory (at most [`MAX_RECORD_SAMPLES`]; [`Rig::stream`] has no limit).
     pub fn record(
         &self,
         scenario: Scenario,
@@ -93,46 +94,86 @@ impl Rig {
         h: f64,
         c: f64,
     ) -> Result<RigRecord> {
+        let mut s = self.stream(scenario, beam, h, c)?;
+        if s.samples > MAX_RECORD_SAMPLES {
+            return Err(Error::InvalidParameter {
+                name: "samples".into(),
+                value: format!("{} samples", s.samples),
+                valid: format!(
+                    "2 to {MAX_RECORD_SAMPLES} samples in memory (the logger streams longer runs)"
+                ),
+            });
+        }
+        let n = s.samples as usize;
+        let (mut time, mut force, mut force_measured, mut strain) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        while let Some(x) = s.next_sample() {
+            time.push(x.time);
+            force.push(x.force);
+            force_measured.push(x.force_measured);
+            strain.push(x.strain);
+        }
+        Ok(RigRecord {
+            time,
+            force,
+            force_measured,
+            strain,
+            adc: s.adc,
+            force_adc: s.force_adc,
+            clipped: s.clipped,
+            plant_modes: self.plant_modes,
+            dt: s.dt,
+            noise: s.noise,
+            amplitude: self.amplitude,
+        })
+    }
+
+    /// The record of [`Rig::record`], generated sample by sample in O(1) memory (the
+    /// default strain A/D range takes a first pass over the noise-free strain).
+    pub fn stream(
+        &self,
+        scenario: Scenario,
+        beam: &crate::beam::Beam,
+        h: f64,
+        c: f64,
+    ) -> Result<RigStream> {
         let t1 = 2.0 * std::f64::consts::PI / beam.natural_frequency(1);
         let dt = Bound::POSITIVE.check("dt", self.dt, "s")?;
         let duration = self.duration.unwrap_or(scenario.default_periods() * t1);
-        let samples = (duration / dt).round() as usize + 1;
-        if !(2..=50_000_000).contains(&samples) {
+        let samples = (duration / dt).round();
+        if !(1.0..1e15).contains(&samples) {
             return Err(Error::InvalidParameter {
-                name: "samples".into(),
-                value: format!("{samples} samples"),
-                valid: "2 to 50000000 samples".into(),
+                name: "duration".into(),
+                value: format!("{duration} s"),
+                valid: format!("at least one sampling period ({dt} s)"),
             });
         }
+        let samples = samples as u64 + 1;
         let plant_model = ModalModel::new(beam, h, c, self.plant_modes)?;
-        let time: Vec<f64> = (0..samples).map(|j| j as f64 * dt).collect();
-        let force: Vec<f64> = time
-            .iter()
-            .map(|t| scenario.force(*t, t1, self.amplitude))
-            .collect();
-        let clean = Plant::new(&plant_model, dt, Hold::First)?.simulate(&force);
-        let adc = self.adc_bits.map(|bits| {
-            let peak = clean.iter().fold(0.0f64, |m, y| m.max(y.abs()));
-            let range = self
-                .adc_range
-                .unwrap_or(if peak > 0.0 { 1.25 * peak } else { 1.0 });
-            Adc { bits, range }
-        });
+        let force_at = |j: u64| scenario.force(j as f64 * dt, t1, self.amplitude);
+        let plant = Plant::new(&plant_model, dt, Hold::First)?;
+        let adc = match (self.adc_bits, self.adc_range) {
+            (None, _) => None,
+            (Some(bits), Some(range)) => Some(Adc { bits, range }),
+            (Some(bits), None) => {
+                let mut p = plant.clone();
+                let mut peak = p.start(force_at(0)).abs();
+                for j in 1..samples {
+                    peak = peak.max(p.step(force_at(j)).abs());
+                }
+                let range = if peak > 0.0 { 1.25 * peak } else { 1.0 };
+                Some(Adc { bits, range })
+            }
+        };
         let noise = match (self.noise, adc) {
             (Some(n), _) => n,
             (None, Some(adc)) if scenario == Scenario::Hammer => 0.5 * adc.lsb(),
             (None, _) => 0.0,
         };
-        let mut rng = Gaussian::new(self.seed);
-        let mut strain: Vec<f64> = clean.iter().map(|y| y + noise * rng.standard()).collect();
-        let mut clipped = 0usize;
-        if let Some(adc) = adc {
-            for y in strain.iter_mut() {
-                let (q, c) = adc.quantise(*y);
-                *y = q;
-                clipped += c as usize;
-            }
-        }
         let force_adc = self.force_adc_bits.map(|bits| Adc {
             bits,
             range: if self.amplitude != 0.0 {
@@ -141,22 +182,95 @@ impl Rig {
                 1.0
             },
         });
-        let force_measured = match force_adc {
-            Some(adc) => force.iter().map(|f| adc.quantise(*f).0).collect(),
-            None => force.clone(),
+        Ok(RigStream {
+            scenario,
+            t1,
+            amplitude: self.amplitude,
+            dt,
+            samples,
+            next: 0,
+            plant,
+            rng: Gaussian::new(self.seed),
+            noise,
+            adc,
+            force_adc,
+            clipped: 0,
+            plant_modes: self.plant_modes,
+        })
+    }
+}
+
+/// Largest record [`Rig::record`] keeps in memory [samples].
+pub const MAX_RECORD_SAMPLES: u64 = 50_000_000;
+
+/// One sample of a rig record.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigSample {
+    /// Time [s].
+    pub time: f64,
+    /// The true force [N].
+    pub force: f64,
+    /// The force as the rig's A/D records it [N].
+    pub force_measured: f64,
+    /// The gauge's strain as recorded [strain].
+    pub strain: f64,
+}
+
+/// A rig record generated sample by sample ([`Rig::stream`]).
+#[derive(Clone, Debug)]
+pub struct RigStream {
+    scenario: Scenario,
+    t1: f64,
+    amplitude: f64,
+    /// Sampling period [s].
+    pub dt: f64,
+    /// Samples in the record.
+    pub samples: u64,
+    next: u64,
+    plant: Plant,
+    rng: Gaussian,
+    /// Gauge noise standard deviation [strain].
+    pub noise: f64,
+    /// The strain A/D, if any.
+    pub adc: Option<Adc>,
+    /// The force A/D, if any.
+    pub force_adc: Option<Adc>,
+    /// Strain samples clipped by the A/D so far.
+    pub clipped: usize,
+    /// Modes of the plant.
+    pub plant_modes: usize,
+}
+
+impl RigStream {
+    /// The next sample, None after the last.
+    pub fn next_sample(&mut self) -> Option<RigSample> {
+        if self.next >= self.samples {
+            return None;
+        }
+        let j = self.next;
+        self.next += 1;
+        let time = j as f64 * self.dt;
+        let force = self.scenario.force(time, self.t1, self.amplitude);
+        let clean = if j == 0 {
+            self.plant.start(force)
+        } else {
+            self.plant.step(force)
         };
-        Ok(RigRecord {
+        let mut strain = clean + self.noise * self.rng.standard();
+        if let Some(adc) = self.adc {
+            let (q, c) = adc.quantise(strain);
+            strain = q;
+            self.clipped += c as usize;
+        }
+        let force_measured = match self.force_adc {
+            Some(adc) => adc.quantise(force).0,
+            None => force,
+        };
+        Some(RigSample {
             time,
             force,
             force_measured,
             strain,
-            adc,
-            force_adc,
-            clipped,
-            plant_modes: self.plant_modes,
-            dt,
-            noise,
-            amplitude: self.amplitude,
         })
     }
 }
