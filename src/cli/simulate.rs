@@ -9,7 +9,7 @@ use dynfts::estimate::theta::{MAX_INVERTER_MODES, SAMPLE_PERIOD, quasi_static_fo
 use dynfts::io::plot::{self, Panel, Series};
 use dynfts::io::record::{write_atomically, write_csv};
 use dynfts::model::{MAX_MODES, ModalModel};
-use dynfts::rig::{Metrics, Rig, RigRecord, Scenario, impact_errors, metrics};
+use dynfts::rig::{Metrics, Rig, RigRecord, RigStream, Scenario, impact_errors, metrics};
 use dynfts::validate::{Bound, check_count};
 
 #[derive(Args, Debug)]
@@ -73,6 +73,22 @@ pub struct RigArgs {
     pub seed: u64,
 }
 
+/// The rig's length errors in the flags' names.
+fn duration_flags(e: Error) -> Error {
+    match e {
+        Error::InvalidParameter { name, value, valid }
+            if name == "samples" || name == "duration" =>
+        {
+            Error::InvalidParameter {
+                name: "--duration / --dt".into(),
+                value,
+                valid,
+            }
+        }
+        other => other,
+    }
+}
+
 /// An A/D resolution flag: 0 means none.
 fn adc_bits(name: &str, bits: Option<i64>) -> Result<Option<u32>> {
     match bits {
@@ -92,6 +108,25 @@ impl RigArgs {
         c: f64,
         default_dt: f64,
     ) -> Result<RigRecord> {
+        let rig = self.rig(scenario, default_dt)?;
+        rig.record(scenario, beam, h, c).map_err(duration_flags)
+    }
+
+    /// As [`RigArgs::record`], generated sample by sample (no length limit).
+    pub fn stream(
+        &self,
+        scenario: Scenario,
+        beam: &Beam,
+        h: f64,
+        c: f64,
+        default_dt: f64,
+    ) -> Result<RigStream> {
+        let rig = self.rig(scenario, default_dt)?;
+        rig.stream(scenario, beam, h, c).map_err(duration_flags)
+    }
+
+    /// The rig the flags describe, checked by their names.
+    fn rig(&self, scenario: Scenario, default_dt: f64) -> Result<Rig> {
         let defaults = Rig::defaults(scenario);
         let plant_modes = check_count(
             "--plant-modes",
@@ -125,7 +160,7 @@ impl RigArgs {
             .adc_range
             .map(|r| Bound::POSITIVE.check("--adc-range", r, "(strain)"))
             .transpose()?;
-        let rig = Rig {
+        Ok(Rig {
             plant_modes,
             dt,
             duration,
@@ -135,16 +170,6 @@ impl RigArgs {
             adc_range,
             force_adc_bits: force_bits,
             seed: self.seed,
-        };
-        rig.record(scenario, beam, h, c).map_err(|e| match e {
-            Error::InvalidParameter { name, value, valid } if name == "samples" => {
-                Error::InvalidParameter {
-                    name: "--duration / --dt".into(),
-                    value,
-                    valid,
-                }
-            }
-            other => other,
         })
     }
 }

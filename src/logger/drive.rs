@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::fmi::types::Status;
 use crate::fmi::variable::{Causality, Kind, Variability};
 use crate::io::record::read_table_with_booleans;
-use crate::rig::{RigRecord, Scenario};
+use crate::rig::{RigStream, Scenario};
 use std::collections::BTreeMap;
 use std::ffi::{CString, c_int};
 use std::path::Path;
@@ -123,21 +123,42 @@ pub fn apply(inst: &mut Instance, v: &ScalarVariable, value: &Value) -> c_int {
     }
 }
 
-/// Where the inputs come from: rows of (time, one value per driven input).
+/// Where the inputs come from: rows of (time, one value per driven input), read in order,
+/// one row at a time (a scenario is generated as it goes, in O(1) memory).
 pub struct Drive {
-    /// Row times [s], increasing.
-    pub time: Vec<f64>,
-    /// Input variables driven, with one column each.
+    /// Input variables driven, one value each per row.
     pub inputs: Vec<ScalarVariable>,
-    /// One column of values per input.
-    pub columns: Vec<Vec<f64>>,
-    /// For scenarios: the true force per row [N].
-    pub truth: Option<Vec<f64>>,
     /// What drives the run, for the metadata.
     pub describe: String,
     /// Further metadata of the drive.
     pub extra: BTreeMap<String, String>,
+    rows: Rows,
+    len: u64,
+    k: u64,
+    time: f64,
+    prev_time: f64,
+    values: Vec<f64>,
 }
+
+/// The rows behind a drive.
+enum Rows {
+    /// A CSV, read whole: times, one column per input, and the truth if it has one.
+    Table {
+        time: Vec<f64>,
+        columns: Vec<Vec<f64>>,
+        truth: Option<Vec<f64>>,
+    },
+    /// The simulated rig, with the truths the delayed scores still need.
+    Rig {
+        stream: Box<RigStream>,
+        truth: std::collections::VecDeque<f64>,
+        first_truth: f64,
+        keep: usize,
+    },
+}
+
+/// Longest estimate delay a streamed drive keeps the truth for [steps].
+pub const MAX_DELAY_STEPS: usize = 1 << 20;
 
 impl Drive {
     /// Reads a CSV: `time` first, then columns named after inputs of the FMU.
@@ -195,13 +216,22 @@ impl Drive {
                 message: "time must start at or after 0 s (log time counts from t = 0)".into(),
             });
         }
+        let len = time.len() as u64;
+        let (t0, values) = (time[0], columns.iter().map(|c| c[0]).collect());
         Ok(Drive {
-            time,
             inputs,
-            columns,
-            truth,
             describe: format!("input {name}"),
             extra: BTreeMap::new(),
+            rows: Rows::Table {
+                time,
+                columns,
+                truth,
+            },
+            len,
+            k: 0,
+            time: t0,
+            prev_time: t0,
+            values,
         })
     }
 
@@ -214,12 +244,12 @@ impl Drive {
         md: &ModelDescription,
         scenario: Scenario,
         seed: u64,
-        record: &dyn Fn(&Beam, f64, f64, f64) -> Result<RigRecord>,
+        record: &dyn Fn(&Beam, f64, f64, f64) -> Result<RigStream>,
         fail: &dyn Fn(String) -> Error,
     ) -> Result<Drive> {
         let (beam, h, c) = fmu_beam(inst, md).map_err(fail)?;
         let default_dt = md.default_step.unwrap_or(0.0005);
-        let rig = record(&beam, h, c, default_dt)?;
+        let mut rig = record(&beam, h, c, default_dt)?;
         let mut extra = BTreeMap::new();
         extra.insert("scenario.plantModes".into(), rig.plant_modes.to_string());
         extra.insert("scenario.dt".into(), format!("{:?}", rig.dt));
@@ -229,25 +259,147 @@ impl Drive {
         if let Some(adc) = rig.adc {
             extra.insert("scenario.adcBits".into(), adc.bits.to_string());
             extra.insert("scenario.adcRange".into(), format!("{:?}", adc.range));
-            extra.insert("scenario.adcClipped".into(), rig.clipped.to_string());
         }
+        let first = rig
+            .next_sample()
+            .expect("a rig record has 2 samples or more");
+        let len = rig.samples;
         Ok(Drive {
-            time: rig.time,
             inputs: vec![md.variable(STRAIN_INPUT).expect("checked").clone()],
-            columns: vec![rig.strain],
-            truth: Some(rig.force),
             describe: format!("scenario {}", scenario.name()),
             extra,
+            rows: Rows::Rig {
+                stream: Box::new(rig),
+                truth: std::collections::VecDeque::from([first.force]),
+                first_truth: first.force,
+                keep: 0,
+            },
+            len,
+            k: 0,
+            time: first.time,
+            prev_time: first.time,
+            values: vec![first.strain],
         })
     }
 
-    /// Sets the inputs of row `row` (copied into `buf`); the worst raw status.
-    pub fn set_inputs(&self, inst: &mut Instance, row: usize, buf: &mut [f64]) -> c_int {
-        for (b, c) in buf.iter_mut().zip(&self.columns) {
-            *b = c[row];
+    /// Rows in all.
+    pub fn len(&self) -> u64 {
+        self.len
+    }
+
+    /// Whether it has no rows (never: a drive has two or more).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Index of the current row.
+    pub fn row(&self) -> u64 {
+        self.k
+    }
+
+    /// The current row's time [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The previous row's time [s] (the current one's at row 0).
+    pub fn prev_time(&self) -> f64 {
+        self.prev_time
+    }
+
+    /// The current row's input values.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// Whether the rows carry the true force.
+    pub fn has_truth(&self) -> bool {
+        match &self.rows {
+            Rows::Table { truth, .. } => truth.is_some(),
+            Rows::Rig { .. } => true,
         }
+    }
+
+    /// Keeps the truth `delay` rows back (call before the first [`Drive::advance`]).
+    pub fn keep_truth(&mut self, delay: usize) -> Result<()> {
+        if let Rows::Rig { keep, .. } = &mut self.rows {
+            if delay > MAX_DELAY_STEPS {
+                return Err(Error::InvalidParameter {
+                    name: "--estimate-delay".into(),
+                    value: delay.to_string(),
+                    valid: format!("at most {MAX_DELAY_STEPS} steps"),
+                });
+            }
+            *keep = (*keep).max(delay);
+        }
+        Ok(())
+    }
+
+    /// The true force [N] `delay` rows before the current one (row 0's before that).
+    pub fn truth_delayed(&self, delay: usize) -> f64 {
+        let back = (self.k as usize).min(delay);
+        match &self.rows {
+            Rows::Table { truth, .. } => truth.as_ref().map_or(0.0, |t| t[self.k as usize - back]),
+            Rows::Rig {
+                truth, first_truth, ..
+            } => {
+                if back >= truth.len() {
+                    *first_truth
+                } else {
+                    truth[truth.len() - 1 - back]
+                }
+            }
+        }
+    }
+
+    /// Moves to the next row; false after the last.
+    pub fn advance(&mut self) -> bool {
+        if self.k + 1 >= self.len {
+            return false;
+        }
+        self.k += 1;
+        self.prev_time = self.time;
+        let k = self.k as usize;
+        match &mut self.rows {
+            Rows::Table { time, columns, .. } => {
+                self.time = time[k];
+                for (v, c) in self.values.iter_mut().zip(columns.iter()) {
+                    *v = c[k];
+                }
+            }
+            Rows::Rig {
+                stream,
+                truth,
+                keep,
+                ..
+            } => {
+                let x = stream.next_sample().expect("len samples");
+                self.time = x.time;
+                self.values[0] = x.strain;
+                truth.push_back(x.force);
+                if truth.len() > *keep + 1 {
+                    truth.pop_front();
+                }
+            }
+        }
+        true
+    }
+
+    /// What the drive learnt by the end of the run, for the summary.
+    pub fn summary(&self) -> BTreeMap<String, String> {
+        let mut out = BTreeMap::new();
+        if let Rows::Rig { stream, .. } = &self.rows
+            && stream.adc.is_some()
+        {
+            out.insert("scenario.adcClipped".into(), stream.clipped.to_string());
+        }
+        out
+    }
+
+    /// Sets the current row's inputs; the worst raw status.
+    pub fn set_inputs(&self, inst: &mut Instance) -> c_int {
         let mut worst = Status::Ok as c_int;
-        for (v, x) in self.inputs.iter().zip(buf.iter()) {
+        for (v, x) in self.inputs.iter().zip(&self.values) {
             let s = match v.kind {
                 Kind::Real => inst.set_real(&[v.vr], &[*x]),
                 Kind::Integer | Kind::Enumeration => inst.set_integer(&[v.vr], &[*x as c_int]),

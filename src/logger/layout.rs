@@ -164,7 +164,7 @@ impl Row {
             .filter(|(_, v)| v.kind == Kind::Real && v.unit.as_deref() == Some("N"))
             .map(|(i, _)| i)
             .collect();
-        let truth = drive.truth.is_some();
+        let truth = drive.has_truth();
         let (ni, no, nl) = (drive.inputs.len(), outputs.names.len(), locals.names.len());
         let ne = if truth { estimates.len() } else { 0 };
         let mut names: Vec<String> = drive.inputs.iter().map(|v| v.name.clone()).collect();

@@ -12,7 +12,7 @@ use crate::beam::Beam;
 use crate::error::{Error, Result};
 use crate::fmi::types::Status;
 use crate::fmi::variable::{Causality, Kind};
-use crate::rig::{RigRecord, Scenario};
+use crate::rig::{RigStream, Scenario};
 use std::collections::BTreeMap;
 use std::ffi::c_int;
 use std::io::{IsTerminal, Write};
@@ -22,7 +22,7 @@ use std::sync::atomic::{AtomicI32, Ordering};
 use std::time::Instant;
 
 /// Simulates the rig on (beam, h [m], c [m], default sampling period [s]).
-pub type RecordRig = Box<dyn Fn(&Beam, f64, f64, f64) -> Result<RigRecord>>;
+pub type RecordRig = Box<dyn Fn(&Beam, f64, f64, f64) -> Result<RigStream>>;
 
 /// What drives the FMU's inputs.
 pub enum Source {
@@ -152,14 +152,13 @@ impl Pending<'_> {
         inst: &mut Instance,
         t0: f64,
         drive: &Drive,
-        input_row: &mut [f64],
         suffix: &str,
     ) -> Result<()> {
         let s = inst.setup_experiment(t0, None);
         self.step(inst, &format!("fmi2SetupExperiment{suffix}"), s)?;
         let s = inst.enter_initialization_mode();
         self.step(inst, &format!("fmi2EnterInitializationMode{suffix}"), s)?;
-        let s = drive.set_inputs(inst, 0, input_row);
+        let s = drive.set_inputs(inst);
         self.step(inst, &format!("fmi2SetReal{suffix}"), s)?;
         let s = inst.exit_initialization_mode();
         self.step(inst, &format!("fmi2ExitInitializationMode{suffix}"), s)?;
@@ -248,7 +247,7 @@ fn run_metadata(
         meta.insert(format!("parameter.{n}"), params.text(i, *v));
     }
     meta.insert("run.drive".into(), drive.describe.clone());
-    meta.insert("run.steps".into(), (drive.time.len() - 1).to_string());
+    meta.insert("run.steps".into(), (drive.len() - 1).to_string());
     meta.insert("run.startTime".into(), format!("{t0:?}"));
     meta.insert("run.estimateDelaySteps".into(), estimate_delay.to_string());
     meta.insert("run.timeEpoch".into(), "log_time = publish_time = round(t * 1e9) ns of simulation time t; t = 0 s is shown as the Unix epoch".into());
@@ -268,12 +267,7 @@ struct Started<'f> {
 }
 
 /// Instantiates, applies the settings, and initialises on row 0 of the drive.
-fn start<'f>(
-    c: &RunConfig,
-    fmu: &'f Fmu,
-    pending: &mut Pending,
-    input_row: &mut Vec<f64>,
-) -> Result<Started<'f>> {
+fn start<'f>(c: &RunConfig, fmu: &'f Fmu, pending: &mut Pending) -> Result<Started<'f>> {
     let md = &fmu.description;
     let fail = fmu_error(&c.fmu);
     let sets: Vec<(ScalarVariable, Value)> = c
@@ -311,7 +305,7 @@ fn start<'f>(
         }
     }
     // The drive: rows of input values from the CSV, or the rig built on the FMU's beam.
-    let t0 = csv_input.as_ref().map_or(0.0, |d| d.time[0]);
+    let t0 = csv_input.as_ref().map_or(0.0, |d| d.time());
     let s = inst.setup_experiment(t0, None);
     pending.step(&inst, "fmi2SetupExperiment", s)?;
     let s = inst.enter_initialization_mode();
@@ -328,8 +322,7 @@ fn start<'f>(
         ) => Drive::from_scenario(&mut inst, md, *scenario, *seed, record.as_ref(), &fail)?,
         (Source::Csv(_), None) => unreachable!("a CSV source was read above"),
     };
-    *input_row = vec![0.0; drive.inputs.len()];
-    let s = drive.set_inputs(&mut inst, 0, input_row);
+    let s = drive.set_inputs(&mut inst);
     pending.step(&inst, "fmi2SetReal", s)?;
     let s = inst.exit_initialization_mode();
     pending.step(&inst, "fmi2ExitInitializationMode", s)?;
@@ -347,7 +340,6 @@ fn start_twin<'f>(
     fmu: &'f Fmu,
     started: &Started,
     pending: &mut Pending,
-    input_row: &mut [f64],
     params: &mut Reader,
 ) -> Result<Option<Twin<'f>>> {
     if c.compare_set.is_empty() {
@@ -367,7 +359,7 @@ fn start_twin<'f>(
         let s = apply(&mut t, v, value);
         pending.step(&t, "fmi2Set (compare)", s)?;
     }
-    pending.initialise(&mut t, started.t0, &started.drive, input_row, " (compare)")?;
+    pending.initialise(&mut t, started.t0, &started.drive, " (compare)")?;
     let outputs = Reader::new(md.with_causality(Causality::Output));
     let values = vec![0.0; outputs.names.len()];
     let mut tp = vec![0.0; params.names.len()];
@@ -390,10 +382,9 @@ pub fn run(c: &RunConfig) -> Result<()> {
         messages: Vec::new(),
         fail: &fail,
     };
-    let mut input_row = Vec::new();
-    let mut started = start(c, &fmu, &mut pending, &mut input_row)?;
+    let mut started = start(c, &fmu, &mut pending)?;
     let mut params = parameters(&md);
-    let mut twin = start_twin(c, &fmu, &started, &mut pending, &mut input_row, &mut params)?;
+    let mut twin = start_twin(c, &fmu, &started, &mut pending, &mut params)?;
 
     // Everything is checked: open the outputs.
     let outputs = Reader::new(md.with_causality(Causality::Output));
@@ -420,6 +411,9 @@ pub fn run(c: &RunConfig) -> Result<()> {
     if let Some(t) = twin.as_mut() {
         t.sums = vec![ErrorSums::default(); row.estimates.len()];
     }
+    let twin_delay = twin.as_ref().map_or(0, |t| t.delay);
+    started.drive.keep_truth(estimate_delay.max(twin_delay))?;
+    let drive = &started.drive;
     let t0 = started.t0;
     // The CSV first: a refused output leaves no MCAP behind.
     let csv = match &c.csv {
@@ -440,7 +434,7 @@ pub fn run(c: &RunConfig) -> Result<()> {
     };
     let mut channels: Vec<(Group, Range<usize>)> = Vec::new();
     let opened = (|| -> Result<()> {
-        for (topic, r) in row.channels(c.channels, drive.truth.is_some(), twin.is_some()) {
+        for (topic, r) in row.channels(c.channels, drive.has_truth(), twin.is_some()) {
             channels.push((log.group(topic, row.names[r.clone()].to_vec())?, r));
         }
         let mut meta = run_metadata(c, &md, &params, &param_values, drive, t0, estimate_delay);
@@ -475,12 +469,11 @@ pub fn run(c: &RunConfig) -> Result<()> {
     let mut stepper = Stepper {
         inst: &mut started.inst,
         twin: twin.as_mut(),
-        drive,
+        drive: &mut started.drive,
         row: &row,
         outputs,
         locals,
         estimate_delay,
-        input_row,
         sums: vec![ErrorSums::default(); row.estimates.len()],
         t0,
         last_message_t: t0,
@@ -491,6 +484,7 @@ pub fn run(c: &RunConfig) -> Result<()> {
     let error_t = stepper.last_message_t.max(last_t);
     let elapsed = wall.elapsed().as_secs_f64();
     let sums = std::mem::take(&mut stepper.sums);
+    let drive_summary = stepper.drive.summary();
     finish(
         c,
         &md,
@@ -506,6 +500,7 @@ pub fn run(c: &RunConfig) -> Result<()> {
             t0,
             elapsed,
             sums,
+            drive_summary,
         },
     )
 }
@@ -520,18 +515,19 @@ struct Finished {
     t0: f64,
     elapsed: f64,
     sums: Vec<ErrorSums>,
+    /// What the drive learnt by the end (the A/D's clipped samples).
+    drive_summary: BTreeMap<String, String>,
 }
 
 /// The step loop's state.
 struct Stepper<'a, 'f> {
     inst: &'a mut Instance<'f>,
     twin: Option<&'a mut Twin<'f>>,
-    drive: &'a Drive,
+    drive: &'a mut Drive,
     row: &'a Row,
     outputs: Reader,
     locals: Reader,
     estimate_delay: usize,
-    input_row: Vec<f64>,
     sums: Vec<ErrorSums>,
     t0: f64,
     /// The latest time an FMU message was stamped with [s].
@@ -539,9 +535,10 @@ struct Stepper<'a, 'f> {
 }
 
 impl Stepper<'_, '_> {
-    /// Steps from row k-1 to row k (k > 0) and sets row k's inputs; Err(why) stops.
-    fn advance(&mut self, k: usize, log: &mut McapLog) -> Result<std::result::Result<(), String>> {
-        let (t_prev, t) = (self.drive.time[k - 1], self.drive.time[k]);
+    /// Steps both instances from the previous row to the drive's current one and sets
+    /// its inputs on the twin; Err(why) stops.
+    fn advance(&mut self, log: &mut McapLog) -> Result<std::result::Result<(), String>> {
+        let (t_prev, t) = (self.drive.prev_time(), self.drive.time());
         let s = self.inst.do_step(t_prev, t - t_prev);
         for m in self.inst.take_log() {
             forward(log, t, "fmi2DoStep", &m)?;
@@ -562,7 +559,7 @@ impl Stepper<'_, '_> {
             let s2 = if failed(s) {
                 s
             } else {
-                self.drive.set_inputs(&mut tw.inst, k, &mut self.input_row)
+                self.drive.set_inputs(&mut tw.inst)
             };
             if failed(s2) {
                 return Ok(Err(format!(
@@ -574,20 +571,20 @@ impl Stepper<'_, '_> {
         Ok(Ok(()))
     }
 
-    /// Fills `values` with row k (inputs already in `input_row`); Err(why) stops.
-    fn read_row(&mut self, k: usize, values: &mut [f64]) -> std::result::Result<(), String> {
+    /// Fills `values` with the current row; Err(why) stops.
+    fn read_row(&mut self, values: &mut [f64]) -> std::result::Result<(), String> {
         let r = self.row;
-        let t = self.drive.time[k];
-        values[..r.o0].copy_from_slice(&self.input_row);
+        let t = self.drive.time();
+        values[..r.o0].copy_from_slice(self.drive.values());
         let (out_values, rest) = values[r.o0..].split_at_mut(r.no);
         self.outputs
             .read(self.inst, out_values)
             .and_then(|()| self.locals.read(self.inst, &mut rest[..r.nl]))
             .map_err(|m| format!("{m} at t = {t} s"))?;
-        let truth = self.drive.truth.as_ref();
-        if let Some(truth) = truth {
-            let aligned = truth[k.saturating_sub(self.estimate_delay)];
-            values[r.t0i] = truth[k];
+        let truth = self.drive.has_truth();
+        if truth {
+            let aligned = self.drive.truth_delayed(self.estimate_delay);
+            values[r.t0i] = self.drive.truth_delayed(0);
             for (j, (i, s)) in r.estimates.iter().zip(self.sums.iter_mut()).enumerate() {
                 let e = values[r.o0 + i] - aligned;
                 values[r.e0 + j] = e;
@@ -598,7 +595,7 @@ impl Stepper<'_, '_> {
             tw.outputs
                 .read(&mut tw.inst, &mut tw.values)
                 .map_err(|m| format!("{m} (compare instance) at t = {t} s"))?;
-            let aligned = truth.map(|tr| tr[k.saturating_sub(tw.delay)]);
+            let aligned = truth.then(|| self.drive.truth_delayed(tw.delay));
             let n = r.estimates.len();
             for (j, i) in r.estimates.iter().enumerate() {
                 values[r.c0 + j] = tw.values[*i];
@@ -615,9 +612,9 @@ impl Stepper<'_, '_> {
     /// Every row; (outcome, steps done, the last time logged [s]).
     fn run(&mut self, sinks: &mut Sinks) -> Result<(std::result::Result<(), String>, usize, f64)> {
         install_signal_handlers();
-        let n = self.drive.time.len();
+        let n = self.drive.len();
         let progress = std::io::stderr().is_terminal().then(|| {
-            let bar = indicatif::ProgressBar::new(n as u64);
+            let bar = indicatif::ProgressBar::new(n);
             bar.set_style(
                 indicatif::ProgressStyle::with_template(
                     "{bar:40} {pos}/{len} steps, {per_sec}, eta {eta}",
@@ -631,7 +628,6 @@ impl Stepper<'_, '_> {
         let mut steps_done = 0usize;
         let mut last_t = self.t0;
         for k in 0..n {
-            let t = self.drive.time[k];
             if k > 0 {
                 let sig = INTERRUPTED.load(Ordering::Relaxed);
                 if sig != 0 {
@@ -643,27 +639,30 @@ impl Stepper<'_, '_> {
                     outcome = Err(format!("interrupted by {name} at t = {last_t} s"));
                     break;
                 }
-                if let Err(m) = self.advance(k, &mut sinks.log)? {
+                self.drive.advance();
+                if let Err(m) = self.advance(&mut sinks.log)? {
                     outcome = Err(m);
                     break;
                 }
                 steps_done += 1;
-                let s = self.drive.set_inputs(self.inst, k, &mut self.input_row);
+                let s = self.drive.set_inputs(self.inst);
                 if failed(s) {
                     outcome = Err(format!(
-                        "setting the inputs at t = {t} s returned {}",
+                        "setting the inputs at t = {} s returned {}",
+                        self.drive.time(),
                         Status::raw_name(s)
                     ));
                     break;
                 }
             }
-            if let Err(m) = self.read_row(k, &mut values) {
+            if let Err(m) = self.read_row(&mut values) {
                 outcome = Err(m);
                 break;
             }
-            sinks.write(t, k, &values)?;
+            let t = self.drive.time();
+            sinks.write(t, k as usize, &values)?;
             if let Some(p) = progress.as_ref().filter(|_| k % 4096 == 0) {
-                p.set_position(k as u64);
+                p.set_position(k);
             }
             last_t = t;
         }
@@ -692,6 +691,7 @@ fn finish(
         t0,
         elapsed,
         sums,
+        drive_summary,
     } = f;
     let Sinks { mut log, csv, .. } = sinks;
     // Error scores exist only against a truth.
@@ -713,6 +713,7 @@ fn finish(
     summary.insert("steps".into(), steps_done.to_string());
     summary.insert("simulatedEnd".into(), format!("{last_t:?}"));
     summary.insert("wallSeconds".into(), format!("{elapsed:.6}"));
+    summary.extend(drive_summary);
     summary.insert(
         "status".into(),
         match &outcome {

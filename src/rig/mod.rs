@@ -221,7 +221,8 @@ pub struct RigSample {
 pub struct RigStream {
     scenario: Scenario,
     t1: f64,
-    amplitude: f64,
+    /// Peak force [N].
+    pub amplitude: f64,
     /// Sampling period [s].
     pub dt: f64,
     /// Samples in the record.

@@ -436,3 +436,24 @@ def test_a_second_estimator_side_by_side_on_compare(tmp_path):
     assert list(compare[0].name) == ["compare.force", "compare.forceQuasiStatic", "compare.force_error",
                                      "compare.forceQuasiStatic_error"]
     assert float(metadata["dynfts.summary"]["compare.force.relRms"]) < 0.2
+
+
+def test_a_long_scenario_streams_in_bounded_memory(tmp_path):
+    """40 million steps (20,000 s at 2 kHz): the drive is generated as the run goes, so the
+    file grows from the start and the memory does not grow with the duration."""
+    out = tmp_path / "long.mcap"
+    p = subprocess.Popen([BIN, "run", "--fmu", FMU, "--scenario", "f1", "--duration", "20000", "--out", str(out)],
+                         stderr=subprocess.PIPE, text=True)
+    # Writing while still running: the whole drive is not computed first.
+    while p.poll() is None and (not out.exists() or out.stat().st_size < (4 << 20)):
+        time.sleep(0.05)
+    assert p.poll() is None, p.stderr.read()
+    p.send_signal(signal.SIGINT)
+    err = p.stderr.read()
+    _, status, usage = os.wait4(p.pid, 0)  # this child's own peak
+    p.returncode = os.waitstatus_to_exitcode(status)
+    assert "interrupted by SIGINT" in err, err
+    assert usage.ru_maxrss < 100 * 1024, f"peak RSS {usage.ru_maxrss} KiB"
+    _, messages, metadata, _ = decoded(out)
+    assert metadata["dynfts.run"]["run.steps"] == str(40_000_000)
+    assert len([1 for m in messages if m[0] == "/fmu"]) > 10_000
