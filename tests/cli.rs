@@ -751,7 +751,8 @@ fn recover_refuses_what_is_not_mcap_and_writes_nothing() {
 fn a_closed_pipe_ends_the_output_quietly() {
     use std::io::BufRead;
     let mut child = Command::new(env!("CARGO_BIN_EXE_dynfts"))
-        .args(["simulate", "--scenario", "hammer"])
+        // Far more than a pipe holds (64 KiB), so the writer meets the closed pipe.
+        .args(["design", "--points", "4000", "--json"])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -760,7 +761,7 @@ fn a_closed_pipe_ends_the_output_quietly() {
     std::io::BufReader::new(child.stdout.take().unwrap())
         .read_line(&mut first)
         .unwrap();
-    assert!(first.starts_with("simulate hammer"), "{first}");
+    assert!(first.starts_with('{'), "{first}");
     // The reader is gone (as with `| head -1`): the rest of the table meets a closed pipe.
     let out = child.wait_with_output().unwrap();
     use std::os::unix::process::ExitStatusExt;

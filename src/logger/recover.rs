@@ -103,6 +103,16 @@ fn header_profile(bytes: &[u8]) -> Option<String> {
 /// Copies every decodable record of `bytes` into a new MCAP at `out`, stopping at the
 /// first record that cannot be read (or kept: a message on a channel never declared).
 pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
+    recover_releasing(bytes, out, &mut |_| {})
+}
+
+/// [`recover`], calling `release(end)` after each chunk with the offset up to which the
+/// input is no longer needed.
+fn recover_releasing(
+    bytes: &[u8],
+    out: &std::path::Path,
+    release: &mut dyn FnMut(usize),
+) -> Result<Recovered> {
     use mcap::records::Record;
     check_magic(bytes).map_err(Error::Refused)?;
     let io = |e: mcap::McapError| Error::Io(format!("{}: {e}", out.display()));
@@ -118,20 +128,33 @@ pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
         last_log_time: None,
         stopped_by: None,
     };
-    // Top-level records with chunks as they are (each record's length is checked against
-    // the file by the reader).
-    let reader = mcap::read::LinearReader::new_with_options(
-        bytes,
-        mcap::read::Options::IgnoreEndMagic.into(),
-    )
-    .map_err(|e| Error::Data {
-        source: "input".into(),
-        line: 0,
-        message: format!("not an MCAP file: {e}"),
-    })?;
+    // Top-level records, read in place (opcode, u64 length, body): each record's offset
+    // is known, so the input behind the reader can be released.
     let mut buf: Vec<u8>;
-    'records: for record in reader {
-        let record = match record {
+    let mut at = MAGIC.len();
+    'records: while at < bytes.len() {
+        let Some(head) = bytes.get(at..at + 9) else {
+            kept.stopped_by = Some(format!("the file ends inside a record header at byte {at}"));
+            break;
+        };
+        let op = head[0];
+        let len = u64::from_le_bytes(head[1..9].try_into().expect("8 bytes"));
+        let body_at = at + 9;
+        let Some(body) = usize::try_from(len)
+            .ok()
+            .and_then(|n| bytes.get(body_at..body_at.checked_add(n)?))
+        else {
+            kept.stopped_by = Some(format!(
+                "the file ends inside a record of {len} bytes at byte {at}"
+            ));
+            break;
+        };
+        let chunk_end = body_at + body.len();
+        at = chunk_end;
+        if op == mcap::records::op::FOOTER {
+            break;
+        }
+        let record = match mcap::parse_record(op, body) {
             Ok(r) => r,
             Err(e) => {
                 kept.stopped_by = Some(e.to_string());
@@ -179,6 +202,7 @@ pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
                 break 'records;
             }
         }
+        release(chunk_end);
     }
     w.finish().map_err(io)?;
     Ok(kept)
@@ -187,14 +211,17 @@ pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
 /// Rebuilds `input` into `output` (written atomically: nothing is left on error).
 pub fn recover_file(input: &Path, output: &Path) -> Result<Recovered> {
     crate::io::paths::check_outputs(&[("OUTPUT", output)], &[("INPUT", input)])?;
-    let bytes = std::fs::read(input).map_err(|e| Error::Io(format!("{}: {e}", input.display())))?;
-    check_magic(&bytes).map_err(|m| Error::Data {
+    let mapped = Mapped::open(input)?;
+    check_magic(mapped.bytes()).map_err(|m| Error::Data {
         source: input.display().to_string(),
         line: 0,
         message: m,
     })?;
     let tmp = output.with_file_name(format!(".recover.tmp{}", std::process::id()));
-    let kept = match recover(&bytes, &tmp) {
+    let mut released = 0usize;
+    let kept = match recover_releasing(mapped.bytes(), &tmp, &mut |end| {
+        released = mapped.release(released, end)
+    }) {
         Ok(k) => k,
         Err(e) => {
             let _ = std::fs::remove_file(&tmp);
@@ -203,4 +230,81 @@ pub fn recover_file(input: &Path, output: &Path) -> Result<Recovered> {
     };
     std::fs::rename(&tmp, output).map_err(|e| Error::Io(format!("{}: {e}", output.display())))?;
     Ok(kept)
+}
+
+/// A read-only map of the input, so that a file larger than memory is read through the
+/// page cache, and pages behind the reader are given back (bounded memory).
+struct Mapped {
+    ptr: *mut libc::c_void,
+    len: usize,
+}
+
+impl Mapped {
+    fn open(path: &Path) -> Result<Mapped> {
+        let io = |e: std::io::Error| Error::Io(format!("{}: {e}", path.display()));
+        let file = std::fs::File::open(path).map_err(io)?;
+        let len = file.metadata().map_err(io)?.len() as usize;
+        if len == 0 {
+            return Ok(Mapped {
+                ptr: std::ptr::null_mut(),
+                len: 0,
+            });
+        }
+        use std::os::unix::io::AsRawFd;
+        // SAFETY: a private read-only map of an open file; the file may change under it
+        // (a writer still appending), which only makes later records fail to decode.
+        let ptr = unsafe {
+            libc::mmap(
+                std::ptr::null_mut(),
+                len,
+                libc::PROT_READ,
+                libc::MAP_PRIVATE,
+                file.as_raw_fd(),
+                0,
+            )
+        };
+        if ptr == libc::MAP_FAILED {
+            return Err(io(std::io::Error::last_os_error()));
+        }
+        // SAFETY: advice on the range just mapped.
+        unsafe { libc::madvise(ptr, len, libc::MADV_SEQUENTIAL) };
+        Ok(Mapped { ptr, len })
+    }
+
+    fn bytes(&self) -> &[u8] {
+        if self.len == 0 {
+            return &[];
+        }
+        // SAFETY: `len` readable bytes are mapped at `ptr` for the life of `self`.
+        unsafe { std::slice::from_raw_parts(self.ptr as *const u8, self.len) }
+    }
+
+    /// Drops the pages in [from, to) (page-aligned inward); returns how far is released.
+    fn release(&self, from: usize, to: usize) -> usize {
+        let page = 1usize << 16;
+        let end = (to.min(self.len) / page) * page;
+        if end > from && self.len > 0 {
+            // SAFETY: the range lies in the mapping; nothing borrowed from it is read
+            // again (the reader is past it), and a private map reads it back if it were.
+            unsafe {
+                libc::madvise(
+                    (self.ptr as *mut u8).add(from) as *mut libc::c_void,
+                    end - from,
+                    libc::MADV_DONTNEED,
+                )
+            };
+            end
+        } else {
+            from
+        }
+    }
+}
+
+impl Drop for Mapped {
+    fn drop(&mut self) {
+        if self.len > 0 {
+            // SAFETY: unmaps what `open` mapped, once.
+            unsafe { libc::munmap(self.ptr, self.len) };
+        }
+    }
 }

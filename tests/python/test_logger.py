@@ -448,12 +448,41 @@ def test_a_long_scenario_streams_in_bounded_memory(tmp_path):
     while p.poll() is None and (not out.exists() or out.stat().st_size < (4 << 20)):
         time.sleep(0.05)
     assert p.poll() is None, p.stderr.read()
+    # The process's own peak so far (VmHWM restarts at exec, unlike a child's ru_maxrss,
+    # which keeps the forking interpreter's).
+    with open(f"/proc/{p.pid}/status") as f:
+        peak_kib = int(next(line for line in f if line.startswith("VmHWM")).split()[1])
     p.send_signal(signal.SIGINT)
-    err = p.stderr.read()
-    _, status, usage = os.wait4(p.pid, 0)  # this child's own peak
-    p.returncode = os.waitstatus_to_exitcode(status)
+    _, err = p.communicate()
     assert "interrupted by SIGINT" in err, err
-    assert usage.ru_maxrss < 100 * 1024, f"peak RSS {usage.ru_maxrss} KiB"
+    assert peak_kib < 100 * 1024, f"peak RSS {peak_kib} KiB"
     _, messages, metadata, _ = decoded(out)
     assert metadata["dynfts.run"]["run.steps"] == str(40_000_000)
     assert len([1 for m in messages if m[0] == "/fmu"]) > 10_000
+
+
+def test_recover_reads_a_large_file_in_bounded_memory(tmp_path):
+    """A killed 150 MB log is rebuilt with the input mapped and released behind the reader:
+    the peak RSS stays far below the file's size."""
+    out = tmp_path / "big.mcap"
+    p = subprocess.Popen([BIN, "run", "--fmu", FMU, "--scenario", "f1", "--duration", "20000", "--out", str(out)],
+                         stderr=subprocess.DEVNULL)
+    wait_until_writing(p, out, size=150 << 20, timeout=120)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    size = out.stat().st_size
+    fixed = tmp_path / "fixed.mcap"
+    r = subprocess.Popen([BIN, "recover", str(out), str(fixed)], stderr=subprocess.PIPE, text=True)
+    peak_kib = 0
+    while r.poll() is None:
+        try:
+            with open(f"/proc/{r.pid}/status") as f:
+                peak_kib = max(peak_kib, int(next(line for line in f if line.startswith("VmHWM")).split()[1]))
+        except (FileNotFoundError, StopIteration, ProcessLookupError):
+            pass
+        time.sleep(0.02)
+    err = r.stderr.read()
+    assert r.returncode == 0 and "recovered" in err, err
+    assert size > 150 << 20 and 0 < peak_kib < 100 * 1024, (size, peak_kib)
+    with open(fixed, "rb") as f:
+        assert make_reader(f).get_summary().statistics.message_count > 100_000
