@@ -1,0 +1,148 @@
+// Opens a dynfts log in Foxglove Studio with the project's layout, in headless Chromium,
+// and checks from the page that every panel of the layout is there with its title, every
+// plotted series is in its legend and draws on its own (the others hidden, the legend
+// hidden, pixels of its colour counted), and the log panel lists the FMU's messages.
+// Saves a screenshot. Usage: node check.js LOG.mcap LAYOUT.json SCREENSHOT.png
+// Exit status 0 when every check holds; the report is JSON on stdout.
+const { spawn } = require("child_process");
+const fs = require("fs");
+const os = require("os");
+const path = require("path");
+const puppeteer = require("puppeteer-core");
+const { PNG } = require("pngjs");
+
+const [mcap, layoutPath, shotPath] = process.argv.slice(2);
+const chromium = process.env.CHROMIUM || "/usr/bin/chromium";
+const layout = JSON.parse(fs.readFileSync(layoutPath, "utf8"));
+const MIN_PIXELS = 200; // a series with data draws far more; a legend swatch is hidden
+
+function rgb(css) {
+  const m = /rgba?\((\d+), (\d+), (\d+)/.exec(css || "");
+  return m ? [Number(m[1]), Number(m[2]), Number(m[3])] : null;
+}
+
+function hue([r, g, b]) {
+  const max = Math.max(r, g, b);
+  const d = max - Math.min(r, g, b);
+  if (d === 0) return 0;
+  const h = max === r ? (g - b) / d : max === g ? 2 + (b - r) / d : 4 + (r - g) / d;
+  return (h * 60 + 360) % 360;
+}
+
+/// Pixels drawn in `colour`: by hue for a colour (lines are antialiased and thin, so their
+/// pixels are lighter or darker than the swatch), by darkness for black; the canvas's
+/// background, grid and tick labels are grey.
+function countColour(png, colour) {
+  const grey = Math.max(...colour) - Math.min(...colour) < 20;
+  const h0 = hue(colour);
+  let n = 0;
+  for (let i = 0; i < png.data.length; i += 4) {
+    const p = [png.data[i], png.data[i + 1], png.data[i + 2]];
+    const chroma = Math.max(...p) - Math.min(...p);
+    if (grey) {
+      if (chroma < 25 && Math.max(...p) < 50) n++;
+    } else if (chroma >= 40) {
+      const dh = Math.abs(hue(p) - h0);
+      if (Math.min(dh, 360 - dh) <= 15) n++;
+    }
+  }
+  return n;
+}
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+async function main() {
+  const portFile = path.join(os.tmpdir(), `dynfts-foxglove-port-${process.pid}`);
+  const server = spawn(process.execPath, [path.join(__dirname, "serve.js"), __dirname, __dirname,
+    path.resolve(mcap), path.resolve(layoutPath), portFile], { stdio: "inherit" });
+  for (let i = 0; i < 100 && !fs.existsSync(portFile); i++) await sleep(50);
+  const port = fs.readFileSync(portFile, "utf8");
+  fs.unlinkSync(portFile);
+  const browser = await puppeteer.launch({
+    executablePath: chromium,
+    headless: true,
+    args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+      "--disable-background-networking", "--disable-component-update", "--disable-sync",
+      "--window-size=1600,1000"],
+  });
+  const report = { panels: {}, errors: [] };
+  try {
+    const page = await browser.newPage();
+    await page.setViewport({ width: 1600, height: 1000 });
+    page.on("pageerror", (e) => report.errors.push(String(e)));
+    const base = `http://127.0.0.1:${port}`;
+    const url = `${base}/index.html?ds=remote-file&ds.url=${encodeURIComponent(`${base}/demo.mcap`)}` +
+      "&layoutId=dynfts";
+    await page.goto(url, { waitUntil: "load", timeout: 180000 });
+    // Loading the 56 MB bundle and the file is slow on 2 cores: wait for the log panel's
+    // rows and every plot's canvas.
+    await page.waitForFunction(() => document.querySelectorAll("canvas").length >= 4 &&
+      window.dynftsBooted === true, { timeout: 240000 });
+    await sleep(8000);
+    await page.screenshot({ path: shotPath });
+    for (const [id, config] of Object.entries(layout.configById)) {
+      const panel = await page.$(`[data-testid="panel-mouseenter-container ${id}"]`);
+      const entry = { present: panel !== null };
+      report.panels[id] = entry;
+      if (!panel) continue;
+      const text = await panel.evaluate((e) => e.innerText);
+      if (config.title) entry.title = text.includes(config.title);
+      if (id.startsWith("RosOut")) {
+        entry.rows = (text.match(/initialised: N = /g) || []).length;
+        continue;
+      }
+      entry.series = {};
+      const labels = (config.paths || []).map((p) => p.label || p.value);
+      for (const [i, label] of labels.entries()) {
+        // Show series i alone, legend hidden, then count its colour on the canvas.
+        const colour = await panel.evaluate(async (e, i) => {
+          const boxes = [...e.querySelectorAll('[title="Toggle visibility"]')];
+          const set = (j, on) => {
+            const input = boxes[j].querySelector("input");
+            if (input.checked !== on) input.click();
+          };
+          boxes.forEach((_, j) => set(j, j === i));
+          const c = getComputedStyle(boxes[i]).color;
+          return c;
+        }, i);
+        await sleep(1500);
+        const legend = await panel.$('[class*="rootFloating"]');
+        if (legend) await legend.evaluate((e) => { e.style.visibility = "hidden"; });
+        const canvas = await panel.$("canvas");
+        const shot = await canvas.screenshot();
+        if (process.env.DEBUG_SHOTS) fs.writeFileSync(`/tmp/fox/${id}-${i}.png`, shot);
+        const png = PNG.sync.read(shot);
+        if (legend) await legend.evaluate((e) => { e.style.visibility = ""; });
+        const inLegend = text.includes(label);
+        const c = rgb(colour);
+        entry.series[label] = { inLegend, colour, pixels: c ? countColour(png, c) : 0 };
+      }
+      await panel.evaluate((e) => {
+        for (const b of e.querySelectorAll('[title="Toggle visibility"] input')) {
+          if (!b.checked) b.click();
+        }
+      });
+    }
+  } finally {
+    await browser.close();
+    server.kill();
+  }
+  const failures = [];
+  for (const [id, p] of Object.entries(report.panels)) {
+    if (!p.present) failures.push(`${id}: not on the page`);
+    if (p.title === false) failures.push(`${id}: its title is not shown`);
+    if (p.rows !== undefined && p.rows < 1) failures.push(`${id}: no log rows`);
+    for (const [label, s] of Object.entries(p.series || {})) {
+      if (!s.inLegend) failures.push(`${id}: '${label}' is not in the legend`);
+      if (s.pixels < MIN_PIXELS) failures.push(`${id}: '${label}' draws ${s.pixels} pixels`);
+    }
+  }
+  report.failures = failures;
+  console.log(JSON.stringify(report, null, 1));
+  process.exit(failures.length === 0 ? 0 : 1);
+}
+
+main().catch((e) => {
+  console.error(e);
+  process.exit(2);
+});

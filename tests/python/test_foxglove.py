@@ -1,0 +1,42 @@
+"""The Foxglove layout (examples/foxglove-layout.json) in a real Foxglove Studio: the
+open-source studio-base 1.48.0 bundle in headless Chromium opens a short demo log over HTTP
+(range requests), selects the layout, and tests/foxglove/check.js asserts from the page that
+every panel is there with its title, every series is in its legend and draws on its own, and
+the log panel lists the FMU's messages. The test command installs Chromium and the npm
+packages; without Chromium this test is skipped, saying so."""
+
+import json
+import os
+import shutil
+import subprocess
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BIN = os.environ.get("DYNFTS_BIN", os.path.join(ROOT, "target/release/dynfts"))
+FMU = os.path.join(ROOT, "target/fmu/DynamicForceSensor.fmu")
+CHECK = os.path.join(ROOT, "tests/foxglove")
+CHROMIUM = os.environ.get("CHROMIUM", shutil.which("chromium") or "/usr/bin/chromium")
+
+
+def test_the_layout_shows_every_panel_and_series_in_foxglove(tmp_path):
+    if not os.path.exists(CHROMIUM):
+        pytest.skip(f"Chromium is not installed ({CHROMIUM}): apt-get install chromium to run the Foxglove check")
+    if not os.path.isdir(os.path.join(CHECK, "node_modules", "@foxglove", "studio-base")):
+        pytest.skip("tests/foxglove has no node_modules: run npm ci there (the test command does)")
+    log = tmp_path / "demo.mcap"
+    subprocess.run([BIN, "run", "--fmu", FMU, "--scenario", "hammer", "--duration", "3", "--debug-logging",
+                    "--compare-set", "estimator=1", "--compare-set", "gauge.noiseStd=6.5e-7",
+                    "--compare-set", "kalman.forceRateStd=1400", "--out", str(log)], check=True,
+                   capture_output=True)
+    shot = os.path.join(ROOT, "target", "foxglove", "layout.png")
+    os.makedirs(os.path.dirname(shot), exist_ok=True)
+    res = subprocess.run(["node", os.path.join(CHECK, "check.js"), str(log),
+                          os.path.join(ROOT, "examples", "foxglove-layout.json"), shot],
+                         capture_output=True, text=True, env={**os.environ, "CHROMIUM": CHROMIUM}, timeout=600)
+    assert res.returncode == 0, res.stdout[-4000:] + res.stderr[-2000:]
+    report = json.loads(res.stdout)
+    assert set(report["panels"]) == {"Plot!force", "Plot!error", "Plot!strain", "Plot!modal", "RosOut!log"}
+    assert all(s["pixels"] >= 200 for p in report["panels"].values() for s in p.get("series", {}).values())
+    assert report["panels"]["RosOut!log"]["rows"] >= 1
+    assert os.path.getsize(shot) > 50_000
