@@ -477,6 +477,16 @@ pub fn run(c: &RunConfig) -> Result<()> {
         sums: vec![ErrorSums::default(); row.estimates.len()],
         t0,
         last_message_t: t0,
+        strings: md
+            .variables
+            .iter()
+            .filter(|v| {
+                v.kind == Kind::String
+                    && matches!(v.causality, Causality::Output | Causality::Local)
+            })
+            .map(|v| (v.vr, v.name.clone(), None))
+            .collect(),
+        instance_name: md.model_name.clone(),
     };
     let wall = Instant::now();
     let (outcome, steps_done, last_t) = stepper.run(&mut sinks)?;
@@ -532,6 +542,10 @@ struct Stepper<'a, 'f> {
     t0: f64,
     /// The latest time an FMU message was stamped with [s].
     last_message_t: f64,
+    /// String outputs and locals (value reference, name, last value), logged on change.
+    strings: Vec<(u32, String, Option<String>)>,
+    /// The instance name the String values are logged under.
+    instance_name: String,
 }
 
 impl Stepper<'_, '_> {
@@ -566,6 +580,27 @@ impl Stepper<'_, '_> {
                     "the compare instance's step from t = {t_prev} s returned {}",
                     Status::raw_name(s2)
                 )));
+            }
+        }
+        Ok(Ok(()))
+    }
+
+    /// Logs each String output or local whose value changed (a JointState carries numbers
+    /// only) on the log channel; Err(why) stops.
+    fn log_strings(
+        &mut self,
+        t: f64,
+        log: &mut McapLog,
+    ) -> Result<std::result::Result<(), String>> {
+        for (vr, name, last) in self.strings.iter_mut() {
+            let value = match self.inst.get_string(*vr) {
+                Ok(v) => v,
+                Err(m) => return Ok(Err(format!("{m} for {name} at t = {t} s"))),
+            };
+            if last.as_deref() != Some(value.as_str()) {
+                let text = format!("{name} = {value}");
+                log.log(t, level::INFO, &self.instance_name, &text, "fmi2GetString")?;
+                *last = Some(value);
             }
         }
         Ok(Ok(()))
@@ -660,6 +695,10 @@ impl Stepper<'_, '_> {
                 break;
             }
             let t = self.drive.time();
+            if let Err(m) = self.log_strings(t, &mut sinks.log)? {
+                outcome = Err(m);
+                break;
+            }
             sinks.write(t, k as usize, &values)?;
             if let Some(p) = progress.as_ref().filter(|_| k % 4096 == 0) {
                 p.set_position(k);

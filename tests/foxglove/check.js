@@ -110,7 +110,7 @@ async function main() {
         if (legend) await legend.evaluate((e) => { e.style.visibility = "hidden"; });
         const canvas = await panel.$("canvas");
         const shot = await canvas.screenshot();
-        if (process.env.DEBUG_SHOTS) fs.writeFileSync(`/tmp/fox/${id}-${i}.png`, shot);
+        if (process.env.DEBUG_SHOTS) fs.writeFileSync(path.join(os.tmpdir(), `${id}-${i}.png`), shot);
         const png = PNG.sync.read(shot);
         if (legend) await legend.evaluate((e) => { e.style.visibility = ""; });
         const inLegend = text.includes(label);

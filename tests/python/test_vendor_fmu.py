@@ -103,6 +103,9 @@ def test_a_classic_c_fmu_is_logged_completely(vendor_fmu, drive, tmp_path):
     first = [m for m in logs if m.msg.startswith("[logEvents] instantiated")]
     assert [m.function for m in first] == ["fmi2Instantiate"], [(m.function, m.msg) for m in logs[:3]]
     assert {m.function for m in logs if "step" in m.msg} == {"fmi2DoStep"}
+    # A String output is logged when it changes: at the start, and when enabled drops.
+    modes = [(t, m.msg) for (topic, t, m) in messages if topic == "/fmu/log" and m.function == "fmi2GetString"]
+    assert modes == [(0, "mode = tracking"), (round(0.5 * 1e9), "mode = holding")], modes
     assert metadata["dynfts.summary"]["status"] == "completed"
 
 

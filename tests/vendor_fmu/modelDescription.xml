@@ -20,17 +20,20 @@
     <ScalarVariable name="failAt" valueReference="5" causality="parameter" variability="fixed"><Integer start="0"/></ScalarVariable>
     <ScalarVariable name="enabled" valueReference="6" causality="input" variability="discrete"><Boolean start="true"/></ScalarVariable>
     <ScalarVariable name="label" valueReference="7" causality="parameter" variability="fixed"><String start="vendor"/></ScalarVariable>
+    <ScalarVariable name="mode" valueReference="8" causality="output" variability="discrete" initial="calculated"><String/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
       <Unknown index="2"/>
       <Unknown index="4"/>
       <Unknown index="5"/>
+      <Unknown index="9"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
       <Unknown index="4"/>
       <Unknown index="5"/>
+      <Unknown index="9"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

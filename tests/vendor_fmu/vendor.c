@@ -6,7 +6,8 @@
  *   - it fails on request: fmi2DoStep returns fmi2Error at step `failAt` (0: never),
  *     with its reason logged first.
  * Model: x' = (gain * u - x) / T with T = 0.1 s, explicit Euler per step; y = x;
- * steps counts steps; positive = (y > 0); the input `enabled` = false holds x. */
+ * steps counts steps; positive = (y > 0); the input `enabled` = false holds x; the String
+ * output `mode` reads "tracking" or "holding". */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -41,7 +42,7 @@ typedef struct {
 #define EXPORT __attribute__((visibility("default")))
 #define GUID "{8c4e810f-3df3-4a00-8276-176fa3c9f000}"
 
-enum { VR_U, VR_Y, VR_GAIN, VR_STEPS, VR_POSITIVE, VR_FAIL_AT, VR_ENABLED, VR_LABEL, NVR };
+enum { VR_U, VR_Y, VR_GAIN, VR_STEPS, VR_POSITIVE, VR_FAIL_AT, VR_ENABLED, VR_LABEL, VR_MODE, NVR };
 
 typedef struct {
     const fmi2CallbackFunctions *functions; /* kept, as the FMU SDK does */
@@ -153,8 +154,9 @@ EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], 
                                 fmi2String v[]) {
     Model *m = (Model *)c;
     for (size_t i = 0; i < n; i++) {
-        if (vr[i] != VR_LABEL) return fmi2Error;
-        v[i] = m->label;
+        if (vr[i] == VR_LABEL) v[i] = m->label;
+        else if (vr[i] == VR_MODE) v[i] = m->enabled ? "tracking" : "holding";
+        else return fmi2Error;
     }
     return fmi2OK;
 }
