@@ -204,19 +204,46 @@ pub fn predict(known: &Known, p: &Parameters, tau: f64, force: &[f64]) -> Result
 /// (`omega_1 = (beta_1 L)^2 / L^2 sqrt(EI / m)`), zeta_1 = 1 %, and c by linear least
 /// squares at those two.
 pub fn default_start(known: &Known, tau: f64, force: &[f64], strain: &[f64]) -> Result<Parameters> {
-    let spec = welch(strain, segment_length(strain.len()));
-    let (k, _) =
-        spec.power
-            .iter()
-            .enumerate()
-            .skip(1)
-            .fold((1, f64::NEG_INFINITY), |best, (k, p)| {
-                if *p > best.1 { (k, *p) } else { best }
-            });
-    let omega1 = spec.omega(k) / tau;
+    complete_start(known, tau, force, strain, None, None, None)
+}
+
+/// A start from what is given, the rest as [`default_start`] makes it but at the given
+/// values: EI [N m^2] (else from the strongest resonance), xi [N m^2 s] (else 1 % on mode 1
+/// at that EI) and c [m] (else the least-squares gain at that EI and xi). Nothing is
+/// estimated that is given.
+pub fn complete_start(
+    known: &Known,
+    tau: f64,
+    force: &[f64],
+    strain: &[f64],
+    ei: Option<f64>,
+    damping: Option<f64>,
+    strain_per_curvature: Option<f64>,
+) -> Result<Parameters> {
     let b1 = beta_l(1) / known.length;
-    let ei = known.mass_per_length * (omega1 / (b1 * b1)).powi(2);
-    let damping = 0.01 * ei / omega1;
+    let ei = match ei {
+        Some(ei) => ei,
+        None => {
+            let spec = welch(strain, segment_length(strain.len()));
+            let (k, _) = spec.power.iter().enumerate().skip(1).fold(
+                (1, f64::NEG_INFINITY),
+                |best, (k, p)| {
+                    if *p > best.1 { (k, *p) } else { best }
+                },
+            );
+            let omega1 = spec.omega(k) / tau;
+            known.mass_per_length * (omega1 / (b1 * b1)).powi(2)
+        }
+    };
+    let omega1 = b1 * b1 * (ei / known.mass_per_length).sqrt();
+    let damping = damping.unwrap_or(0.01 * ei / omega1);
+    if let Some(c) = strain_per_curvature {
+        return Ok(Parameters {
+            ei,
+            damping,
+            strain_per_curvature: c,
+        });
+    }
     let unit = Parameters {
         ei,
         damping,
@@ -230,7 +257,8 @@ pub fn default_start(known: &Known, tau: f64, force: &[f64], strain: &[f64]) -> 
         return Err(Error::Refused(format!(
             "the strain does not follow the force with a positive gain (least-squares gain \
              {c:e} at the starting EI = {ei:e} N m^2); if the gauge is on the compressed \
-             side, negate the strain column, else give a start (--start-ei)"
+             side, negate the strain column, else give a start (--start-ei, \
+             --start-strain-per-curvature)"
         )));
     }
     Ok(Parameters {

@@ -322,3 +322,97 @@ fn automatic_alpha_holds_from_1_to_20_khz() {
         );
     }
 }
+
+/// A start completes what is given and estimates nothing that is: the damping is 1 % on
+/// mode 1 at the given EI (the closed form of the beam's first frequency), and c is the
+/// least-squares gain at the given EI and damping (its residual is orthogonal to the
+/// prediction).
+#[test]
+fn a_partial_start_is_completed_at_the_given_values() {
+    let r = rig_record();
+    let known = common::steel_known(3);
+    let ei = 2.0; // 25 % below the beam's
+    let s = dynfts::identification::complete_start(
+        &known,
+        r.dt,
+        &r.force_measured,
+        &r.strain,
+        Some(ei),
+        None,
+        None,
+    )
+    .unwrap();
+    assert_eq!(s.ei, ei);
+    let beam = beam::Beam {
+        length: known.length,
+        ei,
+        mass_per_length: known.mass_per_length,
+        damping: 0.0,
+    };
+    let omega1 = beam.natural_frequency(1);
+    assert!(rel(s.damping, 0.01 * ei / omega1) < 1e-12, "{}", s.damping);
+    let unit = Parameters {
+        strain_per_curvature: 1.0,
+        ..s
+    };
+    let y1 = predict(&known, &unit, r.dt, &r.force_measured).unwrap();
+    let orthogonal: f64 = y1
+        .iter()
+        .zip(&r.strain)
+        .map(|(p, y)| (y - s.strain_per_curvature * p) * p)
+        .sum();
+    let scale: f64 = y1.iter().zip(&r.strain).map(|(p, y)| (y * p).abs()).sum();
+    assert!(orthogonal.abs() < 1e-9 * scale, "{orthogonal} of {scale}");
+    // All three given: exactly those, whatever the record.
+    let given = dynfts::identification::complete_start(
+        &known,
+        r.dt,
+        &r.force_measured,
+        &r.strain,
+        Some(3.0),
+        Some(1e-4),
+        Some(2e-3),
+    )
+    .unwrap();
+    assert_eq!(
+        (given.ei, given.damping, given.strain_per_curvature),
+        (3.0, 1e-4, 2e-3)
+    );
+    // The default start is the same completion with nothing given.
+    let auto =
+        dynfts::identification::default_start(&known, r.dt, &r.force_measured, &r.strain).unwrap();
+    let none = dynfts::identification::complete_start(
+        &known,
+        r.dt,
+        &r.force_measured,
+        &r.strain,
+        None,
+        None,
+        None,
+    )
+    .unwrap();
+    assert_eq!(auto, none);
+}
+
+/// With all three --start-* flags the automatic start is not computed, so a record it
+/// refuses (the strain negated: a negative least-squares gain) still reaches the fit.
+#[test]
+fn a_full_start_skips_the_automatic_one() {
+    let r = rig_record();
+    let known = common::steel_known(3);
+    let negated: Vec<f64> = r.strain.iter().map(|y| -y).collect();
+    let e = dynfts::identification::default_start(&known, r.dt, &r.force_measured, &negated)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("positive gain"), "{e}");
+    let s = dynfts::identification::complete_start(
+        &known,
+        r.dt,
+        &r.force_measured,
+        &negated,
+        Some(2.6),
+        Some(1e-4),
+        Some(1e-3),
+    );
+    assert!(s.is_ok(), "{s:?}");
+}

@@ -4,7 +4,7 @@ use super::write_text;
 use clap::Args;
 use dynfts::beam;
 use dynfts::error::{Error, Result};
-use dynfts::identification::{Fit, Known, Parameters, identify};
+use dynfts::identification::{Fit, Known, identify};
 use dynfts::io::params::{self, ParamsFile};
 use dynfts::io::plot::{self, Panel, Series};
 use dynfts::io::record::read_named_columns;
@@ -88,14 +88,9 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
     let force = cols.pop().expect("two columns");
     let start = match (a.start_ei, a.start_damping, a.start_strain_per_curvature) {
         (None, None, None) => None,
-        (ei, damping, c) => {
-            let auto = dynfts::identification::default_start(&known, tau, &force, &strain)?;
-            Some(Parameters {
-                ei: ei.unwrap_or(auto.ei),
-                damping: damping.unwrap_or(auto.damping),
-                strain_per_curvature: c.unwrap_or(auto.strain_per_curvature),
-            })
-        }
+        (ei, damping, c) => Some(dynfts::identification::complete_start(
+            &known, tau, &force, &strain, ei, damping, c,
+        )?),
     };
     let fit = identify(&known, tau, &force, &strain, start).map_err(|e| match e {
         Error::Data { message, .. } => Error::Data {
