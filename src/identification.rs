@@ -398,11 +398,25 @@ pub fn identify(
     let jtj: Matrix3<f64> = (j.transpose() * &j).fixed_view::<3, 3>(0, 0).into_owned();
     let s2 = cost / (n - 3) as f64;
     let cov = jtj.try_inverse().ok_or_else(|| {
-        Error::Numerical(
-            "the parameters are not identifiable from this record (singular normal \
+        let normalised_rms = cost.sqrt() / norm_y;
+        let q = from_log(&p);
+        if normalised_rms > 0.2 {
+            // Singular at a point that does not explain the strain: a wrong minimum, not
+            // a record without information.
+            Error::Numerical(format!(
+                "the fit did not converge to the beam: it ended at EI = {:.4e} N m^2, xi = \
+                 {:.3e} N m^2 s, c = {:.3e} m with a normalised RMS of {normalised_rms:.3}, \
+                 where the parameters cannot be told apart. A start off by a mode does this: \
+                 start nearer the beam's values or omit the --start-* flags",
+                q.ei, q.damping, q.strain_per_curvature
+            ))
+        } else {
+            Error::Numerical(
+                "the parameters are not identifiable from this record (singular normal \
                  equations): the record does not excite the beam's modes"
-                .into(),
-        )
+                    .into(),
+            )
+        }
     })? * s2;
     let est = from_log(&p);
     // Log-parameters: se(x) = x se(ln x).

@@ -768,3 +768,32 @@ fn a_closed_pipe_ends_the_output_quietly() {
     assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "{:?}", out.status);
     assert!(stderr(&out).is_empty(), "{}", stderr(&out));
 }
+
+/// Only eq. (12) inverts the transmission zeros: at h = 0.1 m with N = 4 (not minimum
+/// phase) the seed's estimator is refused and the Kalman filter runs, stable, and tracks.
+#[test]
+fn the_kalman_filter_runs_where_eq_12_is_not_minimum_phase() {
+    let common = [
+        "simulate",
+        "--scenario",
+        "hammer",
+        "--modes",
+        "4",
+        "--duration",
+        "2",
+    ];
+    assert_fails(&common, &["not minimum phase", "--gauge-position"]);
+    let mut args = common.to_vec();
+    args.extend(["--estimator", "kalman", "--json"]);
+    let j = json(&args);
+    let radius = j["estimator"]["kalman_closed_loop_spectral_radius"]
+        .as_f64()
+        .unwrap();
+    assert!(radius > 0.9 && radius < 1.0, "{radius}");
+    let dynamic = j["dynamic"]["rel_rms"].as_f64().unwrap();
+    let quasi = j["quasi_static"]["rel_rms"].as_f64().unwrap();
+    assert!(
+        dynamic < 0.2 && dynamic < quasi / 10.0,
+        "{dynamic} vs {quasi}"
+    );
+}

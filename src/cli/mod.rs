@@ -264,6 +264,7 @@ impl Setup {
                 "noise": c.noise,
             })),
             "kalman": e.kalman,
+            "kalman_closed_loop_spectral_radius": e.kalman_closed_loop_radius,
         })
     }
 
@@ -287,13 +288,17 @@ pub fn describe_estimated(e: &dynfts::estimate::Estimated) -> Option<String> {
     }
     e.kalman.map(|t| {
         format!(
-            "kalman: gauge noise {:.3e}, force rate {:.3e} N/s{}",
+            "kalman: gauge noise {:.3e}, force rate {:.3e} N/s{}{}",
             t.noise_std,
             t.force_rate_std,
             match e.estimator {
                 dynfts::estimate::Estimator::Kalman { lag, .. } => format!(", delay {lag} samples"),
                 _ => String::new(),
-            }
+            },
+            e.kalman_closed_loop_radius
+                .map_or(String::new(), |r| format!(
+                    ", closed-loop spectral radius {r:.6}"
+                ))
         )
     })
 }

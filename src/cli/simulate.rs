@@ -179,10 +179,16 @@ pub fn parse_scenario(name: &str) -> std::result::Result<Scenario, String> {
         .ok_or_else(|| format!("unknown scenario '{name}'; use f1, f2 or hammer"))
 }
 
-/// The inverse model for a setup, refusing an unstable inverse unless allowed.
+/// The inverse model for a setup, refusing an unstable inverse unless allowed. Only eq.
+/// (12) inverts the zeros: the Kalman filter (stable whatever the zeros, checked on its
+/// closed loop) and the quasi-static estimate need no minimum phase.
 pub fn inverse_model(s: &Setup, allow_unstable: bool) -> Result<ModalModel> {
     let model = ModalModel::new(&s.beam, s.h, s.c, s.modes)?;
-    if !allow_unstable {
+    let inverts_zeros = matches!(
+        s.estimator,
+        dynfts::estimate::Estimator::Seed { .. } | dynfts::estimate::Estimator::SeedAuto
+    );
+    if inverts_zeros && !allow_unstable {
         require_minimum_phase(&model).map_err(|e| match e {
             Error::NotMinimumPhase { .. } => Error::Refused(format!(
                 "{e}. Choose --gauge-position in an admissible interval, lower --modes, \

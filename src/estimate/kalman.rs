@@ -58,6 +58,8 @@ pub struct KalmanSettings {
 /// The steady-state augmented Kalman filter (module docs).
 #[derive(Clone, Debug)]
 pub struct KalmanEstimator {
+    /// Spectral radius of the closed loop (checked < 1).
+    closed_loop_radius: f64,
     modes: usize,
     lag: usize,
     tau: f64,
@@ -225,7 +227,27 @@ impl KalmanEstimator {
             return Err(Error::Numerical("the Kalman gain is not finite".into()));
         }
         let dim = sys.a.nrows();
+        // The steady-state filter is stable on a detectable model whatever the transmission
+        // zeros (unlike eq. (12), which inverts them): check it rather than assume it.
+        let kv = DVector::from_column_slice(&gain);
+        let closed = (DMatrix::identity(dim, dim) - kv * sys.c.transpose()) * &sys.a;
+        let radius = crate::model::eigenvalues(closed)
+            .ok_or_else(|| {
+                Error::Numerical(
+                    "the Kalman filter's closed-loop eigenvalues did not converge".into(),
+                )
+            })?
+            .iter()
+            .map(|l| l.norm())
+            .fold(0.0, f64::max);
+        if radius.is_nan() || radius >= 1.0 {
+            return Err(Error::Refused(format!(
+                "the steady-state Kalman filter is not stable here (closed-loop spectral radius \
+                 {radius:.6}); raise the gauge noise or lower the force rate, or use fewer modes"
+            )));
+        }
         Ok(KalmanEstimator {
+            closed_loop_radius: radius,
             modes: model.modes(),
             lag: settings.lag,
             tau,
@@ -244,6 +266,12 @@ impl KalmanEstimator {
             innovation_variance: s,
             sample: None,
         })
+    }
+
+    /// Spectral radius of the closed-loop transition `(I - K C) A` [1], below 1 (checked at
+    /// construction): how fast the filter forgets its start per sample.
+    pub fn closed_loop_radius(&self) -> f64 {
+        self.closed_loop_radius
     }
 
     /// The tuning.

@@ -65,6 +65,8 @@ pub struct Estimated {
     pub alpha_choice: Option<AlphaChoice>,
     /// The Kalman filter's tuning.
     pub kalman: Option<Tuning>,
+    /// The Kalman filter's closed-loop spectral radius [1] (below 1: stable).
+    pub kalman_closed_loop_radius: Option<f64>,
 }
 
 /// Runs `estimator` with `model` on `strain` sampled at tau [s]; `noise_std` [strain],
@@ -82,6 +84,7 @@ pub fn estimate(
         alpha: None,
         alpha_choice: None,
         kalman: None,
+        kalman_closed_loop_radius: None,
     };
     match estimator {
         Estimator::QuasiStatic => {
@@ -137,6 +140,7 @@ pub fn estimate(
             )?;
             out.force = k.invert(strain);
             out.kalman = Some(tuning);
+            out.kalman_closed_loop_radius = Some(k.closed_loop_radius());
         }
     }
     Ok(out)
