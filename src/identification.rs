@@ -279,6 +279,27 @@ fn from_log(v: &Vector3<f64>) -> Parameters {
     }
 }
 
+/// Why the normal equations at the end of a fit are singular: a wrong minimum when the
+/// fit does not explain the strain (normalised RMS above 0.2), else a record without
+/// the information.
+fn singular_fit(normalised_rms: f64, q: &Parameters) -> Error {
+    if normalised_rms > 0.2 {
+        Error::Numerical(format!(
+            "the fit did not converge to the beam: it ended at EI = {:.4e} N m^2, xi = \
+             {:.3e} N m^2 s, c = {:.3e} m with a normalised RMS of {normalised_rms:.3}, \
+             where the parameters cannot be told apart. A start off by a mode does this: \
+             start nearer the beam's values or omit the --start-* flags",
+            q.ei, q.damping, q.strain_per_curvature
+        ))
+    } else {
+        Error::Numerical(
+            "the parameters are not identifiable from this record (singular normal \
+             equations): the record does not excite the beam's modes"
+                .into(),
+        )
+    }
+}
+
 /// Fits EI, xi and c (module docs) to the record, from `start` or [`default_start`].
 pub fn identify(
     known: &Known,
@@ -397,27 +418,10 @@ pub fn identify(
         jacobian(&p).ok_or_else(|| Error::Numerical("non-finite Jacobian at the fit".into()))?;
     let jtj: Matrix3<f64> = (j.transpose() * &j).fixed_view::<3, 3>(0, 0).into_owned();
     let s2 = cost / (n - 3) as f64;
-    let cov = jtj.try_inverse().ok_or_else(|| {
-        let normalised_rms = cost.sqrt() / norm_y;
-        let q = from_log(&p);
-        if normalised_rms > 0.2 {
-            // Singular at a point that does not explain the strain: a wrong minimum, not
-            // a record without information.
-            Error::Numerical(format!(
-                "the fit did not converge to the beam: it ended at EI = {:.4e} N m^2, xi = \
-                 {:.3e} N m^2 s, c = {:.3e} m with a normalised RMS of {normalised_rms:.3}, \
-                 where the parameters cannot be told apart. A start off by a mode does this: \
-                 start nearer the beam's values or omit the --start-* flags",
-                q.ei, q.damping, q.strain_per_curvature
-            ))
-        } else {
-            Error::Numerical(
-                "the parameters are not identifiable from this record (singular normal \
-                 equations): the record does not excite the beam's modes"
-                    .into(),
-            )
-        }
-    })? * s2;
+    let cov = jtj
+        .try_inverse()
+        .ok_or_else(|| singular_fit(cost.sqrt() / norm_y, &from_log(&p)))?
+        * s2;
     let est = from_log(&p);
     // Log-parameters: se(x) = x se(ln x).
     let se = |i: usize| cov[(i, i)].max(0.0).sqrt();

@@ -797,3 +797,84 @@ fn the_kalman_filter_runs_where_eq_12_is_not_minimum_phase() {
         "{dynamic} vs {quasi}"
     );
 }
+
+/// Rig records in the dialects other tools write are read as the plain one: quoted names
+/// with units, `;` or tab separators, the time in ms, times printed to 6 decimals at
+/// 2048 Hz, and float32 times from t0 = 1000 s; the fit is the same to round-off.
+#[test]
+fn csv_dialects_give_the_same_fit() {
+    let d = tmpdir("dialects");
+    let plain = d.join("plain.csv");
+    let o = dynfts(&[
+        "simulate",
+        "--scenario",
+        "hammer",
+        "--duration",
+        "1",
+        "--dt",
+        "0.00048828125",
+        "--csv",
+        plain.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&plain).unwrap();
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    let rewrite = |name: &str, header: &str, sep: &str, time: &dyn Fn(f64) -> String| {
+        let mut out = format!("{header}\n");
+        for r in &rows {
+            let t: f64 = r[0].parse().unwrap();
+            out += &format!("{}{sep}{}{sep}{}\n", time(t), r[1], r[2]);
+        }
+        let p = d.join(name);
+        std::fs::write(&p, out).unwrap();
+        p
+    };
+    let files = [
+        rewrite("exact.csv", "time,force,strain", ",", &|t| format!("{t:?}")),
+        rewrite(
+            "semicolon.csv",
+            "\"Time [s]\";\"Force [N]\";\"Strain [-]\"",
+            ";",
+            &|t| format!("{t:?}"),
+        ),
+        rewrite("tab.csv", "time (s)\tforce\tstrain", "\t", &|t| {
+            format!("{t:?}")
+        }),
+        rewrite("ms.csv", "Time [ms],force,strain", ",", &|t| {
+            format!("{:?}", t * 1e3)
+        }),
+        rewrite("six.csv", "time,force,strain", ",", &|t| format!("{t:.6}")),
+        rewrite("f32.csv", "time,force,strain", ",", &|t| {
+            format!("{:?}", (1000.0 + t) as f32 as f64)
+        }),
+    ];
+    let ei: Vec<f64> = files
+        .iter()
+        .map(|f| {
+            json(&["identify", "--input", f.to_str().unwrap(), "--json"])["estimates"]["ei"]
+                .as_f64()
+                .unwrap()
+        })
+        .collect();
+    for (f, e) in files.iter().zip(&ei) {
+        assert!(
+            (e / ei[0] - 1.0).abs() < 1e-3,
+            "{}: EI {e} vs {}",
+            f.display(),
+            ei[0]
+        );
+    }
+    assert!((ei[0] / 2.6667 - 1.0).abs() < 0.01, "{}", ei[0]);
+    // A unit the reader does not know is refused by name.
+    let bad = rewrite("min.csv", "time [min],force,strain", ",", &|t| {
+        format!("{t:?}")
+    });
+    assert_fails(
+        &["identify", "--input", bad.to_str().unwrap()],
+        &["time unit 'min'"],
+    );
+}

@@ -20,7 +20,9 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     entries.sort();
     for p in entries {
         if p.is_dir() {
-            if p.file_name().is_some_and(|n| n != "target") {
+            if p.file_name()
+                .is_some_and(|n| n != "target" && n != "node_modules")
+            {
                 rust_files(&p, out);
             }
         } else if p.extension().is_some_and(|e| e == "rs") {

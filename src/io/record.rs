@@ -34,6 +34,137 @@ fn parse_field(source: &str, line: usize, name: &str, text: &str) -> Result<f64>
     Ok(v)
 }
 
+/// The separator of a header line: the most frequent of `,` `;` and tab outside quotes
+/// (`,` when none or tied).
+fn sniff_separator(header: &str) -> char {
+    let mut counts = [(',', 0usize), (';', 0), ('\t', 0)];
+    let mut quoted = false;
+    for ch in header.chars() {
+        if ch == '"' {
+            quoted = !quoted;
+        } else if !quoted && let Some(c) = counts.iter_mut().find(|(s, _)| *s == ch) {
+            c.1 += 1;
+        }
+    }
+    counts
+        .iter()
+        .fold((',', 0), |best, c| if c.1 > best.1 { *c } else { best })
+        .0
+}
+
+fn separator_name(sep: char) -> &'static str {
+    match sep {
+        ';' => "';'",
+        '\t' => "tabs",
+        _ => "','",
+    }
+}
+
+/// The fields of a line, trimmed, with surrounding double or single quotes removed.
+fn split_fields(line: &str, sep: char) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut field = String::new();
+    let mut quoted = false;
+    for ch in line.chars() {
+        match ch {
+            '"' => quoted = !quoted,
+            c if c == sep && !quoted => out.push(std::mem::take(&mut field)),
+            c => field.push(c),
+        }
+    }
+    out.push(field);
+    out.into_iter()
+        .map(|f| {
+            let f = f.trim();
+            let f = f
+                .strip_prefix('\'')
+                .and_then(|g| g.strip_suffix('\''))
+                .unwrap_or(f);
+            f.trim().to_string()
+        })
+        .collect()
+}
+
+/// A header field as a column name and its unit: `time [s]`, `Strain (-)` or `force`.
+fn name_and_unit(field: String) -> (String, Option<String>) {
+    for (open, close) in [('[', ']'), ('(', ')')] {
+        if let Some(body) = field.strip_suffix(close)
+            && let Some(i) = body.rfind(open)
+        {
+            let name = body[..i].trim();
+            if !name.is_empty() {
+                return (name.to_string(), Some(body[i + 1..].trim().to_string()));
+            }
+        }
+    }
+    (field, None)
+}
+
+/// The resolution of a number as printed: 10^-(digits after the point) for plain decimals;
+/// None for exponent forms, and for values without a fractional part (a zero, an integer),
+/// which say nothing of the resolution.
+fn printed_quantum(text: &str) -> Option<f64> {
+    if text.contains(['e', 'E']) {
+        return None;
+    }
+    let decimals = text.split_once('.').map_or(0, |(_, d)| d.len());
+    (decimals > 0).then(|| 10f64.powi(-(decimals as i32)))
+}
+
+/// The header line: column names (quotes and units removed), the separator, and the
+/// factor that turns the time column's unit into seconds.
+fn parse_header(
+    line: &str,
+    expected: Option<&[&str]>,
+) -> std::result::Result<(Vec<String>, char, f64), String> {
+    let header = line.trim_start_matches('\u{feff}');
+    let sep = sniff_separator(header);
+    let (header, units): (Vec<String>, Vec<Option<String>>) = split_fields(header, sep)
+        .into_iter()
+        .map(name_and_unit)
+        .unzip();
+    if let Some(expected) = expected
+        && header != expected
+    {
+        {
+            return Err(format!(
+                "header is '{}', expected '{}'",
+                header.join(","),
+                expected.join(",")
+            ));
+        }
+    }
+    if !header
+        .first()
+        .is_some_and(|h| h.eq_ignore_ascii_case("time"))
+    {
+        return Err(format!(
+            "header is '{}' (columns separated by {}), but the first column must be \
+             'time' (any case, with an optional unit: time [s], Time (ms))",
+            header.join(","),
+            separator_name(sep)
+        ));
+    }
+    if let Some(dup) = header
+        .iter()
+        .enumerate()
+        .find(|(i, h)| header[..*i].contains(h))
+    {
+        return Err(format!("column '{}' appears twice", dup.1));
+    }
+    let time_scale = match units[0].as_deref().map(str::to_ascii_lowercase).as_deref() {
+        None | Some("s") | Some("sec") => 1.0,
+        Some("ms") => 1e-3,
+        Some("us") | Some("µs") => 1e-6,
+        Some(other) => {
+            return Err(format!(
+                "time unit '{other}' is not understood; give the time in s, ms or us"
+            ));
+        }
+    };
+    Ok((header, sep, time_scale))
+}
+
 /// A numeric CSV: a header of column names, then columns of finite values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Table {
@@ -41,6 +172,9 @@ pub struct Table {
     pub header: Vec<String>,
     /// One vector per column.
     pub columns: Vec<Vec<f64>>,
+    /// The resolution the times are printed to [s] (10^-decimals; 0 when not plain
+    /// decimals), so that rounding is not mistaken for non-uniform sampling.
+    pub time_quantum: f64,
 }
 
 /// Reads a numeric CSV whose first column is `time`, strictly increasing; every value
@@ -69,49 +203,18 @@ pub fn read_table_with_booleans(
         Some((_, l)) => l.map_err(io)?,
         None => return Err(data(1, "the file is empty; expected a header line".into())),
     };
-    let header: Vec<String> = header
-        .trim_start_matches('\u{feff}')
-        .split(',')
-        .map(|c| c.trim().to_string())
-        .collect();
-    if let Some(expected) = expected
-        && header != expected
-    {
-        {
-            return Err(data(
-                1,
-                format!(
-                    "header is '{}', expected '{}'",
-                    header.join(","),
-                    expected.join(",")
-                ),
-            ));
-        }
-    }
-    if header.first().map(String::as_str) != Some("time") {
-        return Err(data(
-            1,
-            format!(
-                "header is '{}', but the first column must be 'time'",
-                header.join(",")
-            ),
-        ));
-    }
-    if let Some(dup) = header
-        .iter()
-        .enumerate()
-        .find(|(i, h)| header[..*i].contains(h))
-    {
-        return Err(data(1, format!("column '{}' appears twice", dup.1)));
-    }
+    let (header, sep, time_scale) = parse_header(&header, expected).map_err(|m| data(1, m))?;
     let mut columns = vec![Vec::new(); header.len()];
+    // The finest resolution any time is printed to (a fixed-format writer prints all alike;
+    // a shortest-form one prints exact values, many decimals).
+    let mut time_quantum = f64::INFINITY;
     for (i, l) in lines {
         let line = i + 1;
         let l = l.map_err(io)?;
         if l.trim().is_empty() {
             continue;
         }
-        let fields: Vec<&str> = l.split(',').collect();
+        let fields = split_fields(&l, sep);
         if fields.len() != header.len() {
             return Err(data(
                 line,
@@ -123,14 +226,17 @@ pub fn read_table_with_booleans(
                 ),
             ));
         }
+        if let Some(q) = fields.first().and_then(|t| printed_quantum(t)) {
+            time_quantum = time_quantum.min(q);
+        }
         for (c, (name, text)) in header.iter().zip(&fields).enumerate() {
-            let word = text.trim();
+            let word = text.as_str();
             let v = if booleans.contains(&name.as_str()) && word.eq_ignore_ascii_case("true") {
                 1.0
             } else if booleans.contains(&name.as_str()) && word.eq_ignore_ascii_case("false") {
                 0.0
             } else {
-                parse_field(source, line, name, text)?
+                parse_field(source, line, name, text)? * if c == 0 { time_scale } else { 1.0 }
             };
             if c == 0
                 && let Some(&prev) = columns[0].last()
@@ -144,11 +250,29 @@ pub fn read_table_with_booleans(
             columns[c].push(v);
         }
     }
-    Ok(Table { header, columns })
+    Ok(Table {
+        header,
+        columns,
+        time_quantum: if time_quantum.is_finite() {
+            time_quantum * time_scale
+        } else {
+            0.0
+        },
+    })
 }
 
-/// Checks that `time` is uniformly sampled; returns the sampling period [s].
-fn uniform_period(source: &str, time: &[f64]) -> Result<f64> {
+/// Checks that `time` is uniformly sampled; returns the sampling period [s]. Steps may
+/// differ by the times' resolution: `quantum` as printed [s], or float32's spacing when
+/// every time is a float32 (as loggers that record in single precision write them).
+fn uniform_period(source: &str, time: &[f64], quantum: f64) -> Result<f64> {
+    let largest = time.iter().fold(0.0f64, |m, t| m.max(t.abs()));
+    let single = time.iter().all(|t| (*t as f32) as f64 == *t);
+    let quantum = if single {
+        // The spacing of float32 numbers near the largest time.
+        quantum.max(largest * f32::EPSILON as f64)
+    } else {
+        quantum
+    };
     if time.len() < 2 {
         return Err(Error::Data {
             source: source.into(),
@@ -160,12 +284,13 @@ fn uniform_period(source: &str, time: &[f64]) -> Result<f64> {
         });
     }
     let tau0 = time[1] - time[0];
+    let mean = (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64;
     for j in 2..time.len() {
         let step = time[j] - time[j - 1];
-        // Against the first step and against the nominal grid, so drift is caught too.
-        let expected = time[0] + tau0 * j as f64;
-        if (step - tau0).abs() > UNIFORM_STEP_TOLERANCE * tau0
-            || (time[j] - expected).abs() > 0.5 * tau0
+        // Against the first step and against the mean grid, so drift is caught too.
+        let expected = time[0] + mean * j as f64;
+        if (step - tau0).abs() > UNIFORM_STEP_TOLERANCE * tau0 + 2.0 * quantum
+            || (time[j] - expected).abs() > 0.5 * tau0 + quantum
         {
             return Err(Error::Data {
                 source: source.into(),
@@ -203,6 +328,12 @@ pub fn read_named_columns(
             .header
             .iter()
             .position(|h| h == name)
+            .or_else(|| {
+                table
+                    .header
+                    .iter()
+                    .position(|h| h.eq_ignore_ascii_case(name))
+            })
             .ok_or_else(|| Error::Data {
                 source: source.into(),
                 line: 1,
@@ -215,7 +346,7 @@ pub fn read_named_columns(
         picked.push(table.columns[i].clone());
     }
     let time = table.columns.into_iter().next().unwrap_or_default();
-    let tau = uniform_period(source, &time)?;
+    let tau = uniform_period(source, &time, table.time_quantum)?;
     Ok((time, picked, tau))
 }
 

@@ -178,13 +178,26 @@ impl Drive {
         let mut table_columns = table.columns.into_iter();
         let time = table_columns.next().expect("time column");
         for (col, values) in table.header[1..].iter().zip(table_columns) {
-            match md.variable(col) {
+            // The exact name, else the one name that matches but for case.
+            let variable = md.variable(col).or_else(|| {
+                let mut alike = md
+                    .variables
+                    .iter()
+                    .filter(|v| v.name.eq_ignore_ascii_case(col));
+                match (alike.next(), alike.next()) {
+                    (Some(v), None) => Some(v),
+                    _ => None,
+                }
+            });
+            match variable {
                 Some(v) if v.causality == Causality::Input => {
                     inputs.push(v.clone());
                     columns.push(values);
                 }
                 // A rig record's force, which the FMU estimates: the truth to score against.
-                _ if col == TRUTH_COLUMN && truth.is_none() => truth = Some(values),
+                _ if col.eq_ignore_ascii_case(TRUTH_COLUMN) && truth.is_none() => {
+                    truth = Some(values)
+                }
                 _ => {
                     let names: Vec<&str> = md
                         .with_causality(Causality::Input)
