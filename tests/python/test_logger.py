@@ -304,15 +304,22 @@ def test_an_fmu_error_mid_run_finishes_the_file_with_the_error_logged(tmp_path):
     assert "fmi2Error" in metadata["dynfts.summary"]["status"]
 
 
-def test_a_rig_records_force_column_is_the_truth(tmp_path):
+def f2_record(tmp_path, name, columns):
+    """The f2 record of `dynfts simulate` (time, force, strain, ...) as a CSV of the columns
+    picked by index, written at full precision; returns its path and the simulated rows."""
     sim = tmp_path / "sim.csv"
     run(BIN, "simulate", "--scenario", "f2", "--csv", sim)
     header, rows = read_csv(sim)
-    rig = tmp_path / "rig.csv"
-    with open(rig, "w") as f:
-        f.write("time,force,strain\n")
+    path = tmp_path / name
+    with open(path, "w") as f:
+        f.write(",".join(header[i] for i in columns) + "\n")
         for r in rows:
-            f.write(f"{r[0]!r},{r[1]!r},{r[2]!r}\n")
+            f.write(",".join(repr(r[i]) for i in columns) + "\n")
+    return path, rows
+
+
+def test_a_rig_records_force_column_is_the_truth(tmp_path):
+    rig, rows = f2_record(tmp_path, "rig.csv", [0, 1, 2])
     out, table = tmp_path / "rig.mcap", tmp_path / "rig_log.csv"
     res = run(BIN, "run", "--fmu", FMU, "--input", rig, "--out", out, "--csv", table)
     assert "force: rel. RMS error" in res.stderr, res.stderr
@@ -346,14 +353,7 @@ def test_without_a_truth_there_are_no_error_scores(tmp_path):
 
 
 def test_csv_input_drives_the_fmu_by_column_name(tmp_path):
-    sim = tmp_path / "sim.csv"
-    run(BIN, "simulate", "--scenario", "f2", "--csv", sim)
-    header, rows = read_csv(sim)
-    drive = tmp_path / "drive.csv"
-    with open(drive, "w") as f:
-        f.write("time,strain\n")
-        for r in rows:
-            f.write(f"{r[0]!r},{r[2]!r}\n")
+    drive, rows = f2_record(tmp_path, "drive.csv", [0, 2])
     out, table = tmp_path / "in.mcap", tmp_path / "in.csv"
     run(BIN, "run", "--fmu", FMU, "--input", drive, "--out", out, "--csv", table)
     h, logged = read_csv(table)
