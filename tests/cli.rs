@@ -869,6 +869,23 @@ fn csv_dialects_give_the_same_fit() {
         );
     }
     assert!((ei[0] / 2.6667 - 1.0).abs() < 0.01, "{}", ei[0]);
+    // Milliseconds without a unit are read as seconds, with a warning that says how to fix it.
+    let ms = rewrite("ms-no-unit.csv", "time,force,strain", ",", &|t| {
+        format!("{:?}", t * 1e3)
+    });
+    let o = dynfts(&[
+        "identify",
+        "--input",
+        ms.to_str().unwrap(),
+        "--max-normalised-rms",
+        "1",
+    ]);
+    let e = stderr(&o);
+    assert!(e.contains("warning") && e.contains("time [ms]"), "{e}");
+    for f in &files {
+        let o = dynfts(&["identify", "--input", f.to_str().unwrap()]);
+        assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    }
     // A unit the reader does not know is refused by name.
     let bad = rewrite("min.csv", "time [min],force,strain", ",", &|t| {
         format!("{t:?}")

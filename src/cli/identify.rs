@@ -84,6 +84,9 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
     let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
     let (time, mut cols, tau) =
         read_named_columns(&name, std::io::BufReader::new(file), &["force", "strain"])?;
+    if let Some(w) = dynfts::io::record::time_unit_warning(tau) {
+        eprintln!("warning: {name}: {w}");
+    }
     let strain = cols.pop().expect("two columns");
     let force = cols.pop().expect("two columns");
     let start = match (a.start_ei, a.start_damping, a.start_strain_per_curvature) {

@@ -33,6 +33,9 @@ pub fn run(a: &InvertArgs) -> Result<()> {
     let name = a.input.display().to_string();
     let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
     let rec = read_strain_csv(&name, std::io::BufReader::new(file))?;
+    if let Some(w) = dynfts::io::record::time_unit_warning(rec.tau) {
+        eprintln!("warning: {name}: {w}");
+    }
     let estimated = s.run_estimator(&model, rec.tau, &rec.strain)?;
     let force = &estimated.force;
     if let Some(j) = force.iter().position(|v| !v.is_finite()) {

@@ -305,6 +305,22 @@ fn uniform_period(source: &str, time: &[f64], quantum: f64) -> Result<f64> {
     Ok((time[time.len() - 1] - time[0]) / (time.len() - 1) as f64)
 }
 
+/// Sampling periods from this one up [s] (20 Hz and slower) are implausible for a record
+/// of a vibrating beam: the time column is most likely in milliseconds.
+pub const SLOW_SAMPLING: f64 = 0.05;
+
+/// A warning when the record's sampling period `tau` [s] suggests the time column is not
+/// in seconds (a unit-less column of milliseconds is read as seconds).
+pub fn time_unit_warning(tau: f64) -> Option<String> {
+    (tau >= SLOW_SAMPLING).then(|| {
+        format!(
+            "the time column steps by {tau} s ({:.3} Hz sampling): if it is in milliseconds, \
+             write `time [ms]` in the header",
+            1.0 / tau
+        )
+    })
+}
+
 /// Reads `time,strain` (other columns, such as a rig's `force`, are ignored) with
 /// uniform, increasing time steps and finite values.
 pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord> {
