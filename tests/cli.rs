@@ -886,6 +886,30 @@ fn csv_dialects_give_the_same_fit() {
         let o = dynfts(&["identify", "--input", f.to_str().unwrap()]);
         assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
     }
+    // Jittered timestamps are refused, and read at the rate given by --sample-rate.
+    let jitter = rewrite("jitter.csv", "time,force,strain", ",", &|t| {
+        let j = (t * 2048.0).round() as u64;
+        format!(
+            "{:?}",
+            t + 0.3 / 2048.0 * (((j * 7919) % 13) as f64 / 13.0 - 0.5)
+        )
+    });
+    let path = jitter.to_str().unwrap();
+    assert_fails(&["identify", "--input", path], &["time step"]);
+    let at_rate = json(&[
+        "identify",
+        "--input",
+        path,
+        "--sample-rate",
+        "2048",
+        "--json",
+    ]);
+    let e = at_rate["estimates"]["ei"].as_f64().unwrap();
+    assert!((e / ei[0] - 1.0).abs() < 1e-9, "{e} vs {}", ei[0]);
+    assert_fails(
+        &["identify", "--input", path, "--sample-rate", "0"],
+        &["--sample-rate"],
+    );
     // A unit the reader does not know is refused by name.
     let bad = rewrite("min.csv", "time [min],force,strain", ",", &|t| {
         format!("{t:?}")

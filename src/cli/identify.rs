@@ -7,7 +7,7 @@ use dynfts::error::{Error, Result};
 use dynfts::identification::{Fit, Known, identify};
 use dynfts::io::params::{self, ParamsFile};
 use dynfts::io::plot::{self, Panel, Series};
-use dynfts::io::record::read_named_columns;
+use dynfts::io::record::read_named_columns_at;
 use dynfts::model::MAX_MODES;
 use dynfts::validate::check_count;
 
@@ -42,6 +42,10 @@ pub struct IdentifyArgs {
     /// has found a wrong minimum (or the model cannot describe the record) and is refused.
     #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
     pub max_normalised_rms: f64,
+    /// The sampling rate [Hz], overriding the timestamps (jittered, coarse or in another
+    /// unit): sample j is at the first time plus j / rate.
+    #[arg(long)]
+    pub sample_rate: Option<f64>,
     /// Print the result as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -82,8 +86,12 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
     )?;
     let name = a.input.display().to_string();
     let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
-    let (time, mut cols, tau) =
-        read_named_columns(&name, std::io::BufReader::new(file), &["force", "strain"])?;
+    let (time, mut cols, tau) = read_named_columns_at(
+        &name,
+        std::io::BufReader::new(file),
+        &["force", "strain"],
+        a.sample_rate,
+    )?;
     if let Some(w) = dynfts::io::record::time_unit_warning(tau) {
         eprintln!("warning: {name}: {w}");
     }

@@ -5,7 +5,7 @@ use super::simulate::inverse_model;
 use clap::Args;
 use dynfts::error::{Error, Result};
 use dynfts::estimate::theta::{MAX_INVERTER_MODES, quasi_static_force};
-use dynfts::io::record::{read_strain_csv, write_atomically, write_csv};
+use dynfts::io::record::{read_strain_csv_at, write_atomically, write_csv};
 
 #[derive(Args, Debug)]
 pub struct InvertArgs {
@@ -20,6 +20,10 @@ pub struct InvertArgs {
     /// Invert even when h is not minimum phase for N (the estimate may diverge).
     #[arg(long)]
     pub allow_unstable: bool,
+    /// The sampling rate [Hz], overriding the timestamps (jittered, coarse or in another
+    /// unit): sample j is at the first time plus j / rate.
+    #[arg(long)]
+    pub sample_rate: Option<f64>,
 }
 
 pub fn run(a: &InvertArgs) -> Result<()> {
@@ -32,7 +36,7 @@ pub fn run(a: &InvertArgs) -> Result<()> {
     let model = inverse_model(&s, a.allow_unstable)?;
     let name = a.input.display().to_string();
     let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
-    let rec = read_strain_csv(&name, std::io::BufReader::new(file))?;
+    let rec = read_strain_csv_at(&name, std::io::BufReader::new(file), a.sample_rate)?;
     if let Some(w) = dynfts::io::record::time_unit_warning(rec.tau) {
         eprintln!("warning: {name}: {w}");
     }

@@ -324,7 +324,17 @@ pub fn time_unit_warning(tau: f64) -> Option<String> {
 /// Reads `time,strain` (other columns, such as a rig's `force`, are ignored) with
 /// uniform, increasing time steps and finite values.
 pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord> {
-    let (time, mut columns, tau) = read_named_columns(source, input, &["strain"])?;
+    read_strain_csv_at(source, input, None)
+}
+
+/// [`read_strain_csv`]; with `sample_rate` [Hz] the timestamps are replaced by the first one
+/// plus j / sample_rate (see [`read_named_columns_at`]).
+pub fn read_strain_csv_at(
+    source: &str,
+    input: impl BufRead,
+    sample_rate: Option<f64>,
+) -> Result<StrainRecord> {
+    let (time, mut columns, tau) = read_named_columns_at(source, input, &["strain"], sample_rate)?;
     let strain = columns.pop().unwrap_or_default();
     Ok(StrainRecord { time, strain, tau })
 }
@@ -336,6 +346,18 @@ pub fn read_named_columns(
     source: &str,
     input: impl BufRead,
     names: &[&str],
+) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
+    read_named_columns_at(source, input, names, None)
+}
+
+/// [`read_named_columns`]; with `sample_rate` [Hz] the record is taken as sampled at that
+/// rate whatever its timestamps say (jittered or coarse ones): the times become the first
+/// one plus j / sample_rate, and only their order is checked.
+pub fn read_named_columns_at(
+    source: &str,
+    input: impl BufRead,
+    names: &[&str],
+    sample_rate: Option<f64>,
 ) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
     let table = read_table(source, input, None)?;
     let mut picked = Vec::with_capacity(names.len());
@@ -361,8 +383,21 @@ pub fn read_named_columns(
             })?;
         picked.push(table.columns[i].clone());
     }
-    let time = table.columns.into_iter().next().unwrap_or_default();
-    let tau = uniform_period(source, &time, table.time_quantum)?;
+    let mut time = table.columns.into_iter().next().unwrap_or_default();
+    let tau = match sample_rate {
+        None => uniform_period(source, &time, table.time_quantum)?,
+        Some(rate) => {
+            let rate = crate::validate::Bound::POSITIVE.check("--sample-rate", rate, "Hz")?;
+            if time.len() < 2 {
+                uniform_period(source, &time, 0.0)?;
+            }
+            let t0 = time[0];
+            for (j, t) in time.iter_mut().enumerate() {
+                *t = t0 + j as f64 / rate;
+            }
+            1.0 / rate
+        }
+    };
     Ok((time, picked, tau))
 }
 
