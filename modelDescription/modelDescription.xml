@@ -63,7 +63,7 @@
     </ScalarVariable>
     <!-- 5 -->
     <ScalarVariable name="gauge.position" valueReference="5" causality="parameter" variability="fixed" initial="exact"
-      description="Gauge position h [m] from the clamp, in (0, beam.length); must be minimum phase for modes">
+      description="Gauge position h [m] from the clamp, in (0, beam.length); must be minimum phase for modes with eq. (12) (estimator = 0), not with the Kalman filter">
       <Real start="0.1" unit="m"/>
     </ScalarVariable>
     <!-- 6 -->
@@ -103,7 +103,7 @@
     </ScalarVariable>
     <!-- 13 -->
     <ScalarVariable name="design.minimumPhase" valueReference="13" causality="calculatedParameter" variability="fixed" initial="calculated"
-      description="Whether every transmission zero of G(s) is in the open left half-plane (always true once initialised)">
+      description="Whether every transmission zero of G(s) is in the open left half-plane (always true with eq. (12), which refuses other gauge positions; the Kalman filter runs at any)">
       <Boolean/>
     </ScalarVariable>
     <!-- 14 -->

@@ -198,3 +198,95 @@ fn a_zero_force_rate_is_refused_only_by_the_kalman_filter() {
         }
     }
 }
+
+/// The FMU applies the minimum-phase rule to eq. (12) only: with the Kalman filter a
+/// gauge that is not minimum phase (h = 0.1 m, N = 4) initialises, reports
+/// design.minimumPhase = false, estimates a 2 N step through an 8-mode plant, and its
+/// serialised state restores and continues bit for bit; eq. (12) there is refused.
+#[test]
+fn the_kalman_filter_needs_no_minimum_phase() {
+    let p = beam::steel();
+    let plant = ModalModel::new(&p.beam, 0.1, p.strain_per_curvature, 8).unwrap();
+    let f: Vec<f64> = (0..2000)
+        .map(|j| if j >= 100 { 2.0 } else { 0.0 })
+        .collect();
+    let strain = dynfts::model::sampled::Plant::new(&plant, 0.0005, Hold::First)
+        .unwrap()
+        .simulate(&f);
+    for (estimator, ok) in [(1, true), (0, false)] {
+        let cb = common::null_callbacks();
+        unsafe {
+            let c = fmi2Instantiate(
+                c"nmp".as_ptr(),
+                1,
+                GUID.as_ptr(),
+                std::ptr::null(),
+                &cb,
+                0,
+                0,
+            );
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+            assert_eq!(fmi2SetInteger(c, &7, 1, &4), Status::Ok);
+            assert_eq!(fmi2SetInteger(c, &17, 1, &estimator), Status::Ok);
+            assert_eq!(fmi2SetReal(c, &16, 1, &1e-8), Status::Ok);
+            assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+            let s = fmi2ExitInitializationMode(c);
+            if !ok {
+                assert_eq!(
+                    s,
+                    Status::Error,
+                    "eq. (12) at a gauge that is not minimum phase"
+                );
+                fmi2FreeInstance(c);
+                continue;
+            }
+            assert_eq!(s, Status::Ok);
+            let mut mp = 1;
+            assert_eq!(fmi2GetBoolean(c, &13, 1, &mut mp), Status::Ok);
+            assert_eq!(mp, 0, "design.minimumPhase reports the zeros");
+            let mut forces = Vec::new();
+            let mut saved: Vec<u8> = Vec::new();
+            for (j, y) in strain.iter().enumerate() {
+                if j == 1000 {
+                    let mut st: dynfts::fmi::types::FmuState = std::ptr::null_mut();
+                    assert_eq!(fmi2GetFMUstate(c, &mut st), Status::Ok);
+                    let mut size = 0usize;
+                    assert_eq!(fmi2SerializedFMUstateSize(c, st, &mut size), Status::Ok);
+                    saved = vec![0u8; size];
+                    assert_eq!(
+                        fmi2SerializeFMUstate(c, st, saved.as_mut_ptr() as *mut _, size),
+                        Status::Ok
+                    );
+                    assert_eq!(fmi2FreeFMUstate(c, &mut st), Status::Ok);
+                }
+                assert_eq!(fmi2SetReal(c, &9, 1, y), Status::Ok);
+                assert_eq!(fmi2DoStep(c, j as f64 * 0.0005, 0.0005, 1), Status::Ok);
+                let mut force = 0.0;
+                assert_eq!(fmi2GetReal(c, &10, 1, &mut force), Status::Ok);
+                assert!(force.is_finite());
+                forces.push(force);
+            }
+            assert!(
+                (forces[1999] - 2.0).abs() < 0.1,
+                "the 2 N step: {}",
+                forces[1999]
+            );
+            // Restore the state of step 1000 and replay: the same estimates.
+            let mut st: dynfts::fmi::types::FmuState = std::ptr::null_mut();
+            assert_eq!(
+                fmi2DeSerializeFMUstate(c, saved.as_ptr() as *const _, saved.len(), &mut st),
+                Status::Ok
+            );
+            assert_eq!(fmi2SetFMUstate(c, st), Status::Ok);
+            assert_eq!(fmi2FreeFMUstate(c, &mut st), Status::Ok);
+            for (j, y) in strain.iter().enumerate().skip(1000) {
+                assert_eq!(fmi2SetReal(c, &9, 1, y), Status::Ok);
+                assert_eq!(fmi2DoStep(c, j as f64 * 0.0005, 0.0005, 1), Status::Ok);
+                let mut force = 0.0;
+                assert_eq!(fmi2GetReal(c, &10, 1, &mut force), Status::Ok);
+                assert_eq!(force.to_bits(), forces[j].to_bits(), "step {j}");
+            }
+            fmi2FreeInstance(c);
+        }
+    }
+}

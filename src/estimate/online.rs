@@ -94,7 +94,14 @@ impl OnlineEstimator {
     /// depend on it).
     pub fn new(model: ModalModel, method: Method, alpha: f64) -> Result<OnlineEstimator> {
         let tau0 = 1.0 / model.omega[model.modes() - 1];
-        let inverter = Inverter::new(&model, tau0, alpha)?;
+        let inverter = match (Inverter::new(&model, tau0, alpha), method) {
+            // The Kalman filter only starts from the inverter's static start, which also
+            // exists where eq. (12) cannot run (a gauge that is not minimum phase).
+            (Err(Error::Refused(_)), Method::Kalman(_)) => {
+                Inverter::static_start(&model, tau0, alpha)?
+            }
+            (built, _) => built?,
+        };
         Ok(OnlineEstimator::assemble(
             model, method, inverter, None, None,
         ))
@@ -353,8 +360,13 @@ impl OnlineEstimator {
         let evict = get()? as usize;
         let y_prev = get()?;
         let sample = get()?;
-        let mut inverter =
-            Inverter::with_cache(&model, &keys, active, evict).map_err(|e| e.to_string())?;
+        let mut inverter = match (Inverter::with_cache(&model, &keys, active, evict), method) {
+            (Err(Error::Refused(_)), Method::Kalman(_)) => {
+                Inverter::with_cache_static(&model, &keys, active, evict)
+            }
+            (built, _) => built,
+        }
+        .map_err(|e| e.to_string())?;
         let mut w = vec![0.0; inverter.state().len()];
         for x in w.iter_mut() {
             *x = get()?;

@@ -310,7 +310,15 @@ impl Model for ForceSensorFmu {
                 self.strain
             ));
         }
-        require_minimum_phase(&model).map_err(|e| match e {
+        // Only eq. (12) inverts the zeros; the Kalman filter is stable whatever they are
+        // (its closed loop is checked when it is built, at the first step).
+        let minimum_phase = require_minimum_phase(&model);
+        let kalman = matches!(self.method(), Method::Kalman(_));
+        match &minimum_phase {
+            Err(Error::NotMinimumPhase { .. }) if kalman => Ok(()),
+            other => other.clone(),
+        }
+        .map_err(|e| match e {
             Error::NotMinimumPhase {
                 h,
                 modes,
@@ -325,7 +333,7 @@ impl Model for ForceSensorFmu {
             other => other.to_string(),
         })?;
         self.sigma_min = sigma_min(&model).map_err(|e| e.to_string())?;
-        self.minimum_phase = true;
+        self.minimum_phase = minimum_phase.is_ok();
         self.first_natural_frequency =
             self.beam.natural_frequency(1) / (2.0 * std::f64::consts::PI);
         let mut stream =

@@ -175,6 +175,16 @@ impl Entry {
         )))
     }
 
+    /// A kernel without the accuracy probe (the modal map if it builds, else the dense
+    /// map), for an inverter that is started but never stepped.
+    fn unprobed(model: &ModalModel, tau: f64, alpha: f64) -> Result<Entry> {
+        let kernel = match ModalMap::new(model, tau, alpha) {
+            Ok(m) => Kernel::Modal(m),
+            Err(_) => Kernel::Dense(DenseMap::new(model, tau, alpha)?),
+        };
+        Ok(Entry { tau, alpha, kernel })
+    }
+
     fn state_len(&self) -> usize {
         match &self.kernel {
             Kernel::Modal(m) => m.state_len(),
@@ -230,10 +240,26 @@ pub struct Inverter {
 impl Inverter {
     /// An inverter for `model` at sampling period `tau` [s] and regularisation `alpha`.
     pub fn new(model: &ModalModel, tau: f64, alpha: f64) -> Result<Inverter> {
+        Inverter::build(model, tau, alpha, true)
+    }
+
+    /// An inverter that holds a static start ([`Inverter::start`], the history, the modal
+    /// coordinates) but is not stepped, so its kernel is not probed: it also exists where
+    /// eq. (12) cannot run (a gauge that is not minimum phase). The Kalman filter's stream
+    /// starts from it. Stepping it is not checked for accuracy.
+    pub fn static_start(model: &ModalModel, tau: f64, alpha: f64) -> Result<Inverter> {
+        Inverter::build(model, tau, alpha, false)
+    }
+
+    fn build(model: &ModalModel, tau: f64, alpha: f64, probe: bool) -> Result<Inverter> {
         check_count("N", model.modes() as i64, 1, MAX_INVERTER_MODES)?;
         SAMPLE_PERIOD.check("tau", tau, "s")?;
         ALPHA.check("alpha", alpha, "")?;
-        let entry = Entry::new(model, tau, alpha)?;
+        let entry = if probe {
+            Entry::new(model, tau, alpha)?
+        } else {
+            Entry::unprobed(model, tau, alpha)?
+        };
         let n2 = 2 * model.modes();
         let len = entry.state_len();
         let mut state = vec![0.0; n2 + 1];
@@ -372,10 +398,30 @@ impl Inverter {
         active: usize,
         evict: usize,
     ) -> Result<Inverter> {
+        Inverter::with_cache_built(model, keys, active, evict, true)
+    }
+
+    /// [`Inverter::with_cache`] for a [`Inverter::static_start`] inverter.
+    pub fn with_cache_static(
+        model: &ModalModel,
+        keys: &[(f64, f64)],
+        active: usize,
+        evict: usize,
+    ) -> Result<Inverter> {
+        Inverter::with_cache_built(model, keys, active, evict, false)
+    }
+
+    fn with_cache_built(
+        model: &ModalModel,
+        keys: &[(f64, f64)],
+        active: usize,
+        evict: usize,
+        probe: bool,
+    ) -> Result<Inverter> {
         let (first, rest) = keys
             .split_first()
             .ok_or_else(|| Error::Numerical("an inverter needs one (tau, alpha)".into()))?;
-        let mut inv = Inverter::new(model, first.0, first.1)?;
+        let mut inv = Inverter::build(model, first.0, first.1, probe)?;
         if rest.len() >= CACHE_SLOTS || active >= keys.len() || evict >= CACHE_SLOTS {
             return Err(Error::Numerical(
                 "inconsistent inverter cache layout".into(),
@@ -384,7 +430,11 @@ impl Inverter {
         for (tau, alpha) in rest {
             SAMPLE_PERIOD.check("tau", *tau, "s")?;
             ALPHA.check("alpha", *alpha, "")?;
-            inv.cache.push(Entry::new(model, *tau, *alpha)?);
+            inv.cache.push(if probe {
+                Entry::new(model, *tau, *alpha)?
+            } else {
+                Entry::unprobed(model, *tau, *alpha)?
+            });
         }
         inv.active = active;
         inv.state.resize(inv.cache[active].state_len(), 0.0);
