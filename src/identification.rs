@@ -65,9 +65,14 @@ pub struct Fit {
     pub residual_rms: f64,
     /// Levenberg-Marquardt iterations taken.
     pub iterations: usize,
-    /// The predicted strain at the estimates, one per sample [strain].
+    /// The predicted strain at the estimates, one per sample, offset included [strain].
     #[serde(skip)]
     pub predicted: Vec<f64>,
+    /// The strain offset [strain] and drift [strain/s] the fit leaves to the record (at
+    /// the first sample; force offsets appear here through the static gain).
+    pub strain_offset: f64,
+    /// See `strain_offset`.
+    pub strain_drift: f64,
 }
 
 impl Fit {
@@ -104,9 +109,11 @@ fn data_error(message: String) -> Error {
 pub fn clipping(x: &[f64]) -> Option<(usize, f64)> {
     let hi = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let lo = x.iter().copied().fold(f64::INFINITY, f64::min);
+    // A flat baseline (zero or an offset) is where the record rests, not a limit it hit.
+    let baseline = median(x);
     let mut worst: Option<(usize, f64)> = None;
     for limit in [hi, lo] {
-        if limit == 0.0 {
+        if limit == 0.0 || limit == baseline {
             continue;
         }
         let mut run = 0;
@@ -118,6 +125,45 @@ pub fn clipping(x: &[f64]) -> Option<(usize, f64)> {
         }
     }
     worst
+}
+
+fn median(x: &[f64]) -> f64 {
+    let mut v: Vec<f64> = x.iter().copied().filter(|v| v.is_finite()).collect();
+    if v.is_empty() {
+        return 0.0;
+    }
+    let mid = v.len() / 2;
+    *v.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// The least-squares line `a + b j` through `x` (j the sample index): the offset and the
+/// drift per sample that the fit leaves to the record (an un-zeroed gauge, a force
+/// channel's offset, which the linear model turns into a strain offset, a slow drift).
+fn trend(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    if x.len() < 2 {
+        return (x.first().copied().unwrap_or(0.0), 0.0);
+    }
+    let jm = (n - 1.0) / 2.0;
+    let xm = x.iter().sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (j, v) in x.iter().enumerate() {
+        let dj = j as f64 - jm;
+        sxy += dj * (v - xm);
+        sxx += dj * dj;
+    }
+    let b = sxy / sxx;
+    (xm - b * jm, b)
+}
+
+/// `x` less its least-squares line.
+fn detrended(x: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut v: Vec<f64> = x.collect();
+    let (a, b) = trend(&v);
+    for (j, x) in v.iter_mut().enumerate() {
+        *x -= a + b * j as f64;
+    }
+    v
 }
 
 /// Checks a record before fitting: length, finiteness, excitation and clipping.
@@ -249,8 +295,10 @@ pub fn complete_start(
         damping,
         strain_per_curvature: 1.0,
     };
-    let y1 = predict(known, &unit, tau, force)?;
-    let num: f64 = y1.iter().zip(strain).map(|(a, b)| a * b).sum();
+    // Least squares less offsets and drift, as the fit does.
+    let y1 = detrended(predict(known, &unit, tau, force)?.into_iter());
+    let y = detrended(strain.iter().copied());
+    let num: f64 = y1.iter().zip(&y).map(|(a, b)| a * b).sum();
     let den: f64 = y1.iter().map(|a| a * a).sum();
     let c = num / den;
     if !(c > 0.0 && c.is_finite()) {
@@ -323,10 +371,16 @@ pub fn identify(
         None => default_start(known, tau, force, strain)?,
     };
     let n = strain.len();
-    let norm_y = strain.iter().map(|v| v * v).sum::<f64>().sqrt();
+    // Offsets and a linear drift are no part of the beam: residuals are taken less their
+    // least-squares line, and the strain's size without its own.
+    let norm_y = detrended(strain.iter().copied())
+        .iter()
+        .map(|v| v * v)
+        .sum::<f64>()
+        .sqrt();
     let residual = |v: &Vector3<f64>| -> Option<DVector<f64>> {
         let y = predict(known, &from_log(v), tau, force).ok()?;
-        let r = DVector::from_iterator(n, strain.iter().zip(&y).map(|(m, p)| m - p));
+        let r = DVector::from_vec(detrended(strain.iter().zip(&y).map(|(m, p)| m - p)));
         r.iter().all(|x| x.is_finite()).then_some(r)
     };
     let jacobian = |v: &Vector3<f64>| -> Option<DMatrix<f64>> {
@@ -423,6 +477,26 @@ pub fn identify(
         .ok_or_else(|| singular_fit(cost.sqrt() / norm_y, &from_log(&p)))?
         * s2;
     let est = from_log(&p);
+    let mut fit = fit_at(known, tau, force, strain, est, &cov, r.as_slice())?;
+    fit.start = start;
+    fit.normalised_rms = cost.sqrt() / norm_y;
+    fit.residual_rms = (cost / n as f64).sqrt();
+    fit.iterations = iterations;
+    Ok(fit)
+}
+
+/// The fit at the estimates `est` with covariance `cov` of their logarithms and residual
+/// `r`: standard errors, correlation, the predicted strain with the line the fit left to
+/// the record (the caller fills in the start, the scores and the iterations).
+fn fit_at(
+    known: &Known,
+    tau: f64,
+    force: &[f64],
+    strain: &[f64],
+    est: Parameters,
+    cov: &Matrix3<f64>,
+    r: &[f64],
+) -> Result<Fit> {
     // Log-parameters: se(x) = x se(ln x).
     let se = |i: usize| cov[(i, i)].max(0.0).sqrt();
     let mut correlation = [[0.0; 3]; 3];
@@ -431,7 +505,16 @@ pub fn identify(
             *v = cov[(a, b)] / (se(a) * se(b));
         }
     }
-    let predicted: Vec<f64> = strain.iter().zip(r.iter()).map(|(m, e)| m - e).collect();
+    // The model's strain plus the line the fit left to the record.
+    let predicted: Vec<f64> = strain.iter().zip(r).map(|(m, e)| m - e).collect();
+    let raw = predict(known, &est, tau, force)?;
+    let (strain_offset, per_sample) = trend(
+        &predicted
+            .iter()
+            .zip(&raw)
+            .map(|(a, b)| a - b)
+            .collect::<Vec<_>>(),
+    );
     Ok(Fit {
         parameters: est,
         standard_errors: Parameters {
@@ -440,10 +523,12 @@ pub fn identify(
             strain_per_curvature: est.strain_per_curvature * se(2),
         },
         correlation,
-        start,
-        normalised_rms: cost.sqrt() / norm_y,
-        residual_rms: (cost / n as f64).sqrt(),
-        iterations,
+        start: est,
+        normalised_rms: 0.0,
+        residual_rms: 0.0,
+        iterations: 0,
         predicted,
+        strain_offset,
+        strain_drift: per_sample / tau,
     })
 }

@@ -93,7 +93,16 @@ fn an_exact_model_is_recovered_exactly() {
         &r.force_measured,
     )
     .unwrap();
-    assert_eq!(again, fit.predicted);
+    // The predicted strain is the model's plus the offset and drift left to the record,
+    // which on an exact record are round-off.
+    assert!(fit.strain_offset.abs() < 1e-15 && fit.strain_drift.abs() < 1e-15);
+    for (j, (a, p)) in again.iter().zip(&fit.predicted).enumerate() {
+        let line = fit.strain_offset + fit.strain_drift * j as f64 * r.dt;
+        assert!(
+            (a + line - p).abs() <= 1e-12 * a.abs().max(1e-9),
+            "{j}: {a} {p}"
+        );
+    }
 }
 
 #[test]
@@ -325,8 +334,8 @@ fn automatic_alpha_holds_from_1_to_20_khz() {
 
 /// A start completes what is given and estimates nothing that is: the damping is 1 % on
 /// mode 1 at the given EI (the closed form of the beam's first frequency), and c is the
-/// least-squares gain at the given EI and damping (its residual is orthogonal to the
-/// prediction).
+/// least-squares gain at the given EI and damping, offsets and drift aside (its residual is
+/// orthogonal to the prediction once both lose their least-squares lines).
 #[test]
 fn a_partial_start_is_completed_at_the_given_values() {
     let r = rig_record();
@@ -355,13 +364,28 @@ fn a_partial_start_is_completed_at_the_given_values() {
         strain_per_curvature: 1.0,
         ..s
     };
-    let y1 = predict(&known, &unit, r.dt, &r.force_measured).unwrap();
+    // Both less their least-squares lines (offsets and drift are the record's, not the
+    // beam's), by the normal equations of a line.
+    let less_line = |x: &[f64]| -> Vec<f64> {
+        let n = x.len() as f64;
+        let (sj, sjj) = (n * (n - 1.0) / 2.0, (n - 1.0) * n * (2.0 * n - 1.0) / 6.0);
+        let sx: f64 = x.iter().sum();
+        let sjx: f64 = x.iter().enumerate().map(|(j, v)| j as f64 * v).sum();
+        let b = (n * sjx - sj * sx) / (n * sjj - sj * sj);
+        let a = (sx - b * sj) / n;
+        x.iter()
+            .enumerate()
+            .map(|(j, v)| v - a - b * j as f64)
+            .collect()
+    };
+    let y1 = less_line(&predict(&known, &unit, r.dt, &r.force_measured).unwrap());
+    let y = less_line(&r.strain);
     let orthogonal: f64 = y1
         .iter()
-        .zip(&r.strain)
+        .zip(&y)
         .map(|(p, y)| (y - s.strain_per_curvature * p) * p)
         .sum();
-    let scale: f64 = y1.iter().zip(&r.strain).map(|(p, y)| (y * p).abs()).sum();
+    let scale: f64 = y1.iter().zip(&y).map(|(p, y)| (y * p).abs()).sum();
     assert!(orthogonal.abs() < 1e-9 * scale, "{orthogonal} of {scale}");
     // All three given: exactly those, whatever the record.
     let given = dynfts::identification::complete_start(
@@ -415,4 +439,44 @@ fn a_full_start_skips_the_automatic_one() {
         Some(1e-3),
     );
     assert!(s.is_ok(), "{s:?}");
+}
+
+/// Offsets and drift are the record's, not the beam's: an un-zeroed gauge (2e-5), a force
+/// channel reading 0.5 N high and a thermal drift of 2e-6 strain/s give the beam within
+/// the same tolerances as the clean record, and the fit reports the strain's offset and
+/// drift (the force offset arrives as its static strain, c (L - h) / EI per newton). The
+/// flat offset baseline is not taken for clipping.
+#[test]
+fn offsets_and_drift_are_fitted_not_refused() {
+    let r = rig_record();
+    let (offset, drift, force_offset) = (2e-5, 2e-6, 0.5);
+    let strain: Vec<f64> = r
+        .strain
+        .iter()
+        .zip(&r.time)
+        .map(|(y, t)| y + offset + drift * t)
+        .collect();
+    let force: Vec<f64> = r.force_measured.iter().map(|f| f + force_offset).collect();
+    assert_eq!(clipping(&force), None, "the offset baseline is no limit");
+    let known = common::steel_known(3);
+    let fit = identify(&known, r.dt, &force, &strain, None).unwrap();
+    let (p, t) = (fit.parameters, truth());
+    assert!(rel(p.ei, t.ei) < 0.01, "EI {} vs {}", p.ei, t.ei);
+    assert!(rel(p.strain_per_curvature, t.strain_per_curvature) < 0.05);
+    assert!(fit.normalised_rms < 0.05, "{}", fit.normalised_rms);
+    // The strain offset the fit leaves: the gauge's, less the static strain of the force
+    // offset (the model carries that one), as the clean fit sees it.
+    let clean = fit_3_modes(&r, None);
+    let static_strain = t.strain_per_curvature * (known.length - known.gauge_position) / t.ei;
+    let expected = clean.strain_offset + offset - force_offset * static_strain;
+    assert!(
+        (fit.strain_offset - expected).abs() < 0.05 * offset,
+        "{} vs {expected}",
+        fit.strain_offset
+    );
+    assert!(
+        (fit.strain_drift - clean.strain_drift - drift).abs() < 0.05 * drift,
+        "{}",
+        fit.strain_drift
+    );
 }

@@ -161,6 +161,8 @@ pub fn fit_json(id: &Identified, source: &str) -> serde_json::Value {
             .collect::<Vec<_>>(),
         "normalised_rms": f.normalised_rms,
         "residual_rms": f.residual_rms,
+        "strain_offset": f.strain_offset,
+        "strain_drift_per_s": f.strain_drift,
         "iterations": f.iterations,
     })
 }
