@@ -247,8 +247,8 @@ pub fn predict(known: &Known, p: &Parameters, tau: f64, force: &[f64]) -> Result
 }
 
 /// A start when none is given: EI from the strain's strongest resonance taken as mode 1
-/// (`omega_1 = (beta_1 L)^2 / L^2 sqrt(EI / m)`), zeta_1 = 1 %, and c by linear least
-/// squares at those two.
+/// (`omega_1 = (beta_1 L)^2 / L^2 sqrt(EI / m)`, the peak located between bins),
+/// zeta_1 = 1 %, and c by linear least squares at those two.
 pub fn default_start(known: &Known, tau: f64, force: &[f64], strain: &[f64]) -> Result<Parameters> {
     complete_start(known, tau, force, strain, None, None, None)
 }
@@ -270,14 +270,33 @@ pub fn complete_start(
     let ei = match ei {
         Some(ei) => ei,
         None => {
-            let spec = welch(strain, segment_length(strain.len()));
+            // The strongest resonance of the strain less its line (a drift or offset
+            // would put power at zero frequency), its frequency refined between bins by
+            // a parabola through the log power (a resonance's peak is near-Gaussian
+            // under the Hann window).
+            let spec = welch(
+                &detrended(strain.iter().copied()),
+                segment_length(strain.len()),
+            );
             let (k, _) = spec.power.iter().enumerate().skip(1).fold(
                 (1, f64::NEG_INFINITY),
                 |best, (k, p)| {
                     if *p > best.1 { (k, *p) } else { best }
                 },
             );
-            let omega1 = spec.omega(k) / tau;
+            let shift = match (spec.power.get(k - 1), spec.power.get(k + 1)) {
+                (Some(&lo), Some(&hi)) if lo > 0.0 && hi > 0.0 && k > 1 => {
+                    let (a, b, c) = (lo.ln(), spec.power[k].ln(), hi.ln());
+                    let curvature = a - 2.0 * b + c;
+                    if curvature < 0.0 {
+                        (0.5 * (a - c) / curvature).clamp(-0.5, 0.5)
+                    } else {
+                        0.0
+                    }
+                }
+                _ => 0.0,
+            };
+            let omega1 = spec.omega(1) * (k as f64 + shift) / tau;
             known.mass_per_length * (omega1 / (b1 * b1)).powi(2)
         }
     };

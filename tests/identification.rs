@@ -480,3 +480,50 @@ fn offsets_and_drift_are_fitted_not_refused() {
         fit.strain_drift
     );
 }
+
+/// The automatic start finds mode 1 between spectral bins (a parabola through the log
+/// power, on the strain less its line), so short records start near the beam: within 3 %
+/// in EI from 0.5 s on (it was 32 % off at 0.5 s and 8 % at 1-2 s with the bin alone),
+/// and the stiffness-damped rig gives EI within 1 % and c within 5 % from 0.5 s to 10 s
+/// at 1 and 5 kHz, two seeds each.
+#[test]
+fn short_records_start_near_the_beam_and_fit_it() {
+    let p = beam::steel();
+    let known = common::steel_known(3);
+    let t = truth();
+    for dt in [1e-3, 2e-4] {
+        for duration in [0.5, 2.0, 10.0] {
+            for seed in [1, 3] {
+                let rig = Rig {
+                    duration: Some(duration),
+                    dt,
+                    seed,
+                    ..Rig::defaults(Scenario::Hammer)
+                };
+                let r = rig
+                    .record(Scenario::Hammer, &p.beam, 0.1, p.strain_per_curvature)
+                    .unwrap();
+                let case = format!("dt {dt} s, {duration} s, seed {seed}");
+                let start = dynfts::identification::default_start(
+                    &known,
+                    r.dt,
+                    &r.force_measured,
+                    &r.strain,
+                )
+                .unwrap();
+                assert!(rel(start.ei, t.ei) < 0.03, "{case}: start EI {}", start.ei);
+                let fit = fit_3_modes(&r, None);
+                assert!(
+                    rel(fit.parameters.ei, t.ei) < 0.01,
+                    "{case}: {:?}",
+                    fit.parameters
+                );
+                assert!(
+                    rel(fit.parameters.strain_per_curvature, t.strain_per_curvature) < 0.05,
+                    "{case}: {:?}",
+                    fit.parameters
+                );
+            }
+        }
+    }
+}
