@@ -919,3 +919,39 @@ fn csv_dialects_give_the_same_fit() {
         &["time unit 'min'"],
     );
 }
+
+/// A parameter file gives back every value bit for bit (JSON numbers are parsed exactly:
+/// the default fast parser was off by an ulp on some fitted values, so the FMU ran with
+/// other parameters than the file's).
+#[test]
+fn params_files_round_trip_every_value_exactly() {
+    use dynfts::io::params::{ParamsFile, read, write};
+    let d = tmpdir("params-roundtrip");
+    let mut x = 0x9E37_79B9_7F4A_7C15u64;
+    for i in 0..200 {
+        // A spread of magnitudes and mantissas, with the value that once came back changed.
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        let mantissa = 1.0 + (x >> 11) as f64 / (1u64 << 53) as f64;
+        let c = if i == 0 {
+            0.0009978975269596903
+        } else {
+            mantissa * 1e-3
+        };
+        let beam = dynfts::beam::Beam {
+            length: 0.2 * mantissa,
+            ei: 2.6666 * mantissa,
+            mass_per_length: 0.314,
+            damping: 5.2e-5 * mantissa,
+        };
+        let f = ParamsFile::new(beam, 0.1 * mantissa, c, None);
+        let path = d.join("p.json");
+        write(&path, &f).unwrap();
+        let back = read(&path).unwrap();
+        assert_eq!(back, f, "case {i}");
+        for (k, v) in &back.fmu {
+            assert_eq!(v.to_bits(), f.fmu[k].to_bits(), "{k}");
+        }
+    }
+}
