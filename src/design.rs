@@ -12,7 +12,7 @@
 
 use crate::beam::Beam;
 use crate::error::{Error, Result};
-use crate::model::ModalModel;
+use crate::model::{Damping, ModalModel};
 use crate::precision::dd::Dd;
 use crate::precision::mf::Mf;
 use crate::precision::svd::toeplitz_log2_singular_values;
@@ -80,10 +80,12 @@ pub struct DesignPoint {
 }
 
 /// Everything the design study needs besides h.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct DesignSetup {
     /// The beam.
     pub beam: Beam,
+    /// How its modes are damped.
+    pub damping: Damping,
     /// Gauge factor c [m].
     pub c: f64,
     /// Number of modes N.
@@ -95,12 +97,24 @@ impl DesignSetup {
     pub fn new(beam: Beam, c: f64, modes: usize) -> Result<DesignSetup> {
         check_count("N", modes as i64, 1, crate::model::MAX_MODES)?;
         beam.validate()?;
-        Ok(DesignSetup { beam, c, modes })
+        Ok(DesignSetup {
+            beam,
+            damping: Damping::Structural,
+            c,
+            modes,
+        })
+    }
+
+    /// The setup with the modes damped by `damping` (checked).
+    pub fn with_damping(mut self, damping: Damping) -> Result<DesignSetup> {
+        damping.validate("damping ratio")?;
+        self.damping = damping;
+        Ok(self)
     }
 
     /// The model at h.
     pub fn model(&self, h: f64) -> Result<ModalModel> {
-        ModalModel::new(&self.beam, h, self.c, self.modes)
+        ModalModel::with_damping(&self.beam, h, self.c, self.modes, &self.damping)
     }
 
     /// The design point at h.
@@ -269,7 +283,21 @@ pub fn require_minimum_phase(model: &ModalModel) -> Result<()> {
     let max_zero_real = model.max_zero_real()?;
     match max_zero_real {
         Some(r) if r >= 0.0 => {
-            let setup = DesignSetup::new(model.beam, model.c, model.modes())?;
+            let Some(beam) = model.beam else {
+                return Err(Error::Refused(format!(
+                    "the experimental modal model with N = {} is not minimum phase at its \
+                     gauge (a transmission zero at real part {r:.4e} rad/s), so eq. (12)'s \
+                     inverse is unstable; use the Kalman estimator, or fewer modes",
+                    model.modes()
+                )));
+            };
+            let structural = (0..model.modes()).all(|k| model.zeta[k] == beam.damping_ratio(k + 1));
+            let damping = if structural {
+                Damping::Structural
+            } else {
+                Damping::Ratios(model.zeta.clone())
+            };
+            let setup = DesignSetup::new(beam, model.c, model.modes())?.with_damping(damping)?;
             let sweep = setup.admissibility_sweep(ADMISSIBILITY_POINTS)?;
             Err(Error::NotMinimumPhase {
                 h: model.h,

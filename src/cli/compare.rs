@@ -136,11 +136,9 @@ pub fn run(a: &CompareArgs) -> Result<()> {
     let s = a.model.resolve(MAX_INVERTER_MODES)?;
     let model = inverse_model(&s, false)?;
     let hammer = a.scenario == Scenario::Hammer;
-    let base = a
-        .rig
-        .record(a.scenario, &s.beam, s.h, s.c, s.preset.sample_period)?;
+    let base = a.rig.record(a.scenario, &s)?;
     let rows = score_all(&s, &model, &base, hammer)?;
-    let t1 = 2.0 * std::f64::consts::PI / s.beam.natural_frequency(1);
+    let t1 = 2.0 * std::f64::consts::PI / model.omega[0];
     let w_n = model.omega[model.modes() - 1];
     let mut json = serde_json::json!({
         "scenario": a.scenario,
@@ -163,7 +161,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
                 dt: Some(1e-3 / khz),
                 ..a.rig.clone()
             };
-            let r = rig.record(a.scenario, &s.beam, s.h, s.c, s.preset.sample_period)?;
+            let r = rig.record(a.scenario, &s)?;
             let sc = score_all(&s, &model, &r, false)?;
             rate_rows.push((khz, 2.0 * std::f64::consts::PI / (w_n * r.dt), sc));
         }
@@ -174,7 +172,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
                 noise: Some(rel * peak),
                 ..a.rig.clone()
             };
-            let r = rig.record(a.scenario, &s.beam, s.h, s.c, s.preset.sample_period)?;
+            let r = rig.record(a.scenario, &s)?;
             noise_rows.push((rel, score_all(&s, &model, &r, false)?));
         }
         if !a.json {

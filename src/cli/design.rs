@@ -39,7 +39,15 @@ pub fn run(a: &DesignArgs) -> Result<()> {
             valid: "an integer in [2, 100000]".into(),
         });
     }
-    let setup = DesignSetup::new(s.beam, s.c, s.modes)?;
+    if s.modal.is_some() {
+        return Err(dynfts::Error::Refused(
+            "the design study places a gauge on the physical beam, and the --params file \
+             holds an experimental modal model (valid at its gauge only); design with a beam \
+             model (`identify --model beam`) or the beam flags"
+                .into(),
+        ));
+    }
+    let setup = DesignSetup::new(s.beam, s.c, s.modes)?.with_damping(s.damping.clone())?;
     let l = s.beam.length;
     for h in &a.h {
         Bound::open(0.0, l).check("--h", *h, "m (the open interval (0, L))")?;

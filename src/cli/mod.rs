@@ -14,6 +14,7 @@ use dynfts::beam::{self, Beam, Preset};
 use dynfts::error::{Error, Result};
 use dynfts::estimate::theta::{ALPHA, MAX_INVERTER_MODES};
 use dynfts::io::params;
+use dynfts::model::{Damping, ExperimentalModes, ModalModel};
 use dynfts::validate::{Bound, check_count};
 
 /// Dynamic force sensing on a cantilever: gauge placement, simulation and inversion.
@@ -74,6 +75,10 @@ pub struct ModelArgs {
     /// Structural damping xi of PDE (1) [N m^2 s].
     #[arg(long, allow_negative_numbers = true)]
     pub damping: Option<f64>,
+    /// Modal damping: one damping ratio per mode [1], comma-separated, each in (0, 1),
+    /// replacing PDE (1)'s xi (modes beyond the list take its last ratio).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub damping_ratio: Vec<f64>,
     /// Gauge position h [m], in (0, L). Default: the preset's.
     #[arg(long, allow_negative_numbers = true)]
     pub gauge_position: Option<f64>,
@@ -142,6 +147,10 @@ pub struct Setup {
     pub h: f64,
     pub c: f64,
     pub modes: usize,
+    /// How the beam's modes are damped (--damping or --damping-ratio, or the params file).
+    pub damping: Damping,
+    /// An experimental modal model from the params file, replacing the beam.
+    pub modal: Option<ExperimentalModes>,
     pub alpha: AlphaSetting,
     /// --noise-std [strain], checked.
     pub noise_std: Option<f64>,
@@ -196,7 +205,55 @@ impl ModelArgs {
             ),
             "m",
         )?;
-        let modes = check_count("--modes", self.modes, 1, max_modes)?;
+        let modal = params.as_ref().and_then(|f| f.modal.clone());
+        if let Some(m) = &modal {
+            let flags = [
+                ("--length", self.length.is_some()),
+                ("--ei", self.ei.is_some()),
+                ("--mass-per-length", self.mass_per_length.is_some()),
+                ("--damping", self.damping.is_some()),
+                ("--damping-ratio", !self.damping_ratio.is_empty()),
+                (
+                    "--strain-per-curvature",
+                    self.strain_per_curvature.is_some(),
+                ),
+            ];
+            if let Some((flag, _)) = flags.iter().find(|(_, given)| *given) {
+                return Err(Error::Refused(format!(
+                    "{flag} is a beam parameter, and the --params file holds an experimental \
+                     modal model ({} modes) without a beam; edit the file's `modal` section or \
+                     drop the flag",
+                    m.modes()
+                )));
+            }
+        }
+        let damping = if !self.damping_ratio.is_empty() {
+            Damping::Ratios(self.damping_ratio.clone())
+        } else if self.damping.is_some() {
+            Damping::Structural
+        } else {
+            match params.as_ref().and_then(|f| f.damping_ratio.clone()) {
+                Some(z) => Damping::Ratios(z),
+                None => Damping::Structural,
+            }
+        };
+        damping.validate("--damping-ratio")?;
+        let max_modes = modal
+            .as_ref()
+            .map_or(max_modes, |m| max_modes.min(m.modes()));
+        let modes =
+            check_count("--modes", self.modes, 1, max_modes).map_err(|e| match (&modal, e) {
+                (Some(m), Error::InvalidParameter { name, value, .. }) => Error::InvalidParameter {
+                    name,
+                    value,
+                    valid: format!(
+                        "1 to {max_modes}: the --params file's experimental modal model \
+                             lists {} modes",
+                        m.modes()
+                    ),
+                },
+                (_, e) => e,
+            })?;
         let alpha = match self.alpha {
             AlphaSetting::Fixed(a) => AlphaSetting::Fixed(ALPHA.check("--alpha", a, "")?),
             AlphaSetting::Auto => AlphaSetting::Auto,
@@ -225,6 +282,8 @@ impl ModelArgs {
             h,
             c,
             modes,
+            damping,
+            modal,
             alpha,
             noise_std,
             estimator,
@@ -233,6 +292,29 @@ impl ModelArgs {
 }
 
 impl Setup {
+    /// The estimator's N-mode model: the beam with its damping, or the experimental
+    /// modal model's first N modes.
+    pub fn model(&self) -> Result<ModalModel> {
+        self.model_with(self.modes)
+    }
+
+    /// The period of mode 1, T1 [s] (the scenarios' time unit).
+    pub fn first_period(&self) -> f64 {
+        match &self.modal {
+            Some(m) => 1.0 / m.natural_frequency_hz[0],
+            None => 2.0 * std::f64::consts::PI / self.beam.natural_frequency(1),
+        }
+    }
+
+    /// The model with `modes` modes (a rig's plant: an experimental modal model gives
+    /// every mode it lists).
+    pub fn model_with(&self, modes: usize) -> Result<ModalModel> {
+        match &self.modal {
+            Some(m) => ModalModel::from_modes(m, self.h, modes.min(m.modes())),
+            None => ModalModel::with_damping(&self.beam, self.h, self.c, modes, &self.damping),
+        }
+    }
+
     /// Runs the chosen estimator on `strain` sampled at tau [s].
     pub fn run_estimator(
         &self,
@@ -268,16 +350,28 @@ impl Setup {
         })
     }
 
-    /// The beam as JSON, with the gauge factor.
+    /// The beam as JSON, with the gauge factor (and the damping ratios, or the
+    /// experimental modal model, when given).
     pub fn beam_json(&self) -> serde_json::Value {
-        serde_json::json!({
+        if let Some(m) = &self.modal {
+            return serde_json::json!({ "modal": m });
+        }
+        let ratios = match &self.damping {
+            Damping::Ratios(z) => Some(z.clone()),
+            Damping::Structural => None,
+        };
+        let mut json = serde_json::json!({
             "name": self.preset.name,
             "length": self.beam.length,
             "ei": self.beam.ei,
             "mass_per_length": self.beam.mass_per_length,
             "damping": self.beam.damping,
             "strain_per_curvature": self.c,
-        })
+        });
+        if let Some(z) = ratios {
+            json["damping_ratio"] = serde_json::json!(z);
+        }
+        json
     }
 }
 
@@ -415,14 +509,8 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 },
             ];
             // The Kalman filter side by side, tuned by maximum likelihood on the same rig.
-            let rig = sim.rig.record(
-                dynfts::rig::Scenario::Hammer,
-                &setup.beam,
-                setup.h,
-                setup.c,
-                setup.preset.sample_period,
-            )?;
-            let model = dynfts::model::ModalModel::new(&setup.beam, setup.h, setup.c, setup.modes)?;
+            let rig = sim.rig.record(dynfts::rig::Scenario::Hammer, &setup)?;
+            let model = setup.model()?;
             let tuning = dynfts::estimate::kalman::tune(
                 &model,
                 rig.dt,

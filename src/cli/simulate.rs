@@ -98,18 +98,13 @@ fn adc_bits(name: &str, bits: Option<i64>) -> Result<Option<u32>> {
 }
 
 impl RigArgs {
-    /// Checks the flags (by their names) and records `scenario` on the beam with the
-    /// gauge at h, c; `default_dt` [s] applies when --dt is absent.
-    pub fn record(
-        &self,
-        scenario: Scenario,
-        beam: &Beam,
-        h: f64,
-        c: f64,
-        default_dt: f64,
-    ) -> Result<RigRecord> {
-        let rig = self.rig(scenario, default_dt)?;
-        rig.record(scenario, beam, h, c).map_err(duration_flags)
+    /// Checks the flags (by their names) and records `scenario` on the setup's structure
+    /// (its beam with its damping, or its experimental modal model with every listed
+    /// mode); the preset's sampling period applies when --dt is absent.
+    pub fn record(&self, scenario: Scenario, s: &Setup) -> Result<RigRecord> {
+        let rig = self.rig(scenario, s.preset.sample_period)?;
+        rig.record_plant(scenario, s.model_with(rig.plant_modes)?)
+            .map_err(duration_flags)
     }
 
     /// As [`RigArgs::record`], generated sample by sample (no length limit).
@@ -183,7 +178,7 @@ pub fn parse_scenario(name: &str) -> std::result::Result<Scenario, String> {
 /// (12) inverts the zeros: the Kalman filter (stable whatever the zeros, checked on its
 /// closed loop) and the quasi-static estimate need no minimum phase.
 pub fn inverse_model(s: &Setup, allow_unstable: bool) -> Result<ModalModel> {
-    let model = ModalModel::new(&s.beam, s.h, s.c, s.modes)?;
+    let model = s.model()?;
     let inverts_zeros = matches!(
         s.estimator,
         dynfts::estimate::Estimator::Seed { .. } | dynfts::estimate::Estimator::SeedAuto
@@ -220,9 +215,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         dt,
         noise,
         amplitude,
-    } = a
-        .rig
-        .record(a.scenario, &s.beam, s.h, s.c, s.preset.sample_period)?;
+    } = a.rig.record(a.scenario, &s)?;
     let samples = time.len();
     let estimated = s.run_estimator(&inverse, dt, &strain)?;
     let dynamic = estimated.force.clone();
@@ -463,7 +456,7 @@ fn print_text(a: &SimulateArgs, s: &Setup, o: Outcome) {
             "per impact (estimate over hammer; window of 2 samples either side):\n{:>9} {:>8} {:>8} | {:>9} {:>9} | {:>9} {:>9}",
             "t [s]", "width[ms]", "peak [N]", "est peak", "est impl", "qs peak", "qs impl"
         );
-        let t1 = 2.0 * std::f64::consts::PI / s.beam.natural_frequency(1);
+        let t1 = s.first_period();
         for (i, (d, q)) in impacts.iter().enumerate() {
             // The scenario's own pulse width while the impacts are the train's.
             let width = if impacts.len() == dynfts::rig::HAMMER_IMPACTS {

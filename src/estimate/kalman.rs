@@ -143,7 +143,7 @@ fn scaled_system(
     a[(2 * n, 2 * n)] = 1.0;
     g[2 * n] = 1.0;
     if s.static_correction {
-        c[2 * n] = static_residual(model) * force_scale / s.noise_std;
+        c[2 * n] = model.static_residual() * force_scale / s.noise_std;
     }
     for l in 0..s.lag {
         a[(2 * n + 1 + l, 2 * n + l)] = 1.0;
@@ -164,12 +164,6 @@ fn scaled_system(
         output: outputs,
     };
     Ok((Augmented { a, c, q }, blocks, force_scale))
-}
-
-/// The static strain per newton of the modes beyond N [strain/N]: the exact beam's
-/// `c (L - h) / EI` less the N-mode model's static gain.
-pub fn static_residual(model: &ModalModel) -> f64 {
-    model.c * (model.beam.length - model.h) / model.beam.ei - model.static_gain()
 }
 
 /// The a priori steady-state covariance of the filter Riccati equation

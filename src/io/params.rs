@@ -3,6 +3,7 @@
 
 use crate::beam::Beam;
 use crate::error::{Error, Result};
+use crate::model::{Damping, ExperimentalModes};
 use crate::validate::Bound;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -22,6 +23,13 @@ pub struct ParamsFile {
     pub gauge_position: f64,
     /// Gauge distance from the neutral axis c [m].
     pub strain_per_curvature: f64,
+    /// Modal damping ratios [1], one per mode, replacing the beam's xi when present.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_ratio: Option<Vec<f64>>,
+    /// An experimental modal model, replacing the beam for every estimator when present
+    /// (the beam and gauge fields then hold what was measured, for the record).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub modal: Option<ExperimentalModes>,
     /// The same values under the FMU's variable names (what `dynfts run` sets).
     pub fmu: BTreeMap<String, f64>,
     /// How the values were obtained (free-form; `identify` writes its fit here).
@@ -48,9 +56,42 @@ impl ParamsFile {
             beam,
             gauge_position: h,
             strain_per_curvature: c,
+            damping_ratio: None,
+            modal: None,
             fmu,
             provenance,
         }
+    }
+
+    /// The file with per-mode damping ratios, also under the FMU's names.
+    pub fn with_damping_ratios(mut self, ratios: &[f64]) -> ParamsFile {
+        self.damping_ratio = Some(ratios.to_vec());
+        self.fmu.insert("damping.model".into(), 1.0);
+        for (k, z) in ratios.iter().enumerate() {
+            self.fmu.insert(format!("damping.ratio[{}]", k + 1), *z);
+        }
+        self
+    }
+
+    /// The file with an experimental modal model, also under the FMU's names.
+    pub fn with_modal(mut self, modal: ExperimentalModes) -> ParamsFile {
+        self.fmu.insert("model.kind".into(), 1.0);
+        for k in 0..modal.modes() {
+            self.fmu.insert(
+                format!("modal.frequency[{}]", k + 1),
+                modal.natural_frequency_hz[k],
+            );
+            self.fmu.insert(
+                format!("modal.dampingRatio[{}]", k + 1),
+                modal.damping_ratio[k],
+            );
+            self.fmu
+                .insert(format!("modal.staticGain[{}]", k + 1), modal.static_gain[k]);
+        }
+        self.fmu
+            .insert("modal.staticResidual".into(), modal.static_residual);
+        self.modal = Some(modal);
+        self
     }
 
     /// `--set` entries for the FMU, in a stable order.
@@ -84,6 +125,12 @@ pub fn read(path: &Path) -> Result<ParamsFile> {
     ])?;
     Bound::open(0.0, f.beam.length).check(&field("gauge_position"), f.gauge_position, "m")?;
     Bound::POSITIVE.check(&field("strain_per_curvature"), f.strain_per_curvature, "m")?;
+    if let Some(z) = &f.damping_ratio {
+        Damping::Ratios(z.clone()).validate(&field("damping_ratio"))?;
+    }
+    if let Some(m) = &f.modal {
+        m.validate(&field("modal"))?;
+    }
     Ok(f)
 }
 

@@ -4,7 +4,10 @@
 //! State `x = [q_1..q_N, qdot_1..qdot_N]` (eq. 4) in modal coordinates [kg^1/2 m],
 //! input the tip force F [N], output the strain `s = c y''(h)` [1].
 
+pub mod experimental;
 pub mod sampled;
+
+pub use experimental::ExperimentalModes;
 
 use crate::beam::{Beam, Mode};
 use crate::error::{Error, Result};
@@ -15,15 +18,67 @@ use nalgebra::{Complex, DMatrix, DVector};
 /// Largest N the model supports (the inverter and design narrow this further).
 pub const MAX_MODES: usize = 50;
 
+/// How the beam's modes are damped.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Damping {
+    /// PDE (1)'s structural damping xi (the beam's `damping`): `zeta_k = xi omega_k / EI`,
+    /// growing with frequency.
+    Structural,
+    /// One damping ratio per mode [1], each in [0, 1), the form measured beams are closer
+    /// to. Modes beyond the list take its last ratio.
+    Ratios(Vec<f64>),
+}
+
+/// Valid modal damping ratio: [0, 1).
+pub const DAMPING_RATIO: Bound = Bound {
+    lo: 0.0,
+    hi: 1.0,
+    lo_inclusive: true,
+    hi_inclusive: false,
+};
+
+impl Damping {
+    /// Checks the ratios (at least one, each in [0, 1)); `name` prefixes the messages.
+    pub fn validate(&self, name: &str) -> Result<()> {
+        if let Damping::Ratios(z) = self {
+            if z.is_empty() {
+                return Err(Error::InvalidParameter {
+                    name: name.into(),
+                    value: "an empty list".into(),
+                    valid: "one damping ratio per mode, at least one".into(),
+                });
+            }
+            for (k, v) in z.iter().enumerate() {
+                DAMPING_RATIO.check(&format!("{name}[{}]", k + 1), *v, "")?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Damping ratio of mode k (1-based) on `beam`.
+    pub fn ratio(&self, beam: &Beam, k: usize) -> f64 {
+        match self {
+            Damping::Structural => beam.damping_ratio(k),
+            Damping::Ratios(z) => z[(k - 1).min(z.len() - 1)],
+        }
+    }
+}
+
 /// The truncated modal model for one gauge position.
 #[derive(Clone, Debug)]
 pub struct ModalModel {
-    /// The beam.
-    pub beam: Beam,
+    /// The beam, or None for an experimental modal model ([`ModalModel::from_modes`]).
+    pub beam: Option<Beam>,
     /// Gauge position h [m], in (0, L).
     pub h: f64,
-    /// Gauge distance from the neutral axis c [m].
+    /// Gauge distance from the neutral axis c [m] (1 for an experimental modal model,
+    /// whose output gains carry the gauge).
     pub c: f64,
+    /// The structure's static strain per newton at the tip, every mode included
+    /// [strain/N]: `c (L - h) / EI` for the beam, the sum of the modes' static gains and
+    /// the residual for an experimental model. The quasi-static baseline divides by it;
+    /// what the N modes leave of it is the truncated modes' static strain.
+    pub full_static_gain: f64,
     /// Natural frequencies omega_k [rad/s].
     pub omega: Vec<f64>,
     /// Damping ratios zeta_k [1].
@@ -69,14 +124,28 @@ impl ModalModel {
     /// The N-mode model of `beam` with the gauge at h [m] and gauge factor c [m].
     /// Checks the beam, `h in (0, L)`, `c > 0` and `N in [1, MAX_MODES]`.
     pub fn new(beam: &Beam, h: f64, c: f64, modes: usize) -> Result<ModalModel> {
+        ModalModel::with_damping(beam, h, c, modes, &Damping::Structural)
+    }
+
+    /// [`ModalModel::new`] with the modes damped by `damping` (PDE (1)'s xi or per-mode
+    /// ratios); the beam's `damping` is unused with ratios.
+    pub fn with_damping(
+        beam: &Beam,
+        h: f64,
+        c: f64,
+        modes: usize,
+        damping: &Damping,
+    ) -> Result<ModalModel> {
         beam.validate()?;
+        damping.validate("damping ratio")?;
         Bound::open(0.0, beam.length).check("h", h, "m")?;
         STRAIN_PER_CURVATURE.check("c", c, "m")?;
         check_count("N", modes as i64, 1, MAX_MODES)?;
         let mut m = ModalModel {
-            beam: *beam,
+            beam: Some(*beam),
             h,
             c,
+            full_static_gain: c * beam.static_curvature(h, 1.0),
             omega: Vec::with_capacity(modes),
             zeta: Vec::with_capacity(modes),
             input_gain: Vec::with_capacity(modes),
@@ -85,11 +154,29 @@ impl ModalModel {
         for k in 1..=modes {
             let mode = Mode::new(beam, k);
             m.omega.push(beam.natural_frequency(k));
-            m.zeta.push(beam.damping_ratio(k));
+            m.zeta.push(damping.ratio(beam, k));
             m.input_gain.push(mode.eval(beam.length)[0]);
             m.output_gain.push(c * mode.eval(h)[2]);
         }
         Ok(m)
+    }
+
+    /// The physical beam, or a refusal naming `what` needs it (an experimental modal
+    /// model has no beam).
+    pub fn physical_beam(&self, what: &str) -> Result<&Beam> {
+        self.beam.as_ref().ok_or_else(|| {
+            Error::Refused(format!(
+                "{what} needs the physical beam (L, EI, m), and this is an experimental modal \
+                 model (natural frequencies, damping ratios and gains); use a beam model \
+                 (`identify --model beam`) for it"
+            ))
+        })
+    }
+
+    /// The static strain per newton of the modes beyond N [strain/N] (the truncated
+    /// modes' share of [`ModalModel::full_static_gain`]).
+    pub fn static_residual(&self) -> f64 {
+        self.full_static_gain - self.static_gain()
     }
 
     /// Number of modes N.
@@ -275,7 +362,7 @@ impl ModalModel {
             Error::Numerical(format!(
                 "the transmission zeros at h = {} m could not be computed (the zero \
                  dynamics are not finite or their eigenvalue iteration did not converge); \
-                 check that L, EI, m and xi are physically scaled",
+                 check that the model's parameters are physically scaled",
                 self.h
             ))
         })?;

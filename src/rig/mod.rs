@@ -94,7 +94,13 @@ impl Rig {
         h: f64,
         c: f64,
     ) -> Result<RigRecord> {
-        let mut s = self.stream(scenario, beam, h, c)?;
+        self.record_plant(scenario, ModalModel::new(beam, h, c, self.plant_modes)?)
+    }
+
+    /// [`Rig::record`] on a given plant (any damping, or an experimental modal model);
+    /// `plant_modes` is unused, the plant's N counts.
+    pub fn record_plant(&self, scenario: Scenario, plant: ModalModel) -> Result<RigRecord> {
+        let mut s = self.stream_plant(scenario, plant)?;
         if s.samples > MAX_RECORD_SAMPLES {
             return Err(Error::InvalidParameter {
                 name: "samples".into(),
@@ -125,7 +131,7 @@ impl Rig {
             adc: s.adc,
             force_adc: s.force_adc,
             clipped: s.clipped,
-            plant_modes: self.plant_modes,
+            plant_modes: s.plant_modes,
             dt: s.dt,
             noise: s.noise,
             amplitude: self.amplitude,
@@ -141,7 +147,12 @@ impl Rig {
         h: f64,
         c: f64,
     ) -> Result<RigStream> {
-        let t1 = 2.0 * std::f64::consts::PI / beam.natural_frequency(1);
+        self.stream_plant(scenario, ModalModel::new(beam, h, c, self.plant_modes)?)
+    }
+
+    /// [`Rig::stream`] on a given plant (see [`Rig::record_plant`]).
+    pub fn stream_plant(&self, scenario: Scenario, plant_model: ModalModel) -> Result<RigStream> {
+        let t1 = 2.0 * std::f64::consts::PI / plant_model.omega[0];
         let dt = Bound::POSITIVE.check("dt", self.dt, "s")?;
         let duration = self.duration.unwrap_or(scenario.default_periods() * t1);
         let samples = (duration / dt).round();
@@ -153,7 +164,6 @@ impl Rig {
             });
         }
         let samples = samples as u64 + 1;
-        let plant_model = ModalModel::new(beam, h, c, self.plant_modes)?;
         let force_at = |j: u64| scenario.force(j as f64 * dt, t1, self.amplitude);
         let plant = Plant::new(&plant_model, dt, Hold::First)?;
         let adc = match (self.adc_bits, self.adc_range) {
@@ -195,7 +205,7 @@ impl Rig {
             adc,
             force_adc,
             clipped: 0,
-            plant_modes: self.plant_modes,
+            plant_modes: plant_model.modes(),
         })
     }
 }

@@ -588,7 +588,8 @@ impl Inverter {
     }
 }
 
-/// The quasi-static baseline `F = s EI / (c (L - h))` [N] from strain s [1].
+/// The quasi-static baseline `F = s EI / (c (L - h))` [N] from strain s [1] (the
+/// strain over the model's full static gain).
 pub fn quasi_static_force(model: &ModalModel, strain: f64) -> f64 {
-    strain * model.beam.ei / (model.c * (model.beam.length - model.h))
+    strain / model.full_static_gain
 }

@@ -12,15 +12,17 @@
 use crate::beam::{Beam, beta_l};
 use crate::error::{Error, Result};
 use crate::model::sampled::{Hold, Plant};
-use crate::model::{MAX_MODES, ModalModel};
+use crate::model::{Damping, MAX_MODES, ModalModel};
 use crate::spectrum::{segment_length, welch};
 use crate::validate::{Bound, check_count};
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector};
+
+pub mod lm;
+pub mod modal;
 
 /// Fewest samples `identify` accepts.
 pub const MIN_SAMPLES: usize = 256;
-/// Most Levenberg-Marquardt iterations.
-pub const MAX_ITERATIONS: usize = 200;
+pub use lm::MAX_ITERATIONS;
 /// Consecutive samples at a record's extreme value that count as clipping.
 pub const CLIP_RUN: usize = 3;
 
@@ -55,8 +57,15 @@ pub struct Fit {
     pub parameters: Parameters,
     /// Their standard errors (same units).
     pub standard_errors: Parameters,
-    /// Correlation of the estimates (EI, xi, c).
-    pub correlation: [[f64; 3]; 3],
+    /// The damping model fitted (structural xi, or per-mode ratios).
+    pub damping_model: DampingModel,
+    /// The per-mode damping ratios [1], when fitted (then `parameters.damping` is the xi
+    /// that gives mode 1 its ratio).
+    pub damping_ratio: Option<Vec<f64>>,
+    /// Their standard errors [1].
+    pub damping_ratio_errors: Option<Vec<f64>>,
+    /// Correlation of the estimates (EI, xi or zeta_1..N, c).
+    pub correlation: Vec<Vec<f64>>,
     /// Where the fit started.
     pub start: Parameters,
     /// `||y - y_pred|| / ||y||` [1] (the seed's Fig. 9).
@@ -87,16 +96,25 @@ impl Fit {
     }
     /// The fitted `modes`-mode model at the known gauge position, with the fitted c.
     pub fn model(&self, known: &Known, modes: usize) -> Result<ModalModel> {
-        ModalModel::new(
+        ModalModel::with_damping(
             &self.beam(known),
             known.gauge_position,
             self.parameters.strain_per_curvature,
             modes,
+            &self.damping(),
         )
+    }
+
+    /// The damping fitted.
+    pub fn damping(&self) -> Damping {
+        match &self.damping_ratio {
+            Some(z) => Damping::Ratios(z.clone()),
+            None => Damping::Structural,
+        }
     }
 }
 
-fn data_error(message: String) -> Error {
+pub(crate) fn data_error(message: String) -> Error {
     Error::Data {
         source: "hammer record".into(),
         line: 0,
@@ -139,7 +157,7 @@ fn median(x: &[f64]) -> f64 {
 /// The least-squares line `a + b j` through `x` (j the sample index): the offset and the
 /// drift per sample that the fit leaves to the record (an un-zeroed gauge, a force
 /// channel's offset, which the linear model turns into a strain offset, a slow drift).
-fn trend(x: &[f64]) -> (f64, f64) {
+pub(crate) fn trend(x: &[f64]) -> (f64, f64) {
     let n = x.len() as f64;
     if x.len() < 2 {
         return (x.first().copied().unwrap_or(0.0), 0.0);
@@ -157,7 +175,7 @@ fn trend(x: &[f64]) -> (f64, f64) {
 }
 
 /// `x` less its least-squares line.
-fn detrended(x: impl Iterator<Item = f64>) -> Vec<f64> {
+pub(crate) fn detrended(x: impl Iterator<Item = f64>) -> Vec<f64> {
     let mut v: Vec<f64> = x.collect();
     let (a, b) = trend(&v);
     for (j, x) in v.iter_mut().enumerate() {
@@ -231,19 +249,50 @@ pub fn check_record(tau: f64, force: &[f64], strain: &[f64]) -> Result<()> {
 
 /// The predicted strain of the N-mode model with parameters `p` driven by `force`.
 pub fn predict(known: &Known, p: &Parameters, tau: f64, force: &[f64]) -> Result<Vec<f64>> {
-    let beam = Beam {
-        length: known.length,
-        ei: p.ei,
-        mass_per_length: known.mass_per_length,
-        damping: p.damping,
+    predict_damped(known, p, None, tau, force)
+}
+
+/// [`predict`] with per-mode damping ratios when given.
+pub fn predict_damped(
+    known: &Known,
+    p: &Parameters,
+    ratios: Option<&[f64]>,
+    tau: f64,
+    force: &[f64],
+) -> Result<Vec<f64>> {
+    let damping = match ratios {
+        Some(z) => Damping::Ratios(z.to_vec()),
+        None => Damping::Structural,
     };
-    let model = ModalModel::new(
-        &beam,
+    let model = ModalModel::with_damping(
+        &start_beam(known, p),
         known.gauge_position,
         p.strain_per_curvature,
         known.modes,
+        &damping,
     )?;
     Ok(Plant::new(&model, tau, Hold::First)?.simulate(force))
+}
+
+/// Where a spectral peak at bin k lies between bins [bins, in [-1/2, 1/2]]: the vertex
+/// of the parabola through the log power at k - 1, k, k + 1 (a lightly damped
+/// resonance's peak is near-Gaussian under the Hann window).
+pub fn peak_shift(power: &[f64], k: usize) -> f64 {
+    match (
+        k.checked_sub(1).and_then(|j| power.get(j)),
+        power.get(k + 1),
+    ) {
+        (Some(&lo), Some(&hi)) if lo > 0.0 && hi > 0.0 && power[k] > 0.0 && k > 1 => {
+            let (a, b, c) = (lo.ln(), power[k].ln(), hi.ln());
+            let curvature = a - 2.0 * b + c;
+            if curvature < 0.0 {
+                (0.5 * (a - c) / curvature).clamp(-0.5, 0.5)
+            } else {
+                0.0
+            }
+        }
+        _ => 0.0,
+    }
 }
 
 /// A start when none is given: EI from the strain's strongest resonance taken as mode 1
@@ -284,18 +333,7 @@ pub fn complete_start(
                     if *p > best.1 { (k, *p) } else { best }
                 },
             );
-            let shift = match (spec.power.get(k - 1), spec.power.get(k + 1)) {
-                (Some(&lo), Some(&hi)) if lo > 0.0 && hi > 0.0 && k > 1 => {
-                    let (a, b, c) = (lo.ln(), spec.power[k].ln(), hi.ln());
-                    let curvature = a - 2.0 * b + c;
-                    if curvature < 0.0 {
-                        (0.5 * (a - c) / curvature).clamp(-0.5, 0.5)
-                    } else {
-                        0.0
-                    }
-                }
-                _ => 0.0,
-            };
+            let shift = peak_shift(&spec.power, k);
             let omega1 = spec.omega(1) * (k as f64 + shift) / tau;
             known.mass_per_length * (omega1 / (b1 * b1)).powi(2)
         }
@@ -334,18 +372,6 @@ pub fn complete_start(
     })
 }
 
-fn to_log(p: &Parameters) -> Vector3<f64> {
-    Vector3::new(p.ei.ln(), p.damping.ln(), p.strain_per_curvature.ln())
-}
-
-fn from_log(v: &Vector3<f64>) -> Parameters {
-    Parameters {
-        ei: v[0].exp(),
-        damping: v[1].exp(),
-        strain_per_curvature: v[2].exp(),
-    }
-}
-
 /// Why the normal equations at the end of a fit are singular: a wrong minimum when the
 /// fit does not explain the strain (normalised RMS above 0.2), else a record without
 /// the information.
@@ -367,6 +393,55 @@ fn singular_fit(normalised_rms: f64, q: &Parameters) -> Error {
     }
 }
 
+/// The damping the beam fit estimates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DampingModel {
+    /// PDE (1)'s xi (one parameter, ratios growing with frequency).
+    Structural,
+    /// One ratio per mode (N parameters).
+    Ratios,
+    /// Both fitted, the one with the lower Bayesian information criterion kept (the
+    /// ratios must lower the residual by more than their N - 1 extra parameters cost).
+    Auto,
+}
+
+/// The parameter vector of a fit: `[ln EI, ln xi, ln c]` or `[ln EI, ln zeta_1..N, ln c]`.
+fn vector(p: &Parameters, ratios: Option<&[f64]>) -> DVector<f64> {
+    let mut v = vec![p.ei.ln()];
+    match ratios {
+        Some(z) => v.extend(z.iter().map(|z| z.ln())),
+        None => v.push(p.damping.ln()),
+    }
+    v.push(p.strain_per_curvature.ln());
+    DVector::from_vec(v)
+}
+
+/// The parameters of a vector (module docs), with the ratios when it holds them; xi is
+/// then the one that gives mode 1 its ratio.
+fn unpack(known: &Known, v: &DVector<f64>) -> (Parameters, Option<Vec<f64>>) {
+    let last = v.len() - 1;
+    let ei = v[0].exp();
+    let c = v[last].exp();
+    if v.len() == 3 {
+        let p = Parameters {
+            ei,
+            damping: v[1].exp(),
+            strain_per_curvature: c,
+        };
+        return (p, None);
+    }
+    let z: Vec<f64> = v.rows(1, last - 1).iter().map(|x| x.exp()).collect();
+    let b1 = beta_l(1) / known.length;
+    let omega1 = b1 * b1 * (ei / known.mass_per_length).sqrt();
+    let p = Parameters {
+        ei,
+        damping: z[0] * ei / omega1,
+        strain_per_curvature: c,
+    };
+    (p, Some(z))
+}
+
 /// Fits EI, xi and c (module docs) to the record, from `start` or [`default_start`].
 pub fn identify(
     known: &Known,
@@ -374,6 +449,19 @@ pub fn identify(
     force: &[f64],
     strain: &[f64],
     start: Option<Parameters>,
+) -> Result<Fit> {
+    identify_damped(known, tau, force, strain, start, DampingModel::Structural)
+}
+
+/// [`identify`] with the damping estimated as `damping` says: the ratios start at the
+/// start's mode-1 ratio on every mode.
+pub fn identify_damped(
+    known: &Known,
+    tau: f64,
+    force: &[f64],
+    strain: &[f64],
+    start: Option<Parameters>,
+    damping: DampingModel,
 ) -> Result<Fit> {
     check_count("modes", known.modes as i64, 1, MAX_MODES)?;
     Bound::POSITIVE.check("length", known.length, "m")?;
@@ -389,6 +477,56 @@ pub fn identify(
         }
         None => default_start(known, tau, force, strain)?,
     };
+    let ratios = || {
+        let z1 = start_beam(known, &start).damping_ratio(1).min(0.5);
+        fit_from(
+            known,
+            tau,
+            force,
+            strain,
+            &start,
+            Some(&vec![z1; known.modes]),
+        )
+    };
+    match damping {
+        DampingModel::Structural => fit_from(known, tau, force, strain, &start, None),
+        DampingModel::Ratios => ratios(),
+        DampingModel::Auto => {
+            let n = strain.len() as f64;
+            let bic = |f: &Fit, k: usize| {
+                n * (f.residual_rms * f.residual_rms).max(1e-300).ln() + k as f64 * n.ln()
+            };
+            match (fit_from(known, tau, force, strain, &start, None), ratios()) {
+                (Ok(a), Ok(b)) => {
+                    let k = known.modes + 4;
+                    Ok(if bic(&b, k) < bic(&a, 5) { b } else { a })
+                }
+                (Ok(a), Err(_)) => Ok(a),
+                (Err(_), Ok(b)) => Ok(b),
+                (Err(e), Err(_)) => Err(e),
+            }
+        }
+    }
+}
+
+fn start_beam(known: &Known, p: &Parameters) -> Beam {
+    Beam {
+        length: known.length,
+        ei: p.ei,
+        mass_per_length: known.mass_per_length,
+        damping: p.damping,
+    }
+}
+
+/// One output-error fit from `start`, with per-mode ratios when `ratios` is given.
+fn fit_from(
+    known: &Known,
+    tau: f64,
+    force: &[f64],
+    strain: &[f64],
+    start: &Parameters,
+    ratios: Option<&[f64]>,
+) -> Result<Fit> {
     let n = strain.len();
     // Offsets and a linear drift are no part of the beam: residuals are taken less their
     // least-squares line, and the strain's size without its own.
@@ -397,136 +535,53 @@ pub fn identify(
         .map(|v| v * v)
         .sum::<f64>()
         .sqrt();
-    let residual = |v: &Vector3<f64>| -> Option<DVector<f64>> {
-        let y = predict(known, &from_log(v), tau, force).ok()?;
+    let residual = |v: &DVector<f64>| -> Option<DVector<f64>> {
+        let (p, z) = unpack(known, v);
+        let y = predict_damped(known, &p, z.as_deref(), tau, force).ok()?;
         let r = DVector::from_vec(detrended(strain.iter().zip(&y).map(|(m, p)| m - p)));
         r.iter().all(|x| x.is_finite()).then_some(r)
     };
-    let jacobian = |v: &Vector3<f64>| -> Option<DMatrix<f64>> {
-        let mut j = DMatrix::zeros(n, 3);
-        for i in 0..3 {
-            let d = 1e-6;
-            let (mut up, mut down) = (*v, *v);
-            up[i] += d;
-            down[i] -= d;
-            // r = y - y_pred, so dr/dp = -(dy_pred/dp).
-            let col = (residual(&up)? - residual(&down)?) / (2.0 * d);
-            j.set_column(i, &col);
-        }
-        Some(j)
-    };
-    let mut p = to_log(&start);
-    let mut r = residual(&p).ok_or_else(|| {
-        Error::Numerical("the model at the starting parameters gives a non-finite strain".into())
-    })?;
-    let mut cost = r.norm_squared();
-    let mut lambda = 1e-3;
-    let mut iterations = 0;
-    let mut converged = false;
-    while iterations < MAX_ITERATIONS {
-        iterations += 1;
-        let j = jacobian(&p).ok_or_else(|| {
-            Error::Numerical(format!(
-                "the fit did not converge: the model became non-finite near {:?} (iteration \
-                 {iterations})",
-                from_log(&p)
-            ))
-        })?;
-        let jtj: Matrix3<f64> = (j.transpose() * &j).fixed_view::<3, 3>(0, 0).into_owned();
-        let jtr: Vector3<f64> = (j.transpose() * &r).fixed_rows::<3>(0).into_owned();
-        let mut improved = false;
-        for _ in 0..30 {
-            let mut a = jtj;
-            for i in 0..3 {
-                a[(i, i)] += lambda * jtj[(i, i)].max(1e-300);
-            }
-            // r(p + dp) ~ r + J dp: minimise |r + J dp|^2.
-            let Some(dp) = a.lu().solve(&(-jtr)) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let trial = p + dp;
-            if let Some(rt) = residual(&trial) {
-                let ct = rt.norm_squared();
-                if ct < cost {
-                    let rel = (cost - ct) / cost;
-                    p = trial;
-                    r = rt;
-                    cost = ct;
-                    lambda = (lambda / 3.0).max(1e-12);
-                    improved = true;
-                    if rel < 1e-12 || dp.amax() < 1e-9 {
-                        converged = true;
-                    }
-                    break;
-                }
-            }
-            lambda *= 4.0;
-        }
-        if !improved {
-            // No downhill step at any damping: a minimum, if the gradient is small.
-            let grad = jtr.amax() / (cost.sqrt() * jtj.diagonal().amax().sqrt()).max(1e-300);
-            if grad < 1e-6 {
-                converged = true;
-            } else {
-                return Err(Error::Numerical(format!(
-                    "the fit did not converge: no step lowers the residual at iteration \
-                     {iterations} (relative gradient {grad:.1e}); try a start nearer the \
-                     beam's values (--start-ei, --start-damping)"
-                )));
-            }
-        }
-        if converged {
-            break;
-        }
-    }
-    if !converged {
-        return Err(Error::Numerical(format!(
-            "the fit did not converge in {MAX_ITERATIONS} iterations (last parameters {:?}); \
-             try a start nearer the beam's values",
-            from_log(&p)
-        )));
-    }
-    let j =
-        jacobian(&p).ok_or_else(|| Error::Numerical("non-finite Jacobian at the fit".into()))?;
-    let jtj: Matrix3<f64> = (j.transpose() * &j).fixed_view::<3, 3>(0, 0).into_owned();
-    let s2 = cost / (n - 3) as f64;
-    let cov = jtj
+    let describe = |v: &DVector<f64>| format!("{:?}", unpack(known, v));
+    let min = lm::minimise(&residual, vector(start, ratios), &describe)?;
+    let dim = min.p.len();
+    let s2 = min.cost / (n - dim) as f64;
+    let (est, z) = unpack(known, &min.p);
+    let cov = min
+        .jtj
+        .clone()
         .try_inverse()
-        .ok_or_else(|| singular_fit(cost.sqrt() / norm_y, &from_log(&p)))?
+        .ok_or_else(|| singular_fit(min.cost.sqrt() / norm_y, &est))?
         * s2;
-    let est = from_log(&p);
-    let mut fit = fit_at(known, tau, force, strain, est, &cov, r.as_slice())?;
-    fit.start = start;
-    fit.normalised_rms = cost.sqrt() / norm_y;
-    fit.residual_rms = (cost / n as f64).sqrt();
-    fit.iterations = iterations;
+    let mut fit = fit_at(known, tau, force, strain, (est, z), &cov, min.r.as_slice())?;
+    fit.start = *start;
+    fit.normalised_rms = min.cost.sqrt() / norm_y;
+    fit.residual_rms = (min.cost / n as f64).sqrt();
+    fit.iterations = min.iterations;
     Ok(fit)
 }
 
-/// The fit at the estimates `est` with covariance `cov` of their logarithms and residual
-/// `r`: standard errors, correlation, the predicted strain with the line the fit left to
-/// the record (the caller fills in the start, the scores and the iterations).
+/// The fit at the estimates `est` (with the ratios, if fitted) with covariance `cov` of
+/// their logarithms (the order of [`vector`]) and residual `r`: standard errors,
+/// correlation, the predicted strain with the line the fit left to the record (the
+/// caller fills in the start, the scores and the iterations).
 fn fit_at(
     known: &Known,
     tau: f64,
     force: &[f64],
     strain: &[f64],
-    est: Parameters,
-    cov: &Matrix3<f64>,
+    (est, ratios): (Parameters, Option<Vec<f64>>),
+    cov: &DMatrix<f64>,
     r: &[f64],
 ) -> Result<Fit> {
     // Log-parameters: se(x) = x se(ln x).
+    let dim = cov.nrows();
     let se = |i: usize| cov[(i, i)].max(0.0).sqrt();
-    let mut correlation = [[0.0; 3]; 3];
-    for (a, row) in correlation.iter_mut().enumerate() {
-        for (b, v) in row.iter_mut().enumerate() {
-            *v = cov[(a, b)] / (se(a) * se(b));
-        }
-    }
+    let correlation: Vec<Vec<f64>> = (0..dim)
+        .map(|a| (0..dim).map(|b| cov[(a, b)] / (se(a) * se(b))).collect())
+        .collect();
     // The model's strain plus the line the fit left to the record.
     let predicted: Vec<f64> = strain.iter().zip(r).map(|(m, e)| m - e).collect();
-    let raw = predict(known, &est, tau, force)?;
+    let raw = predict_damped(known, &est, ratios.as_deref(), tau, force)?;
     let (strain_offset, per_sample) = trend(
         &predicted
             .iter()
@@ -534,13 +589,25 @@ fn fit_at(
             .map(|(a, b)| a - b)
             .collect::<Vec<_>>(),
     );
+    // With ratios, xi follows zeta_1 (its error relative to the ratio's, EI's neglected).
+    let damping_error = est.damping * se(1);
+    let ratio_errors = ratios
+        .as_ref()
+        .map(|z| z.iter().enumerate().map(|(k, z)| z * se(1 + k)).collect());
     Ok(Fit {
         parameters: est,
         standard_errors: Parameters {
             ei: est.ei * se(0),
-            damping: est.damping * se(1),
-            strain_per_curvature: est.strain_per_curvature * se(2),
+            damping: damping_error,
+            strain_per_curvature: est.strain_per_curvature * se(dim - 1),
         },
+        damping_model: if ratios.is_some() {
+            DampingModel::Ratios
+        } else {
+            DampingModel::Structural
+        },
+        damping_ratio: ratios,
+        damping_ratio_errors: ratio_errors,
         correlation,
         start: est,
         normalised_rms: 0.0,

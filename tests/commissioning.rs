@@ -1,0 +1,204 @@
+//! Commissioning on a rig dynfts's model does not generate (tests/fe_beam): a
+//! finite-element beam on a compliant clamp with a tip mass, measured-style modal damping,
+//! offsets and drift, 1-5 kHz, 12/16-bit. The experimental modal model identified from one
+//! record must explain its strain, and the Kalman filter on that model must recover the
+//! impacts of a second record.
+
+mod fe_beam;
+
+use dynfts::estimate::{Estimator, estimate};
+use dynfts::identification::modal::identify_modal;
+use dynfts::model::ModalModel;
+use fe_beam::{FeBeam, Recording};
+
+fn first_record(rate: f64, bits: u32, seed: u64) -> Recording {
+    Recording {
+        rate,
+        duration: 2.0,
+        impacts: vec![
+            (0.10, 0.003, 15.0),
+            (0.60, 0.002, 20.0),
+            (1.10, 0.005, 12.0),
+            (1.60, 0.004, 18.0),
+        ],
+        strain_bits: bits,
+        force_bits: bits,
+        strain_offset: 3e-5,
+        strain_drift: 2e-6,
+        force_offset: 0.5,
+        seed,
+    }
+}
+
+fn second_record(rate: f64, bits: u32, seed: u64) -> Recording {
+    Recording {
+        impacts: vec![
+            (0.15, 0.0025, 18.0),
+            (0.55, 0.0045, 10.0),
+            (0.95, 0.002, 22.0),
+            (1.35, 0.0035, 14.0),
+            (1.75, 0.005, 16.0),
+        ],
+        strain_offset: -2e-5,
+        strain_drift: -1e-6,
+        ..first_record(rate, bits, seed + 100)
+    }
+}
+
+#[test]
+fn the_finite_element_rig_is_a_cantilever_that_dynfts_does_not_model() {
+    let beam = FeBeam::steel_on_compliant_clamp();
+    let m = beam.modes();
+    // The modal expansion of the flexibility reproduces the exact static strain.
+    let flex: f64 = (0..m.omega.len())
+        .map(|k| m.tip[k] * m.strain[k] / (m.omega[k] * m.omega[k]))
+        .sum();
+    let exact = beam.static_strain_per_newton();
+    assert!((flex / exact - 1.0).abs() < 1e-6, "{flex} vs {exact}");
+    // The clamp and the tip mass lower mode 1 and change the ratios of the ideal beam.
+    let ideal = dynfts::beam::steel().beam;
+    let w1 = ideal.natural_frequency(1);
+    assert!(
+        m.omega[0] < 0.93 * w1 && m.omega[0] > 0.6 * w1,
+        "{} vs {w1}",
+        m.omega[0]
+    );
+    let ratio = m.omega[1] / m.omega[0];
+    let ideal_ratio = ideal.natural_frequency(2) / w1;
+    assert!(
+        (ratio / ideal_ratio - 1.0).abs() > 0.02,
+        "{ratio} vs {ideal_ratio}"
+    );
+}
+
+/// Impact errors against the local baseline of the estimate (an offset is no part of an
+/// impact): (impulse ratio, peak ratio) per impact.
+fn impact_ratios(rec: &Recording, rec_force: &[f64], force: &[f64]) -> Vec<(f64, f64)> {
+    let dt = 1.0 / rec.rate;
+    rec.impacts
+        .iter()
+        .map(|&(t0, w, p)| {
+            let j0 = (t0 / dt).floor() as usize;
+            let before = ((0.025 / dt) as usize, (0.005 / dt) as usize);
+            let base: f64 = force[j0 - before.0..j0 - before.1].iter().sum::<f64>()
+                / (before.0 - before.1) as f64;
+            let end = ((t0 + w) / dt).ceil() as usize + 3;
+            let window = &force[j0.saturating_sub(2)..end];
+            let impulse: f64 = window.iter().map(|f| (f - base) * dt).sum();
+            let peak = window
+                .iter()
+                .fold(f64::NEG_INFINITY, |m, f| m.max(f - base));
+            // The reference is the true force as sampled, as the rig's scores take it:
+            // what a hammer channel sees, and all a sampled model can be asked for.
+            let _ = (w, p);
+            let truth = &rec_force[j0.saturating_sub(2)..end];
+            let t_impulse: f64 = truth.iter().map(|f| f * dt).sum();
+            let t_peak = truth.iter().fold(f64::NEG_INFINITY, |m, f| m.max(*f));
+            (impulse / t_impulse, peak / t_peak)
+        })
+        .collect()
+}
+
+#[test]
+fn the_modal_model_identified_on_one_record_recovers_the_impacts_of_another() {
+    let beam = FeBeam::steel_on_compliant_clamp();
+    // (rate, bits, impulse and peak tolerances): at 1 kHz a 2-5 ms impact is 2-5 samples,
+    // and the sampled hammer channel misstates the impulse the beam received by up to
+    // 30 % (a 2 ms half-sine on the sample grid is one sample of its peak), so the
+    // identified gain and the reference both carry that: the tolerance there is the
+    // sampling limit, not the estimator's.
+    for (rate, bits, impulse_tol, peak_tol) in [
+        (1000.0, 16, 0.15, 0.15),
+        (2000.0, 12, 0.05, 0.15),
+        (2000.0, 16, 0.05, 0.15),
+        (5000.0, 16, 0.05, 0.15),
+        (5000.0, 12, 0.05, 0.15),
+    ] {
+        let tau = 1.0 / rate;
+        // The modes below 0.8 x Nyquist, at most 3 (at 1 kHz mode 3 would alias).
+        let modes = beam.modes();
+        let n = (0..3)
+            .take_while(|k| modes.omega[*k] / (2.0 * std::f64::consts::PI) < 0.4 * rate)
+            .count();
+        let one = first_record(rate, bits, 1);
+        let r1 = beam.record(&one);
+        let fit = identify_modal(tau, &r1.force_measured, &r1.strain, n, None)
+            .unwrap_or_else(|e| panic!("{rate} Hz, {bits} bit: {e}"));
+        println!(
+            "{rate} Hz {bits} bit: nrms {:.4}, f {:?} Hz, zeta {:?}, g {:?}, D {:.3e}",
+            fit.normalised_rms,
+            fit.modes.natural_frequency_hz,
+            fit.modes.damping_ratio,
+            fit.modes.static_gain,
+            fit.modes.static_residual
+        );
+        assert!(
+            fit.normalised_rms <= 0.05,
+            "{rate} Hz {bits} bit: {}",
+            fit.normalised_rms
+        );
+        // Every fitted mode is one of the beam's within 1 % (a mode the gauge hardly
+        // sees, like mode 3 near its curvature node at h = L/2, may give way to the next).
+        for got in &fit.modes.natural_frequency_hz {
+            let nearest = modes
+                .omega
+                .iter()
+                .map(|w| w / (2.0 * std::f64::consts::PI))
+                .min_by(|a, b| (a / got - 1.0).abs().total_cmp(&(b / got - 1.0).abs()))
+                .unwrap();
+            assert!(
+                (got / nearest - 1.0).abs() < 0.01,
+                "{got} Hz vs the beam's {nearest} Hz"
+            );
+        }
+        // And its damping ratio is the beam's within 10 % (30 % for a mode the gauge
+        // hardly sees: under 1 % of the static strain).
+        let full: f64 = fit.modes.static_gain.iter().sum::<f64>() + fit.modes.static_residual;
+        for k in 0..n {
+            let got = fit.modes.natural_frequency_hz[k];
+            let z = fit.modes.damping_ratio[k];
+            let i = (0..modes.omega.len())
+                .min_by(|&a, &b| {
+                    let d = |i: usize| {
+                        (modes.omega[i] / (2.0 * std::f64::consts::PI) / got - 1.0).abs()
+                    };
+                    d(a).total_cmp(&d(b))
+                })
+                .unwrap();
+            let tol = if fit.modes.static_gain[k].abs() >= 0.01 * full.abs() {
+                0.1
+            } else {
+                0.3
+            };
+            assert!(
+                (z / modes.zeta[i] - 1.0).abs() < tol,
+                "mode {}: zeta {z} vs {}",
+                i + 1,
+                modes.zeta[i]
+            );
+        }
+        let model = ModalModel::from_modes(&fit.modes, beam.h, n).unwrap();
+        let two = second_record(rate, bits, 1);
+        let r2 = beam.record(&two);
+        let kalman = Estimator::Kalman {
+            lag: 1,
+            noise_std: None,
+            force_rate_std: None,
+        };
+        let est = estimate(kalman, &model, tau, &r2.strain, None).unwrap();
+        for (i, (impulse, peak)) in impact_ratios(&two, &r2.force, &est.force)
+            .iter()
+            .enumerate()
+        {
+            println!("  impact {i}: impulse {impulse:.4}, peak {peak:.4}");
+            assert!(
+                (impulse - 1.0).abs() <= impulse_tol,
+                "{rate} Hz {bits} bit impact {i}: impulse {impulse}"
+            );
+            assert!(
+                (peak - 1.0).abs() <= peak_tol,
+                "{rate} Hz {bits} bit impact {i}: peak {peak}"
+            );
+        }
+    }
+}
