@@ -527,3 +527,118 @@ fn short_records_start_near_the_beam_and_fit_it() {
         }
     }
 }
+
+/// A hammer record of the steel beam with every mode damped by the same ratio (12-mode
+/// truth), at `rate` [Hz] through `bits`-bit A/Ds.
+fn uniformly_damped_record(zeta: f64, rate: f64, bits: u32, duration: f64) -> RigRecord {
+    let s = beam::steel();
+    let rig = Rig {
+        dt: 1.0 / rate,
+        duration: Some(duration),
+        adc_bits: Some(bits),
+        force_adc_bits: Some(bits),
+        ..Rig::defaults(Scenario::Hammer)
+    };
+    let plant = ModalModel::with_damping(
+        &s.beam,
+        s.gauge_position,
+        s.strain_per_curvature,
+        12,
+        &dynfts::model::Damping::Ratios(vec![zeta]),
+    )
+    .unwrap();
+    rig.record_plant(Scenario::Hammer, plant).unwrap()
+}
+
+#[test]
+fn uniform_modal_damping_is_fitted_as_ratios_and_gives_the_beam() {
+    use dynfts::identification::{DampingModel, identify_damped};
+    // What was seen: 0.3-1 % on every mode, 1-5 kHz, 12/16-bit, 2-10 s gave a normalised
+    // RMS of 0.23-0.40 with xi alone, and c 29 % low when forced through.
+    let truth = truth();
+    for (zeta, rate, bits, duration) in [
+        (0.003, 1000.0, 12, 2.0),
+        (0.005, 2000.0, 16, 4.0),
+        (0.01, 5000.0, 12, 2.0),
+        (0.006, 2000.0, 12, 10.0),
+    ] {
+        let r = uniformly_damped_record(zeta, rate, bits, duration);
+        // Mode 3 (715 Hz) is above the Nyquist frequency at 1 kHz.
+        let known = common::steel_known(if rate < 1500.0 { 2 } else { 3 });
+        let xi = identify(&known, r.dt, &r.force_measured, &r.strain, None);
+        let fit = identify_damped(
+            &known,
+            r.dt,
+            &r.force_measured,
+            &r.strain,
+            None,
+            DampingModel::Auto,
+        )
+        .unwrap();
+        println!(
+            "zeta {zeta} {rate} Hz {bits} bit {duration} s: xi-only nrms {:?}, auto {:?} nrms {:.4}, EI {:+.4}, c {:+.4}, ratios {:?}",
+            xi.as_ref().map(|f| f.normalised_rms).ok(),
+            fit.damping_model,
+            fit.normalised_rms,
+            fit.parameters.ei / truth.ei - 1.0,
+            fit.parameters.strain_per_curvature / truth.strain_per_curvature - 1.0,
+            fit.damping_ratio
+        );
+        assert_eq!(fit.damping_model, DampingModel::Ratios);
+        assert!(fit.normalised_rms < 0.05, "{}", fit.normalised_rms);
+        assert!(rel(fit.parameters.ei, truth.ei) < 0.01);
+        assert!(
+            rel(
+                fit.parameters.strain_per_curvature,
+                truth.strain_per_curvature
+            ) < 0.05
+        );
+        for z in fit.damping_ratio.as_ref().unwrap().iter().take(2) {
+            assert!(rel(*z, zeta) < 0.1, "{z} vs {zeta}");
+        }
+        // And xi alone explains it worse: the ratios are the data's choice, not a default.
+        if let Ok(x) = xi {
+            assert!(x.normalised_rms > 1.5 * fit.normalised_rms);
+        }
+    }
+}
+
+#[test]
+fn a_mode_above_nyquist_is_named_in_the_refusal() {
+    use dynfts::identification::{DampingModel, identify_damped};
+    let r = uniformly_damped_record(0.003, 1000.0, 12, 2.0);
+    let known = common::steel_known(3);
+    let e = identify_damped(
+        &known,
+        r.dt,
+        &r.force_measured,
+        &r.strain,
+        None,
+        DampingModel::Ratios,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("mode 3") && e.contains("Nyquist") && e.contains("--modes 2"),
+        "{e}"
+    );
+}
+
+#[test]
+fn structural_damping_is_kept_when_the_ratios_add_nothing() {
+    use dynfts::identification::{DampingModel, identify_damped};
+    let r = rig_record();
+    let known = common::steel_known(3);
+    let fit = identify_damped(
+        &known,
+        r.dt,
+        &r.force_measured,
+        &r.strain,
+        None,
+        DampingModel::Auto,
+    )
+    .unwrap();
+    assert_eq!(fit.damping_model, DampingModel::Structural);
+    let plain = identify(&known, r.dt, &r.force_measured, &r.strain, None).unwrap();
+    assert_eq!(fit.parameters, plain.parameters);
+}

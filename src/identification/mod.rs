@@ -406,11 +406,22 @@ pub enum DampingModel {
     Auto,
 }
 
-/// The parameter vector of a fit: `[ln EI, ln xi, ln c]` or `[ln EI, ln zeta_1..N, ln c]`.
+/// `ln(z / (1 - z))`: a ratio in (0, 1) as an unbounded parameter.
+pub(crate) fn logit(z: f64) -> f64 {
+    (z / (1.0 - z)).ln()
+}
+
+/// The inverse of [`logit`].
+pub(crate) fn logistic(v: f64) -> f64 {
+    1.0 / (1.0 + (-v).exp())
+}
+
+/// The parameter vector of a fit: `[ln EI, ln xi, ln c]` or
+/// `[ln EI, logit zeta_1..N, ln c]` (each ratio kept in (0, 1)).
 fn vector(p: &Parameters, ratios: Option<&[f64]>) -> DVector<f64> {
     let mut v = vec![p.ei.ln()];
     match ratios {
-        Some(z) => v.extend(z.iter().map(|z| z.ln())),
+        Some(z) => v.extend(z.iter().map(|z| logit(*z))),
         None => v.push(p.damping.ln()),
     }
     v.push(p.strain_per_curvature.ln());
@@ -431,7 +442,7 @@ fn unpack(known: &Known, v: &DVector<f64>) -> (Parameters, Option<Vec<f64>>) {
         };
         return (p, None);
     }
-    let z: Vec<f64> = v.rows(1, last - 1).iter().map(|x| x.exp()).collect();
+    let z: Vec<f64> = v.rows(1, last - 1).iter().map(|x| logistic(*x)).collect();
     let b1 = beta_l(1) / known.length;
     let omega1 = b1 * b1 * (ei / known.mass_per_length).sqrt();
     let p = Parameters {
@@ -440,6 +451,27 @@ fn unpack(known: &Known, v: &DVector<f64>) -> (Parameters, Option<Vec<f64>>) {
         strain_per_curvature: c,
     };
     (p, Some(z))
+}
+
+/// A fitted mode the record does not hold: its ratio ran towards 1 (typically a mode above
+/// the Nyquist frequency), as a refusal naming it and the remedy.
+fn lost_mode(known: &Known, p: &Parameters, ratios: Option<&[f64]>, tau: f64) -> Option<Error> {
+    let k = ratios?.iter().position(|z| *z > 0.5)?;
+    let f = start_beam(known, p).natural_frequency(k + 1) / (2.0 * std::f64::consts::PI);
+    let nyquist = 0.5 / tau;
+    Some(Error::Numerical(format!(
+        "mode {} ({f:.1} Hz{}) is not in the record: its damping ratio ran to {:.3} and the \
+         fit is singular; fit {} modes (--modes {})",
+        k + 1,
+        if f > nyquist {
+            format!(", above the Nyquist frequency {nyquist} Hz")
+        } else {
+            String::new()
+        },
+        ratios?[k],
+        k.max(1),
+        k.max(1)
+    )))
 }
 
 /// Fits EI, xi and c (module docs) to the record, from `start` or [`default_start`].
@@ -546,12 +578,12 @@ fn fit_from(
     let dim = min.p.len();
     let s2 = min.cost / (n - dim) as f64;
     let (est, z) = unpack(known, &min.p);
-    let cov = min
-        .jtj
-        .clone()
-        .try_inverse()
-        .ok_or_else(|| singular_fit(min.cost.sqrt() / norm_y, &est))?
-        * s2;
+    let cov = min.jtj.clone().try_inverse().ok_or_else(|| {
+        match lost_mode(known, &est, z.as_deref(), tau) {
+            Some(e) => e,
+            None => singular_fit(min.cost.sqrt() / norm_y, &est),
+        }
+    })? * s2;
     let mut fit = fit_at(known, tau, force, strain, (est, z), &cov, min.r.as_slice())?;
     fit.start = *start;
     fit.normalised_rms = min.cost.sqrt() / norm_y;
@@ -590,10 +622,16 @@ fn fit_at(
             .collect::<Vec<_>>(),
     );
     // With ratios, xi follows zeta_1 (its error relative to the ratio's, EI's neglected).
-    let damping_error = est.damping * se(1);
-    let ratio_errors = ratios
-        .as_ref()
-        .map(|z| z.iter().enumerate().map(|(k, z)| z * se(1 + k)).collect());
+    let damping_error = match &ratios {
+        Some(z) => est.damping * (1.0 - z[0]) * se(1),
+        None => est.damping * se(1),
+    };
+    let ratio_errors = ratios.as_ref().map(|z| {
+        z.iter()
+            .enumerate()
+            .map(|(k, z)| z * (1.0 - z) * se(1 + k))
+            .collect()
+    });
     Ok(Fit {
         parameters: est,
         standard_errors: Parameters {

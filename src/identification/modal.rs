@@ -8,11 +8,11 @@
 //! response of a unit-static-gain mode to the measured force and `a + b j` the record's
 //! offset and drift. Given (f, zeta) the rest is linear, so it is solved by least squares
 //! inside the residual (variable projection, Golub and Pereyra), and Levenberg-Marquardt
-//! runs on `(ln f_k, ln zeta_k)` only. The start: the N most prominent peaks of the
+//! runs on `(ln f_k, logit zeta_k)` only. The start: the N most prominent peaks of the
 //! strain's spectrum (located between bins), zeta = 1 %, each refined by a grid search of
 //! the projected residual in turn.
 
-use super::{check_record, data_error, detrended, lm, peak_shift};
+use super::{check_record, data_error, detrended, lm, logistic, logit, peak_shift};
 use crate::error::{Error, Result};
 use crate::model::sampled::{Hold, Plant};
 use crate::model::{ExperimentalModes, ModalModel};
@@ -235,7 +235,7 @@ pub fn identify_modal(
     let unpack = |v: &DVector<f64>| -> (Vec<f64>, Vec<f64>) {
         (
             (0..modes).map(|k| v[k].exp()).collect(),
-            (0..modes).map(|k| v[modes + k].exp()).collect(),
+            (0..modes).map(|k| logistic(v[modes + k])).collect(),
         )
     };
     let residual = |v: &DVector<f64>| -> Option<DVector<f64>> {
@@ -246,7 +246,10 @@ pub fn identify_modal(
         let (phi, scales) = regressors(&f, &z, tau, force)?;
         Some(project(&phi, &scales, &y)?.1)
     };
-    let p0 = DVector::from_iterator(2 * modes, f.iter().chain(&z).map(|v| v.ln()));
+    let p0 = DVector::from_iterator(
+        2 * modes,
+        f.iter().map(|f| f.ln()).chain(z.iter().map(|z| logit(*z))),
+    );
     let describe = |v: &DVector<f64>| {
         let (f, z) = unpack(v);
         format!("f = {f:?} Hz, zeta = {z:?}")
@@ -305,7 +308,9 @@ fn finish(
     model.validate("fitted modal model")?;
     Ok(ModalFit {
         frequency_errors_hz: (0..modes).map(|k| f[k] * se(k)).collect(),
-        damping_ratio_errors: (0..modes).map(|k| z[k] * se(modes + k)).collect(),
+        damping_ratio_errors: (0..modes)
+            .map(|k| z[k] * (1.0 - z[k]) * se(modes + k))
+            .collect(),
         static_gain_errors: (0..modes)
             .map(|k| gtg[(k, k)].max(0.0).sqrt() / scales[k])
             .collect(),
