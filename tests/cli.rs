@@ -281,6 +281,8 @@ fn an_inadmissible_gauge_is_refused_with_the_admissible_region() {
     let out = d.join("out.csv");
     let args = [
         "invert",
+        "--estimator",
+        "seed",
         "--beam",
         "unit",
         "--modes",
@@ -536,7 +538,38 @@ fn the_kalman_estimator_is_selectable_and_compare_reports_every_estimator() {
         tuning["noise_std"].as_f64().unwrap() > 0.0
             && tuning["force_rate_std"].as_f64().unwrap() > 0.0
     );
-    let seed = json(&["simulate", "--scenario", "hammer", "--json"]);
+    let seed = json(&[
+        "simulate",
+        "--scenario",
+        "hammer",
+        "--estimator",
+        "seed",
+        "--json",
+    ]);
+    // The default is the Kalman filter; --alpha alone implies eq. (12).
+    let default = json(&["simulate", "--scenario", "hammer", "--json"]);
+    assert_eq!(default["dynamic"], k["dynamic"]);
+    let alpha = json(&[
+        "simulate",
+        "--scenario",
+        "hammer",
+        "--alpha",
+        "0.5",
+        "--json",
+    ]);
+    assert_eq!(alpha["dynamic"], seed["dynamic"]);
+    assert_fails(
+        &[
+            "simulate",
+            "--scenario",
+            "f1",
+            "--estimator",
+            "kalman",
+            "--alpha",
+            "1",
+        ],
+        &["--alpha is eq. (12)'s", "--estimator seed"],
+    );
     let (rk, rs) = (
         k["dynamic"]["rel_rms"].as_f64().unwrap(),
         seed["dynamic"]["rel_rms"].as_f64().unwrap(),
@@ -782,9 +815,11 @@ fn the_kalman_filter_runs_where_eq_12_is_not_minimum_phase() {
         "--duration",
         "2",
     ];
-    assert_fails(&common, &["not minimum phase", "--gauge-position"]);
+    let mut seed = common.to_vec();
+    seed.extend(["--estimator", "seed"]);
+    assert_fails(&seed, &["not minimum phase", "--gauge-position"]);
     let mut args = common.to_vec();
-    args.extend(["--estimator", "kalman", "--json"]);
+    args.extend(["--json"]);
     let j = json(&args);
     let radius = j["estimator"]["kalman_closed_loop_spectral_radius"]
         .as_f64()

@@ -202,3 +202,92 @@ fn the_modal_model_identified_on_one_record_recovers_the_impacts_of_another() {
         }
     }
 }
+
+fn write_record(path: &std::path::Path, r: &fe_beam::Record) {
+    // Another tool's dialect: semicolons, units in brackets, capitalised names.
+    let mut text = String::from("\"Time [s]\";\"Force [N]\";\"Strain [-]\"\n");
+    for j in 0..r.time.len() {
+        text.push_str(&format!(
+            "{:.6};{:e};{:e}\n",
+            r.time[j], r.force_measured[j], r.strain[j]
+        ));
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+#[test]
+fn tap_fit_deploy_through_the_cli_on_the_finite_element_rig() {
+    let dir = std::env::temp_dir().join(format!("dynfts-fe-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let beam = FeBeam::steel_on_compliant_clamp();
+    let (rate, bits) = (5000.0, 16);
+    let one = first_record(rate, bits, 3);
+    let two = second_record(rate, bits, 3);
+    let (r1, r2) = (beam.record(&one), beam.record(&two));
+    let (tap, run, params, out) = (
+        dir.join("tap.csv"),
+        dir.join("run.csv"),
+        dir.join("modal.json"),
+        dir.join("force.csv"),
+    );
+    write_record(&tap, &r1);
+    write_record(&run, &r2);
+    let bin = env!("CARGO_BIN_EXE_dynfts");
+    let status = |args: &[&str]| {
+        let o = std::process::Command::new(bin).args(args).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        String::from_utf8(o.stdout).unwrap()
+    };
+    // The beam model cannot describe this beam well; the modal model can.
+    let json = status(&[
+        "identify",
+        "--input",
+        tap.to_str().unwrap(),
+        "--model",
+        "modal",
+        "--modes",
+        "3",
+        "--json",
+        "--write-params",
+        params.to_str().unwrap(),
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["model"], "modal");
+    assert!(v["normalised_rms"].as_f64().unwrap() <= 0.05);
+    // The default estimator is the Kalman filter; the experimental model comes from the
+    // file, and its N modes are the file's.
+    status(&[
+        "invert",
+        "--params",
+        params.to_str().unwrap(),
+        "--input",
+        run.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let force: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    for (i, (impulse, peak)) in impact_ratios(&two, &r2.force, &force).iter().enumerate() {
+        assert!(
+            (impulse - 1.0).abs() <= 0.05,
+            "impact {i}: impulse {impulse}"
+        );
+        assert!((peak - 1.0).abs() <= 0.15, "impact {i}: peak {peak}");
+    }
+    // The design study is the physical beam's business.
+    let o = std::process::Command::new(bin)
+        .args(["design", "--params", params.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("experimental modal model"));
+    std::fs::remove_dir_all(&dir).ok();
+}

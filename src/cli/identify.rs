@@ -1,10 +1,12 @@
-//! `dynfts identify`: fit EI, xi and c to a hammer test (time,force,strain).
+//! `dynfts identify`: fit the beam (EI, its damping and c) or an experimental modal model
+//! to a hammer test (time,force,strain).
 
 use super::write_text;
 use clap::Args;
 use dynfts::beam;
 use dynfts::error::{Error, Result};
-use dynfts::identification::{Fit, Known, identify};
+use dynfts::identification::modal::{MAX_FIT_MODES, ModalFit, identify_modal};
+use dynfts::identification::{DampingModel, Fit, Known, identify_damped};
 use dynfts::io::params::{self, ParamsFile};
 use dynfts::io::plot::{self, Panel, Series};
 use dynfts::io::record::read_named_columns_at;
@@ -20,6 +22,20 @@ pub struct IdentifyArgs {
     /// Modes N of the fitted model.
     #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
     pub modes: i64,
+    /// The model fitted: `beam` (EI, the damping and c of the uniform beam, with L, m
+    /// and h measured) or `modal` (each mode's natural frequency, damping ratio and
+    /// static gain at the gauge, and the residual of the modes not fitted: the form for
+    /// beams that are not ideal, a compliant clamp or an added mass).
+    #[arg(long, value_enum, default_value = "beam")]
+    pub model: ModelKind,
+    /// The beam's damping: `structural` (PDE (1)'s xi), `ratios` (one ratio per mode)
+    /// or `auto` (both, the one the data supports by the Bayesian information criterion).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub damping: DampingChoice,
+    /// `--model modal`: starting natural frequencies [Hz], one per mode, comma-separated.
+    /// Default: the strain spectrum's resonances.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub start_frequency: Vec<f64>,
     /// Measured length L [m]. Default: the steel preset's 0.2 m.
     #[arg(long, allow_negative_numbers = true)]
     pub length: Option<f64>,
@@ -57,6 +73,44 @@ pub struct IdentifyArgs {
     pub write_params: Option<std::path::PathBuf>,
 }
 
+/// The models `identify` fits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModelKind {
+    /// The uniform clamped-free beam.
+    Beam,
+    /// The experimental modal model.
+    Modal,
+}
+
+/// `--damping`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum DampingChoice {
+    Structural,
+    Ratios,
+    Auto,
+}
+
+/// A fitted model.
+pub enum Fitted {
+    Beam(Fit),
+    Modal(ModalFit),
+}
+
+impl Fitted {
+    fn normalised_rms(&self) -> f64 {
+        match self {
+            Fitted::Beam(f) => f.normalised_rms,
+            Fitted::Modal(f) => f.normalised_rms,
+        }
+    }
+    fn predicted(&self) -> &[f64] {
+        match self {
+            Fitted::Beam(f) => &f.predicted,
+            Fitted::Modal(f) => &f.predicted,
+        }
+    }
+}
+
 /// The record, the fit and what was known.
 pub struct Identified {
     pub time: Vec<f64>,
@@ -64,7 +118,7 @@ pub struct Identified {
     pub strain: Vec<f64>,
     pub tau: f64,
     pub known: Known,
-    pub fit: Fit,
+    pub fit: Fitted,
 }
 
 /// Reads the record and fits it.
@@ -97,41 +151,59 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
     }
     let strain = cols.pop().expect("two columns");
     let force = cols.pop().expect("two columns");
-    let start = match (a.start_ei, a.start_damping, a.start_strain_per_curvature) {
-        (None, None, None) => None,
-        (ei, damping, c) => Some(dynfts::identification::complete_start(
-            &known, tau, &force, &strain, ei, damping, c,
-        )?),
-    };
-    let fit = identify(&known, tau, &force, &strain, start).map_err(|e| match e {
+    let named = |e: Error| match e {
         Error::Data { message, .. } => Error::Data {
             source: name.clone(),
             line: 0,
             message,
         },
         other => other,
-    })?;
+    };
     let limit = dynfts::validate::Bound::POSITIVE.check(
         "--max-normalised-rms",
         a.max_normalised_rms,
         "",
     )?;
-    if fit.normalised_rms > limit {
-        let p = fit.parameters;
-        return Err(Error::Numerical(format!(
-            "the fit did not converge to the beam: it ended at EI = {:.4e} N m^2, xi = {:.3e} \
-             N m^2 s, c = {:.3e} m with a normalised RMS of {:.3} (limit {limit}), so the \
-             {}-mode model explains only {:.0} % of the strain. A start off by a mode does \
-             this: omit the --start-* flags or start nearer the beam's values; check L, m \
-             and h",
-            p.ei,
-            p.damping,
-            p.strain_per_curvature,
-            fit.normalised_rms,
-            known.modes,
-            100.0 * (1.0 - fit.normalised_rms * fit.normalised_rms).max(0.0)
-        )));
-    }
+    let fit = match a.model {
+        ModelKind::Beam => {
+            if !a.start_frequency.is_empty() {
+                return Err(Error::Refused(
+                    "--start-frequency starts the modal model; the beam takes --start-ei \
+                     (or give --model modal)"
+                        .into(),
+                ));
+            }
+            Fitted::Beam(fit_beam(a, &known, tau, &force, &strain, limit).map_err(named)?)
+        }
+        ModelKind::Modal => {
+            let beam_flags = [
+                ("--start-ei", a.start_ei.is_some()),
+                ("--start-damping", a.start_damping.is_some()),
+                (
+                    "--start-strain-per-curvature",
+                    a.start_strain_per_curvature.is_some(),
+                ),
+            ];
+            if let Some((flag, _)) = beam_flags.iter().find(|(_, given)| *given) {
+                return Err(Error::Refused(format!(
+                    "{flag} starts the beam model; the modal model takes --start-frequency \
+                     (or give --model beam)"
+                )));
+            }
+            check_count("--modes", a.modes, 1, MAX_FIT_MODES)?;
+            let start = (!a.start_frequency.is_empty()).then_some(a.start_frequency.as_slice());
+            let fit = identify_modal(tau, &force, &strain, modes, start).map_err(named)?;
+            if fit.normalised_rms > limit {
+                return Err(Error::Numerical(format!(
+                    "the {modes}-mode modal fit explains the strain only to a normalised RMS \
+                     of {:.3} (limit {limit}), ending at f = {:?} Hz: give the resonances \
+                     with --start-frequency, or fit another number of modes",
+                    fit.normalised_rms, fit.modes.natural_frequency_hz
+                )));
+            }
+            Fitted::Modal(fit)
+        }
+    };
     Ok(Identified {
         time,
         force,
@@ -142,29 +214,135 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
     })
 }
 
+/// The beam fit of `fit`, refused above the normalised RMS `limit`.
+fn fit_beam(
+    a: &IdentifyArgs,
+    known: &Known,
+    tau: f64,
+    force: &[f64],
+    strain: &[f64],
+    limit: f64,
+) -> Result<Fit> {
+    let start = match (a.start_ei, a.start_damping, a.start_strain_per_curvature) {
+        (None, None, None) => None,
+        (ei, damping, c) => Some(dynfts::identification::complete_start(
+            known, tau, force, strain, ei, damping, c,
+        )?),
+    };
+    let damping = match a.damping {
+        DampingChoice::Structural => DampingModel::Structural,
+        DampingChoice::Ratios => DampingModel::Ratios,
+        DampingChoice::Auto => DampingModel::Auto,
+    };
+    let fit = identify_damped(known, tau, force, strain, start, damping)?;
+    if fit.normalised_rms > limit {
+        let p = fit.parameters;
+        return Err(Error::Numerical(format!(
+            "the fit did not converge to the beam: it ended at EI = {:.4e} N m^2, xi = {:.3e} \
+             N m^2 s, c = {:.3e} m with a normalised RMS of {:.3} (limit {limit}), so the \
+             {}-mode model explains only {:.0} % of the strain. A start off by a mode does \
+             this: omit the --start-* flags or start nearer the beam's values; check L, m \
+             and h. A beam that is not ideal (a compliant clamp, an added mass) needs \
+             --model modal",
+            p.ei,
+            p.damping,
+            p.strain_per_curvature,
+            fit.normalised_rms,
+            known.modes,
+            100.0 * (1.0 - fit.normalised_rms * fit.normalised_rms).max(0.0)
+        )));
+    }
+    Ok(fit)
+}
+
 /// The fit as JSON (also the parameter file's provenance).
 pub fn fit_json(id: &Identified, source: &str) -> serde_json::Value {
-    let f = &id.fit;
-    let beam = f.beam(&id.known);
-    serde_json::json!({
+    let mut json = serde_json::json!({
         "input": source,
         "samples": id.strain.len(),
         "tau": id.tau,
         "known": id.known,
-        "estimates": f.parameters,
-        "standard_errors": f.standard_errors,
-        "correlation": f.correlation,
-        "start": f.start,
-        "damping_ratio_mode1": beam.damping_ratio(1),
-        "natural_frequencies_hz": (1..=id.known.modes)
-            .map(|k| beam.natural_frequency(k) / (2.0 * std::f64::consts::PI))
-            .collect::<Vec<_>>(),
-        "normalised_rms": f.normalised_rms,
-        "residual_rms": f.residual_rms,
-        "strain_offset": f.strain_offset,
-        "strain_drift_per_s": f.strain_drift,
-        "iterations": f.iterations,
-    })
+    });
+    let more = match &id.fit {
+        Fitted::Beam(f) => {
+            let beam = f.beam(&id.known);
+            let damping = f.damping();
+            serde_json::json!({
+                "model": "beam",
+                "damping_model": f.damping_model,
+                "estimates": f.parameters,
+                "standard_errors": f.standard_errors,
+                "damping_ratio": f.damping_ratio,
+                "damping_ratio_errors": f.damping_ratio_errors,
+                "correlation": f.correlation,
+                "start": f.start,
+                "damping_ratio_mode1": damping.ratio(&beam, 1),
+                "natural_frequencies_hz": (1..=id.known.modes)
+                    .map(|k| beam.natural_frequency(k) / (2.0 * std::f64::consts::PI))
+                    .collect::<Vec<_>>(),
+                "normalised_rms": f.normalised_rms,
+                "residual_rms": f.residual_rms,
+                "strain_offset": f.strain_offset,
+                "strain_drift_per_s": f.strain_drift,
+                "iterations": f.iterations,
+            })
+        }
+        Fitted::Modal(f) => serde_json::json!({
+            "model": "modal",
+            "modal": f.modes,
+            "standard_errors": {
+                "natural_frequency_hz": f.frequency_errors_hz,
+                "damping_ratio": f.damping_ratio_errors,
+                "static_gain": f.static_gain_errors,
+            },
+            "start_frequencies_hz": f.start_frequencies_hz,
+            "normalised_rms": f.normalised_rms,
+            "residual_rms": f.residual_rms,
+            "strain_offset": f.strain_offset,
+            "strain_drift_per_s": f.strain_drift,
+            "iterations": f.iterations,
+        }),
+    };
+    if let (Some(o), serde_json::Value::Object(m)) = (json.as_object_mut(), more) {
+        o.extend(m);
+    }
+    json
+}
+
+/// The parameter file of a fit. A modal fit's beam fields hold its uniform-beam
+/// equivalent (EI from mode 1 taken as the beam's, xi from its ratio, c from the full
+/// static gain), for the record and for tools that read only the beam.
+fn params_file(id: &Identified, json: serde_json::Value) -> ParamsFile {
+    let h = id.known.gauge_position;
+    match &id.fit {
+        Fitted::Beam(f) => {
+            let file = ParamsFile::new(
+                f.beam(&id.known),
+                h,
+                f.parameters.strain_per_curvature,
+                Some(json),
+            );
+            match &f.damping_ratio {
+                Some(z) => file.with_damping_ratios(z),
+                None => file,
+            }
+        }
+        Fitted::Modal(f) => {
+            let (l, m) = (id.known.length, id.known.mass_per_length);
+            let w1 = 2.0 * std::f64::consts::PI * f.modes.natural_frequency_hz[0];
+            let b1 = beam::beta_l(1) / l;
+            let ei = m * (w1 / (b1 * b1)).powi(2);
+            let full: f64 = f.modes.static_gain.iter().sum::<f64>() + f.modes.static_residual;
+            let equivalent = beam::Beam {
+                length: l,
+                ei,
+                mass_per_length: m,
+                damping: f.modes.damping_ratio[0] * ei / w1,
+            };
+            let c = (full * ei / (l - h)).abs();
+            ParamsFile::new(equivalent, h, c, Some(json)).with_modal(f.modes.clone())
+        }
+    }
 }
 
 pub fn run(a: &IdentifyArgs) -> Result<()> {
@@ -179,15 +357,8 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     let id = fit(a)?;
     let source = a.input.display().to_string();
     let json = fit_json(&id, &source);
-    let f = &id.fit;
     if let Some(path) = &a.write_params {
-        let file = ParamsFile::new(
-            f.beam(&id.known),
-            id.known.gauge_position,
-            f.parameters.strain_per_curvature,
-            Some(json.clone()),
-        );
-        params::write(path, &file)?;
+        params::write(path, &params_file(&id, json.clone()))?;
     }
     if let Some(path) = &a.plot {
         write_text(path, &strain_plot(&id))?;
@@ -197,36 +368,74 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
             "{}",
             serde_json::to_string_pretty(&json).expect("JSON of finite values")
         );
-    } else {
-        let p = &f.parameters;
-        let se = &f.standard_errors;
-        println!(
-            "identified from {source} ({} samples, tau = {} s), N = {} modes, L = {} m, m = {} kg/m, h = {} m:",
-            id.strain.len(),
-            id.tau,
-            id.known.modes,
-            id.known.length,
-            id.known.mass_per_length,
-            id.known.gauge_position
-        );
-        println!("  EI = {:.6e} +/- {:.1e} N m^2", p.ei, se.ei);
-        println!(
+        return Ok(());
+    }
+    println!(
+        "identified from {source} ({} samples, tau = {} s), N = {} modes, L = {} m, m = {} kg/m, h = {} m:",
+        id.strain.len(),
+        id.tau,
+        id.known.modes,
+        id.known.length,
+        id.known.mass_per_length,
+        id.known.gauge_position
+    );
+    match &id.fit {
+        Fitted::Beam(f) => print_beam(f, &id.known),
+        Fitted::Modal(f) => print_modal(f),
+    }
+    println!("  (standard errors assume white residuals: a lower bound under model mismatch)");
+    Ok(())
+}
+
+fn print_beam(f: &Fit, known: &Known) {
+    let p = &f.parameters;
+    let se = &f.standard_errors;
+    println!("  EI = {:.6e} +/- {:.1e} N m^2", p.ei, se.ei);
+    match (&f.damping_ratio, &f.damping_ratio_errors) {
+        (Some(z), Some(e)) => {
+            for (k, (z, e)) in z.iter().zip(e).enumerate() {
+                println!("  zeta_{} = {z:.5} +/- {e:.1e} (per-mode damping)", k + 1);
+            }
+        }
+        _ => println!(
             "  xi = {:.6e} +/- {:.1e} N m^2 s (zeta_1 = {:.4})",
             p.damping,
             se.damping,
-            f.beam(&id.known).damping_ratio(1)
-        );
-        println!(
-            "  c  = {:.6e} +/- {:.1e} m",
-            p.strain_per_curvature, se.strain_per_curvature
-        );
-        println!(
-            "  strain prediction: normalised RMS {:.4}, residual RMS {:.3e}, {} iterations",
-            f.normalised_rms, f.residual_rms, f.iterations
-        );
-        println!("  (standard errors assume white residuals: a lower bound under model mismatch)");
+            f.beam(known).damping_ratio(1)
+        ),
     }
-    Ok(())
+    println!(
+        "  c  = {:.6e} +/- {:.1e} m",
+        p.strain_per_curvature, se.strain_per_curvature
+    );
+    println!(
+        "  strain prediction: normalised RMS {:.4}, residual RMS {:.3e}, {} iterations",
+        f.normalised_rms, f.residual_rms, f.iterations
+    );
+}
+
+fn print_modal(f: &ModalFit) {
+    let m = &f.modes;
+    for k in 0..m.modes() {
+        println!(
+            "  mode {}: f = {:.4} +/- {:.1e} Hz, zeta = {:.5} +/- {:.1e}, static gain {:.4e} +/- {:.1e} strain/N",
+            k + 1,
+            m.natural_frequency_hz[k],
+            f.frequency_errors_hz[k],
+            m.damping_ratio[k],
+            f.damping_ratio_errors[k],
+            m.static_gain[k],
+            f.static_gain_errors[k]
+        );
+    }
+    println!(
+        "  static residual of the modes not fitted: {:.4e} strain/N",
+        m.static_residual
+    );
+    println!(
+        "  strain prediction: normalised RMS {:.4}, residual RMS {:.3e}, {} iterations",
+        f.normalised_rms, f.residual_rms, f.iterations
+    );
 }
 
 /// Measured against predicted strain (the seed's Fig. 9), and the force (Fig. 8).
@@ -246,13 +455,14 @@ pub fn strain_plot(id: &Identified) -> String {
     let strain = Panel {
         title: format!(
             "strain: measured and predicted by the fitted {}-mode model (Fig. 9), normalised RMS {:.3}",
-            id.known.modes, id.fit.normalised_rms
+            id.known.modes,
+            id.fit.normalised_rms()
         ),
         xlabel: "time [s]".into(),
         ylabel: "strain [1]".into(),
         series: vec![
             series("measured", &id.strain),
-            series("predicted", &id.fit.predicted),
+            series("predicted", id.fit.predicted()),
         ],
         ..Panel::default()
     };

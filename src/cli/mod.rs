@@ -90,8 +90,9 @@ pub struct ModelArgs {
     pub modes: i64,
     /// Regularisation alpha of eq. (12), >= 1/2 (1/2 is backward Euler), or `auto`: the
     /// alpha that minimises the predicted force error for the record's noise level.
-    #[arg(long, default_value = "0.5", allow_negative_numbers = true, value_parser = parse_alpha)]
-    pub alpha: AlphaSetting,
+    /// Implies `--estimator seed`. Default: 0.5.
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_alpha)]
+    pub alpha: Option<AlphaSetting>,
     /// Gauge noise standard deviation [strain] for --alpha auto. Default: estimated from
     /// the record (its A/D step, or its spectral floor).
     #[arg(long, allow_negative_numbers = true)]
@@ -100,10 +101,12 @@ pub struct ModelArgs {
     /// above override its values.
     #[arg(long)]
     pub params: Option<std::path::PathBuf>,
-    /// The force estimator: seed (eq. (12)) or kalman (the augmented Kalman filter on the
-    /// exactly sampled model, tuned by maximum likelihood).
-    #[arg(long, value_enum, default_value = "seed")]
-    pub estimator: EstimatorName,
+    /// The force estimator: kalman (the augmented Kalman filter on the exactly sampled
+    /// model, tuned by maximum likelihood from the record; stable at any gauge position)
+    /// or seed (the paper's eq. (12), which needs a minimum-phase gauge position).
+    /// Default: kalman, or seed when --alpha is given.
+    #[arg(long, value_enum)]
+    pub estimator: Option<EstimatorName>,
     /// Kalman: delay of the estimate [samples], >= 1 (above 1 a fixed-lag smoother).
     #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub lag: i64,
@@ -254,15 +257,27 @@ impl ModelArgs {
                 },
                 (_, e) => e,
             })?;
-        let alpha = match self.alpha {
+        let alpha = match self.alpha.unwrap_or(AlphaSetting::Fixed(0.5)) {
             AlphaSetting::Fixed(a) => AlphaSetting::Fixed(ALPHA.check("--alpha", a, "")?),
             AlphaSetting::Auto => AlphaSetting::Auto,
+        };
+        let name = match (self.estimator, self.alpha) {
+            (Some(e), None) => e,
+            (Some(EstimatorName::Seed), Some(_)) | (None, Some(_)) => EstimatorName::Seed,
+            (None, None) => EstimatorName::Kalman,
+            (Some(EstimatorName::Kalman), Some(_)) => {
+                return Err(Error::Refused(
+                    "--alpha is eq. (12)'s regularisation, and --estimator kalman was asked \
+                     for; drop --alpha, or give --estimator seed"
+                        .into(),
+                ));
+            }
         };
         let noise_std = self
             .noise_std
             .map(|n| Bound::POSITIVE.check("--noise-std", n, "(strain)"))
             .transpose()?;
-        let estimator = match self.estimator {
+        let estimator = match name {
             EstimatorName::Seed => match alpha {
                 AlphaSetting::Fixed(a) => dynfts::estimate::Estimator::Seed { alpha: a },
                 AlphaSetting::Auto => dynfts::estimate::Estimator::SeedAuto,

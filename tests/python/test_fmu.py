@@ -40,7 +40,8 @@ KALMAN = ["--estimator", "kalman", "--noise-std", "6.5e-7", "--force-rate-std", 
 @pytest.mark.parametrize(
     "flags, start, delay",
     [
-        (["--scenario", "hammer", "--plant-modes", "8", "--noise", "1e-7", "--adc-bits", "12"], [], 0),
+        (["--scenario", "hammer", "--plant-modes", "8", "--noise", "1e-7", "--adc-bits", "12",
+          "--estimator", "seed"], [], 0),
         (["--scenario", "f2", "--alpha", "2", "--modes", "2", "--gauge-position", "0.12"],
          ["alpha=2", "modes=2", "gauge.position=0.12"], 0),
         (["--scenario", "hammer"] + KALMAN,

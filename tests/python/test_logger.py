@@ -306,9 +306,10 @@ def test_an_fmu_error_mid_run_finishes_the_file_with_the_error_logged(tmp_path):
 
 def f2_record(tmp_path, name, columns):
     """The f2 record of `dynfts simulate` (time, force, strain, ...) as a CSV of the columns
-    picked by index, written at full precision; returns its path and the simulated rows."""
+    picked by index, written at full precision; returns its path and the simulated rows
+    (estimated by eq. (12), the FMU's default)."""
     sim = tmp_path / "sim.csv"
-    run(BIN, "simulate", "--scenario", "f2", "--csv", sim)
+    run(BIN, "simulate", "--scenario", "f2", "--estimator", "seed", "--csv", sim)
     header, rows = read_csv(sim)
     path = tmp_path / name
     with open(path, "w") as f:
