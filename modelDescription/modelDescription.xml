@@ -29,6 +29,7 @@
     <Unit name="kg/m"><BaseUnit kg="1" m="-1"/></Unit>
     <Unit name="Hz"><BaseUnit s="-1"/></Unit>
     <Unit name="N/s"><BaseUnit kg="1" m="1" s="-3"/></Unit>
+    <Unit name="1/N"><BaseUnit kg="-1" m="-1" s="2"/></Unit>
   </UnitDefinitions>
 
   <LogCategories>
@@ -141,6 +142,21 @@
       description="Samples by which force lags the seed's timing: 0 for eq. (12), kalman.lag for the Kalman filter (after fmi2DoStep(t_j, h), force estimates the sample at t_j minus this many periods)">
       <Integer/>
     </ScalarVariable>
+    <!-- 21 -->
+    <ScalarVariable name="damping.model" valueReference="21" causality="parameter" variability="fixed" initial="exact"
+      description="How the beam's modes are damped: 0 = PDE (1)'s structural damping beam.damping, 1 = one ratio per mode damping.ratio[k] (k &lt;= modes)">
+      <Integer start="0" min="0" max="1"/>
+    </ScalarVariable>
+    <!-- 22 -->
+    <ScalarVariable name="model.kind" valueReference="22" causality="parameter" variability="fixed" initial="exact"
+      description="The model inverted: 0 = the beam (beam.*, gauge.*), 1 = the experimental modal model modal.* (its first modes entries; gauge.position for the record only)">
+      <Integer start="0" min="0" max="1"/>
+    </ScalarVariable>
+    <!-- 23 -->
+    <ScalarVariable name="modal.staticResidual" valueReference="23" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: static strain per newton at the tip of the modes beyond modes [1/N] (the default is the steel beam's 3-mode residual)">
+      <Real start="-1.2817263169341377e-6" unit="1/N"/>
+    </ScalarVariable>
     <ScalarVariable name="estimator.q[1]" valueReference="100" causality="local" variability="continuous" initial="calculated"
       description="Estimator modal displacement of mode 1 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
       <Real/>
@@ -240,6 +256,246 @@
     <ScalarVariable name="alphaActive" valueReference="300" causality="local" variability="continuous" initial="calculated"
       description="The alpha of the next step [1]: alpha from the moment it is set, or the automatic choice with alphaAuto (before it runs, the grid point nearest alpha); 0 with the Kalman filter">
       <Real unit="1"/>
+    </ScalarVariable>
+    <!-- 400 -->
+    <ScalarVariable name="damping.ratio[1]" valueReference="400" causality="parameter" variability="fixed" initial="exact"
+      description="Damping ratio of mode 1 with damping.model = 1 [1], in [0, 1)">
+      <Real start="0.005" unit="1"/>
+    </ScalarVariable>
+    <!-- 401 -->
+    <ScalarVariable name="damping.ratio[2]" valueReference="401" causality="parameter" variability="fixed" initial="exact"
+      description="Damping ratio of mode 2 with damping.model = 1 [1], in [0, 1)">
+      <Real start="0.005" unit="1"/>
+    </ScalarVariable>
+    <!-- 402 -->
+    <ScalarVariable name="damping.ratio[3]" valueReference="402" causality="parameter" variability="fixed" initial="exact"
+      description="Damping ratio of mode 3 with damping.model = 1 [1], in [0, 1)">
+      <Real start="0.005" unit="1"/>
+    </ScalarVariable>
+    <!-- 403 -->
+    <ScalarVariable name="damping.ratio[4]" valueReference="403" causality="parameter" variability="fixed" initial="exact"
+      description="Damping ratio of mode 4 with damping.model = 1 [1], in [0, 1)">
+      <Real start="0.005" unit="1"/>
+    </ScalarVariable>
+    <!-- 404 -->
+    <ScalarVariable name="damping.ratio[5]" valueReference="404" causality="parameter" variability="fixed" initial="exact"
+      description="Damping ratio of mode 5 with damping.model = 1 [1], in [0, 1)">
+      <Real start="0.005" unit="1"/>
+    </ScalarVariable>
+    <!-- 405 -->
+    <ScalarVariable name="damping.ratio[6]" valueReference="405" causality="parameter" variability="fixed" initial="exact"
+      description="Damping ratio of mode 6 with damping.model = 1 [1], in [0, 1)">
+      <Real start="0.005" unit="1"/>
+    </ScalarVariable>
+    <!-- 406 -->
+    <ScalarVariable name="damping.ratio[7]" valueReference="406" causality="parameter" variability="fixed" initial="exact"
+      description="Damping ratio of mode 7 with damping.model = 1 [1], in [0, 1)">
+      <Real start="0.005" unit="1"/>
+    </ScalarVariable>
+    <!-- 407 -->
+    <ScalarVariable name="damping.ratio[8]" valueReference="407" causality="parameter" variability="fixed" initial="exact"
+      description="Damping ratio of mode 8 with damping.model = 1 [1], in [0, 1)">
+      <Real start="0.005" unit="1"/>
+    </ScalarVariable>
+    <!-- 408 -->
+    <ScalarVariable name="damping.ratio[9]" valueReference="408" causality="parameter" variability="fixed" initial="exact"
+      description="Damping ratio of mode 9 with damping.model = 1 [1], in [0, 1)">
+      <Real start="0.005" unit="1"/>
+    </ScalarVariable>
+    <!-- 409 -->
+    <ScalarVariable name="damping.ratio[10]" valueReference="409" causality="parameter" variability="fixed" initial="exact"
+      description="Damping ratio of mode 10 with damping.model = 1 [1], in [0, 1)">
+      <Real start="0.005" unit="1"/>
+    </ScalarVariable>
+    <!-- 410 -->
+    <ScalarVariable name="damping.ratio[11]" valueReference="410" causality="parameter" variability="fixed" initial="exact"
+      description="Damping ratio of mode 11 with damping.model = 1 [1], in [0, 1)">
+      <Real start="0.005" unit="1"/>
+    </ScalarVariable>
+    <!-- 411 -->
+    <ScalarVariable name="damping.ratio[12]" valueReference="411" causality="parameter" variability="fixed" initial="exact"
+      description="Damping ratio of mode 12 with damping.model = 1 [1], in [0, 1)">
+      <Real start="0.005" unit="1"/>
+    </ScalarVariable>
+    <!-- 500 -->
+    <ScalarVariable name="modal.frequency[1]" valueReference="500" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: natural frequency of mode 1 [Hz], &gt; 0 and increasing with k (default: the steel beam's)">
+      <Real start="40.7690352733844" unit="Hz"/>
+    </ScalarVariable>
+    <!-- 501 -->
+    <ScalarVariable name="modal.frequency[2]" valueReference="501" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: natural frequency of mode 2 [Hz], &gt; 0 and increasing with k (default: the steel beam's)">
+      <Real start="255.495182822171" unit="Hz"/>
+    </ScalarVariable>
+    <!-- 502 -->
+    <ScalarVariable name="modal.frequency[3]" valueReference="502" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: natural frequency of mode 3 [Hz], &gt; 0 and increasing with k (default: the steel beam's)">
+      <Real start="715.3939100408193" unit="Hz"/>
+    </ScalarVariable>
+    <!-- 503 -->
+    <ScalarVariable name="modal.frequency[4]" valueReference="503" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: natural frequency of mode 4 [Hz], &gt; 0 and increasing with k (default: the steel beam's)">
+      <Real start="1401.8865402307624" unit="Hz"/>
+    </ScalarVariable>
+    <!-- 504 -->
+    <ScalarVariable name="modal.frequency[5]" valueReference="504" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: natural frequency of mode 5 [Hz], &gt; 0 and increasing with k (default: the steel beam's)">
+      <Real start="2317.41889918748" unit="Hz"/>
+    </ScalarVariable>
+    <!-- 505 -->
+    <ScalarVariable name="modal.frequency[6]" valueReference="505" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: natural frequency of mode 6 [Hz], &gt; 0 and increasing with k (default: the steel beam's)">
+      <Real start="3461.8225586601643" unit="Hz"/>
+    </ScalarVariable>
+    <!-- 506 -->
+    <ScalarVariable name="modal.frequency[7]" valueReference="506" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: natural frequency of mode 7 [Hz], &gt; 0 and increasing with k (default: the steel beam's)">
+      <Real start="4835.107576955993" unit="Hz"/>
+    </ScalarVariable>
+    <!-- 507 -->
+    <ScalarVariable name="modal.frequency[8]" valueReference="507" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: natural frequency of mode 8 [Hz], &gt; 0 and increasing with k (default: the steel beam's)">
+      <Real start="6437.273399501763" unit="Hz"/>
+    </ScalarVariable>
+    <!-- 508 -->
+    <ScalarVariable name="modal.frequency[9]" valueReference="508" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: natural frequency of mode 9 [Hz], &gt; 0 and increasing with k (default: the steel beam's)">
+      <Real start="8268.32005544529" unit="Hz"/>
+    </ScalarVariable>
+    <!-- 509 -->
+    <ScalarVariable name="modal.frequency[10]" valueReference="509" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: natural frequency of mode 10 [Hz], &gt; 0 and increasing with k (default: the steel beam's)">
+      <Real start="10328.24754330303" unit="Hz"/>
+    </ScalarVariable>
+    <!-- 510 -->
+    <ScalarVariable name="modal.frequency[11]" valueReference="510" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: natural frequency of mode 11 [Hz], &gt; 0 and increasing with k (default: the steel beam's)">
+      <Real start="12617.055863148771" unit="Hz"/>
+    </ScalarVariable>
+    <!-- 511 -->
+    <ScalarVariable name="modal.frequency[12]" valueReference="511" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: natural frequency of mode 12 [Hz], &gt; 0 and increasing with k (default: the steel beam's)">
+      <Real start="15134.7450149789" unit="Hz"/>
+    </ScalarVariable>
+    <!-- 600 -->
+    <ScalarVariable name="modal.dampingRatio[1]" valueReference="600" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: damping ratio of mode 1 [1], in [0, 1) (default: the steel beam's)">
+      <Real start="0.005" unit="1"/>
+    </ScalarVariable>
+    <!-- 601 -->
+    <ScalarVariable name="modal.dampingRatio[2]" valueReference="601" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: damping ratio of mode 2 [1], in [0, 1) (default: the steel beam's)">
+      <Real start="0.03133446512885333" unit="1"/>
+    </ScalarVariable>
+    <!-- 602 -->
+    <ScalarVariable name="modal.dampingRatio[3]" valueReference="602" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: damping ratio of mode 3 [1], in [0, 1) (default: the steel beam's)">
+      <Real start="0.08773740968404224" unit="1"/>
+    </ScalarVariable>
+    <!-- 603 -->
+    <ScalarVariable name="modal.dampingRatio[4]" valueReference="603" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: damping ratio of mode 4 [1], in [0, 1) (default: the steel beam's)">
+      <Real start="0.17193030578601504" unit="1"/>
+    </ScalarVariable>
+    <!-- 604 -->
+    <ScalarVariable name="modal.dampingRatio[5]" valueReference="604" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: damping ratio of mode 5 [1], in [0, 1) (default: the steel beam's)">
+      <Real start="0.2842131146405101" unit="1"/>
+    </ScalarVariable>
+    <!-- 605 -->
+    <ScalarVariable name="modal.dampingRatio[6]" valueReference="605" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: damping ratio of mode 6 [1], in [0, 1) (default: the steel beam's)">
+      <Real start="0.42456517985356595" unit="1"/>
+    </ScalarVariable>
+    <!-- 606 -->
+    <ScalarVariable name="modal.dampingRatio[7]" valueReference="606" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: damping ratio of mode 7 [1], in [0, 1) (default: the steel beam's)">
+      <Real start="0.5929877349970724" unit="1"/>
+    </ScalarVariable>
+    <!-- 607 -->
+    <ScalarVariable name="modal.dampingRatio[8]" valueReference="607" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: damping ratio of mode 8 [1], in [0, 1) (default: the steel beam's)">
+      <Real start="0.7894807120570085" unit="1"/>
+    </ScalarVariable>
+    <!-- 608 -->
+    <ScalarVariable name="modal.dampingRatio[9]" valueReference="608" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: damping ratio of mode 9 [1], in [0, 1) (default: the steel beam's)">
+      <Real start="0.99" unit="1"/>
+    </ScalarVariable>
+    <!-- 609 -->
+    <ScalarVariable name="modal.dampingRatio[10]" valueReference="609" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: damping ratio of mode 10 [1], in [0, 1) (default: the steel beam's)">
+      <Real start="0.99" unit="1"/>
+    </ScalarVariable>
+    <!-- 610 -->
+    <ScalarVariable name="modal.dampingRatio[11]" valueReference="610" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: damping ratio of mode 11 [1], in [0, 1) (default: the steel beam's)">
+      <Real start="0.99" unit="1"/>
+    </ScalarVariable>
+    <!-- 611 -->
+    <ScalarVariable name="modal.dampingRatio[12]" valueReference="611" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: damping ratio of mode 12 [1], in [0, 1) (default: the steel beam's)">
+      <Real start="0.99" unit="1"/>
+    </ScalarVariable>
+    <!-- 700 -->
+    <ScalarVariable name="modal.staticGain[1]" valueReference="700" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: static strain per newton at the tip of mode 1 at the gauge [1/N] (default: the steel beam's)">
+      <Real start="2.8969423077348284e-5" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 701 -->
+    <ScalarVariable name="modal.staticGain[2]" valueReference="701" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: static strain per newton at the tip of mode 2 at the gauge [1/N] (default: the steel beam's)">
+      <Real start="9.716573172957664e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 702 -->
+    <ScalarVariable name="modal.staticGain[3]" valueReference="702" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: static strain per newton at the tip of mode 3 at the gauge [1/N] (default: the steel beam's)">
+      <Real start="9.573006662819083e-8" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 703 -->
+    <ScalarVariable name="modal.staticGain[4]" valueReference="703" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: static strain per newton at the tip of mode 4 at the gauge [1/N] (default: the steel beam's)">
+      <Real start="-1.7546090266577175e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 704 -->
+    <ScalarVariable name="modal.staticGain[5]" valueReference="704" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: static strain per newton at the tip of mode 5 at the gauge [1/N] (default: the steel beam's)">
+      <Real start="1.2780533024589647e-9" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 705 -->
+    <ScalarVariable name="modal.staticGain[6]" valueReference="705" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: static strain per newton at the tip of mode 6 at the gauge [1/N] (default: the steel beam's)">
+      <Real start="7.105279219380002e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 706 -->
+    <ScalarVariable name="modal.staticGain[7]" valueReference="706" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: static strain per newton at the tip of mode 7 at the gauge [1/N] (default: the steel beam's)">
+      <Real start="2.647107903824328e-11" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 707 -->
+    <ScalarVariable name="modal.staticGain[8]" valueReference="707" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: static strain per newton at the tip of mode 8 at the gauge [1/N] (default: the steel beam's)">
+      <Real start="-3.821061121933208e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 708 -->
+    <ScalarVariable name="modal.staticGain[9]" valueReference="708" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: static strain per newton at the tip of mode 9 at the gauge [1/N] (default: the steel beam's)">
+      <Real start="6.689353615603232e-13" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 709 -->
+    <ScalarVariable name="modal.staticGain[10]" valueReference="709" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: static strain per newton at the tip of mode 10 at the gauge [1/N] (default: the steel beam's)">
+      <Real start="2.381547790515901e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 710 -->
+    <ScalarVariable name="modal.staticGain[11]" valueReference="710" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: static strain per newton at the tip of mode 11 at the gauge [1/N] (default: the steel beam's)">
+      <Real start="1.8943797801399692e-14" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 711 -->
+    <ScalarVariable name="modal.staticGain[12]" valueReference="711" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model: static strain per newton at the tip of mode 12 at the gauge [1/N] (default: the steel beam's)">
+      <Real start="-1.625215032847131e-7" unit="1/N"/>
     </ScalarVariable>
   </ModelVariables>
 

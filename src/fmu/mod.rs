@@ -17,8 +17,8 @@ use crate::estimate::theta::ALPHA;
 use crate::fmi::export::{Log, Model, StepOutcome};
 use crate::fmi::types::Status;
 use crate::fmi::variable::Variable;
-use crate::model::ModalModel;
 use crate::model::sampled::Hold;
+use crate::model::{Damping, ExperimentalModes, ModalModel};
 use crate::validate::{Bound, check_count};
 use std::ffi::CStr;
 
@@ -36,6 +36,147 @@ pub const MAX_FMU_MODES: usize = MAX_DESIGN_MODES;
 /// The `estimator` parameter's values.
 const ESTIMATOR_SEED: i32 = 0;
 const ESTIMATOR_KALMAN: i32 = 1;
+/// Entries of each parameter array (damping.ratio, modal.*): the largest `modes`.
+pub const ARRAY_LEN: usize = 12;
+/// `damping.model`: PDE (1)'s xi, or damping.ratio[k].
+const DAMPING_STRUCTURAL: i32 = 0;
+const DAMPING_RATIOS: i32 = 1;
+/// `model.kind`: the beam, or the experimental modal model modal.*.
+const MODEL_BEAM: i32 = 0;
+const MODEL_MODAL: i32 = 1;
+/// Default damping.ratio[k]: the steel preset's mode-1 ratio.
+pub const DEFAULT_DAMPING_RATIO: f64 = 0.005;
+
+/// The FMU's damping and experimental-model parameters (beside the beam's).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModalParameters {
+    /// `damping.model`.
+    pub damping_model: i32,
+    /// `model.kind`.
+    pub model_kind: i32,
+    /// damping.ratio[1..12] [1].
+    pub damping_ratio: [f64; ARRAY_LEN],
+    /// modal.frequency[1..12] [Hz].
+    pub frequency: [f64; ARRAY_LEN],
+    /// modal.dampingRatio[1..12] [1].
+    pub modal_damping_ratio: [f64; ARRAY_LEN],
+    /// modal.staticGain[1..12] [strain/N].
+    pub static_gain: [f64; ARRAY_LEN],
+    /// modal.staticResidual [strain/N].
+    pub static_residual: f64,
+}
+
+impl ModalParameters {
+    /// The defaults: xi, the beam, and for modal.* the steel preset's modes with its
+    /// 3-mode residual (so `model.kind = 1` alone reproduces the default beam; ratios
+    /// of the modes PDE (1) overdamps, 9 to 12, are held at 0.99).
+    pub fn defaults() -> &'static ModalParameters {
+        static DEFAULTS: std::sync::OnceLock<ModalParameters> = std::sync::OnceLock::new();
+        DEFAULTS.get_or_init(ModalParameters::compute_defaults)
+    }
+
+    fn compute_defaults() -> ModalParameters {
+        let p = beam::steel();
+        let all = ModalModel::new(&p.beam, p.gauge_position, p.strain_per_curvature, ARRAY_LEN)
+            .expect("the steel preset is valid")
+            .to_modes();
+        let three: f64 = all.static_gain[..3].iter().sum();
+        let full = p.strain_per_curvature * p.beam.static_curvature(p.gauge_position, 1.0);
+        let arr = |v: &[f64]| -> [f64; ARRAY_LEN] { v.try_into().expect("12 modes") };
+        ModalParameters {
+            damping_model: DAMPING_STRUCTURAL,
+            model_kind: MODEL_BEAM,
+            damping_ratio: [DEFAULT_DAMPING_RATIO; ARRAY_LEN],
+            frequency: arr(&all.natural_frequency_hz),
+            // PDE (1) overdamps the steel beam from mode 9: held at 0.99 there.
+            modal_damping_ratio: arr(&all.damping_ratio).map(|z| z.min(0.99)),
+            static_gain: arr(&all.static_gain),
+            static_residual: full - three,
+        }
+    }
+
+    /// Which array (0 damping.ratio, 1 frequency, 2 dampingRatio, 3 staticGain) and
+    /// entry value reference r is, if it is one of them.
+    fn locate(r: u32) -> Option<(usize, usize)> {
+        [
+            vr::DAMPING_RATIO,
+            vr::MODAL_FREQUENCY,
+            vr::MODAL_DAMPING_RATIO,
+            vr::MODAL_STATIC_GAIN,
+        ]
+        .iter()
+        .position(|b| (*b..*b + ARRAY_LEN as u32).contains(&r))
+        .map(|g| (g, (r % 100) as usize))
+    }
+
+    pub(super) fn arrays(&self) -> [&[f64; ARRAY_LEN]; 4] {
+        [
+            &self.damping_ratio,
+            &self.frequency,
+            &self.modal_damping_ratio,
+            &self.static_gain,
+        ]
+    }
+
+    /// The real parameter behind value reference r, if it is one of these.
+    fn get(&self, r: u32) -> Option<f64> {
+        if r == vr::MODAL_STATIC_RESIDUAL {
+            return Some(self.static_residual);
+        }
+        Self::locate(r).map(|(g, k)| self.arrays()[g][k])
+    }
+
+    /// Sets it; false when r is none of these.
+    fn set(&mut self, r: u32, v: f64) -> bool {
+        if r == vr::MODAL_STATIC_RESIDUAL {
+            self.static_residual = v;
+            return true;
+        }
+        let Some((g, k)) = Self::locate(r) else {
+            return false;
+        };
+        let a = match g {
+            0 => &mut self.damping_ratio,
+            1 => &mut self.frequency,
+            2 => &mut self.modal_damping_ratio,
+            _ => &mut self.static_gain,
+        };
+        a[k] = v;
+        true
+    }
+
+    /// The N-mode model these parameters choose (beside the beam, h and c), each value
+    /// named by its FMI variable in a refusal.
+    fn model(&self, beam: &Beam, h: f64, c: f64, n: usize) -> Result<ModalModel, String> {
+        let e = |e: Error| e.to_string();
+        check_count("damping.model", self.damping_model as i64, 0, 1).map_err(e)?;
+        check_count("model.kind", self.model_kind as i64, 0, 1).map_err(e)?;
+        if self.model_kind == MODEL_MODAL {
+            let modal = ExperimentalModes {
+                natural_frequency_hz: self.frequency[..n].to_vec(),
+                damping_ratio: self.modal_damping_ratio[..n].to_vec(),
+                static_gain: self.static_gain[..n].to_vec(),
+                static_residual: self.static_residual,
+            };
+            // The names the FMU's variables have.
+            modal.validate("modal").map_err(|e| {
+                e.to_string()
+                    .replace("natural_frequency_hz", "frequency")
+                    .replace("damping_ratio", "dampingRatio")
+                    .replace("static_gain", "staticGain")
+                    .replace("static_residual", "staticResidual")
+            })?;
+            return ModalModel::from_modes(&modal, h, n).map_err(e);
+        }
+        let damping = if self.damping_model == DAMPING_RATIOS {
+            Damping::Ratios(self.damping_ratio[..n].to_vec())
+        } else {
+            Damping::Structural
+        };
+        ModalModel::with_damping(beam, h, c, n, &damping)
+            .map_err(|e| e.to_string().replace("damping ratio[", "damping.ratio["))
+    }
+}
 
 /// What initialisation builds.
 #[derive(Clone, Debug)]
@@ -67,6 +208,7 @@ pub struct ForceSensorFmu {
     estimator: i32,
     kalman_force_rate_std: f64,
     kalman_lag: i32,
+    modal: ModalParameters,
     run: Option<Run>,
 }
 
@@ -149,7 +291,7 @@ impl ForceSensorFmu {
                 .check("kalman.forceRateStd", self.kalman_force_rate_std, "N/s")
                 .map_err(e)?;
         }
-        ModalModel::new(&self.beam, self.h, self.c, n).map_err(e)
+        self.modal.model(&self.beam, self.h, self.c, n)
     }
 
     /// A stream error in FMI terms.
@@ -203,6 +345,7 @@ impl Model for ForceSensorFmu {
             estimator: ESTIMATOR_SEED,
             kalman_force_rate_std: 1500.0,
             kalman_lag: 1,
+            modal: ModalParameters::defaults().clone(),
             run: None,
         }
     }
@@ -235,7 +378,7 @@ impl Model for ForceSensorFmu {
             },
             r if (vr::Q..vr::Q + 12).contains(&r) => modal(r - vr::Q, false),
             r if (vr::QDOT..vr::QDOT + 12).contains(&r) => modal(r - vr::QDOT, true),
-            _ => 0.0,
+            r => self.modal.get(r).unwrap_or(0.0),
         }
     }
 
@@ -243,6 +386,8 @@ impl Model for ForceSensorFmu {
         match r {
             vr::ESTIMATOR => self.estimator,
             vr::KALMAN_LAG => self.kalman_lag,
+            vr::DAMPING_MODEL => self.modal.damping_model,
+            vr::MODEL_KIND => self.modal.model_kind,
             vr::DELAY_SAMPLES => match self.method() {
                 // Samples between the strain sample and the force estimate that answers it.
                 Method::Kalman(_) => self.kalman_lag,
@@ -283,7 +428,9 @@ impl Model for ForceSensorFmu {
             vr::STRAIN => self.strain = v,
             vr::GAUGE_NOISE_STD => self.noise_std = v,
             vr::KALMAN_FORCE_RATE_STD => self.kalman_force_rate_std = v,
-            _ => {}
+            r => {
+                self.modal.set(r, v);
+            }
         }
     }
 
@@ -291,6 +438,8 @@ impl Model for ForceSensorFmu {
         match r {
             vr::ESTIMATOR => self.estimator = v,
             vr::KALMAN_LAG => self.kalman_lag = v,
+            vr::DAMPING_MODEL => self.modal.damping_model = v,
+            vr::MODEL_KIND => self.modal.model_kind = v,
             _ => self.modes = v,
         }
     }
@@ -312,30 +461,30 @@ impl Model for ForceSensorFmu {
         }
         // Only eq. (12) inverts the zeros; the Kalman filter is stable whatever they are
         // (its closed loop is checked when it is built, at the first step).
-        let minimum_phase = require_minimum_phase(&model);
+        let minimum_phase = model.is_minimum_phase().map_err(|e| e.to_string())?;
         let kalman = matches!(self.method(), Method::Kalman(_));
-        match &minimum_phase {
-            Err(Error::NotMinimumPhase { .. }) if kalman => Ok(()),
-            other => other.clone(),
+        if !minimum_phase && !kalman {
+            let refusal = require_minimum_phase(&model).err();
+            return Err(match refusal {
+                Some(Error::NotMinimumPhase {
+                    h,
+                    modes,
+                    max_zero_real,
+                    admissible,
+                }) => format!(
+                    "gauge.position = {h} m is not minimum phase for modes = {modes}: a \
+                     transmission zero has real part {max_zero_real:.6e} rad/s >= 0, so the \
+                     inverse would diverge. Admissible gauge.position for modes = {modes}: \
+                     {}; or lower modes, or estimator = 1 (kalman)",
+                    format_intervals(&admissible)
+                ),
+                Some(other) => format!("{other}; or estimator = 1 (kalman)"),
+                None => "the model is not minimum phase; use estimator = 1 (kalman)".into(),
+            });
         }
-        .map_err(|e| match e {
-            Error::NotMinimumPhase {
-                h,
-                modes,
-                max_zero_real,
-                admissible,
-            } => format!(
-                "gauge.position = {h} m is not minimum phase for modes = {modes}: a transmission \
-                 zero has real part {max_zero_real:.6e} rad/s >= 0, so the inverse would diverge. \
-                 Admissible gauge.position for modes = {modes}: {}; or lower modes",
-                format_intervals(&admissible)
-            ),
-            other => other.to_string(),
-        })?;
         self.sigma_min = sigma_min(&model).map_err(|e| e.to_string())?;
-        self.minimum_phase = minimum_phase.is_ok();
-        self.first_natural_frequency =
-            self.beam.natural_frequency(1) / (2.0 * std::f64::consts::PI);
+        self.minimum_phase = minimum_phase;
+        self.first_natural_frequency = model.omega[0] / (2.0 * std::f64::consts::PI);
         let mut stream =
             OnlineEstimator::new(model, self.method(), self.alpha).map_err(|e| e.to_string())?;
         self.force = stream.start(self.strain).force;

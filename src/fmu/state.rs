@@ -1,9 +1,15 @@
 //! The serialised FMU state: little-endian f64 values, the 19 parameters and variables
 //! in a fixed order, a 0/1 flag for "initialised", then the two times and the streaming
 //! estimator's own values ([`OnlineEstimator::save`]). The format is the one of every
-//! earlier release (a test round-trips it, the fuzz corpus holds old states).
+//! earlier release (a test round-trips it, the fuzz corpus holds old states); when the
+//! damping or experimental-model parameters differ from their defaults, the marker 2
+//! and their 51 values (damping.model, model.kind, the four arrays, the residual) come
+//! before the flag, which old states never hold there.
 
-use super::{ForceSensorFmu, Run};
+use super::{ARRAY_LEN, ForceSensorFmu, ModalParameters, Run};
+
+/// Marks the damping and experimental-model block.
+const EXTENSION: f64 = 2.0;
 use crate::estimate::online::OnlineEstimator;
 use crate::fmi::export::Model;
 
@@ -32,6 +38,17 @@ pub fn save(m: &ForceSensorFmu, out: &mut Vec<u8>) {
         m.kalman_lag as f64,
     ] {
         put(v);
+    }
+    if m.modal != *ModalParameters::defaults() {
+        put(EXTENSION);
+        put(m.modal.damping_model as f64);
+        put(m.modal.model_kind as f64);
+        for a in m.modal.arrays() {
+            for v in a {
+                put(*v);
+            }
+        }
+        put(m.modal.static_residual);
     }
     match &m.run {
         None => put(0.0),
@@ -72,7 +89,25 @@ pub fn load(bytes: &[u8]) -> Result<ForceSensorFmu, String> {
     m.estimator = get()? as i32;
     m.kalman_force_rate_std = get()?;
     m.kalman_lag = get()? as i32;
-    if get()? != 0.0 {
+    let mut flag = get()?;
+    if flag == EXTENSION {
+        m.modal.damping_model = get()? as i32;
+        m.modal.model_kind = get()? as i32;
+        for g in 0..4 {
+            for k in 0..ARRAY_LEN {
+                let v = get()?;
+                match g {
+                    0 => m.modal.damping_ratio[k] = v,
+                    1 => m.modal.frequency[k] = v,
+                    2 => m.modal.modal_damping_ratio[k] = v,
+                    _ => m.modal.static_gain[k] = v,
+                }
+            }
+        }
+        m.modal.static_residual = get()?;
+        flag = get()?;
+    }
+    if flag != 0.0 {
         let model = m.build_model()?;
         let last_sample_time = get()?;
         let time = get()?;

@@ -26,6 +26,17 @@ pub mod vr {
     pub const KALMAN_FORCE_RATE_STD: u32 = 18;
     pub const KALMAN_LAG: u32 = 19;
     pub const DELAY_SAMPLES: u32 = 20;
+    pub const DAMPING_MODEL: u32 = 21;
+    pub const MODEL_KIND: u32 = 22;
+    pub const MODAL_STATIC_RESIDUAL: u32 = 23;
+    /// damping.ratio[k] is DAMPING_RATIO + k - 1.
+    pub const DAMPING_RATIO: u32 = 400;
+    /// modal.frequency[k] is MODAL_FREQUENCY + k - 1.
+    pub const MODAL_FREQUENCY: u32 = 500;
+    /// modal.dampingRatio[k] is MODAL_DAMPING_RATIO + k - 1.
+    pub const MODAL_DAMPING_RATIO: u32 = 600;
+    /// modal.staticGain[k] is MODAL_STATIC_GAIN + k - 1.
+    pub const MODAL_STATIC_GAIN: u32 = 700;
     /// After the modal coordinates, so their positions in a logged group stay put.
     pub const ALPHA_ACTIVE: u32 = 300;
     /// estimator.q[k] is Q + k - 1.
@@ -69,7 +80,7 @@ const fn local(name: &'static str, vr: u32) -> Variable {
 }
 
 /// Every variable, sorted by value reference, as `modelDescription.xml` declares them.
-pub static VARIABLES: [Variable; 45] = [
+pub static VARIABLES: [Variable; 96] = [
     fixed("beam.length", vr::BEAM_LENGTH),
     fixed("beam.EI", vr::BEAM_EI),
     fixed("beam.massPerLength", vr::BEAM_MASS_PER_LENGTH),
@@ -162,6 +173,21 @@ pub static VARIABLES: [Variable; 45] = [
         Causality::CalculatedParameter,
         Variability::Fixed,
     ),
+    var(
+        "damping.model",
+        vr::DAMPING_MODEL,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    var(
+        "model.kind",
+        vr::MODEL_KIND,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    fixed("modal.staticResidual", vr::MODAL_STATIC_RESIDUAL),
     local("estimator.q[1]", 100),
     local("estimator.q[2]", 101),
     local("estimator.q[3]", 102),
@@ -187,17 +213,70 @@ pub static VARIABLES: [Variable; 45] = [
     local("estimator.qdot[11]", 210),
     local("estimator.qdot[12]", 211),
     local("alphaActive", vr::ALPHA_ACTIVE),
+    fixed("damping.ratio[1]", 400),
+    fixed("damping.ratio[2]", 401),
+    fixed("damping.ratio[3]", 402),
+    fixed("damping.ratio[4]", 403),
+    fixed("damping.ratio[5]", 404),
+    fixed("damping.ratio[6]", 405),
+    fixed("damping.ratio[7]", 406),
+    fixed("damping.ratio[8]", 407),
+    fixed("damping.ratio[9]", 408),
+    fixed("damping.ratio[10]", 409),
+    fixed("damping.ratio[11]", 410),
+    fixed("damping.ratio[12]", 411),
+    fixed("modal.frequency[1]", 500),
+    fixed("modal.frequency[2]", 501),
+    fixed("modal.frequency[3]", 502),
+    fixed("modal.frequency[4]", 503),
+    fixed("modal.frequency[5]", 504),
+    fixed("modal.frequency[6]", 505),
+    fixed("modal.frequency[7]", 506),
+    fixed("modal.frequency[8]", 507),
+    fixed("modal.frequency[9]", 508),
+    fixed("modal.frequency[10]", 509),
+    fixed("modal.frequency[11]", 510),
+    fixed("modal.frequency[12]", 511),
+    fixed("modal.dampingRatio[1]", 600),
+    fixed("modal.dampingRatio[2]", 601),
+    fixed("modal.dampingRatio[3]", 602),
+    fixed("modal.dampingRatio[4]", 603),
+    fixed("modal.dampingRatio[5]", 604),
+    fixed("modal.dampingRatio[6]", 605),
+    fixed("modal.dampingRatio[7]", 606),
+    fixed("modal.dampingRatio[8]", 607),
+    fixed("modal.dampingRatio[9]", 608),
+    fixed("modal.dampingRatio[10]", 609),
+    fixed("modal.dampingRatio[11]", 610),
+    fixed("modal.dampingRatio[12]", 611),
+    fixed("modal.staticGain[1]", 700),
+    fixed("modal.staticGain[2]", 701),
+    fixed("modal.staticGain[3]", 702),
+    fixed("modal.staticGain[4]", 703),
+    fixed("modal.staticGain[5]", 704),
+    fixed("modal.staticGain[6]", 705),
+    fixed("modal.staticGain[7]", 706),
+    fixed("modal.staticGain[8]", 707),
+    fixed("modal.staticGain[9]", 708),
+    fixed("modal.staticGain[10]", 709),
+    fixed("modal.staticGain[11]", 710),
+    fixed("modal.staticGain[12]", 711),
 ];
 
-/// Position of value reference `r` in [`VARIABLES`]: 1..=20, then q[1..12] from 100,
-/// qdot[1..12] from 200, and alphaActive at 300.
+/// Position of value reference `r` in [`VARIABLES`]: 1..=23, then q[1..12] from 100,
+/// qdot[1..12] from 200, alphaActive at 300, and the four 12-entry parameter arrays from
+/// 400, 500, 600 and 700.
 #[inline]
 pub fn index(r: u32) -> Option<usize> {
     match r {
-        1..=20 => Some(r as usize - 1),
-        100..=111 => Some(20 + (r - 100) as usize),
-        200..=211 => Some(32 + (r - 200) as usize),
-        300 => Some(44),
+        1..=23 => Some(r as usize - 1),
+        100..=111 => Some(23 + (r - 100) as usize),
+        200..=211 => Some(35 + (r - 200) as usize),
+        300 => Some(47),
+        400..=411 => Some(48 + (r - 400) as usize),
+        500..=511 => Some(60 + (r - 500) as usize),
+        600..=611 => Some(72 + (r - 600) as usize),
+        700..=711 => Some(84 + (r - 700) as usize),
         _ => None,
     }
 }

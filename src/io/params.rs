@@ -9,6 +9,9 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
+/// Entries of the FMU's parameter arrays (damping.ratio[k], modal.*[k]).
+pub const FMU_ARRAY_LEN: usize = 12;
+
 /// Format tag of the file.
 pub const FORMAT: &str = "dynfts-params/1";
 
@@ -63,12 +66,15 @@ impl ParamsFile {
         }
     }
 
-    /// The file with per-mode damping ratios, also under the FMU's names.
+    /// The file with per-mode damping ratios, also under the FMU's names (its 12
+    /// entries, the modes beyond the list at its last ratio, as the CLI takes them).
     pub fn with_damping_ratios(mut self, ratios: &[f64]) -> ParamsFile {
         self.damping_ratio = Some(ratios.to_vec());
         self.fmu.insert("damping.model".into(), 1.0);
-        for (k, z) in ratios.iter().enumerate() {
-            self.fmu.insert(format!("damping.ratio[{}]", k + 1), *z);
+        let last = ratios.last().copied().unwrap_or(0.0);
+        for k in 0..FMU_ARRAY_LEN {
+            let z = ratios.get(k).copied().unwrap_or(last);
+            self.fmu.insert(format!("damping.ratio[{}]", k + 1), z);
         }
         self
     }
@@ -76,6 +82,7 @@ impl ParamsFile {
     /// The file with an experimental modal model, also under the FMU's names.
     pub fn with_modal(mut self, modal: ExperimentalModes) -> ParamsFile {
         self.fmu.insert("model.kind".into(), 1.0);
+        self.fmu.insert("modes".into(), modal.modes() as f64);
         for k in 0..modal.modes() {
             self.fmu.insert(
                 format!("modal.frequency[{}]", k + 1),

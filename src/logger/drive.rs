@@ -97,9 +97,17 @@ pub fn parse_set(md: &ModelDescription, arg: &str) -> Result<(ScalarVariable, Va
                 .filter(|x| x.is_finite())
                 .ok_or_else(|| bad(format!("a finite number: {} is a Real", v.name)))?,
         ),
+        // An integral number written as a float (3.0, as JSON files hold it) is the integer.
         Kind::Integer | Kind::Enumeration => Value::Integer(
             t.parse::<c_int>()
-                .map_err(|_| bad(format!("an integer: {} is an Integer", v.name)))?,
+                .ok()
+                .or_else(|| {
+                    t.parse::<f64>()
+                        .ok()
+                        .filter(|x| x.fract() == 0.0 && x.abs() <= c_int::MAX as f64)
+                        .map(|x| x as c_int)
+                })
+                .ok_or_else(|| bad(format!("an integer: {} is an Integer", v.name)))?,
         ),
         Kind::Boolean => Value::Boolean(match t {
             "true" | "1" => true,
