@@ -990,3 +990,108 @@ fn params_files_round_trip_every_value_exactly() {
         }
     }
 }
+
+/// Damping ratios given to simulate's rig come back from identify, and a modal model's
+/// parameter file drives simulate, compare and the FMU under `run`.
+#[test]
+fn damping_ratios_and_modal_models_round_trip_through_the_commands() {
+    let d = tmpdir("ratios");
+    let rec = d.join("rec.csv");
+    let o = dynfts(&[
+        "simulate",
+        "--scenario",
+        "hammer",
+        "--duration",
+        "2",
+        "--damping-ratio",
+        "0.004,0.006,0.009",
+        "--csv",
+        rec.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let beam = d.join("beam.json");
+    let fit = json(&[
+        "identify",
+        "--input",
+        rec.to_str().unwrap(),
+        "--json",
+        "--write-params",
+        beam.to_str().unwrap(),
+    ]);
+    assert_eq!(fit["damping_model"], "ratios");
+    let z: Vec<f64> = fit["damping_ratio"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    // Modes 1 and 2 within 5 %; mode 3, the last fitted, absorbs the 9 modes beyond.
+    for ((got, want), tol) in z.iter().zip([0.004, 0.006, 0.009]).zip([0.05, 0.05, 0.15]) {
+        assert!((got / want - 1.0).abs() < tol, "{z:?}");
+    }
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&beam).unwrap()).unwrap();
+    assert_eq!(file["fmu"]["damping.model"], 1.0);
+    assert_eq!(
+        file["fmu"]["damping.ratio[12]"],
+        file["fmu"]["damping.ratio[3]"]
+    );
+    // The modal model of the same record, through simulate and compare.
+    let modal = d.join("modal.json");
+    let m = json(&[
+        "identify",
+        "--input",
+        rec.to_str().unwrap(),
+        "--model",
+        "modal",
+        "--json",
+        "--write-params",
+        modal.to_str().unwrap(),
+    ]);
+    assert!(m["normalised_rms"].as_f64().unwrap() < 0.05);
+    let sim = json(&[
+        "simulate",
+        "--scenario",
+        "hammer",
+        "--params",
+        modal.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(sim["plant_modes"], 3);
+    assert!(sim["beam"]["modal"]["natural_frequency_hz"].is_array());
+    assert!(sim["dynamic"]["rel_rms"].as_f64().unwrap() < 0.5);
+    assert_fails(
+        &[
+            "simulate",
+            "--scenario",
+            "f1",
+            "--params",
+            modal.to_str().unwrap(),
+            "--ei",
+            "3",
+        ],
+        &["--ei is a beam parameter", "experimental modal model"],
+    );
+    assert_fails(
+        &[
+            "simulate",
+            "--scenario",
+            "f1",
+            "--params",
+            modal.to_str().unwrap(),
+            "--modes",
+            "4",
+        ],
+        &["--modes", "lists 3 modes"],
+    );
+    assert_fails(
+        &[
+            "simulate",
+            "--scenario",
+            "f1",
+            "--damping-ratio",
+            "0.01,1.2",
+        ],
+        &["--damping-ratio[2]", "1.2"],
+    );
+}

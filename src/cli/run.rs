@@ -79,7 +79,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
             Source::Scenario {
                 scenario,
                 seed: a.rig.seed,
-                record: Box::new(move |beam, h, c, dt| rig.stream(scenario, beam, h, c, dt)),
+                record: Box::new(move |plant, dt| rig.stream(scenario, plant, dt)),
             }
         }
         (None, None) => unreachable!("clap requires --scenario or --input"),

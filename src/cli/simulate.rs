@@ -2,7 +2,6 @@
 
 use super::{ModelArgs, Setup, write_text};
 use clap::Args;
-use dynfts::beam::Beam;
 use dynfts::design::require_minimum_phase;
 use dynfts::error::{Error, Result};
 use dynfts::estimate::theta::{MAX_INVERTER_MODES, SAMPLE_PERIOD, quasi_static_force};
@@ -111,13 +110,12 @@ impl RigArgs {
     pub fn stream(
         &self,
         scenario: Scenario,
-        beam: &Beam,
-        h: f64,
-        c: f64,
+        plant: &dynfts::logger::FmuPlant,
         default_dt: f64,
     ) -> Result<RigStream> {
         let rig = self.rig(scenario, default_dt)?;
-        rig.stream(scenario, beam, h, c).map_err(duration_flags)
+        rig.stream_plant(scenario, plant.model(rig.plant_modes)?)
+            .map_err(duration_flags)
     }
 
     /// The rig the flags describe, checked by their names.

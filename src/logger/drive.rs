@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use crate::fmi::types::Status;
 use crate::fmi::variable::{Causality, Kind, Variability};
 use crate::io::record::read_table_with_booleans;
+use crate::model::{Damping, ExperimentalModes, ModalModel};
 use crate::rig::{RigStream, Scenario};
 use std::collections::BTreeMap;
 use std::ffi::{CString, c_int};
@@ -258,19 +259,19 @@ impl Drive {
 
     /// The rig's record on the FMU's beam (read from `inst` in initialisation mode), with
     /// its strain on [`STRAIN_INPUT`] and its force as the truth. `record` simulates the
-    /// rig on (beam, h [m], c [m], default sampling period [s]); `fail` names the FMU in
+    /// rig on the FMU's plant with a default sampling period [s]; `fail` names the FMU in
     /// an error.
     pub fn from_scenario(
         inst: &mut Instance,
         md: &ModelDescription,
         scenario: Scenario,
         seed: u64,
-        record: &dyn Fn(&Beam, f64, f64, f64) -> Result<RigStream>,
+        record: &dyn Fn(&FmuPlant, f64) -> Result<RigStream>,
         fail: &dyn Fn(String) -> Error,
     ) -> Result<Drive> {
-        let (beam, h, c) = fmu_beam(inst, md).map_err(fail)?;
+        let plant = fmu_beam(inst, md).map_err(fail)?;
         let default_dt = md.default_step.unwrap_or(0.0005);
-        let mut rig = record(&beam, h, c, default_dt)?;
+        let mut rig = record(&plant, default_dt)?;
         let mut extra = BTreeMap::new();
         extra.insert("scenario.plantModes".into(), rig.plant_modes.to_string());
         extra.insert("scenario.dt".into(), format!("{:?}", rig.dt));
@@ -439,24 +440,102 @@ pub fn has_strain_input(md: &ModelDescription) -> bool {
         Some(v) if v.causality == Causality::Input && v.kind == Kind::Real)
 }
 
-/// The beam the FMU models, read in initialisation mode (parameters set by then).
-fn fmu_beam(
-    inst: &mut Instance,
-    md: &ModelDescription,
-) -> std::result::Result<(Beam, f64, f64), String> {
+/// The structure the FMU models, as a scenario's rig simulates it: the beam and gauge,
+/// with DynamicForceSensor's damping ratios or experimental modal model when it declares
+/// and selects them.
+#[derive(Clone, Debug)]
+pub struct FmuPlant {
+    /// The beam [SI].
+    pub beam: Beam,
+    /// Gauge position h [m].
+    pub h: f64,
+    /// Strain per curvature c [m].
+    pub c: f64,
+    /// The beam's damping.
+    pub damping: Damping,
+    /// The experimental modal model, replacing the beam.
+    pub modal: Option<ExperimentalModes>,
+}
+
+impl FmuPlant {
+    /// The rig's plant with `plant_modes` modes (an experimental model gives its own).
+    pub fn model(&self, plant_modes: usize) -> Result<ModalModel> {
+        match &self.modal {
+            Some(m) => ModalModel::from_modes(m, self.h, m.modes()),
+            None => {
+                ModalModel::with_damping(&self.beam, self.h, self.c, plant_modes, &self.damping)
+            }
+        }
+    }
+}
+
+/// The plant the FMU models, read in initialisation mode (parameters set by then).
+fn fmu_beam(inst: &mut Instance, md: &ModelDescription) -> std::result::Result<FmuPlant, String> {
     let mut v = [0.0; 6];
     for (i, n) in BEAM_PARAMETERS.iter().enumerate() {
         let var = md.variable(n).ok_or_else(|| format!("--scenario needs the FMU parameter {n} to simulate its beam; this FMU has none (use --input)"))?;
         check("fmi2GetReal", inst.get_real(&[var.vr], &mut v[i..i + 1]))?;
     }
-    Ok((
-        Beam {
+    let mut integer = |name: &str| -> std::result::Result<Option<i32>, String> {
+        let Some(var) = md.variable(name) else {
+            return Ok(None);
+        };
+        let mut out = [0];
+        check("fmi2GetInteger", inst.get_integer(&[var.vr], &mut out))?;
+        Ok(Some(out[0]))
+    };
+    let (damping_model, model_kind, modes) = (
+        integer("damping.model")?,
+        integer("model.kind")?,
+        integer("modes")?,
+    );
+    let mut reals = |name: &str, count: usize| -> std::result::Result<Vec<f64>, String> {
+        let mut out = Vec::with_capacity(count);
+        for k in 1..=count {
+            let n = format!("{name}[{k}]");
+            let var = md
+                .variable(&n)
+                .ok_or_else(|| format!("the FMU selects its {name} but declares no {n}"))?;
+            let mut x = [0.0];
+            check("fmi2GetReal", inst.get_real(&[var.vr], &mut x))?;
+            out.push(x[0]);
+        }
+        Ok(out)
+    };
+    let n = modes.unwrap_or(1).max(1) as usize;
+    let damping = match damping_model {
+        Some(1) => Damping::Ratios(reals("damping.ratio", n)?),
+        _ => Damping::Structural,
+    };
+    let modal = match model_kind {
+        Some(1) => {
+            let natural_frequency_hz = reals("modal.frequency", n)?;
+            let damping_ratio = reals("modal.dampingRatio", n)?;
+            let static_gain = reals("modal.staticGain", n)?;
+            let var = md
+                .variable("modal.staticResidual")
+                .ok_or("the FMU selects its modal model but declares no modal.staticResidual")?;
+            let mut x = [0.0];
+            check("fmi2GetReal", inst.get_real(&[var.vr], &mut x))?;
+            Some(ExperimentalModes {
+                natural_frequency_hz,
+                damping_ratio,
+                static_gain,
+                static_residual: x[0],
+            })
+        }
+        _ => None,
+    };
+    Ok(FmuPlant {
+        beam: Beam {
             length: v[0],
             ei: v[1],
             mass_per_length: v[2],
             damping: v[3],
         },
-        v[4],
-        v[5],
-    ))
+        h: v[4],
+        c: v[5],
+        damping,
+        modal,
+    })
 }

@@ -16,5 +16,6 @@ pub mod recover;
 pub mod ros2;
 pub mod session;
 
+pub use drive::FmuPlant;
 pub use layout::Channels;
 pub use session::{RunConfig, Source, run};

@@ -8,7 +8,6 @@ use super::import::{Fmu, Instance, LogMessage, failed};
 use super::layout::{Channels, ErrorSums, Reader, Row, parameters};
 use super::mcap_log::{Group, McapLog};
 use super::ros2::level;
-use crate::beam::Beam;
 use crate::error::{Error, Result};
 use crate::fmi::types::Status;
 use crate::fmi::variable::{Causality, Kind};
@@ -22,7 +21,7 @@ use std::sync::atomic::{AtomicI32, Ordering};
 use std::time::Instant;
 
 /// Simulates the rig on (beam, h [m], c [m], default sampling period [s]).
-pub type RecordRig = Box<dyn Fn(&Beam, f64, f64, f64) -> Result<RigStream>>;
+pub type RecordRig = Box<dyn Fn(&super::drive::FmuPlant, f64) -> Result<RigStream>>;
 
 /// What drives the FMU's inputs.
 pub enum Source {

@@ -166,14 +166,19 @@ impl Rig {
         let samples = samples as u64 + 1;
         let force_at = |j: u64| scenario.force(j as f64 * dt, t1, self.amplitude);
         let plant = Plant::new(&plant_model, dt, Hold::First)?;
+        let feedthrough = match plant_model.beam {
+            None => plant_model.static_residual(),
+            Some(_) => 0.0,
+        };
         let adc = match (self.adc_bits, self.adc_range) {
             (None, _) => None,
             (Some(bits), Some(range)) => Some(Adc { bits, range }),
             (Some(bits), None) => {
                 let mut p = plant.clone();
-                let mut peak = p.start(force_at(0)).abs();
+                let mut peak = (p.start(force_at(0)) + feedthrough * force_at(0)).abs();
                 for j in 1..samples {
-                    peak = peak.max(p.step(force_at(j)).abs());
+                    let f = force_at(j);
+                    peak = peak.max((p.step(f) + feedthrough * f).abs());
                 }
                 let range = if peak > 0.0 { 1.25 * peak } else { 1.0 };
                 Some(Adc { bits, range })
@@ -206,6 +211,7 @@ impl Rig {
             force_adc,
             clipped: 0,
             plant_modes: plant_model.modes(),
+            feedthrough,
         })
     }
 }
@@ -250,6 +256,9 @@ pub struct RigStream {
     pub clipped: usize,
     /// Modes of the plant.
     pub plant_modes: usize,
+    /// Static strain per newton the plant's modes leave out [strain/N]: an experimental
+    /// modal model's residual (0 for the beam, whose truth is its modes).
+    feedthrough: f64,
 }
 
 impl RigStream {
@@ -266,7 +275,7 @@ impl RigStream {
             self.plant.start(force)
         } else {
             self.plant.step(force)
-        };
+        } + self.feedthrough * force;
         let mut strain = clean + self.noise * self.rng.standard();
         if let Some(adc) = self.adc {
             let (q, c) = adc.quantise(strain);

@@ -412,6 +412,28 @@ def test_identified_parameters_drive_the_fmu_and_auto_alpha_is_logged(tmp_path):
     assert float(decoded(out2)[2]["dynfts.run"]["parameter.beam.EI"]) == 3.0
 
 
+def test_a_modal_model_drives_the_fmu_and_the_scenario_rig(tmp_path):
+    """An experimental modal model from identify: its parameter file sets model.kind and
+    modal.* on the FMU, and a scenario's rig simulates that model (its modes and its
+    static residual), which the FMU's Kalman filter then inverts."""
+    rig, params = tmp_path / "hammer.csv", tmp_path / "modal.json"
+    run(BIN, "simulate", "--scenario", "hammer", "--csv", rig)
+    run(BIN, "identify", "--input", rig, "--model", "modal", "--write-params", params)
+    fitted = json.load(open(params))
+    assert fitted["fmu"]["model.kind"] == 1.0 and fitted["fmu"]["modes"] == 3.0
+    out = tmp_path / "m.mcap"
+    res = run(BIN, "run", "--fmu", FMU, "--scenario", "hammer", "--params", params,
+              "--set", "estimator=1", "--set", "gauge.noiseStd=6.5e-7", "--set", "kalman.forceRateStd=1400",
+              "--out", out)
+    _, _, metadata, _ = decoded(out)
+    meta = metadata["dynfts.run"]
+    assert meta["parameter.model.kind"] == "1" and meta["parameter.modes"] == "3"
+    for k in (1, 2, 3):
+        assert float(meta[f"parameter.modal.frequency[{k}]"]) == fitted["modal"]["natural_frequency_hz"][k - 1]
+    assert meta["scenario.plantModes"] == "3", meta
+    assert float(metadata["dynfts.summary"]["force.relRms"]) < 0.2, res.stderr
+
+
 def test_a_second_estimator_side_by_side_on_compare(tmp_path):
     """--compare-set runs a second instance in lockstep: its estimates are logged on
     /compare and equal a run of that configuration alone, bit for bit."""
