@@ -5,7 +5,9 @@
 //! input the tip force F [N], output the strain `s = c y''(h)` [1].
 
 pub mod experimental;
+pub mod multi;
 pub mod sampled;
+pub mod zeros;
 
 pub use experimental::ExperimentalModes;
 

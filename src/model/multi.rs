@@ -1,0 +1,266 @@
+//! Several gauges and loads (the paper's future work): p strain gauges at h_1..h_p with
+//! factors c_i, and m tip loads, the force F [N] and the moment T [N m].
+//!
+//! The moment is work-conjugate to the tip slope, so its modal input is phi_k'(L) (the
+//! force's is phi_k(L)); a static T bends the whole beam to the curvature T / EI, so the
+//! static strain at gauge i is `c_i (F (L - h_i) + T) / EI`. B is 2N x m, C is p x 2N;
+//! with p = m = 1 and the force this is [`ModalModel`] exactly.
+
+use super::{Damping, ModalModel};
+use crate::beam::{Beam, Mode};
+use crate::error::{Error, Result};
+use crate::precision::Extended;
+use crate::validate::{Bound, check_count};
+use nalgebra::{DMatrix, DVector};
+
+/// Most gauges.
+pub const MAX_GAUGES: usize = 4;
+
+/// A tip load.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Load {
+    /// The force F [N], along the deflection.
+    Force,
+    /// The moment T [N m], along the slope.
+    Moment,
+}
+
+impl Load {
+    /// The CLI's name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Load::Force => "force",
+            Load::Moment => "moment",
+        }
+    }
+}
+
+/// A strain gauge: position h [m] and strain per curvature c [m] (negative on the
+/// opposite surface).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Gauge {
+    /// Position h [m], in (0, L).
+    pub position: f64,
+    /// Strain per curvature c [m], non-zero.
+    pub strain_per_curvature: f64,
+}
+
+/// The p x m modal model.
+#[derive(Clone, Debug)]
+pub struct MultiModel {
+    /// The beam.
+    pub beam: Beam,
+    /// The gauges.
+    pub gauges: Vec<Gauge>,
+    /// The loads, in input order.
+    pub loads: Vec<Load>,
+    /// Natural frequencies omega_k [rad/s].
+    pub omega: Vec<f64>,
+    /// Damping ratios zeta_k [1].
+    pub zeta: Vec<f64>,
+    /// Modal input gains, N x m: phi_k(L) for the force, phi_k'(L) for the moment.
+    pub input_gain: DMatrix<f64>,
+    /// Modal output gains, p x N: c_i phi_k''(h_i).
+    pub output_gain: DMatrix<f64>,
+}
+
+impl MultiModel {
+    /// The N-mode model of `beam` with these gauges and loads, damped by `damping`.
+    pub fn new(
+        beam: &Beam,
+        gauges: &[Gauge],
+        loads: &[Load],
+        modes: usize,
+        damping: &Damping,
+    ) -> Result<MultiModel> {
+        beam.validate()?;
+        damping.validate("damping ratio")?;
+        check_count("N", modes as i64, 1, super::MAX_MODES)?;
+        check_count("gauges", gauges.len() as i64, 1, MAX_GAUGES)?;
+        check_count("loads", loads.len() as i64, 1, 2)?;
+        if loads.len() == 2 && loads[0] == loads[1] {
+            return Err(Error::InvalidParameter {
+                name: "loads".into(),
+                value: format!("{} twice", loads[0].name()),
+                valid: "force, moment, or force,moment".into(),
+            });
+        }
+        for (i, g) in gauges.iter().enumerate() {
+            Bound::open(0.0, beam.length).check(&format!("h{}", i + 1), g.position, "m")?;
+            let c = g.strain_per_curvature;
+            if !(c.is_finite() && c != 0.0) {
+                return Err(Error::InvalidParameter {
+                    name: format!("c{}", i + 1),
+                    value: format!("{c} m"),
+                    valid: "finite and non-zero (negative for a gauge on the other surface)".into(),
+                });
+            }
+        }
+        let (p, m) = (gauges.len(), loads.len());
+        let mut model = MultiModel {
+            beam: *beam,
+            gauges: gauges.to_vec(),
+            loads: loads.to_vec(),
+            omega: Vec::with_capacity(modes),
+            zeta: Vec::with_capacity(modes),
+            input_gain: DMatrix::zeros(modes, m),
+            output_gain: DMatrix::zeros(p, modes),
+        };
+        for k in 1..=modes {
+            let mode = Mode::new(beam, k);
+            model.omega.push(beam.natural_frequency(k));
+            model.zeta.push(damping.ratio(beam, k));
+            let tip = mode.eval(beam.length);
+            for (j, l) in loads.iter().enumerate() {
+                model.input_gain[(k - 1, j)] = match l {
+                    Load::Force => tip[0],
+                    Load::Moment => tip[1],
+                };
+            }
+            for (i, g) in gauges.iter().enumerate() {
+                model.output_gain[(i, k - 1)] = g.strain_per_curvature * mode.eval(g.position)[2];
+            }
+        }
+        Ok(model)
+    }
+
+    /// Number of modes N.
+    pub fn modes(&self) -> usize {
+        self.omega.len()
+    }
+
+    /// Gauges p.
+    pub fn outputs(&self) -> usize {
+        self.gauges.len()
+    }
+
+    /// Loads m.
+    pub fn inputs(&self) -> usize {
+        self.loads.len()
+    }
+
+    /// The SISO model from load j to gauge i (its Markov parameters are the (i, j)
+    /// entries of this model's).
+    pub fn channel(&self, i: usize, j: usize) -> ModalModel {
+        let g = &self.gauges[i];
+        ModalModel {
+            beam: Some(self.beam),
+            h: g.position,
+            c: g.strain_per_curvature,
+            full_static_gain: self.full_static_gain()[(i, j)],
+            omega: self.omega.clone(),
+            zeta: self.zeta.clone(),
+            input_gain: self.input_gain.column(j).iter().copied().collect(),
+            output_gain: self.output_gain.row(i).iter().copied().collect(),
+        }
+    }
+
+    /// The exact beam's static strain per unit load, p x m [strain/N, strain/(N m)]:
+    /// `c_i (L - h_i) / EI` for the force, `c_i / EI` for the moment.
+    pub fn full_static_gain(&self) -> DMatrix<f64> {
+        DMatrix::from_fn(self.outputs(), self.inputs(), |i, j| {
+            let g = &self.gauges[i];
+            let curvature = match self.loads[j] {
+                Load::Force => self.beam.length - g.position,
+                Load::Moment => 1.0,
+            };
+            g.strain_per_curvature * curvature / self.beam.ei
+        })
+    }
+
+    /// The N modes' static gain, p x m: `sum_k c_i phi_k''(h_i) b_kj / omega_k^2`.
+    pub fn static_gain(&self) -> DMatrix<f64> {
+        let mut g = DMatrix::zeros(self.outputs(), self.inputs());
+        for k in 0..self.modes() {
+            let w2 = self.omega[k] * self.omega[k];
+            for i in 0..self.outputs() {
+                for j in 0..self.inputs() {
+                    g[(i, j)] += self.output_gain[(i, k)] * self.input_gain[(k, j)] / w2;
+                }
+            }
+        }
+        g
+    }
+
+    /// A (2N x 2N), B (2N x m) and C (p x 2N) of the state `[q; qdot]`.
+    pub fn matrices(&self) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+        let n = self.modes();
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        let mut b = DMatrix::zeros(2 * n, self.inputs());
+        let mut c = DMatrix::zeros(self.outputs(), 2 * n);
+        for k in 0..n {
+            a[(k, n + k)] = 1.0;
+            a[(n + k, k)] = -self.omega[k] * self.omega[k];
+            a[(n + k, n + k)] = -2.0 * self.zeta[k] * self.omega[k];
+            for j in 0..self.inputs() {
+                b[(n + k, j)] = self.input_gain[(k, j)];
+            }
+            for i in 0..self.outputs() {
+                c[(i, k)] = self.output_gain[(i, k)];
+            }
+        }
+        (a, b, c)
+    }
+
+    /// The first `count` Markov parameters C A^k B in the arithmetic `T`, as
+    /// `markov[i][j][k]` for gauge i and load j (each the exact modal recursion).
+    pub fn markov<T: Extended>(&self, count: usize) -> Vec<Vec<Vec<T>>> {
+        (0..self.outputs())
+            .map(|i| {
+                (0..self.inputs())
+                    .map(|j| self.channel(i, j).markov::<T>(count))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The quasi-static baseline: the least-squares loads of the static relation
+    /// `strain = full_static_gain loads` [N, N m], refused when the gauges cannot tell
+    /// the loads apart (the gain's columns are dependent: say, force and moment from
+    /// gauges at one position).
+    pub fn quasi_static_solver(&self) -> Result<DMatrix<f64>> {
+        let g = self.full_static_gain();
+        let svd = g.clone().svd(true, true);
+        let s = &svd.singular_values;
+        let (smax, smin) = (s.max(), s.min());
+        if self.outputs() < self.inputs() || smin <= 1e-9 * smax {
+            return Err(Error::Refused(format!(
+                "the quasi-static relation is rank-deficient: {} gauges at {:?} m cannot tell \
+                 {} apart (static gain singular values {:?}); place the gauges at different \
+                 positions, one gauge per load at least",
+                self.outputs(),
+                self.gauges.iter().map(|g| g.position).collect::<Vec<_>>(),
+                self.loads
+                    .iter()
+                    .map(|l| l.name())
+                    .collect::<Vec<_>>()
+                    .join(" and "),
+                s.as_slice()
+            )));
+        }
+        svd.pseudo_inverse(0.0)
+            .map_err(|e| Error::Numerical(e.to_string()))
+    }
+
+    /// The finite invariant zeros [rad/s] (module `zeros`).
+    pub fn zeros(&self) -> Result<Vec<nalgebra::Complex<f64>>> {
+        super::zeros::invariant_zeros(self)
+    }
+
+    /// Largest real part of the invariant zeros [rad/s], None without finite zeros.
+    pub fn max_zero_real(&self) -> Result<Option<f64>> {
+        Ok(self.zeros()?.iter().map(|z| z.re).reduce(f64::max))
+    }
+
+    /// Every finite zero in the open left half-plane (a tall system without finite
+    /// zeros is minimum phase).
+    pub fn is_minimum_phase(&self) -> Result<bool> {
+        Ok(self.max_zero_real()?.is_none_or(|r| r < 0.0))
+    }
+
+    /// The static strains of loads `u` [N, N m]: `full_static_gain u`.
+    pub fn static_strain(&self, u: &DVector<f64>) -> DVector<f64> {
+        self.full_static_gain() * u
+    }
+}
