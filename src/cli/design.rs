@@ -5,6 +5,7 @@ use clap::Args;
 use dynfts::design::{DesignPoint, DesignSetup, MAX_DESIGN_MODES, check_tolerance};
 use dynfts::error::{Result, format_intervals};
 use dynfts::io::plot;
+use dynfts::model::multi::Load;
 use dynfts::validate::Bound;
 
 #[derive(Args, Debug)]
@@ -23,9 +24,17 @@ pub struct DesignArgs {
     /// Emit JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Write the sigma_min curve with the admissible region shaded and h* marked (SVG).
+    /// Write the sigma_min curve with the admissible region shaded and h* marked (SVG);
+    /// for two gauges, the heat map of sigma_min over (h1, h2).
     #[arg(long)]
     pub plot: Option<std::path::PathBuf>,
+    /// Evaluate the given configuration (--gauge-position, --strain-per-curvature,
+    /// --loads) alone: sigma_min, the invariant zeros, admissibility.
+    #[arg(long)]
+    pub evaluate: bool,
+    /// Several gauges: the least distance between two gauges, as a fraction of L.
+    #[arg(long, default_value_t = 0.02, allow_negative_numbers = true)]
+    pub min_spacing: f64,
 }
 
 pub fn run(a: &DesignArgs) -> Result<()> {
@@ -46,6 +55,23 @@ pub fn run(a: &DesignArgs) -> Result<()> {
              model (`identify --model beam`) or the beam flags"
                 .into(),
         ));
+    }
+    if a.evaluate || s.gauges.len() > 1 || s.loads != [Load::Force] {
+        if !a.h.is_empty() {
+            return Err(dynfts::Error::Refused(
+                "--h sweeps one gauge; with several gauges or the moment give \
+                 --gauge-position h1,h2,... (and --evaluate for that configuration alone)"
+                    .into(),
+            ));
+        }
+        let multi = super::design_multi::MultiArgs {
+            evaluate: a.evaluate,
+            json: a.json,
+            points: a.points,
+            min_spacing: a.min_spacing,
+            plot: a.plot.as_deref(),
+        };
+        return super::design_multi::run(&multi, &s, tol);
     }
     let setup = DesignSetup::new(s.beam, s.c, s.modes)?.with_damping(s.damping.clone())?;
     let l = s.beam.length;

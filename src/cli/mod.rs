@@ -3,6 +3,7 @@
 
 mod compare;
 mod design;
+mod design_multi;
 mod identify;
 mod invert;
 mod recover;
@@ -14,6 +15,7 @@ use dynfts::beam::{self, Beam, Preset};
 use dynfts::error::{Error, Result};
 use dynfts::estimate::theta::{ALPHA, MAX_INVERTER_MODES};
 use dynfts::io::params;
+use dynfts::model::multi::{Gauge, Load, MAX_GAUGES};
 use dynfts::model::{Damping, ExperimentalModes, ModalModel};
 use dynfts::validate::{Bound, check_count};
 
@@ -79,12 +81,16 @@ pub struct ModelArgs {
     /// replacing PDE (1)'s xi (modes beyond the list take its last ratio).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub damping_ratio: Vec<f64>,
-    /// Gauge position h [m], in (0, L). Default: the preset's.
-    #[arg(long, allow_negative_numbers = true)]
-    pub gauge_position: Option<f64>,
-    /// Gauge distance from the neutral axis c [m] (strain = c * curvature).
-    #[arg(long, allow_negative_numbers = true)]
-    pub strain_per_curvature: Option<f64>,
+    /// Gauge position h [m], in (0, L); several gauges as h1,h2,... Default: the preset's.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub gauge_position: Vec<f64>,
+    /// Gauge distance from the neutral axis c [m] (strain = c * curvature); one per gauge
+    /// as c1,c2,... (negative for a gauge on the other surface), or one for all.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub strain_per_curvature: Vec<f64>,
+    /// The tip loads to estimate: force, moment, or force,moment.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "force")]
+    pub loads: Vec<LoadName>,
     /// Number of modes N of the model.
     #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
     pub modes: i64,
@@ -113,6 +119,15 @@ pub struct ModelArgs {
     /// Kalman: force-rate standard deviation [N/s]. Default: maximum likelihood.
     #[arg(long, allow_negative_numbers = true)]
     pub force_rate_std: Option<f64>,
+}
+
+/// The loads the CLI names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum LoadName {
+    /// The tip force F [N].
+    Force,
+    /// The tip moment T [N m].
+    Moment,
 }
 
 /// The estimators the CLI offers.
@@ -149,6 +164,10 @@ pub struct Setup {
     pub beam: Beam,
     pub h: f64,
     pub c: f64,
+    /// Every gauge (the first is h, c).
+    pub gauges: Vec<Gauge>,
+    /// The loads (force alone unless --loads says otherwise).
+    pub loads: Vec<Load>,
     pub modes: usize,
     /// How the beam's modes are damped (--damping or --damping-ratio, or the params file).
     pub damping: Damping,
@@ -162,6 +181,94 @@ pub struct Setup {
 }
 
 impl ModelArgs {
+    /// The gauges of --gauge-position and --strain-per-curvature, checked by name: one c
+    /// for all, or one per gauge; the first gauge's c must be positive (it is the
+    /// single-gauge product's), the others non-zero.
+    fn gauges(&self, length: f64, default_h: f64, default_c: f64) -> Result<Vec<Gauge>> {
+        let hs = if self.gauge_position.is_empty() {
+            vec![default_h]
+        } else {
+            self.gauge_position.clone()
+        };
+        check_count("gauges (--gauge-position)", hs.len() as i64, 1, MAX_GAUGES)?;
+        let cs = match self.strain_per_curvature.len() {
+            0 => vec![default_c; hs.len()],
+            1 => vec![self.strain_per_curvature[0]; hs.len()],
+            k if k == hs.len() => self.strain_per_curvature.clone(),
+            k => {
+                return Err(Error::InvalidParameter {
+                    name: "--strain-per-curvature".into(),
+                    value: format!("{k} values"),
+                    valid: format!("one for all gauges or one per gauge ({})", hs.len()),
+                });
+            }
+        };
+        let mut out = Vec::with_capacity(hs.len());
+        for (i, (h, c)) in hs.iter().zip(&cs).enumerate() {
+            let suffix = if hs.len() > 1 {
+                format!(" (gauge {})", i + 1)
+            } else {
+                String::new()
+            };
+            let h = Bound::open(0.0, length).check(
+                &format!("--gauge-position{suffix}"),
+                *h,
+                "m (the open interval (0, L))",
+            )?;
+            let c = if i == 0 {
+                Bound::POSITIVE.check(&format!("--strain-per-curvature{suffix}"), *c, "m")?
+            } else if c.is_finite() && *c != 0.0 {
+                *c
+            } else {
+                return Err(Error::InvalidParameter {
+                    name: format!("--strain-per-curvature{suffix}"),
+                    value: format!("{c} m"),
+                    valid: "finite and non-zero (negative on the other surface)".into(),
+                });
+            };
+            out.push(Gauge {
+                position: h,
+                strain_per_curvature: c,
+            });
+        }
+        Ok(out)
+    }
+
+    /// The estimator of --estimator and --alpha (which implies eq. (12)), with its flags.
+    fn estimator_choice(
+        &self,
+        alpha: AlphaSetting,
+        noise_std: Option<f64>,
+    ) -> Result<dynfts::estimate::Estimator> {
+        let name = match (self.estimator, self.alpha) {
+            (Some(e), None) => e,
+            (Some(EstimatorName::Seed), Some(_)) | (None, Some(_)) => EstimatorName::Seed,
+            (None, None) => EstimatorName::Kalman,
+            (Some(EstimatorName::Kalman), Some(_)) => {
+                return Err(Error::Refused(
+                    "--alpha is eq. (12)'s regularisation, and --estimator kalman was asked \
+                     for; drop --alpha, or give --estimator seed"
+                        .into(),
+                ));
+            }
+        };
+        let estimator = match name {
+            EstimatorName::Seed => match alpha {
+                AlphaSetting::Fixed(a) => dynfts::estimate::Estimator::Seed { alpha: a },
+                AlphaSetting::Auto => dynfts::estimate::Estimator::SeedAuto,
+            },
+            EstimatorName::Kalman => dynfts::estimate::Estimator::Kalman {
+                lag: check_count("--lag", self.lag, 1, dynfts::estimate::kalman::MAX_LAG)?,
+                noise_std,
+                force_rate_std: self
+                    .force_rate_std
+                    .map(|r| Bound::POSITIVE.check("--force-rate-std", r, "N/s"))
+                    .transpose()?,
+            },
+        };
+        Ok(estimator)
+    }
+
     /// Checks every flag by its own name; `max_modes` is the subcommand's N range.
     pub fn resolve(&self, max_modes: usize) -> Result<Setup> {
         let preset = match self.beam {
@@ -194,20 +301,31 @@ impl ModelArgs {
             Some(f) => f.gauge_position,
             None => preset.gauge_position / p.length * beam.length,
         };
-        let h = Bound::open(0.0, beam.length).check(
-            "--gauge-position",
-            self.gauge_position.unwrap_or(default_h),
-            "m (the open interval (0, L))",
-        )?;
-        let c = Bound::POSITIVE.check(
-            "--strain-per-curvature",
-            self.strain_per_curvature.unwrap_or(
-                params
-                    .as_ref()
-                    .map_or(preset.strain_per_curvature, |f| f.strain_per_curvature),
-            ),
-            "m",
-        )?;
+        let default_c = params
+            .as_ref()
+            .map_or(preset.strain_per_curvature, |f| f.strain_per_curvature);
+        let gauges = self.gauges(beam.length, default_h, default_c)?;
+        let (h, c) = (gauges[0].position, gauges[0].strain_per_curvature);
+        let loads: Vec<Load> = self
+            .loads
+            .iter()
+            .map(|l| match l {
+                LoadName::Force => Load::Force,
+                LoadName::Moment => Load::Moment,
+            })
+            .collect();
+        if loads.len() > 2 || (loads.len() == 2 && loads[0] == loads[1]) {
+            return Err(Error::InvalidParameter {
+                name: "--loads".into(),
+                value: self
+                    .loads
+                    .iter()
+                    .map(|l| format!("{l:?}").to_lowercase())
+                    .collect::<Vec<_>>()
+                    .join(","),
+                valid: "force, moment, or force,moment".into(),
+            });
+        }
         let modal = params.as_ref().and_then(|f| f.modal.clone());
         if let Some(m) = &modal {
             let flags = [
@@ -218,7 +336,7 @@ impl ModelArgs {
                 ("--damping-ratio", !self.damping_ratio.is_empty()),
                 (
                     "--strain-per-curvature",
-                    self.strain_per_curvature.is_some(),
+                    !self.strain_per_curvature.is_empty(),
                 ),
             ];
             if let Some((flag, _)) = flags.iter().find(|(_, given)| *given) {
@@ -261,41 +379,18 @@ impl ModelArgs {
             AlphaSetting::Fixed(a) => AlphaSetting::Fixed(ALPHA.check("--alpha", a, "")?),
             AlphaSetting::Auto => AlphaSetting::Auto,
         };
-        let name = match (self.estimator, self.alpha) {
-            (Some(e), None) => e,
-            (Some(EstimatorName::Seed), Some(_)) | (None, Some(_)) => EstimatorName::Seed,
-            (None, None) => EstimatorName::Kalman,
-            (Some(EstimatorName::Kalman), Some(_)) => {
-                return Err(Error::Refused(
-                    "--alpha is eq. (12)'s regularisation, and --estimator kalman was asked \
-                     for; drop --alpha, or give --estimator seed"
-                        .into(),
-                ));
-            }
-        };
         let noise_std = self
             .noise_std
             .map(|n| Bound::POSITIVE.check("--noise-std", n, "(strain)"))
             .transpose()?;
-        let estimator = match name {
-            EstimatorName::Seed => match alpha {
-                AlphaSetting::Fixed(a) => dynfts::estimate::Estimator::Seed { alpha: a },
-                AlphaSetting::Auto => dynfts::estimate::Estimator::SeedAuto,
-            },
-            EstimatorName::Kalman => dynfts::estimate::Estimator::Kalman {
-                lag: check_count("--lag", self.lag, 1, dynfts::estimate::kalman::MAX_LAG)?,
-                noise_std,
-                force_rate_std: self
-                    .force_rate_std
-                    .map(|r| Bound::POSITIVE.check("--force-rate-std", r, "N/s"))
-                    .transpose()?,
-            },
-        };
+        let estimator = self.estimator_choice(alpha, noise_std)?;
         Ok(Setup {
             preset,
             beam,
             h,
             c,
+            gauges,
+            loads,
             modes,
             damping,
             modal,
@@ -490,6 +585,8 @@ fn demo(model: &ModelArgs) -> Result<()> {
         h: Vec::new(),
         json: false,
         plot: Some(dir.join("design.svg")),
+        evaluate: false,
+        min_spacing: 0.02,
     };
     design::run(&design)?;
     println!();

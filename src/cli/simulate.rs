@@ -176,6 +176,13 @@ pub fn parse_scenario(name: &str) -> std::result::Result<Scenario, String> {
 /// (12) inverts the zeros: the Kalman filter (stable whatever the zeros, checked on its
 /// closed loop) and the quasi-static estimate need no minimum phase.
 pub fn inverse_model(s: &Setup, allow_unstable: bool) -> Result<ModalModel> {
+    if s.gauges.len() > 1 || s.loads != [dynfts::model::multi::Load::Force] {
+        return Err(Error::Refused(
+            "several gauges or the moment: `dynfts design` studies them; simulate, invert \
+             and compare estimate the force from one gauge in this release"
+                .into(),
+        ));
+    }
     let model = s.model()?;
     let inverts_zeros = matches!(
         s.estimator,

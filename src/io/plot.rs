@@ -242,3 +242,126 @@ pub fn design_figure(
         },
     ]
 }
+
+/// A heat map (SVG) of `log10 values` over the grid `x` (columns) by `y` (rows), values
+/// row-major `values[row * x.len() + col]`; cells where `mask` is false are drawn grey
+/// and hatched (inadmissible), and `mark` is circled. At most 120 x 120 cells are drawn
+/// (a larger grid is subsampled evenly).
+pub fn heat_map(
+    title: &str,
+    labels: (&str, &str),
+    x: &[f64],
+    y: &[f64],
+    values: &[f64],
+    mask: &[bool],
+    mark: Option<(f64, f64)>,
+) -> String {
+    let (nx, ny) = (x.len(), y.len());
+    let step = |n: usize| n.div_ceil(120).max(1);
+    let (sx, sy) = (step(nx), step(ny));
+    let cols: Vec<usize> = (0..nx).step_by(sx).collect();
+    let rows: Vec<usize> = (0..ny).step_by(sy).collect();
+    let logs: Vec<f64> = values
+        .iter()
+        .zip(mask)
+        .filter(|(v, m)| **m && **v > 0.0)
+        .map(|(v, _)| v.log10())
+        .collect();
+    let lo = logs.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (w, h, left, top) = (560.0, 560.0, 80.0, 50.0);
+    let (cw, ch) = (w / cols.len() as f64, h / rows.len() as f64);
+    let mut svg = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" font-family=\"sans-serif\" font-size=\"12\">\n\
+         <defs><pattern id=\"hatch\" width=\"6\" height=\"6\" patternUnits=\"userSpaceOnUse\" patternTransform=\"rotate(45)\">\
+         <rect width=\"6\" height=\"6\" fill=\"#bbbbbb\"/><line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"6\" stroke=\"#888888\" stroke-width=\"2\"/></pattern></defs>\n\
+         <text x=\"{}\" y=\"25\" font-size=\"14\">{}</text>\n",
+        left + w + 140.0,
+        top + h + 60.0,
+        left,
+        esc(title)
+    );
+    let colour = |t: f64| {
+        // A perceptual ramp from dark blue through green to yellow.
+        let t = t.clamp(0.0, 1.0);
+        let r = (255.0 * (0.27 + t * (0.99 - 0.27) * t)).round();
+        let g = (255.0 * (0.0 + 0.9 * t)).round();
+        let b = (255.0 * (0.33 + 0.3 * (1.0 - t) - 0.3 * t * t))
+            .round()
+            .max(0.0);
+        format!("rgb({r},{g},{b})")
+    };
+    for (ri, &r) in rows.iter().enumerate() {
+        for (ci, &c) in cols.iter().enumerate() {
+            let k = r * nx + c;
+            let fill = if mask[k] && values[k] > 0.0 && hi > lo {
+                colour((values[k].log10() - lo) / (hi - lo))
+            } else if mask[k] {
+                colour(0.5)
+            } else {
+                "url(#hatch)".into()
+            };
+            svg.push_str(&format!(
+                "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"{fill}\"/>\n",
+                left + ci as f64 * cw,
+                top + h - (ri + 1) as f64 * ch,
+                cw + 0.05,
+                ch + 0.05
+            ));
+        }
+    }
+    let (x0, x1, y0, y1) = (x[0], x[nx - 1], y[0], y[ny - 1]);
+    let px = |v: f64| left + (v - x0) / (x1 - x0).max(f64::MIN_POSITIVE) * w;
+    let py = |v: f64| top + h - (v - y0) / (y1 - y0).max(f64::MIN_POSITIVE) * h;
+    if let Some((mx, my)) = mark {
+        svg.push_str(&format!(
+            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"7\" fill=\"none\" stroke=\"red\" stroke-width=\"2.5\"/>\n",
+            px(mx),
+            py(my)
+        ));
+    }
+    for i in 0..=4 {
+        let f = i as f64 / 4.0;
+        let (vx, vy) = (x0 + f * (x1 - x0), y0 + f * (y1 - y0));
+        svg.push_str(&format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{vx:.3}</text>\n<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{vy:.3}</text>\n",
+            px(vx),
+            top + h + 18.0,
+            left - 6.0,
+            py(vy) + 4.0
+        ));
+    }
+    svg.push_str(&format!(
+        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>\n<text x=\"20\" y=\"{:.1}\" transform=\"rotate(-90 20 {:.1})\" text-anchor=\"middle\">{}</text>\n",
+        left + w / 2.0,
+        top + h + 40.0,
+        esc(labels.0),
+        top + h / 2.0,
+        top + h / 2.0,
+        esc(labels.1)
+    ));
+    // The colour bar.
+    for i in 0..50 {
+        let t = i as f64 / 49.0;
+        svg.push_str(&format!(
+            "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"18\" height=\"{:.2}\" fill=\"{}\"/>\n",
+            left + w + 20.0,
+            top + h - (i + 1) as f64 * h / 50.0,
+            h / 50.0 + 0.05,
+            colour(t)
+        ));
+    }
+    svg.push_str(&format!(
+        "<text x=\"{:.1}\" y=\"{:.1}\">log10 sigma_min {hi:.2}</text>\n<text x=\"{:.1}\" y=\"{:.1}\">{lo:.2}</text>\n\
+         <rect x=\"{:.1}\" y=\"{:.1}\" width=\"18\" height=\"12\" fill=\"url(#hatch)\"/><text x=\"{:.1}\" y=\"{:.1}\">not minimum phase</text>\n</svg>\n",
+        left + w + 42.0,
+        top + 10.0,
+        left + w + 42.0,
+        top + h,
+        left + w + 20.0,
+        top + h + 30.0,
+        left + w + 42.0,
+        top + h + 40.0
+    ));
+    svg
+}

@@ -243,22 +243,6 @@ impl MultiModel {
             .map_err(|e| Error::Numerical(e.to_string()))
     }
 
-    /// The finite invariant zeros [rad/s] (module `zeros`).
-    pub fn zeros(&self) -> Result<Vec<nalgebra::Complex<f64>>> {
-        super::zeros::invariant_zeros(self)
-    }
-
-    /// Largest real part of the invariant zeros [rad/s], None without finite zeros.
-    pub fn max_zero_real(&self) -> Result<Option<f64>> {
-        Ok(self.zeros()?.iter().map(|z| z.re).reduce(f64::max))
-    }
-
-    /// Every finite zero in the open left half-plane (a tall system without finite
-    /// zeros is minimum phase).
-    pub fn is_minimum_phase(&self) -> Result<bool> {
-        Ok(self.max_zero_real()?.is_none_or(|r| r < 0.0))
-    }
-
     /// The static strains of loads `u` [N, N m]: `full_static_gain u`.
     pub fn static_strain(&self, u: &DVector<f64>) -> DVector<f64> {
         self.full_static_gain() * u

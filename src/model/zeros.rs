@@ -68,6 +68,24 @@ fn scaled(model: &MultiModel) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, f64)
     (a, b, c, s)
 }
 
+impl MultiModel {
+    /// The finite invariant zeros [rad/s] (module docs).
+    pub fn zeros(&self) -> Result<Vec<nalgebra::Complex<f64>>> {
+        invariant_zeros(self)
+    }
+
+    /// Largest real part of the invariant zeros [rad/s], None without finite zeros.
+    pub fn max_zero_real(&self) -> Result<Option<f64>> {
+        Ok(self.zeros()?.iter().map(|z| z.re).reduce(f64::max))
+    }
+
+    /// Every finite zero in the open left half-plane (a tall system without finite
+    /// zeros is minimum phase).
+    pub fn is_minimum_phase(&self) -> Result<bool> {
+        Ok(self.max_zero_real()?.is_none_or(|r| r < 0.0))
+    }
+}
+
 /// The finite invariant zeros [rad/s] (module docs), sorted by magnitude.
 pub fn invariant_zeros(model: &MultiModel) -> Result<Vec<Complex<f64>>> {
     let (a, b, c, s) = scaled(model);

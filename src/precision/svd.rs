@@ -57,6 +57,45 @@ pub fn toeplitz_log2_singular_values<T: Extended>(
                 .collect()
         })
         .collect();
+    log2_singular_values(columns, precondition)
+}
+
+/// Singular values of the block lower-triangular Toeplitz matrix of p x m blocks
+/// `markov[i][j][k]` (gauge i, load j, lag k) with `block_cols` block columns, as log2
+/// values, ascending: block row r, block column c holds `C A^(r-c) B` for r >= c. Row
+/// `r p + i`, column `c m + j`.
+pub fn block_toeplitz_log2_singular_values<T: Extended>(
+    markov: &[Vec<Vec<T>>],
+    block_cols: usize,
+    precondition: bool,
+) -> Result<Vec<f64>> {
+    let p = markov.len();
+    let m = markov.first().map_or(0, |r| r.len());
+    let block_rows = markov
+        .first()
+        .and_then(|r| r.first())
+        .map_or(0, |k| k.len());
+    let columns: Vec<Vec<T>> = (0..block_cols * m)
+        .map(|col| {
+            let (c, j) = (col / m, col % m);
+            (0..block_rows * p)
+                .map(|row| {
+                    let (r, i) = (row / p, row % p);
+                    if r >= c { markov[i][j][r - c] } else { T::ZERO }
+                })
+                .collect()
+        })
+        .collect();
+    log2_singular_values(columns, precondition)
+}
+
+/// Singular values of the matrix with these columns, as log2 values, ascending (see
+/// [`toeplitz_log2_singular_values`] for the method).
+pub fn log2_singular_values<T: Extended>(
+    columns: Vec<Vec<T>>,
+    precondition: bool,
+) -> Result<Vec<f64>> {
+    let cols = columns.len();
     // With `precondition`, Jacobi runs on the rows of R from a row-sorted, column-pivoted
     // QR of M: the same singular values, a square matrix of 2N instead of 4N-1 rows, and
     // far fewer sweeps (the preconditioning of LAPACK's xGEJSV). The small f64 case skips

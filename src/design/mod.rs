@@ -19,6 +19,8 @@ use crate::precision::svd::toeplitz_log2_singular_values;
 use crate::validate::check_count;
 use nalgebra::DMatrix;
 
+pub mod multi;
+
 /// Largest N for which sigma_min is computed (zeros and admissibility work for any N).
 pub const MAX_DESIGN_MODES: usize = 12;
 /// Up to this N, double-double suffices (about 1e-10 against mpmath at N = 9); from

@@ -1,0 +1,443 @@
+//! The design study for several gauges and loads: sigma_min of the block Toeplitz
+//! invertibility matrix, the invariant zeros, and the placement search.
+//!
+//! M is p(4N-1) x 2Nm, block row i and block column j holding `C A^(i-j) B` (p x m) for
+//! i >= j; for p = m = 1 it is the seed's M. Its singular values come from the same
+//! one-sided Jacobi in the same extended arithmetic as the single gauge's.
+//!
+//! The placement search maximises sigma_min over configurations whose whole tolerance
+//! box (+/- tolerance L around every gauge) is admissible (minimum phase) and whose
+//! gauges are at least `min_spacing` apart. Two gauges: the exhaustive grid, every
+//! ordered pair (the gauges may differ in c), boxes checked on the grid. Three or more:
+//! coordinate ascent on the grid (each gauge in turn moved to its best grid position
+//! with the others held; every accepted move strictly raises sigma_min, so it ends)
+//! from several starts (the best pair's grid extended by evenly spread gauges, and
+//! deterministic pseudo-random admissible configurations), the box checked at its 3^p
+//! corner-and-centre lattice.
+
+use super::{MAX_DESIGN_MODES, MAX_DOUBLE_DOUBLE_MODES, MAX_F64_MODES};
+use crate::beam::Beam;
+use crate::error::{Error, Result};
+use crate::model::Damping;
+use crate::model::multi::{Gauge, Load, MultiModel};
+use crate::precision::dd::Dd;
+use crate::precision::mf::Mf;
+use crate::precision::svd::block_toeplitz_log2_singular_values;
+use crate::validate::check_count;
+
+/// sigma_min of the block Toeplitz M (module docs), in the single gauge's precision tiers.
+pub fn multi_sigma_min(model: &MultiModel) -> Result<f64> {
+    let n = model.modes();
+    check_count("N (for sigma_min)", n as i64, 1, MAX_DESIGN_MODES)?;
+    let count = 4 * n - 1;
+    let s = if n <= MAX_F64_MODES {
+        let markov: Vec<Vec<Vec<f64>>> = model
+            .markov::<Dd>(count)
+            .into_iter()
+            .map(|r| {
+                r.into_iter()
+                    .map(|k| k.iter().map(|d| d.to_f64()).collect())
+                    .collect()
+            })
+            .collect();
+        block_toeplitz_log2_singular_values(&markov, 2 * n, false)?
+    } else if n <= MAX_DOUBLE_DOUBLE_MODES {
+        block_toeplitz_log2_singular_values(&model.markov::<Dd>(count), 2 * n, true)?
+    } else {
+        block_toeplitz_log2_singular_values(&model.markov::<Mf<4>>(count), 2 * n, true)?
+    };
+    Ok(s[0].exp2())
+}
+
+/// One configuration of the study.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct MultiPoint {
+    /// The gauges.
+    pub gauges: Vec<Gauge>,
+    /// sigma_min of M (0 when the loads cannot be told apart).
+    pub sigma_min: f64,
+    /// Largest real part of the invariant zeros [rad/s], None without finite zeros.
+    pub max_zero_real: Option<f64>,
+    /// The invariant zeros [rad/s] as (re, im).
+    pub zeros: Vec<[f64; 2]>,
+    /// Minimum phase (and left-invertible).
+    pub admissible: bool,
+}
+
+/// Everything the study needs besides the positions.
+#[derive(Clone, Debug)]
+pub struct MultiSetup {
+    /// The beam.
+    pub beam: Beam,
+    /// Its damping.
+    pub damping: Damping,
+    /// Strain per curvature of each gauge [m].
+    pub strain_per_curvature: Vec<f64>,
+    /// The loads.
+    pub loads: Vec<Load>,
+    /// Modes N.
+    pub modes: usize,
+}
+
+impl MultiSetup {
+    /// Gauges p.
+    pub fn gauges(&self) -> usize {
+        self.strain_per_curvature.len()
+    }
+
+    /// The model with the gauges at `positions` [m].
+    pub fn model(&self, positions: &[f64]) -> Result<MultiModel> {
+        let gauges: Vec<Gauge> = positions
+            .iter()
+            .zip(&self.strain_per_curvature)
+            .map(|(h, c)| Gauge {
+                position: *h,
+                strain_per_curvature: *c,
+            })
+            .collect();
+        MultiModel::new(&self.beam, &gauges, &self.loads, self.modes, &self.damping)
+    }
+
+    /// The configuration at `positions` [m]: a system whose loads cannot be told apart is
+    /// inadmissible with sigma_min 0, not an error.
+    pub fn evaluate(&self, positions: &[f64]) -> Result<MultiPoint> {
+        let m = self.model(positions)?;
+        match m.zeros() {
+            Ok(zeros) => {
+                let max_zero_real = zeros.iter().map(|z| z.re).reduce(f64::max);
+                Ok(MultiPoint {
+                    sigma_min: multi_sigma_min(&m)?,
+                    admissible: max_zero_real.is_none_or(|r| r < 0.0),
+                    max_zero_real,
+                    zeros: zeros.iter().map(|z| [z.re, z.im]).collect(),
+                    gauges: m.gauges,
+                })
+            }
+            Err(Error::Refused(_)) => Ok(MultiPoint {
+                sigma_min: 0.0,
+                admissible: false,
+                max_zero_real: None,
+                zeros: Vec::new(),
+                gauges: m.gauges,
+            }),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Admissibility alone.
+    fn admissible(&self, positions: &[f64]) -> Result<bool> {
+        let m = self.model(positions)?;
+        match m.zeros() {
+            Ok(z) => Ok(z.iter().all(|z| z.re < 0.0)),
+            Err(Error::Refused(_)) => Ok(false),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// `points` positions spread evenly over the open interval (0, L) (the single
+    /// gauge's grid).
+    pub fn grid(&self, points: usize) -> Vec<f64> {
+        let l = self.beam.length;
+        (1..=points)
+            .map(|i| l * i as f64 / (points + 1) as f64)
+            .collect()
+    }
+}
+
+/// The pair grid of a two-gauge search.
+#[derive(Clone, Debug)]
+pub struct PairGrid {
+    /// Grid positions [m] (both axes).
+    pub positions: Vec<f64>,
+    /// sigma_min at (h1 = positions[i], h2 = positions[j]), row-major i * n + j.
+    pub sigma_min: Vec<f64>,
+    /// Admissibility there.
+    pub admissible: Vec<bool>,
+}
+
+/// The result of a placement search.
+#[derive(Clone, Debug)]
+pub struct Placement {
+    /// The best configuration, None when no box fits.
+    pub best: Option<MultiPoint>,
+    /// The fraction of evaluated configurations (spacing respected) that are admissible.
+    pub admissible_fraction: f64,
+    /// The fraction whose whole tolerance box is admissible.
+    pub box_admissible_fraction: f64,
+    /// Configurations evaluated.
+    pub evaluated: usize,
+    /// The pair grid (two gauges only).
+    pub grid: Option<PairGrid>,
+}
+
+/// Runs `f` over `0..count` on the machine's cores, results in order.
+fn parallel<T: Send>(count: usize, f: &(dyn Fn(usize) -> Result<T> + Sync)) -> Result<Vec<T>> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(8)
+        .min(count.max(1));
+    if threads <= 1 || count < 16 {
+        return (0..count).map(f).collect();
+    }
+    let chunk = count.div_ceil(threads);
+    let parts: Vec<Result<Vec<T>>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                scope.spawn(move || {
+                    (t * chunk..((t + 1) * chunk).min(count))
+                        .map(f)
+                        .collect::<Result<Vec<T>>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join().unwrap_or_else(|_| {
+                    Err(Error::Numerical(
+                        "a placement search worker panicked".into(),
+                    ))
+                })
+            })
+            .collect()
+    });
+    let mut out = Vec::with_capacity(count);
+    for p in parts {
+        out.extend(p?);
+    }
+    Ok(out)
+}
+
+/// Checks the search's fractions of L: tolerance in [0, 0.5), spacing in [0, 1).
+fn check_fractions(tolerance: f64, min_spacing: f64) -> Result<()> {
+    super::check_tolerance("--tolerance", tolerance)?;
+    crate::validate::Bound {
+        lo: 0.0,
+        hi: 1.0,
+        lo_inclusive: true,
+        hi_inclusive: false,
+    }
+    .check("--min-spacing", min_spacing, "(fraction of L)")?;
+    Ok(())
+}
+
+/// The two-gauge search on a `points` x `points` grid (module docs).
+pub fn pair_search(
+    setup: &MultiSetup,
+    points: usize,
+    tolerance: f64,
+    min_spacing: f64,
+) -> Result<Placement> {
+    check_fractions(tolerance, min_spacing)?;
+    if setup.gauges() != 2 {
+        return Err(Error::InvalidParameter {
+            name: "gauges".into(),
+            value: setup.gauges().to_string(),
+            valid: "2 for the pair grid".into(),
+        });
+    }
+    let grid = setup.grid(points);
+    let n = grid.len();
+    // With equal factors, (h2, h1) is (h1, h2) with its outputs swapped: a row
+    // permutation of M (same singular values) and the same zeros, so half the grid is
+    // mirrored instead of evaluated.
+    let c = &setup.strain_per_curvature;
+    let cells: Vec<MultiPoint> = if c[0] == c[1] {
+        let upper: Vec<(usize, usize)> = (0..n).flat_map(|i| (i..n).map(move |j| (i, j))).collect();
+        let done = parallel(upper.len(), &|k| {
+            let (i, j) = upper[k];
+            setup.evaluate(&[grid[i], grid[j]])
+        })?;
+        let mut cells: Vec<Option<MultiPoint>> = vec![None; n * n];
+        for ((i, j), point) in upper.into_iter().zip(done) {
+            let mut swapped = point.clone();
+            swapped.gauges.swap(0, 1);
+            cells[j * n + i] = Some(swapped);
+            cells[i * n + j] = Some(point);
+        }
+        cells
+            .into_iter()
+            .map(|c| c.expect("every cell filled"))
+            .collect()
+    } else {
+        parallel(n * n, &|c| setup.evaluate(&[grid[c / n], grid[c % n]]))?
+    };
+    let l = setup.beam.length;
+    let spaced = |i: usize, j: usize| (grid[i] - grid[j]).abs() >= min_spacing * l - 1e-12 * l;
+    let band = tolerance * l;
+    // The box's grid cells: every index within the band on both axes, and inside (0, L).
+    let reach = |i: usize| -> Option<(usize, usize)> {
+        let (lo, hi) = (grid[i] - band, grid[i] + band);
+        if lo <= 0.0 || hi >= l {
+            return None;
+        }
+        let a = grid.iter().position(|h| *h >= lo - 1e-12 * l)?;
+        let b = grid.iter().rposition(|h| *h <= hi + 1e-12 * l)?;
+        Some((a, b))
+    };
+    let (mut spaced_count, mut admissible_count, mut box_count) = (0usize, 0usize, 0usize);
+    let mut best: Option<&MultiPoint> = None;
+    for i in 0..n {
+        for j in 0..n {
+            if i == j || !spaced(i, j) {
+                continue;
+            }
+            spaced_count += 1;
+            let cell = &cells[i * n + j];
+            if !cell.admissible {
+                continue;
+            }
+            admissible_count += 1;
+            let (Some((a1, b1)), Some((a2, b2))) = (reach(i), reach(j)) else {
+                continue;
+            };
+            let fits = (a1..=b1).all(|x| (a2..=b2).all(|y| cells[x * n + y].admissible));
+            if fits {
+                box_count += 1;
+                if best.is_none_or(|b| cell.sigma_min > b.sigma_min) {
+                    best = Some(cell);
+                }
+            }
+        }
+    }
+    let frac = |k: usize| {
+        if spaced_count > 0 {
+            k as f64 / spaced_count as f64
+        } else {
+            0.0
+        }
+    };
+    Ok(Placement {
+        best: best.cloned(),
+        admissible_fraction: frac(admissible_count),
+        box_admissible_fraction: frac(box_count),
+        evaluated: n * n,
+        grid: Some(PairGrid {
+            positions: grid,
+            sigma_min: cells.iter().map(|c| c.sigma_min).collect(),
+            admissible: cells.iter().map(|c| c.admissible).collect(),
+        }),
+    })
+}
+
+/// Starts of the coordinate search.
+const STARTS: usize = 6;
+
+/// The search for three or more gauges (module docs); `points` grid positions per gauge.
+pub fn coordinate_search(
+    setup: &MultiSetup,
+    points: usize,
+    tolerance: f64,
+    min_spacing: f64,
+) -> Result<Placement> {
+    check_fractions(tolerance, min_spacing)?;
+    let p = setup.gauges();
+    let grid = setup.grid(points);
+    let n = grid.len();
+    let l = setup.beam.length;
+    let band = tolerance * l;
+    let spaced = |idx: &[usize]| {
+        idx.iter().enumerate().all(|(a, &i)| {
+            idx[a + 1..]
+                .iter()
+                .all(|&j| (grid[i] - grid[j]).abs() >= min_spacing * l - 1e-12 * l)
+        })
+    };
+    let counters = std::sync::Mutex::new((0usize, 0usize, 0usize));
+    // The box: every corner-and-centre combination of -band, 0, +band.
+    let box_fits = |h: &[f64]| -> Result<bool> {
+        if h.iter().any(|x| x - band <= 0.0 || x + band >= l) {
+            return Ok(false);
+        }
+        let mut shifted = h.to_vec();
+        for code in 0..3usize.pow(p as u32) {
+            let mut c = code;
+            for (g, x) in shifted.iter_mut().enumerate() {
+                *x = h[g] + band * ((c % 3) as f64 - 1.0);
+                c /= 3;
+            }
+            if code != 3usize.pow(p as u32) / 2 && !setup.admissible(&shifted)? {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    };
+    let value = |idx: &[usize]| -> Result<Option<MultiPoint>> {
+        if !spaced(idx) {
+            return Ok(None);
+        }
+        let h: Vec<f64> = idx.iter().map(|&i| grid[i]).collect();
+        let point = setup.evaluate(&h)?;
+        let mut c = counters.lock().expect("not poisoned");
+        c.0 += 1;
+        if !point.admissible {
+            return Ok(None);
+        }
+        c.1 += 1;
+        drop(c);
+        if !box_fits(&h)? {
+            return Ok(None);
+        }
+        counters.lock().expect("not poisoned").2 += 1;
+        Ok(Some(point))
+    };
+    let mut starts: Vec<Vec<usize>> = vec![(0..p).map(|g| (g + 1) * n / (p + 1)).collect()];
+    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
+    while starts.len() < STARTS {
+        starts.push(
+            (0..p)
+                .map(|_| {
+                    seed = seed
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    ((seed >> 33) as usize) % n
+                })
+                .collect(),
+        );
+    }
+    let results: Vec<Option<MultiPoint>> = parallel(starts.len(), &|s| {
+        let mut idx = starts[s].clone();
+        let mut current = value(&idx)?;
+        loop {
+            let mut moved = false;
+            for g in 0..p {
+                for cand in 0..n {
+                    if cand == idx[g] {
+                        continue;
+                    }
+                    let mut trial = idx.clone();
+                    trial[g] = cand;
+                    if let Some(v) = value(&trial)?
+                        && current.as_ref().is_none_or(|c| v.sigma_min > c.sigma_min)
+                    {
+                        idx = trial;
+                        current = Some(v);
+                        moved = true;
+                    }
+                }
+            }
+            if !moved {
+                return Ok(current);
+            }
+        }
+    })?;
+    let best = results
+        .into_iter()
+        .flatten()
+        .max_by(|a, b| a.sigma_min.total_cmp(&b.sigma_min));
+    let (evaluated, admissible, boxed) = *counters.lock().expect("not poisoned");
+    let frac = |k: usize| {
+        if evaluated > 0 {
+            k as f64 / evaluated as f64
+        } else {
+            0.0
+        }
+    };
+    Ok(Placement {
+        best,
+        admissible_fraction: frac(admissible),
+        box_admissible_fraction: frac(boxed),
+        evaluated,
+        grid: None,
+    })
+}
