@@ -15,7 +15,7 @@
 //! deterministic pseudo-random admissible configurations), the box checked at its 3^p
 //! corner-and-centre lattice.
 
-use super::{MAX_DESIGN_MODES, MAX_DOUBLE_DOUBLE_MODES, MAX_F64_MODES};
+use super::MAX_DESIGN_MODES;
 use crate::beam::Beam;
 use crate::error::{Error, Result};
 use crate::model::Damping;
@@ -25,23 +25,31 @@ use crate::precision::mf::Mf;
 use crate::precision::svd::block_toeplitz_log2_singular_values;
 use crate::validate::check_count;
 
-/// sigma_min of the block Toeplitz M (module docs), in the single gauge's precision tiers.
+/// With several gauges and the force, double-double suffices to this N (mpmath: within
+/// 1e-6 at N = 3..6 for two and three gauges, 1.4e-5 at N = 7, wrong at N = 8).
+pub const MAX_DOUBLE_DOUBLE_GAUGES: usize = 6;
+/// With force and moment, double-double suffices to this N (mpmath: 1e-12 at N = 4,
+/// 4e-5 at N = 5, 0.4 % at N = 6), so from N = 5 the 4-component expansions take over.
+pub const MAX_DOUBLE_DOUBLE_TWO_LOADS: usize = 4;
+
+/// sigma_min of the block Toeplitz M (module docs). One gauge and the force is the
+/// single gauge's computation; otherwise Jacobi runs in double-double up to N = 6 for
+/// the force alone (to N = 4 with the moment too, whose M is far worse conditioned) and
+/// in 4-component expansions beyond, on Markov parameters with exact residues (the f64
+/// tier of the single gauge loses the residues' rank-one structure).
 pub fn multi_sigma_min(model: &MultiModel) -> Result<f64> {
     let n = model.modes();
     check_count("N (for sigma_min)", n as i64, 1, MAX_DESIGN_MODES)?;
+    if model.outputs() == 1 && model.inputs() == 1 && model.loads[0] == Load::Force {
+        return super::sigma_min(&model.channel(0, 0));
+    }
     let count = 4 * n - 1;
-    let s = if n <= MAX_F64_MODES {
-        let markov: Vec<Vec<Vec<f64>>> = model
-            .markov::<Dd>(count)
-            .into_iter()
-            .map(|r| {
-                r.into_iter()
-                    .map(|k| k.iter().map(|d| d.to_f64()).collect())
-                    .collect()
-            })
-            .collect();
-        block_toeplitz_log2_singular_values(&markov, 2 * n, false)?
-    } else if n <= MAX_DOUBLE_DOUBLE_MODES {
+    let dd_limit = if model.inputs() == 1 {
+        MAX_DOUBLE_DOUBLE_GAUGES
+    } else {
+        MAX_DOUBLE_DOUBLE_TWO_LOADS
+    };
+    let s = if n <= dd_limit {
         block_toeplitz_log2_singular_values(&model.markov::<Dd>(count), 2 * n, true)?
     } else {
         block_toeplitz_log2_singular_values(&model.markov::<Mf<4>>(count), 2 * n, true)?

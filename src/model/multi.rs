@@ -205,14 +205,36 @@ impl MultiModel {
 
     /// The first `count` Markov parameters C A^k B in the arithmetic `T`, as
     /// `markov[i][j][k]` for gauge i and load j (each the exact modal recursion).
+    ///
+    /// Each mode's residue `c_ik b_kj` is formed exactly in `T` (not rounded to f64): the
+    /// p x m residue of a mode has rank one, and M's smallest singular value depends on
+    /// that structure, which independent roundings of its entries break (at N = 4 with
+    /// force and moment, by 1.5 %).
     pub fn markov<T: Extended>(&self, count: usize) -> Vec<Vec<Vec<T>>> {
-        (0..self.outputs())
-            .map(|i| {
-                (0..self.inputs())
-                    .map(|j| self.channel(i, j).markov::<T>(count))
-                    .collect()
-            })
-            .collect()
+        let mut out = vec![vec![vec![T::ZERO; count]; self.inputs()]; self.outputs()];
+        for k in 0..self.modes() {
+            let (w, z) = (self.omega[k], self.zeta[k]);
+            let a1 = T::exact_product(2.0 * z, w);
+            let a0 = T::exact_product(w, w);
+            // The mode's own sequence g_(n+2) = -a1 g_(n+1) - a0 g_n, g_0 = 0, g_1 = 1.
+            let mut g = Vec::with_capacity(count);
+            let (mut g0, mut g1) = (T::ZERO, T::from_f64(1.0));
+            for _ in 0..count {
+                g.push(g0);
+                let g2 = -(a1 * g1) - a0 * g0;
+                g0 = g1;
+                g1 = g2;
+            }
+            for (i, row) in out.iter_mut().enumerate() {
+                for (j, seq) in row.iter_mut().enumerate() {
+                    let r = T::exact_product(self.output_gain[(i, k)], self.input_gain[(k, j)]);
+                    for (h, gk) in seq.iter_mut().zip(&g) {
+                        *h = *h + r * *gk;
+                    }
+                }
+            }
+        }
+        out
     }
 
     /// The quasi-static baseline: the least-squares loads of the static relation
