@@ -267,8 +267,12 @@ pub fn heat_map(
         .filter(|(v, m)| **m && **v > 0.0)
         .map(|(v, _)| v.log10())
         .collect();
-    let lo = logs.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    // The colour range from the 5th percentile up: the near-coincident gauges of the
+    // diagonal would otherwise take most of it.
+    let mut sorted = logs.clone();
+    sorted.sort_by(f64::total_cmp);
+    let lo = sorted.get(sorted.len() / 20).copied().unwrap_or(0.0);
+    let hi = sorted.last().copied().unwrap_or(1.0);
     let (w, h, left, top) = (560.0, 560.0, 80.0, 50.0);
     let (cw, ch) = (w / cols.len() as f64, h / rows.len() as f64);
     let mut svg = format!(
@@ -276,7 +280,7 @@ pub fn heat_map(
          <defs><pattern id=\"hatch\" width=\"6\" height=\"6\" patternUnits=\"userSpaceOnUse\" patternTransform=\"rotate(45)\">\
          <rect width=\"6\" height=\"6\" fill=\"#bbbbbb\"/><line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"6\" stroke=\"#888888\" stroke-width=\"2\"/></pattern></defs>\n\
          <text x=\"{}\" y=\"25\" font-size=\"14\">{}</text>\n",
-        left + w + 140.0,
+        left + w + 220.0,
         top + h + 60.0,
         left,
         esc(title)
@@ -352,7 +356,7 @@ pub fn heat_map(
         ));
     }
     svg.push_str(&format!(
-        "<text x=\"{:.1}\" y=\"{:.1}\">log10 sigma_min {hi:.2}</text>\n<text x=\"{:.1}\" y=\"{:.1}\">{lo:.2}</text>\n\
+        "<text x=\"{:.1}\" y=\"{:.1}\">log10 sigma_min {hi:.2}</text>\n<text x=\"{:.1}\" y=\"{:.1}\">{lo:.2} and below</text>\n\
          <rect x=\"{:.1}\" y=\"{:.1}\" width=\"18\" height=\"12\" fill=\"url(#hatch)\"/><text x=\"{:.1}\" y=\"{:.1}\">not minimum phase</text>\n</svg>\n",
         left + w + 42.0,
         top + 10.0,
