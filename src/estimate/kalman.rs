@@ -170,12 +170,22 @@ fn scaled_system(
 /// `P = A P A^T - A P C^T (C P C^T + 1)^-1 C P A^T + Q`, by structured doubling
 /// (quadratic convergence). Errors if it does not converge.
 pub fn steady_covariance(sys: &Augmented) -> Result<DMatrix<f64>> {
-    let dim = sys.a.nrows();
+    riccati_doubling(&sys.a, &sys.c * sys.c.transpose(), &sys.q)
+}
+
+/// The a priori steady-state covariance for transition `a`, `ctc = C^T R^-1 C` (any
+/// number of measurements) and process noise `q`, by structured doubling.
+pub fn riccati_doubling(
+    a: &DMatrix<f64>,
+    ctc: DMatrix<f64>,
+    q: &DMatrix<f64>,
+) -> Result<DMatrix<f64>> {
+    let dim = a.nrows();
     let eye = DMatrix::<f64>::identity(dim, dim);
     // The filter equation is the control one for (A^T, C^T): A0 = A^T, G0 = C^T C, H0 = Q.
-    let mut ak = sys.a.transpose();
-    let mut gk = &sys.c * sys.c.transpose();
-    let mut hk = sys.q.clone();
+    let mut ak = a.transpose();
+    let mut gk = ctc;
+    let mut hk = q.clone();
     for _ in 0..200 {
         let w = (&eye + &gk * &hk).lu();
         let inv = w

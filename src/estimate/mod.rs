@@ -4,6 +4,7 @@
 //! `compare_estimators` example.
 
 pub mod kalman;
+pub mod kalman_multi;
 pub mod online;
 pub mod theta;
 

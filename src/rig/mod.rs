@@ -1,6 +1,7 @@
 //! The simulated test rig: the paper's test scenarios on a plant with more modes than the
 //! estimator's model, gauge noise and the A/D converters, and the scores of an estimate.
 
+pub mod multi;
 mod noise;
 mod scenario;
 mod score;

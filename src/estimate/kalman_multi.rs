@@ -1,0 +1,471 @@
+//! The augmented Kalman filter for several gauges and loads: the single gauge's filter
+//! (`kalman.rs`, whose module docs give the reasons for it) with m random-walk loads and
+//! p measurements.
+//!
+//! Scaled state `z = [x; u(j); u(j-1); ...; u(j-lag)]`, x = (omega_k q_k, qdot_k) per
+//! mode, each load over its random-walk step `rate_j tau`; every gauge's strain over its
+//! noise, so R = I. Each mode is sampled exactly once with unit input (first- or
+//! zero-order hold) and its input columns are the modal gains of the loads; the static
+//! strain of the truncated modes, `D = full_static_gain - G_N(0)` (p x m), is a direct
+//! feedthrough of u(j). The steady-state covariance comes from the same structured
+//! doubling; the closed loop `(I - K C) A` is checked to be stable. A step is a dense
+//! prediction, p innovations and one gain product, into buffers made at construction.
+
+use super::kalman::riccati_doubling;
+use crate::error::{Error, Result};
+use crate::model::ModalModel;
+use crate::model::multi::MultiModel;
+use crate::model::sampled::{Hold, Plant};
+use crate::validate::{Bound, check_count};
+use nalgebra::{DMatrix, DVector};
+
+/// The tuning, in physical units.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct MultiSettings {
+    /// Noise standard deviation of each gauge [strain].
+    pub noise_std: Vec<f64>,
+    /// Rate standard deviation of each load [N/s, N m/s].
+    pub rate_std: Vec<f64>,
+    /// Delay of the reported estimate [samples], >= 1.
+    pub lag: usize,
+    /// The hold of the loads between samples in the model.
+    pub hold: Hold,
+}
+
+/// The steady-state filter.
+#[derive(Clone, Debug)]
+pub struct MultiKalman {
+    settings: MultiSettings,
+    modes: usize,
+    loads: usize,
+    gauges: usize,
+    /// Scaled transition (dim x dim), measurement (p x dim) and gain (dim x p).
+    a: DMatrix<f64>,
+    c: DMatrix<f64>,
+    gain: DMatrix<f64>,
+    closed_loop_radius: f64,
+    /// Load scales rate_j tau.
+    load_scale: Vec<f64>,
+    /// The quasi-static solve (m x p) and the modes' data, for the static start.
+    quasi_static: DMatrix<f64>,
+    omega: Vec<f64>,
+    input_gain: DMatrix<f64>,
+    z: DVector<f64>,
+    predicted: DVector<f64>,
+    innovation: DVector<f64>,
+    /// Steady-state innovation covariance (scaled) and its log-determinant and inverse.
+    innovation_inverse: DMatrix<f64>,
+    innovation_log_det: f64,
+    sample: Option<u64>,
+}
+
+/// The scaled augmented system: transition, measurement, process noise, load scales.
+struct Scaled {
+    a: DMatrix<f64>,
+    c: DMatrix<f64>,
+    q: DMatrix<f64>,
+    load_scale: Vec<f64>,
+}
+
+/// The scaled augmented system (module docs).
+fn scaled_system(model: &MultiModel, tau: f64, s: &MultiSettings) -> Result<Scaled> {
+    let (n, m, p) = (model.modes(), model.inputs(), model.outputs());
+    let dim = 2 * n + m * (1 + s.lag);
+    // Each mode with unit input gain: the columns for load j are these times b_kj.
+    let unit = ModalModel {
+        beam: Some(model.beam),
+        h: model.gauges[0].position,
+        c: 1.0,
+        full_static_gain: 1.0,
+        omega: model.omega.clone(),
+        zeta: model.zeta.clone(),
+        input_gain: vec![1.0; n],
+        output_gain: vec![1.0; n],
+    };
+    let plant = Plant::new(&unit, tau, s.hold)?;
+    let load_scale: Vec<f64> = s.rate_std.iter().map(|r| r * tau).collect();
+    let mut a = DMatrix::zeros(dim, dim);
+    let mut g = DMatrix::zeros(dim, m);
+    let mut c = DMatrix::zeros(p, dim);
+    for (k, pm) in plant.modes().iter().enumerate() {
+        let w = model.omega[k];
+        let (i, j) = (2 * k, 2 * k + 1);
+        a[(i, i)] = pm.phi[0][0];
+        a[(i, j)] = pm.phi[0][1] * w;
+        a[(j, i)] = pm.phi[1][0] / w;
+        a[(j, j)] = pm.phi[1][1];
+        for l in 0..m {
+            let b = model.input_gain[(k, l)] * load_scale[l];
+            a[(i, 2 * n + l)] = pm.gamma0[0] * w * b;
+            a[(j, 2 * n + l)] = pm.gamma0[1] * b;
+            if s.hold == Hold::First {
+                g[(i, l)] = pm.gamma1[0] * w * b;
+                g[(j, l)] = pm.gamma1[1] * b;
+            }
+        }
+        for r in 0..p {
+            c[(r, i)] = model.output_gain[(r, k)] / (w * s.noise_std[r]);
+        }
+    }
+    let residual = model.full_static_gain() - model.static_gain();
+    for l in 0..m {
+        a[(2 * n + l, 2 * n + l)] = 1.0;
+        g[(2 * n + l, l)] = 1.0;
+        for r in 0..p {
+            c[(r, 2 * n + l)] = residual[(r, l)] * load_scale[l] / s.noise_std[r];
+        }
+        for lag in 0..s.lag {
+            a[(2 * n + m * (lag + 1) + l, 2 * n + m * lag + l)] = 1.0;
+        }
+    }
+    let q = &g * g.transpose();
+    if a.iter()
+        .chain(c.iter())
+        .chain(q.iter())
+        .any(|v| !v.is_finite())
+    {
+        return Err(Error::Numerical(format!(
+            "the sampled model at tau = {tau} s is not finite"
+        )));
+    }
+    Ok(Scaled {
+        a,
+        c,
+        q,
+        load_scale,
+    })
+}
+
+impl MultiKalman {
+    /// The filter for `model` sampled at tau [s].
+    pub fn new(model: &MultiModel, tau: f64, settings: MultiSettings) -> Result<MultiKalman> {
+        Bound::POSITIVE.check("tau", tau, "s")?;
+        check_count("lag", settings.lag as i64, 1, super::kalman::MAX_LAG)?;
+        if settings.noise_std.len() != model.outputs() || settings.rate_std.len() != model.inputs()
+        {
+            return Err(Error::InvalidParameter {
+                name: "Kalman tuning".into(),
+                value: format!(
+                    "{} noise levels, {} rates",
+                    settings.noise_std.len(),
+                    settings.rate_std.len()
+                ),
+                valid: format!(
+                    "one per gauge ({}), one per load ({})",
+                    model.outputs(),
+                    model.inputs()
+                ),
+            });
+        }
+        for (i, v) in settings.noise_std.iter().enumerate() {
+            Bound::POSITIVE.check(&format!("noise_std[{}]", i + 1), *v, "(strain)")?;
+        }
+        for (i, v) in settings.rate_std.iter().enumerate() {
+            Bound::POSITIVE.check(&format!("rate_std[{}]", i + 1), *v, "(load/s)")?;
+        }
+        let quasi_static = model.quasi_static_solver()?;
+        let Scaled {
+            a,
+            c,
+            q,
+            load_scale,
+        } = scaled_system(model, tau, &settings)?;
+        let p = riccati_doubling(&a, c.transpose() * &c, &q)?;
+        let dim = a.nrows();
+        let s = &c * &p * c.transpose() + DMatrix::identity(model.outputs(), model.outputs());
+        let s_inv = s
+            .clone()
+            .try_inverse()
+            .ok_or_else(|| Error::Numerical("the innovation covariance is singular".into()))?;
+        let gain = &p * c.transpose() * &s_inv;
+        let closed = (DMatrix::identity(dim, dim) - &gain * &c) * &a;
+        let radius = crate::model::eigenvalues(closed)
+            .ok_or_else(|| Error::Numerical("the closed-loop eigenvalues did not converge".into()))?
+            .iter()
+            .map(|l| l.norm())
+            .fold(0.0, f64::max);
+        if radius.is_nan() || radius >= 1.0 {
+            return Err(Error::Refused(format!(
+                "the steady-state Kalman filter is not stable here (closed-loop spectral radius \
+                 {radius:.6}); raise the gauge noise or lower the load rates, or use fewer modes"
+            )));
+        }
+        let log_det = s.determinant().ln();
+        Ok(MultiKalman {
+            modes: model.modes(),
+            loads: model.inputs(),
+            gauges: model.outputs(),
+            a,
+            c,
+            gain,
+            closed_loop_radius: radius,
+            load_scale,
+            quasi_static,
+            omega: model.omega.clone(),
+            input_gain: model.input_gain.clone(),
+            z: DVector::zeros(dim),
+            predicted: DVector::zeros(dim),
+            innovation: DVector::zeros(model.outputs()),
+            innovation_inverse: s_inv,
+            innovation_log_det: log_det,
+            settings,
+            sample: None,
+        })
+    }
+
+    /// Spectral radius of the closed loop [1], below 1.
+    pub fn closed_loop_radius(&self) -> f64 {
+        self.closed_loop_radius
+    }
+
+    /// The tuning.
+    pub fn settings(&self) -> &MultiSettings {
+        &self.settings
+    }
+
+    /// Starts at the static equilibrium of the first strains `y0` (p values): the
+    /// least-squares static loads, every lag slot at them; returns them.
+    pub fn start(&mut self, y0: &[f64]) -> Vec<f64> {
+        let u = &self.quasi_static * DVector::from_column_slice(y0);
+        let n = self.modes;
+        for k in 0..n {
+            let w = self.omega[k];
+            let q: f64 = (0..self.loads)
+                .map(|l| self.input_gain[(k, l)] * u[l])
+                .sum::<f64>()
+                / (w * w);
+            self.z[2 * k] = w * q;
+            self.z[2 * k + 1] = 0.0;
+        }
+        for slot in 0..=self.settings.lag {
+            for l in 0..self.loads {
+                self.z[2 * n + slot * self.loads + l] = u[l] / self.load_scale[l];
+            }
+        }
+        self.sample = Some(0);
+        u.iter().copied().collect()
+    }
+
+    /// Consumes the strains y(j) (p values); writes the loads of sample j - lag into
+    /// `out` (m values) and returns that sample.
+    pub fn step(&mut self, y: &[f64], out: &mut [f64]) -> u64 {
+        let Some(prev) = self.sample else {
+            let u = self.start(y);
+            out.copy_from_slice(&u);
+            return 0;
+        };
+        self.predict_and_innovate(y);
+        self.z.copy_from(&self.predicted);
+        self.z.gemv(1.0, &self.gain, &self.innovation, 1.0);
+        let j = prev + 1;
+        self.sample = Some(j);
+        let lag = self.settings.lag as u64;
+        let slot = if j >= lag {
+            self.settings.lag
+        } else {
+            j as usize
+        };
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = self.z[2 * self.modes + slot * self.loads + l] * self.load_scale[l];
+        }
+        j.saturating_sub(lag)
+    }
+
+    /// The prediction from the current state and the innovation of y.
+    fn predict_and_innovate(&mut self, y: &[f64]) {
+        self.predicted.gemv(1.0, &self.a, &self.z, 0.0);
+        self.innovation.gemv(-1.0, &self.c, &self.predicted, 0.0);
+        for (i, e) in self.innovation.iter_mut().enumerate() {
+            *e += y[i] / self.settings.noise_std[i];
+        }
+    }
+
+    /// Loads of sample j - i after consuming y(j), i in 0..=lag.
+    pub fn lagged(&self, i: usize, out: &mut [f64]) {
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = self.z[2 * self.modes + i * self.loads + l] * self.load_scale[l];
+        }
+    }
+
+    /// Estimates a record (`strain[i]` the samples of gauge i), aligned: `out[l][j]` is
+    /// load l at sample j (the last `lag` from the lag slots).
+    pub fn invert(&mut self, strain: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let n = strain.first().map_or(0, |s| s.len());
+        let mut out = vec![vec![0.0; n]; self.loads];
+        if n == 0 {
+            return out;
+        }
+        let mut y = vec![0.0; self.gauges];
+        let mut u = vec![0.0; self.loads];
+        for j in 0..n {
+            for (i, s) in strain.iter().enumerate() {
+                y[i] = s[j];
+            }
+            let at = self.step(&y, &mut u) as usize;
+            for l in 0..self.loads {
+                out[l][at] = u[l];
+            }
+        }
+        for i in 0..self.settings.lag.min(n) {
+            self.lagged(i, &mut u);
+            for l in 0..self.loads {
+                out[l][n - 1 - i] = u[l];
+            }
+        }
+        out
+    }
+
+    /// Sum over samples after `burn_in` of `e^T S^-1 e` (scaled), the innovations'
+    /// quadratic form, and the count: with `ln det S` the negative log-likelihood.
+    fn innovation_sum(&mut self, strain: &[Vec<f64>], burn_in: usize) -> (f64, usize) {
+        let n = strain.first().map_or(0, |s| s.len());
+        let mut y = vec![0.0; self.gauges];
+        let mut u = vec![0.0; self.loads];
+        let (mut sum, mut count) = (0.0, 0);
+        for j in 0..n {
+            for (i, s) in strain.iter().enumerate() {
+                y[i] = s[j];
+            }
+            if j > 0 {
+                self.predict_and_innovate(&y);
+                if j > burn_in {
+                    sum += self
+                        .innovation
+                        .dot(&(&self.innovation_inverse * &self.innovation));
+                    count += 1;
+                }
+            }
+            self.step(&y, &mut u);
+        }
+        (sum, count)
+    }
+}
+
+/// Maximum-likelihood tuning (module `kalman`'s method, per load): the gauges share one
+/// noise level (the same A/D), whose best value for given rate ratios is the mean of
+/// `e^T S^-1 e / p`, so the search runs over the m log-ratios, in turn (a coarse scan
+/// then golden section), twice. `noise_std` fixes the noise.
+pub fn tune_multi(
+    model: &MultiModel,
+    tau: f64,
+    strain: &[Vec<f64>],
+    noise_std: Option<f64>,
+    lag: usize,
+) -> Result<MultiSettings> {
+    let n = strain.first().map_or(0, |s| s.len());
+    if n < 64 {
+        return Err(Error::Refused(format!(
+            "tuning the estimator needs at least 64 samples, the record has {n}"
+        )));
+    }
+    if strain.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(Error::Refused(
+            "the strain record holds a non-finite value".into(),
+        ));
+    }
+    let (p, m) = (model.outputs(), model.inputs());
+    let burn_in = (n / 20).max(8);
+    let scale = strain
+        .iter()
+        .flatten()
+        .fold(0.0f64, |a, v| a.max(v.abs()))
+        .max(f64::MIN_POSITIVE);
+    let sigma0 = noise_std.unwrap_or(1e-3 * scale);
+    let floor = strain
+        .iter()
+        .filter_map(|s| crate::estimate::theta::alpha::adc_step(s))
+        .fold(1e-9 * scale, |a, q| a.max(q / 12f64.sqrt()));
+    // Reference rates: a load step of the record's static size per sample.
+    let gain = model.full_static_gain();
+    let reference: Vec<f64> = (0..m)
+        .map(|l| {
+            let g = (0..p).map(|i| gain[(i, l)].abs()).fold(0.0, f64::max);
+            sigma0 / g.max(f64::MIN_POSITIVE) / tau
+        })
+        .collect();
+    let settings = |logs: &[f64], sigma: f64| MultiSettings {
+        noise_std: vec![sigma; p],
+        rate_std: (0..m)
+            .map(|l| reference[l] * 10f64.powf(logs[l]) * sigma / sigma0)
+            .collect(),
+        lag,
+        hold: Hold::First,
+    };
+    // The negative log-likelihood with the noise concentrated out (or fixed).
+    let evaluate = |logs: &[f64]| -> (f64, f64) {
+        let Ok(mut k) = MultiKalman::new(model, tau, settings(logs, sigma0)) else {
+            return (f64::INFINITY, 1.0);
+        };
+        let (sum, count) = k.innovation_sum(strain, burn_in);
+        let (count, ld) = (count as f64, k.innovation_log_det);
+        let kappa = sum / (count * p as f64);
+        let nll = match noise_std {
+            Some(_) => sum + count * ld,
+            None if sigma0 * sigma0 * kappa >= floor * floor => {
+                count * (p as f64 * kappa.ln() + ld)
+            }
+            None => {
+                let r = (floor / sigma0).powi(2);
+                count * (p as f64 * r.ln() + ld) + sum / r
+            }
+        };
+        (if nll.is_finite() { nll } else { f64::INFINITY }, kappa)
+    };
+    let mut logs = vec![0.0; m];
+    for _round in 0..2 {
+        for l in 0..m {
+            let at = |x: f64, logs: &[f64]| {
+                let mut t = logs.to_vec();
+                t[l] = x;
+                evaluate(&t).0
+            };
+            let grid: Vec<f64> = (0..=24).map(|i| -4.0 + 0.5 * i as f64).collect();
+            let values: Vec<f64> = grid.iter().map(|g| at(*g, &logs)).collect();
+            let (best, _) = values
+                .iter()
+                .enumerate()
+                .min_by(|a, b| a.1.total_cmp(b.1))
+                .expect("non-empty grid");
+            if !values[best].is_finite() {
+                return Err(Error::Numerical(
+                    "the innovation likelihood is not finite for any load rate".into(),
+                ));
+            }
+            let (mut lo, mut hi) = (
+                grid[best.saturating_sub(1)],
+                grid[(best + 1).min(grid.len() - 1)],
+            );
+            let phi = 0.5 * (5f64.sqrt() - 1.0);
+            let (mut x1, mut x2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
+            let (mut f1, mut f2) = (at(x1, &logs), at(x2, &logs));
+            for _ in 0..30 {
+                if f1 < f2 {
+                    hi = x2;
+                    x2 = x1;
+                    f2 = f1;
+                    x1 = hi - phi * (hi - lo);
+                    f1 = at(x1, &logs);
+                } else {
+                    lo = x1;
+                    x1 = x2;
+                    f1 = f2;
+                    x2 = lo + phi * (hi - lo);
+                    f2 = at(x2, &logs);
+                }
+            }
+            logs[l] = 0.5 * (lo + hi);
+        }
+    }
+    let (_, kappa) = evaluate(&logs);
+    let sigma = match noise_std {
+        Some(s) => s,
+        None => (sigma0 * kappa.sqrt()).max(floor),
+    };
+    if !(sigma.is_finite() && sigma > 0.0) {
+        return Err(Error::Numerical(format!(
+            "the maximum-likelihood gauge noise is not positive and finite ({sigma}); give \
+             the noise level"
+        )));
+    }
+    Ok(settings(&logs, sigma))
+}
