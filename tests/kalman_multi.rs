@@ -151,3 +151,178 @@ fn one_gauge_and_the_force_is_the_single_gauge_filter() {
         assert!((a.closed_loop_radius() - b.closed_loop_radius()).abs() < 1e-9);
     }
 }
+
+#[test]
+fn eq_12_for_one_gauge_is_the_dense_reference_and_a_pair_inverts_where_one_gauge_cannot() {
+    use dynfts::estimate::theta::dense::invert_dense;
+    use dynfts::estimate::theta::multi::MultiTheta;
+    use dynfts::model::ModalModel;
+    let u = beam::unit();
+    let r = {
+        let rig = dynfts::rig::Rig::defaults(dynfts::rig::Scenario::F1);
+        rig.record(
+            dynfts::rig::Scenario::F1,
+            &u.beam,
+            0.5,
+            u.strain_per_curvature,
+        )
+        .unwrap()
+    };
+    let gauge = |h: f64| Gauge {
+        position: h,
+        strain_per_curvature: u.strain_per_curvature,
+    };
+    for alpha in [0.5, 2.0] {
+        let single = ModalModel::new(&u.beam, 0.5, u.strain_per_curvature, 3).unwrap();
+        let want = invert_dense(&single, r.dt, alpha, &r.strain).unwrap();
+        let multi = MultiModel::new(
+            &u.beam,
+            &[gauge(0.5)],
+            &[Load::Force],
+            3,
+            &Damping::Structural,
+        )
+        .unwrap();
+        let got = MultiTheta::new(&multi, r.dt, alpha)
+            .unwrap()
+            .invert(std::slice::from_ref(&r.strain));
+        let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let e = want
+            .iter()
+            .zip(&got[0])
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+            / scale;
+        assert!(e < 1e-9, "alpha {alpha}: {e}");
+    }
+    // N = 6: a gauge at 0.3 L alone is refused (not minimum phase). The 0.3/0.6 pair has
+    // no finite zeros, but eq. (12) is a one-step scheme: its least-squares extension, and
+    // every fixed combination of the two gauges (scanned over 36 directions), is a virtual
+    // single gauge with zeros of its own, unstable here, and refused with the reason. The
+    // pair's advantage is the Kalman filter's, which weighs the whole history.
+    let alone = MultiModel::new(
+        &u.beam,
+        &[gauge(0.3)],
+        &[Load::Force],
+        6,
+        &Damping::Structural,
+    )
+    .unwrap();
+    assert!(MultiTheta::new(&alone, 0.001, 0.5).is_err());
+    let plant = MultiModel::new(
+        &u.beam,
+        &[gauge(0.3), gauge(0.6)],
+        &[Load::Force],
+        6,
+        &Damping::Structural,
+    )
+    .unwrap();
+    let e = MultiTheta::new(&plant, 0.001, 0.5).unwrap_err().to_string();
+    assert!(e.contains("spectral radius") && e.contains("Kalman"), "{e}");
+    for i in 0..36 {
+        let phi = std::f64::consts::PI * i as f64 / 36.0;
+        let v = nalgebra::DMatrix::from_row_slice(1, 2, &[phi.cos(), phi.sin()]);
+        assert!(
+            MultiTheta::with_combination(&plant, 0.001, 0.5, Some(&v)).is_err(),
+            "{phi}"
+        );
+    }
+    let rig = MultiRig {
+        dt: 0.001,
+        duration: 7.0,
+        force_amplitude: 1.0,
+        moment_amplitude: 0.0,
+        adc_bits: Some(16),
+        seed: 1,
+    };
+    let rec = rig.record(&plant).unwrap();
+    let settings = tune_multi(&plant, rig.dt, &rec.strain, None, 1).unwrap();
+    let est = MultiKalman::new(&plant, rig.dt, settings)
+        .unwrap()
+        .invert(&rec.strain);
+    let e = rel_rms(&est[0], &rec.loads[0]);
+    println!("pair Kalman at N = 6: rel. RMS {e:.4}");
+    assert!(e < 0.05, "{e}");
+    // Where the least squares is stable (N = 3, gauges at 0.5 L and 0.8 L), eq. (12) on the
+    // pair inverts a hammer record of a 4-mode plant as well as the gauge at 0.5 L alone.
+    let pair3 = MultiModel::new(
+        &u.beam,
+        &[gauge(0.5), gauge(0.8)],
+        &[Load::Force],
+        3,
+        &Damping::Structural,
+    )
+    .unwrap();
+    let plant4 = MultiModel::new(
+        &u.beam,
+        &[gauge(0.5), gauge(0.8)],
+        &[Load::Force],
+        4,
+        &Damping::Structural,
+    )
+    .unwrap();
+    let rec = MultiRig {
+        adc_bits: None,
+        ..rig
+    }
+    .record(&plant4)
+    .unwrap();
+    let theta = MultiTheta::new(&pair3, rig.dt, 8.0).unwrap();
+    let pair_error = rel_rms(&theta.invert(&rec.strain)[0], &rec.loads[0]);
+    let one = MultiModel::new(
+        &u.beam,
+        &[gauge(0.5)],
+        &[Load::Force],
+        3,
+        &Damping::Structural,
+    )
+    .unwrap();
+    let one_error = rel_rms(
+        &MultiTheta::new(&one, rig.dt, 8.0)
+            .unwrap()
+            .invert(&rec.strain[..1])[0],
+        &rec.loads[0],
+    );
+    println!(
+        "eq. (12) at N = 3: pair radius {:.6}, rel. RMS {pair_error:.4}; gauge 0.5 alone {one_error:.4}",
+        theta.spectral_radius()
+    );
+    assert!(pair_error <= 1.2 * one_error, "{pair_error} vs {one_error}");
+}
+
+#[test]
+fn eq_12_for_force_and_moment_follows_the_zeros_of_the_square_system() {
+    use dynfts::estimate::theta::multi::MultiTheta;
+    let u = beam::unit();
+    let gauge = |h: f64| Gauge {
+        position: h,
+        strain_per_curvature: u.strain_per_curvature,
+    };
+    // Square systems: the recursion is stable exactly where the invariant zeros are in the
+    // left half-plane (alpha = 1/2, tau = 1 ms), over a sweep of second-gauge positions.
+    let mut seen = (0, 0);
+    for i in 1..20 {
+        let h2 = 0.05 * i as f64;
+        if (h2 - 0.2f64).abs() < 0.04 {
+            continue;
+        }
+        let m = MultiModel::new(
+            &u.beam,
+            &[gauge(0.2), gauge(h2)],
+            &[Load::Force, Load::Moment],
+            3,
+            &Damping::Structural,
+        )
+        .unwrap();
+        let Ok(minimum_phase) = m.is_minimum_phase() else {
+            continue;
+        };
+        let stable = MultiTheta::new(&m, 0.001, 0.5).is_ok();
+        assert_eq!(stable, minimum_phase, "h2 = {h2}");
+        if minimum_phase {
+            seen.0 += 1
+        } else {
+            seen.1 += 1
+        }
+    }
+    assert!(seen.0 > 0 && seen.1 > 0, "{seen:?}");
+}

@@ -14,6 +14,7 @@ pub mod dense;
 mod forward;
 mod lanes;
 pub mod modal;
+pub mod multi;
 
 pub use forward::theta_scheme_strain;
 

@@ -1,0 +1,185 @@
+//! Eq. (12) for several gauges and loads, u in R^m and y in R^p.
+//!
+//! The theta method on the implicit system (11), `E w' = F w + G y` with `w = [x; u]`,
+//! splits into the dynamic rows, which give
+//! `x(j+1) = X x(j) + Y u(j) + Z u(j+1)` (X = M^-1 (I + tau (1 - theta) A),
+//! Y = tau (1 - theta) M^-1 B, Z = tau theta M^-1 B, M = I - tau theta A), and the
+//! algebraic rows `theta (C x(j+1) - y(j+1)) + (1 - theta) (C x(j) - y(j)) = 0`, p
+//! equations for the m unknowns u(j+1) through `theta C Z u(j+1) = r`.
+//!
+//! For p = m this is eq. (12) unchanged (`theta C Z` square). For p > m the equations
+//! are over-determined, and the extension chosen is their least-squares solution each
+//! step, `u(j+1) = (theta C Z)^+ r`, with every gauge's equation weighted by the inverse
+//! of its static strain scale (so gauges of different sensitivity count alike): it is
+//! eq. (12) where the gauges agree, and the load that best explains all of them where
+//! noise makes them disagree. The recursion is a fixed linear map of w; its spectral
+//! radius is computed when it is prepared and an unstable one is refused with the
+//! reason (for p = m it is unstable exactly when a zero is, as for one gauge).
+
+use crate::error::{Error, Result};
+use crate::model::multi::MultiModel;
+use nalgebra::{DMatrix, DVector};
+
+/// The prepared recursion `w(j+1) = P w(j) + Q1 y(j+1) + Q0 y(j)`.
+#[derive(Clone, Debug)]
+pub struct MultiTheta {
+    p: DMatrix<f64>,
+    q1: DMatrix<f64>,
+    q0: DMatrix<f64>,
+    radius: f64,
+    modes: usize,
+    loads: usize,
+    /// The N-mode static solve (m x p) and the modes, for the static start.
+    static_solve: DMatrix<f64>,
+    omega: Vec<f64>,
+    input_gain: DMatrix<f64>,
+}
+
+impl MultiTheta {
+    /// Prepares eq. (12) for `model` at tau [s] and alpha (theta = 1/2 + alpha).
+    pub fn new(model: &MultiModel, tau: f64, alpha: f64) -> Result<MultiTheta> {
+        MultiTheta::with_combination(model, tau, alpha, None)
+    }
+
+    /// [`MultiTheta::new`] with the gauges' equations combined by `combination` (m x p)
+    /// instead of the weighted least squares.
+    pub fn with_combination(
+        model: &MultiModel,
+        tau: f64,
+        alpha: f64,
+        combination: Option<&DMatrix<f64>>,
+    ) -> Result<MultiTheta> {
+        let theta = 0.5 + alpha;
+        let (a, b, c) = model.matrices();
+        let (n2, m, p) = (a.nrows(), b.ncols(), c.nrows());
+        if p < m {
+            return Err(Error::Refused(format!(
+                "eq. (12) needs at least as many gauges as loads ({p} gauges, {m} loads)"
+            )));
+        }
+        let eye = DMatrix::<f64>::identity(n2, n2);
+        let lu = (&eye - &a * (tau * theta)).lu();
+        let singular = || {
+            Error::Numerical(format!(
+                "eq. (12) is singular at tau = {tau} s, alpha = {alpha}: I - tau theta A has no \
+                 inverse"
+            ))
+        };
+        let x = lu
+            .solve(&(&eye + &a * (tau * (1.0 - theta))))
+            .ok_or_else(singular)?;
+        let y = lu
+            .solve(&(&b * (tau * (1.0 - theta))))
+            .ok_or_else(singular)?;
+        let z = lu.solve(&(&b * (tau * theta))).ok_or_else(singular)?;
+        // Each gauge's equation over its static strain scale.
+        let gain = model.static_gain();
+        let weight = DMatrix::from_diagonal(&DVector::from_fn(p, |i, _| {
+            let s = (0..m).map(|l| gain[(i, l)].abs()).fold(0.0, f64::max);
+            if s > 0.0 { 1.0 / s } else { 1.0 }
+        }));
+        let czw = &weight * &c * &z * theta;
+        let svd = czw.clone().svd(true, true);
+        let (smax, smin) = (svd.singular_values.max(), svd.singular_values.min());
+        if !(smin > 1e-12 * smax) {
+            return Err(Error::Refused(format!(
+                "eq. (12) cannot solve for the loads at tau = {tau} s: theta C Z is \
+                 rank-deficient (singular values {:?}); the gauges cannot tell the loads apart",
+                svd.singular_values.as_slice()
+            )));
+        }
+        let h = match combination {
+            Some(v) => {
+                let vcz = v * &c * &z * theta;
+                vcz.try_inverse().ok_or_else(|| {
+                    Error::Refused("the combination does not see the loads".into())
+                })? * v
+            }
+            None => {
+                svd.pseudo_inverse(0.0)
+                    .map_err(|e| Error::Numerical(e.to_string()))?
+                    * &weight
+            }
+        };
+        let ux = -(&h * (&c * (1.0 - theta) + &c * &x * theta));
+        let uu = -(&h * &c * &y * theta);
+        let dim = n2 + m;
+        let mut pm = DMatrix::zeros(dim, dim);
+        pm.view_mut((0, 0), (n2, n2)).copy_from(&(&x + &z * &ux));
+        pm.view_mut((0, n2), (n2, m)).copy_from(&(&y + &z * &uu));
+        pm.view_mut((n2, 0), (m, n2)).copy_from(&ux);
+        pm.view_mut((n2, n2), (m, m)).copy_from(&uu);
+        let stack = |hq: DMatrix<f64>| {
+            let mut q = DMatrix::zeros(dim, p);
+            q.view_mut((0, 0), (n2, p)).copy_from(&(&z * &hq));
+            q.view_mut((n2, 0), (m, p)).copy_from(&hq);
+            q
+        };
+        let q1 = stack(&h * theta);
+        let q0 = stack(&h * (1.0 - theta));
+        let radius = crate::model::eigenvalues(pm.clone())
+            .ok_or_else(|| Error::Numerical("eq. (12)'s recursion has no eigenvalues".into()))?
+            .iter()
+            .map(|l| l.norm())
+            .fold(0.0, f64::max);
+        if radius.is_nan() || radius > 1.0 + 1e-9 {
+            return Err(Error::Refused(format!(
+                "eq. (12) with these gauges is unstable at tau = {tau} s, alpha = {alpha}: its \
+                 recursion has spectral radius {radius:.6} > 1 (a zero outside the left \
+                 half-plane, or the least squares of a tall system); raise alpha, move the \
+                 gauges (dynfts design), or use the Kalman filter"
+            )));
+        }
+        let static_solve = gain
+            .svd(true, true)
+            .pseudo_inverse(0.0)
+            .map_err(|e| Error::Numerical(e.to_string()))?;
+        Ok(MultiTheta {
+            p: pm,
+            q1,
+            q0,
+            radius,
+            modes: model.modes(),
+            loads: m,
+            static_solve,
+            omega: model.omega.clone(),
+            input_gain: model.input_gain.clone(),
+        })
+    }
+
+    /// Spectral radius of the recursion [1] (at most 1, checked).
+    pub fn spectral_radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// Estimates a record (`strain[i]` the samples of gauge i) from the static start:
+    /// `out[l][j]` is load l at sample j.
+    pub fn invert(&self, strain: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let samples = strain.first().map_or(0, |s| s.len());
+        let mut out = vec![Vec::with_capacity(samples); self.loads];
+        if samples == 0 {
+            return out;
+        }
+        let yv = |j: usize| DVector::from_iterator(strain.len(), strain.iter().map(|s| s[j]));
+        let u0 = &self.static_solve * yv(0);
+        let n = self.modes;
+        let mut w = DVector::zeros(2 * n + self.loads);
+        for k in 0..n {
+            let q: f64 = (0..self.loads)
+                .map(|l| self.input_gain[(k, l)] * u0[l])
+                .sum();
+            w[k] = q / (self.omega[k] * self.omega[k]);
+        }
+        for l in 0..self.loads {
+            w[2 * n + l] = u0[l];
+            out[l].push(u0[l]);
+        }
+        for j in 1..samples {
+            w = &self.p * &w + &self.q1 * yv(j) + &self.q0 * yv(j - 1);
+            for (l, o) in out.iter_mut().enumerate() {
+                o.push(w[2 * n + l]);
+            }
+        }
+        out
+    }
+}
