@@ -81,7 +81,7 @@ impl MultiTheta {
         let czw = &weight * &c * &z * theta;
         let svd = czw.clone().svd(true, true);
         let (smax, smin) = (svd.singular_values.max(), svd.singular_values.min());
-        if !(smin > 1e-12 * smax) {
+        if smin.is_nan() || smin <= 1e-12 * smax {
             return Err(Error::Refused(format!(
                 "eq. (12) cannot solve for the loads at tau = {tau} s: theta C Z is \
                  rank-deficient (singular values {:?}); the gauges cannot tell the loads apart",
