@@ -1095,3 +1095,136 @@ fn damping_ratios_and_modal_models_round_trip_through_the_commands() {
         &["--damping-ratio[2]", "1.2"],
     );
 }
+
+/// Several gauges and both loads through simulate and invert: the invert of simulate's
+/// strain columns is simulate's estimate, eq. (12) and the Kalman filter both run, and
+/// what cannot be done is refused with the reason.
+#[test]
+fn force_and_moment_from_two_gauges_through_simulate_and_invert() {
+    let d = tmpdir("multi");
+    let sim = d.join("sim.csv");
+    let flags = ["--gauge-position", "0.03,0.12", "--loads", "force,moment"];
+    let mut args = vec![
+        "simulate",
+        "--scenario",
+        "hammer",
+        "--adc-bits",
+        "16",
+        "--json",
+        "--csv",
+        sim.to_str().unwrap(),
+    ];
+    args.extend(flags);
+    let j = json(&args);
+    assert_eq!(j["estimator"]["estimator"], "kalman");
+    assert!(
+        j["scores"]["moment"]["dynamic"]["rel_rms"]
+            .as_f64()
+            .unwrap()
+            < 0.1
+    );
+    assert!(j["scores"]["force"]["dynamic"]["rel_rms"].as_f64().unwrap() < 0.3);
+    for imp in j["impacts"].as_array().unwrap() {
+        let width = imp["duration"].as_f64().unwrap();
+        if width >= 0.002 {
+            assert!(
+                (imp["impulse_ratio"].as_f64().unwrap() - 1.0).abs() < 0.05,
+                "{imp}"
+            );
+        }
+    }
+    // The strain columns, as another tool would hand them over.
+    let text = std::fs::read_to_string(&sim).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (t, s1, s2, fd, md) = (
+        col("time"),
+        col("strain_1"),
+        col("strain_2"),
+        col("force_dynamic"),
+        col("moment_dynamic"),
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let input = d.join("strain.csv");
+    let mut csv = String::from("time,strain[1],strain[2]\n");
+    for r in &rows {
+        csv.push_str(&format!("{},{},{}\n", r[t], r[s1], r[s2]));
+    }
+    std::fs::write(&input, csv).unwrap();
+    let out = d.join("loads.csv");
+    let mut inv = vec![
+        "invert",
+        "--input",
+        input.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ];
+    inv.extend(flags);
+    let o = dynfts(&inv);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let got = std::fs::read_to_string(&out).unwrap();
+    let mut got_lines = got.lines();
+    assert_eq!(
+        got_lines.next().unwrap(),
+        "time,force,moment,force_quasi_static,moment_quasi_static"
+    );
+    for (g, r) in got_lines.zip(&rows) {
+        let v: Vec<f64> = g.split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(v[1], r[fd].parse::<f64>().unwrap());
+        assert_eq!(v[2], r[md].parse::<f64>().unwrap());
+    }
+    // eq. (12) on the square system.
+    let mut seed = vec![
+        "simulate",
+        "--scenario",
+        "f1",
+        "--beam",
+        "unit",
+        "--estimator",
+        "seed",
+        "--alpha",
+        "2",
+        "--json",
+        "--gauge-position",
+        "0.2,0.7",
+        "--loads",
+        "force,moment",
+    ];
+    let s = json(&seed);
+    assert_eq!(s["estimator"]["estimator"], "seed");
+    assert!(s["estimator"]["spectral_radius"].as_f64().unwrap() <= 1.0);
+    seed.truncate(10);
+    for (extra, fragments) in [
+        (
+            vec!["--gauge-position", "0.2,0.7", "--alpha", "auto"],
+            vec!["--alpha auto", "fixed --alpha"],
+        ),
+        (
+            vec!["--gauge-position", "0.2", "--loads", "force,moment"],
+            vec!["2 loads need at least 2 gauges"],
+        ),
+        (
+            vec!["--gauge-position", "0.2,0.2", "--loads", "force,moment"],
+            vec!["quasi-static relation is rank-deficient"],
+        ),
+        (
+            vec![
+                "--gauge-position",
+                "0.2,0.7",
+                "--strain-per-curvature",
+                "1,1,1",
+            ],
+            vec!["--strain-per-curvature", "one per gauge (2)"],
+        ),
+        (
+            vec!["--gauge-position", "0.2,0.7", "--loads", "force,force"],
+            vec!["--loads", "force,moment"],
+        ),
+    ] {
+        let mut a = vec!["simulate", "--scenario", "f1", "--beam", "unit"];
+        a.extend(extra);
+        assert_fails(&a, &fragments);
+    }
+    let _ = seed;
+}

@@ -38,6 +38,7 @@ fn rel_rms(est: &[f64], truth: &[f64]) -> f64 {
 #[test]
 fn force_and_moment_from_two_gauges_on_the_12_mode_rig() {
     let rig = MultiRig {
+        force_scenario: dynfts::rig::Scenario::Hammer,
         dt: 0.0005,
         duration: 2.5,
         force_amplitude: 20.0,
@@ -227,6 +228,7 @@ fn eq_12_for_one_gauge_is_the_dense_reference_and_a_pair_inverts_where_one_gauge
         );
     }
     let rig = MultiRig {
+        force_scenario: dynfts::rig::Scenario::Hammer,
         dt: 0.001,
         duration: 7.0,
         force_amplitude: 1.0,

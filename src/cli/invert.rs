@@ -33,6 +33,9 @@ pub fn run(a: &InvertArgs) -> Result<()> {
         &[("--input", &a.input)],
     )?;
     let s = a.model.resolve(MAX_INVERTER_MODES)?;
+    if s.gauges.len() > 1 || s.loads != [dynfts::model::multi::Load::Force] {
+        return super::multi::invert(&a.input, &a.output, a.sample_rate, &s);
+    }
     let model = inverse_model(&s, a.allow_unstable)?;
     let name = a.input.display().to_string();
     let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;

@@ -6,6 +6,7 @@ mod design;
 mod design_multi;
 mod identify;
 mod invert;
+mod multi;
 mod recover;
 mod run;
 mod simulate;

@@ -70,6 +70,10 @@ pub struct RigArgs {
     /// Seed of the gauge noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// With --loads force,moment or moment: the moment drive's amplitude [N m] (a slow
+    /// sine of period 8 T1 and three smooth pulses). Default: 0.1 x amplitude x L.
+    #[arg(long, allow_negative_numbers = true)]
+    pub moment_amplitude: Option<f64>,
 }
 
 /// The rig's length errors in the flags' names.
@@ -119,7 +123,7 @@ impl RigArgs {
     }
 
     /// The rig the flags describe, checked by their names.
-    fn rig(&self, scenario: Scenario, default_dt: f64) -> Result<Rig> {
+    pub fn rig(&self, scenario: Scenario, default_dt: f64) -> Result<Rig> {
         let defaults = Rig::defaults(scenario);
         let plant_modes = check_count(
             "--plant-modes",
@@ -178,8 +182,8 @@ pub fn parse_scenario(name: &str) -> std::result::Result<Scenario, String> {
 pub fn inverse_model(s: &Setup, allow_unstable: bool) -> Result<ModalModel> {
     if s.gauges.len() > 1 || s.loads != [dynfts::model::multi::Load::Force] {
         return Err(Error::Refused(
-            "several gauges or the moment: `dynfts design` studies them; simulate, invert \
-             and compare estimate the force from one gauge in this release"
+            "several gauges or the moment: `dynfts design`, `simulate` and `invert` take \
+             them; `compare` scores the single gauge's estimators"
                 .into(),
         ));
     }
@@ -207,6 +211,19 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         &[],
     )?;
     let s = a.model.resolve(MAX_INVERTER_MODES)?;
+    if s.gauges.len() > 1 || s.loads != [dynfts::model::multi::Load::Force] {
+        let multi = super::multi::SimulateMulti {
+            scenario: a.scenario,
+            base: a.rig.rig(a.scenario, s.preset.sample_period)?,
+            moment_amplitude: a.rig.moment_amplitude,
+            single_gauge_flags: a.rig.noise.is_some()
+                || a.rig.adc_range.is_some()
+                || a.rig.force_adc_bits.is_some(),
+            json: a.json,
+            csv: a.csv.as_deref(),
+        };
+        return super::multi::simulate(&multi, &s);
+    }
     let inverse = inverse_model(&s, a.allow_unstable)?;
     let RigRecord {
         time,

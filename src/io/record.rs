@@ -91,8 +91,13 @@ fn name_and_unit(field: String) -> (String, Option<String>) {
         if let Some(body) = field.strip_suffix(close)
             && let Some(i) = body.rfind(open)
         {
+            // `strain[2]`, digits right after the name, is an FMI-style index, not a unit.
+            let index = open == '['
+                && !body[..i].ends_with(char::is_whitespace)
+                && !body[i + 1..].is_empty()
+                && body[i + 1..].chars().all(|c| c.is_ascii_digit());
             let name = body[..i].trim();
-            if !name.is_empty() {
+            if !name.is_empty() && !index {
                 return (name.to_string(), Some(body[i + 1..].trim().to_string()));
             }
         }

@@ -1,4 +1,4 @@
-//! The rig for several gauges and both loads: the hammer train on the force, a slowly
+//! The rig for several gauges and both loads: a scenario (the hammer train) on the force, a slowly
 //! varying moment with a few smooth pulses, every gauge's strain from the exactly sampled
 //! plant by superposition (one single-input single-output plant per gauge and load,
 //! plus the static strain of the modes beyond it),
@@ -50,7 +50,9 @@ pub struct MultiRig {
     pub dt: f64,
     /// Duration [s].
     pub duration: f64,
-    /// Peak force [N] of the hammer train.
+    /// The force's scenario (the hammer train by default).
+    pub force_scenario: Scenario,
+    /// Peak force [N].
     pub force_amplitude: f64,
     /// Moment amplitude [N m] of [`moment_drive`].
     pub moment_amplitude: f64,
@@ -73,7 +75,7 @@ impl MultiRig {
             .map(|l| {
                 time.iter()
                     .map(|t| match l {
-                        Load::Force => Scenario::Hammer.force(*t, t1, self.force_amplitude),
+                        Load::Force => self.force_scenario.force(*t, t1, self.force_amplitude),
                         Load::Moment => moment_drive(*t, t1, self.moment_amplitude),
                     })
                     .collect()

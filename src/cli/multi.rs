@@ -1,0 +1,288 @@
+//! `simulate` and `invert` with several gauges or the moment: the Kalman filter for
+//! p gauges and m loads (the default) or eq. (12) (`--estimator seed`, fixed alpha),
+//! beside the least-squares quasi-static solve.
+
+use super::Setup;
+use dynfts::error::{Error, Result};
+use dynfts::estimate::Estimator;
+use dynfts::estimate::kalman_multi::{MultiKalman, tune_multi};
+use dynfts::estimate::theta::multi::MultiTheta;
+use dynfts::io::record::{read_named_columns_at, write_atomically, write_csv};
+use dynfts::model::multi::MultiModel;
+use dynfts::rig::multi::MultiRig;
+use dynfts::rig::{Metrics, impact_errors, metrics};
+use dynfts::validate::Bound;
+
+/// The setup's model with `modes` modes.
+fn model(s: &Setup, modes: usize) -> Result<MultiModel> {
+    if s.modal.is_some() {
+        return Err(Error::Refused(
+            "several gauges and the moment need the physical beam; the --params file holds \
+             an experimental modal model of one gauge"
+                .into(),
+        ));
+    }
+    let (p, m) = (s.gauges.len(), s.loads.len());
+    if p < m {
+        return Err(Error::Refused(format!(
+            "{m} loads need at least {m} gauges, and --gauge-position gives {p}; add gauge \
+             positions (h1,h2,...)"
+        )));
+    }
+    let model = MultiModel::new(&s.beam, &s.gauges, &s.loads, modes, &s.damping)?;
+    // Refused here, before a record is made, when the gauges cannot tell the loads apart.
+    model.quasi_static_solver()?;
+    Ok(model)
+}
+
+/// The estimates of every load (rows) from every gauge's strain, with a description.
+fn estimate(
+    s: &Setup,
+    model: &MultiModel,
+    tau: f64,
+    strain: &[Vec<f64>],
+) -> Result<(Vec<Vec<f64>>, serde_json::Value)> {
+    match s.estimator {
+        Estimator::Kalman {
+            lag,
+            noise_std,
+            force_rate_std,
+        } => {
+            if force_rate_std.is_some() {
+                return Err(Error::Refused(
+                    "--force-rate-std sets one load's rate; with several gauges or the moment \
+                     both rates are tuned by maximum likelihood (give --noise-std at most)"
+                        .into(),
+                ));
+            }
+            let settings = tune_multi(model, tau, strain, noise_std, lag).map_err(|e| {
+                Error::Refused(format!("--estimator kalman: {e}; give --noise-std"))
+            })?;
+            let mut k = MultiKalman::new(model, tau, settings.clone())?;
+            let out = k.invert(strain);
+            let json = serde_json::json!({
+                "estimator": "kalman",
+                "lag": lag,
+                "noise_std": settings.noise_std,
+                "rate_std": settings.rate_std,
+                "closed_loop_spectral_radius": k.closed_loop_radius(),
+            });
+            Ok((out, json))
+        }
+        Estimator::Seed { alpha } => {
+            let theta = MultiTheta::new(model, tau, alpha)?;
+            let json = serde_json::json!({
+                "estimator": "seed",
+                "alpha": alpha,
+                "spectral_radius": theta.spectral_radius(),
+            });
+            Ok((theta.invert(strain), json))
+        }
+        Estimator::QuasiStatic => Ok((
+            quasi_static(model, strain)?,
+            serde_json::json!({"estimator": "quasi-static"}),
+        )),
+        Estimator::SeedAuto => Err(Error::Refused(
+            "--alpha auto chooses alpha for one gauge; with several gauges or the moment give \
+             a fixed --alpha, or use the Kalman filter (the default)"
+                .into(),
+        )),
+    }
+}
+
+/// The least-squares quasi-static loads (rows) of every sample.
+fn quasi_static(model: &MultiModel, strain: &[Vec<f64>]) -> Result<Vec<Vec<f64>>> {
+    let solve = model.quasi_static_solver()?;
+    let n = strain.first().map_or(0, |s| s.len());
+    Ok((0..model.inputs())
+        .map(|l| {
+            (0..n)
+                .map(|j| {
+                    (0..strain.len())
+                        .map(|i| solve[(l, i)] * strain[i][j])
+                        .sum()
+                })
+                .collect()
+        })
+        .collect())
+}
+
+fn names(s: &Setup, suffix: &str) -> Vec<String> {
+    s.loads
+        .iter()
+        .map(|l| format!("{}{suffix}", l.name()))
+        .collect()
+}
+
+/// What `simulate` hands over: the checked rig, the moment amplitude flag, the scenario
+/// and the outputs.
+pub struct SimulateMulti<'a> {
+    pub scenario: dynfts::rig::Scenario,
+    pub base: dynfts::rig::Rig,
+    pub moment_amplitude: Option<f64>,
+    /// Whether --noise, --adc-range or --force-adc-bits were given.
+    pub single_gauge_flags: bool,
+    pub json: bool,
+    pub csv: Option<&'a std::path::Path>,
+}
+
+/// `simulate` with several gauges or the moment.
+pub fn simulate(a: &SimulateMulti, s: &Setup) -> Result<()> {
+    let base = a.base;
+    let plant = model(s, base.plant_modes)?;
+    let inverse = model(s, s.modes)?;
+    let t1 = 2.0 * std::f64::consts::PI / plant.omega[0];
+    let moment_amplitude = Bound::open(-f64::MAX, f64::MAX).check(
+        "--moment-amplitude",
+        a.moment_amplitude
+            .unwrap_or(0.1 * base.amplitude * s.beam.length),
+        "N m",
+    )?;
+    if a.single_gauge_flags {
+        return Err(Error::Refused(
+            "with several gauges the rig's noise is half an LSB of each gauge's A/D \
+             (--adc-bits), scaled to its own peak; --noise, --adc-range and --force-adc-bits \
+             are the single gauge's"
+                .into(),
+        ));
+    }
+    let rig = MultiRig {
+        force_scenario: a.scenario,
+        dt: base.dt,
+        duration: base.duration.unwrap_or(a.scenario.default_periods() * t1),
+        force_amplitude: base.amplitude,
+        moment_amplitude,
+        adc_bits: base.adc_bits,
+        seed: base.seed,
+    };
+    let rec = rig.record(&plant)?;
+    let (est, estimator) = estimate(s, &inverse, rig.dt, &rec.strain)?;
+    let quasi = quasi_static(&inverse, &rec.strain)?;
+    let score = |e: &[f64], t: &[f64]| -> Metrics { metrics(t, e, 0) };
+    let mut per_load = serde_json::Map::new();
+    for (l, load) in s.loads.iter().enumerate() {
+        per_load.insert(
+            load.name().into(),
+            serde_json::json!({
+                "dynamic": score(&est[l], &rec.loads[l]),
+                "quasi_static": score(&quasi[l], &rec.loads[l]),
+            }),
+        );
+    }
+    let impacts = match s.loads.iter().position(|l| l.name() == "force") {
+        Some(f) if a.scenario == dynfts::rig::Scenario::Hammer => {
+            impact_errors(&rec.loads[f], &est[f], rig.dt)
+        }
+        _ => Vec::new(),
+    };
+    if let Some(path) = a.csv {
+        let mut header: Vec<String> = vec!["time".into()];
+        header.extend(names(s, ""));
+        header.extend((1..=rec.strain.len()).map(|i| format!("strain_{i}")));
+        header.extend(names(s, "_dynamic"));
+        header.extend(names(s, "_quasi_static"));
+        let mut columns: Vec<&[f64]> = vec![&rec.time];
+        columns.extend(rec.loads.iter().map(|v| v.as_slice()));
+        columns.extend(rec.strain.iter().map(|v| v.as_slice()));
+        columns.extend(est.iter().map(|v| v.as_slice()));
+        columns.extend(quasi.iter().map(|v| v.as_slice()));
+        let header: Vec<&str> = header.iter().map(|h| h.as_str()).collect();
+        write_atomically(path, |w| write_csv(w, &header, &columns))?;
+    }
+    let json = serde_json::json!({
+        "scenario": a.scenario,
+        "loads": names(s, ""),
+        "gauges": s.gauges,
+        "modes": s.modes,
+        "plant_modes": plant.modes(),
+        "dt": rig.dt,
+        "samples": rec.time.len(),
+        "moment_amplitude": moment_amplitude,
+        "noise": rec.noise,
+        "estimator": estimator,
+        "scores": per_load,
+        "impacts": impacts,
+    });
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&json).expect("finite"));
+    } else {
+        println!(
+            "{} on {} gauges, loads {}, N = {} (plant {}), dt = {} s, {} samples; {}",
+            a.scenario.name(),
+            s.gauges.len(),
+            names(s, "").join(", "),
+            s.modes,
+            plant.modes(),
+            rig.dt,
+            rec.time.len(),
+            json["estimator"]
+        );
+        println!(
+            "{:>14} {:>14} {:>10} {:>11}",
+            "load", "estimate", "rel_rms", "peak_error"
+        );
+        for (name, v) in &per_load {
+            for kind in ["dynamic", "quasi_static"] {
+                println!(
+                    "{name:>14} {kind:>14} {:>10.4} {:>11.4}",
+                    v[kind]["rel_rms"].as_f64().unwrap_or(f64::NAN),
+                    v[kind]["peak_error"].as_f64().unwrap_or(f64::NAN)
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `invert` with several gauges or the moment: reads `strain_1..strain_p` (or
+/// `strain[1]..`) of `input`, writes `time,<loads>,<loads>_quasi_static` to `output`.
+pub fn invert(
+    input: &std::path::Path,
+    output: &std::path::Path,
+    sample_rate: Option<f64>,
+    s: &Setup,
+) -> Result<()> {
+    let inverse = model(s, s.modes)?;
+    let name = input.display().to_string();
+    let read = |cols: &[String]| -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
+        let file = std::fs::File::open(input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
+        let names: Vec<&str> = cols.iter().map(|c| c.as_str()).collect();
+        read_named_columns_at(&name, std::io::BufReader::new(file), &names, sample_rate)
+    };
+    let p = s.gauges.len();
+    let underscore: Vec<String> = (1..=p).map(|i| format!("strain_{i}")).collect();
+    let bracket: Vec<String> = (1..=p).map(|i| format!("strain[{i}]")).collect();
+    let (time, strain, tau) = match read(&underscore) {
+        Ok(r) => r,
+        Err(first) => read(&bracket).map_err(|_| first)?,
+    };
+    let (est, estimator) = estimate(s, &inverse, tau, &strain)?;
+    if let Some((l, j)) = est
+        .iter()
+        .enumerate()
+        .find_map(|(l, e)| e.iter().position(|v| !v.is_finite()).map(|j| (l, j)))
+    {
+        return Err(Error::Numerical(format!(
+            "the {} estimate became non-finite at sample {j} (t = {} s)",
+            s.loads[l].name(),
+            time[j]
+        )));
+    }
+    let quasi = quasi_static(&inverse, &strain)?;
+    let mut header: Vec<String> = vec!["time".into()];
+    header.extend(names(s, ""));
+    header.extend(names(s, "_quasi_static"));
+    let mut columns: Vec<&[f64]> = vec![&time];
+    columns.extend(est.iter().map(|v| v.as_slice()));
+    columns.extend(quasi.iter().map(|v| v.as_slice()));
+    let header: Vec<&str> = header.iter().map(|h| h.as_str()).collect();
+    write_atomically(output, |w| write_csv(w, &header, &columns))?;
+    eprintln!(
+        "inverted {} samples of {p} gauges at tau = {tau} s with N = {} for {}: {estimator} into {}",
+        time.len(),
+        s.modes,
+        names(s, "").join(", "),
+        output.display()
+    );
+    Ok(())
+}
