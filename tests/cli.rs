@@ -1228,3 +1228,64 @@ fn force_and_moment_from_two_gauges_through_simulate_and_invert() {
     }
     let _ = seed;
 }
+
+/// Tap, fit, deploy with two gauges: identify fits EI and both factors (signs included),
+/// its parameter file carries the gauges, and invert takes them from it.
+#[test]
+fn two_gauges_are_identified_and_deployed_from_the_parameter_file() {
+    let d = tmpdir("gauges");
+    let sim = d.join("sim.csv");
+    let o = dynfts(&[
+        "simulate",
+        "--scenario",
+        "hammer",
+        "--duration",
+        "2",
+        "--gauge-position",
+        "0.05,0.12",
+        "--strain-per-curvature",
+        "1e-3,-0.8e-3",
+        "--csv",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let params = d.join("p.json");
+    let fit = json(&[
+        "identify",
+        "--input",
+        sim.to_str().unwrap(),
+        "--gauge-position",
+        "0.05,0.12",
+        "--json",
+        "--write-params",
+        params.to_str().unwrap(),
+    ]);
+    let c: Vec<f64> = fit["fit"]["strain_per_curvature"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!(
+        (c[0] / 1e-3 - 1.0).abs() < 0.05 && (c[1] / -0.8e-3 - 1.0).abs() < 0.05,
+        "{c:?}"
+    );
+    assert!((fit["fit"]["ei"].as_f64().unwrap() / 2.6666666666666665 - 1.0).abs() < 0.01);
+    let out = d.join("f.csv");
+    let o = dynfts(&[
+        "invert",
+        "--params",
+        params.to_str().unwrap(),
+        "--input",
+        sim.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("2 gauges"), "{}", stderr(&o));
+    assert!(
+        std::fs::read_to_string(&out)
+            .unwrap()
+            .starts_with("time,force,force_quasi_static\n")
+    );
+}

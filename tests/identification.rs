@@ -642,3 +642,63 @@ fn structural_damping_is_kept_when_the_ratios_add_nothing() {
     let plain = identify(&known, r.dt, &r.force_measured, &r.strain, None).unwrap();
     assert_eq!(fit.parameters, plain.parameters);
 }
+
+#[test]
+fn two_gauges_give_ei_the_damping_and_both_factors_with_their_signs() {
+    use dynfts::identification::DampingModel;
+    use dynfts::identification::gauges::{KnownGauges, identify_gauges};
+    use dynfts::model::multi::{Gauge, Load, MultiModel};
+    use dynfts::rig::multi::MultiRig;
+    let s = beam::steel();
+    let gauges = [
+        Gauge {
+            position: 0.05,
+            strain_per_curvature: 1e-3,
+        },
+        Gauge {
+            position: 0.12,
+            strain_per_curvature: -0.8e-3,
+        },
+    ];
+    let plant = MultiModel::new(
+        &s.beam,
+        &gauges,
+        &[Load::Force],
+        12,
+        &dynfts::model::Damping::Structural,
+    )
+    .unwrap();
+    let rig = MultiRig {
+        force_scenario: Scenario::Hammer,
+        dt: 0.0005,
+        duration: 2.0,
+        force_amplitude: 20.0,
+        moment_amplitude: 0.0,
+        adc_bits: Some(12),
+        seed: 3,
+    };
+    let r = rig.record(&plant).unwrap();
+    let known = KnownGauges {
+        length: s.beam.length,
+        mass_per_length: s.beam.mass_per_length,
+        positions: vec![0.05, 0.12],
+        modes: 3,
+    };
+    let fit = identify_gauges(&known, rig.dt, &r.loads[0], &r.strain, DampingModel::Auto).unwrap();
+    println!("{fit:?}");
+    assert_eq!(fit.damping_model, DampingModel::Structural);
+    assert!(rel(fit.ei, s.beam.ei) < 0.01, "{}", fit.ei);
+    assert!(rel(fit.damping, s.beam.damping) < 0.05, "{}", fit.damping);
+    for (got, g) in fit.strain_per_curvature.iter().zip(&gauges) {
+        assert!(
+            rel(*got, g.strain_per_curvature) < 0.05,
+            "{got} vs {}",
+            g.strain_per_curvature
+        );
+    }
+    assert!(
+        fit.normalised_rms.iter().all(|v| *v < 0.05),
+        "{:?}",
+        fit.normalised_rms
+    );
+}

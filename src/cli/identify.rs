@@ -42,9 +42,11 @@ pub struct IdentifyArgs {
     /// Measured mass per unit length m [kg/m]. Default: the steel preset's.
     #[arg(long, allow_negative_numbers = true)]
     pub mass_per_length: Option<f64>,
-    /// Measured gauge position h [m]. Default: the steel preset's 0.1 m.
-    #[arg(long, allow_negative_numbers = true)]
-    pub gauge_position: Option<f64>,
+    /// Measured gauge position h [m]; several gauges as h1,h2,... (the record then holds
+    /// strain_1.. or strain[1].., and every gauge's factor is fitted). Default: the steel
+    /// preset's 0.1 m.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub gauge_position: Vec<f64>,
     /// Starting EI [N m^2]. Default: from the strain's strongest resonance as mode 1.
     #[arg(long, allow_negative_numbers = true)]
     pub start_ei: Option<f64>,
@@ -128,7 +130,11 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
     let known = Known {
         length: a.length.unwrap_or(steel.beam.length),
         mass_per_length: a.mass_per_length.unwrap_or(steel.beam.mass_per_length),
-        gauge_position: a.gauge_position.unwrap_or(steel.gauge_position),
+        gauge_position: a
+            .gauge_position
+            .first()
+            .copied()
+            .unwrap_or(steel.gauge_position),
         modes,
     };
     dynfts::validate::Bound::POSITIVE.check("--length", known.length, "m")?;
@@ -346,6 +352,9 @@ fn params_file(id: &Identified, json: serde_json::Value) -> ParamsFile {
 }
 
 pub fn run(a: &IdentifyArgs) -> Result<()> {
+    if a.gauge_position.len() > 1 {
+        return run_gauges(a);
+    }
     super::check_outputs(
         None,
         &[
@@ -467,4 +476,122 @@ pub fn strain_plot(id: &Identified) -> String {
         ..Panel::default()
     };
     plot::render(&[force, strain])
+}
+
+/// `identify` with several gauges: EI, the damping and every c_i (beam model only).
+fn run_gauges(a: &IdentifyArgs) -> Result<()> {
+    super::check_outputs(
+        None,
+        &[("--write-params", a.write_params.as_deref())],
+        &[("--input", &a.input)],
+    )?;
+    if a.model != ModelKind::Beam || a.plot.is_some() {
+        return Err(Error::Refused(
+            "several gauges are fitted with the beam model (--model beam), without --plot".into(),
+        ));
+    }
+    let steel = beam::steel();
+    let modes = check_count("--modes", a.modes, 1, MAX_MODES)?;
+    let known = dynfts::identification::gauges::KnownGauges {
+        length: dynfts::validate::Bound::POSITIVE.check(
+            "--length",
+            a.length.unwrap_or(steel.beam.length),
+            "m",
+        )?,
+        mass_per_length: dynfts::validate::Bound::POSITIVE.check(
+            "--mass-per-length",
+            a.mass_per_length.unwrap_or(steel.beam.mass_per_length),
+            "kg/m",
+        )?,
+        positions: a.gauge_position.clone(),
+        modes,
+    };
+    let name = a.input.display().to_string();
+    let read = |cols: Vec<String>| -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
+        let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
+        let mut names = vec!["force".to_string()];
+        names.extend(cols);
+        let names: Vec<&str> = names.iter().map(|n| n.as_str()).collect();
+        read_named_columns_at(&name, std::io::BufReader::new(file), &names, a.sample_rate)
+    };
+    let p = known.positions.len();
+    let (_, mut cols, tau) = match read((1..=p).map(|i| format!("strain_{i}")).collect()) {
+        Ok(r) => r,
+        Err(first) => read((1..=p).map(|i| format!("strain[{i}]")).collect()).map_err(|_| first)?,
+    };
+    let force = cols.remove(0);
+    let damping = match a.damping {
+        DampingChoice::Structural => DampingModel::Structural,
+        DampingChoice::Ratios => DampingModel::Ratios,
+        DampingChoice::Auto => DampingModel::Auto,
+    };
+    let fit = dynfts::identification::gauges::identify_gauges(&known, tau, &force, &cols, damping)?;
+    let limit = dynfts::validate::Bound::POSITIVE.check(
+        "--max-normalised-rms",
+        a.max_normalised_rms,
+        "",
+    )?;
+    if fit.normalised_rms_all > limit {
+        return Err(Error::Numerical(format!(
+            "the fit explains the gauges only to a normalised RMS of {:?} (limit {limit}); \
+             check L, m and the gauge positions",
+            fit.normalised_rms
+        )));
+    }
+    let json = serde_json::json!({
+        "input": name,
+        "samples": force.len(),
+        "tau": tau,
+        "known": known,
+        "model": "beam",
+        "fit": fit,
+    });
+    if let Some(path) = &a.write_params {
+        let beam = fit.beam(&known);
+        let mut file = ParamsFile::new(
+            beam,
+            known.positions[0],
+            fit.strain_per_curvature[0].abs(),
+            Some(json.clone()),
+        );
+        if let Some(z) = &fit.damping_ratio {
+            file = file.with_damping_ratios(z);
+        }
+        file.gauges = Some(
+            known
+                .positions
+                .iter()
+                .zip(&fit.strain_per_curvature)
+                .map(|(h, c)| dynfts::model::multi::Gauge {
+                    position: *h,
+                    strain_per_curvature: *c,
+                })
+                .collect(),
+        );
+        params::write(path, &file)?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&json).expect("finite"));
+    } else {
+        println!(
+            "identified from {name} ({} samples, tau = {tau} s), N = {modes}, {p} gauges:",
+            force.len()
+        );
+        println!("  EI = {:.6e} +/- {:.1e} N m^2", fit.ei, fit.ei_error);
+        match &fit.damping_ratio {
+            Some(z) => println!("  damping ratios {z:?}"),
+            None => println!("  xi = {:.6e} N m^2 s", fit.damping),
+        }
+        for i in 0..p {
+            println!(
+                "  gauge {}: h = {} m, c = {:.6e} +/- {:.1e} m, normalised RMS {:.4}",
+                i + 1,
+                known.positions[i],
+                fit.strain_per_curvature[i],
+                fit.strain_per_curvature_errors[i],
+                fit.normalised_rms[i]
+            );
+        }
+    }
+    Ok(())
 }

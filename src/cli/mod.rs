@@ -305,7 +305,14 @@ impl ModelArgs {
         let default_c = params
             .as_ref()
             .map_or(preset.strain_per_curvature, |f| f.strain_per_curvature);
-        let gauges = self.gauges(beam.length, default_h, default_c)?;
+        let from_file = params.as_ref().and_then(|f| f.gauges.clone());
+        let gauges = match from_file {
+            Some(g) if self.gauge_position.is_empty() && self.strain_per_curvature.is_empty() => {
+                check_count("gauges (--params)", g.len() as i64, 1, MAX_GAUGES)?;
+                g
+            }
+            _ => self.gauges(beam.length, default_h, default_c)?,
+        };
         let (h, c) = (gauges[0].position, gauges[0].strain_per_curvature);
         let loads: Vec<Load> = self
             .loads

@@ -3,6 +3,7 @@
 
 use crate::beam::Beam;
 use crate::error::{Error, Result};
+use crate::model::multi::Gauge;
 use crate::model::{Damping, ExperimentalModes};
 use crate::validate::Bound;
 use serde::{Deserialize, Serialize};
@@ -33,6 +34,9 @@ pub struct ParamsFile {
     /// (the beam and gauge fields then hold what was measured, for the record).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub modal: Option<ExperimentalModes>,
+    /// Every gauge (position, factor), when the file describes several.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gauges: Option<Vec<Gauge>>,
     /// The same values under the FMU's variable names (what `dynfts run` sets).
     pub fmu: BTreeMap<String, f64>,
     /// How the values were obtained (free-form; `identify` writes its fit here).
@@ -61,6 +65,7 @@ impl ParamsFile {
             strain_per_curvature: c,
             damping_ratio: None,
             modal: None,
+            gauges: None,
             fmu,
             provenance,
         }

@@ -38,7 +38,7 @@ impl Load {
 
 /// A strain gauge: position h [m] and strain per curvature c [m] (negative on the
 /// opposite surface).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Gauge {
     /// Position h [m], in (0, L).
     pub position: f64,
