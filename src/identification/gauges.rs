@@ -67,6 +67,42 @@ impl GaugesFit {
     }
 }
 
+/// The start: gauge 1's (EI from its strongest resonance), then each gauge's
+/// least-squares factor at that EI and damping, with its sign.
+fn start(
+    known: &KnownGauges,
+    tau: f64,
+    force: &[f64],
+    strains: &[Vec<f64>],
+) -> Result<(Parameters, Vec<f64>)> {
+    let one = |i: usize| Known {
+        length: known.length,
+        mass_per_length: known.mass_per_length,
+        gauge_position: known.positions[i],
+        modes: known.modes,
+    };
+    let s1 = complete_start(&one(0), tau, force, &strains[0], None, None, None)?;
+    let mut c = vec![s1.strain_per_curvature];
+    for (i, y) in strains.iter().enumerate().skip(1) {
+        let unit = Parameters {
+            strain_per_curvature: 1.0,
+            ..s1
+        };
+        let y1 = detrended(super::predict(&one(i), &unit, tau, force)?.into_iter());
+        let yy = detrended(y.iter().copied());
+        let g = y1.iter().zip(&yy).map(|(a, b)| a * b).sum::<f64>()
+            / y1.iter().map(|a| a * a).sum::<f64>();
+        if !(g.is_finite() && g != 0.0) {
+            return Err(Error::Refused(format!(
+                "gauge {} does not follow the force (least-squares factor {g:e} at the start)",
+                i + 1
+            )));
+        }
+        c.push(g);
+    }
+    Ok((s1, c))
+}
+
 /// Fits EI, the damping and every c_i (module docs) to a record of `strains` (one per
 /// gauge) under `force`.
 pub fn identify_gauges(
@@ -88,33 +124,7 @@ pub fn identify_gauges(
         Bound::open(0.0, known.length).check(&format!("gauge position {}", i + 1), *h, "m")?;
         check_record(tau, force, y)?;
     }
-    let one = |i: usize| Known {
-        length: known.length,
-        mass_per_length: known.mass_per_length,
-        gauge_position: known.positions[i],
-        modes: known.modes,
-    };
-    // The start: gauge 1's (EI from its strongest resonance), then each gauge's
-    // least-squares factor at that EI and damping, with its sign.
-    let s1 = complete_start(&one(0), tau, force, &strains[0], None, None, None)?;
-    let mut c = vec![s1.strain_per_curvature];
-    for (i, y) in strains.iter().enumerate().skip(1) {
-        let unit = Parameters {
-            strain_per_curvature: 1.0,
-            ..s1
-        };
-        let y1 = detrended(super::predict(&one(i), &unit, tau, force)?.into_iter());
-        let yy = detrended(y.iter().copied());
-        let g = y1.iter().zip(&yy).map(|(a, b)| a * b).sum::<f64>()
-            / y1.iter().map(|a| a * a).sum::<f64>();
-        if !(g.is_finite() && g != 0.0) {
-            return Err(Error::Refused(format!(
-                "gauge {} does not follow the force (least-squares factor {g:e} at the start)",
-                i + 1
-            )));
-        }
-        c.push(g);
-    }
+    let (s1, c) = start(known, tau, force, strains)?;
     let signs: Vec<f64> = c.iter().map(|v| v.signum()).collect();
     let norms: Vec<f64> = strains
         .iter()
