@@ -409,6 +409,44 @@ fn main() {
         "(e) logger, f1, N = 3, 10^6 steps, default channels", rate
     );
     figures.insert("logger_steps_per_s".into(), serde_json::json!(rate));
+
+    // (g) the two-gauge placement search: the 200 x 200 grid at N = 6 (force), and the
+    // same grid with force and moment at N = 3 (the budget: 10 s).
+    for (loads, n, key) in [
+        (
+            vec![dynfts::model::multi::Load::Force],
+            6,
+            "pair_grid_200_force_n6_s",
+        ),
+        (
+            vec![
+                dynfts::model::multi::Load::Force,
+                dynfts::model::multi::Load::Moment,
+            ],
+            3,
+            "pair_grid_200_force_moment_n3_s",
+        ),
+    ] {
+        let u = beam::unit();
+        let setup = dynfts::design::multi::MultiSetup {
+            beam: u.beam,
+            damping: dynfts::model::Damping::Structural,
+            strain_per_curvature: vec![u.strain_per_curvature; 2],
+            loads: loads.clone(),
+            modes: n,
+        };
+        let start = std::time::Instant::now();
+        let found = dynfts::design::multi::pair_search(&setup, 200, 0.05, 0.02).unwrap();
+        let seconds = start.elapsed().as_secs_f64();
+        println!(
+            "{:<58} {:>10.3} s ({} configurations, {} cores)",
+            format!("(g) pair grid 200 x 200, {} loads, N = {n}", loads.len()),
+            seconds,
+            found.evaluated,
+            std::thread::available_parallelism().map_or(1, |c| c.get())
+        );
+        figures.insert(key.into(), serde_json::json!(seconds));
+    }
     if json {
         println!("{}", serde_json::Value::Object(figures));
     }
