@@ -328,3 +328,92 @@ fn eq_12_for_force_and_moment_follows_the_zeros_of_the_square_system() {
     }
     assert!(seen.0 > 0 && seen.1 > 0, "{seen:?}");
 }
+
+#[test]
+fn the_stream_equals_the_batch_estimators_and_survives_save_and_restore() {
+    use dynfts::estimate::kalman_multi::MultiSettings;
+    use dynfts::estimate::online_multi::{MultiMethod, MultiOnline};
+    use dynfts::estimate::theta::multi::MultiTheta;
+    use dynfts::model::sampled::Hold;
+    let u = beam::unit();
+    let gauge = |h: f64| Gauge {
+        position: h,
+        strain_per_curvature: u.strain_per_curvature,
+    };
+    let model = MultiModel::new(
+        &u.beam,
+        &[gauge(0.2), gauge(0.7)],
+        &[Load::Force, Load::Moment],
+        3,
+        &Damping::Structural,
+    )
+    .unwrap();
+    let rig = MultiRig {
+        force_scenario: dynfts::rig::Scenario::F1,
+        dt: 0.001,
+        duration: 6.0,
+        force_amplitude: 1.0,
+        moment_amplitude: 0.3,
+        adc_bits: Some(16),
+        seed: 2,
+    };
+    let rec = rig
+        .record(
+            &MultiModel::new(
+                &u.beam,
+                &[gauge(0.2), gauge(0.7)],
+                &[Load::Force, Load::Moment],
+                4,
+                &Damping::Structural,
+            )
+            .unwrap(),
+        )
+        .unwrap();
+    let settings = MultiSettings {
+        noise_std: vec![1e-6; 2],
+        rate_std: vec![5.0, 2.0],
+        lag: 2,
+        hold: Hold::First,
+    };
+    let batch_k = MultiKalman::new(&model, rig.dt, settings.clone())
+        .unwrap()
+        .invert(&rec.strain);
+    let batch_t = MultiTheta::new(&model, rig.dt, 2.0)
+        .unwrap()
+        .invert(&rec.strain);
+    let n = rec.time.len();
+    for (method, batch, delay) in [
+        (MultiMethod::Kalman(settings), batch_k, 2usize),
+        (MultiMethod::Seed, batch_t, 0usize),
+    ] {
+        let mut s = MultiOnline::new(model.clone(), method.clone()).unwrap();
+        let mut out = [0.0; 2];
+        let y = |j: usize| [rec.strain[0][j], rec.strain[1][j]];
+        s.start(&y(0), &mut out);
+        let mut got = vec![out.to_vec()];
+        let cut = n / 2;
+        for j in 1..cut {
+            s.step(&y(j), rig.dt, 2.0, &mut out).unwrap();
+            got.push(out.to_vec());
+        }
+        let mut saved = Vec::new();
+        s.save(&mut |v| saved.push(v));
+        let mut it = saved.into_iter();
+        let mut r = MultiOnline::restore(model.clone(), method.clone(), &mut || {
+            it.next().ok_or("short".to_string())
+        })
+        .unwrap();
+        for j in cut..n {
+            r.step(&y(j), rig.dt, 2.0, &mut out).unwrap();
+            got.push(out.to_vec());
+        }
+        // The stream reports the loads of sample j - delay after sample j.
+        for l in 0..2 {
+            let scale = batch[l].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let e = (delay + 1..n).fold(0.0f64, |m, j| {
+                m.max((got[j][l] - batch[l][j - delay]).abs())
+            }) / scale;
+            assert!(e < 1e-9, "{method:?} load {l}: {e}");
+        }
+    }
+}

@@ -36,6 +36,7 @@ pub struct MultiSettings {
 #[derive(Clone, Debug)]
 pub struct MultiKalman {
     settings: MultiSettings,
+    tau: f64,
     modes: usize,
     loads: usize,
     gauges: usize,
@@ -192,6 +193,7 @@ impl MultiKalman {
         }
         let log_det = s.determinant().ln();
         Ok(MultiKalman {
+            tau,
             modes: model.modes(),
             loads: model.inputs(),
             gauges: model.outputs(),
@@ -218,6 +220,11 @@ impl MultiKalman {
         self.closed_loop_radius
     }
 
+    /// Sampling period [s].
+    pub fn tau(&self) -> f64 {
+        self.tau
+    }
+
     /// The tuning.
     pub fn settings(&self) -> &MultiSettings {
         &self.settings
@@ -226,12 +233,23 @@ impl MultiKalman {
     /// Starts at the static equilibrium of the first strains `y0` (p values): the
     /// least-squares static loads, every lag slot at them; returns them.
     pub fn start(&mut self, y0: &[f64]) -> Vec<f64> {
-        let u = &self.quasi_static * DVector::from_column_slice(y0);
+        let mut out = vec![0.0; self.loads];
+        self.start_into(y0, &mut out);
+        out
+    }
+
+    /// [`MultiKalman::start`] into `out` (m values), allocating nothing.
+    pub fn start_into(&mut self, y0: &[f64], out: &mut [f64]) {
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = (0..self.gauges)
+                .map(|i| self.quasi_static[(l, i)] * y0[i])
+                .sum();
+        }
         let n = self.modes;
         for k in 0..n {
             let w = self.omega[k];
             let q: f64 = (0..self.loads)
-                .map(|l| self.input_gain[(k, l)] * u[l])
+                .map(|l| self.input_gain[(k, l)] * out[l])
                 .sum::<f64>()
                 / (w * w);
             self.z[2 * k] = w * q;
@@ -239,19 +257,52 @@ impl MultiKalman {
         }
         for slot in 0..=self.settings.lag {
             for l in 0..self.loads {
-                self.z[2 * n + slot * self.loads + l] = u[l] / self.load_scale[l];
+                self.z[2 * n + slot * self.loads + l] = out[l] / self.load_scale[l];
             }
         }
         self.sample = Some(0);
-        u.iter().copied().collect()
+    }
+
+    /// The state (scaled) and its sample, to save, undo or carry over.
+    pub fn state(&self) -> (&[f64], Option<u64>) {
+        (self.z.as_slice(), self.sample)
+    }
+
+    /// Restores [`MultiKalman::state`]'s values (the length must match).
+    pub fn restore(&mut self, z: &[f64], sample: Option<u64>) {
+        self.z.copy_from_slice(z);
+        self.sample = sample;
+    }
+
+    /// The load scales rate_j tau of the scaled state (to carry it to another period).
+    pub fn load_scale(&self) -> &[f64] {
+        &self.load_scale
+    }
+
+    /// Sampling-period-free copy of the state: x as is, loads in physical units.
+    pub fn physical_state(&self, out: &mut [f64]) {
+        let n = 2 * self.modes;
+        out.copy_from_slice(self.z.as_slice());
+        for (i, v) in out[n..].iter_mut().enumerate() {
+            *v *= self.load_scale[i % self.loads];
+        }
+    }
+
+    /// Loads [`MultiKalman::physical_state`]'s values into this filter's scaling.
+    pub fn load_physical_state(&mut self, x: &[f64], sample: Option<u64>) {
+        let n = 2 * self.modes;
+        self.z.copy_from_slice(x);
+        for i in n..self.z.len() {
+            self.z[i] /= self.load_scale[(i - n) % self.loads];
+        }
+        self.sample = sample;
     }
 
     /// Consumes the strains y(j) (p values); writes the loads of sample j - lag into
     /// `out` (m values) and returns that sample.
     pub fn step(&mut self, y: &[f64], out: &mut [f64]) -> u64 {
         let Some(prev) = self.sample else {
-            let u = self.start(y);
-            out.copy_from_slice(&u);
+            self.start_into(y, out);
             return 0;
         };
         self.predict_and_innovate(y);

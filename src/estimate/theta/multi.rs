@@ -147,6 +147,36 @@ impl MultiTheta {
         })
     }
 
+    /// One step into `next`: `P w + Q1 y + Q0 y_prev` (allocation-free).
+    pub fn step_into(
+        &self,
+        w: &DVector<f64>,
+        y: &DVector<f64>,
+        y_prev: &DVector<f64>,
+        next: &mut DVector<f64>,
+    ) {
+        next.gemv(1.0, &self.p, w, 0.0);
+        next.gemv(1.0, &self.q1, y, 1.0);
+        next.gemv(1.0, &self.q0, y_prev, 1.0);
+    }
+
+    /// The static start's state `[x; u]` for the first strains `y0`, into `w`.
+    pub fn start_into(&self, y0: &DVector<f64>, w: &mut DVector<f64>) {
+        let n = self.modes;
+        for l in 0..self.loads {
+            w[2 * n + l] = (0..y0.len())
+                .map(|i| self.static_solve[(l, i)] * y0[i])
+                .sum();
+        }
+        for k in 0..n {
+            let q: f64 = (0..self.loads)
+                .map(|l| self.input_gain[(k, l)] * w[2 * n + l])
+                .sum();
+            w[k] = q / (self.omega[k] * self.omega[k]);
+            w[n + k] = 0.0;
+        }
+    }
+
     /// Spectral radius of the recursion [1] (at most 1, checked).
     pub fn spectral_radius(&self) -> f64 {
         self.radius

@@ -1,0 +1,279 @@
+//! The streaming estimator for several gauges and loads (what the FMU runs): one sample
+//! of every gauge at a time, eq. (12) or the Kalman filter, built at the first step (when
+//! the sampling period is known) and rebuilt, with the state carried over, when the
+//! period (or eq. (12)'s alpha) changes. A step allocates nothing unless it rebuilds; a
+//! step whose estimate would not be finite changes nothing. The state saves to and
+//! restores from a stream of f64 values.
+
+use super::kalman_multi::{MultiKalman, MultiSettings};
+use super::theta::TAU_MATCH;
+use super::theta::multi::MultiTheta;
+use crate::error::{Error, Result};
+use crate::model::multi::MultiModel;
+use nalgebra::{DMatrix, DVector};
+
+/// The estimator a stream runs.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MultiMethod {
+    /// Eq. (12) at the alpha of each step.
+    Seed,
+    /// The Kalman filter with these settings.
+    Kalman(MultiSettings),
+}
+
+/// Why a step was refused (the stream is unchanged).
+#[derive(Clone, Debug)]
+pub enum MultiStepError {
+    /// The estimator cannot be built at this period (or alpha).
+    Build {
+        /// The sampling period [s].
+        tau: f64,
+        /// Why.
+        error: Error,
+    },
+    /// The estimate of these strains would not be finite.
+    NonFinite,
+}
+
+/// The stream (module docs).
+#[derive(Clone, Debug)]
+pub struct MultiOnline {
+    model: MultiModel,
+    method: MultiMethod,
+    /// The quasi-static solve (m x p), and the N-mode model's (the start's).
+    quasi_static: DMatrix<f64>,
+    static_solve: DMatrix<f64>,
+    theta: Option<(MultiTheta, f64, f64)>,
+    kalman: Option<MultiKalman>,
+    /// eq. (12)'s state [x; u] (also the static start of both), its next value, and the
+    /// previous and current strains.
+    w: DVector<f64>,
+    next: DVector<f64>,
+    y_prev: DVector<f64>,
+    y: DVector<f64>,
+    backup: Vec<f64>,
+    sample: u64,
+}
+
+impl MultiOnline {
+    /// A stream on `model` (refused when the gauges cannot tell the loads apart).
+    pub fn new(model: MultiModel, method: MultiMethod) -> Result<MultiOnline> {
+        let quasi_static = model.quasi_static_solver()?;
+        let static_solve = model
+            .static_gain()
+            .svd(true, true)
+            .pseudo_inverse(0.0)
+            .map_err(|e| Error::Numerical(e.to_string()))?;
+        let (p, m) = (model.outputs(), model.inputs());
+        let dim_w = 2 * model.modes() + m;
+        let dim_k = match &method {
+            MultiMethod::Kalman(s) => 2 * model.modes() + m * (1 + s.lag),
+            MultiMethod::Seed => 0,
+        };
+        Ok(MultiOnline {
+            quasi_static,
+            static_solve,
+            theta: None,
+            kalman: None,
+            w: DVector::zeros(dim_w),
+            next: DVector::zeros(dim_w),
+            y_prev: DVector::zeros(p),
+            y: DVector::zeros(p),
+            backup: vec![0.0; dim_k],
+            sample: 0,
+            model,
+            method,
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &MultiModel {
+        &self.model
+    }
+
+    /// Takes the first samples (again): the static equilibrium of strains `y0`; writes
+    /// the loads into `out`.
+    pub fn start(&mut self, y0: &[f64], out: &mut [f64]) {
+        self.y_prev.copy_from_slice(y0);
+        self.sample = 0;
+        let n = self.model.modes();
+        let m = self.model.inputs();
+        // The N-mode static solve, the start eq. (12) and the filter take alike.
+        for l in 0..m {
+            self.w[2 * n + l] = (0..y0.len())
+                .map(|i| self.static_solve[(l, i)] * y0[i])
+                .sum();
+            out[l] = self.w[2 * n + l];
+        }
+        for k in 0..n {
+            let q: f64 = (0..m)
+                .map(|l| self.model.input_gain[(k, l)] * self.w[2 * n + l])
+                .sum();
+            self.w[k] = q / (self.model.omega[k] * self.model.omega[k]);
+            self.w[n + k] = 0.0;
+        }
+        self.kalman = None;
+    }
+
+    /// The quasi-static loads of strains `y` into `out`.
+    pub fn quasi_static(&self, y: &[f64], out: &mut [f64]) {
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = (0..y.len()).map(|i| self.quasi_static[(l, i)] * y[i]).sum();
+        }
+    }
+
+    /// Samples between a strain and the loads that answer it.
+    pub fn delay(&self) -> usize {
+        match &self.method {
+            MultiMethod::Kalman(s) => s.lag,
+            MultiMethod::Seed => 0,
+        }
+    }
+
+    /// Takes strains `y` sampled tau [s] after the previous ones (eq. (12) at alpha);
+    /// writes the loads into `out`. On error nothing changed.
+    pub fn step(
+        &mut self,
+        y: &[f64],
+        tau: f64,
+        alpha: f64,
+        out: &mut [f64],
+    ) -> std::result::Result<(), MultiStepError> {
+        match self.method {
+            MultiMethod::Seed => self.seed_step(y, tau, alpha, out),
+            MultiMethod::Kalman(_) => self.kalman_step(y, tau, out),
+        }
+    }
+
+    fn seed_step(
+        &mut self,
+        y: &[f64],
+        tau: f64,
+        alpha: f64,
+        out: &mut [f64],
+    ) -> std::result::Result<(), MultiStepError> {
+        let stale = self
+            .theta
+            .as_ref()
+            .is_none_or(|(_, t, a)| *a != alpha || (tau - t).abs() > TAU_MATCH * t);
+        if stale {
+            let theta = MultiTheta::new(&self.model, tau, alpha)
+                .map_err(|error| MultiStepError::Build { tau, error })?;
+            self.theta = Some((theta, tau, alpha));
+        }
+        let (theta, ..) = self.theta.as_ref().expect("built above");
+        self.y.copy_from_slice(y);
+        theta.step_into(&self.w, &self.y, &self.y_prev, &mut self.next);
+        if self.next.iter().any(|v| !v.is_finite()) {
+            return Err(MultiStepError::NonFinite);
+        }
+        std::mem::swap(&mut self.w, &mut self.next);
+        self.y_prev.copy_from(&self.y);
+        self.sample += 1;
+        let n = self.model.modes();
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = self.w[2 * n + l];
+        }
+        Ok(())
+    }
+
+    fn kalman_step(
+        &mut self,
+        y: &[f64],
+        tau: f64,
+        out: &mut [f64],
+    ) -> std::result::Result<(), MultiStepError> {
+        let stale = self
+            .kalman
+            .as_ref()
+            .is_none_or(|k| (k.tau() - tau).abs() > TAU_MATCH * k.tau());
+        if stale {
+            let MultiMethod::Kalman(settings) = &self.method else {
+                return Err(MultiStepError::Build {
+                    tau,
+                    error: Error::Refused("the stream does not run the Kalman filter".into()),
+                });
+            };
+            let mut fresh = MultiKalman::new(&self.model, tau, settings.clone())
+                .map_err(|error| MultiStepError::Build { tau, error })?;
+            match &self.kalman {
+                None => {
+                    let y0: Vec<f64> = self.y_prev.iter().copied().collect();
+                    let mut u = vec![0.0; self.model.inputs()];
+                    fresh.start_into(&y0, &mut u);
+                }
+                Some(old) => {
+                    let mut x = vec![0.0; old.state().0.len()];
+                    old.physical_state(&mut x);
+                    fresh.load_physical_state(&x, old.state().1);
+                }
+            }
+            self.kalman = Some(fresh);
+        }
+        let k = self.kalman.as_mut().expect("built above");
+        let (z, sample) = k.state();
+        let len = z.len();
+        self.backup[..len].copy_from_slice(z);
+        k.step(y, out);
+        if out.iter().any(|v| !v.is_finite()) {
+            k.restore(&self.backup[..len], sample);
+            return Err(MultiStepError::NonFinite);
+        }
+        self.y_prev.copy_from_slice(y);
+        self.sample += 1;
+        Ok(())
+    }
+
+    /// Writes the state: the sample count, the previous strains, eq. (12)'s state, and
+    /// the Kalman filter's (period, sample, state) behind a 0/1 flag. Eq. (12)'s map is
+    /// rebuilt from the model at the next step.
+    pub fn save(&self, put: &mut impl FnMut(f64)) {
+        put(self.sample as f64);
+        for v in self.y_prev.iter().chain(self.w.iter()) {
+            put(*v);
+        }
+        match &self.kalman {
+            None => put(0.0),
+            Some(k) => {
+                put(1.0);
+                put(k.tau());
+                let (z, sample) = k.state();
+                put(sample.map_or(-1.0, |s| s as f64));
+                for v in z {
+                    put(*v);
+                }
+            }
+        }
+    }
+
+    /// Rebuilds a stream from [`MultiOnline::save`]'s values.
+    pub fn restore(
+        model: MultiModel,
+        method: MultiMethod,
+        get: &mut impl FnMut() -> std::result::Result<f64, String>,
+    ) -> std::result::Result<MultiOnline, String> {
+        let mut s = MultiOnline::new(model, method.clone()).map_err(|e| e.to_string())?;
+        s.sample = get()? as u64;
+        for i in 0..s.y_prev.len() {
+            s.y_prev[i] = get()?;
+        }
+        for i in 0..s.w.len() {
+            s.w[i] = get()?;
+        }
+        if get()? != 0.0 {
+            let MultiMethod::Kalman(settings) = method else {
+                return Err("a Kalman state for another estimator".into());
+            };
+            let tau = get()?;
+            let sample = get()?;
+            let mut k = MultiKalman::new(&s.model, tau, settings).map_err(|e| e.to_string())?;
+            let mut z = vec![0.0; k.state().0.len()];
+            for v in z.iter_mut() {
+                *v = get()?;
+            }
+            k.restore(&z, (sample >= 0.0).then_some(sample as u64));
+            s.kalman = Some(k);
+        }
+        Ok(s)
+    }
+}
