@@ -256,8 +256,8 @@ impl MultiKalman {
             self.z[2 * k + 1] = 0.0;
         }
         for slot in 0..=self.settings.lag {
-            for l in 0..self.loads {
-                self.z[2 * n + slot * self.loads + l] = out[l] / self.load_scale[l];
+            for (l, u) in out.iter().enumerate() {
+                self.z[2 * n + slot * self.loads + l] = u / self.load_scale[l];
             }
         }
         self.sample = Some(0);
