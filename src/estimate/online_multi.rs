@@ -99,11 +99,11 @@ impl MultiOnline {
         let n = self.model.modes();
         let m = self.model.inputs();
         // The N-mode static solve, the start eq. (12) and the filter take alike.
-        for l in 0..m {
+        for (l, o) in out.iter_mut().enumerate().take(m) {
             self.w[2 * n + l] = (0..y0.len())
                 .map(|i| self.static_solve[(l, i)] * y0[i])
                 .sum();
-            out[l] = self.w[2 * n + l];
+            *o = self.w[2 * n + l];
         }
         for k in 0..n {
             let q: f64 = (0..m)
