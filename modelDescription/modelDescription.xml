@@ -30,6 +30,8 @@
     <Unit name="Hz"><BaseUnit s="-1"/></Unit>
     <Unit name="N/s"><BaseUnit kg="1" m="1" s="-3"/></Unit>
     <Unit name="1/N"><BaseUnit kg="-1" m="-1" s="2"/></Unit>
+    <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="N.m/s"><BaseUnit kg="1" m="2" s="-3"/></Unit>
   </UnitDefinitions>
 
   <LogCategories>
@@ -156,6 +158,31 @@
     <ScalarVariable name="modal.staticResidual" valueReference="23" causality="parameter" variability="fixed" initial="exact"
       description="Experimental model: static strain per newton at the tip of the modes beyond modes [1/N] (the default is the steel beam's 3-mode residual)">
       <Real start="-1.2817263169341377e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 24 -->
+    <ScalarVariable name="gauges" valueReference="24" causality="parameter" variability="fixed" initial="exact"
+      description="Number of strain gauges p, 1 to 4: gauge 1 is strain, gauge.position and gauge.strainPerCurvature; gauge k = 2..4 is gaugeK.strain, gaugeK.position and gaugeK.strainPerCurvature">
+      <Integer start="1" min="1" max="4"/>
+    </ScalarVariable>
+    <!-- 25 -->
+    <ScalarVariable name="loads" valueReference="25" causality="parameter" variability="fixed" initial="exact"
+      description="The tip loads estimated: 1 = the force; 2 = the force and the moment (needs gauges &gt;= 2)">
+      <Integer start="1" min="1" max="2"/>
+    </ScalarVariable>
+    <!-- 26 -->
+    <ScalarVariable name="moment" valueReference="26" causality="output" variability="continuous"
+      description="Estimated tip moment T [N m] (0 with loads = 1); timing as force">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- 27 -->
+    <ScalarVariable name="momentQuasiStatic" valueReference="27" causality="output" variability="continuous"
+      description="Quasi-static tip moment [N m] from the least-squares static relation (0 with loads = 1)">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- 28 -->
+    <ScalarVariable name="kalman.momentRateStd" valueReference="28" causality="parameter" variability="fixed" initial="exact"
+      description="Kalman with loads = 2: moment-rate standard deviation [N m/s], &gt; 0">
+      <Real start="10.0" unit="N.m/s" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="estimator.q[1]" valueReference="100" causality="local" variability="continuous" initial="calculated"
       description="Estimator modal displacement of mode 1 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
@@ -497,12 +524,59 @@
       description="Experimental model: static strain per newton at the tip of mode 12 at the gauge [1/N] (default: the steel beam's)">
       <Real start="-1.625215032847131e-7" unit="1/N"/>
     </ScalarVariable>
+    <!-- 900 -->
+    <ScalarVariable name="gauge2.position" valueReference="900" causality="parameter" variability="fixed" initial="exact"
+      description="Gauge 2: position h2 [m] from the clamp, in (0, beam.length) (used with gauges &gt;= 2)">
+      <Real start="0.15" unit="m"/>
+    </ScalarVariable>
+    <!-- 901 -->
+    <ScalarVariable name="gauge2.strainPerCurvature" valueReference="901" causality="parameter" variability="fixed" initial="exact"
+      description="Gauge 2: strain per curvature c2 [m], non-zero (negative on the other surface)">
+      <Real start="0.001" unit="m"/>
+    </ScalarVariable>
+    <!-- 902 -->
+    <ScalarVariable name="gauge2.strain" valueReference="902" causality="input" variability="continuous"
+      description="Gauge 2: measured strain [1] (used with gauges &gt;= 2)">
+      <Real start="0" unit="1"/>
+    </ScalarVariable>
+    <!-- 910 -->
+    <ScalarVariable name="gauge3.position" valueReference="910" causality="parameter" variability="fixed" initial="exact"
+      description="Gauge 3: position h3 [m] from the clamp, in (0, beam.length) (used with gauges &gt;= 3)">
+      <Real start="0.05" unit="m"/>
+    </ScalarVariable>
+    <!-- 911 -->
+    <ScalarVariable name="gauge3.strainPerCurvature" valueReference="911" causality="parameter" variability="fixed" initial="exact"
+      description="Gauge 3: strain per curvature c3 [m], non-zero (negative on the other surface)">
+      <Real start="0.001" unit="m"/>
+    </ScalarVariable>
+    <!-- 912 -->
+    <ScalarVariable name="gauge3.strain" valueReference="912" causality="input" variability="continuous"
+      description="Gauge 3: measured strain [1] (used with gauges &gt;= 3)">
+      <Real start="0" unit="1"/>
+    </ScalarVariable>
+    <!-- 920 -->
+    <ScalarVariable name="gauge4.position" valueReference="920" causality="parameter" variability="fixed" initial="exact"
+      description="Gauge 4: position h4 [m] from the clamp, in (0, beam.length) (used with gauges &gt;= 4)">
+      <Real start="0.18" unit="m"/>
+    </ScalarVariable>
+    <!-- 921 -->
+    <ScalarVariable name="gauge4.strainPerCurvature" valueReference="921" causality="parameter" variability="fixed" initial="exact"
+      description="Gauge 4: strain per curvature c4 [m], non-zero (negative on the other surface)">
+      <Real start="0.001" unit="m"/>
+    </ScalarVariable>
+    <!-- 922 -->
+    <ScalarVariable name="gauge4.strain" valueReference="922" causality="input" variability="continuous"
+      description="Gauge 4: measured strain [1] (used with gauges &gt;= 4)">
+      <Real start="0" unit="1"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
     <Outputs>
       <Unknown index="10"/>
       <Unknown index="11"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="10"/>
@@ -511,6 +585,8 @@
       <Unknown index="13"/>
       <Unknown index="14"/>
       <Unknown index="20"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
     </InitialUnknowns>
   </ModelStructure>
 

@@ -225,9 +225,23 @@ fn identity_capabilities_and_structure_match() {
     assert_eq!(d.categories, LOG_CATEGORIES);
     // ModelStructure indices are 1-based positions in ModelVariables.
     let index_of = |name: &str| d.vars.iter().position(|v| v.name == name).unwrap() + 1;
+    // Every output, by causality, is in Outputs.
+    let outputs: Vec<usize> = d
+        .vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == "output")
+        .map(|(i, _)| i + 1)
+        .collect();
+    assert_eq!(d.outputs, outputs);
     assert_eq!(
         d.outputs,
-        vec![index_of("force"), index_of("forceQuasiStatic")]
+        vec![
+            index_of("force"),
+            index_of("forceQuasiStatic"),
+            index_of("moment"),
+            index_of("momentQuasiStatic")
+        ]
     );
     let mut expected: Vec<usize> = d
         .vars

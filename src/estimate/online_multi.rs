@@ -115,6 +115,26 @@ impl MultiOnline {
         self.kalman = None;
     }
 
+    /// Modal coordinate q_k (`velocity`: its rate) of the running estimator, k 0-based;
+    /// 0 beyond N.
+    pub fn modal_coordinate(&self, k: usize, velocity: bool) -> f64 {
+        let n = self.model.modes();
+        if k >= n {
+            return 0.0;
+        }
+        match &self.kalman {
+            Some(kf) => {
+                let z = kf.state().0;
+                if velocity {
+                    z[2 * k + 1]
+                } else {
+                    z[2 * k] / self.model.omega[k]
+                }
+            }
+            None => self.w[k + if velocity { n } else { 0 }],
+        }
+    }
+
     /// The quasi-static loads of strains `y` into `out`.
     pub fn quasi_static(&self, y: &[f64], out: &mut [f64]) {
         for (l, o) in out.iter_mut().enumerate() {

@@ -3,6 +3,7 @@
 //! ([`crate::estimate::online`]) and plugs into the generic FMI glue through [`Model`];
 //! [`state`] is its serialised state format.
 
+pub mod multi;
 mod state;
 pub mod variables;
 
@@ -13,6 +14,7 @@ use crate::design::{MAX_DESIGN_MODES, require_minimum_phase, sigma_min};
 use crate::error::{Error, format_intervals};
 use crate::estimate::kalman::{KalmanSettings, MAX_LAG};
 use crate::estimate::online::{Method, OnlineEstimator, StepError};
+use crate::estimate::online_multi::MultiOnline;
 use crate::estimate::theta::ALPHA;
 use crate::fmi::export::{Log, Model, StepOutcome};
 use crate::fmi::types::Status;
@@ -178,10 +180,19 @@ impl ModalParameters {
     }
 }
 
+/// The estimator initialisation builds: one gauge and the force, or several.
+// The single gauge's stream unboxed: its step reads it without a pointer chase.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug)]
+enum Stream {
+    Single(OnlineEstimator),
+    Multi(Box<MultiOnline>),
+}
+
 /// What initialisation builds.
 #[derive(Clone, Debug)]
 struct Run {
-    stream: OnlineEstimator,
+    stream: Stream,
     /// Time of the last strain sample the estimator consumed [s].
     last_sample_time: f64,
     /// The FMU's communication time [s].
@@ -209,6 +220,9 @@ pub struct ForceSensorFmu {
     kalman_force_rate_std: f64,
     kalman_lag: i32,
     modal: ModalParameters,
+    multi: multi::MultiParameters,
+    moment: f64,
+    moment_quasi_static: f64,
     run: Option<Run>,
 }
 
@@ -346,15 +360,18 @@ impl Model for ForceSensorFmu {
             kalman_force_rate_std: 1500.0,
             kalman_lag: 1,
             modal: ModalParameters::defaults().clone(),
+            multi: multi::MultiParameters::default(),
+            moment: 0.0,
+            moment_quasi_static: 0.0,
             run: None,
         }
     }
 
     fn get_real(&self, r: u32) -> f64 {
-        let modal = |k: u32, velocity: bool| {
-            self.run
-                .as_ref()
-                .map_or(0.0, |run| run.stream.modal_coordinate(k as usize, velocity))
+        let modal = |k: u32, velocity: bool| match self.run.as_ref().map(|r| &r.stream) {
+            Some(Stream::Single(s)) => s.modal_coordinate(k as usize, velocity),
+            Some(Stream::Multi(s)) => s.modal_coordinate(k as usize, velocity),
+            None => 0.0,
         };
         match r {
             vr::BEAM_LENGTH => self.beam.length,
@@ -371,14 +388,20 @@ impl Model for ForceSensorFmu {
             vr::FIRST_NATURAL_FREQUENCY => self.first_natural_frequency,
             vr::GAUGE_NOISE_STD => self.noise_std,
             vr::KALMAN_FORCE_RATE_STD => self.kalman_force_rate_std,
-            vr::ALPHA_ACTIVE => match (&self.run, self.method()) {
-                (Some(run), _) => run.stream.alpha_active(self.alpha),
-                (None, Method::Kalman(_)) => 0.0,
-                (None, _) => self.alpha,
+            vr::MOMENT => self.moment,
+            vr::MOMENT_QUASI_STATIC => self.moment_quasi_static,
+            vr::ALPHA_ACTIVE => match (self.run.as_ref().map(|r| &r.stream), self.method()) {
+                (Some(Stream::Single(s)), _) => s.alpha_active(self.alpha),
+                (_, Method::Kalman(_)) => 0.0,
+                (_, _) => self.alpha,
             },
             r if (vr::Q..vr::Q + 12).contains(&r) => modal(r - vr::Q, false),
             r if (vr::QDOT..vr::QDOT + 12).contains(&r) => modal(r - vr::QDOT, true),
-            r => self.modal.get(r).unwrap_or(0.0),
+            r => self
+                .modal
+                .get(r)
+                .or_else(|| self.multi.get(r))
+                .unwrap_or(0.0),
         }
     }
 
@@ -388,6 +411,8 @@ impl Model for ForceSensorFmu {
             vr::KALMAN_LAG => self.kalman_lag,
             vr::DAMPING_MODEL => self.modal.damping_model,
             vr::MODEL_KIND => self.modal.model_kind,
+            vr::GAUGES => self.multi.gauges,
+            vr::LOADS => self.multi.loads,
             vr::DELAY_SAMPLES => match self.method() {
                 // Samples between the strain sample and the force estimate that answers it.
                 Method::Kalman(_) => self.kalman_lag,
@@ -429,7 +454,9 @@ impl Model for ForceSensorFmu {
             vr::GAUGE_NOISE_STD => self.noise_std = v,
             vr::KALMAN_FORCE_RATE_STD => self.kalman_force_rate_std = v,
             r => {
-                self.modal.set(r, v);
+                if !self.modal.set(r, v) {
+                    self.multi.set(r, v);
+                }
             }
         }
     }
@@ -440,6 +467,8 @@ impl Model for ForceSensorFmu {
             vr::KALMAN_LAG => self.kalman_lag = v,
             vr::DAMPING_MODEL => self.modal.damping_model = v,
             vr::MODEL_KIND => self.modal.model_kind = v,
+            vr::GAUGES => self.multi.gauges = v,
+            vr::LOADS => self.multi.loads = v,
             _ => self.modes = v,
         }
     }
@@ -451,6 +480,9 @@ impl Model for ForceSensorFmu {
     }
 
     fn exit_initialization(&mut self, start_time: f64, log: &Log) -> Result<(), String> {
+        if self.multi.active() {
+            return self.exit_initialization_multi(start_time, log);
+        }
         let model = self.build_model()?;
         if !self.strain.is_finite() {
             return Err(format!(
@@ -489,9 +521,11 @@ impl Model for ForceSensorFmu {
             OnlineEstimator::new(model, self.method(), self.alpha).map_err(|e| e.to_string())?;
         self.force = stream.start(self.strain).force;
         self.force_quasi_static = stream.quasi_static(self.strain);
+        let modes = stream.model().modes();
+        let stream = Stream::Single(stream);
         log.event(&format!(
             "initialised: N = {}, h = {} m, sigma_min = {:.6e}, f1 = {:.3} Hz, force(t0) = {} N",
-            stream.model().modes(),
+            modes,
             self.h,
             self.sigma_min,
             self.first_natural_frequency,
@@ -519,13 +553,21 @@ impl Model for ForceSensorFmu {
                 run.time
             ));
         }
-        let y = self.strain;
-        if !y.is_finite() {
+        let (y, alpha) = (self.strain, self.alpha);
+        let mut strains = [0.0; crate::model::multi::MAX_GAUGES];
+        let p = self.multi.strains(y, &mut strains);
+        if let Some(i) = strains[..p].iter().position(|v| !v.is_finite()) {
+            let name = if i == 0 {
+                "strain".to_string()
+            } else {
+                format!("gauge{}.strain", i + 1)
+            };
             log.log(
                 Status::Warning,
                 &format!(
-                    "fmi2DoStep: strain = {y} at t = {t} s is not finite; the force estimate is \
-                     held and the estimator resumes with the next finite sample"
+                    "fmi2DoStep: {name} = {} at t = {t} s is not finite; the estimate is \
+                     held and the estimator resumes with the next finite sample",
+                    strains[i]
                 ),
             );
             run.time = t + h;
@@ -534,16 +576,35 @@ impl Model for ForceSensorFmu {
         // Only before the first step are the two times equal (both the start time): the
         // sample at t0 was taken at initialisation; take it again in case the master set
         // a new value since.
-        let estimate = if run.time == run.last_sample_time {
-            run.stream.start(y)
-        } else {
-            let tau = t - run.last_sample_time;
-            run.stream
-                .step(y, tau, self.alpha)
-                .map_err(|e| Self::step_error(e, t))?
-        };
-        self.force = estimate.force;
-        self.force_quasi_static = run.stream.quasi_static(y);
+        let first = run.time == run.last_sample_time;
+        let tau = t - run.last_sample_time;
+        match &mut run.stream {
+            Stream::Single(stream) => {
+                let estimate = if first {
+                    stream.start(y)
+                } else {
+                    stream
+                        .step(y, tau, alpha)
+                        .map_err(|e| Self::step_error(e, t))?
+                };
+                self.force = estimate.force;
+                self.force_quasi_static = stream.quasi_static(y);
+            }
+            Stream::Multi(stream) => {
+                let mut out = [0.0; 2];
+                let m = stream.model().inputs();
+                if first {
+                    stream.start(&strains[..p], &mut out[..m]);
+                } else {
+                    stream
+                        .step(&strains[..p], tau, alpha, &mut out[..m])
+                        .map_err(|e| multi::step_error(e, t))?;
+                }
+                (self.force, self.moment) = (out[0], out[1]);
+                stream.quasi_static(&strains[..p], &mut out[..m]);
+                (self.force_quasi_static, self.moment_quasi_static) = (out[0], out[1]);
+            }
+        }
         run.last_sample_time = t;
         run.time = t + h;
         Ok(Status::Ok)

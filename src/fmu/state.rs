@@ -6,10 +6,15 @@
 //! and their 51 values (damping.model, model.kind, the four arrays, the residual) come
 //! before the flag, which old states never hold there.
 
-use super::{ARRAY_LEN, ForceSensorFmu, ModalParameters, Run};
+use super::multi::MultiParameters;
+use super::{ARRAY_LEN, ForceSensorFmu, ModalParameters, Run, Stream};
+use crate::estimate::online_multi::MultiOnline;
 
 /// Marks the damping and experimental-model block.
 const EXTENSION: f64 = 2.0;
+/// Marks the several-gauges block (gauges, loads, gauges 2..4, the moment's rate and
+/// outputs).
+const MULTI_EXTENSION: f64 = 3.0;
 use crate::estimate::online::OnlineEstimator;
 use crate::fmi::export::Model;
 
@@ -50,13 +55,29 @@ pub fn save(m: &ForceSensorFmu, out: &mut Vec<u8>) {
         }
         put(m.modal.static_residual);
     }
+    if m.multi != MultiParameters::default() || m.moment != 0.0 || m.moment_quasi_static != 0.0 {
+        put(MULTI_EXTENSION);
+        put(m.multi.gauges as f64);
+        put(m.multi.loads as f64);
+        for g in &m.multi.extra {
+            for v in g {
+                put(*v);
+            }
+        }
+        put(m.multi.moment_rate_std);
+        put(m.moment);
+        put(m.moment_quasi_static);
+    }
     match &m.run {
         None => put(0.0),
         Some(run) => {
             put(1.0);
             put(run.last_sample_time);
             put(run.time);
-            run.stream.save(&mut put);
+            match &run.stream {
+                Stream::Single(s) => s.save(&mut put),
+                Stream::Multi(s) => s.save(&mut put),
+            }
         }
     }
 }
@@ -107,11 +128,33 @@ pub fn load(bytes: &[u8]) -> Result<ForceSensorFmu, String> {
         m.modal.static_residual = get()?;
         flag = get()?;
     }
+    if flag == MULTI_EXTENSION {
+        m.multi.gauges = get()? as i32;
+        m.multi.loads = get()? as i32;
+        for g in 0..3 {
+            for f in 0..3 {
+                m.multi.extra[g][f] = get()?;
+            }
+        }
+        m.multi.moment_rate_std = get()?;
+        m.moment = get()?;
+        m.moment_quasi_static = get()?;
+        flag = get()?;
+    }
     if flag != 0.0 {
         let model = m.build_model()?;
         let last_sample_time = get()?;
         let time = get()?;
-        let stream = OnlineEstimator::restore(model, m.method(), &mut get)?;
+        let stream = if m.multi.active() {
+            let model = m.build_multi_model()?;
+            Stream::Multi(Box::new(MultiOnline::restore(
+                model,
+                m.multi_method(),
+                &mut get,
+            )?))
+        } else {
+            Stream::Single(OnlineEstimator::restore(model, m.method(), &mut get)?)
+        };
         m.run = Some(Run {
             stream,
             last_sample_time,

@@ -29,6 +29,13 @@ pub mod vr {
     pub const DAMPING_MODEL: u32 = 21;
     pub const MODEL_KIND: u32 = 22;
     pub const MODAL_STATIC_RESIDUAL: u32 = 23;
+    pub const GAUGES: u32 = 24;
+    pub const LOADS: u32 = 25;
+    pub const MOMENT: u32 = 26;
+    pub const MOMENT_QUASI_STATIC: u32 = 27;
+    pub const KALMAN_MOMENT_RATE_STD: u32 = 28;
+    /// gaugeK.position is GAUGE_BLOCK + 10 (K - 2), then .strainPerCurvature and .strain.
+    pub const GAUGE_BLOCK: u32 = 900;
     /// damping.ratio[k] is DAMPING_RATIO + k - 1.
     pub const DAMPING_RATIO: u32 = 400;
     /// modal.frequency[k] is MODAL_FREQUENCY + k - 1.
@@ -80,7 +87,7 @@ const fn local(name: &'static str, vr: u32) -> Variable {
 }
 
 /// Every variable, sorted by value reference, as `modelDescription.xml` declares them.
-pub static VARIABLES: [Variable; 96] = [
+pub static VARIABLES: [Variable; 110] = [
     fixed("beam.length", vr::BEAM_LENGTH),
     fixed("beam.EI", vr::BEAM_EI),
     fixed("beam.massPerLength", vr::BEAM_MASS_PER_LENGTH),
@@ -188,6 +195,35 @@ pub static VARIABLES: [Variable; 96] = [
         Variability::Fixed,
     ),
     fixed("modal.staticResidual", vr::MODAL_STATIC_RESIDUAL),
+    var(
+        "gauges",
+        vr::GAUGES,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    var(
+        "loads",
+        vr::LOADS,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    var(
+        "moment",
+        vr::MOMENT,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
+    ),
+    var(
+        "momentQuasiStatic",
+        vr::MOMENT_QUASI_STATIC,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
+    ),
+    fixed("kalman.momentRateStd", vr::KALMAN_MOMENT_RATE_STD),
     local("estimator.q[1]", 100),
     local("estimator.q[2]", 101),
     local("estimator.q[3]", 102),
@@ -261,22 +297,52 @@ pub static VARIABLES: [Variable; 96] = [
     fixed("modal.staticGain[10]", 709),
     fixed("modal.staticGain[11]", 710),
     fixed("modal.staticGain[12]", 711),
+    fixed("gauge2.position", 900),
+    fixed("gauge2.strainPerCurvature", 901),
+    var(
+        "gauge2.strain",
+        902,
+        Kind::Real,
+        Causality::Input,
+        Variability::Continuous,
+    ),
+    fixed("gauge3.position", 910),
+    fixed("gauge3.strainPerCurvature", 911),
+    var(
+        "gauge3.strain",
+        912,
+        Kind::Real,
+        Causality::Input,
+        Variability::Continuous,
+    ),
+    fixed("gauge4.position", 920),
+    fixed("gauge4.strainPerCurvature", 921),
+    var(
+        "gauge4.strain",
+        922,
+        Kind::Real,
+        Causality::Input,
+        Variability::Continuous,
+    ),
 ];
 
-/// Position of value reference `r` in [`VARIABLES`]: 1..=23, then q[1..12] from 100,
-/// qdot[1..12] from 200, alphaActive at 300, and the four 12-entry parameter arrays from
-/// 400, 500, 600 and 700.
+/// Position of value reference `r` in [`VARIABLES`]: 1..=28, then q[1..12] from 100,
+/// qdot[1..12] from 200, alphaActive at 300, the four 12-entry parameter arrays from
+/// 400, 500, 600 and 700, and gauges 2..4 (three variables each) from 900.
 #[inline]
 pub fn index(r: u32) -> Option<usize> {
     match r {
-        1..=23 => Some(r as usize - 1),
-        100..=111 => Some(23 + (r - 100) as usize),
-        200..=211 => Some(35 + (r - 200) as usize),
-        300 => Some(47),
-        400..=411 => Some(48 + (r - 400) as usize),
-        500..=511 => Some(60 + (r - 500) as usize),
-        600..=611 => Some(72 + (r - 600) as usize),
-        700..=711 => Some(84 + (r - 700) as usize),
+        1..=28 => Some(r as usize - 1),
+        100..=111 => Some(28 + (r - 100) as usize),
+        200..=211 => Some(40 + (r - 200) as usize),
+        300 => Some(52),
+        400..=411 => Some(53 + (r - 400) as usize),
+        500..=511 => Some(65 + (r - 500) as usize),
+        600..=611 => Some(77 + (r - 600) as usize),
+        700..=711 => Some(89 + (r - 700) as usize),
+        900..=902 => Some(101 + (r - 900) as usize),
+        910..=912 => Some(104 + (r - 910) as usize),
+        920..=922 => Some(107 + (r - 920) as usize),
         _ => None,
     }
 }

@@ -1,0 +1,237 @@
+//! The FMU with several gauges and the moment, through the exported C ABI: the library
+//! stream's numbers, a state round trip, unchanged single-gauge behaviour, and refusals
+//! by name.
+
+mod common;
+mod fmu_support;
+
+use dynfts::beam;
+use dynfts::estimate::kalman_multi::MultiSettings;
+use dynfts::estimate::online_multi::{MultiMethod, MultiOnline};
+use dynfts::fmi::types::Status;
+use dynfts::fmu::GUID;
+use dynfts::fmu::exports::*;
+use dynfts::model::Damping;
+use dynfts::model::multi::{Gauge, Load, MultiModel};
+use dynfts::model::sampled::Hold;
+use dynfts::rig::multi::MultiRig;
+use std::ffi::c_void;
+
+const GAUGES: u32 = 24;
+const LOADS: u32 = 25;
+const MOMENT: u32 = 26;
+const MOMENT_QS: u32 = 27;
+const MOMENT_RATE: u32 = 28;
+const G2_POSITION: u32 = 900;
+const G2_STRAIN: u32 = 902;
+
+fn steel_pair(n: usize) -> MultiModel {
+    let s = beam::steel();
+    let gauges = [
+        Gauge {
+            position: s.gauge_position,
+            strain_per_curvature: s.strain_per_curvature,
+        },
+        Gauge {
+            position: 0.15,
+            strain_per_curvature: 0.001,
+        },
+    ];
+    MultiModel::new(
+        &s.beam,
+        &gauges,
+        &[Load::Force, Load::Moment],
+        n,
+        &Damping::Structural,
+    )
+    .unwrap()
+}
+
+unsafe fn instance(
+    ints: &[(u32, i32)],
+    reals: &[(u32, f64)],
+    y0: [f64; 2],
+) -> (*mut c_void, Status) {
+    let cb = common::null_callbacks();
+    unsafe {
+        let c = fmi2Instantiate(c"m".as_ptr(), 1, GUID.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        assert!(!c.is_null());
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+        for (r, v) in ints {
+            assert_eq!(fmi2SetInteger(c, r, 1, v), Status::Ok);
+        }
+        for (r, v) in reals {
+            assert_eq!(fmi2SetReal(c, r, 1, v), Status::Ok);
+        }
+        assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+        assert_eq!(fmi2SetReal(c, &9, 1, &y0[0]), Status::Ok);
+        assert_eq!(fmi2SetReal(c, &G2_STRAIN, 1, &y0[1]), Status::Ok);
+        (c, fmi2ExitInitializationMode(c))
+    }
+}
+
+unsafe fn step(c: *mut c_void, j: usize, y: [f64; 2], dt: f64) -> [f64; 4] {
+    unsafe {
+        assert_eq!(fmi2SetReal(c, &9, 1, &y[0]), Status::Ok);
+        assert_eq!(fmi2SetReal(c, &G2_STRAIN, 1, &y[1]), Status::Ok);
+        assert_eq!(fmi2DoStep(c, j as f64 * dt, dt, 1), Status::Ok);
+        let mut out = [0.0; 4];
+        let vrs = [10, MOMENT, 11, MOMENT_QS];
+        assert_eq!(
+            fmi2GetReal(c, vrs.as_ptr(), 4, out.as_mut_ptr()),
+            Status::Ok
+        );
+        out
+    }
+}
+
+/// Integer settings, real settings and the library method they describe.
+type Case = (Vec<(u32, i32)>, Vec<(u32, f64)>, MultiMethod);
+
+#[test]
+fn force_and_moment_from_two_gauges_are_the_librarys_and_survive_serialisation() {
+    let rig = MultiRig {
+        force_scenario: dynfts::rig::Scenario::Hammer,
+        dt: 0.0005,
+        duration: 0.4,
+        force_amplitude: 20.0,
+        moment_amplitude: 0.4,
+        adc_bits: Some(16),
+        seed: 4,
+    };
+    let rec = rig.record(&steel_pair(12)).unwrap();
+    let y = |j: usize| [rec.strain[0][j], rec.strain[1][j]];
+    let model = steel_pair(3);
+    let settings = MultiSettings {
+        noise_std: vec![2e-7; 2],
+        rate_std: vec![1500.0, 10.0],
+        lag: 2,
+        hold: Hold::First,
+    };
+    let cases: Vec<Case> = vec![
+        (
+            vec![(GAUGES, 2), (LOADS, 2), (17, 1), (19, 2)],
+            vec![(16, 2e-7), (18, 1500.0), (MOMENT_RATE, 10.0)],
+            MultiMethod::Kalman(settings),
+        ),
+        (
+            vec![(GAUGES, 2), (LOADS, 2)],
+            vec![(8, 2.0)],
+            MultiMethod::Seed,
+        ),
+    ];
+    for (ints, reals, method) in cases {
+        let mut lib = MultiOnline::new(model.clone(), method.clone()).unwrap();
+        let mut want = Vec::new();
+        let mut out = [0.0; 2];
+        lib.start(&y(0), &mut out);
+        want.push(out);
+        for j in 1..rec.time.len() {
+            lib.step(&y(j), rig.dt, 2.0, &mut out).unwrap();
+            want.push(out);
+        }
+        unsafe {
+            let (c, st) = instance(&ints, &reals, y(0));
+            assert_eq!(st, Status::Ok, "{method:?}");
+            let half = rec.time.len() / 2;
+            let mut got: Vec<[f64; 4]> = (0..half).map(|j| step(c, j, y(j), rig.dt)).collect();
+            let mut state = std::ptr::null_mut();
+            assert_eq!(fmi2GetFMUstate(c, &mut state), Status::Ok);
+            let mut size = 0usize;
+            assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), Status::Ok);
+            let mut bytes = vec![0u8; size];
+            assert_eq!(
+                fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr().cast(), size),
+                Status::Ok
+            );
+            let (d, _) = instance(&[], &[], [0.0, 0.0]);
+            let mut restored = std::ptr::null_mut();
+            assert_eq!(
+                fmi2DeSerializeFMUstate(d, bytes.as_ptr().cast(), size, &mut restored),
+                Status::Ok
+            );
+            assert_eq!(fmi2SetFMUstate(d, restored), Status::Ok);
+            got.extend((half..rec.time.len()).map(|j| step(d, j, y(j), rig.dt)));
+            // After DoStep(t_j) the FMU reports the stream's answer to sample j.
+            let scale = want.iter().fold(0.0f64, |m, w| m.max(w[0].abs()));
+            for (j, g) in got.iter().enumerate() {
+                assert!(
+                    (g[0] - want[j][0]).abs() <= 1e-12 * scale,
+                    "{method:?} force {j}"
+                );
+                assert!(
+                    (g[1] - want[j][1]).abs() <= 1e-12 * scale,
+                    "{method:?} moment {j}"
+                );
+            }
+            assert!(got.iter().any(|g| g[1] != 0.0 && g[3] != 0.0));
+            assert_eq!(fmi2FreeFMUstate(c, &mut state), Status::Ok);
+            assert_eq!(fmi2FreeFMUstate(d, &mut restored), Status::Ok);
+            fmi2FreeInstance(c);
+            fmi2FreeInstance(d);
+        }
+    }
+}
+
+#[test]
+fn one_gauge_and_the_force_keep_their_state_bytes() {
+    // The default configuration serialises exactly as before the multivariable
+    // parameters existed: the 19 values, the run flag, nothing else before the run.
+    unsafe {
+        let (c, st) = instance(&[], &[], [1e-5, 0.0]);
+        assert_eq!(st, Status::Ok);
+        let mut state = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut state), Status::Ok);
+        let mut size = 0usize;
+        assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), Status::Ok);
+        let mut bytes = vec![0u8; size];
+        assert_eq!(
+            fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr().cast(), size),
+            Status::Ok
+        );
+        // The glue's header (8-byte tag, u32 state, f64 start time), then the model's.
+        let at = 8 + 4 + 8 + 19 * 8;
+        let flag = f64::from_le_bytes(bytes[at..at + 8].try_into().unwrap());
+        assert_eq!(flag, 1.0);
+        let mut m = 0.0;
+        assert_eq!(fmi2GetReal(c, &MOMENT, 1, &mut m), Status::Ok);
+        assert_eq!(m, 0.0);
+        assert_eq!(fmi2FreeFMUstate(c, &mut state), Status::Ok);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn impossible_configurations_are_refused_by_name() {
+    let lib = fmu_support::fmu();
+    for (ints, reals, fragments) in [
+        (vec![(LOADS, 2)], vec![], vec!["loads = 2", "gauges >= 2"]),
+        (vec![(GAUGES, 5)], vec![], vec!["gauges", "5"]),
+        (
+            vec![(GAUGES, 2)],
+            vec![(G2_POSITION, 0.3)],
+            vec!["gauge2.position", "0.3"],
+        ),
+        (
+            vec![(GAUGES, 2), (LOADS, 2)],
+            vec![(G2_POSITION, 0.1)],
+            vec!["rank-deficient"],
+        ),
+        (vec![(GAUGES, 2), (22, 1)], vec![], vec!["model.kind = 1"]),
+    ] {
+        let mut i = lib.instantiate("bad", GUID.to_str().unwrap()).unwrap();
+        assert_eq!(i.setup(0.0), Status::Ok as i32);
+        for (r, v) in &ints {
+            assert_eq!(i.set_integer(&[*r], &[*v]), Status::Ok as i32);
+        }
+        for (r, v) in &reals {
+            assert_eq!(i.set_real(&[*r], &[*v]), Status::Ok as i32);
+        }
+        assert_eq!(i.enter(), Status::Ok as i32);
+        assert_eq!(i.exit(), Status::Error as i32, "{fragments:?}");
+        let log = i.log();
+        for f in &fragments {
+            assert!(log.contains(f), "{f}: {log}");
+        }
+    }
+}
