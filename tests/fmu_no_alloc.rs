@@ -118,3 +118,63 @@ fn steps_allocate_nothing(auto: bool, kalman: bool) {
         fmi2FreeInstance(c);
     }
 }
+
+/// Two gauges, force and moment: eq. (12) and the Kalman filter step without allocating.
+#[test]
+fn do_step_with_two_gauges_and_the_moment_does_not_allocate_once_initialised() {
+    for kalman in [false, true] {
+        let cb = common::null_callbacks();
+        let guid = dynfts::fmu::GUID;
+        unsafe {
+            let c = fmi2Instantiate(
+                c"alloc2".as_ptr(),
+                1,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &cb,
+                0,
+                0,
+            );
+            assert!(!c.is_null());
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+            assert_eq!(fmi2SetInteger(c, &24, 1, &2), Status::Ok);
+            assert_eq!(fmi2SetInteger(c, &25, 1, &2), Status::Ok);
+            if kalman {
+                assert_eq!(fmi2SetInteger(c, &17, 1, &1), Status::Ok);
+                assert_eq!(fmi2SetReal(c, &16, 1, &1e-7), Status::Ok);
+            } else {
+                assert_eq!(fmi2SetReal(c, &8, 1, &2.0), Status::Ok);
+            }
+            assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+            assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+            let tau = 0.0005;
+            let (s1, s2, moment) = (9u32, 902u32, 26u32);
+            let mut out = 0.0;
+            for j in 0..2 {
+                let y = 1e-5 * j as f64;
+                assert_eq!(fmi2SetReal(c, &s1, 1, &y), Status::Ok);
+                assert_eq!(fmi2SetReal(c, &s2, 1, &(0.5 * y)), Status::Ok);
+                assert_eq!(fmi2DoStep(c, j as f64 * tau, tau, 1), Status::Ok);
+            }
+            let before = allocations();
+            for j in 2..10_000 {
+                let y = 1e-4 * (j as f64 * 0.01).sin();
+                assert_eq!(fmi2SetReal(c, &s1, 1, &y), Status::Ok);
+                assert_eq!(
+                    fmi2SetReal(c, &s2, 1, &(0.4 * y + 1e-6 * (j as f64 * 0.003).cos())),
+                    Status::Ok
+                );
+                assert_eq!(fmi2DoStep(c, j as f64 * tau, tau, 1), Status::Ok);
+                assert_eq!(fmi2GetReal(c, &moment, 1, &mut out), Status::Ok);
+            }
+            let after = allocations();
+            assert!(out.is_finite());
+            assert_eq!(
+                after - before,
+                0,
+                "kalman {kalman}: allocations in 9998 steps"
+            );
+            fmi2FreeInstance(c);
+        }
+    }
+}

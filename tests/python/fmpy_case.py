@@ -2,6 +2,7 @@
 later run shared a process). Usage:
 
     python fmpy_case.py simulate FMU STRAIN_CSV OUT_CSV [name=value ...]
+    python fmpy_case.py simulate2 FMU STRAIN_CSV OUT_CSV [name=value ...]   (two gauges, force and moment)
     python fmpy_case.py expect-error FMU [name=value ...]
 """
 import sys
@@ -14,7 +15,7 @@ def start_values(args):
     out = {}
     for a in args:
         name, value = a.split("=", 1)
-        out[name] = int(value) if name in ("modes", "estimator", "kalman.lag") else float(value)
+        out[name] = int(value) if name in ("modes", "estimator", "kalman.lag", "gauges", "loads") else float(value)
     return out
 
 
@@ -36,6 +37,27 @@ def simulate(fmu, strain_csv, out_csv, *rest):
                delimiter=",", header="time,force,force_quasi_static", comments="", fmt="%.17g")
 
 
+def simulate2(fmu, strain_csv, out_csv, *rest):
+    rec = np.genfromtxt(strain_csv, delimiter=",", names=True)
+    t = rec["time"]
+    inputs = np.array(list(zip(t, rec["strain_1"], rec["strain_2"])),
+                      dtype=[("time", np.float64), ("strain", np.float64), ("gauge2.strain", np.float64)])
+    res = fmpy.simulate_fmu(
+        fmu,
+        start_time=t[0],
+        stop_time=t[-1],
+        step_size=t[1] - t[0],
+        output_interval=t[1] - t[0],
+        input=inputs,
+        start_values=start_values(rest),
+        output=["force", "moment", "forceQuasiStatic", "momentQuasiStatic"],
+    )
+    np.savetxt(out_csv, np.column_stack([res["time"], res["force"], res["moment"], res["forceQuasiStatic"],
+                                         res["momentQuasiStatic"]]),
+               delimiter=",", header="time,force,moment,force_quasi_static,moment_quasi_static", comments="",
+               fmt="%.17g")
+
+
 def expect_error(fmu, *rest):
     try:
         fmpy.simulate_fmu(fmu, stop_time=0.01, start_values=start_values(rest))
@@ -46,4 +68,4 @@ def expect_error(fmu, *rest):
 
 
 if __name__ == "__main__":
-    {"simulate": simulate, "expect-error": expect_error}[sys.argv[1]](*sys.argv[2:])
+    {"simulate": simulate, "simulate2": simulate2, "expect-error": expect_error}[sys.argv[1]](*sys.argv[2:])

@@ -87,3 +87,33 @@ def test_fmpy_cosimulation_reproduces_dynfts_invert(tmp_path, flags, start, dela
 def test_fmpy_reports_invalid_parameters(start, message):
     out = run(sys.executable, CASE, "expect-error", FMU, *start)
     assert message in out.stdout + out.stderr, out.stdout + out.stderr
+
+
+def test_fmpy_cosimulation_with_two_gauges_and_the_moment_reproduces_dynfts_invert(tmp_path):
+    """gauges = 2, loads = 2 with eq. (12) at alpha 2: fmpy's run of the FMU equals
+    `dynfts invert` on the same two strain columns, one step later, to 1e-9."""
+    sim = tmp_path / "sim.csv"
+    flags = ["--gauge-position", "0.1,0.15", "--loads", "force,moment"]
+    run(BIN, "simulate", "--scenario", "hammer", "--duration", "0.5", "--adc-bits", "16", "--csv", sim, *flags)
+    rec = np.genfromtxt(sim, delimiter=",", names=True)
+    strain = tmp_path / "strain.csv"
+    with open(strain, "w") as f:
+        f.write("time,strain_1,strain_2\n")
+        for t, a, b in zip(rec["time"], rec["strain_1"], rec["strain_2"]):
+            f.write(f"{float(t)!r},{float(a)!r},{float(b)!r}\n")
+    inverted = tmp_path / "loads.csv"
+    run(BIN, "invert", "--input", strain, "--output", inverted, "--estimator", "seed", "--alpha", "2", *flags)
+    cosim = tmp_path / "cosim.csv"
+    run(sys.executable, CASE, "simulate2", FMU, strain, cosim, "gauges=2", "loads=2", "alpha=2",
+        "gauge2.position=0.15")
+    ref = np.genfromtxt(inverted, delimiter=",", names=True)
+    got = np.genfromtxt(cosim, delimiter=",", names=True)
+    n = len(ref)
+    assert len(got) == n
+    for name in ("force", "moment"):
+        scale = np.max(np.abs(ref[name]))
+        assert got[name][0] == ref[name][0], name
+        err = np.max(np.abs(got[name][1:] - ref[name][: n - 1])) / scale
+        assert err < 1e-9, (name, err)
+        qs = np.max(np.abs(got[name + "_quasi_static"][1:] - ref[name + "_quasi_static"][: n - 1]))
+        assert qs <= 1e-12 * np.max(np.abs(ref[name + "_quasi_static"])), name
