@@ -78,6 +78,11 @@ fn sym<T>(lib: *mut c_void, name: &str) -> T {
 
 /// Builds and unpacks the FMU, dlopens it and initialises one instance.
 fn open_fmu() -> Fmu {
+    open_fmu_with(&[], &[])
+}
+
+/// [`open_fmu`] with these Integer and Real parameters set before initialisation.
+fn open_fmu_with(ints: &[(u32, i32)], reals: &[(u32, f64)]) -> Fmu {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let ok = std::process::Command::new(cargo)
@@ -129,7 +134,17 @@ fn open_fmu() -> Fmu {
         )
     };
     assert!(!c.is_null());
+    let set_integer: unsafe extern "C" fn(*mut c_void, *const u32, usize, *const c_int) -> c_int =
+        sym(lib, "fmi2SetInteger");
+    let set_real: unsafe extern "C" fn(*mut c_void, *const u32, usize, *const f64) -> c_int =
+        sym(lib, "fmi2SetReal");
     unsafe {
+        for (r, v) in ints {
+            assert_eq!(set_integer(c, r, 1, v), 0);
+        }
+        for (r, v) in reals {
+            assert_eq!(set_real(c, r, 1, v), 0);
+        }
         assert_eq!(simple(c), 0);
         assert_eq!(exit(c), 0);
     }
@@ -309,6 +324,50 @@ fn main() {
         y.len() as f64,
         "sample",
     );
+
+    // (b'') two gauges, force and moment (gauges = 2, loads = 2, N = 3): set both strains,
+    // step, get force and moment.
+    for (label, ints, reals) in [
+        (
+            "eq. (12), alpha 2",
+            vec![(24u32, 2), (25, 2)],
+            vec![(8u32, 2.0)],
+        ),
+        (
+            "Kalman",
+            vec![(24, 2), (25, 2), (17, 1)],
+            vec![(16, 2e-7), (18, 1500.0), (28, 10.0)],
+        ),
+    ] {
+        let fmu3 = open_fmu_with(&ints, &reals);
+        let (s2, moment) = (902u32, 26u32);
+        let vrs = [strain, s2];
+        let outs = [force, moment];
+        let mut t = 0.0;
+        let mut pair = [0.0; 2];
+        let s = time(7, || {
+            for v in &y {
+                let ys = [*v, 0.6 * v];
+                unsafe {
+                    (fmu3.set_real)(fmu3.c, vrs.as_ptr(), 2, ys.as_ptr());
+                    (fmu3.do_step)(fmu3.c, t, tau, 1);
+                    (fmu3.get_real)(fmu3.c, outs.as_ptr(), 2, pair.as_mut_ptr());
+                }
+                t += tau;
+            }
+            black_box(pair);
+        });
+        report(
+            &format!(
+                "fmu_step_two_gauges_{}",
+                if label == "Kalman" { "kalman" } else { "seed" }
+            ),
+            &format!("(b'') FMU step, 2 gauges, force and moment, N = 3, {label}"),
+            s,
+            y.len() as f64,
+            "sample",
+        );
+    }
 
     // (c) batch inversion of 10^7 samples.
     let m = ModalModel::new(&steel.beam, 0.1, steel.strain_per_curvature, 3).unwrap();

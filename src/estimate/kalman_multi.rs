@@ -40,10 +40,6 @@ pub struct MultiKalman {
     modes: usize,
     loads: usize,
     gauges: usize,
-    /// Scaled transition (dim x dim), measurement (p x dim) and gain (dim x p).
-    a: DMatrix<f64>,
-    c: DMatrix<f64>,
-    gain: DMatrix<f64>,
     closed_loop_radius: f64,
     /// Load scales rate_j tau.
     load_scale: Vec<f64>,
@@ -51,6 +47,14 @@ pub struct MultiKalman {
     quasi_static: DMatrix<f64>,
     omega: Vec<f64>,
     input_gain: DMatrix<f64>,
+    /// The structure a step uses: per mode its 2x2 transition (row-major) and its input
+    /// columns (2 x m, row-major), the measurement's modal and load parts (p x N,
+    /// p x m), and the gain row-major (dim x p).
+    phi: Vec<[f64; 4]>,
+    gamma: Vec<f64>,
+    c_modal: Vec<f64>,
+    c_load: Vec<f64>,
+    gain_rows: Vec<f64>,
     z: DVector<f64>,
     predicted: DVector<f64>,
     innovation: DVector<f64>,
@@ -192,14 +196,33 @@ impl MultiKalman {
             )));
         }
         let log_det = s.determinant().ln();
+        let (n, m, pp) = (model.modes(), model.inputs(), model.outputs());
+        let phi = (0..n)
+            .map(|k| {
+                let (i, j) = (2 * k, 2 * k + 1);
+                [a[(i, i)], a[(i, j)], a[(j, i)], a[(j, j)]]
+            })
+            .collect();
+        let mut gamma = vec![0.0; n * 2 * m];
+        for k in 0..n {
+            for l in 0..m {
+                gamma[k * 2 * m + l] = a[(2 * k, 2 * n + l)];
+                gamma[k * 2 * m + m + l] = a[(2 * k + 1, 2 * n + l)];
+            }
+        }
+        let c_modal = (0..pp * n).map(|x| c[(x / n, 2 * (x % n))]).collect();
+        let c_load = (0..pp * m).map(|x| c[(x / m, 2 * n + x % m)]).collect();
+        let gain_rows = (0..dim * pp).map(|x| gain[(x / pp, x % pp)]).collect();
         Ok(MultiKalman {
+            phi,
+            gamma,
+            c_modal,
+            c_load,
+            gain_rows,
             tau,
             modes: model.modes(),
             loads: model.inputs(),
             gauges: model.outputs(),
-            a,
-            c,
-            gain,
             closed_loop_radius: radius,
             load_scale,
             quasi_static,
@@ -306,8 +329,19 @@ impl MultiKalman {
             return 0;
         };
         self.predict_and_innovate(y);
-        self.z.copy_from(&self.predicted);
-        self.z.gemv(1.0, &self.gain, &self.innovation, 1.0);
+        let p = self.gauges;
+        let (z, pred, e) = (
+            self.z.as_mut_slice(),
+            self.predicted.as_slice(),
+            self.innovation.as_slice(),
+        );
+        for ((zi, pi), g) in z.iter_mut().zip(pred).zip(self.gain_rows.chunks_exact(p)) {
+            let mut acc = *pi;
+            for r in 0..p {
+                acc += g[r] * e[r];
+            }
+            *zi = acc;
+        }
         let j = prev + 1;
         self.sample = Some(j);
         let lag = self.settings.lag as u64;
@@ -323,11 +357,40 @@ impl MultiKalman {
     }
 
     /// The prediction from the current state and the innovation of y.
+    /// By the structure (module docs): each mode's 2x2 block and input columns, the
+    /// loads held, the lag slots shifted; the measurement from q and u(j).
     fn predict_and_innovate(&mut self, y: &[f64]) {
-        self.predicted.gemv(1.0, &self.a, &self.z, 0.0);
-        self.innovation.gemv(-1.0, &self.c, &self.predicted, 0.0);
-        for (i, e) in self.innovation.iter_mut().enumerate() {
-            *e += y[i] / self.settings.noise_std[i];
+        let (n, m) = (self.modes, self.loads);
+        let z = self.z.as_slice();
+        let pred = self.predicted.as_mut_slice();
+        let u = &z[2 * n..2 * n + m];
+        for k in 0..n {
+            let (ph, g) = (&self.phi[k], &self.gamma[k * 2 * m..(k + 1) * 2 * m]);
+            let (a, b) = (z[2 * k], z[2 * k + 1]);
+            let (mut na, mut nb) = (ph[0] * a + ph[1] * b, ph[2] * a + ph[3] * b);
+            for l in 0..m {
+                na += g[l] * u[l];
+                nb += g[m + l] * u[l];
+            }
+            pred[2 * k] = na;
+            pred[2 * k + 1] = nb;
+        }
+        pred[2 * n..2 * n + m].copy_from_slice(u);
+        let slots = self.settings.lag;
+        for s in (1..=slots).rev() {
+            for l in 0..m {
+                pred[2 * n + s * m + l] = z[2 * n + (s - 1) * m + l];
+            }
+        }
+        for (r, e) in self.innovation.iter_mut().enumerate() {
+            let mut acc = y[r] / self.settings.noise_std[r];
+            for k in 0..n {
+                acc -= self.c_modal[r * n + k] * pred[2 * k];
+            }
+            for l in 0..m {
+                acc -= self.c_load[r * m + l] * pred[2 * n + l];
+            }
+            *e = acc;
         }
     }
 
