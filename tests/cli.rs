@@ -1103,6 +1103,7 @@ fn damping_ratios_and_modal_models_round_trip_through_the_commands() {
 fn force_and_moment_from_two_gauges_through_simulate_and_invert() {
     let d = tmpdir("multi");
     let sim = d.join("sim.csv");
+    let svg = d.join("loads.svg");
     let flags = ["--gauge-position", "0.03,0.12", "--loads", "force,moment"];
     let mut args = vec![
         "simulate",
@@ -1113,9 +1114,13 @@ fn force_and_moment_from_two_gauges_through_simulate_and_invert() {
         "--json",
         "--csv",
         sim.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
     ];
     args.extend(flags);
     let j = json(&args);
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    assert!(picture.starts_with("<svg") && picture.contains("tip moment"));
     assert_eq!(j["estimator"]["estimator"], "kalman");
     assert!(
         j["scores"]["moment"]["dynamic"]["rel_rms"]

@@ -124,6 +124,7 @@ pub struct SimulateMulti<'a> {
     pub single_gauge_flags: bool,
     pub json: bool,
     pub csv: Option<&'a std::path::Path>,
+    pub plot: Option<&'a std::path::Path>,
 }
 
 /// `simulate` with several gauges or the moment.
@@ -188,6 +189,38 @@ pub fn simulate(a: &SimulateMulti, s: &Setup) -> Result<()> {
         columns.extend(quasi.iter().map(|v| v.as_slice()));
         let header: Vec<&str> = header.iter().map(|h| h.as_str()).collect();
         write_atomically(path, |w| write_csv(w, &header, &columns))?;
+    }
+    if let Some(path) = a.plot {
+        let panels: Vec<dynfts::io::plot::Panel> = s
+            .loads
+            .iter()
+            .enumerate()
+            .map(|(l, load)| {
+                let series = |name: &str, y: &[f64]| dynfts::io::plot::Series {
+                    name: name.into(),
+                    x: rec.time.clone(),
+                    y: y.to_vec(),
+                };
+                let unit = if load.name() == "force" { "N" } else { "N m" };
+                dynfts::io::plot::Panel {
+                    title: format!(
+                        "tip {} from {} gauges ({} scenario)",
+                        load.name(),
+                        s.gauges.len(),
+                        a.scenario.name()
+                    ),
+                    xlabel: "time [s]".into(),
+                    ylabel: format!("{} [{unit}]", load.name()),
+                    series: vec![
+                        series("true", &rec.loads[l]),
+                        series("dynamic", &est[l]),
+                        series("quasi-static", &quasi[l]),
+                    ],
+                    ..dynfts::io::plot::Panel::default()
+                }
+            })
+            .collect();
+        super::write_text(path, &dynfts::io::plot::render(&panels))?;
     }
     let json = serde_json::json!({
         "scenario": a.scenario,

@@ -221,6 +221,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
                 || a.rig.force_adc_bits.is_some(),
             json: a.json,
             csv: a.csv.as_deref(),
+            plot: a.plot.as_deref(),
         };
         return super::multi::simulate(&multi, &s);
     }
