@@ -488,6 +488,44 @@ impl KalmanEstimator {
     }
 }
 
+/// The minimiser of `f` over log-ratios in [-4, 8]: a scan in half decades, then golden
+/// section with `iterations` steps between the best point's neighbours; None when `f` is
+/// infinite everywhere on the scan.
+pub(crate) fn scan_then_golden(f: &dyn Fn(f64) -> f64, iterations: usize) -> Option<f64> {
+    let grid: Vec<f64> = (0..=24).map(|i| -4.0 + 0.5 * i as f64).collect();
+    let values: Vec<f64> = grid.iter().map(|g| f(*g)).collect();
+    let (best, _) = values
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))?;
+    if !values[best].is_finite() {
+        return None;
+    }
+    let (mut lo, mut hi) = (
+        grid[best.saturating_sub(1)],
+        grid[(best + 1).min(grid.len() - 1)],
+    );
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x1, mut x2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..iterations {
+        if f1 < f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - phi * (hi - lo);
+            f1 = f(x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + phi * (hi - lo);
+            f2 = f(x2);
+        }
+    }
+    Some(0.5 * (lo + hi))
+}
+
 /// The maximum-likelihood tuning of a record: the gauge noise and the force rate.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Tuning {
@@ -562,41 +600,9 @@ pub fn tune(
         // NaN (possibly negative, which total_cmp would rank first) counts as infinite.
         (if nll.is_finite() { nll } else { f64::INFINITY }, kappa)
     };
-    let grid: Vec<f64> = (0..=24).map(|i| -4.0 + 0.5 * i as f64).collect();
-    let values: Vec<f64> = grid.iter().map(|g| evaluate(*g).0).collect();
-    let (best, _) = values
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.total_cmp(b.1))
-        .expect("non-empty grid");
-    if !values[best].is_finite() {
-        return Err(Error::Numerical(
-            "the innovation likelihood is not finite for any force rate".into(),
-        ));
-    }
-    let (mut lo, mut hi) = (
-        grid[best.saturating_sub(1)],
-        grid[(best + 1).min(grid.len() - 1)],
-    );
-    let phi = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut x1, mut x2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
-    let (mut f1, mut f2) = (evaluate(x1).0, evaluate(x2).0);
-    for _ in 0..40 {
-        if f1 < f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - phi * (hi - lo);
-            f1 = evaluate(x1).0;
-        } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + phi * (hi - lo);
-            f2 = evaluate(x2).0;
-        }
-    }
-    let log_ratio = 0.5 * (lo + hi);
+    let log_ratio = scan_then_golden(&|x| evaluate(x).0, 40).ok_or_else(|| {
+        Error::Numerical("the innovation likelihood is not finite for any force rate".into())
+    })?;
     let (_, kappa) = evaluate(log_ratio);
     let sigma = match noise_std {
         Some(s) => s,

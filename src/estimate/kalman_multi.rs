@@ -533,41 +533,9 @@ pub fn tune_multi(
                 t[l] = x;
                 evaluate(&t).0
             };
-            let grid: Vec<f64> = (0..=24).map(|i| -4.0 + 0.5 * i as f64).collect();
-            let values: Vec<f64> = grid.iter().map(|g| at(*g, &logs)).collect();
-            let (best, _) = values
-                .iter()
-                .enumerate()
-                .min_by(|a, b| a.1.total_cmp(b.1))
-                .expect("non-empty grid");
-            if !values[best].is_finite() {
-                return Err(Error::Numerical(
-                    "the innovation likelihood is not finite for any load rate".into(),
-                ));
-            }
-            let (mut lo, mut hi) = (
-                grid[best.saturating_sub(1)],
-                grid[(best + 1).min(grid.len() - 1)],
-            );
-            let phi = 0.5 * (5f64.sqrt() - 1.0);
-            let (mut x1, mut x2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
-            let (mut f1, mut f2) = (at(x1, &logs), at(x2, &logs));
-            for _ in 0..30 {
-                if f1 < f2 {
-                    hi = x2;
-                    x2 = x1;
-                    f2 = f1;
-                    x1 = hi - phi * (hi - lo);
-                    f1 = at(x1, &logs);
-                } else {
-                    lo = x1;
-                    x1 = x2;
-                    f1 = f2;
-                    x2 = lo + phi * (hi - lo);
-                    f2 = at(x2, &logs);
-                }
-            }
-            logs[l] = 0.5 * (lo + hi);
+            logs[l] = super::kalman::scan_then_golden(&|x| at(x, &logs), 30).ok_or_else(|| {
+                Error::Numerical("the innovation likelihood is not finite for any load rate".into())
+            })?;
         }
     }
     let (_, kappa) = evaluate(&logs);
