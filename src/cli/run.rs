@@ -76,10 +76,14 @@ pub fn run(a: &RunArgs) -> Result<()> {
         (_, Some(p)) => Source::Csv(p.clone()),
         (Some(scenario), None) => {
             let rig = a.rig.clone();
+            let multi_rig = a.rig.clone();
             Source::Scenario {
                 scenario,
                 seed: a.rig.seed,
                 record: Box::new(move |plant, dt| rig.stream(scenario, plant, dt)),
+                record_multi: Box::new(move |plant, dt| {
+                    multi_rig.record_multi(scenario, plant, dt)
+                }),
             }
         }
         (None, None) => unreachable!("clap requires --scenario or --input"),

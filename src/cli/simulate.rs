@@ -122,6 +122,34 @@ impl RigArgs {
             .map_err(duration_flags)
     }
 
+    /// The several-gauge rig's record on the FMU's plant (the logger's scenario with
+    /// gauges > 1 or loads = 2), in memory.
+    pub fn record_multi(
+        &self,
+        scenario: Scenario,
+        plant: &dynfts::logger::FmuPlant,
+        default_dt: f64,
+    ) -> Result<dynfts::rig::multi::MultiRecord> {
+        let base = self.rig(scenario, default_dt)?;
+        let model = plant.multi_model(base.plant_modes)?;
+        let t1 = 2.0 * std::f64::consts::PI / model.omega[0];
+        let rig = dynfts::rig::multi::MultiRig {
+            force_scenario: scenario,
+            dt: base.dt,
+            duration: base.duration.unwrap_or(scenario.default_periods() * t1),
+            force_amplitude: base.amplitude,
+            moment_amplitude: Bound::open(-f64::MAX, f64::MAX).check(
+                "--moment-amplitude",
+                self.moment_amplitude
+                    .unwrap_or(0.1 * base.amplitude * plant.beam.length),
+                "N m",
+            )?,
+            adc_bits: base.adc_bits,
+            seed: base.seed,
+        };
+        rig.record(&model).map_err(duration_flags)
+    }
+
     /// The rig the flags describe, checked by their names.
     pub fn rig(&self, scenario: Scenario, default_dt: f64) -> Result<Rig> {
         let defaults = Rig::defaults(scenario);

@@ -8,7 +8,9 @@ use crate::error::{Error, Result};
 use crate::fmi::types::Status;
 use crate::fmi::variable::{Causality, Kind, Variability};
 use crate::io::record::read_table_with_booleans;
+use crate::model::multi::{Gauge, Load, MultiModel};
 use crate::model::{Damping, ExperimentalModes, ModalModel};
+use crate::rig::multi::MultiRecord;
 use crate::rig::{RigStream, Scenario};
 use std::collections::BTreeMap;
 use std::ffi::{CString, c_int};
@@ -31,10 +33,17 @@ pub const BEAM_PARAMETERS: [&str; 6] = [
 /// The column of an `--input` CSV that holds the true force [N] (a rig record's), when
 /// the FMU has no input of that name.
 pub const TRUTH_COLUMN: &str = "force";
+/// The column that holds the true moment [N m] (a several-gauge rig record's).
+pub const MOMENT_TRUTH_COLUMN: &str = "moment";
 
 /// A parameter an FMU may declare with its estimate's delay [samples] beyond the one
 /// step every estimate lags (DynamicForceSensor: the Kalman filter's lag).
 pub const DELAY_PARAMETER: &str = "estimator.delaySamples";
+
+/// Records a rig stream on the FMU's plant at a default sampling period [s].
+pub type RecordStream = dyn Fn(&FmuPlant, f64) -> Result<RigStream>;
+/// Records the several-gauge rig on the FMU's plant at a default sampling period [s].
+pub type RecordMulti = dyn Fn(&FmuPlant, f64) -> Result<MultiRecord>;
 
 /// A --set value, typed by the model description.
 #[derive(Clone, Debug)]
@@ -156,6 +165,7 @@ enum Rows {
         time: Vec<f64>,
         columns: Vec<Vec<f64>>,
         truth: Option<Vec<f64>>,
+        moment_truth: Option<Vec<f64>>,
     },
     /// The simulated rig, with the truths the delayed scores still need.
     Rig {
@@ -184,6 +194,7 @@ impl Drive {
         let mut inputs = Vec::new();
         let mut columns = Vec::new();
         let mut truth = None;
+        let mut moment_truth = None;
         let mut table_columns = table.columns.into_iter();
         let time = table_columns.next().expect("time column");
         for (col, values) in table.header[1..].iter().zip(table_columns) {
@@ -206,6 +217,10 @@ impl Drive {
                 // A rig record's force, which the FMU estimates: the truth to score against.
                 _ if col.eq_ignore_ascii_case(TRUTH_COLUMN) && truth.is_none() => {
                     truth = Some(values)
+                }
+                // A several-gauge rig record's moment: the truth of the moment outputs.
+                _ if col.eq_ignore_ascii_case(MOMENT_TRUTH_COLUMN) && moment_truth.is_none() => {
+                    moment_truth = Some(values)
                 }
                 _ => {
                     let names: Vec<&str> = md
@@ -248,6 +263,7 @@ impl Drive {
                 time,
                 columns,
                 truth,
+                moment_truth,
             },
             len,
             k: 0,
@@ -264,13 +280,15 @@ impl Drive {
     pub fn from_scenario(
         inst: &mut Instance,
         md: &ModelDescription,
-        scenario: Scenario,
-        seed: u64,
-        record: &dyn Fn(&FmuPlant, f64) -> Result<RigStream>,
+        (scenario, seed): (Scenario, u64),
+        (record, record_multi): (&RecordStream, &RecordMulti),
         fail: &dyn Fn(String) -> Error,
     ) -> Result<Drive> {
         let plant = fmu_beam(inst, md).map_err(fail)?;
         let default_dt = md.default_step.unwrap_or(0.0005);
+        if plant.gauges.len() > 1 || plant.loads > 1 {
+            return Drive::from_multi_record(md, &plant, scenario, seed, record_multi, default_dt);
+        }
         let mut rig = record(&plant, default_dt)?;
         let mut extra = BTreeMap::new();
         extra.insert("scenario.plantModes".into(), rig.plant_modes.to_string());
@@ -304,6 +322,68 @@ impl Drive {
         })
     }
 
+    /// The several-gauge rig's record (in memory) on the FMU's plant, as table rows: every
+    /// gauge's strain on its input (`strain`, `gauge2.strain`, ...), the force and the
+    /// moment as the truths.
+    fn from_multi_record(
+        md: &ModelDescription,
+        plant: &FmuPlant,
+        scenario: Scenario,
+        seed: u64,
+        record: &dyn Fn(&FmuPlant, f64) -> Result<MultiRecord>,
+        default_dt: f64,
+    ) -> Result<Drive> {
+        let rec = record(plant, default_dt)?;
+        let mut inputs = Vec::with_capacity(plant.gauges.len());
+        for k in 1..=plant.gauges.len() {
+            let name = if k == 1 {
+                STRAIN_INPUT.to_string()
+            } else {
+                format!("gauge{k}.strain")
+            };
+            let v = md.variable(&name).ok_or_else(|| {
+                Error::Refused(format!(
+                    "the FMU selects {} gauges but declares no input {name}",
+                    plant.gauges.len()
+                ))
+            })?;
+            inputs.push(v.clone());
+        }
+        let mut extra = BTreeMap::new();
+        extra.insert("scenario.gauges".into(), plant.gauges.len().to_string());
+        extra.insert("scenario.loads".into(), plant.loads.to_string());
+        extra.insert("scenario.seed".into(), seed.to_string());
+        extra.insert(
+            "scenario.noise".into(),
+            format!("{:?}", rec.noise.first().copied().unwrap_or(0.0)),
+        );
+        let len = rec.time.len() as u64;
+        let (t0, values) = (rec.time[0], rec.strain.iter().map(|c| c[0]).collect());
+        let mut loads = rec.loads.into_iter();
+        let force = loads.next();
+        let moment = loads.next();
+        Ok(Drive {
+            inputs,
+            describe: format!(
+                "scenario {} on {} gauges",
+                scenario.name(),
+                plant.gauges.len()
+            ),
+            extra,
+            rows: Rows::Table {
+                time: rec.time,
+                columns: rec.strain,
+                truth: force,
+                moment_truth: moment,
+            },
+            len,
+            k: 0,
+            time: t0,
+            prev_time: t0,
+            values,
+        })
+    }
+
     /// Rows in all.
     pub fn len(&self) -> u64 {
         self.len
@@ -332,6 +412,30 @@ impl Drive {
     /// The current row's input values.
     pub fn values(&self) -> &[f64] {
         &self.values
+    }
+
+    /// Whether the rows carry the true moment (then the moment outputs are scored too).
+    pub fn has_moment_truth(&self) -> bool {
+        matches!(
+            &self.rows,
+            Rows::Table {
+                moment_truth: Some(_),
+                truth: Some(_),
+                ..
+            }
+        )
+    }
+
+    /// The true moment [N m] `delay` rows before the current one (0 without it).
+    pub fn moment_truth_delayed(&self, delay: usize) -> f64 {
+        let back = (self.k as usize).min(delay);
+        match &self.rows {
+            Rows::Table {
+                moment_truth: Some(t),
+                ..
+            } => t[self.k as usize - back],
+            _ => 0.0,
+        }
     }
 
     /// Whether the rows carry the true force.
@@ -455,9 +559,24 @@ pub struct FmuPlant {
     pub damping: Damping,
     /// The experimental modal model, replacing the beam.
     pub modal: Option<ExperimentalModes>,
+    /// Every gauge (the first is h, c), and the number of loads (1 force, 2 with the
+    /// moment), when the FMU declares `gauges` and `loads`.
+    pub gauges: Vec<Gauge>,
+    /// See `gauges`.
+    pub loads: usize,
 }
 
 impl FmuPlant {
+    /// The several-gauge plant with `plant_modes` modes.
+    pub fn multi_model(&self, plant_modes: usize) -> Result<MultiModel> {
+        let loads: &[Load] = if self.loads == 2 {
+            &[Load::Force, Load::Moment]
+        } else {
+            &[Load::Force]
+        };
+        MultiModel::new(&self.beam, &self.gauges, loads, plant_modes, &self.damping)
+    }
+
     /// The rig's plant with `plant_modes` modes (an experimental model gives its own).
     pub fn model(&self, plant_modes: usize) -> Result<ModalModel> {
         match &self.modal {
@@ -488,6 +607,10 @@ fn fmu_beam(inst: &mut Instance, md: &ModelDescription) -> std::result::Result<F
         integer("damping.model")?,
         integer("model.kind")?,
         integer("modes")?,
+    );
+    let (p, m) = (
+        integer("gauges")?.unwrap_or(1).clamp(1, 4) as usize,
+        integer("loads")?.unwrap_or(1).clamp(1, 2) as usize,
     );
     let mut reals = |name: &str, count: usize| -> std::result::Result<Vec<f64>, String> {
         let mut out = Vec::with_capacity(count);
@@ -526,7 +649,27 @@ fn fmu_beam(inst: &mut Instance, md: &ModelDescription) -> std::result::Result<F
         }
         _ => None,
     };
+    let mut gauges = vec![Gauge {
+        position: v[4],
+        strain_per_curvature: v[5],
+    }];
+    for k in 2..=p {
+        let mut g = [0.0; 2];
+        for (i, field) in ["position", "strainPerCurvature"].iter().enumerate() {
+            let n = format!("gauge{k}.{field}");
+            let var = md
+                .variable(&n)
+                .ok_or_else(|| format!("the FMU selects {p} gauges but declares no {n}"))?;
+            check("fmi2GetReal", inst.get_real(&[var.vr], &mut g[i..i + 1]))?;
+        }
+        gauges.push(Gauge {
+            position: g[0],
+            strain_per_curvature: g[1],
+        });
+    }
     Ok(FmuPlant {
+        gauges,
+        loads: m,
         beam: Beam {
             length: v[0],
             ei: v[1],

@@ -143,8 +143,13 @@ pub struct Row {
     pub nl: usize,
     /// Number of errors (0 without a truth).
     pub ne: usize,
-    /// The estimates: output slots of Real outputs in newtons.
+    /// The estimates: output slots of Real outputs in newtons (and, with a true moment,
+    /// in newton metres).
     pub estimates: Vec<usize>,
+    /// Which truth each estimate is scored against: 0 the force, 1 the moment.
+    pub truth_of: Vec<usize>,
+    /// Truth columns (force, and the moment when the drive has it).
+    pub nt: usize,
 }
 
 impl Row {
@@ -157,14 +162,21 @@ impl Row {
         locals: &Reader,
         twin: bool,
     ) -> Row {
-        let estimates: Vec<usize> = md
+        let moment = drive.has_moment_truth();
+        let outputs_scored: Vec<(usize, usize)> = md
             .with_causality(Causality::Output)
             .filter(|v| v.kind != Kind::String)
             .enumerate()
-            .filter(|(_, v)| v.kind == Kind::Real && v.unit.as_deref() == Some("N"))
-            .map(|(i, _)| i)
+            .filter_map(|(i, v)| match (v.kind, v.unit.as_deref()) {
+                (Kind::Real, Some("N")) => Some((i, 0)),
+                (Kind::Real, Some("N.m")) if moment => Some((i, 1)),
+                _ => None,
+            })
             .collect();
+        let estimates: Vec<usize> = outputs_scored.iter().map(|(i, _)| *i).collect();
+        let truth_of: Vec<usize> = outputs_scored.iter().map(|(_, t)| *t).collect();
         let truth = drive.has_truth();
+        let nt = if truth { 1 + moment as usize } else { 1 };
         let (ni, no, nl) = (drive.inputs.len(), outputs.names.len(), locals.names.len());
         let ne = if truth { estimates.len() } else { 0 };
         let mut names: Vec<String> = drive.inputs.iter().map(|v| v.name.clone()).collect();
@@ -172,13 +184,16 @@ impl Row {
         names.extend(locals.names.iter().cloned());
         if truth {
             names.push("force_true".into());
+            if moment {
+                names.push("moment_true".into());
+            }
             names.extend(
                 estimates
                     .iter()
                     .map(|i| format!("{}_error", outputs.names[*i])),
             );
         }
-        let (o0, l0, t0i, e0) = (ni, ni + no, ni + no + nl, ni + no + nl + 1);
+        let (o0, l0, t0i, e0) = (ni, ni + no, ni + no + nl, ni + no + nl + nt);
         // The twin's estimates (and their errors) follow everything else.
         let c0 = names.len();
         if twin {
@@ -202,6 +217,8 @@ impl Row {
             nl,
             ne,
             estimates,
+            truth_of,
+            nt,
         }
     }
 
@@ -214,13 +231,14 @@ impl Row {
         twin: bool,
     ) -> Vec<(&'static str, Range<usize>)> {
         let (o0, l0, t0i, e0, ne) = (self.o0, self.l0, self.t0i, self.e0, self.ne);
+        let nt = self.nt;
         let mut ranges: Vec<(&str, Range<usize>)> = match layout {
-            Channels::Combined => vec![("/fmu", 0..t0i), ("/scenario", t0i..t0i + 1 + ne)],
+            Channels::Combined => vec![("/fmu", 0..t0i), ("/scenario", t0i..t0i + nt + ne)],
             Channels::Causality => vec![
                 ("/fmu/inputs", 0..o0),
                 ("/fmu/outputs", o0..l0),
                 ("/fmu/locals", l0..t0i),
-                ("/scenario/truth", t0i..t0i + 1),
+                ("/scenario/truth", t0i..t0i + nt),
                 ("/scenario/error", e0..e0 + ne),
             ],
         };

@@ -20,8 +20,11 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicI32, Ordering};
 use std::time::Instant;
 
-/// Simulates the rig on (beam, h [m], c [m], default sampling period [s]).
+/// Simulates the rig on the FMU's plant with a default sampling period [s].
 pub type RecordRig = Box<dyn Fn(&super::drive::FmuPlant, f64) -> Result<RigStream>>;
+/// Simulates the several-gauge rig (in memory) on the FMU's plant.
+pub type RecordMultiRig =
+    Box<dyn Fn(&super::drive::FmuPlant, f64) -> Result<crate::rig::multi::MultiRecord>>;
 
 /// What drives the FMU's inputs.
 pub enum Source {
@@ -35,6 +38,8 @@ pub enum Source {
         seed: u64,
         /// Records the rig.
         record: RecordRig,
+        /// Records the rig with several gauges or the moment (what the FMU selects).
+        record_multi: RecordMultiRig,
     },
 }
 
@@ -316,9 +321,16 @@ fn start<'f>(c: &RunConfig, fmu: &'f Fmu, pending: &mut Pending) -> Result<Start
                 scenario,
                 seed,
                 record,
+                record_multi,
             },
             None,
-        ) => Drive::from_scenario(&mut inst, md, *scenario, *seed, record.as_ref(), &fail)?,
+        ) => Drive::from_scenario(
+            &mut inst,
+            md,
+            (*scenario, *seed),
+            (record.as_ref(), record_multi.as_ref()),
+            &fail,
+        )?,
         (Source::Csv(_), None) => unreachable!("a CSV source was read above"),
     };
     let s = drive.set_inputs(&mut inst);
@@ -617,23 +629,35 @@ impl Stepper<'_, '_> {
             .map_err(|m| format!("{m} at t = {t} s"))?;
         let truth = self.drive.has_truth();
         if truth {
-            let aligned = self.drive.truth_delayed(self.estimate_delay);
+            let aligned = [
+                self.drive.truth_delayed(self.estimate_delay),
+                self.drive.moment_truth_delayed(self.estimate_delay),
+            ];
             values[r.t0i] = self.drive.truth_delayed(0);
+            if r.nt > 1 {
+                values[r.t0i + 1] = self.drive.moment_truth_delayed(0);
+            }
             for (j, (i, s)) in r.estimates.iter().zip(self.sums.iter_mut()).enumerate() {
-                let e = values[r.o0 + i] - aligned;
+                let al = aligned[r.truth_of[j]];
+                let e = values[r.o0 + i] - al;
                 values[r.e0 + j] = e;
-                s.add(e, aligned);
+                s.add(e, al);
             }
         }
         if let Some(tw) = self.twin.as_mut() {
             tw.outputs
                 .read(&mut tw.inst, &mut tw.values)
                 .map_err(|m| format!("{m} (compare instance) at t = {t} s"))?;
-            let aligned = truth.then(|| self.drive.truth_delayed(tw.delay));
+            let aligned = truth.then(|| {
+                [
+                    self.drive.truth_delayed(tw.delay),
+                    self.drive.moment_truth_delayed(tw.delay),
+                ]
+            });
             let n = r.estimates.len();
             for (j, i) in r.estimates.iter().enumerate() {
                 values[r.c0 + j] = tw.values[*i];
-                if let Some(al) = aligned {
+                if let Some(al) = aligned.map(|a| a[r.truth_of[j]]) {
                     let e = tw.values[*i] - al;
                     values[r.c0 + n + j] = e;
                     tw.sums[j].add(e, al);

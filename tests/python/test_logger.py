@@ -510,3 +510,27 @@ def test_recover_reads_a_large_file_in_bounded_memory(tmp_path):
     assert size > 150 << 20 and 0 < peak_kib < 100 * 1024, (size, peak_kib)
     with open(fixed, "rb") as f:
         assert make_reader(f).get_summary().statistics.message_count > 100_000
+
+
+def test_a_scenario_drives_every_gauge_and_scores_force_and_moment(tmp_path):
+    """gauges = 2, loads = 2: the rig drives both strain inputs from the plant with both
+    loads, logs both truths and every estimate's error, and the Kalman filter's moment
+    is scored against the true moment."""
+    out, table = tmp_path / "m.mcap", tmp_path / "m.csv"
+    res = run(BIN, "run", "--fmu", FMU, "--scenario", "hammer", "--adc-bits", "16",
+              "--set", "gauges=2", "--set", "loads=2", "--set", "gauge2.position=0.03",
+              "--set", "estimator=1", "--set", "gauge.noiseStd=1.4e-7", "--set", "kalman.forceRateStd=1300",
+              "--out", out, "--csv", table)
+    header, rows = read_csv(table)
+    assert header[1:3] == ["strain", "gauge2.strain"], header[:4]
+    for name in ("force_true", "moment_true", "force_error", "moment_error", "momentQuasiStatic_error"):
+        assert name in header, name
+    # The moment error is the estimate against the true moment one step (plus the lag) earlier.
+    m, mt, me = header.index("moment"), header.index("moment_true"), header.index("moment_error")
+    j = 200
+    assert rows[j][me] == rows[j][m] - rows[j - 2][mt]
+    _, _, metadata, _ = decoded(out)
+    summary = metadata["dynfts.summary"]
+    assert float(summary["moment.relRms"]) < 0.1, res.stderr
+    assert float(summary["force.relRms"]) < 0.3, res.stderr
+    assert metadata["dynfts.run"]["scenario.gauges"] == "2"
