@@ -216,6 +216,11 @@ fn parallel<T: Send>(count: usize, f: &(dyn Fn(usize) -> Result<T> + Sync)) -> R
     Ok(out)
 }
 
+/// `k / of`, 0 when nothing was counted.
+fn fraction(k: usize, of: usize) -> f64 {
+    if of > 0 { k as f64 / of as f64 } else { 0.0 }
+}
+
 /// Checks the search's fractions of L: tolerance in [0, 0.5), spacing in [0, 1).
 fn check_fractions(tolerance: f64, min_spacing: f64) -> Result<()> {
     super::check_tolerance("--tolerance", tolerance)?;
@@ -308,17 +313,10 @@ pub fn pair_search(
             }
         }
     }
-    let frac = |k: usize| {
-        if spaced_count > 0 {
-            k as f64 / spaced_count as f64
-        } else {
-            0.0
-        }
-    };
     Ok(Placement {
         best: best.cloned(),
-        admissible_fraction: frac(admissible_count),
-        box_admissible_fraction: frac(box_count),
+        admissible_fraction: fraction(admissible_count, spaced_count),
+        box_admissible_fraction: fraction(box_count, spaced_count),
         evaluated: n * n,
         grid: Some(PairGrid {
             positions: grid,
@@ -376,7 +374,7 @@ pub fn coordinate_search(
         }
         let h: Vec<f64> = idx.iter().map(|&i| grid[i]).collect();
         let point = setup.evaluate(&h)?;
-        let mut c = counters.lock().expect("not poisoned");
+        let mut c = counters.lock().unwrap_or_else(|e| e.into_inner());
         c.0 += 1;
         if !point.admissible {
             return Ok(None);
@@ -386,7 +384,7 @@ pub fn coordinate_search(
         if !box_fits(&h)? {
             return Ok(None);
         }
-        counters.lock().expect("not poisoned").2 += 1;
+        counters.lock().unwrap_or_else(|e| e.into_inner()).2 += 1;
         Ok(Some(point))
     };
     let mut starts: Vec<Vec<usize>> = vec![(0..p).map(|g| (g + 1) * n / (p + 1)).collect()];
@@ -433,18 +431,11 @@ pub fn coordinate_search(
         .into_iter()
         .flatten()
         .max_by(|a, b| a.sigma_min.total_cmp(&b.sigma_min));
-    let (evaluated, admissible, boxed) = *counters.lock().expect("not poisoned");
-    let frac = |k: usize| {
-        if evaluated > 0 {
-            k as f64 / evaluated as f64
-        } else {
-            0.0
-        }
-    };
+    let (evaluated, admissible, boxed) = *counters.lock().unwrap_or_else(|e| e.into_inner());
     Ok(Placement {
         best,
-        admissible_fraction: frac(admissible),
-        box_admissible_fraction: frac(boxed),
+        admissible_fraction: fraction(admissible, evaluated),
+        box_admissible_fraction: fraction(boxed, evaluated),
         evaluated,
         grid: None,
     })
