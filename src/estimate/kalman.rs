@@ -149,21 +149,43 @@ fn scaled_system(
         a[(2 * n + 1 + l, 2 * n + l)] = 1.0;
     }
     let q = &g * g.transpose();
-    if a.iter()
-        .chain(c.iter())
-        .chain(q.iter())
-        .any(|v| !v.is_finite())
-    {
-        return Err(Error::Numerical(format!(
-            "the sampled model at tau = {tau} s is not finite"
-        )));
-    }
+    check_finite(tau, [a.as_slice(), c.as_slice(), q.as_slice()])?;
     let blocks = ModeBlocks {
         phi: phis,
         gamma0: gammas,
         output: outputs,
     };
     Ok((Augmented { a, c, q }, blocks, force_scale))
+}
+
+/// Refuses a sampled model with a non-finite entry in any of `parts`.
+pub(crate) fn check_finite<const K: usize>(tau: f64, parts: [&[f64]; K]) -> Result<()> {
+    if parts.iter().flat_map(|p| p.iter()).any(|v| !v.is_finite()) {
+        return Err(Error::Numerical(format!(
+            "the sampled model at tau = {tau} s is not finite"
+        )));
+    }
+    Ok(())
+}
+
+/// The spectral radius of a steady-state filter's closed loop `(I - K C) A`, refused
+/// unless below 1 (the filter is stable on a detectable model whatever the zeros: checked
+/// rather than assumed); `rates` names what to lower in the refusal.
+pub(crate) fn stable_closed_loop(closed: DMatrix<f64>, rates: &str) -> Result<f64> {
+    let radius = crate::model::eigenvalues(closed)
+        .ok_or_else(|| {
+            Error::Numerical("the Kalman filter's closed-loop eigenvalues did not converge".into())
+        })?
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max);
+    if radius.is_nan() || radius >= 1.0 {
+        return Err(Error::Refused(format!(
+            "the steady-state Kalman filter is not stable here (closed-loop spectral radius \
+             {radius:.6}); raise the gauge noise or lower {rates}, or use fewer modes"
+        )));
+    }
+    Ok(radius)
 }
 
 /// The a priori steady-state covariance of the filter Riccati equation
@@ -235,21 +257,7 @@ impl KalmanEstimator {
         // zeros (unlike eq. (12), which inverts them): check it rather than assume it.
         let kv = DVector::from_column_slice(&gain);
         let closed = (DMatrix::identity(dim, dim) - kv * sys.c.transpose()) * &sys.a;
-        let radius = crate::model::eigenvalues(closed)
-            .ok_or_else(|| {
-                Error::Numerical(
-                    "the Kalman filter's closed-loop eigenvalues did not converge".into(),
-                )
-            })?
-            .iter()
-            .map(|l| l.norm())
-            .fold(0.0, f64::max);
-        if radius.is_nan() || radius >= 1.0 {
-            return Err(Error::Refused(format!(
-                "the steady-state Kalman filter is not stable here (closed-loop spectral radius \
-                 {radius:.6}); raise the gauge noise or lower the force rate, or use fewer modes"
-            )));
-        }
+        let radius = stable_closed_loop(closed, "the force rate")?;
         Ok(KalmanEstimator {
             closed_loop_radius: radius,
             modes: model.modes(),

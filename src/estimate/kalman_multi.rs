@@ -11,7 +11,7 @@
 //! doubling; the closed loop `(I - K C) A` is checked to be stable. A step is a dense
 //! prediction, p innovations and one gain product, into buffers made at construction.
 
-use super::kalman::riccati_doubling;
+use super::kalman::{check_finite, riccati_doubling, stable_closed_loop};
 use crate::error::{Error, Result};
 use crate::model::ModalModel;
 use crate::model::multi::MultiModel;
@@ -124,15 +124,7 @@ fn scaled_system(model: &MultiModel, tau: f64, s: &MultiSettings) -> Result<Scal
         }
     }
     let q = &g * g.transpose();
-    if a.iter()
-        .chain(c.iter())
-        .chain(q.iter())
-        .any(|v| !v.is_finite())
-    {
-        return Err(Error::Numerical(format!(
-            "the sampled model at tau = {tau} s is not finite"
-        )));
-    }
+    check_finite(tau, [a.as_slice(), c.as_slice(), q.as_slice()])?;
     Ok(Scaled {
         a,
         c,
@@ -184,17 +176,7 @@ impl MultiKalman {
             .ok_or_else(|| Error::Numerical("the innovation covariance is singular".into()))?;
         let gain = &p * c.transpose() * &s_inv;
         let closed = (DMatrix::identity(dim, dim) - &gain * &c) * &a;
-        let radius = crate::model::eigenvalues(closed)
-            .ok_or_else(|| Error::Numerical("the closed-loop eigenvalues did not converge".into()))?
-            .iter()
-            .map(|l| l.norm())
-            .fold(0.0, f64::max);
-        if radius.is_nan() || radius >= 1.0 {
-            return Err(Error::Refused(format!(
-                "the steady-state Kalman filter is not stable here (closed-loop spectral radius \
-                 {radius:.6}); raise the gauge noise or lower the load rates, or use fewer modes"
-            )));
-        }
+        let radius = stable_closed_loop(closed, "the load rates")?;
         let log_det = s.determinant().ln();
         let (n, m, pp) = (model.modes(), model.inputs(), model.outputs());
         let phi = (0..n)

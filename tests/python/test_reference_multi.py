@@ -105,7 +105,8 @@ def check_sigma_min(n, hs, cs, loads):
     assert rel < 1e-6, f"N={n} {hs} {loads}: {got['sigma_min']} vs {mp.nstr(ref, 15)}"
 
 
-def rosenbrock_deficiency(a, b, c, z):
+def rosenbrock(a, b, c, z):
+    """The Rosenbrock matrix [z I - A, -B; C, 0]."""
     n2, m, p = a.rows, b.cols, c.rows
     r = mp.zeros(n2 + p, n2 + m)
     for i in range(n2):
@@ -116,7 +117,11 @@ def rosenbrock_deficiency(a, b, c, z):
     for i in range(p):
         for j in range(n2):
             r[n2 + i, j] = c[i, j]
-    sv = mp.svd_c(r, compute_uv=False)
+    return r
+
+
+def rosenbrock_deficiency(a, b, c, z):
+    sv = mp.svd_c(rosenbrock(a, b, c, z), compute_uv=False)
     vals = [sv[i] for i in range(len(sv))]
     return min(vals) / max(vals)
 
@@ -139,17 +144,7 @@ def test_every_reported_zero_is_an_invariant_zero_and_none_is_missed(n):
     # radius beyond every reported zero by the argument principle.
     rmax = max(abs(mp.mpc(re, im)) for re, im in got["zeros"]) * 2
     def det(z):
-        n2, m = a.rows, b.cols
-        r = mp.zeros(n2 + m, n2 + m)
-        for i in range(n2):
-            for j in range(n2):
-                r[i, j] = (z if i == j else 0) - a[i, j]
-            for j in range(m):
-                r[i, n2 + j] = -b[i, j]
-        for i in range(m):
-            for j in range(n2):
-                r[n2 + i, j] = c[i, j]
-        return mp.det(r)
+        return mp.det(rosenbrock(a, b, c, z))  # square here: as many gauges as loads
     samples = 400
     winding = mp.mpf(0)
     prev = det(rmax)
