@@ -88,7 +88,7 @@ async function main() {
       const text = await panel.evaluate((e) => e.innerText);
       if (config.title) entry.title = text.includes(config.title);
       if (id.startsWith("RosOut")) {
-        entry.rows = (text.match(/initialised: N = /g) || []).length;
+        entry.rows = (text.match(/initialised: /g) || []).length;
         continue;
       }
       entry.series = {};

@@ -19,24 +19,38 @@ CHECK = os.path.join(ROOT, "tests/foxglove")
 CHROMIUM = os.environ.get("CHROMIUM", shutil.which("chromium") or "/usr/bin/chromium")
 
 
-def test_the_layout_shows_every_panel_and_series_in_foxglove(tmp_path):
+# The demo log of each layout: the single gauge beside a Kalman twin, and two gauges for
+# force and moment with the Kalman filter.
+DEMOS = {
+    "foxglove-layout.json": (
+        ["--compare-set", "estimator=1", "--compare-set", "gauge.noiseStd=6.5e-7",
+         "--compare-set", "kalman.forceRateStd=1400"],
+        {"Plot!force", "Plot!error", "Plot!strain", "Plot!modal", "RosOut!log"}),
+    "foxglove-layout-force-torque.json": (
+        ["--adc-bits", "16", "--set", "gauges=2", "--set", "loads=2", "--set", "gauge2.position=0.03",
+         "--set", "estimator=1", "--set", "gauge.noiseStd=1.4e-7", "--set", "kalman.forceRateStd=1300"],
+        {"Plot!force", "Plot!moment", "Plot!error", "Plot!strain", "RosOut!log"}),
+}
+
+
+@pytest.mark.parametrize("layout", sorted(DEMOS))
+def test_the_layout_shows_every_panel_and_series_in_foxglove(tmp_path, layout):
     if not os.path.exists(CHROMIUM):
         pytest.skip(f"Chromium is not installed ({CHROMIUM}): apt-get install chromium to run the Foxglove check")
     if not os.path.isdir(os.path.join(CHECK, "node_modules", "@foxglove", "studio-base")):
         pytest.skip("tests/foxglove has no node_modules: run npm ci there (the test command does)")
+    flags, panels = DEMOS[layout]
     log = tmp_path / "demo.mcap"
     subprocess.run([BIN, "run", "--fmu", FMU, "--scenario", "hammer", "--duration", "3", "--debug-logging",
-                    "--compare-set", "estimator=1", "--compare-set", "gauge.noiseStd=6.5e-7",
-                    "--compare-set", "kalman.forceRateStd=1400", "--out", str(log)], check=True,
-                   capture_output=True)
-    shot = os.path.join(ROOT, "target", "foxglove", "layout.png")
+                    *flags, "--out", str(log)], check=True, capture_output=True)
+    shot = os.path.join(ROOT, "target", "foxglove", layout.replace(".json", ".png"))
     os.makedirs(os.path.dirname(shot), exist_ok=True)
     res = subprocess.run(["node", os.path.join(CHECK, "check.js"), str(log),
-                          os.path.join(ROOT, "examples", "foxglove-layout.json"), shot],
+                          os.path.join(ROOT, "examples", layout), shot],
                          capture_output=True, text=True, env={**os.environ, "CHROMIUM": CHROMIUM}, timeout=600)
     assert res.returncode == 0, res.stdout[-4000:] + res.stderr[-2000:]
     report = json.loads(res.stdout)
-    assert set(report["panels"]) == {"Plot!force", "Plot!error", "Plot!strain", "Plot!modal", "RosOut!log"}
+    assert set(report["panels"]) == panels
     assert all(s["pixels"] >= 200 for p in report["panels"].values() for s in p.get("series", {}).values())
     assert report["panels"]["RosOut!log"]["rows"] >= 1
     assert os.path.getsize(shot) > 50_000

@@ -159,14 +159,13 @@ def test_rerun_sees_every_signal_as_named_scalars(hammer, tmp_path):
             col += len(names)
 
 
-def test_the_foxglove_layout_names_existing_series(hammer):
-    out, _, _ = hammer
+def assert_layout_names_existing_series(out, layout_file):
     _, messages, _, _ = decoded(out)
     names = {}
     for topic, _, _, msg in messages:
         if hasattr(msg, "position"):
             names.setdefault(topic, list(msg.name))
-    with open(os.path.join(ROOT, "examples/foxglove-layout.json")) as f:
+    with open(os.path.join(ROOT, "examples", layout_file)) as f:
         layout = json.load(f)
     plots = [c for k, c in layout["configById"].items() if k.startswith("Plot!")]
     assert plots
@@ -175,6 +174,18 @@ def test_the_foxglove_layout_names_existing_series(hammer):
             topic, field = path["value"].split(".", 1)
             index = int(field[len("position["):-1])
             assert names[topic][index] == path["label"].split(" ")[0], path
+
+
+def test_the_foxglove_layout_names_existing_series(hammer):
+    assert_layout_names_existing_series(hammer[0], "foxglove-layout.json")
+
+
+def test_the_force_torque_layout_names_existing_series(tmp_path):
+    """examples/foxglove-layout-force-torque.json on a gauges = 2, loads = 2 log."""
+    out = tmp_path / "ft.mcap"
+    run(BIN, "run", "--fmu", FMU, "--scenario", "hammer", "--duration", "0.5", "--set", "gauges=2",
+        "--set", "loads=2", "--set", "gauge2.position=0.03", "--out", out)
+    assert_layout_names_existing_series(out, "foxglove-layout-force-torque.json")
 
 
 def wait_until_writing(p, out, size=2 << 20, timeout=60):
