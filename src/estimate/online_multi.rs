@@ -46,11 +46,12 @@ pub struct MultiOnline {
     theta: Option<(MultiTheta, f64, f64)>,
     kalman: Option<MultiKalman>,
     /// eq. (12)'s state [x; u] (also the static start of both), its next value, and the
-    /// previous and current strains.
+    /// previous strains.
     w: DVector<f64>,
     next: DVector<f64>,
     y_prev: DVector<f64>,
-    y: DVector<f64>,
+    /// `[w; y; y_prev]` for eq. (12)'s step.
+    stacked: Vec<f64>,
     backup: Vec<f64>,
     sample: u64,
 }
@@ -78,7 +79,7 @@ impl MultiOnline {
             w: DVector::zeros(dim_w),
             next: DVector::zeros(dim_w),
             y_prev: DVector::zeros(p),
-            y: DVector::zeros(p),
+            stacked: vec![0.0; dim_w + 2 * p],
             backup: vec![0.0; dim_k],
             sample: 0,
             model,
@@ -137,8 +138,14 @@ impl MultiOnline {
 
     /// The quasi-static loads of strains `y` into `out`.
     pub fn quasi_static(&self, y: &[f64], out: &mut [f64]) {
+        let (m, a) = (self.quasi_static.nrows(), self.quasi_static.as_slice());
         for (l, o) in out.iter_mut().enumerate() {
-            *o = (0..y.len()).map(|i| self.quasi_static[(l, i)] * y[i]).sum();
+            // Column-major: row l is every m-th element from l.
+            let mut acc = 0.0;
+            for (i, yi) in y.iter().enumerate() {
+                acc += a[l + i * m] * yi;
+            }
+            *o = acc;
         }
     }
 
@@ -182,13 +189,16 @@ impl MultiOnline {
             self.theta = Some((theta, tau, alpha));
         }
         let (theta, ..) = self.theta.as_ref().expect("built above");
-        self.y.copy_from_slice(y);
-        theta.step_into(&self.w, &self.y, &self.y_prev, &mut self.next);
-        if self.next.iter().any(|v| !v.is_finite()) {
+        let (dim, p) = (self.w.len(), y.len());
+        self.stacked[..dim].copy_from_slice(self.w.as_slice());
+        self.stacked[dim..dim + p].copy_from_slice(y);
+        self.stacked[dim + p..].copy_from_slice(self.y_prev.as_slice());
+        theta.step_into(&self.stacked, self.next.as_mut_slice());
+        if !self.next.as_slice().iter().all(|v| v.is_finite()) {
             return Err(MultiStepError::NonFinite);
         }
         std::mem::swap(&mut self.w, &mut self.next);
-        self.y_prev.copy_from(&self.y);
+        self.y_prev.copy_from_slice(y);
         self.sample += 1;
         let n = self.model.modes();
         for (l, o) in out.iter_mut().enumerate() {

@@ -26,6 +26,8 @@ pub struct MultiTheta {
     p: DMatrix<f64>,
     q1: DMatrix<f64>,
     q0: DMatrix<f64>,
+    /// `[P Q1 Q0]` column-major, for the per-step product in one pass.
+    g: Vec<f64>,
     radius: f64,
     modes: usize,
     loads: usize,
@@ -134,7 +136,11 @@ impl MultiTheta {
             .svd(true, true)
             .pseudo_inverse(0.0)
             .map_err(|e| Error::Numerical(e.to_string()))?;
+        let mut g = pm.as_slice().to_vec();
+        g.extend_from_slice(q1.as_slice());
+        g.extend_from_slice(q0.as_slice());
         Ok(MultiTheta {
+            g,
             p: pm,
             q1,
             q0,
@@ -147,17 +153,28 @@ impl MultiTheta {
         })
     }
 
-    /// One step into `next`: `P w + Q1 y + Q0 y_prev` (allocation-free).
-    pub fn step_into(
-        &self,
-        w: &DVector<f64>,
-        y: &DVector<f64>,
-        y_prev: &DVector<f64>,
-        next: &mut DVector<f64>,
-    ) {
-        next.gemv(1.0, &self.p, w, 0.0);
-        next.gemv(1.0, &self.q1, y, 1.0);
-        next.gemv(1.0, &self.q0, y_prev, 1.0);
+    /// One step into `next`: `P w + Q1 y + Q0 y_prev` from `stacked = [w; y; y_prev]`
+    /// (allocation-free). Rows go in blocks of four held in registers, each summed over
+    /// the columns in order; the compiler vectorises the block.
+    pub fn step_into(&self, stacked: &[f64], next: &mut [f64]) {
+        let dim = next.len();
+        let columns = || self.g.chunks_exact(dim).zip(stacked);
+        let mut blocks = next.chunks_exact_mut(4);
+        let mut r0 = 0;
+        for block in blocks.by_ref() {
+            let mut acc = [0.0; 4];
+            for (column, s) in columns() {
+                let part: &[f64; 4] = column[r0..r0 + 4].try_into().expect("four rows");
+                for k in 0..4 {
+                    acc[k] += part[k] * s;
+                }
+            }
+            block.copy_from_slice(&acc);
+            r0 += 4;
+        }
+        for (k, o) in blocks.into_remainder().iter_mut().enumerate() {
+            *o = columns().map(|(column, s)| column[r0 + k] * s).sum();
+        }
     }
 
     /// The static start's state `[x; u]` for the first strains `y0`, into `w`.
