@@ -566,9 +566,8 @@ fn an_induced_panic_is_an_error_and_the_host_lives() {
             "build",
             "--quiet",
             "--release",
-            "--lib",
             "-p",
-            "dynfts",
+            "dynamic_force_sensor",
             "--features",
             "induce-panic",
             "--target-dir",
@@ -581,7 +580,7 @@ fn an_induced_panic_is_an_error_and_the_host_lives() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let lib = load(&target.join("release/libdynfts.so"));
+    let lib = load(&target.join("release/libdynamic_force_sensor.so"));
     let mut inst = lib.instantiate("panicky", GUID).unwrap();
     let v = [c"x".as_ptr()];
     let s = unsafe { (lib.f.fmi2SetString)(inst.c, &0xDEAD, 1, v.as_ptr()) };

@@ -1,4 +1,4 @@
-//! `modelDescription/modelDescription.xml` is the source of truth: the Rust variable
+//! `modelDescription/DynamicForceSensor/modelDescription.xml` is the source of truth: the Rust variable
 //! table, the start values, the GUID and the log categories must agree with it.
 
 use dynfts::fmi::export::{LOG_CATEGORIES, Model};
@@ -42,7 +42,7 @@ fn attrs(e: &quick_xml::events::BytesStart) -> HashMap<String, String> {
 fn parse() -> Description {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/modelDescription/modelDescription.xml"
+        "/modelDescription/DynamicForceSensor/modelDescription.xml"
     ))
     .unwrap();
     let mut r = Reader::from_str(&text);

@@ -1,22 +1,41 @@
-//! Builds the dynfts cdylib and packages it as `target/fmu/DynamicForceSensor.fmu`:
-//! `modelDescription.xml`, `binaries/linux64/DynamicForceSensor.so` and
-//! `documentation/index.html`, with sorted entries and fixed timestamps so the archive
-//! is reproducible.
+//! Builds the FMU binaries and packages each as `target/fmu/<Model>.fmu`:
+//! `modelDescription.xml`, `binaries/linux64/<Model>.so` and `documentation/index.html`
+//! (from `modelDescription/<Model>/`), with sorted entries and fixed timestamps so the
+//! archives are reproducible.
 //!
-//! Run: `cargo run --release -p fmu_build`
+//! Run: `cargo run --release -p fmu_build [-- --binary PLATFORM=PATH ...]`
+//!
+//! `--binary linux64=PATH` (or `win64=`, `darwin64=`, ...) places a binary built elsewhere
+//! into DynamicForceSensor's archive under `binaries/PLATFORM/`; `--binary
+//! CantileverBeam:PLATFORM=PATH` names the model. A linux64 binary given this way replaces
+//! the one built here.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use zip::write::SimpleFileOptions;
 
-const MODEL_IDENTIFIER: &str = "DynamicForceSensor";
+/// The models: identifier (modelIdentifier, archive and binary name) and the workspace
+/// package whose cdylib is its binary.
+const MODELS: [(&str, &str); 1] = [("DynamicForceSensor", "dynamic_force_sensor")];
+
+/// Platform folders FMI 2.0 names, and each one's shared-library suffix.
+const PLATFORMS: [(&str, &str); 6] = [
+    ("linux64", "so"),
+    ("linux32", "so"),
+    ("win64", "dll"),
+    ("win32", "dll"),
+    ("darwin64", "dylib"),
+    ("darwin32", "dylib"),
+];
 
 fn main() -> ExitCode {
     match run() {
-        Ok(path) => {
-            let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
-            println!("{} ({size} bytes)", path.display());
+        Ok(paths) => {
+            for path in paths {
+                let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+                println!("{} ({size} bytes)", path.display());
+            }
             ExitCode::SUCCESS
         }
         Err(e) => {
@@ -30,7 +49,54 @@ fn read(path: &Path) -> Result<Vec<u8>, String> {
     std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-fn run() -> Result<PathBuf, String> {
+/// A binary placed from elsewhere: (model, platform, path).
+type Placed = (String, String, PathBuf);
+
+fn parse_binaries() -> Result<Vec<Placed>, String> {
+    let mut out = Vec::new();
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        let spec = match a.as_str() {
+            "--binary" => args
+                .next()
+                .ok_or("--binary needs PLATFORM=PATH or MODEL:PLATFORM=PATH")?,
+            _ if a.starts_with("--binary=") => a["--binary=".len()..].to_string(),
+            _ => {
+                return Err(format!(
+                    "unknown argument {a:?} (usage: fmu_build [--binary [MODEL:]PLATFORM=PATH]...)"
+                ));
+            }
+        };
+        let (target, path) = spec
+            .split_once('=')
+            .ok_or_else(|| format!("--binary {spec:?}: expected [MODEL:]PLATFORM=PATH"))?;
+        let (model, platform) = target.split_once(':').unwrap_or((MODELS[0].0, target));
+        if !MODELS.iter().any(|(m, _)| *m == model) {
+            return Err(format!(
+                "--binary {spec:?}: unknown model {model:?} (one of {})",
+                MODELS.map(|m| m.0).join(", ")
+            ));
+        }
+        if !PLATFORMS.iter().any(|(p, _)| *p == platform) {
+            return Err(format!(
+                "--binary {spec:?}: unknown platform {platform:?} (FMI 2.0 names: {})",
+                PLATFORMS.map(|p| p.0).join(", ")
+            ));
+        }
+        let path = PathBuf::from(path);
+        if !path.is_file() {
+            return Err(format!(
+                "--binary {spec:?}: {} is not a file",
+                path.display()
+            ));
+        }
+        out.push((model.to_string(), platform.to_string(), path));
+    }
+    Ok(out)
+}
+
+fn run() -> Result<Vec<PathBuf>, String> {
+    let placed = parse_binaries()?;
     let root = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .ok_or("fmu_build must sit in the dynfts workspace")?
@@ -38,38 +104,67 @@ fn run() -> Result<PathBuf, String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let target =
         std::env::var("CARGO_TARGET_DIR").map_or_else(|_| root.join("target"), PathBuf::from);
-    let status = Command::new(&cargo)
-        .current_dir(&root)
-        .args(["build", "--release", "--lib", "-p", "dynfts"])
+    let mut build = Command::new(&cargo);
+    build.current_dir(&root).args(["build", "--release"]);
+    for (_, package) in MODELS {
+        build.args(["-p", package]);
+    }
+    let status = build
         .status()
         .map_err(|e| format!("running {cargo}: {e}"))?;
     if !status.success() {
-        return Err(format!(
-            "cargo build of the dynfts library failed ({status})"
-        ));
+        return Err(format!("cargo build of the FMU binaries failed ({status})"));
     }
-    let so = target.join("release").join("libdynfts.so");
-    let entries: Vec<(String, Vec<u8>, u32)> = vec![
-        (
-            format!("binaries/linux64/{MODEL_IDENTIFIER}.so"),
-            read(&so)?,
-            0o755,
-        ),
+    let out_dir = target.join("fmu");
+    std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    let mut written = Vec::new();
+    for (model, package) in MODELS {
+        let so = target.join("release").join(format!("lib{package}.so"));
+        let mut binaries = vec![("linux64".to_string(), so)];
+        for (m, platform, path) in &placed {
+            if m == model {
+                binaries.retain(|(p, _)| p != platform);
+                binaries.push((platform.clone(), path.clone()));
+            }
+        }
+        written.push(package_model(&root, &out_dir, model, &binaries)?);
+    }
+    Ok(written)
+}
+
+/// Writes `<out_dir>/<model>.fmu` with these (platform, binary) pairs.
+fn package_model(
+    root: &Path,
+    out_dir: &Path,
+    model: &str,
+    binaries: &[(String, PathBuf)],
+) -> Result<PathBuf, String> {
+    let source = root.join("modelDescription").join(model);
+    let mut entries: Vec<(String, Vec<u8>, u32)> = vec![
         (
             "documentation/index.html".into(),
-            read(&root.join("modelDescription/documentation/index.html"))?,
+            read(&source.join("documentation/index.html"))?,
             0o644,
         ),
         (
             "modelDescription.xml".into(),
-            read(&root.join("modelDescription/modelDescription.xml"))?,
+            read(&source.join("modelDescription.xml"))?,
             0o644,
         ),
     ];
-    let out_dir = target.join("fmu");
-    std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
-    let out = out_dir.join(format!("{MODEL_IDENTIFIER}.fmu"));
-    let tmp = out_dir.join(format!(".{MODEL_IDENTIFIER}.fmu.tmp{}", std::process::id()));
+    for (platform, path) in binaries {
+        let suffix = PLATFORMS
+            .iter()
+            .find(|(p, _)| p == platform)
+            .map_or("so", |(_, s)| s);
+        entries.push((
+            format!("binaries/{platform}/{model}.{suffix}"),
+            read(path)?,
+            0o755,
+        ));
+    }
+    let out = out_dir.join(format!("{model}.fmu"));
+    let tmp = out_dir.join(format!(".{model}.fmu.tmp{}", std::process::id()));
     let result = write_zip(&tmp, entries)
         .and_then(|()| std::fs::rename(&tmp, &out).map_err(|e| e.to_string()));
     if result.is_err() {

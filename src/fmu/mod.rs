@@ -24,12 +24,14 @@ use crate::model::{Damping, ExperimentalModes, ModalModel};
 use crate::validate::{Bound, check_count};
 use std::ffi::CStr;
 
-/// The 34 FMI 2.0 entry points of the FMU binary, hosting [`ForceSensorFmu`].
+/// The 34 FMI 2.0 entry points hosting [`ForceSensorFmu`], in-process (not exported:
+/// the binary, `fmu_build/dynamic_force_sensor`, exports its own). FMI's names.
+#[allow(non_snake_case)]
 pub mod exports {
-    crate::fmi2_functions!(super::ForceSensorFmu);
+    crate::fmi2_functions!(super::ForceSensorFmu, in_process);
 }
 
-/// The GUID of `modelDescription/modelDescription.xml` (a test checks they agree).
+/// The GUID of `modelDescription/DynamicForceSensor/modelDescription.xml` (a test checks they agree).
 pub const GUID: &CStr = c"{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
 
 /// Largest `modes` the FMU accepts (design.sigmaMin is computed up to this N).

@@ -1,5 +1,5 @@
 //! DynamicForceSensor's variable table: value references, names, types, causalities and
-//! variabilities, exactly as `modelDescription/modelDescription.xml` declares them (a
+//! variabilities, exactly as `modelDescription/DynamicForceSensor/modelDescription.xml` declares them (a
 //! test checks every entry).
 
 use crate::fmi::variable::{Causality, Kind, Variability, Variable};

@@ -120,7 +120,7 @@ def test_metadata_and_model_description_are_recorded(hammer):
     assert run_meta["fmu.modelName"] == "DynamicForceSensor"
     import xml.etree.ElementTree as ET
 
-    declared = ET.parse(os.path.join(ROOT, "modelDescription/modelDescription.xml")).getroot()
+    declared = ET.parse(os.path.join(ROOT, "modelDescription/DynamicForceSensor/modelDescription.xml")).getroot()
     assert run_meta["fmu.guid"] == declared.get("guid")
     assert run_meta["fmu.generationTool"].startswith("dynfts")
     assert run_meta["parameter.alpha"] == "1.5"

@@ -6,10 +6,10 @@
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi2_getter {
-    ($fname:ident, $name:literal, $ty:ty, $kind:expr, $read:expr) => {
+    ($export:meta, $fname:ident, $name:literal, $ty:ty, $kind:expr, $read:expr) => {
         /// # Safety
         /// `vr` and `value` hold `nvr` elements (or are NULL with nvr = 0).
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn $fname(
             c: Component,
             vr: *const ValueReference,
@@ -31,10 +31,10 @@ macro_rules! __fmi2_getter {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi2_setter {
-    ($fname:ident, $name:literal, $ty:ty, $kind:expr, $check:expr, $write:expr) => {
+    ($export:meta, $fname:ident, $name:literal, $ty:ty, $kind:expr, $check:expr, $write:expr) => {
         /// # Safety
         /// `vr` and `value` hold `nvr` elements (or are NULL with nvr = 0).
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn $fname(
             c: Component,
             vr: *const ValueReference,
@@ -54,10 +54,19 @@ macro_rules! __fmi2_setter {
 }
 
 /// Defines the 34 `fmi2...` entry points (`#[no_mangle] extern "C"`) for `$model`, a
-/// [`super::Model`], in the invoking module. A binary hosts one model, so invoke it once.
+/// [`super::Model`], in the invoking module. A binary hosts one model, so invoke it once,
+/// in the binary's own crate (`fmu_build/<model>/`). `fmi2_functions!(M, in_process)`
+/// defines the same functions without exporting their symbols, for Rust code that drives
+/// a model in-process (the library's tests) without clashing with any binary's exports.
 #[macro_export]
 macro_rules! fmi2_functions {
     ($model:ty) => {
+        $crate::fmi2_functions!(@ $model, all());
+    };
+    ($model:ty, in_process) => {
+        $crate::fmi2_functions!(@ $model, any());
+    };
+    (@ $model:ty, $export:meta) => {
         use std::ffi::{CStr, CString, c_char, c_int};
         use std::panic::{AssertUnwindSafe, catch_unwind};
         use $crate::fmi::export::Model;
@@ -138,19 +147,19 @@ macro_rules! fmi2_functions {
             inst.fail(function, &format!("{what} is NULL while nvr > 0"))
         }
 
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
             c"default".as_ptr()
         }
 
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2GetVersion() -> *const c_char {
             c"2.0".as_ptr()
         }
 
         /// # Safety
         /// `categories` holds `n` C strings (or is NULL with n = 0).
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2SetDebugLogging(
             c: Component,
             on: Boolean,
@@ -168,7 +177,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// Pointers as in the FMI 2.0 standard; `functions` must be valid for the call.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2Instantiate(
             instance_name: FmiString,
             fmu_type: c_int,
@@ -204,7 +213,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// `c` is NULL or an instance from fmi2Instantiate, not used afterwards.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
             if !c.is_null() {
                 // SAFETY: ownership returns from the master.
@@ -214,7 +223,7 @@ macro_rules! fmi2_functions {
             }
         }
 
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2SetupExperiment(
             c: Component,
             _tol_defined: Boolean,
@@ -228,31 +237,32 @@ macro_rules! fmi2_functions {
             })
         }
 
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status {
             with_instance(c, "fmi2EnterInitializationMode", |inst| {
                 inst.enter_initialization_mode()
             })
         }
 
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2ExitInitializationMode(c: Component) -> Status {
             with_instance(c, "fmi2ExitInitializationMode", |inst| {
                 inst.exit_initialization_mode()
             })
         }
 
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2Terminate(c: Component) -> Status {
             with_instance(c, "fmi2Terminate", |inst| inst.terminate())
         }
 
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2Reset(c: Component) -> Status {
             with_instance(c, "fmi2Reset", |inst| inst.reset())
         }
 
         $crate::__fmi2_getter!(
+            $export,
             fmi2GetReal,
             "fmi2GetReal",
             Real,
@@ -260,6 +270,7 @@ macro_rules! fmi2_functions {
             |m: &Hosted, vr| m.get_real(vr)
         );
         $crate::__fmi2_getter!(
+            $export,
             fmi2GetInteger,
             "fmi2GetInteger",
             Integer,
@@ -267,6 +278,7 @@ macro_rules! fmi2_functions {
             |m: &Hosted, vr| m.get_integer(vr)
         );
         $crate::__fmi2_getter!(
+            $export,
             fmi2GetBoolean,
             "fmi2GetBoolean",
             Boolean,
@@ -275,6 +287,7 @@ macro_rules! fmi2_functions {
         );
 
         $crate::__fmi2_setter!(
+            $export,
             fmi2SetReal,
             "fmi2SetReal",
             Real,
@@ -283,6 +296,7 @@ macro_rules! fmi2_functions {
             |m: &mut Hosted, vr, v| m.set_real(vr, v)
         );
         $crate::__fmi2_setter!(
+            $export,
             fmi2SetInteger,
             "fmi2SetInteger",
             Integer,
@@ -291,6 +305,7 @@ macro_rules! fmi2_functions {
             |m: &mut Hosted, vr, v| m.set_integer(vr, v)
         );
         $crate::__fmi2_setter!(
+            $export,
             fmi2SetBoolean,
             "fmi2SetBoolean",
             Boolean,
@@ -301,7 +316,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// As fmi2GetReal. This model has no String variables.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2GetString(
             c: Component,
             vr: *const ValueReference,
@@ -325,7 +340,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// As fmi2SetReal. This model has no String variables.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2SetString(
             c: Component,
             vr: *const ValueReference,
@@ -355,7 +370,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// `state_out` is a valid pointer.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state_out: *mut FmuState) -> Status {
             with_instance(c, "fmi2GetFMUstate", |inst| {
                 if state_out.is_null() {
@@ -381,7 +396,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// `s` came from fmi2GetFMUstate or fmi2DeSerializeFMUstate of this library.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, s: FmuState) -> Status {
             with_instance(c, "fmi2SetFMUstate", |inst| {
                 if s.is_null() {
@@ -394,7 +409,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// `s` points to a state from this library (or to NULL).
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, s: *mut FmuState) -> Status {
             with_instance(c, "fmi2FreeFMUstate", |inst| {
                 if let Err(st) = inst.check_state("fmi2FreeFMUstate", state::ANY_BUT_FATAL) {
@@ -415,7 +430,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// `s` is a state from this library; `size` is a valid pointer.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
             c: Component,
             s: FmuState,
@@ -438,7 +453,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// `s` is a state from this library; `out` holds `size` bytes.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2SerializeFMUstate(
             c: Component,
             s: FmuState,
@@ -473,7 +488,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// `bytes` holds `size` bytes; `s` is a valid pointer.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
             c: Component,
             bytes: *const Byte,
@@ -503,7 +518,7 @@ macro_rules! fmi2_functions {
             })
         }
 
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2GetDirectionalDerivative(
             c: Component,
             _u: *const ValueReference,
@@ -521,7 +536,7 @@ macro_rules! fmi2_functions {
             })
         }
 
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2SetRealInputDerivatives(
             c: Component,
             _vr: *const ValueReference,
@@ -537,7 +552,7 @@ macro_rules! fmi2_functions {
             })
         }
 
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2GetRealOutputDerivatives(
             c: Component,
             _vr: *const ValueReference,
@@ -553,7 +568,7 @@ macro_rules! fmi2_functions {
             })
         }
 
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2DoStep(
             c: Component,
             t: Real,
@@ -563,7 +578,7 @@ macro_rules! fmi2_functions {
             with_instance(c, "fmi2DoStep", |inst| inst.do_step(t, h))
         }
 
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2CancelStep(c: Component) -> Status {
             with_instance(c, "fmi2CancelStep", |inst| {
                 inst.fail(
@@ -602,7 +617,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// `value` is a valid pointer.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2GetStatus(
             c: Component,
             kind: StatusKind,
@@ -613,7 +628,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// `value` is a valid pointer.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2GetRealStatus(
             c: Component,
             kind: StatusKind,
@@ -626,7 +641,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// `value` is a valid pointer.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2GetIntegerStatus(
             c: Component,
             kind: StatusKind,
@@ -637,7 +652,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// `value` is a valid pointer.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2GetBooleanStatus(
             c: Component,
             kind: StatusKind,
@@ -650,7 +665,7 @@ macro_rules! fmi2_functions {
 
         /// # Safety
         /// `value` is a valid pointer.
-        #[unsafe(no_mangle)]
+        #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2GetStringStatus(
             c: Component,
             kind: StatusKind,
