@@ -3,6 +3,8 @@
 //! binary. `scripts/valgrind-fmu` runs it under valgrind memcheck.
 //!
 //! Run: `cargo run --release --example fmu_cycles -- target/fmu-unpacked/binaries/linux64/DynamicForceSensor.so`
+//! (DynamicForceSensor: strain in, force out), or with `CantileverBeam.so cantilever-beam`
+//! (CantileverBeam: force in, strain out).
 
 use std::ffi::{CString, c_char, c_int, c_void};
 
@@ -25,7 +27,10 @@ fn sym<T>(lib: *mut c_void, name: &str) -> T {
 }
 
 fn main() {
-    let path = std::env::args().nth(1).expect("usage: fmu_cycles PATH.so");
+    let path = std::env::args()
+        .nth(1)
+        .expect("usage: fmu_cycles PATH.so [cantilever-beam]");
+    let plant = std::env::args().nth(2).as_deref() == Some("cantilever-beam");
     let c = CString::new(path).unwrap();
     let lib = unsafe { libc::dlopen(c.as_ptr(), libc::RTLD_NOW) };
     assert!(!lib.is_null(), "dlopen failed");
@@ -69,7 +74,11 @@ fn main() {
         step_finished: std::ptr::null(),
         env: std::ptr::null_mut(),
     };
-    let guid = dynfts::fmu::GUID;
+    let guid = if plant {
+        dynfts::beam_fmu::GUID
+    } else {
+        dynfts::fmu::GUID
+    };
     unsafe {
         for i in 0..1000 {
             let name = CString::new(format!("cycle{i}")).unwrap();
@@ -102,7 +111,12 @@ fn main() {
         assert_eq!(setup(c, 0, 0.0, 0.0, 0, 0.0), 0);
         assert_eq!(enter(c), 0);
         assert_eq!(exit(c), 0);
-        let (tau, strain, force) = (0.0005, 9u32, 10u32);
+        // The sensor: strain (9) in, force (10) out; the plant the other way round.
+        let (tau, strain, force) = if plant {
+            (0.0005, 10u32, 9u32)
+        } else {
+            (0.0005, 9u32, 10u32)
+        };
         let mut saved: *mut c_void = std::ptr::null_mut();
         let mut f = 0.0;
         for j in 0..2000 {
@@ -125,6 +139,6 @@ fn main() {
         assert_eq!(free_state(c, &mut saved), 0);
         assert_eq!(terminate(c), 0);
         free(c);
-        println!("1000 cycles and a 2000-step run: last force {f:.6e} N");
+        println!("1000 cycles and a 2000-step run: last output {f:.6e}");
     }
 }

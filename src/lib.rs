@@ -2,8 +2,9 @@
 //!
 //! The physics core (`beam`, `model`, `design`, `estimate`, `rig`) implements the paper
 //! "Dynamic Force/Torque Sensors: Theory and Experiments" with its errata. On top of it:
-//! the DynamicForceSensor FMU (`fmu`, hosted by the generic FMI glue in `fmi`) and the
-//! MCAP logger (`logger`), which loads FMUs through their C ABI only.
+//! the DynamicForceSensor FMU (`fmu`) and the CantileverBeam plant FMU (`beam_fmu`), both
+//! hosted by the generic FMI glue in `fmi`, and the MCAP logger (`logger`), which loads
+//! FMUs (and systems of them) through their C ABI only.
 //!
 //! A whole record at once, with eq. (12) (the batch path):
 //!
@@ -52,6 +53,7 @@
 //! ```
 
 pub mod beam;
+pub mod beam_fmu;
 pub mod design;
 pub mod error;
 pub mod estimate;

@@ -1,6 +1,8 @@
-//! `modelDescription/DynamicForceSensor/modelDescription.xml` is the source of truth: the Rust variable
-//! table, the start values, the GUID and the log categories must agree with it.
+//! `modelDescription/<Model>/modelDescription.xml` is the source of truth for each FMU
+//! (DynamicForceSensor, CantileverBeam): the Rust variable table, the start values, the
+//! GUID, the log categories and the model structure must agree with it.
 
+use dynfts::beam_fmu::CantileverBeamFmu;
 use dynfts::fmi::export::{LOG_CATEGORIES, Model};
 use dynfts::fmi::variable::{Causality, Kind, Variability};
 use dynfts::fmu::ForceSensorFmu;
@@ -39,10 +41,11 @@ fn attrs(e: &quick_xml::events::BytesStart) -> HashMap<String, String> {
         .collect()
 }
 
-fn parse() -> Description {
-    let text = std::fs::read_to_string(concat!(
+fn parse_model<M: Model>() -> Description {
+    let text = std::fs::read_to_string(format!(
+        "{}/modelDescription/{}/modelDescription.xml",
         env!("CARGO_MANIFEST_DIR"),
-        "/modelDescription/DynamicForceSensor/modelDescription.xml"
+        M::MODEL_IDENTIFIER
     ))
     .unwrap();
     let mut r = Reader::from_str(&text);
@@ -95,10 +98,19 @@ fn parse() -> Description {
     d
 }
 
+fn parse() -> Description {
+    parse_model::<ForceSensorFmu>()
+}
+
 #[test]
 fn every_variable_agrees_with_the_rust_table() {
-    let d = parse();
-    let table = ForceSensorFmu::variables();
+    variables_agree::<ForceSensorFmu>();
+    variables_agree::<CantileverBeamFmu>();
+}
+
+fn variables_agree<M: Model>() {
+    let d = parse_model::<M>();
+    let table = M::variables();
     assert_eq!(d.vars.len(), table.len(), "variable count");
     for (x, v) in d.vars.iter().zip(table) {
         assert_eq!(x.name, v.name);
@@ -133,24 +145,30 @@ fn every_variable_agrees_with_the_rust_table() {
 
 #[test]
 fn the_variable_table_is_sorted_by_value_reference_for_lookup() {
-    let vrs: Vec<u32> = ForceSensorFmu::variables().iter().map(|v| v.vr).collect();
+    sorted::<ForceSensorFmu>();
+    sorted::<CantileverBeamFmu>();
+}
+
+fn sorted<M: Model>() {
+    let vrs: Vec<u32> = M::variables().iter().map(|v| v.vr).collect();
     assert!(vrs.windows(2).all(|w| w[0] < w[1]), "{vrs:?}");
-    for v in ForceSensorFmu::variables() {
-        assert_eq!(ForceSensorFmu::variable(v.vr, v.kind), Some(v));
+    for v in M::variables() {
+        assert_eq!(M::variable(v.vr, v.kind), Some(v));
     }
-    assert_eq!(ForceSensorFmu::variable(999, Kind::Real), None);
-    assert_eq!(
-        ForceSensorFmu::variable(7, Kind::Real),
-        None,
-        "modes is an Integer"
-    );
+    assert_eq!(M::variable(999, Kind::Real), None);
+    assert_eq!(M::variable(7, Kind::Real), None, "modes is an Integer");
 }
 
 #[test]
 fn start_values_are_the_models_start_values() {
-    let d = parse();
-    let m = ForceSensorFmu::new();
-    for (x, v) in d.vars.iter().zip(ForceSensorFmu::variables()) {
+    start_values::<ForceSensorFmu>();
+    start_values::<CantileverBeamFmu>();
+}
+
+fn start_values<M: Model>() {
+    let d = parse_model::<M>();
+    let m = M::new();
+    for (x, v) in d.vars.iter().zip(M::variables()) {
         let Some(start) = &x.start else {
             assert!(
                 matches!(
@@ -209,31 +227,9 @@ fn the_names_the_logger_reads_are_declared() {
 
 #[test]
 fn identity_capabilities_and_structure_match() {
-    let d = parse();
-    assert_eq!(d.root["guid"], ForceSensorFmu::GUID);
+    let d = identity::<ForceSensorFmu>();
     assert_eq!(d.root["guid"], dynfts::fmu::GUID.to_str().unwrap());
-    assert_eq!(d.root["modelName"], ForceSensorFmu::MODEL_IDENTIFIER);
-    assert_eq!(d.cosim["modelIdentifier"], ForceSensorFmu::MODEL_IDENTIFIER);
-    for cap in [
-        "canHandleVariableCommunicationStepSize",
-        "canGetAndSetFMUstate",
-        "canSerializeFMUstate",
-        "canNotUseMemoryManagementFunctions",
-    ] {
-        assert_eq!(d.cosim[cap], "true", "{cap}");
-    }
-    assert_eq!(d.categories, LOG_CATEGORIES);
-    // ModelStructure indices are 1-based positions in ModelVariables.
     let index_of = |name: &str| d.vars.iter().position(|v| v.name == name).unwrap() + 1;
-    // Every output, by causality, is in Outputs.
-    let outputs: Vec<usize> = d
-        .vars
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.causality == "output")
-        .map(|(i, _)| i + 1)
-        .collect();
-    assert_eq!(d.outputs, outputs);
     assert_eq!(
         d.outputs,
         vec![
@@ -243,6 +239,51 @@ fn identity_capabilities_and_structure_match() {
             index_of("momentQuasiStatic")
         ]
     );
+    let d = identity::<CantileverBeamFmu>();
+    assert_eq!(d.root["guid"], dynfts::beam_fmu::GUID.to_str().unwrap());
+    let names: Vec<&str> = d
+        .outputs
+        .iter()
+        .map(|i| d.vars[i - 1].name.as_str())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "strain",
+            "tipDeflection",
+            "tipSlope",
+            "gauge2.strain",
+            "gauge3.strain",
+            "gauge4.strain"
+        ]
+    );
+}
+
+/// GUID, names, capabilities, log categories and the model structure's shape of M.
+fn identity<M: Model>() -> Description {
+    let d = parse_model::<M>();
+    assert_eq!(d.root["guid"], M::GUID);
+    assert_eq!(d.root["modelName"], M::MODEL_IDENTIFIER);
+    assert_eq!(d.cosim["modelIdentifier"], M::MODEL_IDENTIFIER);
+    for cap in [
+        "canHandleVariableCommunicationStepSize",
+        "canGetAndSetFMUstate",
+        "canSerializeFMUstate",
+        "canNotUseMemoryManagementFunctions",
+    ] {
+        assert_eq!(d.cosim[cap], "true", "{cap}");
+    }
+    assert_eq!(d.categories, LOG_CATEGORIES);
+    // ModelStructure indices are 1-based positions in ModelVariables; every output, by
+    // causality, is in Outputs.
+    let outputs: Vec<usize> = d
+        .vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == "output")
+        .map(|(i, _)| i + 1)
+        .collect();
+    assert_eq!(d.outputs, outputs);
     let mut expected: Vec<usize> = d
         .vars
         .iter()
@@ -252,4 +293,5 @@ fn identity_capabilities_and_structure_match() {
         .collect();
     expected.sort();
     assert_eq!(d.initial_unknowns, expected);
+    d
 }

@@ -178,3 +178,53 @@ fn do_step_with_two_gauges_and_the_moment_does_not_allocate_once_initialised() {
         }
     }
 }
+
+/// The CantileverBeam plant: 50 modes, four gauges, the step size changing every step
+/// (the maps rebuilt in place), through its own in-process entry points.
+#[test]
+fn the_plant_steps_without_allocating_even_when_the_step_size_changes() {
+    use dynfts::beam_fmu::exports as plant;
+    use dynfts::beam_fmu::vr;
+    let cb = common::null_callbacks();
+    let guid = dynfts::beam_fmu::GUID;
+    unsafe {
+        let c =
+            plant::fmi2Instantiate(c"p".as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        assert!(!c.is_null());
+        assert_eq!(
+            plant::fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
+            Status::Ok
+        );
+        assert_eq!(plant::fmi2EnterInitializationMode(c), Status::Ok);
+        assert_eq!(plant::fmi2SetInteger(c, &vr::MODES, 1, &50), Status::Ok);
+        assert_eq!(plant::fmi2SetInteger(c, &vr::GAUGES, 1, &4), Status::Ok);
+        assert_eq!(plant::fmi2ExitInitializationMode(c), Status::Ok);
+        let inputs = [vr::FORCE, vr::MOMENT];
+        let outputs = [
+            vr::STRAIN,
+            vr::TIP_DEFLECTION,
+            vr::TIP_SLOPE,
+            vr::GAUGE_BLOCK + 22,
+        ];
+        let mut out = [0.0; 4];
+        let mut t = 0.0;
+        let before = allocations();
+        for j in 0..2000 {
+            let h = if j % 2 == 0 { 5e-4 } else { 2.5e-4 };
+            let u = [(j % 7) as f64, 0.1];
+            assert_eq!(
+                plant::fmi2SetReal(c, inputs.as_ptr(), 2, u.as_ptr()),
+                Status::Ok
+            );
+            assert_eq!(plant::fmi2DoStep(c, t, h, 1), Status::Ok);
+            assert_eq!(
+                plant::fmi2GetReal(c, outputs.as_ptr(), 4, out.as_mut_ptr()),
+                Status::Ok
+            );
+            t += h;
+        }
+        assert_eq!(allocations(), before, "the plant allocated while stepping");
+        assert!(out.iter().all(|v| v.is_finite()) && out[3] != 0.0);
+        plant::fmi2FreeInstance(c);
+    }
+}

@@ -17,7 +17,10 @@ use zip::write::SimpleFileOptions;
 
 /// The models: identifier (modelIdentifier, archive and binary name) and the workspace
 /// package whose cdylib is its binary.
-const MODELS: [(&str, &str); 1] = [("DynamicForceSensor", "dynamic_force_sensor")];
+const MODELS: [(&str, &str); 2] = [
+    ("DynamicForceSensor", "dynamic_force_sensor"),
+    ("CantileverBeam", "cantilever_beam"),
+];
 
 /// Platform folders FMI 2.0 names, and each one's shared-library suffix.
 const PLATFORMS: [(&str, &str); 6] = [

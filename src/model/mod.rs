@@ -6,6 +6,7 @@
 
 pub mod experimental;
 pub mod multi;
+pub mod plant;
 pub mod sampled;
 pub mod zeros;
 

@@ -17,8 +17,9 @@ pub enum Hold {
     First,
 }
 
-/// exp(M) of a small dense matrix by scaling and squaring with a Taylor series.
-fn expm4(m: [[f64; 4]; 4]) -> [[f64; 4]; 4] {
+/// exp(M) of a small dense matrix by scaling and squaring with a Taylor series (no
+/// allocation).
+pub(crate) fn expm4(m: [[f64; 4]; 4]) -> [[f64; 4]; 4] {
     let norm = m
         .iter()
         .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
@@ -29,10 +30,7 @@ fn expm4(m: [[f64; 4]; 4]) -> [[f64; 4]; 4] {
         0
     };
     let f = 2f64.powi(-s);
-    let a: Vec<Vec<f64>> = m
-        .iter()
-        .map(|r| r.iter().map(|v| v * f).collect())
-        .collect();
+    let a = m.map(|r| r.map(|v| v * f));
     let mul = |x: &[[f64; 4]; 4], y: &[[f64; 4]; 4]| {
         let mut z = [[0.0; 4]; 4];
         for i in 0..4 {
@@ -42,12 +40,7 @@ fn expm4(m: [[f64; 4]; 4]) -> [[f64; 4]; 4] {
         }
         z
     };
-    let mut a4 = [[0.0; 4]; 4];
-    for i in 0..4 {
-        for j in 0..4 {
-            a4[i][j] = a[i][j];
-        }
-    }
+    let a4 = a;
     let mut result = [[0.0; 4]; 4];
     let mut term = [[0.0; 4]; 4];
     for i in 0..4 {

@@ -112,10 +112,16 @@ fn scratch() -> PathBuf {
     d
 }
 
-/// Builds the FMU with fmu_build (incremental), unpacks it, and returns the .so path.
+/// Builds the FMUs with fmu_build (incremental), unpacks DynamicForceSensor, and returns
+/// its .so path.
 pub fn packaged_so() -> PathBuf {
-    static SO: OnceLock<PathBuf> = OnceLock::new();
-    SO.get_or_init(|| {
+    packaged("DynamicForceSensor")
+}
+
+/// [`packaged_so`] for `model` (DynamicForceSensor or CantileverBeam).
+pub fn packaged(model: &str) -> PathBuf {
+    static BUILT: OnceLock<()> = OnceLock::new();
+    BUILT.get_or_init(|| {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         run(std::process::Command::new(cargo).current_dir(root()).args([
             "run",
@@ -124,13 +130,17 @@ pub fn packaged_so() -> PathBuf {
             "-p",
             "fmu_build",
         ]));
-        let fmu = root().join("target/fmu/DynamicForceSensor.fmu");
+    });
+    static UNPACK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _one_at_a_time = UNPACK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = scratch().join(model);
+    let so = dir.join(format!("binaries/linux64/{model}.so"));
+    if !so.exists() {
+        let fmu = root().join(format!("target/fmu/{model}.fmu"));
         let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
-        let dir = scratch().join("unpacked");
         zip.extract(&dir).unwrap();
-        dir.join("binaries/linux64/DynamicForceSensor.so")
-    })
-    .clone()
+    }
+    so
 }
 
 fn shim() -> Logger {

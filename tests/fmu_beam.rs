@@ -1,0 +1,225 @@
+//! The CantileverBeam plant FMU through its packaged binary's C ABI, as a master drives it:
+//! closed forms (the one-mode free vibration, the tip deflection's truncation error), the
+//! exact discretisation's step-size independence, the state surviving save, restore and
+//! serialisation bit for bit, a non-finite input held with a warning, and bad parameters
+//! refused by name.
+
+mod fmu_support;
+
+use dynfts::beam_fmu::{GUID, vr};
+use fmu_support::{ERROR, Instance, Library, OK, Status, WARNING, load, packaged};
+use std::sync::OnceLock;
+
+fn lib() -> &'static Library {
+    static LIB: OnceLock<Library> = OnceLock::new();
+    LIB.get_or_init(|| load(&packaged("CantileverBeam")))
+}
+
+/// An initialised instance with these Integer and Real values set in initialisation mode.
+fn beam(ints: &[(u32, i32)], reals: &[(u32, f64)]) -> (Instance<'static>, Status) {
+    let mut inst = lib()
+        .instantiate("beam", GUID.to_str().unwrap())
+        .expect("instantiates");
+    assert_eq!(inst.setup(0.0), OK);
+    assert_eq!(inst.enter(), OK);
+    for (r, v) in ints {
+        assert_eq!(inst.set_integer(&[*r], &[*v]), OK);
+    }
+    for (r, v) in reals {
+        assert_eq!(inst.set_real(&[*r], &[*v]), OK);
+    }
+    let s = inst.exit();
+    (inst, s)
+}
+
+fn steel() -> dynfts::beam::Beam {
+    dynfts::beam::steel().beam
+}
+
+#[test]
+fn one_undamped_mode_released_from_its_static_deflection_is_a_cosine() {
+    // N = 1, no damping: q(t) = q0 cos(omega_1 t), omega_1 = 1.87510406871196^2 sqrt(EI/(m L^4)).
+    let b = steel();
+    let omega =
+        1.875_104_068_711_961_f64.powi(2) * (b.ei / (b.mass_per_length * b.length.powi(4))).sqrt();
+    let (mut inst, s) = beam(
+        &[(vr::MODES, 1)],
+        &[(vr::BEAM_DAMPING, 0.0), (vr::FORCE, 3.0)],
+    );
+    assert_eq!(s, OK, "{}", inst.log());
+    let d0 = inst.real(vr::TIP_DEFLECTION);
+    assert_eq!(inst.set_real(&[vr::FORCE], &[0.0]), OK);
+    let h = 5e-4;
+    for j in 1..=2000 {
+        assert_eq!(inst.step((j - 1) as f64 * h, h), OK);
+        let expected = d0 * (omega * j as f64 * h).cos();
+        let got = inst.real(vr::TIP_DEFLECTION);
+        // Round-off accumulates over the steps: about 1e-11 after 2000.
+        assert!(
+            (got - expected).abs() < 1e-9 * d0.abs(),
+            "step {j}: {got} vs {expected}"
+        );
+    }
+}
+
+#[test]
+fn the_static_tip_deflection_converges_as_the_left_out_modes_predict() {
+    // Every left-out mode adds phi_k(L)^2 / omega_k^2 > 0; with beta_k L ~ (k - 1/2) pi the
+    // relative shortfall of N modes against F L^3 / (3 EI) is 12/pi^4 sum_{k>N} (k - 1/2)^-4.
+    let b = steel();
+    let exact = 10.0 * b.length.powi(3) / (3.0 * b.ei);
+    for n in [3, 12, 50] {
+        let (inst, s) = beam(&[(vr::MODES, n)], &[(vr::FORCE, 10.0)]);
+        assert_eq!(s, OK);
+        let shortfall = 1.0 - inst.real(vr::TIP_DEFLECTION) / exact;
+        let tail: f64 = ((n + 1)..100_000)
+            .map(|k| (k as f64 - 0.5).powi(-4))
+            .sum::<f64>()
+            * 12.0
+            / std::f64::consts::PI.powi(4);
+        assert!(shortfall > 0.0, "N = {n}");
+        assert!(
+            (shortfall / tail - 1.0).abs() < 0.02,
+            "N = {n}: {shortfall:e} vs {tail:e}"
+        );
+        // The slope under a tip moment alone: T L / EI, also from below.
+        let (inst, _) = beam(&[(vr::MODES, n)], &[(vr::MOMENT, 2.0)]);
+        let slope = 2.0 * b.length / b.ei;
+        let s = inst.real(vr::TIP_SLOPE);
+        assert!(
+            s < slope && s > slope * (1.0 - 0.05 * 12.0 / n as f64),
+            "N = {n}: {s} vs {slope}"
+        );
+    }
+}
+
+#[test]
+fn held_loads_give_the_same_state_whatever_the_steps() {
+    // The exact discretisation composes: one step of 2h equals two of h; a held load
+    // is the same whatever step sizes reach the time.
+    let reals = [(vr::FORCE, 0.0)];
+    let (mut a, _) = beam(&[], &reals);
+    let (mut b, _) = beam(&[], &reals);
+    for inst in [&mut a, &mut b] {
+        assert_eq!(inst.set_real(&[vr::FORCE, vr::MOMENT], &[4.0, -0.3]), OK);
+    }
+    let h = 1e-4;
+    for j in 0..40 {
+        assert_eq!(a.step(j as f64 * h, h), OK);
+    }
+    let mut t = 0.0;
+    for step in [3e-4, 1e-3, 5e-4, 2e-3, 2e-4] {
+        assert_eq!(b.step(t, step), OK);
+        t += step;
+    }
+    for r in [vr::STRAIN, vr::TIP_DEFLECTION, vr::TIP_SLOPE] {
+        let (x, y) = (a.real(r), b.real(r));
+        assert!(
+            (x - y).abs() < 1e-10 * x.abs().max(1e-12),
+            "{r}: {x} vs {y}"
+        );
+    }
+}
+
+#[test]
+fn a_non_finite_input_holds_the_last_finite_value_with_a_warning() {
+    let (mut a, _) = beam(&[], &[(vr::FORCE, 1.0)]);
+    let (mut b, _) = beam(&[], &[(vr::FORCE, 1.0)]);
+    let h = 5e-4;
+    assert_eq!(a.set_real(&[vr::FORCE], &[2.0]), OK);
+    assert_eq!(b.set_real(&[vr::FORCE], &[2.0]), OK);
+    assert_eq!(a.step(0.0, h), OK);
+    assert_eq!(b.step(0.0, h), OK);
+    assert_eq!(a.set_real(&[vr::FORCE], &[f64::NAN]), OK);
+    assert_eq!(a.step(h, h), WARNING);
+    assert!(a.log().contains("force = NaN"), "{}", a.log());
+    assert!(a.log().contains("2 N is held"), "{}", a.log());
+    assert_eq!(b.step(h, h), OK);
+    assert_eq!(a.real(vr::STRAIN), b.real(vr::STRAIN));
+    assert!(a.real(vr::STRAIN).is_finite());
+}
+
+#[test]
+fn the_state_survives_get_set_and_serialisation_bit_for_bit() {
+    let (mut a, _) = beam(&[(vr::GAUGES, 2)], &[(vr::FORCE, 1.0)]);
+    let h = 5e-4;
+    let drive = |inst: &mut Instance, j: usize| {
+        let f = if j % 50 < 3 { 20.0 } else { 0.5 };
+        assert_eq!(inst.set_real(&[vr::FORCE], &[f]), OK);
+        assert_eq!(inst.step(j as f64 * h, h), OK);
+        [inst.real(vr::STRAIN), inst.real(vr::GAUGE_BLOCK + 2)]
+    };
+    for j in 0..100 {
+        drive(&mut a, j);
+    }
+    let f = &lib().f;
+    let mut state = std::ptr::null_mut();
+    let mut size = 0usize;
+    let mut bytes;
+    unsafe {
+        assert_eq!((f.fmi2GetFMUstate)(a.c, &mut state), OK);
+        assert_eq!((f.fmi2SerializedFMUstateSize)(a.c, state, &mut size), OK);
+        bytes = vec![0u8; size];
+        assert_eq!(
+            (f.fmi2SerializeFMUstate)(a.c, state, bytes.as_mut_ptr().cast(), size),
+            OK
+        );
+    }
+    let reference: Vec<[f64; 2]> = (100..300).map(|j| drive(&mut a, j)).collect();
+    unsafe {
+        assert_eq!((f.fmi2SetFMUstate)(a.c, state), OK);
+    }
+    let again: Vec<[f64; 2]> = (100..300).map(|j| drive(&mut a, j)).collect();
+    assert_eq!(again, reference);
+    // Into a fresh instance from the bytes.
+    let mut c = lib().instantiate("other", GUID.to_str().unwrap()).unwrap();
+    let mut restored = std::ptr::null_mut();
+    unsafe {
+        assert_eq!(
+            (f.fmi2DeSerializeFMUstate)(c.c, bytes.as_ptr().cast(), size, &mut restored),
+            OK
+        );
+        assert_eq!((f.fmi2SetFMUstate)(c.c, restored), OK, "{}", c.log());
+    }
+    let moved: Vec<[f64; 2]> = (100..300).map(|j| drive(&mut c, j)).collect();
+    assert_eq!(moved, reference);
+    // A corrupted state is refused, not loaded.
+    bytes.truncate(size - 8);
+    let mut bad = std::ptr::null_mut();
+    let s = unsafe { (f.fmi2DeSerializeFMUstate)(c.c, bytes.as_ptr().cast(), size - 8, &mut bad) };
+    assert_ne!(s, OK);
+    unsafe {
+        (f.fmi2FreeFMUstate)(a.c, &mut state);
+        (f.fmi2FreeFMUstate)(c.c, &mut restored);
+    }
+}
+
+#[test]
+fn bad_parameters_are_refused_by_name_with_the_valid_range() {
+    for (ints, reals, name) in [
+        (vec![(vr::MODES, 51)], vec![], "modes"),
+        (vec![(vr::GAUGES, 5)], vec![], "gauges"),
+        (vec![], vec![(vr::BEAM_EI, -1.0)], "beam.EI"),
+        (vec![], vec![(vr::GAUGE_POSITION, 0.25)], "gauge.position"),
+        (
+            vec![(vr::GAUGES, 2)],
+            vec![(vr::GAUGE_BLOCK, 0.0)],
+            "gauge2.position",
+        ),
+        (
+            vec![],
+            vec![(vr::GAUGE_STRAIN_PER_CURVATURE, 0.0)],
+            "gauge.strainPerCurvature",
+        ),
+        (
+            vec![(vr::DAMPING_MODEL, 1)],
+            vec![(vr::DAMPING_RATIO + 3, 1.5)],
+            "damping.ratio[4]",
+        ),
+        (vec![], vec![(vr::FORCE, f64::INFINITY)], "force = inf"),
+    ] {
+        let (inst, s) = beam(&ints, &reals);
+        assert_eq!(s, ERROR, "{name}");
+        assert!(inst.log().contains(name), "{name}: {}", inst.log());
+    }
+}

@@ -1,0 +1,141 @@
+"""The CantileverBeam plant FMU in fmpy against an independent reference, and both FMUs
+through fmpy validate and the FMI Compliance Checker.
+
+The reference shares nothing with dynfts but PDE (1) and the errata: mpmath's textbook mode
+shapes (test_reference_multi.modes: the roots of cos cosh = -1, mass normalisation by
+quadrature, zeta_k = xi omega_k / EI), each mode's zero-order-hold step from mpmath's matrix
+exponential of the mode augmented with its held input, iterated at 40 digits. The FMU is
+stepped through fmpy's FMU2Slave with the hammer sampled at 2 kHz (the value set before each
+step held over it).
+"""
+import os
+import subprocess
+import sys
+
+import mpmath as mp
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+from test_reference_multi import modes
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+FMU = os.path.join(ROOT, "target/fmu/CantileverBeam.fmu")
+# The defaults of modelDescription/CantileverBeam/modelDescription.xml (the steel strip).
+L, EI, M, XI = mp.mpf("0.2"), mp.mpf("2.6666666666666665"), mp.mpf("0.314"), mp.mpf("5.205092280604698e-5")
+
+
+def hammer(n, dt):
+    """Half-sine impacts of 2-5 ms and 5-40 N every 0.1 s, sampled."""
+    f = np.zeros(n)
+    for i, t0 in enumerate(np.arange(0.02, n * dt, 0.1)):
+        width, peak = 0.002 + 0.001 * (i % 4), 5.0 + 7.0 * (i % 6)
+        t = np.arange(n) * dt - t0
+        inside = (t >= 0) & (t <= width)
+        f[inside] += peak * np.sin(np.pi * t[inside] / width)
+    return f
+
+
+def reference(force, moment, dt, n_modes, gauges):
+    """Strains at `gauges` [(h, c)], tip deflection and slope after each held step, from rest."""
+    mp.mp.dps = 40
+    md = modes(n_modes, L, EI, M, XI)
+    tau = mp.mpf(dt)
+    maps = []
+    for k in md:
+        w, z = k["omega"], k["zeta"]
+        e = mp.expm(mp.matrix([[0, 1, 0], [-w * w, -2 * z * w, 1], [0, 0, 0]]) * tau)
+        maps.append((e, k["y"](L), k["y1"](L)))
+    x = [[mp.mpf(0), mp.mpf(0)] for _ in md]
+    out = []
+    for f, t in zip(force, moment):
+        for i, (e, yl, y1l) in enumerate(maps):
+            u = yl * f + y1l * t
+            q, v = x[i]
+            x[i] = [e[0, 0] * q + e[0, 1] * v + e[0, 2] * u, e[1, 0] * q + e[1, 1] * v + e[1, 2] * u]
+        row = [sum(c * k["y2"](h) * xi[0] for k, xi in zip(md, x)) for h, c in gauges]
+        row.append(sum(k["y"](L) * xi[0] for k, xi in zip(md, x)))
+        row.append(sum(k["y1"](L) * xi[0] for k, xi in zip(md, x)))
+        out.append([float(v) for v in row])
+    return np.array(out)
+
+
+def cosimulate(force, moment, dt, start):
+    md = read_model_description(FMU)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipped = extract(FMU)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName="plant")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    for name, value in start.items():
+        if isinstance(value, int):
+            fmu.setInteger([vr[name]], [value])
+        else:
+            fmu.setReal([vr[name]], [value])
+    fmu.exitInitializationMode()
+    names = ["strain", "gauge2.strain", "tipDeflection", "tipSlope"]
+    out = []
+    for j, (f, t) in enumerate(zip(force, moment)):
+        fmu.setReal([vr["force"], vr["moment"]], [f, t])
+        fmu.doStep(currentCommunicationPoint=j * dt, communicationStepSize=dt)
+        out.append(fmu.getReal([vr[n] for n in names]))
+    fmu.terminate()
+    fmu.freeInstance()
+    return np.array(out)
+
+
+def test_the_plant_equals_the_mpmath_reference_for_hammer_impacts_at_2_khz():
+    dt, n = 5e-4, 1200
+    force = hammer(n, dt)
+    moment = 0.3 * np.sin(2 * np.pi * 3.0 * np.arange(n) * dt)
+    gauges = [(mp.mpf("0.1"), mp.mpf("0.001")), (mp.mpf("0.05"), mp.mpf("-0.0015"))]
+    start = {"modes": 10, "gauges": 2, "gauge2.position": 0.05, "gauge2.strainPerCurvature": -0.0015}
+    got = cosimulate(force, moment, dt, start)
+    want = reference(force, moment, dt, 10, gauges)
+    for col in range(4):
+        peak = np.max(np.abs(want[:, col]))
+        err = np.max(np.abs(got[:, col] - want[:, col]))
+        assert err < 1e-6 * peak, (col, err, peak)
+    # The impacts ring the beam: the strain is far from quasi-static.
+    assert np.max(np.abs(want[:, 0])) > 1e-5
+
+
+def test_the_static_strain_is_c_l_minus_h_f_over_ei_but_for_the_left_out_modes():
+    # A held 10 N from the start: the FMU's static strain against c (L - h) F / EI. The known
+    # truncation error is the exact value minus the N modes' static strains
+    # c phi_k''(h) phi_k(L) F / omega_k^2, summed in mpmath; it shrinks as N grows.
+    exact = 0.001 * (0.2 - 0.1) * 10.0 / float(EI)
+    errors = []
+    mp.mp.dps = 160
+    every = modes(50, L, EI, M, XI)
+    for n_modes in (3, 12, 50):
+        got = cosimulate([10.0] * 4, [0.0] * 4, 5e-4, {"modes": n_modes, "force": 10.0})[-1, 0]
+        kept = sum(mp.mpf("0.001") * k["y2"](mp.mpf("0.1")) * k["y"](L) * 10 / k["omega"] ** 2
+                   for k in every[:n_modes])
+        known = exact - float(kept)
+        assert abs((exact - got) - known) < 1e-10 * exact, (n_modes, got, exact, known)
+        errors.append(abs(known) / exact)
+    print("static strain's truncation error for N = 3, 12, 50:", errors)
+    assert errors[0] > errors[1] > errors[2] and errors[2] < 1e-3, errors
+
+
+FMUS = ["DynamicForceSensor", "CantileverBeam"]
+CHECKER = os.environ.get("FMUCHECK", os.path.join(ROOT, "..", "shared", "tools", "fmucheck", "fmuCheck.linux64"))
+
+
+@pytest.mark.parametrize("model", FMUS)
+def test_fmpy_validate_and_the_fmi_compliance_checker_find_no_problem(model, tmp_path):
+    fmu = os.path.join(ROOT, "target", "fmu", f"{model}.fmu")
+    fmpy_cli = os.path.join(os.path.dirname(sys.executable), "fmpy")
+    out = subprocess.run([fmpy_cli, "validate", fmu], capture_output=True, text=True)
+    assert "No problems found." in out.stdout, out.stdout + out.stderr
+    if not os.path.exists(CHECKER):
+        pytest.skip(f"the FMI Compliance Checker is not at {CHECKER} (set FMUCHECK)")
+    res = subprocess.run([CHECKER, "-h", "0.0005", "-s", "0.2", "-l", "3", "-o", str(tmp_path / "out.csv"), fmu],
+                         capture_output=True, text=True, timeout=300)
+    text = res.stdout + res.stderr
+    assert "FMU reported:\n\t0 warning(s) and error(s)" in text, text[-2000:]
+    assert "0 Warning(s)\n\t0 Error(s)" in text, text[-2000:]
