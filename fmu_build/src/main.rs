@@ -3,7 +3,10 @@
 //! (from `modelDescription/<Model>/`), with sorted entries and fixed timestamps so the
 //! archives are reproducible.
 //!
-//! Run: `cargo run --release -p fmu_build [-- --binary PLATFORM=PATH ...]`
+//! Run: `cargo run --release -p fmu_build [-- [--native] [--binary PLATFORM=PATH ...]]`
+//!
+//! The linux64 binaries are built with cargo-zigbuild against glibc 2.17 when it and Zig
+//! are there (see [`build_binaries`]); `--native` builds with this machine's toolchain.
 //!
 //! `--binary linux64=PATH` (or `win64=`, `darwin64=`, ...) places a binary built elsewhere
 //! into DynamicForceSensor's archive under `binaries/PLATFORM/`; `--binary
@@ -21,6 +24,9 @@ const MODELS: [(&str, &str); 2] = [
     ("DynamicForceSensor", "dynamic_force_sensor"),
     ("CantileverBeam", "cantilever_beam"),
 ];
+
+/// The glibc the linux64 binaries are built against (manylinux2014), with cargo-zigbuild.
+const GLIBC_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
 
 /// Platform folders FMI 2.0 names, and each one's shared-library suffix.
 const PLATFORMS: [(&str, &str); 6] = [
@@ -64,6 +70,7 @@ fn parse_binaries() -> Result<Vec<Placed>, String> {
                 .next()
                 .ok_or("--binary needs PLATFORM=PATH or MODEL:PLATFORM=PATH")?,
             _ if a.starts_with("--binary=") => a["--binary=".len()..].to_string(),
+            "--native" => continue,
             _ => {
                 return Err(format!(
                     "unknown argument {a:?} (usage: fmu_build [--binary [MODEL:]PLATFORM=PATH]...)"
@@ -99,6 +106,7 @@ fn parse_binaries() -> Result<Vec<Placed>, String> {
 }
 
 fn run() -> Result<Vec<PathBuf>, String> {
+    let native = std::env::args().any(|a| a == "--native");
     let placed = parse_binaries()?;
     let root = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
@@ -107,22 +115,12 @@ fn run() -> Result<Vec<PathBuf>, String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let target =
         std::env::var("CARGO_TARGET_DIR").map_or_else(|_| root.join("target"), PathBuf::from);
-    let mut build = Command::new(&cargo);
-    build.current_dir(&root).args(["build", "--release"]);
-    for (_, package) in MODELS {
-        build.args(["-p", package]);
-    }
-    let status = build
-        .status()
-        .map_err(|e| format!("running {cargo}: {e}"))?;
-    if !status.success() {
-        return Err(format!("cargo build of the FMU binaries failed ({status})"));
-    }
+    let release = build_binaries(&root, &cargo, native)?;
     let out_dir = target.join("fmu");
     std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let mut written = Vec::new();
     for (model, package) in MODELS {
-        let so = target.join("release").join(format!("lib{package}.so"));
+        let so = target.join(&release).join(format!("lib{package}.so"));
         let mut binaries = vec![("linux64".to_string(), so)];
         for (m, platform, path) in &placed {
             if m == model {
@@ -133,6 +131,49 @@ fn run() -> Result<Vec<PathBuf>, String> {
         written.push(package_model(&root, &out_dir, model, &binaries)?);
     }
     Ok(written)
+}
+
+/// Builds every model's cdylib; returns the folder under the target directory that holds
+/// them. With cargo-zigbuild (and Zig: on PATH, or the `ziglang` package of the repo's
+/// `.venv`) against glibc 2.17, so they load on RHEL 7 and later, Ubuntu 14.04 and later;
+/// otherwise (or with `--native`) with this machine's toolchain, saying so.
+fn build_binaries(root: &Path, cargo: &str, native: bool) -> Result<PathBuf, String> {
+    let packages = MODELS.iter().flat_map(|(_, p)| ["-p", p]);
+    if !native {
+        let mut zig = Command::new(cargo);
+        zig.current_dir(root)
+            .args(["zigbuild", "--release", "--target", GLIBC_TARGET])
+            .args(packages.clone());
+        let venv_python = root.join(".venv/bin/python");
+        if std::env::var_os("CARGO_ZIGBUILD_ZIG_PATH").is_none() && venv_python.exists() {
+            zig.env("CARGO_ZIGBUILD_PYTHON_PATH", &venv_python);
+        }
+        match zig.status() {
+            Ok(s) if s.success() => {
+                return Ok(PathBuf::from("x86_64-unknown-linux-gnu/release"));
+            }
+            outcome => eprintln!(
+                "warning: cargo zigbuild for glibc 2.17 did not run ({}); building against this \
+                 machine's glibc instead, so the binaries need it or newer. For binaries that \
+                 load on glibc 2.17: cargo install --locked cargo-zigbuild; pip install ziglang \
+                 (into .venv; scripts/test does both)",
+                match outcome {
+                    Ok(s) => s.to_string(),
+                    Err(e) => e.to_string(),
+                }
+            ),
+        }
+    }
+    let status = Command::new(cargo)
+        .current_dir(root)
+        .args(["build", "--release"])
+        .args(packages)
+        .status()
+        .map_err(|e| format!("running {cargo}: {e}"))?;
+    if !status.success() {
+        return Err(format!("cargo build of the FMU binaries failed ({status})"));
+    }
+    Ok(PathBuf::from("release"))
 }
 
 /// Writes `<out_dir>/<model>.fmu` with these (platform, binary) pairs.
