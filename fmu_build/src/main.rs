@@ -1,4 +1,5 @@
-//! Builds the FMU binaries and packages each as `target/fmu/<Model>.fmu`:
+//! Builds the FMU binaries and packages each as `target/fmu/<Model>.fmu`, and the system
+//! of both as `target/fmu/SensorOnBeam.ssp` (SSP 1.0). An FMU holds
 //! `modelDescription.xml`, `binaries/linux64/<Model>.so` and `documentation/index.html`
 //! (from `modelDescription/<Model>/`), with sorted entries and fixed timestamps so the
 //! archives are reproducible.
@@ -130,7 +131,26 @@ fn run() -> Result<Vec<PathBuf>, String> {
         }
         written.push(package_model(&root, &out_dir, model, &binaries)?);
     }
+    written.push(package_system(&root, &out_dir)?);
     Ok(written)
+}
+
+/// Writes `<out_dir>/SensorOnBeam.ssp` (SSP 1.0): `SystemStructure.ssd` from
+/// `modelDescription/SensorOnBeam/` and every FMU just packaged under `resources/`.
+fn package_system(root: &Path, out_dir: &Path) -> Result<PathBuf, String> {
+    let mut entries = vec![(
+        "SystemStructure.ssd".to_string(),
+        read(&root.join("modelDescription/SensorOnBeam/SystemStructure.ssd"))?,
+        0o644,
+    )];
+    for (model, _) in MODELS {
+        entries.push((
+            format!("resources/{model}.fmu"),
+            read(&out_dir.join(format!("{model}.fmu")))?,
+            0o644,
+        ));
+    }
+    write_atomically(out_dir, "SensorOnBeam.ssp", entries)
 }
 
 /// Builds every model's cdylib; returns the folder under the target directory that holds
@@ -207,8 +227,17 @@ fn package_model(
             0o755,
         ));
     }
-    let out = out_dir.join(format!("{model}.fmu"));
-    let tmp = out_dir.join(format!(".{model}.fmu.tmp{}", std::process::id()));
+    write_atomically(out_dir, &format!("{model}.fmu"), entries)
+}
+
+/// Writes the zip `<out_dir>/<name>` through a temporary file, so a reader never sees half.
+fn write_atomically(
+    out_dir: &Path,
+    name: &str,
+    entries: Vec<(String, Vec<u8>, u32)>,
+) -> Result<PathBuf, String> {
+    let out = out_dir.join(name);
+    let tmp = out_dir.join(format!(".{name}.tmp{}", std::process::id()));
     let result = write_zip(&tmp, entries)
         .and_then(|()| std::fs::rename(&tmp, &out).map_err(|e| e.to_string()));
     if result.is_err() {

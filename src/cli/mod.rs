@@ -647,7 +647,9 @@ fn demo(model: &ModelArgs) -> Result<()> {
             ];
             let out = dir.join("hammer.mcap");
             let logger = run::RunArgs {
-                fmu,
+                fmu: Some(fmu),
+                system: None,
+                master: dynfts::logger::system::Master::Jacobi,
                 scenario: Some(dynfts::rig::Scenario::Hammer),
                 input: None,
                 rig: sim.rig.clone(),

@@ -10,8 +10,18 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 pub struct RunArgs {
     /// The FMI 2.0 Co-Simulation FMU to run.
+    #[arg(long, required_unless_present = "system", conflicts_with = "system")]
+    pub fmu: Option<PathBuf>,
+    /// Run a whole system instead: an SSP 1.0 archive (SystemStructure.ssd and its FMUs),
+    /// every component through its C ABI, each logged on its own channel. --scenario
+    /// drives its one input (a force), --input a CSV with a column per system input.
     #[arg(long)]
-    pub fmu: PathBuf,
+    pub system: Option<PathBuf>,
+    /// With --system: the master algorithm (jacobi: all components read the outputs of
+    /// the previous communication point; gauss-seidel: in connection order, each reading
+    /// the latest outputs).
+    #[arg(long, value_enum, default_value = "jacobi", requires = "system")]
+    pub master: dynfts::logger::system::Master,
     /// Drive the FMU's `strain` input from the simulated rig with this test force.
     #[arg(long, value_parser = parse_scenario, required_unless_present = "input", conflicts_with = "input")]
     pub scenario: Option<Scenario>,
@@ -59,7 +69,10 @@ pub struct RunArgs {
 
 /// Runs the logger on the parsed arguments.
 pub fn run(a: &RunArgs) -> Result<()> {
-    let mut inputs = vec![("--fmu", a.fmu.as_path())];
+    let Some(fmu) = &a.fmu else {
+        return run_system(a);
+    };
+    let mut inputs = vec![("--fmu", fmu.as_path())];
     inputs.extend(a.input.as_deref().map(|p| ("--input", p)));
     inputs.extend(a.params.as_deref().map(|p| ("--params", p)));
     super::check_outputs(
@@ -89,13 +102,60 @@ pub fn run(a: &RunArgs) -> Result<()> {
         (None, None) => unreachable!("clap requires --scenario or --input"),
     };
     dynfts::logger::run(&RunConfig {
-        fmu: a.fmu.clone(),
+        fmu: fmu.clone(),
         source,
         set,
         compare_set: a.compare_set.clone(),
         estimate_delay: a.estimate_delay,
         debug_logging: a.debug_logging,
         channels: a.channels,
+        out: a.out.clone(),
+        csv: a.csv.clone(),
+        command_line: std::env::args().collect::<Vec<_>>().join(" "),
+    })
+}
+
+/// `dynfts run --system`: the system's own flags; the single FMU's are refused.
+fn run_system(a: &RunArgs) -> Result<()> {
+    use dynfts::logger::system::{SystemConfig, SystemSource, run_system};
+    let ssp = a.system.clone().expect("clap requires --fmu or --system");
+    let refused = [
+        ("--set", !a.set.is_empty()),
+        ("--params", a.params.is_some()),
+        ("--compare-set", !a.compare_set.is_empty()),
+        ("--estimate-delay", a.estimate_delay.is_some()),
+    ];
+    if let Some((flag, _)) = refused.iter().find(|(_, given)| *given) {
+        return Err(dynfts::Error::InvalidParameter {
+            name: (*flag).into(),
+            value: "given with --system".into(),
+            valid: "parameters of a system are set in its SSD (ParameterBindings); \
+                    --set, --params, --compare-set and --estimate-delay go with --fmu"
+                .into(),
+        });
+    }
+    let mut inputs = vec![("--system", ssp.as_path())];
+    inputs.extend(a.input.as_deref().map(|p| ("--input", p)));
+    super::check_outputs(
+        None,
+        &[("--out", Some(&a.out)), ("--csv", a.csv.as_deref())],
+        &inputs,
+    )?;
+    let source = match (a.scenario, &a.input) {
+        (_, Some(p)) => SystemSource::Csv(p.clone()),
+        (Some(scenario), None) => SystemSource::Scenario {
+            scenario,
+            amplitude: a.rig.amplitude,
+            duration: a.rig.duration,
+            dt: a.rig.dt,
+        },
+        (None, None) => unreachable!("clap requires --scenario or --input"),
+    };
+    run_system(&SystemConfig {
+        ssp,
+        source,
+        master: a.master,
+        debug_logging: a.debug_logging,
         out: a.out.clone(),
         csv: a.csv.clone(),
         command_line: std::env::args().collect::<Vec<_>>().join(" "),

@@ -86,7 +86,7 @@ fn install_signal_handlers() {
     }
 }
 
-fn fmu_error(path: &Path) -> impl Fn(String) -> Error + '_ {
+pub(super) fn fmu_error(path: &Path) -> impl Fn(String) -> Error + '_ {
     move |m| Error::Data {
         source: path.display().to_string(),
         line: 0,
@@ -95,7 +95,7 @@ fn fmu_error(path: &Path) -> impl Fn(String) -> Error + '_ {
 }
 
 /// Writes one FMU log message to the log channel at time t, tagged with the FMI call.
-fn forward(log: &mut McapLog, t: f64, call: &str, m: &LogMessage) -> Result<()> {
+pub(super) fn forward(log: &mut McapLog, t: f64, call: &str, m: &LogMessage) -> Result<()> {
     log.log(
         t,
         level_of(m.status),
