@@ -50,8 +50,6 @@ pub struct MultiOnline {
     w: DVector<f64>,
     next: DVector<f64>,
     y_prev: DVector<f64>,
-    /// `[w; y; y_prev]` for eq. (12)'s step.
-    stacked: Vec<f64>,
     backup: Vec<f64>,
     sample: u64,
 }
@@ -79,7 +77,6 @@ impl MultiOnline {
             w: DVector::zeros(dim_w),
             next: DVector::zeros(dim_w),
             y_prev: DVector::zeros(p),
-            stacked: vec![0.0; dim_w + 2 * p],
             backup: vec![0.0; dim_k],
             sample: 0,
             model,
@@ -189,11 +186,12 @@ impl MultiOnline {
             self.theta = Some((theta, tau, alpha));
         }
         let (theta, ..) = self.theta.as_ref().expect("built above");
-        let (dim, p) = (self.w.len(), y.len());
-        self.stacked[..dim].copy_from_slice(self.w.as_slice());
-        self.stacked[dim..dim + p].copy_from_slice(y);
-        self.stacked[dim + p..].copy_from_slice(self.y_prev.as_slice());
-        theta.step_into(&self.stacked, self.next.as_mut_slice());
+        theta.step_into(
+            self.w.as_slice(),
+            y,
+            self.y_prev.as_slice(),
+            self.next.as_mut_slice(),
+        );
         if !self.next.as_slice().iter().all(|v| v.is_finite()) {
             return Err(MultiStepError::NonFinite);
         }

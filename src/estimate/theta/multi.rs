@@ -153,27 +153,37 @@ impl MultiTheta {
         })
     }
 
-    /// One step into `next`: `P w + Q1 y + Q0 y_prev` from `stacked = [w; y; y_prev]`
-    /// (allocation-free). Rows go in blocks of four held in registers, each summed over
-    /// the columns in order; the compiler vectorises the block.
-    pub fn step_into(&self, stacked: &[f64], next: &mut [f64]) {
+    /// One step into `next`: `P w + Q1 y + Q0 y_prev` (allocation-free). Rows go in
+    /// blocks of four held in registers, each summed over the columns of `[P Q1 Q0]` in
+    /// order; the compiler vectorises the block.
+    pub fn step_into(&self, w: &[f64], y: &[f64], y_prev: &[f64], next: &mut [f64]) {
         let dim = next.len();
-        let columns = || self.g.chunks_exact(dim).zip(stacked);
+        let (p, rest) = self.g.split_at(dim * dim);
+        let (q1, q0) = rest.split_at(dim * y.len());
+        let parts = [(p, w), (q1, y), (q0, y_prev)];
         let mut blocks = next.chunks_exact_mut(4);
         let mut r0 = 0;
         for block in blocks.by_ref() {
             let mut acc = [0.0; 4];
-            for (column, s) in columns() {
-                let part: &[f64; 4] = column[r0..r0 + 4].try_into().expect("four rows");
-                for k in 0..4 {
-                    acc[k] += part[k] * s;
+            for (m, x) in parts {
+                for (column, s) in m.chunks_exact(dim).zip(x) {
+                    let part: &[f64; 4] = column[r0..r0 + 4].try_into().expect("four rows");
+                    for k in 0..4 {
+                        acc[k] += part[k] * s;
+                    }
                 }
             }
             block.copy_from_slice(&acc);
             r0 += 4;
         }
         for (k, o) in blocks.into_remainder().iter_mut().enumerate() {
-            *o = columns().map(|(column, s)| column[r0 + k] * s).sum();
+            let mut acc = 0.0;
+            for (m, x) in parts {
+                for (column, s) in m.chunks_exact(dim).zip(x) {
+                    acc += column[r0 + k] * s;
+                }
+            }
+            *o = acc;
         }
     }
 
