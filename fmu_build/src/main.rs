@@ -7,7 +7,8 @@
 //! Run: `cargo run --release -p fmu_build [-- [--native] [--binary PLATFORM=PATH ...]]`
 //!
 //! The linux64 binaries are built with cargo-zigbuild against glibc 2.17 when it and Zig
-//! are there (see [`build_binaries`]); `--native` builds with this machine's toolchain.
+//! are there (see [`build_binaries`]); `--native` (or `DYNFTS_FMU_NATIVE=1`, which the
+//! benches and tests pass through) builds with this machine's toolchain.
 //!
 //! `--binary linux64=PATH` (or `win64=`, `darwin64=`, ...) places a binary built elsewhere
 //! into DynamicForceSensor's archive under `binaries/PLATFORM/`; `--binary
@@ -107,7 +108,8 @@ fn parse_binaries() -> Result<Vec<Placed>, String> {
 }
 
 fn run() -> Result<Vec<PathBuf>, String> {
-    let native = std::env::args().any(|a| a == "--native");
+    let native = std::env::args().any(|a| a == "--native")
+        || std::env::var_os("DYNFTS_FMU_NATIVE").is_some_and(|v| v == "1");
     let placed = parse_binaries()?;
     let root = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
