@@ -76,8 +76,9 @@ async function main() {
     await page.goto(url, { waitUntil: "load", timeout: 180000 });
     // Loading the 56 MB bundle and the file is slow on 2 cores: wait for the log panel's
     // rows and every plot's canvas.
-    await page.waitForFunction(() => document.querySelectorAll("canvas").length >= 4 &&
-      window.dynftsBooted === true, { timeout: 240000 });
+    const plots = Object.keys(layout.configById).filter((k) => k.startsWith("Plot!")).length;
+    await page.waitForFunction((plots) => document.querySelectorAll("canvas").length >= plots &&
+      window.dynftsBooted === true, { timeout: 240000 }, plots);
     await sleep(8000);
     await page.screenshot({ path: shotPath });
     for (const [id, config] of Object.entries(layout.configById)) {

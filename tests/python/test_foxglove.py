@@ -19,15 +19,19 @@ CHECK = os.path.join(ROOT, "tests/foxglove")
 CHROMIUM = os.environ.get("CHROMIUM", shutil.which("chromium") or "/usr/bin/chromium")
 
 
-# The demo log of each layout: the single gauge beside a Kalman twin, and two gauges for
-# force and moment with the Kalman filter.
+# The demo log of each layout: the single gauge beside a Kalman twin, two gauges for force
+# and moment with the Kalman filter, and the SensorOnBeam system.
+SYSTEM = os.path.join(ROOT, "target/fmu/SensorOnBeam.ssp")
 DEMOS = {
+    "foxglove-layout-system.json": (
+        ["--system", SYSTEM],
+        {"Plot!force", "Plot!strain", "Plot!tip", "RosOut!log"}),
     "foxglove-layout.json": (
-        ["--compare-set", "estimator=1", "--compare-set", "gauge.noiseStd=6.5e-7",
+        ["--fmu", FMU, "--compare-set", "estimator=1", "--compare-set", "gauge.noiseStd=6.5e-7",
          "--compare-set", "kalman.forceRateStd=1400"],
         {"Plot!force", "Plot!error", "Plot!strain", "Plot!modal", "RosOut!log"}),
     "foxglove-layout-force-torque.json": (
-        ["--adc-bits", "16", "--set", "gauges=2", "--set", "loads=2", "--set", "gauge2.position=0.03",
+        ["--fmu", FMU, "--adc-bits", "16", "--set", "gauges=2", "--set", "loads=2", "--set", "gauge2.position=0.03",
          "--set", "estimator=1", "--set", "gauge.noiseStd=1.4e-7", "--set", "kalman.forceRateStd=1300"],
         {"Plot!force", "Plot!moment", "Plot!error", "Plot!strain", "RosOut!log"}),
 }
@@ -41,7 +45,7 @@ def test_the_layout_shows_every_panel_and_series_in_foxglove(tmp_path, layout):
         pytest.skip("tests/foxglove has no node_modules: run npm ci there (the test command does)")
     flags, panels = DEMOS[layout]
     log = tmp_path / "demo.mcap"
-    subprocess.run([BIN, "run", "--fmu", FMU, "--scenario", "hammer", "--duration", "3", "--debug-logging",
+    subprocess.run([BIN, "run", "--scenario", "hammer", "--duration", "3", "--debug-logging",
                     *flags, "--out", str(log)], check=True, capture_output=True)
     shot = os.path.join(ROOT, "target", "foxglove", layout.replace(".json", ".png"))
     os.makedirs(os.path.dirname(shot), exist_ok=True)

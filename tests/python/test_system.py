@@ -219,3 +219,11 @@ def test_rerun_reads_every_component_channel_of_the_system_log(tmp_path):
         assert len(entries) == len(rows), topic
         got = np.array([e["Scalars:scalars"] for e in entries])
         assert np.allclose(got, rows[:, cols], rtol=1e-12, atol=0), topic
+
+
+def test_the_system_foxglove_layout_names_the_logs_series(tmp_path):
+    from test_logger import assert_layout_names_existing_series
+    out = tmp_path / "s.mcap"
+    subprocess.run([BIN, "run", "--system", SSP, "--scenario", "hammer", "--duration", "0.05", "--out", out],
+                   check=True, capture_output=True)
+    assert_layout_names_existing_series(out, "foxglove-layout-system.json")
