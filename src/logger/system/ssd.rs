@@ -179,6 +179,12 @@ impl Ssd {
                 }
                 Event::Empty(e) => {
                     let local = String::from_utf8_lossy(e.local_name().as_ref()).into_owned();
+                    if !root_seen {
+                        return Err(format!(
+                            "the root element is <{local}>, not an SSP \
+                             <SystemStructureDescription> holding a <System>"
+                        ));
+                    }
                     ssd.open(&mut at, &local, &attributes(&e)?)?;
                     ssd.close(&mut at, &local);
                 }
