@@ -4,7 +4,7 @@
 //! (from `modelDescription/<Model>/`), with sorted entries and fixed timestamps so the
 //! archives are reproducible.
 //!
-//! Run: `cargo run --release -p fmu_build [-- [--native] [--binary PLATFORM=PATH ...]]`
+//! Run: `cargo run --release -p fmu_build [-- [--native] [--out-dir DIR] [--binary PLATFORM=PATH ...]]`
 //!
 //! The linux64 binaries are built with cargo-zigbuild against glibc 2.17 when it and Zig
 //! are there (see [`build_binaries`]); `--native` (or `DYNFTS_FMU_NATIVE=1`, which the
@@ -73,6 +73,10 @@ fn parse_binaries() -> Result<Vec<Placed>, String> {
                 .ok_or("--binary needs PLATFORM=PATH or MODEL:PLATFORM=PATH")?,
             _ if a.starts_with("--binary=") => a["--binary=".len()..].to_string(),
             "--native" => continue,
+            "--out-dir" => {
+                args.next();
+                continue;
+            }
             _ => {
                 return Err(format!(
                     "unknown argument {a:?} (usage: fmu_build [--binary [MODEL:]PLATFORM=PATH]...)"
@@ -119,7 +123,10 @@ fn run() -> Result<Vec<PathBuf>, String> {
     let target =
         std::env::var("CARGO_TARGET_DIR").map_or_else(|_| root.join("target"), PathBuf::from);
     let release = build_binaries(&root, &cargo, native)?;
-    let out_dir = target.join("fmu");
+    let out_dir = match std::env::args().skip_while(|a| a != "--out-dir").nth(1) {
+        Some(d) => PathBuf::from(d),
+        None => target.join("fmu"),
+    };
     std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let mut written = Vec::new();
     for (model, package) in MODELS {
