@@ -1,0 +1,163 @@
+"""dynfts for Python: the ``dynfts`` command line's subcommands as functions.
+
+The rule: **the Python API mirrors the CLI**. ``design``, ``simulate``, ``invert``,
+``identify`` and ``compare`` each run that subcommand in-process (the same Rust argument
+parser, defaults and refusals); each flag is a keyword argument (dashes as underscores;
+``True`` for a switch; a list for a comma-separated or repeated flag); a refusal raises
+``ValueError`` with the command line's message. Records go in as 1-D numpy float64 arrays
+(written to the CSV the command reads) and come back as a dict of arrays named after the
+CSV columns; JSON outputs come back as dicts with the same keys. ``Stream`` is the FMU's
+streaming estimator, one sample at a time, with ``save()`` and ``restore()``. Units are SI
+throughout (m, N, N m, s; strain is dimensionless).
+"""
+import csv
+import json
+import os
+import tempfile
+
+import numpy as np
+
+from ._dynfts import Stream, flags, run_cli
+
+__all__ = ["design", "simulate", "invert", "identify", "compare", "Stream"]
+
+# Flags the wrapper owns (the record files and the JSON switch).
+_OWNED = {"input", "output", "csv", "json"}
+
+
+def _argv(sub, kwargs):
+    known = {f[0]: f for f in flags(sub)}
+    argv = [sub]
+    for key, value in kwargs.items():
+        name = key.replace("_", "-")
+        if value is None or value is False:
+            continue
+        if name in _OWNED:
+            raise ValueError(f"{key}: the wrapper sets --{name} itself (pass arrays, read the returned dict)")
+        several = known.get(name, (None, None, None, True, False))[4]
+        if value is True:
+            argv.append(f"--{name}")
+        elif isinstance(value, (list, tuple, np.ndarray)):
+            items = [_text(v) for v in value]
+            if several:
+                for v in items:
+                    argv += [f"--{name}", v]
+            else:
+                argv += [f"--{name}", ",".join(items)]
+        else:
+            argv += [f"--{name}", _text(value)]
+    return argv
+
+
+def _text(v):
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    return str(v)
+
+
+def _write_record(path, columns):
+    names = list(columns)
+    data = np.column_stack([np.asarray(columns[n], dtype=np.float64) for n in names])
+    with open(path, "w", newline="") as f:
+        f.write(",".join(names) + "\n")
+        for row in data:
+            f.write(",".join(repr(float(v)) for v in row) + "\n")
+
+
+def _read_record(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    names = rows[0]
+    values = np.array([[float(v) for v in r] for r in rows[1:]], dtype=np.float64).reshape(-1, len(names))
+    return {n: values[:, i].copy() for i, n in enumerate(names)}
+
+
+def _times(n, dt, time):
+    if time is not None:
+        return np.asarray(time, dtype=np.float64)
+    if dt is None:
+        raise ValueError("give dt [s] (the sampling period) or time [s] (one per sample)")
+    return np.arange(n, dtype=np.float64) * float(dt)
+
+
+def _strain_columns(strain):
+    y = np.asarray(strain, dtype=np.float64)
+    if y.ndim == 1:
+        return {"strain": y}
+    return {f"strain_{i + 1}": row for i, row in enumerate(y)}
+
+
+def design(**kwargs):
+    return json.loads(run_cli(_argv("design", kwargs) + ["--json"]))
+
+
+def simulate(**kwargs):
+    with tempfile.TemporaryDirectory() as d:
+        table = os.path.join(d, "sim.csv")
+        out = json.loads(run_cli(_argv("simulate", kwargs) + ["--json", "--csv", table]))
+        out["csv"] = _read_record(table)
+    return out
+
+
+def invert(strain, dt=None, time=None, **kwargs):
+    y = _strain_columns(strain)
+    n = len(next(iter(y.values())))
+    with tempfile.TemporaryDirectory() as d:
+        src, dst = os.path.join(d, "strain.csv"), os.path.join(d, "force.csv")
+        _write_record(src, {"time": _times(n, dt, time), **y})
+        run_cli(_argv("invert", kwargs) + ["--input", src, "--output", dst])
+        return _read_record(dst)
+
+
+def identify(force, strain, dt=None, time=None, **kwargs):
+    y = _strain_columns(strain)
+    f = np.asarray(force, dtype=np.float64)
+    with tempfile.TemporaryDirectory() as d:
+        src = os.path.join(d, "hammer.csv")
+        _write_record(src, {"time": _times(len(f), dt, time), "force": f, **y})
+        return json.loads(run_cli(_argv("identify", kwargs) + ["--input", src, "--json"]))
+
+
+def compare(**kwargs):
+    return json.loads(run_cli(_argv("compare", kwargs) + ["--json"]))
+
+
+_ARRAYS = {
+    "invert": [("strain", "array [1]: the strain record, 1-D; for several gauges 2-D, one row per gauge"),
+               ("dt", "float [s]: the sampling period (or give time)"),
+               ("time", "array [s]: the sample times, increasing (instead of dt)")],
+    "identify": [("force", "array [N]: the hammer force record"),
+                 ("strain", "array [1]: the strain record (2-D: one row per gauge)"),
+                 ("dt", "float [s]: the sampling period (or give time)"),
+                 ("time", "array [s]: the sample times (instead of dt)")],
+}
+_RETURNS = {
+    "design": "dict: `dynfts design ... --json`.",
+    "simulate": "dict: `dynfts simulate ... --json`, with the record's columns as arrays under \"csv\".",
+    "invert": "dict of arrays named after the output CSV's columns (time [s], force [N], "
+              "force_quasi_static [N], and moment [N m] with two loads).",
+    "identify": "dict: `dynfts identify ... --json`.",
+    "compare": "dict: `dynfts compare ... --json`.",
+}
+
+
+def _document(fn, sub):
+    lines = [f"Runs `dynfts {sub}` in-process; returns {_RETURNS[sub]}", "",
+             "A refused argument raises ValueError with the command line's message.", "",
+             "Keyword arguments (the flags of `dynfts " + sub + "`, dashes as underscores):"]
+    for name, help_text in _ARRAYS.get(sub, []):
+        lines.append(f"    {name}: {help_text}")
+    for long, help_text, default, takes_value, several in flags(sub):
+        if long in _OWNED:
+            continue
+        key = long.replace("-", "_")
+        kind = "list" if several else ("value" if takes_value else "bool")
+        default_text = f" (default {default})" if default is not None else ""
+        text = " ".join((help_text or "").split())
+        lines.append(f"    {key} [{kind}]{default_text}: {text}")
+    fn.__doc__ = "\n".join(lines)
+
+
+for _fn, _sub in ((design, "design"), (simulate, "simulate"), (invert, "invert"),
+                  (identify, "identify"), (compare, "compare")):
+    _document(_fn, _sub)

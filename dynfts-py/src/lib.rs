@@ -1,0 +1,246 @@
+//! `dynfts._dynfts`, the native half of the Python package: the command line itself, run
+//! in-process (the same argument parser, defaults and refusals as `dynfts`), its standard
+//! output captured, and the FMU's streaming estimator as a class. The Python half
+//! (`python/dynfts/__init__.py`) turns keyword arguments into flags and arrays into the
+//! CSV records the command line reads and writes.
+
+#[path = "../../src/cli/mod.rs"]
+#[allow(dead_code)]
+mod cli;
+
+use clap::{CommandFactory, Parser};
+use dynfts::estimate::kalman::KalmanSettings;
+use dynfts::estimate::online::{Method, OnlineEstimator};
+use dynfts::model::ModalModel;
+use dynfts::model::sampled::Hold;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use std::io::{Read, Seek, Write};
+use std::os::fd::AsRawFd;
+use std::sync::Mutex;
+
+/// One command line at a time: the capture redirects the process's standard output.
+static CAPTURE: Mutex<()> = Mutex::new(());
+
+/// Runs `f` with file descriptor 1 sent to a temporary file; returns its result and what
+/// it printed.
+fn captured<R>(f: impl FnOnce() -> R) -> std::io::Result<(R, String)> {
+    let _one = CAPTURE.lock().unwrap_or_else(|e| e.into_inner());
+    let mut file = tempfile()?;
+    std::io::stdout().flush()?;
+    // SAFETY: plain descriptor juggling; 1 is restored before returning.
+    let saved = unsafe { libc::dup(1) };
+    if saved < 0 || unsafe { libc::dup2(file.as_raw_fd(), 1) } < 0 {
+        return Err(std::io::Error::last_os_error());
+    }
+    let result = f();
+    let _ = std::io::stdout().flush();
+    unsafe {
+        libc::dup2(saved, 1);
+        libc::close(saved);
+    }
+    let mut text = String::new();
+    file.rewind()?;
+    file.read_to_string(&mut text)?;
+    Ok((result, text))
+}
+
+fn tempfile() -> std::io::Result<std::fs::File> {
+    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path = std::env::temp_dir().join(format!("dynfts-py-{}-{n}.out", std::process::id()));
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .open(&path)?;
+    let _ = std::fs::remove_file(&path);
+    Ok(file)
+}
+
+/// Runs `dynfts ARGV...` (ARGV without the program name) and returns what it printed on
+/// standard output. A refused argument or run raises ValueError with the command line's
+/// message.
+#[pyfunction]
+fn run_cli(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
+    let mut full = vec!["dynfts".to_string()];
+    full.extend(argv);
+    let parsed = cli::Cli::try_parse_from(&full).map_err(|e| {
+        PyValueError::new_err(
+            e.render()
+                .to_string()
+                .trim_start_matches("error: ")
+                .trim()
+                .to_string(),
+        )
+    })?;
+    let (result, text) = py
+        .allow_threads(|| captured(|| cli::run(parsed)))
+        .map_err(|e| PyRuntimeError::new_err(format!("capturing the output: {e}")))?;
+    result.map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(text)
+}
+
+/// One flag: (long name, help, default, takes a value, several values or repeatable).
+type Flag = (String, String, Option<String>, bool, bool);
+
+/// The flags of subcommand `name`.
+#[pyfunction]
+fn flags(name: &str) -> PyResult<Vec<Flag>> {
+    let command = cli::Cli::command();
+    let sub = command
+        .get_subcommands()
+        .find(|s| s.get_name() == name)
+        .ok_or_else(|| PyValueError::new_err(format!("no subcommand {name:?}")))?;
+    Ok(sub
+        .get_arguments()
+        .filter_map(|a| {
+            let long = a.get_long()?.to_string();
+            if long == "help" {
+                return None;
+            }
+            let help = a.get_help().map(|h| h.to_string()).unwrap_or_default();
+            let default = a
+                .get_default_values()
+                .first()
+                .map(|v| v.to_string_lossy().into_owned());
+            let takes_value = a.get_action().takes_values();
+            let several = matches!(a.get_action(), clap::ArgAction::Append)
+                || a.get_num_args().is_some_and(|n| n.max_values() > 1);
+            Some((long, help, default, takes_value, several))
+        })
+        .collect())
+}
+
+/// The streaming estimator the FMU runs, one strain sample at a time.
+///
+/// `Stream(beam="steel", gauge_position=None, strain_per_curvature=None, modes=3,
+/// estimator="seed", alpha=0.5, noise_std=None, force_rate_std=1500.0, lag=1)`:
+/// `beam` a preset ("steel" or "unit"), `gauge_position` h [m] (default: the preset's),
+/// `strain_per_curvature` c [m], `modes` N, `estimator` "seed" (eq. (12) at `alpha`) or
+/// "kalman" (needs `noise_std` [strain] and `force_rate_std` [N/s], lag in samples).
+#[pyclass(module = "dynfts")]
+struct Stream {
+    inner: OnlineEstimator,
+    model: ModalModel,
+    method: Method,
+    alpha: f64,
+    started: bool,
+}
+
+fn method_of(estimator: &str, noise: Option<f64>, rate: f64, lag: usize) -> PyResult<Method> {
+    match estimator {
+        "seed" => Ok(Method::Seed),
+        "kalman" => Ok(Method::Kalman(KalmanSettings {
+            noise_std: noise.ok_or_else(|| {
+                PyValueError::new_err("estimator=\"kalman\" needs noise_std [strain] > 0")
+            })?,
+            force_rate_std: rate,
+            lag,
+            hold: Hold::First,
+            static_correction: true,
+        })),
+        other => Err(PyValueError::new_err(format!(
+            "estimator = {other:?}: \"seed\" (eq. (12)) or \"kalman\""
+        ))),
+    }
+}
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+#[pymethods]
+impl Stream {
+    #[new]
+    #[pyo3(signature = (beam="steel", gauge_position=None, strain_per_curvature=None, modes=3,
+        estimator="seed", alpha=0.5, noise_std=None, force_rate_std=1500.0, lag=1))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        beam: &str,
+        gauge_position: Option<f64>,
+        strain_per_curvature: Option<f64>,
+        modes: usize,
+        estimator: &str,
+        alpha: f64,
+        noise_std: Option<f64>,
+        force_rate_std: f64,
+        lag: usize,
+    ) -> PyResult<Stream> {
+        let preset = match beam {
+            "steel" => dynfts::beam::steel(),
+            "unit" => dynfts::beam::unit(),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "beam = {other:?}: \"steel\" or \"unit\""
+                )));
+            }
+        };
+        let h = gauge_position.unwrap_or(preset.gauge_position);
+        let c = strain_per_curvature.unwrap_or(preset.strain_per_curvature);
+        let model = ModalModel::new(&preset.beam, h, c, modes).map_err(value_error)?;
+        let method = method_of(estimator, noise_std, force_rate_std, lag)?;
+        let inner = OnlineEstimator::new(model.clone(), method, alpha).map_err(value_error)?;
+        Ok(Stream {
+            inner,
+            model,
+            method,
+            alpha,
+            started: false,
+        })
+    }
+
+    /// Takes one strain sample [1], sampled `dt` [s] after the previous one (ignored for
+    /// the first); returns the force estimate [N] (for the Kalman filter, `lag` samples
+    /// back).
+    fn step(&mut self, strain: f64, dt: f64) -> PyResult<f64> {
+        if !self.started {
+            self.started = true;
+            return Ok(self.inner.start(strain).force);
+        }
+        self.inner
+            .step(strain, dt, self.alpha)
+            .map(|e| e.force)
+            .map_err(|e| value_error(format!("{e:?}")))
+    }
+
+    /// The state as bytes (little-endian f64 values), for `restore`.
+    fn save(&self) -> Vec<u8> {
+        let mut out = Vec::new();
+        out.extend_from_slice(&(self.started as u8 as f64).to_le_bytes());
+        self.inner
+            .save(&mut |v: f64| out.extend_from_slice(&v.to_le_bytes()));
+        out
+    }
+
+    /// Continues from `save()`'s bytes (of a stream with the same parameters).
+    fn restore(&mut self, state: Vec<u8>) -> PyResult<()> {
+        if !state.len().is_multiple_of(8) || state.is_empty() {
+            return Err(PyValueError::new_err(
+                "the state is not a whole number of values",
+            ));
+        }
+        let mut values = state
+            .chunks_exact(8)
+            .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")));
+        let started = values.next().expect("non-empty") != 0.0;
+        let inner = OnlineEstimator::restore(self.model.clone(), self.method, &mut || {
+            values
+                .next()
+                .ok_or_else(|| "the state is truncated".to_string())
+        })
+        .map_err(value_error)?;
+        self.inner = inner;
+        self.started = started;
+        Ok(())
+    }
+}
+
+#[pymodule]
+fn _dynfts(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(run_cli, m)?)?;
+    m.add_function(wrap_pyfunction!(flags, m)?)?;
+    m.add_class::<Stream>()?;
+    Ok(())
+}

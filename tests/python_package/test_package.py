@@ -1,0 +1,164 @@
+"""The `dynfts` Python package, installed from its manylinux2014 wheel in a fresh venv, against
+the `dynfts` command line on the same inputs: each function equals its subcommand (JSON keys
+and values, CSV columns as arrays, to the last bit), refusals raise ValueError with the
+command line's message, random keyword arguments never crash the interpreter, and the
+streaming class equals the batch estimate and continues bit for bit after save/restore."""
+import csv
+import json
+import os
+import random
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import dynfts
+
+BIN = os.environ["DYNFTS_BIN"]
+
+
+def cli(*args):
+    res = subprocess.run([BIN, *map(str, args)], capture_output=True, text=True)
+    return res
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    data = np.array([[float(v) for v in r] for r in rows[1:]])
+    return {n: data[:, i] for i, n in enumerate(rows[0])}
+
+
+@pytest.fixture(scope="module")
+def hammer(tmp_path_factory):
+    d = tmp_path_factory.mktemp("hammer")
+    table = d / "hammer.csv"
+    res = cli("simulate", "--scenario", "hammer", "--duration", "0.5", "--csv", table, "--json")
+    assert res.returncode == 0, res.stderr
+    return read_csv(table), json.loads(res.stdout), table
+
+
+def test_the_package_is_the_installed_wheel_not_the_source_tree():
+    assert "site-packages" in dynfts.__file__, dynfts.__file__
+
+
+def test_invert_equals_the_cli_bit_for_bit(hammer, tmp_path):
+    rec, _, table = hammer
+    for flags in ([], ["--estimator", "seed", "--alpha", "0.5"], ["--modes", "2", "--estimator", "seed"]):
+        out = tmp_path / "force.csv"
+        res = cli("invert", "--input", table, "--output", out, *flags)
+        assert res.returncode == 0, res.stderr
+        want = read_csv(out)
+        kwargs = {flags[i][2:].replace("-", "_"): flags[i + 1] for i in range(0, len(flags), 2)}
+        got = dynfts.invert(strain=rec["strain"], time=rec["time"], **kwargs)
+        assert set(got) == set(want)
+        for k in want:
+            assert got[k].dtype == np.float64 and got[k].ndim == 1
+            assert np.array_equal(got[k], want[k]), (flags, k)
+
+
+def test_the_issue_example_runs():
+    y = 1e-4 * np.sin(np.arange(400) * 0.05)
+    out = dynfts.invert(strain=y, dt=5e-4, beam="steel", gauge_position=[0.1], modes=3, estimator="seed",
+                        alpha=0.5)
+    assert {"force", "force_quasi_static"} <= set(out) and len(out["force"]) == 400
+
+
+def test_design_evaluate_equals_the_cli_json():
+    got = dynfts.design(beam="unit", modes=3, gauge_position=[0.2, 0.5], loads=["force"], evaluate=True)
+    res = cli("design", "--beam", "unit", "--modes", "3", "--gauge-position", "0.2,0.5", "--loads", "force",
+              "--evaluate", "--json")
+    assert got == json.loads(res.stdout)
+    got = dynfts.design(modes=3, points=50)
+    assert got == json.loads(cli("design", "--modes", "3", "--points", "50", "--json").stdout)
+
+
+def test_simulate_equals_the_cli(hammer):
+    rec, summary, _ = hammer
+    got = dynfts.simulate(scenario="hammer", duration=0.5)
+    columns = got.pop("csv")
+    assert got == summary
+    for k in rec:
+        assert np.array_equal(columns[k], rec[k]), k
+
+
+def test_identify_equals_the_cli(hammer):
+    rec, _, table = hammer
+    got = dynfts.identify(force=rec["force"], strain=rec["strain"], time=rec["time"])
+    want = json.loads(cli("identify", "--input", table, "--json").stdout)
+    # The record's path: the wrapper's temporary file, the CLI's own.
+    assert got.pop("input").endswith(".csv") and want.pop("input") == str(table)
+    assert got == want
+
+
+def test_compare_equals_the_cli():
+    got = dynfts.compare(scenario="f1", no_sweep=True, duration=0.3)
+    want = json.loads(cli("compare", "--scenario", "f1", "--no-sweep", "--duration", "0.3", "--json").stdout)
+    assert got == want
+
+
+@pytest.mark.parametrize("kwargs, argv", [
+    ({"modes": 0}, ["--modes", "0"]),
+    ({"gauge_position": [0.3]}, ["--gauge-position", "0.3"]),
+    ({"beam": "granite"}, ["--beam", "granite"]),
+    ({"tolerance": -1}, ["--tolerance", "-1"]),
+    ({"no_such_flag": 1}, ["--no-such-flag", "1"]),
+])
+def test_bad_arguments_raise_value_error_with_the_cli_message(kwargs, argv):
+    res = cli("design", *argv, "--json")
+    assert res.returncode != 0
+    message = res.stderr.strip().removeprefix("error: ").strip()
+    with pytest.raises(ValueError) as e:
+        dynfts.design(**kwargs)
+    first = message.splitlines()[0]
+    assert first in str(e.value), (str(e.value), message)
+
+
+def test_random_keyword_arguments_never_crash():
+    rng = random.Random(7)
+    names = ["modes", "tolerance", "points", "gauge_position", "beam", "length", "ei", "alpha", "h", "loads",
+             "strain_per_curvature", "min_spacing", "evaluate", "junk"]
+    values = [0, 1, 3, -1, 1e300, float("nan"), "x", "", [0.1, 0.2], [], True, "force,moment", 0.5, 2]
+    outcomes = {"ok": 0, "refused": 0}
+    for _ in range(150):
+        kwargs = {rng.choice(names): rng.choice(values) for _ in range(rng.randint(1, 3))}
+        try:
+            dynfts.design(**kwargs)
+            outcomes["ok"] += 1
+        except ValueError:
+            outcomes["refused"] += 1
+    assert outcomes["refused"] > 0 and outcomes["ok"] > 0, outcomes
+
+
+def test_the_stream_equals_the_batch_and_continues_bit_for_bit_after_restore(hammer):
+    rec, _, _ = hammer
+    y, dt = rec["strain"], rec["time"][1] - rec["time"][0]
+    batch = dynfts.invert(strain=y, dt=dt, estimator="seed", alpha=0.5)["force"]
+    s = dynfts.Stream(beam="steel", modes=3, estimator="seed", alpha=0.5)
+    got = np.array([s.step(v, dt) for v in y[:300]])
+    assert np.max(np.abs(got - batch[:300])) <= 1e-9 * np.max(np.abs(batch)), np.max(np.abs(got - batch[:300]))
+    saved = s.save()
+    rest = [s.step(v, dt) for v in y[300:]]
+    again = dynfts.Stream(beam="steel", modes=3, estimator="seed", alpha=0.5)
+    again.restore(saved)
+    assert [again.step(v, dt) for v in y[300:]] == rest
+    with pytest.raises(ValueError):
+        again.restore(saved[:-8])
+    k = dynfts.Stream(estimator="kalman", noise_std=1e-7)
+    assert np.isfinite([k.step(v, dt) for v in y[:50]]).all()
+    with pytest.raises(ValueError, match="noise_std"):
+        dynfts.Stream(estimator="kalman")
+
+
+def test_help_documents_every_keyword_with_its_unit():
+    doc = dynfts.invert.__doc__
+    for long, help_text, *_ in dynfts.flags("invert"):
+        if long in {"input", "output"}:
+            continue
+        assert f"    {long.replace('-', '_')} [" in doc, long
+    for unit in ("[m]", "[N m^2]", "[kg/m]", "[s]", "[N/s]"):
+        assert unit in doc, unit
+    text = subprocess.run([sys.executable, "-c", "import dynfts; help(dynfts.invert)"], capture_output=True,
+                          text=True, env={**os.environ, "PAGER": "cat"}).stdout
+    assert "gauge_position" in text and "[m]" in text
