@@ -1,0 +1,122 @@
+"""dynfts on dask.distributed: fleets of records re-inverted on a cluster.
+
+``invert_fleet(records, ...)`` maps ``dynfts invert`` (the command line itself, in each worker,
+through ``dynfts.run_cli``) over a list or glob of CSV records with one parameter set, on a
+``dask.distributed`` cluster: a ``Client`` you pass, a scheduler address, or a LocalCluster of
+``local_workers`` processes. Each result is written beside its record (``NAME.force.csv``) or
+into ``output_dir``, never over an existing file (``NAME.force.1.csv``, ...). It returns one
+row per record, in the order given: the record, the output, ``status`` ("ok" or "error"),
+the command line's message for a failure (one bad record never stops the batch), the
+estimator, the seconds taken, and with a ``force`` truth column in the record its
+``rel_rms`` and ``peak_error`` [1].
+"""
+import glob as _glob
+import os
+import time
+
+import numpy as np
+
+from . import _argv, _read_record, run_cli
+
+__all__ = ["invert_fleet"]
+
+
+def _target(record, output_dir):
+    base = os.path.splitext(os.path.basename(record))[0]
+    folder = output_dir or os.path.dirname(os.path.abspath(record))
+    path = os.path.join(folder, f"{base}.force.csv")
+    k = 1
+    while os.path.exists(path):
+        path = os.path.join(folder, f"{base}.force.{k}.csv")
+        k += 1
+    return path
+
+
+def _invert_one(record, output, argv):
+    """One record: the command line, then its scores against a truth column."""
+    start = time.perf_counter()
+    row = {"record": record, "output": None, "status": "ok", "error": None,
+           "estimator": _estimator(argv), "rel_rms": None, "peak_error": None}
+    try:
+        run_cli(argv + ["--input", record, "--output", output])
+        row["output"] = output
+        truth = _truth(record)
+        if truth is not None:
+            est = _read_record(output)["force"]
+            e = est - truth
+            row["rel_rms"] = float(np.linalg.norm(e) / np.linalg.norm(truth))
+            row["peak_error"] = float(np.max(np.abs(e)) / np.max(np.abs(truth)))
+    except ValueError as err:
+        row["status"], row["error"] = "error", str(err)
+    row["seconds"] = time.perf_counter() - start
+    return row
+
+
+def _estimator(argv):
+    if "--estimator" in argv:
+        return argv[argv.index("--estimator") + 1]
+    return "seed" if "--alpha" in argv else "kalman"
+
+
+def _truth(record):
+    with open(record) as f:
+        header = [h.strip() for h in f.readline().split(",")]
+    if "force" not in header:
+        return None
+    return _read_record(record)["force"]
+
+
+def _client(client, scheduler, local_workers):
+    from dask.distributed import Client, LocalCluster
+    if client is not None:
+        return client, None
+    if scheduler is not None:
+        c = Client(scheduler)
+        return c, c
+    cluster = LocalCluster(n_workers=local_workers or 2, threads_per_worker=1, processes=True,
+                           dashboard_address=None)
+    c = Client(cluster)
+    return c, c
+
+
+def invert_fleet(records, output_dir=None, client=None, scheduler=None, local_workers=None,
+                 progress=None, **invert_kwargs):
+    """Runs `dynfts invert` over `records` on dask.distributed; returns one dict per record.
+
+    records: a list of CSV paths, or a glob pattern (sorted).
+    output_dir: folder for the results (default: beside each record); created if needed.
+    client / scheduler / local_workers: the cluster: a dask.distributed Client, a scheduler
+        address ("tcp://host:8786"), or a LocalCluster of that many worker processes (2).
+    progress: show dask's progress bar (default: when stderr is a terminal).
+    invert_kwargs: the flags of `dynfts invert`, as for `dynfts.invert` (e.g. estimator="seed",
+        alpha=0.5, modes=3, beam="steel", gauge_position=[0.1]); refused flags are reported
+        in every row.
+    """
+    paths = sorted(_glob.glob(records)) if isinstance(records, str) else [os.fspath(r) for r in records]
+    if output_dir:
+        os.makedirs(output_dir, exist_ok=True)
+    argv = _argv("invert", invert_kwargs)
+    # Targets are chosen here, before any task runs, so two tasks never pick one name.
+    targets, taken = [], set()
+    for p in paths:
+        t = _target(p, output_dir)
+        base, k = t, 1
+        while t in taken:
+            t = base.replace(".force.csv", f".force.x{k}.csv")
+            k += 1
+        taken.add(t)
+        targets.append(t)
+    c, owned = _client(client, scheduler, local_workers)
+    try:
+        futures = c.map(_invert_one, paths, targets, [argv] * len(paths), pure=False)
+        show = progress if progress is not None else os.isatty(2)
+        if show:
+            from dask.distributed import progress as bar
+            bar(futures)
+        return c.gather(futures)
+    finally:
+        if owned is not None:
+            cluster = owned.cluster
+            owned.close()
+            if cluster is not None:
+                cluster.close()

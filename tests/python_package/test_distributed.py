@@ -1,0 +1,62 @@
+"""dynfts.distributed.invert_fleet on a LocalCluster of 2 workers: 200 generated records, a few
+with bad rows; every good record inverted exactly as one-by-one `dynfts invert` runs, every bad
+one reported in its row with the command line's message, nothing clobbered."""
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+from dynfts.distributed import invert_fleet
+
+BIN = os.environ["DYNFTS_BIN"]
+BAD = {17, 64, 151}
+
+
+@pytest.fixture(scope="module")
+def fleet(tmp_path_factory):
+    d = tmp_path_factory.mktemp("fleet")
+    base = d / "base.csv"
+    subprocess.run([BIN, "simulate", "--scenario", "hammer", "--duration", "0.25", "--csv", base], check=True,
+                   capture_output=True)
+    lines = base.read_text().splitlines()
+    paths = []
+    for i in range(200):
+        rows = list(lines)
+        if i in BAD:
+            rows[40] = rows[40].replace(rows[40].split(",")[2], "not-a-number")
+        scale = 1.0 + 0.01 * i
+        head, *body = rows
+        out = [head]
+        for r in body:
+            cells = r.split(",")
+            if cells[2] != "not-a-number":
+                cells[2] = repr(float(cells[2]) * scale)
+                cells[1] = repr(float(cells[1]) * scale)
+            out.append(",".join(cells))
+        p = d / f"rec{i:03d}.csv"
+        p.write_text("\n".join(out) + "\n")
+        paths.append(p)
+    # A result already beside record 0: it must not be overwritten.
+    (d / "rec000.force.csv").write_text("keep me\n")
+    return d, paths
+
+
+def test_the_fleet_inverts_every_good_record_as_the_cli_does_and_reports_the_bad(fleet, tmp_path):
+    d, paths = fleet
+    rows = invert_fleet(str(d / "rec[0-9][0-9][0-9].csv"), local_workers=2, progress=False, estimator="seed", alpha=0.5)
+    assert [r["record"] for r in rows] == sorted(map(str, paths))
+    assert (d / "rec000.force.csv").read_text() == "keep me\n"
+    for i, r in enumerate(rows):
+        if i in BAD:
+            assert r["status"] == "error" and "not-a-number" in r["error"], r
+            continue
+        assert r["status"] == "ok", r
+        assert r["estimator"] == "seed" and r["seconds"] > 0 and r["rel_rms"] < 5, r
+        if i % 40 == 0:
+            want = tmp_path / f"cli{i}.csv"
+            subprocess.run([BIN, "invert", "--input", r["record"], "--output", want, "--estimator", "seed",
+                            "--alpha", "0.5"], check=True, capture_output=True)
+            assert open(r["output"]).read() == want.read_text(), i
+    assert rows[0]["output"].endswith("rec000.force.1.csv")
+    assert sum(r["status"] == "error" for r in rows) == len(BAD)
