@@ -22,27 +22,38 @@ use std::sync::Mutex;
 /// One command line at a time: the capture redirects the process's standard output.
 static CAPTURE: Mutex<()> = Mutex::new(());
 
-/// Runs `f` with file descriptor 1 sent to a temporary file; returns its result and what
-/// it printed.
-fn captured<R>(f: impl FnOnce() -> R) -> std::io::Result<(R, String)> {
+/// Runs `f` with file descriptors 1 and 2 sent to temporary files; returns its result and
+/// what it printed on each.
+fn captured<R>(f: impl FnOnce() -> R) -> std::io::Result<(R, String, String)> {
     let _one = CAPTURE.lock().unwrap_or_else(|e| e.into_inner());
-    let mut file = tempfile()?;
+    let mut files = [tempfile()?, tempfile()?];
     std::io::stdout().flush()?;
-    // SAFETY: plain descriptor juggling; 1 is restored before returning.
-    let saved = unsafe { libc::dup(1) };
-    if saved < 0 || unsafe { libc::dup2(file.as_raw_fd(), 1) } < 0 {
-        return Err(std::io::Error::last_os_error());
+    std::io::stderr().flush()?;
+    let mut saved = [-1; 2];
+    for (fd, file) in [1, 2].into_iter().zip(&files) {
+        // SAFETY: plain descriptor juggling; both are restored before returning.
+        let s = unsafe { libc::dup(fd) };
+        if s < 0 || unsafe { libc::dup2(file.as_raw_fd(), fd) } < 0 {
+            return Err(std::io::Error::last_os_error());
+        }
+        saved[fd as usize - 1] = s;
     }
     let result = f();
     let _ = std::io::stdout().flush();
-    unsafe {
-        libc::dup2(saved, 1);
-        libc::close(saved);
+    let _ = std::io::stderr().flush();
+    for (fd, s) in [1, 2].into_iter().zip(saved) {
+        unsafe {
+            libc::dup2(s, fd);
+            libc::close(s);
+        }
     }
-    let mut text = String::new();
-    file.rewind()?;
-    file.read_to_string(&mut text)?;
-    Ok((result, text))
+    let mut texts = [String::new(), String::new()];
+    for (file, text) in files.iter_mut().zip(texts.iter_mut()) {
+        file.rewind()?;
+        file.read_to_string(text)?;
+    }
+    let [out, err] = texts;
+    Ok((result, out, err))
 }
 
 fn tempfile() -> std::io::Result<std::fs::File> {
@@ -59,11 +70,11 @@ fn tempfile() -> std::io::Result<std::fs::File> {
     Ok(file)
 }
 
-/// Runs `dynfts ARGV...` (ARGV without the program name) and returns what it printed on
-/// standard output. A refused argument or run raises ValueError with the command line's
-/// message.
+/// Runs `dynfts ARGV...` (ARGV without the program name); returns what it printed on
+/// standard output and on standard error (its reports and warnings). A refused argument or
+/// run raises ValueError with the command line's message.
 #[pyfunction]
-fn run_cli(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
+fn run_cli(py: Python<'_>, argv: Vec<String>) -> PyResult<(String, String)> {
     let mut full = vec!["dynfts".to_string()];
     full.extend(argv);
     let parsed = cli::Cli::try_parse_from(&full).map_err(|e| {
@@ -75,11 +86,11 @@ fn run_cli(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
                 .to_string(),
         )
     })?;
-    let (result, text) = py
+    let (result, out, err) = py
         .allow_threads(|| captured(|| cli::run(parsed)))
         .map_err(|e| PyRuntimeError::new_err(format!("capturing the output: {e}")))?;
     result.map_err(|e| PyValueError::new_err(e.to_string()))?;
-    Ok(text)
+    Ok((out, err))
 }
 
 /// One flag: (long name, help, default, takes a value, several values or repeatable).

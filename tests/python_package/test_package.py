@@ -162,3 +162,18 @@ def test_help_documents_every_keyword_with_its_unit():
     text = subprocess.run([sys.executable, "-c", "import dynfts; help(dynfts.invert)"], capture_output=True,
                           text=True, env={**os.environ, "PAGER": "cat"}).stdout
     assert "gauge_position" in text and "[m]" in text
+
+
+def test_the_cli_reports_go_to_logging_and_its_warnings_to_warnings(hammer, capfd, caplog):
+    rec, _, _ = hammer
+    import logging
+    with caplog.at_level(logging.INFO, logger="dynfts"):
+        dynfts.invert(strain=rec["strain"], time=rec["time"], estimator="seed")
+    assert capfd.readouterr().err == ""
+    assert any("inverted" in r.getMessage() for r in caplog.records)
+    # A time column in milliseconds (0.5 per sample) reads as 2 Hz sampling: the CLI warns.
+    with pytest.warns(UserWarning, match="milliseconds"):
+        try:
+            dynfts.invert(strain=rec["strain"][:200], dt=0.5, estimator="seed")
+        except ValueError:
+            pass

@@ -12,14 +12,31 @@ throughout (m, N, N m, s; strain is dimensionless).
 """
 import csv
 import json
+import logging
 import os
 import tempfile
+import warnings
 
 import numpy as np
 
-from ._dynfts import Stream, flags, run_cli
+from ._dynfts import Stream, flags
+from ._dynfts import run_cli as _run
 
-__all__ = ["design", "simulate", "invert", "identify", "compare", "Stream"]
+_log = logging.getLogger("dynfts")
+
+
+def run_cli(argv):
+    """Runs `dynfts ARGV...` in-process; returns its standard output. Its reports (stderr)
+    go to the "dynfts" logger at INFO, its warnings ("warning: ...") to warnings.warn."""
+    out, err = _run(list(argv))
+    for line in err.splitlines():
+        if line.startswith("warning:"):
+            warnings.warn(line[len("warning:"):].strip(), stacklevel=3)
+        elif line.strip():
+            _log.info(line)
+    return out
+
+__all__ = ["design", "simulate", "invert", "identify", "compare", "Stream", "run_cli"]
 
 # Flags the wrapper owns (the record files and the JSON switch).
 _OWNED = {"input", "output", "csv", "json"}
