@@ -35,6 +35,17 @@ pub struct DesignArgs {
     /// Several gauges: the least distance between two gauges, as a fraction of L.
     #[arg(long, default_value_t = 0.02, allow_negative_numbers = true)]
     pub min_spacing: f64,
+    /// The pair search in pieces (for `python -m dynfts.distributed design`): print the
+    /// number of its tasks as JSON.
+    #[arg(long, hide = true)]
+    pub tasks: bool,
+    /// The pair search in pieces: evaluate tasks FROM:TO and print them as JSON.
+    #[arg(long, hide = true, value_name = "FROM:TO")]
+    pub evaluate_tasks: Option<String>,
+    /// The pair search in pieces: the result from every task evaluated (a JSON array, in
+    /// order), reported as the search reports it.
+    #[arg(long, hide = true, value_name = "FILE")]
+    pub from_tasks: Option<std::path::PathBuf>,
 }
 
 pub fn run(a: &DesignArgs) -> Result<()> {
@@ -70,6 +81,11 @@ pub fn run(a: &DesignArgs) -> Result<()> {
             points: a.points,
             min_spacing: a.min_spacing,
             plot: a.plot.as_deref(),
+            pieces: super::design_multi::Pieces {
+                tasks: a.tasks,
+                evaluate_tasks: a.evaluate_tasks.clone(),
+                from_tasks: a.from_tasks.clone(),
+            },
         };
         return super::design_multi::run(&multi, &s, tol);
     }

@@ -2,7 +2,10 @@
 //! else the placement search (the pair grid for two gauges, coordinate ascent for more).
 
 use super::{Setup, write_text};
-use dynfts::design::multi::{MultiPoint, MultiSetup, Placement, coordinate_search, pair_search};
+use dynfts::design::multi::{
+    MultiPoint, MultiSetup, Placement, coordinate_search, pair_evaluate, pair_search, pair_select,
+    pair_tasks,
+};
 use dynfts::error::{Error, Result};
 use dynfts::io::plot;
 
@@ -13,6 +16,68 @@ pub struct MultiArgs<'a> {
     pub points: usize,
     pub min_spacing: f64,
     pub plot: Option<&'a std::path::Path>,
+    pub pieces: Pieces,
+}
+
+/// The pair search in pieces (hidden flags, for the distributed search).
+#[derive(Default)]
+pub struct Pieces {
+    pub tasks: bool,
+    pub evaluate_tasks: Option<String>,
+    pub from_tasks: Option<std::path::PathBuf>,
+}
+
+/// Runs a piece of the pair search; None when no piece was asked for.
+fn piece(a: &MultiArgs, setup: &MultiSetup, tolerance: f64) -> Result<Option<Placement>> {
+    let pieces = &a.pieces;
+    if !(pieces.tasks || pieces.evaluate_tasks.is_some() || pieces.from_tasks.is_some()) {
+        return Ok(None);
+    }
+    if setup.gauges() != 2 {
+        return Err(Error::Refused(
+            "the search runs in pieces on the pair grid (two gauges); three or more gauges \
+             run the coordinate ascent in one process"
+                .into(),
+        ));
+    }
+    if pieces.tasks {
+        let n = pair_tasks(setup, a.points).len();
+        println!("{}", serde_json::json!({ "tasks": n }));
+        return Ok(None);
+    }
+    if let Some(range) = &pieces.evaluate_tasks {
+        let bad = || Error::InvalidParameter {
+            name: "--evaluate-tasks".into(),
+            value: range.clone(),
+            valid: "FROM:TO, task indices with FROM <= TO".into(),
+        };
+        let (from, to) = range.split_once(':').ok_or_else(bad)?;
+        let (from, to): (usize, usize) = (
+            from.trim().parse().map_err(|_| bad())?,
+            to.trim().parse().map_err(|_| bad())?,
+        );
+        if from > to {
+            return Err(bad());
+        }
+        let points = pair_evaluate(setup, a.points, from..to)?;
+        println!("{}", serde_json::to_string(&points).expect("finite"));
+        return Ok(None);
+    }
+    let path = pieces.from_tasks.as_ref().expect("one of the three");
+    let text =
+        std::fs::read_to_string(path).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+    let evaluated: Vec<MultiPoint> = serde_json::from_str(&text).map_err(|e| Error::Data {
+        source: path.display().to_string(),
+        line: e.line(),
+        message: format!("not the evaluated tasks of the pair search: {e}"),
+    })?;
+    Ok(Some(pair_select(
+        setup,
+        a.points,
+        tolerance,
+        a.min_spacing,
+        evaluated,
+    )?))
 }
 
 fn loads_json(s: &Setup) -> Vec<&'static str> {
@@ -94,7 +159,14 @@ pub fn run(a: &MultiArgs, s: &Setup, tolerance: f64) -> Result<()> {
         }
         return Ok(());
     }
-    let placement = if p == 2 {
+    let asked = a.pieces.tasks || a.pieces.evaluate_tasks.is_some();
+    let pieced = piece(a, &setup, tolerance)?;
+    if asked {
+        return Ok(());
+    }
+    let placement = if let Some(placement) = pieced {
+        placement
+    } else if p == 2 {
         pair_search(&setup, a.points, tolerance, a.min_spacing)?
     } else {
         coordinate_search(&setup, a.points, tolerance, a.min_spacing)?

@@ -595,6 +595,9 @@ fn demo(model: &ModelArgs) -> Result<()> {
         plot: Some(dir.join("design.svg")),
         evaluate: false,
         min_spacing: 0.02,
+        tasks: false,
+        evaluate_tasks: None,
+        from_tasks: None,
     };
     design::run(&design)?;
     println!();

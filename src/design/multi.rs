@@ -58,7 +58,7 @@ pub fn multi_sigma_min(model: &MultiModel) -> Result<f64> {
 }
 
 /// One configuration of the study.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MultiPoint {
     /// The gauges.
     pub gauges: Vec<Gauge>,
@@ -234,6 +234,54 @@ fn check_fractions(tolerance: f64, min_spacing: f64) -> Result<()> {
     Ok(())
 }
 
+/// The cells a two-gauge search evaluates, in order, as (i, j) grid indices: with equal
+/// factors the upper triangle i <= j (the rest is mirrored: (h2, h1) is (h1, h2) with its
+/// outputs swapped, a row permutation of M with the same singular values and zeros), else
+/// every cell. Chunks of this list can be evaluated anywhere ([`pair_evaluate`]) and
+/// reduced by [`pair_select`] to exactly [`pair_search`]'s result.
+pub fn pair_tasks(setup: &MultiSetup, points: usize) -> Vec<(usize, usize)> {
+    let n = points;
+    let c = &setup.strain_per_curvature;
+    if c[0] == c[1] {
+        (0..n).flat_map(|i| (i..n).map(move |j| (i, j))).collect()
+    } else {
+        (0..n * n).map(|c| (c / n, c % n)).collect()
+    }
+}
+
+fn check_pair(setup: &MultiSetup) -> Result<()> {
+    if setup.gauges() != 2 {
+        return Err(Error::InvalidParameter {
+            name: "gauges".into(),
+            value: setup.gauges().to_string(),
+            valid: "2 for the pair grid".into(),
+        });
+    }
+    Ok(())
+}
+
+/// Evaluates the tasks `range` of [`pair_tasks`] (on the machine's cores), in order.
+pub fn pair_evaluate(
+    setup: &MultiSetup,
+    points: usize,
+    range: std::ops::Range<usize>,
+) -> Result<Vec<MultiPoint>> {
+    check_pair(setup)?;
+    let tasks = pair_tasks(setup, points);
+    let grid = setup.grid(points);
+    let chunk = tasks
+        .get(range.clone())
+        .ok_or_else(|| Error::InvalidParameter {
+            name: "tasks".into(),
+            value: format!("{}..{}", range.start, range.end),
+            valid: format!("a range within 0..{}", tasks.len()),
+        })?;
+    parallel(chunk.len(), &|k| {
+        let (i, j) = chunk[k];
+        setup.evaluate(&[grid[i], grid[j]])
+    })
+}
+
 /// The two-gauge search on a `points` x `points` grid (module docs).
 pub fn pair_search(
     setup: &MultiSetup,
@@ -242,39 +290,45 @@ pub fn pair_search(
     min_spacing: f64,
 ) -> Result<Placement> {
     check_fractions(tolerance, min_spacing)?;
-    if setup.gauges() != 2 {
+    check_pair(setup)?;
+    let count = pair_tasks(setup, points).len();
+    let evaluated = pair_evaluate(setup, points, 0..count)?;
+    pair_select(setup, points, tolerance, min_spacing, evaluated)
+}
+
+/// The search's result from every task of [`pair_tasks`] evaluated, in order.
+pub fn pair_select(
+    setup: &MultiSetup,
+    points: usize,
+    tolerance: f64,
+    min_spacing: f64,
+    evaluated: Vec<MultiPoint>,
+) -> Result<Placement> {
+    check_fractions(tolerance, min_spacing)?;
+    check_pair(setup)?;
+    let tasks = pair_tasks(setup, points);
+    if evaluated.len() != tasks.len() {
         return Err(Error::InvalidParameter {
-            name: "gauges".into(),
-            value: setup.gauges().to_string(),
-            valid: "2 for the pair grid".into(),
+            name: "evaluated configurations".into(),
+            value: evaluated.len().to_string(),
+            valid: format!("{} (every task of the grid, in order)", tasks.len()),
         });
     }
     let grid = setup.grid(points);
     let n = grid.len();
-    // With equal factors, (h2, h1) is (h1, h2) with its outputs swapped: a row
-    // permutation of M (same singular values) and the same zeros, so half the grid is
-    // mirrored instead of evaluated.
-    let c = &setup.strain_per_curvature;
-    let cells: Vec<MultiPoint> = if c[0] == c[1] {
-        let upper: Vec<(usize, usize)> = (0..n).flat_map(|i| (i..n).map(move |j| (i, j))).collect();
-        let done = parallel(upper.len(), &|k| {
-            let (i, j) = upper[k];
-            setup.evaluate(&[grid[i], grid[j]])
-        })?;
-        let mut cells: Vec<Option<MultiPoint>> = vec![None; n * n];
-        for ((i, j), point) in upper.into_iter().zip(done) {
+    let mut filled: Vec<Option<MultiPoint>> = vec![None; n * n];
+    for ((i, j), point) in tasks.into_iter().zip(evaluated) {
+        if i != j {
             let mut swapped = point.clone();
             swapped.gauges.swap(0, 1);
-            cells[j * n + i] = Some(swapped);
-            cells[i * n + j] = Some(point);
+            filled[j * n + i].get_or_insert(swapped);
         }
-        cells
-            .into_iter()
-            .map(|c| c.expect("every cell filled"))
-            .collect()
-    } else {
-        parallel(n * n, &|c| setup.evaluate(&[grid[c / n], grid[c % n]]))?
-    };
+        filled[i * n + j] = Some(point);
+    }
+    let cells: Vec<MultiPoint> = filled
+        .into_iter()
+        .map(|c| c.expect("every cell filled"))
+        .collect();
     let l = setup.beam.length;
     let spaced = |i: usize, j: usize| (grid[i] - grid[j]).abs() >= min_spacing * l - 1e-12 * l;
     let band = tolerance * l;

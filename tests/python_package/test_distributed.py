@@ -1,6 +1,7 @@
 """dynfts.distributed.invert_fleet on a LocalCluster of 2 workers: 200 generated records, a few
 with bad rows; every good record inverted exactly as one-by-one `dynfts invert` runs, every bad
 one reported in its row with the command line's message, nothing clobbered."""
+import json
 import os
 import subprocess
 
@@ -60,3 +61,27 @@ def test_the_fleet_inverts_every_good_record_as_the_cli_does_and_reports_the_bad
             assert open(r["output"]).read() == want.read_text(), i
     assert rows[0]["output"].endswith("rec000.force.1.csv")
     assert sum(r["status"] == "error" for r in rows) == len(BAD)
+
+
+@pytest.mark.parametrize("flags", [
+    ["--beam", "unit", "--modes", "4", "--gauge-position", "0.2,0.5", "--points", "60"],
+    ["--modes", "3", "--gauge-position", "0.05,0.12", "--strain-per-curvature", "0.001,-0.0015", "--points", "30",
+     "--loads", "force,moment"],
+])
+def test_the_distributed_pair_search_equals_the_single_process_search(flags):
+    import dynfts.distributed as dd
+    want = subprocess.run([BIN, "design", *flags, "--json"], capture_output=True, text=True)
+    assert want.returncode == 0, want.stderr
+    got = subprocess.run([os.sys.executable, "-m", "dynfts.distributed", "design", *flags, "--local-workers", "2",
+                          "--json"], capture_output=True, text=True)
+    assert got.returncode == 0, got.stderr[-2000:]
+    assert got.stdout == want.stdout
+    # The function, with 7 uneven chunks.
+    kwargs = {flags[i][2:].replace("-", "_"): flags[i + 1] for i in range(0, len(flags), 2)}
+    assert dd.design(local_workers=2, chunks=7, progress=False, **kwargs) == json.loads(want.stdout)
+
+
+def test_three_gauges_are_refused_with_the_reason():
+    import dynfts.distributed as dd
+    with pytest.raises(ValueError, match="pair grid"):
+        dd.design(local_workers=1, progress=False, gauge_position=[0.05, 0.1, 0.15], points=10)

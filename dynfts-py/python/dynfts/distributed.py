@@ -1,4 +1,10 @@
-"""dynfts on dask.distributed: fleets of records re-inverted on a cluster.
+"""dynfts on dask.distributed: the placement search and fleets of records on a cluster.
+
+``design(...)`` splits the two-gauge placement search (the pair grid of ``dynfts design
+--gauge-position h1,h2``) into chunks of its configurations, evaluates them on the cluster
+and reduces them to exactly the single-process result (its JSON equals ``dynfts design ...
+--json``); ``python -m dynfts.distributed design [the design flags] [--scheduler ADDRESS |
+--local-workers K] [--chunks C] [--json]`` is the same from a shell.
 
 ``invert_fleet(records, ...)`` maps ``dynfts invert`` (the command line itself, in each worker,
 through ``dynfts.run_cli``) over a list or glob of CSV records with one parameter set, on a
@@ -11,14 +17,18 @@ estimator, the seconds taken, and with a ``force`` truth column in the record it
 ``rel_rms`` and ``peak_error`` [1].
 """
 import glob as _glob
+import json
+import math
 import os
+import sys
+import tempfile
 import time
 
 import numpy as np
 
 from . import _argv, _read_record, run_cli
 
-__all__ = ["invert_fleet"]
+__all__ = ["design", "invert_fleet"]
 
 
 def _target(record, output_dir):
@@ -120,3 +130,78 @@ def invert_fleet(records, output_dir=None, client=None, scheduler=None, local_wo
             owned.close()
             if cluster is not None:
                 cluster.close()
+
+
+def _evaluate_tasks(argv, start, stop):
+    return json.loads(run_cli(argv + ["--evaluate-tasks", f"{start}:{stop}"]))
+
+
+def _design_argv(argv, client=None, scheduler=None, local_workers=None, chunks=None, progress=None):
+    """The search of `dynfts ARGV...` (ARGV starting with "design") in chunks on the cluster;
+    returns what the single-process run prints."""
+    tasks = json.loads(run_cli(argv + ["--tasks"]))["tasks"]
+    c, owned = _client(client, scheduler, local_workers)
+    try:
+        workers = max(1, len(c.scheduler_info().get("workers", {})))
+        pieces = chunks or 4 * workers
+        size = max(1, math.ceil(tasks / pieces))
+        bounds = [(a, min(a + size, tasks)) for a in range(0, tasks, size)]
+        futures = c.map(_evaluate_tasks, [argv] * len(bounds), [a for a, _ in bounds], [b for _, b in bounds],
+                        pure=False)
+        show = progress if progress is not None else os.isatty(2)
+        if show:
+            from dask.distributed import progress as bar
+            bar(futures)
+        evaluated = [p for chunk in c.gather(futures) for p in chunk]
+    finally:
+        if owned is not None:
+            cluster = owned.cluster
+            owned.close()
+            if cluster is not None:
+                cluster.close()
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "tasks.json")
+        with open(path, "w") as f:
+            json.dump(evaluated, f)
+        return run_cli(argv + ["--from-tasks", path])
+
+
+def design(client=None, scheduler=None, local_workers=None, chunks=None, progress=None, **design_flags):
+    """The two-gauge placement search of `dynfts design` on dask.distributed; returns the dict
+    of `dynfts design ... --json`, the same to the last bit.
+
+    client / scheduler / local_workers: the cluster (a Client, a scheduler address, or a
+        LocalCluster of that many worker processes, 2 by default).
+    chunks: how many pieces the grid's configurations go in (default 4 per worker).
+    design_flags: the flags of `dynfts design` as for `dynfts.design` (gauge_position=[h1, h2],
+        points, tolerance, min_spacing, modes, loads, beam, ...).
+    """
+    argv = _argv("design", design_flags) + ["--json"]
+    return json.loads(_design_argv(argv, client, scheduler, local_workers, chunks, progress))
+
+
+def _main(args):
+    if not args or args[0] != "design":
+        print("usage: python -m dynfts.distributed design [the dynfts design flags] "
+              "[--scheduler ADDRESS | --local-workers K] [--chunks C] [--json]", file=sys.stderr)
+        return 2
+    rest, options = [], {}
+    it = iter(args[1:])
+    for a in it:
+        if a in ("--scheduler", "--local-workers", "--chunks"):
+            options[a[2:].replace("-", "_")] = next(it, None)
+        else:
+            rest.append(a)
+    try:
+        out = _design_argv(["design", *rest], scheduler=options.get("scheduler"),
+                           local_workers=int(options["local_workers"]) if options.get("local_workers") else None,
+                           chunks=int(options["chunks"]) if options.get("chunks") else None)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    sys.stdout.write(out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_main(sys.argv[1:]))
