@@ -3,8 +3,8 @@
 
 use super::{Setup, write_text};
 use dynfts::design::multi::{
-    MultiPoint, MultiSetup, Placement, coordinate_search, pair_evaluate, pair_search, pair_select,
-    pair_tasks,
+    MultiPoint, MultiSetup, Placement, STARTS, StartResult, coordinate_run, coordinate_search,
+    coordinate_select, pair_evaluate, pair_search, pair_select, pair_tasks,
 };
 use dynfts::error::{Error, Result};
 use dynfts::io::plot;
@@ -33,15 +33,14 @@ fn piece(a: &MultiArgs, setup: &MultiSetup, tolerance: f64) -> Result<Option<Pla
     if !(pieces.tasks || pieces.evaluate_tasks.is_some() || pieces.from_tasks.is_some()) {
         return Ok(None);
     }
-    if setup.gauges() != 2 {
-        return Err(Error::Refused(
-            "the search runs in pieces on the pair grid (two gauges); three or more gauges \
-             run the coordinate ascent in one process"
-                .into(),
-        ));
-    }
+    let pair = setup.gauges() == 2;
     if pieces.tasks {
-        let n = pair_tasks(setup, a.points).len();
+        // The pair grid's configurations, or the coordinate ascent's starts.
+        let n = if pair {
+            pair_tasks(setup, a.points).len()
+        } else {
+            STARTS
+        };
         println!("{}", serde_json::json!({ "tasks": n }));
         return Ok(None);
     }
@@ -59,18 +58,40 @@ fn piece(a: &MultiArgs, setup: &MultiSetup, tolerance: f64) -> Result<Option<Pla
         if from > to {
             return Err(bad());
         }
-        let points = pair_evaluate(setup, a.points, from..to)?;
-        println!("{}", serde_json::to_string(&points).expect("finite"));
+        if pair {
+            let points = pair_evaluate(setup, a.points, from..to)?;
+            println!("{}", serde_json::to_string(&points).expect("finite"));
+        } else {
+            if to > STARTS {
+                return Err(bad());
+            }
+            let runs = (from..to)
+                .map(|s| coordinate_run(setup, a.points, tolerance, a.min_spacing, s))
+                .collect::<Result<Vec<_>>>()?;
+            println!("{}", serde_json::to_string(&runs).expect("finite"));
+        }
         return Ok(None);
     }
     let path = pieces.from_tasks.as_ref().expect("one of the three");
     let text =
         std::fs::read_to_string(path).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
-    let evaluated: Vec<MultiPoint> = serde_json::from_str(&text).map_err(|e| Error::Data {
+    let data = |e: serde_json::Error| Error::Data {
         source: path.display().to_string(),
         line: e.line(),
-        message: format!("not the evaluated tasks of the pair search: {e}"),
-    })?;
+        message: format!("not the evaluated tasks of this search: {e}"),
+    };
+    if !pair {
+        let runs: Vec<StartResult> = serde_json::from_str(&text).map_err(data)?;
+        if runs.len() != STARTS {
+            return Err(Error::InvalidParameter {
+                name: "--from-tasks".into(),
+                value: format!("{} starts", runs.len()),
+                valid: format!("{STARTS} (every start, in order)"),
+            });
+        }
+        return Ok(Some(coordinate_select(runs)));
+    }
+    let evaluated: Vec<MultiPoint> = serde_json::from_str(&text).map_err(data)?;
     Ok(Some(pair_select(
         setup,
         a.points,

@@ -381,21 +381,59 @@ pub fn pair_select(
 }
 
 /// Starts of the coordinate search.
-const STARTS: usize = 6;
+pub const STARTS: usize = 6;
 
-/// The search for three or more gauges (module docs); `points` grid positions per gauge.
-pub fn coordinate_search(
+/// The starts of the coordinate search (grid indices per gauge): the spread start, then
+/// pseudo-random ones from a fixed seed.
+pub fn coordinate_starts(setup: &MultiSetup, points: usize) -> Vec<Vec<usize>> {
+    let (p, n) = (setup.gauges(), points);
+    let mut starts: Vec<Vec<usize>> = vec![(0..p).map(|g| (g + 1) * n / (p + 1)).collect()];
+    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
+    while starts.len() < STARTS {
+        starts.push(
+            (0..p)
+                .map(|_| {
+                    seed = seed
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    ((seed >> 33) as usize) % n
+                })
+                .collect(),
+        );
+    }
+    starts
+}
+
+/// One start's coordinate ascent: its best configuration whose tolerance box is admissible,
+/// and its counts of (evaluated, admissible, box-admissible) configurations.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StartResult {
+    /// The best configuration the start reached, if any.
+    pub best: Option<MultiPoint>,
+    /// Configurations evaluated, admissible, and with an admissible box.
+    pub counts: [usize; 3],
+}
+
+/// Runs start `start` of [`coordinate_starts`] (module docs).
+pub fn coordinate_run(
     setup: &MultiSetup,
     points: usize,
     tolerance: f64,
     min_spacing: f64,
-) -> Result<Placement> {
+    start: usize,
+) -> Result<StartResult> {
     check_fractions(tolerance, min_spacing)?;
     let p = setup.gauges();
     let grid = setup.grid(points);
     let n = grid.len();
     let l = setup.beam.length;
     let band = tolerance * l;
+    let starts = coordinate_starts(setup, points);
+    let first = starts.get(start).ok_or_else(|| Error::InvalidParameter {
+        name: "start".into(),
+        value: start.to_string(),
+        valid: format!("an index below {}", starts.len()),
+    })?;
     let spaced = |idx: &[usize]| {
         idx.iter().enumerate().all(|(a, &i)| {
             idx[a + 1..]
@@ -403,7 +441,7 @@ pub fn coordinate_search(
                 .all(|&j| (grid[i] - grid[j]).abs() >= min_spacing * l - 1e-12 * l)
         })
     };
-    let counters = std::sync::Mutex::new((0usize, 0usize, 0usize));
+    let mut counts = [0usize; 3];
     // The box: every corner-and-centre combination of -band, 0, +band.
     let box_fits = |h: &[f64]| -> Result<bool> {
         if h.iter().any(|x| x - band <= 0.0 || x + band >= l) {
@@ -422,75 +460,84 @@ pub fn coordinate_search(
         }
         Ok(true)
     };
-    let value = |idx: &[usize]| -> Result<Option<MultiPoint>> {
+    let mut value = |idx: &[usize]| -> Result<Option<MultiPoint>> {
         if !spaced(idx) {
             return Ok(None);
         }
         let h: Vec<f64> = idx.iter().map(|&i| grid[i]).collect();
         let point = setup.evaluate(&h)?;
-        let mut c = counters.lock().unwrap_or_else(|e| e.into_inner());
-        c.0 += 1;
+        counts[0] += 1;
         if !point.admissible {
             return Ok(None);
         }
-        c.1 += 1;
-        drop(c);
+        counts[1] += 1;
         if !box_fits(&h)? {
             return Ok(None);
         }
-        counters.lock().unwrap_or_else(|e| e.into_inner()).2 += 1;
+        counts[2] += 1;
         Ok(Some(point))
     };
-    let mut starts: Vec<Vec<usize>> = vec![(0..p).map(|g| (g + 1) * n / (p + 1)).collect()];
-    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
-    while starts.len() < STARTS {
-        starts.push(
-            (0..p)
-                .map(|_| {
-                    seed = seed
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    ((seed >> 33) as usize) % n
-                })
-                .collect(),
-        );
-    }
-    let results: Vec<Option<MultiPoint>> = parallel(starts.len(), &|s| {
-        let mut idx = starts[s].clone();
-        let mut current = value(&idx)?;
-        loop {
-            let mut moved = false;
-            for g in 0..p {
-                for cand in 0..n {
-                    if cand == idx[g] {
-                        continue;
-                    }
-                    let mut trial = idx.clone();
-                    trial[g] = cand;
-                    if let Some(v) = value(&trial)?
-                        && current.as_ref().is_none_or(|c| v.sigma_min > c.sigma_min)
-                    {
-                        idx = trial;
-                        current = Some(v);
-                        moved = true;
-                    }
+    let mut idx = first.clone();
+    let mut current = value(&idx)?;
+    loop {
+        let mut moved = false;
+        for g in 0..p {
+            for cand in 0..n {
+                if cand == idx[g] {
+                    continue;
+                }
+                let mut trial = idx.clone();
+                trial[g] = cand;
+                if let Some(v) = value(&trial)?
+                    && current.as_ref().is_none_or(|c| v.sigma_min > c.sigma_min)
+                {
+                    idx = trial;
+                    current = Some(v);
+                    moved = true;
                 }
             }
-            if !moved {
-                return Ok(current);
-            }
         }
+        if !moved {
+            return Ok(StartResult {
+                best: current,
+                counts,
+            });
+        }
+    }
+}
+
+/// The search for three or more gauges (module docs); `points` grid positions per gauge.
+pub fn coordinate_search(
+    setup: &MultiSetup,
+    points: usize,
+    tolerance: f64,
+    min_spacing: f64,
+) -> Result<Placement> {
+    check_fractions(tolerance, min_spacing)?;
+    let results = parallel(STARTS, &|s| {
+        coordinate_run(setup, points, tolerance, min_spacing, s)
     })?;
+    Ok(coordinate_select(results))
+}
+
+/// The search's result from every start's run, in start order.
+pub fn coordinate_select(results: Vec<StartResult>) -> Placement {
+    let mut counts = [0usize; 3];
+    for r in &results {
+        for (c, k) in counts.iter_mut().zip(r.counts) {
+            *c += k;
+        }
+    }
     let best = results
         .into_iter()
-        .flatten()
+        .filter_map(|r| r.best)
         .max_by(|a, b| a.sigma_min.total_cmp(&b.sigma_min));
-    let (evaluated, admissible, boxed) = *counters.lock().unwrap_or_else(|e| e.into_inner());
-    Ok(Placement {
+    let [evaluated, admissible, boxed] = counts;
+    Placement {
         best,
         admissible_fraction: fraction(admissible, evaluated),
         box_admissible_fraction: fraction(boxed, evaluated),
         evaluated,
         grid: None,
-    })
+    }
 }

@@ -63,7 +63,7 @@ def test_the_fleet_inverts_every_good_record_as_the_cli_does_and_reports_the_bad
     assert sum(r["status"] == "error" for r in rows) == len(BAD)
 
 
-@pytest.mark.parametrize("flags", [
+@pytest.mark.parametrize("flags", [  # two gauges: the pair grid's configurations are the tasks
     ["--beam", "unit", "--modes", "4", "--gauge-position", "0.2,0.5", "--points", "60"],
     ["--modes", "3", "--gauge-position", "0.05,0.12", "--strain-per-curvature", "0.001,-0.0015", "--points", "30",
      "--loads", "force,moment"],
@@ -81,7 +81,12 @@ def test_the_distributed_pair_search_equals_the_single_process_search(flags):
     assert dd.design(local_workers=2, chunks=7, progress=False, **kwargs) == json.loads(want.stdout)
 
 
-def test_three_gauges_are_refused_with_the_reason():
+def test_the_distributed_three_gauge_search_equals_the_single_process_search():
+    # Coordinate ascent: its six starts are the tasks.
     import dynfts.distributed as dd
-    with pytest.raises(ValueError, match="pair grid"):
-        dd.design(local_workers=1, progress=False, gauge_position=[0.05, 0.1, 0.15], points=10)
+    flags = ["--modes", "4", "--gauge-position", "0.05,0.1,0.15", "--points", "25"]
+    want = subprocess.run([BIN, "design", *flags, "--json"], capture_output=True, text=True)
+    assert want.returncode == 0, want.stderr
+    got = dd.design(local_workers=2, chunks=6, progress=False, modes=4, gauge_position=[0.05, 0.1, 0.15], points=25)
+    assert got == json.loads(want.stdout)
+    assert got["search"] == "coordinate ascent, 6 starts"

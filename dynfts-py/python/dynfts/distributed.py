@@ -1,9 +1,9 @@
 """dynfts on dask.distributed: the placement search and fleets of records on a cluster.
 
-``design(...)`` splits the two-gauge placement search (the pair grid of ``dynfts design
---gauge-position h1,h2``) into chunks of its configurations, evaluates them on the cluster
-and reduces them to exactly the single-process result (its JSON equals ``dynfts design ...
---json``); ``python -m dynfts.distributed design [the design flags] [--scheduler ADDRESS |
+``design(...)`` splits the placement search of ``dynfts design --gauge-position h1,h2,...``
+into tasks (two gauges: the pair grid's configurations, about points^2/2 of them; three or
+more: the coordinate ascent's 6 starts), evaluates chunks of them on the cluster and reduces
+them to exactly the single-process result (its JSON equals ``dynfts design ... --json``); ``python -m dynfts.distributed design [the design flags] [--scheduler ADDRESS |
 --local-workers K] [--chunks C] [--json]`` is the same from a shell.
 
 ``invert_fleet(records, ...)`` maps ``dynfts invert`` (the command line itself, in each worker,
@@ -167,8 +167,8 @@ def _design_argv(argv, client=None, scheduler=None, local_workers=None, chunks=N
 
 
 def design(client=None, scheduler=None, local_workers=None, chunks=None, progress=None, **design_flags):
-    """The two-gauge placement search of `dynfts design` on dask.distributed; returns the dict
-    of `dynfts design ... --json`, the same to the last bit.
+    """The placement search of `dynfts design` (two gauges or more) on dask.distributed;
+    returns the dict of `dynfts design ... --json`, the same to the last bit.
 
     client / scheduler / local_workers: the cluster (a Client, a scheduler address, or a
         LocalCluster of that many worker processes, 2 by default).
