@@ -90,3 +90,15 @@ def test_the_distributed_three_gauge_search_equals_the_single_process_search():
     got = dd.design(local_workers=2, chunks=6, progress=False, modes=4, gauge_position=[0.05, 0.1, 0.15], points=25)
     assert got == json.loads(want.stdout)
     assert got["search"] == "coordinate ascent, 6 starts"
+
+
+def test_the_python_example_designs_simulates_inverts_and_plots(tmp_path):
+    import importlib.util
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "python", "force_torque_on_dask.py")
+    spec = importlib.util.spec_from_file_location("example", path)
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    out = tmp_path / "ft.png"
+    h, est = example.main(str(out), 30)
+    assert out.stat().st_size > 20_000
+    assert 0 < h[0] < h[1] < 0.2 and {"force", "moment"} <= set(est)
