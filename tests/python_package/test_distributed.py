@@ -102,3 +102,24 @@ def test_the_python_example_designs_simulates_inverts_and_plots(tmp_path):
     h, est = example.main(str(out), 30)
     assert out.stat().st_size > 20_000
     assert 0 < h[0] < h[1] < 0.2 and {"force", "moment"} <= set(est)
+
+
+def test_the_fleet_can_commission_each_record_before_inverting_it(tmp_path):
+    # Four hammer records of 1 s with different seeds (the fit needs a few impacts).
+    records = []
+    for seed in range(4):
+        p = tmp_path / f"tap{seed}.csv"
+        subprocess.run([BIN, "simulate", "--scenario", "hammer", "--duration", "1", "--seed", str(seed + 1),
+                        "--csv", p], check=True, capture_output=True)
+        records.append(str(p))
+    out_dir = tmp_path / "out"
+    rows = invert_fleet(records, output_dir=str(out_dir), local_workers=2, progress=False, identify={},
+                        estimator="seed", alpha=0.5)
+    for r in rows:
+        assert r["status"] == "ok", r
+        assert abs(r["identified"]["beam"]["ei"] / 2.6666666666666665 - 1) < 0.01, r["identified"]
+        params = r["output"][:-len(".csv")] + ".params.json"
+        want = tmp_path / "cli.csv"
+        subprocess.run([BIN, "invert", "--input", r["record"], "--output", want, "--params", params,
+                        "--estimator", "seed", "--alpha", "0.5"], check=True, capture_output=True)
+        assert open(r["output"]).read() == want.read_text()

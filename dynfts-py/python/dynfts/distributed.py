@@ -42,12 +42,19 @@ def _target(record, output_dir):
     return path
 
 
-def _invert_one(record, output, argv):
-    """One record: the command line, then its scores against a truth column."""
+def _invert_one(record, output, argv, identify_argv=None):
+    """One record: (identify, then) invert with the command line, then its scores against a
+    truth column."""
     start = time.perf_counter()
     row = {"record": record, "output": None, "status": "ok", "error": None,
-           "estimator": _estimator(argv), "rel_rms": None, "peak_error": None}
+           "estimator": _estimator(argv), "rel_rms": None, "peak_error": None, "identified": None}
     try:
+        if identify_argv is not None:
+            params = output[:-len(".csv")] + ".params.json"
+            run_cli(identify_argv + ["--input", record, "--write-params", params])
+            with open(params) as f:
+                row["identified"] = json.load(f)
+            argv = argv + ["--params", params]
         run_cli(argv + ["--input", record, "--output", output])
         row["output"] = output
         truth = _truth(record)
@@ -90,7 +97,7 @@ def _client(client, scheduler, local_workers):
 
 
 def invert_fleet(records, output_dir=None, client=None, scheduler=None, local_workers=None,
-                 progress=None, **invert_kwargs):
+                 progress=None, identify=None, **invert_kwargs):
     """Runs `dynfts invert` over `records` on dask.distributed; returns one dict per record.
 
     records: a list of CSV paths, or a glob pattern (sorted).
@@ -98,6 +105,9 @@ def invert_fleet(records, output_dir=None, client=None, scheduler=None, local_wo
     client / scheduler / local_workers: the cluster: a dask.distributed Client, a scheduler
         address ("tcp://host:8786"), or a LocalCluster of that many worker processes (2).
     progress: show dask's progress bar (default: when stderr is a terminal).
+    identify: commission each record first: a dict of `dynfts identify` flags (or {} for its
+        defaults); its parameters are written beside the result (NAME.force.params.json),
+        inverted with (`--params`), and returned in the row's "identified".
     invert_kwargs: the flags of `dynfts invert`, as for `dynfts.invert` (e.g. estimator="seed",
         alpha=0.5, modes=3, beam="steel", gauge_position=[0.1]); refused flags are reported
         in every row.
@@ -106,6 +116,7 @@ def invert_fleet(records, output_dir=None, client=None, scheduler=None, local_wo
     if output_dir:
         os.makedirs(output_dir, exist_ok=True)
     argv = _argv("invert", invert_kwargs)
+    identify_argv = None if identify is None else _argv("identify", identify)
     # Targets are chosen here, before any task runs, so two tasks never pick one name.
     targets, taken = [], set()
     for p in paths:
@@ -118,7 +129,8 @@ def invert_fleet(records, output_dir=None, client=None, scheduler=None, local_wo
         targets.append(t)
     c, owned = _client(client, scheduler, local_workers)
     try:
-        futures = c.map(_invert_one, paths, targets, [argv] * len(paths), pure=False)
+        futures = c.map(_invert_one, paths, targets, [argv] * len(paths), [identify_argv] * len(paths),
+                        pure=False)
         show = progress if progress is not None else os.isatty(2)
         if show:
             from dask.distributed import progress as bar
