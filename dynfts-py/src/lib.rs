@@ -10,9 +10,12 @@ mod cli;
 
 use clap::{CommandFactory, Parser};
 use dynfts::estimate::kalman::KalmanSettings;
+use dynfts::estimate::kalman_multi::MultiSettings;
 use dynfts::estimate::online::{Method, OnlineEstimator};
-use dynfts::model::ModalModel;
+use dynfts::estimate::online_multi::{MultiMethod, MultiOnline};
+use dynfts::model::multi::{Gauge, Load, MultiModel};
 use dynfts::model::sampled::Hold;
+use dynfts::model::{Damping, ModalModel};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::io::{Read, Seek, Write};
@@ -179,15 +182,7 @@ impl Stream {
         force_rate_std: f64,
         lag: usize,
     ) -> PyResult<Stream> {
-        let preset = match beam {
-            "steel" => dynfts::beam::steel(),
-            "unit" => dynfts::beam::unit(),
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "beam = {other:?}: \"steel\" or \"unit\""
-                )));
-            }
-        };
+        let preset = preset(beam)?;
         let h = gauge_position.unwrap_or(preset.gauge_position);
         let c = strain_per_curvature.unwrap_or(preset.strain_per_curvature);
         let model = ModalModel::new(&preset.beam, h, c, modes).map_err(value_error)?;
@@ -248,8 +243,178 @@ impl Stream {
     }
 }
 
+/// The FMU's streaming estimator for several gauges and loads, one sample of every gauge at
+/// a time.
+///
+/// `MultiStream(gauge_position, beam="steel", strain_per_curvature=None, loads=("force",),
+/// modes=3, estimator="seed", alpha=0.5, noise_std=None, rate_std=None, lag=1)`:
+/// `gauge_position` h_i [m] (2 to 4 gauges), `strain_per_curvature` c_i [m] (one for all or
+/// one per gauge; default the preset's), `loads` "force" and/or "moment", `estimator` "seed"
+/// (eq. (12) at `alpha`) or "kalman" (`noise_std` [strain] per gauge or one for all,
+/// `rate_std` [N/s, N m/s] per load, `lag` [samples]).
+#[pyclass(module = "dynfts")]
+struct MultiStream {
+    inner: MultiOnline,
+    model: MultiModel,
+    method: MultiMethod,
+    alpha: f64,
+    started: bool,
+    out: Vec<f64>,
+}
+
+fn per(name: &str, v: Option<Vec<f64>>, count: usize, default: Option<f64>) -> PyResult<Vec<f64>> {
+    match v {
+        Some(v) if v.len() == 1 => Ok(vec![v[0]; count]),
+        Some(v) if v.len() == count => Ok(v),
+        Some(v) => Err(PyValueError::new_err(format!(
+            "{name} has {} values; give one, or one per entry ({count})",
+            v.len()
+        ))),
+        None => default
+            .map(|d| vec![d; count])
+            .ok_or_else(|| PyValueError::new_err(format!("estimator=\"kalman\" needs {name}"))),
+    }
+}
+
+#[pymethods]
+impl MultiStream {
+    #[new]
+    #[pyo3(signature = (gauge_position, beam="steel", strain_per_curvature=None, loads=vec!["force".to_string()],
+        modes=3, estimator="seed", alpha=0.5, noise_std=None, rate_std=None, lag=1))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        gauge_position: Vec<f64>,
+        beam: &str,
+        strain_per_curvature: Option<Vec<f64>>,
+        loads: Vec<String>,
+        modes: usize,
+        estimator: &str,
+        alpha: f64,
+        noise_std: Option<Vec<f64>>,
+        rate_std: Option<Vec<f64>>,
+        lag: usize,
+    ) -> PyResult<MultiStream> {
+        let preset = preset(beam)?;
+        let p = gauge_position.len();
+        let c = per(
+            "strain_per_curvature",
+            strain_per_curvature,
+            p,
+            Some(preset.strain_per_curvature),
+        )?;
+        let gauges: Vec<Gauge> = gauge_position
+            .iter()
+            .zip(&c)
+            .map(|(h, c)| Gauge {
+                position: *h,
+                strain_per_curvature: *c,
+            })
+            .collect();
+        let loads = loads
+            .iter()
+            .map(|l| match l.as_str() {
+                "force" => Ok(Load::Force),
+                "moment" => Ok(Load::Moment),
+                other => Err(PyValueError::new_err(format!(
+                    "loads: {other:?} is not \"force\" or \"moment\""
+                ))),
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        let model = MultiModel::new(&preset.beam, &gauges, &loads, modes, &Damping::Structural)
+            .map_err(value_error)?;
+        let method = match estimator {
+            "seed" => MultiMethod::Seed,
+            "kalman" => MultiMethod::Kalman(MultiSettings {
+                noise_std: per("noise_std", noise_std, p, None)?,
+                rate_std: per("rate_std", rate_std, loads.len(), None)?,
+                lag,
+                hold: Hold::First,
+            }),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "estimator = {other:?}: \"seed\" (eq. (12)) or \"kalman\""
+                )));
+            }
+        };
+        let inner = MultiOnline::new(model.clone(), method.clone()).map_err(value_error)?;
+        Ok(MultiStream {
+            out: vec![0.0; loads.len()],
+            inner,
+            model,
+            method,
+            alpha,
+            started: false,
+        })
+    }
+
+    /// Takes one sample of every gauge [1], `dt` [s] after the previous ones; returns the
+    /// loads [N, N m] (for the Kalman filter, `lag` samples back).
+    fn step(&mut self, strains: Vec<f64>, dt: f64) -> PyResult<Vec<f64>> {
+        if strains.len() != self.model.outputs() {
+            return Err(PyValueError::new_err(format!(
+                "{} strains for {} gauges",
+                strains.len(),
+                self.model.outputs()
+            )));
+        }
+        if !self.started {
+            self.started = true;
+            self.inner.start(&strains, &mut self.out);
+        } else {
+            self.inner
+                .step(&strains, dt, self.alpha, &mut self.out)
+                .map_err(|e| value_error(format!("{e:?}")))?;
+        }
+        Ok(self.out.clone())
+    }
+
+    /// The state as bytes, for `restore`.
+    fn save(&self) -> Vec<u8> {
+        let mut out = (self.started as u8 as f64).to_le_bytes().to_vec();
+        self.inner
+            .save(&mut |v: f64| out.extend_from_slice(&v.to_le_bytes()));
+        out
+    }
+
+    /// Continues from `save()`'s bytes (of a stream with the same parameters).
+    fn restore(&mut self, state: Vec<u8>) -> PyResult<()> {
+        if !state.len().is_multiple_of(8) || state.is_empty() {
+            return Err(PyValueError::new_err(
+                "the state is not a whole number of values",
+            ));
+        }
+        let mut values = state
+            .chunks_exact(8)
+            .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")));
+        let started = values.next().expect("non-empty") != 0.0;
+        let inner = MultiOnline::restore(self.model.clone(), self.method.clone(), &mut || {
+            values
+                .next()
+                .ok_or_else(|| "the state is truncated".to_string())
+        })
+        .map_err(value_error)?;
+        if values.next().is_some() {
+            return Err(PyValueError::new_err("the state has trailing values"));
+        }
+        self.inner = inner;
+        self.started = started;
+        Ok(())
+    }
+}
+
+fn preset(beam: &str) -> PyResult<dynfts::beam::Preset> {
+    match beam {
+        "steel" => Ok(dynfts::beam::steel()),
+        "unit" => Ok(dynfts::beam::unit()),
+        other => Err(PyValueError::new_err(format!(
+            "beam = {other:?}: \"steel\" or \"unit\""
+        ))),
+    }
+}
+
 #[pymodule]
 fn _dynfts(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<MultiStream>()?;
     m.add_function(wrap_pyfunction!(run_cli, m)?)?;
     m.add_function(wrap_pyfunction!(flags, m)?)?;
     m.add_class::<Stream>()?;

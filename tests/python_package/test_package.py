@@ -177,3 +177,29 @@ def test_the_cli_reports_go_to_logging_and_its_warnings_to_warnings(hammer, capf
             dynfts.invert(strain=rec["strain"][:200], dt=0.5, estimator="seed")
         except ValueError:
             pass
+
+
+def test_the_multi_stream_equals_the_batch_for_two_gauges_and_both_loads(tmp_path):
+    h = [0.1, 0.15]
+    sim = dynfts.simulate(scenario="hammer", gauge_position=h, loads=["force", "moment"], duration=0.5,
+                          adc_bits=16)["csv"]
+    y = np.vstack([sim["strain_1"], sim["strain_2"]])
+    dt = sim["time"][1] - sim["time"][0]
+    for estimator, extra in (("seed", {"alpha": 2.0}),):
+        batch = dynfts.invert(strain=y, time=sim["time"], gauge_position=h, loads=["force", "moment"],
+                              estimator=estimator, **extra)
+        s = dynfts.MultiStream(gauge_position=h, loads=["force", "moment"], estimator=estimator, **extra)
+        got = np.array([s.step(list(col), dt) for col in y.T[:400]])
+        for k, name in enumerate(("force", "moment")):
+            ref = batch[name][:400]
+            assert np.max(np.abs(got[:, k] - ref)) <= 1e-9 * np.max(np.abs(ref)), (estimator, name)
+        saved = s.save()
+        rest = [s.step(list(col), dt) for col in y.T[400:]]
+        again = dynfts.MultiStream(gauge_position=h, loads=["force", "moment"], estimator=estimator, **extra)
+        again.restore(saved)
+        assert [again.step(list(col), dt) for col in y.T[400:]] == rest
+    with pytest.raises(ValueError, match="strains for 2 gauges"):
+        again.step([0.0], dt)
+    k = dynfts.MultiStream(gauge_position=h, loads=["force", "moment"], estimator="kalman", noise_std=[1e-7],
+                           rate_std=[1500, 10])
+    assert np.isfinite([k.step(list(col), dt) for col in y.T[:50]]).all()

@@ -19,7 +19,7 @@ import warnings
 
 import numpy as np
 
-from ._dynfts import Stream, flags
+from ._dynfts import MultiStream, Stream, flags
 from ._dynfts import run_cli as _run
 
 _log = logging.getLogger("dynfts")
@@ -36,7 +36,7 @@ def run_cli(argv):
             _log.info(line)
     return out
 
-__all__ = ["design", "simulate", "invert", "identify", "compare", "Stream", "run_cli"]
+__all__ = ["design", "simulate", "invert", "identify", "compare", "Stream", "MultiStream", "run_cli"]
 
 # Flags the wrapper owns (the record files and the JSON switch).
 _OWNED = {"input", "output", "csv", "json"}
