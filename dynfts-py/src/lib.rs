@@ -161,6 +161,20 @@ fn method_of(estimator: &str, noise: Option<f64>, rate: f64, lag: usize) -> PyRe
     }
 }
 
+/// A saved state's "started" flag and its values (little-endian f64).
+fn unpack(state: &[u8]) -> PyResult<(bool, impl Iterator<Item = f64> + '_)> {
+    if !state.len().is_multiple_of(8) || state.is_empty() {
+        return Err(PyValueError::new_err(
+            "the state is not a whole number of values",
+        ));
+    }
+    let mut values = state
+        .chunks_exact(8)
+        .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")));
+    let started = values.next().expect("non-empty") != 0.0;
+    Ok((started, values))
+}
+
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
@@ -222,15 +236,7 @@ impl Stream {
 
     /// Continues from `save()`'s bytes (of a stream with the same parameters).
     fn restore(&mut self, state: Vec<u8>) -> PyResult<()> {
-        if !state.len().is_multiple_of(8) || state.is_empty() {
-            return Err(PyValueError::new_err(
-                "the state is not a whole number of values",
-            ));
-        }
-        let mut values = state
-            .chunks_exact(8)
-            .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")));
-        let started = values.next().expect("non-empty") != 0.0;
+        let (started, mut values) = unpack(&state)?;
         let inner = OnlineEstimator::restore(self.model.clone(), self.method, &mut || {
             values
                 .next()
@@ -378,15 +384,7 @@ impl MultiStream {
 
     /// Continues from `save()`'s bytes (of a stream with the same parameters).
     fn restore(&mut self, state: Vec<u8>) -> PyResult<()> {
-        if !state.len().is_multiple_of(8) || state.is_empty() {
-            return Err(PyValueError::new_err(
-                "the state is not a whole number of values",
-            ));
-        }
-        let mut values = state
-            .chunks_exact(8)
-            .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")));
-        let started = values.next().expect("non-empty") != 0.0;
+        let (started, mut values) = unpack(&state)?;
         let inner = MultiOnline::restore(self.model.clone(), self.method.clone(), &mut || {
             values
                 .next()

@@ -3,7 +3,7 @@
 //! entry). Names and value references shared with DynamicForceSensor are the sensor's,
 //! so one parameter set (and one SSP parameter list) serves both.
 
-use crate::fmi::variable::{Causality, Kind, Variability, Variable};
+use crate::fmi::variable::{Variable, fixed, input, integer, output};
 
 /// Value references.
 pub mod vr {
@@ -25,52 +25,6 @@ pub mod vr {
     pub const DAMPING_RATIO: u32 = 400;
     /// gaugeK.position is GAUGE_BLOCK + 10 (K - 2), then .strainPerCurvature and .strain.
     pub const GAUGE_BLOCK: u32 = 900;
-}
-
-const fn var(name: &'static str, vr: u32, kind: Kind, c: Causality, v: Variability) -> Variable {
-    Variable {
-        vr,
-        name,
-        kind,
-        causality: c,
-        variability: v,
-    }
-}
-const fn fixed(name: &'static str, vr: u32) -> Variable {
-    var(
-        name,
-        vr,
-        Kind::Real,
-        Causality::Parameter,
-        Variability::Fixed,
-    )
-}
-const fn integer(name: &'static str, vr: u32) -> Variable {
-    var(
-        name,
-        vr,
-        Kind::Integer,
-        Causality::Parameter,
-        Variability::Fixed,
-    )
-}
-const fn output(name: &'static str, vr: u32) -> Variable {
-    var(
-        name,
-        vr,
-        Kind::Real,
-        Causality::Output,
-        Variability::Continuous,
-    )
-}
-const fn input(name: &'static str, vr: u32) -> Variable {
-    var(
-        name,
-        vr,
-        Kind::Real,
-        Causality::Input,
-        Variability::Continuous,
-    )
 }
 
 /// Every variable, sorted by value reference.

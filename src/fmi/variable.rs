@@ -63,6 +63,78 @@ pub struct Variable {
     pub variability: Variability,
 }
 
+/// A variable of this kind, causality and variability (for the models' const tables).
+pub const fn var(
+    name: &'static str,
+    vr: u32,
+    kind: Kind,
+    causality: Causality,
+    variability: Variability,
+) -> Variable {
+    Variable {
+        vr,
+        name,
+        kind,
+        causality,
+        variability,
+    }
+}
+
+/// A fixed Real parameter.
+pub const fn fixed(name: &'static str, vr: u32) -> Variable {
+    var(
+        name,
+        vr,
+        Kind::Real,
+        Causality::Parameter,
+        Variability::Fixed,
+    )
+}
+
+/// A fixed Integer parameter.
+pub const fn integer(name: &'static str, vr: u32) -> Variable {
+    var(
+        name,
+        vr,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    )
+}
+
+/// A continuous Real local.
+pub const fn local(name: &'static str, vr: u32) -> Variable {
+    var(
+        name,
+        vr,
+        Kind::Real,
+        Causality::Local,
+        Variability::Continuous,
+    )
+}
+
+/// A continuous Real input.
+pub const fn input(name: &'static str, vr: u32) -> Variable {
+    var(
+        name,
+        vr,
+        Kind::Real,
+        Causality::Input,
+        Variability::Continuous,
+    )
+}
+
+/// A continuous Real output.
+pub const fn output(name: &'static str, vr: u32) -> Variable {
+    var(
+        name,
+        vr,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
+    )
+}
+
 impl Variable {
     /// Whether the master may set it in initialisation (`during_steps = false`) or
     /// between steps (`true`).

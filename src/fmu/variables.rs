@@ -2,7 +2,7 @@
 //! variabilities, exactly as `modelDescription/DynamicForceSensor/modelDescription.xml` declares them (a
 //! test checks every entry).
 
-use crate::fmi::variable::{Causality, Kind, Variability, Variable};
+use crate::fmi::variable::{Causality, Kind, Variability, Variable, fixed, local, var};
 
 /// Value references.
 pub mod vr {
@@ -50,40 +50,6 @@ pub mod vr {
     pub const Q: u32 = 100;
     /// estimator.qdot[k] is QDOT + k - 1.
     pub const QDOT: u32 = 200;
-}
-
-const fn var(
-    name: &'static str,
-    vr: u32,
-    kind: Kind,
-    causality: Causality,
-    variability: Variability,
-) -> Variable {
-    Variable {
-        vr,
-        name,
-        kind,
-        causality,
-        variability,
-    }
-}
-const fn fixed(name: &'static str, vr: u32) -> Variable {
-    var(
-        name,
-        vr,
-        Kind::Real,
-        Causality::Parameter,
-        Variability::Fixed,
-    )
-}
-const fn local(name: &'static str, vr: u32) -> Variable {
-    var(
-        name,
-        vr,
-        Kind::Real,
-        Causality::Local,
-        Variability::Continuous,
-    )
 }
 
 /// Every variable, sorted by value reference, as `modelDescription.xml` declares them.
