@@ -54,7 +54,7 @@ def test_the_fleet_inverts_every_good_record_as_the_cli_does_and_reports_the_bad
             continue
         assert r["status"] == "ok", r
         assert r["estimator"] == "seed" and r["seconds"] > 0 and r["rel_rms"] < 5, r
-        if i % 40 == 0:
+        if True:  # every good record against its own CLI run
             want = tmp_path / f"cli{i}.csv"
             subprocess.run([BIN, "invert", "--input", r["record"], "--output", want, "--estimator", "seed",
                             "--alpha", "0.5"], check=True, capture_output=True)
@@ -123,3 +123,22 @@ def test_the_fleet_can_commission_each_record_before_inverting_it(tmp_path):
         subprocess.run([BIN, "invert", "--input", r["record"], "--output", want, "--params", params,
                         "--estimator", "seed", "--alpha", "0.5"], check=True, capture_output=True)
         assert open(r["output"]).read() == want.read_text()
+
+
+def test_the_fleet_reads_mcap_logs_of_dynfts_run(tmp_path):
+    fmu = os.path.join(os.path.dirname(BIN), "..", "fmu", "DynamicForceSensor.fmu")
+    logs = []
+    for seed in (1, 2):
+        log, table = tmp_path / f"run{seed}.mcap", tmp_path / f"run{seed}.csv"
+        subprocess.run([BIN, "run", "--fmu", fmu, "--scenario", "hammer", "--duration", "0.5", "--seed", str(seed),
+                        "--out", log, "--csv", table], check=True, capture_output=True)
+        logs.append((log, table))
+    rows = invert_fleet([str(l) for l, _ in logs], local_workers=2, progress=False, estimator="seed", alpha=0.5)
+    for (log, table), r in zip(logs, rows):
+        assert r["status"] == "ok", r
+        assert r["rel_rms"] is not None and r["rel_rms"] < 10, r  # the log's force_true is the truth
+        want = tmp_path / "cli.csv"
+        subprocess.run([BIN, "invert", "--input", table, "--output", want, "--estimator", "seed", "--alpha", "0.5"],
+                       check=True, capture_output=True)
+        got, ref = np.genfromtxt(r["output"], delimiter=",", names=True), np.genfromtxt(want, delimiter=",", names=True)
+        assert np.allclose(got["force"], ref["force"], rtol=0, atol=1e-9 * np.max(np.abs(ref["force"])))

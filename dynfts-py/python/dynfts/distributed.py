@@ -42,6 +42,38 @@ def _target(record, output_dir):
     return path
 
 
+def _mcap_to_csv(record, path):
+    """A `dynfts run` log as the CSV `dynfts invert` reads: time, the strain inputs of the
+    FMU channel (strain, gauge2.strain, ... as strain_1, strain_2, ...), and the rig's
+    force_true as the force truth when the log has a /scenario channel."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    times, strains, truth, names = [], [], {}, None
+    with open(record, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for _, channel, message, msg in reader.iter_decoded_messages(topics=["/fmu", "/fmu/inputs", "/scenario",
+                                                                            "/scenario/truth"]):
+            if channel.topic in ("/fmu", "/fmu/inputs"):
+                if names is None:
+                    names = [i for i, n in enumerate(msg.name) if n == "strain" or n.endswith(".strain")]
+                    if not names:
+                        raise ValueError(f"{record}: the /fmu channel has no strain input")
+                times.append(message.log_time * 1e-9)
+                strains.append([msg.position[i] for i in names])
+            elif "force_true" in msg.name:
+                truth[message.log_time] = msg.position[list(msg.name).index("force_true")]
+    if not times:
+        raise ValueError(f"{record}: no /fmu messages (not a dynfts run log?)")
+    columns = ["strain"] if len(names) == 1 else [f"strain_{k + 1}" for k in range(len(names))]
+    with open(path, "w") as f:
+        force = [truth.get(round(t * 1e9)) for t in times]
+        has_truth = truth and all(v is not None for v in force)
+        f.write(",".join(["time", *columns] + (["force"] if has_truth else [])) + "\n")
+        for j, (t, row) in enumerate(zip(times, strains)):
+            cells = [repr(t), *map(repr, row)] + ([repr(force[j])] if has_truth else [])
+            f.write(",".join(cells) + "\n")
+
+
 def _invert_one(record, output, argv, identify_argv=None):
     """One record: (identify, then) invert with the command line, then its scores against a
     truth column."""
@@ -49,6 +81,10 @@ def _invert_one(record, output, argv, identify_argv=None):
     row = {"record": record, "output": None, "status": "ok", "error": None,
            "estimator": _estimator(argv), "rel_rms": None, "peak_error": None, "identified": None}
     try:
+        if record.endswith(".mcap"):
+            csv_record = output[:-len(".csv")] + ".record.csv"
+            _mcap_to_csv(record, csv_record)
+            record = csv_record
         if identify_argv is not None:
             params = output[:-len(".csv")] + ".params.json"
             run_cli(identify_argv + ["--input", record, "--write-params", params])
@@ -100,7 +136,10 @@ def invert_fleet(records, output_dir=None, client=None, scheduler=None, local_wo
                  progress=None, identify=None, **invert_kwargs):
     """Runs `dynfts invert` over `records` on dask.distributed; returns one dict per record.
 
-    records: a list of CSV paths, or a glob pattern (sorted).
+    records: a list of CSV or MCAP paths, or a glob pattern (sorted). An MCAP record is a
+        `dynfts run` log: its strain inputs (and the rig's force_true) are written to
+        NAME.force.record.csv beside the result and inverted from there (needs the `mcap`
+        and `mcap-ros2-support` packages).
     output_dir: folder for the results (default: beside each record); created if needed.
     client / scheduler / local_workers: the cluster: a dask.distributed Client, a scheduler
         address ("tcp://host:8786"), or a LocalCluster of that many worker processes (2).
