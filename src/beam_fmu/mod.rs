@@ -13,6 +13,8 @@ use crate::fmi::export::{Log, Model, StepOutcome};
 use crate::fmi::types::Status;
 use crate::fmi::variable::Variable;
 use crate::fmu::ARRAY_LEN;
+use crate::fmu::multi::gauge_names;
+use crate::fmu::variables::BEAM_NAMES;
 use crate::model::multi::{Gauge, MAX_GAUGES};
 use crate::model::plant::BeamPlant;
 use crate::model::{Damping, MAX_MODES};
@@ -84,14 +86,7 @@ impl CantileverBeamFmu {
     /// The checked plant, each value named by its FMI variable.
     fn build_plant(&self) -> Result<BeamPlant, String> {
         let e = |e: Error| e.to_string();
-        self.beam
-            .validate_named([
-                "beam.length",
-                "beam.EI",
-                "beam.massPerLength",
-                "beam.damping",
-            ])
-            .map_err(e)?;
+        self.beam.validate_named(BEAM_NAMES).map_err(e)?;
         let n = check_count("modes", self.modes as i64, 1, MAX_MODES).map_err(e)?;
         check_count("damping.model", self.damping_model as i64, 0, 1).map_err(e)?;
         let p = check_count("gauges", self.gauges as i64, 1, MAX_GAUGES).map_err(e)?;
@@ -109,14 +104,7 @@ impl CantileverBeamFmu {
             Damping::Structural
         };
         BeamPlant::new(&self.beam, &gauges, n, &damping).map_err(|err| {
-            let mut text = err.to_string().replace("damping ratio[", "damping.ratio[");
-            for k in 2..=MAX_GAUGES {
-                text = text
-                    .replace(&format!("h{k} "), &format!("gauge{k}.position "))
-                    .replace(&format!("c{k} "), &format!("gauge{k}.strainPerCurvature "));
-            }
-            text.replace("h1 ", "gauge.position ")
-                .replace("c1 ", "gauge.strainPerCurvature ")
+            gauge_names(&err.to_string().replace("damping ratio[", "damping.ratio["))
         })
     }
 

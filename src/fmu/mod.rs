@@ -258,14 +258,7 @@ impl ForceSensorFmu {
     /// The validated model, named by FMI variables.
     fn build_model(&self) -> Result<ModalModel, String> {
         let e = |e: Error| e.to_string();
-        self.beam
-            .validate_named([
-                "beam.length",
-                "beam.EI",
-                "beam.massPerLength",
-                "beam.damping",
-            ])
-            .map_err(e)?;
+        self.beam.validate_named(variables::BEAM_NAMES).map_err(e)?;
         Bound::open(0.0, self.beam.length)
             .check(
                 "gauge.position",

@@ -44,6 +44,19 @@ impl Default for MultiParameters {
     }
 }
 
+/// A model's message with its gauge names (h2, c2, ...) in the FMUs' (gauge2.position,
+/// gauge2.strainPerCurvature, ...; gauge 1 is gauge.position, gauge.strainPerCurvature).
+pub fn gauge_names(text: &str) -> String {
+    let mut text = text.to_string();
+    for k in 2..=MAX_GAUGES {
+        text = text
+            .replace(&format!("h{k} "), &format!("gauge{k}.position "))
+            .replace(&format!("c{k} "), &format!("gauge{k}.strainPerCurvature "));
+    }
+    text.replace("h1 ", "gauge.position ")
+        .replace("c1 ", "gauge.strainPerCurvature ")
+}
+
 /// Gauge k (2..4) and field (0 position, 1 factor, 2 strain) of value reference r.
 fn locate(r: u32) -> Option<(usize, usize)> {
     let off = r.checked_sub(vr::GAUGE_BLOCK)?;
@@ -119,16 +132,8 @@ impl MultiParameters {
         } else {
             &[Load::Force]
         };
-        let model = MultiModel::new(beam, &gauges, loads, modes, damping).map_err(|err| {
-            // The model's names (h2, c2) in the FMU's (gauge2.position, ...).
-            let mut text = err.to_string();
-            for k in 2..=MAX_GAUGES {
-                text = text
-                    .replace(&format!("h{k} "), &format!("gauge{k}.position "))
-                    .replace(&format!("c{k} "), &format!("gauge{k}.strainPerCurvature "));
-            }
-            text.replace("h1 ", "gauge.position ")
-        })?;
+        let model = MultiModel::new(beam, &gauges, loads, modes, damping)
+            .map_err(|err| gauge_names(&err.to_string()))?;
         model.quasi_static_solver().map_err(e)?;
         Ok(model)
     }

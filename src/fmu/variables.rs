@@ -4,6 +4,14 @@
 
 use crate::fmi::variable::{Causality, Kind, Variability, Variable, fixed, local, var};
 
+/// The beam's parameters, in [`crate::beam::Beam`]'s field order (both FMUs' names).
+pub const BEAM_NAMES: [&str; 4] = [
+    "beam.length",
+    "beam.EI",
+    "beam.massPerLength",
+    "beam.damping",
+];
+
 /// Value references.
 pub mod vr {
     pub const BEAM_LENGTH: u32 = 1;
