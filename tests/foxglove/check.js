@@ -106,16 +106,21 @@ async function main() {
           const c = getComputedStyle(boxes[i]).color;
           return c;
         }, i);
-        await sleep(1500);
-        const legend = await panel.$('[class*="rootFloating"]');
-        if (legend) await legend.evaluate((e) => { e.style.visibility = "hidden"; });
-        const canvas = await panel.$("canvas");
-        const shot = await canvas.screenshot();
-        if (process.env.DEBUG_SHOTS) fs.writeFileSync(path.join(os.tmpdir(), `${id}-${i}.png`), shot);
-        const png = PNG.sync.read(shot);
-        if (legend) await legend.evaluate((e) => { e.style.visibility = ""; });
-        const inLegend = text.includes(label);
+        // Count once the canvas has redrawn: a loaded machine can take longer than one wait.
+        let png = null;
         const c = rgb(colour);
+        for (let attempt = 0; attempt < 5; attempt++) {
+          await sleep(1500);
+          const legend = await panel.$('[class*="rootFloating"]');
+          if (legend) await legend.evaluate((e) => { e.style.visibility = "hidden"; });
+          const canvas = await panel.$("canvas");
+          const shot = await canvas.screenshot();
+          if (process.env.DEBUG_SHOTS) fs.writeFileSync(path.join(os.tmpdir(), `${id}-${i}.png`), shot);
+          png = PNG.sync.read(shot);
+          if (legend) await legend.evaluate((e) => { e.style.visibility = ""; });
+          if (!c || countColour(png, c) >= MIN_PIXELS) break;
+        }
+        const inLegend = text.includes(label);
         entry.series[label] = { inLegend, colour, pixels: c ? countColour(png, c) : 0 };
       }
       await panel.evaluate((e) => {
