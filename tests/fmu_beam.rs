@@ -1,8 +1,9 @@
 //! The CantileverBeam plant FMU through its packaged binary's C ABI, as a master drives it:
 //! closed forms (the one-mode free vibration, the tip deflection's truncation error), the
 //! exact discretisation's step-size independence, the state surviving save, restore and
-//! serialisation bit for bit, a non-finite input held with a warning, and bad parameters
-//! refused by name.
+//! serialisation bit for bit, a non-finite input held with a warning, the first-order hold
+//! through fmi2SetRealInputDerivatives (exact for a ramp: the closed-form response of one
+//! mode), and bad parameters refused by name.
 
 mod fmu_support;
 
@@ -221,5 +222,87 @@ fn bad_parameters_are_refused_by_name_with_the_valid_range() {
         let (inst, s) = beam(&ints, &reals);
         assert_eq!(s, ERROR, "{name}");
         assert!(inst.log().contains(name), "{name}: {}", inst.log());
+    }
+}
+
+#[test]
+fn a_ramp_set_through_input_derivatives_is_the_closed_form_response() {
+    // One undamped mode at rest under F(t) = r t: q'' + w^2 q = phi(L) r t, so
+    // q = phi(L) r (t - sin(w t) / w) / w^2 and w(L) = phi(L) q.  Normalised by the static
+    // deflection of F = r t itself, the tip reads 1 - sin(w t) / (w t).
+    let b = steel();
+    let omega =
+        1.875_104_068_711_961_f64.powi(2) * (b.ei / (b.mass_per_length * b.length.powi(4))).sqrt();
+    let (mut inst, _) = beam(&[(vr::MODES, 1)], &[(vr::BEAM_DAMPING, 0.0)]);
+    let (stat, _) = beam(&[(vr::MODES, 1)], &[(vr::FORCE, 1.0)]);
+    let per_newton = stat.real(vr::TIP_DEFLECTION);
+    let (rate, h) = (2000.0, 3e-4);
+    for j in 0..400 {
+        let t = j as f64 * h;
+        // The master's first-order hold: the value and the slope to the next sample.
+        assert_eq!(inst.set_real(&[vr::FORCE], &[rate * t]), OK);
+        assert_eq!(inst.set_derivatives(&[vr::FORCE], &[1], &[rate]), OK);
+        assert_eq!(inst.step(t, h), OK, "{}", inst.log());
+        let t1 = t + h;
+        let expected = per_newton * rate * t1 * (1.0 - (omega * t1).sin() / (omega * t1));
+        let got = inst.real(vr::TIP_DEFLECTION);
+        assert!(
+            (got - expected).abs() < 1e-9 * per_newton * rate * t1,
+            "step {j}: {got} vs {expected}"
+        );
+    }
+    // Without the derivative the same samples are a staircase: a different answer.
+    let (mut held, _) = beam(&[(vr::MODES, 1)], &[(vr::BEAM_DAMPING, 0.0)]);
+    for j in 0..400 {
+        let t = j as f64 * h;
+        assert_eq!(held.set_real(&[vr::FORCE], &[rate * t]), OK);
+        assert_eq!(held.step(t, h), OK);
+    }
+    let (a, z) = (inst.real(vr::TIP_DEFLECTION), held.real(vr::TIP_DEFLECTION));
+    assert!((a - z).abs() > 1e-4 * a.abs(), "{a} vs {z}");
+    // A derivative applies to the one step after it: the next step holds, as if the
+    // master had set it to zero.
+    let (mut once, _) = beam(&[], &[]);
+    let (mut zeroed, _) = beam(&[], &[]);
+    for inst in [&mut once, &mut zeroed] {
+        assert_eq!(inst.set_real(&[vr::FORCE], &[5.0]), OK);
+        assert_eq!(inst.set_derivatives(&[vr::MOMENT], &[1], &[40.0]), OK);
+        assert_eq!(inst.step(0.0, h), OK);
+    }
+    assert_eq!(zeroed.set_derivatives(&[vr::MOMENT], &[1], &[0.0]), OK);
+    assert_eq!(once.step(h, h), OK);
+    assert_eq!(zeroed.step(h, h), OK);
+    for r in [vr::STRAIN, vr::TIP_DEFLECTION, vr::TIP_SLOPE] {
+        assert_eq!(once.real(r), zeroed.real(r), "{r}");
+    }
+    assert!(once.real(vr::TIP_SLOPE) != 0.0);
+}
+
+#[test]
+fn bad_input_derivatives_are_refused_by_name() {
+    for (vrs, orders, vals, says) in [
+        (vec![vr::FORCE], vec![2], vec![1.0], "order 2 for force"),
+        (
+            vec![vr::FORCE, vr::MOMENT],
+            vec![1, 1],
+            vec![3.0, f64::NAN],
+            "moment = NaN",
+        ),
+        (
+            vec![vr::MODES],
+            vec![1],
+            vec![1.0],
+            "unknown Real value reference",
+        ),
+        (
+            vec![vr::BEAM_EI],
+            vec![1],
+            vec![1.0],
+            "beam.EI (value reference",
+        ),
+    ] {
+        let (mut inst, _) = beam(&[], &[]);
+        assert_eq!(inst.set_derivatives(&vrs, &orders, &vals), ERROR);
+        assert!(inst.log().contains(says), "{says}: {}", inst.log());
     }
 }

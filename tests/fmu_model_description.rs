@@ -273,6 +273,10 @@ fn identity<M: Model>() -> Description {
     ] {
         assert_eq!(d.cosim[cap], "true", "{cap}");
     }
+    // fmi2SetRealInputDerivatives is honoured exactly when the XML says so.
+    let interpolates = M::INPUT_DERIVATIVE_ORDER > 0;
+    assert_eq!(d.cosim["canInterpolateInputs"], interpolates.to_string());
+    assert_eq!(d.cosim["maxOutputDerivativeOrder"], "0");
     assert_eq!(d.categories, LOG_CATEGORIES);
     // ModelStructure indices are 1-based positions in ModelVariables; every output, by
     // causality, is in Outputs.

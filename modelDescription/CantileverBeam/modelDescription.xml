@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="CantileverBeam"
   guid="{0b7d4f6e-3c2a-4e91-8f5d-6a1c9e2b7d30}"
-  description="Clamped-free Euler-Bernoulli beam, the plant beside DynamicForceSensor: tip force and moment in, the strain at up to four gauges, the tip deflection and slope out. Each communication step is the exact solution of the N-mode modal model with the inputs held over the step (zero-order hold), for any step size; it starts at the static equilibrium of its initial inputs."
+  description="Clamped-free Euler-Bernoulli beam, the plant beside DynamicForceSensor: tip force and moment in, the strain at up to four gauges, the tip deflection and slope out. Each communication step is the exact solution of the N-mode modal model with each input held over the step (zero-order hold) or, given its first derivative (fmi2SetRealInputDerivatives), ramping at that rate (first-order hold), for any step size; it starts at the static equilibrium of its initial inputs."
   generationTool="dynfts 0.1.0"
   variableNamingConvention="structured"
   numberOfEventIndicators="0">
@@ -11,7 +11,7 @@
   <CoSimulation
     modelIdentifier="CantileverBeam"
     canHandleVariableCommunicationStepSize="true"
-    canInterpolateInputs="false"
+    canInterpolateInputs="true"
     maxOutputDerivativeOrder="0"
     canRunAsynchronuously="false"
     canBeInstantiatedOnlyOncePerProcess="false"
@@ -82,7 +82,7 @@
     </ScalarVariable>
     <!-- 9 -->
     <ScalarVariable name="force" valueReference="10" causality="input" variability="continuous"
-      description="Tip force F [N], held over each communication step (zero-order hold); a non-finite value holds the last finite one with a warning">
+      description="Tip force F [N]: over each communication step held (zero-order hold), or ramping at the rate set by fmi2SetRealInputDerivatives for that step; a non-finite value holds the last finite one with a warning">
       <Real start="0" unit="N"/>
     </ScalarVariable>
     <!-- 10 -->
@@ -97,7 +97,7 @@
     </ScalarVariable>
     <!-- 12 -->
     <ScalarVariable name="moment" valueReference="26" causality="input" variability="continuous"
-      description="Tip moment T [N m], work-conjugate to the tip slope, held over each communication step">
+      description="Tip moment T [N m], work-conjugate to the tip slope, held over each communication step or ramping as force">
       <Real start="0" unit="N.m"/>
     </ScalarVariable>
     <!-- 13 -->

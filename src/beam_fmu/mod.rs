@@ -1,9 +1,12 @@
 //! The CantileverBeam FMU model: the plant beside the sensor in a system model. The tip
 //! force and moment in; every gauge's strain, the tip deflection and slope out, from the
-//! exactly sampled N-mode beam ([`crate::model::plant::BeamPlant`]) with the inputs held
-//! over each communication step (zero-order hold; `canInterpolateInputs` is false). It
-//! starts at the static equilibrium of the inputs it has at initialisation (at rest for
-//! the default zero loads). It plugs into the same generic FMI glue as the sensor.
+//! exactly sampled N-mode beam ([`crate::model::plant::BeamPlant`]). Over each
+//! communication step an input is held (zero-order hold) or, when the master has set its
+//! first derivative at the step's start (fmi2SetRealInputDerivatives,
+//! `canInterpolateInputs="true"`), ramps at that rate, which is the first-order hold of a
+//! sampled signal; a derivative applies to the one step that follows it. It starts at the
+//! static equilibrium of the inputs it has at initialisation (at rest for the default zero
+//! loads). It plugs into the same generic FMI glue as the sensor.
 
 pub mod variables;
 
@@ -63,6 +66,8 @@ pub struct CantileverBeamFmu {
     gauge: [[f64; 3]; MAX_GAUGES],
     force: f64,
     moment: f64,
+    /// d force / dt and d moment / dt over the next step [N/s, N m/s] (0: held).
+    rate: [f64; 2],
     tip_deflection: f64,
     tip_slope: f64,
     run: Option<Run>,
@@ -147,6 +152,7 @@ impl Model for CantileverBeamFmu {
             gauge,
             force: 0.0,
             moment: 0.0,
+            rate: [0.0; 2],
             tip_deflection: 0.0,
             tip_slope: 0.0,
             run: None,
@@ -211,6 +217,15 @@ impl Model for CantileverBeamFmu {
 
     fn set_boolean(&mut self, _r: u32, _v: bool) {}
 
+    const INPUT_DERIVATIVE_ORDER: i32 = 1;
+
+    fn set_input_derivative(&mut self, r: u32, _order: i32, v: f64) {
+        match r {
+            vr::FORCE => self.rate[0] = v,
+            _ => self.rate[1] = v,
+        }
+    }
+
     fn exit_initialization(&mut self, start_time: f64, log: &Log) -> Result<(), String> {
         let mut plant = self.build_plant()?;
         for (name, v) in [("force", self.force), ("moment", self.moment)] {
@@ -259,6 +274,7 @@ impl Model for CantileverBeamFmu {
             ));
         }
         let mut status = Status::Ok;
+        let mut rate = self.rate;
         for (i, (name, v, unit)) in [("force", self.force, "N"), ("moment", self.moment, "N m")]
             .into_iter()
             .enumerate()
@@ -266,6 +282,7 @@ impl Model for CantileverBeamFmu {
             if v.is_finite() {
                 run.held[i] = v;
             } else {
+                rate[i] = 0.0;
                 log.log(
                     Status::Warning,
                     &format!(
@@ -278,9 +295,11 @@ impl Model for CantileverBeamFmu {
             }
         }
         run.plant
-            .step(run.held[0], run.held[1], h)
+            .step_ramp(run.held, rate, h)
             .map_err(|e| format!("at t = {t} s: {e}"))?;
         run.time = t + h;
+        // A derivative is the master's slope over the step it preceded.
+        self.rate = [0.0; 2];
         self.publish();
         Ok(status)
     }
@@ -345,7 +364,7 @@ impl Model for CantileverBeamFmu {
 }
 
 /// Values [`CantileverBeamFmu::parameters`] writes.
-const PARAMETER_COUNT: usize = 9 + ARRAY_LEN + 3 * MAX_GAUGES;
+const PARAMETER_COUNT: usize = 9 + ARRAY_LEN + 3 * MAX_GAUGES + 2;
 
 impl CantileverBeamFmu {
     /// Parameters and inputs in the state's order.
@@ -370,6 +389,7 @@ impl CantileverBeamFmu {
         {
             *o = *v;
         }
+        out[PARAMETER_COUNT - 2..].copy_from_slice(&self.rate);
         out
     }
 
@@ -397,6 +417,10 @@ impl CantileverBeamFmu {
             .zip(self.gauge.iter_mut().flatten())
         {
             *o = *v;
+        }
+        self.rate.copy_from_slice(&p[PARAMETER_COUNT - 2..]);
+        if !self.rate.iter().all(|v| v.is_finite()) {
+            return Err("the state's input derivatives are not finite".into());
         }
         Ok(())
     }

@@ -653,6 +653,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 fmu: Some(fmu),
                 system: None,
                 master: dynfts::logger::system::Master::Jacobi,
+                input_hold: dynfts::logger::system::InputHold::First,
                 scenario: Some(dynfts::rig::Scenario::Hammer),
                 input: None,
                 rig: sim.rig.clone(),

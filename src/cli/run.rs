@@ -22,6 +22,12 @@ pub struct RunArgs {
     /// the latest outputs).
     #[arg(long, value_enum, default_value = "jacobi", requires = "system")]
     pub master: dynfts::logger::system::Master,
+    /// With --system: how the system's inputs are held over a step (first: straight lines
+    /// between the samples, given as input derivatives to components that declare
+    /// canInterpolateInputs, as a rig applies a force; zero: each sample held, as masters
+    /// without input derivatives do).
+    #[arg(long, value_enum, default_value = "first", requires = "system")]
+    pub input_hold: dynfts::logger::system::InputHold,
     /// Drive the FMU's `strain` input from the simulated rig with this test force.
     #[arg(long, value_parser = parse_scenario, required_unless_present = "input", conflicts_with = "input")]
     pub scenario: Option<Scenario>,
@@ -155,6 +161,7 @@ fn run_system(a: &RunArgs) -> Result<()> {
         ssp,
         source,
         master: a.master,
+        input_hold: a.input_hold,
         debug_logging: a.debug_logging,
         out: a.out.clone(),
         csv: a.csv.clone(),

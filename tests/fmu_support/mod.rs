@@ -232,6 +232,17 @@ impl Instance<'_> {
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
         unsafe { (self.lib.f.fmi2SetReal)(self.c, vrs.as_ptr(), vrs.len(), vals.as_ptr()) }
     }
+    pub fn set_derivatives(&mut self, vrs: &[u32], orders: &[i32], vals: &[f64]) -> Status {
+        unsafe {
+            (self.lib.f.fmi2SetRealInputDerivatives)(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                vals.as_ptr(),
+            )
+        }
+    }
     pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
         unsafe { (self.lib.f.fmi2SetInteger)(self.c, vrs.as_ptr(), vrs.len(), vals.as_ptr()) }
     }

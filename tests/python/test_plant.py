@@ -3,10 +3,12 @@ through fmpy validate and the FMI Compliance Checker.
 
 The reference shares nothing with dynfts but PDE (1) and the errata: mpmath's textbook mode
 shapes (test_reference_multi.modes: the roots of cos cosh = -1, mass normalisation by
-quadrature, zeta_k = xi omega_k / EI), each mode's zero-order-hold step from mpmath's matrix
-exponential of the mode augmented with its held input, iterated at 40 digits. The FMU is
-stepped through fmpy's FMU2Slave with the hammer sampled at 2 kHz (the value set before each
-step held over it).
+quadrature, zeta_k = xi omega_k / EI), each mode's step from mpmath's matrix exponential of
+the mode augmented with its input (held: zero-order hold; and with the input's rate: the
+first-order hold), iterated at 40 digits. The FMU is stepped through fmpy's FMU2Slave with
+the hammer sampled at 2 kHz: the value set before each step held over it, or, with
+fmi2SetRealInputDerivatives, the slope to the next sample (fmpy's own
+`set_input_derivatives=True` sends the slope of the segment before t, an extrapolation).
 """
 import os
 import subprocess
@@ -37,23 +39,32 @@ def hammer(n, dt):
     return f
 
 
-def reference(force, moment, dt, n_modes, gauges):
-    """Strains at `gauges` [(h, c)], tip deflection and slope after each held step, from rest."""
+def slopes(x, dt):
+    """Each sample's slope to the next [per s] (0 after the last): the first-order hold."""
+    return np.append(np.diff(x) / dt, 0.0)
+
+
+def reference(force, moment, dt, n_modes, gauges, first_order=False):
+    """Strains at `gauges` [(h, c)], tip deflection and slope after each step, from rest; the
+    loads held over a step, or with `first_order` ramping to the next sample."""
     mp.mp.dps = 40
     md = modes(n_modes, L, EI, M, XI)
     tau = mp.mpf(dt)
     maps = []
     for k in md:
         w, z = k["omega"], k["zeta"]
-        e = mp.expm(mp.matrix([[0, 1, 0], [-w * w, -2 * z * w, 1], [0, 0, 0]]) * tau)
+        # (q, qdot, u, udot): u drives qdot, udot drives u.
+        e = mp.expm(mp.matrix([[0, 1, 0, 0], [-w * w, -2 * z * w, 1, 0], [0, 0, 0, 1], [0, 0, 0, 0]]) * tau)
         maps.append((e, k["y"](L), k["y1"](L)))
+    rates = (slopes(force, dt), slopes(moment, dt)) if first_order else (0 * force, 0 * moment)
     x = [[mp.mpf(0), mp.mpf(0)] for _ in md]
     out = []
-    for f, t in zip(force, moment):
+    for f, t, fd, td in zip(force, moment, *rates):
         for i, (e, yl, y1l) in enumerate(maps):
-            u = yl * f + y1l * t
+            u, ud = yl * f + y1l * t, yl * fd + y1l * td
             q, v = x[i]
-            x[i] = [e[0, 0] * q + e[0, 1] * v + e[0, 2] * u, e[1, 0] * q + e[1, 1] * v + e[1, 2] * u]
+            x[i] = [e[0, 0] * q + e[0, 1] * v + e[0, 2] * u + e[0, 3] * ud,
+                    e[1, 0] * q + e[1, 1] * v + e[1, 2] * u + e[1, 3] * ud]
         row = [sum(c * k["y2"](h) * xi[0] for k, xi in zip(md, x)) for h, c in gauges]
         row.append(sum(k["y"](L) * xi[0] for k, xi in zip(md, x)))
         row.append(sum(k["y1"](L) * xi[0] for k, xi in zip(md, x)))
@@ -61,7 +72,7 @@ def reference(force, moment, dt, n_modes, gauges):
     return np.array(out)
 
 
-def cosimulate(force, moment, dt, start):
+def cosimulate(force, moment, dt, start, first_order=False):
     md = read_model_description(FMU)
     vr = {v.name: v.valueReference for v in md.modelVariables}
     unzipped = extract(FMU)
@@ -78,8 +89,11 @@ def cosimulate(force, moment, dt, start):
     fmu.exitInitializationMode()
     names = ["strain", "gauge2.strain", "tipDeflection", "tipSlope"]
     out = []
+    rates = (slopes(force, dt), slopes(moment, dt))
     for j, (f, t) in enumerate(zip(force, moment)):
         fmu.setReal([vr["force"], vr["moment"]], [f, t])
+        if first_order:
+            fmu.setRealInputDerivatives([vr["force"], vr["moment"]], [1, 1], [rates[0][j], rates[1][j]])
         fmu.doStep(currentCommunicationPoint=j * dt, communicationStepSize=dt)
         out.append(fmu.getReal([vr[n] for n in names]))
     fmu.terminate()
@@ -87,14 +101,19 @@ def cosimulate(force, moment, dt, start):
     return np.array(out)
 
 
-def test_the_plant_equals_the_mpmath_reference_for_hammer_impacts_at_2_khz():
+@pytest.mark.parametrize("first_order", [False, True], ids=["zero-order hold", "first-order hold"])
+def test_the_plant_equals_the_mpmath_reference_for_hammer_impacts_at_2_khz(first_order):
     dt, n = 5e-4, 1200
     force = hammer(n, dt)
     moment = 0.3 * np.sin(2 * np.pi * 3.0 * np.arange(n) * dt)
     gauges = [(mp.mpf("0.1"), mp.mpf("0.001")), (mp.mpf("0.05"), mp.mpf("-0.0015"))]
     start = {"modes": 10, "gauges": 2, "gauge2.position": 0.05, "gauge2.strainPerCurvature": -0.0015}
-    got = cosimulate(force, moment, dt, start)
-    want = reference(force, moment, dt, 10, gauges)
+    got = cosimulate(force, moment, dt, start, first_order)
+    want = reference(force, moment, dt, 10, gauges, first_order)
+    if first_order:
+        # The holds differ by far more than the tolerance: the test tells them apart.
+        held = reference(force, moment, dt, 10, gauges)
+        assert np.max(np.abs(held[:, 0] - want[:, 0])) > 0.05 * np.max(np.abs(want[:, 0]))
     for col in range(4):
         peak = np.max(np.abs(want[:, col]))
         err = np.max(np.abs(got[:, col] - want[:, col]))

@@ -6,12 +6,15 @@ fmucontainer 2.0's SSP reader (alpha) takes the structure and the connections bu
 ParameterBindings, so the SSD's parameter values (read here with ElementTree, independently
 of dynfts) are given to the container as start values; in the JSON they are its "start"
 list. The container steps both FMUs in parallel mode, each from the other's outputs at the
-previous communication point: the Jacobi master of `dynfts run --system`, which must agree
-with it to round-off. Gauss-Seidel puts the sensor one step earlier.
+previous communication point, holding its inputs (it does not declare canInterpolateInputs):
+the Jacobi master of `dynfts run --system --input-hold zero`, which must agree with it to
+round-off. Gauss-Seidel puts the sensor one step earlier. With the default first-order hold
+the system is the hammer rig (`dynfts simulate`, same plant, same hold) without its noise.
 """
 import json
 import os
 import subprocess
+import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 
@@ -87,12 +90,12 @@ def container_run(fmu, force):
     return r
 
 
-def system_run(tmp_path, force, master="jacobi"):
+def system_run(tmp_path, force, master="jacobi", hold="first"):
     csv_in, out, table = tmp_path / "in.csv", tmp_path / f"{master}.mcap", tmp_path / f"{master}.csv"
     t = np.arange(len(force)) * DT
     np.savetxt(csv_in, np.column_stack([t, force]), delimiter=",", header="time,force", comments="", fmt="%.17g")
     res = subprocess.run([BIN, "run", "--system", SSP, "--input", csv_in, "--master", master, "--out", out,
-                          "--csv", table], capture_output=True, text=True)
+                          "--csv", table, "--input-hold", hold], capture_output=True, text=True)
     assert res.returncode == 0, res.stdout + res.stderr
     rows = np.genfromtxt(table, delimiter=",", names=True)
     return rows, out, res.stdout
@@ -112,16 +115,18 @@ def test_a_held_10_n_is_read_back_within_1_percent_by_every_master(containers, t
     assert abs(rows["systemforceEstimate"][-1] - rows["systemforceQuasiStatic"][-1]) < 1e-9
 
 
-def test_the_containers_and_the_jacobi_master_agree_on_the_hammer(containers, tmp_path):
-    # The hammer scenario's force, from dynfts itself (the system input it logs).
-    out = tmp_path / "hammer.mcap"
+def hammer_force(tmp_path):
+    """The hammer scenario's force, from dynfts itself (the system input it logs)."""
     table = tmp_path / "hammer.csv"
-    res = subprocess.run([BIN, "run", "--system", SSP, "--scenario", "hammer", "--out", out, "--csv", table],
-                         capture_output=True, text=True)
+    res = subprocess.run([BIN, "run", "--system", SSP, "--scenario", "hammer", "--out", tmp_path / "hammer.mcap",
+                          "--csv", table], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
-    hammer = np.genfromtxt(table, delimiter=",", names=True)
-    force = hammer["systemforce"]
-    ours, _, _ = system_run(tmp_path, force)
+    return np.genfromtxt(table, delimiter=",", names=True)["systemforce"]
+
+
+def test_the_containers_and_the_jacobi_master_agree_on_the_hammer(containers, tmp_path):
+    force = hammer_force(tmp_path)
+    ours, _, _ = system_run(tmp_path, force, hold="zero")
     peak = np.max(np.abs(ours["systemforceEstimate"]))
     for kind, fmu in containers.items():
         r = container_run(fmu, force)
@@ -132,12 +137,51 @@ def test_the_containers_and_the_jacobi_master_agree_on_the_hammer(containers, tm
         assert np.max(diff) <= 1e-12 * peak, (kind, np.max(diff), np.argmax(diff))
         assert np.max(np.abs(r["strain"][:n] - ours["systemstrain"][:n])) < 1e-15
     # Gauss-Seidel: the sensor one step earlier.
-    gs, _, _ = system_run(tmp_path, force, "gauss-seidel")
+    gs, _, _ = system_run(tmp_path, force, "gauss-seidel", hold="zero")
     assert np.max(np.abs(gs["systemforceEstimate"][1:-1] - ours["systemforceEstimate"][2:])) < 1e-9 * peak
-    # The impacts come back in impulse (the summary's figures).
-    summary = dict(line.strip().split(": ", 1) for line in res.stdout.splitlines()[1:])
-    assert float(summary["forceEstimate.worstImpulseError"]) < 0.013, summary
+
+
+def rig(*flags):
+    """`dynfts simulate --scenario hammer --estimator kalman` with these flags: its JSON and CSV."""
+    with tempfile.TemporaryDirectory() as d:
+        table = os.path.join(d, "rig.csv")
+        res = subprocess.run([BIN, "simulate", "--scenario", "hammer", "--estimator", "kalman", "--json",
+                              "--csv", table, *flags], capture_output=True, text=True)
+        assert res.returncode == 0, res.stderr
+        return json.loads(res.stdout), np.genfromtxt(table, delimiter=",", names=True)
+
+
+def test_the_ssd_sensor_carries_the_rigs_maximum_likelihood_tuning():
+    tuned = rig()[0]["estimator"]["kalman"]
+    values = {name: float(v) for comp, name, v in ssd_parameters() if comp == "DynamicForceSensor"}
+    assert values["gauge.noiseStd"] == pytest.approx(tuned["noise_std"], rel=1e-12)
+    assert values["kalman.forceRateStd"] == pytest.approx(tuned["force_rate_std"], rel=1e-12)
+
+
+def test_with_the_first_order_hold_the_system_is_the_rig_without_its_noise(tmp_path):
+    # The rig with no gauge noise and no A/D, its Kalman filter given the SSD's tuning.
+    values = {name: v for comp, name, v in ssd_parameters() if comp == "DynamicForceSensor"}
+    report, quiet = rig("--noise", "0", "--adc-bits", "0", "--force-adc-bits", "0",
+                        "--noise-std", values["gauge.noiseStd"], "--force-rate-std", values["kalman.forceRateStd"])
+    ours, _, stdout = system_run(tmp_path, quiet["force"])
+    n = len(quiet)
+    # The plant: the rig's 12 modes with the first-order hold, sample for sample.
+    assert np.max(np.abs(ours["CantileverBeamstrain"][:n] - quiet["strain"])) < 1e-11 * np.max(np.abs(quiet["strain"]))
+    # The sensor: the rig's estimate, two steps later (one Jacobi step, the filter's lag).
+    peak = np.max(np.abs(quiet["force"]))
+    assert np.max(np.abs(ours["systemforceEstimate"][2:n] - quiet["force_dynamic"][:n - 2])) < 1e-9 * peak
+    # The zero-order hold is another system: the same samples held give another strain.
+    held, _, _ = system_run(tmp_path, quiet["force"], hold="zero")
+    assert np.max(np.abs(held["CantileverBeamstrain"][:n] - quiet["strain"])) > 0.1 * np.max(np.abs(quiet["strain"]))
+    # The impacts, by the summary: within the rig's figures (README: every impact within 3 %
+    # in peak and 2.2 % in impulse; the 2-5 ms pulses' impulses within 1.3 %).
+    summary = dict(line.strip().split(": ", 1) for line in stdout.splitlines()[1:])
     assert int(summary["forceEstimate.impacts"]) == 9
+    assert float(summary["forceEstimate.worstImpulseError"]) < 0.013, summary
+    assert float(summary["forceEstimate.worstPeakError"]) < 0.03, summary
+    # The noisy rig with the same sensor reads every impact's peak no better.
+    worst_rig = max(abs(i["dynamic"]["peak_ratio"] - 1) for i in rig()[0]["impacts"])
+    assert float(summary["forceEstimate.worstPeakError"]) <= worst_rig, (summary, worst_rig)
 
 
 def test_the_system_log_has_a_channel_per_component_and_reads_in_the_mcap_reader(tmp_path):

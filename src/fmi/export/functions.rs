@@ -536,19 +536,26 @@ macro_rules! fmi2_functions {
             })
         }
 
+        /// # Safety
+        /// `vr`, `order` and `value` hold `nvr` elements (or are NULL with nvr = 0).
         #[cfg_attr($export, unsafe(no_mangle))]
-        pub extern "C" fn fmi2SetRealInputDerivatives(
+        pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
             c: Component,
-            _vr: *const ValueReference,
-            _n: usize,
-            _o: *const Integer,
-            _v: *const Real,
+            vr: *const ValueReference,
+            nvr: usize,
+            order: *const Integer,
+            value: *const Real,
         ) -> Status {
-            with_instance(c, "fmi2SetRealInputDerivatives", |inst| {
-                inst.fail(
-                    "fmi2SetRealInputDerivatives",
-                    "not supported (canInterpolateInputs=\"false\")",
-                )
+            const F: &str = "fmi2SetRealInputDerivatives";
+            with_instance(c, F, |inst| {
+                let (Some(vrs), Some(orders), Some(vals)) = (
+                    unsafe { slice(vr, nvr) },
+                    unsafe { slice(order, nvr) },
+                    unsafe { slice(value, nvr) },
+                ) else {
+                    return null_arg(inst, F, "vr[], order[] or value[]");
+                };
+                inst.set_input_derivatives(vrs, orders, vals)
             })
         }
 

@@ -3,7 +3,7 @@
 
 use super::{LOG_CATEGORIES, Log, Model};
 use crate::fmi::types::{CallbackFunctions, Status};
-use crate::fmi::variable::Kind;
+use crate::fmi::variable::{Causality, Kind};
 use std::ffi::{CString, c_int};
 
 /// States of the FMI 2.0 CS state machine, as bit flags for the allowed-state masks.
@@ -312,6 +312,51 @@ impl<M: Model> Instance<M> {
         }
         for (vr, value) in vrs.iter().zip(values) {
             write(&mut self.model, *vr, *value);
+        }
+        Status::Ok
+    }
+
+    /// fmi2SetRealInputDerivatives. Every entry is checked (a Real input, an order the
+    /// model interpolates with, a finite value) before any is applied.
+    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Status {
+        const F: &str = "fmi2SetRealInputDerivatives";
+        if M::INPUT_DERIVATIVE_ORDER == 0 {
+            return self.fail(F, "not supported (canInterpolateInputs=\"false\")");
+        }
+        if let Err(s) = self.check_state(F, state::SETTERS) {
+            return s;
+        }
+        for ((vr, order), value) in vrs.iter().zip(orders).zip(values) {
+            let v = match self.lookup(F, *vr, Kind::Real) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            let problem = if v.causality != Causality::Input {
+                Some(format!(
+                    "{} (value reference {vr}) is not an input; only inputs take derivatives",
+                    v.name
+                ))
+            } else if !(1..=M::INPUT_DERIVATIVE_ORDER).contains(order) {
+                Some(format!(
+                    "order {order} for {}: this FMU interpolates its inputs with derivatives of \
+                     order 1 to {} only",
+                    v.name,
+                    M::INPUT_DERIVATIVE_ORDER
+                ))
+            } else if !value.is_finite() {
+                Some(format!(
+                    "the order-{order} derivative of {} = {value} is not finite; nothing was set",
+                    v.name
+                ))
+            } else {
+                None
+            };
+            if let Some(m) = problem {
+                return self.fail(F, &m);
+            }
+        }
+        for ((vr, order), value) in vrs.iter().zip(orders).zip(values) {
+            self.model.set_input_derivative(*vr, *order, *value);
         }
         Status::Ok
     }

@@ -54,6 +54,15 @@ pub trait Model: Clone + Sized {
     /// Sets a checked Boolean.
     fn set_boolean(&mut self, vr: u32, value: bool);
 
+    /// The highest order of input derivatives the model interpolates its Real inputs with
+    /// over a step (fmi2SetRealInputDerivatives); 0: it holds them
+    /// (`canInterpolateInputs="false"`). A test checks the XML.
+    const INPUT_DERIVATIVE_ORDER: i32 = 0;
+    /// Sets the `order`-th time derivative [unit / s^order] of the Real input `vr`. The glue
+    /// has checked that `vr` is a Real input, `1 <= order <= INPUT_DERIVATIVE_ORDER` and
+    /// that the value is finite.
+    fn set_input_derivative(&mut self, _vr: u32, _order: i32, _value: f64) {}
+
     /// Validates the parameters and computes what initialisation yields. On error the
     /// message names the variable, its value and the valid range.
     fn exit_initialization(&mut self, start_time: f64, log: &Log) -> Result<(), String>;

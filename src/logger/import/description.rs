@@ -39,6 +39,8 @@ pub struct ModelDescription {
     pub model_identifier: Option<String>,
     /// canHandleVariableCommunicationStepSize.
     pub can_handle_variable_step: bool,
+    /// canInterpolateInputs: the FMU takes fmi2SetRealInputDerivatives.
+    pub can_interpolate_inputs: bool,
     /// DefaultExperiment startTime [s].
     pub default_start: Option<f64>,
     /// DefaultExperiment stopTime [s].
@@ -92,6 +94,8 @@ impl ModelDescription {
                             md.can_handle_variable_step =
                                 get("canHandleVariableCommunicationStepSize").as_deref()
                                     == Some("true");
+                            md.can_interpolate_inputs =
+                                get("canInterpolateInputs").as_deref() == Some("true");
                         }
                         "DefaultExperiment" => {
                             let num = |k: &str| get(k).and_then(|v| v.parse().ok());

@@ -410,6 +410,19 @@ impl Instance<'_> {
     pub fn set_real(&mut self, vr: &[u32], v: &[f64]) -> c_int {
         unsafe { (self.fmu.f.fmi2SetReal)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
     }
+    /// fmi2SetRealInputDerivatives of the `order`-th derivatives `v` on `vr`; the raw status.
+    pub fn set_real_input_derivatives(&mut self, vr: &[u32], order: &[c_int], v: &[f64]) -> c_int {
+        let n = vr.len().min(order.len()).min(v.len());
+        unsafe {
+            (self.fmu.f.fmi2SetRealInputDerivatives)(
+                self.c,
+                vr.as_ptr(),
+                n,
+                order.as_ptr(),
+                v.as_ptr(),
+            )
+        }
+    }
     /// fmi2SetInteger of `v` on `vr`; the raw status.
     pub fn set_integer(&mut self, vr: &[u32], v: &[c_int]) -> c_int {
         unsafe {

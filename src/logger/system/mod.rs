@@ -17,6 +17,14 @@
 //!   its step, so a signal crosses the chain within the step. Downstream of the plant the
 //!   sensor then sees the strain at `t_{j+1}` one step earlier than under Jacobi.
 //!
+//! System inputs over a step (`--input-hold`): `first` (default) gives every component
+//! that declares `canInterpolateInputs` the slope from this sample of a system input to
+//! the next with fmi2SetRealInputDerivatives (order 1), so it sees the piecewise-linear
+//! signal through the samples (the first-order hold, as fmpy's
+//! `set_input_derivatives=True`); `zero` holds them (a component that cannot interpolate
+//! holds them either way). Connections between components are held: an output's value
+//! over the coming step is not known at its start.
+//!
 //! Initialisation follows the connection order too: each component leaves initialisation
 //! mode after the ones that feed it, with its inputs set from their initial outputs, so a
 //! chain starts consistent (the sensor at the plant's initial strain).
@@ -38,6 +46,15 @@ pub enum Master {
     Jacobi,
     /// Components step in connection order, each reading the latest outputs.
     GaussSeidel,
+}
+
+/// How the system's inputs are held over a communication step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum InputHold {
+    /// Straight lines between the samples, for components that can interpolate inputs.
+    First,
+    /// Each sample held over the step.
+    Zero,
 }
 
 /// What drives the system's inputs.
@@ -68,6 +85,8 @@ pub struct SystemConfig {
     pub source: SystemSource,
     /// The master algorithm.
     pub master: Master,
+    /// How system inputs are held over a step.
+    pub input_hold: InputHold,
     /// The FMUs' debug logging.
     pub debug_logging: bool,
     /// The MCAP file.

@@ -1,7 +1,7 @@
 //! One run of a checked system: instantiate, bind, initialise in connection order, step
 //! with the chosen master, log, and score the force estimates against a driven force.
 
-use super::{Checked, Drive, From, Master, SystemConfig, SystemSource, To, check};
+use super::{Checked, Drive, From, InputHold, Master, SystemConfig, SystemSource, To, check};
 use super::{csv_drive, data_error, scenario_drive};
 use crate::error::{Error, Result};
 use crate::fmi::variable::{Causality, Kind};
@@ -69,6 +69,33 @@ fn propagate(
         {
             let v = read(*from, insts, inputs)?;
             write(&mut insts[i], vr, kind, v)?;
+        }
+    }
+    Ok(())
+}
+
+/// The first-order hold of the system inputs: component `target`'s (all for None) Real
+/// inputs fed by a system input get the slope from `u` to `next` over `h` [s], where the
+/// component can interpolate its inputs.
+fn slopes(
+    c: &Checked,
+    insts: &mut [Instance],
+    (u, next, h): (&[f64], &[f64], f64),
+    target: Option<usize>,
+) -> std::result::Result<(), String> {
+    for (from, to) in &c.wires {
+        if let (From::SystemInput(k), To::Input(i, vr, Kind::Real)) = (*from, *to)
+            && target.is_none_or(|t| t == i)
+            && c.fmus[i].description.can_interpolate_inputs
+        {
+            let slope = (next[k] - u[k]) / h;
+            let status = insts[i].set_real_input_derivatives(&[vr], &[1], &[slope]);
+            if failed(status) {
+                return Err(format!(
+                    "fmi2SetRealInputDerivatives of value reference {vr} to {slope} failed \
+                     ({status})"
+                ));
+            }
         }
     }
     Ok(())
@@ -275,7 +302,8 @@ pub fn run_system(cfg: &SystemConfig) -> Result<()> {
             break;
         }
         let h = drive.times[j + 1] - t;
-        if let Err(m) = step(&c, cfg.master, &mut insts, u, t, h) {
+        let next = (cfg.input_hold == InputHold::First).then(|| &drive.values[j + 1][..]);
+        if let Err(m) = step(&c, cfg.master, &mut insts, (u, next), t, h) {
             collect(&insts, "fmi2DoStep", &mut pending);
             error = Some(format!("at t = {t} s: {m}"));
         } else {
@@ -371,12 +399,13 @@ fn open_outputs(
     Ok((log, groups, system, system_names, csv))
 }
 
-/// One communication step from t of length h with the system inputs `u`.
+/// One communication step from t of length h with the system inputs `u` (and, for the
+/// first-order hold, the next sample's).
 fn step(
     c: &Checked,
     master: Master,
     insts: &mut [Instance],
-    u: &[f64],
+    (u, next): (&[f64], Option<&[f64]>),
     t: f64,
     h: f64,
 ) -> std::result::Result<(), String> {
@@ -394,6 +423,9 @@ fn step(
     match master {
         Master::Jacobi => {
             propagate(c, insts, u, None)?;
+            if let Some(next) = next {
+                slopes(c, insts, (u, next, h), None)?;
+            }
             for i in 0..insts.len() {
                 do_step(i, insts)?;
             }
@@ -401,6 +433,9 @@ fn step(
         Master::GaussSeidel => {
             for &i in &c.order {
                 propagate(c, insts, u, Some(i))?;
+                if let Some(next) = next {
+                    slopes(c, insts, (u, next, h), Some(i))?;
+                }
                 do_step(i, insts)?;
             }
         }
@@ -417,6 +452,14 @@ fn metadata(c: &Checked, cfg: &SystemConfig, drive: &Drive) -> BTreeMap<String, 
         match cfg.master {
             Master::Jacobi => "jacobi",
             Master::GaussSeidel => "gauss-seidel",
+        }
+        .to_string(),
+    );
+    m.insert(
+        "inputHold".into(),
+        match cfg.input_hold {
+            InputHold::First => "first",
+            InputHold::Zero => "zero",
         }
         .to_string(),
     );
