@@ -54,6 +54,13 @@ fn main() {
     let get_real: unsafe extern "C" fn(Component, *const u32, usize, *mut f64) -> c_int =
         sym(lib, "fmi2GetReal");
     let do_step: unsafe extern "C" fn(Component, f64, f64, c_int) -> c_int = sym(lib, "fmi2DoStep");
+    let set_derivatives: unsafe extern "C" fn(
+        Component,
+        *const u32,
+        usize,
+        *const c_int,
+        *const f64,
+    ) -> c_int = sym(lib, "fmi2SetRealInputDerivatives");
     let get_state: unsafe extern "C" fn(Component, *mut *mut c_void) -> c_int =
         sym(lib, "fmi2GetFMUstate");
     let set_state: unsafe extern "C" fn(Component, *mut c_void) -> c_int =
@@ -122,6 +129,11 @@ fn main() {
         for j in 0..2000 {
             let y = 1e-4 * (j as f64 * 0.05).sin();
             assert_eq!(set_real(c, &strain, 1, &y), 0);
+            if plant && j % 2 == 1 {
+                // The first-order hold on every other step (the plant interpolates).
+                let slope = 1e-4 * 0.05 * (j as f64 * 0.05).cos() / tau;
+                assert_eq!(set_derivatives(c, &strain, 1, &1, &slope), 0);
+            }
             assert_eq!(do_step(c, j as f64 * tau, tau, 1), 0);
             assert_eq!(get_real(c, &force, 1, &mut f), 0);
             if j == 1000 {

@@ -3,7 +3,7 @@
 //! exact discretisation's step-size independence, the state surviving save, restore and
 //! serialisation bit for bit, a non-finite input held with a warning, the first-order hold
 //! through fmi2SetRealInputDerivatives (exact for a ramp: the closed-form response of one
-//! mode), and bad parameters refused by name.
+//! mode) and its one-step-late form `input.hold = 1`, and bad parameters refused by name.
 
 mod fmu_support;
 
@@ -218,6 +218,7 @@ fn bad_parameters_are_refused_by_name_with_the_valid_range() {
             "damping.ratio[4]",
         ),
         (vec![], vec![(vr::FORCE, f64::INFINITY)], "force = inf"),
+        (vec![(vr::INPUT_HOLD, 2)], vec![], "input.hold"),
     ] {
         let (inst, s) = beam(&ints, &reals);
         assert_eq!(s, ERROR, "{name}");
@@ -305,4 +306,64 @@ fn bad_input_derivatives_are_refused_by_name() {
         assert_eq!(inst.set_derivatives(&vrs, &orders, &vals), ERROR);
         assert!(inst.log().contains(says), "{says}: {}", inst.log());
     }
+}
+
+#[test]
+fn input_hold_1_is_the_first_order_hold_one_step_late() {
+    // Samples of a hammer-like pulse and a moment: with the slopes sent, the loads ramp
+    // through the samples; with input.hold = 1 and no slopes, the same ramps come one step
+    // later, so every output after step j + 1 is the other's after step j.
+    let h = 5e-4;
+    let force = |j: usize| {
+        let s = (j as f64 - 20.0) / 5.0;
+        if (0.0..=1.0).contains(&s) {
+            15.0 * (std::f64::consts::PI * s).sin()
+        } else {
+            0.0
+        }
+    };
+    let moment = |j: usize| 0.2 * (0.05 * j as f64).sin();
+    let (mut sent, _) = beam(&[(vr::GAUGES, 2)], &[]);
+    let (mut late, s) = beam(&[(vr::GAUGES, 2), (vr::INPUT_HOLD, 1)], &[]);
+    assert_eq!(s, OK, "{}", late.log());
+    let outputs = [
+        vr::STRAIN,
+        vr::GAUGE_BLOCK + 2,
+        vr::TIP_DEFLECTION,
+        vr::TIP_SLOPE,
+    ];
+    let mut previous: Vec<f64> = outputs.iter().map(|r| sent.real(*r)).collect();
+    let mut peak = 0.0f64;
+    for j in 0..200 {
+        let t = j as f64 * h;
+        let (f, m) = ([force(j), moment(j)], [force(j + 1), moment(j + 1)]);
+        assert_eq!(sent.set_real(&[vr::FORCE, vr::MOMENT], &f), OK);
+        let slopes = [(m[0] - f[0]) / h, (m[1] - f[1]) / h];
+        assert_eq!(
+            sent.set_derivatives(&[vr::FORCE, vr::MOMENT], &[1, 1], &slopes),
+            OK
+        );
+        assert_eq!(late.set_real(&[vr::FORCE, vr::MOMENT], &f), OK);
+        assert_eq!(sent.step(t, h), OK);
+        assert_eq!(late.step(t, h), OK);
+        for (k, r) in outputs.iter().enumerate() {
+            let (a, b) = (late.real(*r), previous[k]);
+            peak = peak.max(b.abs());
+            assert!(
+                (a - b).abs() <= 1e-12 * b.abs().max(1e-9),
+                "step {j}, {r}: {a} vs {b}"
+            );
+        }
+        previous = outputs.iter().map(|r| sent.real(*r)).collect();
+    }
+    assert!(peak > 1e-5, "the pulse rang the beam: {peak}");
+    // A slope the master does send wins over input.hold = 1.
+    let (mut both, _) = beam(&[(vr::INPUT_HOLD, 1)], &[]);
+    let (mut only, _) = beam(&[], &[]);
+    for inst in [&mut both, &mut only] {
+        assert_eq!(inst.set_real(&[vr::FORCE], &[3.0]), OK);
+        assert_eq!(inst.set_derivatives(&[vr::FORCE], &[1], &[100.0]), OK);
+        assert_eq!(inst.step(0.0, h), OK);
+    }
+    assert_eq!(both.real(vr::STRAIN), only.real(vr::STRAIN));
 }

@@ -111,106 +111,111 @@
       <Real unit="1"/>
     </ScalarVariable>
     <!-- 15 -->
+    <ScalarVariable name="input.hold" valueReference="31" causality="parameter" variability="fixed" initial="exact"
+      description="How an input moves over a step the master gives no derivative for: 0 = held (zero-order hold), 1 = the straight line from its value at the previous communication point to the one set now (the first-order hold one step late, for masters that cannot send input derivatives); a derivative from fmi2SetRealInputDerivatives takes precedence">
+      <Integer start="0" min="0" max="1"/>
+    </ScalarVariable>
+    <!-- 16 -->
     <ScalarVariable name="damping.ratio[1]" valueReference="400" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 1 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 16 -->
+    <!-- 17 -->
     <ScalarVariable name="damping.ratio[2]" valueReference="401" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 2 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 17 -->
+    <!-- 18 -->
     <ScalarVariable name="damping.ratio[3]" valueReference="402" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 3 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 18 -->
+    <!-- 19 -->
     <ScalarVariable name="damping.ratio[4]" valueReference="403" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 4 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 19 -->
+    <!-- 20 -->
     <ScalarVariable name="damping.ratio[5]" valueReference="404" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 5 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 20 -->
+    <!-- 21 -->
     <ScalarVariable name="damping.ratio[6]" valueReference="405" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 6 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 21 -->
+    <!-- 22 -->
     <ScalarVariable name="damping.ratio[7]" valueReference="406" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 7 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 22 -->
+    <!-- 23 -->
     <ScalarVariable name="damping.ratio[8]" valueReference="407" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 8 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 23 -->
+    <!-- 24 -->
     <ScalarVariable name="damping.ratio[9]" valueReference="408" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 9 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 24 -->
+    <!-- 25 -->
     <ScalarVariable name="damping.ratio[10]" valueReference="409" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 10 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 25 -->
+    <!-- 26 -->
     <ScalarVariable name="damping.ratio[11]" valueReference="410" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 11 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 26 -->
+    <!-- 27 -->
     <ScalarVariable name="damping.ratio[12]" valueReference="411" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 12 with damping.model = 1 [1], in [0, 1) (also modes 13 to 50)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 27 -->
+    <!-- 28 -->
     <ScalarVariable name="gauge2.position" valueReference="900" causality="parameter" variability="fixed" initial="exact"
       description="Gauge 2: position h2 [m] from the clamp, in (0, beam.length) (used with gauges &gt;= 2)">
       <Real start="0.15" unit="m"/>
     </ScalarVariable>
-    <!-- 28 -->
+    <!-- 29 -->
     <ScalarVariable name="gauge2.strainPerCurvature" valueReference="901" causality="parameter" variability="fixed" initial="exact"
       description="Gauge 2: strain per curvature c2 [m], non-zero (used with gauges &gt;= 2)">
       <Real start="0.001" unit="m"/>
     </ScalarVariable>
-    <!-- 29 -->
+    <!-- 30 -->
     <ScalarVariable name="gauge2.strain" valueReference="902" causality="output" variability="continuous" initial="calculated"
       description="Gauge 2: strain [1] at the communication point (0 with gauges &lt; 2)">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 30 -->
+    <!-- 31 -->
     <ScalarVariable name="gauge3.position" valueReference="910" causality="parameter" variability="fixed" initial="exact"
       description="Gauge 3: position h3 [m] from the clamp, in (0, beam.length) (used with gauges &gt;= 3)">
       <Real start="0.05" unit="m"/>
     </ScalarVariable>
-    <!-- 31 -->
+    <!-- 32 -->
     <ScalarVariable name="gauge3.strainPerCurvature" valueReference="911" causality="parameter" variability="fixed" initial="exact"
       description="Gauge 3: strain per curvature c3 [m], non-zero (used with gauges &gt;= 3)">
       <Real start="0.001" unit="m"/>
     </ScalarVariable>
-    <!-- 32 -->
+    <!-- 33 -->
     <ScalarVariable name="gauge3.strain" valueReference="912" causality="output" variability="continuous" initial="calculated"
       description="Gauge 3: strain [1] at the communication point (0 with gauges &lt; 3)">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 33 -->
+    <!-- 34 -->
     <ScalarVariable name="gauge4.position" valueReference="920" causality="parameter" variability="fixed" initial="exact"
       description="Gauge 4: position h4 [m] from the clamp, in (0, beam.length) (used with gauges &gt;= 4)">
       <Real start="0.18" unit="m"/>
     </ScalarVariable>
-    <!-- 34 -->
+    <!-- 35 -->
     <ScalarVariable name="gauge4.strainPerCurvature" valueReference="921" causality="parameter" variability="fixed" initial="exact"
       description="Gauge 4: strain per curvature c4 [m], non-zero (used with gauges &gt;= 4)">
       <Real start="0.001" unit="m"/>
     </ScalarVariable>
-    <!-- 35 -->
+    <!-- 36 -->
     <ScalarVariable name="gauge4.strain" valueReference="922" causality="output" variability="continuous" initial="calculated"
       description="Gauge 4: strain [1] at the communication point (0 with gauges &lt; 4)">
       <Real unit="1"/>
@@ -222,17 +227,17 @@
       <Unknown index="8" dependencies=""/>
       <Unknown index="13" dependencies=""/>
       <Unknown index="14" dependencies=""/>
-      <Unknown index="29" dependencies=""/>
-      <Unknown index="32" dependencies=""/>
-      <Unknown index="35" dependencies=""/>
+      <Unknown index="30" dependencies=""/>
+      <Unknown index="33" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="8"/>
       <Unknown index="13"/>
       <Unknown index="14"/>
-      <Unknown index="29"/>
-      <Unknown index="32"/>
-      <Unknown index="35"/>
+      <Unknown index="30"/>
+      <Unknown index="33"/>
+      <Unknown index="36"/>
     </InitialUnknowns>
   </ModelStructure>
 

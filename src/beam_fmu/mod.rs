@@ -4,7 +4,10 @@
 //! communication step an input is held (zero-order hold) or, when the master has set its
 //! first derivative at the step's start (fmi2SetRealInputDerivatives,
 //! `canInterpolateInputs="true"`), ramps at that rate, which is the first-order hold of a
-//! sampled signal; a derivative applies to the one step that follows it. It starts at the
+//! sampled signal; a derivative applies to the one step that follows it. For masters that
+//! send no derivatives, `input.hold = 1` ramps each input over a step from its previous
+//! communication point's value to the one set now: the first-order hold one step late. It
+//! starts at the
 //! static equilibrium of the inputs it has at initialisation (at rest for the default zero
 //! loads). It plugs into the same generic FMI glue as the sensor.
 
@@ -66,8 +69,13 @@ pub struct CantileverBeamFmu {
     gauge: [[f64; 3]; MAX_GAUGES],
     force: f64,
     moment: f64,
-    /// d force / dt and d moment / dt over the next step [N/s, N m/s] (0: held).
+    /// d force / dt and d moment / dt over the next step [N/s, N m/s].
     rate: [f64; 2],
+    /// Whether the master set `rate` for the next step.
+    rate_set: [bool; 2],
+    /// 0: an input without a derivative is held over a step; 1: it ramps from its previous
+    /// value (the delayed first-order hold).
+    input_hold: i32,
     tip_deflection: f64,
     tip_slope: f64,
     run: Option<Run>,
@@ -94,6 +102,7 @@ impl CantileverBeamFmu {
         self.beam.validate_named(BEAM_NAMES).map_err(e)?;
         let n = check_count("modes", self.modes as i64, 1, MAX_MODES).map_err(e)?;
         check_count("damping.model", self.damping_model as i64, 0, 1).map_err(e)?;
+        check_count("input.hold", self.input_hold as i64, 0, 1).map_err(e)?;
         let p = check_count("gauges", self.gauges as i64, 1, MAX_GAUGES).map_err(e)?;
         let gauges: Vec<Gauge> = self.gauge[..p]
             .iter()
@@ -153,6 +162,8 @@ impl Model for CantileverBeamFmu {
             force: 0.0,
             moment: 0.0,
             rate: [0.0; 2],
+            rate_set: [false; 2],
+            input_hold: 0,
             tip_deflection: 0.0,
             tip_slope: 0.0,
             run: None,
@@ -180,6 +191,7 @@ impl Model for CantileverBeamFmu {
         match r {
             vr::DAMPING_MODEL => self.damping_model,
             vr::GAUGES => self.gauges,
+            vr::INPUT_HOLD => self.input_hold,
             _ => self.modes,
         }
     }
@@ -211,6 +223,7 @@ impl Model for CantileverBeamFmu {
         match r {
             vr::DAMPING_MODEL => self.damping_model = v,
             vr::GAUGES => self.gauges = v,
+            vr::INPUT_HOLD => self.input_hold = v,
             _ => self.modes = v,
         }
     }
@@ -220,10 +233,8 @@ impl Model for CantileverBeamFmu {
     const INPUT_DERIVATIVE_ORDER: i32 = 1;
 
     fn set_input_derivative(&mut self, r: u32, _order: i32, v: f64) {
-        match r {
-            vr::FORCE => self.rate[0] = v,
-            _ => self.rate[1] = v,
-        }
+        let i = if r == vr::FORCE { 0 } else { 1 };
+        (self.rate[i], self.rate_set[i]) = (v, true);
     }
 
     fn exit_initialization(&mut self, start_time: f64, log: &Log) -> Result<(), String> {
@@ -274,32 +285,39 @@ impl Model for CantileverBeamFmu {
             ));
         }
         let mut status = Status::Ok;
-        let mut rate = self.rate;
+        let (mut held, mut loads, mut rates) = (run.held, [0.0; 2], [0.0; 2]);
         for (i, (name, v, unit)) in [("force", self.force, "N"), ("moment", self.moment, "N m")]
             .into_iter()
             .enumerate()
         {
+            let previous = run.held[i];
             if v.is_finite() {
-                run.held[i] = v;
+                held[i] = v;
             } else {
-                rate[i] = 0.0;
                 log.log(
                     Status::Warning,
                     &format!(
                         "fmi2DoStep: {name} = {v} at t = {t} s is not finite; the last finite \
-                         value {} {unit} is held over this step",
-                        run.held[i]
+                         value {previous} {unit} is held over this step"
                     ),
                 );
                 status = Status::Warning;
             }
+            (loads[i], rates[i]) = if self.rate_set[i] && v.is_finite() {
+                (held[i], self.rate[i])
+            } else if self.input_hold == 1 {
+                (previous, (held[i] - previous) / h)
+            } else {
+                (held[i], 0.0)
+            };
         }
         run.plant
-            .step_ramp(run.held, rate, h)
+            .step_ramp(loads, rates, h)
             .map_err(|e| format!("at t = {t} s: {e}"))?;
+        run.held = held;
         run.time = t + h;
         // A derivative is the master's slope over the step it preceded.
-        self.rate = [0.0; 2];
+        (self.rate, self.rate_set) = ([0.0; 2], [false; 2]);
         self.publish();
         Ok(status)
     }
@@ -364,7 +382,7 @@ impl Model for CantileverBeamFmu {
 }
 
 /// Values [`CantileverBeamFmu::parameters`] writes.
-const PARAMETER_COUNT: usize = 9 + ARRAY_LEN + 3 * MAX_GAUGES + 2;
+const PARAMETER_COUNT: usize = 9 + ARRAY_LEN + 3 * MAX_GAUGES + 5;
 
 impl CantileverBeamFmu {
     /// Parameters and inputs in the state's order.
@@ -389,7 +407,14 @@ impl CantileverBeamFmu {
         {
             *o = *v;
         }
-        out[PARAMETER_COUNT - 2..].copy_from_slice(&self.rate);
+        let tail = [
+            self.input_hold as f64,
+            self.rate[0],
+            self.rate[1],
+            self.rate_set[0] as u8 as f64,
+            self.rate_set[1] as u8 as f64,
+        ];
+        out[PARAMETER_COUNT - 5..].copy_from_slice(&tail);
         out
     }
 
@@ -418,7 +443,10 @@ impl CantileverBeamFmu {
         {
             *o = *v;
         }
-        self.rate.copy_from_slice(&p[PARAMETER_COUNT - 2..]);
+        let tail = &p[PARAMETER_COUNT - 5..];
+        self.input_hold = int("input.hold", tail[0])?;
+        self.rate = [tail[1], tail[2]];
+        self.rate_set = [tail[3] != 0.0, tail[4] != 0.0];
         if !self.rate.iter().all(|v| v.is_finite()) {
             return Err("the state's input derivatives are not finite".into());
         }

@@ -21,6 +21,7 @@ pub mod vr {
     pub const MOMENT: u32 = 26;
     pub const TIP_DEFLECTION: u32 = 29;
     pub const TIP_SLOPE: u32 = 30;
+    pub const INPUT_HOLD: u32 = 31;
     /// damping.ratio[k] is DAMPING_RATIO + k - 1.
     pub const DAMPING_RATIO: u32 = 400;
     /// gaugeK.position is GAUGE_BLOCK + 10 (K - 2), then .strainPerCurvature and .strain.
@@ -28,7 +29,7 @@ pub mod vr {
 }
 
 /// Every variable, sorted by value reference.
-pub static VARIABLES: [Variable; 35] = [
+pub static VARIABLES: [Variable; 36] = [
     fixed("beam.length", vr::BEAM_LENGTH),
     fixed("beam.EI", vr::BEAM_EI),
     fixed("beam.massPerLength", vr::BEAM_MASS_PER_LENGTH),
@@ -43,6 +44,7 @@ pub static VARIABLES: [Variable; 35] = [
     input("moment", vr::MOMENT),
     output("tipDeflection", vr::TIP_DEFLECTION),
     output("tipSlope", vr::TIP_SLOPE),
+    integer("input.hold", vr::INPUT_HOLD),
     fixed("damping.ratio[1]", 400),
     fixed("damping.ratio[2]", 401),
     fixed("damping.ratio[3]", 402),

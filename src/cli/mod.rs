@@ -653,7 +653,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 fmu: Some(fmu),
                 system: None,
                 master: dynfts::logger::system::Master::Jacobi,
-                input_hold: dynfts::logger::system::InputHold::First,
+                input_hold: dynfts::logger::InputHold::First,
                 scenario: Some(dynfts::rig::Scenario::Hammer),
                 input: None,
                 rig: sim.rig.clone(),

@@ -22,12 +22,13 @@ pub struct RunArgs {
     /// the latest outputs).
     #[arg(long, value_enum, default_value = "jacobi", requires = "system")]
     pub master: dynfts::logger::system::Master,
-    /// With --system: how the system's inputs are held over a step (first: straight lines
-    /// between the samples, given as input derivatives to components that declare
-    /// canInterpolateInputs, as a rig applies a force; zero: each sample held, as masters
-    /// without input derivatives do).
-    #[arg(long, value_enum, default_value = "first", requires = "system")]
-    pub input_hold: dynfts::logger::system::InputHold,
+    /// How the inputs move over a step (first: straight lines between the samples, each
+    /// sample's slope to the next given with fmi2SetRealInputDerivatives to FMUs that
+    /// declare canInterpolateInputs, as a rig applies a force; zero: each sample held, as
+    /// masters without input derivatives do). For --input CSVs and --system; a --scenario
+    /// into a single FMU holds.
+    #[arg(long, value_enum, default_value = "first")]
+    pub input_hold: dynfts::logger::InputHold,
     /// Drive the FMU's `strain` input from the simulated rig with this test force.
     #[arg(long, value_parser = parse_scenario, required_unless_present = "input", conflicts_with = "input")]
     pub scenario: Option<Scenario>,
@@ -114,6 +115,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         compare_set: a.compare_set.clone(),
         estimate_delay: a.estimate_delay,
         debug_logging: a.debug_logging,
+        input_hold: a.input_hold,
         channels: a.channels,
         out: a.out.clone(),
         csv: a.csv.clone(),

@@ -141,6 +141,16 @@ pub fn apply(inst: &mut Instance, v: &ScalarVariable, value: &Value) -> c_int {
     }
 }
 
+/// How a drive's inputs move over a communication step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum InputHold {
+    /// Straight lines between the samples: each sample's slope to the next is sent with
+    /// fmi2SetRealInputDerivatives to FMUs that declare canInterpolateInputs.
+    First,
+    /// Each sample held over the step.
+    Zero,
+}
+
 /// Where the inputs come from: rows of (time, one value per driven input), read in order,
 /// one row at a time (a scenario is generated as it goes, in O(1) memory).
 pub struct Drive {
@@ -156,6 +166,8 @@ pub struct Drive {
     time: f64,
     prev_time: f64,
     values: Vec<f64>,
+    /// Send each Real input's slope to the next row (CSV rows only).
+    first_order_hold: bool,
 }
 
 /// The rows behind a drive.
@@ -270,6 +282,7 @@ impl Drive {
             time: t0,
             prev_time: t0,
             values,
+            first_order_hold: false,
         })
     }
 
@@ -319,6 +332,7 @@ impl Drive {
             time: first.time,
             prev_time: first.time,
             values: vec![first.strain],
+            first_order_hold: false,
         })
     }
 
@@ -381,6 +395,7 @@ impl Drive {
             time: t0,
             prev_time: t0,
             values,
+            first_order_hold: false,
         })
     }
 
@@ -522,7 +537,15 @@ impl Drive {
         out
     }
 
-    /// Sets the current row's inputs; the worst raw status.
+    /// With `on`, a CSV drive also sends each Real input's slope to the next row
+    /// (fmi2SetRealInputDerivatives, order 1): for an FMU that declares
+    /// canInterpolateInputs. A scenario drive holds (its next sample is not drawn yet).
+    pub fn set_first_order_hold(&mut self, on: bool) {
+        self.first_order_hold = on;
+    }
+
+    /// Sets the current row's inputs (and with the first-order hold their slopes); the
+    /// worst raw status.
     pub fn set_inputs(&self, inst: &mut Instance) -> c_int {
         let mut worst = Status::Ok as c_int;
         for (v, x) in self.inputs.iter().zip(&self.values) {
@@ -533,6 +556,19 @@ impl Drive {
                 Kind::String => Status::Ok as c_int,
             };
             worst = worst.max(s);
+        }
+        let k = self.k as usize;
+        if let Rows::Table { time, columns, .. } = &self.rows
+            && self.first_order_hold
+            && k + 1 < time.len()
+        {
+            let h = time[k + 1] - time[k];
+            for (v, c) in self.inputs.iter().zip(columns) {
+                if v.kind == Kind::Real {
+                    let slope = (c[k + 1] - c[k]) / h;
+                    worst = worst.max(inst.set_real_input_derivatives(&[v.vr], &[1], &[slope]));
+                }
+            }
         }
         worst
     }

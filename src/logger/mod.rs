@@ -17,6 +17,6 @@ pub mod ros2;
 pub mod session;
 pub mod system;
 
-pub use drive::FmuPlant;
+pub use drive::{FmuPlant, InputHold};
 pub use layout::Channels;
 pub use session::{RunConfig, Source, run};

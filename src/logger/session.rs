@@ -2,7 +2,7 @@
 //! side-by-side instance), and write every signal to MCAP (and CSV), the FMU's log
 //! messages and the run's metadata and summary with it.
 
-use super::drive::{Drive, Value, apply, has_strain_input, parse_set};
+use super::drive::{Drive, InputHold, Value, apply, has_strain_input, parse_set};
 use super::import::description::{ModelDescription, ScalarVariable};
 use super::import::{Fmu, Instance, LogMessage, failed};
 use super::layout::{Channels, ErrorSums, Reader, Row, parameters};
@@ -57,6 +57,9 @@ pub struct RunConfig {
     pub estimate_delay: Option<usize>,
     /// The FMU's debug logging (all categories).
     pub debug_logging: bool,
+    /// How CSV inputs move over a step (the first-order hold reaches FMUs that declare
+    /// canInterpolateInputs).
+    pub input_hold: InputHold,
     /// The channel layout.
     pub channels: Channels,
     /// The MCAP file.
@@ -258,6 +261,14 @@ fn run_metadata(
     meta.insert("tool.name".into(), "dynfts".into());
     meta.insert("tool.version".into(), env!("CARGO_PKG_VERSION").into());
     meta.insert("tool.commandLine".into(), c.command_line.clone());
+    meta.insert(
+        "inputHold".into(),
+        match c.input_hold {
+            InputHold::First => "first",
+            InputHold::Zero => "zero",
+        }
+        .into(),
+    );
     meta.extend(drive.extra.clone());
     meta
 }
@@ -314,7 +325,7 @@ fn start<'f>(c: &RunConfig, fmu: &'f Fmu, pending: &mut Pending) -> Result<Start
     pending.step(&inst, "fmi2SetupExperiment", s)?;
     let s = inst.enter_initialization_mode();
     pending.step(&inst, "fmi2EnterInitializationMode", s)?;
-    let drive = match (&c.source, csv_input) {
+    let mut drive = match (&c.source, csv_input) {
         (_, Some(d)) => d,
         (
             Source::Scenario {
@@ -333,6 +344,7 @@ fn start<'f>(c: &RunConfig, fmu: &'f Fmu, pending: &mut Pending) -> Result<Start
         )?,
         (Source::Csv(_), None) => unreachable!("a CSV source was read above"),
     };
+    drive.set_first_order_hold(c.input_hold == InputHold::First && md.can_interpolate_inputs);
     let s = drive.set_inputs(&mut inst);
     pending.step(&inst, "fmi2SetReal", s)?;
     let s = inst.exit_initialization_mode();

@@ -24,6 +24,7 @@ from test_reference_multi import modes
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 FMU = os.path.join(ROOT, "target/fmu/CantileverBeam.fmu")
+BIN = os.environ.get("DYNFTS_BIN", os.path.join(ROOT, "target/release/dynfts"))
 # The defaults of modelDescription/CantileverBeam/modelDescription.xml (the steel strip).
 L, EI, M, XI = mp.mpf("0.2"), mp.mpf("2.6666666666666665"), mp.mpf("0.314"), mp.mpf("5.205092280604698e-5")
 
@@ -120,6 +121,26 @@ def test_the_plant_equals_the_mpmath_reference_for_hammer_impacts_at_2_khz(first
         assert err < 1e-6 * peak, (col, err, peak)
     # The impacts ring the beam: the strain is far from quasi-static.
     assert np.max(np.abs(want[:, 0])) > 1e-5
+
+
+@pytest.mark.parametrize("hold", ["first", "zero"])
+def test_the_logger_drives_the_plant_from_a_csv_with_either_hold(hold, tmp_path):
+    # `dynfts run --fmu` as the master: with the first-order hold it sends each sample's
+    # slope to the next (the plant declares canInterpolateInputs), with zero it holds.
+    dt, n = 5e-4, 400
+    force, moment = hammer(n, dt), np.zeros(n)
+    csv_in, table = tmp_path / "in.csv", tmp_path / "out.csv"
+    np.savetxt(csv_in, np.column_stack([np.arange(n) * dt, force]), delimiter=",", header="time,force",
+               comments="", fmt="%.17g")
+    res = subprocess.run([BIN, "run", "--fmu", FMU, "--input", csv_in, "--input-hold", hold, "--set", "modes=10",
+                          "--out", tmp_path / "plant.mcap", "--csv", table], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    rows = np.genfromtxt(table, delimiter=",", names=True)
+    want = reference(force, moment, dt, 10, [(mp.mpf("0.1"), mp.mpf("0.001"))], hold == "first")
+    # Row j is the state at t_j, after the step from t_{j-1}: the reference's row j - 1.
+    got = rows["strain"]
+    peak = np.max(np.abs(want[:, 0]))
+    assert np.max(np.abs(got[1:] - want[:-1, 0])) < 1e-6 * peak
 
 
 def test_the_static_strain_is_c_l_minus_h_f_over_ei_but_for_the_left_out_modes():

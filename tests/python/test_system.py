@@ -6,10 +6,12 @@ fmucontainer 2.0's SSP reader (alpha) takes the structure and the connections bu
 ParameterBindings, so the SSD's parameter values (read here with ElementTree, independently
 of dynfts) are given to the container as start values; in the JSON they are its "start"
 list. The container steps both FMUs in parallel mode, each from the other's outputs at the
-previous communication point, holding its inputs (it does not declare canInterpolateInputs):
-the Jacobi master of `dynfts run --system --input-hold zero`, which must agree with it to
-round-off. Gauss-Seidel puts the sensor one step earlier. With the default first-order hold
-the system is the hammer rig (`dynfts simulate`, same plant, same hold) without its noise.
+previous communication point, holding its inputs (it does not declare canInterpolateInputs,
+so the SSD's plant ramps each force sample one step late, input.hold = 1): the Jacobi master
+of `dynfts run --system --input-hold zero`, which must agree with it to round-off.
+Gauss-Seidel puts the sensor one step earlier. With the default first-order hold (the
+slopes sent) the system is the hammer rig (`dynfts simulate`, same plant, same hold)
+without its noise; the containers are the same one step later.
 """
 import json
 import os
@@ -126,7 +128,12 @@ def hammer_force(tmp_path):
 
 def test_the_containers_and_the_jacobi_master_agree_on_the_hammer(containers, tmp_path):
     force = hammer_force(tmp_path)
-    ours, _, _ = system_run(tmp_path, force, hold="zero")
+    ours, _, stdout = system_run(tmp_path, force, hold="zero")
+    # The impacts the containers read (they equal this run, below): within the rig's figures.
+    summary = dict(line.strip().split(": ", 1) for line in stdout.splitlines()[1:])
+    assert int(summary["forceEstimate.impacts"]) == 9
+    assert float(summary["forceEstimate.worstImpulseError"]) < 0.013, summary
+    assert float(summary["forceEstimate.worstPeakError"]) < 0.03, summary
     peak = np.max(np.abs(ours["systemforceEstimate"]))
     for kind, fmu in containers.items():
         r = container_run(fmu, force)
@@ -139,6 +146,22 @@ def test_the_containers_and_the_jacobi_master_agree_on_the_hammer(containers, tm
     # Gauss-Seidel: the sensor one step earlier.
     gs, _, _ = system_run(tmp_path, force, "gauss-seidel", hold="zero")
     assert np.max(np.abs(gs["systemforceEstimate"][1:-1] - ours["systemforceEstimate"][2:])) < 1e-9 * peak
+    # The containers' plant ramps one step late: the first-order-hold system, one step later.
+    sent, _, _ = system_run(tmp_path, force)
+    assert np.max(np.abs(ours["systemforceEstimate"][1:] - sent["systemforceEstimate"][:-1])) < 1e-9 * peak
+
+
+def test_a_plant_that_holds_each_force_sample_loses_the_peaks_not_the_impulses(tmp_path):
+    # input.hold = 0 and no slopes: the zero-order hold, a staircase whose sampled model has
+    # a zero near z = -1 (README: peaks within 9.8 %, impulses within 0.66 %).
+    ssp = bad_ssp(tmp_path, lambda s: s.replace('<ssv:Parameter name="input.hold"><ssv:Integer value="1"/>',
+                                                 '<ssv:Parameter name="input.hold"><ssv:Integer value="0"/>'))
+    res = subprocess.run([BIN, "run", "--system", ssp, "--scenario", "hammer", "--input-hold", "zero",
+                          "--out", tmp_path / "zoh.mcap"], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    summary = dict(line.strip().split(": ", 1) for line in res.stdout.splitlines()[1:])
+    assert float(summary["forceEstimate.worstImpulseError"]) < 0.013, summary
+    assert float(summary["forceEstimate.worstPeakError"]) > 0.05, summary
 
 
 def rig(*flags):
@@ -170,9 +193,10 @@ def test_with_the_first_order_hold_the_system_is_the_rig_without_its_noise(tmp_p
     # The sensor: the rig's estimate, two steps later (one Jacobi step, the filter's lag).
     peak = np.max(np.abs(quiet["force"]))
     assert np.max(np.abs(ours["systemforceEstimate"][2:n] - quiet["force_dynamic"][:n - 2])) < 1e-9 * peak
-    # The zero-order hold is another system: the same samples held give another strain.
-    held, _, _ = system_run(tmp_path, quiet["force"], hold="zero")
-    assert np.max(np.abs(held["CantileverBeamstrain"][:n] - quiet["strain"])) > 0.1 * np.max(np.abs(quiet["strain"]))
+    # Without the slopes (fmucontainer's way) the plant ramps one step late: the rig's
+    # strain one step later.
+    late, _, _ = system_run(tmp_path, quiet["force"], hold="zero")
+    assert np.max(np.abs(late["CantileverBeamstrain"][1:n] - quiet["strain"][:-1])) < 1e-11 * np.max(np.abs(quiet["strain"]))
     # The impacts, by the summary: within the rig's figures (README: every impact within 3 %
     # in peak and 2.2 % in impulse; the 2-5 ms pulses' impulses within 1.3 %).
     summary = dict(line.strip().split(": ", 1) for line in stdout.splitlines()[1:])

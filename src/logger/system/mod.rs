@@ -31,6 +31,7 @@
 
 pub mod ssd;
 
+pub use super::drive::InputHold;
 use super::import::Fmu;
 use super::import::description::ModelDescription;
 use crate::error::{Error, Result};
@@ -46,15 +47,6 @@ pub enum Master {
     Jacobi,
     /// Components step in connection order, each reading the latest outputs.
     GaussSeidel,
-}
-
-/// How the system's inputs are held over a communication step.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum InputHold {
-    /// Straight lines between the samples, for components that can interpolate inputs.
-    First,
-    /// Each sample held over the step.
-    Zero,
 }
 
 /// What drives the system's inputs.
