@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="CantileverBeam"
   guid="{0b7d4f6e-3c2a-4e91-8f5d-6a1c9e2b7d30}"
-  description="Clamped-free Euler-Bernoulli beam, the plant beside DynamicForceSensor: tip force and moment in, the strain at up to four gauges, the tip deflection and slope out. Each communication step is the exact solution of the N-mode modal model with each input held over the step (zero-order hold) or, given its first derivative (fmi2SetRealInputDerivatives), ramping at that rate (first-order hold), for any step size; it starts at the static equilibrium of its initial inputs."
+  description="Clamped-free Euler-Bernoulli beam, the plant beside DynamicForceSensor: tip force and moment in, the strain at up to four gauges, the tip deflection and slope out. Each communication step is the exact solution of the N-mode modal model with each input held over the step (zero-order hold) or, given its first derivative (fmi2SetRealInputDerivatives), ramping at that rate (first-order hold), or with input.hold = 1 ramping from its previous value (first-order hold one step late), for any step size; it starts at the static equilibrium of its initial inputs."
   generationTool="dynfts 0.1.0"
   variableNamingConvention="structured"
   numberOfEventIndicators="0">
@@ -82,7 +82,7 @@
     </ScalarVariable>
     <!-- 9 -->
     <ScalarVariable name="force" valueReference="10" causality="input" variability="continuous"
-      description="Tip force F [N]: over each communication step held (zero-order hold), or ramping at the rate set by fmi2SetRealInputDerivatives for that step; a non-finite value holds the last finite one with a warning">
+      description="Tip force F [N]: over each communication step held (zero-order hold), or ramping at the rate set by fmi2SetRealInputDerivatives for that step, or (input.hold = 1) ramping from its value at the previous communication point; a non-finite value holds the last finite one with a warning">
       <Real start="0" unit="N"/>
     </ScalarVariable>
     <!-- 10 -->

@@ -7,9 +7,8 @@
 //! sampled signal; a derivative applies to the one step that follows it. For masters that
 //! send no derivatives, `input.hold = 1` ramps each input over a step from its previous
 //! communication point's value to the one set now: the first-order hold one step late. It
-//! starts at the
-//! static equilibrium of the inputs it has at initialisation (at rest for the default zero
-//! loads). It plugs into the same generic FMI glue as the sensor.
+//! starts at the static equilibrium of the inputs it has at initialisation (at rest for the
+//! default zero loads). It plugs into the same generic FMI glue as the sensor.
 
 pub mod variables;
 
@@ -69,10 +68,9 @@ pub struct CantileverBeamFmu {
     gauge: [[f64; 3]; MAX_GAUGES],
     force: f64,
     moment: f64,
-    /// d force / dt and d moment / dt over the next step [N/s, N m/s].
-    rate: [f64; 2],
-    /// Whether the master set `rate` for the next step.
-    rate_set: [bool; 2],
+    /// d force / dt and d moment / dt over the next step [N/s, N m/s], if the master set
+    /// them.
+    rate: [Option<f64>; 2],
     /// 0: an input without a derivative is held over a step; 1: it ramps from its previous
     /// value (the delayed first-order hold).
     input_hold: i32,
@@ -161,8 +159,7 @@ impl Model for CantileverBeamFmu {
             gauge,
             force: 0.0,
             moment: 0.0,
-            rate: [0.0; 2],
-            rate_set: [false; 2],
+            rate: [None; 2],
             input_hold: 0,
             tip_deflection: 0.0,
             tip_slope: 0.0,
@@ -233,8 +230,7 @@ impl Model for CantileverBeamFmu {
     const INPUT_DERIVATIVE_ORDER: i32 = 1;
 
     fn set_input_derivative(&mut self, r: u32, _order: i32, v: f64) {
-        let i = if r == vr::FORCE { 0 } else { 1 };
-        (self.rate[i], self.rate_set[i]) = (v, true);
+        self.rate[if r == vr::FORCE { 0 } else { 1 }] = Some(v);
     }
 
     fn exit_initialization(&mut self, start_time: f64, log: &Log) -> Result<(), String> {
@@ -303,8 +299,10 @@ impl Model for CantileverBeamFmu {
                 );
                 status = Status::Warning;
             }
-            (loads[i], rates[i]) = if self.rate_set[i] && v.is_finite() {
-                (held[i], self.rate[i])
+            (loads[i], rates[i]) = if let Some(rate) = self.rate[i]
+                && v.is_finite()
+            {
+                (held[i], rate)
             } else if self.input_hold == 1 {
                 (previous, (held[i] - previous) / h)
             } else {
@@ -317,7 +315,7 @@ impl Model for CantileverBeamFmu {
         run.held = held;
         run.time = t + h;
         // A derivative is the master's slope over the step it preceded.
-        (self.rate, self.rate_set) = ([0.0; 2], [false; 2]);
+        self.rate = [None; 2];
         self.publish();
         Ok(status)
     }
@@ -407,12 +405,13 @@ impl CantileverBeamFmu {
         {
             *o = *v;
         }
+        let [f, m] = self.rate;
         let tail = [
             self.input_hold as f64,
-            self.rate[0],
-            self.rate[1],
-            self.rate_set[0] as u8 as f64,
-            self.rate_set[1] as u8 as f64,
+            f.unwrap_or(0.0),
+            m.unwrap_or(0.0),
+            f.is_some() as u8 as f64,
+            m.is_some() as u8 as f64,
         ];
         out[PARAMETER_COUNT - 5..].copy_from_slice(&tail);
         out
@@ -445,11 +444,13 @@ impl CantileverBeamFmu {
         }
         let tail = &p[PARAMETER_COUNT - 5..];
         self.input_hold = int("input.hold", tail[0])?;
-        self.rate = [tail[1], tail[2]];
-        self.rate_set = [tail[3] != 0.0, tail[4] != 0.0];
-        if !self.rate.iter().all(|v| v.is_finite()) {
+        if !(tail[1].is_finite() && tail[2].is_finite()) {
             return Err("the state's input derivatives are not finite".into());
         }
+        self.rate = [
+            (tail[3] != 0.0).then_some(tail[1]),
+            (tail[4] != 0.0).then_some(tail[2]),
+        ];
         Ok(())
     }
 }

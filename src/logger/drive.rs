@@ -151,6 +151,16 @@ pub enum InputHold {
     Zero,
 }
 
+impl InputHold {
+    /// The flag's value, as the metadata records it.
+    pub fn name(self) -> &'static str {
+        match self {
+            InputHold::First => "first",
+            InputHold::Zero => "zero",
+        }
+    }
+}
+
 /// Where the inputs come from: rows of (time, one value per driven input), read in order,
 /// one row at a time (a scenario is generated as it goes, in O(1) memory).
 pub struct Drive {

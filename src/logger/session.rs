@@ -261,14 +261,7 @@ fn run_metadata(
     meta.insert("tool.name".into(), "dynfts".into());
     meta.insert("tool.version".into(), env!("CARGO_PKG_VERSION").into());
     meta.insert("tool.commandLine".into(), c.command_line.clone());
-    meta.insert(
-        "inputHold".into(),
-        match c.input_hold {
-            InputHold::First => "first",
-            InputHold::Zero => "zero",
-        }
-        .into(),
-    );
+    meta.insert("inputHold".into(), c.input_hold.name().into());
     meta.extend(drive.extra.clone());
     meta
 }

@@ -455,14 +455,7 @@ fn metadata(c: &Checked, cfg: &SystemConfig, drive: &Drive) -> BTreeMap<String, 
         }
         .to_string(),
     );
-    m.insert(
-        "inputHold".into(),
-        match cfg.input_hold {
-            InputHold::First => "first",
-            InputHold::Zero => "zero",
-        }
-        .to_string(),
-    );
+    m.insert("inputHold".into(), cfg.input_hold.name().into());
     m.insert("commandLine".into(), cfg.command_line.clone());
     m.insert("startTime".into(), format!("{}", drive.times[0]));
     m.insert(
