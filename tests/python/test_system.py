@@ -208,6 +208,22 @@ def test_with_the_first_order_hold_the_system_is_the_rig_without_its_noise(tmp_p
     assert float(summary["forceEstimate.worstPeakError"]) <= worst_rig, (summary, worst_rig)
 
 
+def test_the_noise_free_system_reads_the_long_pulses_as_well_as_the_typical_noisy_rig():
+    # The system's estimate is the noise-free rig's (above), so the rig's own scorer gives
+    # its impacts. The noisy rig's figure moves with the noise: over seeds 1-5, each with
+    # its own maximum-likelihood tuning, the worst 2-5 ms peak error spreads (README:
+    # 1.4-2.2 %); the noise-free system is no worse than their median.
+    values = {name: v for comp, name, v in ssd_parameters() if comp == "DynamicForceSensor"}
+    quiet = rig("--noise", "0", "--adc-bits", "0", "--force-adc-bits", "0",
+                "--noise-std", values["gauge.noiseStd"], "--force-rate-std", values["kalman.forceRateStd"])[0]
+
+    def long_pulses(report):
+        return max(abs(i["dynamic"]["peak_ratio"] - 1) for i in report["impacts"] if 0.002 <= i["duration"] <= 0.005)
+
+    noisy = [long_pulses(rig("--seed", str(seed))[0]) for seed in range(1, 6)]
+    assert long_pulses(quiet) <= np.median(noisy), (long_pulses(quiet), noisy)
+
+
 def test_the_system_log_has_a_channel_per_component_and_reads_in_the_mcap_reader(tmp_path):
     out = tmp_path / "s.mcap"
     subprocess.run([BIN, "run", "--system", SSP, "--scenario", "hammer", "--duration", "0.2", "--debug-logging",
