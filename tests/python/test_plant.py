@@ -143,6 +143,21 @@ def test_the_logger_drives_the_plant_from_a_csv_with_either_hold(hold, tmp_path)
     assert np.max(np.abs(got[1:] - want[:-1, 0])) < 1e-6 * peak
 
 
+def test_in_fmpys_simulate_fmu_input_hold_1_is_the_first_order_hold_one_step_late():
+    # fmpy holds inputs unless asked for derivatives (which its 0.3.32 cannot send to a
+    # two-input FMU); the plant's own input.hold = 1 gives the straight lines, one step late.
+    from fmpy import simulate_fmu
+    dt, n = 5e-4, 400
+    force = hammer(n, dt)
+    t = np.arange(n) * dt
+    signal = np.array(list(zip(t, force)), dtype=[("time", float), ("force", float)])
+    r = simulate_fmu(FMU, stop_time=t[-1], output_interval=dt, input=signal, output=["strain"],
+                     start_values={"modes": 10, "input.hold": 1})
+    want = reference(force, np.zeros(n), dt, 10, [(mp.mpf("0.1"), mp.mpf("0.001"))], True)
+    # fmpy's row j is t_j; one step late, it is the reference after step j - 2.
+    assert np.max(np.abs(r["strain"][2:] - want[:n - 2, 0])) < 1e-6 * np.max(np.abs(want[:, 0]))
+
+
 def test_the_static_strain_is_c_l_minus_h_f_over_ei_but_for_the_left_out_modes():
     # A held 10 N from the start: the FMU's static strain against c (L - h) F / EI. The known
     # truncation error is the exact value minus the N modes' static strains
