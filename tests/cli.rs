@@ -320,6 +320,13 @@ fn the_demo_runs_on_the_defaults() {
         text.contains("h* =") && text.contains("quasi-static"),
         "{text}"
     );
+    // With the FMUs packaged, the main job ends with the system on the hammer.
+    if text.contains("logging the FMU") {
+        assert!(
+            text.contains("system \"SensorOnBeam\"") && text.contains("forceEstimate.impacts: 9"),
+            "{text}"
+        );
+    }
 }
 
 /// A hammer record from `simulate` (time,force,strain,... as a rig records it).

@@ -678,12 +678,53 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 "\nopen it with `rerun {}` or in Foxglove with examples/foxglove-layout.json",
                 out.display()
             );
+            demo_system(dir)?;
         }
         Err(why) => println!("(skipping the FMU log: {why})"),
     }
     println!(
-        "\nwrote {}/{{design.svg, hammer.csv, hammer.svg, hammer.mcap}}",
+        "\nwrote {}/{{design.svg, hammer.csv, hammer.svg, hammer.mcap, system.mcap}}",
         dir.display()
+    );
+    Ok(())
+}
+
+/// The main job's last part: the packaged system (the sensor on the 12-mode plant, SSP)
+/// on the hammer, with dynfts as its master.
+fn demo_system(dir: &std::path::Path) -> Result<()> {
+    let ssp = std::path::PathBuf::from("target/fmu/SensorOnBeam.ssp");
+    if !ssp.exists() {
+        println!("(skipping the system: no {})", ssp.display());
+        return Ok(());
+    }
+    let out = dir.join("system.mcap");
+    println!(
+        "\nrunning the system {} (the sensor on a 12-mode plant FMU) on the hammer, Jacobi \
+         master, to {}:",
+        ssp.display(),
+        out.display()
+    );
+    let system = run::RunArgs {
+        fmu: None,
+        system: Some(ssp),
+        master: dynfts::logger::system::Master::Jacobi,
+        input_hold: dynfts::logger::InputHold::First,
+        scenario: Some(dynfts::rig::Scenario::Hammer),
+        input: None,
+        rig: simulate::RigArgs::default(),
+        set: Vec::new(),
+        params: None,
+        compare_set: Vec::new(),
+        estimate_delay: None,
+        debug_logging: false,
+        channels: dynfts::logger::Channels::Combined,
+        out: out.clone(),
+        csv: None,
+    };
+    run::run(&system)?;
+    println!(
+        "open it in Foxglove with examples/foxglove-layout-system.json, or `rerun {}`",
+        out.display()
     );
     Ok(())
 }
