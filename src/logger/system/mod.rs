@@ -20,9 +20,9 @@
 //! System inputs over a step (`--input-hold`): `first` (default) gives every component
 //! that declares `canInterpolateInputs` the slope from this sample of a system input to
 //! the next with fmi2SetRealInputDerivatives (order 1), so it sees the piecewise-linear
-//! signal through the samples (the first-order hold, as fmpy's
-//! `set_input_derivatives=True`); `zero` holds them (a component that cannot interpolate
-//! holds them either way). Connections between components are held: an output's value
+//! signal through the samples (the first-order hold; the inputs are known ahead, so the
+//! slope is the coming segment's, not an extrapolation); `zero` holds them (a component
+//! that cannot interpolate holds them either way). Connections between components are held: an output's value
 //! over the coming step is not known at its start.
 //!
 //! Initialisation follows the connection order too: each component leaves initialisation
