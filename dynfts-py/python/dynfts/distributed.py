@@ -16,6 +16,7 @@ the command line's message for a failure (one bad record never stops the batch),
 estimator, the seconds taken, and with a ``force`` truth column in the record its
 ``rel_rms`` and ``peak_error`` [1].
 """
+import contextlib
 import glob as _glob
 import json
 import math
@@ -119,17 +120,34 @@ def _truth(record):
     return _read_record(record)["force"]
 
 
-def _client(client, scheduler, local_workers):
+@contextlib.contextmanager
+def _cluster(client, scheduler, local_workers):
+    """The client to use: the given one, one connected to `scheduler`, or one on a new
+    LocalCluster of `local_workers` processes; what it made is closed on the way out."""
     from dask.distributed import Client, LocalCluster
     if client is not None:
-        return client, None
+        yield client
+        return
     if scheduler is not None:
-        c = Client(scheduler)
-        return c, c
-    cluster = LocalCluster(n_workers=local_workers or 2, threads_per_worker=1, processes=True,
-                           dashboard_address=None)
-    c = Client(cluster)
-    return c, c
+        owned = Client(scheduler)
+    else:
+        owned = Client(LocalCluster(n_workers=local_workers or 2, threads_per_worker=1, processes=True,
+                                    dashboard_address=None))
+    try:
+        yield owned
+    finally:
+        cluster = owned.cluster
+        owned.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _gather(c, futures, progress):
+    """The futures' results, with dask's progress bar if asked (default: stderr is a terminal)."""
+    if progress if progress is not None else os.isatty(2):
+        from dask.distributed import progress as bar
+        bar(futures)
+    return c.gather(futures)
 
 
 def invert_fleet(records, output_dir=None, client=None, scheduler=None, local_workers=None,
@@ -166,21 +184,10 @@ def invert_fleet(records, output_dir=None, client=None, scheduler=None, local_wo
             k += 1
         taken.add(t)
         targets.append(t)
-    c, owned = _client(client, scheduler, local_workers)
-    try:
+    with _cluster(client, scheduler, local_workers) as c:
         futures = c.map(_invert_one, paths, targets, [argv] * len(paths), [identify_argv] * len(paths),
                         pure=False)
-        show = progress if progress is not None else os.isatty(2)
-        if show:
-            from dask.distributed import progress as bar
-            bar(futures)
-        return c.gather(futures)
-    finally:
-        if owned is not None:
-            cluster = owned.cluster
-            owned.close()
-            if cluster is not None:
-                cluster.close()
+        return _gather(c, futures, progress)
 
 
 def _evaluate_tasks(argv, start, stop):
@@ -191,25 +198,14 @@ def _design_argv(argv, client=None, scheduler=None, local_workers=None, chunks=N
     """The search of `dynfts ARGV...` (ARGV starting with "design") in chunks on the cluster;
     returns what the single-process run prints."""
     tasks = json.loads(run_cli(argv + ["--tasks"]))["tasks"]
-    c, owned = _client(client, scheduler, local_workers)
-    try:
+    with _cluster(client, scheduler, local_workers) as c:
         workers = max(1, len(c.scheduler_info().get("workers", {})))
         pieces = chunks or 4 * workers
         size = max(1, math.ceil(tasks / pieces))
         bounds = [(a, min(a + size, tasks)) for a in range(0, tasks, size)]
         futures = c.map(_evaluate_tasks, [argv] * len(bounds), [a for a, _ in bounds], [b for _, b in bounds],
                         pure=False)
-        show = progress if progress is not None else os.isatty(2)
-        if show:
-            from dask.distributed import progress as bar
-            bar(futures)
-        evaluated = [p for chunk in c.gather(futures) for p in chunk]
-    finally:
-        if owned is not None:
-            cluster = owned.cluster
-            owned.close()
-            if cluster is not None:
-                cluster.close()
+        evaluated = [p for chunk in _gather(c, futures, progress) for p in chunk]
     with tempfile.TemporaryDirectory() as d:
         path = os.path.join(d, "tasks.json")
         with open(path, "w") as f:
