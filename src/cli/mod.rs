@@ -665,6 +665,8 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 channels: dynfts::logger::Channels::Combined,
                 out: out.clone(),
                 csv: None,
+                step_timeout: None,
+                in_process: false,
             };
             println!(
                 "logging the FMU on the 12-mode, 12-bit hammer rig to {}, with the Kalman filter \
@@ -720,6 +722,8 @@ fn demo_system(dir: &std::path::Path) -> Result<()> {
         channels: dynfts::logger::Channels::Combined,
         out: out.clone(),
         csv: None,
+        step_timeout: None,
+        in_process: false,
     };
     run::run(&system)?;
     println!(

@@ -15,6 +15,9 @@ pub struct RecoverArgs {
 
 pub fn run(a: &RecoverArgs) -> Result<()> {
     let kept = recover_file(&a.input, &a.output)?;
+    for s in &kept.skipped {
+        eprintln!("skipped {s}");
+    }
     eprintln!(
         "recovered {} messages up to log time {} ns into {}{}",
         kept.messages,
@@ -23,5 +26,23 @@ pub fn run(a: &RecoverArgs) -> Result<()> {
         kept.stopped_by
             .map_or(String::new(), |e| format!(" (the input ended there: {e})"))
     );
+    if !kept.skipped.is_empty() {
+        eprintln!(
+            "  {} damaged stretch(es) skipped; every message kept passed its chunk's CRC",
+            kept.skipped.len()
+        );
+    }
+    if kept.unverified_chunks > 0 {
+        eprintln!(
+            "  {} chunk(s) carry no CRC (their writer wrote none): their messages could not be verified",
+            kept.unverified_chunks
+        );
+    }
+    if kept.orphaned > 0 {
+        eprintln!(
+            "  {} message(s) left out: their channel's definition was in a damaged stretch",
+            kept.orphaned
+        );
+    }
     Ok(())
 }

@@ -72,6 +72,29 @@ pub struct RunArgs {
     /// Also write every logged signal as CSV (same values, full precision).
     #[arg(long)]
     pub csv: Option<PathBuf>,
+    /// End the run when one FMU call takes longer than this [s] (an FMU that stops
+    /// answering); the log is finished with the reason.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_timeout, conflicts_with = "in_process")]
+    pub step_timeout: Option<f64>,
+    /// Run the FMU in this process instead of a supervised child process. Faster to
+    /// start and what a debugger or valgrind wants, but a crashing FMU then takes the
+    /// run and the unflushed part of the log with it.
+    #[arg(long)]
+    pub in_process: bool,
+}
+
+fn parse_timeout(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("'{s}' is not a positive number of seconds")),
+    }
+}
+
+fn supervision(a: &RunArgs) -> dynfts::logger::supervise::Supervision {
+    dynfts::logger::supervise::Supervision {
+        isolate: !a.in_process,
+        step_timeout: a.step_timeout,
+    }
 }
 
 /// Runs the logger on the parsed arguments.
@@ -120,6 +143,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         out: a.out.clone(),
         csv: a.csv.clone(),
         command_line: std::env::args().collect::<Vec<_>>().join(" "),
+        supervision: supervision(a),
     })
 }
 
@@ -168,5 +192,6 @@ fn run_system(a: &RunArgs) -> Result<()> {
         out: a.out.clone(),
         csv: a.csv.clone(),
         command_line: std::env::args().collect::<Vec<_>>().join(" "),
+        supervision: supervision(a),
     })
 }

@@ -1,6 +1,7 @@
 //! Files in and out: CSV records, the `--params` file, SVG plots, and the check that an
 //! output is not an input.
 
+pub mod output;
 pub mod params;
 pub mod paths;
 pub mod plot;

@@ -15,6 +15,75 @@ pub struct StrainRecord {
     pub tau: f64,
 }
 
+/// Longest line a CSV record may have [bytes]: a record is numbers, so a longer line is a
+/// file of another kind (or one without newlines).
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+/// Most columns a CSV record may have.
+pub const MAX_COLUMNS: usize = 4096;
+
+/// A piece of an input fit to quote in a message: at most 120 characters, with control
+/// characters (terminal escapes) shown escaped.
+pub fn excerpt(text: &str) -> String {
+    let mut out = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i == 120 {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// The header's names joined for a message, bounded.
+fn names_excerpt(names: &[String]) -> String {
+    let shown: Vec<&str> = names.iter().take(12).map(|s| s.as_str()).collect();
+    let more = if names.len() > 12 {
+        format!(",... ({} columns)", names.len())
+    } else {
+        String::new()
+    };
+    format!("{}{more}", excerpt(&shown.join(",")))
+}
+
+/// Reads the next line (without its line break) into `buf`, at most [`MAX_LINE_BYTES`];
+/// false at the end of the input.
+fn next_line(
+    input: &mut impl BufRead,
+    buf: &mut Vec<u8>,
+    source: &str,
+    line: usize,
+) -> Result<bool> {
+    buf.clear();
+    let n = std::io::Read::take(&mut *input, MAX_LINE_BYTES as u64 + 1)
+        .read_until(b'\n', buf)
+        .map_err(|e| Error::Io(format!("{source}: {e}")))?;
+    if n == 0 {
+        return Ok(false);
+    }
+    if buf.last() == Some(&b'\n') {
+        buf.pop();
+        if buf.last() == Some(&b'\r') {
+            buf.pop();
+        }
+    } else if n > MAX_LINE_BYTES {
+        return Err(Error::Data {
+            source: source.to_string(),
+            line,
+            message: format!(
+                "the line is longer than {} MiB; a record's lines are rows of numbers (is \
+                 this a CSV file with line breaks?)",
+                MAX_LINE_BYTES >> 20
+            ),
+        });
+    }
+    Ok(true)
+}
+
 /// Relative tolerance on the spread of time steps.
 pub const UNIFORM_STEP_TOLERANCE: f64 = 1e-6;
 
@@ -22,7 +91,11 @@ fn parse_field(source: &str, line: usize, name: &str, text: &str) -> Result<f64>
     let v: f64 = text.trim().parse().map_err(|_| Error::Data {
         source: source.to_string(),
         line,
-        message: format!("{name} value '{}' is not a number", text.trim()),
+        message: format!(
+            "{} value '{}' is not a number",
+            excerpt(name),
+            excerpt(text.trim())
+        ),
     })?;
     if !v.is_finite() {
         return Err(Error::Data {
@@ -124,6 +197,12 @@ fn parse_header(
 ) -> std::result::Result<(Vec<String>, char, f64), String> {
     let header = line.trim_start_matches('\u{feff}');
     let sep = sniff_separator(header);
+    let fields = header.matches(sep).count() + 1;
+    if fields > MAX_COLUMNS {
+        return Err(format!(
+            "the header has {fields} columns, more than the {MAX_COLUMNS} a record may have"
+        ));
+    }
     let (header, units): (Vec<String>, Vec<Option<String>>) = split_fields(header, sep)
         .into_iter()
         .map(name_and_unit)
@@ -134,7 +213,7 @@ fn parse_header(
         {
             return Err(format!(
                 "header is '{}', expected '{}'",
-                header.join(","),
+                names_excerpt(&header),
                 expected.join(",")
             ));
         }
@@ -146,16 +225,20 @@ fn parse_header(
         return Err(format!(
             "header is '{}' (columns separated by {}), but the first column must be \
              'time' (any case, with an optional unit: time [s], Time (ms))",
-            header.join(","),
+            names_excerpt(&header),
             separator_name(sep)
         ));
     }
-    if let Some(dup) = header
-        .iter()
-        .enumerate()
-        .find(|(i, h)| header[..*i].contains(h))
-    {
-        return Err(format!("column '{}' appears twice", dup.1));
+    let mut seen = std::collections::HashSet::with_capacity(header.len());
+    if let Some(dup) = header.iter().find(|h| !seen.insert(h.as_str())) {
+        return Err(format!("column '{}' appears twice", excerpt(dup)));
+    }
+    if let Some(i) = header.iter().position(|h| h.is_empty()) {
+        return Err(format!(
+            "column {} of the header has no name (a trailing or doubled {}?)",
+            i + 1,
+            separator_name(sep)
+        ));
     }
     let time_scale = match units[0].as_deref().map(str::to_ascii_lowercase).as_deref() {
         None | Some("s") | Some("sec") => 1.0,
@@ -163,7 +246,8 @@ fn parse_header(
         Some("us") | Some("µs") => 1e-6,
         Some(other) => {
             return Err(format!(
-                "time unit '{other}' is not understood; give the time in s, ms or us"
+                "time unit '{}' is not understood; give the time in s, ms or us",
+                excerpt(other)
             ));
         }
     };
@@ -202,20 +286,29 @@ pub fn read_table_with_booleans(
         line,
         message,
     };
-    let mut lines = input.lines().enumerate();
-    let io = |e: std::io::Error| Error::Io(format!("{source}: {e}"));
-    let header = match lines.next() {
-        Some((_, l)) => l.map_err(io)?,
-        None => return Err(data(1, "the file is empty; expected a header line".into())),
+    let mut input = input;
+    let mut buf = Vec::new();
+    let text = |buf: &[u8], line: usize| {
+        std::str::from_utf8(buf)
+            .map(|s| s.to_string())
+            .map_err(|_| data(line, "the line is not UTF-8 text".into()))
     };
+    if !next_line(&mut input, &mut buf, source, 1)? {
+        return Err(data(1, "the file is empty; expected a header line".into()));
+    }
+    let header = text(&buf, 1)?;
     let (header, sep, time_scale) = parse_header(&header, expected).map_err(|m| data(1, m))?;
     let mut columns = vec![Vec::new(); header.len()];
     // The finest resolution any time is printed to (a fixed-format writer prints all alike;
     // a shortest-form one prints exact values, many decimals).
     let mut time_quantum = f64::INFINITY;
-    for (i, l) in lines {
-        let line = i + 1;
-        let l = l.map_err(io)?;
+    let mut line = 1;
+    loop {
+        line += 1;
+        if !next_line(&mut input, &mut buf, source, line)? {
+            break;
+        }
+        let l = text(&buf, line)?;
         if l.trim().is_empty() {
             continue;
         }
@@ -226,7 +319,7 @@ pub fn read_table_with_booleans(
                 format!(
                     "expected {} fields ({}), found {}",
                     header.len(),
-                    header.join(","),
+                    names_excerpt(&header),
                     fields.len()
                 ),
             ));
@@ -382,7 +475,7 @@ pub fn read_named_columns_at(
                 line: 1,
                 message: format!(
                     "no column '{name}' in the header '{}'; the record needs time,{}",
-                    table.header.join(","),
+                    names_excerpt(&table.header),
                     names.join(",")
                 ),
             })?;
@@ -425,28 +518,12 @@ pub fn write_csv(out: &mut impl Write, header: &[&str], columns: &[&[f64]]) -> s
     Ok(())
 }
 
-/// Writes a file atomically: into a sibling temporary file, renamed on success, so a
+/// Writes a whole file under the output policy ([`super::output`]): into a sibling
+/// temporary file renamed on success, through symbolic links, directly into devices, so a
 /// failure never leaves a partial output behind.
 pub fn write_atomically(
     path: &std::path::Path,
     fill: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> Result<()> {
-    let io = |e: std::io::Error| Error::Io(format!("{}: {e}", path.display()));
-    let tmp = path.with_file_name(format!(
-        ".{}.tmp{}",
-        path.file_name().and_then(|n| n.to_str()).unwrap_or("out"),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-        fill(&mut w)?;
-        w.flush()?;
-        w.get_ref().sync_all()?;
-        drop(w);
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(io)
+    super::output::write_with(path, fill)
 }

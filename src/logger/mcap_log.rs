@@ -5,7 +5,7 @@
 //! Log time (and publish time) is the simulation time t in nanoseconds, round(t * 1e9),
 //! with t = 0 s at the Unix epoch, which is how viewers display it.
 
-use super::mcap_writer::Writer;
+use super::mcap_writer::{Writer, write_error};
 use super::ros2::{self, JointStateEncoder};
 use crate::error::{Error, Result};
 use std::collections::BTreeMap;
@@ -20,10 +20,77 @@ pub fn log_time(t: f64) -> u64 {
     (t * 1e9).round().max(0.0) as u64
 }
 
+/// Where the records go: the file, or (in a supervised child) the supervisor that
+/// writes it.
+// One per run: boxing the writer would only add an indirection on the per-message path.
+#[allow(clippy::large_enum_variant)]
+enum Backend {
+    Local(Writer, crate::io::output::Pending),
+    Remote(super::supervise::Remote),
+}
+
+impl Backend {
+    #[inline]
+    fn message(&mut self, channel: u16, seq: u32, ns: u64, data: &[u8]) -> std::io::Result<()> {
+        match self {
+            Backend::Local(w, _) => w.message(channel, seq, ns, ns, data),
+            Backend::Remote(r) => {
+                r.message(channel, seq, ns, ns, data);
+                Ok(())
+            }
+        }
+    }
+    fn add_schema(&mut self, name: &str, encoding: &str, data: &[u8]) -> std::io::Result<u16> {
+        match self {
+            Backend::Local(w, _) => w.add_schema(name, encoding, data),
+            Backend::Remote(r) => Ok(r.add_schema(name, encoding, data)),
+        }
+    }
+    fn add_channel(&mut self, schema: u16, topic: &str) -> std::io::Result<u16> {
+        match self {
+            Backend::Local(w, _) => w.add_channel(schema, topic, "cdr", &BTreeMap::new()),
+            Backend::Remote(r) => Ok(r.add_channel(schema, topic, "cdr")),
+        }
+    }
+    fn metadata(&mut self, name: &str, entries: &BTreeMap<String, String>) -> std::io::Result<()> {
+        match self {
+            Backend::Local(w, _) => w.metadata(name, entries),
+            Backend::Remote(r) => {
+                r.metadata(name, entries);
+                Ok(())
+            }
+        }
+    }
+    fn attach(&mut self, name: &str, media_type: &str, data: &[u8]) -> std::io::Result<()> {
+        match self {
+            Backend::Local(w, _) => w.attach(0, 0, name, media_type, data),
+            Backend::Remote(r) => {
+                r.attach(name, media_type, data);
+                Ok(())
+            }
+        }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Backend::Local(w, _) => w.flush(),
+            Backend::Remote(r) => {
+                r.flush();
+                Ok(())
+            }
+        }
+    }
+    /// After a write error the file is kept (every chunk flushed so far), for recover.
+    fn keep_on_drop(&mut self) {
+        if let Backend::Local(_, p) = self {
+            p.keep_on_drop();
+        }
+    }
+}
+
 /// Writes one message stamped `ns` (log time = publish time) and advances `sequence`.
 #[inline]
 fn put(
-    writer: &mut Writer,
+    writer: &mut Backend,
     path: &std::path::Path,
     channel: u16,
     sequence: &mut u32,
@@ -33,7 +100,7 @@ fn put(
     let s = *sequence;
     *sequence = sequence.wrapping_add(1);
     writer
-        .message(channel, s, ns, ns, data)
+        .message(channel, s, ns, data)
         .map_err(|e| write_error(path, &e))
 }
 
@@ -46,32 +113,17 @@ pub struct Group {
 
 /// An open MCAP file being written.
 pub struct McapLog {
-    writer: Writer,
+    writer: Backend,
     joint_state_schema: u16,
     log_channel: u16,
     log_sequence: u32,
     log_buf: Vec<u8>,
     last_flush_sim: f64,
     last_flush_wall: Instant,
-    /// Path of the file.
+    /// Where the file is being written (the output policy's temporary file).
     pub path: std::path::PathBuf,
-}
-
-/// The error with its chain of causes ("No space left on device" sits at the bottom) and
-/// what the user can do about the file.
-fn write_error(path: &std::path::Path, e: &dyn std::error::Error) -> Error {
-    let mut text = e.to_string();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        text.push_str(&format!(": {c}"));
-        cause = c.source();
-    }
-    Error::Io(format!(
-        "{}: writing failed ({text}); the file holds every chunk flushed so far, and \
-         `dynfts recover {} FIXED.mcap` rebuilds it into a finished file",
-        path.display(),
-        path.display()
-    ))
+    /// The path the user gave.
+    target: std::path::PathBuf,
 }
 
 fn mcap_err(path: &std::path::Path) -> impl Fn(std::io::Error) -> Error + '_ {
@@ -80,28 +132,41 @@ fn mcap_err(path: &std::path::Path) -> impl Fn(std::io::Error) -> Error + '_ {
 
 impl McapLog {
     /// Creates the file with a ros2msg schema per message type.
+    ///
+    /// Under the output policy ([`crate::io::output`]) the bytes go to a temporary file
+    /// beside `path`, which [`McapLog::finish`] renames over it; a write error keeps the
+    /// temporary file (every chunk flushed so far) for `dynfts recover`.
     pub fn create(path: &std::path::Path, start_time: f64) -> Result<McapLog> {
-        let file = std::fs::File::create(path)
-            .map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
         let library = format!("dynfts {}", env!("CARGO_PKG_VERSION"));
-        let mut writer = Writer::new(file, &library, CHUNK_SIZE).map_err(mcap_err(path))?;
+        let (mut writer, writing) = if super::supervise::in_child() {
+            let r = super::supervise::Remote::create(path, &library, CHUNK_SIZE)
+                .map_err(Error::Refused)?;
+            (Backend::Remote(r), path.to_path_buf())
+        } else {
+            let (file, pending) = crate::io::output::create(path)?;
+            let writing = pending.writing_to().to_path_buf();
+            let w =
+                Writer::new(file, &library, CHUNK_SIZE).map_err(|e| write_error(&writing, &e))?;
+            (Backend::Local(w, pending), writing)
+        };
+        let mcap_err = |e: std::io::Error| write_error(&writing, &e);
         let log_schema = writer
             .add_schema(
                 "rcl_interfaces/msg/Log",
                 "ros2msg",
                 ros2::LOG_SCHEMA.as_bytes(),
             )
-            .map_err(mcap_err(path))?;
+            .map_err(mcap_err)?;
         let joint_state_schema = writer
             .add_schema(
                 "sensor_msgs/msg/JointState",
                 "ros2msg",
                 ros2::JOINT_STATE_SCHEMA.as_bytes(),
             )
-            .map_err(mcap_err(path))?;
+            .map_err(mcap_err)?;
         let log_channel = writer
-            .add_channel(log_schema, "/fmu/log", "cdr", &BTreeMap::new())
-            .map_err(mcap_err(path))?;
+            .add_channel(log_schema, "/fmu/log")
+            .map_err(mcap_err)?;
         Ok(McapLog {
             writer,
             joint_state_schema,
@@ -110,7 +175,8 @@ impl McapLog {
             log_buf: Vec::new(),
             last_flush_sim: start_time,
             last_flush_wall: Instant::now(),
-            path: path.to_path_buf(),
+            path: writing,
+            target: path.to_path_buf(),
         })
     }
 
@@ -118,8 +184,9 @@ impl McapLog {
     pub fn group(&mut self, topic: &str, names: Vec<String>) -> Result<Group> {
         let channel = self
             .writer
-            .add_channel(self.joint_state_schema, topic, "cdr", &BTreeMap::new())
-            .map_err(mcap_err(&self.path))?;
+            .add_channel(self.joint_state_schema, topic)
+            .map_err(mcap_err(&self.path));
+        let channel = self.kept_on(channel)?;
         Ok(Group {
             encoder: JointStateEncoder::new(&names),
             channel,
@@ -131,14 +198,23 @@ impl McapLog {
     pub fn write(&mut self, g: &mut Group, t: f64, values: &[f64]) -> Result<()> {
         let ns = log_time(t);
         let data = g.encoder.encode(ns, values);
-        put(
+        let r = put(
             &mut self.writer,
             &self.path,
             g.channel,
             &mut g.sequence,
             ns,
             data,
-        )
+        );
+        self.kept_on(r)
+    }
+
+    /// After a write error the file is kept (every chunk flushed so far), for recover.
+    fn kept_on<T>(&mut self, r: Result<T>) -> Result<T> {
+        if r.is_err() {
+            self.writer.keep_on_drop();
+        }
+        r
     }
 
     /// Writes one log message (`level` from [`ros2::level`]).
@@ -152,28 +228,33 @@ impl McapLog {
     ) -> Result<()> {
         let ns = log_time(t);
         ros2::encode_log(&mut self.log_buf, ns, level, name, message, function);
-        put(
+        let r = put(
             &mut self.writer,
             &self.path,
             self.log_channel,
             &mut self.log_sequence,
             ns,
             &self.log_buf,
-        )
+        );
+        self.kept_on(r)
     }
 
     /// A metadata record.
     pub fn metadata(&mut self, name: &str, entries: BTreeMap<String, String>) -> Result<()> {
-        self.writer
+        let r = self
+            .writer
             .metadata(name, &entries)
-            .map_err(mcap_err(&self.path))
+            .map_err(mcap_err(&self.path));
+        self.kept_on(r)
     }
 
     /// An attachment.
     pub fn attach(&mut self, name: &str, media_type: &str, data: &[u8]) -> Result<()> {
-        self.writer
-            .attach(0, 0, name, media_type, data)
-            .map_err(mcap_err(&self.path))
+        let r = self
+            .writer
+            .attach(name, media_type, data)
+            .map_err(mcap_err(&self.path));
+        self.kept_on(r)
     }
 
     /// Flushes when a simulated second has passed since the last flush, or (checked
@@ -189,18 +270,38 @@ impl McapLog {
 
     /// Closes the current chunk and pushes it to the file.
     pub fn flush(&mut self, t: f64) -> Result<()> {
-        self.writer.flush().map_err(mcap_err(&self.path))?;
+        let r = self.writer.flush().map_err(mcap_err(&self.path));
+        self.kept_on(r)?;
         self.last_flush_sim = t;
         self.last_flush_wall = Instant::now();
         Ok(())
     }
 
-    /// Writes the summary and footer; the file is then complete and indexed.
+    /// Writes the summary and footer and makes the file the output; it is then complete
+    /// and indexed. A write error keeps what was flushed, for `dynfts recover`.
     pub fn finish(self) -> Result<u64> {
-        let path = self.path;
-        let file = self.writer.finish().map_err(mcap_err(&path))?;
-        let io = |e: std::io::Error| Error::Io(format!("{}: {e}", path.display()));
-        file.sync_all().map_err(io)?;
-        Ok(file.metadata().map(|m| m.len()).unwrap_or(0))
+        let McapLog { writer, path, .. } = self;
+        match writer {
+            Backend::Remote(r) => r.finish().map_err(Error::Refused),
+            Backend::Local(w, mut pending) => {
+                let file = match w.finish() {
+                    Ok(f) => f,
+                    Err(e) => {
+                        pending.keep_on_drop();
+                        return Err(write_error(&path, &e));
+                    }
+                };
+                crate::io::output::sync(&file);
+                let size = file.metadata().map(|m| m.len()).unwrap_or(0);
+                drop(file);
+                pending.commit()?;
+                Ok(size)
+            }
+        }
+    }
+
+    /// The path the user gave for the file.
+    pub fn target(&self) -> &std::path::Path {
+        &self.target
     }
 }

@@ -160,6 +160,23 @@ struct Statistics {
     per_channel: BTreeMap<u16, u64>,
 }
 
+/// The error with its chain of causes ("No space left on device" sits at the bottom) and
+/// what the user can do about the file.
+pub fn write_error(path: &std::path::Path, e: &dyn std::error::Error) -> crate::error::Error {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(&format!(": {c}"));
+        cause = c.source();
+    }
+    crate::error::Error::Io(format!(
+        "{}: writing failed ({text}); the file holds every chunk flushed so far, and \
+         `dynfts recover {} FIXED.mcap` rebuilds it into a finished file",
+        path.display(),
+        path.display()
+    ))
+}
+
 /// The header's profile: the well-known `ros2` (ros2msg schemas, CDR messages).
 pub const PROFILE: &str = "ros2";
 

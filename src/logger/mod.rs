@@ -15,6 +15,7 @@ pub mod mcap_writer;
 pub mod recover;
 pub mod ros2;
 pub mod session;
+pub mod supervise;
 pub mod system;
 
 pub use drive::{FmuPlant, InputHold};

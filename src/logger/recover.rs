@@ -12,6 +12,12 @@ pub struct Recovered {
     pub last_log_time: Option<u64>,
     /// Why the linear read stopped before the end of the input, if it did.
     pub stopped_by: Option<String>,
+    /// Each damaged stretch that was skipped (where, the log times it claimed, why).
+    pub skipped: Vec<String>,
+    /// Chunks kept without a CRC to check them against (their writer wrote none).
+    pub unverified_chunks: u64,
+    /// Messages dropped because their channel's definition was lost with a damaged record.
+    pub orphaned: u64,
 }
 
 /// Largest uncompressed chunk accepted: 1024 times its compressed size, at least 64 MiB,
@@ -47,7 +53,13 @@ fn keep<W: std::io::Write + std::io::Seek>(
             .map_err(e)?;
         }
         Record::Message { header, data } => {
-            w.write_to_known_channel(&header, &data).map_err(e)?;
+            if let Err(err) = w.write_to_known_channel(&header, &data) {
+                if matches!(err, mcap::McapError::UnknownChannel(..)) {
+                    kept.orphaned += 1;
+                    return Ok(());
+                }
+                return Err(e(err));
+            }
             kept.messages += 1;
             kept.last_log_time = Some(
                 kept.last_log_time
@@ -100,24 +112,130 @@ fn header_profile(bytes: &[u8]) -> Option<String> {
     String::from_utf8(text.to_vec()).ok()
 }
 
-/// Copies every decodable record of `bytes` into a new MCAP at `out`, stopping at the
-/// first record that cannot be read (or kept: a message on a channel never declared).
+/// Copies every intact record of `bytes` into a new MCAP at `out`: a chunk that fails
+/// its CRC, does not decompress or does not parse is skipped (and reported), and the read
+/// goes on with the next intact record after it.
 pub fn recover(bytes: &[u8], out: &std::path::Path) -> Result<Recovered> {
-    recover_releasing(bytes, out, &mut |_| {})
+    let file =
+        std::fs::File::create(out).map_err(|e| Error::Io(format!("{}: {e}", out.display())))?;
+    recover_releasing(bytes, file, out, &mut |_| {})
 }
 
-/// [`recover`], calling `release(end)` after each chunk with the offset up to which the
-/// input is no longer needed.
+/// One top-level record at `at`: (opcode, body, the offset after it), or why not.
+fn frame(bytes: &[u8], at: usize) -> std::result::Result<(u8, &[u8], usize), String> {
+    let Some(head) = bytes.get(at..at + 9) else {
+        return Err(format!("the file ends inside a record header at byte {at}"));
+    };
+    let len = u64::from_le_bytes(head[1..9].try_into().expect("8 bytes"));
+    let body_at = at + 9;
+    match usize::try_from(len)
+        .ok()
+        .and_then(|n| bytes.get(body_at..body_at.checked_add(n)?))
+    {
+        Some(body) => Ok((head[0], body, body_at + body.len())),
+        None => Err(format!(
+            "the file ends inside a record of {len} bytes at byte {at}"
+        )),
+    }
+}
+
+/// A chunk's records, decompressed into `buf` and checked against its CRC; Err(why).
+fn chunk_records<'b>(
+    header: &mcap::records::ChunkHeader,
+    data: &'b [u8],
+    buf: &'b mut Vec<u8>,
+    unverified: &mut u64,
+) -> std::result::Result<&'b [u8], String> {
+    let declared = usize::try_from(header.uncompressed_size).unwrap_or(usize::MAX);
+    if declared > chunk_limit(data.len()) {
+        return Err(format!(
+            "it declares {declared} bytes uncompressed from {}, which cannot be right",
+            data.len()
+        ));
+    }
+    let inner: &[u8] = match header.compression.as_str() {
+        "" => data,
+        "zstd" => {
+            *buf = zstd::bulk::decompress(data, declared)
+                .map_err(|e| format!("it does not decompress ({e})"))?;
+            buf
+        }
+        other => return Err(format!("it is compressed with '{other}', not zstd")),
+    };
+    if inner.len() != declared {
+        return Err(format!(
+            "it decompresses to {} bytes, not the {declared} it declares",
+            inner.len()
+        ));
+    }
+    if header.uncompressed_crc == 0 {
+        *unverified += 1;
+    } else if crc32fast::hash(inner) != header.uncompressed_crc {
+        return Err("its records fail the chunk's CRC (altered bytes)".into());
+    }
+    Ok(inner)
+}
+
+/// Whether a verifiable record starts at `at`: a chunk whose records pass their CRC, an
+/// attachment that passes its CRC, or the data end; where a damaged stretch ends.
+fn intact_at(bytes: &[u8], at: usize) -> bool {
+    use mcap::records::{Record, op};
+    let Ok((code, body, _)) = frame(bytes, at) else {
+        return false;
+    };
+    match code {
+        op::CHUNK => match mcap::parse_record(code, body) {
+            Ok(Record::Chunk { header, data }) => {
+                let mut buf = Vec::new();
+                let mut unverified = 0;
+                header.uncompressed_crc != 0
+                    && chunk_records(&header, &data, &mut buf, &mut unverified).is_ok()
+            }
+            _ => false,
+        },
+        op::ATTACHMENT => matches!(
+            mcap::parse_record(code, body),
+            Ok(Record::Attachment { crc, .. }) if crc != 0
+        ),
+        op::DATA_END => body.len() == 4,
+        _ => false,
+    }
+}
+
+/// The next offset after `from` where an intact record starts, if any.
+fn resync(bytes: &[u8], from: usize) -> Option<usize> {
+    use mcap::records::op;
+    (from..bytes.len().saturating_sub(9)).find(|&i| {
+        matches!(bytes[i], op::CHUNK | op::ATTACHMENT | op::DATA_END) && intact_at(bytes, i)
+    })
+}
+
+/// The log-time range a damaged chunk claims, for the report.
+fn claimed_times(bytes: &[u8], at: usize) -> String {
+    match frame(bytes, at).ok().and_then(|(code, body, _)| {
+        match mcap::parse_record(code, body).ok()? {
+            mcap::records::Record::Chunk { header, .. } => {
+                Some((header.message_start_time, header.message_end_time))
+            }
+            _ => None,
+        }
+    }) {
+        Some((a, b)) => format!(", log times {a}..{b} ns as its header claims"),
+        None => String::new(),
+    }
+}
+
+/// [`recover`] into `file` (`out` names it in errors), calling `release(end)` after each
+/// record with the offset up to which the input is no longer needed.
 fn recover_releasing(
     bytes: &[u8],
+    file: std::fs::File,
     out: &std::path::Path,
     release: &mut dyn FnMut(usize),
 ) -> Result<Recovered> {
     use mcap::records::Record;
     check_magic(bytes).map_err(Error::Refused)?;
     let io = |e: mcap::McapError| Error::Io(format!("{}: {e}", out.display()));
-    let file =
-        std::fs::File::create(out).map_err(|e| Error::Io(format!("{}: {e}", out.display())))?;
     let mut w = mcap::WriteOptions::new()
         .profile(header_profile(bytes).unwrap_or_default())
         .compression(Some(mcap::Compression::Zstd))
@@ -127,88 +245,100 @@ fn recover_releasing(
         messages: 0,
         last_log_time: None,
         stopped_by: None,
+        skipped: Vec::new(),
+        unverified_chunks: 0,
+        orphaned: 0,
     };
     // Top-level records, read in place (opcode, u64 length, body): each record's offset
     // is known, so the input behind the reader can be released.
-    let mut buf: Vec<u8>;
+    let mut buf: Vec<u8> = Vec::new();
     let mut at = MAGIC.len();
-    'records: while at < bytes.len() {
-        let Some(head) = bytes.get(at..at + 9) else {
-            kept.stopped_by = Some(format!("the file ends inside a record header at byte {at}"));
-            break;
+    // A damaged stretch from `at`: skip to the next intact record, or stop.
+    let skip = |kept: &mut Recovered, at: usize, why: String| -> Option<usize> {
+        match resync(bytes, at + 1) {
+            Some(next) => {
+                kept.skipped.push(format!(
+                    "bytes {at}..{next}{}: {why}",
+                    claimed_times(bytes, at)
+                ));
+                Some(next)
+            }
+            None => {
+                kept.stopped_by = Some(format!("at byte {at}: {why}"));
+                None
+            }
+        }
+    };
+    while at < bytes.len() {
+        let (code, body, next) = match frame(bytes, at) {
+            Ok(f) => f,
+            Err(why) => match skip(&mut kept, at, why) {
+                Some(n) => {
+                    at = n;
+                    continue;
+                }
+                None => break,
+            },
         };
-        let op = head[0];
-        let len = u64::from_le_bytes(head[1..9].try_into().expect("8 bytes"));
-        let body_at = at + 9;
-        let Some(body) = usize::try_from(len)
-            .ok()
-            .and_then(|n| bytes.get(body_at..body_at.checked_add(n)?))
-        else {
-            kept.stopped_by = Some(format!(
-                "the file ends inside a record of {len} bytes at byte {at}"
-            ));
-            break;
-        };
-        let chunk_end = body_at + body.len();
-        at = chunk_end;
-        if op == mcap::records::op::FOOTER {
+        if code == mcap::records::op::FOOTER {
             break;
         }
-        let record = match mcap::parse_record(op, body) {
-            Ok(r) => r,
-            Err(e) => {
-                kept.stopped_by = Some(e.to_string());
-                break;
+        let record = match mcap::parse_record(code, body) {
+            Ok(Record::Unknown { opcode, .. }) => {
+                // A record type this reader does not know (a later MCAP version's).
+                kept.skipped.push(format!(
+                    "bytes {at}..{next}: a record of unknown opcode 0x{opcode:02x}, left out"
+                ));
+                at = next;
+                continue;
             }
+            Ok(r) => r,
+            Err(e) => match skip(&mut kept, at, format!("the record does not parse ({e})")) {
+                Some(n) => {
+                    at = n;
+                    continue;
+                }
+                None => break,
+            },
         };
         let Record::Chunk { header, data } = record else {
             if let Err(why) = keep(&mut w, &mut kept, record) {
                 kept.stopped_by = Some(why);
                 break;
             }
+            at = next;
+            release(at);
             continue;
         };
-        let declared = usize::try_from(header.uncompressed_size).unwrap_or(usize::MAX);
-        if declared > chunk_limit(data.len()) {
-            kept.stopped_by = Some(format!(
-                "a chunk declares {declared} bytes uncompressed from {}, which cannot be right",
-                data.len()
-            ));
-            break;
-        }
-        let inner: &[u8] = match header.compression.as_str() {
-            "" => &data,
-            "zstd" => match zstd::bulk::decompress(&data, declared) {
-                Ok(d) => {
-                    buf = d;
-                    &buf
+        let inner = match chunk_records(&header, &data, &mut buf, &mut kept.unverified_chunks) {
+            Ok(inner) => inner,
+            Err(why) => match skip(&mut kept, at, format!("a chunk skipped: {why}")) {
+                Some(n) => {
+                    at = n;
+                    continue;
                 }
-                Err(e) => {
-                    kept.stopped_by = Some(format!("a chunk does not decompress: {e}"));
-                    break;
-                }
+                None => break,
             },
-            other => {
-                kept.stopped_by = Some(format!("a chunk is compressed with '{other}', not zstd"));
-                break;
-            }
         };
+        // The chunk passed its CRC: its records are what the writer wrote.
         for r in mcap::read::LinearReader::sans_magic(inner) {
             let outcome = r
                 .map_err(|e| e.to_string())
                 .and_then(|r| keep(&mut w, &mut kept, r));
             if let Err(why) = outcome {
-                kept.stopped_by = Some(why);
-                break 'records;
+                kept.skipped
+                    .push(format!("bytes {at}..{next}: the rest of a chunk: {why}"));
+                break;
             }
         }
-        release(chunk_end);
+        at = next;
+        release(at);
     }
     w.finish().map_err(io)?;
     Ok(kept)
 }
 
-/// Rebuilds `input` into `output` (written atomically: nothing is left on error).
+/// Rebuilds `input` into `output` (under the output policy: nothing is left on error).
 pub fn recover_file(input: &Path, output: &Path) -> Result<Recovered> {
     crate::io::paths::check_outputs(&[("OUTPUT", output)], &[("INPUT", input)])?;
     let mapped = Mapped::open(input)?;
@@ -217,18 +347,12 @@ pub fn recover_file(input: &Path, output: &Path) -> Result<Recovered> {
         line: 0,
         message: m,
     })?;
-    let tmp = output.with_file_name(format!(".recover.tmp{}", std::process::id()));
+    let (file, pending) = crate::io::output::create(output)?;
     let mut released = 0usize;
-    let kept = match recover_releasing(mapped.bytes(), &tmp, &mut |end| {
+    let kept = recover_releasing(mapped.bytes(), file, output, &mut |end| {
         released = mapped.release(released, end)
-    }) {
-        Ok(k) => k,
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            return Err(e);
-        }
-    };
-    std::fs::rename(&tmp, output).map_err(|e| Error::Io(format!("{}: {e}", output.display())))?;
+    })?;
+    pending.commit()?;
     Ok(kept)
 }
 

@@ -68,6 +68,8 @@ pub struct RunConfig {
     pub csv: Option<PathBuf>,
     /// The command line, for the metadata.
     pub command_line: String,
+    /// Whether the FMU runs in a supervised child process, and its step timeout.
+    pub supervision: super::supervise::Supervision,
 }
 
 /// The last SIGINT/SIGTERM received (0: none).
@@ -75,18 +77,6 @@ static INTERRUPTED: AtomicI32 = AtomicI32::new(0);
 
 extern "C" fn on_signal(sig: c_int) {
     INTERRUPTED.store(sig, Ordering::SeqCst);
-}
-
-fn install_signal_handlers() {
-    for sig in [libc::SIGINT, libc::SIGTERM] {
-        // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
-        unsafe {
-            let mut sa: libc::sigaction = std::mem::zeroed();
-            sa.sa_sigaction = on_signal as *const () as usize;
-            libc::sigemptyset(&mut sa.sa_mask);
-            libc::sigaction(sig, &sa, std::ptr::null_mut());
-        }
-    }
 }
 
 pub(super) fn fmu_error(path: &Path) -> impl Fn(String) -> Error + '_ {
@@ -186,7 +176,7 @@ struct Twin<'f> {
 struct Sinks {
     log: McapLog,
     channels: Vec<(Group, Range<usize>)>,
-    csv: Option<(std::io::BufWriter<std::fs::File>, PathBuf, PathBuf)>,
+    csv: Option<Csv>,
     line: String,
 }
 
@@ -195,7 +185,7 @@ impl Sinks {
         for (g, r) in self.channels.iter_mut() {
             self.log.write(g, t, &row[r.clone()])?;
         }
-        if let Some((w, _, _)) = self.csv.as_mut() {
+        if let Some((w, _)) = self.csv.as_mut() {
             self.line.clear();
             use std::fmt::Write as _;
             let _ = write!(self.line, "{t:?}");
@@ -210,29 +200,22 @@ impl Sinks {
     }
 }
 
-/// The CSV's temporary file beside `p`, with its header.
-fn open_csv(
-    p: &Path,
-    names: &[String],
-) -> Result<(std::io::BufWriter<std::fs::File>, PathBuf, PathBuf)> {
-    let tmp = p.with_file_name(format!(
-        ".{}.tmp{}",
-        p.file_name().and_then(|n| n.to_str()).unwrap_or("run.csv"),
-        std::process::id()
-    ));
-    let f = std::fs::File::create(&tmp).map_err(|e| {
-        Error::Io(format!(
-            "--csv {}: cannot write {} beside it: {e}",
-            p.display(),
-            tmp.display()
-        ))
-    })?;
+/// The CSV being written (under the output policy), with its header.
+fn open_csv(p: &Path, names: &[String]) -> Result<Csv> {
+    let (f, pending) = crate::io::output::create(p)
+        .map_err(|e| Error::Io(format!("--csv {}: {e}", p.display())))?;
     let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
     let mut header = vec!["time".to_string()];
     header.extend(names.iter().cloned());
     writeln!(w, "{}", header.join(",")).map_err(|e| Error::Io(e.to_string()))?;
-    Ok((w, tmp, p.to_path_buf()))
+    Ok((w, pending))
 }
+
+/// A CSV output: its writer and what makes it the output.
+type Csv = (
+    std::io::BufWriter<std::fs::File>,
+    crate::io::output::Pending,
+);
 
 /// The run's metadata: the FMU, its parameter values, the drive and the tool.
 fn run_metadata(
@@ -389,8 +372,15 @@ fn start_twin<'f>(
     }))
 }
 
-/// Logs and writes everything; with the run's figures for the report.
+/// Logs and writes everything; with the run's figures for the report. Under the default
+/// supervision the FMU runs in a child process ([`super::supervise`]).
 pub fn run(c: &RunConfig) -> Result<()> {
+    let outputs: Vec<&Path> = c.csv.iter().map(|p| p.as_path()).collect();
+    super::supervise::run(c.supervision, &outputs, || run_here(c))
+}
+
+/// [`run`] in this process.
+fn run_here(c: &RunConfig) -> Result<()> {
     let fmu = Fmu::load(&c.fmu).map_err(fmu_error(&c.fmu))?;
     let md = fmu.description.clone();
     let fail = fmu_error(&c.fmu);
@@ -436,18 +426,8 @@ pub fn run(c: &RunConfig) -> Result<()> {
         Some(p) => Some(open_csv(p, &row.names)?),
         None => None,
     };
-    let remove_csv = |csv: &Option<(std::io::BufWriter<std::fs::File>, PathBuf, PathBuf)>| {
-        if let Some((_, tmp, _)) = csv {
-            let _ = std::fs::remove_file(tmp);
-        }
-    };
-    let mut log = match McapLog::create(&c.out, t0) {
-        Ok(l) => l,
-        Err(e) => {
-            remove_csv(&csv);
-            return Err(e);
-        }
-    };
+    // A refused run leaves every output as it was (their temporary files go with them).
+    let mut log = McapLog::create(&c.out, t0)?;
     let mut channels: Vec<(Group, Range<usize>)> = Vec::new();
     let opened = (|| -> Result<()> {
         for (topic, r) in row.channels(c.channels, drive.has_truth(), twin.is_some()) {
@@ -470,12 +450,7 @@ pub fn run(c: &RunConfig) -> Result<()> {
         }
         Ok(())
     })();
-    if let Err(e) = opened {
-        drop(log);
-        let _ = std::fs::remove_file(&c.out);
-        remove_csv(&csv);
-        return Err(e);
-    }
+    opened?;
     let mut sinks = Sinks {
         log,
         channels,
@@ -674,7 +649,8 @@ impl Stepper<'_, '_> {
 
     /// Every row; (outcome, steps done, the last time logged [s]).
     fn run(&mut self, sinks: &mut Sinks) -> Result<(std::result::Result<(), String>, usize, f64)> {
-        install_signal_handlers();
+        INTERRUPTED.store(0, Ordering::SeqCst);
+        let _signals = super::supervise::SignalGuard::install(on_signal);
         let n = self.drive.len();
         let progress = std::io::stderr().is_terminal().then(|| {
             let bar = indicatif::ProgressBar::new(n);
@@ -803,12 +779,12 @@ fn finish(
         summary.insert("compare.set".into(), c.compare_set.join(" "));
     }
     log.metadata("dynfts.summary", summary)?;
-    let out_path = log.path.clone();
+    let out_path = log.target().to_path_buf();
     let size = log.finish()?;
-    if let Some((w, tmp, path)) = csv {
+    if let Some((w, pending)) = csv {
         let f = w.into_inner().map_err(|e| Error::Io(e.to_string()))?;
-        f.sync_all().map_err(|e| Error::Io(e.to_string()))?;
-        std::fs::rename(&tmp, &path).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+        crate::io::output::sync(&f);
+        pending.commit()?;
     }
     eprintln!(
         "{} steps, {:.6} s simulated in {elapsed:.3} s wall ({:.0} steps/s); wrote {} ({size} bytes)",

@@ -188,13 +188,22 @@ def test_the_force_torque_layout_names_existing_series(tmp_path):
     assert_layout_names_existing_series(out, "foxglove-layout-force-torque.json")
 
 
+def partial(out):
+    """The file a run is writing before it becomes `out` (the output policy's temporary
+    file beside it), or None."""
+    found = sorted(out.parent.glob(f".{out.name}.tmp-*"))
+    return found[0] if found else None
+
+
 def wait_until_writing(p, out, size=2 << 20, timeout=60):
-    """Waits until the writer has put `size` bytes out, so the signal lands mid-run."""
+    """Waits until the writer has put `size` bytes out, so the signal lands mid-run;
+    returns the file being written."""
     deadline = time.time() + timeout
     while time.time() < deadline:
         assert p.poll() is None, "the run ended before it could be interrupted"
-        if out.exists() and out.stat().st_size > size:
-            return
+        w = partial(out)
+        if w is not None and w.exists() and w.stat().st_size > size:
+            return w
         time.sleep(0.05)
     raise AssertionError("the run did not start writing")
 
@@ -203,10 +212,12 @@ def test_sigkill_then_recover_keeps_everything_up_to_the_last_flush(tmp_path):
     out = tmp_path / "killed.mcap"
     p = subprocess.Popen([BIN, "run", "--fmu", FMU, "--scenario", "f1", "--duration", "2000", "--out", str(out)],
                          stderr=subprocess.DEVNULL)
-    wait_until_writing(p, out)
+    writing = wait_until_writing(p, out)
     p.send_signal(signal.SIGKILL)
     p.wait()
-    assert out.exists()
+    # The output policy: nothing at --out until the run finishes; the partial file stays.
+    assert not out.exists() and writing.exists()
+    out = writing
     with pytest.raises(Exception):
         with open(out, "rb") as f:
             make_reader(f).get_summary().statistics
@@ -390,6 +401,9 @@ def test_a_full_disk_gives_a_clear_error_and_a_recoverable_file(tmp_path):
         res = run(BIN, "run", "--fmu", FMU, "--scenario", "f1", "--duration", "100", "--out", out, check=False)
         assert res.returncode != 0
         assert "No space left on device" in res.stderr and "dynfts recover" in res.stderr, res.stderr
+        # The partial file stays beside --out, named in the message.
+        out = partial(out)
+        assert out is not None and str(out) in res.stderr, res.stderr
         fixed = tmp_path / "fixed.mcap"
         run(BIN, "recover", out, fixed)
         summary, messages, metadata, attachments = decoded(fixed)
@@ -480,13 +494,19 @@ def test_a_long_scenario_streams_in_bounded_memory(tmp_path):
     p = subprocess.Popen([BIN, "run", "--fmu", FMU, "--scenario", "f1", "--duration", "20000", "--out", str(out)],
                          stderr=subprocess.PIPE, text=True)
     # Writing while still running: the whole drive is not computed first.
-    while p.poll() is None and (not out.exists() or out.stat().st_size < (4 << 20)):
+    while p.poll() is None and (partial(out) is None or partial(out).stat().st_size < (4 << 20)):
         time.sleep(0.05)
     assert p.poll() is None, p.stderr.read()
     # The process's own peak so far (VmHWM restarts at exec, unlike a child's ru_maxrss,
     # which keeps the forking interpreter's).
-    with open(f"/proc/{p.pid}/status") as f:
-        peak_kib = int(next(line for line in f if line.startswith("VmHWM")).split()[1])
+    # The run's FMU works in a child process the master supervises: both are counted.
+    with open(f"/proc/{p.pid}/task/{p.pid}/children") as f:
+        pids = [p.pid] + [int(c) for c in f.read().split()]
+    assert len(pids) == 2, pids
+    peak_kib = 0
+    for pid in pids:
+        with open(f"/proc/{pid}/status") as f:
+            peak_kib = max(peak_kib, int(next(line for line in f if line.startswith("VmHWM")).split()[1]))
     p.send_signal(signal.SIGINT)
     _, err = p.communicate()
     assert "interrupted by SIGINT" in err, err
@@ -502,7 +522,7 @@ def test_recover_reads_a_large_file_in_bounded_memory(tmp_path):
     out = tmp_path / "big.mcap"
     p = subprocess.Popen([BIN, "run", "--fmu", FMU, "--scenario", "f1", "--duration", "20000", "--out", str(out)],
                          stderr=subprocess.DEVNULL)
-    wait_until_writing(p, out, size=150 << 20, timeout=120)
+    out = wait_until_writing(p, out, size=150 << 20, timeout=120)
     p.send_signal(signal.SIGKILL)
     p.wait()
     size = out.stat().st_size

@@ -3,6 +3,7 @@
 //! platform binary and calls its C ABI with a complete callbacks struct. It knows nothing
 //! of the physics core.
 
+pub mod archive;
 pub mod description;
 
 use crate::fmi::types::{
@@ -170,63 +171,17 @@ impl Drop for Fmu {
 
 /// Largest total an FMU archive may unpack to [bytes]: more is refused (a zip bomb would
 /// fill the disk).
-pub const MAX_UNPACKED_BYTES: u64 = 1 << 30;
-
-fn unpack(path: &Path, dir: &Path) -> Result<(), String> {
-    let file = std::fs::File::open(path).map_err(|e| format!("cannot open the FMU: {e}"))?;
-    let mut zip =
-        zip::ZipArchive::new(file).map_err(|e| format!("is not a valid FMU archive (zip): {e}"))?;
-    let mut total = 0u64;
-    for i in 0..zip.len() {
-        let mut entry = zip
-            .by_index(i)
-            .map_err(|e| format!("cannot read archive entry {i}: {e}"))?;
-        let Some(rel) = entry.enclosed_name() else {
-            return Err(format!(
-                "archive entry '{}' points outside the archive ('..' or an absolute path); refused",
-                entry.name()
-            ));
-        };
-        if entry.is_symlink() {
-            return Err(format!(
-                "archive entry '{}' is a symbolic link; an FMU holds files only",
-                entry.name()
-            ));
-        }
-        let out = dir.join(rel);
-        if entry.is_dir() {
-            std::fs::create_dir_all(&out).map_err(|e| format!("cannot unpack: {e}"))?;
-            continue;
-        }
-        if let Some(parent) = out.parent() {
-            std::fs::create_dir_all(parent).map_err(|e| format!("cannot unpack: {e}"))?;
-        }
-        let mut w = std::fs::File::create(&out).map_err(|e| format!("cannot unpack: {e}"))?;
-        // Counted as written, whatever the entry declares.
-        let budget = MAX_UNPACKED_BYTES - total;
-        let n = std::io::copy(&mut std::io::Read::take(&mut entry, budget + 1), &mut w)
-            .map_err(|e| format!("cannot unpack '{}': {e}", entry.name()))?;
-        total += n;
-        if total > MAX_UNPACKED_BYTES {
-            return Err(format!(
-                "unpacks to more than {} MiB (at entry '{}'); an archive this large is refused, \
-                 as it would fill the disk",
-                MAX_UNPACKED_BYTES >> 20,
-                entry.name()
-            ));
-        }
-        #[cfg(unix)]
-        if let Some(mode) = entry.unix_mode() {
-            use std::os::unix::fs::PermissionsExt;
-            let _ = std::fs::set_permissions(&out, std::fs::Permissions::from_mode(mode & 0o777));
-        }
-    }
-    Ok(())
-}
+pub const MAX_UNPACKED_BYTES: u64 = archive::MAX_TOTAL_BYTES;
 
 impl Fmu {
-    /// Unpacks and loads the FMU at `path`; errors name the file and the problem.
+    /// Unpacks and loads the FMU at `path`; errors name the problem (the caller names the
+    /// file).
     pub fn load(path: &Path) -> Result<Fmu, String> {
+        Fmu::load_within(path, &mut archive::Budget::default())
+    }
+
+    /// [`Fmu::load`] within what is left of `budget` (an SSP's FMUs share the SSP's).
+    pub fn load_within(path: &Path, budget: &mut archive::Budget) -> Result<Fmu, String> {
         static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
         let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let dir = std::env::temp_dir().join(format!("dynfts-fmu-{}-{n}", std::process::id()));
@@ -235,33 +190,45 @@ impl Fmu {
             .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
         let fail = |m: String| {
             let _ = std::fs::remove_dir_all(&dir);
-            format!("{}: {m}", path.display())
+            m
         };
-        unpack(path, &dir).map_err(fail)?;
-        let xml_path = dir.join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&xml_path)
-            .map_err(|e| fail(format!("has no readable modelDescription.xml ({e})")))?;
+        let mut zip = archive::Archive::open(path, "FMU").map_err(fail)?;
+        // The description first: an FMU that is not what this master runs is refused
+        // before anything is unpacked.
+        let xml = zip
+            .text("modelDescription.xml", budget)
+            .map_err(fail)?
+            .ok_or_else(|| fail("has no readable modelDescription.xml (no such entry)".into()))?;
         let description = ModelDescription::parse(&xml)
             .map_err(|m| fail(format!("modelDescription.xml: {m}")))?;
         let id = description
             .model_identifier
             .clone()
             .ok_or_else(|| fail("modelDescription.xml declares no <CoSimulation> interface; this master runs Co-Simulation FMUs".into()))?;
+        archive::check_model_identifier(&id)
+            .map_err(|m| fail(format!("modelDescription.xml: {m}")))?;
+        zip.extract(&dir, budget).map_err(fail)?;
         let platform = if cfg!(target_os = "linux") && cfg!(target_pointer_width = "64") {
             "linux64"
         } else {
             "unsupported"
         };
         let so = dir.join("binaries").join(platform).join(format!("{id}.so"));
-        if !so.exists() {
-            return Err(fail(format!(
-                "has no binary for this platform (expected binaries/{platform}/{id}.so)"
-            )));
+        match std::fs::symlink_metadata(&so) {
+            Ok(m) if m.is_file() => {}
+            _ => {
+                return Err(fail(format!(
+                    "has no binary for this platform (expected binaries/{platform}/{id}.so)"
+                )));
+            }
         }
+        archive::check_elf(&so).map_err(|m| fail(format!("binaries/{platform}/{id}.so {m}")))?;
         let c =
             CString::new(so.to_string_lossy().as_bytes()).map_err(|_| fail("bad path".into()))?;
         // SAFETY: loading a library runs its initialisers; an FMU is trusted code here.
-        let handle = unsafe { libc::dlopen(c.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
+        let handle = watched(0, || unsafe {
+            libc::dlopen(c.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL)
+        });
         if handle.is_null() {
             // SAFETY: dlerror returns a static C string or NULL.
             let why = text(unsafe { libc::dlerror() });
@@ -277,6 +244,16 @@ impl Fmu {
                 return Err(fail(m));
             }
         };
+        // SAFETY: a resolved FMI 2.0 function without arguments.
+        let platform_types = text(watched(7, || unsafe { (f.fmi2GetTypesPlatform)() }));
+        if platform_types != "default" {
+            unsafe { libc::dlclose(handle) };
+            return Err(fail(format!(
+                "fmi2GetTypesPlatform returned '{}', not \"default\": its binary uses other \
+                 FMI types than this master's standard ones",
+                archive::escaped(&platform_types)
+            )));
+        }
         Ok(Fmu {
             description,
             description_xml: xml,
@@ -309,7 +286,7 @@ impl Fmu {
             .map_err(|_| "bad path")?;
         // SAFETY: all pointers are valid for the call; the callbacks and the sink live as
         // long as the instance.
-        let c = unsafe {
+        let c = watched(1, || unsafe {
             (self.f.fmi2Instantiate)(
                 n.as_ptr(),
                 1,
@@ -319,7 +296,7 @@ impl Fmu {
                 0,
                 logging_on as c_int,
             )
-        };
+        });
         let inst = Instance {
             fmu: self,
             c,
@@ -357,9 +334,18 @@ impl Drop for Instance<'_> {
     fn drop(&mut self) {
         if !self.c.is_null() {
             // SAFETY: c came from fmi2Instantiate and is freed once.
-            unsafe { (self.fmu.f.fmi2FreeInstance)(self.c) };
+            watched(9, || unsafe { (self.fmu.f.fmi2FreeInstance)(self.c) });
         }
     }
+}
+
+/// Runs one FMU call under the supervisor's watch (a hang in it can be timed out).
+#[inline]
+fn watched<R>(call: usize, f: impl FnOnce() -> R) -> R {
+    crate::logger::supervise::enter(call);
+    let r = f();
+    crate::logger::supervise::leave();
+    r
 }
 
 /// Ok for OK and Warning, else an error naming the call and the status.
@@ -379,7 +365,7 @@ impl Instance<'_> {
 
     /// fmi2SetupExperiment from `start` [s], with a stop time if given; the raw status.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> c_int {
-        unsafe {
+        watched(2, || unsafe {
             (self.fmu.f.fmi2SetupExperiment)(
                 self.c,
                 0,
@@ -388,32 +374,38 @@ impl Instance<'_> {
                 stop.is_some() as c_int,
                 stop.unwrap_or(0.0),
             )
-        }
+        })
     }
     /// fmi2EnterInitializationMode; the raw status.
     pub fn enter_initialization_mode(&mut self) -> c_int {
-        unsafe { (self.fmu.f.fmi2EnterInitializationMode)(self.c) }
+        watched(3, || unsafe {
+            (self.fmu.f.fmi2EnterInitializationMode)(self.c)
+        })
     }
     /// fmi2ExitInitializationMode; the raw status.
     pub fn exit_initialization_mode(&mut self) -> c_int {
-        unsafe { (self.fmu.f.fmi2ExitInitializationMode)(self.c) }
+        watched(4, || unsafe {
+            (self.fmu.f.fmi2ExitInitializationMode)(self.c)
+        })
     }
     /// fmi2Terminate; the raw status.
     pub fn terminate(&mut self) -> c_int {
-        unsafe { (self.fmu.f.fmi2Terminate)(self.c) }
+        watched(8, || unsafe { (self.fmu.f.fmi2Terminate)(self.c) })
     }
     /// fmi2DoStep from `t` over `h` [s]; the raw status.
     pub fn do_step(&mut self, t: f64, h: f64) -> c_int {
-        unsafe { (self.fmu.f.fmi2DoStep)(self.c, t, h, 1) }
+        watched(5, || unsafe { (self.fmu.f.fmi2DoStep)(self.c, t, h, 1) })
     }
     /// fmi2SetReal of `v` on `vr`; the raw status.
     pub fn set_real(&mut self, vr: &[u32], v: &[f64]) -> c_int {
-        unsafe { (self.fmu.f.fmi2SetReal)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
+        watched(6, || unsafe {
+            (self.fmu.f.fmi2SetReal)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr())
+        })
     }
     /// fmi2SetRealInputDerivatives of the `order`-th derivatives `v` on `vr`; the raw status.
     pub fn set_real_input_derivatives(&mut self, vr: &[u32], order: &[c_int], v: &[f64]) -> c_int {
         let n = vr.len().min(order.len()).min(v.len());
-        unsafe {
+        watched(10, || unsafe {
             (self.fmu.f.fmi2SetRealInputDerivatives)(
                 self.c,
                 vr.as_ptr(),
@@ -421,67 +413,69 @@ impl Instance<'_> {
                 order.as_ptr(),
                 v.as_ptr(),
             )
-        }
+        })
     }
     /// fmi2SetInteger of `v` on `vr`; the raw status.
     pub fn set_integer(&mut self, vr: &[u32], v: &[c_int]) -> c_int {
-        unsafe {
+        watched(6, || unsafe {
             (self.fmu.f.fmi2SetInteger)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr())
-        }
+        })
     }
     /// fmi2SetBoolean of `v` (0 or 1) on `vr`; the raw status.
     pub fn set_boolean(&mut self, vr: &[u32], v: &[c_int]) -> c_int {
-        unsafe {
+        watched(6, || unsafe {
             (self.fmu.f.fmi2SetBoolean)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr())
-        }
+        })
     }
     /// fmi2SetString of `v` on `vr`; the raw status.
     pub fn set_string(&mut self, vr: &[u32], v: &[CString]) -> c_int {
         let ptrs: Vec<*const c_char> = v.iter().map(|s| s.as_ptr()).collect();
-        unsafe {
+        watched(6, || unsafe {
             (self.fmu.f.fmi2SetString)(self.c, vr.as_ptr(), vr.len().min(ptrs.len()), ptrs.as_ptr())
-        }
+        })
     }
     /// fmi2GetReal of `vr` into `out`; the raw status.
     pub fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> c_int {
-        unsafe {
+        watched(7, || unsafe {
             (self.fmu.f.fmi2GetReal)(
                 self.c,
                 vr.as_ptr(),
                 vr.len().min(out.len()),
                 out.as_mut_ptr(),
             )
-        }
+        })
     }
     /// fmi2GetInteger of `vr` into `out`; the raw status.
     pub fn get_integer(&mut self, vr: &[u32], out: &mut [c_int]) -> c_int {
-        unsafe {
+        watched(7, || unsafe {
             (self.fmu.f.fmi2GetInteger)(
                 self.c,
                 vr.as_ptr(),
                 vr.len().min(out.len()),
                 out.as_mut_ptr(),
             )
-        }
+        })
     }
     /// fmi2GetString of one variable, copied (the FMU's pointer lives until its next call).
     pub fn get_string(&mut self, vr: u32) -> Result<String, String> {
         let mut p: *const c_char = std::ptr::null();
         // SAFETY: one value reference, one writable pointer.
-        let s = unsafe { (self.fmu.f.fmi2GetString)(self.c, &vr, 1, &mut p) };
+        let s = watched(7, || unsafe {
+            (self.fmu.f.fmi2GetString)(self.c, &vr, 1, &mut p)
+        });
         check("fmi2GetString", s)?;
         Ok(text(p))
     }
 
     /// fmi2GetBoolean of `vr` into `out`; the raw status.
     pub fn get_boolean(&mut self, vr: &[u32], out: &mut [c_int]) -> c_int {
-        unsafe {
+        watched(7, || unsafe {
             (self.fmu.f.fmi2GetBoolean)(
                 self.c,
                 vr.as_ptr(),
                 vr.len().min(out.len()),
                 out.as_mut_ptr(),
             )
-        }
+        })
     }
 }

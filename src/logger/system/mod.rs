@@ -33,6 +33,7 @@ pub mod ssd;
 
 pub use super::drive::InputHold;
 use super::import::Fmu;
+use super::import::archive::{Archive, Budget, check_inside};
 use super::import::description::ModelDescription;
 use crate::error::{Error, Result};
 use crate::fmi::variable::{Causality, Kind};
@@ -87,6 +88,8 @@ pub struct SystemConfig {
     pub csv: Option<PathBuf>,
     /// The command line, for the metadata.
     pub command_line: String,
+    /// Whether the FMUs run in a supervised child process, and the step timeout.
+    pub supervision: crate::logger::supervise::Supervision,
 }
 
 /// A value's route: where it is read and where it is written.
@@ -132,17 +135,12 @@ fn data_error(ssp: &Path, message: String) -> Error {
 /// Reads the SSD and every FMU the archive holds for it.
 fn open(ssp: &Path) -> Result<(Ssd, Vec<Fmu>, Scratch)> {
     let fail = |m: String| data_error(ssp, m);
-    let file = std::fs::File::open(ssp).map_err(|e| fail(format!("cannot open: {e}")))?;
-    let mut zip = zip::ZipArchive::new(file)
-        .map_err(|e| fail(format!("is not a valid SSP archive (zip): {e}")))?;
-    let mut text = String::new();
-    std::io::Read::read_to_string(
-        &mut zip
-            .by_name("SystemStructure.ssd")
-            .map_err(|_| fail("holds no SystemStructure.ssd".into()))?,
-        &mut text,
-    )
-    .map_err(|e| fail(format!("SystemStructure.ssd: {e}")))?;
+    let mut budget = Budget::default();
+    let mut zip = Archive::open(ssp, "SSP").map_err(&fail)?;
+    let text = zip
+        .text("SystemStructure.ssd", &mut budget)
+        .map_err(|m| fail(format!("SystemStructure.ssd: {m}")))?
+        .ok_or_else(|| fail("holds no SystemStructure.ssd".into()))?;
     let ssd = Ssd::parse(&text).map_err(|m| fail(format!("SystemStructure.ssd {m}")))?;
     if ssd.components.is_empty() {
         return Err(fail(format!("system {:?} has no components", ssd.name)));
@@ -157,23 +155,19 @@ fn open(ssp: &Path) -> Result<(Ssd, Vec<Fmu>, Scratch)> {
         if ssd.components[..i].iter().any(|o| o.name == c.name) {
             return Err(fail(format!("two components are named {:?}", c.name)));
         }
-        let mut entry = zip.by_name(&c.source).map_err(|_| {
-            fail(format!(
+        check_inside(&c.source).map_err(|m| fail(format!("component {:?}: {m}", c.name)))?;
+        let path = dir.join(format!("{i}.fmu"));
+        let found = zip
+            .copy_to(&c.source, &path, &mut budget)
+            .map_err(|m| fail(format!("component {:?}: {m}", c.name)))?;
+        if !found {
+            return Err(fail(format!(
                 "component {:?}: its source {:?} is not in the archive (a missing resource)",
                 c.name, c.source
-            ))
-        })?;
-        let path = dir.join(format!("{i}.fmu"));
-        let mut out = std::fs::File::create(&path).map_err(|e| fail(e.to_string()))?;
-        std::io::copy(&mut entry, &mut out).map_err(|e| fail(e.to_string()))?;
-        let fmu = Fmu::load(&path).map_err(|m| {
-            fail(format!(
-                "component {:?} ({}): {}",
-                c.name,
-                c.source,
-                m.replace(&path.display().to_string(), "")
-            ))
-        })?;
+            )));
+        }
+        let fmu = Fmu::load_within(&path, &mut budget)
+            .map_err(|m| fail(format!("component {:?} ({}): {}", c.name, c.source, m)))?;
         fmus.push(fmu);
     }
     Ok((ssd, fmus, scratch))

@@ -209,8 +209,15 @@ struct Scored {
     truth: Vec<f64>,
 }
 
-/// Runs the system and writes the log; prints the summary.
+/// Runs the system and writes the log; prints the summary. Under the default supervision
+/// the FMUs run in a child process ([`crate::logger::supervise`]).
 pub fn run_system(cfg: &SystemConfig) -> Result<()> {
+    let outputs: Vec<&std::path::Path> = cfg.csv.iter().map(|p| p.as_path()).collect();
+    crate::logger::supervise::run(cfg.supervision, &outputs, || run_system_here(cfg))
+}
+
+/// [`run_system`] in this process.
+fn run_system_here(cfg: &SystemConfig) -> Result<()> {
     let c = check(&cfg.ssp)?;
     let drive = match &cfg.source {
         SystemSource::Csv(p) => csv_drive(&c, p)?,
@@ -283,7 +290,7 @@ pub fn run_system(cfg: &SystemConfig) -> Result<()> {
             log.write(g, t, v)?;
         }
         log.write(&mut system, t, &sys)?;
-        if let Some(w) = csv.as_mut() {
+        if let Some((w, _)) = csv.as_mut() {
             let mut row = vec![format!("{t}")];
             row.extend(
                 sys.iter()
@@ -322,10 +329,12 @@ pub fn run_system(cfg: &SystemConfig) -> Result<()> {
     }
     let summary = summary(&c, &scored, cfg.master);
     log.metadata("dynfts.summary", summary.clone())?;
-    if let Some(mut w) = csv {
-        w.flush().map_err(|e| Error::Io(e.to_string()))?;
-    }
     let bytes = log.finish()?;
+    if let Some((w, pending)) = csv {
+        let f = w.into_inner().map_err(|e| Error::Io(e.to_string()))?;
+        crate::io::output::sync(&f);
+        pending.commit()?;
+    }
     println!(
         "system {:?}: {} components, {} steps of {} master; wrote {} ({bytes} bytes)",
         c.ssd.name,
@@ -355,7 +364,10 @@ type Outputs = (
     Vec<Group>,
     Group,
     Vec<String>,
-    Option<std::io::BufWriter<std::fs::File>>,
+    Option<(
+        std::io::BufWriter<std::fs::File>,
+        crate::io::output::Pending,
+    )>,
 );
 
 /// Creates the MCAP log with its channels, metadata and attachments, and the CSV.
@@ -383,8 +395,7 @@ fn open_outputs(
     }
     let csv = match &cfg.csv {
         Some(p) => {
-            let f =
-                std::fs::File::create(p).map_err(|e| Error::Io(format!("{}: {e}", p.display())))?;
+            let (f, pending) = crate::io::output::create(p)?;
             let mut w = std::io::BufWriter::new(f);
             let mut head = vec!["time".to_string()];
             head.extend(system_names.iter().map(|n| format!("system.{n}")));
@@ -392,7 +403,7 @@ fn open_outputs(
                 head.extend(r.names.iter().map(|n| format!("{}.{n}", comp.name)));
             }
             writeln!(w, "{}", head.join(",")).map_err(|e| Error::Io(e.to_string()))?;
-            Some(w)
+            Some((w, pending))
         }
         None => None,
     };
