@@ -68,3 +68,14 @@ fn model_descriptions_replay() {
 fn mcap_inputs_to_recover_replay() {
     assert!(replay("recover", recover_harness::run) >= 2);
 }
+
+#[path = "fuzz/harness/params.rs"]
+mod params_harness;
+#[path = "fuzz/harness/ssd.rs"]
+mod ssd_harness;
+
+#[test]
+fn ssd_and_params_inputs_replay() {
+    assert!(replay("ssd", ssd_harness::run) >= 1);
+    assert!(replay("params", params_harness::run) >= 2);
+}

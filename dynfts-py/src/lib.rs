@@ -216,6 +216,12 @@ impl Stream {
     /// back).
     fn step(&mut self, strain: f64, dt: f64) -> PyResult<f64> {
         if !self.started {
+            if !strain.is_finite() {
+                return Err(PyValueError::new_err(format!(
+                    "strain = {strain} is not finite: the first sample starts the stream (its \
+                     static state), so it must be a measured value; skip the bad sample"
+                )));
+            }
             self.started = true;
             return Ok(self.inner.start(strain).force);
         }
@@ -364,6 +370,12 @@ impl MultiStream {
             )));
         }
         if !self.started {
+            if let Some((i, y)) = strains.iter().enumerate().find(|(_, y)| !y.is_finite()) {
+                return Err(PyValueError::new_err(format!(
+                    "strains[{i}] = {y} is not finite: the first samples start the stream (its \
+                     static state), so they must be measured values; skip the bad sample"
+                )));
+            }
             self.started = true;
             self.inner.start(&strains, &mut self.out);
         } else {

@@ -110,11 +110,10 @@ pub fn run(a: &RunArgs) -> Result<()> {
         &[("--out", Some(&a.out)), ("--csv", a.csv.as_deref())],
         &inputs,
     )?;
-    let mut set = match &a.params {
-        Some(p) => dynfts::io::params::read(p)?.fmu_settings(),
-        None => Vec::new(),
+    let params = match &a.params {
+        Some(p) => Some((p.clone(), dynfts::io::params::read(p)?.fmu_settings())),
+        None => None,
     };
-    set.extend(a.set.iter().cloned());
     let source = match (a.scenario, &a.input) {
         (_, Some(p)) => Source::Csv(p.clone()),
         (Some(scenario), None) => {
@@ -134,7 +133,8 @@ pub fn run(a: &RunArgs) -> Result<()> {
     dynfts::logger::run(&RunConfig {
         fmu: fmu.clone(),
         source,
-        set,
+        params,
+        set: a.set.clone(),
         compare_set: a.compare_set.clone(),
         estimate_delay: a.estimate_delay,
         debug_logging: a.debug_logging,

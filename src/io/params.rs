@@ -115,8 +115,29 @@ impl ParamsFile {
 /// Reads and checks a parameter file; every problem names the file and the field.
 pub fn read(path: &Path) -> Result<ParamsFile> {
     let name = path.display().to_string();
+    let meta = std::fs::metadata(path).map_err(|e| Error::Io(format!("{name}: {e}")))?;
+    if meta.len() > MAX_BYTES {
+        return Err(Error::Data {
+            source: name,
+            line: 0,
+            message: format!(
+                "holds {} bytes; a parameter file is a few kilobytes (at most {} MiB)",
+                meta.len(),
+                MAX_BYTES >> 20
+            ),
+        });
+    }
     let text = std::fs::read_to_string(path).map_err(|e| Error::Io(format!("{name}: {e}")))?;
-    let f: ParamsFile = serde_json::from_str(&text).map_err(|e| Error::Data {
+    parse(&name, &text)
+}
+
+/// Largest parameter file read [bytes].
+pub const MAX_BYTES: u64 = 16 << 20;
+
+/// Parses and checks a parameter file's text; `name` names it in errors.
+pub fn parse(name: &str, text: &str) -> Result<ParamsFile> {
+    let name = name.to_string();
+    let f: ParamsFile = serde_json::from_str(text).map_err(|e| Error::Data {
         source: name.clone(),
         line: e.line(),
         message: format!("not a dynfts parameter file: {e}"),

@@ -72,41 +72,99 @@ impl Value {
 
 /// Parses `NAME=VALUE` against the model description: a parameter or input, typed.
 pub fn parse_set(md: &ModelDescription, arg: &str) -> Result<(ScalarVariable, Value)> {
-    let bad = |m: String| Error::InvalidParameter {
-        name: "--set".into(),
-        value: arg.into(),
-        valid: m,
-    };
+    parse_setting(md, arg, "--set")
+}
+
+/// The edit distance between two names (for "did you mean").
+fn distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+/// [`parse_set`] of a setting from `origin` (`--set`, or `--params FILE` for a parameter
+/// file's `fmu` entries), which the errors name.
+pub fn parse_setting(
+    md: &ModelDescription,
+    arg: &str,
+    origin: &str,
+) -> Result<(ScalarVariable, Value)> {
+    let shown = crate::io::record::excerpt(arg);
+    let bad = |m: String| Error::Refused(format!("{origin} {shown}: {m}"));
     let (name, text) = arg
         .split_once('=')
-        .ok_or_else(|| bad("NAME=VALUE, e.g. --set alpha=2".into()))?;
-    let v = md.variable(name.trim()).ok_or_else(|| {
-        let params: Vec<&str> = md
-            .with_causality(Causality::Parameter)
+        .ok_or_else(|| bad("expected NAME=VALUE, e.g. --set alpha=2".into()))?;
+    let name = name.trim();
+    let v = md.variable(name).ok_or_else(|| {
+        let settable: Vec<&str> = md
+            .variables
+            .iter()
+            .filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input))
             .map(|v| v.name.as_str())
             .collect();
-        bad(format!(
-            "a variable of the FMU; it has no '{}' (its parameters: {})",
-            name.trim(),
-            params.join(", ")
-        ))
+        let near = settable
+            .iter()
+            .map(|n| (distance(name, n), *n))
+            .filter(|(d, n)| *d <= 2.max(n.len() / 4))
+            .min();
+        let hint = match near {
+            Some((_, n)) => format!("; did you mean '{n}'?"),
+            None => {
+                let list: Vec<&str> = settable.iter().take(20).copied().collect();
+                format!(
+                    "; its parameters and inputs: {}{}",
+                    list.join(", "),
+                    if settable.len() > 20 {
+                        format!(
+                            ", ... ({} in all; the modelDescription.xml lists them)",
+                            settable.len()
+                        )
+                    } else {
+                        String::new()
+                    }
+                )
+            }
+        };
+        let what = if origin == "--set" {
+            "the FMU has no".to_string()
+        } else {
+            "this key of the file's \"fmu\" table names no variable of the FMU".to_string()
+        };
+        let name = crate::io::record::excerpt(name);
+        if origin == "--set" {
+            bad(format!("{what} '{name}' among its variables{hint}"))
+        } else {
+            bad(format!("{what} '{name}'{hint}"))
+        }
     })?;
     if !(v.causality == Causality::Parameter || v.causality == Causality::Input)
         || v.variability == Variability::Constant
     {
         return Err(bad(format!(
-            "a parameter or input; '{}' is a {} {} variable",
+            "'{}' is a {} {} variable; only parameters and inputs can be set",
             v.name, v.variability, v.causality
         )));
     }
     let t = text.trim();
     let value = match v.kind {
-        Kind::Real => Value::Real(
-            t.parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| bad(format!("a finite number: {} is a Real", v.name)))?,
-        ),
+        Kind::Real => Value::Real(t.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(
+            || {
+                bad(format!(
+                    "{} is a Real and takes a finite number, not '{}'",
+                    v.name,
+                    crate::io::record::excerpt(t)
+                ))
+            },
+        )?),
         // An integral number written as a float (3.0, as JSON files hold it) is the integer.
         Kind::Integer | Kind::Enumeration => Value::Integer(
             t.parse::<c_int>()
@@ -117,12 +175,24 @@ pub fn parse_set(md: &ModelDescription, arg: &str) -> Result<(ScalarVariable, Va
                         .filter(|x| x.fract() == 0.0 && x.abs() <= c_int::MAX as f64)
                         .map(|x| x as c_int)
                 })
-                .ok_or_else(|| bad(format!("an integer: {} is an Integer", v.name)))?,
+                .ok_or_else(|| {
+                    bad(format!(
+                        "{} is an Integer and takes an integer, not '{}'",
+                        v.name,
+                        crate::io::record::excerpt(t)
+                    ))
+                })?,
         ),
         Kind::Boolean => Value::Boolean(match t {
             "true" | "1" => true,
             "false" | "0" => false,
-            _ => return Err(bad(format!("true or false: {} is a Boolean", v.name))),
+            _ => {
+                return Err(bad(format!(
+                    "{} is a Boolean and takes true or false, not '{}'",
+                    v.name,
+                    crate::io::record::excerpt(t)
+                )));
+            }
         }),
         Kind::String => Value::String(t.to_string()),
     };

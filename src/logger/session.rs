@@ -2,7 +2,7 @@
 //! side-by-side instance), and write every signal to MCAP (and CSV), the FMU's log
 //! messages and the run's metadata and summary with it.
 
-use super::drive::{Drive, InputHold, Value, apply, has_strain_input, parse_set};
+use super::drive::{Drive, InputHold, Value, apply, has_strain_input, parse_set, parse_setting};
 use super::import::description::{ModelDescription, ScalarVariable};
 use super::import::{Fmu, Instance, LogMessage, failed};
 use super::layout::{Channels, ErrorSums, Reader, Row, parameters};
@@ -49,7 +49,9 @@ pub struct RunConfig {
     pub fmu: PathBuf,
     /// What drives its inputs.
     pub source: Source,
-    /// `NAME=VALUE` settings before initialisation, in order.
+    /// A parameter file's `NAME=VALUE` settings (its path, for messages), set first.
+    pub params: Option<(PathBuf, Vec<String>)>,
+    /// `NAME=VALUE` settings before initialisation, in order (after the params file's).
     pub set: Vec<String>,
     /// With any: a second instance side by side with these settings on top.
     pub compare_set: Vec<String>,
@@ -261,10 +263,12 @@ struct Started<'f> {
 fn start<'f>(c: &RunConfig, fmu: &'f Fmu, pending: &mut Pending) -> Result<Started<'f>> {
     let md = &fmu.description;
     let fail = fmu_error(&c.fmu);
-    let sets: Vec<(ScalarVariable, Value)> = c
-        .set
-        .iter()
-        .map(|s| parse_set(md, s))
+    let from_params = c.params.iter().flat_map(|(path, sets)| {
+        let origin = format!("--params {}", path.display());
+        sets.iter().map(move |s| parse_setting(md, s, &origin))
+    });
+    let sets: Vec<(ScalarVariable, Value)> = from_params
+        .chain(c.set.iter().map(|s| parse_set(md, s)))
         .collect::<Result<_>>()?;
     let csv_input = match &c.source {
         Source::Csv(p) => Some(Drive::from_csv(md, p)?),

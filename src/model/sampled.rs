@@ -24,8 +24,14 @@ pub(crate) fn expm4(m: [[f64; 4]; 4]) -> [[f64; 4]; 4] {
         .iter()
         .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
         .fold(0.0, f64::max);
+    // A non-finite matrix has no exponential; scaling by its norm would ask for 2^31
+    // squarings (a stall), so it gives a non-finite result, which callers refuse.
+    if !norm.is_finite() {
+        return [[f64::NAN; 4]; 4];
+    }
+    // log2(norm / 0.5) without the overflow of norm / 0.5: at most 1025 squarings.
     let s = if norm > 0.5 {
-        (norm / 0.5).log2().ceil() as i32
+        (norm.log2() + 1.0).ceil() as i32
     } else {
         0
     };
@@ -211,5 +217,30 @@ impl Plant {
             out.extend(rest.iter().map(|u| self.step(*u)));
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::expm4;
+
+    #[test]
+    fn a_non_finite_matrix_gives_a_non_finite_exponential_at_once() {
+        let started = std::time::Instant::now();
+        let mut m = [[0.0; 4]; 4];
+        m[0][1] = f64::INFINITY;
+        let e = expm4(m);
+        assert!(e.iter().flatten().any(|v| !v.is_finite()));
+        // The largest finite entries: at most 1025 squarings, not 2^31.
+        m[0][1] = f64::MAX;
+        m[1][0] = -f64::MAX;
+        let _ = expm4(m);
+        assert!(started.elapsed().as_secs_f64() < 1.0);
+        // A rotation by 1 rad is exact to round-off: the fast path is unchanged.
+        let mut r = [[0.0; 4]; 4];
+        r[0][1] = 1.0;
+        r[1][0] = -1.0;
+        let e = expm4(r);
+        assert!((e[0][0] - 1f64.cos()).abs() < 1e-15 && (e[0][1] - 1f64.sin()).abs() < 1e-15);
     }
 }

@@ -342,3 +342,144 @@ def test_a_nested_fmu_bomb_is_refused_before_it_fills_the_disk(hostile, tmp_path
     res = run(BIN, "run", "--system", ssp, "--scenario", "hammer", "--out", tmp_path / "o.mcap", env=env)
     assert res.returncode != 0 and "zeros.bin" in res.stderr and "200:1" in res.stderr, res.stderr
     assert list(t.iterdir()) == []
+
+
+SSP = os.path.join(ROOT, "target/fmu/SensorOnBeam.ssp")
+
+
+def raw_messages(path):
+    with open(path, "rb") as f:
+        return [(c.topic, m.log_time, m.sequence, bytes(m.data)) for _, c, m in make_reader(f).iter_messages()]
+
+
+@pytest.mark.skipif(not os.path.exists(SSP), reason="the FMUs are not packaged")
+@pytest.mark.parametrize("where", ["first", "middle"])
+def test_recover_skips_a_damaged_chunk_and_keeps_the_rest_unaltered(tmp_path, where):
+    out = tmp_path / "sys.mcap"
+    res = run(BIN, "run", "--system", SSP, "--scenario", "hammer", "--duration", "30", "--out", out)
+    assert res.returncode == 0, res.stderr
+    with open(out, "rb") as f:
+        summary = make_reader(f).get_summary()
+    chunks = summary.chunk_indexes
+    assert len(chunks) >= 30
+    original = raw_messages(out)
+    # 100 bytes flipped in the middle of one chunk's compressed records.
+    bad = chunks[0] if where == "first" else chunks[len(chunks) // 2]
+    data = bytearray(out.read_bytes())
+    mid = bad.chunk_start_offset + bad.chunk_length // 2
+    for i in range(mid, mid + 100):
+        data[i] ^= 0x5A
+    damaged = tmp_path / "damaged.mcap"
+    damaged.write_bytes(bytes(data))
+    fixed = tmp_path / "fixed.mcap"
+    res = run(BIN, "recover", damaged, fixed)
+    assert res.returncode == 0, res.stderr
+    # The bad chunk is named with its log times.
+    assert f"bytes {bad.chunk_start_offset}.." in res.stderr, res.stderr
+    assert f"log times {bad.message_start_time}..{bad.message_end_time} ns" in res.stderr, res.stderr
+    kept = raw_messages(fixed)
+    assert len(kept) >= 0.9 * len(original), (len(kept), len(original))
+    assert len(kept) < len(original)
+    # Every message kept is one of the original's, unaltered.
+    originals = set(original)
+    assert all(m in originals for m in kept)
+
+
+def test_records_with_huge_or_hostile_headers_are_answered_quickly(tmp_path):
+    n = 100_000
+    wide = tmp_path / "wide.csv"
+    wide.write_text(",".join(["time"] + [f"c{i}" for i in range(n)]) + "\n0," + ",".join(["1"] * n) + "\n")
+    dup = tmp_path / "dup.csv"
+    dup.write_text("time," + ",".join(["x"] * (25 << 20)) + "\n")
+    long = tmp_path / "long.csv"
+    long.write_text("time,strain\n0," + "1" * (50 << 20))
+    esc = tmp_path / "esc.csv"
+    esc.write_text("time,\x1b[2J\x1b[31mstrain\n0,1\n")
+    for path, what in [(wide, "columns, more than"), (dup, "longer than 1 MiB"), (long, "longer than 1 MiB"),
+                       (esc, "\\u{1b}")]:
+        started = time.time()
+        res = run(BIN, "invert", "--input", path, "--output", tmp_path / "o.csv")
+        assert time.time() - started < 5
+        assert res.returncode != 0 and what in res.stderr, res.stderr[:500]
+        assert len(res.stderr) < 2000 and "\x1b" not in res.stderr
+
+
+def loop_ssp(path, fmu):
+    """Two Hostile components each driving the other's input: a feedback loop."""
+    comp = lambda name: f"""
+      <ssd:Component name="{name}" type="application/x-fmu-sharedlibrary" source="resources/Hostile.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="u" kind="input"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="y" kind="output"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
+      </ssd:Component>"""
+    ssd = f"""<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+  xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="1.0" name="Loop">
+  <ssd:System name="Loop">
+    <ssd:Connectors>
+      <ssd:Connector name="out" kind="output"><ssc:Real/></ssd:Connector>
+    </ssd:Connectors>
+    <ssd:Elements>{comp("a")}{comp("b")}
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="a" startConnector="y" endElement="b" endConnector="u"/>
+      <ssd:Connection startElement="b" startConnector="y" endElement="a" endConnector="u"/>
+      <ssd:Connection startElement="b" startConnector="y" endConnector="out"/>
+    </ssd:Connections>
+  </ssd:System>
+</ssd:SystemStructureDescription>"""
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("SystemStructure.ssd", ssd)
+        z.write(fmu, "resources/Hostile.fmu")
+    return path
+
+
+def test_a_feedback_loop_in_a_system_is_reported_with_how_it_runs(hostile, tmp_path):
+    ssp = loop_ssp(tmp_path / "loop.ssp", hostile["fmu"])
+    drive = tmp_path / "t.csv"
+    drive.write_text("time\n" + "".join(f"{k * H!r}\n" for k in range(11)))
+    out = tmp_path / "loop.mcap"
+    res = run(BIN, "run", "--system", ssp, "--input", drive, "--out", out)
+    assert res.returncode == 0, res.stderr
+    assert "feedback loop (a -> b -> a)" in res.stderr and "previous communication point" in res.stderr
+    _, _, metadata = decoded(out)
+    assert metadata["dynfts.system"]["feedbackLoops"] == "a -> b -> a"
+    assert "not iterated" in metadata["dynfts.system"]["feedbackLoops.treatment"]
+
+
+def test_a_params_file_key_the_fmu_lacks_is_named_as_a_params_file_key(tmp_path):
+    fmu = os.path.join(ROOT, "target/fmu/DynamicForceSensor.fmu")
+    if not os.path.exists(fmu):
+        pytest.skip("the FMU is not packaged")
+    strain = tmp_path / "rec.csv"
+    run(BIN, "simulate", "--scenario", "hammer", "--duration", "0.3", "--csv", strain)
+    params = tmp_path / "p.json"
+    assert run(BIN, "identify", "--input", strain, "--write-params", params).returncode == 0
+    import json
+    p = json.loads(params.read_text())
+    p["fmu"]["no.such.var"] = 1.0
+    params.write_text(json.dumps(p))
+    res = run(BIN, "run", "--fmu", fmu, "--scenario", "f1", "--params", params, "--out", tmp_path / "o.mcap")
+    assert res.returncode != 0
+    assert f"--params {params}" in res.stderr and "'no.such.var'" in res.stderr and "\"fmu\" table" in res.stderr, \
+        res.stderr
+    assert "out of range" not in res.stderr
+    res = run(BIN, "run", "--fmu", fmu, "--scenario", "f1", "--set", "alhpa=2", "--out", tmp_path / "o.mcap")
+    assert "did you mean 'alpha'?" in res.stderr, res.stderr
+
+
+def test_a_huge_stiffness_fails_the_step_at_once_instead_of_stalling(tmp_path):
+    fmu = os.path.join(ROOT, "target/fmu/CantileverBeam.fmu")
+    if not os.path.exists(fmu):
+        pytest.skip("the FMU is not packaged")
+    force = tmp_path / "force.csv"
+    force.write_text("time,force\n" + "".join(f"{k * 0.0005!r},{float(k > 2)!r}\n" for k in range(20)))
+    for ei in ("1e306", "1e308"):
+        started = time.time()
+        res = run(BIN, "run", "--fmu", fmu, "--set", f"beam.EI={ei}", "--input", force, "--out", tmp_path / "o.mcap")
+        assert time.time() - started < 5, ei
+        assert res.returncode != 0
+    started = time.time()
+    res = run(BIN, "simulate", "--scenario", "f1", "--ei", "1e300", "--duration", "0.01", "--csv", tmp_path / "s.csv")
+    assert time.time() - started < 5 and res.returncode != 0 and "not finite" in res.stderr, res.stderr

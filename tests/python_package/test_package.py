@@ -203,3 +203,31 @@ def test_the_multi_stream_equals_the_batch_for_two_gauges_and_both_loads(tmp_pat
     k = dynfts.MultiStream(gauge_position=h, loads=["force", "moment"], estimator="kalman", noise_std=[1e-7],
                            rate_std=[1500, 10])
     assert np.isfinite([k.step(list(col), dt) for col in y.T[:50]]).all()
+
+
+def test_a_non_finite_first_sample_is_refused_and_the_stream_still_starts():
+    s = dynfts.Stream(beam="steel", modes=3, estimator="seed", alpha=0.5)
+    with pytest.raises(ValueError, match="first sample"):
+        s.step(float("nan"), 0.0005)
+    assert np.isfinite(s.step(1e-6, 0.0005)) and np.isfinite(s.step(1e-6, 0.0005))
+    m = dynfts.MultiStream(gauge_position=[0.1, 0.15], loads=["force", "moment"], estimator="seed")
+    with pytest.raises(ValueError, match=r"strains\[1\]"):
+        m.step([0.0, float("inf")], 0.0005)
+    assert np.isfinite(m.step([0.0, 0.0], 0.0005)).all()
+
+
+def test_a_logged_run_leaves_the_interpreters_ctrl_c_working(tmp_path):
+    import signal
+    fmu = os.path.join(os.path.dirname(os.path.dirname(BIN)), "fmu", "DynamicForceSensor.fmu")
+    if not os.path.exists(fmu):
+        pytest.skip("the FMU is not packaged")
+    before = signal.getsignal(signal.SIGINT)
+    dynfts.run_cli(["run", "--fmu", fmu, "--scenario", "f1", "--duration", "0.2", "--out", str(tmp_path / "r.mcap")])
+    assert (tmp_path / "r.mcap").exists()
+    assert signal.getsignal(signal.SIGINT) is before
+    with pytest.raises(KeyboardInterrupt):
+        os.kill(os.getpid(), signal.SIGINT)
+        time_out = 100
+        while time_out:
+            time_out -= 1
+            __import__("time").sleep(0.01)

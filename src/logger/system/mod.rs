@@ -111,6 +111,9 @@ struct Checked {
     wires: Vec<(From, To)>,
     /// Component indices in connection order.
     order: Vec<usize>,
+    /// The feedback loops among the components (an algebraic loop where the FMUs feed
+    /// through): run with the previous communication point's values on the loop.
+    loops: Vec<String>,
     inputs: Vec<String>,
     outputs: Vec<(String, Option<String>)>,
     _scratch: Scratch,
@@ -290,6 +293,47 @@ fn connection_order(n: usize, wires: &[(From, To)]) -> Vec<usize> {
     order
 }
 
+/// The feedback loops among the components (each as its components' names in order, the
+/// first repeated at the end), self-loops included: strongly connected parts of the
+/// connection graph, found by depth-first search from each component.
+fn feedback_loops(names: &[String], wires: &[(From, To)]) -> Vec<String> {
+    let n = names.len();
+    let mut feeds = vec![Vec::new(); n];
+    for (from, to) in wires {
+        if let (From::Output(a, ..), To::Input(b, ..)) = (from, to)
+            && !feeds[*a].contains(b)
+        {
+            feeds[*a].push(*b);
+        }
+    }
+    // reach[a][b]: b is reachable from a over one or more connections.
+    let mut reach = vec![vec![false; n]; n];
+    for (a, row) in reach.iter_mut().enumerate() {
+        let mut stack = feeds[a].clone();
+        while let Some(b) = stack.pop() {
+            if !row[b] {
+                row[b] = true;
+                stack.extend(feeds[b].iter().copied());
+            }
+        }
+    }
+    let mut seen = vec![false; n];
+    let mut loops = Vec::new();
+    for a in 0..n {
+        if seen[a] || !reach[a][a] {
+            continue;
+        }
+        let members: Vec<usize> = (0..n).filter(|&b| reach[a][b] && reach[b][a]).collect();
+        for &m in &members {
+            seen[m] = true;
+        }
+        let mut text: Vec<&str> = members.iter().map(|&m| names[m].as_str()).collect();
+        text.push(names[members[0]].as_str());
+        loops.push(text.join(" -> "));
+    }
+    loops
+}
+
 fn check(ssp: &Path) -> Result<Checked> {
     let (ssd, fmus, scratch) = open(ssp)?;
     let fail = |m: String| data_error(ssp, format!("SystemStructure.ssd: {m}"));
@@ -383,11 +427,14 @@ fn check(ssp: &Path) -> Result<Checked> {
         }
     }
     let order = connection_order(fmus.len(), &wires);
+    let names: Vec<String> = ssd.components.iter().map(|c| c.name.clone()).collect();
+    let loops = feedback_loops(&names, &wires);
     Ok(Checked {
         ssd,
         fmus,
         wires,
         order,
+        loops,
         inputs,
         outputs,
         _scratch: scratch,

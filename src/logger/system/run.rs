@@ -209,6 +209,11 @@ struct Scored {
     truth: Vec<f64>,
 }
 
+/// How a feedback loop runs: not iterated to a fixed point.
+const LOOP_TREATMENT: &str = "not iterated: each communication step, an input on the loop \
+     reads the output of the previous communication point (Jacobi: every connection; \
+     Gauss-Seidel: the connection that closes the loop), a delay of one step";
+
 /// Runs the system and writes the log; prints the summary. Under the default supervision
 /// the FMUs run in a child process ([`crate::logger::supervise`]).
 pub fn run_system(cfg: &SystemConfig) -> Result<()> {
@@ -219,6 +224,13 @@ pub fn run_system(cfg: &SystemConfig) -> Result<()> {
 /// [`run_system`] in this process.
 fn run_system_here(cfg: &SystemConfig) -> Result<()> {
     let c = check(&cfg.ssp)?;
+    for l in &c.loops {
+        eprintln!(
+            "warning: {}: the components form a feedback loop ({l}), an algebraic loop where \
+             their FMUs feed through; it is {LOOP_TREATMENT}",
+            cfg.ssp.display()
+        );
+    }
     let drive = match &cfg.source {
         SystemSource::Csv(p) => csv_drive(&c, p)?,
         SystemSource::Scenario {
@@ -467,6 +479,10 @@ fn metadata(c: &Checked, cfg: &SystemConfig, drive: &Drive) -> BTreeMap<String, 
         .to_string(),
     );
     m.insert("inputHold".into(), cfg.input_hold.name().into());
+    if !c.loops.is_empty() {
+        m.insert("feedbackLoops".into(), c.loops.join("; "));
+        m.insert("feedbackLoops.treatment".into(), LOOP_TREATMENT.into());
+    }
     m.insert("commandLine".into(), cfg.command_line.clone());
     m.insert("startTime".into(), format!("{}", drive.times[0]));
     m.insert(
