@@ -177,6 +177,13 @@ pub fn write_error(path: &std::path::Path, e: &dyn std::error::Error) -> crate::
     ))
 }
 
+/// The sink of a writer that compresses and writes on its caller's thread.
+struct Inline {
+    sink: Sink,
+    zstd: zstd::bulk::Compressor<'static>,
+    give_back: mpsc::Sender<ChunkBuf>,
+}
+
 /// The header's profile: the well-known `ros2` (ros2msg schemas, CDR messages).
 pub const PROFILE: &str = "ros2";
 
@@ -187,6 +194,8 @@ pub struct Writer {
     jobs: Option<SyncSender<Job>>,
     spare: Receiver<ChunkBuf>,
     worker: Option<JoinHandle<io::Result<std::fs::File>>>,
+    /// In inline mode, the sink itself: jobs are done on the calling thread.
+    inline: Option<Inline>,
     schemas: Vec<u8>,
     channels: Vec<u8>,
     next_channel: u16,
@@ -199,6 +208,18 @@ impl Writer {
     /// Starts `file` with the magic and a header (profile [`PROFILE`]) naming `library`; chunks close at about
     /// `chunk_size` bytes of records.
     pub fn new(file: std::fs::File, library: &str, chunk_size: usize) -> io::Result<Writer> {
+        Writer::with_thread(file, library, chunk_size, true)
+    }
+
+    /// [`Writer::new`], compressing and writing chunks on a thread of its own (`threaded`)
+    /// or on the caller's (for a caller that is itself a stage of a pipeline, as the
+    /// supervisor is: one thread fewer to share the cores).
+    pub fn with_thread(
+        file: std::fs::File,
+        library: &str,
+        chunk_size: usize,
+        threaded: bool,
+    ) -> io::Result<Writer> {
         let mut head = MAGIC.to_vec();
         let r = head.open(op::HEADER);
         // Every channel is ROS 2 (ros2msg schemas, CDR messages): the `ros2` profile.
@@ -209,15 +230,26 @@ impl Writer {
         let (give_back, spare) = mpsc::channel();
         let mut sink = Sink::new(io::BufWriter::with_capacity(1 << 20, file));
         sink.write(&head)?;
-        let worker = std::thread::Builder::new()
-            .name("mcap-writer".into())
-            .spawn(move || sink.run(queue, give_back))?;
+        let (jobs, worker, inline) = if threaded {
+            let worker = std::thread::Builder::new()
+                .name("mcap-writer".into())
+                .spawn(move || sink.run(queue, give_back))?;
+            (Some(jobs), Some(worker), None)
+        } else {
+            let inline = Inline {
+                sink,
+                zstd: zstd::bulk::Compressor::new(ZSTD_LEVEL)?,
+                give_back,
+            };
+            (None, None, Some(inline))
+        };
         Ok(Writer {
             open: ChunkBuf::new(chunk_size + (64 << 10), 0),
             chunk_size,
-            jobs: Some(jobs),
+            jobs,
             spare,
-            worker: Some(worker),
+            worker,
+            inline,
             schemas: Vec::new(),
             channels: Vec::new(),
             next_channel: 0,
@@ -227,6 +259,10 @@ impl Writer {
     }
 
     fn send(&mut self, job: Job) -> io::Result<()> {
+        if let Some(i) = self.inline.as_mut() {
+            i.sink.handle(job, &mut i.zstd, &i.give_back)?;
+            return Ok(());
+        }
         let sent = self.jobs.as_ref().map(|j| j.send(job).is_ok());
         if sent == Some(true) {
             return Ok(());
@@ -239,6 +275,10 @@ impl Writer {
     }
 
     fn join(&mut self) -> io::Result<std::fs::File> {
+        if let Some(mut i) = self.inline.take() {
+            i.sink.out.flush()?;
+            return i.sink.out.into_inner().map_err(|e| e.into_error());
+        }
         self.jobs = None;
         match self.worker.take() {
             Some(w) => w
@@ -417,7 +457,7 @@ impl Drop for Writer {
     /// An unfinished writer (an error on the way) still gets every chunk it closed into
     /// the file, for `dynfts recover`.
     fn drop(&mut self) {
-        if self.worker.is_some() {
+        if self.worker.is_some() || self.inline.is_some() {
             let _ = self.close_chunk();
             let _ = self.join();
         }
@@ -467,29 +507,42 @@ impl Sink {
     ) -> io::Result<std::fs::File> {
         let mut zstd = zstd::bulk::Compressor::new(ZSTD_LEVEL)?;
         while let Ok(job) = jobs.recv() {
-            match job {
-                Job::Raw(rec, index) => self.raw(&rec, index)?,
-                Job::Chunk(mut c) => {
-                    self.chunk(&c, &mut zstd)?;
-                    c.clear();
-                    // The stepping thread may have finished; then the buffer just goes.
-                    let _ = give_back.send(c);
-                }
-                Job::Flush => self.out.flush()?,
-                Job::Finish {
-                    schemas,
-                    channels,
-                    statistics,
-                } => {
-                    self.summary(&schemas, &channels, statistics)?;
-                    self.out.flush()?;
-                    return self.out.into_inner().map_err(|e| e.into_error());
-                }
+            if self.handle(job, &mut zstd, &give_back)? {
+                return self.out.into_inner().map_err(|e| e.into_error());
             }
         }
         // The stepping thread dropped the writer unfinished: keep what came.
         self.out.flush()?;
         self.out.into_inner().map_err(|e| e.into_error())
+    }
+
+    /// Does one job; true when it finished the file.
+    fn handle(
+        &mut self,
+        job: Job,
+        zstd: &mut zstd::bulk::Compressor,
+        give_back: &mpsc::Sender<ChunkBuf>,
+    ) -> io::Result<bool> {
+        match job {
+            Job::Raw(rec, index) => self.raw(&rec, index)?,
+            Job::Chunk(mut c) => {
+                self.chunk(&c, zstd)?;
+                c.clear();
+                // The stepping thread may have finished; then the buffer just goes.
+                let _ = give_back.send(c);
+            }
+            Job::Flush => self.out.flush()?,
+            Job::Finish {
+                schemas,
+                channels,
+                statistics,
+            } => {
+                self.summary(&schemas, &channels, statistics)?;
+                self.out.flush()?;
+                return Ok(true);
+            }
+        }
+        Ok(false)
     }
 
     fn raw(&mut self, rec: &[u8], index: Indexed) -> io::Result<()> {

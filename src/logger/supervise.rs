@@ -134,6 +134,7 @@ fn send(code: u8, parts: &[&[u8]]) {
     head_bytes[1..].copy_from_slice(&(len as u32).to_le_bytes());
     let ring = ring_ptr(s);
     let mut head = s.head.load(Ordering::Relaxed);
+    let mut full_spins = 0u32;
     for part in std::iter::once(&head_bytes[..]).chain(parts.iter().copied()) {
         let mut rest = part;
         while !rest.is_empty() {
@@ -141,9 +142,16 @@ fn send(code: u8, parts: &[&[u8]]) {
             let free = RING - (head - tail) as usize;
             if free == 0 {
                 s.head.store(head, Ordering::Release);
-                wait_a_little();
+                // The supervisor is behind: let it run (it frees room within microseconds).
+                full_spins += 1;
+                if full_spins < 64 {
+                    std::thread::yield_now();
+                } else {
+                    wait_a_little();
+                }
                 continue;
             }
+            full_spins = 0;
             let at = (head % RING as u64) as usize;
             let n = rest.len().min(free).min(RING - at);
             // SAFETY: [at, at + n) is free ring space that only the child writes.
@@ -408,7 +416,9 @@ impl Replay {
                 PathBuf::from(unsafe { std::ffi::OsStr::from_encoded_bytes_unchecked(f.bytes(n)) });
             let library = f.str();
             let r = crate::io::output::create(&path).and_then(|(file, pending)| {
-                let w = Writer::new(file, &library, chunk)
+                // Chunks are compressed on this thread: the child, this loop and a
+                // compressing thread would be three on the cores.
+                let w = Writer::with_thread(file, &library, chunk, false)
                     .map_err(|e| super::mcap_writer::write_error(pending.writing_to(), &e))?;
                 Ok((w, pending))
             });
@@ -827,8 +837,13 @@ fn supervise(map: &Map, pid: libc::pid_t, sup: Supervision, outputs: &[&Path]) -
         if head > tail {
             continue;
         }
-        idle = (idle + 1).min(20);
-        std::thread::sleep(Duration::from_micros(if idle < 20 { 20 } else { 1000 }));
+        // Nothing to write: give the child the core first, then sleep longer and longer.
+        idle = (idle + 1).min(200);
+        if idle < 64 {
+            std::thread::yield_now();
+        } else {
+            std::thread::sleep(Duration::from_micros(if idle < 200 { 20 } else { 1000 }));
+        }
     }
     report(replay, s, status.unwrap_or(0), pid as u32, stopped, outputs)
 }
@@ -854,6 +869,13 @@ fn report(
         // The child ended its run itself: its result stands.
         clean_after(child, outputs);
         return result.map_err(Error::Refused);
+    }
+    // A child that died of SIGPIPE wrote to a closed pipe (`dynfts run ... | head -1`):
+    // this process ends the same way, as the in-process run and any Unix filter would.
+    if libc::WIFSIGNALED(st) && libc::WTERMSIG(st) == libc::SIGPIPE {
+        clean_after(child, outputs);
+        // SAFETY: raising a signal on this process, whose disposition main() set.
+        unsafe { libc::raise(libc::SIGPIPE) };
     }
     // The child died without a result: a crash, or stopped here.
     let t = replay.last_log_time as f64 * 1e-9;
@@ -888,6 +910,9 @@ fn report(
             p.display()
         ),
         Some(Err(e)) => format!("{why}; {e}"),
+        None if replay.closed => {
+            format!("{why}; the log had been finished and holds the whole run")
+        }
         None => format!("{why}; no log had been opened, so nothing was written"),
     }))
 }
