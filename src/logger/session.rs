@@ -17,7 +17,6 @@ use std::ffi::c_int;
 use std::io::{IsTerminal, Write};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicI32, Ordering};
 use std::time::Instant;
 
 /// Simulates the rig on the FMU's plant with a default sampling period [s].
@@ -72,13 +71,6 @@ pub struct RunConfig {
     pub command_line: String,
     /// Whether the FMU runs in a supervised child process, and its step timeout.
     pub supervision: super::supervise::Supervision,
-}
-
-/// The last SIGINT/SIGTERM received (0: none).
-static INTERRUPTED: AtomicI32 = AtomicI32::new(0);
-
-extern "C" fn on_signal(sig: c_int) {
-    INTERRUPTED.store(sig, Ordering::SeqCst);
 }
 
 pub(super) fn fmu_error(path: &Path) -> impl Fn(String) -> Error + '_ {
@@ -653,8 +645,7 @@ impl Stepper<'_, '_> {
 
     /// Every row; (outcome, steps done, the last time logged [s]).
     fn run(&mut self, sinks: &mut Sinks) -> Result<(std::result::Result<(), String>, usize, f64)> {
-        INTERRUPTED.store(0, Ordering::SeqCst);
-        let _signals = super::supervise::SignalGuard::install(on_signal);
+        let _signals = super::supervise::SignalGuard::interrupts();
         let n = self.drive.len();
         let progress = std::io::stderr().is_terminal().then(|| {
             let bar = indicatif::ProgressBar::new(n);
@@ -672,13 +663,7 @@ impl Stepper<'_, '_> {
         let mut last_t = self.t0;
         for k in 0..n {
             if k > 0 {
-                let sig = INTERRUPTED.load(Ordering::Relaxed);
-                if sig != 0 {
-                    let name = if sig == libc::SIGINT {
-                        "SIGINT"
-                    } else {
-                        "SIGTERM"
-                    };
+                if let Some(name) = super::supervise::interrupted() {
                     outcome = Err(format!("interrupted by {name} at t = {last_t} s"));
                     break;
                 }
@@ -817,7 +802,7 @@ fn finish(
         }
     }
     outcome.map_err(|m| {
-        let code_hint = if INTERRUPTED.load(Ordering::Relaxed) != 0 {
+        let code_hint = if super::supervise::interrupted().is_some() {
             " (the file is finished and valid)"
         } else {
             "; the file is finished with what was logged and the error is in /fmu/log"

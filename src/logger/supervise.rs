@@ -559,11 +559,22 @@ impl Replay {
     }
 }
 
-/// The last SIGINT/SIGTERM this process received while supervising (0: none).
-static SIGNALLED: AtomicI32 = AtomicI32::new(0);
+/// The last SIGINT/SIGTERM this process received during a run (0: none): the
+/// supervisor's, or the stepping loop's that stops between steps.
+pub static INTERRUPTED: AtomicI32 = AtomicI32::new(0);
 
+/// The handler [`SignalGuard::interrupts`] installs: notes the signal.
 extern "C" fn on_signal(sig: libc::c_int) {
-    SIGNALLED.store(sig, Ordering::SeqCst);
+    INTERRUPTED.store(sig, Ordering::SeqCst);
+}
+
+/// The pending SIGINT/SIGTERM's name, if one arrived.
+pub fn interrupted() -> Option<&'static str> {
+    match INTERRUPTED.load(Ordering::Relaxed) {
+        0 => None,
+        libc::SIGINT => Some("SIGINT"),
+        _ => Some("SIGTERM"),
+    }
 }
 
 /// SIGINT and SIGTERM handlers for the duration of a run, the caller's restored after
@@ -573,6 +584,12 @@ pub struct SignalGuard {
 }
 
 impl SignalGuard {
+    /// Clears [`INTERRUPTED`] and notes SIGINT and SIGTERM in it until dropped.
+    pub fn interrupts() -> SignalGuard {
+        INTERRUPTED.store(0, Ordering::SeqCst);
+        SignalGuard::install(on_signal)
+    }
+
     /// Installs `handler` for SIGINT and SIGTERM.
     pub fn install(handler: extern "C" fn(libc::c_int)) -> SignalGuard {
         let mut old: [(libc::c_int, libc::sigaction); 2] =
@@ -737,8 +754,7 @@ pub fn run(sup: Supervision, outputs: &[&Path], work: impl FnOnce() -> Result<()
 fn supervise(map: &Map, pid: libc::pid_t, sup: Supervision, outputs: &[&Path]) -> Result<()> {
     let s = map.shared();
     let ring = ring_ptr(s);
-    SIGNALLED.store(0, Ordering::SeqCst);
-    let _guard = SignalGuard::install(on_signal);
+    let _guard = SignalGuard::interrupts();
     let mut replay = Replay {
         file: None,
         log_channel: None,
@@ -801,7 +817,7 @@ fn supervise(map: &Map, pid: libc::pid_t, sup: Supervision, outputs: &[&Path]) -
         } else {
             continue;
         }
-        let sig = SIGNALLED.load(Ordering::SeqCst);
+        let sig = INTERRUPTED.load(Ordering::SeqCst);
         if sig != 0 {
             match signalled_at {
                 None => {
@@ -845,6 +861,16 @@ fn supervise(map: &Map, pid: libc::pid_t, sup: Supervision, outputs: &[&Path]) -
             std::thread::sleep(Duration::from_micros(if idle < 200 { 20 } else { 1000 }));
         }
     }
+    // A child that the forwarded SIGINT/SIGTERM ended (it had no handler of its own).
+    let stopped = stopped.or_else(|| {
+        let st = status.unwrap_or(0);
+        match signalled_at {
+            Some((sig, _)) if libc::WIFSIGNALED(st) && libc::WTERMSIG(st) == sig => {
+                Some(format!("interrupted by {}", signal_name(sig)))
+            }
+            _ => None,
+        }
+    });
     report(replay, s, status.unwrap_or(0), pid as u32, stopped, outputs)
 }
 

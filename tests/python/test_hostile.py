@@ -483,3 +483,24 @@ def test_a_huge_stiffness_fails_the_step_at_once_instead_of_stalling(tmp_path):
     started = time.time()
     res = run(BIN, "simulate", "--scenario", "f1", "--ei", "1e300", "--duration", "0.01", "--csv", tmp_path / "s.csv")
     assert time.time() - started < 5 and res.returncode != 0 and "not finite" in res.stderr, res.stderr
+
+
+@pytest.mark.skipif(not os.path.exists(SSP), reason="the FMUs are not packaged")
+def test_sigterm_ends_a_system_run_with_its_file_finished(tmp_path):
+    out = tmp_path / "sys.mcap"
+    p = subprocess.Popen([BIN, "run", "--system", SSP, "--scenario", "hammer", "--duration", "600",
+                          "--out", str(out)], stderr=subprocess.PIPE, text=True)
+    time.sleep(3)
+    assert p.poll() is None
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=10)
+    assert p.returncode != 0 and "interrupted by SIGTERM" in err, err
+    with open(out, "rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary.statistics.message_count > 1000
+
+
+def test_an_fmi_1_0_description_is_refused(hostile, tmp_path):
+    old = package(tmp_path / "old.fmu", hostile["xml"].replace('fmiVersion="2.0"', 'fmiVersion="1.0"'), hostile["so"])
+    res = run(BIN, "run", "--fmu", old, "--input", hostile["drive"], "--out", tmp_path / "o.mcap")
+    assert res.returncode != 0 and "fmiVersion is '1.0'" in res.stderr and "FMI 2.0" in res.stderr, res.stderr

@@ -282,8 +282,13 @@ fn run_system_here(cfg: &SystemConfig) -> Result<()> {
     };
     let mut error: Option<String> = None;
     let steps = drive.times.len();
+    let _signals = crate::logger::supervise::SignalGuard::interrupts();
     for j in 0..steps {
         let t = drive.times[j];
+        if let Some(name) = crate::logger::supervise::interrupted() {
+            error = Some(format!("interrupted by {name} at t = {t} s"));
+            break;
+        }
         let u = &drive.values[j];
         // Record the state at t_j (the inputs held from t_j).
         let recorded = (|| -> std::result::Result<(), String> {
