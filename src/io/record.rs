@@ -308,11 +308,19 @@ pub fn read_table_with_booleans(
         if !next_line(&mut input, &mut buf, source, line)? {
             break;
         }
-        let l = text(&buf, line)?;
+        let l = std::str::from_utf8(&buf)
+            .map_err(|_| data(line, "the line is not UTF-8 text".into()))?;
         if l.trim().is_empty() {
             continue;
         }
-        let fields = split_fields(&l, sep);
+        // Plain numbers (no quotes) split in place; quoted fields take the full reader.
+        let quoted;
+        let fields: Vec<&str> = if l.contains(['"', '\'']) {
+            quoted = split_fields(l, sep);
+            quoted.iter().map(String::as_str).collect()
+        } else {
+            l.split(sep).map(str::trim).collect()
+        };
         if fields.len() != header.len() {
             return Err(data(
                 line,
@@ -328,7 +336,7 @@ pub fn read_table_with_booleans(
             time_quantum = time_quantum.min(q);
         }
         for (c, (name, text)) in header.iter().zip(&fields).enumerate() {
-            let word = text.as_str();
+            let word = *text;
             let v = if booleans.contains(&name.as_str()) && word.eq_ignore_ascii_case("true") {
                 1.0
             } else if booleans.contains(&name.as_str()) && word.eq_ignore_ascii_case("false") {
@@ -511,9 +519,11 @@ pub fn write_csv(out: &mut impl Write, header: &[&str], columns: &[&[f64]]) -> s
                 line.push(',');
             }
             // Shortest representation that round-trips exactly.
-            line.push_str(&format!("{:?}", c[j]));
+            use std::fmt::Write as _;
+            let _ = write!(line, "{:?}", c[j]);
         }
-        writeln!(out, "{line}")?;
+        line.push('\n');
+        out.write_all(line.as_bytes())?;
     }
     Ok(())
 }
