@@ -234,3 +234,37 @@ fn bad_settings_are_refused_by_name() {
     assert!(tune(&model, 0.0005, &[0.0; 10], None, 1, Hold::First, true).is_err());
     let _ = DMatrix::<f64>::zeros(1, 1);
 }
+
+/// A long record is tuned on blocks of it (bounded cost): a record up to the limit whole,
+/// a longer one on whole blocks that include its active stretches, distinct and in order.
+#[test]
+fn a_long_mostly_quiet_record_is_tuned_on_its_active_and_spread_blocks() {
+    use dynfts::estimate::kalman::{
+        MAX_TUNED_SAMPLES, TUNING_BLOCK, TUNING_BLOCKS, tuning_windows,
+    };
+    let short = vec![0.0; MAX_TUNED_SAMPLES];
+    assert_eq!(
+        tuning_windows(&short).len(),
+        1,
+        "a record up to the limit is tuned whole"
+    );
+    let mut long = vec![0.0; 1_000_000];
+    // Activity in blocks 3 and 100: both are among the chosen, and every block is whole.
+    long[3 * TUNING_BLOCK + 17] = 1.0;
+    long[100 * TUNING_BLOCK + 5] = -2.0;
+    let w = tuning_windows(&long);
+    assert_eq!(w.len(), TUNING_BLOCKS);
+    assert!(w.iter().all(|b| b.len() == TUNING_BLOCK));
+    let offsets: Vec<usize> = w
+        .iter()
+        .map(|b| (b.as_ptr() as usize - long.as_ptr() as usize) / 8 / TUNING_BLOCK)
+        .collect();
+    assert!(
+        offsets.contains(&3) && offsets.contains(&100),
+        "{offsets:?}"
+    );
+    assert!(
+        offsets.windows(2).all(|p| p[0] < p[1]),
+        "distinct, in order: {offsets:?}"
+    );
+}

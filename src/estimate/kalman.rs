@@ -534,6 +534,51 @@ pub(crate) fn scan_then_golden(f: &dyn Fn(f64) -> f64, iterations: usize) -> Opt
     Some(0.5 * (lo + hi))
 }
 
+/// Longest record tuned whole [samples]; a longer one is tuned on [`TUNING_BLOCKS`]
+/// blocks of [`TUNING_BLOCK`] samples (half the most active, half spread over the
+/// record), so the tuning costs a bounded amount however long the record is.
+pub const MAX_TUNED_SAMPLES: usize = 1 << 16;
+/// Samples per tuning block of a long record.
+pub const TUNING_BLOCK: usize = 8192;
+/// Tuning blocks of a long record.
+pub const TUNING_BLOCKS: usize = 8;
+
+/// The parts of `strain` the tuning's likelihood is summed over: the whole record up to
+/// [`MAX_TUNED_SAMPLES`]; beyond, the [`TUNING_BLOCKS`] / 2 blocks whose strain changes
+/// most (the impacts, where the force rate shows) and as many spread evenly over the rest
+/// (the quiet stretches, where the noise shows), in record order.
+pub fn tuning_windows(strain: &[f64]) -> Vec<&[f64]> {
+    if strain.len() <= MAX_TUNED_SAMPLES {
+        return vec![strain];
+    }
+    let blocks = strain.len() / TUNING_BLOCK;
+    let activity: Vec<f64> = (0..blocks)
+        .map(|b| {
+            strain[b * TUNING_BLOCK..(b + 1) * TUNING_BLOCK]
+                .windows(2)
+                .map(|w| (w[1] - w[0]) * (w[1] - w[0]))
+                .sum()
+        })
+        .collect();
+    let mut ranked: Vec<usize> = (0..blocks).collect();
+    ranked.sort_by(|a, b| activity[*b].total_cmp(&activity[*a]).then(a.cmp(b)));
+    let mut chosen: Vec<usize> = ranked[..TUNING_BLOCKS / 2].to_vec();
+    let spread = TUNING_BLOCKS - chosen.len();
+    for i in 0..spread {
+        // Evenly spaced, moved on to the next block not chosen yet.
+        let mut b = (2 * i + 1) * blocks / (2 * spread);
+        while chosen.contains(&b) {
+            b = (b + 1) % blocks;
+        }
+        chosen.push(b);
+    }
+    chosen.sort_unstable();
+    chosen
+        .iter()
+        .map(|b| &strain[b * TUNING_BLOCK..(b + 1) * TUNING_BLOCK])
+        .collect()
+}
+
 /// The maximum-likelihood tuning of a record: the gauge noise and the force rate.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Tuning {
@@ -568,7 +613,9 @@ pub fn tune(
             "the strain record holds a non-finite value".into(),
         ));
     }
-    let burn_in = (strain.len() / 20).max(8);
+    // A long record's likelihood is summed over blocks of it, each with its own burn-in.
+    let windows = tuning_windows(strain);
+    let burn_in = |w: &[f64]| (w.len() / 20).max(8);
     let scale = strain
         .iter()
         .fold(0.0f64, |m, v| m.max(v.abs()))
@@ -580,7 +627,10 @@ pub fn tune(
     let floor =
         crate::estimate::theta::alpha::adc_step(strain).map_or(1e-9 * scale, |q| q / 12f64.sqrt());
     let reference = sigma0 / model.static_gain().abs() / tau;
-    let counted = (strain.len() - 1).saturating_sub(burn_in) as f64;
+    let counted: f64 = windows
+        .iter()
+        .map(|w| (w.len() - 1).saturating_sub(burn_in(w)) as f64)
+        .sum();
     let evaluate = |log_ratio: f64| -> (f64, f64) {
         let settings = KalmanSettings {
             noise_std: sigma0,
@@ -593,7 +643,11 @@ pub fn tune(
             return (f64::INFINITY, 1.0);
         };
         let s = k.innovation_variance;
-        let sum_sq = k.innovation_nll(strain, burn_in) - counted * s.ln();
+        let nll: f64 = windows
+            .iter()
+            .map(|w| k.innovation_nll(w, burn_in(w)))
+            .sum();
+        let sum_sq = nll - counted * s.ln();
         // sum_sq = sum e^2 / S in scaled units.
         let kappa = sum_sq / counted;
         let nll = match noise_std {
