@@ -543,20 +543,27 @@ pub const TUNING_BLOCK: usize = 8192;
 /// Tuning blocks of a long record.
 pub const TUNING_BLOCKS: usize = 8;
 
-/// The parts of `strain` the tuning's likelihood is summed over: the whole record up to
-/// [`MAX_TUNED_SAMPLES`]; beyond, the [`TUNING_BLOCKS`] / 2 blocks whose strain changes
-/// most (the impacts, where the force rate shows) and as many spread evenly over the rest
-/// (the quiet stretches, where the noise shows), in record order.
-pub fn tuning_windows(strain: &[f64]) -> Vec<&[f64]> {
-    if strain.len() <= MAX_TUNED_SAMPLES {
-        return vec![strain];
+/// The sample ranges of a record (one or more gauges' strains, of equal length) that the
+/// tuning's likelihood is summed over: the whole record up to [`MAX_TUNED_SAMPLES`];
+/// beyond, the [`TUNING_BLOCKS`] / 2 blocks whose strains change most (the impacts, where
+/// the load rate shows) and as many spread evenly over the rest (the quiet stretches,
+/// where the noise shows), in record order.
+pub fn tuning_ranges(signals: &[&[f64]]) -> Vec<std::ops::Range<usize>> {
+    let n = signals.iter().map(|s| s.len()).min().unwrap_or(0);
+    if n <= MAX_TUNED_SAMPLES {
+        return std::iter::once(0..n).collect();
     }
-    let blocks = strain.len() / TUNING_BLOCK;
+    let blocks = n / TUNING_BLOCK;
     let activity: Vec<f64> = (0..blocks)
         .map(|b| {
-            strain[b * TUNING_BLOCK..(b + 1) * TUNING_BLOCK]
-                .windows(2)
-                .map(|w| (w[1] - w[0]) * (w[1] - w[0]))
+            signals
+                .iter()
+                .map(|s| {
+                    s[b * TUNING_BLOCK..(b + 1) * TUNING_BLOCK]
+                        .windows(2)
+                        .map(|w| (w[1] - w[0]) * (w[1] - w[0]))
+                        .sum::<f64>()
+                })
                 .sum()
         })
         .collect();
@@ -575,7 +582,15 @@ pub fn tuning_windows(strain: &[f64]) -> Vec<&[f64]> {
     chosen.sort_unstable();
     chosen
         .iter()
-        .map(|b| &strain[b * TUNING_BLOCK..(b + 1) * TUNING_BLOCK])
+        .map(|b| b * TUNING_BLOCK..(b + 1) * TUNING_BLOCK)
+        .collect()
+}
+
+/// [`tuning_ranges`] of one gauge's record, as slices of it.
+pub fn tuning_windows(strain: &[f64]) -> Vec<&[f64]> {
+    tuning_ranges(&[strain])
+        .into_iter()
+        .map(|r| &strain[r])
         .collect()
 }
 

@@ -415,6 +415,8 @@ impl MultiKalman {
     /// quadratic form, and the count: with `ln det S` the negative log-likelihood.
     fn innovation_sum(&mut self, strain: &[Vec<f64>], burn_in: usize) -> (f64, usize) {
         let n = strain.first().map_or(0, |s| s.len());
+        // Each record (or block of one) starts from its own first sample's static state.
+        self.sample = None;
         let mut y = vec![0.0; self.gauges];
         let mut u = vec![0.0; self.loads];
         let (mut sum, mut count) = (0.0, 0);
@@ -460,7 +462,18 @@ pub fn tune_multi(
         ));
     }
     let (p, m) = (model.outputs(), model.inputs());
-    let burn_in = (n / 20).max(8);
+    // A long record's likelihood is summed over blocks of it, each with its own burn-in.
+    let refs: Vec<&[f64]> = strain.iter().map(|s| s.as_slice()).collect();
+    let ranges = super::kalman::tuning_ranges(&refs);
+    let windows: Vec<Vec<Vec<f64>>> = if ranges.len() == 1 {
+        Vec::new()
+    } else {
+        ranges
+            .iter()
+            .map(|r| strain.iter().map(|s| s[r.clone()].to_vec()).collect())
+            .collect()
+    };
+    let burn_in = |len: usize| (len / 20).max(8);
     let scale = strain
         .iter()
         .flatten()
@@ -492,7 +505,14 @@ pub fn tune_multi(
         let Ok(mut k) = MultiKalman::new(model, tau, settings(logs, sigma0)) else {
             return (f64::INFINITY, 1.0);
         };
-        let (sum, count) = k.innovation_sum(strain, burn_in);
+        let (sum, count) = if windows.is_empty() {
+            k.innovation_sum(strain, burn_in(n))
+        } else {
+            windows.iter().fold((0.0, 0), |(s, c), w| {
+                let (ws, wc) = k.innovation_sum(w, burn_in(w[0].len()));
+                (s + ws, c + wc)
+            })
+        };
         let (count, ld) = (count as f64, k.innovation_log_det);
         let kappa = sum / (count * p as f64);
         let nll = match noise_std {
