@@ -214,6 +214,17 @@ const LOOP_TREATMENT: &str = "not iterated: each communication step, an input on
      reads the output of the previous communication point (Jacobi: every connection; \
      Gauss-Seidel: the connection that closes the loop), a delay of one step";
 
+/// Says on stderr how each feedback loop among the components runs.
+fn warn_of_loops(c: &Checked, ssp: &std::path::Path) {
+    for l in &c.loops {
+        eprintln!(
+            "warning: {}: the components form a feedback loop ({l}), an algebraic loop where \
+             their FMUs feed through; it is {LOOP_TREATMENT}",
+            ssp.display()
+        );
+    }
+}
+
 /// Runs the system and writes the log; prints the summary. Under the default supervision
 /// the FMUs run in a child process ([`crate::logger::supervise`]).
 pub fn run_system(cfg: &SystemConfig) -> Result<()> {
@@ -224,13 +235,7 @@ pub fn run_system(cfg: &SystemConfig) -> Result<()> {
 /// [`run_system`] in this process.
 fn run_system_here(cfg: &SystemConfig) -> Result<()> {
     let c = check(&cfg.ssp)?;
-    for l in &c.loops {
-        eprintln!(
-            "warning: {}: the components form a feedback loop ({l}), an algebraic loop where \
-             their FMUs feed through; it is {LOOP_TREATMENT}",
-            cfg.ssp.display()
-        );
-    }
+    warn_of_loops(&c, &cfg.ssp);
     let drive = match &cfg.source {
         SystemSource::Csv(p) => csv_drive(&c, p)?,
         SystemSource::Scenario {
