@@ -72,7 +72,8 @@ struct Shared {
     reply: AtomicU32,
     reply_value: AtomicU64,
     reply_len: AtomicU32,
-    reply_text: [u8; REPLY_TEXT],
+    /// Written by the supervisor before it sets `reply`, read by the child after.
+    reply_text: std::cell::UnsafeCell<[u8; REPLY_TEXT]>,
 }
 
 /// The child's end: set once in the child, read by the FMU call watch and the log.
@@ -186,7 +187,10 @@ fn call(code: u8, parts: &[&[u8]]) -> std::result::Result<u64, String> {
             1 => return Ok(s.reply_value.load(Ordering::Relaxed)),
             _ => {
                 let n = (s.reply_len.load(Ordering::Relaxed) as usize).min(REPLY_TEXT);
-                return Err(String::from_utf8_lossy(&s.reply_text[..n]).into_owned());
+                // SAFETY: the supervisor wrote the text before it set the reply (Release,
+                // read here with Acquire) and does not touch it until the next call.
+                let text = unsafe { &(&*s.reply_text.get())[..n] };
+                return Err(String::from_utf8_lossy(text).into_owned());
             }
         }
     }
@@ -380,7 +384,7 @@ impl Replay {
                 let n = b.len().min(REPLY_TEXT);
                 // SAFETY: the child reads the text only after the reply flag is set.
                 unsafe {
-                    std::ptr::copy_nonoverlapping(b.as_ptr(), s.reply_text.as_ptr() as *mut u8, n)
+                    std::ptr::copy_nonoverlapping(b.as_ptr(), s.reply_text.get() as *mut u8, n)
                 };
                 s.reply_len.store(n as u32, Ordering::Relaxed);
                 s.reply.store(2, Ordering::Release);
