@@ -26,8 +26,8 @@ pub enum Target {
     Direct(PathBuf),
 }
 
-fn refused(flagless: &Path, why: &str) -> Error {
-    Error::Refused(format!("{}: {why}", flagless.display()))
+fn refused(path: &Path, why: &str) -> Error {
+    Error::Refused(format!("{}: {why}", path.display()))
 }
 
 /// Resolves `path` under the policy: the file a symbolic link chain ends at, and how it

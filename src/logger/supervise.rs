@@ -42,8 +42,36 @@ impl Default for Supervision {
     }
 }
 
-/// The FMI calls the watch names.
-pub const CALLS: &[&str] = &[
+/// The FMI calls the watch tells apart (a hang or crash message names the one it was in).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u32)]
+pub enum Call {
+    /// Unpacking and `dlopen` of the binary.
+    Load,
+    /// fmi2Instantiate.
+    Instantiate,
+    /// fmi2SetupExperiment.
+    SetupExperiment,
+    /// fmi2EnterInitializationMode.
+    EnterInitializationMode,
+    /// fmi2ExitInitializationMode.
+    ExitInitializationMode,
+    /// fmi2DoStep.
+    DoStep,
+    /// Any fmi2Set* of values.
+    Set,
+    /// Any fmi2Get* of values (and fmi2GetTypesPlatform).
+    Get,
+    /// fmi2Terminate.
+    Terminate,
+    /// fmi2FreeInstance.
+    FreeInstance,
+    /// fmi2SetRealInputDerivatives.
+    SetRealInputDerivatives,
+}
+
+/// The calls' names, in [`Call`]'s order.
+const CALLS: &[&str] = &[
     "loading the FMU",
     "fmi2Instantiate",
     "fmi2SetupExperiment",
@@ -57,6 +85,11 @@ pub const CALLS: &[&str] = &[
     "fmi2SetRealInputDerivatives",
 ];
 
+/// The name of the call stored as `index` in the shared page.
+fn call_name(index: u32) -> &'static str {
+    CALLS[(index as usize).min(CALLS.len() - 1)]
+}
+
 /// The shared page's fixed part.
 #[repr(C)]
 struct Shared {
@@ -66,7 +99,7 @@ struct Shared {
     tail: AtomicU64,
     /// FMU calls entered plus left: odd while the child is inside one.
     calls: AtomicU64,
-    /// Index in [`CALLS`] of the latest call entered.
+    /// The latest [`Call`] entered, as its discriminant.
     call: AtomicU32,
     /// The reply to a synchronous record: 0 none yet, 1 ok, 2 error (text below).
     reply: AtomicU32,
@@ -90,9 +123,9 @@ fn ring_ptr(s: &Shared) -> *mut u8 {
     unsafe { (s as *const Shared as *mut u8).add(std::mem::size_of::<Shared>()) }
 }
 
-/// Marks the start of FMU call `call` (an index in [`CALLS`]); a no-op when not supervised.
+/// Marks the start of FMU call `call`; a no-op when not supervised.
 #[inline]
-pub fn enter(call: usize) {
+pub fn enter(call: Call) {
     if let Some(s) = shared() {
         s.call.store(call as u32, Ordering::Relaxed);
         s.calls.fetch_add(1, Ordering::Release);
@@ -830,7 +863,7 @@ fn supervise(map: &Map, pid: libc::pid_t, sup: Supervision, outputs: &[&Path]) -
                     signalled_at = Some((sig, Instant::now()));
                 }
                 Some((first, t)) if t.elapsed() > GRACE && stopped.is_none() => {
-                    let c = CALLS[(s.call.load(Ordering::Relaxed) as usize).min(CALLS.len() - 1)];
+                    let c = call_name(s.call.load(Ordering::Relaxed));
                     stopped = Some(format!(
                         "interrupted by {}; the FMU did not return from {c} within {:.1} s and was stopped",
                         signal_name(first),
@@ -847,7 +880,7 @@ fn supervise(map: &Map, pid: libc::pid_t, sup: Supervision, outputs: &[&Path]) -
                 watch = (calls, Instant::now());
             } else if calls % 2 == 1 && watch.1.elapsed().as_secs_f64() > limit && stopped.is_none()
             {
-                let c = CALLS[(s.call.load(Ordering::Relaxed) as usize).min(CALLS.len() - 1)];
+                let c = call_name(s.call.load(Ordering::Relaxed));
                 stopped = Some(format!(
                     "the FMU did not return from {c} within {limit} s (--step-timeout) and was stopped"
                 ));
@@ -909,7 +942,7 @@ fn report(
     }
     // The child died without a result: a crash, or stopped here.
     let t = replay.last_log_time as f64 * 1e-9;
-    let c = CALLS[(s.call.load(Ordering::Relaxed) as usize).min(CALLS.len() - 1)];
+    let c = call_name(s.call.load(Ordering::Relaxed));
     let inside = s.calls.load(Ordering::Acquire) % 2 == 1;
     let why = match stopped {
         Some(m) => format!("{m}, after t = {t} s"),

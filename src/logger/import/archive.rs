@@ -36,8 +36,6 @@ pub struct Archive {
     zip: zip::ZipArchive<std::fs::File>,
     /// Each entry's name and its place in the archive ('/'-separated, enclosed).
     names: Vec<(String, PathBuf)>,
-    /// The kind of archive, for messages ("FMU", "SSP").
-    kind: &'static str,
 }
 
 /// Reads `entry` into `w`, at most `limit` bytes and within the ratio; the bytes read.
@@ -115,7 +113,8 @@ fn refusal(name: &str, size: u64, limit: u64, left: u64, ratio_cap: u64, packed:
 }
 
 impl Archive {
-    /// Opens the archive at `path` and checks its names.
+    /// Opens the archive at `path` and checks its names; `kind` ("FMU", "SSP") names it in
+    /// messages.
     pub fn open(path: &Path, kind: &'static str) -> Result<Archive, String> {
         let file = std::fs::File::open(path).map_err(|e| format!("cannot open the {kind}: {e}"))?;
         let mut zip = zip::ZipArchive::new(file)
@@ -166,7 +165,7 @@ impl Archive {
             drop(entry);
             names.push((name, rel));
         }
-        Ok(Archive { zip, names, kind })
+        Ok(Archive { zip, names })
     }
 
     /// Whether an entry of this exact name exists.
@@ -228,7 +227,6 @@ impl Archive {
                     std::fs::set_permissions(&out, std::fs::Permissions::from_mode(mode & 0o777));
             }
         }
-        let _ = self.kind;
         Ok(())
     }
 }

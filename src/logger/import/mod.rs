@@ -6,6 +6,8 @@
 pub mod archive;
 pub mod description;
 
+use crate::logger::supervise::Call;
+
 use crate::fmi::types::{
     CallbackFunctions, Component, ComponentEnvironment, FmiString, Status, ValueReference,
 };
@@ -169,10 +171,6 @@ impl Drop for Fmu {
     }
 }
 
-/// Largest total an FMU archive may unpack to [bytes]: more is refused (a zip bomb would
-/// fill the disk).
-pub const MAX_UNPACKED_BYTES: u64 = archive::MAX_TOTAL_BYTES;
-
 impl Fmu {
     /// Unpacks and loads the FMU at `path`; errors name the problem (the caller names the
     /// file).
@@ -226,7 +224,7 @@ impl Fmu {
         let c =
             CString::new(so.to_string_lossy().as_bytes()).map_err(|_| fail("bad path".into()))?;
         // SAFETY: loading a library runs its initialisers; an FMU is trusted code here.
-        let handle = watched(0, || unsafe {
+        let handle = watched(Call::Load, || unsafe {
             libc::dlopen(c.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL)
         });
         if handle.is_null() {
@@ -245,7 +243,7 @@ impl Fmu {
             }
         };
         // SAFETY: a resolved FMI 2.0 function without arguments.
-        let platform_types = text(watched(7, || unsafe { (f.fmi2GetTypesPlatform)() }));
+        let platform_types = text(watched(Call::Get, || unsafe { (f.fmi2GetTypesPlatform)() }));
         if platform_types != "default" {
             unsafe { libc::dlclose(handle) };
             return Err(fail(format!(
@@ -286,7 +284,7 @@ impl Fmu {
             .map_err(|_| "bad path")?;
         // SAFETY: all pointers are valid for the call; the callbacks and the sink live as
         // long as the instance.
-        let c = watched(1, || unsafe {
+        let c = watched(Call::Instantiate, || unsafe {
             (self.f.fmi2Instantiate)(
                 n.as_ptr(),
                 1,
@@ -334,14 +332,16 @@ impl Drop for Instance<'_> {
     fn drop(&mut self) {
         if !self.c.is_null() {
             // SAFETY: c came from fmi2Instantiate and is freed once.
-            watched(9, || unsafe { (self.fmu.f.fmi2FreeInstance)(self.c) });
+            watched(Call::FreeInstance, || unsafe {
+                (self.fmu.f.fmi2FreeInstance)(self.c)
+            });
         }
     }
 }
 
 /// Runs one FMU call under the supervisor's watch (a hang in it can be timed out).
 #[inline]
-fn watched<R>(call: usize, f: impl FnOnce() -> R) -> R {
+fn watched<R>(call: Call, f: impl FnOnce() -> R) -> R {
     crate::logger::supervise::enter(call);
     let r = f();
     crate::logger::supervise::leave();
@@ -365,7 +365,7 @@ impl Instance<'_> {
 
     /// fmi2SetupExperiment from `start` [s], with a stop time if given; the raw status.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> c_int {
-        watched(2, || unsafe {
+        watched(Call::SetupExperiment, || unsafe {
             (self.fmu.f.fmi2SetupExperiment)(
                 self.c,
                 0,
@@ -378,34 +378,38 @@ impl Instance<'_> {
     }
     /// fmi2EnterInitializationMode; the raw status.
     pub fn enter_initialization_mode(&mut self) -> c_int {
-        watched(3, || unsafe {
+        watched(Call::EnterInitializationMode, || unsafe {
             (self.fmu.f.fmi2EnterInitializationMode)(self.c)
         })
     }
     /// fmi2ExitInitializationMode; the raw status.
     pub fn exit_initialization_mode(&mut self) -> c_int {
-        watched(4, || unsafe {
+        watched(Call::ExitInitializationMode, || unsafe {
             (self.fmu.f.fmi2ExitInitializationMode)(self.c)
         })
     }
     /// fmi2Terminate; the raw status.
     pub fn terminate(&mut self) -> c_int {
-        watched(8, || unsafe { (self.fmu.f.fmi2Terminate)(self.c) })
+        watched(Call::Terminate, || unsafe {
+            (self.fmu.f.fmi2Terminate)(self.c)
+        })
     }
     /// fmi2DoStep from `t` over `h` [s]; the raw status.
     pub fn do_step(&mut self, t: f64, h: f64) -> c_int {
-        watched(5, || unsafe { (self.fmu.f.fmi2DoStep)(self.c, t, h, 1) })
+        watched(Call::DoStep, || unsafe {
+            (self.fmu.f.fmi2DoStep)(self.c, t, h, 1)
+        })
     }
     /// fmi2SetReal of `v` on `vr`; the raw status.
     pub fn set_real(&mut self, vr: &[u32], v: &[f64]) -> c_int {
-        watched(6, || unsafe {
+        watched(Call::Set, || unsafe {
             (self.fmu.f.fmi2SetReal)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr())
         })
     }
     /// fmi2SetRealInputDerivatives of the `order`-th derivatives `v` on `vr`; the raw status.
     pub fn set_real_input_derivatives(&mut self, vr: &[u32], order: &[c_int], v: &[f64]) -> c_int {
         let n = vr.len().min(order.len()).min(v.len());
-        watched(10, || unsafe {
+        watched(Call::SetRealInputDerivatives, || unsafe {
             (self.fmu.f.fmi2SetRealInputDerivatives)(
                 self.c,
                 vr.as_ptr(),
@@ -417,26 +421,26 @@ impl Instance<'_> {
     }
     /// fmi2SetInteger of `v` on `vr`; the raw status.
     pub fn set_integer(&mut self, vr: &[u32], v: &[c_int]) -> c_int {
-        watched(6, || unsafe {
+        watched(Call::Set, || unsafe {
             (self.fmu.f.fmi2SetInteger)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr())
         })
     }
     /// fmi2SetBoolean of `v` (0 or 1) on `vr`; the raw status.
     pub fn set_boolean(&mut self, vr: &[u32], v: &[c_int]) -> c_int {
-        watched(6, || unsafe {
+        watched(Call::Set, || unsafe {
             (self.fmu.f.fmi2SetBoolean)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr())
         })
     }
     /// fmi2SetString of `v` on `vr`; the raw status.
     pub fn set_string(&mut self, vr: &[u32], v: &[CString]) -> c_int {
         let ptrs: Vec<*const c_char> = v.iter().map(|s| s.as_ptr()).collect();
-        watched(6, || unsafe {
+        watched(Call::Set, || unsafe {
             (self.fmu.f.fmi2SetString)(self.c, vr.as_ptr(), vr.len().min(ptrs.len()), ptrs.as_ptr())
         })
     }
     /// fmi2GetReal of `vr` into `out`; the raw status.
     pub fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> c_int {
-        watched(7, || unsafe {
+        watched(Call::Get, || unsafe {
             (self.fmu.f.fmi2GetReal)(
                 self.c,
                 vr.as_ptr(),
@@ -447,7 +451,7 @@ impl Instance<'_> {
     }
     /// fmi2GetInteger of `vr` into `out`; the raw status.
     pub fn get_integer(&mut self, vr: &[u32], out: &mut [c_int]) -> c_int {
-        watched(7, || unsafe {
+        watched(Call::Get, || unsafe {
             (self.fmu.f.fmi2GetInteger)(
                 self.c,
                 vr.as_ptr(),
@@ -460,7 +464,7 @@ impl Instance<'_> {
     pub fn get_string(&mut self, vr: u32) -> Result<String, String> {
         let mut p: *const c_char = std::ptr::null();
         // SAFETY: one value reference, one writable pointer.
-        let s = watched(7, || unsafe {
+        let s = watched(Call::Get, || unsafe {
             (self.fmu.f.fmi2GetString)(self.c, &vr, 1, &mut p)
         });
         check("fmi2GetString", s)?;
@@ -469,7 +473,7 @@ impl Instance<'_> {
 
     /// fmi2GetBoolean of `vr` into `out`; the raw status.
     pub fn get_boolean(&mut self, vr: &[u32], out: &mut [c_int]) -> c_int {
-        watched(7, || unsafe {
+        watched(Call::Get, || unsafe {
             (self.fmu.f.fmi2GetBoolean)(
                 self.c,
                 vr.as_ptr(),
