@@ -1,10 +1,13 @@
 //! dynfts: dynamic force sensing on a cantilever beam.
 //!
-//! The physics core (`beam`, `model`, `design`, `estimate`, `rig`) implements the paper
-//! "Dynamic Force/Torque Sensors: Theory and Experiments" with its errata. On top of it:
-//! the DynamicForceSensor FMU (`fmu`) and the CantileverBeam plant FMU (`beam_fmu`), both
-//! hosted by the generic FMI glue in `fmi`, and the MCAP logger (`logger`), which loads
-//! FMUs (and systems of them) through their C ABI only.
+//! This crate is the front door: it re-exports the workspace's crates under one name.
+//! - the physics core, `dynfts-core` (`beam`, `model`, `design`, `estimate`,
+//!   `identification`, `rig`), the paper "Dynamic Force/Torque Sensors: Theory and
+//!   Experiments" with its errata;
+//! - the FMI 2.0 glue, `dynfts-fmi` (`fmi`), and the two FMU models on it, `dynfts-fmu`
+//!   (`fmu`: the DynamicForceSensor, `beam_fmu`: the CantileverBeam plant);
+//! - the files, `dynfts-io` (`io`), and the MCAP logger, `dynfts-logger` (`logger`), which
+//!   loads FMUs (and systems of them) through their C ABI only.
 //!
 //! A whole record at once, with eq. (12) (the batch path):
 //!
@@ -52,20 +55,13 @@
 //! # Ok::<(), dynfts::Error>(())
 //! ```
 
-pub mod beam;
-pub mod beam_fmu;
-pub mod design;
-pub mod error;
-pub mod estimate;
-pub mod fmi;
-pub mod fmu;
-pub mod identification;
-pub mod io;
-pub mod logger;
-pub mod model;
-pub mod precision;
-pub mod rig;
-pub mod spectrum;
-pub mod validate;
-
-pub use error::{Error, Result};
+pub use dynfts_core::{
+    Error, Result, beam, design, error, estimate, identification, model, precision, rig, spectrum,
+    validate,
+};
+pub use dynfts_fmi as fmi;
+pub use dynfts_fmi::{__fmi2_getter, __fmi2_setter, fmi2_functions};
+pub use dynfts_fmu::cantilever_beam as beam_fmu;
+pub use dynfts_fmu::force_sensor as fmu;
+pub use dynfts_io as io;
+pub use dynfts_logger as logger;

@@ -1,7 +1,8 @@
-//! The layout's rules, checked on the source text: the modules of `src/` depend on each
-//! other one way (no import cycle between the top-level modules, nor between the files
-//! of one folder), no function in `src/` runs past 150 lines, and no test, bench,
-//! example or fuzz target includes a `src/` file by path.
+//! The layout's rules, checked on the manifests and the source text: the crates depend on
+//! each other one way and the FMU binaries link none of the logger's world; the modules of
+//! every crate's `src/` depend on each other one way (no import cycle between the top-level
+//! modules, nor between the files of one folder); no function there runs past 150 lines;
+//! and no test, bench, example or fuzz target includes a `src/` file by path.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -142,11 +143,38 @@ fn ident_char(c: Option<&char>) -> bool {
     c.is_some_and(|c| c.is_alphanumeric() || *c == '_')
 }
 
-/// The module path of a file under `src/` (lib files; `main.rs` and `cli/` are the bin).
-fn module_of(rel: &Path) -> Vec<String> {
-    let mut parts: Vec<String> = rel
-        .iter()
-        .map(|p| p.to_string_lossy().into_owned())
+/// The workspace's library crates by their short names (`dynfts-core` is `core`), with
+/// the root package, `dynfts` (the facade and the command line), as `dynfts`.
+const CRATES: [&str; 6] = ["dynfts", "core", "fmi", "fmu", "io", "logger"];
+
+/// The `src/` folder of a crate named as in [`CRATES`].
+fn src_of(krate: &str) -> PathBuf {
+    match krate {
+        "dynfts" => root().join("src"),
+        k => root()
+            .join("crates")
+            .join(format!("dynfts-{k}"))
+            .join("src"),
+    }
+}
+
+/// Every `.rs` file of every crate's `src/` (and the FMU binaries'), for the scans.
+fn all_src_files() -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    for k in CRATES {
+        rust_files(&src_of(k), &mut files);
+    }
+    for b in ["dynamic_force_sensor", "cantilever_beam"] {
+        rust_files(&root().join("fmu_build").join(b).join("src"), &mut files);
+    }
+    files
+}
+
+/// The module path of a file under a crate's `src/`, with the crate first (`main.rs`
+/// and `cli/` are the binary's, `dynfts::cli`).
+fn module_of(krate: &str, rel: &Path) -> Vec<String> {
+    let mut parts: Vec<String> = std::iter::once(krate.to_string())
+        .chain(rel.iter().map(|p| p.to_string_lossy().into_owned()))
         .collect();
     let last = parts.pop().unwrap();
     match last.as_str() {
@@ -157,7 +185,23 @@ fn module_of(rel: &Path) -> Vec<String> {
     parts
 }
 
-/// The module paths a file's code names: `crate::a::b`, `dynfts::a::b` and `super::x`.
+/// Where a path of the facade (`dynfts::x`) leads: its re-exports, in `src/lib.rs`.
+fn through_facade(first: &str) -> Vec<String> {
+    let to = |p: &[&str]| p.iter().map(|s| s.to_string()).collect();
+    match first {
+        "fmi" => to(&["fmi"]),
+        "fmu" => to(&["fmu", "force_sensor"]),
+        "beam_fmu" => to(&["fmu", "cantilever_beam"]),
+        "io" => to(&["io"]),
+        "logger" => to(&["logger"]),
+        "cli" => to(&["dynfts", "cli"]),
+        "Error" | "Result" => to(&["core", "error"]),
+        core => to(&["core", core]),
+    }
+}
+
+/// The module paths a file's code names: `crate::a::b`, `dynfts_core::a::b` (any crate
+/// of [`CRATES`]), `dynfts::a::b` (through the facade) and `super::x`.
 fn references(code: &str, module: &[String]) -> Vec<Vec<String>> {
     let mut out = Vec::new();
     let words: Vec<&str> = code
@@ -167,50 +211,61 @@ fn references(code: &str, module: &[String]) -> Vec<Vec<String>> {
     for w in words {
         let segs: Vec<&str> = w.split("::").filter(|s| !s.is_empty()).collect();
         let Some(first) = segs.first() else { continue };
+        let rest = |k: usize| segs[k..].iter().map(|s| s.to_string());
         let path: Vec<String> = match *first {
-            "crate" | "dynfts" => segs[1..].iter().map(|s| s.to_string()).collect(),
+            "crate" => std::iter::once(module[0].clone()).chain(rest(1)).collect(),
+            "dynfts" if segs.len() > 1 => {
+                through_facade(segs[1]).into_iter().chain(rest(2)).collect()
+            }
             "super" => {
                 let mut base = module.to_vec();
-                let mut rest = &segs[..];
-                while rest.first() == Some(&"super") {
+                let mut tail = &segs[..];
+                while tail.first() == Some(&"super") {
                     base.pop();
-                    rest = &rest[1..];
+                    tail = &tail[1..];
                 }
-                base.extend(rest.iter().map(|s| s.to_string()));
+                base.extend(tail.iter().map(|s| s.to_string()));
                 base
             }
-            _ => continue,
+            f => match f.strip_prefix("dynfts_") {
+                Some(k) if CRATES.contains(&k) => {
+                    std::iter::once(k.to_string()).chain(rest(1)).collect()
+                }
+                _ => continue,
+            },
         };
         out.push(path);
     }
     out
 }
 
-/// Every (file module, referenced module) of `src/`, resolved to existing modules.
-/// A module path, e.g. `["estimate", "theta", "modal"]`.
+/// A module path, crate first, e.g. `["core", "estimate", "theta", "modal"]`.
 type Module = Vec<String>;
 
+/// Every (file module, referenced module) of the crates, resolved to existing modules.
 fn edges() -> (BTreeSet<Module>, Vec<(Module, Module)>) {
-    let src = root().join("src");
     let mut files = Vec::new();
-    rust_files(&src, &mut files);
-    let modules: BTreeSet<Vec<String>> = files
-        .iter()
-        .map(|f| module_of(f.strip_prefix(&src).unwrap()))
-        .collect();
+    for k in CRATES {
+        let src = src_of(k);
+        let mut here = Vec::new();
+        rust_files(&src, &mut here);
+        files.extend(here.into_iter().map(|f| {
+            let m = module_of(k, f.strip_prefix(&src).unwrap());
+            (f, m)
+        }));
+    }
+    let modules: BTreeSet<Module> = files.iter().map(|(_, m)| m.clone()).collect();
     let mut out = Vec::new();
-    for f in &files {
-        let rel = f.strip_prefix(&src).unwrap();
-        let m = module_of(rel);
+    for (f, m) in &files {
         let code = code_only(&std::fs::read_to_string(f).unwrap());
-        for r in references(&code, &m) {
+        for r in references(&code, m) {
             // The longest existing module that prefixes the path.
             let target = (1..=r.len())
                 .rev()
                 .map(|k| r[..k].to_vec())
                 .find(|p| modules.contains(p));
             if let Some(t) = target
-                && t != m
+                && t != *m
             {
                 out.push((m.clone(), t));
             }
@@ -261,46 +316,132 @@ fn cycle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
     None
 }
 
+/// The workspace crates each crate's Cargo.toml depends on (normal dependencies).
+fn crate_dependencies(manifest: &Path) -> BTreeSet<String> {
+    let text = std::fs::read_to_string(manifest).unwrap();
+    let mut out = BTreeSet::new();
+    let mut in_deps = false;
+    for line in text.lines() {
+        let l = line.trim();
+        if l.starts_with('[') {
+            in_deps = l == "[dependencies]";
+        } else if in_deps && let Some((name, spec)) = l.split_once('=') {
+            if spec.contains("path") {
+                out.insert(name.trim().to_string());
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_crates_depend_one_way() {
+    let manifest = |dir: &str| root().join(dir).join("Cargo.toml");
+    let deps = |dir: &str| crate_dependencies(&manifest(dir));
+    let set = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<BTreeSet<_>>();
+    // The physics core and the FMI glue stand alone; the FMU models are the two of them;
+    // the files know the core; the logger reaches FMUs through the C ABI, never the models.
+    assert_eq!(deps("crates/dynfts-core"), set(&[]));
+    assert_eq!(deps("crates/dynfts-fmi"), set(&[]));
+    assert_eq!(
+        deps("crates/dynfts-fmu"),
+        set(&["dynfts-core", "dynfts-fmi"])
+    );
+    assert_eq!(deps("crates/dynfts-io"), set(&["dynfts-core"]));
+    assert_eq!(
+        deps("crates/dynfts-logger"),
+        set(&["dynfts-core", "dynfts-fmi", "dynfts-io"])
+    );
+    // Each FMU binary is its model and the glue, nothing else.
+    for b in [
+        "fmu_build/dynamic_force_sensor",
+        "fmu_build/cantilever_beam",
+    ] {
+        assert_eq!(deps(b), set(&["dynfts-fmi", "dynfts-fmu"]), "{b}");
+    }
+}
+
+#[test]
+fn the_fmu_binaries_link_none_of_the_loggers_world() {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    for package in ["dynamic_force_sensor", "cantilever_beam"] {
+        let out = std::process::Command::new(&cargo)
+            .current_dir(root())
+            .args([
+                "tree",
+                "--offline",
+                "-e",
+                "normal,build",
+                "--prefix",
+                "none",
+                "-p",
+                package,
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let tree = String::from_utf8(out.stdout).unwrap();
+        let names: BTreeSet<&str> = tree.lines().filter_map(|l| l.split(' ').next()).collect();
+        assert!(
+            names.contains("dynfts-core") && names.contains("nalgebra"),
+            "{tree}"
+        );
+        for banned in [
+            "mcap",
+            "zstd",
+            "zip",
+            "quick-xml",
+            "clap",
+            "indicatif",
+            "cc",
+            "dynfts-logger",
+            "dynfts-io",
+        ] {
+            assert!(
+                !names.contains(banned),
+                "{package} depends on {banned}:\n{tree}"
+            );
+        }
+    }
+}
+
 #[test]
 fn the_top_level_modules_depend_one_way() {
     let (_, edges) = edges();
+    // Nodes are a crate's top-level modules, `core::model`, `logger::import`.
+    let top = |m: &Module| m[..m.len().min(2)].join("::");
     let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for (from, to) in &edges {
-        let (Some(a), Some(b)) = (from.first(), to.first()) else {
-            continue;
-        };
+        let (a, b) = (top(from), top(to));
         if a != b {
-            graph.entry(a.clone()).or_default().insert(b.clone());
+            graph.entry(a).or_default().insert(b);
         }
     }
     assert_eq!(cycle(&graph), None, "{graph:#?}");
-    // The direction the layout promises.
-    let uses = |a: &str, b: &str| graph.get(a).is_some_and(|s| s.contains(b));
-    for core in [
-        "beam",
-        "model",
-        "precision",
-        "design",
-        "estimate",
-        "rig",
-        "identification",
-        "spectrum",
-    ] {
-        for outer in ["fmi", "fmu", "logger", "cli", "io"] {
-            assert!(!uses(core, outer), "the core's {core} uses {outer}");
-        }
-    }
+    // The direction the layout promises, beyond what the crates' manifests enforce.
+    let uses = |a: &str, b: &str| {
+        graph
+            .iter()
+            .any(|(k, v)| k.starts_with(a) && v.iter().any(|t| t.starts_with(b)))
+    };
     assert!(
-        !uses("fmi", "fmu"),
-        "the FMI glue names no model but the hosted one"
+        !uses("logger", "core::estimate"),
+        "the logger knows no estimator"
     );
     assert!(
         !uses("logger", "fmu"),
         "the logger reaches FMUs only through the C ABI"
     );
-    assert!(!uses("logger", "estimate"), "the logger knows no estimator");
     assert!(
-        uses("cli", "logger") && uses("fmu", "estimate"),
+        !uses("fmi", "fmu"),
+        "the FMI glue names no model but the hosted one"
+    );
+    assert!(
+        uses("dynfts::cli", "logger") && uses("fmu::force_sensor", "core::estimate"),
         "{graph:#?}"
     );
 }
@@ -312,7 +453,7 @@ fn the_files_of_each_folder_depend_one_way() {
     let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for (from, to) in &edges {
         let c = from.iter().zip(to).take_while(|(a, b)| a == b).count();
-        if c < from.len() && c < to.len() {
+        if c > 0 && c < from.len() && c < to.len() {
             graph
                 .entry(from[..=c].join("::"))
                 .or_default()
@@ -391,9 +532,7 @@ fn functions(code: &str) -> Vec<(String, usize, usize)> {
 
 #[test]
 fn no_function_in_src_is_longer_than_150_lines() {
-    let src = root().join("src");
-    let mut files = Vec::new();
-    rust_files(&src, &mut files);
+    let files = all_src_files();
     let mut long = Vec::new();
     let mut count = 0;
     for f in &files {
@@ -422,15 +561,17 @@ fn the_scanners_see_what_they_must() {
         vec![("a".to_string(), 1, 4), ("c".to_string(), 6, 3)]
     );
     let refs = references(
-        "use crate::a::b; x = super::c::d; use dynfts::e;",
-        &["m".into(), "n".into()],
+        "use crate::a::b; x = super::c::d; use dynfts::fmu::e; use dynfts_io::f;",
+        &["core".into(), "m".into(), "n".into()],
     );
+    let path = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     assert_eq!(
         refs,
         vec![
-            vec!["a".to_string(), "b".to_string()],
-            vec!["m".to_string(), "c".to_string(), "d".to_string()],
-            vec!["e".to_string()],
+            path(&["core", "a", "b"]),
+            path(&["core", "m", "c", "d"]),
+            path(&["fmu", "force_sensor", "e"]),
+            path(&["io", "f"]),
         ]
     );
     let mut g = BTreeMap::new();

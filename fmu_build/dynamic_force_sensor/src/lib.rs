@@ -1,4 +1,4 @@
 //! The DynamicForceSensor FMU binary: exports the 34 FMI 2.0 Co-Simulation entry points
-//! for [`dynfts::fmu::ForceSensorFmu`]. Packaged by `cargo run -p fmu_build`.
+//! for [`dynfts_fmu::force_sensor::ForceSensorFmu`]. Packaged by `cargo run -p fmu_build`.
 
-dynfts::fmi2_functions!(dynfts::fmu::ForceSensorFmu);
+dynfts_fmi::fmi2_functions!(dynfts_fmu::force_sensor::ForceSensorFmu);

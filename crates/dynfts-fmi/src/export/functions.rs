@@ -1,0 +1,684 @@
+//! The 34 FMI 2.0 Co-Simulation entry points, written once: [`fmi2_functions!`] defines
+//! them for one [`super::Model`] in the module that invokes it (the shape of
+//! modelica/Reference-FMUs' `fmi2Functions.c`, compiled with a model's `config.h`). Each
+//! checks its pointers, catches any panic, and forwards to [`super::instance::Instance`].
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_getter {
+    ($export:meta, $fname:ident, $name:literal, $ty:ty, $kind:expr, $read:expr) => {
+        /// # Safety
+        /// `vr` and `value` hold `nvr` elements (or are NULL with nvr = 0).
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn $fname(
+            c: Component,
+            vr: *const ValueReference,
+            nvr: usize,
+            value: *mut $ty,
+        ) -> Status {
+            with_instance(c, $name, |inst| {
+                let (Some(vrs), Some(out)) =
+                    (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
+                else {
+                    return null_arg(inst, $name, "vr[] or value[]");
+                };
+                inst.get($name, $kind, vrs, out, $read)
+            })
+        }
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_setter {
+    ($export:meta, $fname:ident, $name:literal, $ty:ty, $kind:expr, $check:expr, $write:expr) => {
+        /// # Safety
+        /// `vr` and `value` hold `nvr` elements (or are NULL with nvr = 0).
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn $fname(
+            c: Component,
+            vr: *const ValueReference,
+            nvr: usize,
+            value: *const $ty,
+        ) -> Status {
+            with_instance(c, $name, |inst| {
+                let (Some(vrs), Some(vals)) =
+                    (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) })
+                else {
+                    return null_arg(inst, $name, "vr[] or value[]");
+                };
+                inst.set($name, $kind, vrs, vals, $check, $write)
+            })
+        }
+    };
+}
+
+/// Defines the 34 `fmi2...` entry points (`#[no_mangle] extern "C"`) for `$model`, a
+/// [`super::Model`], in the invoking module. A binary hosts one model, so invoke it once,
+/// in the binary's own crate (`fmu_build/<model>/`). `fmi2_functions!(M, in_process)`
+/// defines the same functions without exporting their symbols, for Rust code that drives
+/// a model in-process (the library's tests) without clashing with any binary's exports.
+#[macro_export]
+macro_rules! fmi2_functions {
+    ($model:ty) => {
+        $crate::fmi2_functions!(@ $model, all());
+    };
+    ($model:ty, in_process) => {
+        $crate::fmi2_functions!(@ $model, any());
+    };
+    (@ $model:ty, $export:meta) => {
+        use std::ffi::{CStr, CString, c_char, c_int};
+        use std::panic::{AssertUnwindSafe, catch_unwind};
+        use $crate::export::Model;
+        use $crate::export::instance::{Instance, Snapshot, state};
+        use $crate::types::*;
+        use $crate::variable::Kind;
+
+        /// The model this binary hosts.
+        type Hosted = $model;
+        type Inst = Instance<Hosted>;
+
+        fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+            p.downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into())
+        }
+
+        /// Runs `f` on the instance behind `c`, with panics turned into fmi2Error.
+        fn with_instance(
+            c: Component,
+            function: &str,
+            f: impl FnOnce(&mut Inst) -> Status,
+        ) -> Status {
+            if c.is_null() {
+                return Status::Error;
+            }
+            // SAFETY: a non-NULL component is one this library returned from fmi2Instantiate.
+            let inst = c as *mut Inst;
+            match catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *inst }))) {
+                Ok(s) => s,
+                Err(p) => {
+                    let msg = format!(
+                        "internal error (panic: {}); the instance needs fmi2Reset",
+                        panic_text(&*p)
+                    );
+                    // SAFETY: as above; the closure's borrow ended with the unwind.
+                    let _ =
+                        catch_unwind(AssertUnwindSafe(|| unsafe { (*inst).fail(function, &msg) }));
+                    Status::Error
+                }
+            }
+        }
+
+        /// A slice from a C array; NULL is allowed only when `n == 0`.
+        unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+            if n == 0 {
+                Some(&[])
+            } else if p.is_null() {
+                None
+            } else {
+                // SAFETY: the caller promises n valid elements at p.
+                Some(unsafe { std::slice::from_raw_parts(p, n) })
+            }
+        }
+
+        unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+            if n == 0 {
+                Some(&mut [])
+            } else if p.is_null() {
+                None
+            } else {
+                // SAFETY: the caller promises n writable elements at p.
+                Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+            }
+        }
+
+        unsafe fn c_str(p: *const c_char) -> Option<String> {
+            if p.is_null() {
+                None
+            } else {
+                // SAFETY: the master passes NUL-terminated strings.
+                Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+            }
+        }
+
+        fn null_arg(inst: &mut Inst, function: &str, what: &str) -> Status {
+            inst.fail(function, &format!("{what} is NULL while nvr > 0"))
+        }
+
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+            c"default".as_ptr()
+        }
+
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub extern "C" fn fmi2GetVersion() -> *const c_char {
+            c"2.0".as_ptr()
+        }
+
+        /// # Safety
+        /// `categories` holds `n` C strings (or is NULL with n = 0).
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2SetDebugLogging(
+            c: Component,
+            on: Boolean,
+            n: usize,
+            categories: *const FmiString,
+        ) -> Status {
+            with_instance(c, "fmi2SetDebugLogging", |inst| {
+                let Some(cats) = (unsafe { slice(categories, n) }) else {
+                    return null_arg(inst, "fmi2SetDebugLogging", "categories[]");
+                };
+                let cats: Vec<Option<String>> = cats.iter().map(|p| unsafe { c_str(*p) }).collect();
+                inst.set_debug_logging(on != 0, &cats)
+            })
+        }
+
+        /// # Safety
+        /// Pointers as in the FMI 2.0 standard; `functions` must be valid for the call.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2Instantiate(
+            instance_name: FmiString,
+            fmu_type: c_int,
+            guid: FmiString,
+            _resource_location: FmiString,
+            functions: *const CallbackFunctions,
+            _visible: Boolean,
+            logging_on: Boolean,
+        ) -> Component {
+            if functions.is_null() {
+                return std::ptr::null_mut();
+            }
+            let made = catch_unwind(AssertUnwindSafe(|| {
+                // Copies: the name and the callbacks are only valid during this call.
+                // SAFETY: checked non-NULL above.
+                let callbacks = unsafe { *functions };
+                let name = unsafe { c_str(instance_name) }.unwrap_or_else(|| "(unnamed)".into());
+                let name = CString::new(name).unwrap_or_default();
+                // Any resource URI form is accepted: this FMU needs no resources.
+                Inst::new(
+                    callbacks,
+                    name,
+                    fmu_type,
+                    unsafe { c_str(guid) }.as_deref(),
+                    logging_on != 0,
+                )
+            }));
+            match made {
+                Ok(Some(inst)) => Box::into_raw(Box::new(inst)) as Component,
+                _ => std::ptr::null_mut(),
+            }
+        }
+
+        /// # Safety
+        /// `c` is NULL or an instance from fmi2Instantiate, not used afterwards.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
+            if !c.is_null() {
+                // SAFETY: ownership returns from the master.
+                let _ = catch_unwind(AssertUnwindSafe(|| {
+                    drop(unsafe { Box::from_raw(c as *mut Inst) })
+                }));
+            }
+        }
+
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub extern "C" fn fmi2SetupExperiment(
+            c: Component,
+            _tol_defined: Boolean,
+            _tol: Real,
+            start: Real,
+            _stop_defined: Boolean,
+            _stop: Real,
+        ) -> Status {
+            with_instance(c, "fmi2SetupExperiment", |inst| {
+                inst.setup_experiment(start)
+            })
+        }
+
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status {
+            with_instance(c, "fmi2EnterInitializationMode", |inst| {
+                inst.enter_initialization_mode()
+            })
+        }
+
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub extern "C" fn fmi2ExitInitializationMode(c: Component) -> Status {
+            with_instance(c, "fmi2ExitInitializationMode", |inst| {
+                inst.exit_initialization_mode()
+            })
+        }
+
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub extern "C" fn fmi2Terminate(c: Component) -> Status {
+            with_instance(c, "fmi2Terminate", |inst| inst.terminate())
+        }
+
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub extern "C" fn fmi2Reset(c: Component) -> Status {
+            with_instance(c, "fmi2Reset", |inst| inst.reset())
+        }
+
+        $crate::__fmi2_getter!(
+            $export,
+            fmi2GetReal,
+            "fmi2GetReal",
+            Real,
+            Kind::Real,
+            |m: &Hosted, vr| m.get_real(vr)
+        );
+        $crate::__fmi2_getter!(
+            $export,
+            fmi2GetInteger,
+            "fmi2GetInteger",
+            Integer,
+            Kind::Integer,
+            |m: &Hosted, vr| m.get_integer(vr)
+        );
+        $crate::__fmi2_getter!(
+            $export,
+            fmi2GetBoolean,
+            "fmi2GetBoolean",
+            Boolean,
+            Kind::Boolean,
+            |m: &Hosted, vr| m.get_boolean(vr) as Boolean
+        );
+
+        $crate::__fmi2_setter!(
+            $export,
+            fmi2SetReal,
+            "fmi2SetReal",
+            Real,
+            Kind::Real,
+            |m: &Hosted, vr, v, s| m.check_real(vr, v, s),
+            |m: &mut Hosted, vr, v| m.set_real(vr, v)
+        );
+        $crate::__fmi2_setter!(
+            $export,
+            fmi2SetInteger,
+            "fmi2SetInteger",
+            Integer,
+            Kind::Integer,
+            |m: &Hosted, vr, v, s| m.check_integer(vr, v, s),
+            |m: &mut Hosted, vr, v| m.set_integer(vr, v)
+        );
+        $crate::__fmi2_setter!(
+            $export,
+            fmi2SetBoolean,
+            "fmi2SetBoolean",
+            Boolean,
+            Kind::Boolean,
+            |m: &Hosted, vr, v: Boolean, s| m.check_boolean(vr, v != 0, s),
+            |m: &mut Hosted, vr, v: Boolean| m.set_boolean(vr, v != 0)
+        );
+
+        /// # Safety
+        /// As fmi2GetReal. This model has no String variables.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2GetString(
+            c: Component,
+            vr: *const ValueReference,
+            nvr: usize,
+            value: *mut FmiString,
+        ) -> Status {
+            with_instance(c, "fmi2GetString", |inst| {
+                if let Err(s) = inst.check_state("fmi2GetString", state::GETTERS) {
+                    return s;
+                }
+                match (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) }) {
+                    (Some([]), Some(_)) => Status::Ok,
+                    (Some(vrs), Some(_)) => inst.fail(
+                        "fmi2GetString",
+                        &format!("unknown String value reference {}", vrs[0]),
+                    ),
+                    _ => null_arg(inst, "fmi2GetString", "vr[] or value[]"),
+                }
+            })
+        }
+
+        /// # Safety
+        /// As fmi2SetReal. This model has no String variables.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2SetString(
+            c: Component,
+            vr: *const ValueReference,
+            nvr: usize,
+            value: *const FmiString,
+        ) -> Status {
+            with_instance(c, "fmi2SetString", |inst| {
+                if let Err(s) = inst.check_state("fmi2SetString", state::SETTERS) {
+                    return s;
+                }
+                match (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) {
+                    (Some([]), Some(_)) => Status::Ok,
+                    (Some(vrs), Some(_)) => {
+                        #[cfg(feature = "induce-panic")]
+                        if vrs[0] == 0xDEAD {
+                            panic!("induced by the test-only feature induce-panic");
+                        }
+                        inst.fail(
+                            "fmi2SetString",
+                            &format!("unknown String value reference {}", vrs[0]),
+                        )
+                    }
+                    _ => null_arg(inst, "fmi2SetString", "vr[] or value[]"),
+                }
+            })
+        }
+
+        /// # Safety
+        /// `state_out` is a valid pointer.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state_out: *mut FmuState) -> Status {
+            with_instance(c, "fmi2GetFMUstate", |inst| {
+                if state_out.is_null() {
+                    return inst.fail("fmi2GetFMUstate", "FMUstate pointer is NULL");
+                }
+                match inst.snapshot() {
+                    Ok(s) => {
+                        // SAFETY: checked non-NULL. A state already there is the master's to
+                        // free; FMI lets us reuse it, but a fresh one is simpler and safe.
+                        let old = unsafe { *state_out };
+                        if !old.is_null() {
+                            // SAFETY: a non-NULL state came from this library.
+                            unsafe { *(old as *mut Snapshot<Hosted>) = s };
+                        } else {
+                            unsafe { *state_out = Box::into_raw(Box::new(s)) as FmuState };
+                        }
+                        Status::Ok
+                    }
+                    Err(st) => st,
+                }
+            })
+        }
+
+        /// # Safety
+        /// `s` came from fmi2GetFMUstate or fmi2DeSerializeFMUstate of this library.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, s: FmuState) -> Status {
+            with_instance(c, "fmi2SetFMUstate", |inst| {
+                if s.is_null() {
+                    return inst.fail("fmi2SetFMUstate", "FMUstate is NULL");
+                }
+                // SAFETY: see the function's contract.
+                inst.restore(unsafe { &*(s as *const Snapshot<Hosted>) })
+            })
+        }
+
+        /// # Safety
+        /// `s` points to a state from this library (or to NULL).
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, s: *mut FmuState) -> Status {
+            with_instance(c, "fmi2FreeFMUstate", |inst| {
+                if let Err(st) = inst.check_state("fmi2FreeFMUstate", state::ANY_BUT_FATAL) {
+                    return st;
+                }
+                if s.is_null() {
+                    return Status::Ok;
+                }
+                // SAFETY: see the function's contract.
+                let p = unsafe { *s };
+                if !p.is_null() {
+                    drop(unsafe { Box::from_raw(p as *mut Snapshot<Hosted>) });
+                    unsafe { *s = std::ptr::null_mut() };
+                }
+                Status::Ok
+            })
+        }
+
+        /// # Safety
+        /// `s` is a state from this library; `size` is a valid pointer.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+            c: Component,
+            s: FmuState,
+            size: *mut usize,
+        ) -> Status {
+            with_instance(c, "fmi2SerializedFMUstateSize", |inst| {
+                if let Err(st) =
+                    inst.check_state("fmi2SerializedFMUstateSize", state::ANY_BUT_FATAL)
+                {
+                    return st;
+                }
+                if s.is_null() || size.is_null() {
+                    return inst.fail("fmi2SerializedFMUstateSize", "FMUstate or size is NULL");
+                }
+                // SAFETY: see the function's contract.
+                unsafe { *size = Inst::serialize(&*(s as *const Snapshot<Hosted>)).len() };
+                Status::Ok
+            })
+        }
+
+        /// # Safety
+        /// `s` is a state from this library; `out` holds `size` bytes.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2SerializeFMUstate(
+            c: Component,
+            s: FmuState,
+            out: *mut Byte,
+            size: usize,
+        ) -> Status {
+            with_instance(c, "fmi2SerializeFMUstate", |inst| {
+                if let Err(st) = inst.check_state("fmi2SerializeFMUstate", state::ANY_BUT_FATAL) {
+                    return st;
+                }
+                if s.is_null() || out.is_null() {
+                    return inst.fail(
+                        "fmi2SerializeFMUstate",
+                        "FMUstate or serializedState is NULL",
+                    );
+                }
+                // SAFETY: see the function's contract.
+                let bytes = Inst::serialize(unsafe { &*(s as *const Snapshot<Hosted>) });
+                if size < bytes.len() {
+                    let msg = format!(
+                        "size = {size} is too small: fmi2SerializedFMUstateSize says {}",
+                        bytes.len()
+                    );
+                    return inst.fail("fmi2SerializeFMUstate", &msg);
+                }
+                unsafe {
+                    std::ptr::copy_nonoverlapping(bytes.as_ptr() as *const Byte, out, bytes.len())
+                };
+                Status::Ok
+            })
+        }
+
+        /// # Safety
+        /// `bytes` holds `size` bytes; `s` is a valid pointer.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+            c: Component,
+            bytes: *const Byte,
+            size: usize,
+            s: *mut FmuState,
+        ) -> Status {
+            with_instance(c, "fmi2DeSerializeFMUstate", |inst| {
+                if s.is_null() {
+                    return inst.fail("fmi2DeSerializeFMUstate", "FMUstate pointer is NULL");
+                }
+                let Some(data) = (unsafe { slice(bytes as *const u8, size) }) else {
+                    return inst.fail("fmi2DeSerializeFMUstate", "serializedState is NULL");
+                };
+                match inst.deserialize(data) {
+                    Ok(snap) => {
+                        // SAFETY: checked non-NULL; a state already there came from this library.
+                        let old = unsafe { *s };
+                        if old.is_null() {
+                            unsafe { *s = Box::into_raw(Box::new(snap)) as FmuState };
+                        } else {
+                            unsafe { *(old as *mut Snapshot<Hosted>) = snap };
+                        }
+                        Status::Ok
+                    }
+                    Err(st) => st,
+                }
+            })
+        }
+
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub extern "C" fn fmi2GetDirectionalDerivative(
+            c: Component,
+            _u: *const ValueReference,
+            _nu: usize,
+            _k: *const ValueReference,
+            _nk: usize,
+            _dk: *const Real,
+            _du: *mut Real,
+        ) -> Status {
+            with_instance(c, "fmi2GetDirectionalDerivative", |inst| {
+                inst.fail(
+                    "fmi2GetDirectionalDerivative",
+                    "not provided (providesDirectionalDerivative=\"false\")",
+                )
+            })
+        }
+
+        /// # Safety
+        /// `vr`, `order` and `value` hold `nvr` elements (or are NULL with nvr = 0).
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+            c: Component,
+            vr: *const ValueReference,
+            nvr: usize,
+            order: *const Integer,
+            value: *const Real,
+        ) -> Status {
+            const F: &str = "fmi2SetRealInputDerivatives";
+            with_instance(c, F, |inst| {
+                let (Some(vrs), Some(orders), Some(vals)) = (
+                    unsafe { slice(vr, nvr) },
+                    unsafe { slice(order, nvr) },
+                    unsafe { slice(value, nvr) },
+                ) else {
+                    return null_arg(inst, F, "vr[], order[] or value[]");
+                };
+                inst.set_input_derivatives(vrs, orders, vals)
+            })
+        }
+
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub extern "C" fn fmi2GetRealOutputDerivatives(
+            c: Component,
+            _vr: *const ValueReference,
+            _n: usize,
+            _o: *const Integer,
+            _v: *mut Real,
+        ) -> Status {
+            with_instance(c, "fmi2GetRealOutputDerivatives", |inst| {
+                inst.fail(
+                    "fmi2GetRealOutputDerivatives",
+                    "not supported (maxOutputDerivativeOrder=\"0\")",
+                )
+            })
+        }
+
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub extern "C" fn fmi2DoStep(
+            c: Component,
+            t: Real,
+            h: Real,
+            _no_set_prior: Boolean,
+        ) -> Status {
+            with_instance(c, "fmi2DoStep", |inst| inst.do_step(t, h))
+        }
+
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub extern "C" fn fmi2CancelStep(c: Component) -> Status {
+            with_instance(c, "fmi2CancelStep", |inst| {
+                inst.fail(
+                    "fmi2CancelStep",
+                    "no step is in progress: fmi2DoStep is synchronous",
+                )
+            })
+        }
+
+        /// Status inquiries: only fmi2Terminated (Boolean) and fmi2LastSuccessfulTime (Real)
+        /// are known; other kinds answer fmi2Discard as the standard asks.
+        fn status_inquiry<T>(
+            c: Component,
+            function: &str,
+            kind: StatusKind,
+            value: *mut T,
+            read: impl FnOnce(&Inst, StatusKind) -> Option<T>,
+        ) -> Status {
+            with_instance(c, function, |inst| {
+                if let Err(s) = inst.check_state(function, state::STATUS) {
+                    return s;
+                }
+                if value.is_null() {
+                    return inst.fail(function, "value is NULL");
+                }
+                match read(inst, kind) {
+                    Some(v) => {
+                        // SAFETY: checked non-NULL.
+                        unsafe { *value = v };
+                        Status::Ok
+                    }
+                    None => Status::Discard,
+                }
+            })
+        }
+
+        /// # Safety
+        /// `value` is a valid pointer.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2GetStatus(
+            c: Component,
+            kind: StatusKind,
+            value: *mut Status,
+        ) -> Status {
+            status_inquiry(c, "fmi2GetStatus", kind, value, |_, _| None)
+        }
+
+        /// # Safety
+        /// `value` is a valid pointer.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2GetRealStatus(
+            c: Component,
+            kind: StatusKind,
+            value: *mut Real,
+        ) -> Status {
+            status_inquiry(c, "fmi2GetRealStatus", kind, value, |inst, k| {
+                (k == 2).then(|| inst.model().last_successful_time())
+            })
+        }
+
+        /// # Safety
+        /// `value` is a valid pointer.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2GetIntegerStatus(
+            c: Component,
+            kind: StatusKind,
+            value: *mut Integer,
+        ) -> Status {
+            status_inquiry(c, "fmi2GetIntegerStatus", kind, value, |_, _| None)
+        }
+
+        /// # Safety
+        /// `value` is a valid pointer.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2GetBooleanStatus(
+            c: Component,
+            kind: StatusKind,
+            value: *mut Boolean,
+        ) -> Status {
+            status_inquiry(c, "fmi2GetBooleanStatus", kind, value, |inst, k| {
+                (k == TERMINATED_KIND).then(|| (inst.state() == state::TERMINATED) as Boolean)
+            })
+        }
+
+        /// # Safety
+        /// `value` is a valid pointer.
+        #[cfg_attr($export, unsafe(no_mangle))]
+        pub unsafe extern "C" fn fmi2GetStringStatus(
+            c: Component,
+            kind: StatusKind,
+            value: *mut FmiString,
+        ) -> Status {
+            status_inquiry(c, "fmi2GetStringStatus", kind, value, |_, _| None)
+        }
+    };
+}

@@ -1,0 +1,453 @@
+//! One FMU instance: the FMI 2.0 Co-Simulation state machine, value-reference
+//! dispatch and logging, generic over the hosted [`Model`].
+
+use super::{LOG_CATEGORIES, Log, Model};
+use crate::types::{CallbackFunctions, Status};
+use crate::variable::{Causality, Kind};
+use std::ffi::{CString, c_int};
+
+/// States of the FMI 2.0 CS state machine, as bit flags for the allowed-state masks.
+pub mod state {
+    /// After Instantiate or Reset.
+    pub const INSTANTIATED: u32 = 1 << 0;
+    /// Between Enter- and ExitInitializationMode.
+    pub const INITIALIZATION_MODE: u32 = 1 << 1;
+    /// Initialised, between steps.
+    pub const STEP_COMPLETE: u32 = 1 << 2;
+    /// A step failed (Discard); only Terminate, getters and status calls remain.
+    pub const STEP_FAILED: u32 = 1 << 3;
+    /// A step was cancelled (never: steps are synchronous).
+    pub const STEP_CANCELED: u32 = 1 << 4;
+    /// After Terminate.
+    pub const TERMINATED: u32 = 1 << 5;
+    /// After any fmi2Error: getters, Reset, state restore and FreeInstance remain.
+    pub const ERROR: u32 = 1 << 6;
+    /// After fmi2Fatal: only FreeInstance.
+    pub const FATAL: u32 = 1 << 7;
+
+    /// Every state an instance can be in but Fatal.
+    pub const ANY_BUT_FATAL: u32 = INSTANTIATED
+        | INITIALIZATION_MODE
+        | STEP_COMPLETE
+        | STEP_FAILED
+        | STEP_CANCELED
+        | TERMINATED
+        | ERROR;
+    /// Where getters are allowed.
+    pub const GETTERS: u32 =
+        INITIALIZATION_MODE | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+    /// Where setters are allowed.
+    pub const SETTERS: u32 = INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE;
+    /// Where the status inquiries are allowed.
+    pub const STATUS: u32 = STEP_COMPLETE | STEP_FAILED | TERMINATED;
+
+    /// The name of one state.
+    pub fn name(s: u32) -> &'static str {
+        match s {
+            INSTANTIATED => "Instantiated",
+            INITIALIZATION_MODE => "InitializationMode",
+            STEP_COMPLETE => "StepComplete",
+            STEP_FAILED => "StepFailed",
+            STEP_CANCELED => "StepCanceled",
+            TERMINATED => "Terminated",
+            ERROR => "Error",
+            FATAL => "Fatal",
+            _ => "?",
+        }
+    }
+}
+
+/// A saved state: the state machine's state and the model.
+#[derive(Clone)]
+pub struct Snapshot<M> {
+    state: u32,
+    /// fmi2SetupExperiment's start time belongs to the state too (found by the
+    /// property test: save, set up, restore must give back the old start time).
+    start_time: f64,
+    model: M,
+}
+
+/// One instance.
+pub struct Instance<M: Model> {
+    /// The logger.
+    pub log: Log,
+    state: u32,
+    start_time: f64,
+    model: M,
+}
+
+/// Version tag at the head of a serialised state.
+const SERIAL_MAGIC: &[u8; 8] = b"DFSFMU02";
+
+impl<M: Model> Instance<M> {
+    /// Checks the arguments of fmi2Instantiate; None (after logging) if they are wrong.
+    pub fn new(
+        callbacks: CallbackFunctions,
+        instance_name: CString,
+        fmu_type: c_int,
+        guid: Option<&str>,
+        logging_on: bool,
+    ) -> Option<Instance<M>> {
+        let log = Log::new(callbacks, instance_name, logging_on);
+        if guid != Some(M::GUID) {
+            log.log(
+                Status::Error,
+                &format!(
+                    "fmi2Instantiate: GUID {:?} does not match this binary's {} ({}): the \
+                     modelDescription.xml and the binary come from different builds",
+                    guid.unwrap_or("(null)"),
+                    M::GUID,
+                    M::MODEL_IDENTIFIER
+                ),
+            );
+            return None;
+        }
+        if fmu_type != crate::types::CO_SIMULATION {
+            log.log(
+                Status::Error,
+                &format!(
+                    "fmi2Instantiate: fmuType = {fmu_type}, but {} supports only \
+                     Co-Simulation (fmi2CoSimulation = 1)",
+                    M::MODEL_IDENTIFIER
+                ),
+            );
+            return None;
+        }
+        Some(Instance {
+            log,
+            state: state::INSTANTIATED,
+            start_time: 0.0,
+            model: M::new(),
+        })
+    }
+
+    /// The current state.
+    pub fn state(&self) -> u32 {
+        self.state
+    }
+
+    /// The hosted model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// Logs an error and enters the Error state.
+    pub fn fail(&mut self, function: &str, message: &str) -> Status {
+        self.log
+            .log(Status::Error, &format!("{function}: {message}"));
+        if self.state != state::FATAL {
+            self.state = state::ERROR;
+        }
+        Status::Error
+    }
+
+    /// Ok if the call is allowed in the current state, else logs and fails.
+    #[inline]
+    pub fn check_state(&mut self, function: &str, allowed: u32) -> Result<(), Status> {
+        if self.state & allowed != 0 {
+            Ok(())
+        } else {
+            Err(self.wrong_state(function))
+        }
+    }
+
+    #[cold]
+    fn wrong_state(&mut self, function: &str) -> Status {
+        let s = state::name(self.state);
+        self.fail(
+            function,
+            &format!("not allowed in state {s} (illegal call sequence)"),
+        )
+    }
+
+    /// fmi2SetDebugLogging.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[Option<String>]) -> Status {
+        if let Err(s) = self.check_state("fmi2SetDebugLogging", state::ANY_BUT_FATAL) {
+            return s;
+        }
+        self.log.debug = on;
+        if categories.is_empty() {
+            self.log.enabled = [on; LOG_CATEGORIES.len()];
+            return Status::Ok;
+        }
+        for c in categories {
+            match c
+                .as_deref()
+                .and_then(|c| LOG_CATEGORIES.iter().position(|k| *k == c))
+            {
+                Some(i) => self.log.enabled[i] = on,
+                None => {
+                    let msg = format!(
+                        "unknown log category {:?}; the categories are {}",
+                        c.as_deref().unwrap_or("(null)"),
+                        LOG_CATEGORIES.join(", ")
+                    );
+                    return self.fail("fmi2SetDebugLogging", &msg);
+                }
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(&mut self, start_time: f64) -> Status {
+        if let Err(s) = self.check_state("fmi2SetupExperiment", state::INSTANTIATED) {
+            return s;
+        }
+        if !start_time.is_finite() {
+            return self.fail(
+                "fmi2SetupExperiment",
+                &format!("startTime = {start_time} is not finite"),
+            );
+        }
+        self.start_time = start_time;
+        Status::Ok
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.check_state("fmi2EnterInitializationMode", state::INSTANTIATED) {
+            return s;
+        }
+        self.state = state::INITIALIZATION_MODE;
+        Status::Ok
+    }
+
+    /// fmi2ExitInitializationMode: the model validates and initialises.
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.check_state("fmi2ExitInitializationMode", state::INITIALIZATION_MODE) {
+            return s;
+        }
+        match self.model.exit_initialization(self.start_time, &self.log) {
+            Ok(()) => {
+                self.state = state::STEP_COMPLETE;
+                Status::Ok
+            }
+            Err(m) => self.fail("fmi2ExitInitializationMode", &m),
+        }
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> Status {
+        if let Err(s) = self.check_state("fmi2Terminate", state::STEP_COMPLETE | state::STEP_FAILED)
+        {
+            return s;
+        }
+        self.state = state::TERMINATED;
+        Status::Ok
+    }
+
+    /// fmi2Reset: back to the start values in Instantiated.
+    pub fn reset(&mut self) -> Status {
+        if let Err(s) = self.check_state("fmi2Reset", state::ANY_BUT_FATAL) {
+            return s;
+        }
+        self.model = M::new();
+        self.start_time = 0.0;
+        self.state = state::INSTANTIATED;
+        Status::Ok
+    }
+
+    #[inline]
+    fn lookup(
+        &mut self,
+        function: &str,
+        vr: u32,
+        kind: Kind,
+    ) -> Result<&'static super::Variable, Status> {
+        M::variable(vr, kind)
+            .ok_or_else(|| self.fail(function, &format!("unknown {kind:?} value reference {vr}")))
+    }
+
+    /// fmi2GetReal / fmi2GetInteger / fmi2GetBoolean: `read` fills `out[i]` for `vrs[i]`.
+    pub fn get<T>(
+        &mut self,
+        function: &str,
+        kind: Kind,
+        vrs: &[u32],
+        out: &mut [T],
+        read: impl Fn(&M, u32) -> T,
+    ) -> Status {
+        if let Err(s) = self.check_state(function, state::GETTERS) {
+            return s;
+        }
+        // One pass; on an unknown reference the values before it are already filled,
+        // which the standard leaves open (the status is fmi2Error either way).
+        for (o, vr) in out.iter_mut().zip(vrs) {
+            if let Err(s) = self.lookup(function, *vr, kind) {
+                return s;
+            }
+            *o = read(&self.model, *vr);
+        }
+        Status::Ok
+    }
+
+    /// fmi2SetReal / fmi2SetInteger / fmi2SetBoolean. All values are checked before
+    /// any is applied, so a rejected call changes nothing.
+    pub fn set<T: Copy>(
+        &mut self,
+        function: &str,
+        kind: Kind,
+        vrs: &[u32],
+        values: &[T],
+        check: impl Fn(&M, u32, T, bool) -> Result<(), String>,
+        write: impl Fn(&mut M, u32, T),
+    ) -> Status {
+        if let Err(s) = self.check_state(function, state::SETTERS) {
+            return s;
+        }
+        let during_steps = self.state == state::STEP_COMPLETE;
+        // Every value is checked (one pass) before any is written.
+        for (vr, value) in vrs.iter().zip(values) {
+            let v = match self.lookup(function, *vr, kind) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            if !v.settable(during_steps) {
+                return self.not_settable(function, v, *vr, during_steps);
+            }
+            if let Err(m) = check(&self.model, *vr, *value, during_steps) {
+                return self.fail(function, &m);
+            }
+        }
+        for (vr, value) in vrs.iter().zip(values) {
+            write(&mut self.model, *vr, *value);
+        }
+        Status::Ok
+    }
+
+    /// fmi2SetRealInputDerivatives. Every entry is checked (a Real input, an order the
+    /// model interpolates with, a finite value) before any is applied.
+    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Status {
+        const F: &str = "fmi2SetRealInputDerivatives";
+        if M::INPUT_DERIVATIVE_ORDER == 0 {
+            return self.fail(F, "not supported (canInterpolateInputs=\"false\")");
+        }
+        if let Err(s) = self.check_state(F, state::SETTERS) {
+            return s;
+        }
+        for ((vr, order), value) in vrs.iter().zip(orders).zip(values) {
+            let v = match self.lookup(F, *vr, Kind::Real) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            let problem = if v.causality != Causality::Input {
+                Some(format!(
+                    "{} (value reference {vr}) is not an input; only inputs take derivatives",
+                    v.name
+                ))
+            } else if !(1..=M::INPUT_DERIVATIVE_ORDER).contains(order) {
+                Some(format!(
+                    "order {order} for {}: this FMU interpolates its inputs with derivatives of \
+                     order 1 to {} only",
+                    v.name,
+                    M::INPUT_DERIVATIVE_ORDER
+                ))
+            } else if !value.is_finite() {
+                Some(format!(
+                    "the order-{order} derivative of {} = {value} is not finite; nothing was set",
+                    v.name
+                ))
+            } else {
+                None
+            };
+            if let Some(m) = problem {
+                return self.fail(F, &m);
+            }
+        }
+        for ((vr, order), value) in vrs.iter().zip(orders).zip(values) {
+            self.model.set_input_derivative(*vr, *order, *value);
+        }
+        Status::Ok
+    }
+
+    #[cold]
+    fn not_settable(
+        &mut self,
+        function: &str,
+        v: &super::Variable,
+        vr: u32,
+        during_steps: bool,
+    ) -> Status {
+        let when = if during_steps {
+            "after initialisation"
+        } else {
+            "at all"
+        };
+        let msg = format!(
+            "{} (value reference {vr}) is a {:?} {:?} variable and cannot be set {when}",
+            v.name, v.variability, v.causality
+        );
+        self.fail(function, &msg)
+    }
+
+    /// fmi2DoStep.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        if let Err(s) = self.check_state("fmi2DoStep", state::STEP_COMPLETE) {
+            return s;
+        }
+        match self.model.do_step(t, h, &self.log) {
+            Ok(status) => status,
+            Err(m) => self.fail("fmi2DoStep", &m),
+        }
+    }
+
+    /// fmi2GetFMUstate.
+    pub fn snapshot(&mut self) -> Result<Snapshot<M>, Status> {
+        self.check_state("fmi2GetFMUstate", state::ANY_BUT_FATAL)?;
+        Ok(Snapshot {
+            state: self.state,
+            start_time: self.start_time,
+            model: self.model.clone(),
+        })
+    }
+
+    /// fmi2SetFMUstate.
+    pub fn restore(&mut self, s: &Snapshot<M>) -> Status {
+        if let Err(st) = self.check_state("fmi2SetFMUstate", state::ANY_BUT_FATAL) {
+            return st;
+        }
+        self.state = s.state;
+        self.start_time = s.start_time;
+        self.model = s.model.clone();
+        Status::Ok
+    }
+
+    /// The bytes of fmi2SerializeFMUstate.
+    pub fn serialize(s: &Snapshot<M>) -> Vec<u8> {
+        let mut out = SERIAL_MAGIC.to_vec();
+        out.extend_from_slice(&s.state.to_le_bytes());
+        out.extend_from_slice(&s.start_time.to_le_bytes());
+        s.model.serialize(&mut out);
+        out
+    }
+
+    /// fmi2DeSerializeFMUstate's parsing.
+    pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
+        self.check_state("fmi2DeSerializeFMUstate", state::ANY_BUT_FATAL)?;
+        let bad = |m: &str| {
+            format!(
+                "the serialized state is invalid ({m}); pass bytes from fmi2SerializeFMUstate of this FMU"
+            )
+        };
+        if bytes.len() < 20 || &bytes[..8] != SERIAL_MAGIC {
+            return Err(self.fail("fmi2DeSerializeFMUstate", &bad("wrong header")));
+        }
+        let st = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+        if st.count_ones() != 1 || st & state::ANY_BUT_FATAL == 0 {
+            return Err(self.fail("fmi2DeSerializeFMUstate", &bad("unknown machine state")));
+        }
+        let start_time = f64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
+        if !start_time.is_finite() {
+            return Err(self.fail("fmi2DeSerializeFMUstate", &bad("start time not finite")));
+        }
+        match M::deserialize(&bytes[20..]) {
+            Ok(model) => Ok(Snapshot {
+                state: st,
+                start_time,
+                model,
+            }),
+            Err(m) => Err(self.fail("fmi2DeSerializeFMUstate", &bad(&m))),
+        }
+    }
+}

@@ -1,0 +1,322 @@
+//! DynamicForceSensor's variable table: value references, names, types, causalities and
+//! variabilities, exactly as `modelDescription/DynamicForceSensor/modelDescription.xml` declares them (a
+//! test checks every entry).
+
+use dynfts_fmi::variable::{Causality, Kind, Variability, Variable, fixed, local, var};
+
+/// The beam's parameters, in [`dynfts_core::beam::Beam`]'s field order (both FMUs' names).
+pub const BEAM_NAMES: [&str; 4] = [
+    "beam.length",
+    "beam.EI",
+    "beam.massPerLength",
+    "beam.damping",
+];
+
+/// Value references.
+pub mod vr {
+    pub const BEAM_LENGTH: u32 = 1;
+    pub const BEAM_EI: u32 = 2;
+    pub const BEAM_MASS_PER_LENGTH: u32 = 3;
+    pub const BEAM_DAMPING: u32 = 4;
+    pub const GAUGE_POSITION: u32 = 5;
+    pub const GAUGE_STRAIN_PER_CURVATURE: u32 = 6;
+    pub const MODES: u32 = 7;
+    pub const ALPHA: u32 = 8;
+    pub const STRAIN: u32 = 9;
+    pub const FORCE: u32 = 10;
+    pub const FORCE_QUASI_STATIC: u32 = 11;
+    pub const SIGMA_MIN: u32 = 12;
+    pub const MINIMUM_PHASE: u32 = 13;
+    pub const FIRST_NATURAL_FREQUENCY: u32 = 14;
+    pub const ALPHA_AUTO: u32 = 15;
+    pub const GAUGE_NOISE_STD: u32 = 16;
+    pub const ESTIMATOR: u32 = 17;
+    pub const KALMAN_FORCE_RATE_STD: u32 = 18;
+    pub const KALMAN_LAG: u32 = 19;
+    pub const DELAY_SAMPLES: u32 = 20;
+    pub const DAMPING_MODEL: u32 = 21;
+    pub const MODEL_KIND: u32 = 22;
+    pub const MODAL_STATIC_RESIDUAL: u32 = 23;
+    pub const GAUGES: u32 = 24;
+    pub const LOADS: u32 = 25;
+    pub const MOMENT: u32 = 26;
+    pub const MOMENT_QUASI_STATIC: u32 = 27;
+    pub const KALMAN_MOMENT_RATE_STD: u32 = 28;
+    /// gaugeK.position is GAUGE_BLOCK + 10 (K - 2), then .strainPerCurvature and .strain.
+    pub const GAUGE_BLOCK: u32 = 900;
+    /// damping.ratio[k] is DAMPING_RATIO + k - 1.
+    pub const DAMPING_RATIO: u32 = 400;
+    /// modal.frequency[k] is MODAL_FREQUENCY + k - 1.
+    pub const MODAL_FREQUENCY: u32 = 500;
+    /// modal.dampingRatio[k] is MODAL_DAMPING_RATIO + k - 1.
+    pub const MODAL_DAMPING_RATIO: u32 = 600;
+    /// modal.staticGain[k] is MODAL_STATIC_GAIN + k - 1.
+    pub const MODAL_STATIC_GAIN: u32 = 700;
+    /// After the modal coordinates, so their positions in a logged group stay put.
+    pub const ALPHA_ACTIVE: u32 = 300;
+    /// estimator.q[k] is Q + k - 1.
+    pub const Q: u32 = 100;
+    /// estimator.qdot[k] is QDOT + k - 1.
+    pub const QDOT: u32 = 200;
+}
+
+/// Every variable, sorted by value reference, as `modelDescription.xml` declares them.
+pub static VARIABLES: [Variable; 110] = [
+    fixed("beam.length", vr::BEAM_LENGTH),
+    fixed("beam.EI", vr::BEAM_EI),
+    fixed("beam.massPerLength", vr::BEAM_MASS_PER_LENGTH),
+    fixed("beam.damping", vr::BEAM_DAMPING),
+    fixed("gauge.position", vr::GAUGE_POSITION),
+    fixed("gauge.strainPerCurvature", vr::GAUGE_STRAIN_PER_CURVATURE),
+    var(
+        "modes",
+        vr::MODES,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    var(
+        "alpha",
+        vr::ALPHA,
+        Kind::Real,
+        Causality::Parameter,
+        Variability::Tunable,
+    ),
+    var(
+        "strain",
+        vr::STRAIN,
+        Kind::Real,
+        Causality::Input,
+        Variability::Continuous,
+    ),
+    var(
+        "force",
+        vr::FORCE,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
+    ),
+    var(
+        "forceQuasiStatic",
+        vr::FORCE_QUASI_STATIC,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
+    ),
+    var(
+        "design.sigmaMin",
+        vr::SIGMA_MIN,
+        Kind::Real,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+    ),
+    var(
+        "design.minimumPhase",
+        vr::MINIMUM_PHASE,
+        Kind::Boolean,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+    ),
+    var(
+        "design.firstNaturalFrequency",
+        vr::FIRST_NATURAL_FREQUENCY,
+        Kind::Real,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+    ),
+    var(
+        "alphaAuto",
+        vr::ALPHA_AUTO,
+        Kind::Boolean,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    fixed("gauge.noiseStd", vr::GAUGE_NOISE_STD),
+    var(
+        "estimator",
+        vr::ESTIMATOR,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    fixed("kalman.forceRateStd", vr::KALMAN_FORCE_RATE_STD),
+    var(
+        "kalman.lag",
+        vr::KALMAN_LAG,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    var(
+        "estimator.delaySamples",
+        vr::DELAY_SAMPLES,
+        Kind::Integer,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+    ),
+    var(
+        "damping.model",
+        vr::DAMPING_MODEL,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    var(
+        "model.kind",
+        vr::MODEL_KIND,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    fixed("modal.staticResidual", vr::MODAL_STATIC_RESIDUAL),
+    var(
+        "gauges",
+        vr::GAUGES,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    var(
+        "loads",
+        vr::LOADS,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
+    ),
+    var(
+        "moment",
+        vr::MOMENT,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
+    ),
+    var(
+        "momentQuasiStatic",
+        vr::MOMENT_QUASI_STATIC,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
+    ),
+    fixed("kalman.momentRateStd", vr::KALMAN_MOMENT_RATE_STD),
+    local("estimator.q[1]", 100),
+    local("estimator.q[2]", 101),
+    local("estimator.q[3]", 102),
+    local("estimator.q[4]", 103),
+    local("estimator.q[5]", 104),
+    local("estimator.q[6]", 105),
+    local("estimator.q[7]", 106),
+    local("estimator.q[8]", 107),
+    local("estimator.q[9]", 108),
+    local("estimator.q[10]", 109),
+    local("estimator.q[11]", 110),
+    local("estimator.q[12]", 111),
+    local("estimator.qdot[1]", 200),
+    local("estimator.qdot[2]", 201),
+    local("estimator.qdot[3]", 202),
+    local("estimator.qdot[4]", 203),
+    local("estimator.qdot[5]", 204),
+    local("estimator.qdot[6]", 205),
+    local("estimator.qdot[7]", 206),
+    local("estimator.qdot[8]", 207),
+    local("estimator.qdot[9]", 208),
+    local("estimator.qdot[10]", 209),
+    local("estimator.qdot[11]", 210),
+    local("estimator.qdot[12]", 211),
+    local("alphaActive", vr::ALPHA_ACTIVE),
+    fixed("damping.ratio[1]", 400),
+    fixed("damping.ratio[2]", 401),
+    fixed("damping.ratio[3]", 402),
+    fixed("damping.ratio[4]", 403),
+    fixed("damping.ratio[5]", 404),
+    fixed("damping.ratio[6]", 405),
+    fixed("damping.ratio[7]", 406),
+    fixed("damping.ratio[8]", 407),
+    fixed("damping.ratio[9]", 408),
+    fixed("damping.ratio[10]", 409),
+    fixed("damping.ratio[11]", 410),
+    fixed("damping.ratio[12]", 411),
+    fixed("modal.frequency[1]", 500),
+    fixed("modal.frequency[2]", 501),
+    fixed("modal.frequency[3]", 502),
+    fixed("modal.frequency[4]", 503),
+    fixed("modal.frequency[5]", 504),
+    fixed("modal.frequency[6]", 505),
+    fixed("modal.frequency[7]", 506),
+    fixed("modal.frequency[8]", 507),
+    fixed("modal.frequency[9]", 508),
+    fixed("modal.frequency[10]", 509),
+    fixed("modal.frequency[11]", 510),
+    fixed("modal.frequency[12]", 511),
+    fixed("modal.dampingRatio[1]", 600),
+    fixed("modal.dampingRatio[2]", 601),
+    fixed("modal.dampingRatio[3]", 602),
+    fixed("modal.dampingRatio[4]", 603),
+    fixed("modal.dampingRatio[5]", 604),
+    fixed("modal.dampingRatio[6]", 605),
+    fixed("modal.dampingRatio[7]", 606),
+    fixed("modal.dampingRatio[8]", 607),
+    fixed("modal.dampingRatio[9]", 608),
+    fixed("modal.dampingRatio[10]", 609),
+    fixed("modal.dampingRatio[11]", 610),
+    fixed("modal.dampingRatio[12]", 611),
+    fixed("modal.staticGain[1]", 700),
+    fixed("modal.staticGain[2]", 701),
+    fixed("modal.staticGain[3]", 702),
+    fixed("modal.staticGain[4]", 703),
+    fixed("modal.staticGain[5]", 704),
+    fixed("modal.staticGain[6]", 705),
+    fixed("modal.staticGain[7]", 706),
+    fixed("modal.staticGain[8]", 707),
+    fixed("modal.staticGain[9]", 708),
+    fixed("modal.staticGain[10]", 709),
+    fixed("modal.staticGain[11]", 710),
+    fixed("modal.staticGain[12]", 711),
+    fixed("gauge2.position", 900),
+    fixed("gauge2.strainPerCurvature", 901),
+    var(
+        "gauge2.strain",
+        902,
+        Kind::Real,
+        Causality::Input,
+        Variability::Continuous,
+    ),
+    fixed("gauge3.position", 910),
+    fixed("gauge3.strainPerCurvature", 911),
+    var(
+        "gauge3.strain",
+        912,
+        Kind::Real,
+        Causality::Input,
+        Variability::Continuous,
+    ),
+    fixed("gauge4.position", 920),
+    fixed("gauge4.strainPerCurvature", 921),
+    var(
+        "gauge4.strain",
+        922,
+        Kind::Real,
+        Causality::Input,
+        Variability::Continuous,
+    ),
+];
+
+/// Position of value reference `r` in [`VARIABLES`]: 1..=28, then q[1..12] from 100,
+/// qdot[1..12] from 200, alphaActive at 300, the four 12-entry parameter arrays from
+/// 400, 500, 600 and 700, and gauges 2..4 (three variables each) from 900.
+#[inline]
+pub fn index(r: u32) -> Option<usize> {
+    match r {
+        1..=28 => Some(r as usize - 1),
+        100..=111 => Some(28 + (r - 100) as usize),
+        200..=211 => Some(40 + (r - 200) as usize),
+        300 => Some(52),
+        400..=411 => Some(53 + (r - 400) as usize),
+        500..=511 => Some(65 + (r - 500) as usize),
+        600..=611 => Some(77 + (r - 600) as usize),
+        700..=711 => Some(89 + (r - 700) as usize),
+        900..=902 => Some(101 + (r - 900) as usize),
+        910..=912 => Some(104 + (r - 910) as usize),
+        920..=922 => Some(107 + (r - 920) as usize),
+        _ => None,
+    }
+}

@@ -1,0 +1,539 @@
+//! Reading and writing the CSV records of the CLI: `time,strain` in,
+//! `time,force,force_quasi_static` out. Every problem is reported with its line.
+
+use dynfts_core::error::{Error, Result};
+use std::io::{BufRead, Write};
+
+/// A uniformly sampled strain record.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StrainRecord {
+    /// Sample times [s].
+    pub time: Vec<f64>,
+    /// Strain samples [1].
+    pub strain: Vec<f64>,
+    /// The uniform sampling period [s].
+    pub tau: f64,
+}
+
+/// Longest line a CSV record may have [bytes]: a record is numbers, so a longer line is a
+/// file of another kind (or one without newlines).
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+/// Most columns a CSV record may have.
+pub const MAX_COLUMNS: usize = 4096;
+
+/// A piece of an input fit to quote in a message: at most 120 characters, with control
+/// characters (terminal escapes) shown escaped.
+pub fn excerpt(text: &str) -> String {
+    let mut out = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i == 120 {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// The header's names joined for a message, bounded.
+fn names_excerpt(names: &[String]) -> String {
+    let shown: Vec<&str> = names.iter().take(12).map(|s| s.as_str()).collect();
+    let more = if names.len() > 12 {
+        format!(",... ({} columns)", names.len())
+    } else {
+        String::new()
+    };
+    format!("{}{more}", excerpt(&shown.join(",")))
+}
+
+/// Reads the next line (without its line break) into `buf`, at most [`MAX_LINE_BYTES`];
+/// false at the end of the input.
+fn next_line(
+    input: &mut impl BufRead,
+    buf: &mut Vec<u8>,
+    source: &str,
+    line: usize,
+) -> Result<bool> {
+    buf.clear();
+    let n = std::io::Read::take(&mut *input, MAX_LINE_BYTES as u64 + 1)
+        .read_until(b'\n', buf)
+        .map_err(|e| Error::Io(format!("{source}: {e}")))?;
+    if n == 0 {
+        return Ok(false);
+    }
+    if buf.last() == Some(&b'\n') {
+        buf.pop();
+        if buf.last() == Some(&b'\r') {
+            buf.pop();
+        }
+    } else if n > MAX_LINE_BYTES {
+        return Err(Error::Data {
+            source: source.to_string(),
+            line,
+            message: format!(
+                "the line is longer than {} MiB; a record's lines are rows of numbers (is \
+                 this a CSV file with line breaks?)",
+                MAX_LINE_BYTES >> 20
+            ),
+        });
+    }
+    Ok(true)
+}
+
+/// Relative tolerance on the spread of time steps.
+pub const UNIFORM_STEP_TOLERANCE: f64 = 1e-6;
+
+fn parse_field(source: &str, line: usize, name: &str, text: &str) -> Result<f64> {
+    let v: f64 = text.trim().parse().map_err(|_| Error::Data {
+        source: source.to_string(),
+        line,
+        message: format!(
+            "{} value '{}' is not a number",
+            excerpt(name),
+            excerpt(text.trim())
+        ),
+    })?;
+    if !v.is_finite() {
+        return Err(Error::Data {
+            source: source.to_string(),
+            line,
+            message: format!("{name} value {v} is not finite; remove or repair the sample"),
+        });
+    }
+    Ok(v)
+}
+
+/// The separator of a header line: the most frequent of `,` `;` and tab outside quotes
+/// (`,` when none or tied).
+fn sniff_separator(header: &str) -> char {
+    let mut counts = [(',', 0usize), (';', 0), ('\t', 0)];
+    let mut quoted = false;
+    for ch in header.chars() {
+        if ch == '"' {
+            quoted = !quoted;
+        } else if !quoted && let Some(c) = counts.iter_mut().find(|(s, _)| *s == ch) {
+            c.1 += 1;
+        }
+    }
+    counts
+        .iter()
+        .fold((',', 0), |best, c| if c.1 > best.1 { *c } else { best })
+        .0
+}
+
+fn separator_name(sep: char) -> &'static str {
+    match sep {
+        ';' => "';'",
+        '\t' => "tabs",
+        _ => "','",
+    }
+}
+
+/// The fields of a line, trimmed, with surrounding double or single quotes removed.
+fn split_fields(line: &str, sep: char) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut field = String::new();
+    let mut quoted = false;
+    for ch in line.chars() {
+        match ch {
+            '"' => quoted = !quoted,
+            c if c == sep && !quoted => out.push(std::mem::take(&mut field)),
+            c => field.push(c),
+        }
+    }
+    out.push(field);
+    out.into_iter()
+        .map(|f| {
+            let f = f.trim();
+            let f = f
+                .strip_prefix('\'')
+                .and_then(|g| g.strip_suffix('\''))
+                .unwrap_or(f);
+            f.trim().to_string()
+        })
+        .collect()
+}
+
+/// A header field as a column name and its unit: `time [s]`, `Strain (-)` or `force`.
+fn name_and_unit(field: String) -> (String, Option<String>) {
+    for (open, close) in [('[', ']'), ('(', ')')] {
+        if let Some(body) = field.strip_suffix(close)
+            && let Some(i) = body.rfind(open)
+        {
+            // `strain[2]`, digits right after the name, is an FMI-style index, not a unit.
+            let index = open == '['
+                && !body[..i].ends_with(char::is_whitespace)
+                && !body[i + 1..].is_empty()
+                && body[i + 1..].chars().all(|c| c.is_ascii_digit());
+            let name = body[..i].trim();
+            if !name.is_empty() && !index {
+                return (name.to_string(), Some(body[i + 1..].trim().to_string()));
+            }
+        }
+    }
+    (field, None)
+}
+
+/// The resolution of a number as printed: 10^-(digits after the point) for plain decimals;
+/// None for exponent forms, and for values without a fractional part (a zero, an integer),
+/// which say nothing of the resolution.
+fn printed_quantum(text: &str) -> Option<f64> {
+    if text.contains(['e', 'E']) {
+        return None;
+    }
+    let decimals = text.split_once('.').map_or(0, |(_, d)| d.len());
+    (decimals > 0).then(|| 10f64.powi(-(decimals as i32)))
+}
+
+/// The header line: column names (quotes and units removed), the separator, and the
+/// factor that turns the time column's unit into seconds.
+fn parse_header(
+    line: &str,
+    expected: Option<&[&str]>,
+) -> std::result::Result<(Vec<String>, char, f64), String> {
+    let header = line.trim_start_matches('\u{feff}');
+    let sep = sniff_separator(header);
+    let fields = header.matches(sep).count() + 1;
+    if fields > MAX_COLUMNS {
+        return Err(format!(
+            "the header has {fields} columns, more than the {MAX_COLUMNS} a record may have"
+        ));
+    }
+    let (header, units): (Vec<String>, Vec<Option<String>>) = split_fields(header, sep)
+        .into_iter()
+        .map(name_and_unit)
+        .unzip();
+    if let Some(expected) = expected
+        && header != expected
+    {
+        {
+            return Err(format!(
+                "header is '{}', expected '{}'",
+                names_excerpt(&header),
+                expected.join(",")
+            ));
+        }
+    }
+    if !header
+        .first()
+        .is_some_and(|h| h.eq_ignore_ascii_case("time"))
+    {
+        return Err(format!(
+            "header is '{}' (columns separated by {}), but the first column must be \
+             'time' (any case, with an optional unit: time [s], Time (ms))",
+            names_excerpt(&header),
+            separator_name(sep)
+        ));
+    }
+    let mut seen = std::collections::HashSet::with_capacity(header.len());
+    if let Some(dup) = header.iter().find(|h| !seen.insert(h.as_str())) {
+        return Err(format!("column '{}' appears twice", excerpt(dup)));
+    }
+    if let Some(i) = header.iter().position(|h| h.is_empty()) {
+        return Err(format!(
+            "column {} of the header has no name (a trailing or doubled {}?)",
+            i + 1,
+            separator_name(sep)
+        ));
+    }
+    let time_scale = match units[0].as_deref().map(str::to_ascii_lowercase).as_deref() {
+        None | Some("s") | Some("sec") => 1.0,
+        Some("ms") => 1e-3,
+        Some("us") | Some("µs") => 1e-6,
+        Some(other) => {
+            return Err(format!(
+                "time unit '{}' is not understood; give the time in s, ms or us",
+                excerpt(other)
+            ));
+        }
+    };
+    Ok((header, sep, time_scale))
+}
+
+/// A numeric CSV: a header of column names, then columns of finite values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    /// Column names from the header line.
+    pub header: Vec<String>,
+    /// One vector per column.
+    pub columns: Vec<Vec<f64>>,
+    /// The resolution the times are printed to [s] (10^-decimals; 0 when not plain
+    /// decimals), so that rounding is not mistaken for non-uniform sampling.
+    pub time_quantum: f64,
+}
+
+/// Reads a numeric CSV whose first column is `time`, strictly increasing; every value
+/// must be a finite number. With `expected`, the header must be exactly that. Problems
+/// are reported with their line.
+pub fn read_table(source: &str, input: impl BufRead, expected: Option<&[&str]>) -> Result<Table> {
+    read_table_with_booleans(source, input, expected, &[])
+}
+
+/// [`read_table`], with the columns named in `booleans` also taking `true` and `false`
+/// (any case; read as 1 and 0).
+pub fn read_table_with_booleans(
+    source: &str,
+    input: impl BufRead,
+    expected: Option<&[&str]>,
+    booleans: &[&str],
+) -> Result<Table> {
+    let data = |line: usize, message: String| Error::Data {
+        source: source.to_string(),
+        line,
+        message,
+    };
+    let mut input = input;
+    let mut buf = Vec::new();
+    let text = |buf: &[u8], line: usize| {
+        std::str::from_utf8(buf)
+            .map(|s| s.to_string())
+            .map_err(|_| data(line, "the line is not UTF-8 text".into()))
+    };
+    if !next_line(&mut input, &mut buf, source, 1)? {
+        return Err(data(1, "the file is empty; expected a header line".into()));
+    }
+    let header = text(&buf, 1)?;
+    let (header, sep, time_scale) = parse_header(&header, expected).map_err(|m| data(1, m))?;
+    let mut columns = vec![Vec::new(); header.len()];
+    // The finest resolution any time is printed to (a fixed-format writer prints all alike;
+    // a shortest-form one prints exact values, many decimals).
+    let mut time_quantum = f64::INFINITY;
+    let mut line = 1;
+    loop {
+        line += 1;
+        if !next_line(&mut input, &mut buf, source, line)? {
+            break;
+        }
+        let l = std::str::from_utf8(&buf)
+            .map_err(|_| data(line, "the line is not UTF-8 text".into()))?;
+        if l.trim().is_empty() {
+            continue;
+        }
+        // Plain numbers (no quotes) split in place; quoted fields take the full reader.
+        let quoted;
+        let fields: Vec<&str> = if l.contains(['"', '\'']) {
+            quoted = split_fields(l, sep);
+            quoted.iter().map(String::as_str).collect()
+        } else {
+            l.split(sep).map(str::trim).collect()
+        };
+        if fields.len() != header.len() {
+            return Err(data(
+                line,
+                format!(
+                    "expected {} fields ({}), found {}",
+                    header.len(),
+                    names_excerpt(&header),
+                    fields.len()
+                ),
+            ));
+        }
+        if let Some(q) = fields.first().and_then(|t| printed_quantum(t)) {
+            time_quantum = time_quantum.min(q);
+        }
+        for (c, (name, text)) in header.iter().zip(&fields).enumerate() {
+            let word = *text;
+            let v = if booleans.contains(&name.as_str()) && word.eq_ignore_ascii_case("true") {
+                1.0
+            } else if booleans.contains(&name.as_str()) && word.eq_ignore_ascii_case("false") {
+                0.0
+            } else {
+                parse_field(source, line, name, text)? * if c == 0 { time_scale } else { 1.0 }
+            };
+            if c == 0
+                && let Some(&prev) = columns[0].last()
+                && v <= prev
+            {
+                return Err(data(
+                    line,
+                    format!("time {v} s does not increase (previous {prev} s)"),
+                ));
+            }
+            columns[c].push(v);
+        }
+    }
+    Ok(Table {
+        header,
+        columns,
+        time_quantum: if time_quantum.is_finite() {
+            time_quantum * time_scale
+        } else {
+            0.0
+        },
+    })
+}
+
+/// Checks that `time` is uniformly sampled; returns the sampling period [s]. Steps may
+/// differ by the times' resolution: `quantum` as printed [s], or float32's spacing when
+/// every time is a float32 (as loggers that record in single precision write them).
+fn uniform_period(source: &str, time: &[f64], quantum: f64) -> Result<f64> {
+    let largest = time.iter().fold(0.0f64, |m, t| m.max(t.abs()));
+    let single = time.iter().all(|t| (*t as f32) as f64 == *t);
+    let quantum = if single {
+        // The spacing of float32 numbers near the largest time.
+        quantum.max(largest * f32::EPSILON as f64)
+    } else {
+        quantum
+    };
+    if time.len() < 2 {
+        return Err(Error::Data {
+            source: source.into(),
+            line: 0,
+            message: format!(
+                "{} sample(s); at least 2 are needed to know the sampling period",
+                time.len()
+            ),
+        });
+    }
+    let tau0 = time[1] - time[0];
+    let mean = (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64;
+    for j in 2..time.len() {
+        let step = time[j] - time[j - 1];
+        // Against the first step and against the mean grid, so drift is caught too.
+        let expected = time[0] + mean * j as f64;
+        if (step - tau0).abs() > UNIFORM_STEP_TOLERANCE * tau0 + 2.0 * quantum
+            || (time[j] - expected).abs() > 0.5 * tau0 + quantum
+        {
+            return Err(Error::Data {
+                source: source.into(),
+                line: j + 2,
+                message: format!(
+                    "time step {step} s differs from the first step {tau0} s; the inverter \
+                     needs uniform sampling (resample the record)"
+                ),
+            });
+        }
+    }
+    Ok((time[time.len() - 1] - time[0]) / (time.len() - 1) as f64)
+}
+
+/// Sampling periods from this one up [s] (20 Hz and slower) are implausible for a record
+/// of a vibrating beam: the time column is most likely in milliseconds.
+pub const SLOW_SAMPLING: f64 = 0.05;
+
+/// A warning when the record's sampling period `tau` [s] suggests the time column is not
+/// in seconds (a unit-less column of milliseconds is read as seconds).
+pub fn time_unit_warning(tau: f64) -> Option<String> {
+    (tau >= SLOW_SAMPLING).then(|| {
+        format!(
+            "the time column steps by {tau} s ({:.3} Hz sampling): if it is in milliseconds, \
+             write `time [ms]` in the header",
+            1.0 / tau
+        )
+    })
+}
+
+/// Reads `time,strain` (other columns, such as a rig's `force`, are ignored) with
+/// uniform, increasing time steps and finite values.
+pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord> {
+    read_strain_csv_at(source, input, None)
+}
+
+/// [`read_strain_csv`]; with `sample_rate` [Hz] the timestamps are replaced by the first one
+/// plus j / sample_rate (see [`read_named_columns_at`]).
+pub fn read_strain_csv_at(
+    source: &str,
+    input: impl BufRead,
+    sample_rate: Option<f64>,
+) -> Result<StrainRecord> {
+    let (time, mut columns, tau) = read_named_columns_at(source, input, &["strain"], sample_rate)?;
+    let strain = columns.pop().unwrap_or_default();
+    Ok(StrainRecord { time, strain, tau })
+}
+
+/// Reads a uniformly sampled CSV whose first column is `time` and which holds (at least)
+/// the columns `names`, in any order; other columns are ignored. Returns the time, the
+/// named columns in the order asked, and the sampling period [s].
+pub fn read_named_columns(
+    source: &str,
+    input: impl BufRead,
+    names: &[&str],
+) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
+    read_named_columns_at(source, input, names, None)
+}
+
+/// [`read_named_columns`]; with `sample_rate` [Hz] the record is taken as sampled at that
+/// rate whatever its timestamps say (jittered or coarse ones): the times become the first
+/// one plus j / sample_rate, and only their order is checked.
+pub fn read_named_columns_at(
+    source: &str,
+    input: impl BufRead,
+    names: &[&str],
+    sample_rate: Option<f64>,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
+    let table = read_table(source, input, None)?;
+    let mut picked = Vec::with_capacity(names.len());
+    for name in names {
+        let i = table
+            .header
+            .iter()
+            .position(|h| h == name)
+            .or_else(|| {
+                table
+                    .header
+                    .iter()
+                    .position(|h| h.eq_ignore_ascii_case(name))
+            })
+            .ok_or_else(|| Error::Data {
+                source: source.into(),
+                line: 1,
+                message: format!(
+                    "no column '{name}' in the header '{}'; the record needs time,{}",
+                    names_excerpt(&table.header),
+                    names.join(",")
+                ),
+            })?;
+        picked.push(table.columns[i].clone());
+    }
+    let mut time = table.columns.into_iter().next().unwrap_or_default();
+    let tau = match sample_rate {
+        None => uniform_period(source, &time, table.time_quantum)?,
+        Some(rate) => {
+            let rate = dynfts_core::validate::Bound::POSITIVE.check("--sample-rate", rate, "Hz")?;
+            if time.len() < 2 {
+                uniform_period(source, &time, 0.0)?;
+            }
+            let t0 = time[0];
+            for (j, t) in time.iter_mut().enumerate() {
+                *t = t0 + j as f64 / rate;
+            }
+            1.0 / rate
+        }
+    };
+    Ok((time, picked, tau))
+}
+
+/// Writes a CSV with a header and columns of equal length; values in full precision.
+pub fn write_csv(out: &mut impl Write, header: &[&str], columns: &[&[f64]]) -> std::io::Result<()> {
+    writeln!(out, "{}", header.join(","))?;
+    let n = columns.iter().map(|c| c.len()).min().unwrap_or(0);
+    let mut line = String::new();
+    for j in 0..n {
+        line.clear();
+        for (i, c) in columns.iter().enumerate() {
+            if i > 0 {
+                line.push(',');
+            }
+            // Shortest representation that round-trips exactly.
+            use std::fmt::Write as _;
+            let _ = write!(line, "{:?}", c[j]);
+        }
+        line.push('\n');
+        out.write_all(line.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// Writes a whole file under the output policy ([`super::output`]): into a sibling
+/// temporary file renamed on success, through symbolic links, directly into devices, so a
+/// failure never leaves a partial output behind.
+pub fn write_atomically(
+    path: &std::path::Path,
+    fill: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<()> {
+    super::output::write_with(path, fill)
+}
