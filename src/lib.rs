@@ -55,6 +55,10 @@
 //! # Ok::<(), dynfts::Error>(())
 //! ```
 
+/// The `dynfts` command line: its flags (clap) and subcommands; `main.rs` runs it, and the
+/// Python package calls it for the subcommands it does not call the library for.
+pub mod cli;
+
 pub use dynfts_core::{
     Error, Result, beam, design, error, estimate, identification, model, precision, rig, spectrum,
     validate,

@@ -1,8 +1,7 @@
 //! The `dynfts` command line: design, simulate and invert (see README.md).
 
-mod cli;
-
 use clap::Parser;
+use dynfts::cli;
 
 fn main() -> std::process::ExitCode {
     // A closed pipe (`dynfts simulate | head -1`) ends the process quietly, as it does

@@ -213,6 +213,10 @@ fn references(code: &str, module: &[String]) -> Vec<Vec<String>> {
         let Some(first) = segs.first() else { continue };
         let rest = |k: usize| segs[k..].iter().map(|s| s.to_string());
         let path: Vec<String> = match *first {
+            // The facade's own `crate::x` leads where its re-exports do.
+            "crate" if module[0] == "dynfts" && segs.len() > 1 => {
+                through_facade(segs[1]).into_iter().chain(rest(2)).collect()
+            }
             "crate" => std::iter::once(module[0].clone()).chain(rest(1)).collect(),
             "dynfts" if segs.len() > 1 => {
                 through_facade(segs[1]).into_iter().chain(rest(2)).collect()
@@ -325,10 +329,11 @@ fn crate_dependencies(manifest: &Path) -> BTreeSet<String> {
         let l = line.trim();
         if l.starts_with('[') {
             in_deps = l == "[dependencies]";
-        } else if in_deps && let Some((name, spec)) = l.split_once('=') {
-            if spec.contains("path") {
-                out.insert(name.trim().to_string());
-            }
+        } else if in_deps
+            && let Some((name, spec)) = l.split_once('=')
+            && spec.contains("path")
+        {
+            out.insert(name.trim().to_string());
         }
     }
     out
@@ -582,20 +587,31 @@ fn the_scanners_see_what_they_must() {
 
 #[test]
 fn nothing_includes_a_src_file_by_path() {
-    let mut files = Vec::new();
+    let has_path = |f: &PathBuf, inside: &dyn Fn(&str) -> bool| {
+        std::fs::read_to_string(f)
+            .unwrap()
+            .lines()
+            .any(|l| l.trim_start().starts_with("#[path") && inside(l))
+    };
+    // Tests may share their own helpers by path, never a crate's source.
+    let mut tests = Vec::new();
     for dir in ["tests", "benches", "examples"] {
-        rust_files(&root().join(dir), &mut files);
+        rust_files(&root().join(dir), &mut tests);
     }
-    let offenders: Vec<String> = files
+    let mut offenders: Vec<String> = tests
         .iter()
-        .filter(|f| {
-            std::fs::read_to_string(f)
-                .unwrap()
-                .lines()
-                .any(|l| l.trim_start().starts_with("#[path") && l.contains("src/"))
-        })
+        .filter(|f| has_path(f, &|l| l.contains("src/")))
         .map(|f| f.display().to_string())
         .collect();
-    assert!(files.len() > 20);
+    // Outside the tests, no `#[path]` at all: each crate compiles its own files once.
+    let mut sources = all_src_files();
+    rust_files(&root().join("dynfts-py").join("src"), &mut sources);
+    offenders.extend(
+        sources
+            .iter()
+            .filter(|f| has_path(f, &|_| true))
+            .map(|f| f.display().to_string()),
+    );
+    assert!(tests.len() > 20 && sources.len() > 80);
     assert!(offenders.is_empty(), "{offenders:?}");
 }

@@ -4,11 +4,8 @@
 //! (`python/dynfts/__init__.py`) turns keyword arguments into flags and arrays into the
 //! CSV records the command line reads and writes.
 
-#[path = "../../src/cli/mod.rs"]
-#[allow(dead_code)]
-mod cli;
-
 use clap::{CommandFactory, Parser};
+use dynfts::cli;
 use dynfts::estimate::kalman::KalmanSettings;
 use dynfts::estimate::kalman_multi::MultiSettings;
 use dynfts::estimate::online::{Method, OnlineEstimator};

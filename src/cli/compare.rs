@@ -3,14 +3,14 @@
 
 use super::simulate::{RigArgs, inverse_model, parse_scenario};
 use super::{ModelArgs, Setup, write_text};
+use crate::error::{Error, Result};
+use crate::estimate::theta::MAX_INVERTER_MODES;
+use crate::estimate::{Estimator, estimate};
+use crate::io::plot::{self, Panel, Series};
+use crate::model::ModalModel;
+use crate::rig::{HAMMER_IMPACTS, RigRecord, Scenario, hammer_impact};
+use crate::rig::{Score, score};
 use clap::Args;
-use dynfts::error::{Error, Result};
-use dynfts::estimate::theta::MAX_INVERTER_MODES;
-use dynfts::estimate::{Estimator, estimate};
-use dynfts::io::plot::{self, Panel, Series};
-use dynfts::model::ModalModel;
-use dynfts::rig::{HAMMER_IMPACTS, RigRecord, Scenario, hammer_impact};
-use dynfts::rig::{Score, score};
 
 #[derive(Args, Debug)]
 pub struct CompareArgs {
@@ -81,7 +81,7 @@ fn score_all(s: &Setup, model: &ModalModel, r: &RigRecord, hammer: bool) -> Resu
         }
     }
     let mut best: Option<(f64, Score)> = None;
-    for alpha in dynfts::estimate::theta::alpha::alpha_grid()
+    for alpha in crate::estimate::theta::alpha::alpha_grid()
         .into_iter()
         .step_by(2)
         .filter(|a| *a <= 1024.0)

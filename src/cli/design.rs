@@ -1,12 +1,12 @@
 //! `dynfts design`: the gauge-placement study (Figs. 2 and 3).
 
 use super::{ModelArgs, write_text};
+use crate::design::{DesignPoint, DesignSetup, MAX_DESIGN_MODES, check_tolerance};
+use crate::error::{Result, format_intervals};
+use crate::io::plot;
+use crate::model::multi::Load;
+use crate::validate::Bound;
 use clap::Args;
-use dynfts::design::{DesignPoint, DesignSetup, MAX_DESIGN_MODES, check_tolerance};
-use dynfts::error::{Result, format_intervals};
-use dynfts::io::plot;
-use dynfts::model::multi::Load;
-use dynfts::validate::Bound;
 
 #[derive(Args, Debug)]
 pub struct DesignArgs {
@@ -53,14 +53,14 @@ pub fn run(a: &DesignArgs) -> Result<()> {
     let s = a.model.resolve(MAX_DESIGN_MODES)?;
     let tol = check_tolerance("--tolerance", a.tolerance)?;
     if a.points < 2 || a.points > 100_000 {
-        return Err(dynfts::Error::InvalidParameter {
+        return Err(crate::Error::InvalidParameter {
             name: "--points".into(),
             value: a.points.to_string(),
             valid: "an integer in [2, 100000]".into(),
         });
     }
     if s.modal.is_some() {
-        return Err(dynfts::Error::Refused(
+        return Err(crate::Error::Refused(
             "the design study places a gauge on the physical beam, and the --params file \
              holds an experimental modal model (valid at its gauge only); design with a beam \
              model (`identify --model beam`) or the beam flags"
@@ -69,7 +69,7 @@ pub fn run(a: &DesignArgs) -> Result<()> {
     }
     if a.evaluate || s.gauges.len() > 1 || s.loads != [Load::Force] {
         if !a.h.is_empty() {
-            return Err(dynfts::Error::Refused(
+            return Err(crate::Error::Refused(
                 "--h sweeps one gauge; with several gauges or the moment give \
                  --gauge-position h1,h2,... (and --evaluate for that configuration alone)"
                     .into(),

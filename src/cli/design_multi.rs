@@ -2,12 +2,12 @@
 //! else the placement search (the pair grid for two gauges, coordinate ascent for more).
 
 use super::{Setup, write_text};
-use dynfts::design::multi::{
+use crate::design::multi::{
     MultiPoint, MultiSetup, Placement, STARTS, StartResult, coordinate_run, coordinate_search,
     coordinate_select, pair_evaluate, pair_search, pair_select, pair_tasks,
 };
-use dynfts::error::{Error, Result};
-use dynfts::io::plot;
+use crate::error::{Error, Result};
+use crate::io::plot;
 
 /// The design flags the multivariable study reads.
 pub struct MultiArgs<'a> {

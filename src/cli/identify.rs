@@ -2,16 +2,16 @@
 //! to a hammer test (time,force,strain).
 
 use super::write_text;
+use crate::beam;
+use crate::error::{Error, Result};
+use crate::identification::modal::{MAX_FIT_MODES, ModalFit, identify_modal};
+use crate::identification::{DampingModel, Fit, Known, identify_damped};
+use crate::io::params::{self, ParamsFile};
+use crate::io::plot::{self, Panel, Series};
+use crate::io::record::read_named_columns_at;
+use crate::model::MAX_MODES;
+use crate::validate::check_count;
 use clap::Args;
-use dynfts::beam;
-use dynfts::error::{Error, Result};
-use dynfts::identification::modal::{MAX_FIT_MODES, ModalFit, identify_modal};
-use dynfts::identification::{DampingModel, Fit, Known, identify_damped};
-use dynfts::io::params::{self, ParamsFile};
-use dynfts::io::plot::{self, Panel, Series};
-use dynfts::io::record::read_named_columns_at;
-use dynfts::model::MAX_MODES;
-use dynfts::validate::check_count;
 
 #[derive(Args, Debug)]
 pub struct IdentifyArgs {
@@ -137,9 +137,9 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
             .unwrap_or(steel.gauge_position),
         modes,
     };
-    dynfts::validate::Bound::POSITIVE.check("--length", known.length, "m")?;
-    dynfts::validate::Bound::POSITIVE.check("--mass-per-length", known.mass_per_length, "kg/m")?;
-    dynfts::validate::Bound::open(0.0, known.length).check(
+    crate::validate::Bound::POSITIVE.check("--length", known.length, "m")?;
+    crate::validate::Bound::POSITIVE.check("--mass-per-length", known.mass_per_length, "kg/m")?;
+    crate::validate::Bound::open(0.0, known.length).check(
         "--gauge-position",
         known.gauge_position,
         "m (the open interval (0, L))",
@@ -152,7 +152,7 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
         &["force", "strain"],
         a.sample_rate,
     )?;
-    if let Some(w) = dynfts::io::record::time_unit_warning(tau) {
+    if let Some(w) = crate::io::record::time_unit_warning(tau) {
         eprintln!("warning: {name}: {w}");
     }
     let strain = cols.pop().expect("two columns");
@@ -165,11 +165,8 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
         },
         other => other,
     };
-    let limit = dynfts::validate::Bound::POSITIVE.check(
-        "--max-normalised-rms",
-        a.max_normalised_rms,
-        "",
-    )?;
+    let limit =
+        crate::validate::Bound::POSITIVE.check("--max-normalised-rms", a.max_normalised_rms, "")?;
     let fit = match a.model {
         ModelKind::Beam => {
             if !a.start_frequency.is_empty() {
@@ -231,7 +228,7 @@ fn fit_beam(
 ) -> Result<Fit> {
     let start = match (a.start_ei, a.start_damping, a.start_strain_per_curvature) {
         (None, None, None) => None,
-        (ei, damping, c) => Some(dynfts::identification::complete_start(
+        (ei, damping, c) => Some(crate::identification::complete_start(
             known, tau, force, strain, ei, damping, c,
         )?),
     };
@@ -492,13 +489,13 @@ fn run_gauges(a: &IdentifyArgs) -> Result<()> {
     }
     let steel = beam::steel();
     let modes = check_count("--modes", a.modes, 1, MAX_MODES)?;
-    let known = dynfts::identification::gauges::KnownGauges {
-        length: dynfts::validate::Bound::POSITIVE.check(
+    let known = crate::identification::gauges::KnownGauges {
+        length: crate::validate::Bound::POSITIVE.check(
             "--length",
             a.length.unwrap_or(steel.beam.length),
             "m",
         )?,
-        mass_per_length: dynfts::validate::Bound::POSITIVE.check(
+        mass_per_length: crate::validate::Bound::POSITIVE.check(
             "--mass-per-length",
             a.mass_per_length.unwrap_or(steel.beam.mass_per_length),
             "kg/m",
@@ -525,12 +522,9 @@ fn run_gauges(a: &IdentifyArgs) -> Result<()> {
         DampingChoice::Ratios => DampingModel::Ratios,
         DampingChoice::Auto => DampingModel::Auto,
     };
-    let fit = dynfts::identification::gauges::identify_gauges(&known, tau, &force, &cols, damping)?;
-    let limit = dynfts::validate::Bound::POSITIVE.check(
-        "--max-normalised-rms",
-        a.max_normalised_rms,
-        "",
-    )?;
+    let fit = crate::identification::gauges::identify_gauges(&known, tau, &force, &cols, damping)?;
+    let limit =
+        crate::validate::Bound::POSITIVE.check("--max-normalised-rms", a.max_normalised_rms, "")?;
     if fit.normalised_rms_all > limit {
         return Err(Error::Numerical(format!(
             "the fit explains the gauges only to a normalised RMS of {:?} (limit {limit}); \
@@ -562,7 +556,7 @@ fn run_gauges(a: &IdentifyArgs) -> Result<()> {
                 .positions
                 .iter()
                 .zip(&fit.strain_per_curvature)
-                .map(|(h, c)| dynfts::model::multi::Gauge {
+                .map(|(h, c)| crate::model::multi::Gauge {
                     position: *h,
                     strain_per_curvature: *c,
                 })

@@ -2,10 +2,10 @@
 
 use super::ModelArgs;
 use super::simulate::inverse_model;
+use crate::error::{Error, Result};
+use crate::estimate::theta::{MAX_INVERTER_MODES, quasi_static_force};
+use crate::io::record::{read_strain_csv_at, write_atomically, write_csv};
 use clap::Args;
-use dynfts::error::{Error, Result};
-use dynfts::estimate::theta::{MAX_INVERTER_MODES, quasi_static_force};
-use dynfts::io::record::{read_strain_csv_at, write_atomically, write_csv};
 
 #[derive(Args, Debug)]
 pub struct InvertArgs {
@@ -33,14 +33,14 @@ pub fn run(a: &InvertArgs) -> Result<()> {
         &[("--input", &a.input)],
     )?;
     let s = a.model.resolve(MAX_INVERTER_MODES)?;
-    if s.gauges.len() > 1 || s.loads != [dynfts::model::multi::Load::Force] {
+    if s.gauges.len() > 1 || s.loads != [crate::model::multi::Load::Force] {
         return super::multi::invert(&a.input, &a.output, a.sample_rate, &s);
     }
     let model = inverse_model(&s, a.allow_unstable)?;
     let name = a.input.display().to_string();
     let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
     let rec = read_strain_csv_at(&name, std::io::BufReader::new(file), a.sample_rate)?;
-    if let Some(w) = dynfts::io::record::time_unit_warning(rec.tau) {
+    if let Some(w) = crate::io::record::time_unit_warning(rec.tau) {
         eprintln!("warning: {name}: {w}");
     }
     let estimated = s.run_estimator(&model, rec.tau, &rec.strain)?;

@@ -11,14 +11,14 @@ mod recover;
 mod run;
 mod simulate;
 
+use crate::beam::{self, Beam, Preset};
+use crate::error::{Error, Result};
+use crate::estimate::theta::{ALPHA, MAX_INVERTER_MODES};
+use crate::io::params;
+use crate::model::multi::{Gauge, Load, MAX_GAUGES};
+use crate::model::{Damping, ExperimentalModes, ModalModel};
+use crate::validate::{Bound, check_count};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use dynfts::beam::{self, Beam, Preset};
-use dynfts::error::{Error, Result};
-use dynfts::estimate::theta::{ALPHA, MAX_INVERTER_MODES};
-use dynfts::io::params;
-use dynfts::model::multi::{Gauge, Load, MAX_GAUGES};
-use dynfts::model::{Damping, ExperimentalModes, ModalModel};
-use dynfts::validate::{Bound, check_count};
 
 /// Dynamic force sensing on a cantilever: gauge placement, simulation and inversion.
 ///
@@ -136,7 +136,7 @@ pub enum LoadName {
 pub enum EstimatorName {
     /// The seed's regularised backward Euler, eq. (12).
     Seed,
-    /// The augmented Kalman filter (dynfts::estimate::kalman).
+    /// The augmented Kalman filter (crate::estimate::kalman).
     Kalman,
 }
 
@@ -145,7 +145,7 @@ pub enum EstimatorName {
 pub enum AlphaSetting {
     /// A fixed alpha.
     Fixed(f64),
-    /// Chosen from the data (dynfts::estimate::theta::alpha).
+    /// Chosen from the data (crate::estimate::theta::alpha).
     Auto,
 }
 
@@ -178,7 +178,7 @@ pub struct Setup {
     /// --noise-std [strain], checked.
     pub noise_std: Option<f64>,
     /// The estimator with its settings.
-    pub estimator: dynfts::estimate::Estimator,
+    pub estimator: crate::estimate::Estimator,
 }
 
 impl ModelArgs {
@@ -240,7 +240,7 @@ impl ModelArgs {
         &self,
         alpha: AlphaSetting,
         noise_std: Option<f64>,
-    ) -> Result<dynfts::estimate::Estimator> {
+    ) -> Result<crate::estimate::Estimator> {
         let name = match (self.estimator, self.alpha) {
             (Some(e), None) => e,
             (Some(EstimatorName::Seed), Some(_)) | (None, Some(_)) => EstimatorName::Seed,
@@ -255,11 +255,11 @@ impl ModelArgs {
         };
         let estimator = match name {
             EstimatorName::Seed => match alpha {
-                AlphaSetting::Fixed(a) => dynfts::estimate::Estimator::Seed { alpha: a },
-                AlphaSetting::Auto => dynfts::estimate::Estimator::SeedAuto,
+                AlphaSetting::Fixed(a) => crate::estimate::Estimator::Seed { alpha: a },
+                AlphaSetting::Auto => crate::estimate::Estimator::SeedAuto,
             },
-            EstimatorName::Kalman => dynfts::estimate::Estimator::Kalman {
-                lag: check_count("--lag", self.lag, 1, dynfts::estimate::kalman::MAX_LAG)?,
+            EstimatorName::Kalman => crate::estimate::Estimator::Kalman {
+                lag: check_count("--lag", self.lag, 1, crate::estimate::kalman::MAX_LAG)?,
                 noise_std,
                 force_rate_std: self
                     .force_rate_std
@@ -436,13 +436,13 @@ impl Setup {
     /// Runs the chosen estimator on `strain` sampled at tau [s].
     pub fn run_estimator(
         &self,
-        model: &dynfts::model::ModalModel,
+        model: &crate::model::ModalModel,
         tau: f64,
         strain: &[f64],
-    ) -> Result<dynfts::estimate::Estimated> {
-        use dynfts::estimate::Estimator;
-        dynfts::estimate::estimate(self.estimator, model, tau, strain, self.noise_std).map_err(
-            |e| match self.estimator {
+    ) -> Result<crate::estimate::Estimated> {
+        use crate::estimate::Estimator;
+        crate::estimate::estimate(self.estimator, model, tau, strain, self.noise_std).map_err(|e| {
+            match self.estimator {
                 Estimator::SeedAuto => Error::Refused(format!(
                     "--alpha auto: {e}; give a fixed --alpha (or --noise-std)"
                 )),
@@ -450,12 +450,12 @@ impl Setup {
                     "--estimator kalman: {e}; give --noise-std and --force-rate-std"
                 )),
                 _ => e,
-            },
-        )
+            }
+        })
     }
 
     /// The estimator's settings as JSON (alpha, or the Kalman tuning).
-    pub fn estimator_json(&self, e: &dynfts::estimate::Estimated) -> serde_json::Value {
+    pub fn estimator_json(&self, e: &crate::estimate::Estimated) -> serde_json::Value {
         serde_json::json!({
             "estimator": e.estimator,
             "alpha": e.alpha,
@@ -494,7 +494,7 @@ impl Setup {
 }
 
 /// One line on the estimator's configuration.
-pub fn describe_estimated(e: &dynfts::estimate::Estimated) -> Option<String> {
+pub fn describe_estimated(e: &crate::estimate::Estimated) -> Option<String> {
     if let Some(c) = &e.alpha_choice {
         return Some(describe_choice(c));
     }
@@ -504,7 +504,7 @@ pub fn describe_estimated(e: &dynfts::estimate::Estimated) -> Option<String> {
             t.noise_std,
             t.force_rate_std,
             match e.estimator {
-                dynfts::estimate::Estimator::Kalman { lag, .. } => format!(", delay {lag} samples"),
+                crate::estimate::Estimator::Kalman { lag, .. } => format!(", delay {lag} samples"),
                 _ => String::new(),
             },
             e.kalman_closed_loop_radius
@@ -516,20 +516,19 @@ pub fn describe_estimated(e: &dynfts::estimate::Estimated) -> Option<String> {
 }
 
 /// One line on an automatic alpha choice.
-pub fn describe_choice(c: &dynfts::estimate::theta::alpha::AlphaChoice) -> String {
+pub fn describe_choice(c: &crate::estimate::theta::alpha::AlphaChoice) -> String {
     format!(
         "alpha auto: {:.4} (predicted RMS force error {:.3e} N) for gauge noise {:.3e} ({})",
         c.alpha,
         c.predicted_rms_error,
         c.noise.sigma,
         match c.noise.source {
-            dynfts::estimate::theta::alpha::NoiseSource::Given =>
-                "given by --noise-std".to_string(),
-            dynfts::estimate::theta::alpha::NoiseSource::AdcStep => format!(
+            crate::estimate::theta::alpha::NoiseSource::Given => "given by --noise-std".to_string(),
+            crate::estimate::theta::alpha::NoiseSource::AdcStep => format!(
                 "quantisation of the A/D step {:.3e} found in the record",
                 c.noise.lsb.unwrap_or(0.0)
             ),
-            dynfts::estimate::theta::alpha::NoiseSource::SpectralFloor =>
+            crate::estimate::theta::alpha::NoiseSource::SpectralFloor =>
                 "the record's spectral floor".to_string(),
         }
     )
@@ -550,11 +549,11 @@ pub fn check_outputs(
         .iter()
         .filter_map(|(f, p)| p.map(|p| (*f, p)))
         .collect();
-    dynfts::io::paths::check_outputs(&outputs, &all)
+    crate::io::paths::check_outputs(&outputs, &all)
 }
 
 pub fn write_text(path: &std::path::Path, text: &str) -> Result<()> {
-    dynfts::io::record::write_atomically(path, |w| std::io::Write::write_all(w, text.as_bytes()))
+    crate::io::record::write_atomically(path, |w| std::io::Write::write_all(w, text.as_bytes()))
 }
 
 pub fn run(cli: Cli) -> Result<()> {
@@ -603,7 +602,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
     println!();
     let sim = simulate::SimulateArgs {
         model: model.clone(),
-        scenario: dynfts::rig::Scenario::Hammer,
+        scenario: crate::rig::Scenario::Hammer,
         rig: simulate::RigArgs {
             seed: 1,
             ..simulate::RigArgs::default()
@@ -632,15 +631,15 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 },
             ];
             // The Kalman filter side by side, tuned by maximum likelihood on the same rig.
-            let rig = sim.rig.record(dynfts::rig::Scenario::Hammer, &setup)?;
+            let rig = sim.rig.record(crate::rig::Scenario::Hammer, &setup)?;
             let model = setup.model()?;
-            let tuning = dynfts::estimate::kalman::tune(
+            let tuning = crate::estimate::kalman::tune(
                 &model,
                 rig.dt,
                 &rig.strain,
                 None,
                 1,
-                dynfts::model::sampled::Hold::First,
+                crate::model::sampled::Hold::First,
                 true,
             )?;
             let compare_set = vec![
@@ -652,9 +651,9 @@ fn demo(model: &ModelArgs) -> Result<()> {
             let logger = run::RunArgs {
                 fmu: Some(fmu),
                 system: None,
-                master: dynfts::logger::system::Master::Jacobi,
-                input_hold: dynfts::logger::InputHold::First,
-                scenario: Some(dynfts::rig::Scenario::Hammer),
+                master: crate::logger::system::Master::Jacobi,
+                input_hold: crate::logger::InputHold::First,
+                scenario: Some(crate::rig::Scenario::Hammer),
                 input: None,
                 rig: sim.rig.clone(),
                 set,
@@ -662,7 +661,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 compare_set,
                 estimate_delay: None,
                 debug_logging: false,
-                channels: dynfts::logger::Channels::Combined,
+                channels: crate::logger::Channels::Combined,
                 out: out.clone(),
                 csv: None,
                 step_timeout: None,
@@ -709,9 +708,9 @@ fn demo_system(dir: &std::path::Path) -> Result<()> {
     let system = run::RunArgs {
         fmu: None,
         system: Some(ssp),
-        master: dynfts::logger::system::Master::Jacobi,
-        input_hold: dynfts::logger::InputHold::First,
-        scenario: Some(dynfts::rig::Scenario::Hammer),
+        master: crate::logger::system::Master::Jacobi,
+        input_hold: crate::logger::InputHold::First,
+        scenario: Some(crate::rig::Scenario::Hammer),
         input: None,
         rig: simulate::RigArgs::default(),
         set: Vec::new(),
@@ -719,7 +718,7 @@ fn demo_system(dir: &std::path::Path) -> Result<()> {
         compare_set: Vec::new(),
         estimate_delay: None,
         debug_logging: false,
-        channels: dynfts::logger::Channels::Combined,
+        channels: crate::logger::Channels::Combined,
         out: out.clone(),
         csv: None,
         step_timeout: None,

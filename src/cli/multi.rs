@@ -3,15 +3,15 @@
 //! beside the least-squares quasi-static solve.
 
 use super::Setup;
-use dynfts::error::{Error, Result};
-use dynfts::estimate::Estimator;
-use dynfts::estimate::kalman_multi::{MultiKalman, tune_multi};
-use dynfts::estimate::theta::multi::MultiTheta;
-use dynfts::io::record::{read_named_columns_at, write_atomically, write_csv};
-use dynfts::model::multi::MultiModel;
-use dynfts::rig::multi::MultiRig;
-use dynfts::rig::{Metrics, impact_errors, metrics};
-use dynfts::validate::Bound;
+use crate::error::{Error, Result};
+use crate::estimate::Estimator;
+use crate::estimate::kalman_multi::{MultiKalman, tune_multi};
+use crate::estimate::theta::multi::MultiTheta;
+use crate::io::record::{read_named_columns_at, write_atomically, write_csv};
+use crate::model::multi::MultiModel;
+use crate::rig::multi::MultiRig;
+use crate::rig::{Metrics, impact_errors, metrics};
+use crate::validate::Bound;
 
 /// The setup's model with `modes` modes.
 fn model(s: &Setup, modes: usize) -> Result<MultiModel> {
@@ -117,8 +117,8 @@ fn names(s: &Setup, suffix: &str) -> Vec<String> {
 /// What `simulate` hands over: the checked rig, the moment amplitude flag, the scenario
 /// and the outputs.
 pub struct SimulateMulti<'a> {
-    pub scenario: dynfts::rig::Scenario,
-    pub base: dynfts::rig::Rig,
+    pub scenario: crate::rig::Scenario,
+    pub base: crate::rig::Rig,
     pub moment_amplitude: Option<f64>,
     /// Whether --noise, --adc-range or --force-adc-bits were given.
     pub single_gauge_flags: bool,
@@ -171,7 +171,7 @@ pub fn simulate(a: &SimulateMulti, s: &Setup) -> Result<()> {
         );
     }
     let impacts = match s.loads.iter().position(|l| l.name() == "force") {
-        Some(f) if a.scenario == dynfts::rig::Scenario::Hammer => {
+        Some(f) if a.scenario == crate::rig::Scenario::Hammer => {
             impact_errors(&rec.loads[f], &est[f], rig.dt)
         }
         _ => Vec::new(),
@@ -191,18 +191,18 @@ pub fn simulate(a: &SimulateMulti, s: &Setup) -> Result<()> {
         write_atomically(path, |w| write_csv(w, &header, &columns))?;
     }
     if let Some(path) = a.plot {
-        let panels: Vec<dynfts::io::plot::Panel> = s
+        let panels: Vec<crate::io::plot::Panel> = s
             .loads
             .iter()
             .enumerate()
             .map(|(l, load)| {
-                let series = |name: &str, y: &[f64]| dynfts::io::plot::Series {
+                let series = |name: &str, y: &[f64]| crate::io::plot::Series {
                     name: name.into(),
                     x: rec.time.clone(),
                     y: y.to_vec(),
                 };
                 let unit = if load.name() == "force" { "N" } else { "N m" };
-                dynfts::io::plot::Panel {
+                crate::io::plot::Panel {
                     title: format!(
                         "tip {} from {} gauges ({} scenario)",
                         load.name(),
@@ -216,11 +216,11 @@ pub fn simulate(a: &SimulateMulti, s: &Setup) -> Result<()> {
                         series("dynamic", &est[l]),
                         series("quasi-static", &quasi[l]),
                     ],
-                    ..dynfts::io::plot::Panel::default()
+                    ..crate::io::plot::Panel::default()
                 }
             })
             .collect();
-        super::write_text(path, &dynfts::io::plot::render(&panels))?;
+        super::write_text(path, &crate::io::plot::render(&panels))?;
     }
     let json = serde_json::json!({
         "scenario": a.scenario,

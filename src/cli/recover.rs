@@ -1,8 +1,8 @@
-//! `dynfts recover IN OUT`: arguments and report; the work is `dynfts::logger::recover`.
+//! `dynfts recover IN OUT`: arguments and report; the work is `crate::logger::recover`.
 
+use crate::error::Result;
+use crate::logger::recover::recover_file;
 use clap::Args;
-use dynfts::error::Result;
-use dynfts::logger::recover::recover_file;
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]

@@ -1,10 +1,10 @@
-//! `dynfts run`: the arguments of the companion logger; the work is `dynfts::logger`.
+//! `dynfts run`: the arguments of the companion logger; the work is `crate::logger`.
 
 use super::simulate::{RigArgs, parse_scenario};
+use crate::error::Result;
+use crate::logger::{Channels, RunConfig, Source};
+use crate::rig::Scenario;
 use clap::Args;
-use dynfts::error::Result;
-use dynfts::logger::{Channels, RunConfig, Source};
-use dynfts::rig::Scenario;
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
@@ -21,14 +21,14 @@ pub struct RunArgs {
     /// the previous communication point; gauss-seidel: in connection order, each reading
     /// the latest outputs).
     #[arg(long, value_enum, default_value = "jacobi", requires = "system")]
-    pub master: dynfts::logger::system::Master,
+    pub master: crate::logger::system::Master,
     /// How the inputs move over a step (first: straight lines between the samples, each
     /// sample's slope to the next given with fmi2SetRealInputDerivatives to FMUs that
     /// declare canInterpolateInputs, as a rig applies a force; zero: each sample held, as
     /// masters without input derivatives do). For --input CSVs and --system; a --scenario
     /// into a single FMU holds.
     #[arg(long, value_enum, default_value = "first")]
-    pub input_hold: dynfts::logger::InputHold,
+    pub input_hold: crate::logger::InputHold,
     /// Drive the FMU's `strain` input from the simulated rig with this test force.
     #[arg(long, value_parser = parse_scenario, required_unless_present = "input", conflicts_with = "input")]
     pub scenario: Option<Scenario>,
@@ -90,8 +90,8 @@ fn parse_timeout(s: &str) -> std::result::Result<f64, String> {
     }
 }
 
-fn supervision(a: &RunArgs) -> dynfts::logger::supervise::Supervision {
-    dynfts::logger::supervise::Supervision {
+fn supervision(a: &RunArgs) -> crate::logger::supervise::Supervision {
+    crate::logger::supervise::Supervision {
         isolate: !a.in_process,
         step_timeout: a.step_timeout,
     }
@@ -111,7 +111,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         &inputs,
     )?;
     let params = match &a.params {
-        Some(p) => Some((p.clone(), dynfts::io::params::read(p)?.fmu_settings())),
+        Some(p) => Some((p.clone(), crate::io::params::read(p)?.fmu_settings())),
         None => None,
     };
     let source = match (a.scenario, &a.input) {
@@ -130,7 +130,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         }
         (None, None) => unreachable!("clap requires --scenario or --input"),
     };
-    dynfts::logger::run(&RunConfig {
+    crate::logger::run(&RunConfig {
         fmu: fmu.clone(),
         source,
         params,
@@ -149,7 +149,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
 
 /// `dynfts run --system`: the system's own flags; the single FMU's are refused.
 fn run_system(a: &RunArgs) -> Result<()> {
-    use dynfts::logger::system::{SystemConfig, SystemSource, run_system};
+    use crate::logger::system::{SystemConfig, SystemSource, run_system};
     let ssp = a.system.clone().expect("clap requires --fmu or --system");
     let refused = [
         ("--set", !a.set.is_empty()),
@@ -158,7 +158,7 @@ fn run_system(a: &RunArgs) -> Result<()> {
         ("--estimate-delay", a.estimate_delay.is_some()),
     ];
     if let Some((flag, _)) = refused.iter().find(|(_, given)| *given) {
-        return Err(dynfts::Error::InvalidParameter {
+        return Err(crate::Error::InvalidParameter {
             name: (*flag).into(),
             value: "given with --system".into(),
             valid: "parameters of a system are set in its SSD (ParameterBindings); \

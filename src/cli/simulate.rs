@@ -1,15 +1,15 @@
 //! `dynfts simulate`: plant, sensor and inverse in process (Figs. 4-7).
 
 use super::{ModelArgs, Setup, write_text};
+use crate::design::require_minimum_phase;
+use crate::error::{Error, Result};
+use crate::estimate::theta::{MAX_INVERTER_MODES, SAMPLE_PERIOD, quasi_static_force};
+use crate::io::plot::{self, Panel, Series};
+use crate::io::record::{write_atomically, write_csv};
+use crate::model::{MAX_MODES, ModalModel};
+use crate::rig::{Metrics, Rig, RigRecord, RigStream, Scenario, impact_errors, metrics};
+use crate::validate::{Bound, check_count};
 use clap::Args;
-use dynfts::design::require_minimum_phase;
-use dynfts::error::{Error, Result};
-use dynfts::estimate::theta::{MAX_INVERTER_MODES, SAMPLE_PERIOD, quasi_static_force};
-use dynfts::io::plot::{self, Panel, Series};
-use dynfts::io::record::{write_atomically, write_csv};
-use dynfts::model::{MAX_MODES, ModalModel};
-use dynfts::rig::{Metrics, Rig, RigRecord, RigStream, Scenario, impact_errors, metrics};
-use dynfts::validate::{Bound, check_count};
 
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
@@ -114,7 +114,7 @@ impl RigArgs {
     pub fn stream(
         &self,
         scenario: Scenario,
-        plant: &dynfts::logger::FmuPlant,
+        plant: &crate::logger::FmuPlant,
         default_dt: f64,
     ) -> Result<RigStream> {
         let rig = self.rig(scenario, default_dt)?;
@@ -127,13 +127,13 @@ impl RigArgs {
     pub fn record_multi(
         &self,
         scenario: Scenario,
-        plant: &dynfts::logger::FmuPlant,
+        plant: &crate::logger::FmuPlant,
         default_dt: f64,
-    ) -> Result<dynfts::rig::multi::MultiRecord> {
+    ) -> Result<crate::rig::multi::MultiRecord> {
         let base = self.rig(scenario, default_dt)?;
         let model = plant.multi_model(base.plant_modes)?;
         let t1 = 2.0 * std::f64::consts::PI / model.omega[0];
-        let rig = dynfts::rig::multi::MultiRig {
+        let rig = crate::rig::multi::MultiRig {
             force_scenario: scenario,
             dt: base.dt,
             duration: base.duration.unwrap_or(scenario.default_periods() * t1),
@@ -208,7 +208,7 @@ pub fn parse_scenario(name: &str) -> std::result::Result<Scenario, String> {
 /// (12) inverts the zeros: the Kalman filter (stable whatever the zeros, checked on its
 /// closed loop) and the quasi-static estimate need no minimum phase.
 pub fn inverse_model(s: &Setup, allow_unstable: bool) -> Result<ModalModel> {
-    if s.gauges.len() > 1 || s.loads != [dynfts::model::multi::Load::Force] {
+    if s.gauges.len() > 1 || s.loads != [crate::model::multi::Load::Force] {
         return Err(Error::Refused(
             "several gauges or the moment: `dynfts design`, `simulate` and `invert` take \
              them; `compare` scores the single gauge's estimators"
@@ -218,7 +218,7 @@ pub fn inverse_model(s: &Setup, allow_unstable: bool) -> Result<ModalModel> {
     let model = s.model()?;
     let inverts_zeros = matches!(
         s.estimator,
-        dynfts::estimate::Estimator::Seed { .. } | dynfts::estimate::Estimator::SeedAuto
+        crate::estimate::Estimator::Seed { .. } | crate::estimate::Estimator::SeedAuto
     );
     if inverts_zeros && !allow_unstable {
         require_minimum_phase(&model).map_err(|e| match e {
@@ -239,7 +239,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         &[],
     )?;
     let s = a.model.resolve(MAX_INVERTER_MODES)?;
-    if s.gauges.len() > 1 || s.loads != [dynfts::model::multi::Load::Force] {
+    if s.gauges.len() > 1 || s.loads != [crate::model::multi::Load::Force] {
         let multi = super::multi::SimulateMulti {
             scenario: a.scenario,
             base: a.rig.rig(a.scenario, s.preset.sample_period)?,
@@ -389,19 +389,19 @@ fn plot(
 /// What a simulation produced, for the report.
 #[derive(Clone, Copy)]
 struct Outcome<'a> {
-    estimated: &'a dynfts::estimate::Estimated,
+    estimated: &'a crate::estimate::Estimated,
     label: &'a str,
     plant_modes: usize,
     dt: f64,
     samples: usize,
     noise: f64,
     amplitude: f64,
-    adc: Option<dynfts::rig::Adc>,
-    force_adc: Option<dynfts::rig::Adc>,
+    adc: Option<crate::rig::Adc>,
+    force_adc: Option<crate::rig::Adc>,
     clipped: usize,
     md: Metrics,
     mq: Metrics,
-    impacts: &'a [(dynfts::rig::ImpactError, dynfts::rig::ImpactError)],
+    impacts: &'a [(crate::rig::ImpactError, crate::rig::ImpactError)],
 }
 
 /// The `--json` report.
@@ -510,8 +510,8 @@ fn print_text(a: &SimulateArgs, s: &Setup, o: Outcome) {
         let t1 = s.first_period();
         for (i, (d, q)) in impacts.iter().enumerate() {
             // The scenario's own pulse width while the impacts are the train's.
-            let width = if impacts.len() == dynfts::rig::HAMMER_IMPACTS {
-                dynfts::rig::hammer_impact(i).width * t1
+            let width = if impacts.len() == crate::rig::HAMMER_IMPACTS {
+                crate::rig::hammer_impact(i).width * t1
             } else {
                 d.duration
             };
