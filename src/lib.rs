@@ -55,6 +55,8 @@
 //! # Ok::<(), dynfts::Error>(())
 //! ```
 
+pub mod app;
+
 /// The `dynfts` command line: its flags (clap) and subcommands; `main.rs` runs it, and the
 /// Python package calls it for the subcommands it does not call the library for.
 pub mod cli;

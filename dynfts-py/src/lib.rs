@@ -4,6 +4,9 @@
 //! (`python/dynfts/__init__.py`) turns keyword arguments into flags and arrays into the
 //! CSV records the command line reads and writes.
 
+mod settings;
+mod tasks;
+
 use clap::{CommandFactory, Parser};
 use dynfts::cli;
 use dynfts::estimate::kalman::KalmanSettings;
@@ -423,6 +426,7 @@ fn preset(beam: &str) -> PyResult<dynfts::beam::Preset> {
 fn _dynfts(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<MultiStream>()?;
     m.add_function(wrap_pyfunction!(run_cli, m)?)?;
+    m.add_function(wrap_pyfunction!(tasks::invert, m)?)?;
     m.add_function(wrap_pyfunction!(flags, m)?)?;
     m.add_class::<Stream>()?;
     Ok(())

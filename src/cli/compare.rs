@@ -1,8 +1,10 @@
 //! `dynfts compare`: every estimator and the quasi-static baseline on the same data, and
 //! sweeps of sample rate and gauge noise.
 
-use super::simulate::{RigArgs, inverse_model, parse_scenario};
-use super::{ModelArgs, Setup, write_text};
+use super::simulate::{RigArgs, parse_scenario};
+use super::{ModelArgs, write_text};
+use crate::app::config::SensorConfig;
+use crate::app::invert::inverse_model;
 use crate::error::{Error, Result};
 use crate::estimate::theta::MAX_INVERTER_MODES;
 use crate::estimate::{Estimator, estimate};
@@ -33,7 +35,7 @@ pub struct CompareArgs {
 }
 
 /// The estimators compared, with the Kalman lag and tuning of the model flags.
-fn estimators(s: &Setup) -> Vec<Estimator> {
+fn estimators(s: &SensorConfig) -> Vec<Estimator> {
     let kalman = match s.estimator {
         k @ Estimator::Kalman { .. } => k,
         _ => Estimator::Kalman {
@@ -52,7 +54,12 @@ fn estimators(s: &Setup) -> Vec<Estimator> {
 
 /// Scores every estimator on a record; the last row is eq. (12) at its best fixed alpha,
 /// found with the true force (an oracle no user has, for reference).
-fn score_all(s: &Setup, model: &ModalModel, r: &RigRecord, hammer: bool) -> Result<Vec<Score>> {
+fn score_all(
+    s: &SensorConfig,
+    model: &ModalModel,
+    r: &RigRecord,
+    hammer: bool,
+) -> Result<Vec<Score>> {
     let mut rows = Vec::new();
     for e in estimators(s) {
         match estimate(e, model, r.dt, &r.strain, s.noise_std) {
@@ -261,7 +268,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
 #[allow(clippy::too_many_arguments)]
 fn print_scores(
     a: &CompareArgs,
-    s: &Setup,
+    s: &SensorConfig,
     base: &RigRecord,
     rows: &[Score],
     w_n: f64,

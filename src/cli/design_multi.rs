@@ -1,7 +1,8 @@
 //! `dynfts design` with several gauges or the moment: `--evaluate` for one configuration,
 //! else the placement search (the pair grid for two gauges, coordinate ascent for more).
 
-use super::{Setup, write_text};
+use super::write_text;
+use crate::app::config::SensorConfig;
 use crate::design::multi::{
     MultiPoint, MultiSetup, Placement, STARTS, StartResult, coordinate_run, coordinate_search,
     coordinate_select, pair_evaluate, pair_search, pair_select, pair_tasks,
@@ -101,11 +102,11 @@ fn piece(a: &MultiArgs, setup: &MultiSetup, tolerance: f64) -> Result<Option<Pla
     )?))
 }
 
-fn loads_json(s: &Setup) -> Vec<&'static str> {
+fn loads_json(s: &SensorConfig) -> Vec<&'static str> {
     s.loads.iter().map(|l| l.name()).collect()
 }
 
-fn point_json(s: &Setup, p: &MultiPoint) -> serde_json::Value {
+fn point_json(s: &SensorConfig, p: &MultiPoint) -> serde_json::Value {
     serde_json::json!({
         "modes": s.modes,
         "loads": loads_json(s),
@@ -146,7 +147,7 @@ fn print_point(p: &MultiPoint) {
 }
 
 /// Runs the multivariable design study for the checked setup `s`.
-pub fn run(a: &MultiArgs, s: &Setup, tolerance: f64) -> Result<()> {
+pub fn run(a: &MultiArgs, s: &SensorConfig, tolerance: f64) -> Result<()> {
     let (p, m) = (s.gauges.len(), s.loads.len());
     if p < m {
         return Err(Error::Refused(format!(
@@ -222,7 +223,7 @@ pub fn run(a: &MultiArgs, s: &Setup, tolerance: f64) -> Result<()> {
     Ok(())
 }
 
-fn report(a: &MultiArgs, s: &Setup, tolerance: f64, placement: &Placement) -> Result<()> {
+fn report(a: &MultiArgs, s: &SensorConfig, tolerance: f64, placement: &Placement) -> Result<()> {
     let p = s.gauges.len();
     let search = if p == 2 {
         "exhaustive grid"

@@ -1,10 +1,9 @@
 //! `dynfts invert`: offline inversion of a recorded strain signal.
 
 use super::ModelArgs;
-use super::simulate::inverse_model;
 use crate::error::{Error, Result};
-use crate::estimate::theta::{MAX_INVERTER_MODES, quasi_static_force};
-use crate::io::record::{read_strain_csv_at, write_atomically, write_csv};
+use crate::estimate::theta::MAX_INVERTER_MODES;
+use crate::io::record::{read_named_columns_at, write_atomically, write_csv};
 use clap::Args;
 
 #[derive(Args, Debug)]
@@ -33,46 +32,55 @@ pub fn run(a: &InvertArgs) -> Result<()> {
         &[("--input", &a.input)],
     )?;
     let s = a.model.resolve(MAX_INVERTER_MODES)?;
-    if s.gauges.len() > 1 || s.loads != [crate::model::multi::Load::Force] {
-        return super::multi::invert(&a.input, &a.output, a.sample_rate, &s);
-    }
-    let model = inverse_model(&s, a.allow_unstable)?;
     let name = a.input.display().to_string();
-    let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
-    let rec = read_strain_csv_at(&name, std::io::BufReader::new(file), a.sample_rate)?;
-    if let Some(w) = crate::io::record::time_unit_warning(rec.tau) {
+    let (time, strain, tau) = read_strain_columns(&a.input, s.gauges.len(), a.sample_rate)?;
+    if let Some(w) = crate::io::record::time_unit_warning(tau) {
         eprintln!("warning: {name}: {w}");
     }
-    let estimated = s.run_estimator(&model, rec.tau, &rec.strain)?;
-    let force = &estimated.force;
-    if let Some(j) = force.iter().position(|v| !v.is_finite()) {
-        return Err(Error::Numerical(format!(
-            "the estimate became non-finite at sample {j} (t = {} s): the inverse diverged",
-            rec.time[j]
-        )));
-    }
-    let quasi: Vec<f64> = rec
-        .strain
-        .iter()
-        .map(|y| quasi_static_force(&model, *y))
-        .collect();
-    write_atomically(&a.output, |w| {
-        write_csv(
-            w,
-            &["time", "force", "force_quasi_static"],
-            &[&rec.time, force, &quasi],
-        )
-    })?;
-    eprintln!(
-        "inverted {} samples at tau = {} s with N = {}, {} into {}",
-        rec.strain.len(),
-        rec.tau,
-        s.modes,
-        estimated.estimator.label(),
-        a.output.display()
-    );
-    if let Some(line) = super::describe_estimated(&estimated) {
+    let columns: Vec<&[f64]> = strain.iter().map(|c| c.as_slice()).collect();
+    let inverted = crate::app::invert::invert(&s, &time, tau, &columns, a.allow_unstable)?;
+    let mut header: Vec<String> = vec!["time".into()];
+    header.extend(inverted.loads.iter().map(|l| l.to_string()));
+    header.extend(inverted.loads.iter().map(|l| format!("{l}_quasi_static")));
+    let mut out: Vec<&[f64]> = vec![&time];
+    out.extend(inverted.estimate.iter().map(|v| v.as_slice()));
+    out.extend(inverted.quasi_static.iter().map(|v| v.as_slice()));
+    let header: Vec<&str> = header.iter().map(|h| h.as_str()).collect();
+    write_atomically(&a.output, |w| write_csv(w, &header, &out))?;
+    eprintln!("inverted {} into {}", inverted.summary, a.output.display());
+    if let Some(line) = &inverted.detail {
         eprintln!("{line}");
     }
     Ok(())
+}
+
+/// The record's time, one strain column per gauge and the sampling period [s]: `strain`
+/// for one gauge, else `strain_1..strain_p` or `strain[1]..strain[p]`.
+fn read_strain_columns(
+    input: &std::path::Path,
+    gauges: usize,
+    sample_rate: Option<f64>,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
+    let name = input.display().to_string();
+    let read = |cols: &[String]| -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
+        let file = std::fs::File::open(input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
+        let names: Vec<&str> = cols.iter().map(|c| c.as_str()).collect();
+        read_named_columns_at(&name, std::io::BufReader::new(file), &names, sample_rate)
+    };
+    let mut spellings: Vec<Vec<String>> = Vec::new();
+    if gauges == 1 {
+        spellings.push(vec!["strain".into()]);
+    }
+    spellings.push((1..=gauges).map(|i| format!("strain_{i}")).collect());
+    spellings.push((1..=gauges).map(|i| format!("strain[{i}]")).collect());
+    let mut first = None;
+    for cols in &spellings {
+        match read(cols) {
+            Ok(r) => return Ok(r),
+            Err(Error::Data { line: 1, .. }) if first.is_some() => {}
+            Err(e @ Error::Data { line: 1, .. }) => first = Some(e),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(first.expect("at least one spelling was tried"))
 }

@@ -11,13 +11,12 @@ mod recover;
 mod run;
 mod simulate;
 
-use crate::beam::{self, Beam, Preset};
+pub use crate::app::config::AlphaSetting;
+use crate::app::config::{BeamPreset, EstimatorKind, SensorConfig, Settings, Spelling};
 use crate::error::{Error, Result};
-use crate::estimate::theta::{ALPHA, MAX_INVERTER_MODES};
-use crate::io::params;
-use crate::model::multi::{Gauge, Load, MAX_GAUGES};
-use crate::model::{Damping, ExperimentalModes, ModalModel};
-use crate::validate::{Bound, check_count};
+use crate::estimate::theta::MAX_INVERTER_MODES;
+use crate::model::Damping;
+use crate::model::multi::Load;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 /// Dynamic force sensing on a cantilever: gauge placement, simulation and inversion.
@@ -140,15 +139,6 @@ pub enum EstimatorName {
     Kalman,
 }
 
-/// alpha as given on the command line.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum AlphaSetting {
-    /// A fixed alpha.
-    Fixed(f64),
-    /// Chosen from the data (crate::estimate::theta::alpha).
-    Auto,
-}
-
 fn parse_alpha(text: &str) -> std::result::Result<AlphaSetting, String> {
     if text == "auto" {
         return Ok(AlphaSetting::Auto);
@@ -158,302 +148,49 @@ fn parse_alpha(text: &str) -> std::result::Result<AlphaSetting, String> {
         .map_err(|_| format!("'{text}' is neither a number nor 'auto'"))
 }
 
-/// The model flags, checked.
-#[derive(Clone, Debug)]
-pub struct Setup {
-    pub preset: Preset,
-    pub beam: Beam,
-    pub h: f64,
-    pub c: f64,
-    /// Every gauge (the first is h, c).
-    pub gauges: Vec<Gauge>,
-    /// The loads (force alone unless --loads says otherwise).
-    pub loads: Vec<Load>,
-    pub modes: usize,
-    /// How the beam's modes are damped (--damping or --damping-ratio, or the params file).
-    pub damping: Damping,
-    /// An experimental modal model from the params file, replacing the beam.
-    pub modal: Option<ExperimentalModes>,
-    pub alpha: AlphaSetting,
-    /// --noise-std [strain], checked.
-    pub noise_std: Option<f64>,
-    /// The estimator with its settings.
-    pub estimator: crate::estimate::Estimator,
-}
-
 impl ModelArgs {
-    /// The gauges of --gauge-position and --strain-per-curvature, checked by name: one c
-    /// for all, or one per gauge; the first gauge's c must be positive (it is the
-    /// single-gauge product's), the others non-zero.
-    fn gauges(&self, length: f64, default_h: f64, default_c: f64) -> Result<Vec<Gauge>> {
-        let hs = if self.gauge_position.is_empty() {
-            vec![default_h]
-        } else {
-            self.gauge_position.clone()
-        };
-        check_count("gauges (--gauge-position)", hs.len() as i64, 1, MAX_GAUGES)?;
-        let cs = match self.strain_per_curvature.len() {
-            0 => vec![default_c; hs.len()],
-            1 => vec![self.strain_per_curvature[0]; hs.len()],
-            k if k == hs.len() => self.strain_per_curvature.clone(),
-            k => {
-                return Err(Error::InvalidParameter {
-                    name: "--strain-per-curvature".into(),
-                    value: format!("{k} values"),
-                    valid: format!("one for all gauges or one per gauge ({})", hs.len()),
-                });
-            }
-        };
-        let mut out = Vec::with_capacity(hs.len());
-        for (i, (h, c)) in hs.iter().zip(&cs).enumerate() {
-            let suffix = if hs.len() > 1 {
-                format!(" (gauge {})", i + 1)
-            } else {
-                String::new()
-            };
-            let h = Bound::open(0.0, length).check(
-                &format!("--gauge-position{suffix}"),
-                *h,
-                "m (the open interval (0, L))",
-            )?;
-            let c = if i == 0 {
-                Bound::POSITIVE.check(&format!("--strain-per-curvature{suffix}"), *c, "m")?
-            } else if c.is_finite() && *c != 0.0 {
-                *c
-            } else {
-                return Err(Error::InvalidParameter {
-                    name: format!("--strain-per-curvature{suffix}"),
-                    value: format!("{c} m"),
-                    valid: "finite and non-zero (negative on the other surface)".into(),
-                });
-            };
-            out.push(Gauge {
-                position: h,
-                strain_per_curvature: c,
-            });
+    /// The flags as the library's settings.
+    pub fn settings(&self) -> Settings {
+        Settings {
+            beam: match self.beam {
+                BeamName::Steel => BeamPreset::Steel,
+                BeamName::Unit => BeamPreset::Unit,
+            },
+            length: self.length,
+            ei: self.ei,
+            mass_per_length: self.mass_per_length,
+            damping: self.damping,
+            damping_ratio: self.damping_ratio.clone(),
+            gauge_position: self.gauge_position.clone(),
+            strain_per_curvature: self.strain_per_curvature.clone(),
+            loads: self
+                .loads
+                .iter()
+                .map(|l| match l {
+                    LoadName::Force => Load::Force,
+                    LoadName::Moment => Load::Moment,
+                })
+                .collect(),
+            modes: self.modes,
+            alpha: self.alpha,
+            noise_std: self.noise_std,
+            params: self.params.clone(),
+            estimator: self.estimator.map(|e| match e {
+                EstimatorName::Seed => EstimatorKind::Seed,
+                EstimatorName::Kalman => EstimatorKind::Kalman,
+            }),
+            lag: self.lag,
+            force_rate_std: self.force_rate_std,
         }
-        Ok(out)
-    }
-
-    /// The estimator of --estimator and --alpha (which implies eq. (12)), with its flags.
-    fn estimator_choice(
-        &self,
-        alpha: AlphaSetting,
-        noise_std: Option<f64>,
-    ) -> Result<crate::estimate::Estimator> {
-        let name = match (self.estimator, self.alpha) {
-            (Some(e), None) => e,
-            (Some(EstimatorName::Seed), Some(_)) | (None, Some(_)) => EstimatorName::Seed,
-            (None, None) => EstimatorName::Kalman,
-            (Some(EstimatorName::Kalman), Some(_)) => {
-                return Err(Error::Refused(
-                    "--alpha is eq. (12)'s regularisation, and --estimator kalman was asked \
-                     for; drop --alpha, or give --estimator seed"
-                        .into(),
-                ));
-            }
-        };
-        let estimator = match name {
-            EstimatorName::Seed => match alpha {
-                AlphaSetting::Fixed(a) => crate::estimate::Estimator::Seed { alpha: a },
-                AlphaSetting::Auto => crate::estimate::Estimator::SeedAuto,
-            },
-            EstimatorName::Kalman => crate::estimate::Estimator::Kalman {
-                lag: check_count("--lag", self.lag, 1, crate::estimate::kalman::MAX_LAG)?,
-                noise_std,
-                force_rate_std: self
-                    .force_rate_std
-                    .map(|r| Bound::POSITIVE.check("--force-rate-std", r, "N/s"))
-                    .transpose()?,
-            },
-        };
-        Ok(estimator)
     }
 
     /// Checks every flag by its own name; `max_modes` is the subcommand's N range.
-    pub fn resolve(&self, max_modes: usize) -> Result<Setup> {
-        let preset = match self.beam {
-            BeamName::Steel => beam::steel(),
-            BeamName::Unit => beam::unit(),
-        };
-        let params = match &self.params {
-            Some(path) => Some(params::read(path)?),
-            None => None,
-        };
-        let p = match &params {
-            Some(f) => f.beam,
-            None => preset.beam,
-        };
-        let beam = Beam {
-            length: Bound::POSITIVE.check("--length", self.length.unwrap_or(p.length), "m")?,
-            ei: Bound::POSITIVE.check("--ei", self.ei.unwrap_or(p.ei), "N m^2")?,
-            mass_per_length: Bound::POSITIVE.check(
-                "--mass-per-length",
-                self.mass_per_length.unwrap_or(p.mass_per_length),
-                "kg/m",
-            )?,
-            damping: Bound::NON_NEGATIVE.check(
-                "--damping",
-                self.damping.unwrap_or(p.damping),
-                "N m^2 s",
-            )?,
-        };
-        let default_h = match &params {
-            Some(f) => f.gauge_position,
-            None => preset.gauge_position / p.length * beam.length,
-        };
-        let default_c = params
-            .as_ref()
-            .map_or(preset.strain_per_curvature, |f| f.strain_per_curvature);
-        let from_file = params.as_ref().and_then(|f| f.gauges.clone());
-        let gauges = match from_file {
-            Some(g) if self.gauge_position.is_empty() && self.strain_per_curvature.is_empty() => {
-                check_count("gauges (--params)", g.len() as i64, 1, MAX_GAUGES)?;
-                g
-            }
-            _ => self.gauges(beam.length, default_h, default_c)?,
-        };
-        let (h, c) = (gauges[0].position, gauges[0].strain_per_curvature);
-        let loads: Vec<Load> = self
-            .loads
-            .iter()
-            .map(|l| match l {
-                LoadName::Force => Load::Force,
-                LoadName::Moment => Load::Moment,
-            })
-            .collect();
-        if loads.len() > 2 || (loads.len() == 2 && loads[0] == loads[1]) {
-            return Err(Error::InvalidParameter {
-                name: "--loads".into(),
-                value: self
-                    .loads
-                    .iter()
-                    .map(|l| format!("{l:?}").to_lowercase())
-                    .collect::<Vec<_>>()
-                    .join(","),
-                valid: "force, moment, or force,moment".into(),
-            });
-        }
-        let modal = params.as_ref().and_then(|f| f.modal.clone());
-        if let Some(m) = &modal {
-            let flags = [
-                ("--length", self.length.is_some()),
-                ("--ei", self.ei.is_some()),
-                ("--mass-per-length", self.mass_per_length.is_some()),
-                ("--damping", self.damping.is_some()),
-                ("--damping-ratio", !self.damping_ratio.is_empty()),
-                (
-                    "--strain-per-curvature",
-                    !self.strain_per_curvature.is_empty(),
-                ),
-            ];
-            if let Some((flag, _)) = flags.iter().find(|(_, given)| *given) {
-                return Err(Error::Refused(format!(
-                    "{flag} is a beam parameter, and the --params file holds an experimental \
-                     modal model ({} modes) without a beam; edit the file's `modal` section or \
-                     drop the flag",
-                    m.modes()
-                )));
-            }
-        }
-        let damping = if !self.damping_ratio.is_empty() {
-            Damping::Ratios(self.damping_ratio.clone())
-        } else if self.damping.is_some() {
-            Damping::Structural
-        } else {
-            match params.as_ref().and_then(|f| f.damping_ratio.clone()) {
-                Some(z) => Damping::Ratios(z),
-                None => Damping::Structural,
-            }
-        };
-        damping.validate("--damping-ratio")?;
-        let max_modes = modal
-            .as_ref()
-            .map_or(max_modes, |m| max_modes.min(m.modes()));
-        let modes =
-            check_count("--modes", self.modes, 1, max_modes).map_err(|e| match (&modal, e) {
-                (Some(m), Error::InvalidParameter { name, value, .. }) => Error::InvalidParameter {
-                    name,
-                    value,
-                    valid: format!(
-                        "1 to {max_modes}: the --params file's experimental modal model \
-                             lists {} modes",
-                        m.modes()
-                    ),
-                },
-                (_, e) => e,
-            })?;
-        let alpha = match self.alpha.unwrap_or(AlphaSetting::Fixed(0.5)) {
-            AlphaSetting::Fixed(a) => AlphaSetting::Fixed(ALPHA.check("--alpha", a, "")?),
-            AlphaSetting::Auto => AlphaSetting::Auto,
-        };
-        let noise_std = self
-            .noise_std
-            .map(|n| Bound::POSITIVE.check("--noise-std", n, "(strain)"))
-            .transpose()?;
-        let estimator = self.estimator_choice(alpha, noise_std)?;
-        Ok(Setup {
-            preset,
-            beam,
-            h,
-            c,
-            gauges,
-            loads,
-            modes,
-            damping,
-            modal,
-            alpha,
-            noise_std,
-            estimator,
-        })
+    pub fn resolve(&self, max_modes: usize) -> Result<SensorConfig> {
+        self.settings().resolve(max_modes, Spelling::Flags)
     }
 }
 
-impl Setup {
-    /// The estimator's N-mode model: the beam with its damping, or the experimental
-    /// modal model's first N modes.
-    pub fn model(&self) -> Result<ModalModel> {
-        self.model_with(self.modes)
-    }
-
-    /// The period of mode 1, T1 [s] (the scenarios' time unit).
-    pub fn first_period(&self) -> f64 {
-        match &self.modal {
-            Some(m) => 1.0 / m.natural_frequency_hz[0],
-            None => 2.0 * std::f64::consts::PI / self.beam.natural_frequency(1),
-        }
-    }
-
-    /// The model with `modes` modes (a rig's plant: an experimental modal model gives
-    /// every mode it lists).
-    pub fn model_with(&self, modes: usize) -> Result<ModalModel> {
-        match &self.modal {
-            Some(m) => ModalModel::from_modes(m, self.h, modes.min(m.modes())),
-            None => ModalModel::with_damping(&self.beam, self.h, self.c, modes, &self.damping),
-        }
-    }
-
-    /// Runs the chosen estimator on `strain` sampled at tau [s].
-    pub fn run_estimator(
-        &self,
-        model: &crate::model::ModalModel,
-        tau: f64,
-        strain: &[f64],
-    ) -> Result<crate::estimate::Estimated> {
-        use crate::estimate::Estimator;
-        crate::estimate::estimate(self.estimator, model, tau, strain, self.noise_std).map_err(|e| {
-            match self.estimator {
-                Estimator::SeedAuto => Error::Refused(format!(
-                    "--alpha auto: {e}; give a fixed --alpha (or --noise-std)"
-                )),
-                Estimator::Kalman { .. } => Error::Refused(format!(
-                    "--estimator kalman: {e}; give --noise-std and --force-rate-std"
-                )),
-                _ => e,
-            }
-        })
-    }
-
+impl SensorConfig {
     /// The estimator's settings as JSON (alpha, or the Kalman tuning).
     pub fn estimator_json(&self, e: &crate::estimate::Estimated) -> serde_json::Value {
         serde_json::json!({
@@ -491,47 +228,6 @@ impl Setup {
         }
         json
     }
-}
-
-/// One line on the estimator's configuration.
-pub fn describe_estimated(e: &crate::estimate::Estimated) -> Option<String> {
-    if let Some(c) = &e.alpha_choice {
-        return Some(describe_choice(c));
-    }
-    e.kalman.map(|t| {
-        format!(
-            "kalman: gauge noise {:.3e}, force rate {:.3e} N/s{}{}",
-            t.noise_std,
-            t.force_rate_std,
-            match e.estimator {
-                crate::estimate::Estimator::Kalman { lag, .. } => format!(", delay {lag} samples"),
-                _ => String::new(),
-            },
-            e.kalman_closed_loop_radius
-                .map_or(String::new(), |r| format!(
-                    ", closed-loop spectral radius {r:.6}"
-                ))
-        )
-    })
-}
-
-/// One line on an automatic alpha choice.
-pub fn describe_choice(c: &crate::estimate::theta::alpha::AlphaChoice) -> String {
-    format!(
-        "alpha auto: {:.4} (predicted RMS force error {:.3e} N) for gauge noise {:.3e} ({})",
-        c.alpha,
-        c.predicted_rms_error,
-        c.noise.sigma,
-        match c.noise.source {
-            crate::estimate::theta::alpha::NoiseSource::Given => "given by --noise-std".to_string(),
-            crate::estimate::theta::alpha::NoiseSource::AdcStep => format!(
-                "quantisation of the A/D step {:.3e} found in the record",
-                c.noise.lsb.unwrap_or(0.0)
-            ),
-            crate::estimate::theta::alpha::NoiseSource::SpectralFloor =>
-                "the record's spectral floor".to_string(),
-        }
-    )
 }
 
 /// Writes an SVG atomically.

@@ -2,112 +2,15 @@
 //! p gauges and m loads (the default) or eq. (12) (`--estimator seed`, fixed alpha),
 //! beside the least-squares quasi-static solve.
 
-use super::Setup;
+use crate::app::config::SensorConfig;
+use crate::app::invert::{estimate, model, quasi_static};
 use crate::error::{Error, Result};
-use crate::estimate::Estimator;
-use crate::estimate::kalman_multi::{MultiKalman, tune_multi};
-use crate::estimate::theta::multi::MultiTheta;
-use crate::io::record::{read_named_columns_at, write_atomically, write_csv};
-use crate::model::multi::MultiModel;
+use crate::io::record::{write_atomically, write_csv};
 use crate::rig::multi::MultiRig;
 use crate::rig::{Metrics, impact_errors, metrics};
 use crate::validate::Bound;
 
-/// The setup's model with `modes` modes.
-fn model(s: &Setup, modes: usize) -> Result<MultiModel> {
-    if s.modal.is_some() {
-        return Err(Error::Refused(
-            "several gauges and the moment need the physical beam; the --params file holds \
-             an experimental modal model of one gauge"
-                .into(),
-        ));
-    }
-    let (p, m) = (s.gauges.len(), s.loads.len());
-    if p < m {
-        return Err(Error::Refused(format!(
-            "{m} loads need at least {m} gauges, and --gauge-position gives {p}; add gauge \
-             positions (h1,h2,...)"
-        )));
-    }
-    let model = MultiModel::new(&s.beam, &s.gauges, &s.loads, modes, &s.damping)?;
-    // Refused here, before a record is made, when the gauges cannot tell the loads apart.
-    model.quasi_static_solver()?;
-    Ok(model)
-}
-
-/// The estimates of every load (rows) from every gauge's strain, with a description.
-fn estimate(
-    s: &Setup,
-    model: &MultiModel,
-    tau: f64,
-    strain: &[Vec<f64>],
-) -> Result<(Vec<Vec<f64>>, serde_json::Value)> {
-    match s.estimator {
-        Estimator::Kalman {
-            lag,
-            noise_std,
-            force_rate_std,
-        } => {
-            if force_rate_std.is_some() {
-                return Err(Error::Refused(
-                    "--force-rate-std sets one load's rate; with several gauges or the moment \
-                     both rates are tuned by maximum likelihood (give --noise-std at most)"
-                        .into(),
-                ));
-            }
-            let settings = tune_multi(model, tau, strain, noise_std, lag).map_err(|e| {
-                Error::Refused(format!("--estimator kalman: {e}; give --noise-std"))
-            })?;
-            let mut k = MultiKalman::new(model, tau, settings.clone())?;
-            let out = k.invert(strain);
-            let json = serde_json::json!({
-                "estimator": "kalman",
-                "lag": lag,
-                "noise_std": settings.noise_std,
-                "rate_std": settings.rate_std,
-                "closed_loop_spectral_radius": k.closed_loop_radius(),
-            });
-            Ok((out, json))
-        }
-        Estimator::Seed { alpha } => {
-            let theta = MultiTheta::new(model, tau, alpha)?;
-            let json = serde_json::json!({
-                "estimator": "seed",
-                "alpha": alpha,
-                "spectral_radius": theta.spectral_radius(),
-            });
-            Ok((theta.invert(strain), json))
-        }
-        Estimator::QuasiStatic => Ok((
-            quasi_static(model, strain)?,
-            serde_json::json!({"estimator": "quasi-static"}),
-        )),
-        Estimator::SeedAuto => Err(Error::Refused(
-            "--alpha auto chooses alpha for one gauge; with several gauges or the moment give \
-             a fixed --alpha, or use the Kalman filter (the default)"
-                .into(),
-        )),
-    }
-}
-
-/// The least-squares quasi-static loads (rows) of every sample.
-fn quasi_static(model: &MultiModel, strain: &[Vec<f64>]) -> Result<Vec<Vec<f64>>> {
-    let solve = model.quasi_static_solver()?;
-    let n = strain.first().map_or(0, |s| s.len());
-    Ok((0..model.inputs())
-        .map(|l| {
-            (0..n)
-                .map(|j| {
-                    (0..strain.len())
-                        .map(|i| solve[(l, i)] * strain[i][j])
-                        .sum()
-                })
-                .collect()
-        })
-        .collect())
-}
-
-fn names(s: &Setup, suffix: &str) -> Vec<String> {
+fn names(s: &SensorConfig, suffix: &str) -> Vec<String> {
     s.loads
         .iter()
         .map(|l| format!("{}{suffix}", l.name()))
@@ -128,7 +31,7 @@ pub struct SimulateMulti<'a> {
 }
 
 /// `simulate` with several gauges or the moment.
-pub fn simulate(a: &SimulateMulti, s: &Setup) -> Result<()> {
+pub fn simulate(a: &SimulateMulti, s: &SensorConfig) -> Result<()> {
     let base = a.base;
     let plant = model(s, base.plant_modes)?;
     let inverse = model(s, s.modes)?;
@@ -264,58 +167,5 @@ pub fn simulate(a: &SimulateMulti, s: &Setup) -> Result<()> {
             }
         }
     }
-    Ok(())
-}
-
-/// `invert` with several gauges or the moment: reads `strain_1..strain_p` (or
-/// `strain[1]..`) of `input`, writes `time,<loads>,<loads>_quasi_static` to `output`.
-pub fn invert(
-    input: &std::path::Path,
-    output: &std::path::Path,
-    sample_rate: Option<f64>,
-    s: &Setup,
-) -> Result<()> {
-    let inverse = model(s, s.modes)?;
-    let name = input.display().to_string();
-    let read = |cols: &[String]| -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
-        let file = std::fs::File::open(input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
-        let names: Vec<&str> = cols.iter().map(|c| c.as_str()).collect();
-        read_named_columns_at(&name, std::io::BufReader::new(file), &names, sample_rate)
-    };
-    let p = s.gauges.len();
-    let underscore: Vec<String> = (1..=p).map(|i| format!("strain_{i}")).collect();
-    let bracket: Vec<String> = (1..=p).map(|i| format!("strain[{i}]")).collect();
-    let (time, strain, tau) = match read(&underscore) {
-        Ok(r) => r,
-        Err(first) => read(&bracket).map_err(|_| first)?,
-    };
-    let (est, estimator) = estimate(s, &inverse, tau, &strain)?;
-    if let Some((l, j)) = est
-        .iter()
-        .enumerate()
-        .find_map(|(l, e)| e.iter().position(|v| !v.is_finite()).map(|j| (l, j)))
-    {
-        return Err(Error::Numerical(format!(
-            "the {} estimate became non-finite at sample {j} (t = {} s)",
-            s.loads[l].name(),
-            time[j]
-        )));
-    }
-    let quasi = quasi_static(&inverse, &strain)?;
-    let mut header: Vec<String> = vec!["time".into()];
-    header.extend(names(s, ""));
-    header.extend(names(s, "_quasi_static"));
-    let mut columns: Vec<&[f64]> = vec![&time];
-    columns.extend(est.iter().map(|v| v.as_slice()));
-    columns.extend(quasi.iter().map(|v| v.as_slice()));
-    let header: Vec<&str> = header.iter().map(|h| h.as_str()).collect();
-    write_atomically(output, |w| write_csv(w, &header, &columns))?;
-    eprintln!(
-        "inverted {} samples of {p} gauges at tau = {tau} s with N = {} for {}: {estimator} into {}",
-        time.len(),
-        s.modes,
-        names(s, "").join(", "),
-        output.display()
-    );
     Ok(())
 }

@@ -1,12 +1,13 @@
 //! `dynfts simulate`: plant, sensor and inverse in process (Figs. 4-7).
 
-use super::{ModelArgs, Setup, write_text};
-use crate::design::require_minimum_phase;
+use super::{ModelArgs, write_text};
+use crate::app::config::SensorConfig;
+use crate::app::invert::inverse_model;
 use crate::error::{Error, Result};
 use crate::estimate::theta::{MAX_INVERTER_MODES, SAMPLE_PERIOD, quasi_static_force};
 use crate::io::plot::{self, Panel, Series};
 use crate::io::record::{write_atomically, write_csv};
-use crate::model::{MAX_MODES, ModalModel};
+use crate::model::MAX_MODES;
 use crate::rig::{Metrics, Rig, RigRecord, RigStream, Scenario, impact_errors, metrics};
 use crate::validate::{Bound, check_count};
 use clap::Args;
@@ -104,7 +105,7 @@ impl RigArgs {
     /// Checks the flags (by their names) and records `scenario` on the setup's structure
     /// (its beam with its damping, or its experimental modal model with every listed
     /// mode); the preset's sampling period applies when --dt is absent.
-    pub fn record(&self, scenario: Scenario, s: &Setup) -> Result<RigRecord> {
+    pub fn record(&self, scenario: Scenario, s: &SensorConfig) -> Result<RigRecord> {
         let rig = self.rig(scenario, s.preset.sample_period)?;
         rig.record_plant(scenario, s.model_with(rig.plant_modes)?)
             .map_err(duration_flags)
@@ -202,34 +203,6 @@ impl RigArgs {
 pub fn parse_scenario(name: &str) -> std::result::Result<Scenario, String> {
     Scenario::from_name(name)
         .ok_or_else(|| format!("unknown scenario '{name}'; use f1, f2 or hammer"))
-}
-
-/// The inverse model for a setup, refusing an unstable inverse unless allowed. Only eq.
-/// (12) inverts the zeros: the Kalman filter (stable whatever the zeros, checked on its
-/// closed loop) and the quasi-static estimate need no minimum phase.
-pub fn inverse_model(s: &Setup, allow_unstable: bool) -> Result<ModalModel> {
-    if s.gauges.len() > 1 || s.loads != [crate::model::multi::Load::Force] {
-        return Err(Error::Refused(
-            "several gauges or the moment: `dynfts design`, `simulate` and `invert` take \
-             them; `compare` scores the single gauge's estimators"
-                .into(),
-        ));
-    }
-    let model = s.model()?;
-    let inverts_zeros = matches!(
-        s.estimator,
-        crate::estimate::Estimator::Seed { .. } | crate::estimate::Estimator::SeedAuto
-    );
-    if inverts_zeros && !allow_unstable {
-        require_minimum_phase(&model).map_err(|e| match e {
-            Error::NotMinimumPhase { .. } => Error::Refused(format!(
-                "{e}. Choose --gauge-position in an admissible interval, lower --modes, \
-                 or pass --allow-unstable to invert anyway"
-            )),
-            other => other,
-        })?;
-    }
-    Ok(model)
 }
 
 pub fn run(a: &SimulateArgs) -> Result<()> {
@@ -348,7 +321,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
 fn plot(
     path: &std::path::Path,
     a: &SimulateArgs,
-    s: &Setup,
+    s: &SensorConfig,
     time: &[f64],
     [force, dynamic, quasi, strain]: [&[f64]; 4],
     plant_modes: usize,
@@ -405,7 +378,7 @@ struct Outcome<'a> {
 }
 
 /// The `--json` report.
-fn print_json(a: &SimulateArgs, s: &Setup, o: Outcome) {
+fn print_json(a: &SimulateArgs, s: &SensorConfig, o: Outcome) {
     let Outcome {
         estimated,
         label: _,
@@ -458,7 +431,7 @@ fn print_json(a: &SimulateArgs, s: &Setup, o: Outcome) {
 }
 
 /// The text report.
-fn print_text(a: &SimulateArgs, s: &Setup, o: Outcome) {
+fn print_text(a: &SimulateArgs, s: &SensorConfig, o: Outcome) {
     let Outcome {
         estimated,
         label,
@@ -482,7 +455,7 @@ fn print_text(a: &SimulateArgs, s: &Setup, o: Outcome) {
         plant_modes,
         s.modes,
     );
-    if let Some(line) = super::describe_estimated(estimated) {
+    if let Some(line) = crate::app::invert::describe_estimated(estimated, s.spelling) {
         println!("{line}");
     }
     if let Some(adc) = adc {

@@ -231,3 +231,47 @@ def test_a_logged_run_leaves_the_interpreters_ctrl_c_working(tmp_path):
         while time_out:
             time_out -= 1
             __import__("time").sleep(0.01)
+
+
+def test_invert_of_two_gauges_equals_the_cli_bit_for_bit(tmp_path):
+    h, c = "0.03,0.15", "1e-3,-0.8e-3"
+    table, out = tmp_path / "sim.csv", tmp_path / "inv.csv"
+    assert cli("simulate", "--scenario", "hammer", "--duration", "0.3", "--gauge-position", h,
+               "--strain-per-curvature", c, "--loads", "force,moment", "--csv", table).returncode == 0
+    res = cli("invert", "--input", table, "--output", out, "--gauge-position", h, "--strain-per-curvature", c,
+              "--loads", "force,moment")
+    assert res.returncode == 0, res.stderr
+    rec, want = read_csv(table), read_csv(out)
+    got = dynfts.invert(strain=np.vstack([rec["strain_1"], rec["strain_2"]]), time=rec["time"],
+                        gauge_position=[0.03, 0.15], strain_per_curvature=[1e-3, -0.8e-3],
+                        loads=["force", "moment"])
+    assert set(got) == set(want) == {"time", "force", "moment", "force_quasi_static", "moment_quasi_static"}
+    for k in want:
+        assert np.array_equal(got[k], want[k]), k
+
+
+def test_invert_errors_name_the_argument_and_the_index_not_files_or_flags():
+    y = 1e-5 * np.sin(np.arange(300) * 0.05)
+    bad = y.copy()
+    bad[10] = np.nan
+    t = np.arange(300) * 5e-4
+    t[5] = t[4]
+    cases = [
+        (dict(strain=bad, dt=5e-4), r"strain\[10\] = NaN is not finite"),
+        (dict(strain=np.vstack([y, bad]), dt=5e-4, gauge_position=[0.05, 0.1]), r"strain\[1, 10\]"),
+        (dict(strain=y, time=t), r"time\[5\] = .* does not increase"),
+        (dict(strain=y, time=t[:100]), "time has 100 samples and strain 300"),
+        (dict(strain=y), "give dt"),
+        (dict(strain=y, dt=-1.0), "dt = -1 s is out of range"),
+        (dict(strain=y, dt=5e-4, alhpa=2), "unexpected keyword alhpa; did you mean alpha"),
+        (dict(strain=y, dt=5e-4, modes="x"), r"modes = 'x' \(str\): expected an integer"),
+        (dict(strain=y, dt=5e-4, gauge_position=0.3), "gauge_position = 0.3 is out of range"),
+        (dict(strain=y, dt=5e-4, estimator="kalman", alpha=1.0), "estimator='kalman' was asked for"),
+        (dict(strain=y, dt=5e-4, loads="torque"), "loads"),
+        (dict(strain=np.vstack([y, y]), dt=5e-4), "2 strain column"),
+    ]
+    for kwargs, pattern in cases:
+        with pytest.raises(ValueError, match=pattern) as e:
+            dynfts.invert(**kwargs)
+        text = str(e.value)
+        assert "--" not in text and ".csv" not in text and "line " not in text, text

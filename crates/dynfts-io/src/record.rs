@@ -367,10 +367,20 @@ pub fn read_table_with_booleans(
     })
 }
 
-/// Checks that `time` is uniformly sampled; returns the sampling period [s]. Steps may
-/// differ by the times' resolution: `quantum` as printed [s], or float32's spacing when
-/// every time is a float32 (as loggers that record in single precision write them).
-fn uniform_period(source: &str, time: &[f64], quantum: f64) -> Result<f64> {
+/// Why a time column is not uniformly sampled: the sample at fault (none when the record
+/// is too short) and what is wrong with it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Irregular {
+    /// The index of the sample whose step is off.
+    pub index: Option<usize>,
+    /// What is wrong, in a sentence.
+    pub message: String,
+}
+
+/// The sampling period [s] of `time`, when it is uniform. Steps may differ by the times'
+/// resolution: `quantum` as printed [s], or float32's spacing when every time is a float32
+/// (as loggers that record in single precision write them).
+pub fn sampling_period(time: &[f64], quantum: f64) -> std::result::Result<f64, Irregular> {
     let largest = time.iter().fold(0.0f64, |m, t| m.max(t.abs()));
     let single = time.iter().all(|t| (*t as f32) as f64 == *t);
     let quantum = if single {
@@ -380,9 +390,8 @@ fn uniform_period(source: &str, time: &[f64], quantum: f64) -> Result<f64> {
         quantum
     };
     if time.len() < 2 {
-        return Err(Error::Data {
-            source: source.into(),
-            line: 0,
+        return Err(Irregular {
+            index: None,
             message: format!(
                 "{} sample(s); at least 2 are needed to know the sampling period",
                 time.len()
@@ -398,9 +407,8 @@ fn uniform_period(source: &str, time: &[f64], quantum: f64) -> Result<f64> {
         if (step - tau0).abs() > UNIFORM_STEP_TOLERANCE * tau0 + 2.0 * quantum
             || (time[j] - expected).abs() > 0.5 * tau0 + quantum
         {
-            return Err(Error::Data {
-                source: source.into(),
-                line: j + 2,
+            return Err(Irregular {
+                index: Some(j),
                 message: format!(
                     "time step {step} s differs from the first step {tau0} s; the inverter \
                      needs uniform sampling (resample the record)"
@@ -409,6 +417,15 @@ fn uniform_period(source: &str, time: &[f64], quantum: f64) -> Result<f64> {
         }
     }
     Ok((time[time.len() - 1] - time[0]) / (time.len() - 1) as f64)
+}
+
+/// [`sampling_period`] of a CSV's time column, its problem reported with its line.
+fn uniform_period(source: &str, time: &[f64], quantum: f64) -> Result<f64> {
+    sampling_period(time, quantum).map_err(|e| Error::Data {
+        source: source.into(),
+        line: e.index.map_or(0, |j| j + 2),
+        message: e.message,
+    })
 }
 
 /// Sampling periods from this one up [s] (20 Hz and slower) are implausible for a record

@@ -75,22 +75,6 @@ pub fn parse_set(md: &ModelDescription, arg: &str) -> Result<(ScalarVariable, Va
     parse_setting(md, arg, "--set")
 }
 
-/// The edit distance between two names (for "did you mean").
-fn distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let cur = row[j + 1];
-            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
-            prev = cur;
-        }
-    }
-    row[b.len()]
-}
-
 /// [`parse_set`] of a setting from `origin` (`--set`, or `--params FILE` for a parameter
 /// file's `fmu` entries), which the errors name.
 pub fn parse_setting(
@@ -111,13 +95,8 @@ pub fn parse_setting(
             .filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input))
             .map(|v| v.name.as_str())
             .collect();
-        let near = settable
-            .iter()
-            .map(|n| (distance(name, n), *n))
-            .filter(|(d, n)| *d <= 2.max(n.len() / 4))
-            .min();
-        let hint = match near {
-            Some((_, n)) => format!("; did you mean '{n}'?"),
+        let hint = match dynfts_core::validate::nearest(name, &settable) {
+            Some(n) => format!("; did you mean '{n}'?"),
             None => {
                 let list: Vec<&str> = settable.iter().take(20).copied().collect();
                 format!(

@@ -1,12 +1,13 @@
 """dynfts for Python: the ``dynfts`` command line's subcommands as functions.
 
-The rule: **the Python API mirrors the CLI**. ``design``, ``simulate``, ``invert``,
-``identify`` and ``compare`` each run that subcommand in-process (the same Rust argument
-parser, defaults and refusals); each flag is a keyword argument (dashes as underscores;
-``True`` for a switch; a list for a comma-separated or repeated flag); a refusal raises
-``ValueError`` with the command line's message. Records go in as 1-D numpy float64 arrays
-(written to the CSV the command reads) and come back as a dict of arrays named after the
-CSV columns; JSON outputs come back as dicts with the same keys. ``Stream`` is the FMU's
+The rule: **the Python API mirrors the CLI**: each flag is a keyword argument (dashes as
+underscores; ``True`` for a switch; a list for a comma-separated or repeated flag), with
+the same defaults and refusals. ``invert`` calls the Rust library directly on the numpy
+arrays (no files), and its errors name the keyword, or the array and index
+(``strain[10]``). ``design``, ``simulate``, ``identify`` and ``compare`` run that
+subcommand in-process; a refusal raises ``ValueError`` with the command line's message.
+Records come back as a dict of arrays named after the CSV columns; JSON outputs come back
+as dicts with the same keys. ``Stream`` is the FMU's
 streaming estimator, one sample at a time, with ``save()`` and ``restore()``. Units are SI
 throughout (m, N, N m, s; strain is dimensionless).
 """
@@ -20,6 +21,7 @@ import warnings
 import numpy as np
 
 from ._dynfts import MultiStream, Stream, flags
+from ._dynfts import invert as _invert
 from ._dynfts import run_cli as _run
 
 _log = logging.getLogger("dynfts")
@@ -117,13 +119,13 @@ def simulate(**kwargs):
 
 
 def invert(strain, dt=None, time=None, **kwargs):
-    y = _strain_columns(strain)
-    n = len(next(iter(y.values())))
-    with tempfile.TemporaryDirectory() as d:
-        src, dst = os.path.join(d, "strain.csv"), os.path.join(d, "force.csv")
-        _write_record(src, {"time": _times(n, dt, time), **y})
-        run_cli(_argv("invert", kwargs) + ["--input", src, "--output", dst])
-        return _read_record(dst)
+    # The library itself, on the arrays: no files, no command line.
+    y = np.ascontiguousarray(strain, dtype=np.float64)
+    t = None if time is None else np.ascontiguousarray(time, dtype=np.float64)
+    out, notes = _invert(y, None if dt is None else float(dt), t, **kwargs)
+    for line in notes:
+        _log.info(line)
+    return out
 
 
 def identify(force, strain, dt=None, time=None, **kwargs):
@@ -151,16 +153,26 @@ _ARRAYS = {
 _RETURNS = {
     "design": "dict: `dynfts design ... --json`.",
     "simulate": "dict: `dynfts simulate ... --json`, with the record's columns as arrays under \"csv\".",
-    "invert": "dict of arrays named after the output CSV's columns (time [s], force [N], "
-              "force_quasi_static [N], and moment [N m] with two loads).",
+    "invert": "dict of arrays: time [s], one per load (force [N], moment [N m]) and one "
+              "<load>_quasi_static per load, as the output CSV's columns.",
     "identify": "dict: `dynfts identify ... --json`.",
     "compare": "dict: `dynfts compare ... --json`.",
 }
 
 
+# The tasks that call the library directly on the arrays (the others run the subcommand).
+_DIRECT = {"invert"}
+
+
 def _document(fn, sub):
-    lines = [f"Runs `dynfts {sub}` in-process; returns {_RETURNS[sub]}", "",
-             "A refused argument raises ValueError with the command line's message.", "",
+    if sub in _DIRECT:
+        head = [f"`dynfts {sub}` on numpy arrays, through the library itself (no files); returns "
+                f"{_RETURNS[sub]}", "",
+                "A refused argument raises ValueError naming the keyword, or the array and index.", ""]
+    else:
+        head = [f"Runs `dynfts {sub}` in-process; returns {_RETURNS[sub]}", "",
+                "A refused argument raises ValueError with the command line's message.", ""]
+    lines = head + [
              "Keyword arguments (the flags of `dynfts " + sub + "`, dashes as underscores):"]
     for name, help_text in _ARRAYS.get(sub, []):
         lines.append(f"    {name}: {help_text}")

@@ -1,0 +1,121 @@
+//! The library's tasks called directly with numpy arrays: no files, no command line.
+
+use crate::settings::from_kwargs;
+use dynfts::app::config::Spelling;
+use dynfts::app::record::{Timing, checked};
+use dynfts::estimate::theta::MAX_INVERTER_MODES;
+use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyUserWarning, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// `invert(strain, dt=None, time=None, **settings)`: the loads from a strain record.
+/// `strain` is float64, 1-D for one gauge or 2-D with one row per gauge; give `dt` [s]
+/// or `time` [s]. Returns (columns, notes): the columns `time`, one per load and one
+/// `<load>_quasi_static` per load, as arrays; the report lines. Warnings are warned.
+#[pyfunction]
+#[pyo3(signature = (strain, dt=None, time=None, **kwargs))]
+pub fn invert<'py>(
+    py: Python<'py>,
+    strain: PyReadonlyArrayDyn<'py, f64>,
+    dt: Option<f64>,
+    time: Option<PyReadonlyArray1<'py, f64>>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Bound<'py, PyDict>, Vec<String>)> {
+    let (settings, extra) = from_kwargs("invert", kwargs, &["allow_unstable", "sample_rate"])?;
+    let mut allow_unstable = false;
+    let mut sample_rate = None;
+    for (key, v) in extra {
+        match key.as_str() {
+            "allow_unstable" => allow_unstable = v.is_truthy()?,
+            _ => {
+                let rate: f64 = v
+                    .extract()
+                    .map_err(|_| PyValueError::new_err("sample_rate: expected a number [Hz]"))?;
+                sample_rate = Some(
+                    dynfts::validate::Bound::POSITIVE
+                        .check("sample_rate", rate, "Hz")
+                        .map_err(value_error)?,
+                );
+            }
+        }
+    }
+    let config = settings
+        .resolve(MAX_INVERTER_MODES, Spelling::Keywords)
+        .map_err(value_error)?;
+    let shape = strain.shape().to_vec();
+    let flat = strain.as_slice().map_err(|_| {
+        PyValueError::new_err("strain must be a contiguous float64 array (np.ascontiguousarray)")
+    })?;
+    let columns: Vec<&[f64]> = match shape.as_slice() {
+        [_] => vec![flat],
+        [rows, n] if *rows > 0 => flat.chunks(*n.max(&1)).take(*rows).collect(),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "strain has shape {shape:?}: give a 1-D array (one gauge) or a 2-D array with \
+                 one row per gauge"
+            )));
+        }
+    };
+    let times = time
+        .as_ref()
+        .map(|t| t.as_slice())
+        .transpose()
+        .map_err(|_| {
+            PyValueError::new_err("time must be a contiguous float64 array (np.ascontiguousarray)")
+        })?;
+    let timing = match (dt, times) {
+        (Some(dt), None) => Timing::Period(dt),
+        (None, Some(t)) => Timing::Times(t),
+        (None, None) => {
+            return Err(PyValueError::new_err(
+                "give dt [s] (the sampling period) or time [s] (one per sample)",
+            ));
+        }
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err("give dt [s] or time [s], not both"));
+        }
+    };
+    // sample_rate [Hz] overrides the times (jittered or coarse ones), from the first.
+    let timing = match (sample_rate, timing) {
+        (None, timing) => timing,
+        (Some(_), Timing::Period(_)) => {
+            return Err(PyValueError::new_err(
+                "give dt [s] or sample_rate [Hz], not both",
+            ));
+        }
+        (Some(rate), Timing::Times(t)) => {
+            checked(Timing::Times(t), &columns).map_err(value_error)?;
+            Timing::Period(1.0 / rate)
+        }
+    };
+    let (mut t, tau) = checked(timing, &columns).map_err(value_error)?;
+    if let (Some(_), Some(first)) = (sample_rate, times.and_then(|t| t.first())) {
+        t.iter_mut().for_each(|v| *v += first);
+    }
+    // Warned before the inversion, which a wrong time unit may make fail.
+    if let Some(w) = dynfts::io::record::time_unit_warning(tau) {
+        let text = w.replace("write `time [ms]` in the header", "give time in seconds");
+        let text = std::ffi::CString::new(text).unwrap_or_default();
+        PyErr::warn(py, &py.get_type::<PyUserWarning>(), &text, 2)?;
+    }
+    let inverted = py
+        .allow_threads(|| dynfts::app::invert::invert(&config, &t, tau, &columns, allow_unstable))
+        .map_err(value_error)?;
+    let mut notes = vec![format!("inverted {}", inverted.summary)];
+    notes.extend(inverted.detail.clone());
+    let out = PyDict::new(py);
+    out.set_item("time", t.into_pyarray(py))?;
+    let loads = inverted.loads.clone();
+    for (name, v) in loads.iter().zip(inverted.estimate) {
+        out.set_item(*name, v.into_pyarray(py))?;
+    }
+    for (name, v) in loads.iter().zip(inverted.quasi_static) {
+        out.set_item(format!("{name}_quasi_static"), v.into_pyarray(py))?;
+    }
+    Ok((out, notes))
+}

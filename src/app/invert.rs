@@ -1,0 +1,300 @@
+//! `invert`: a strain record to the loads, for any gauges and loads. The single gauge
+//! with the force runs the paper's estimators (eq. (12), its automatic alpha, the Kalman
+//! filter) on its fast kernels; several gauges or the moment run their multivariable
+//! forms. Both sit behind [`invert`], which front ends call with borrowed columns.
+
+use super::config::{SensorConfig, Spelling};
+use crate::design::require_minimum_phase;
+use crate::error::{Error, Result};
+use crate::estimate::Estimator;
+use crate::estimate::kalman_multi::{MultiKalman, tune_multi};
+use crate::estimate::theta::multi::MultiTheta;
+use crate::estimate::theta::quasi_static_force;
+use crate::model::ModalModel;
+use crate::model::multi::MultiModel;
+
+/// What [`invert`] returns: one estimate and one quasi-static solve per load.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Inverted {
+    /// The loads, in order: `force`, `moment`.
+    pub loads: Vec<&'static str>,
+    /// Each load's estimate [N or N m], sample j for strain sample j.
+    pub estimate: Vec<Vec<f64>>,
+    /// Each load's quasi-static solve [N or N m] (the static gain alone).
+    pub quasi_static: Vec<Vec<f64>>,
+    /// The sampling period tau [s].
+    pub tau: f64,
+    /// What ran, in a sentence: `4000 samples at tau = 0.0005 s with N = 3, ...`.
+    pub summary: String,
+    /// One more line on the estimator's tuning, when it chose anything.
+    pub detail: Option<String>,
+}
+
+/// Inverts `strain` (one column per gauge, sampled every `tau` [s] at `time` [s]) into
+/// the configured loads. Refuses an unstable eq. (12) unless `allow_unstable`.
+pub fn invert(
+    s: &SensorConfig,
+    time: &[f64],
+    tau: f64,
+    strain: &[&[f64]],
+    allow_unstable: bool,
+) -> Result<Inverted> {
+    if strain.len() != s.gauges.len() {
+        return Err(Error::Refused(format!(
+            "the record has {} strain column(s) and the sensor {} gauge(s); give one strain \
+             column per {}",
+            strain.len(),
+            s.gauges.len(),
+            s.name("gauge-position")
+        )));
+    }
+    if s.is_single() {
+        invert_single(s, time, tau, strain[0], allow_unstable)
+    } else {
+        invert_multi(s, time, tau, strain)
+    }
+}
+
+fn invert_single(
+    s: &SensorConfig,
+    time: &[f64],
+    tau: f64,
+    strain: &[f64],
+    allow_unstable: bool,
+) -> Result<Inverted> {
+    let model = inverse_model(s, allow_unstable)?;
+    let estimated = s.run_estimator(&model, tau, strain)?;
+    if let Some(j) = estimated.force.iter().position(|v| !v.is_finite()) {
+        return Err(Error::Numerical(format!(
+            "the estimate became non-finite at sample {j} (t = {} s): the inverse diverged",
+            time[j]
+        )));
+    }
+    let quasi: Vec<f64> = strain
+        .iter()
+        .map(|y| quasi_static_force(&model, *y))
+        .collect();
+    let summary = format!(
+        "{} samples at tau = {tau} s with N = {}, {}",
+        strain.len(),
+        s.modes,
+        estimated.estimator.label()
+    );
+    let detail = describe_estimated(&estimated, s.spelling);
+    Ok(Inverted {
+        loads: vec!["force"],
+        estimate: vec![estimated.force],
+        quasi_static: vec![quasi],
+        tau,
+        summary,
+        detail,
+    })
+}
+
+fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> Result<Inverted> {
+    let inverse = model(s, s.modes)?;
+    let strain: Vec<Vec<f64>> = strain.iter().map(|c| c.to_vec()).collect();
+    let (est, estimator) = estimate(s, &inverse, tau, &strain)?;
+    if let Some((l, j)) = est
+        .iter()
+        .enumerate()
+        .find_map(|(l, e)| e.iter().position(|v| !v.is_finite()).map(|j| (l, j)))
+    {
+        return Err(Error::Numerical(format!(
+            "the {} estimate became non-finite at sample {j} (t = {} s)",
+            s.loads[l].name(),
+            time[j]
+        )));
+    }
+    let quasi = quasi_static(&inverse, &strain)?;
+    let loads: Vec<&'static str> = s.loads.iter().map(|l| l.name()).collect();
+    let summary = format!(
+        "{} samples of {} gauges at tau = {tau} s with N = {} for {}: {estimator}",
+        time.len(),
+        s.gauges.len(),
+        s.modes,
+        loads.join(", ")
+    );
+    Ok(Inverted {
+        loads,
+        estimate: est,
+        quasi_static: quasi,
+        tau,
+        summary,
+        detail: None,
+    })
+}
+
+/// The inverse model for a setup, refusing an unstable inverse unless allowed. Only eq.
+/// (12) inverts the zeros: the Kalman filter (stable whatever the zeros, checked on its
+/// closed loop) and the quasi-static estimate need no minimum phase.
+pub fn inverse_model(s: &SensorConfig, allow_unstable: bool) -> Result<ModalModel> {
+    if s.gauges.len() > 1 || s.loads != [crate::model::multi::Load::Force] {
+        return Err(Error::Refused(
+            "several gauges or the moment: `dynfts design`, `simulate` and `invert` take \
+             them; `compare` scores the single gauge's estimators"
+                .into(),
+        ));
+    }
+    let model = s.model()?;
+    let inverts_zeros = matches!(
+        s.estimator,
+        crate::estimate::Estimator::Seed { .. } | crate::estimate::Estimator::SeedAuto
+    );
+    if inverts_zeros && !allow_unstable {
+        require_minimum_phase(&model).map_err(|e| match e {
+            Error::NotMinimumPhase { .. } => Error::Refused(format!(
+                "{e}. Choose {} in an admissible interval, lower {}, or pass {} to invert \
+                 anyway",
+                s.name("gauge-position"),
+                s.name("modes"),
+                s.name("allow-unstable")
+            )),
+            other => other,
+        })?;
+    }
+    Ok(model)
+}
+
+/// The setup's model with `modes` modes.
+pub fn model(s: &SensorConfig, modes: usize) -> Result<MultiModel> {
+    if s.modal.is_some() {
+        return Err(Error::Refused(format!(
+            "several gauges and the moment need the physical beam; the {} file holds \
+                 an experimental modal model of one gauge",
+            s.name("params")
+        )));
+    }
+    let (p, m) = (s.gauges.len(), s.loads.len());
+    if p < m {
+        return Err(Error::Refused(format!(
+            "{m} loads need at least {m} gauges, and {} gives {p}; add gauge \
+             positions (h1,h2,...)",
+            s.name("gauge-position")
+        )));
+    }
+    let model = MultiModel::new(&s.beam, &s.gauges, &s.loads, modes, &s.damping)?;
+    // Refused here, before a record is made, when the gauges cannot tell the loads apart.
+    model.quasi_static_solver()?;
+    Ok(model)
+}
+
+/// The estimates of every load (rows) from every gauge's strain, with a description.
+pub fn estimate(
+    s: &SensorConfig,
+    model: &MultiModel,
+    tau: f64,
+    strain: &[Vec<f64>],
+) -> Result<(Vec<Vec<f64>>, serde_json::Value)> {
+    match s.estimator {
+        Estimator::Kalman {
+            lag,
+            noise_std,
+            force_rate_std,
+        } => {
+            if force_rate_std.is_some() {
+                return Err(Error::Refused(format!(
+                    "{} sets one load's rate; with several gauges or the moment both rates \
+                     are tuned by maximum likelihood (give {} at most)",
+                    s.name("force-rate-std"),
+                    s.name("noise-std")
+                )));
+            }
+            let settings = tune_multi(model, tau, strain, noise_std, lag).map_err(|e| {
+                Error::Refused(format!(
+                    "{}: {e}; give {}",
+                    s.spelling.given("estimator", "kalman"),
+                    s.name("noise-std")
+                ))
+            })?;
+            let mut k = MultiKalman::new(model, tau, settings.clone())?;
+            let out = k.invert(strain);
+            let json = serde_json::json!({
+                "estimator": "kalman",
+                "lag": lag,
+                "noise_std": settings.noise_std,
+                "rate_std": settings.rate_std,
+                "closed_loop_spectral_radius": k.closed_loop_radius(),
+            });
+            Ok((out, json))
+        }
+        Estimator::Seed { alpha } => {
+            let theta = MultiTheta::new(model, tau, alpha)?;
+            let json = serde_json::json!({
+                "estimator": "seed",
+                "alpha": alpha,
+                "spectral_radius": theta.spectral_radius(),
+            });
+            Ok((theta.invert(strain), json))
+        }
+        Estimator::QuasiStatic => Ok((
+            quasi_static(model, strain)?,
+            serde_json::json!({"estimator": "quasi-static"}),
+        )),
+        Estimator::SeedAuto => Err(Error::Refused(format!(
+            "{} chooses alpha for one gauge; with several gauges or the moment give a fixed \
+             {}, or use the Kalman filter (the default)",
+            s.spelling.given("alpha", "auto"),
+            s.name("alpha")
+        ))),
+    }
+}
+
+/// The least-squares quasi-static loads (rows) of every sample.
+pub fn quasi_static(model: &MultiModel, strain: &[Vec<f64>]) -> Result<Vec<Vec<f64>>> {
+    let solve = model.quasi_static_solver()?;
+    let n = strain.first().map_or(0, |s| s.len());
+    Ok((0..model.inputs())
+        .map(|l| {
+            (0..n)
+                .map(|j| {
+                    (0..strain.len())
+                        .map(|i| solve[(l, i)] * strain[i][j])
+                        .sum()
+                })
+                .collect()
+        })
+        .collect())
+}
+
+/// One line on the estimator's configuration.
+pub fn describe_estimated(e: &crate::estimate::Estimated, sp: Spelling) -> Option<String> {
+    if let Some(c) = &e.alpha_choice {
+        return Some(describe_choice(c, sp));
+    }
+    e.kalman.map(|t| {
+        format!(
+            "kalman: gauge noise {:.3e}, force rate {:.3e} N/s{}{}",
+            t.noise_std,
+            t.force_rate_std,
+            match e.estimator {
+                crate::estimate::Estimator::Kalman { lag, .. } => format!(", delay {lag} samples"),
+                _ => String::new(),
+            },
+            e.kalman_closed_loop_radius
+                .map_or(String::new(), |r| format!(
+                    ", closed-loop spectral radius {r:.6}"
+                ))
+        )
+    })
+}
+
+/// One line on an automatic alpha choice.
+pub fn describe_choice(c: &crate::estimate::theta::alpha::AlphaChoice, sp: Spelling) -> String {
+    format!(
+        "alpha auto: {:.4} (predicted RMS force error {:.3e} N) for gauge noise {:.3e} ({})",
+        c.alpha,
+        c.predicted_rms_error,
+        c.noise.sigma,
+        match c.noise.source {
+            crate::estimate::theta::alpha::NoiseSource::Given =>
+                format!("given by {}", sp.name("noise-std")),
+            crate::estimate::theta::alpha::NoiseSource::AdcStep => format!(
+                "quantisation of the A/D step {:.3e} found in the record",
+                c.noise.lsb.unwrap_or(0.0)
+            ),
+            crate::estimate::theta::alpha::NoiseSource::SpectralFloor =>
+                "the record's spectral floor".to_string(),
+        }
+    )
+}
