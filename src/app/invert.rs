@@ -8,6 +8,7 @@ use crate::design::require_minimum_phase;
 use crate::error::{Error, Result};
 use crate::estimate::Estimator;
 use crate::estimate::kalman_multi::{MultiKalman, tune_multi};
+use crate::estimate::theta::alpha::choose_alpha_multi;
 use crate::estimate::theta::multi::MultiTheta;
 use crate::estimate::theta::quasi_static_force;
 use crate::model::ModalModel;
@@ -231,12 +232,27 @@ pub fn estimate(
             quasi_static(model, strain)?,
             serde_json::json!({"estimator": "quasi-static"}),
         )),
-        Estimator::SeedAuto => Err(Error::Refused(format!(
-            "{} chooses alpha for one gauge; with several gauges or the moment give a fixed \
-             {}, or use the Kalman filter (the default)",
-            s.spelling.given("alpha", "auto"),
-            s.name("alpha")
-        ))),
+        Estimator::SeedAuto => {
+            let choice = choose_alpha_multi(model, tau, strain, s.noise_std).map_err(|e| {
+                Error::Refused(format!(
+                    "{}: {e}; give a fixed {} (or {})",
+                    s.spelling.given("alpha", "auto"),
+                    s.name("alpha"),
+                    s.name("noise-std")
+                ))
+            })?;
+            let theta = MultiTheta::new(model, tau, choice.alpha)?;
+            let json = serde_json::json!({
+                "estimator": "seed",
+                "alpha": choice.alpha,
+                "alpha_auto": {
+                    "predicted_rms_error": choice.predicted_rms_error,
+                    "noise": choice.noise,
+                },
+                "spectral_radius": theta.spectral_radius(),
+            });
+            Ok((theta.invert(strain), json))
+        }
     }
 }
 

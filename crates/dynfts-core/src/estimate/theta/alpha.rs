@@ -16,11 +16,13 @@
 //! it uses the model and the noise level, never the true force.
 
 use crate::error::{Error, Result};
+use crate::estimate::theta::multi::MultiTheta;
 use crate::estimate::theta::{ALPHA, Inverter};
 use crate::model::ModalModel;
+use crate::model::multi::MultiModel;
 use crate::model::sampled::{Hold, Plant};
 use crate::spectrum::{Spectrum, segment_length, welch};
-use nalgebra::Complex;
+use nalgebra::{Complex, DMatrix};
 
 fn record_error(message: String) -> Error {
     Error::Data {
@@ -250,6 +252,150 @@ pub fn choose_alpha(
     Ok(AlphaChoice {
         alpha,
         predicted_rms_error,
+        noise,
+        curve,
+    })
+}
+
+/// The automatic choice for several gauges or loads, and the risk curve behind it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct MultiAlphaChoice {
+    /// The chosen alpha.
+    pub alpha: f64,
+    /// Predicted RMS error of each load at that alpha [N, N m].
+    pub predicted_rms_error: Vec<f64>,
+    /// Each gauge's noise level.
+    pub noise: Vec<NoiseLevel>,
+    /// (alpha, the criterion: the sum over the loads of the predicted error power
+    /// relative to the load's estimated power [1]) over the grid.
+    pub curve: Vec<(f64, f64)>,
+}
+
+/// [`choose_alpha`] for several gauges and loads: eq. (12)'s recursion is the LTI filter
+/// `H_alpha(z)` (m x p, [`MultiTheta::frequency_response`]) and the sampled plant
+/// `G_d(z)` (p x m, one exactly sampled channel per gauge and load). Each load's power
+/// spectrum is estimated from the alpha = 1/2 estimate as for one gauge, and load l's
+/// expected squared error is `sum_f |(H G_d - I)_l|^2 S_u + sum_i |H_li|^2 sigma_i^2`
+/// (the loads taken as uncorrelated). Force and moment differ in units, so alpha
+/// minimises the sum of the loads' errors relative to their powers; for one load this
+/// is the one-gauge criterion. `noise` None estimates each gauge's noise from its record.
+pub fn choose_alpha_multi(
+    model: &MultiModel,
+    tau: f64,
+    strain: &[Vec<f64>],
+    noise: Option<f64>,
+) -> Result<MultiAlphaChoice> {
+    let n = strain.first().map_or(0, |s| s.len());
+    if n < AUTO_ALPHA_MIN_SAMPLES {
+        return Err(record_error(format!(
+            "automatic alpha needs at least {AUTO_ALPHA_MIN_SAMPLES} samples, the record has {n}"
+        )));
+    }
+    if strain.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(record_error("it holds a non-finite value".into()));
+    }
+    let noise: Vec<NoiseLevel> = match noise {
+        Some(sigma) => vec![
+            NoiseLevel {
+                sigma,
+                lsb: None,
+                source: NoiseSource::Given,
+            };
+            strain.len()
+        ],
+        None => strain
+            .iter()
+            .map(|y| noise_level(y))
+            .collect::<Result<_>>()?,
+    };
+    let var: Vec<f64> = noise.iter().map(|l| l.sigma * l.sigma).collect();
+    let (p, m) = (model.outputs(), model.inputs());
+    let reference = MultiTheta::new(model, tau, 0.5)?;
+    let estimate = reference.invert(strain);
+    let first_period = 2.0 * std::f64::consts::PI / (model.omega[0] * tau);
+    let longest = 1usize << (usize::BITS - 1 - n.leading_zeros());
+    let wanted = ((4.0 * first_period).min(longest as f64) as usize)
+        .max(1)
+        .next_power_of_two()
+        .min(longest);
+    let seg = segment_length(n).max(wanted);
+    let spectra: Vec<Spectrum> = estimate.iter().map(|u| welch(u, seg)).collect();
+    let plants = (0..p)
+        .map(|i| {
+            (0..m)
+                .map(|j| Plant::new(&model.channel(i, j), tau, Hold::First))
+                .collect::<Result<Vec<_>>>()
+        })
+        .collect::<Result<Vec<_>>>()?;
+    // Per bin: weight, z and G_d(z); then each load's estimated power.
+    let bins: Vec<(f64, Complex<f64>, DMatrix<Complex<f64>>)> = (1..=seg / 2)
+        .map(|k| {
+            let z = Complex::from_polar(1.0, spectra[0].omega(k));
+            let g = DMatrix::from_fn(p, m, |i, j| plants[i][j].frequency_response(z));
+            (spectra[0].weight(k) / seg as f64, z, g)
+        })
+        .collect();
+    let noise_power = |h: &DMatrix<Complex<f64>>, l: usize| -> f64 {
+        (0..p).map(|i| h[(l, i)].norm_sqr() * var[i]).sum()
+    };
+    let mut power = vec![vec![0.0; bins.len()]; m];
+    for (k, (_, z, g)) in bins.iter().enumerate() {
+        let h = reference.frequency_response(*z);
+        let hg = &h * g;
+        for l in 0..m {
+            let floor = noise_power(&h, l);
+            let measured = spectra[l].power[k + 1];
+            if measured > SIGNAL_THRESHOLD * floor {
+                power[l][k] = (measured - floor) / hg[(l, l)].norm_sqr();
+            }
+        }
+    }
+    for row in power.iter_mut() {
+        let banded = signal_band(row.iter().map(|v| (0.0, *v, (), ())).collect());
+        row.iter_mut().zip(banded).for_each(|(v, b)| *v = b.1);
+    }
+    let total: Vec<f64> = (0..m)
+        .map(|l| {
+            bins.iter()
+                .zip(&power[l])
+                .map(|(b, s)| b.0 * s)
+                .sum::<f64>()
+        })
+        .collect();
+    let mut curve = Vec::new();
+    let mut best: Option<(f64, f64, Vec<f64>)> = None;
+    for alpha in alpha_grid() {
+        // An alpha whose recursion is unstable for these gauges is no candidate.
+        let Ok(theta) = MultiTheta::new(model, tau, alpha) else {
+            continue;
+        };
+        let mut risk = vec![0.0; m];
+        for (k, (w, z, g)) in bins.iter().enumerate() {
+            let h = theta.frequency_response(*z);
+            let e = &h * g - DMatrix::<Complex<f64>>::identity(m, m);
+            for (l, r) in risk.iter_mut().enumerate() {
+                let bias: f64 = (0..m).map(|j| e[(l, j)].norm_sqr() * power[j][k]).sum();
+                *r += w * (bias + noise_power(&h, l));
+            }
+        }
+        let criterion: f64 = risk
+            .iter()
+            .zip(&total)
+            .map(|(r, t)| if *t > 0.0 { r / t } else { *r })
+            .sum();
+        if criterion.is_finite() {
+            curve.push((alpha, criterion));
+            if best.as_ref().is_none_or(|b| criterion < b.1) {
+                best = Some((alpha, criterion, risk));
+            }
+        }
+    }
+    let (alpha, _, risk) = best.ok_or_else(|| {
+        Error::Numerical("the predicted error is not finite for any stable alpha".into())
+    })?;
+    Ok(MultiAlphaChoice {
+        alpha,
+        predicted_rms_error: risk.iter().map(|r| r.sqrt()).collect(),
         noise,
         curve,
     })

@@ -18,7 +18,7 @@
 
 use crate::error::{Error, Result};
 use crate::model::multi::MultiModel;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector};
 
 /// The prepared recursion `w(j+1) = P w(j) + Q1 y(j+1) + Q0 y(j)`.
 #[derive(Clone, Debug)]
@@ -202,6 +202,23 @@ impl MultiTheta {
             w[k] = q / (self.omega[k] * self.omega[k]);
             w[n + k] = 0.0;
         }
+    }
+
+    /// The recursion's frequency response from the strains to the loads at `z` (m x p):
+    /// `S (z I - P)^-1 (z Q1 + Q0)`, S picking the loads out of w.
+    pub fn frequency_response(&self, z: Complex<f64>) -> DMatrix<Complex<f64>> {
+        let dim = self.p.nrows();
+        let a = DMatrix::from_fn(dim, dim, |i, j| {
+            Complex::new(if i == j { 1.0 } else { 0.0 }, 0.0) * z - self.p[(i, j)]
+        });
+        let b = DMatrix::from_fn(dim, self.q1.ncols(), |i, j| {
+            z * self.q1[(i, j)] + self.q0[(i, j)]
+        });
+        let w = a
+            .lu()
+            .solve(&b)
+            .unwrap_or_else(|| DMatrix::from_element(dim, b.ncols(), Complex::new(f64::NAN, 0.0)));
+        w.rows(dim - self.loads, self.loads).into_owned()
     }
 
     /// Spectral radius of the recursion [1] (at most 1, checked).
