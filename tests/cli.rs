@@ -1209,8 +1209,17 @@ fn force_and_moment_from_two_gauges_through_simulate_and_invert() {
     seed.truncate(10);
     for (extra, fragments) in [
         (
-            vec!["--gauge-position", "0.2,0.7", "--alpha", "auto"],
-            vec!["--alpha auto", "fixed --alpha"],
+            // Several gauges take the automatic alpha (tests/alpha_auto_multi.rs), but not
+            // on a record too short to estimate its spectrum.
+            vec![
+                "--gauge-position",
+                "0.2,0.7",
+                "--alpha",
+                "auto",
+                "--duration",
+                "0.1",
+            ],
+            vec!["--alpha auto", "at least 256 samples", "fixed --alpha"],
         ),
         (
             vec!["--gauge-position", "0.2", "--loads", "force,moment"],

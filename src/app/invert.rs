@@ -187,7 +187,19 @@ pub fn estimate(
     tau: f64,
     strain: &[Vec<f64>],
 ) -> Result<(Vec<Vec<f64>>, serde_json::Value)> {
-    match s.estimator {
+    estimate_with(s, s.estimator, model, tau, strain)
+}
+
+/// [`estimate`] with `estimator` instead of the configured one (the other settings, such
+/// as the noise level, from `s`).
+pub fn estimate_with(
+    s: &SensorConfig,
+    estimator: Estimator,
+    model: &MultiModel,
+    tau: f64,
+    strain: &[Vec<f64>],
+) -> Result<(Vec<Vec<f64>>, serde_json::Value)> {
+    match estimator {
         Estimator::Kalman {
             lag,
             noise_std,

@@ -1,15 +1,18 @@
 //! `dynfts compare`: every estimator and the quasi-static baseline on the same data, and
 //! sweeps of sample rate and gauge noise.
 
+use super::multi::multi_rig;
 use super::simulate::{RigArgs, parse_scenario};
 use super::{ModelArgs, write_text};
 use crate::app::config::SensorConfig;
-use crate::app::invert::inverse_model;
+use crate::app::invert::{estimate_with, inverse_model, model};
 use crate::error::{Error, Result};
 use crate::estimate::theta::MAX_INVERTER_MODES;
 use crate::estimate::{Estimator, estimate};
 use crate::io::plot::{self, Panel, Series};
 use crate::model::ModalModel;
+use crate::model::multi::{Load, MultiModel};
+use crate::rig::multi::MultiRecord;
 use crate::rig::{HAMMER_IMPACTS, RigRecord, Scenario, hammer_impact};
 use crate::rig::{Score, score};
 use clap::Args;
@@ -141,6 +144,9 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         });
     }
     let s = a.model.resolve(MAX_INVERTER_MODES)?;
+    if !s.is_single() {
+        return compare_multi(a, &s);
+    }
     let model = inverse_model(&s, false)?;
     let hammer = a.scenario == Scenario::Hammer;
     let base = a.rig.record(a.scenario, &s)?;
@@ -341,5 +347,226 @@ fn short(label: &str) -> String {
         "kalman".into()
     } else {
         "(12) 1/2".into()
+    }
+}
+
+/// One estimator's scores on a record of several gauges, load by load.
+#[derive(Clone, Debug, serde::Serialize)]
+struct LoadScores {
+    label: String,
+    /// Each load's score, by name (`force`, `moment`).
+    loads: std::collections::BTreeMap<&'static str, Score>,
+}
+
+impl LoadScores {
+    /// The criterion the best fixed alpha is chosen by: the loads' relative errors summed.
+    fn total(&self) -> f64 {
+        self.loads.values().map(|s| s.rel_rms).sum()
+    }
+}
+
+/// Scores every estimator on a several-gauge record (as [`score_all`] does for one
+/// gauge); the last row is eq. (12) at its best fixed alpha, by the true loads.
+fn score_all_multi(
+    s: &SensorConfig,
+    model: &MultiModel,
+    r: &MultiRecord,
+    dt: f64,
+    hammer: bool,
+) -> Vec<LoadScores> {
+    let row = |label: String, est: &[Vec<f64>]| LoadScores {
+        loads: s
+            .loads
+            .iter()
+            .enumerate()
+            .map(|(l, load)| {
+                let impacts = hammer && *load == Load::Force;
+                let sc = score(&label, &r.loads[l], &r.loads[l], &est[l], dt, impacts);
+                (load.name(), sc)
+            })
+            .collect(),
+        label,
+    };
+    let mut rows = Vec::new();
+    for e in estimators(s) {
+        match estimate_with(s, e, model, dt, &r.strain) {
+            Ok((est, json)) => {
+                let label = match json["alpha"].as_f64() {
+                    Some(a) if e == Estimator::SeedAuto => format!("eq. (12), alpha auto ({a:.3})"),
+                    _ => e.label(),
+                };
+                rows.push(row(label, &est));
+            }
+            Err(why) => rows.push(LoadScores {
+                label: format!("{} (refused: {why})", e.label()),
+                loads: s
+                    .loads
+                    .iter()
+                    .map(|l| {
+                        let refused = Score {
+                            label: String::new(),
+                            rel_rms: f64::NAN,
+                            peak_error: f64::NAN,
+                            impacts: Vec::new(),
+                        };
+                        (l.name(), refused)
+                    })
+                    .collect(),
+            }),
+        }
+    }
+    let best = crate::estimate::theta::alpha::alpha_grid()
+        .into_iter()
+        .step_by(2)
+        .filter(|a| *a <= 1024.0)
+        .filter_map(|alpha| {
+            let (est, _) =
+                estimate_with(s, Estimator::Seed { alpha }, model, dt, &r.strain).ok()?;
+            Some((alpha, row(String::new(), &est)))
+        })
+        .min_by(|a, b| a.1.total().total_cmp(&b.1.total()));
+    if let Some((alpha, mut sc)) = best {
+        sc.label = format!("eq. (12), best fixed alpha ({alpha:.3}; oracle)");
+        rows.push(sc);
+    }
+    rows
+}
+
+/// `compare` with several gauges or the moment: the several-gauge rig, every estimator
+/// scored load by load, and the sweeps of sample rate and of the gauges' A/D resolution.
+fn compare_multi(a: &CompareArgs, s: &SensorConfig) -> Result<()> {
+    let single_gauge_flags =
+        a.rig.noise.is_some() || a.rig.adc_range.is_some() || a.rig.force_adc_bits.is_some();
+    let record = |rig_args: &RigArgs| -> Result<(MultiRecord, f64, usize)> {
+        let base = rig_args.rig(a.scenario, s.preset.sample_period)?;
+        let (plant, rig) = multi_rig(
+            s,
+            base,
+            a.scenario,
+            rig_args.moment_amplitude,
+            single_gauge_flags,
+        )?;
+        Ok((rig.record(&plant)?, rig.dt, plant.modes()))
+    };
+    let inverse = model(s, s.modes)?;
+    let hammer = a.scenario == Scenario::Hammer;
+    let (base, dt, plant_modes) = record(&a.rig)?;
+    let rows = score_all_multi(s, &inverse, &base, dt, hammer);
+    let w_n = inverse.omega[inverse.modes() - 1];
+    let loads: Vec<&str> = s.loads.iter().map(|l| l.name()).collect();
+    let mut json = serde_json::json!({
+        "scenario": a.scenario,
+        "beam": s.beam_json(),
+        "gauges": s.gauges,
+        "loads": loads,
+        "modes": s.modes,
+        "plant_modes": plant_modes,
+        "dt": dt,
+        "samples_per_period_of_mode_n": 2.0 * std::f64::consts::PI / (w_n * dt),
+        "estimators": rows,
+    });
+    if !a.json {
+        println!(
+            "compare {}: {} beam, {} gauges at {:?} m, loads {}, {plant_modes}-mode truth, \
+             {}-mode model, dt = {dt} s",
+            a.scenario.name(),
+            s.preset.name,
+            s.gauges.len(),
+            s.gauges.iter().map(|g| g.position).collect::<Vec<_>>(),
+            loads.join(", "),
+            s.modes,
+        );
+        print_load_table(&rows, &loads);
+    }
+    if !a.no_sweep {
+        let mut rate_rows = Vec::new();
+        for khz in [1.0, 2.0, 5.0, 10.0, 20.0] {
+            let rig = RigArgs {
+                dt: Some(1e-3 / khz),
+                ..a.rig.clone()
+            };
+            let (r, dt, _) = record(&rig)?;
+            rate_rows.push((khz, score_all_multi(s, &inverse, &r, dt, false)));
+        }
+        let mut bits_rows = Vec::new();
+        for bits in [8, 12, 16, 20] {
+            let rig = RigArgs {
+                adc_bits: Some(bits),
+                ..a.rig.clone()
+            };
+            let (r, dt, _) = record(&rig)?;
+            bits_rows.push((bits, score_all_multi(s, &inverse, &r, dt, false)));
+        }
+        if !a.json {
+            for (name, sweep) in [
+                (
+                    "sample-rate sweep [kHz]",
+                    &rate_rows
+                        .iter()
+                        .map(|(k, r)| (format!("{k}"), r))
+                        .collect::<Vec<_>>(),
+                ),
+                (
+                    "A/D sweep [bits]",
+                    &bits_rows
+                        .iter()
+                        .map(|(b, r)| (format!("{b}"), r))
+                        .collect::<Vec<_>>(),
+                ),
+            ] {
+                println!("\n{name}: rel. RMS error, the loads summed");
+                println!(
+                    "{:>7} {}",
+                    "",
+                    rows.iter()
+                        .map(|r| format!("{:>14}", short(&r.label)))
+                        .collect::<String>()
+                );
+                for (x, rows) in sweep {
+                    println!(
+                        "{x:>7} {}",
+                        rows.iter()
+                            .map(|r| format!("{:>14}", cell(r.total())))
+                            .collect::<String>()
+                    );
+                }
+            }
+        }
+        json["sample_rate_sweep"] = serde_json::json!(
+            rate_rows
+                .iter()
+                .map(|(khz, sc)| serde_json::json!({"khz": khz, "estimators": sc}))
+                .collect::<Vec<_>>()
+        );
+        json["adc_bits_sweep"] = serde_json::json!(
+            bits_rows
+                .iter()
+                .map(|(bits, sc)| serde_json::json!({"adc_bits": bits, "estimators": sc}))
+                .collect::<Vec<_>>()
+        );
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json).expect("JSON of finite values")
+        );
+    }
+    Ok(())
+}
+
+/// The text table: one row per estimator, rel. RMS and peak error of each load.
+fn print_load_table(rows: &[LoadScores], loads: &[&str]) {
+    print!("{:<48}", "estimator");
+    for l in loads {
+        print!(" {:>13} {:>13}", format!("{l} rel_rms"), "peak_error");
+    }
+    println!();
+    for r in rows {
+        print!("{:<48}", r.label);
+        for l in loads {
+            let sc = &r.loads[l];
+            print!(" {:>13} {:>13}", cell(sc.rel_rms), cell(sc.peak_error));
+        }
+        println!();
     }
 }

@@ -30,19 +30,24 @@ pub struct SimulateMulti<'a> {
     pub plot: Option<&'a std::path::Path>,
 }
 
-/// `simulate` with several gauges or the moment.
-pub fn simulate(a: &SimulateMulti, s: &SensorConfig) -> Result<()> {
-    let base = a.base;
+/// The several-gauge rig of the setup: its plant (`base.plant_modes` modes) and how it
+/// records (`scenario` on the force, the moment drive at `moment_amplitude` [N m], default
+/// 0.1 x amplitude x L).
+pub fn multi_rig(
+    s: &SensorConfig,
+    base: crate::rig::Rig,
+    scenario: crate::rig::Scenario,
+    moment_amplitude: Option<f64>,
+    single_gauge_flags: bool,
+) -> Result<(crate::model::multi::MultiModel, MultiRig)> {
     let plant = model(s, base.plant_modes)?;
-    let inverse = model(s, s.modes)?;
     let t1 = 2.0 * std::f64::consts::PI / plant.omega[0];
     let moment_amplitude = Bound::open(-f64::MAX, f64::MAX).check(
         "--moment-amplitude",
-        a.moment_amplitude
-            .unwrap_or(0.1 * base.amplitude * s.beam.length),
+        moment_amplitude.unwrap_or(0.1 * base.amplitude * s.beam.length),
         "N m",
     )?;
-    if a.single_gauge_flags {
+    if single_gauge_flags {
         return Err(Error::Refused(
             "with several gauges the rig's noise is half an LSB of each gauge's A/D \
              (--adc-bits), scaled to its own peak; --noise, --adc-range and --force-adc-bits \
@@ -51,14 +56,27 @@ pub fn simulate(a: &SimulateMulti, s: &SensorConfig) -> Result<()> {
         ));
     }
     let rig = MultiRig {
-        force_scenario: a.scenario,
+        force_scenario: scenario,
         dt: base.dt,
-        duration: base.duration.unwrap_or(a.scenario.default_periods() * t1),
+        duration: base.duration.unwrap_or(scenario.default_periods() * t1),
         force_amplitude: base.amplitude,
         moment_amplitude,
         adc_bits: base.adc_bits,
         seed: base.seed,
     };
+    Ok((plant, rig))
+}
+
+/// `simulate` with several gauges or the moment.
+pub fn simulate(a: &SimulateMulti, s: &SensorConfig) -> Result<()> {
+    let (plant, rig) = multi_rig(
+        s,
+        a.base,
+        a.scenario,
+        a.moment_amplitude,
+        a.single_gauge_flags,
+    )?;
+    let inverse = model(s, s.modes)?;
     let rec = rig.record(&plant)?;
     let (est, estimator) = estimate(s, &inverse, rig.dt, &rec.strain)?;
     let quasi = quasi_static(&inverse, &rec.strain)?;
@@ -133,7 +151,7 @@ pub fn simulate(a: &SimulateMulti, s: &SensorConfig) -> Result<()> {
         "plant_modes": plant.modes(),
         "dt": rig.dt,
         "samples": rec.time.len(),
-        "moment_amplitude": moment_amplitude,
+        "moment_amplitude": rig.moment_amplitude,
         "noise": rec.noise,
         "estimator": estimator,
         "scores": per_load,
