@@ -291,3 +291,194 @@ fn tap_fit_deploy_through_the_cli_on_the_finite_element_rig() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("experimental modal model"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Two gauges on the FE rig (the same motion seen at each, each with its own noise and
+/// A/D), as the CSV `dynfts identify` and `invert` read: time, force, strain_1, strain_2.
+/// With `tare`, each gauge's mean over the first 0.1 s (before any impact) is taken off,
+/// as a test engineer zeroes the bridges before a run: two gauges cannot read one common
+/// offset as a load, where one gauge reads it as a constant force.
+fn two_gauge_csv(
+    path: &std::path::Path,
+    rec: &Recording,
+    gauges: &[(f64, f64)],
+    tare: bool,
+) -> Vec<f64> {
+    let mut strains = Vec::new();
+    let mut force = (Vec::new(), Vec::new(), Vec::new());
+    for (i, (h, c)) in gauges.iter().enumerate() {
+        let beam = FeBeam {
+            h: *h,
+            c: *c,
+            ..FeBeam::steel_on_compliant_clamp()
+        };
+        let r = beam.record(&Recording {
+            seed: rec.seed + 17 * i as u64,
+            impacts: rec.impacts.clone(),
+            ..*rec
+        });
+        let quiet = (0.1 * rec.rate) as usize;
+        let zero = if tare {
+            r.strain[..quiet].iter().sum::<f64>() / quiet as f64
+        } else {
+            0.0
+        };
+        strains.push(r.strain.iter().map(|v| v - zero).collect::<Vec<_>>());
+        force = (r.time, r.force_measured, r.force);
+    }
+    let mut text = String::from("time,force,strain_1,strain_2\n");
+    for (j, (t, f)) in force.0.iter().zip(&force.1).enumerate() {
+        text.push_str(&format!(
+            "{t:?},{f:?},{:?},{:?}\n",
+            strains[0][j], strains[1][j]
+        ));
+    }
+    std::fs::write(path, text).unwrap();
+    force.2
+}
+
+fn dynfts(args: &[&str]) -> String {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn two_gauges_commission_as_one_modal_model_that_round_trips_through_params() {
+    let dir = std::env::temp_dir().join(format!("dynfts-commission-2g-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let gauges = [(0.05, 1e-3), (0.15, -0.8e-3)];
+    let (rate, bits) = (2000.0, 16);
+    let one = first_record(rate, bits, 1);
+    let two = second_record(rate, bits, 1);
+    let (r1, r2) = (dir.join("hammer.csv"), dir.join("second.csv"));
+    // The hammer record as recorded (the fit takes each gauge's offset and drift); the
+    // run tared.
+    two_gauge_csv(&r1, &one, &gauges, false);
+    let truth = two_gauge_csv(&r2, &two, &gauges, true);
+    let params = dir.join("modal.json");
+    let json: serde_json::Value = serde_json::from_str(&dynfts(&[
+        "identify",
+        "--input",
+        r1.to_str().unwrap(),
+        "--gauge-position",
+        "0.05,0.15",
+        "--model",
+        "modal",
+        "--modes",
+        "3",
+        "--json",
+        "--write-params",
+        params.to_str().unwrap(),
+    ]))
+    .unwrap();
+    let modal: dynfts::model::ExperimentalModes =
+        serde_json::from_value(json["modal"].clone()).unwrap();
+    assert_eq!(modal.gauges(), 2);
+    // The FE beam's own modal quantities, per gauge: g_ik = tip_k strain_ik / omega_k^2.
+    let fe: Vec<_> = gauges
+        .iter()
+        .map(|(h, c)| {
+            FeBeam {
+                h: *h,
+                c: *c,
+                ..FeBeam::steel_on_compliant_clamp()
+            }
+            .modes()
+        })
+        .collect();
+    for k in 0..3 {
+        let f = fe[0].omega[k] / (2.0 * std::f64::consts::PI);
+        let got = modal.natural_frequency_hz[k];
+        assert!(
+            (got / f - 1.0).abs() < 0.005,
+            "mode {k}: {got} Hz vs {f} Hz"
+        );
+        for (i, m) in fe.iter().enumerate() {
+            let g = m.tip[k] * m.strain[k] / (m.omega[k] * m.omega[k]);
+            let fitted = modal.gauge(i).0[k];
+            assert!(
+                (fitted / g - 1.0).abs() < 0.05,
+                "gauge {i} mode {k}: static gain {fitted} vs the beam's {g}"
+            );
+        }
+    }
+    // Each gauge's full static gain is its exact static strain per newton, to what the
+    // 3 modes and a residual fitted on 2 kHz data tell (mode 4 sits beyond Nyquist, and
+    // the residual takes its dynamics too: 2.6 % at the gauge near the root, measured).
+    for (i, (h, c)) in gauges.iter().enumerate() {
+        let (g, d) = modal.gauge(i);
+        let full = g.iter().sum::<f64>() + d;
+        let beam = FeBeam::steel_on_compliant_clamp();
+        let exact = c * (beam.length - h) / beam.ei;
+        println!("gauge {i}: full static gain {full:.6e} vs exact {exact:.6e}");
+        assert!(
+            (full / exact - 1.0).abs() < 0.04,
+            "gauge {i}: {full} vs {exact}"
+        );
+    }
+    // The round trip: the params file inverts the second record's impacts, both gauges.
+    let invert = |params: &std::path::Path| {
+        let out = dir.join("force.csv");
+        dynfts(&[
+            "invert",
+            "--input",
+            r2.to_str().unwrap(),
+            "--params",
+            params.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+        ]);
+        let text = std::fs::read_to_string(&out).unwrap();
+        let force: Vec<f64> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+            .collect();
+        impact_ratios(&two, &truth, &force)
+    };
+    let worst = |r: &[(f64, f64)]| {
+        r.iter().fold((0.0f64, 0.0f64), |(i, p), (a, b)| {
+            (i.max((a - 1.0).abs()), p.max((b - 1.0).abs()))
+        })
+    };
+    let modal_ratios = invert(&params);
+    // The beam model fitted to the same two gauges, for comparison: its ideal clamp
+    // cannot follow the compliant one.
+    let beam_params = dir.join("beam.json");
+    let beam_fit = |extra: &[&str]| {
+        let mut args = vec![
+            "identify",
+            "--input",
+            r1.to_str().unwrap(),
+            "--gauge-position",
+            "0.05,0.15",
+            "--write-params",
+            beam_params.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
+            .args(&args)
+            .output()
+            .unwrap()
+    };
+    // By default the beam fit is refused: it explains gauge 2 poorly.
+    let refused = beam_fit(&[]);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("normalised RMS"));
+    assert!(beam_fit(&["--max-normalised-rms", "1"]).status.success());
+    let beam_ratios = invert(&beam_params);
+    let (m, b) = (worst(&modal_ratios), worst(&beam_ratios));
+    println!("two gauges: modal model worst |impulse - 1|, |peak - 1| {m:?} ({modal_ratios:?})");
+    println!("            beam model {b:?} ({beam_ratios:?})");
+    // 2-5 ms impacts are 4-10 samples at 2 kHz: the 2 ms one is the sampling limit.
+    assert!(m.0 < 0.08 && m.1 < 0.12, "{modal_ratios:?}");
+    assert!(m.0 < b.0, "modal {m:?} beam {b:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -107,6 +107,7 @@ fn ratios_and_a_modal_model_give_the_librarys_numbers_and_survive_a_state_round_
         damping_ratio: vec![0.006, 0.004, 0.011],
         static_gain: vec![2.9e-5, 9.7e-6, 1e-7],
         static_residual: -1.3e-6,
+        further_gauges: Vec::new(),
     };
     // eq. (12), the FMU's default, needs a minimum-phase model.
     assert!(

@@ -333,6 +333,17 @@ impl Settings {
         let modal = params.as_ref().and_then(|f| f.modal.clone());
         if let Some(m) = &modal {
             self.refuse_beam_values(sp, m)?;
+            if m.gauges() != gauges.len() {
+                return Err(Error::Refused(format!(
+                    "the {} file's experimental modal model describes {} gauge(s), and {} \
+                     gives {}; give one position per gauge of the model (or none, for the \
+                     file's)",
+                    sp.name("params"),
+                    m.gauges(),
+                    sp.name("gauge-position"),
+                    gauges.len()
+                )));
+            }
         }
         let damping = if !self.damping_ratio.is_empty() {
             Damping::Ratios(self.damping_ratio.clone())

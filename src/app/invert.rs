@@ -12,7 +12,7 @@ use crate::estimate::theta::alpha::choose_alpha_multi;
 use crate::estimate::theta::multi::MultiTheta;
 use crate::estimate::theta::quasi_static_force;
 use crate::model::ModalModel;
-use crate::model::multi::MultiModel;
+use crate::model::multi::{Load, MultiModel};
 
 /// What [`invert`] returns: one estimate and one quasi-static solve per load.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -159,12 +159,20 @@ pub fn inverse_model(s: &SensorConfig, allow_unstable: bool) -> Result<ModalMode
 
 /// The setup's model with `modes` modes.
 pub fn model(s: &SensorConfig, modes: usize) -> Result<MultiModel> {
-    if s.modal.is_some() {
-        return Err(Error::Refused(format!(
-            "several gauges and the moment need the physical beam; the {} file holds \
-                 an experimental modal model of one gauge",
-            s.name("params")
-        )));
+    if let Some(modal) = &s.modal {
+        if s.loads != [Load::Force] {
+            return Err(Error::Refused(format!(
+                "the {} file holds an experimental modal model, fitted to a hammer record: \
+                 it gives how the force drives each mode, but not how a moment does (phi_k' \
+                 at the tip is not measured by a force); estimate the force alone \
+                 ({} force), or use the beam model",
+                s.name("params"),
+                s.name("loads")
+            )));
+        }
+        let model = MultiModel::from_modes(modal, &s.gauges, modes.min(modal.modes()))?;
+        model.quasi_static_solver()?;
+        return Ok(model);
     }
     let (p, m) = (s.gauges.len(), s.loads.len());
     if p < m {

@@ -179,20 +179,7 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
             Fitted::Beam(fit_beam(a, &known, tau, &force, &strain, limit).map_err(named)?)
         }
         ModelKind::Modal => {
-            let beam_flags = [
-                ("--start-ei", a.start_ei.is_some()),
-                ("--start-damping", a.start_damping.is_some()),
-                (
-                    "--start-strain-per-curvature",
-                    a.start_strain_per_curvature.is_some(),
-                ),
-            ];
-            if let Some((flag, _)) = beam_flags.iter().find(|(_, given)| *given) {
-                return Err(Error::Refused(format!(
-                    "{flag} starts the beam model; the modal model takes --start-frequency \
-                     (or give --model beam)"
-                )));
-            }
+            refuse_beam_starts(a)?;
             check_count("--modes", a.modes, 1, MAX_FIT_MODES)?;
             let start = (!a.start_frequency.is_empty()).then_some(a.start_frequency.as_slice());
             let fit = identify_modal(tau, &force, &strain, modes, start).map_err(named)?;
@@ -482,9 +469,11 @@ fn run_gauges(a: &IdentifyArgs) -> Result<()> {
         &[("--write-params", a.write_params.as_deref())],
         &[("--input", &a.input)],
     )?;
-    if a.model != ModelKind::Beam || a.plot.is_some() {
+    if a.plot.is_some() {
         return Err(Error::Refused(
-            "several gauges are fitted with the beam model (--model beam), without --plot".into(),
+            "several gauges are fitted without --plot (the plot shows one gauge); drop --plot, \
+             or fit one gauge's column"
+                .into(),
         ));
     }
     let steel = beam::steel();
@@ -517,6 +506,9 @@ fn run_gauges(a: &IdentifyArgs) -> Result<()> {
         Err(first) => read((1..=p).map(|i| format!("strain[{i}]")).collect()).map_err(|_| first)?,
     };
     let force = cols.remove(0);
+    if a.model == ModelKind::Modal {
+        return run_gauges_modal(a, &known, &name, tau, &force, &cols);
+    }
     let damping = match a.damping {
         DampingChoice::Structural => DampingModel::Structural,
         DampingChoice::Ratios => DampingModel::Ratios,
@@ -588,4 +580,165 @@ fn run_gauges(a: &IdentifyArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `identify --model modal` with several gauges: the modes shared, each gauge's static
+/// gains and residual (identification::modal::identify_modal_gauges).
+fn run_gauges_modal(
+    a: &IdentifyArgs,
+    known: &crate::identification::gauges::KnownGauges,
+    name: &str,
+    tau: f64,
+    force: &[f64],
+    strains: &[Vec<f64>],
+) -> Result<()> {
+    refuse_beam_starts(a)?;
+    let modes = check_count("--modes", a.modes, 1, MAX_FIT_MODES)?;
+    let start = (!a.start_frequency.is_empty()).then_some(a.start_frequency.as_slice());
+    let columns: Vec<&[f64]> = strains.iter().map(|c| c.as_slice()).collect();
+    let fit =
+        crate::identification::modal::identify_modal_gauges(tau, force, &columns, modes, start)?;
+    let nrms: Vec<f64> = std::iter::once(fit.normalised_rms)
+        .chain(fit.further_gauges.iter().map(|g| g.normalised_rms))
+        .collect();
+    let limit =
+        crate::validate::Bound::POSITIVE.check("--max-normalised-rms", a.max_normalised_rms, "")?;
+    if nrms.iter().any(|r| *r > limit) {
+        return Err(Error::Numerical(format!(
+            "the {modes}-mode modal fit explains the gauges only to normalised RMS {nrms:.3?} \
+             (limit {limit}), ending at f = {:?} Hz: give the resonances with \
+             --start-frequency, or fit another number of modes",
+            fit.modes.natural_frequency_hz
+        )));
+    }
+    let gain_errors: Vec<&[f64]> = std::iter::once(fit.static_gain_errors.as_slice())
+        .chain(
+            fit.further_gauges
+                .iter()
+                .map(|g| g.static_gain_errors.as_slice()),
+        )
+        .collect();
+    let json = serde_json::json!({
+        "input": name,
+        "samples": force.len(),
+        "tau": tau,
+        "known": known,
+        "model": "modal",
+        "modal": fit.modes,
+        "standard_errors": {
+            "natural_frequency_hz": fit.frequency_errors_hz,
+            "damping_ratio": fit.damping_ratio_errors,
+            "static_gain": gain_errors,
+        },
+        "start_frequencies_hz": fit.start_frequencies_hz,
+        "normalised_rms": nrms,
+        "iterations": fit.iterations,
+        "gauges": std::iter::once(serde_json::json!({
+            "residual_rms": fit.residual_rms,
+            "strain_offset": fit.strain_offset,
+            "strain_drift_per_s": fit.strain_drift,
+        }))
+        .chain(fit.further_gauges.iter().map(|g| serde_json::json!({
+            "residual_rms": g.residual_rms,
+            "strain_offset": g.strain_offset,
+            "strain_drift_per_s": g.strain_drift,
+        })))
+        .collect::<Vec<_>>(),
+    });
+    if let Some(path) = &a.write_params {
+        params::write(path, &modal_params_file(known, &fit.modes, json.clone()))?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&json).expect("finite"));
+        return Ok(());
+    }
+    println!(
+        "identified from {name} ({} samples, tau = {tau} s): {modes}-mode modal model of {} gauges",
+        force.len(),
+        columns.len()
+    );
+    let m = &fit.modes;
+    for k in 0..m.modes() {
+        println!(
+            "  mode {}: f = {:.4} +/- {:.1e} Hz, zeta = {:.5} +/- {:.1e}",
+            k + 1,
+            m.natural_frequency_hz[k],
+            fit.frequency_errors_hz[k],
+            m.damping_ratio[k],
+            fit.damping_ratio_errors[k],
+        );
+    }
+    for (i, h) in known.positions.iter().enumerate() {
+        let (g, d) = m.gauge(i);
+        let gains: Vec<String> = g
+            .iter()
+            .zip(gain_errors[i])
+            .map(|(v, e)| format!("{v:.4e} +/- {e:.1e}"))
+            .collect();
+        println!(
+            "  gauge {} (h = {h} m): static gains [{}] strain/N, residual {d:.4e} strain/N, \
+             normalised RMS {:.4}",
+            i + 1,
+            gains.join(", "),
+            nrms[i]
+        );
+    }
+    Ok(())
+}
+
+/// The parameter file of a modal fit of several gauges: the modes, every gauge at its
+/// position with the uniform-beam equivalent of its full static gain (as for one gauge),
+/// and gauge 1's modes under the FMU's names (the FMU's modal model is one gauge's).
+fn modal_params_file(
+    known: &crate::identification::gauges::KnownGauges,
+    modal: &crate::model::ExperimentalModes,
+    json: serde_json::Value,
+) -> ParamsFile {
+    let (l, m) = (known.length, known.mass_per_length);
+    let w1 = 2.0 * std::f64::consts::PI * modal.natural_frequency_hz[0];
+    let b1 = beam::beta_l(1) / l;
+    let ei = m * (w1 / (b1 * b1)).powi(2);
+    let equivalent = beam::Beam {
+        length: l,
+        ei,
+        mass_per_length: m,
+        damping: modal.damping_ratio[0] * ei / w1,
+    };
+    let c = |i: usize| {
+        let (g, d) = modal.gauge(i);
+        (g.iter().sum::<f64>() + d) * ei / (l - known.positions[i])
+    };
+    let mut file = ParamsFile::new(equivalent, known.positions[0], c(0).abs(), Some(json))
+        .with_modal(modal.clone());
+    file.gauges = Some(
+        known
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(i, h)| crate::model::multi::Gauge {
+                position: *h,
+                strain_per_curvature: c(i),
+            })
+            .collect(),
+    );
+    file
+}
+
+/// The beam model's start flags, refused for the modal model.
+fn refuse_beam_starts(a: &IdentifyArgs) -> Result<()> {
+    let beam_flags = [
+        ("--start-ei", a.start_ei.is_some()),
+        ("--start-damping", a.start_damping.is_some()),
+        (
+            "--start-strain-per-curvature",
+            a.start_strain_per_curvature.is_some(),
+        ),
+    ];
+    match beam_flags.iter().find(|(_, given)| *given) {
+        Some((flag, _)) => Err(Error::Refused(format!(
+            "{flag} starts the beam model; the modal model takes --start-frequency \
+             (or give --model beam)"
+        ))),
+        None => Ok(()),
+    }
 }

@@ -740,6 +740,7 @@ fn fmu_beam(inst: &mut Instance, md: &ModelDescription) -> std::result::Result<F
                 damping_ratio,
                 static_gain,
                 static_residual: x[0],
+                further_gauges: Vec::new(),
             })
         }
         _ => None,

@@ -78,7 +78,7 @@ fn scaled_system(model: &MultiModel, tau: f64, s: &MultiSettings) -> Result<Scal
     let dim = 2 * n + m * (1 + s.lag);
     // Each mode with unit input gain: the columns for load j are these times b_kj.
     let unit = ModalModel {
-        beam: Some(model.beam),
+        beam: model.beam,
         h: model.gauges[0].position,
         c: 1.0,
         full_static_gain: 1.0,

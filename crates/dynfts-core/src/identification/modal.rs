@@ -15,7 +15,7 @@
 use super::{check_record, data_error, detrended, lm, logistic, logit, peak_shift};
 use crate::error::{Error, Result};
 use crate::model::sampled::{Hold, Plant};
-use crate::model::{ExperimentalModes, ModalModel};
+use crate::model::{ExperimentalModes, GaugeModes, ModalModel};
 use crate::spectrum::{segment_length, welch};
 use crate::validate::{Bound, check_count};
 use nalgebra::{DMatrix, DVector};
@@ -53,6 +53,27 @@ pub struct ModalFit {
     /// The predicted strain, offset and drift included [strain].
     #[serde(skip)]
     pub predicted: Vec<f64>,
+    /// Gauges 2 to p of a fit of several gauges (the figures above are gauge 1's).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub further_gauges: Vec<ModalGaugeFit>,
+}
+
+/// One more gauge's figures in a [`ModalFit`] of several gauges.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ModalGaugeFit {
+    /// Standard errors of its static gains [strain/N] (given f and zeta).
+    pub static_gain_errors: Vec<f64>,
+    /// `||y - y_pred|| / ||y||` at this gauge, both less their line [1].
+    pub normalised_rms: f64,
+    /// RMS of its strain residual [strain].
+    pub residual_rms: f64,
+    /// Its strain offset [strain] and drift [strain/s].
+    pub strain_offset: f64,
+    /// See `strain_offset`.
+    pub strain_drift: f64,
+    /// Its predicted strain [strain].
+    #[serde(skip)]
+    pub predicted: Vec<f64>,
 }
 
 /// The sampled response of one unit-static-gain mode to `force`.
@@ -62,6 +83,7 @@ fn mode_response(f_hz: f64, zeta: f64, tau: f64, force: &[f64]) -> Option<Vec<f6
         damping_ratio: vec![zeta],
         static_gain: vec![1.0],
         static_residual: 0.0,
+        further_gauges: Vec::new(),
     };
     let model = ModalModel::from_modes(&one, 1.0, 1).ok()?;
     let y = Plant::new(&model, tau, Hold::First).ok()?.simulate(force);
@@ -114,6 +136,31 @@ fn project(
     let r = strain - phi * &beta;
     let coef = beta.iter().zip(scales).map(|(b, s)| b / s).collect();
     r.iter().all(|v| v.is_finite()).then_some((coef, r))
+}
+
+/// [`project`] of every gauge's strain on the same regressors (one SVD).
+fn project_gauges(
+    phi: &DMatrix<f64>,
+    scales: &[f64],
+    strains: &[DVector<f64>],
+) -> Option<Vec<(Vec<f64>, DVector<f64>)>> {
+    if strains.len() == 1 {
+        return Some(vec![project(phi, scales, &strains[0])?]);
+    }
+    let svd = phi.clone().svd(true, true);
+    let smax = svd.singular_values.max();
+    if smax.is_nan() || smax <= 0.0 || svd.singular_values.min() < 1e-10 * smax {
+        return None;
+    }
+    strains
+        .iter()
+        .map(|y| {
+            let beta = svd.solve(y, 0.0).ok()?;
+            let r = y - phi * &beta;
+            let coef = beta.iter().zip(scales).map(|(b, s)| b / s).collect();
+            r.iter().all(|v| v.is_finite()).then_some((coef, r))
+        })
+        .collect()
 }
 
 /// The N resonances of the strain's spectrum to fit [Hz], in increasing frequency (see
@@ -177,8 +224,31 @@ pub fn identify_modal(
     modes: usize,
     start_hz: Option<&[f64]>,
 ) -> Result<ModalFit> {
+    identify_modal_gauges(tau, force, &[strain], modes, start_hz)
+}
+
+/// [`identify_modal`] of several gauges' strains under one force: the modes (f, zeta)
+/// are shared, each gauge has its own static gains, residual, offset and drift. Each
+/// gauge's residual counts relative to its own strain's size (one gauge: as is); the
+/// spectral start is gauge 1's.
+pub fn identify_modal_gauges(
+    tau: f64,
+    force: &[f64],
+    strains: &[&[f64]],
+    modes: usize,
+    start_hz: Option<&[f64]>,
+) -> Result<ModalFit> {
     check_count("modes", modes as i64, 1, MAX_FIT_MODES)?;
-    check_record(tau, force, strain)?;
+    check_count(
+        "gauges",
+        strains.len() as i64,
+        1,
+        crate::model::multi::MAX_GAUGES,
+    )?;
+    for strain in strains {
+        check_record(tau, force, strain)?;
+    }
+    let strain = strains[0];
     let nyquist = 0.5 / tau;
     let start: Vec<f64> = match start_hz {
         Some(f) => {
@@ -198,11 +268,23 @@ pub fn identify_modal(
         }
         None => spectral_peaks(tau, strain, modes)?,
     };
-    let y = DVector::from_column_slice(strain);
-    let cost = |f: &[f64], z: &[f64]| -> Option<f64> {
+    let ys: Vec<DVector<f64>> = strains
+        .iter()
+        .map(|y| DVector::from_column_slice(y))
+        .collect();
+    let weights = gauge_weights(strains);
+    let stacked = |f: &[f64], z: &[f64]| -> Option<DVector<f64>> {
         let (phi, scales) = regressors(f, z, tau, force)?;
-        Some(project(&phi, &scales, &y)?.1.norm_squared())
+        let fits = project_gauges(&phi, &scales, &ys)?;
+        if fits.len() == 1 {
+            return fits.into_iter().next().map(|(_, r)| r);
+        }
+        let n = force.len();
+        Some(DVector::from_fn(n * fits.len(), |i, _| {
+            weights[i / n] * fits[i / n].1[i % n]
+        }))
     };
+    let cost = |f: &[f64], z: &[f64]| -> Option<f64> { Some(stacked(f, z)?.norm_squared()) };
     // Refine each mode in turn: frequency on a grid of +/- 3 % in 0.1 % steps, then the
     // ratio on a log grid from 0.05 % to 10 %.
     let (mut f, mut z) = (start.clone(), vec![START_RATIO; modes]);
@@ -243,8 +325,7 @@ pub fn identify_modal(
         if f.iter().any(|f| *f >= nyquist) || z.iter().any(|z| *z >= 1.0) {
             return None;
         }
-        let (phi, scales) = regressors(&f, &z, tau, force)?;
-        Some(project(&phi, &scales, &y)?.1)
+        stacked(&f, &z)
     };
     let p0 = DVector::from_iterator(
         2 * modes,
@@ -255,31 +336,53 @@ pub fn identify_modal(
         format!("f = {f:?} Hz, zeta = {z:?}")
     };
     let min = lm::minimise(&residual, p0, &describe)?;
-    finish(tau, force, strain, start, &min, unpack(&min.p))
+    finish(tau, force, strains, start, &min, unpack(&min.p))
+}
+
+/// Each gauge's weight in the stacked residual: one for a single gauge, else the inverse
+/// of its detrended strain's norm (gauges of different sensitivity count alike).
+fn gauge_weights(strains: &[&[f64]]) -> Vec<f64> {
+    if strains.len() == 1 {
+        return vec![1.0];
+    }
+    strains
+        .iter()
+        .map(|y| {
+            let norm = detrended(y.iter().copied())
+                .iter()
+                .map(|v| v * v)
+                .sum::<f64>()
+                .sqrt();
+            if norm > 0.0 { 1.0 / norm } else { 1.0 }
+        })
+        .collect()
 }
 
 /// The fit at the minimum: the linear coefficients, the errors and the scores.
 fn finish(
     tau: f64,
     force: &[f64],
-    strain: &[f64],
+    strains: &[&[f64]],
     start: Vec<f64>,
     min: &lm::Minimum,
     (f, z): (Vec<f64>, Vec<f64>),
 ) -> Result<ModalFit> {
     let modes = f.len();
-    let n = strain.len();
-    let y = DVector::from_column_slice(strain);
+    let (n, p) = (force.len(), strains.len());
+    let ys: Vec<DVector<f64>> = strains
+        .iter()
+        .map(|y| DVector::from_column_slice(y))
+        .collect();
     let (phi, scales) = regressors(&f, &z, tau, force)
         .ok_or_else(|| Error::Numerical("non-finite model at the fit".into()))?;
-    let (coef, r) = project(&phi, &scales, &y).ok_or_else(|| {
+    let fits = project_gauges(&phi, &scales, &ys).ok_or_else(|| {
         Error::Numerical(
             "the modes cannot be told apart at the fit (the regressors are rank-deficient): \
              two fitted modes coincide or one is not excited; fit fewer modes"
                 .into(),
         )
     })?;
-    let dof = n.saturating_sub(3 * modes + 3).max(1) as f64;
+    let dof = (p * n).saturating_sub(2 * modes + p * (modes + 3)).max(1) as f64;
     let s2 = min.cost / dof;
     let cov = min.jtj.clone().try_inverse().ok_or_else(|| {
         Error::Numerical(
@@ -288,39 +391,68 @@ fn finish(
                 .into(),
         )
     })? * s2;
-    let gtg = (phi.transpose() * &phi)
+    let normal = (phi.transpose() * &phi)
         .try_inverse()
-        .unwrap_or_else(|| DMatrix::zeros(modes + 3, modes + 3))
-        * s2;
+        .unwrap_or_else(|| DMatrix::zeros(modes + 3, modes + 3));
     let se = |i: usize| cov[(i, i)].max(0.0).sqrt();
-    let norm_y = detrended(strain.iter().copied())
+    let gauge_fits: Vec<ModalGaugeFit> = fits
         .iter()
-        .map(|v| v * v)
-        .sum::<f64>()
-        .sqrt();
-    let predicted: Vec<f64> = strain.iter().zip(r.iter()).map(|(m, e)| m - e).collect();
+        .zip(strains)
+        .map(|((coef, r), strain)| {
+            // One gauge: the residual variance of the whole fit; several: each gauge's own.
+            let s2_gauge = if p == 1 {
+                s2
+            } else {
+                r.norm_squared() / n.saturating_sub(3 * modes + 3).max(1) as f64
+            };
+            let gtg = normal.clone() * s2_gauge;
+            let norm_y = detrended(strain.iter().copied())
+                .iter()
+                .map(|v| v * v)
+                .sum::<f64>()
+                .sqrt();
+            ModalGaugeFit {
+                static_gain_errors: (0..modes)
+                    .map(|k| gtg[(k, k)].max(0.0).sqrt() / scales[k])
+                    .collect(),
+                normalised_rms: r.norm() / norm_y,
+                residual_rms: (r.norm_squared() / n as f64).sqrt(),
+                strain_offset: coef[modes + 1],
+                strain_drift: coef[modes + 2] / (n as f64 * tau),
+                predicted: strain.iter().zip(r.iter()).map(|(m, e)| m - e).collect(),
+            }
+        })
+        .collect();
     let model = ExperimentalModes {
         natural_frequency_hz: f.clone(),
         damping_ratio: z.clone(),
-        static_gain: coef[..modes].to_vec(),
-        static_residual: coef[modes],
+        static_gain: fits[0].0[..modes].to_vec(),
+        static_residual: fits[0].0[modes],
+        further_gauges: fits[1..]
+            .iter()
+            .map(|(coef, _)| GaugeModes {
+                static_gain: coef[..modes].to_vec(),
+                static_residual: coef[modes],
+            })
+            .collect(),
     };
     model.validate("fitted modal model")?;
+    let mut gauge_fits = gauge_fits.into_iter();
+    let first = gauge_fits.next().expect("at least one gauge");
     Ok(ModalFit {
         frequency_errors_hz: (0..modes).map(|k| f[k] * se(k)).collect(),
         damping_ratio_errors: (0..modes)
             .map(|k| z[k] * (1.0 - z[k]) * se(modes + k))
             .collect(),
-        static_gain_errors: (0..modes)
-            .map(|k| gtg[(k, k)].max(0.0).sqrt() / scales[k])
-            .collect(),
+        static_gain_errors: first.static_gain_errors,
         modes: model,
         start_frequencies_hz: start,
-        normalised_rms: r.norm() / norm_y,
-        residual_rms: (r.norm_squared() / n as f64).sqrt(),
+        normalised_rms: first.normalised_rms,
+        residual_rms: first.residual_rms,
         iterations: min.iterations,
-        strain_offset: coef[modes + 1],
-        strain_drift: coef[modes + 2] / (n as f64 * tau),
-        predicted,
+        strain_offset: first.strain_offset,
+        strain_drift: first.strain_drift,
+        predicted: first.predicted,
+        further_gauges: gauge_fits.collect(),
     })
 }

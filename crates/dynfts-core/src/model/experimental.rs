@@ -24,12 +24,42 @@ pub struct ExperimentalModes {
     pub static_gain: Vec<f64>,
     /// Static strain per newton of the modes not listed D [strain/N].
     pub static_residual: f64,
+    /// Gauges 2 to p of a model of several gauges, each with its own static gains and
+    /// residual (gauge 1's are `static_gain` and `static_residual`); the modes are shared.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub further_gauges: Vec<GaugeModes>,
+}
+
+/// One more gauge of an experimental modal model: its static gain of each mode
+/// [strain/N] and its static residual [strain/N].
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GaugeModes {
+    /// Each mode's static strain per newton at this gauge [strain/N].
+    pub static_gain: Vec<f64>,
+    /// Static strain per newton of the modes not listed, at this gauge [strain/N].
+    pub static_residual: f64,
 }
 
 impl ExperimentalModes {
     /// Number of modes listed.
     pub fn modes(&self) -> usize {
         self.natural_frequency_hz.len()
+    }
+
+    /// Number of gauges, p.
+    pub fn gauges(&self) -> usize {
+        1 + self.further_gauges.len()
+    }
+
+    /// Gauge i's (0-based) static gains and static residual [strain/N].
+    pub fn gauge(&self, i: usize) -> (&[f64], f64) {
+        match i {
+            0 => (&self.static_gain, self.static_residual),
+            _ => {
+                let g = &self.further_gauges[i - 1];
+                (&g.static_gain, g.static_residual)
+            }
+        }
     }
 
     /// Checks the lists (equal lengths, at least one mode, frequencies positive and
@@ -82,6 +112,28 @@ impl ExperimentalModes {
             self.static_residual,
             "strain/N",
         )?;
+        for (i, g) in self.further_gauges.iter().enumerate() {
+            let gauge = format!("{name}.further_gauges[{}]", i + 1);
+            if g.static_gain.len() != n {
+                return Err(Error::InvalidParameter {
+                    name: format!("{gauge}.static_gain"),
+                    value: format!("{} values", g.static_gain.len()),
+                    valid: format!("one per mode ({n})"),
+                });
+            }
+            for (k, v) in g.static_gain.iter().enumerate() {
+                Bound::open(f64::NEG_INFINITY, f64::INFINITY).check(
+                    &format!("{gauge}.static_gain[{}]", k + 1),
+                    *v,
+                    "strain/N",
+                )?;
+            }
+            Bound::open(f64::NEG_INFINITY, f64::INFINITY).check(
+                &format!("{gauge}.static_residual"),
+                g.static_residual,
+                "strain/N",
+            )?;
+        }
         if self.static_gain.iter().all(|g| *g == 0.0) {
             return Err(Error::InvalidParameter {
                 name: format!("{name}.static_gain"),
@@ -148,6 +200,7 @@ impl ModalModel {
                 .map(|(r, w)| r / (w * w))
                 .collect(),
             static_residual: self.static_residual(),
+            further_gauges: Vec::new(),
         }
     }
 }

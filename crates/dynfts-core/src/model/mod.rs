@@ -10,7 +10,7 @@ pub mod plant;
 pub mod sampled;
 pub mod zeros;
 
-pub use experimental::ExperimentalModes;
+pub use experimental::{ExperimentalModes, GaugeModes};
 
 use crate::beam::{Beam, Mode};
 use crate::error::{Error, Result};

@@ -6,7 +6,7 @@
 //! static strain at gauge i is `c_i (F (L - h_i) + T) / EI`. B is 2N x m, C is p x 2N;
 //! with p = m = 1 and the force this is [`ModalModel`] exactly.
 
-use super::{Damping, ModalModel};
+use super::{Damping, ExperimentalModes, ModalModel};
 use crate::beam::{Beam, Mode};
 use crate::error::{Error, Result};
 use crate::precision::Extended;
@@ -49,8 +49,12 @@ pub struct Gauge {
 /// The p x m modal model.
 #[derive(Clone, Debug)]
 pub struct MultiModel {
-    /// The beam.
-    pub beam: Beam,
+    /// The beam; None for an experimental modal model.
+    pub beam: Option<Beam>,
+    /// The full static gain p x m [strain/N] when it is measured (an experimental modal
+    /// model: the modes' static gains plus each gauge's residual); None for the exact
+    /// beam's.
+    pub measured_static_gain: Option<DMatrix<f64>>,
     /// The gauges.
     pub gauges: Vec<Gauge>,
     /// The loads, in input order.
@@ -99,7 +103,8 @@ impl MultiModel {
         }
         let (p, m) = (gauges.len(), loads.len());
         let mut model = MultiModel {
-            beam: *beam,
+            beam: Some(*beam),
+            measured_static_gain: None,
             gauges: gauges.to_vec(),
             loads: loads.to_vec(),
             omega: Vec::with_capacity(modes),
@@ -125,6 +130,73 @@ impl MultiModel {
         Ok(model)
     }
 
+    /// The first `modes` modes of an experimental modal model of several gauges, for the
+    /// force (a hammer test cannot measure how a moment drives the modes). `gauges` name
+    /// the positions (for messages and logs); the static gains of the listed modes beyond
+    /// N join each gauge's residual, so the full static gain is the same for every N.
+    ///
+    /// Each mode's input gain is `sqrt|r_1k|` of gauge 1's residue (or of the gauge that
+    /// sees the mode most, where gauge 1 sits on its node) and each gauge's output gain
+    /// its residue over it: the transfer functions do not depend on the split.
+    pub fn from_modes(
+        modal: &ExperimentalModes,
+        gauges: &[Gauge],
+        modes: usize,
+    ) -> Result<MultiModel> {
+        modal.validate("modal")?;
+        check_count("N", modes as i64, 1, modal.modes())?;
+        if gauges.len() != modal.gauges() {
+            return Err(Error::Refused(format!(
+                "the experimental modal model describes {} gauge(s) and {} are given; give \
+                 one gauge position per gauge of the model",
+                modal.gauges(),
+                gauges.len()
+            )));
+        }
+        let p = gauges.len();
+        let mut model = MultiModel {
+            beam: None,
+            measured_static_gain: Some(DMatrix::from_fn(p, 1, |i, _| {
+                let (g, d) = modal.gauge(i);
+                g.iter().sum::<f64>() + d
+            })),
+            gauges: gauges.to_vec(),
+            loads: vec![Load::Force],
+            omega: Vec::with_capacity(modes),
+            zeta: Vec::with_capacity(modes),
+            input_gain: DMatrix::zeros(modes, 1),
+            output_gain: DMatrix::zeros(p, modes),
+        };
+        for k in 0..modes {
+            let w = 2.0 * std::f64::consts::PI * modal.natural_frequency_hz[k];
+            let residues: Vec<f64> = (0..p).map(|i| modal.gauge(i).0[k] * w * w).collect();
+            let scale = if residues[0] != 0.0 {
+                residues[0].abs().sqrt()
+            } else {
+                residues.iter().fold(0.0f64, |m, r| m.max(r.abs())).sqrt()
+            };
+            model.omega.push(w);
+            model.zeta.push(modal.damping_ratio[k]);
+            model.input_gain[(k, 0)] = scale;
+            for (i, r) in residues.iter().enumerate() {
+                model.output_gain[(i, k)] = if scale > 0.0 { r / scale } else { 0.0 };
+            }
+        }
+        if let Some(i) = (0..p).find(|&i| {
+            let g = model.measured_static_gain.as_ref().expect("set")[(i, 0)];
+            g == 0.0 || !g.is_finite()
+        }) {
+            return Err(Error::InvalidParameter {
+                name: format!("modal static gain of gauge {}", i + 1),
+                value: "0".into(),
+                valid: "non-zero: the sum of the static gains and the residual is the strain \
+                        per newton a static force gives"
+                    .into(),
+            });
+        }
+        Ok(model)
+    }
+
     /// Number of modes N.
     pub fn modes(&self) -> usize {
         self.omega.len()
@@ -145,7 +217,7 @@ impl MultiModel {
     pub fn channel(&self, i: usize, j: usize) -> ModalModel {
         let g = &self.gauges[i];
         ModalModel {
-            beam: Some(self.beam),
+            beam: self.beam,
             h: g.position,
             c: g.strain_per_curvature,
             full_static_gain: self.full_static_gain()[(i, j)],
@@ -157,15 +229,22 @@ impl MultiModel {
     }
 
     /// The exact beam's static strain per unit load, p x m [strain/N, strain/(N m)]:
-    /// `c_i (L - h_i) / EI` for the force, `c_i / EI` for the moment.
+    /// `c_i (L - h_i) / EI` for the force, `c_i / EI` for the moment (or the measured one
+    /// of an experimental modal model).
     pub fn full_static_gain(&self) -> DMatrix<f64> {
+        let Some(beam) = self.beam else {
+            return self
+                .measured_static_gain
+                .clone()
+                .expect("a model without a beam has a measured static gain");
+        };
         DMatrix::from_fn(self.outputs(), self.inputs(), |i, j| {
             let g = &self.gauges[i];
             let curvature = match self.loads[j] {
-                Load::Force => self.beam.length - g.position,
+                Load::Force => beam.length - g.position,
                 Load::Moment => 1.0,
             };
-            g.strain_per_curvature * curvature / self.beam.ei
+            g.strain_per_curvature * curvature / beam.ei
         })
     }
 

@@ -161,6 +161,7 @@ impl ModalParameters {
                 damping_ratio: self.modal_damping_ratio[..n].to_vec(),
                 static_gain: self.static_gain[..n].to_vec(),
                 static_residual: self.static_residual,
+                further_gauges: Vec::new(),
             };
             // The names the FMU's variables have.
             modal.validate("modal").map_err(|e| {
