@@ -524,23 +524,152 @@ pub fn read_named_columns_at(
     Ok((time, picked, tau))
 }
 
+/// Appends `v` exactly as `format!("{v:?}")` writes it (the shortest digits that read
+/// back to `v`, decimal from 1e-4 to 1e16, else exponential), several times faster: the
+/// digits from Ryu (shortest and closest, as the standard library's), laid out here.
+pub fn push_f64(line: &mut Vec<u8>, v: f64) {
+    // Where two shortest forms are equally near (an exact tie, only for values of few
+    // significant binary digits), Ryu rounds to even and the standard library up: those
+    // take the standard library's path.
+    if !v.is_finite() || tie_possible(v) {
+        use std::io::Write as _;
+        let _ = write!(line, "{v:?}");
+        return;
+    }
+    if v == 0.0 {
+        line.extend_from_slice(if v.is_sign_negative() {
+            b"-0.0"
+        } else {
+            b"0.0"
+        });
+        return;
+    }
+    let mut buffer = ryu::Buffer::new();
+    let shortest = buffer.format_finite(v).as_bytes();
+    // Ryu lays out as the standard library does but in [1e-5, 1e-4), which it writes in
+    // decimal and the standard library in exponential form.
+    let abs = v.abs();
+    if !(1e-5..1e-4).contains(&abs) {
+        line.extend_from_slice(shortest);
+        return;
+    }
+    // Ryu's text as digits d1..dn and the point's position: v = 0.d1..dn x 10^point.
+    let mut digits = [0u8; 24];
+    let (mut n, mut int_len, mut exponent, mut negative_exponent) = (0, None, 0i32, false);
+    let mut in_exponent = false;
+    for &c in shortest {
+        match c {
+            b'0'..=b'9' if in_exponent => exponent = 10 * exponent + (c - b'0') as i32,
+            b'0'..=b'9' => {
+                digits[n] = c;
+                n += 1;
+            }
+            b'.' => int_len = Some(n),
+            b'e' => {
+                in_exponent = true;
+                int_len = int_len.or(Some(n));
+            }
+            b'-' if in_exponent => negative_exponent = true,
+            _ => {}
+        }
+    }
+    if negative_exponent {
+        exponent = -exponent;
+    }
+    let int_len = int_len.unwrap_or(n) as i32;
+    let lead = digits[..n].iter().take_while(|b| **b == b'0').count();
+    let point = int_len - lead as i32 + exponent;
+    let mut d = &digits[lead..n];
+    while let [rest @ .., b'0'] = d {
+        d = rest;
+    }
+    if v < 0.0 {
+        line.push(b'-');
+    }
+    if !(1e-4..1e16).contains(&abs) {
+        line.push(d[0]);
+        if d.len() > 1 {
+            line.push(b'.');
+            line.extend_from_slice(&d[1..]);
+        }
+        line.push(b'e');
+        line.extend_from_slice(itoa_small(point - 1, &mut [0u8; 12]));
+    } else if point <= 0 {
+        line.extend_from_slice(b"0.");
+        line.extend(std::iter::repeat_n(b'0', (-point) as usize));
+        line.extend_from_slice(d);
+    } else if (point as usize) < d.len() {
+        line.extend_from_slice(&d[..point as usize]);
+        line.push(b'.');
+        line.extend_from_slice(&d[point as usize..]);
+    } else {
+        line.extend_from_slice(d);
+        line.extend(std::iter::repeat_n(b'0', point as usize - d.len()));
+        line.extend_from_slice(b".0");
+    }
+}
+
+/// Whether `v`'s exact decimal expansion is short enough (at most about 19 significant
+/// digits) for two shortest forms to be equally near it.
+fn tie_possible(v: f64) -> bool {
+    let bits = v.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i32;
+    let fraction = bits & ((1u64 << 52) - 1);
+    let (m, e) = if biased == 0 {
+        (fraction, -1074)
+    } else {
+        (fraction | (1u64 << 52), biased - 1075)
+    };
+    if m == 0 {
+        return false;
+    }
+    let zeros = m.trailing_zeros() as i32;
+    let (m, e) = (m >> zeros, e + zeros);
+    // Decimal digits of m, less one (an integer logarithm, no libm).
+    let digits = m.ilog10() as i32;
+    if e >= 0 {
+        // An integer: ties need more digits than the shortest form's 15-17.
+        3 * e + 10 * digits >= 140
+    } else {
+        // m 2^e = m 5^-e / 10^-e: as many significant digits as m 5^-e (log10 5 > 0.69).
+        10 * digits + 7 * (-e) <= 200
+    }
+}
+
+/// `v` in decimal, in `buf`.
+fn itoa_small(v: i32, buf: &mut [u8; 12]) -> &[u8] {
+    let mut i = buf.len();
+    let mut x = v.unsigned_abs();
+    loop {
+        i -= 1;
+        buf[i] = b'0' + (x % 10) as u8;
+        x /= 10;
+        if x == 0 {
+            break;
+        }
+    }
+    if v < 0 {
+        i -= 1;
+        buf[i] = b'-';
+    }
+    &buf[i..]
+}
+
 /// Writes a CSV with a header and columns of equal length; values in full precision.
 pub fn write_csv(out: &mut impl Write, header: &[&str], columns: &[&[f64]]) -> std::io::Result<()> {
     writeln!(out, "{}", header.join(","))?;
     let n = columns.iter().map(|c| c.len()).min().unwrap_or(0);
-    let mut line = String::new();
+    let mut line = Vec::new();
     for j in 0..n {
         line.clear();
         for (i, c) in columns.iter().enumerate() {
             if i > 0 {
-                line.push(',');
+                line.push(b',');
             }
-            // Shortest representation that round-trips exactly.
-            use std::fmt::Write as _;
-            let _ = write!(line, "{:?}", c[j]);
+            push_f64(&mut line, c[j]);
         }
-        line.push('\n');
-        out.write_all(line.as_bytes())?;
+        line.push(b'\n');
+        out.write_all(&line)?;
     }
     Ok(())
 }
@@ -553,4 +682,77 @@ pub fn write_atomically(
     fill: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> Result<()> {
     super::output::write_with(path, fill)
+}
+
+#[cfg(test)]
+mod push_f64_tests {
+    use super::push_f64;
+
+    fn check(v: f64) {
+        let mut line = Vec::new();
+        push_f64(&mut line, v);
+        assert_eq!(
+            String::from_utf8(line).unwrap(),
+            format!("{v:?}"),
+            "bits {:#x}",
+            v.to_bits()
+        );
+    }
+
+    #[test]
+    fn writes_exactly_what_debug_writes() {
+        for v in [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            0.5,
+            1e-4,
+            9.999999999999999e-5,
+            1e-5,
+            1e16,
+            9999999999999998.0,
+            1e15,
+            123456.789,
+            1e-300,
+            5e-324,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.0005,
+            2.0e-7,
+            1e21,
+            1e22,
+            100.0,
+        ] {
+            check(v);
+        }
+        for k in -320..=308 {
+            for m in [1.0, 1.5, 9.99, 2.5, 7.0] {
+                check(m * 10f64.powi(k));
+                check(-m * 10f64.powi(k));
+            }
+        }
+        // Dyadic values (short exact decimals, where ties live), sample times, big integers.
+        for k in 0..20_000u64 {
+            for n in [1, 2, 3, 7, 20] {
+                check(k as f64 / (1u64 << n) as f64 + 1e15);
+                check(k as f64 / (1u64 << n) as f64);
+            }
+            check(k as f64 * 0.0005);
+            check((k << 40) as f64 * 3.0);
+        }
+        // Random bit patterns (every exponent) and random decimals of a few digits.
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..1_000_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            check(f64::from_bits(x));
+            check((x % 100_000) as f64 * 10f64.powi((x >> 40) as i32 % 30 - 15));
+        }
+    }
 }
