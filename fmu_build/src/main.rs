@@ -171,7 +171,7 @@ fn build_binaries(root: &Path, cargo: &str, native: bool) -> Result<PathBuf, Str
     if !native {
         let mut zig = Command::new(cargo);
         zig.current_dir(root)
-            .args(["zigbuild", "--release", "--target", GLIBC_TARGET])
+            .args(["zigbuild", "--profile", "fmu", "--target", GLIBC_TARGET])
             .args(packages.clone());
         let venv_python = root.join(".venv/bin/python");
         if std::env::var_os("CARGO_ZIGBUILD_ZIG_PATH").is_none() && venv_python.exists() {
@@ -179,7 +179,7 @@ fn build_binaries(root: &Path, cargo: &str, native: bool) -> Result<PathBuf, Str
         }
         match zig.status() {
             Ok(s) if s.success() => {
-                return Ok(PathBuf::from("x86_64-unknown-linux-gnu/release"));
+                return Ok(PathBuf::from("x86_64-unknown-linux-gnu/fmu"));
             }
             outcome => eprintln!(
                 "warning: cargo zigbuild for glibc 2.17 did not run ({}); building against this \
@@ -195,14 +195,14 @@ fn build_binaries(root: &Path, cargo: &str, native: bool) -> Result<PathBuf, Str
     }
     let status = Command::new(cargo)
         .current_dir(root)
-        .args(["build", "--release"])
+        .args(["build", "--profile", "fmu"])
         .args(packages)
         .status()
         .map_err(|e| format!("running {cargo}: {e}"))?;
     if !status.success() {
         return Err(format!("cargo build of the FMU binaries failed ({status})"));
     }
-    Ok(PathBuf::from("release"))
+    Ok(PathBuf::from("fmu"))
 }
 
 /// Writes `<out_dir>/<model>.fmu` with these (platform, binary) pairs.
