@@ -35,6 +35,8 @@ pub struct FeBeam {
 pub struct Modes {
     pub omega: Vec<f64>,
     pub tip: Vec<f64>,
+    /// Tip slopes per unit modal coordinate (a tip moment's modal input).
+    pub tip_slope: Vec<f64>,
     pub strain: Vec<f64>,
     pub zeta: Vec<f64>,
 }
@@ -143,6 +145,7 @@ impl FeBeam {
         let mut out = Modes {
             omega: vec![],
             tip: vec![],
+            tip_slope: vec![],
             strain: vec![],
             zeta: vec![],
         };
@@ -161,6 +164,7 @@ impl FeBeam {
             let kappa = 0.5 * (curv(gauge_node - 1, 1.0) + curv(gauge_node, 0.0));
             out.omega.push(eig.eigenvalues[i].max(0.0).sqrt());
             out.tip.push(phi[dof - 2]);
+            out.tip_slope.push(phi[dof - 1]);
             out.strain.push(self.c * kappa);
             out.zeta.push(self.ratios[rank.min(self.ratios.len() - 1)]);
         }
@@ -257,7 +261,20 @@ impl FeBeam {
     /// Records `rec` on this beam: every mode integrated exactly over 16 substeps per
     /// sample, the force taken at each substep's midpoint.
     pub fn record(&self, rec: &Recording) -> Record {
-        let modes = self.modes();
+        self.record_load(rec, false)
+    }
+
+    /// [`FeBeam::record`] with the impacts as a tip moment [N m] instead of a force (on
+    /// the tip's slope degree of freedom); the record's `force` fields hold the moment.
+    pub fn record_moment(&self, rec: &Recording) -> Record {
+        self.record_load(rec, true)
+    }
+
+    fn record_load(&self, rec: &Recording, moment: bool) -> Record {
+        let mut modes = self.modes();
+        if moment {
+            modes.tip = modes.tip_slope.clone();
+        }
         let dt = 1.0 / rec.rate;
         let sub = 16;
         let h = dt / sub as f64;
