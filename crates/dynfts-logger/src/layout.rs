@@ -252,30 +252,3 @@ impl Row {
         ranges
     }
 }
-
-/// Running error sums of one estimate against the truth.
-#[derive(Clone, Copy, Default)]
-pub struct ErrorSums {
-    e2: f64,
-    t2: f64,
-    emax: f64,
-    tmax: f64,
-}
-
-impl ErrorSums {
-    /// Adds error `e` [N] of an estimate of truth `t` [N].
-    pub fn add(&mut self, e: f64, t: f64) {
-        self.e2 += e * e;
-        self.t2 += t * t;
-        self.emax = self.emax.max(e.abs());
-        self.tmax = self.tmax.max(t.abs());
-    }
-    /// `||e|| / ||truth||` [1].
-    pub fn rel_rms(&self) -> f64 {
-        (self.e2 / self.t2).sqrt()
-    }
-    /// `max |e| / max |truth|` [1].
-    pub fn peak(&self) -> f64 {
-        self.emax / self.tmax
-    }
-}

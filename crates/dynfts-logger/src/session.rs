@@ -5,10 +5,11 @@
 use super::drive::{Drive, InputHold, Value, apply, has_strain_input, parse_set, parse_setting};
 use super::import::description::{ModelDescription, ScalarVariable};
 use super::import::{Fmu, Instance, LogMessage, failed};
-use super::layout::{Channels, ErrorSums, Reader, Row, parameters};
+use super::layout::{Channels, Reader, Row, parameters};
 use super::mcap_log::{Group, McapLog};
 use super::ros2::level;
 use dynfts_core::error::{Error, Result};
+use dynfts_core::rig::ErrorSums;
 use dynfts_core::rig::{RigStream, Scenario};
 use dynfts_fmi::types::Status;
 use dynfts_fmi::variable::{Causality, Kind};

@@ -9,21 +9,47 @@ pub struct Metrics {
     pub peak_error: f64,
 }
 
+/// Running error sums of one estimate against the truth: what [`metrics`] computes, one
+/// sample at a time (the logger scores a run as it goes).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ErrorSums {
+    e2: f64,
+    t2: f64,
+    emax: f64,
+    tmax: f64,
+}
+
+impl ErrorSums {
+    /// Adds error `e` of an estimate of truth `t` (in the load's unit, N or N m).
+    pub fn add(&mut self, e: f64, t: f64) {
+        self.e2 += e * e;
+        self.t2 += t * t;
+        self.emax = self.emax.max(e.abs());
+        self.tmax = self.tmax.max(t.abs());
+    }
+
+    /// `||e|| / ||truth||` [1].
+    pub fn rel_rms(&self) -> f64 {
+        (self.e2 / self.t2).sqrt()
+    }
+
+    /// `max |e| / max |truth|` [1].
+    pub fn peak(&self) -> f64 {
+        self.emax / self.tmax
+    }
+}
+
 /// Metrics of `estimate` against `truth`, with the estimate delayed by `delay` samples
 /// (estimate[j + delay] is compared with truth[j]).
 pub fn metrics(truth: &[f64], estimate: &[f64], delay: usize) -> Metrics {
     let n = truth.len().min(estimate.len().saturating_sub(delay));
-    let (mut e2, mut t2, mut emax, mut tmax) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut sums = ErrorSums::default();
     for j in 0..n {
-        let e = estimate[j + delay] - truth[j];
-        e2 += e * e;
-        t2 += truth[j] * truth[j];
-        emax = emax.max(e.abs());
-        tmax = tmax.max(truth[j].abs());
+        sums.add(estimate[j + delay] - truth[j], truth[j]);
     }
     Metrics {
-        rel_rms: (e2 / t2).sqrt(),
-        peak_error: emax / tmax,
+        rel_rms: sums.rel_rms(),
+        peak_error: sums.peak(),
     }
 }
 
