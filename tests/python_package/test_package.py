@@ -103,7 +103,6 @@ def test_compare_equals_the_cli():
     ({"gauge_position": [0.3]}, ["--gauge-position", "0.3"]),
     ({"beam": "granite"}, ["--beam", "granite"]),
     ({"tolerance": -1}, ["--tolerance", "-1"]),
-    ({"no_such_flag": 1}, ["--no-such-flag", "1"]),
 ])
 def test_bad_arguments_raise_value_error_with_the_cli_message(kwargs, argv):
     res = cli("design", *argv, "--json")
@@ -275,3 +274,12 @@ def test_invert_errors_name_the_argument_and_the_index_not_files_or_flags():
             dynfts.invert(**kwargs)
         text = str(e.value)
         assert "--" not in text and ".csv" not in text and "line " not in text, text
+
+
+def test_an_unknown_keyword_names_the_nearest_one_not_a_usage_line():
+    for fn in (dynfts.design, dynfts.simulate, dynfts.compare):
+        with pytest.raises(ValueError, match="unexpected keyword gauge_postion; did you mean gauge_position") as e:
+            fn(gauge_postion=0.1)
+        assert "Usage" not in str(e.value) and "--" not in str(e.value)
+    with pytest.raises(ValueError, match="unexpected keyword zzz; it takes"):
+        dynfts.design(zzz=1)

@@ -12,6 +12,7 @@ streaming estimator, one sample at a time, with ``save()`` and ``restore()``. Un
 throughout (m, N, N m, s; strain is dimensionless).
 """
 import csv
+import difflib
 import json
 import logging
 import os
@@ -49,10 +50,15 @@ def _argv(sub, kwargs):
     argv = [sub]
     for key, value in kwargs.items():
         name = key.replace("_", "-")
-        if value is None or value is False:
-            continue
         if name in _OWNED:
             raise ValueError(f"{key}: the wrapper sets --{name} itself (pass arrays, read the returned dict)")
+        if name not in known:
+            keywords = sorted(k.replace("-", "_") for k in known if k not in _OWNED)
+            near = difflib.get_close_matches(key, keywords, n=1)
+            hint = f"; did you mean {near[0]}?" if near else f"; it takes {', '.join(keywords)}"
+            raise ValueError(f"{sub}() got an unexpected keyword {key}{hint}")
+        if value is None or value is False:
+            continue
         several = known.get(name, (None, None, None, True, False))[4]
         if value is True:
             argv.append(f"--{name}")
