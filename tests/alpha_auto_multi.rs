@@ -3,6 +3,7 @@
 //! gauges), recorded at two gauges on opposite faces. The choice never sees the force;
 //! it must land near the alpha that the true force says is best.
 
+mod common;
 mod fe_beam;
 
 use dynfts::estimate::theta::alpha::{alpha_grid, choose_alpha_multi};
@@ -68,12 +69,6 @@ fn model() -> MultiModel {
     MultiModel::new(&unit, &gauges, &[Load::Force], 3, &Damping::Structural).unwrap()
 }
 
-fn rel_rms(a: &[f64], b: &[f64]) -> f64 {
-    let e: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
-    let r: f64 = b.iter().map(|y| y * y).sum();
-    (e / r).sqrt()
-}
-
 #[test]
 fn the_choice_lands_near_the_best_alpha_the_true_force_knows() {
     let model = model();
@@ -82,7 +77,7 @@ fn the_choice_lands_near_the_best_alpha_the_true_force_knows() {
         let error = |alpha: f64| {
             MultiTheta::new(&model, dt, alpha)
                 .ok()
-                .map(|t| rel_rms(&t.invert(&strain)[0], &force))
+                .map(|t| common::rel_rms(&t.invert(&strain)[0], &force))
         };
         let (best_alpha, best) = alpha_grid()
             .into_iter()

@@ -4,6 +4,7 @@
 //! record must explain its strain, and the Kalman filter on that model must recover the
 //! impacts of a second record.
 
+mod common;
 mod fe_beam;
 
 use dynfts::estimate::{Estimator, estimate};
@@ -336,19 +337,6 @@ fn two_gauge_csv(
     force.2
 }
 
-fn dynfts(args: &[&str]) -> String {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
 #[test]
 fn two_gauges_commission_as_one_modal_model_that_round_trips_through_params() {
     let dir = std::env::temp_dir().join(format!("dynfts-commission-2g-{}", std::process::id()));
@@ -363,7 +351,7 @@ fn two_gauges_commission_as_one_modal_model_that_round_trips_through_params() {
     two_gauge_csv(&r1, &one, &gauges, false);
     let truth = two_gauge_csv(&r2, &two, &gauges, true);
     let params = dir.join("modal.json");
-    let json: serde_json::Value = serde_json::from_str(&dynfts(&[
+    let json: serde_json::Value = serde_json::from_str(&common::dynfts_ok(&[
         "identify",
         "--input",
         r1.to_str().unwrap(),
@@ -426,7 +414,7 @@ fn two_gauges_commission_as_one_modal_model_that_round_trips_through_params() {
     // The round trip: the params file inverts the second record's impacts, both gauges.
     let invert = |params: &std::path::Path| {
         let out = dir.join("force.csv");
-        dynfts(&[
+        common::dynfts_ok(&[
             "invert",
             "--input",
             r2.to_str().unwrap(),

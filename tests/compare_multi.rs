@@ -2,41 +2,9 @@
 //! other doors give on the same record (`simulate --csv`, `invert`) and against the
 //! closed-form static strain `c_i (F (L - h_i) + T) / EI`, solved here without dynfts.
 
-use std::process::Command;
+mod common;
 
 const GAUGES: [(f64, f64); 2] = [(0.05, 1e-3), (0.15, -0.8e-3)];
-
-fn dynfts(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_dynfts"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
-fn read_csv(path: &std::path::Path) -> std::collections::BTreeMap<String, Vec<f64>> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let names: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    let mut cols = vec![Vec::new(); names.len()];
-    for l in lines {
-        for (c, v) in cols.iter_mut().zip(l.split(',')) {
-            c.push(v.parse::<f64>().unwrap());
-        }
-    }
-    names.into_iter().zip(cols).collect()
-}
-
-fn rel_rms(est: &[f64], truth: &[f64]) -> f64 {
-    let e: f64 = est.iter().zip(truth).map(|(a, b)| (a - b) * (a - b)).sum();
-    let r: f64 = truth.iter().map(|b| b * b).sum();
-    (e / r).sqrt()
-}
 
 #[test]
 fn compare_scores_two_gauges_as_the_other_doors_and_the_closed_form_do() {
@@ -54,7 +22,7 @@ fn compare_scores_two_gauges_as_the_other_doors_and_the_closed_form_do() {
         "--loads",
         "force,moment",
     ];
-    let json: serde_json::Value = serde_json::from_str(&dynfts(
+    let json: serde_json::Value = serde_json::from_str(&common::dynfts_ok(
         &[&["compare", "--no-sweep", "--json"], &rig[..]].concat(),
     ))
     .unwrap();
@@ -67,8 +35,8 @@ fn compare_scores_two_gauges_as_the_other_doors_and_the_closed_form_do() {
     let score = |r: &serde_json::Value, load: &str| r["loads"][load]["rel_rms"].as_f64().unwrap();
     // The same record through simulate.
     let table = dir.join("rig.csv");
-    dynfts(&[&["simulate", "--csv", table.to_str().unwrap()], &rig[..]].concat());
-    let rec = read_csv(&table);
+    common::dynfts_ok(&[&["simulate", "--csv", table.to_str().unwrap()], &rig[..]].concat());
+    let rec = common::read_csv_columns(&table);
     let (force, moment) = (&rec["force"], &rec["moment"]);
     // The quasi-static row: the exact static strains, inverted here (2 x 2).
     let steel = dynfts::beam::steel().beam;
@@ -85,11 +53,13 @@ fn compare_scores_two_gauges_as_the_other_doors_and_the_closed_form_do() {
         .map(|j| (-s[1][0] * y1[j] + s[0][0] * y2[j]) / det)
         .collect();
     let q = row("quasi-static");
-    assert!((score(q, "force") - rel_rms(&f_qs, force)).abs() < 1e-9 * score(q, "force"));
-    assert!((score(q, "moment") - rel_rms(&t_qs, moment)).abs() < 1e-9 * score(q, "moment"));
+    assert!((score(q, "force") - common::rel_rms(&f_qs, force)).abs() < 1e-9 * score(q, "force"));
+    assert!(
+        (score(q, "moment") - common::rel_rms(&t_qs, moment)).abs() < 1e-9 * score(q, "moment")
+    );
     // The Kalman row: invert's default on the CSV, scored here.
     let out = dir.join("inv.csv");
-    dynfts(
+    common::dynfts_ok(
         &[
             &[
                 "invert",
@@ -102,10 +72,10 @@ fn compare_scores_two_gauges_as_the_other_doors_and_the_closed_form_do() {
         ]
         .concat(),
     );
-    let inv = read_csv(&out);
+    let inv = common::read_csv_columns(&out);
     let k = row("kalman");
     for (load, truth) in [("force", force), ("moment", moment)] {
-        let here = rel_rms(&inv[load], truth);
+        let here = common::rel_rms(&inv[load], truth);
         assert!(
             (score(k, load) - here).abs() < 1e-9 * here,
             "{load}: {} {here}",
@@ -146,7 +116,7 @@ fn compare_scores_two_gauges_as_the_other_doors_and_the_closed_form_do() {
 
 #[test]
 fn compare_sweeps_two_gauges_over_rate_and_resolution() {
-    let json: serde_json::Value = serde_json::from_str(&dynfts(&[
+    let json: serde_json::Value = serde_json::from_str(&common::dynfts_ok(&[
         "compare",
         "--scenario",
         "f1",

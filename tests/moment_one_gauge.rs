@@ -2,15 +2,10 @@
 //! not generate: the finite-element beam of `fe_beam` driven by moment pulses on its tip's
 //! slope, recorded at one gauge with noise and a 16-bit A/D.
 
+mod common;
 mod fe_beam;
 
 use fe_beam::{FeBeam, Recording};
-
-fn rel_rms(est: &[f64], truth: &[f64]) -> f64 {
-    let e: f64 = est.iter().zip(truth).map(|(a, b)| (a - b) * (a - b)).sum();
-    let r: f64 = truth.iter().map(|b| b * b).sum();
-    (e / r).sqrt()
-}
 
 #[test]
 fn the_moment_alone_from_one_gauge_follows_the_finite_element_beams_moment() {
@@ -84,7 +79,10 @@ fn the_moment_alone_from_one_gauge_follows_the_finite_element_beams_moment() {
         moment.push(v[1]);
         quasi.push(v[2]);
     }
-    let (dynamic, baseline) = (rel_rms(&moment, &r.force), rel_rms(&quasi, &r.force));
+    let (dynamic, baseline) = (
+        common::rel_rms(&moment, &r.force),
+        common::rel_rms(&quasi, &r.force),
+    );
     println!("moment from one gauge: rel. RMS {dynamic:.4} (quasi-static {baseline:.4})");
     assert!(dynamic < 0.1, "{dynamic}");
     assert!(dynamic < 0.5 * baseline, "{dynamic} {baseline}");

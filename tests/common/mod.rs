@@ -93,3 +93,38 @@ pub fn unit_12_bit(scenario: dynfts::rig::Scenario, dt: f64) -> dynfts::rig::Rig
     .record(scenario, &u.beam, 0.5, 1.0)
     .expect("the unit rig records")
 }
+
+/// `||est - truth|| / ||truth||` [1].
+pub fn rel_rms(est: &[f64], truth: &[f64]) -> f64 {
+    let e: f64 = est.iter().zip(truth).map(|(a, b)| (a - b) * (a - b)).sum();
+    let r: f64 = truth.iter().map(|b| b * b).sum();
+    (e / r).sqrt()
+}
+
+/// Runs the `dynfts` binary; panics with its stderr unless it succeeds; returns stdout.
+pub fn dynfts_ok(args: &[&str]) -> String {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// A CSV of numbers, column by column, by header name.
+pub fn read_csv_columns(path: &std::path::Path) -> std::collections::BTreeMap<String, Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let names: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let mut cols = vec![Vec::new(); names.len()];
+    for l in lines {
+        for (c, v) in cols.iter_mut().zip(l.split(',')) {
+            c.push(v.parse::<f64>().unwrap());
+        }
+    }
+    names.into_iter().zip(cols).collect()
+}
