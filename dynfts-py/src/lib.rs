@@ -1,8 +1,9 @@
-//! `dynfts._dynfts`, the native half of the Python package: the command line itself, run
-//! in-process (the same argument parser, defaults and refusals as `dynfts`), its standard
-//! output captured, and the FMU's streaming estimator as a class. The Python half
-//! (`python/dynfts/__init__.py`) turns keyword arguments into flags and arrays into the
-//! CSV records the command line reads and writes.
+//! `dynfts._dynfts`, the native half of the Python package: `invert` on the library with
+//! numpy arrays (`tasks`, `settings`), the other subcommands through the command line run
+//! in-process (the same argument parser, defaults and refusals as `dynfts`; its reports
+//! collected in the calling thread's buffers), and the FMU's streaming estimator as a
+//! class. The Python half (`python/dynfts/__init__.py`) turns keyword arguments into flags
+//! and arrays into the CSV records those subcommands read and write.
 
 mod settings;
 mod tasks;
@@ -16,62 +17,8 @@ use dynfts::estimate::online_multi::{MultiMethod, MultiOnline};
 use dynfts::model::multi::{Gauge, Load, MultiModel};
 use dynfts::model::sampled::Hold;
 use dynfts::model::{Damping, ModalModel};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use std::io::{Read, Seek, Write};
-use std::os::fd::AsRawFd;
-use std::sync::Mutex;
-
-/// One command line at a time: the capture redirects the process's standard output.
-static CAPTURE: Mutex<()> = Mutex::new(());
-
-/// Runs `f` with file descriptors 1 and 2 sent to temporary files; returns its result and
-/// what it printed on each.
-fn captured<R>(f: impl FnOnce() -> R) -> std::io::Result<(R, String, String)> {
-    let _one = CAPTURE.lock().unwrap_or_else(|e| e.into_inner());
-    let mut files = [tempfile()?, tempfile()?];
-    std::io::stdout().flush()?;
-    std::io::stderr().flush()?;
-    let mut saved = [-1; 2];
-    for (fd, file) in [1, 2].into_iter().zip(&files) {
-        // SAFETY: plain descriptor juggling; both are restored before returning.
-        let s = unsafe { libc::dup(fd) };
-        if s < 0 || unsafe { libc::dup2(file.as_raw_fd(), fd) } < 0 {
-            return Err(std::io::Error::last_os_error());
-        }
-        saved[fd as usize - 1] = s;
-    }
-    let result = f();
-    let _ = std::io::stdout().flush();
-    let _ = std::io::stderr().flush();
-    for (fd, s) in [1, 2].into_iter().zip(saved) {
-        unsafe {
-            libc::dup2(s, fd);
-            libc::close(s);
-        }
-    }
-    let mut texts = [String::new(), String::new()];
-    for (file, text) in files.iter_mut().zip(texts.iter_mut()) {
-        file.rewind()?;
-        file.read_to_string(text)?;
-    }
-    let [out, err] = texts;
-    Ok((result, out, err))
-}
-
-fn tempfile() -> std::io::Result<std::fs::File> {
-    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let path = std::env::temp_dir().join(format!("dynfts-py-{}-{n}.out", std::process::id()));
-    let file = std::fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create(true)
-        .truncate(true)
-        .open(&path)?;
-    let _ = std::fs::remove_file(&path);
-    Ok(file)
-}
 
 /// Runs `dynfts ARGV...` (ARGV without the program name); returns what it printed on
 /// standard output and on standard error (its reports and warnings). A refused argument or
@@ -89,9 +36,10 @@ fn run_cli(py: Python<'_>, argv: Vec<String>) -> PyResult<(String, String)> {
                 .to_string(),
         )
     })?;
-    let (result, out, err) = py
-        .allow_threads(|| captured(|| cli::run(parsed)))
-        .map_err(|e| PyRuntimeError::new_err(format!("capturing the output: {e}")))?;
+    // The reports are collected in this thread's buffers (dynfts::cli::console): no file
+    // descriptor is redirected, so other threads and Python's own output are untouched.
+    let (result, out, err) =
+        py.allow_threads(|| dynfts::cli::console::captured(|| cli::run(parsed)));
     result.map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok((out, err))
 }

@@ -190,7 +190,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         }
         if !a.json {
             let labels: Vec<String> = rows.iter().map(|r| short(&r.label)).collect();
-            println!(
+            outln!(
                 "\nsample-rate sweep: rel. RMS error\n{:>7} {:>9} {}",
                 "kHz",
                 "spp(N)",
@@ -200,14 +200,14 @@ pub fn run(a: &CompareArgs) -> Result<()> {
                     .collect::<String>()
             );
             for (khz, spp, sc) in &rate_rows {
-                println!(
+                outln!(
                     "{khz:>7} {spp:>9.2} {}",
                     sc.iter()
                         .map(|r| format!("{:>14}", cell(r.rel_rms)))
                         .collect::<String>()
                 );
             }
-            println!(
+            outln!(
                 "\nnoise sweep at dt = {} s: rel. RMS error\n{:>16} {}",
                 base.dt,
                 "noise/peak",
@@ -217,7 +217,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
                     .collect::<String>()
             );
             for (rel, sc) in &noise_rows {
-                println!(
+                outln!(
                     "{rel:>16e} {}",
                     sc.iter()
                         .map(|r| format!("{:>14}", cell(r.rel_rms)))
@@ -261,7 +261,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         }
     }
     if a.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&json).expect("JSON of finite values")
         );
@@ -286,7 +286,7 @@ fn print_scores(
         (0.001, 0.002, "1-2 ms"),
         (0.002, 0.0051, "2-5 ms"),
     ];
-    println!(
+    outln!(
         "compare {}: {} beam, h = {} m, {}-mode truth, {}-mode model, dt = {} s ({:.2} samples per period of mode {})",
         a.scenario.name(),
         s.preset.name,
@@ -297,9 +297,9 @@ fn print_scores(
         2.0 * std::f64::consts::PI / (w_n * base.dt),
         s.modes
     );
-    println!("{:<48} {:>9} {:>10}", "estimator", "rel_rms", "peak_error");
+    outln!("{:<48} {:>9} {:>10}", "estimator", "rel_rms", "peak_error");
     for r in rows {
-        println!(
+        outln!(
             "{:<48} {:>9} {:>10}",
             r.label,
             cell(r.rel_rms),
@@ -307,7 +307,7 @@ fn print_scores(
         );
     }
     if hammer {
-        println!(
+        outln!(
             "\nper band of pulse width: mean (worst) |peak ratio - 1|, mean (worst) |impulse ratio - 1|"
         );
         for r in rows {
@@ -322,7 +322,7 @@ fn print_scores(
                     })
                 })
                 .collect();
-            println!("  {:<46} {}", r.label, cells.join(" | "));
+            outln!("  {:<46} {}", r.label, cells.join(" | "));
         }
     }
 }
@@ -466,7 +466,7 @@ fn compare_multi(a: &CompareArgs, s: &SensorConfig) -> Result<()> {
         "estimators": rows,
     });
     if !a.json {
-        println!(
+        outln!(
             "compare {}: {} beam, {} gauges at {:?} m, loads {}, {plant_modes}-mode truth, \
              {}-mode model, dt = {dt} s",
             a.scenario.name(),
@@ -514,8 +514,8 @@ fn compare_multi(a: &CompareArgs, s: &SensorConfig) -> Result<()> {
                         .collect::<Vec<_>>(),
                 ),
             ] {
-                println!("\n{name}: rel. RMS error, the loads summed");
-                println!(
+                outln!("\n{name}: rel. RMS error, the loads summed");
+                outln!(
                     "{:>7} {}",
                     "",
                     rows.iter()
@@ -523,7 +523,7 @@ fn compare_multi(a: &CompareArgs, s: &SensorConfig) -> Result<()> {
                         .collect::<String>()
                 );
                 for (x, rows) in sweep {
-                    println!(
+                    outln!(
                         "{x:>7} {}",
                         rows.iter()
                             .map(|r| format!("{:>14}", cell(r.total())))
@@ -546,7 +546,7 @@ fn compare_multi(a: &CompareArgs, s: &SensorConfig) -> Result<()> {
         );
     }
     if a.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&json).expect("JSON of finite values")
         );
@@ -556,17 +556,17 @@ fn compare_multi(a: &CompareArgs, s: &SensorConfig) -> Result<()> {
 
 /// The text table: one row per estimator, rel. RMS and peak error of each load.
 fn print_load_table(rows: &[LoadScores], loads: &[&str]) {
-    print!("{:<48}", "estimator");
+    out!("{:<48}", "estimator");
     for l in loads {
-        print!(" {:>13} {:>13}", format!("{l} rel_rms"), "peak_error");
+        out!(" {:>13} {:>13}", format!("{l} rel_rms"), "peak_error");
     }
-    println!();
+    outln!();
     for r in rows {
-        print!("{:<48}", r.label);
+        out!("{:<48}", r.label);
         for l in loads {
             let sc = &r.loads[l];
-            print!(" {:>13} {:>13}", cell(sc.rel_rms), cell(sc.peak_error));
+            out!(" {:>13} {:>13}", cell(sc.rel_rms), cell(sc.peak_error));
         }
-        println!();
+        outln!();
     }
 }

@@ -123,18 +123,24 @@ pub fn run(a: &DesignArgs) -> Result<()> {
             "h_opt": opt.map(|p| p.h),
             "sigma_min_at_h_opt": opt.map(|p| p.sigma_min),
         });
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&out).expect("JSON of finite values")
         );
     } else {
-        println!(
+        outln!(
             "design: {} beam, L = {l} m, N = {} modes, c = {} m, tolerance {} L",
-            s.preset.name, s.modes, s.c, tol
+            s.preset.name,
+            s.modes,
+            s.c,
+            tol
         );
-        println!(
+        outln!(
             "{:>12} {:>16} {:>18} {:>11}",
-            "h [m]", "sigma_min", "max Re(z) [rad/s]", "admissible"
+            "h [m]",
+            "sigma_min",
+            "max Re(z) [rad/s]",
+            "admissible"
         );
         let stride = (sweep.len() / 25).max(1);
         for (i, p) in sweep.iter().enumerate() {
@@ -142,22 +148,25 @@ pub fn run(a: &DesignArgs) -> Result<()> {
                 let z = p
                     .max_zero_real
                     .map_or("none".into(), |v| format!("{v:.6e}"));
-                println!(
+                outln!(
                     "{:>12.6} {:>16.9e} {:>18} {:>11}",
-                    p.h, p.sigma_min, z, p.admissible
+                    p.h,
+                    p.sigma_min,
+                    z,
+                    p.admissible
                 );
             }
         }
-        println!("admissible intervals: {}", format_intervals(&intervals));
+        outln!("admissible intervals: {}", format_intervals(&intervals));
         match opt {
-            Some(p) => println!(
+            Some(p) => outln!(
                 "h* = {:.6} m ({:.4} L), sigma_min = {:.9e}",
                 p.h,
                 p.h / l,
                 p.sigma_min
             ),
             None if a.h.is_empty() => {
-                println!("h*: no admissible interval is wider than the tolerance band 2 x {tol} L")
+                outln!("h*: no admissible interval is wider than the tolerance band 2 x {tol} L")
             }
             None => {}
         }

@@ -42,7 +42,7 @@ fn piece(a: &MultiArgs, setup: &MultiSetup, tolerance: f64) -> Result<Option<Pla
         } else {
             STARTS
         };
-        println!("{}", serde_json::json!({ "tasks": n }));
+        outln!("{}", serde_json::json!({ "tasks": n }));
         return Ok(None);
     }
     if let Some(range) = &pieces.evaluate_tasks {
@@ -61,7 +61,7 @@ fn piece(a: &MultiArgs, setup: &MultiSetup, tolerance: f64) -> Result<Option<Pla
         }
         if pair {
             let points = pair_evaluate(setup, a.points, from..to)?;
-            println!("{}", serde_json::to_string(&points).expect("finite"));
+            outln!("{}", serde_json::to_string(&points).expect("finite"));
         } else {
             if to > STARTS {
                 return Err(bad());
@@ -69,7 +69,7 @@ fn piece(a: &MultiArgs, setup: &MultiSetup, tolerance: f64) -> Result<Option<Pla
             let runs = (from..to)
                 .map(|s| coordinate_run(setup, a.points, tolerance, a.min_spacing, s))
                 .collect::<Result<Vec<_>>>()?;
-            println!("{}", serde_json::to_string(&runs).expect("finite"));
+            outln!("{}", serde_json::to_string(&runs).expect("finite"));
         }
         return Ok(None);
     }
@@ -123,16 +123,16 @@ fn point_json(s: &SensorConfig, p: &MultiPoint) -> serde_json::Value {
 
 fn print_point(p: &MultiPoint) {
     for (i, g) in p.gauges.iter().enumerate() {
-        println!(
+        outln!(
             "  gauge {}: h = {:.6} m, c = {:e} m",
             i + 1,
             g.position,
             g.strain_per_curvature
         );
     }
-    println!("  sigma_min = {:.9e}", p.sigma_min);
+    outln!("  sigma_min = {:.9e}", p.sigma_min);
     match p.max_zero_real {
-        Some(r) => println!(
+        Some(r) => outln!(
             "  {} invariant zeros, max Re(z) = {r:.6e} rad/s: {}",
             p.zeros.len(),
             if p.admissible {
@@ -141,8 +141,8 @@ fn print_point(p: &MultiPoint) {
                 "not minimum phase"
             }
         ),
-        None if p.admissible => println!("  no finite invariant zeros: minimum phase"),
-        None => println!("  the gauges cannot tell the loads apart: not invertible"),
+        None if p.admissible => outln!("  no finite invariant zeros: minimum phase"),
+        None => outln!("  the gauges cannot tell the loads apart: not invertible"),
     }
 }
 
@@ -166,12 +166,12 @@ pub fn run(a: &MultiArgs, s: &SensorConfig, tolerance: f64) -> Result<()> {
         let positions: Vec<f64> = s.gauges.iter().map(|g| g.position).collect();
         let point = setup.evaluate(&positions)?;
         if a.json {
-            println!(
+            outln!(
                 "{}",
                 serde_json::to_string_pretty(&point_json(s, &point)).expect("finite")
             );
         } else {
-            println!(
+            outln!(
                 "design: {} beam, N = {} modes, loads {}:",
                 s.preset.name,
                 s.modes,
@@ -244,10 +244,10 @@ fn report(a: &MultiArgs, s: &SensorConfig, tolerance: f64, placement: &Placement
             "box_admissible_fraction": placement.box_admissible_fraction,
             "best": placement.best.as_ref().map(|b| point_json(s, b)),
         });
-        println!("{}", serde_json::to_string_pretty(&out).expect("finite"));
+        outln!("{}", serde_json::to_string_pretty(&out).expect("finite"));
         return Ok(());
     }
-    println!(
+    outln!(
         "design: {} beam, N = {} modes, {p} gauges, loads {}, tolerance {tolerance} L, \
          spacing >= {} L, {search} over {} points per gauge ({} configurations)",
         s.preset.name,
@@ -257,16 +257,17 @@ fn report(a: &MultiArgs, s: &SensorConfig, tolerance: f64, placement: &Placement
         a.points,
         placement.evaluated
     );
-    println!(
+    outln!(
         "admissible: {:.4} of the configurations; with the whole tolerance box: {:.4}",
-        placement.admissible_fraction, placement.box_admissible_fraction
+        placement.admissible_fraction,
+        placement.box_admissible_fraction
     );
     match &placement.best {
         Some(b) => {
-            println!("best configuration:");
+            outln!("best configuration:");
             print_point(b);
         }
-        None => println!("no configuration keeps its whole tolerance box admissible"),
+        None => outln!("no configuration keeps its whole tolerance box admissible"),
     }
     Ok(())
 }

@@ -153,7 +153,7 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
         a.sample_rate,
     )?;
     if let Some(w) = crate::io::record::time_unit_warning(tau) {
-        eprintln!("warning: {name}: {w}");
+        errln!("warning: {name}: {w}");
     }
     let strain = cols.pop().expect("two columns");
     let force = cols.pop().expect("two columns");
@@ -357,13 +357,13 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         write_text(path, &strain_plot(&id))?;
     }
     if a.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&json).expect("JSON of finite values")
         );
         return Ok(());
     }
-    println!(
+    outln!(
         "identified from {source} ({} samples, tau = {} s), N = {} modes, L = {} m, m = {} kg/m, h = {} m:",
         id.strain.len(),
         id.tau,
@@ -376,41 +376,44 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         Fitted::Beam(f) => print_beam(f, &id.known),
         Fitted::Modal(f) => print_modal(f),
     }
-    println!("  (standard errors assume white residuals: a lower bound under model mismatch)");
+    outln!("  (standard errors assume white residuals: a lower bound under model mismatch)");
     Ok(())
 }
 
 fn print_beam(f: &Fit, known: &Known) {
     let p = &f.parameters;
     let se = &f.standard_errors;
-    println!("  EI = {:.6e} +/- {:.1e} N m^2", p.ei, se.ei);
+    outln!("  EI = {:.6e} +/- {:.1e} N m^2", p.ei, se.ei);
     match (&f.damping_ratio, &f.damping_ratio_errors) {
         (Some(z), Some(e)) => {
             for (k, (z, e)) in z.iter().zip(e).enumerate() {
-                println!("  zeta_{} = {z:.5} +/- {e:.1e} (per-mode damping)", k + 1);
+                outln!("  zeta_{} = {z:.5} +/- {e:.1e} (per-mode damping)", k + 1);
             }
         }
-        _ => println!(
+        _ => outln!(
             "  xi = {:.6e} +/- {:.1e} N m^2 s (zeta_1 = {:.4})",
             p.damping,
             se.damping,
             f.beam(known).damping_ratio(1)
         ),
     }
-    println!(
+    outln!(
         "  c  = {:.6e} +/- {:.1e} m",
-        p.strain_per_curvature, se.strain_per_curvature
+        p.strain_per_curvature,
+        se.strain_per_curvature
     );
-    println!(
+    outln!(
         "  strain prediction: normalised RMS {:.4}, residual RMS {:.3e}, {} iterations",
-        f.normalised_rms, f.residual_rms, f.iterations
+        f.normalised_rms,
+        f.residual_rms,
+        f.iterations
     );
 }
 
 fn print_modal(f: &ModalFit) {
     let m = &f.modes;
     for k in 0..m.modes() {
-        println!(
+        outln!(
             "  mode {}: f = {:.4} +/- {:.1e} Hz, zeta = {:.5} +/- {:.1e}, static gain {:.4e} +/- {:.1e} strain/N",
             k + 1,
             m.natural_frequency_hz[k],
@@ -421,13 +424,15 @@ fn print_modal(f: &ModalFit) {
             f.static_gain_errors[k]
         );
     }
-    println!(
+    outln!(
         "  static residual of the modes not fitted: {:.4e} strain/N",
         m.static_residual
     );
-    println!(
+    outln!(
         "  strain prediction: normalised RMS {:.4}, residual RMS {:.3e}, {} iterations",
-        f.normalised_rms, f.residual_rms, f.iterations
+        f.normalised_rms,
+        f.residual_rms,
+        f.iterations
     );
 }
 
@@ -557,19 +562,19 @@ fn run_gauges(a: &IdentifyArgs) -> Result<()> {
         params::write(path, &file)?;
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&json).expect("finite"));
+        outln!("{}", serde_json::to_string_pretty(&json).expect("finite"));
     } else {
-        println!(
+        outln!(
             "identified from {name} ({} samples, tau = {tau} s), N = {modes}, {p} gauges:",
             force.len()
         );
-        println!("  EI = {:.6e} +/- {:.1e} N m^2", fit.ei, fit.ei_error);
+        outln!("  EI = {:.6e} +/- {:.1e} N m^2", fit.ei, fit.ei_error);
         match &fit.damping_ratio {
-            Some(z) => println!("  damping ratios {z:?}"),
-            None => println!("  xi = {:.6e} N m^2 s", fit.damping),
+            Some(z) => outln!("  damping ratios {z:?}"),
+            None => outln!("  xi = {:.6e} N m^2 s", fit.damping),
         }
         for i in 0..p {
-            println!(
+            outln!(
                 "  gauge {}: h = {} m, c = {:.6e} +/- {:.1e} m, normalised RMS {:.4}",
                 i + 1,
                 known.positions[i],
@@ -649,17 +654,17 @@ fn run_gauges_modal(
         params::write(path, &modal_params_file(known, &fit.modes, json.clone()))?;
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&json).expect("finite"));
+        outln!("{}", serde_json::to_string_pretty(&json).expect("finite"));
         return Ok(());
     }
-    println!(
+    outln!(
         "identified from {name} ({} samples, tau = {tau} s): {modes}-mode modal model of {} gauges",
         force.len(),
         columns.len()
     );
     let m = &fit.modes;
     for k in 0..m.modes() {
-        println!(
+        outln!(
             "  mode {}: f = {:.4} +/- {:.1e} Hz, zeta = {:.5} +/- {:.1e}",
             k + 1,
             m.natural_frequency_hz[k],
@@ -675,7 +680,7 @@ fn run_gauges_modal(
             .zip(gain_errors[i])
             .map(|(v, e)| format!("{v:.4e} +/- {e:.1e}"))
             .collect();
-        println!(
+        outln!(
             "  gauge {} (h = {h} m): static gains [{}] strain/N, residual {d:.4e} strain/N, \
              normalised RMS {:.4}",
             i + 1,

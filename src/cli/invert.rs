@@ -35,7 +35,7 @@ pub fn run(a: &InvertArgs) -> Result<()> {
     let name = a.input.display().to_string();
     let (time, strain, tau) = read_strain_columns(&a.input, s.gauges.len(), a.sample_rate)?;
     if let Some(w) = crate::io::record::time_unit_warning(tau) {
-        eprintln!("warning: {name}: {w}");
+        errln!("warning: {name}: {w}");
     }
     let columns: Vec<&[f64]> = strain.iter().map(|c| c.as_slice()).collect();
     let inverted = crate::app::invert::invert(&s, &time, tau, &columns, a.allow_unstable)?;
@@ -47,9 +47,9 @@ pub fn run(a: &InvertArgs) -> Result<()> {
     out.extend(inverted.quasi_static.iter().map(|v| v.as_slice()));
     let header: Vec<&str> = header.iter().map(|h| h.as_str()).collect();
     write_atomically(&a.output, |w| write_csv(w, &header, &out))?;
-    eprintln!("inverted {} into {}", inverted.summary, a.output.display());
+    errln!("inverted {} into {}", inverted.summary, a.output.display());
     if let Some(line) = &inverted.detail {
-        eprintln!("{line}");
+        errln!("{line}");
     }
     Ok(())
 }

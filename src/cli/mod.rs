@@ -1,7 +1,20 @@
 //! Argument parsing and the subcommands. Every flag is validated here with its own
 //! name, before any output file is created.
 
+// The reports go through `console` (standard output and error, or a front end's buffers).
+macro_rules! out {
+    ($($t:tt)*) => { $crate::cli::console::out(format_args!($($t)*)) };
+}
+macro_rules! outln {
+    () => { $crate::cli::console::out(format_args!("\n")) };
+    ($($t:tt)*) => { $crate::cli::console::out(format_args!("{}\n", format_args!($($t)*))) };
+}
+macro_rules! errln {
+    ($($t:tt)*) => { $crate::cli::console::err(format_args!("{}\n", format_args!($($t)*))) };
+}
+
 mod compare;
+pub mod console;
 mod design;
 mod design_multi;
 mod identify;
@@ -295,7 +308,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
         from_tasks: None,
     };
     design::run(&design)?;
-    println!();
+    outln!();
     let sim = simulate::SimulateArgs {
         model: model.clone(),
         scenario: crate::rig::Scenario::Hammer,
@@ -309,7 +322,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
         plot: Some(dir.join("hammer.svg")),
     };
     simulate::run(&sim)?;
-    println!();
+    outln!();
     let setup = model.resolve(MAX_INVERTER_MODES)?;
     match demo_fmu() {
         Ok(fmu) => {
@@ -363,7 +376,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 step_timeout: None,
                 in_process: false,
             };
-            println!(
+            outln!(
                 "logging the FMU on the 12-mode, 12-bit hammer rig to {}, with the Kalman filter \
                  (noise {:.3e}, force rate {:.0} N/s by maximum likelihood) side by side on /compare:",
                 out.display(),
@@ -371,15 +384,15 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 tuning.force_rate_std
             );
             run::run(&logger)?;
-            println!(
+            outln!(
                 "\nopen it with `rerun {}` or in Foxglove with examples/foxglove-layout.json",
                 out.display()
             );
             demo_system(dir)?;
         }
-        Err(why) => println!("(skipping the FMU log: {why})"),
+        Err(why) => outln!("(skipping the FMU log: {why})"),
     }
-    println!(
+    outln!(
         "\nwrote {}/{{design.svg, hammer.csv, hammer.svg, hammer.mcap, system.mcap}}",
         dir.display()
     );
@@ -391,11 +404,11 @@ fn demo(model: &ModelArgs) -> Result<()> {
 fn demo_system(dir: &std::path::Path) -> Result<()> {
     let ssp = std::path::PathBuf::from("target/fmu/SensorOnBeam.ssp");
     if !ssp.exists() {
-        println!("(skipping the system: no {})", ssp.display());
+        outln!("(skipping the system: no {})", ssp.display());
         return Ok(());
     }
     let out = dir.join("system.mcap");
-    println!(
+    outln!(
         "\nrunning the system {} (the sensor on a 12-mode plant FMU) on the hammer, Jacobi \
          master, to {}:",
         ssp.display(),
@@ -421,7 +434,7 @@ fn demo_system(dir: &std::path::Path) -> Result<()> {
         in_process: false,
     };
     run::run(&system)?;
-    println!(
+    outln!(
         "open it in Foxglove with examples/foxglove-layout-system.json, or `rerun {}`",
         out.display()
     );
@@ -438,7 +451,7 @@ fn demo_fmu() -> std::result::Result<std::path::PathBuf, String> {
         return Err("no target/fmu/DynamicForceSensor.fmu, and this is not the source tree".into());
     }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    println!("building the FMU: {cargo} run --release -p fmu_build");
+    outln!("building the FMU: {cargo} run --release -p fmu_build");
     let status = std::process::Command::new(&cargo)
         .args(["run", "--quiet", "--release", "-p", "fmu_build"])
         .status()

@@ -158,9 +158,9 @@ pub fn simulate(a: &SimulateMulti, s: &SensorConfig) -> Result<()> {
         "impacts": impacts,
     });
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&json).expect("finite"));
+        outln!("{}", serde_json::to_string_pretty(&json).expect("finite"));
     } else {
-        println!(
+        outln!(
             "{} on {} gauges, loads {}, N = {} (plant {}), dt = {} s, {} samples; {}",
             a.scenario.name(),
             s.gauges.len(),
@@ -171,13 +171,16 @@ pub fn simulate(a: &SimulateMulti, s: &SensorConfig) -> Result<()> {
             rec.time.len(),
             json["estimator"]
         );
-        println!(
+        outln!(
             "{:>14} {:>14} {:>10} {:>11}",
-            "load", "estimate", "rel_rms", "peak_error"
+            "load",
+            "estimate",
+            "rel_rms",
+            "peak_error"
         );
         for (name, v) in &per_load {
             for kind in ["dynamic", "quasi_static"] {
-                println!(
+                outln!(
                     "{name:>14} {kind:>14} {:>10.4} {:>11.4}",
                     v[kind]["rel_rms"].as_f64().unwrap_or(f64::NAN),
                     v[kind]["peak_error"].as_f64().unwrap_or(f64::NAN)

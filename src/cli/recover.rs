@@ -16,9 +16,9 @@ pub struct RecoverArgs {
 pub fn run(a: &RecoverArgs) -> Result<()> {
     let kept = recover_file(&a.input, &a.output)?;
     for s in &kept.skipped {
-        eprintln!("skipped {s}");
+        errln!("skipped {s}");
     }
-    eprintln!(
+    errln!(
         "recovered {} messages up to log time {} ns into {}{}",
         kept.messages,
         kept.last_log_time.map_or("-".into(), |t| t.to_string()),
@@ -27,19 +27,19 @@ pub fn run(a: &RecoverArgs) -> Result<()> {
             .map_or(String::new(), |e| format!(" (the input ended there: {e})"))
     );
     if !kept.skipped.is_empty() {
-        eprintln!(
+        errln!(
             "  {} damaged stretch(es) skipped; every message kept passed its chunk's CRC",
             kept.skipped.len()
         );
     }
     if kept.unverified_chunks > 0 {
-        eprintln!(
+        errln!(
             "  {} chunk(s) carry no CRC (their writer wrote none): their messages could not be verified",
             kept.unverified_chunks
         );
     }
     if kept.orphaned > 0 {
-        eprintln!(
+        errln!(
             "  {} message(s) left out: their channel's definition was in a damaged stretch",
             kept.orphaned
         );

@@ -311,7 +311,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         print_text(a, &s, o);
     }
     if clipped > 0 {
-        eprintln!("warning: {clipped} strain samples clipped at the A/D range; raise --adc-range");
+        errln!("warning: {clipped} strain samples clipped at the A/D range; raise --adc-range");
     }
     Ok(())
 }
@@ -424,7 +424,7 @@ fn print_json(a: &SimulateArgs, s: &SensorConfig, o: Outcome) {
             "quasi_static": {"peak_ratio": q.peak_ratio, "impulse_ratio": q.impulse_ratio},
         })).collect::<Vec<_>>(),
     });
-    println!(
+    outln!(
         "{}",
         serde_json::to_string_pretty(&out).expect("JSON of finite values")
     );
@@ -447,7 +447,7 @@ fn print_text(a: &SimulateArgs, s: &SensorConfig, o: Outcome) {
         mq,
         impacts,
     } = o;
-    println!(
+    outln!(
         "simulate {}: {} beam, h = {} m, {}-mode plant, {}-mode model, {label}, dt = {dt} s, {samples} samples",
         a.scenario.name(),
         s.preset.name,
@@ -456,29 +456,39 @@ fn print_text(a: &SimulateArgs, s: &SensorConfig, o: Outcome) {
         s.modes,
     );
     if let Some(line) = crate::app::invert::describe_estimated(estimated, s.spelling) {
-        println!("{line}");
+        outln!("{line}");
     }
     if let Some(adc) = adc {
-        println!(
+        outln!(
             "A/D: {} bits over +/-{:.4e}, LSB {:.3e}, {clipped} clipped samples",
             adc.bits,
             adc.range,
             adc.lsb()
         );
     }
-    println!("{:>14} {:>10} {:>11}", "estimate", "rel_rms", "peak_error");
-    println!(
+    outln!("{:>14} {:>10} {:>11}", "estimate", "rel_rms", "peak_error");
+    outln!(
         "{:>14} {:>10.4} {:>11.4}",
-        "dynamic", md.rel_rms, md.peak_error
+        "dynamic",
+        md.rel_rms,
+        md.peak_error
     );
-    println!(
+    outln!(
         "{:>14} {:>10.4} {:>11.4}",
-        "quasi-static", mq.rel_rms, mq.peak_error
+        "quasi-static",
+        mq.rel_rms,
+        mq.peak_error
     );
     if !impacts.is_empty() {
-        println!(
+        outln!(
             "per impact (estimate over hammer; window of 2 samples either side):\n{:>9} {:>8} {:>8} | {:>9} {:>9} | {:>9} {:>9}",
-            "t [s]", "width[ms]", "peak [N]", "est peak", "est impl", "qs peak", "qs impl"
+            "t [s]",
+            "width[ms]",
+            "peak [N]",
+            "est peak",
+            "est impl",
+            "qs peak",
+            "qs impl"
         );
         let t1 = s.first_period();
         for (i, (d, q)) in impacts.iter().enumerate() {
@@ -488,7 +498,7 @@ fn print_text(a: &SimulateArgs, s: &SensorConfig, o: Outcome) {
             } else {
                 d.duration
             };
-            println!(
+            outln!(
                 "{:>9.4} {:>8.1} {:>8.2} | {:>9.3} {:>9.3} | {:>9.3} {:>9.3}",
                 d.time,
                 width * 1e3,

@@ -283,3 +283,25 @@ def test_an_unknown_keyword_names_the_nearest_one_not_a_usage_line():
         assert "Usage" not in str(e.value) and "--" not in str(e.value)
     with pytest.raises(ValueError, match="unexpected keyword zzz; it takes"):
         dynfts.design(zzz=1)
+
+
+def test_subcommands_in_threads_keep_their_reports_apart_and_touch_no_descriptor(capfd):
+    import threading
+    want = dynfts.design(modes=3, points=50)
+    got, errors = [], []
+
+    def work():
+        try:
+            got.append(dynfts.design(modes=3, points=50))
+        except Exception as e:  # pragma: no cover - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=work) for _ in range(4)]
+    for t in threads:
+        t.start()
+    print("main thread output")
+    for t in threads:
+        t.join()
+    assert not errors and got == [want] * 4
+    captured = capfd.readouterr()
+    assert captured.out == "main thread output\n" and captured.err == ""
