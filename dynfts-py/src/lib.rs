@@ -20,11 +20,22 @@ use dynfts::model::{Damping, ModalModel};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+/// What `run_cli` returns: standard output, standard error, and the in-memory records the
+/// run wrote (path to bytes).
+type CliOutput = (String, String, std::collections::BTreeMap<String, Vec<u8>>);
+
 /// Runs `dynfts ARGV...` (ARGV without the program name); returns what it printed on
-/// standard output and on standard error (its reports and warnings). A refused argument or
-/// run raises ValueError with the command line's message.
+/// standard output and on standard error (its reports and warnings), and the records it
+/// wrote to `dynfts-memory:` paths. `files` are records it may read under such paths
+/// (path to the CSV's bytes). A refused argument or run raises ValueError with the
+/// command line's message.
 #[pyfunction]
-fn run_cli(py: Python<'_>, argv: Vec<String>) -> PyResult<(String, String)> {
+#[pyo3(signature = (argv, files=None))]
+fn run_cli(
+    py: Python<'_>,
+    argv: Vec<String>,
+    files: Option<std::collections::BTreeMap<String, Vec<u8>>>,
+) -> PyResult<CliOutput> {
     let mut full = vec!["dynfts".to_string()];
     full.extend(argv);
     let parsed = cli::Cli::try_parse_from(&full).map_err(|e| {
@@ -36,12 +47,21 @@ fn run_cli(py: Python<'_>, argv: Vec<String>) -> PyResult<(String, String)> {
                 .to_string(),
         )
     })?;
-    // The reports are collected in this thread's buffers (dynfts::cli::console): no file
-    // descriptor is redirected, so other threads and Python's own output are untouched.
-    let (result, out, err) =
-        py.allow_threads(|| dynfts::cli::console::captured(|| cli::run(parsed)));
+    let files = files
+        .unwrap_or_default()
+        .into_iter()
+        .map(|(k, v)| (std::path::PathBuf::from(k), v))
+        .collect();
+    // The reports and records are collected in this thread's buffers
+    // (dynfts::cli::console): no file descriptor is redirected and no file is written.
+    let (result, out, err, written) =
+        py.allow_threads(|| dynfts::cli::console::captured(files, || cli::run(parsed)));
     result.map_err(|e| PyValueError::new_err(e.to_string()))?;
-    Ok((out, err))
+    let written = written
+        .into_iter()
+        .map(|(k, v)| (k.display().to_string(), v))
+        .collect();
+    Ok((out, err, written))
 }
 
 /// One flag: (long name, help, default, takes a value, several values or repeatable).

@@ -145,13 +145,9 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
         "m (the open interval (0, L))",
     )?;
     let name = a.input.display().to_string();
-    let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
-    let (time, mut cols, tau) = read_named_columns_at(
-        &name,
-        std::io::BufReader::new(file),
-        &["force", "strain"],
-        a.sample_rate,
-    )?;
+    let file = super::console::open(&a.input)?;
+    let (time, mut cols, tau) =
+        read_named_columns_at(&name, file, &["force", "strain"], a.sample_rate)?;
     if let Some(w) = crate::io::record::time_unit_warning(tau) {
         errln!("warning: {name}: {w}");
     }
@@ -499,11 +495,11 @@ fn run_gauges(a: &IdentifyArgs) -> Result<()> {
     };
     let name = a.input.display().to_string();
     let read = |cols: Vec<String>| -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
-        let file = std::fs::File::open(&a.input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
+        let file = super::console::open(&a.input)?;
         let mut names = vec!["force".to_string()];
         names.extend(cols);
         let names: Vec<&str> = names.iter().map(|n| n.as_str()).collect();
-        read_named_columns_at(&name, std::io::BufReader::new(file), &names, a.sample_rate)
+        read_named_columns_at(&name, file, &names, a.sample_rate)
     };
     let p = known.positions.len();
     let (_, mut cols, tau) = match read((1..=p).map(|i| format!("strain_{i}")).collect()) {

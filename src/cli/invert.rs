@@ -3,7 +3,7 @@
 use super::ModelArgs;
 use crate::error::{Error, Result};
 use crate::estimate::theta::MAX_INVERTER_MODES;
-use crate::io::record::{read_named_columns_at, write_atomically, write_csv};
+use crate::io::record::read_named_columns_at;
 use clap::Args;
 
 #[derive(Args, Debug)]
@@ -46,7 +46,7 @@ pub fn run(a: &InvertArgs) -> Result<()> {
     out.extend(inverted.estimate.iter().map(|v| v.as_slice()));
     out.extend(inverted.quasi_static.iter().map(|v| v.as_slice()));
     let header: Vec<&str> = header.iter().map(|h| h.as_str()).collect();
-    write_atomically(&a.output, |w| write_csv(w, &header, &out))?;
+    super::console::write_table(&a.output, &header, &out)?;
     errln!("inverted {} into {}", inverted.summary, a.output.display());
     if let Some(line) = &inverted.detail {
         errln!("{line}");
@@ -63,9 +63,9 @@ fn read_strain_columns(
 ) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
     let name = input.display().to_string();
     let read = |cols: &[String]| -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
-        let file = std::fs::File::open(input).map_err(|e| Error::Io(format!("{name}: {e}")))?;
+        let file = super::console::open(input)?;
         let names: Vec<&str> = cols.iter().map(|c| c.as_str()).collect();
-        read_named_columns_at(&name, std::io::BufReader::new(file), &names, sample_rate)
+        read_named_columns_at(&name, file, &names, sample_rate)
     };
     let mut spellings: Vec<Vec<String>> = Vec::new();
     if gauges == 1 {

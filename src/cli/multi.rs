@@ -5,7 +5,6 @@
 use crate::app::config::SensorConfig;
 use crate::app::invert::{estimate, model, quasi_static};
 use crate::error::{Error, Result};
-use crate::io::record::{write_atomically, write_csv};
 use crate::rig::multi::MultiRig;
 use crate::rig::{Metrics, impact_errors, metrics};
 use crate::validate::Bound;
@@ -109,7 +108,7 @@ pub fn simulate(a: &SimulateMulti, s: &SensorConfig) -> Result<()> {
         columns.extend(est.iter().map(|v| v.as_slice()));
         columns.extend(quasi.iter().map(|v| v.as_slice()));
         let header: Vec<&str> = header.iter().map(|h| h.as_str()).collect();
-        write_atomically(path, |w| write_csv(w, &header, &columns))?;
+        super::console::write_table(path, &header, &columns)?;
     }
     if let Some(path) = a.plot {
         let panels: Vec<crate::io::plot::Panel> = s

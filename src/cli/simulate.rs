@@ -6,7 +6,6 @@ use crate::app::invert::inverse_model;
 use crate::error::{Error, Result};
 use crate::estimate::theta::{MAX_INVERTER_MODES, SAMPLE_PERIOD, quasi_static_force};
 use crate::io::plot::{self, Panel, Series};
-use crate::io::record::{write_atomically, write_csv};
 use crate::model::MAX_MODES;
 use crate::rig::{Metrics, Rig, RigRecord, RigStream, Scenario, impact_errors, metrics};
 use crate::validate::{Bound, check_count};
@@ -264,19 +263,17 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     };
 
     if let Some(path) = &a.csv {
-        write_atomically(path, |w| {
-            write_csv(
-                w,
-                &[
-                    "time",
-                    "force",
-                    "strain",
-                    "force_dynamic",
-                    "force_quasi_static",
-                ],
-                &[&time, &force_measured, &strain, &dynamic, &quasi],
-            )
-        })?;
+        super::console::write_table(
+            path,
+            &[
+                "time",
+                "force",
+                "strain",
+                "force_dynamic",
+                "force_quasi_static",
+            ],
+            &[&time, &force_measured, &strain, &dynamic, &quasi],
+        )?;
     }
     if let Some(path) = &a.plot {
         let label = label.as_str();

@@ -305,3 +305,16 @@ def test_subcommands_in_threads_keep_their_reports_apart_and_touch_no_descriptor
     assert not errors and got == [want] * 4
     captured = capfd.readouterr()
     assert captured.out == "main thread output\n" and captured.err == ""
+
+
+def test_records_travel_in_memory_not_through_temporary_files(tmp_path, monkeypatch):
+    import tempfile
+    empty = tmp_path / "tmp"
+    empty.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(empty))
+    monkeypatch.setenv("TMPDIR", str(empty))
+    monkeypatch.chdir(tmp_path)
+    sim = dynfts.simulate(scenario="hammer", duration=0.3)["csv"]
+    fit = dynfts.identify(force=sim["force"], strain=sim["strain"], time=sim["time"])
+    assert fit["model"] == "beam"
+    assert os.listdir(empty) == [] and sorted(os.listdir(tmp_path)) == ["tmp"]

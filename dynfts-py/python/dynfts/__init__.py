@@ -13,10 +13,9 @@ throughout (m, N, N m, s; strain is dimensionless).
 """
 import csv
 import difflib
+import io
 import json
 import logging
-import os
-import tempfile
 import warnings
 
 import numpy as np
@@ -28,16 +27,24 @@ from ._dynfts import run_cli as _run
 _log = logging.getLogger("dynfts")
 
 
+def _run_cli(argv, files=None):
+    out, err, written = _run(list(argv), files)
+    for line in err.splitlines():
+        if line.startswith("warning:"):
+            warnings.warn(line[len("warning:"):].strip(), stacklevel=4)
+        elif line.strip():
+            _log.info(line)
+    return out, written
+
+
 def run_cli(argv):
     """Runs `dynfts ARGV...` in-process; returns its standard output. Its reports (stderr)
     go to the "dynfts" logger at INFO, its warnings ("warning: ...") to warnings.warn."""
-    out, err = _run(list(argv))
-    for line in err.splitlines():
-        if line.startswith("warning:"):
-            warnings.warn(line[len("warning:"):].strip(), stacklevel=3)
-        elif line.strip():
-            _log.info(line)
-    return out
+    return _run_cli(argv)[0]
+
+
+# In-memory records: the run reads and writes these paths as bytes, never as files.
+_MEMORY = "dynfts-memory:"
 
 __all__ = ["design", "simulate", "invert", "identify", "compare", "Stream", "MultiStream", "run_cli"]
 
@@ -80,18 +87,20 @@ def _text(v):
     return str(v)
 
 
-def _write_record(path, columns):
+def _record_bytes(columns):
     names = list(columns)
     data = np.column_stack([np.asarray(columns[n], dtype=np.float64) for n in names])
-    with open(path, "w", newline="") as f:
-        f.write(",".join(names) + "\n")
-        for row in data:
-            f.write(",".join(repr(float(v)) for v in row) + "\n")
+    lines = [",".join(names)] + [",".join(repr(float(v)) for v in row) for row in data]
+    return ("\n".join(lines) + "\n").encode()
 
 
 def _read_record(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
+    with open(path, "rb") as f:
+        return _parse_record(f.read())
+
+
+def _parse_record(data):
+    rows = list(csv.reader(io.StringIO(data.decode())))
     names = rows[0]
     values = np.array([[float(v) for v in r] for r in rows[1:]], dtype=np.float64).reshape(-1, len(names))
     return {n: values[:, i].copy() for i, n in enumerate(names)}
@@ -113,14 +122,14 @@ def _strain_columns(strain):
 
 
 def design(**kwargs):
-    return json.loads(run_cli(_argv("design", kwargs) + ["--json"]))
+    return json.loads(_run_cli(_argv("design", kwargs) + ["--json"])[0])
 
 
 def simulate(**kwargs):
-    with tempfile.TemporaryDirectory() as d:
-        table = os.path.join(d, "sim.csv")
-        out = json.loads(run_cli(_argv("simulate", kwargs) + ["--json", "--csv", table]))
-        out["csv"] = _read_record(table)
+    table = _MEMORY + "simulate.csv"
+    text, written = _run_cli(_argv("simulate", kwargs) + ["--json", "--csv", table])
+    out = json.loads(text)
+    out["csv"] = _parse_record(written[table])
     return out
 
 
@@ -137,14 +146,14 @@ def invert(strain, dt=None, time=None, **kwargs):
 def identify(force, strain, dt=None, time=None, **kwargs):
     y = _strain_columns(strain)
     f = np.asarray(force, dtype=np.float64)
-    with tempfile.TemporaryDirectory() as d:
-        src = os.path.join(d, "hammer.csv")
-        _write_record(src, {"time": _times(len(f), dt, time), "force": f, **y})
-        return json.loads(run_cli(_argv("identify", kwargs) + ["--input", src, "--json"]))
+    src = _MEMORY + "hammer.csv"
+    files = {src: _record_bytes({"time": _times(len(f), dt, time), "force": f, **y})}
+    text, _ = _run_cli(_argv("identify", kwargs) + ["--input", src, "--json"], files)
+    return json.loads(text)
 
 
 def compare(**kwargs):
-    return json.loads(run_cli(_argv("compare", kwargs) + ["--json"]))
+    return json.loads(_run_cli(_argv("compare", kwargs) + ["--json"])[0])
 
 
 _ARRAYS = {
