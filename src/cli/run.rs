@@ -30,7 +30,10 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value = "first")]
     pub input_hold: crate::logger::InputHold,
     /// Drive the FMU's `strain` input from the simulated rig with this test force.
-    #[arg(long, value_parser = parse_scenario, required_unless_present = "input", conflicts_with = "input")]
+    /// Without --scenario and --input nothing is driven: the inputs keep their start
+    /// values, and the run takes the FMU's DefaultExperiment (start, stop and step; or
+    /// --duration and --dt).
+    #[arg(long, value_parser = parse_scenario, conflicts_with = "input")]
     pub scenario: Option<Scenario>,
     /// Drive the FMU's inputs from a CSV: `time` first (increasing), then columns named
     /// after inputs. Steps go from row to row.
@@ -128,7 +131,10 @@ pub fn run(a: &RunArgs) -> Result<()> {
                 }),
             }
         }
-        (None, None) => unreachable!("clap requires --scenario or --input"),
+        (None, None) => Source::Free {
+            duration: a.rig.duration,
+            dt: a.rig.dt,
+        },
     };
     crate::logger::run(&RunConfig {
         fmu: fmu.clone(),
@@ -181,7 +187,13 @@ fn run_system(a: &RunArgs) -> Result<()> {
             duration: a.rig.duration,
             dt: a.rig.dt,
         },
-        (None, None) => unreachable!("clap requires --scenario or --input"),
+        (None, None) => {
+            return Err(crate::error::Error::Refused(
+                "--system needs a drive: give --scenario (the rig on the plant's force) or \
+                 --input (a CSV of the system's inputs); a single --fmu runs without one"
+                    .into(),
+            ));
+        }
     };
     run_system(&SystemConfig {
         ssp,

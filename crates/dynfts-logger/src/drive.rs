@@ -252,6 +252,56 @@ pub const MAX_DELAY_STEPS: usize = 1 << 20;
 
 impl Drive {
     /// Reads a CSV: `time` first, then columns named after inputs of the FMU.
+    /// No inputs driven: the communication points from `start` to `stop` [s] every `step`
+    /// [s] (the last one short when the step does not divide the span), as a master runs
+    /// an FMU that needs no drive. The inputs keep their start values.
+    pub fn from_times(start: f64, stop: f64, step: f64) -> Result<Drive> {
+        let bad = |m: String| Error::Refused(m);
+        if !(start.is_finite() && start >= 0.0) {
+            return Err(bad(format!(
+                "the start time {start} s must be finite and not negative (log time counts \
+                 from t = 0)"
+            )));
+        }
+        if !(stop.is_finite() && stop > start) {
+            return Err(bad(format!(
+                "the stop time {stop} s must be finite and after the start time {start} s"
+            )));
+        }
+        if !(step.is_finite() && step > 0.0) {
+            return Err(bad(format!(
+                "the step {step} s must be positive and finite"
+            )));
+        }
+        let steps = ((stop - start) / step - 1e-9).ceil().max(1.0);
+        if steps > 1e9 {
+            return Err(bad(format!(
+                "{steps} steps of {step} s from {start} s to {stop} s: too many; give a \
+                 coarser --dt or a shorter --duration"
+            )));
+        }
+        let mut time: Vec<f64> = (0..steps as u64).map(|k| start + k as f64 * step).collect();
+        time.push(stop);
+        let len = time.len() as u64;
+        Ok(Drive {
+            inputs: Vec::new(),
+            describe: format!("no input: {start} s to {stop} s every {step} s"),
+            extra: BTreeMap::new(),
+            rows: Rows::Table {
+                time,
+                columns: Vec::new(),
+                truth: None,
+                moment_truth: None,
+            },
+            len,
+            k: 0,
+            time: start,
+            prev_time: start,
+            values: Vec::new(),
+            first_order_hold: false,
+        })
+    }
+
     pub fn from_csv(md: &ModelDescription, path: &Path) -> Result<Drive> {
         let name = path.display().to_string();
         let file = std::fs::File::open(path).map_err(|e| Error::Io(format!("{name}: {e}")))?;

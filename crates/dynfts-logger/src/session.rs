@@ -30,6 +30,15 @@ pub type RecordMultiRig =
 pub enum Source {
     /// A CSV: `time` first (increasing), then columns named after inputs.
     Csv(PathBuf),
+    /// No drive: the inputs keep their start values, the steps run from the FMU's
+    /// DefaultExperiment startTime (or 0) for `duration` [s] (or to its stopTime) every
+    /// `dt` [s] (or its stepSize).
+    Free {
+        /// How long [s]; None: to the DefaultExperiment's stopTime.
+        duration: Option<f64>,
+        /// The communication step [s]; None: the DefaultExperiment's stepSize.
+        dt: Option<f64>,
+    },
     /// The simulated rig on the FMU's own beam, driving its `strain` input.
     Scenario {
         /// The test force.
@@ -252,6 +261,38 @@ struct Started<'f> {
     t0: f64,
 }
 
+/// The drive of a run without one: the DefaultExperiment's time grid, or the flags'.
+fn free_drive(
+    md: &ModelDescription,
+    duration: Option<f64>,
+    dt: Option<f64>,
+) -> std::result::Result<Drive, String> {
+    let start = md.default_start.unwrap_or(0.0);
+    let stop = match (duration, md.default_stop) {
+        (Some(d), _) => start + d,
+        (None, Some(stop)) => stop,
+        (None, None) => {
+            return Err(
+                "nothing drives this run and the FMU's DefaultExperiment gives no \
+                        stopTime: give --duration (or --input, or --scenario)"
+                    .into(),
+            );
+        }
+    };
+    let step = match (dt, md.default_step) {
+        (Some(h), _) => h,
+        (None, Some(h)) => h,
+        (None, None) => {
+            return Err(
+                "nothing drives this run and the FMU's DefaultExperiment gives no \
+                        stepSize: give --dt (or --input)"
+                    .into(),
+            );
+        }
+    };
+    Drive::from_times(start, stop, step).map_err(|e| e.to_string())
+}
+
 /// Instantiates, applies the settings, and initialises on row 0 of the drive.
 fn start<'f>(c: &RunConfig, fmu: &'f Fmu, pending: &mut Pending) -> Result<Started<'f>> {
     let md = &fmu.description;
@@ -265,6 +306,7 @@ fn start<'f>(c: &RunConfig, fmu: &'f Fmu, pending: &mut Pending) -> Result<Start
         .collect::<Result<_>>()?;
     let csv_input = match &c.source {
         Source::Csv(p) => Some(Drive::from_csv(md, p)?),
+        Source::Free { duration, dt } => Some(free_drive(md, *duration, *dt).map_err(&fail)?),
         Source::Scenario { .. } => None,
     };
     if let Source::Scenario { scenario, .. } = &c.source
@@ -315,7 +357,9 @@ fn start<'f>(c: &RunConfig, fmu: &'f Fmu, pending: &mut Pending) -> Result<Start
             (record.as_ref(), record_multi.as_ref()),
             &fail,
         )?,
-        (Source::Csv(_), None) => unreachable!("a CSV source was read above"),
+        (Source::Csv(_) | Source::Free { .. }, None) => {
+            unreachable!("a CSV or free drive was made above")
+        }
     };
     drive.set_first_order_hold(c.input_hold == InputHold::First && md.can_interpolate_inputs);
     let s = drive.set_inputs(&mut inst);
@@ -538,13 +582,27 @@ struct Stepper<'a, 'f> {
 
 impl Stepper<'_, '_> {
     /// Steps both instances from the previous row to the drive's current one and sets
-    /// its inputs on the twin; Err(why) stops.
-    fn advance(&mut self, log: &mut McapLog) -> Result<std::result::Result<(), String>> {
+    /// its inputs on the twin; Err(why) stops, Ok(Some(t)) is the FMU ending the run at t
+    /// [s] (fmi2Discard with fmi2Terminated, as the standard lets an FMU stop).
+    fn advance(&mut self, log: &mut McapLog) -> Result<std::result::Result<Option<f64>, String>> {
         let (t_prev, t) = (self.drive.prev_time(), self.drive.time());
         let s = self.inst.do_step(t_prev, t - t_prev);
         for m in self.inst.take_log() {
             forward(log, t, "fmi2DoStep", &m)?;
             self.last_message_t = t;
+        }
+        if s == Status::Discard as i32 && self.inst.terminated() {
+            let end = self
+                .inst
+                .last_successful_time()
+                .filter(|e| (t_prev..=t).contains(e))
+                .unwrap_or(t_prev);
+            let text = format!(
+                "the FMU ended the simulation at t = {end} s (fmi2DoStep from t = {t_prev} s \
+                 returned fmi2Discard with fmi2Terminated)"
+            );
+            log.log(end, level::INFO, &self.instance_name, &text, "fmi2DoStep")?;
+            return Ok(Ok(Some(end)));
         }
         if failed(s) {
             return Ok(Err(format!(
@@ -570,7 +628,7 @@ impl Stepper<'_, '_> {
                 )));
             }
         }
-        Ok(Ok(()))
+        Ok(Ok(None))
     }
 
     /// Logs each String output or local whose value changed (a JointState carries numbers
@@ -662,6 +720,7 @@ impl Stepper<'_, '_> {
         let mut outcome = Ok(());
         let mut steps_done = 0usize;
         let mut last_t = self.t0;
+        let mut ended = None;
         for k in 0..n {
             if k > 0 {
                 if let Some(name) = super::supervise::interrupted() {
@@ -669,9 +728,26 @@ impl Stepper<'_, '_> {
                     break;
                 }
                 self.drive.advance();
-                if let Err(m) = self.advance(&mut sinks.log)? {
-                    outcome = Err(m);
-                    break;
+                match self.advance(&mut sinks.log)? {
+                    Err(m) => {
+                        outcome = Err(m);
+                        break;
+                    }
+                    Ok(Some(end)) => {
+                        // The FMU's last state, at the time it says it reached.
+                        if end > last_t {
+                            if let Err(m) = self.read_row(&mut values) {
+                                outcome = Err(m);
+                                break;
+                            }
+                            sinks.write(end, k as usize, &values)?;
+                            steps_done += 1;
+                            last_t = end;
+                        }
+                        ended = Some(end);
+                        break;
+                    }
+                    Ok(None) => {}
                 }
                 steps_done += 1;
                 let s = self.drive.set_inputs(self.inst);
@@ -701,6 +777,9 @@ impl Stepper<'_, '_> {
         }
         if let Some(p) = &progress {
             p.finish_and_clear();
+        }
+        if let Some(end) = ended {
+            eprintln!("the FMU ended the simulation at t = {end} s (fmi2Terminated)");
         }
         Ok((outcome, steps_done, last_t))
     }

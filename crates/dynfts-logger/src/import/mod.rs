@@ -472,6 +472,27 @@ impl Instance<'_> {
     }
 
     /// fmi2GetBoolean of `vr` into `out`; the raw status.
+    /// fmi2GetBooleanStatus(fmi2Terminated): whether the FMU has ended the simulation
+    /// (after an fmi2DoStep that returned fmi2Discard); false when it cannot say.
+    pub fn terminated(&mut self) -> bool {
+        const FMI2_TERMINATED: c_int = 3;
+        let mut value: c_int = 0;
+        let s = watched(Call::Get, || unsafe {
+            (self.fmu.f.fmi2GetBooleanStatus)(self.c, FMI2_TERMINATED, &mut value)
+        });
+        s == Status::Ok as c_int && value != 0
+    }
+
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime) [s], where the FMU says it got to.
+    pub fn last_successful_time(&mut self) -> Option<f64> {
+        const FMI2_LAST_SUCCESSFUL_TIME: c_int = 2;
+        let mut value = f64::NAN;
+        let s = watched(Call::Get, || unsafe {
+            (self.fmu.f.fmi2GetRealStatus)(self.c, FMI2_LAST_SUCCESSFUL_TIME, &mut value)
+        });
+        (s == Status::Ok as c_int && value.is_finite()).then_some(value)
+    }
+
     pub fn get_boolean(&mut self, vr: &[u32], out: &mut [c_int]) -> c_int {
         watched(Call::Get, || unsafe {
             (self.fmu.f.fmi2GetBoolean)(
