@@ -29,6 +29,8 @@ const MODELS: [(&str, &str); 2] = [
 
 /// The glibc the linux64 binaries are built against (manylinux2014), with cargo-zigbuild.
 const GLIBC_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+/// The glibc version of [`GLIBC_TARGET`].
+const GLIBC: &str = "2.17";
 
 /// Platform folders FMI 2.0 names, and each one's shared-library suffix.
 const PLATFORMS: [(&str, &str); 6] = [
@@ -169,6 +171,22 @@ fn package_system(root: &Path, out_dir: &Path) -> Result<PathBuf, String> {
 fn build_binaries(root: &Path, cargo: &str, native: bool) -> Result<PathBuf, String> {
     let packages = MODELS.iter().flat_map(|(_, p)| ["-p", p]);
     if !native {
+        // cargo-zigbuild present? Asked first, so its absence is named, not cargo's
+        // "no such command".
+        let has_zigbuild = Command::new(cargo)
+            .args(["zigbuild", "--help"])
+            .output()
+            .is_ok_and(|o| o.status.success());
+        if !has_zigbuild {
+            return Err(format!(
+                "cargo-zigbuild is not installed, and it builds the FMU binaries against glibc \
+                 {GLIBC} so that they load on RHEL 7, Ubuntu 14.04 and later. Install it and \
+                 Zig (`cargo install --locked cargo-zigbuild`, `pip install ziglang` into \
+                 .venv; `bash scripts/test` does both), or pass --native (or set \
+                 DYNFTS_FMU_NATIVE=1) to build for this machine's glibc, which the binaries \
+                 then need"
+            ));
+        }
         let mut zig = Command::new(cargo);
         zig.current_dir(root)
             .args(["zigbuild", "--profile", "fmu", "--target", GLIBC_TARGET])
@@ -177,21 +195,17 @@ fn build_binaries(root: &Path, cargo: &str, native: bool) -> Result<PathBuf, Str
         if std::env::var_os("CARGO_ZIGBUILD_ZIG_PATH").is_none() && venv_python.exists() {
             zig.env("CARGO_ZIGBUILD_PYTHON_PATH", &venv_python);
         }
-        match zig.status() {
-            Ok(s) if s.success() => {
-                return Ok(PathBuf::from("x86_64-unknown-linux-gnu/fmu"));
-            }
-            outcome => eprintln!(
-                "warning: cargo zigbuild for glibc 2.17 did not run ({}); building against this \
-                 machine's glibc instead, so the binaries need it or newer. For binaries that \
-                 load on glibc 2.17: cargo install --locked cargo-zigbuild; pip install ziglang \
-                 (into .venv; scripts/test does both)",
-                match outcome {
-                    Ok(s) => s.to_string(),
-                    Err(e) => e.to_string(),
-                }
-            ),
+        let status = zig
+            .status()
+            .map_err(|e| format!("running {cargo} zigbuild: {e}"))?;
+        if !status.success() {
+            return Err(format!(
+                "cargo zigbuild for glibc {GLIBC} failed ({status}); is Zig installed (`pip \
+                 install ziglang` into .venv, or on PATH)? --native builds for this machine's \
+                 glibc instead"
+            ));
         }
+        return Ok(PathBuf::from("x86_64-unknown-linux-gnu/fmu"));
     }
     let status = Command::new(cargo)
         .current_dir(root)
@@ -202,6 +216,10 @@ fn build_binaries(root: &Path, cargo: &str, native: bool) -> Result<PathBuf, Str
     if !status.success() {
         return Err(format!("cargo build of the FMU binaries failed ({status})"));
     }
+    eprintln!(
+        "note: --native: the FMU binaries are built against this machine's glibc and need it \
+         or newer (not glibc {GLIBC}, which cargo-zigbuild targets)"
+    );
     Ok(PathBuf::from("fmu"))
 }
 

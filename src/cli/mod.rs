@@ -451,9 +451,18 @@ fn demo_fmu() -> std::result::Result<std::path::PathBuf, String> {
         return Err("no target/fmu/DynamicForceSensor.fmu, and this is not the source tree".into());
     }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    outln!("building the FMU: {cargo} run --release -p fmu_build");
+    // The demo's FMU runs here: without cargo-zigbuild it is built for this machine.
+    let zig = std::process::Command::new(&cargo)
+        .args(["zigbuild", "--help"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    let mut args = vec!["run", "--quiet", "--release", "-p", "fmu_build"];
+    if !zig {
+        args.extend(["--", "--native"]);
+    }
+    outln!("building the FMU: {cargo} {}", args.join(" "));
     let status = std::process::Command::new(&cargo)
-        .args(["run", "--quiet", "--release", "-p", "fmu_build"])
+        .args(&args)
         .status()
         .map_err(|e| format!("cannot run {cargo}: {e}"))?;
     if status.success() && fmu.exists() {
