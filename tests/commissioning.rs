@@ -423,13 +423,7 @@ fn two_gauges_commission_as_one_modal_model_that_round_trips_through_params() {
             "--output",
             out.to_str().unwrap(),
         ]);
-        let text = std::fs::read_to_string(&out).unwrap();
-        let force: Vec<f64> = text
-            .lines()
-            .skip(1)
-            .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
-            .collect();
-        impact_ratios(&two, &truth, &force)
+        impact_ratios(&two, &truth, &common::read_csv_columns(&out)["force"])
     };
     let worst = |r: &[(f64, f64)]| {
         r.iter().fold((0.0f64, 0.0f64), |(i, p), (a, b)| {

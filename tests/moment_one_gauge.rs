@@ -70,18 +70,16 @@ fn the_moment_alone_from_one_gauge_follows_the_finite_element_beams_moment() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let table = std::fs::read_to_string(&output).unwrap();
-    let mut lines = table.lines();
-    assert_eq!(lines.next(), Some("time,moment,moment_quasi_static"));
-    let (mut moment, mut quasi) = (Vec::new(), Vec::new());
-    for l in lines {
-        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-        moment.push(v[1]);
-        quasi.push(v[2]);
-    }
+    let first = std::fs::read_to_string(&output).unwrap();
+    assert_eq!(
+        first.lines().next(),
+        Some("time,moment,moment_quasi_static")
+    );
+    let table = common::read_csv_columns(&output);
+    let (moment, quasi) = (&table["moment"], &table["moment_quasi_static"]);
     let (dynamic, baseline) = (
-        common::rel_rms(&moment, &r.force),
-        common::rel_rms(&quasi, &r.force),
+        common::rel_rms(moment, &r.force),
+        common::rel_rms(quasi, &r.force),
     );
     println!("moment from one gauge: rel. RMS {dynamic:.4} (quasi-static {baseline:.4})");
     assert!(dynamic < 0.1, "{dynamic}");
