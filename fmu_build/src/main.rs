@@ -189,7 +189,7 @@ fn build_binaries(root: &Path, cargo: &str, native: bool) -> Result<PathBuf, Str
         }
         let mut zig = Command::new(cargo);
         zig.current_dir(root)
-            .args(["zigbuild", "--profile", "fmu", "--target", GLIBC_TARGET])
+            .args(["zigbuild", "--profile", "fmu-release", "--target", GLIBC_TARGET])
             .args(packages.clone());
         let venv_python = root.join(".venv/bin/python");
         if std::env::var_os("CARGO_ZIGBUILD_ZIG_PATH").is_none() && venv_python.exists() {
@@ -205,11 +205,11 @@ fn build_binaries(root: &Path, cargo: &str, native: bool) -> Result<PathBuf, Str
                  glibc instead"
             ));
         }
-        return Ok(PathBuf::from("x86_64-unknown-linux-gnu/fmu"));
+        return Ok(PathBuf::from("x86_64-unknown-linux-gnu/fmu-release"));
     }
     let status = Command::new(cargo)
         .current_dir(root)
-        .args(["build", "--profile", "fmu"])
+        .args(["build", "--profile", "fmu-release"])
         .args(packages)
         .status()
         .map_err(|e| format!("running {cargo}: {e}"))?;
@@ -220,7 +220,7 @@ fn build_binaries(root: &Path, cargo: &str, native: bool) -> Result<PathBuf, Str
         "note: --native: the FMU binaries are built against this machine's glibc and need it \
          or newer (not glibc {GLIBC}, which cargo-zigbuild targets)"
     );
-    Ok(PathBuf::from("fmu"))
+    Ok(PathBuf::from("fmu-release"))
 }
 
 /// Writes `<out_dir>/<model>.fmu` with these (platform, binary) pairs.
