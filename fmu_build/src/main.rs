@@ -189,7 +189,13 @@ fn build_binaries(root: &Path, cargo: &str, native: bool) -> Result<PathBuf, Str
         }
         let mut zig = Command::new(cargo);
         zig.current_dir(root)
-            .args(["zigbuild", "--profile", "fmu-release", "--target", GLIBC_TARGET])
+            .args([
+                "zigbuild",
+                "--profile",
+                "fmu-release",
+                "--target",
+                GLIBC_TARGET,
+            ])
             .args(packages.clone());
         let venv_python = root.join(".venv/bin/python");
         if std::env::var_os("CARGO_ZIGBUILD_ZIG_PATH").is_none() && venv_python.exists() {
