@@ -494,18 +494,8 @@ fn run_gauges(a: &IdentifyArgs) -> Result<()> {
         modes,
     };
     let name = a.input.display().to_string();
-    let read = |cols: Vec<String>| -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
-        let file = super::console::open(&a.input)?;
-        let mut names = vec!["force".to_string()];
-        names.extend(cols);
-        let names: Vec<&str> = names.iter().map(|n| n.as_str()).collect();
-        read_named_columns_at(&name, file, &names, a.sample_rate)
-    };
     let p = known.positions.len();
-    let (_, mut cols, tau) = match read((1..=p).map(|i| format!("strain_{i}")).collect()) {
-        Ok(r) => r,
-        Err(first) => read((1..=p).map(|i| format!("strain[{i}]")).collect()).map_err(|_| first)?,
-    };
+    let (_, mut cols, tau) = super::read_strain_columns(&a.input, &["force"], p, a.sample_rate)?;
     let force = cols.remove(0);
     if a.model == ModelKind::Modal {
         return run_gauges_modal(a, &known, &name, tau, &force, &cols);

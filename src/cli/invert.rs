@@ -1,9 +1,8 @@
 //! `dynfts invert`: offline inversion of a recorded strain signal.
 
 use super::ModelArgs;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::estimate::theta::MAX_INVERTER_MODES;
-use crate::io::record::read_named_columns_at;
 use clap::Args;
 
 #[derive(Args, Debug)]
@@ -33,7 +32,8 @@ pub fn run(a: &InvertArgs) -> Result<()> {
     )?;
     let s = a.model.resolve(MAX_INVERTER_MODES)?;
     let name = a.input.display().to_string();
-    let (time, strain, tau) = read_strain_columns(&a.input, s.gauges.len(), a.sample_rate)?;
+    let (time, strain, tau) =
+        super::read_strain_columns(&a.input, &[], s.gauges.len(), a.sample_rate)?;
     if let Some(w) = crate::io::record::time_unit_warning(tau) {
         errln!("warning: {name}: {w}");
     }
@@ -52,35 +52,4 @@ pub fn run(a: &InvertArgs) -> Result<()> {
         errln!("{line}");
     }
     Ok(())
-}
-
-/// The record's time, one strain column per gauge and the sampling period [s]: `strain`
-/// for one gauge, else `strain_1..strain_p` or `strain[1]..strain[p]`.
-fn read_strain_columns(
-    input: &std::path::Path,
-    gauges: usize,
-    sample_rate: Option<f64>,
-) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
-    let name = input.display().to_string();
-    let read = |cols: &[String]| -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
-        let file = super::console::open(input)?;
-        let names: Vec<&str> = cols.iter().map(|c| c.as_str()).collect();
-        read_named_columns_at(&name, file, &names, sample_rate)
-    };
-    let mut spellings: Vec<Vec<String>> = Vec::new();
-    if gauges == 1 {
-        spellings.push(vec!["strain".into()]);
-    }
-    spellings.push((1..=gauges).map(|i| format!("strain_{i}")).collect());
-    spellings.push((1..=gauges).map(|i| format!("strain[{i}]")).collect());
-    let mut first = None;
-    for cols in &spellings {
-        match read(cols) {
-            Ok(r) => return Ok(r),
-            Err(Error::Data { line: 1, .. }) if first.is_some() => {}
-            Err(e @ Error::Data { line: 1, .. }) => first = Some(e),
-            Err(e) => return Err(e),
-        }
-    }
-    Err(first.expect("at least one spelling was tried"))
 }

@@ -261,6 +261,43 @@ pub fn check_outputs(
     crate::io::paths::check_outputs(&outputs, &all)
 }
 
+/// A record's time, its `leading` columns (such as `force`), one strain column per gauge,
+/// and the sampling period [s]: `strain` for one gauge, else `strain_1..strain_p` or
+/// `strain[1]..strain[p]`; a header with none of them is reported as for the first.
+pub fn read_strain_columns(
+    input: &std::path::Path,
+    leading: &[&str],
+    gauges: usize,
+    sample_rate: Option<f64>,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
+    let name = input.display().to_string();
+    let read = |cols: &[String]| -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
+        let file = console::open(input)?;
+        let names: Vec<&str> = leading
+            .iter()
+            .copied()
+            .chain(cols.iter().map(|c| c.as_str()))
+            .collect();
+        crate::io::record::read_named_columns_at(&name, file, &names, sample_rate)
+    };
+    let mut spellings: Vec<Vec<String>> = Vec::new();
+    if gauges == 1 {
+        spellings.push(vec!["strain".into()]);
+    }
+    spellings.push((1..=gauges).map(|i| format!("strain_{i}")).collect());
+    spellings.push((1..=gauges).map(|i| format!("strain[{i}]")).collect());
+    let mut first = None;
+    for cols in &spellings {
+        match read(cols) {
+            Ok(r) => return Ok(r),
+            Err(Error::Data { line: 1, .. }) if first.is_some() => {}
+            Err(e @ Error::Data { line: 1, .. }) => first = Some(e),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(first.expect("at least one spelling was tried"))
+}
+
 pub fn write_text(path: &std::path::Path, text: &str) -> Result<()> {
     crate::io::record::write_atomically(path, |w| std::io::Write::write_all(w, text.as_bytes()))
 }
