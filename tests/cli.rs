@@ -210,7 +210,7 @@ fn bad_model_flags_name_the_flag_value_and_range() {
     );
     assert_fails(
         &["simulate", "--scenario", "f3"],
-        &["f3", "f1, f2 or hammer"],
+        &["f3", "[possible values: f1, f2, hammer]"],
     );
 }
 

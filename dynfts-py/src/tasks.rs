@@ -26,12 +26,27 @@ pub fn invert<'py>(
     time: Option<PyReadonlyArray1<'py, f64>>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Bound<'py, PyDict>, Vec<String>)> {
-    let (settings, extra) = from_kwargs("invert", kwargs, &["allow_unstable", "sample_rate"])?;
-    let mut allow_unstable = false;
+    let (settings, extra) = from_kwargs(
+        "invert",
+        kwargs,
+        &["allow_unstable", "sample_rate", "tare", "fill_gaps"],
+    )?;
+    let mut fill_gaps = 0usize;
+    let mut options = dynfts::app::invert::Options::default();
     let mut sample_rate = None;
     for (key, v) in extra {
         match key.as_str() {
-            "allow_unstable" => allow_unstable = v.is_truthy()?,
+            "allow_unstable" => options.allow_unstable = v.is_truthy()?,
+            "fill_gaps" => {
+                fill_gaps = v.extract().map_err(|_| {
+                    PyValueError::new_err("fill_gaps: expected a whole number of samples")
+                })?
+            }
+            "tare" => {
+                options.tare = Some(v.extract().map_err(|_| {
+                    PyValueError::new_err("tare: expected a number, the unloaded seconds [s]")
+                })?)
+            }
             _ => {
                 let rate: f64 = v
                     .extract()
@@ -68,6 +83,24 @@ pub fn invert<'py>(
         .map_err(|_| {
             PyValueError::new_err("time must be a contiguous float64 array (np.ascontiguousarray)")
         })?;
+    // Gaps filled first, on the times given (or j dt), so every later check sees numbers.
+    let filled_columns: Vec<Vec<f64>>;
+    let mut fills = Vec::new();
+    let columns: Vec<&[f64]> = match fill_gaps {
+        0 => columns,
+        max_gap => {
+            let n = columns.first().map_or(0, |c| c.len());
+            let grid: Vec<f64> = match (times, dt) {
+                (Some(t), _) => t.to_vec(),
+                (None, dt) => (0..n).map(|j| j as f64 * dt.unwrap_or(1.0)).collect(),
+            };
+            let (c, f) = dynfts::app::record::fill_gaps(&grid, &columns, max_gap, "fill_gaps")
+                .map_err(value_error)?;
+            filled_columns = c;
+            fills = f;
+            filled_columns.iter().map(|c| c.as_slice()).collect()
+        }
+    };
     let timing = match (dt, times) {
         (Some(dt), None) => Timing::Period(dt),
         (None, Some(t)) => Timing::Times(t),
@@ -104,9 +137,19 @@ pub fn invert<'py>(
         PyErr::warn(py, &py.get_type::<PyUserWarning>(), &text, 2)?;
     }
     let inverted = py
-        .allow_threads(|| dynfts::app::invert::invert(&config, &t, tau, &columns, allow_unstable))
+        .allow_threads(|| dynfts::app::invert::invert(&config, &t, tau, &columns, options))
         .map_err(value_error)?;
+    for w in &inverted.warnings {
+        let text = std::ffi::CString::new(w.as_str()).unwrap_or_default();
+        PyErr::warn(py, &py.get_type::<PyUserWarning>(), &text, 2)?;
+    }
     let mut notes = vec![format!("inverted {}", inverted.summary)];
+    notes.extend(
+        fills
+            .iter()
+            .map(|f| format!("filled {} (linear)", f.describe())),
+    );
+    notes.extend(inverted.tare.as_ref().map(|t| t.describe()));
     notes.extend(inverted.detail.clone());
     let out = PyDict::new(py);
     out.set_item("time", t.into_pyarray(py))?;

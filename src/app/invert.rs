@@ -4,6 +4,7 @@
 //! forms. Both sit behind [`invert`], which front ends call with borrowed columns.
 
 use super::config::{SensorConfig, Spelling};
+use super::record::Tare;
 use crate::design::require_minimum_phase;
 use crate::error::{Error, Result};
 use crate::estimate::Estimator;
@@ -29,16 +30,30 @@ pub struct Inverted {
     pub summary: String,
     /// One more line on the estimator's tuning, when it chose anything.
     pub detail: Option<String>,
+    /// The offsets subtracted, when [`Options::tare`] asked for it.
+    pub tare: Option<Tare>,
+    /// What the record suggests is wrong with it, for the front end to warn of.
+    pub warnings: Vec<String>,
+}
+
+/// How [`invert`] treats its record.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Options {
+    /// Invert even when eq. (12)'s inverse is unstable (h not minimum phase for N).
+    pub allow_unstable: bool,
+    /// The record's first seconds [s] are unloaded: subtract each gauge's mean over them.
+    pub tare: Option<f64>,
 }
 
 /// Inverts `strain` (one column per gauge, sampled every `tau` [s] at `time` [s]) into
-/// the configured loads. Refuses an unstable eq. (12) unless `allow_unstable`.
+/// the configured loads, tared first when asked. Refuses an unstable eq. (12) unless
+/// [`Options::allow_unstable`].
 pub fn invert(
     s: &SensorConfig,
     time: &[f64],
     tau: f64,
     strain: &[&[f64]],
-    allow_unstable: bool,
+    options: Options,
 ) -> Result<Inverted> {
     if strain.len() != s.gauges.len() {
         return Err(Error::Refused(format!(
@@ -49,11 +64,35 @@ pub fn invert(
             s.name("gauge-position")
         )));
     }
-    if s.is_single() {
-        invert_single(s, time, tau, strain[0], allow_unstable)
+    let name = s.name("tare");
+    let (tare, tared) = match options.tare {
+        None => (None, Vec::new()),
+        Some(seconds) => {
+            let tare = super::record::tare(strain, tau, seconds, &name)?;
+            let tared: Vec<Vec<f64>> = strain
+                .iter()
+                .zip(&tare.offsets)
+                .map(|(c, o)| c.iter().map(|y| y - o).collect())
+                .collect();
+            (Some(tare), tared)
+        }
+    };
+    let strain: Vec<&[f64]> = match tare {
+        None => strain.to_vec(),
+        Some(_) => tared.iter().map(|c| c.as_slice()).collect(),
+    };
+    let mut inverted = if s.is_single() {
+        invert_single(s, time, tau, strain[0], options.allow_unstable)
     } else {
-        invert_multi(s, time, tau, strain)
+        invert_multi(s, time, tau, &strain)
+    }?;
+    if tare.is_none() {
+        inverted
+            .warnings
+            .extend(super::record::offset_warning(&strain, tau, s.spelling));
     }
+    inverted.tare = tare;
+    Ok(inverted)
 }
 
 fn invert_single(
@@ -89,6 +128,8 @@ fn invert_single(
         tau,
         summary,
         detail,
+        tare: None,
+        warnings: Vec::new(),
     })
 }
 
@@ -123,6 +164,8 @@ fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> 
         tau,
         summary,
         detail: None,
+        tare: None,
+        warnings: Vec::new(),
     })
 }
 

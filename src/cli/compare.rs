@@ -22,7 +22,7 @@ pub struct CompareArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// The test force: f1, f2 or hammer (the seed's rig).
-    #[arg(long, value_parser = parse_scenario)]
+    #[arg(long, value_parser = parse_scenario())]
     pub scenario: Scenario,
     #[command(flatten)]
     pub rig: RigArgs,

@@ -8,12 +8,23 @@ use crate::model::multi::Load;
 use crate::validate::Bound;
 use clap::Args;
 
+/// The estimator flags of [`ModelArgs`], which the design study does not use: hidden
+/// from its help, and refused when given.
+const ESTIMATOR_FLAGS: [&str; 5] = ["alpha", "noise_std", "estimator", "lag", "force_rate_std"];
+
 #[derive(Args, Debug)]
+#[command(
+    mut_arg("alpha", |a| a.hide(true)),
+    mut_arg("noise_std", |a| a.hide(true)),
+    mut_arg("estimator", |a| a.hide(true)),
+    mut_arg("lag", |a| a.hide(true)),
+    mut_arg("force_rate_std", |a| a.hide(true))
+)]
 pub struct DesignArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// Placement tolerance as a fraction of L: h* keeps h* +/- tolerance*L admissible.
-    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
     pub tolerance: f64,
     /// Number of sweep points over the open interval (0, L).
     #[arg(long, default_value_t = 500)]
@@ -33,7 +44,7 @@ pub struct DesignArgs {
     #[arg(long)]
     pub evaluate: bool,
     /// Several gauges: the least distance between two gauges, as a fraction of L.
-    #[arg(long, default_value_t = 0.02, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
     pub min_spacing: f64,
     /// The pair search in pieces (for `python -m dynfts.distributed design`): print the
     /// number of its tasks as JSON.
@@ -49,6 +60,21 @@ pub struct DesignArgs {
 }
 
 pub fn run(a: &DesignArgs) -> Result<()> {
+    let m = &a.model;
+    let given = [
+        m.alpha.is_some(),
+        m.noise_std.is_some(),
+        m.estimator.is_some(),
+        m.lag != 1,
+        m.force_rate_std.is_some(),
+    ];
+    if let Some(i) = given.iter().position(|g| *g) {
+        return Err(crate::Error::Refused(format!(
+            "design places the gauges and does not run an estimator, so --{} does nothing \
+             here; give it to simulate, invert or compare",
+            ESTIMATOR_FLAGS[i].replace('_', "-")
+        )));
+    }
     super::check_outputs(Some(&a.model), &[("--plot", a.plot.as_deref())], &[])?;
     let s = a.model.resolve(MAX_DESIGN_MODES)?;
     let tol = check_tolerance("--tolerance", a.tolerance)?;

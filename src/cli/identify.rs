@@ -8,7 +8,6 @@ use crate::identification::modal::{MAX_FIT_MODES, ModalFit, identify_modal};
 use crate::identification::{DampingModel, Fit, Known, identify_damped};
 use crate::io::params::{self, ParamsFile};
 use crate::io::plot::{self, Panel, Series};
-use crate::io::record::read_named_columns_at;
 use crate::model::MAX_MODES;
 use crate::validate::check_count;
 use clap::Args;
@@ -20,7 +19,7 @@ pub struct IdentifyArgs {
     #[arg(long)]
     pub input: std::path::PathBuf,
     /// Modes N of the fitted model.
-    #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 3, allow_hyphen_values = true)]
     pub modes: i64,
     /// The model fitted: `beam` (EI, the damping and c of the uniform beam, with L, m
     /// and h measured) or `modal` (each mode's natural frequency, damping ratio and
@@ -28,42 +27,41 @@ pub struct IdentifyArgs {
     /// beams that are not ideal, a compliant clamp or an added mass).
     #[arg(long, value_enum, default_value = "beam")]
     pub model: ModelKind,
-    /// The beam's damping: `structural` (PDE (1)'s xi), `ratios` (one ratio per mode)
-    /// or `auto` (both, the one the data supports by the Bayesian information criterion).
+    /// The beam's damping model (identify fits its value): `structural` (PDE (1)'s xi),
+    /// `ratios` (one ratio per mode) or `auto` (both, the one the data supports by the
+    /// Bayesian information criterion).
     #[arg(long, value_enum, default_value = "auto")]
-    pub damping: DampingChoice,
+    pub damping_model: DampingChoice,
     /// `--model modal`: starting natural frequencies [Hz], one per mode, comma-separated.
     /// Default: the strain spectrum's resonances.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub start_frequency: Vec<f64>,
     /// Measured length L [m]. Default: the steel preset's 0.2 m.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub length: Option<f64>,
     /// Measured mass per unit length m [kg/m]. Default: the steel preset's.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub mass_per_length: Option<f64>,
     /// Measured gauge position h [m]; several gauges as h1,h2,... (the record then holds
     /// strain_1.. or strain[1].., and every gauge's factor is fitted). Default: the steel
     /// preset's 0.1 m.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub gauge_position: Vec<f64>,
     /// Starting EI [N m^2]. Default: from the strain's strongest resonance as mode 1.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub start_ei: Option<f64>,
     /// Starting xi [N m^2 s]. Default: 1 % damping on mode 1.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub start_damping: Option<f64>,
     /// Starting c [m]. Default: the least-squares gain at the starting EI and xi.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub start_strain_per_curvature: Option<f64>,
     /// Largest normalised RMS of the strain prediction accepted as a fit; above it the fit
     /// has found a wrong minimum (or the model cannot describe the record) and is refused.
-    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.2, allow_hyphen_values = true)]
     pub max_normalised_rms: f64,
-    /// The sampling rate [Hz], overriding the timestamps (jittered, coarse or in another
-    /// unit): sample j is at the first time plus j / rate.
-    #[arg(long)]
-    pub sample_rate: Option<f64>,
+    #[command(flatten)]
+    pub record: super::RecordArgs,
     /// Print the result as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -84,7 +82,7 @@ pub enum ModelKind {
     Modal,
 }
 
-/// `--damping`.
+/// `--damping-model`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum DampingChoice {
     Structural,
@@ -145,12 +143,7 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
         "m (the open interval (0, L))",
     )?;
     let name = a.input.display().to_string();
-    let file = super::console::open(&a.input)?;
-    let (time, mut cols, tau) =
-        read_named_columns_at(&name, file, &["force", "strain"], a.sample_rate)?;
-    if let Some(w) = crate::io::record::time_unit_warning(tau) {
-        errln!("warning: {name}: {w}");
-    }
+    let (time, mut cols, tau) = super::read_record(&a.input, &["force", "strain"], &a.record)?;
     let strain = cols.pop().expect("two columns");
     let force = cols.pop().expect("two columns");
     let named = |e: Error| match e {
@@ -215,7 +208,7 @@ fn fit_beam(
             known, tau, force, strain, ei, damping, c,
         )?),
     };
-    let damping = match a.damping {
+    let damping = match a.damping_model {
         DampingChoice::Structural => DampingModel::Structural,
         DampingChoice::Ratios => DampingModel::Ratios,
         DampingChoice::Auto => DampingModel::Auto,
@@ -495,12 +488,12 @@ fn run_gauges(a: &IdentifyArgs) -> Result<()> {
     };
     let name = a.input.display().to_string();
     let p = known.positions.len();
-    let (_, mut cols, tau) = super::read_strain_columns(&a.input, &["force"], p, a.sample_rate)?;
+    let (_, mut cols, tau) = super::read_strain_columns(&a.input, &["force"], p, &a.record)?;
     let force = cols.remove(0);
     if a.model == ModelKind::Modal {
         return run_gauges_modal(a, &known, &name, tau, &force, &cols);
     }
-    let damping = match a.damping {
+    let damping = match a.damping_model {
         DampingChoice::Structural => DampingModel::Structural,
         DampingChoice::Ratios => DampingModel::Ratios,
         DampingChoice::Auto => DampingModel::Auto,

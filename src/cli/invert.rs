@@ -18,10 +18,12 @@ pub struct InvertArgs {
     /// Invert even when h is not minimum phase for N (the estimate may diverge).
     #[arg(long)]
     pub allow_unstable: bool,
-    /// The sampling rate [Hz], overriding the timestamps (jittered, coarse or in another
-    /// unit): sample j is at the first time plus j / rate.
-    #[arg(long)]
-    pub sample_rate: Option<f64>,
+    #[command(flatten)]
+    pub record: super::RecordArgs,
+    /// The record's first SECONDS are unloaded: each gauge's mean strain over them is
+    /// subtracted (an offset would otherwise be read as a load).
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub tare: Option<f64>,
 }
 
 pub fn run(a: &InvertArgs) -> Result<()> {
@@ -32,13 +34,19 @@ pub fn run(a: &InvertArgs) -> Result<()> {
     )?;
     let s = a.model.resolve(MAX_INVERTER_MODES)?;
     let name = a.input.display().to_string();
-    let (time, strain, tau) =
-        super::read_strain_columns(&a.input, &[], s.gauges.len(), a.sample_rate)?;
-    if let Some(w) = crate::io::record::time_unit_warning(tau) {
+    let (time, strain, tau) = super::read_strain_columns(&a.input, &[], s.gauges.len(), &a.record)?;
+    let columns: Vec<&[f64]> = strain.iter().map(|c| c.as_slice()).collect();
+    let options = crate::app::invert::Options {
+        allow_unstable: a.allow_unstable,
+        tare: a.tare,
+    };
+    let inverted = crate::app::invert::invert(&s, &time, tau, &columns, options)?;
+    if let Some(tare) = &inverted.tare {
+        errln!("{}", tare.describe());
+    }
+    for w in &inverted.warnings {
         errln!("warning: {name}: {w}");
     }
-    let columns: Vec<&[f64]> = strain.iter().map(|c| c.as_slice()).collect();
-    let inverted = crate::app::invert::invert(&s, &time, tau, &columns, a.allow_unstable)?;
     let mut header: Vec<String> = vec!["time".into()];
     header.extend(inverted.loads.iter().map(|l| l.to_string()));
     header.extend(inverted.loads.iter().map(|l| format!("{l}_quasi_static")));

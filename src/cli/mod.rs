@@ -79,42 +79,42 @@ pub struct ModelArgs {
     #[arg(long, value_enum, default_value = "steel")]
     pub beam: BeamName,
     /// Beam length L [m].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub length: Option<f64>,
     /// Bending stiffness EI [N m^2].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub ei: Option<f64>,
     /// Mass per unit length m [kg/m].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub mass_per_length: Option<f64>,
     /// Structural damping xi of PDE (1) [N m^2 s].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub damping: Option<f64>,
-    /// Modal damping: one damping ratio per mode [1], comma-separated, each in (0, 1),
+    /// Modal damping: one damping ratio per mode [1], comma-separated, each in [0, 1) (0: undamped),
     /// replacing PDE (1)'s xi (modes beyond the list take its last ratio).
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub damping_ratio: Vec<f64>,
     /// Gauge position h [m], in (0, L); several gauges as h1,h2,... Default: the preset's.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub gauge_position: Vec<f64>,
     /// Gauge distance from the neutral axis c [m] (strain = c * curvature); one per gauge
     /// as c1,c2,... (negative for a gauge on the other surface), or one for all.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub strain_per_curvature: Vec<f64>,
     /// The tip loads to estimate: force, moment, or force,moment.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "force")]
     pub loads: Vec<LoadName>,
     /// Number of modes N of the model.
-    #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 3, allow_hyphen_values = true)]
     pub modes: i64,
     /// Regularisation alpha of eq. (12), >= 1/2 (1/2 is backward Euler), or `auto`: the
     /// alpha that minimises the predicted force error for the record's noise level.
     /// Implies `--estimator seed`. Default: 0.5.
-    #[arg(long, allow_negative_numbers = true, value_parser = parse_alpha)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_alpha)]
     pub alpha: Option<AlphaSetting>,
     /// Gauge noise standard deviation [strain] for --alpha auto. Default: estimated from
     /// the record (its A/D step, or its spectral floor).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub noise_std: Option<f64>,
     /// Beam and gauge parameters from `dynfts identify --write-params` (JSON); the flags
     /// above override its values.
@@ -127,10 +127,10 @@ pub struct ModelArgs {
     #[arg(long, value_enum)]
     pub estimator: Option<EstimatorName>,
     /// Kalman: delay of the estimate [samples], >= 1 (above 1 a fixed-lag smoother).
-    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     pub lag: i64,
     /// Kalman: force-rate standard deviation [N/s]. Default: maximum likelihood.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub force_rate_std: Option<f64>,
 }
 
@@ -261,6 +261,47 @@ pub fn check_outputs(
     crate::io::paths::check_outputs(&outputs, &all)
 }
 
+/// How a record file is read: the flags that `invert` and `identify` share.
+#[derive(Args, Debug, Clone, Default)]
+pub struct RecordArgs {
+    /// The sampling rate [Hz], overriding the timestamps (jittered, coarse or in another
+    /// unit): sample j is at the first time plus j / rate.
+    #[arg(long, allow_hyphen_values = true)]
+    pub sample_rate: Option<f64>,
+    /// Fill gaps of up to N samples by linear interpolation, and report each: rows missing
+    /// from the time column, and empty or non-finite (NaN) samples. 0 refuses every gap.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub fill_gaps: usize,
+}
+
+impl RecordArgs {
+    fn reading(&self) -> crate::io::record::Reading {
+        crate::io::record::Reading {
+            sample_rate: self.sample_rate,
+            fill_gaps: self.fill_gaps,
+        }
+    }
+}
+
+/// Reads the columns `names` of `input` as `record` says, warns of a suspicious time
+/// unit and reports each filled gap; returns the time, the columns and the period [s].
+pub fn read_record(
+    input: &std::path::Path,
+    names: &[&str],
+    record: &RecordArgs,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
+    let name = input.display().to_string();
+    let file = console::open(input)?;
+    let read = crate::io::record::read_named_columns_with(&name, file, names, &record.reading())?;
+    for gap in &read.filled {
+        errln!("{name}: filled {} (linear)", gap.describe());
+    }
+    if let Some(w) = crate::io::record::time_unit_warning(read.tau) {
+        errln!("warning: {name}: {w}");
+    }
+    Ok((read.time, read.columns, read.tau))
+}
+
 /// A record's time, its `leading` columns (such as `force`), one strain column per gauge,
 /// and the sampling period [s]: `strain` for one gauge, else `strain_1..strain_p` or
 /// `strain[1]..strain[p]`; a header with none of them is reported as for the first.
@@ -268,17 +309,15 @@ pub fn read_strain_columns(
     input: &std::path::Path,
     leading: &[&str],
     gauges: usize,
-    sample_rate: Option<f64>,
+    record: &RecordArgs,
 ) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
-    let name = input.display().to_string();
     let read = |cols: &[String]| -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
-        let file = console::open(input)?;
         let names: Vec<&str> = leading
             .iter()
             .copied()
             .chain(cols.iter().map(|c| c.as_str()))
             .collect();
-        crate::io::record::read_named_columns_at(&name, file, &names, sample_rate)
+        read_record(input, &names, record)
     };
     let mut spellings: Vec<Vec<String>> = Vec::new();
     if gauges == 1 {
@@ -360,6 +399,7 @@ fn demo(model: &ModelArgs) -> Result<()> {
     };
     simulate::run(&sim)?;
     outln!();
+    let mut written = vec!["design.svg", "hammer.csv", "hammer.svg"];
     let setup = model.resolve(MAX_INVERTER_MODES)?;
     match demo_fmu() {
         Ok(fmu) => {
@@ -425,24 +465,24 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 "\nopen it with `rerun {}` or in Foxglove with examples/foxglove-layout.json",
                 out.display()
             );
-            demo_system(dir)?;
+            written.push("hammer.mcap");
+            if demo_system(dir)? {
+                written.push("system.mcap");
+            }
         }
         Err(why) => outln!("(skipping the FMU log: {why})"),
     }
-    outln!(
-        "\nwrote {}/{{design.svg, hammer.csv, hammer.svg, hammer.mcap, system.mcap}}",
-        dir.display()
-    );
+    outln!("\nwrote {}/{{{}}}", dir.display(), written.join(", "));
     Ok(())
 }
 
 /// The main job's last part: the packaged system (the sensor on the 12-mode plant, SSP)
-/// on the hammer, with dynfts as its master.
-fn demo_system(dir: &std::path::Path) -> Result<()> {
+/// on the hammer, with dynfts as its master. Whether it ran (the SSP exists).
+fn demo_system(dir: &std::path::Path) -> Result<bool> {
     let ssp = std::path::PathBuf::from("target/fmu/SensorOnBeam.ssp");
     if !ssp.exists() {
         outln!("(skipping the system: no {})", ssp.display());
-        return Ok(());
+        return Ok(false);
     }
     let out = dir.join("system.mcap");
     outln!(
@@ -475,7 +515,7 @@ fn demo_system(dir: &std::path::Path) -> Result<()> {
         "open it in Foxglove with examples/foxglove-layout-system.json, or `rerun {}`",
         out.display()
     );
-    Ok(())
+    Ok(true)
 }
 
 /// The packaged FMU, built with fmu_build when this is a source checkout and it is missing.

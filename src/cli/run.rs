@@ -33,7 +33,7 @@ pub struct RunArgs {
     /// Without --scenario and --input nothing is driven: the inputs keep their start
     /// values, and the run takes the FMU's DefaultExperiment (start, stop and step; or
     /// --duration and --dt).
-    #[arg(long, value_parser = parse_scenario, conflicts_with = "input")]
+    #[arg(long, value_parser = parse_scenario(), conflicts_with = "input")]
     pub scenario: Option<Scenario>,
     /// Drive the FMU's inputs from a CSV: `time` first (increasing), then columns named
     /// after inputs. Steps go from row to row.
@@ -77,7 +77,13 @@ pub struct RunArgs {
     pub csv: Option<PathBuf>,
     /// End the run when one FMU call takes longer than this [s] (an FMU that stops
     /// answering); the log is finished with the reason.
-    #[arg(long, value_name = "SECONDS", value_parser = parse_timeout, conflicts_with = "in_process")]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        value_parser = parse_timeout,
+        conflicts_with = "in_process",
+        allow_hyphen_values = true
+    )]
     pub step_timeout: Option<f64>,
     /// Run the FMU in this process instead of a supervised child process. Faster to
     /// start and what a debugger or valgrind wants, but a crashing FMU then takes the

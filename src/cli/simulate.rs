@@ -15,8 +15,8 @@ use clap::Args;
 pub struct SimulateArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// The test force: f1 (continuous, kinks), f2 (jumps), hammer (half-sine impact).
-    #[arg(long, value_parser = parse_scenario)]
+    /// The test force.
+    #[arg(long, value_parser = parse_scenario())]
     pub scenario: Scenario,
     #[command(flatten)]
     pub rig: RigArgs,
@@ -45,23 +45,23 @@ pub struct RigArgs {
     #[arg(long)]
     pub plant_modes: Option<usize>,
     /// Sampling period [s]. Default: the preset's (steel 0.5 ms, unit 1 ms).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub dt: Option<f64>,
     /// Duration [s]. Default: 4 first natural periods (hammer: 90.5, the whole train).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Peak force [N]. Default: 20 for hammer, else 1.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub amplitude: Option<f64>,
     /// Gauge noise, standard deviation [strain]. Default: half an LSB of the strain A/D
     /// for hammer, else 0.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub noise: Option<f64>,
     /// A/D resolution of the strain [bits], 0 for none. Default: 12 for hammer, else none.
     #[arg(long)]
     pub adc_bits: Option<i64>,
     /// A/D full scale, +/- this strain. Default: 1.25 x the noise-free peak strain.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub adc_range: Option<f64>,
     /// A/D resolution of the recorded force [bits], 0 for none, over +/- 1.25 x the
     /// amplitude. Default: as --adc-bits.
@@ -70,9 +70,10 @@ pub struct RigArgs {
     /// Seed of the gauge noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// With --loads force,moment or moment: the moment drive's amplitude [N m] (a slow
-    /// sine of period 8 T1 and three smooth pulses). Default: 0.1 x amplitude x L.
-    #[arg(long, allow_negative_numbers = true)]
+    /// Where the moment is estimated (a sensor with moment outputs): the moment drive's
+    /// amplitude [N m] (a slow sine of period 8 T1 and three smooth pulses). Default:
+    /// 0.1 x amplitude x L.
+    #[arg(long, allow_hyphen_values = true)]
     pub moment_amplitude: Option<f64>,
 }
 
@@ -199,9 +200,13 @@ impl RigArgs {
     }
 }
 
-pub fn parse_scenario(name: &str) -> std::result::Result<Scenario, String> {
-    Scenario::from_name(name)
-        .ok_or_else(|| format!("unknown scenario '{name}'; use f1, f2 or hammer"))
+/// The `--scenario` values, each with what it is, so that help and errors list them.
+pub fn parse_scenario() -> impl clap::builder::TypedValueParser<Value = Scenario> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new(
+        Scenario::ALL.map(|s| PossibleValue::new(s.name()).help(s.description())),
+    )
+    .map(|name| Scenario::from_name(&name).expect("a listed scenario"))
 }
 
 pub fn run(a: &SimulateArgs) -> Result<()> {

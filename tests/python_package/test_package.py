@@ -318,3 +318,36 @@ def test_records_travel_in_memory_not_through_temporary_files(tmp_path, monkeypa
     fit = dynfts.identify(force=sim["force"], strain=sim["strain"], time=sim["time"])
     assert fit["model"] == "beam"
     assert os.listdir(empty) == [] and sorted(os.listdir(tmp_path)) == ["tmp"]
+
+
+def _write_record(path, time, strain):
+    with open(path, "w") as f:
+        f.write("time,strain\n")
+        for t, y in zip(time, strain):
+            f.write(f"{float(t)!r},{float(y)!r}\n")
+
+
+def test_tare_and_fill_gaps_equal_the_cli_and_the_offset_is_warned_of(hammer, tmp_path):
+    rec, _, _ = hammer
+    t = rec["time"]
+    y = rec["strain"] + 2e-6
+    y_gap = y.copy()
+    y_gap[50] = np.nan
+    for strain, flags, kwargs in (
+        (y, ["--tare", "0.01"], dict(tare=0.01)),
+        (y_gap, ["--fill-gaps", "1", "--tare", "0.01"], dict(fill_gaps=1, tare=0.01)),
+    ):
+        table = tmp_path / "offset.csv"
+        _write_record(table, t, strain)
+        out = tmp_path / "force.csv"
+        res = cli("invert", "--input", table, "--output", out, "--alpha", "0.5", *flags)
+        assert res.returncode == 0, res.stderr
+        want = read_csv(out)
+        got = dynfts.invert(strain=strain, time=t, alpha=0.5, **kwargs)
+        for k in want:
+            assert np.array_equal(got[k], want[k]), (flags, k)
+    with pytest.warns(UserWarning, match=r"starts at rest at strain 1\.9.*tare=0\.008"):
+        dynfts.invert(strain=y, time=t, alpha=0.5)
+    with pytest.raises(ValueError, match=r"strain has 2 missing samples in a row .* fill_gaps 2"):
+        y_gap[51] = np.nan
+        dynfts.invert(strain=y_gap, time=t, alpha=0.5, fill_gaps=1)

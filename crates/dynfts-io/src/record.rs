@@ -1,6 +1,7 @@
 //! Reading and writing the CSV records of the CLI: `time,strain` in,
 //! `time,force,force_quasi_static` out. Every problem is reported with its line.
 
+use crate::units::{Scale, column_scale};
 use dynfts_core::error::{Error, Result};
 use std::io::{BufRead, Write};
 
@@ -21,23 +22,7 @@ pub const MAX_LINE_BYTES: usize = 1 << 20;
 /// Most columns a CSV record may have.
 pub const MAX_COLUMNS: usize = 4096;
 
-/// A piece of an input fit to quote in a message: at most 120 characters, with control
-/// characters (terminal escapes) shown escaped.
-pub fn excerpt(text: &str) -> String {
-    let mut out = String::new();
-    for (i, c) in text.chars().enumerate() {
-        if i == 120 {
-            out.push_str("...");
-            break;
-        }
-        if c.is_control() {
-            out.extend(c.escape_default());
-        } else {
-            out.push(c);
-        }
-    }
-    out
-}
+pub use crate::excerpt::excerpt;
 
 /// The header's names joined for a message, bounded.
 fn names_excerpt(names: &[String]) -> String {
@@ -101,10 +86,21 @@ fn parse_field(source: &str, line: usize, name: &str, text: &str) -> Result<f64>
         return Err(Error::Data {
             source: source.to_string(),
             line,
-            message: format!("{name} value {v} is not finite; remove or repair the sample"),
+            // Deleting the row would leave a hole in the time steps, which is refused too.
+            message: format!(
+                "{name} value {v} is not finite; keep the row (the time steps must stay \
+                 uniform) and give it a value, such as the mean of its neighbours, or let \
+                 --fill-gaps interpolate it"
+            ),
         });
     }
     Ok(v)
+}
+
+/// A field that is a missing sample: empty, or a non-finite number.
+fn is_gap(text: &str) -> bool {
+    let t = text.trim();
+    t.is_empty() || t.parse::<f64>().is_ok_and(|v| !v.is_finite())
 }
 
 /// The separator of a header line: the most frequent of `,` `;` and tab outside quotes
@@ -189,12 +185,12 @@ fn printed_quantum(text: &str) -> Option<f64> {
     (decimals > 0).then(|| 10f64.powi(-(decimals as i32)))
 }
 
-/// The header line: column names (quotes and units removed), the separator, and the
-/// factor that turns the time column's unit into seconds.
+/// The header line: column names (quotes and units removed), the separator, the factor
+/// that turns the time column's unit into seconds, and each column's [`Scale`] to SI.
 fn parse_header(
     line: &str,
     expected: Option<&[&str]>,
-) -> std::result::Result<(Vec<String>, char, f64), String> {
+) -> std::result::Result<(Vec<String>, char, f64, Vec<Scale>), String> {
     let header = line.trim_start_matches('\u{feff}');
     let sep = sniff_separator(header);
     let fields = header.matches(sep).count() + 1;
@@ -251,7 +247,16 @@ fn parse_header(
             ));
         }
     };
-    Ok((header, sep, time_scale))
+    let scales = header
+        .iter()
+        .zip(&units)
+        .enumerate()
+        .map(|(c, (name, unit))| match c {
+            0 => Ok(Scale::One),
+            _ => column_scale(name, unit.as_deref()),
+        })
+        .collect::<std::result::Result<Vec<Scale>, String>>()?;
+    Ok((header, sep, time_scale, scales))
 }
 
 /// A numeric CSV: a header of column names, then columns of finite values.
@@ -281,6 +286,22 @@ pub fn read_table_with_booleans(
     expected: Option<&[&str]>,
     booleans: &[&str],
 ) -> Result<Table> {
+    read_table_inner(source, input, expected, booleans, false)
+}
+
+/// [`read_table`], with `gaps` taking a data column's empty or non-finite field (`NaN`,
+/// `inf`) as NaN, for [`crate::gaps`] to fill; the time column stays strict.
+pub fn read_table_with_gaps(source: &str, input: impl BufRead) -> Result<Table> {
+    read_table_inner(source, input, None, &[], true)
+}
+
+fn read_table_inner(
+    source: &str,
+    input: impl BufRead,
+    expected: Option<&[&str]>,
+    booleans: &[&str],
+    gaps: bool,
+) -> Result<Table> {
     let data = |line: usize, message: String| Error::Data {
         source: source.to_string(),
         line,
@@ -297,7 +318,8 @@ pub fn read_table_with_booleans(
         return Err(data(1, "the file is empty; expected a header line".into()));
     }
     let header = text(&buf, 1)?;
-    let (header, sep, time_scale) = parse_header(&header, expected).map_err(|m| data(1, m))?;
+    let (header, sep, time_scale, scales) =
+        parse_header(&header, expected).map_err(|m| data(1, m))?;
     let mut columns = vec![Vec::new(); header.len()];
     // The finest resolution any time is printed to (a fixed-format writer prints all alike;
     // a shortest-form one prints exact values, many decimals).
@@ -341,8 +363,15 @@ pub fn read_table_with_booleans(
                 1.0
             } else if booleans.contains(&name.as_str()) && word.eq_ignore_ascii_case("false") {
                 0.0
+            } else if gaps && c > 0 && is_gap(text) {
+                f64::NAN
             } else {
-                parse_field(source, line, name, text)? * if c == 0 { time_scale } else { 1.0 }
+                let v = parse_field(source, line, name, text)?;
+                if c == 0 {
+                    v * time_scale
+                } else {
+                    scales[c].apply(v)
+                }
             };
             if c == 0
                 && let Some(&prev) = columns[0].last()
@@ -375,6 +404,8 @@ pub struct Irregular {
     pub index: Option<usize>,
     /// What is wrong, in a sentence.
     pub message: String,
+    /// The samples missing there, when the step is a whole number of periods.
+    pub missing: Option<usize>,
 }
 
 /// The sampling period [s] of `time`, when it is uniform. Steps may differ by the times'
@@ -396,6 +427,7 @@ pub fn sampling_period(time: &[f64], quantum: f64) -> std::result::Result<f64, I
                 "{} sample(s); at least 2 are needed to know the sampling period",
                 time.len()
             ),
+            missing: None,
         });
     }
     let tau0 = time[1] - time[0];
@@ -407,12 +439,26 @@ pub fn sampling_period(time: &[f64], quantum: f64) -> std::result::Result<f64, I
         if (step - tau0).abs() > UNIFORM_STEP_TOLERANCE * tau0 + 2.0 * quantum
             || (time[j] - expected).abs() > 0.5 * tau0 + quantum
         {
-            return Err(Irregular {
-                index: Some(j),
-                message: format!(
+            let periods = (step / tau0).round();
+            let whole = periods >= 2.0 && (step - periods * tau0).abs() <= 0.01 * tau0;
+            let message = if whole {
+                format!(
+                    "time step {step} s is {periods} sampling periods ({tau0} s): {} \
+                     sample(s) are missing before t = {} s; put them back (interpolated) \
+                     or cut the record there",
+                    periods - 1.0,
+                    time[j]
+                )
+            } else {
+                format!(
                     "time step {step} s differs from the first step {tau0} s; the inverter \
                      needs uniform sampling (resample the record)"
-                ),
+                )
+            };
+            return Err(Irregular {
+                index: Some(j),
+                message,
+                missing: whole.then_some(periods as usize - 1),
             });
         }
     }
@@ -424,7 +470,13 @@ fn uniform_period(source: &str, time: &[f64], quantum: f64) -> Result<f64> {
     sampling_period(time, quantum).map_err(|e| Error::Data {
         source: source.into(),
         line: e.index.map_or(0, |j| j + 2),
-        message: e.message,
+        message: match e.missing {
+            Some(k) => e.message.replace(
+                "put them back (interpolated)",
+                &format!("put them back (--fill-gaps {k} interpolates them)"),
+            ),
+            None => e.message,
+        },
     })
 }
 
@@ -482,7 +534,49 @@ pub fn read_named_columns_at(
     names: &[&str],
     sample_rate: Option<f64>,
 ) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64)> {
-    let table = read_table(source, input, None)?;
+    let reading = Reading {
+        sample_rate,
+        fill_gaps: 0,
+    };
+    let c = read_named_columns_with(source, input, names, &reading)?;
+    Ok((c.time, c.columns, c.tau))
+}
+
+/// How a record is read: its sampling rate, and the gaps that may be filled.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Reading {
+    /// The sampling rate [Hz] that replaces the timestamps, if given.
+    pub sample_rate: Option<f64>,
+    /// The longest gap filled by linear interpolation [samples]: missing rows, empty or
+    /// non-finite samples. 0 refuses every gap.
+    pub fill_gaps: usize,
+}
+
+/// A record's columns as read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Columns {
+    /// Sample times [s].
+    pub time: Vec<f64>,
+    /// The named columns, in the order asked, in SI units.
+    pub columns: Vec<Vec<f64>>,
+    /// The uniform sampling period [s].
+    pub tau: f64,
+    /// The gaps filled.
+    pub filled: Vec<crate::gaps::Filled>,
+}
+
+/// [`read_named_columns_at`] with the gaps of [`Reading::fill_gaps`] filled and reported.
+pub fn read_named_columns_with(
+    source: &str,
+    input: impl BufRead,
+    names: &[&str],
+    reading: &Reading,
+) -> Result<Columns> {
+    let sample_rate = reading.sample_rate;
+    let table = match reading.fill_gaps {
+        0 => read_table(source, input, None)?,
+        _ => read_table_with_gaps(source, input)?,
+    };
     let mut picked = Vec::with_capacity(names.len());
     for name in names {
         let i = table
@@ -507,6 +601,20 @@ pub fn read_named_columns_at(
         picked.push(table.columns[i].clone());
     }
     let mut time = table.columns.into_iter().next().unwrap_or_default();
+    let mut filled = Vec::new();
+    if reading.fill_gaps > 0 {
+        if sample_rate.is_none() {
+            filled = crate::gaps::fill_rows(&mut time, &mut picked, reading.fill_gaps);
+        }
+        let more =
+            crate::gaps::fill_values(&time, &mut picked, names, reading.fill_gaps, "--fill-gaps")
+                .map_err(|message| Error::Data {
+                source: source.into(),
+                line: 0,
+                message,
+            })?;
+        filled.extend(more);
+    }
     let tau = match sample_rate {
         None => uniform_period(source, &time, table.time_quantum)?,
         Some(rate) => {
@@ -521,7 +629,12 @@ pub fn read_named_columns_at(
             1.0 / rate
         }
     };
-    Ok((time, picked, tau))
+    Ok(Columns {
+        time,
+        columns: picked,
+        tau,
+        filled,
+    })
 }
 
 /// Appends `v` exactly as `format!("{v:?}")` writes it (the shortest digits that read

@@ -157,11 +157,22 @@ impl Rig {
         let dt = Bound::POSITIVE.check("dt", self.dt, "s")?;
         let duration = self.duration.unwrap_or(scenario.default_periods() * t1);
         let samples = (duration / dt).round();
-        if !(1.0..1e15).contains(&samples) {
+        if samples.is_nan() || samples < 1.0 {
             return Err(Error::InvalidParameter {
                 name: "duration".into(),
                 value: format!("{duration} s"),
                 valid: format!("at least one sampling period ({dt} s)"),
+            });
+        }
+        if samples >= MAX_SAMPLES {
+            return Err(Error::InvalidParameter {
+                name: "duration".into(),
+                value: format!("{duration} s"),
+                valid: format!(
+                    "at most {MAX_SAMPLES:e} samples: at dt = {dt} s that is {:e} s, and \
+                     this duration is {samples:e} samples",
+                    MAX_SAMPLES * dt
+                ),
             });
         }
         let samples = samples as u64 + 1;
@@ -216,6 +227,9 @@ impl Rig {
         })
     }
 }
+
+/// Most samples a streamed run may have (about 30 years at 1 MHz).
+pub const MAX_SAMPLES: f64 = 1e15;
 
 /// Largest record [`Rig::record`] keeps in memory [samples].
 pub const MAX_RECORD_SAMPLES: u64 = 50_000_000;

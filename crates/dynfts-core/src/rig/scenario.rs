@@ -32,6 +32,15 @@ impl Scenario {
         }
     }
 
+    /// What the scenario is, in a phrase for help texts.
+    pub fn description(self) -> &'static str {
+        match self {
+            Scenario::F1 => "the paper's F1: continuous, piecewise linear, with kinks",
+            Scenario::F2 => "the paper's F2: a rectangular pulse, with jumps",
+            Scenario::Hammer => "a train of half-sine impacts, the paper's experiment",
+        }
+    }
+
     /// The force [N] at time t [s]. Times scale with the beam's first natural period
     /// T1 [s], so each scenario excites any beam alike; `amplitude` [N] is the peak.
     ///
