@@ -4,11 +4,13 @@
 //! (from `modelDescription/<Model>/`), with sorted entries and fixed timestamps so the
 //! archives are reproducible.
 //!
-//! Run: `cargo run --release -p fmu_build [-- [--native] [--out-dir DIR] [--binary PLATFORM=PATH ...]]`
+//! Run: `cargo run --release -p fmu_build [-- [--native | --native-without-zig] [--out-dir DIR] [--binary PLATFORM=PATH ...]]`
 //!
 //! The linux64 binaries are built with cargo-zigbuild against glibc 2.17 when it and Zig
 //! are there (see [`build_binaries`]); `--native` (or `DYNFTS_FMU_NATIVE=1`, which the
-//! benches and tests pass through) builds with this machine's toolchain.
+//! benches and tests pass through) builds with this machine's toolchain, and
+//! `--native-without-zig` does so only when cargo-zigbuild is absent (for binaries that run
+//! here, as the demo's).
 //!
 //! `--binary linux64=PATH` (or `win64=`, `darwin64=`, ...) places a binary built elsewhere
 //! into DynamicForceSensor's archive under `binaries/PLATFORM/`; `--binary
@@ -74,7 +76,7 @@ fn parse_binaries() -> Result<Vec<Placed>, String> {
                 .next()
                 .ok_or("--binary needs PLATFORM=PATH or MODEL:PLATFORM=PATH")?,
             _ if a.starts_with("--binary=") => a["--binary=".len()..].to_string(),
-            "--native" => continue,
+            "--native" | "--native-without-zig" => continue,
             "--out-dir" => {
                 args.next();
                 continue;
@@ -116,6 +118,8 @@ fn parse_binaries() -> Result<Vec<Placed>, String> {
 fn run() -> Result<Vec<PathBuf>, String> {
     let native = std::env::args().any(|a| a == "--native")
         || std::env::var_os("DYNFTS_FMU_NATIVE").is_some_and(|v| v == "1");
+    // For a build that runs here (the demo): zig-built when cargo-zigbuild is there.
+    let fallback = std::env::args().any(|a| a == "--native-without-zig");
     let placed = parse_binaries()?;
     let root = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
@@ -124,7 +128,7 @@ fn run() -> Result<Vec<PathBuf>, String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let target =
         std::env::var("CARGO_TARGET_DIR").map_or_else(|_| root.join("target"), PathBuf::from);
-    let release = build_binaries(&root, &cargo, native)?;
+    let release = build_binaries(&root, &cargo, native, fallback)?;
     let out_dir = match std::env::args().skip_while(|a| a != "--out-dir").nth(1) {
         Some(d) => PathBuf::from(d),
         None => target.join("fmu"),
@@ -168,16 +172,23 @@ fn package_system(root: &Path, out_dir: &Path) -> Result<PathBuf, String> {
 /// them. With cargo-zigbuild (and Zig: on PATH, or the `ziglang` package of the repo's
 /// `.venv`) against glibc 2.17, so they load on RHEL 7 and later, Ubuntu 14.04 and later;
 /// otherwise (or with `--native`) with this machine's toolchain, saying so.
-fn build_binaries(root: &Path, cargo: &str, native: bool) -> Result<PathBuf, String> {
+fn build_binaries(
+    root: &Path,
+    cargo: &str,
+    native: bool,
+    fallback: bool,
+) -> Result<PathBuf, String> {
     let packages = MODELS.iter().flat_map(|(_, p)| ["-p", p]);
-    if !native {
-        // cargo-zigbuild present? Asked first, so its absence is named, not cargo's
-        // "no such command".
-        let has_zigbuild = Command::new(cargo)
+    // cargo-zigbuild present? Asked first, so its absence is named, not cargo's
+    // "no such command".
+    let has_zigbuild = || {
+        Command::new(cargo)
             .args(["zigbuild", "--help"])
             .output()
-            .is_ok_and(|o| o.status.success());
-        if !has_zigbuild {
+            .is_ok_and(|o| o.status.success())
+    };
+    if !native && !(fallback && !has_zigbuild()) {
+        if !has_zigbuild() {
             return Err(format!(
                 "cargo-zigbuild is not installed, and it builds the FMU binaries against glibc \
                  {GLIBC} so that they load on RHEL 7, Ubuntu 14.04 and later. Install it and \
@@ -223,7 +234,8 @@ fn build_binaries(root: &Path, cargo: &str, native: bool) -> Result<PathBuf, Str
         return Err(format!("cargo build of the FMU binaries failed ({status})"));
     }
     eprintln!(
-        "note: --native: the FMU binaries are built against this machine's glibc and need it \
+        "note: built natively (--native, or no cargo-zigbuild with --native-without-zig): the FMU \
+         binaries are built against this machine's glibc and need it \
          or newer (not glibc {GLIBC}, which cargo-zigbuild targets)"
     );
     Ok(PathBuf::from("fmu-release"))

@@ -173,10 +173,10 @@ fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> 
 /// (12) inverts the zeros: the Kalman filter (stable whatever the zeros, checked on its
 /// closed loop) and the quasi-static estimate need no minimum phase.
 pub fn inverse_model(s: &SensorConfig, allow_unstable: bool) -> Result<ModalModel> {
-    if s.gauges.len() > 1 || s.loads != [crate::model::multi::Load::Force] {
+    if !s.is_single() {
         return Err(Error::Refused(
-            "several gauges or the moment: `dynfts design`, `simulate` and `invert` take \
-             them; `compare` scores the single gauge's estimators"
+            "the single-gauge force model was asked for several gauges or the moment; \
+             these take the multivariable model (app::invert::model)"
                 .into(),
         ));
     }

@@ -529,17 +529,18 @@ fn demo_fmu() -> std::result::Result<std::path::PathBuf, String> {
     }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     // The demo's FMU runs here: without cargo-zigbuild it is built for this machine.
-    let zig = std::process::Command::new(&cargo)
-        .args(["zigbuild", "--help"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    let mut args = vec!["run", "--quiet", "--release", "-p", "fmu_build"];
-    if !zig {
-        args.extend(["--", "--native"]);
-    }
+    let args = [
+        "run",
+        "--quiet",
+        "--release",
+        "-p",
+        "fmu_build",
+        "--",
+        "--native-without-zig",
+    ];
     outln!("building the FMU: {cargo} {}", args.join(" "));
     let status = std::process::Command::new(&cargo)
-        .args(&args)
+        .args(args)
         .status()
         .map_err(|e| format!("cannot run {cargo}: {e}"))?;
     if status.success() && fmu.exists() {
