@@ -187,7 +187,7 @@ fn build_binaries(
             .output()
             .is_ok_and(|o| o.status.success())
     };
-    if !native && !(fallback && !has_zigbuild()) {
+    if !native && (!fallback || has_zigbuild()) {
         if !has_zigbuild() {
             return Err(format!(
                 "cargo-zigbuild is not installed, and it builds the FMU binaries against glibc \
