@@ -22,6 +22,8 @@ pub struct ScalarVariable {
     pub start: Option<String>,
     /// The unit attribute (Real variables).
     pub unit: Option<String>,
+    /// The description attribute, as written.
+    pub description: Option<String>,
 }
 
 /// The parts of a model description the logger uses.
@@ -131,6 +133,7 @@ impl ModelDescription {
                                 },
                                 start: None,
                                 unit: None,
+                                description: get("description"),
                             });
                             in_variable = true;
                         }
