@@ -54,11 +54,14 @@
 //! assert_eq!(again.alpha_active(0.5), 0.5);
 //! # Ok::<(), dynfts::Error>(())
 //! ```
+#![warn(missing_docs)]
 
 pub mod app;
 
 /// The `dynfts` command line: its flags (clap) and subcommands; `main.rs` runs it, and the
 /// Python package calls it for the subcommands it does not call the library for.
+// clap prints these doc comments as help text, so a unit stays `[m]`, not Markdown's `\[m\]`.
+#[allow(rustdoc::broken_intra_doc_links)]
 pub mod cli;
 
 pub use dynfts_core::{

@@ -99,9 +99,9 @@ fn flags(name: &str) -> PyResult<Vec<Flag>> {
 ///
 /// `Stream(beam="steel", gauge_position=None, strain_per_curvature=None, modes=3,
 /// estimator="seed", alpha=0.5, noise_std=None, force_rate_std=1500.0, lag=1)`:
-/// `beam` a preset ("steel" or "unit"), `gauge_position` h [m] (default: the preset's),
-/// `strain_per_curvature` c [m], `modes` N, `estimator` "seed" (eq. (12) at `alpha`) or
-/// "kalman" (needs `noise_std` [strain] and `force_rate_std` [N/s], lag in samples).
+/// `beam` a preset ("steel" or "unit"), `gauge_position` h \[m\] (default: the preset's),
+/// `strain_per_curvature` c \[m\], `modes` N, `estimator` "seed" (eq. (12) at `alpha`) or
+/// "kalman" (needs `noise_std` \[strain\] and `force_rate_std` [N/s], lag in samples).
 #[pyclass(module = "dynfts")]
 struct Stream {
     inner: OnlineEstimator,
@@ -179,8 +179,8 @@ impl Stream {
         })
     }
 
-    /// Takes one strain sample [1], sampled `dt` [s] after the previous one (ignored for
-    /// the first); returns the force estimate [N] (for the Kalman filter, `lag` samples
+    /// Takes one strain sample \[1\], sampled `dt` \[s\] after the previous one (ignored for
+    /// the first); returns the force estimate \[N\] (for the Kalman filter, `lag` samples
     /// back).
     fn step(&mut self, strain: f64, dt: f64) -> PyResult<f64> {
         if !self.started {
@@ -228,10 +228,10 @@ impl Stream {
 ///
 /// `MultiStream(gauge_position, beam="steel", strain_per_curvature=None, loads=("force",),
 /// modes=3, estimator="seed", alpha=0.5, noise_std=None, rate_std=None, lag=1)`:
-/// `gauge_position` h_i [m] (2 to 4 gauges), `strain_per_curvature` c_i [m] (one for all or
+/// `gauge_position` h_i \[m\] (2 to 4 gauges), `strain_per_curvature` c_i \[m\] (one for all or
 /// one per gauge; default the preset's), `loads` "force" and/or "moment", `estimator` "seed"
-/// (eq. (12) at `alpha`) or "kalman" (`noise_std` [strain] per gauge or one for all,
-/// `rate_std` [N/s, N m/s] per load, `lag` [samples]).
+/// (eq. (12) at `alpha`) or "kalman" (`noise_std` \[strain\] per gauge or one for all,
+/// `rate_std` [N/s, N m/s] per load, `lag` \[samples\]).
 #[pyclass(module = "dynfts")]
 struct MultiStream {
     inner: MultiOnline,
@@ -327,7 +327,7 @@ impl MultiStream {
         })
     }
 
-    /// Takes one sample of every gauge [1], `dt` [s] after the previous ones; returns the
+    /// Takes one sample of every gauge \[1\], `dt` \[s\] after the previous ones; returns the
     /// loads [N, N m] (for the Kalman filter, `lag` samples back).
     fn step(&mut self, strains: Vec<f64>, dt: f64) -> PyResult<Vec<f64>> {
         if strains.len() != self.model.outputs() {

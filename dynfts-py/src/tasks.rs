@@ -14,8 +14,8 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
 }
 
 /// `invert(strain, dt=None, time=None, **settings)`: the loads from a strain record.
-/// `strain` is float64, 1-D for one gauge or 2-D with one row per gauge; give `dt` [s]
-/// or `time` [s]. Returns (columns, notes): the columns `time`, one per load and one
+/// `strain` is float64, 1-D for one gauge or 2-D with one row per gauge; give `dt` \[s\]
+/// or `time` \[s\]. Returns (columns, notes): the columns `time`, one per load and one
 /// `<load>_quasi_static` per load, as arrays; the report lines. Warnings are warned.
 #[pyfunction]
 #[pyo3(signature = (strain, dt=None, time=None, **kwargs))]

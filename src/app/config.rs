@@ -73,7 +73,7 @@ pub enum AlphaSetting {
 pub struct Settings {
     /// The beam preset whose fields the values below override.
     pub beam: BeamPreset,
-    /// Beam length L [m].
+    /// Beam length L \[m\].
     pub length: Option<f64>,
     /// Bending stiffness EI [N m^2].
     pub ei: Option<f64>,
@@ -81,11 +81,11 @@ pub struct Settings {
     pub mass_per_length: Option<f64>,
     /// Structural damping xi of PDE (1) [N m^2 s].
     pub damping: Option<f64>,
-    /// Modal damping ratios [1], one per mode (the last repeats), replacing xi.
+    /// Modal damping ratios \[1\], one per mode (the last repeats), replacing xi.
     pub damping_ratio: Vec<f64>,
-    /// Gauge positions h [m]; empty for the preset's (or the params file's).
+    /// Gauge positions h \[m\]; empty for the preset's (or the params file's).
     pub gauge_position: Vec<f64>,
-    /// Strain per curvature c [m]: one for all gauges, or one per gauge.
+    /// Strain per curvature c \[m\]: one for all gauges, or one per gauge.
     pub strain_per_curvature: Vec<f64>,
     /// The tip loads to estimate.
     pub loads: Vec<Load>,
@@ -93,13 +93,13 @@ pub struct Settings {
     pub modes: i64,
     /// eq. (12)'s alpha; `None` is 0.5.
     pub alpha: Option<AlphaSetting>,
-    /// Gauge noise standard deviation [strain].
+    /// Gauge noise standard deviation \[strain\].
     pub noise_std: Option<f64>,
     /// A `dynfts identify --write-params` file; the values above override it.
     pub params: Option<std::path::PathBuf>,
     /// The estimator; `None` is the Kalman filter, or eq. (12) when alpha is given.
     pub estimator: Option<EstimatorKind>,
-    /// Kalman: delay of the estimate [samples], >= 1.
+    /// Kalman: delay of the estimate \[samples\], >= 1.
     pub lag: i64,
     /// Kalman: force-rate standard deviation [N/s]; `None` is maximum likelihood.
     pub force_rate_std: Option<f64>,
@@ -136,9 +136,9 @@ pub struct SensorConfig {
     pub preset: Preset,
     /// The beam (ignored when `modal` is given).
     pub beam: Beam,
-    /// The first gauge's position h [m].
+    /// The first gauge's position h \[m\].
     pub h: f64,
-    /// The first gauge's strain per curvature c [m].
+    /// The first gauge's strain per curvature c \[m\].
     pub c: f64,
     /// Every gauge (the first is h, c).
     pub gauges: Vec<Gauge>,
@@ -152,7 +152,7 @@ pub struct SensorConfig {
     pub modal: Option<ExperimentalModes>,
     /// alpha, checked.
     pub alpha: AlphaSetting,
-    /// The gauge noise [strain], checked.
+    /// The gauge noise \[strain\], checked.
     pub noise_std: Option<f64>,
     /// The estimator with its settings.
     pub estimator: Estimator,
@@ -437,7 +437,7 @@ impl SensorConfig {
         self.model_with(self.modes)
     }
 
-    /// The period of mode 1, T1 [s] (the scenarios' time unit).
+    /// The period of mode 1, T1 \[s\] (the scenarios' time unit).
     pub fn first_period(&self) -> f64 {
         match &self.modal {
             Some(m) => 1.0 / m.natural_frequency_hz[0],
@@ -464,7 +464,7 @@ impl SensorConfig {
         self.spelling.name(key)
     }
 
-    /// Runs the chosen estimator on `strain` sampled at tau [s].
+    /// Runs the chosen estimator on `strain` sampled at tau \[s\].
     pub fn run_estimator(&self, model: &ModalModel, tau: f64, strain: &[f64]) -> Result<Estimated> {
         crate::estimate::estimate(self.estimator, model, tau, strain, self.noise_std).map_err(|e| {
             match self.estimator {

@@ -24,7 +24,7 @@ pub struct Inverted {
     pub estimate: Vec<Vec<f64>>,
     /// Each load's quasi-static solve [N or N m] (the static gain alone).
     pub quasi_static: Vec<Vec<f64>>,
-    /// The sampling period tau [s].
+    /// The sampling period tau \[s\].
     pub tau: f64,
     /// What ran, in a sentence: `4000 samples at tau = 0.0005 s with N = 3, ...`.
     pub summary: String,
@@ -41,11 +41,11 @@ pub struct Inverted {
 pub struct Options {
     /// Invert even when eq. (12)'s inverse is unstable (h not minimum phase for N).
     pub allow_unstable: bool,
-    /// The record's first seconds [s] are unloaded: subtract each gauge's mean over them.
+    /// The record's first seconds \[s\] are unloaded: subtract each gauge's mean over them.
     pub tare: Option<f64>,
 }
 
-/// Inverts `strain` (one column per gauge, sampled every `tau` [s] at `time` [s]) into
+/// Inverts `strain` (one column per gauge, sampled every `tau` \[s\] at `time` \[s\]) into
 /// the configured loads, tared first when asked. Refuses an unstable eq. (12) unless
 /// [`Options::allow_unstable`].
 pub fn invert(

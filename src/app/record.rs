@@ -5,17 +5,17 @@ use super::config::Spelling;
 use crate::error::{Error, Result};
 use crate::io::record::sampling_period;
 
-/// How a record's samples are timed: sample times [s], or a sampling period [s] from 0.
+/// How a record's samples are timed: sample times \[s\], or a sampling period \[s\] from 0.
 #[derive(Clone, Copy, Debug)]
 pub enum Timing<'a> {
-    /// One time per sample [s], increasing and uniformly spaced.
+    /// One time per sample \[s\], increasing and uniformly spaced.
     Times(&'a [f64]),
-    /// The sampling period tau [s]; sample j is at j tau.
+    /// The sampling period tau \[s\]; sample j is at j tau.
     Period(f64),
 }
 
 /// Checks `strain` (one column per gauge, named `strain` for one gauge, else `strain[i]`)
-/// and its timing; returns the sample times [s] and the sampling period [s].
+/// and its timing; returns the sample times \[s\] and the sampling period \[s\].
 pub fn checked(timing: Timing, strain: &[&[f64]]) -> Result<(Vec<f64>, f64)> {
     let n = strain.first().map_or(0, |c| c.len());
     for (i, column) in strain.iter().enumerate() {
@@ -92,11 +92,11 @@ pub fn checked(timing: Timing, strain: &[&[f64]]) -> Result<(Vec<f64>, f64)> {
 /// stretch, which the user vouches was unloaded.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Tare {
-    /// The unloaded stretch at the record's start [s].
+    /// The unloaded stretch at the record's start \[s\].
     pub seconds: f64,
     /// The samples it spans.
     pub samples: usize,
-    /// Each gauge's mean strain over those samples [1], subtracted from every sample.
+    /// Each gauge's mean strain over those samples \[1\], subtracted from every sample.
     pub offsets: Vec<f64>,
 }
 
@@ -114,8 +114,8 @@ impl Tare {
     }
 }
 
-/// The [`Tare`] of `strain` (one column per gauge, sampled every `tau` [s]) over its first
-/// `seconds` [s]; `name` spells the option in messages (`--tare`, `tare`).
+/// The [`Tare`] of `strain` (one column per gauge, sampled every `tau` \[s\]) over its first
+/// `seconds` \[s\]; `name` spells the option in messages (`--tare`, `tare`).
 pub fn tare(strain: &[&[f64]], tau: f64, seconds: f64, name: &str) -> Result<Tare> {
     let n = strain.first().map_or(0, |c| c.len());
     if !(seconds.is_finite() && seconds > 0.0) {
@@ -197,7 +197,7 @@ pub fn offset_warning(strain: &[&[f64]], tau: f64, spelling: Spelling) -> Option
     })
 }
 
-/// `strain` (one column per gauge, at `time` [s]) with each run of up to `max_gap`
+/// `strain` (one column per gauge, at `time` \[s\]) with each run of up to `max_gap`
 /// non-finite samples filled linearly in time, and the fills; a longer run, or one at
 /// either end, is refused with where it is. `option` spells the setting in messages.
 pub fn fill_gaps(

@@ -38,10 +38,12 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 #[derive(Parser, Debug)]
 #[command(name = "dynfts", version, about, long_about = None)]
 pub struct Cli {
+    /// The subcommand; none runs the main job on the defaults (`demo`).
     #[command(subcommand)]
     pub command: Option<Command>,
 }
 
+/// The subcommands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Gauge placement: sigma_min(M(h)), minimum phase, admissible intervals, h*.
@@ -337,10 +339,12 @@ pub fn read_strain_columns(
     Err(first.expect("at least one spelling was tried"))
 }
 
+/// Writes `text` to `path` atomically (a temporary file renamed).
 pub fn write_text(path: &std::path::Path, text: &str) -> Result<()> {
     crate::io::record::write_atomically(path, |w| std::io::Write::write_all(w, text.as_bytes()))
 }
 
+/// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Some(Command::Design(a)) => design::run(&a),

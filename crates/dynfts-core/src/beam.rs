@@ -11,7 +11,7 @@ use crate::validate::Bound;
 /// A uniform clamped-free beam (clamp at x = 0, free end at x = L).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Beam {
-    /// Length L [m].
+    /// Length L \[m\].
     pub length: f64,
     /// Bending stiffness EI [N m^2].
     pub ei: f64,
@@ -33,11 +33,11 @@ pub struct Preset {
     pub name: &'static str,
     /// The beam.
     pub beam: Beam,
-    /// Gauge distance from the neutral axis c [m] (strain = c * curvature).
+    /// Gauge distance from the neutral axis c \[m\] (strain = c * curvature).
     pub strain_per_curvature: f64,
-    /// Default gauge position h [m].
+    /// Default gauge position h \[m\].
     pub gauge_position: f64,
-    /// Default sampling period [s].
+    /// Default sampling period \[s\].
     pub sample_period: f64,
 }
 
@@ -166,7 +166,7 @@ impl Mode {
         }
     }
 
-    /// `[phi, phi', phi'', phi''']` at x [m], in [kg^-1/2 m^-1/2] times [1/m]^order.
+    /// `[phi, phi', phi'', phi''']` at x \[m\], in [kg^-1/2 m^-1/2] times [1/m]^order.
     pub fn eval(&self, x: f64) -> [f64; 4] {
         let u = self.beta * x;
         let emu = (-u).exp();
@@ -208,7 +208,7 @@ impl Beam {
         b * b * (self.ei / self.mass_per_length).sqrt()
     }
 
-    /// Damping ratio zeta_k [1] of mode k: `xi omega_k / EI`.
+    /// Damping ratio zeta_k \[1\] of mode k: `xi omega_k / EI`.
     pub fn damping_ratio(&self, k: usize) -> f64 {
         self.damping * self.natural_frequency(k) / self.ei
     }
@@ -218,7 +218,7 @@ impl Beam {
         Mode::new(self, k)
     }
 
-    /// Static curvature at x [1/m] under a tip force F [N]: `F (L - x) / EI`.
+    /// Static curvature at x [1/m] under a tip force F \[N\]: `F (L - x) / EI`.
     pub fn static_curvature(&self, x: f64, force: f64) -> f64 {
         force * (self.length - x) / self.ei
     }

@@ -16,13 +16,13 @@ pub enum Error {
     },
     /// The gauge position makes the inverse unstable (a zero with Re >= 0).
     NotMinimumPhase {
-        /// Gauge position h [m].
+        /// Gauge position h \[m\].
         h: f64,
         /// Number of modes N.
         modes: usize,
         /// Largest real part of the transmission zeros [rad/s].
         max_zero_real: f64,
-        /// Admissible gauge intervals [m] for this N.
+        /// Admissible gauge intervals \[m\] for this N.
         admissible: Vec<(f64, f64)>,
     },
     /// A data file with a problem at a given line (1-based).

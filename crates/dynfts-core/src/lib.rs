@@ -5,6 +5,7 @@
 //!
 //! It knows nothing of FMI, MCAP or files: the FMUs, the logger and the front ends build on
 //! it, never the other way.
+#![warn(missing_docs)]
 
 pub mod beam;
 pub mod design;

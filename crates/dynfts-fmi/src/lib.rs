@@ -2,6 +2,7 @@
 //! [`variable`] (the variable model) are shared by [`export`], the generic glue that
 //! makes a [`export::Model`] an FMU, and by the master in the logger (`logger::import`),
 //! which loads FMUs. Nothing here knows the physics.
+#![warn(missing_docs)]
 
 pub mod export;
 pub mod types;

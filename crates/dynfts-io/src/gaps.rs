@@ -5,7 +5,7 @@
 /// One stretch of a record filled by interpolation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Filled {
-    /// The time of the first filled sample [s].
+    /// The time of the first filled sample \[s\].
     pub time: f64,
     /// The samples filled.
     pub samples: usize,
@@ -26,7 +26,7 @@ impl Filled {
     }
 }
 
-/// The median step of `time` [s]: the sampling period, whatever a few gaps do to the mean.
+/// The median step of `time` \[s\]: the sampling period, whatever a few gaps do to the mean.
 fn median_step(time: &[f64]) -> f64 {
     let mut steps: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
     steps.sort_by(f64::total_cmp);

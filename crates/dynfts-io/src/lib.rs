@@ -1,5 +1,6 @@
 //! Files in and out: CSV records, the `--params` file, SVG plots, and the check that an
 //! output is not an input.
+#![warn(missing_docs)]
 
 pub mod excerpt;
 pub mod gaps;

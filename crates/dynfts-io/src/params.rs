@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// Entries of the FMU's parameter arrays (damping.ratio[k], modal.*[k]).
+/// Entries of the FMU's parameter arrays (damping.ratio\[k\], modal.*\[k\]).
 pub const FMU_ARRAY_LEN: usize = 12;
 
 /// Format tag of the file.
@@ -21,13 +21,13 @@ pub const FORMAT: &str = "dynfts-params/1";
 pub struct ParamsFile {
     /// Always [`FORMAT`].
     pub format: String,
-    /// L [m], EI [N m^2], m [kg/m], xi [N m^2 s].
+    /// L \[m\], EI [N m^2], m [kg/m], xi [N m^2 s].
     pub beam: Beam,
-    /// Gauge position h [m].
+    /// Gauge position h \[m\].
     pub gauge_position: f64,
-    /// Gauge distance from the neutral axis c [m].
+    /// Gauge distance from the neutral axis c \[m\].
     pub strain_per_curvature: f64,
-    /// Modal damping ratios [1], one per mode, replacing the beam's xi when present.
+    /// Modal damping ratios \[1\], one per mode, replacing the beam's xi when present.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping_ratio: Option<Vec<f64>>,
     /// An experimental modal model, replacing the beam for every estimator when present
@@ -131,7 +131,7 @@ pub fn read(path: &Path) -> Result<ParamsFile> {
     parse(&name, &text)
 }
 
-/// Largest parameter file read [bytes].
+/// Largest parameter file read \[bytes\].
 pub const MAX_BYTES: u64 = 16 << 20;
 
 /// Parses and checks a parameter file's text; `name` names it in errors.

@@ -8,15 +8,15 @@ use std::io::{BufRead, Write};
 /// A uniformly sampled strain record.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StrainRecord {
-    /// Sample times [s].
+    /// Sample times \[s\].
     pub time: Vec<f64>,
-    /// Strain samples [1].
+    /// Strain samples \[1\].
     pub strain: Vec<f64>,
-    /// The uniform sampling period [s].
+    /// The uniform sampling period \[s\].
     pub tau: f64,
 }
 
-/// Longest line a CSV record may have [bytes]: a record is numbers, so a longer line is a
+/// Longest line a CSV record may have \[bytes\]: a record is numbers, so a longer line is a
 /// file of another kind (or one without newlines).
 pub const MAX_LINE_BYTES: usize = 1 << 20;
 /// Most columns a CSV record may have.
@@ -266,7 +266,7 @@ pub struct Table {
     pub header: Vec<String>,
     /// One vector per column.
     pub columns: Vec<Vec<f64>>,
-    /// The resolution the times are printed to [s] (10^-decimals; 0 when not plain
+    /// The resolution the times are printed to \[s\] (10^-decimals; 0 when not plain
     /// decimals), so that rounding is not mistaken for non-uniform sampling.
     pub time_quantum: f64,
 }
@@ -408,8 +408,8 @@ pub struct Irregular {
     pub missing: Option<usize>,
 }
 
-/// The sampling period [s] of `time`, when it is uniform. Steps may differ by the times'
-/// resolution: `quantum` as printed [s], or float32's spacing when every time is a float32
+/// The sampling period \[s\] of `time`, when it is uniform. Steps may differ by the times'
+/// resolution: `quantum` as printed \[s\], or float32's spacing when every time is a float32
 /// (as loggers that record in single precision write them).
 pub fn sampling_period(time: &[f64], quantum: f64) -> std::result::Result<f64, Irregular> {
     let largest = time.iter().fold(0.0f64, |m, t| m.max(t.abs()));
@@ -480,11 +480,11 @@ fn uniform_period(source: &str, time: &[f64], quantum: f64) -> Result<f64> {
     })
 }
 
-/// Sampling periods from this one up [s] (20 Hz and slower) are implausible for a record
+/// Sampling periods from this one up \[s\] (20 Hz and slower) are implausible for a record
 /// of a vibrating beam: the time column is most likely in milliseconds.
 pub const SLOW_SAMPLING: f64 = 0.05;
 
-/// A warning when the record's sampling period `tau` [s] suggests the time column is not
+/// A warning when the record's sampling period `tau` \[s\] suggests the time column is not
 /// in seconds (a unit-less column of milliseconds is read as seconds).
 pub fn time_unit_warning(tau: f64) -> Option<String> {
     (tau >= SLOW_SAMPLING).then(|| {
@@ -502,7 +502,7 @@ pub fn read_strain_csv(source: &str, input: impl BufRead) -> Result<StrainRecord
     read_strain_csv_at(source, input, None)
 }
 
-/// [`read_strain_csv`]; with `sample_rate` [Hz] the timestamps are replaced by the first one
+/// [`read_strain_csv`]; with `sample_rate` \[Hz\] the timestamps are replaced by the first one
 /// plus j / sample_rate (see [`read_named_columns_at`]).
 pub fn read_strain_csv_at(
     source: &str,
@@ -516,7 +516,7 @@ pub fn read_strain_csv_at(
 
 /// Reads a uniformly sampled CSV whose first column is `time` and which holds (at least)
 /// the columns `names`, in any order; other columns are ignored. Returns the time, the
-/// named columns in the order asked, and the sampling period [s].
+/// named columns in the order asked, and the sampling period \[s\].
 pub fn read_named_columns(
     source: &str,
     input: impl BufRead,
@@ -525,7 +525,7 @@ pub fn read_named_columns(
     read_named_columns_at(source, input, names, None)
 }
 
-/// [`read_named_columns`]; with `sample_rate` [Hz] the record is taken as sampled at that
+/// [`read_named_columns`]; with `sample_rate` \[Hz\] the record is taken as sampled at that
 /// rate whatever its timestamps say (jittered or coarse ones): the times become the first
 /// one plus j / sample_rate, and only their order is checked.
 pub fn read_named_columns_at(
@@ -545,9 +545,9 @@ pub fn read_named_columns_at(
 /// How a record is read: its sampling rate, and the gaps that may be filled.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Reading {
-    /// The sampling rate [Hz] that replaces the timestamps, if given.
+    /// The sampling rate \[Hz\] that replaces the timestamps, if given.
     pub sample_rate: Option<f64>,
-    /// The longest gap filled by linear interpolation [samples]: missing rows, empty or
+    /// The longest gap filled by linear interpolation \[samples\]: missing rows, empty or
     /// non-finite samples. 0 refuses every gap.
     pub fill_gaps: usize,
 }
@@ -555,11 +555,11 @@ pub struct Reading {
 /// A record's columns as read.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Columns {
-    /// Sample times [s].
+    /// Sample times \[s\].
     pub time: Vec<f64>,
     /// The named columns, in the order asked, in SI units.
     pub columns: Vec<Vec<f64>>,
-    /// The uniform sampling period [s].
+    /// The uniform sampling period \[s\].
     pub tau: f64,
     /// The gaps filled.
     pub filled: Vec<crate::gaps::Filled>,

@@ -32,9 +32,9 @@ impl Scale {
 /// A quantity that a column's name identifies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
-    /// Strain [1] (m/m).
+    /// Strain \[1\] (m/m).
     Strain,
-    /// Force [N].
+    /// Force \[N\].
     Force,
     /// Moment [N m].
     Moment,

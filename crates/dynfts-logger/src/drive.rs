@@ -20,7 +20,7 @@ use std::path::Path;
 pub const STRAIN_INPUT: &str = "strain";
 
 /// The parameters a scenario reads to simulate the FMU's beam, in [`Beam`]'s order, then
-/// the gauge position h [m] and strain per curvature c [m] (DynamicForceSensor's names).
+/// the gauge position h \[m\] and strain per curvature c \[m\] (DynamicForceSensor's names).
 pub const BEAM_PARAMETERS: [&str; 6] = [
     "beam.length",
     "beam.EI",
@@ -30,19 +30,19 @@ pub const BEAM_PARAMETERS: [&str; 6] = [
     "gauge.strainPerCurvature",
 ];
 
-/// The column of an `--input` CSV that holds the true force [N] (a rig record's), when
+/// The column of an `--input` CSV that holds the true force \[N\] (a rig record's), when
 /// the FMU has no input of that name.
 pub const TRUTH_COLUMN: &str = "force";
 /// The column that holds the true moment [N m] (a several-gauge rig record's).
 pub const MOMENT_TRUTH_COLUMN: &str = "moment";
 
-/// A parameter an FMU may declare with its estimate's delay [samples] beyond the one
+/// A parameter an FMU may declare with its estimate's delay \[samples\] beyond the one
 /// step every estimate lags (DynamicForceSensor: the Kalman filter's lag).
 pub const DELAY_PARAMETER: &str = "estimator.delaySamples";
 
-/// Records a rig stream on the FMU's plant at a default sampling period [s].
+/// Records a rig stream on the FMU's plant at a default sampling period \[s\].
 pub type RecordStream = dyn Fn(&FmuPlant, f64) -> Result<RigStream>;
-/// Records the several-gauge rig on the FMU's plant at a default sampling period [s].
+/// Records the several-gauge rig on the FMU's plant at a default sampling period \[s\].
 pub type RecordMulti = dyn Fn(&FmuPlant, f64) -> Result<MultiRecord>;
 
 /// A --set value, typed by the model description.
@@ -247,13 +247,13 @@ enum Rows {
     },
 }
 
-/// Longest estimate delay a streamed drive keeps the truth for [steps].
+/// Longest estimate delay a streamed drive keeps the truth for \[steps\].
 pub const MAX_DELAY_STEPS: usize = 1 << 20;
 
 impl Drive {
     /// Reads a CSV: `time` first, then columns named after inputs of the FMU.
-    /// No inputs driven: the communication points from `start` to `stop` [s] every `step`
-    /// [s] (the last one short when the step does not divide the span), as a master runs
+    /// No inputs driven: the communication points from `start` to `stop` \[s\] every `step`
+    /// \[s\] (the last one short when the step does not divide the span), as a master runs
     /// an FMU that needs no drive. The inputs keep their start values.
     pub fn from_times(start: f64, stop: f64, step: f64) -> Result<Drive> {
         let bad = |m: String| Error::Refused(m);
@@ -302,6 +302,9 @@ impl Drive {
         })
     }
 
+    /// The rows of a CSV: `time` first, then columns named after the FMU's inputs (exactly,
+    /// or the one name that matches but for case), and optionally the truth columns
+    /// [`TRUTH_COLUMN`] and [`MOMENT_TRUTH_COLUMN`] to score against.
     pub fn from_csv(md: &ModelDescription, path: &Path) -> Result<Drive> {
         let name = path.display().to_string();
         let file = std::fs::File::open(path).map_err(|e| Error::Io(format!("{name}: {e}")))?;
@@ -397,7 +400,7 @@ impl Drive {
 
     /// The rig's record on the FMU's beam (read from `inst` in initialisation mode), with
     /// its strain on [`STRAIN_INPUT`] and its force as the truth. `record` simulates the
-    /// rig on the FMU's plant with a default sampling period [s]; `fail` names the FMU in
+    /// rig on the FMU's plant with a default sampling period \[s\]; `fail` names the FMU in
     /// an error.
     pub fn from_scenario(
         inst: &mut Instance,
@@ -523,12 +526,12 @@ impl Drive {
         self.k
     }
 
-    /// The current row's time [s].
+    /// The current row's time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }
 
-    /// The previous row's time [s] (the current one's at row 0).
+    /// The previous row's time \[s\] (the current one's at row 0).
     pub fn prev_time(&self) -> f64 {
         self.prev_time
     }
@@ -585,7 +588,7 @@ impl Drive {
         Ok(())
     }
 
-    /// The true force [N] `delay` rows before the current one (row 0's before that).
+    /// The true force \[N\] `delay` rows before the current one (row 0's before that).
     pub fn truth_delayed(&self, delay: usize) -> f64 {
         let back = (self.k as usize).min(delay);
         match &self.rows {
@@ -694,11 +697,11 @@ pub fn has_strain_input(md: &ModelDescription) -> bool {
 /// and selects them.
 #[derive(Clone, Debug)]
 pub struct FmuPlant {
-    /// The beam [SI].
+    /// The beam \[SI\].
     pub beam: Beam,
-    /// Gauge position h [m].
+    /// Gauge position h \[m\].
     pub h: f64,
-    /// Strain per curvature c [m].
+    /// Strain per curvature c \[m\].
     pub c: f64,
     /// The beam's damping.
     pub damping: Damping,

@@ -103,7 +103,7 @@ impl Reader {
         }
     }
 
-    /// The delay of the estimate against the truth [steps]: one step, plus the FMU's own
+    /// The delay of the estimate against the truth \[steps\]: one step, plus the FMU's own
     /// [`DELAY_PARAMETER`] when it declares one, unless `given`.
     pub fn estimate_delay(&self, values: &[f64], given: Option<usize>) -> usize {
         given.unwrap_or_else(|| {

@@ -6,6 +6,7 @@
 //! [`session::run`] is one run; [`mcap_writer`] the chunked MCAP writer, [`ros2`] the
 //! message encodings, [`mcap_log`] the channels of a run, [`recover`] the rebuild of a
 //! file whose writer died.
+#![warn(missing_docs)]
 
 pub mod drive;
 pub mod import;

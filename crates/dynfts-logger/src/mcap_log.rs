@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 /// wall-clock second); Foxglove advises chunks of 4 MB or less.
 const CHUNK_SIZE: usize = 4 << 20;
 
-/// Converts a simulation time [s] to log time [ns].
+/// Converts a simulation time \[s\] to log time \[ns\].
 pub fn log_time(t: f64) -> u64 {
     (t * 1e9).round().max(0.0) as u64
 }

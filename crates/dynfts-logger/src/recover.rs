@@ -8,7 +8,7 @@ use std::path::Path;
 pub struct Recovered {
     /// Messages written to the rebuilt file.
     pub messages: u64,
-    /// The latest log time among them [ns].
+    /// The latest log time among them \[ns\].
     pub last_log_time: Option<u64>,
     /// Why the linear read stopped before the end of the input, if it did.
     pub stopped_by: Option<String>,

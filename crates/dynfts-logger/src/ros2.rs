@@ -37,9 +37,13 @@ uint32 nanosec\n";
 
 /// Log levels of rcl_interfaces/msg/Log.
 pub mod level {
+    /// Information.
     pub const INFO: u8 = 20;
+    /// A warning.
     pub const WARN: u8 = 30;
+    /// An error.
     pub const ERROR: u8 = 40;
+    /// A fatal error.
     pub const FATAL: u8 = 50;
 }
 

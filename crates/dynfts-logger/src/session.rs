@@ -20,7 +20,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Simulates the rig on the FMU's plant with a default sampling period [s].
+/// Simulates the rig on the FMU's plant with a default sampling period \[s\].
 pub type RecordRig = Box<dyn Fn(&super::drive::FmuPlant, f64) -> Result<RigStream>>;
 /// Simulates the several-gauge rig (in memory) on the FMU's plant.
 pub type RecordMultiRig =
@@ -31,12 +31,12 @@ pub enum Source {
     /// A CSV: `time` first (increasing), then columns named after inputs.
     Csv(PathBuf),
     /// No drive: the inputs keep their start values, the steps run from the FMU's
-    /// DefaultExperiment startTime (or 0) for `duration` [s] (or to its stopTime) every
-    /// `dt` [s] (or its stepSize).
+    /// DefaultExperiment startTime (or 0) for `duration` \[s\] (or to its stopTime) every
+    /// `dt` \[s\] (or its stepSize).
     Free {
-        /// How long [s]; None: to the DefaultExperiment's stopTime.
+        /// How long \[s\]; None: to the DefaultExperiment's stopTime.
         duration: Option<f64>,
-        /// The communication step [s]; None: the DefaultExperiment's stepSize.
+        /// The communication step \[s\]; None: the DefaultExperiment's stepSize.
         dt: Option<f64>,
     },
     /// The simulated rig on the FMU's own beam, driving its `strain` input.
@@ -64,7 +64,7 @@ pub struct RunConfig {
     pub set: Vec<String>,
     /// With any: a second instance side by side with these settings on top.
     pub compare_set: Vec<String>,
-    /// The estimate's delay [steps] against the truth; None for the FMU's own.
+    /// The estimate's delay \[steps\] against the truth; None for the FMU's own.
     pub estimate_delay: Option<usize>,
     /// The FMU's debug logging (all categories).
     pub debug_logging: bool,
@@ -552,7 +552,7 @@ struct Finished {
     outcome: std::result::Result<(), String>,
     steps_done: usize,
     last_t: f64,
-    /// When the run's error is stamped [s]: after every FMU message.
+    /// When the run's error is stamped \[s\]: after every FMU message.
     error_t: f64,
     t0: f64,
     elapsed: f64,
@@ -572,7 +572,7 @@ struct Stepper<'a, 'f> {
     estimate_delay: usize,
     sums: Vec<ErrorSums>,
     t0: f64,
-    /// The latest time an FMU message was stamped with [s].
+    /// The latest time an FMU message was stamped with \[s\].
     last_message_t: f64,
     /// String outputs and locals (value reference, name, last value), logged on change.
     strings: Vec<(u32, String, Option<String>)>,
@@ -583,7 +583,7 @@ struct Stepper<'a, 'f> {
 impl Stepper<'_, '_> {
     /// Steps both instances from the previous row to the drive's current one and sets
     /// its inputs on the twin; Err(why) stops, Ok(Some(t)) is the FMU ending the run at t
-    /// [s] (fmi2Discard with fmi2Terminated, as the standard lets an FMU stop).
+    /// \[s\] (fmi2Discard with fmi2Terminated, as the standard lets an FMU stop).
     fn advance(&mut self, log: &mut McapLog) -> Result<std::result::Result<Option<f64>, String>> {
         let (t_prev, t) = (self.drive.prev_time(), self.drive.time());
         let s = self.inst.do_step(t_prev, t - t_prev);
@@ -702,7 +702,7 @@ impl Stepper<'_, '_> {
         Ok(())
     }
 
-    /// Every row; (outcome, steps done, the last time logged [s]).
+    /// Every row; (outcome, steps done, the last time logged \[s\]).
     fn run(&mut self, sinks: &mut Sinks) -> Result<(std::result::Result<(), String>, usize, f64)> {
         let _signals = super::supervise::SignalGuard::interrupts();
         let n = self.drive.len();

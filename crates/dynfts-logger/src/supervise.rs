@@ -29,7 +29,7 @@ const GRACE: Duration = Duration::from_millis(1500);
 pub struct Supervision {
     /// Run the FMU in a child process (the default); false runs it in this process.
     pub isolate: bool,
-    /// End the run when one FMU call takes longer than this [s].
+    /// End the run when one FMU call takes longer than this \[s\].
     pub step_timeout: Option<f64>,
 }
 
@@ -342,7 +342,7 @@ impl Remote {
         send(op::FLUSH, &[]);
     }
 
-    /// Has the file finished and made the output; its size [bytes] or the error text.
+    /// Has the file finished and made the output; its size \[bytes\] or the error text.
     pub fn finish(mut self) -> std::result::Result<u64, String> {
         self.done = true;
         call(op::FINISH, &[])

@@ -71,7 +71,7 @@ pub fn sigma_min(model: &ModalModel) -> Result<f64> {
 /// One gauge position of the design sweep.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct DesignPoint {
-    /// Gauge position h [m].
+    /// Gauge position h \[m\].
     pub h: f64,
     /// Smallest singular value of M(h).
     pub sigma_min: f64,
@@ -88,7 +88,7 @@ pub struct DesignSetup {
     pub beam: Beam,
     /// How its modes are damped.
     pub damping: Damping,
-    /// Gauge factor c [m].
+    /// Gauge factor c \[m\].
     pub c: f64,
     /// Number of modes N.
     pub modes: usize,
@@ -184,7 +184,7 @@ impl DesignSetup {
             .collect()
     }
 
-    /// Admissible intervals [m] from a sweep of (h, admissible): runs of admissible
+    /// Admissible intervals \[m\] from a sweep of (h, admissible): runs of admissible
     /// points, with each interior boundary refined by bisection to 1e-9 L. A run that
     /// reaches the grid's end is extended to the beam's end (0 or L), which itself is
     /// excluded (open interval).

@@ -79,7 +79,7 @@ pub struct MultiSetup {
     pub beam: Beam,
     /// Its damping.
     pub damping: Damping,
-    /// Strain per curvature of each gauge [m].
+    /// Strain per curvature of each gauge \[m\].
     pub strain_per_curvature: Vec<f64>,
     /// The loads.
     pub loads: Vec<Load>,
@@ -93,7 +93,7 @@ impl MultiSetup {
         self.strain_per_curvature.len()
     }
 
-    /// The model with the gauges at `positions` [m].
+    /// The model with the gauges at `positions` \[m\].
     pub fn model(&self, positions: &[f64]) -> Result<MultiModel> {
         let gauges: Vec<Gauge> = positions
             .iter()
@@ -106,7 +106,7 @@ impl MultiSetup {
         MultiModel::new(&self.beam, &gauges, &self.loads, self.modes, &self.damping)
     }
 
-    /// The configuration at `positions` [m]: a system whose loads cannot be told apart is
+    /// The configuration at `positions` \[m\]: a system whose loads cannot be told apart is
     /// inadmissible with sigma_min 0, not an error.
     pub fn evaluate(&self, positions: &[f64]) -> Result<MultiPoint> {
         let m = self.model(positions)?;
@@ -155,9 +155,9 @@ impl MultiSetup {
 /// The pair grid of a two-gauge search.
 #[derive(Clone, Debug)]
 pub struct PairGrid {
-    /// Grid positions [m] (both axes).
+    /// Grid positions \[m\] (both axes).
     pub positions: Vec<f64>,
-    /// sigma_min at (h1 = positions[i], h2 = positions[j]), row-major i * n + j.
+    /// sigma_min at (h1 = positions\[i\], h2 = positions\[j\]), row-major i * n + j.
     pub sigma_min: Vec<f64>,
     /// Admissibility there.
     pub admissible: Vec<bool>,

@@ -35,18 +35,18 @@ use crate::model::sampled::{Hold, Plant};
 use crate::validate::{Bound, check_count};
 use nalgebra::{DMatrix, DVector};
 
-/// Largest smoothing lag [samples].
+/// Largest smoothing lag \[samples\].
 pub const MAX_LAG: usize = 64;
 
 /// The estimator's tuning, in physical units.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct KalmanSettings {
-    /// Gauge noise standard deviation [strain] (white, per sample).
+    /// Gauge noise standard deviation \[strain\] (white, per sample).
     pub noise_std: f64,
     /// Standard deviation of the force's change per second [N/s]: the random walk steps
     /// by `force_rate_std * tau` per sample.
     pub force_rate_std: f64,
-    /// Delay of the reported estimate [samples], >= 1; above 1 it is a fixed-lag smoother.
+    /// Delay of the reported estimate \[samples\], >= 1; above 1 it is a fixed-lag smoother.
     pub lag: usize,
     /// How the force is held between samples in the model.
     pub hold: Hold,
@@ -233,7 +233,7 @@ pub fn riccati_doubling(
 }
 
 impl KalmanEstimator {
-    /// The estimator for `model` sampled at tau [s] with the tuning `settings`.
+    /// The estimator for `model` sampled at tau \[s\] with the tuning `settings`.
     pub fn new(model: &ModalModel, tau: f64, settings: KalmanSettings) -> Result<KalmanEstimator> {
         Bound::POSITIVE.check("tau", tau, "s")?;
         Bound::POSITIVE.check("noise_std", settings.noise_std, "(strain)")?;
@@ -280,7 +280,7 @@ impl KalmanEstimator {
         })
     }
 
-    /// Spectral radius of the closed-loop transition `(I - K C) A` [1], below 1 (checked at
+    /// Spectral radius of the closed-loop transition `(I - K C) A` \[1\], below 1 (checked at
     /// construction): how fast the filter forgets its start per sample.
     pub fn closed_loop_radius(&self) -> f64 {
         self.closed_loop_radius
@@ -291,12 +291,12 @@ impl KalmanEstimator {
         self.settings
     }
 
-    /// Sampling period [s].
+    /// Sampling period \[s\].
     pub fn tau(&self) -> f64 {
         self.tau
     }
 
-    /// Delay of the reported estimate [samples].
+    /// Delay of the reported estimate \[samples\].
     pub fn lag(&self) -> usize {
         self.lag
     }
@@ -325,7 +325,7 @@ impl KalmanEstimator {
         Ok((DMatrix::identity(dim, dim) - k * sys.c.transpose()) * sys.a)
     }
 
-    /// Starts at the static equilibrium that explains strain y0 [strain], every force
+    /// Starts at the static equilibrium that explains strain y0 \[strain\], every force
     /// slot at that static force; returns it as the estimate of sample 0.
     pub fn start(&mut self, y0: f64) -> Estimate {
         let force =
@@ -343,7 +343,7 @@ impl KalmanEstimator {
         Estimate { sample: 0, force }
     }
 
-    /// Consumes strain sample y(j) [strain]; returns the estimate of sample j - lag
+    /// Consumes strain sample y(j) \[strain\]; returns the estimate of sample j - lag
     /// (sample 0 until j reaches the lag, from the static start).
     #[inline]
     pub fn step(&mut self, y: f64) -> Estimate {
@@ -385,7 +385,7 @@ impl KalmanEstimator {
         }
     }
 
-    /// The estimate of sample `j - i` after consuming y(j), i in 0..=lag [N].
+    /// The estimate of sample `j - i` after consuming y(j), i in 0..=lag \[N\].
     pub fn lagged_force(&self, i: usize) -> f64 {
         self.z[2 * self.modes + i.min(self.lag)] * self.force_scale
     }
@@ -402,7 +402,7 @@ impl KalmanEstimator {
     }
 
     /// The state in physical units: `[q_1..q_N, qdot_1..qdot_N]` and the force slots
-    /// `[u(j), u(j-1), ..., u(j-lag)]` [N], to carry it over to another sampling period.
+    /// `[u(j), u(j-1), ..., u(j-lag)]` \[N\], to carry it over to another sampling period.
     pub fn physical_state(&self, x: &mut [f64], forces: &mut [f64]) {
         let n = self.modes;
         for k in 0..n {
@@ -534,7 +534,7 @@ pub(crate) fn scan_then_golden(f: &dyn Fn(f64) -> f64, iterations: usize) -> Opt
     Some(0.5 * (lo + hi))
 }
 
-/// Longest record tuned whole [samples]; a longer one is tuned on [`TUNING_BLOCKS`]
+/// Longest record tuned whole \[samples\]; a longer one is tuned on [`TUNING_BLOCKS`]
 /// blocks of [`TUNING_BLOCK`] samples (half the most active, half spread over the
 /// record), so the tuning costs a bounded amount however long the record is.
 pub const MAX_TUNED_SAMPLES: usize = 1 << 16;
@@ -597,7 +597,7 @@ pub fn tuning_windows(strain: &[f64]) -> Vec<&[f64]> {
 /// The maximum-likelihood tuning of a record: the gauge noise and the force rate.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Tuning {
-    /// Gauge noise standard deviation [strain].
+    /// Gauge noise standard deviation \[strain\].
     pub noise_std: f64,
     /// Force-rate standard deviation [N/s].
     pub force_rate_std: f64,

@@ -22,11 +22,11 @@ use nalgebra::{DMatrix, DVector};
 /// The tuning, in physical units.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct MultiSettings {
-    /// Noise standard deviation of each gauge [strain].
+    /// Noise standard deviation of each gauge \[strain\].
     pub noise_std: Vec<f64>,
     /// Rate standard deviation of each load [N/s, N m/s].
     pub rate_std: Vec<f64>,
-    /// Delay of the reported estimate [samples], >= 1.
+    /// Delay of the reported estimate \[samples\], >= 1.
     pub lag: usize,
     /// The hold of the loads between samples in the model.
     pub hold: Hold,
@@ -134,7 +134,7 @@ fn scaled_system(model: &MultiModel, tau: f64, s: &MultiSettings) -> Result<Scal
 }
 
 impl MultiKalman {
-    /// The filter for `model` sampled at tau [s].
+    /// The filter for `model` sampled at tau \[s\].
     pub fn new(model: &MultiModel, tau: f64, settings: MultiSettings) -> Result<MultiKalman> {
         Bound::POSITIVE.check("tau", tau, "s")?;
         check_count("lag", settings.lag as i64, 1, super::kalman::MAX_LAG)?;
@@ -220,12 +220,12 @@ impl MultiKalman {
         })
     }
 
-    /// Spectral radius of the closed loop [1], below 1.
+    /// Spectral radius of the closed loop \[1\], below 1.
     pub fn closed_loop_radius(&self) -> f64 {
         self.closed_loop_radius
     }
 
-    /// Sampling period [s].
+    /// Sampling period \[s\].
     pub fn tau(&self) -> f64 {
         self.tau
     }

@@ -32,9 +32,9 @@ pub enum Estimator {
     /// The augmented Kalman filter (`kalman`), tuned by maximum likelihood where a value
     /// is not given.
     Kalman {
-        /// Delay [samples], >= 1.
+        /// Delay \[samples\], >= 1.
         lag: usize,
-        /// Gauge noise [strain]; None to estimate it.
+        /// Gauge noise \[strain\]; None to estimate it.
         noise_std: Option<f64>,
         /// Force rate [N/s]; None to estimate it.
         force_rate_std: Option<f64>,
@@ -67,11 +67,11 @@ pub struct Estimated {
     pub alpha_choice: Option<AlphaChoice>,
     /// The Kalman filter's tuning.
     pub kalman: Option<Tuning>,
-    /// The Kalman filter's closed-loop spectral radius [1] (below 1: stable).
+    /// The Kalman filter's closed-loop spectral radius \[1\] (below 1: stable).
     pub kalman_closed_loop_radius: Option<f64>,
 }
 
-/// Runs `estimator` with `model` on `strain` sampled at tau [s]; `noise_std` [strain],
+/// Runs `estimator` with `model` on `strain` sampled at tau \[s\]; `noise_std` \[strain\],
 /// if given, fixes the gauge noise for the automatic alpha.
 pub fn estimate(
     estimator: Estimator,

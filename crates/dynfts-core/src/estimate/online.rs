@@ -18,7 +18,7 @@ pub enum Method {
     /// Eq. (12) at the automatic alpha (`theta::alpha::OnlineAlpha`), starting from the
     /// grid point nearest the alpha given with the sample that builds it.
     SeedAuto {
-        /// Gauge noise [strain]; 0 to estimate it from the data.
+        /// Gauge noise \[strain\]; 0 to estimate it from the data.
         noise_std: f64,
     },
     /// The augmented Kalman filter with these settings.
@@ -50,9 +50,9 @@ fn nearest_on_grid(alpha: f64) -> usize {
 /// Why a sample could not be taken; the estimator is left as before it.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StepError {
-    /// The Kalman filter cannot be built at this sampling period [s].
+    /// The Kalman filter cannot be built at this sampling period \[s\].
     Kalman {
-        /// The sampling period [s].
+        /// The sampling period \[s\].
         tau: f64,
         /// Why.
         error: Error,
@@ -61,7 +61,7 @@ pub enum StepError {
     AutoAlpha(Error),
     /// Eq. (12)'s kernel cannot be configured at this (tau, alpha).
     Configure(Error),
-    /// The estimate of this strain [strain] would not be finite.
+    /// The estimate of this strain \[strain\] would not be finite.
     NonFinite {
         /// The strain sample.
         strain: f64,
@@ -76,7 +76,7 @@ pub struct OnlineEstimator {
     inverter: Inverter,
     /// The active (tau, alpha) of the inverter.
     configured: (f64, f64),
-    /// EI / (c (L - h)) [N]: the quasi-static estimate per unit strain.
+    /// EI / (c (L - h)) \[N\]: the quasi-static estimate per unit strain.
     quasi_static_gain: f64,
     /// With SeedAuto: the online choice, built at the first step (when tau is known).
     auto: Option<Box<OnlineAlpha>>,
@@ -146,7 +146,7 @@ impl OnlineEstimator {
         self.inverter.start(y0)
     }
 
-    /// The quasi-static estimate [N] of strain y.
+    /// The quasi-static estimate \[N\] of strain y.
     pub fn quasi_static(&self, y: f64) -> f64 {
         y * self.quasi_static_gain
     }
@@ -178,7 +178,7 @@ impl OnlineEstimator {
         }
     }
 
-    /// Takes strain y sampled tau [s] after the previous sample, at `alpha` for eq. (12)
+    /// Takes strain y sampled tau \[s\] after the previous sample, at `alpha` for eq. (12)
     /// (the automatic alpha's start). On error nothing changed.
     pub fn step(
         &mut self,

@@ -26,7 +26,7 @@ pub enum MultiMethod {
 pub enum MultiStepError {
     /// The estimator cannot be built at this period (or alpha).
     Build {
-        /// The sampling period [s].
+        /// The sampling period \[s\].
         tau: f64,
         /// Why.
         error: Error,
@@ -154,7 +154,7 @@ impl MultiOnline {
         }
     }
 
-    /// Takes strains `y` sampled tau [s] after the previous ones (eq. (12) at alpha);
+    /// Takes strains `y` sampled tau \[s\] after the previous ones (eq. (12) at alpha);
     /// writes the loads into `out`. On error nothing changed.
     pub fn step(
         &mut self,

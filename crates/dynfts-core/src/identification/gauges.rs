@@ -20,11 +20,11 @@ use nalgebra::DVector;
 /// What is measured directly, with every gauge's position.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct KnownGauges {
-    /// Length L [m].
+    /// Length L \[m\].
     pub length: f64,
     /// Mass per unit length m [kg/m].
     pub mass_per_length: f64,
-    /// Gauge positions h_i [m].
+    /// Gauge positions h_i \[m\].
     pub positions: Vec<f64>,
     /// Modes N of the fitted model.
     pub modes: usize,
@@ -37,17 +37,17 @@ pub struct GaugesFit {
     pub ei: f64,
     /// xi [N m^2 s] (with ratios: the xi of mode 1's ratio).
     pub damping: f64,
-    /// Per-mode ratios [1], when fitted.
+    /// Per-mode ratios \[1\], when fitted.
     pub damping_ratio: Option<Vec<f64>>,
     /// The damping model fitted.
     pub damping_model: DampingModel,
-    /// Every gauge's factor c_i [m].
+    /// Every gauge's factor c_i \[m\].
     pub strain_per_curvature: Vec<f64>,
-    /// Standard errors of EI [N m^2] and the c_i [m].
+    /// Standard errors of EI [N m^2] and the c_i \[m\].
     pub ei_error: f64,
     /// See `ei_error`.
     pub strain_per_curvature_errors: Vec<f64>,
-    /// The normalised RMS of each gauge's prediction, and of all together [1].
+    /// The normalised RMS of each gauge's prediction, and of all together \[1\].
     pub normalised_rms: Vec<f64>,
     /// See `normalised_rms`.
     pub normalised_rms_all: f64,

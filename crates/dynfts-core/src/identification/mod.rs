@@ -30,11 +30,11 @@ pub const CLIP_RUN: usize = 3;
 /// What is measured directly.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Known {
-    /// Length L [m].
+    /// Length L \[m\].
     pub length: f64,
     /// Mass per unit length m [kg/m].
     pub mass_per_length: f64,
-    /// Gauge position h [m].
+    /// Gauge position h \[m\].
     pub gauge_position: f64,
     /// Modes N of the fitted model.
     pub modes: usize,
@@ -47,7 +47,7 @@ pub struct Parameters {
     pub ei: f64,
     /// Structural damping xi [N m^2 s].
     pub damping: f64,
-    /// Gauge distance from the neutral axis c [m].
+    /// Gauge distance from the neutral axis c \[m\].
     pub strain_per_curvature: f64,
 }
 
@@ -60,25 +60,25 @@ pub struct Fit {
     pub standard_errors: Parameters,
     /// The damping model fitted (structural xi, or per-mode ratios).
     pub damping_model: DampingModel,
-    /// The per-mode damping ratios [1], when fitted (then `parameters.damping` is the xi
+    /// The per-mode damping ratios \[1\], when fitted (then `parameters.damping` is the xi
     /// that gives mode 1 its ratio).
     pub damping_ratio: Option<Vec<f64>>,
-    /// Their standard errors [1].
+    /// Their standard errors \[1\].
     pub damping_ratio_errors: Option<Vec<f64>>,
     /// Correlation of the estimates (EI, xi or zeta_1..N, c).
     pub correlation: Vec<Vec<f64>>,
     /// Where the fit started.
     pub start: Parameters,
-    /// `||y - y_pred|| / ||y||` [1] (the seed's Fig. 9).
+    /// `||y - y_pred|| / ||y||` \[1\] (the seed's Fig. 9).
     pub normalised_rms: f64,
-    /// RMS of the strain residual [strain].
+    /// RMS of the strain residual \[strain\].
     pub residual_rms: f64,
     /// Levenberg-Marquardt iterations taken.
     pub iterations: usize,
-    /// The predicted strain at the estimates, one per sample, offset included [strain].
+    /// The predicted strain at the estimates, one per sample, offset included \[strain\].
     #[serde(skip)]
     pub predicted: Vec<f64>,
-    /// The strain offset [strain] and drift [strain/s] the fit leaves to the record (at
+    /// The strain offset \[strain\] and drift [strain/s] the fit leaves to the record (at
     /// the first sample; force offsets appear here through the static gain).
     pub strain_offset: f64,
     /// See `strain_offset`.
@@ -305,7 +305,7 @@ pub fn default_start(known: &Known, tau: f64, force: &[f64], strain: &[f64]) -> 
 
 /// A start from what is given, the rest as [`default_start`] makes it but at the given
 /// values: EI [N m^2] (else from the strongest resonance), xi [N m^2 s] (else 1 % on mode 1
-/// at that EI) and c [m] (else the least-squares gain at that EI and xi). Nothing is
+/// at that EI) and c \[m\] (else the least-squares gain at that EI and xi). Nothing is
 /// estimated that is given.
 pub fn complete_start(
     known: &Known,

@@ -32,25 +32,25 @@ const START_RATIO: f64 = 0.01;
 pub struct ModalFit {
     /// The fitted model.
     pub modes: ExperimentalModes,
-    /// Standard errors of the natural frequencies [Hz].
+    /// Standard errors of the natural frequencies \[Hz\].
     pub frequency_errors_hz: Vec<f64>,
-    /// Standard errors of the damping ratios [1].
+    /// Standard errors of the damping ratios \[1\].
     pub damping_ratio_errors: Vec<f64>,
     /// Standard errors of the static gains [strain/N] (given f and zeta).
     pub static_gain_errors: Vec<f64>,
-    /// Where the fit started [Hz].
+    /// Where the fit started \[Hz\].
     pub start_frequencies_hz: Vec<f64>,
-    /// `||y - y_pred|| / ||y||`, both less their line [1].
+    /// `||y - y_pred|| / ||y||`, both less their line \[1\].
     pub normalised_rms: f64,
-    /// RMS of the strain residual [strain].
+    /// RMS of the strain residual \[strain\].
     pub residual_rms: f64,
     /// Levenberg-Marquardt iterations taken.
     pub iterations: usize,
-    /// The strain offset at the first sample [strain] and drift [strain/s].
+    /// The strain offset at the first sample \[strain\] and drift [strain/s].
     pub strain_offset: f64,
     /// See `strain_offset`.
     pub strain_drift: f64,
-    /// The predicted strain, offset and drift included [strain].
+    /// The predicted strain, offset and drift included \[strain\].
     #[serde(skip)]
     pub predicted: Vec<f64>,
     /// Gauges 2 to p of a fit of several gauges (the figures above are gauge 1's).
@@ -63,15 +63,15 @@ pub struct ModalFit {
 pub struct ModalGaugeFit {
     /// Standard errors of its static gains [strain/N] (given f and zeta).
     pub static_gain_errors: Vec<f64>,
-    /// `||y - y_pred|| / ||y||` at this gauge, both less their line [1].
+    /// `||y - y_pred|| / ||y||` at this gauge, both less their line \[1\].
     pub normalised_rms: f64,
-    /// RMS of its strain residual [strain].
+    /// RMS of its strain residual \[strain\].
     pub residual_rms: f64,
-    /// Its strain offset [strain] and drift [strain/s].
+    /// Its strain offset \[strain\] and drift [strain/s].
     pub strain_offset: f64,
     /// See `strain_offset`.
     pub strain_drift: f64,
-    /// Its predicted strain [strain].
+    /// Its predicted strain \[strain\].
     #[serde(skip)]
     pub predicted: Vec<f64>,
 }
@@ -163,7 +163,7 @@ fn project_gauges(
         .collect()
 }
 
-/// The N resonances of the strain's spectrum to fit [Hz], in increasing frequency (see
+/// The N resonances of the strain's spectrum to fit \[Hz\], in increasing frequency (see
 /// the selection rule inside).
 pub fn spectral_peaks(tau: f64, strain: &[f64], modes: usize) -> Result<Vec<f64>> {
     let spec = welch(
@@ -215,7 +215,7 @@ pub fn spectral_peaks(tau: f64, strain: &[f64], modes: usize) -> Result<Vec<f64>
     Ok(f)
 }
 
-/// Fits an N-mode experimental modal model (module docs) to a record sampled at tau [s];
+/// Fits an N-mode experimental modal model (module docs) to a record sampled at tau \[s\];
 /// `start_hz` replaces the spectral start's frequencies.
 pub fn identify_modal(
     tau: f64,

@@ -14,9 +14,9 @@ use crate::validate::{Bound, check_count};
 /// report them).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ExperimentalModes {
-    /// Natural frequencies f_k [Hz], increasing.
+    /// Natural frequencies f_k \[Hz\], increasing.
     pub natural_frequency_hz: Vec<f64>,
-    /// Damping ratios zeta_k [1], each in [0, 1).
+    /// Damping ratios zeta_k \[1\], each in [0, 1).
     pub damping_ratio: Vec<f64>,
     /// Each mode's static strain per newton at the tip g_k = r_k / omega_k^2 [strain/N]
     /// (r_k the residue; negative for a mode whose curvature at the gauge opposes the
@@ -146,7 +146,7 @@ impl ExperimentalModes {
 }
 
 impl ModalModel {
-    /// The first `modes` modes of an experimental modal model, the gauge at h [m] (kept
+    /// The first `modes` modes of an experimental modal model, the gauge at h \[m\] (kept
     /// for messages and logs). The static gains of the listed modes beyond N join the
     /// residual, so the full static gain is the same for every N.
     ///

@@ -2,7 +2,7 @@
 //! mass-normalised modes, tip-force input, strain output at the gauge position h.
 //!
 //! State `x = [q_1..q_N, qdot_1..qdot_N]` (eq. 4) in modal coordinates [kg^1/2 m],
-//! input the tip force F [N], output the strain `s = c y''(h)` [1].
+//! input the tip force F \[N\], output the strain `s = c y''(h)` \[1\].
 
 pub mod experimental;
 pub mod multi;
@@ -27,7 +27,7 @@ pub enum Damping {
     /// PDE (1)'s structural damping xi (the beam's `damping`): `zeta_k = xi omega_k / EI`,
     /// growing with frequency.
     Structural,
-    /// One damping ratio per mode [1], each in [0, 1), the form measured beams are closer
+    /// One damping ratio per mode \[1\], each in [0, 1), the form measured beams are closer
     /// to. Modes beyond the list take its last ratio.
     Ratios(Vec<f64>),
 }
@@ -72,9 +72,9 @@ impl Damping {
 pub struct ModalModel {
     /// The beam, or None for an experimental modal model ([`ModalModel::from_modes`]).
     pub beam: Option<Beam>,
-    /// Gauge position h [m], in (0, L).
+    /// Gauge position h \[m\], in (0, L).
     pub h: f64,
-    /// Gauge distance from the neutral axis c [m] (1 for an experimental modal model,
+    /// Gauge distance from the neutral axis c \[m\] (1 for an experimental modal model,
     /// whose output gains carry the gauge).
     pub c: f64,
     /// The structure's static strain per newton at the tip, every mode included
@@ -84,7 +84,7 @@ pub struct ModalModel {
     pub full_static_gain: f64,
     /// Natural frequencies omega_k [rad/s].
     pub omega: Vec<f64>,
-    /// Damping ratios zeta_k [1].
+    /// Damping ratios zeta_k \[1\].
     pub zeta: Vec<f64>,
     /// Modal input gains phi_k(L) [kg^-1/2 m^-1/2] (rows of B).
     pub input_gain: Vec<f64>,
@@ -92,7 +92,7 @@ pub struct ModalModel {
     pub output_gain: Vec<f64>,
 }
 
-/// Valid gauge factor c: finite and positive [m].
+/// Valid gauge factor c: finite and positive \[m\].
 pub const STRAIN_PER_CURVATURE: Bound = Bound::POSITIVE;
 
 /// Roots of `s^2 + 2 zeta omega s + omega^2`, without cancellation.
@@ -124,7 +124,7 @@ pub fn eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
 }
 
 impl ModalModel {
-    /// The N-mode model of `beam` with the gauge at h [m] and gauge factor c [m].
+    /// The N-mode model of `beam` with the gauge at h \[m\] and gauge factor c \[m\].
     /// Checks the beam, `h in (0, L)`, `c > 0` and `N in [1, MAX_MODES]`.
     pub fn new(beam: &Beam, h: f64, c: f64, modes: usize) -> Result<ModalModel> {
         ModalModel::with_damping(beam, h, c, modes, &Damping::Structural)

@@ -1,5 +1,5 @@
 //! Several gauges and loads (the paper's future work): p strain gauges at h_1..h_p with
-//! factors c_i, and m tip loads, the force F [N] and the moment T [N m].
+//! factors c_i, and m tip loads, the force F \[N\] and the moment T [N m].
 //!
 //! The moment is work-conjugate to the tip slope, so its modal input is phi_k'(L) (the
 //! force's is phi_k(L)); a static T bends the whole beam to the curvature T / EI, so the
@@ -20,7 +20,7 @@ pub const MAX_GAUGES: usize = 4;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Load {
-    /// The force F [N], along the deflection.
+    /// The force F \[N\], along the deflection.
     Force,
     /// The moment T [N m], along the slope.
     Moment,
@@ -36,13 +36,13 @@ impl Load {
     }
 }
 
-/// A strain gauge: position h [m] and strain per curvature c [m] (negative on the
+/// A strain gauge: position h \[m\] and strain per curvature c \[m\] (negative on the
 /// opposite surface).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Gauge {
-    /// Position h [m], in (0, L).
+    /// Position h \[m\], in (0, L).
     pub position: f64,
-    /// Strain per curvature c [m], non-zero.
+    /// Strain per curvature c \[m\], non-zero.
     pub strain_per_curvature: f64,
 }
 
@@ -61,7 +61,7 @@ pub struct MultiModel {
     pub loads: Vec<Load>,
     /// Natural frequencies omega_k [rad/s].
     pub omega: Vec<f64>,
-    /// Damping ratios zeta_k [1].
+    /// Damping ratios zeta_k \[1\].
     pub zeta: Vec<f64>,
     /// Modal input gains, N x m: phi_k(L) for the force, phi_k'(L) for the moment.
     pub input_gain: DMatrix<f64>,

@@ -1,6 +1,6 @@
 //! The cantilever as a plant for system models (the CantileverBeam FMU): N modes, the tip
-//! force F [N] and moment T [N m] in; every gauge's strain, the tip deflection [m] and
-//! the tip slope [1] out. Each step is the exact solution of the N-mode model over the
+//! force F \[N\] and moment T [N m] in; every gauge's strain, the tip deflection \[m\] and
+//! the tip slope \[1\] out. Each step is the exact solution of the N-mode model over the
 //! step with each load ramping from its value at the step's start at a given rate (zero
 //! rates: the zero-order hold; the rates of the samples' straight line: the first-order
 //! hold): per mode `x(j+1) = Phi x(j) + Gamma0 f_k + Gamma1 fdot_k`, x = (q_k, qdot_k),
@@ -23,7 +23,7 @@ struct ModeMap {
     phi: [[f64; 2]; 2],
     /// Response to a unit modal force held over the step.
     gamma: [f64; 2],
-    /// Response to a modal force rising at unit rate from zero over the step [s].
+    /// Response to a modal force rising at unit rate from zero over the step \[s\].
     gamma_rate: [f64; 2],
 }
 
@@ -33,7 +33,7 @@ struct ModeMap {
 pub struct BeamPlant {
     model: MultiModel,
     maps: Vec<ModeMap>,
-    /// Step size of `maps` [s]; NaN before the first step.
+    /// Step size of `maps` \[s\]; NaN before the first step.
     tau: f64,
     /// (q_k, qdot_k) per mode.
     state: Vec<[f64; 2]>,
@@ -103,12 +103,12 @@ impl BeamPlant {
         Ok(())
     }
 
-    /// Advances tau [s] with the force [N] and moment [N m] held. On error nothing changed.
+    /// Advances tau \[s\] with the force \[N\] and moment [N m] held. On error nothing changed.
     pub fn step(&mut self, force: f64, moment: f64, tau: f64) -> Result<()> {
         self.step_ramp([force, moment], [0.0, 0.0], tau)
     }
 
-    /// Advances tau [s] with the loads `[F, T]` [N, N m] at the step's start changing at
+    /// Advances tau \[s\] with the loads `[F, T]` [N, N m] at the step's start changing at
     /// `rates` [N/s, N m/s] over it (exact for loads that are straight lines over the
     /// step). On error nothing changed.
     pub fn step_ramp(&mut self, loads: [f64; 2], rates: [f64; 2], tau: f64) -> Result<()> {
@@ -143,19 +143,19 @@ impl BeamPlant {
         Ok(())
     }
 
-    /// Strain of gauge i (0-based) [1].
+    /// Strain of gauge i (0-based) \[1\].
     pub fn strain(&self, i: usize) -> f64 {
         (0..self.state.len())
             .map(|k| self.model.output_gain[(i, k)] * self.state[k][0])
             .sum()
     }
 
-    /// Tip deflection w(L) [m].
+    /// Tip deflection w(L) \[m\].
     pub fn tip_deflection(&self) -> f64 {
         self.tip(0)
     }
 
-    /// Tip slope w'(L) [1].
+    /// Tip slope w'(L) \[1\].
     pub fn tip_slope(&self) -> f64 {
         self.tip(1)
     }

@@ -101,7 +101,7 @@ pub struct Plant {
 }
 
 impl Plant {
-    /// The plant of `model` sampled at `tau` [s].
+    /// The plant of `model` sampled at `tau` \[s\].
     pub fn new(model: &ModalModel, tau: f64, hold: Hold) -> Result<Plant> {
         Bound::POSITIVE.check("tau", tau, "s")?;
         let modes = (0..model.modes())
@@ -146,7 +146,7 @@ impl Plant {
         })
     }
 
-    /// Sampling period [s].
+    /// Sampling period \[s\].
     pub fn tau(&self) -> f64 {
         self.tau
     }
@@ -164,7 +164,7 @@ impl Plant {
             .sum()
     }
 
-    /// Starts at the static equilibrium under force u0 [N]; returns the strain y(0).
+    /// Starts at the static equilibrium under force u0 \[N\]; returns the strain y(0).
     pub fn start(&mut self, u0: f64) -> f64 {
         for (m, x) in self.modes.iter().zip(self.state.iter_mut()) {
             *x = [m.static_q * u0, 0.0];
@@ -173,7 +173,7 @@ impl Plant {
         self.output()
     }
 
-    /// Advances one sample to the force u(j+1) [N]; returns the strain y(j+1).
+    /// Advances one sample to the force u(j+1) \[N\]; returns the strain y(j+1).
     pub fn step(&mut self, u_next: f64) -> f64 {
         let du = match self.hold {
             Hold::Zero => 0.0,

@@ -21,20 +21,20 @@ use crate::validate::Bound;
 pub struct Rig {
     /// Modes of the plant that generates the strain.
     pub plant_modes: usize,
-    /// Sampling period [s].
+    /// Sampling period \[s\].
     pub dt: f64,
-    /// Duration [s]; None for the scenario's default (in units of T1).
+    /// Duration \[s\]; None for the scenario's default (in units of T1).
     pub duration: Option<f64>,
-    /// Peak force [N].
+    /// Peak force \[N\].
     pub amplitude: f64,
-    /// Gauge noise standard deviation [strain]; None for the scenario's default (half an
+    /// Gauge noise standard deviation \[strain\]; None for the scenario's default (half an
     /// LSB of the strain A/D for the hammer, else 0).
     pub noise: Option<f64>,
-    /// Strain A/D resolution [bits], None for none.
+    /// Strain A/D resolution \[bits\], None for none.
     pub adc_bits: Option<u32>,
-    /// Strain A/D full scale [strain]; None for 1.25 x the noise-free peak.
+    /// Strain A/D full scale \[strain\]; None for 1.25 x the noise-free peak.
     pub adc_range: Option<f64>,
-    /// Force A/D resolution [bits] over +/- 1.25 x the amplitude, None for none.
+    /// Force A/D resolution \[bits\] over +/- 1.25 x the amplitude, None for none.
     pub force_adc_bits: Option<u32>,
     /// Seed of the gauge noise.
     pub seed: u64,
@@ -43,13 +43,13 @@ pub struct Rig {
 /// What a rig records, with the truth beside it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RigRecord {
-    /// Sample times [s].
+    /// Sample times \[s\].
     pub time: Vec<f64>,
-    /// The true force [N].
+    /// The true force \[N\].
     pub force: Vec<f64>,
-    /// The force as the rig's A/D records it [N] (the true force without a force A/D).
+    /// The force as the rig's A/D records it \[N\] (the true force without a force A/D).
     pub force_measured: Vec<f64>,
-    /// The gauge's strain as recorded [strain].
+    /// The gauge's strain as recorded \[strain\].
     pub strain: Vec<f64>,
     /// The strain A/D, if any.
     pub adc: Option<Adc>,
@@ -59,11 +59,11 @@ pub struct RigRecord {
     pub clipped: usize,
     /// Modes of the plant.
     pub plant_modes: usize,
-    /// Sampling period [s].
+    /// Sampling period \[s\].
     pub dt: f64,
-    /// Gauge noise standard deviation used [strain].
+    /// Gauge noise standard deviation used \[strain\].
     pub noise: f64,
-    /// Peak force [N].
+    /// Peak force \[N\].
     pub amplitude: f64,
 }
 
@@ -86,7 +86,7 @@ impl Rig {
         }
     }
 
-    /// Records `scenario` on `beam` with the gauge at h [m] and gauge factor c [m], in
+    /// Records `scenario` on `beam` with the gauge at h \[m\] and gauge factor c \[m\], in
     /// memory (at most [`MAX_RECORD_SAMPLES`]; [`Rig::stream`] has no limit).
     pub fn record(
         &self,
@@ -231,19 +231,19 @@ impl Rig {
 /// Most samples a streamed run may have (about 30 years at 1 MHz).
 pub const MAX_SAMPLES: f64 = 1e15;
 
-/// Largest record [`Rig::record`] keeps in memory [samples].
+/// Largest record [`Rig::record`] keeps in memory \[samples\].
 pub const MAX_RECORD_SAMPLES: u64 = 50_000_000;
 
 /// One sample of a rig record.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RigSample {
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
-    /// The true force [N].
+    /// The true force \[N\].
     pub force: f64,
-    /// The force as the rig's A/D records it [N].
+    /// The force as the rig's A/D records it \[N\].
     pub force_measured: f64,
-    /// The gauge's strain as recorded [strain].
+    /// The gauge's strain as recorded \[strain\].
     pub strain: f64,
 }
 
@@ -252,16 +252,16 @@ pub struct RigSample {
 pub struct RigStream {
     scenario: Scenario,
     t1: f64,
-    /// Peak force [N].
+    /// Peak force \[N\].
     pub amplitude: f64,
-    /// Sampling period [s].
+    /// Sampling period \[s\].
     pub dt: f64,
     /// Samples in the record.
     pub samples: u64,
     next: u64,
     plant: Plant,
     rng: Gaussian,
-    /// Gauge noise standard deviation [strain].
+    /// Gauge noise standard deviation \[strain\].
     pub noise: f64,
     /// The strain A/D, if any.
     pub adc: Option<Adc>,

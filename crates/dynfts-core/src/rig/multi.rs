@@ -11,7 +11,7 @@ use crate::model::multi::{Load, MultiModel};
 use crate::model::sampled::{Hold, Plant};
 use crate::validate::Bound;
 
-/// The moment drive [N m] at t [s]: a sine of period 8 T1 at 0.4 x `amplitude`, plus
+/// The moment drive [N m] at t \[s\]: a sine of period 8 T1 at 0.4 x `amplitude`, plus
 /// raised-cosine pulses of 0.6 x `amplitude` and 0.8 T1 width at 2.3, 5.1 and 7.7 T1.
 pub fn moment_drive(t: f64, t1: f64, amplitude: f64) -> f64 {
     let x = t / t1;
@@ -33,26 +33,26 @@ pub fn moment_drive(t: f64, t1: f64, amplitude: f64) -> f64 {
 /// A record of several gauges under its loads, with the truth.
 #[derive(Clone, Debug)]
 pub struct MultiRecord {
-    /// Sample times [s].
+    /// Sample times \[s\].
     pub time: Vec<f64>,
     /// The true loads, one row per load of the plant [N, N m].
     pub loads: Vec<Vec<f64>>,
-    /// Each gauge's recorded strain [strain].
+    /// Each gauge's recorded strain \[strain\].
     pub strain: Vec<Vec<f64>>,
-    /// Gauge noise standard deviation [strain] of each gauge.
+    /// Gauge noise standard deviation \[strain\] of each gauge.
     pub noise: Vec<f64>,
 }
 
 /// How the rig records.
 #[derive(Clone, Copy, Debug)]
 pub struct MultiRig {
-    /// Sampling period [s].
+    /// Sampling period \[s\].
     pub dt: f64,
-    /// Duration [s].
+    /// Duration \[s\].
     pub duration: f64,
     /// The force's scenario (the hammer train by default).
     pub force_scenario: Scenario,
-    /// Peak force [N].
+    /// Peak force \[N\].
     pub force_amplitude: f64,
     /// Moment amplitude [N m] of [`moment_drive`].
     pub moment_amplitude: f64,

@@ -46,7 +46,7 @@ impl Gaussian {
 /// A bipolar A/D converter: `bits` bits over `[-range, range)`, mid-tread rounding.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Adc {
-    /// Resolution [bits], 1..=32.
+    /// Resolution \[bits\], 1..=32.
     pub bits: u32,
     /// Full-scale magnitude [same unit as the signal].
     pub range: f64,

@@ -41,8 +41,8 @@ impl Scenario {
         }
     }
 
-    /// The force [N] at time t [s]. Times scale with the beam's first natural period
-    /// T1 [s], so each scenario excites any beam alike; `amplitude` [N] is the peak.
+    /// The force \[N\] at time t \[s\]. Times scale with the beam's first natural period
+    /// T1 \[s\], so each scenario excites any beam alike; `amplitude` \[N\] is the peak.
     ///
     /// - F1: 0 until 0.25 T1, ramp to 1 at T1, hold to 2 T1, ramp to -0.5 at 2.5 T1,
     ///   back to 0 at 3.5 T1.
@@ -92,11 +92,11 @@ impl Scenario {
 
 /// Number of impacts in the hammer train.
 pub const HAMMER_IMPACTS: usize = 9;
-/// Time before the first impact [T1].
+/// Time before the first impact \[T1\].
 pub const HAMMER_LEAD: f64 = 0.5;
-/// Time between impact starts [T1] (10 T1 = 0.245 s on the steel beam).
+/// Time between impact starts \[T1\] (10 T1 = 0.245 s on the steel beam).
 pub const HAMMER_SPACING: f64 = 10.0;
-/// Pulse widths [s] on the steel beam: three in each of the bands 0.5-1, 1-2 and 2-5 ms.
+/// Pulse widths \[s\] on the steel beam: three in each of the bands 0.5-1, 1-2 and 2-5 ms.
 const HAMMER_WIDTHS_ON_STEEL: [f64; HAMMER_IMPACTS] = [
     0.0006, 0.0025, 0.0012, 0.0008, 0.0040, 0.0016, 0.0010, 0.0030, 0.0019,
 ];
@@ -104,9 +104,9 @@ const HAMMER_WIDTHS_ON_STEEL: [f64; HAMMER_IMPACTS] = [
 /// One impact of the hammer train, in units of T1 and of the scenario's amplitude.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Impact {
-    /// Start [T1].
+    /// Start \[T1\].
     pub start: f64,
-    /// Half-sine width [T1].
+    /// Half-sine width \[T1\].
     pub width: f64,
     /// Peak [fraction of the amplitude], in [0.4, 1].
     pub amplitude: f64,

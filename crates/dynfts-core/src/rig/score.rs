@@ -3,9 +3,9 @@
 /// Error metrics of an estimate against the truth.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Metrics {
-    /// `||estimate - truth||_2 / ||truth||_2` [1].
+    /// `||estimate - truth||_2 / ||truth||_2` \[1\].
     pub rel_rms: f64,
-    /// `max |estimate - truth| / max |truth|` [1].
+    /// `max |estimate - truth| / max |truth|` \[1\].
     pub peak_error: f64,
 }
 
@@ -28,19 +28,19 @@ impl ErrorSums {
         self.tmax = self.tmax.max(t.abs());
     }
 
-    /// `||e|| / ||truth||` [1].
+    /// `||e|| / ||truth||` \[1\].
     pub fn rel_rms(&self) -> f64 {
         (self.e2 / self.t2).sqrt()
     }
 
-    /// `max |e| / max |truth|` [1].
+    /// `max |e| / max |truth|` \[1\].
     pub fn peak(&self) -> f64 {
         self.emax / self.tmax
     }
 }
 
 /// Metrics of `estimate` against `truth`, with the estimate delayed by `delay` samples
-/// (estimate[j + delay] is compared with truth[j]).
+/// (estimate[j + delay] is compared with truth\[j\]).
 pub fn metrics(truth: &[f64], estimate: &[f64], delay: usize) -> Metrics {
     let n = truth.len().min(estimate.len().saturating_sub(delay));
     let mut sums = ErrorSums::default();
@@ -56,17 +56,17 @@ pub fn metrics(truth: &[f64], estimate: &[f64], delay: usize) -> Metrics {
 /// One impact found in a force record, and how an estimate reproduces it.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct ImpactError {
-    /// Time of the impact's first sample above the threshold [s].
+    /// Time of the impact's first sample above the threshold \[s\].
     pub time: f64,
-    /// Samples above the threshold, times tau [s] (about the pulse width).
+    /// Samples above the threshold, times tau \[s\] (about the pulse width).
     pub duration: f64,
-    /// Peak of the reference force [N].
+    /// Peak of the reference force \[N\].
     pub peak: f64,
     /// Integral of the reference force over the window [N s].
     pub impulse: f64,
-    /// Estimated peak over reference peak [1].
+    /// Estimated peak over reference peak \[1\].
     pub peak_ratio: f64,
-    /// Estimated impulse over reference impulse [1].
+    /// Estimated impulse over reference impulse \[1\].
     pub impulse_ratio: f64,
 }
 
@@ -116,9 +116,9 @@ pub fn impact_errors(reference: &[f64], estimate: &[f64], tau: f64) -> Vec<Impac
 pub struct Score {
     /// The estimator's label.
     pub label: String,
-    /// `||F_est - F|| / ||F||` [1].
+    /// `||F_est - F|| / ||F||` \[1\].
     pub rel_rms: f64,
-    /// `max |F_est - F| / max |F|` [1].
+    /// `max |F_est - F| / max |F|` \[1\].
     pub peak_error: f64,
     /// Per impact of a hammer record (against the recorded hammer force).
     pub impacts: Vec<ImpactError>,

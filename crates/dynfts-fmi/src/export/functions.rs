@@ -1,4 +1,4 @@
-//! The 34 FMI 2.0 Co-Simulation entry points, written once: [`fmi2_functions!`] defines
+//! The 34 FMI 2.0 Co-Simulation entry points, written once: [`fmi2_functions!`](crate::fmi2_functions) defines
 //! them for one [`super::Model`] in the module that invokes it (the shape of
 //! modelica/Reference-FMUs' `fmi2Functions.c`, compiled with a model's `config.h`). Each
 //! checks its pointers, catches any panic, and forwards to [`super::instance::Instance`].
@@ -147,11 +147,13 @@ macro_rules! fmi2_functions {
             inst.fail(function, &format!("{what} is NULL while nvr > 0"))
         }
 
+        /// The platform types: "default".
         #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
             c"default".as_ptr()
         }
 
+        /// The FMI version: "2.0".
         #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2GetVersion() -> *const c_char {
             c"2.0".as_ptr()
@@ -223,6 +225,7 @@ macro_rules! fmi2_functions {
             }
         }
 
+        /// Sets the start and stop time \[s\] and the tolerance, before initialisation.
         #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2SetupExperiment(
             c: Component,
@@ -237,6 +240,7 @@ macro_rules! fmi2_functions {
             })
         }
 
+        /// Enters initialisation mode: parameters may be set until its exit.
         #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status {
             with_instance(c, "fmi2EnterInitializationMode", |inst| {
@@ -244,6 +248,7 @@ macro_rules! fmi2_functions {
             })
         }
 
+        /// Checks and applies the parameters; the model is ready to step.
         #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2ExitInitializationMode(c: Component) -> Status {
             with_instance(c, "fmi2ExitInitializationMode", |inst| {
@@ -251,11 +256,13 @@ macro_rules! fmi2_functions {
             })
         }
 
+        /// Ends the simulation; the instance can only be reset or freed.
         #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2Terminate(c: Component) -> Status {
             with_instance(c, "fmi2Terminate", |inst| inst.terminate())
         }
 
+        /// Returns the instance to its instantiated state, with the start values.
         #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2Reset(c: Component) -> Status {
             with_instance(c, "fmi2Reset", |inst| inst.reset())
@@ -518,6 +525,7 @@ macro_rules! fmi2_functions {
             })
         }
 
+        /// Not provided (providesDirectionalDerivative is false): fmi2Error.
         #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2GetDirectionalDerivative(
             c: Component,
@@ -559,6 +567,7 @@ macro_rules! fmi2_functions {
             })
         }
 
+        /// Not supported (maxOutputDerivativeOrder is 0): fmi2Error.
         #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2GetRealOutputDerivatives(
             c: Component,
@@ -575,6 +584,7 @@ macro_rules! fmi2_functions {
             })
         }
 
+        /// One communication step from `t` over `h` \[s\].
         #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2DoStep(
             c: Component,
@@ -585,6 +595,7 @@ macro_rules! fmi2_functions {
             with_instance(c, "fmi2DoStep", |inst| inst.do_step(t, h))
         }
 
+        /// Not needed (steps never run asynchronously): fmi2Error.
         #[cfg_attr($export, unsafe(no_mangle))]
         pub extern "C" fn fmi2CancelStep(c: Component) -> Status {
             with_instance(c, "fmi2CancelStep", |inst| {

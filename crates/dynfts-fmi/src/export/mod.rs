@@ -66,11 +66,11 @@ pub trait Model: Clone + Sized {
     /// Validates the parameters and computes what initialisation yields. On error the
     /// message names the variable, its value and the valid range.
     fn exit_initialization(&mut self, start_time: f64, log: &Log) -> Result<(), String>;
-    /// One communication step from `t` of length `h` [s]: Ok(fmi2OK or fmi2Warning),
+    /// One communication step from `t` of length `h` \[s\]: Ok(fmi2OK or fmi2Warning),
     /// or Err with a message (fmi2Error). On Err the model is unchanged.
     fn do_step(&mut self, t: f64, h: f64, log: &Log) -> StepOutcome;
 
-    /// Time [s] at the end of the last successful step (fmi2LastSuccessfulTime).
+    /// Time \[s\] at the end of the last successful step (fmi2LastSuccessfulTime).
     fn last_successful_time(&self) -> f64;
 
     /// Appends the serialised state.

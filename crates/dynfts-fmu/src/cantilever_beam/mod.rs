@@ -40,7 +40,7 @@ pub const GUID: &CStr = c"{0b7d4f6e-3c2a-4e91-8f5d-6a1c9e2b7d30}";
 /// The default number of modes: a truth for the sensor's 3-mode model.
 pub const DEFAULT_MODES: i32 = 12;
 
-/// The extra gauges' defaults, as the sensor's: positions [m], factor 1 mm.
+/// The extra gauges' defaults, as the sensor's: positions \[m\], factor 1 mm.
 const DEFAULT_EXTRA: [f64; 3] = [0.15, 0.05, 0.18];
 
 /// Relative tolerance for "the same communication point".
@@ -50,7 +50,7 @@ const TIME_MATCH: f64 = 1e-9;
 #[derive(Clone, Debug)]
 struct Run {
     plant: BeamPlant,
-    /// The communication time [s].
+    /// The communication time \[s\].
     time: f64,
     /// The loads held over the last step (the last finite inputs) [N, N m].
     held: [f64; 2],
@@ -64,7 +64,7 @@ pub struct CantileverBeamFmu {
     damping_model: i32,
     damping_ratio: [f64; ARRAY_LEN],
     gauges: i32,
-    /// Gauge k = 1..4: position [m], strain per curvature [m], strain output [1].
+    /// Gauge k = 1..4: position \[m\], strain per curvature \[m\], strain output \[1\].
     gauge: [[f64; 3]; MAX_GAUGES],
     force: f64,
     moment: f64,

@@ -7,22 +7,37 @@ use dynfts_fmi::variable::{Variable, fixed, input, integer, output};
 
 /// Value references.
 pub mod vr {
+    /// `beam.length` \[m\].
     pub const BEAM_LENGTH: u32 = 1;
+    /// `beam.EI` \[N.m2\].
     pub const BEAM_EI: u32 = 2;
+    /// `beam.massPerLength` \[kg/m\].
     pub const BEAM_MASS_PER_LENGTH: u32 = 3;
+    /// `beam.damping` \[N.m2.s\].
     pub const BEAM_DAMPING: u32 = 4;
+    /// `gauge.position` \[m\].
     pub const GAUGE_POSITION: u32 = 5;
+    /// `gauge.strainPerCurvature` \[m\].
     pub const GAUGE_STRAIN_PER_CURVATURE: u32 = 6;
+    /// `modes`.
     pub const MODES: u32 = 7;
+    /// `strain` \[1\].
     pub const STRAIN: u32 = 9;
+    /// `force` \[N\].
     pub const FORCE: u32 = 10;
+    /// `damping.model`.
     pub const DAMPING_MODEL: u32 = 21;
+    /// `gauges`.
     pub const GAUGES: u32 = 24;
+    /// `moment` \[N.m\].
     pub const MOMENT: u32 = 26;
+    /// `tipDeflection` \[m\].
     pub const TIP_DEFLECTION: u32 = 29;
+    /// `tipSlope` \[1\].
     pub const TIP_SLOPE: u32 = 30;
+    /// `input.hold`.
     pub const INPUT_HOLD: u32 = 31;
-    /// damping.ratio[k] is DAMPING_RATIO + k - 1.
+    /// damping.ratio\[k\] is DAMPING_RATIO + k - 1.
     pub const DAMPING_RATIO: u32 = 400;
     /// gaugeK.position is GAUGE_BLOCK + 10 (K - 2), then .strainPerCurvature and .strain.
     pub const GAUGE_BLOCK: u32 = 900;

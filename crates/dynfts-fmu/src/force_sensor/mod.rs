@@ -1,7 +1,7 @@
 //! The DynamicForceSensor FMU model: strain in, estimated tip force out. It maps FMI
 //! variables ([`variables`]) onto the core's streaming estimator
 //! ([`dynfts_core::estimate::online`]) and plugs into the generic FMI glue through [`Model`];
-//! [`state`] is its serialised state format.
+//! `state` is its serialised state format.
 
 pub mod multi;
 mod state;
@@ -42,13 +42,13 @@ const ESTIMATOR_SEED: i32 = 0;
 const ESTIMATOR_KALMAN: i32 = 1;
 /// Entries of each parameter array (damping.ratio, modal.*): the largest `modes`.
 pub const ARRAY_LEN: usize = 12;
-/// `damping.model`: PDE (1)'s xi, or damping.ratio[k].
+/// `damping.model`: PDE (1)'s xi, or damping.ratio\[k\].
 const DAMPING_STRUCTURAL: i32 = 0;
 const DAMPING_RATIOS: i32 = 1;
 /// `model.kind`: the beam, or the experimental modal model modal.*.
 const MODEL_BEAM: i32 = 0;
 const MODEL_MODAL: i32 = 1;
-/// Default damping.ratio[k]: the steel preset's mode-1 ratio.
+/// Default damping.ratio\[k\]: the steel preset's mode-1 ratio.
 pub const DEFAULT_DAMPING_RATIO: f64 = 0.005;
 
 /// The FMU's damping and experimental-model parameters (beside the beam's).
@@ -58,11 +58,11 @@ pub struct ModalParameters {
     pub damping_model: i32,
     /// `model.kind`.
     pub model_kind: i32,
-    /// damping.ratio[1..12] [1].
+    /// damping.ratio[1..12] \[1\].
     pub damping_ratio: [f64; ARRAY_LEN],
-    /// modal.frequency[1..12] [Hz].
+    /// modal.frequency[1..12] \[Hz\].
     pub frequency: [f64; ARRAY_LEN],
-    /// modal.dampingRatio[1..12] [1].
+    /// modal.dampingRatio[1..12] \[1\].
     pub modal_damping_ratio: [f64; ARRAY_LEN],
     /// modal.staticGain[1..12] [strain/N].
     pub static_gain: [f64; ARRAY_LEN],
@@ -196,9 +196,9 @@ enum Stream {
 #[derive(Clone, Debug)]
 struct Run {
     stream: Stream,
-    /// Time of the last strain sample the estimator consumed [s].
+    /// Time of the last strain sample the estimator consumed \[s\].
     last_sample_time: f64,
-    /// The FMU's communication time [s].
+    /// The FMU's communication time \[s\].
     time: f64,
 }
 

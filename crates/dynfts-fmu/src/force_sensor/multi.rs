@@ -17,7 +17,7 @@ use dynfts_core::model::sampled::Hold;
 use dynfts_core::validate::check_count;
 use dynfts_fmi::export::Log;
 
-/// The extra gauges' defaults on the steel strip: positions [m] (factor 1 mm each).
+/// The extra gauges' defaults on the steel strip: positions \[m\] (factor 1 mm each).
 const DEFAULT_POSITIONS: [f64; 3] = [0.15, 0.05, 0.18];
 
 /// The multivariable parameters and the extra gauges' inputs.
@@ -27,7 +27,7 @@ pub struct MultiParameters {
     pub gauges: i32,
     /// `loads`.
     pub loads: i32,
-    /// Gauges 2..4: position [m], strain per curvature [m], strain input [1].
+    /// Gauges 2..4: position \[m\], strain per curvature \[m\], strain input \[1\].
     pub extra: [[f64; 3]; 3],
     /// `kalman.momentRateStd` [N m/s].
     pub moment_rate_std: f64,

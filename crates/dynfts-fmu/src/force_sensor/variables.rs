@@ -14,49 +14,77 @@ pub const BEAM_NAMES: [&str; 4] = [
 
 /// Value references.
 pub mod vr {
+    /// `beam.length` \[m\].
     pub const BEAM_LENGTH: u32 = 1;
+    /// `beam.EI` \[N.m2\].
     pub const BEAM_EI: u32 = 2;
+    /// `beam.massPerLength` \[kg/m\].
     pub const BEAM_MASS_PER_LENGTH: u32 = 3;
+    /// `beam.damping` \[N.m2.s\].
     pub const BEAM_DAMPING: u32 = 4;
+    /// `gauge.position` \[m\].
     pub const GAUGE_POSITION: u32 = 5;
+    /// `gauge.strainPerCurvature` \[m\].
     pub const GAUGE_STRAIN_PER_CURVATURE: u32 = 6;
+    /// `modes`.
     pub const MODES: u32 = 7;
+    /// `alpha` \[1\].
     pub const ALPHA: u32 = 8;
+    /// `strain` \[1\].
     pub const STRAIN: u32 = 9;
+    /// `force` \[N\].
     pub const FORCE: u32 = 10;
+    /// `forceQuasiStatic` \[N\].
     pub const FORCE_QUASI_STATIC: u32 = 11;
+    /// `design.sigmaMin`.
     pub const SIGMA_MIN: u32 = 12;
+    /// `design.minimumPhase`.
     pub const MINIMUM_PHASE: u32 = 13;
+    /// `design.firstNaturalFrequency` \[Hz\].
     pub const FIRST_NATURAL_FREQUENCY: u32 = 14;
+    /// `alphaAuto`.
     pub const ALPHA_AUTO: u32 = 15;
+    /// `gauge.noiseStd` \[1\].
     pub const GAUGE_NOISE_STD: u32 = 16;
+    /// `estimator`.
     pub const ESTIMATOR: u32 = 17;
+    /// `kalman.forceRateStd` \[N/s\].
     pub const KALMAN_FORCE_RATE_STD: u32 = 18;
+    /// `kalman.lag`.
     pub const KALMAN_LAG: u32 = 19;
+    /// `estimator.delaySamples`.
     pub const DELAY_SAMPLES: u32 = 20;
+    /// `damping.model`.
     pub const DAMPING_MODEL: u32 = 21;
+    /// `model.kind`.
     pub const MODEL_KIND: u32 = 22;
+    /// `modal.staticResidual` \[1/N\].
     pub const MODAL_STATIC_RESIDUAL: u32 = 23;
+    /// `gauges`.
     pub const GAUGES: u32 = 24;
+    /// `loads`.
     pub const LOADS: u32 = 25;
+    /// `moment` \[N.m\].
     pub const MOMENT: u32 = 26;
+    /// `momentQuasiStatic` \[N.m\].
     pub const MOMENT_QUASI_STATIC: u32 = 27;
+    /// `kalman.momentRateStd` \[N.m/s\].
     pub const KALMAN_MOMENT_RATE_STD: u32 = 28;
     /// gaugeK.position is GAUGE_BLOCK + 10 (K - 2), then .strainPerCurvature and .strain.
     pub const GAUGE_BLOCK: u32 = 900;
-    /// damping.ratio[k] is DAMPING_RATIO + k - 1.
+    /// damping.ratio\[k\] is DAMPING_RATIO + k - 1.
     pub const DAMPING_RATIO: u32 = 400;
-    /// modal.frequency[k] is MODAL_FREQUENCY + k - 1.
+    /// modal.frequency\[k\] is MODAL_FREQUENCY + k - 1.
     pub const MODAL_FREQUENCY: u32 = 500;
-    /// modal.dampingRatio[k] is MODAL_DAMPING_RATIO + k - 1.
+    /// modal.dampingRatio\[k\] is MODAL_DAMPING_RATIO + k - 1.
     pub const MODAL_DAMPING_RATIO: u32 = 600;
-    /// modal.staticGain[k] is MODAL_STATIC_GAIN + k - 1.
+    /// modal.staticGain\[k\] is MODAL_STATIC_GAIN + k - 1.
     pub const MODAL_STATIC_GAIN: u32 = 700;
     /// After the modal coordinates, so their positions in a logged group stay put.
     pub const ALPHA_ACTIVE: u32 = 300;
-    /// estimator.q[k] is Q + k - 1.
+    /// estimator.q\[k\] is Q + k - 1.
     pub const Q: u32 = 100;
-    /// estimator.qdot[k] is QDOT + k - 1.
+    /// estimator.qdot\[k\] is QDOT + k - 1.
     pub const QDOT: u32 = 200;
 }
 

@@ -43,11 +43,11 @@ pub struct ModelDescription {
     pub can_handle_variable_step: bool,
     /// canInterpolateInputs: the FMU takes fmi2SetRealInputDerivatives.
     pub can_interpolate_inputs: bool,
-    /// DefaultExperiment startTime [s].
+    /// DefaultExperiment startTime \[s\].
     pub default_start: Option<f64>,
-    /// DefaultExperiment stopTime [s].
+    /// DefaultExperiment stopTime \[s\].
     pub default_stop: Option<f64>,
-    /// DefaultExperiment stepSize [s].
+    /// DefaultExperiment stepSize \[s\].
     pub default_step: Option<f64>,
     /// Every ScalarVariable, in file order.
     pub variables: Vec<ScalarVariable>,

@@ -363,7 +363,7 @@ impl Instance<'_> {
         std::mem::take(&mut *self.log.borrow_mut())
     }
 
-    /// fmi2SetupExperiment from `start` [s], with a stop time if given; the raw status.
+    /// fmi2SetupExperiment from `start` \[s\], with a stop time if given; the raw status.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> c_int {
         watched(Call::SetupExperiment, || unsafe {
             (self.fmu.f.fmi2SetupExperiment)(
@@ -394,7 +394,7 @@ impl Instance<'_> {
             (self.fmu.f.fmi2Terminate)(self.c)
         })
     }
-    /// fmi2DoStep from `t` over `h` [s]; the raw status.
+    /// fmi2DoStep from `t` over `h` \[s\]; the raw status.
     pub fn do_step(&mut self, t: f64, h: f64) -> c_int {
         watched(Call::DoStep, || unsafe {
             (self.fmu.f.fmi2DoStep)(self.c, t, h, 1)
@@ -483,7 +483,7 @@ impl Instance<'_> {
         s == Status::Ok as c_int && value != 0
     }
 
-    /// fmi2GetRealStatus(fmi2LastSuccessfulTime) [s], where the FMU says it got to.
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime) \[s\], where the FMU says it got to.
     pub fn last_successful_time(&mut self) -> Option<f64> {
         const FMI2_LAST_SUCCESSFUL_TIME: c_int = 2;
         let mut value = f64::NAN;
@@ -493,6 +493,7 @@ impl Instance<'_> {
         (s == Status::Ok as c_int && value.is_finite()).then_some(value)
     }
 
+    /// fmi2GetBoolean of `vr` into `out` (FMI's Booleans are C ints); the raw fmi2Status.
     pub fn get_boolean(&mut self, vr: &[u32], out: &mut [c_int]) -> c_int {
         watched(Call::Get, || unsafe {
             (self.fmu.f.fmi2GetBoolean)(

@@ -60,11 +60,11 @@ pub enum SystemSource {
     Scenario {
         /// The test force.
         scenario: Scenario,
-        /// Peak force [N] (default: 20 for the hammer, else 1).
+        /// Peak force \[N\] (default: 20 for the hammer, else 1).
         amplitude: Option<f64>,
-        /// Length [s] (default: the scenario's).
+        /// Length \[s\] (default: the scenario's).
         duration: Option<f64>,
-        /// Communication step [s] (default: the components' smallest DefaultExperiment
+        /// Communication step \[s\] (default: the components' smallest DefaultExperiment
         /// stepSize).
         dt: Option<f64>,
     },
@@ -489,7 +489,7 @@ struct Drive {
     truth: Option<usize>,
 }
 
-/// The first natural period [s] of the beam the system input drives, from its FMU's
+/// The first natural period \[s\] of the beam the system input drives, from its FMU's
 /// beam.* parameters (bound in the SSD, or their start values).
 fn first_period(c: &Checked, input: &str) -> std::result::Result<f64, String> {
     let driven = c.wires.iter().find_map(|(f, t)| match (f, t) {

@@ -75,7 +75,7 @@ fn propagate(
 }
 
 /// The first-order hold of the system inputs: component `target`'s (all for None) Real
-/// inputs fed by a system input get the slope from `u` to `next` over `h` [s], where the
+/// inputs fed by a system input get the slope from `u` to `next` over `h` \[s\], where the
 /// component can interpolate its inputs.
 fn slopes(
     c: &Checked,

@@ -97,7 +97,7 @@ pub struct Ssd {
     pub components: Vec<Component>,
     /// Its connections, in file order.
     pub connections: Vec<Connection>,
-    /// DefaultExperiment startTime and stopTime [s], if given.
+    /// DefaultExperiment startTime and stopTime \[s\], if given.
     pub default_start: Option<f64>,
     /// See `default_start`.
     pub default_stop: Option<f64>,

@@ -60,9 +60,9 @@ pub enum NoiseSource {
 /// The gauge noise of a strain record.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct NoiseLevel {
-    /// Standard deviation [strain].
+    /// Standard deviation \[strain\].
     pub sigma: f64,
-    /// The A/D step found in the record [strain], if its values lie on a grid.
+    /// The A/D step found in the record \[strain\], if its values lie on a grid.
     pub lsb: Option<f64>,
     /// How sigma was obtained.
     pub source: NoiseSource,
@@ -136,11 +136,11 @@ pub fn inverse_response(model: &ModalModel, tau: f64, alpha: f64, z: Complex<f64
 pub struct AlphaChoice {
     /// The chosen alpha.
     pub alpha: f64,
-    /// Predicted RMS force error at that alpha [N].
+    /// Predicted RMS force error at that alpha \[N\].
     pub predicted_rms_error: f64,
     /// The noise level used.
     pub noise: NoiseLevel,
-    /// (alpha, predicted RMS force error [N]) over the grid.
+    /// (alpha, predicted RMS force error \[N\]) over the grid.
     pub curve: Vec<(f64, f64)>,
 }
 
@@ -175,7 +175,7 @@ pub fn alpha_grid() -> Vec<f64> {
         .collect()
 }
 
-/// Chooses alpha for inverting `strain` (sampled at tau [s]) with `model`, minimising
+/// Chooses alpha for inverting `strain` (sampled at tau \[s\]) with `model`, minimising
 /// the predicted force error (module docs). `noise` None estimates it with
 /// [`noise_level`].
 pub fn choose_alpha(
@@ -267,7 +267,7 @@ pub struct MultiAlphaChoice {
     /// Each gauge's noise level.
     pub noise: Vec<NoiseLevel>,
     /// (alpha, the criterion: the sum over the loads of the predicted error power
-    /// relative to the load's estimated power [1]) over the grid.
+    /// relative to the load's estimated power \[1\]) over the grid.
     pub curve: Vec<(f64, f64)>,
 }
 
@@ -448,9 +448,9 @@ pub struct OnlineAlpha {
 }
 
 impl OnlineAlpha {
-    /// The online choice for `model` at sampling period tau [s], starting from the
+    /// The online choice for `model` at sampling period tau \[s\], starting from the
     /// static equilibrium of strain y0 (as the inverter does) and from grid point `start`.
-    /// `sigma` [strain] is the gauge noise, None to estimate it.
+    /// `sigma` \[strain\] is the gauge noise, None to estimate it.
     pub fn new(
         model: &ModalModel,
         tau: f64,
@@ -513,7 +513,7 @@ impl OnlineAlpha {
         Ok(o)
     }
 
-    /// The sampling period the tables were built for [s].
+    /// The sampling period the tables were built for \[s\].
     pub fn tau(&self) -> f64 {
         self.tau
     }

@@ -57,11 +57,11 @@ const MAX_GROUPS: usize = 6;
 
 /// One record for a batch run.
 pub struct Batch<'a> {
-    /// The strain sample before the record, y(j) [1].
+    /// The strain sample before the record, y(j) \[1\].
     pub y_prev: f64,
-    /// The strain samples y(j+1), y(j+2), ... [1].
+    /// The strain samples y(j+1), y(j+2), ... \[1\].
     pub ys: &'a [f64],
-    /// The estimates u(j+1), u(j+2), ... [N], as many as `ys`.
+    /// The estimates u(j+1), u(j+2), ... \[N\], as many as `ys`.
     pub out: &'a mut [f64],
     /// States below this magnitude are flushed to zero every flush period.
     pub tiny: f64,

@@ -34,7 +34,7 @@ pub const ALPHA: Bound = Bound {
     lo_inclusive: true,
     hi_inclusive: false,
 };
-/// Valid sampling period tau [s]: finite and positive.
+/// Valid sampling period tau \[s\]: finite and positive.
 pub const SAMPLE_PERIOD: Bound = Bound::POSITIVE;
 /// How many (tau, alpha) factorisations are kept: room for the automatic choice's grid
 /// ([`crate::estimate::theta::alpha::ONLINE_GRID`]) and a few more.
@@ -47,7 +47,7 @@ pub const TAU_MATCH: f64 = 1e-9;
 pub struct Estimate {
     /// Index j of the strain sample y(j) this estimate u(j) belongs to (0 = first sample).
     pub sample: u64,
-    /// Estimated tip force u(j) [N].
+    /// Estimated tip force u(j) \[N\].
     pub force: f64,
 }
 
@@ -239,7 +239,7 @@ pub struct Inverter {
 }
 
 impl Inverter {
-    /// An inverter for `model` at sampling period `tau` [s] and regularisation `alpha`.
+    /// An inverter for `model` at sampling period `tau` \[s\] and regularisation `alpha`.
     pub fn new(model: &ModalModel, tau: f64, alpha: f64) -> Result<Inverter> {
         Inverter::build(model, tau, alpha, true)
     }
@@ -286,7 +286,7 @@ impl Inverter {
         &self.model
     }
 
-    /// Current sampling period tau [s].
+    /// Current sampling period tau \[s\].
     pub fn tau(&self) -> f64 {
         self.cache[self.active].tau
     }
@@ -526,7 +526,7 @@ impl Inverter {
         self.cache[self.active].coordinate(&self.state, self.y_prev, i)
     }
 
-    /// The estimated force of the last step [N].
+    /// The estimated force of the last step \[N\].
     pub fn force(&self) -> f64 {
         self.state[self.state.len() - 1]
     }
@@ -589,7 +589,7 @@ impl Inverter {
     }
 }
 
-/// The quasi-static baseline `F = s EI / (c (L - h))` [N] from strain s [1] (the
+/// The quasi-static baseline `F = s EI / (c (L - h))` \[N\] from strain s \[1\] (the
 /// strain over the model's full static gain).
 pub fn quasi_static_force(model: &ModalModel, strain: f64) -> f64 {
     strain / model.full_static_gain

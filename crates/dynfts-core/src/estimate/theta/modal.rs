@@ -389,7 +389,7 @@ impl ModalMap {
 
     /// Steps through a whole record: `out[j]` = u after consuming `ys[j]`, starting from
     /// state `s` with previous sample `y_prev`. `vectorised` (and a processor with AVX2
-    /// and FMA) runs the lane kernel of [`super::lanes`], within round-off of
+    /// and FMA) runs the lane kernel of `super::lanes`, within round-off of
     /// [`ModalMap::step`]; otherwise the same arithmetic as [`ModalMap::step`], with the
     /// state held in registers for the common shapes (one real eigenvalue and up to six
     /// rotation blocks, N = 2..7).

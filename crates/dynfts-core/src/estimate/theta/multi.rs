@@ -38,7 +38,7 @@ pub struct MultiTheta {
 }
 
 impl MultiTheta {
-    /// Prepares eq. (12) for `model` at tau [s] and alpha (theta = 1/2 + alpha).
+    /// Prepares eq. (12) for `model` at tau \[s\] and alpha (theta = 1/2 + alpha).
     pub fn new(model: &MultiModel, tau: f64, alpha: f64) -> Result<MultiTheta> {
         MultiTheta::with_combination(model, tau, alpha, None)
     }
@@ -221,7 +221,7 @@ impl MultiTheta {
         w.rows(dim - self.loads, self.loads).into_owned()
     }
 
-    /// Spectral radius of the recursion [1] (at most 1, checked).
+    /// Spectral radius of the recursion \[1\] (at most 1, checked).
     pub fn spectral_radius(&self) -> f64 {
         self.radius
     }
