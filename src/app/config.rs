@@ -270,6 +270,19 @@ impl Settings {
     }
 
     /// Checks every setting by its own name; `max_modes` is the task's N range.
+    ///
+    /// ```
+    /// use dynfts::app::config::{Settings, Spelling};
+    /// let two = Settings { gauge_position: vec![0.03, 0.15], ..Settings::default() };
+    /// let sensor = two.resolve(12, Spelling::Flags)?;
+    /// assert_eq!(sensor.gauges.len(), 2);
+    /// assert!(!sensor.is_single());
+    /// // A refusal names the setting as the front end spells it.
+    /// let bad = Settings { gauge_position: vec![0.3], ..Settings::default() };
+    /// let e = bad.resolve(12, Spelling::Keywords).unwrap_err().to_string();
+    /// assert!(e.starts_with("gauge_position = 0.3 is out of range"), "{e}");
+    /// # Ok::<(), dynfts::Error>(())
+    /// ```
     pub fn resolve(&self, max_modes: usize, sp: Spelling) -> Result<SensorConfig> {
         let preset = match self.beam {
             BeamPreset::Steel => beam::steel(),

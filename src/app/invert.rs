@@ -48,6 +48,27 @@ pub struct Options {
 /// Inverts `strain` (one column per gauge, sampled every `tau` \[s\] at `time` \[s\]) into
 /// the configured loads, tared first when asked. Refuses an unstable eq. (12) unless
 /// [`Options::allow_unstable`].
+///
+/// ```
+/// use dynfts::app::config::{AlphaSetting, Settings, Spelling};
+/// use dynfts::app::invert::{Options, invert};
+/// use dynfts::estimate::theta::MAX_INVERTER_MODES;
+/// let settings = Settings { alpha: Some(AlphaSetting::Fixed(0.5)), ..Settings::default() };
+/// let sensor = settings.resolve(MAX_INVERTER_MODES, Spelling::Keywords)?;
+/// // The static strain of a held 4 N, with a 2e-6 offset the first 10 ms was unloaded.
+/// let (h, c, beam) = (sensor.h, sensor.c, sensor.beam);
+/// let loaded = c * beam.static_curvature(h, 4.0);
+/// let tau = 0.0005;
+/// let strain: Vec<f64> = (0..4000).map(|j| 2e-6 + if j < 20 { 0.0 } else { loaded }).collect();
+/// let time: Vec<f64> = (0..4000).map(|j| j as f64 * tau).collect();
+/// let options = Options { tare: Some(0.01), ..Options::default() };
+/// let out = invert(&sensor, &time, tau, &[&strain], options)?;
+/// assert_eq!(out.loads, ["force"]);
+/// assert!((out.tare.unwrap().offsets[0] - 2e-6).abs() < 1e-18);
+/// // The quasi-static solve of the tared strain is the 4 N exactly.
+/// assert!((out.quasi_static[0][3999] - 4.0).abs() < 1e-9);
+/// # Ok::<(), dynfts::Error>(())
+/// ```
 pub fn invert(
     s: &SensorConfig,
     time: &[f64],

@@ -116,6 +116,16 @@ impl Tare {
 
 /// The [`Tare`] of `strain` (one column per gauge, sampled every `tau` \[s\]) over its first
 /// `seconds` \[s\]; `name` spells the option in messages (`--tare`, `tare`).
+///
+/// ```
+/// let gauge_1 = [1.0, 3.0, 10.0, 12.0];
+/// let gauge_2 = [-2.0, -2.0, 5.0, 5.0];
+/// let t = dynfts::app::record::tare(&[&gauge_1, &gauge_2], 0.5, 1.0, "tare")?;
+/// assert_eq!((t.samples, t.offsets), (2, vec![2.0, -2.0]));
+/// let e = dynfts::app::record::tare(&[&gauge_1], 0.5, 0.2, "--tare").unwrap_err();
+/// assert!(e.to_string().starts_with("--tare = 0.2 s is out of range"), "{e}");
+/// # Ok::<(), dynfts::Error>(())
+/// ```
 pub fn tare(strain: &[&[f64]], tau: f64, seconds: f64, name: &str) -> Result<Tare> {
     let n = strain.first().map_or(0, |c| c.len());
     if !(seconds.is_finite() && seconds > 0.0) {

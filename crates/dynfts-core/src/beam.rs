@@ -107,6 +107,18 @@ impl Default for Beam {
 ///
 /// Newton's method on `cos x + 1/cosh x = 0`, which stays well scaled for large x,
 /// started at the asymptote `(2k - 1) pi / 2`.
+///
+/// ```
+/// use dynfts_core::beam::beta_l;
+/// for k in 1..=20 {
+///     let x = beta_l(k);
+///     // The frequency equation itself, scaled so that it stays finite for large x.
+///     assert!((x.cos() + 1.0 / x.cosh()).abs() < 1e-12, "k = {k}");
+/// }
+/// assert!((beta_l(1) - 1.875104068711961).abs() < 1e-12);
+/// // Towards the asymptote (2k - 1) pi / 2.
+/// assert!((beta_l(20) - 39.0 * std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+/// ```
 pub fn beta_l(k: usize) -> f64 {
     assert!(k >= 1, "mode numbers start at 1");
     let mut x = if k == 1 {
@@ -203,6 +215,16 @@ impl Beam {
     }
 
     /// Natural frequency omega_k [rad/s] of mode k (1-based).
+    ///
+    /// ```
+    /// // The paper's steel strip: 0.2 m, EI = 2.667 N m^2, m = 0.314 kg/m.
+    /// let beam = dynfts_core::beam::steel().beam;
+    /// let f1 = beam.natural_frequency(1) / (2.0 * std::f64::consts::PI);
+    /// let closed_form = 1.875104068711961f64.powi(2) / (2.0 * std::f64::consts::PI)
+    ///     * (beam.ei / beam.mass_per_length).sqrt() / beam.length.powi(2);
+    /// assert!((f1 - closed_form).abs() < 1e-9 * closed_form);
+    /// assert!((f1 - 40.8).abs() < 0.05); // Hz
+    /// ```
     pub fn natural_frequency(&self, k: usize) -> f64 {
         let b = beta_l(k) / self.length;
         b * b * (self.ei / self.mass_per_length).sqrt()
@@ -219,6 +241,12 @@ impl Beam {
     }
 
     /// Static curvature at x [1/m] under a tip force F \[N\]: `F (L - x) / EI`.
+    ///
+    /// ```
+    /// let beam = dynfts_core::beam::unit().beam; // L = EI = 1
+    /// assert_eq!(beam.static_curvature(0.0, 2.0), 2.0); // the clamp carries F L
+    /// assert_eq!(beam.static_curvature(1.0, 2.0), 0.0); // no moment at the free end
+    /// ```
     pub fn static_curvature(&self, x: f64, force: f64) -> f64 {
         force * (self.length - x) / self.ei
     }

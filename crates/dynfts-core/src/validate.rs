@@ -72,6 +72,14 @@ impl Bound {
     }
 
     /// `Ok(v)` when inside, else an `InvalidParameter` naming `name`.
+    ///
+    /// ```
+    /// use dynfts_core::validate::Bound;
+    /// assert_eq!(Bound::POSITIVE.check("--length", 0.2, "m")?, 0.2);
+    /// let e = Bound::POSITIVE.check("--length", -1.0, "m").unwrap_err();
+    /// assert_eq!(e.to_string(), "--length = -1 is out of range: valid is (0, inf) m");
+    /// # Ok::<(), dynfts_core::error::Error>(())
+    /// ```
     pub fn check(&self, name: &str, v: f64, unit: &str) -> Result<f64> {
         if self.contains(v) {
             Ok(v)
@@ -116,6 +124,14 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 
 /// The candidate a mistyped `name` most likely meant (for "did you mean"): the nearest
 /// within two edits, or a quarter of its length for long names.
+///
+/// ```
+/// use dynfts_core::validate::nearest;
+/// let names = ["alpha", "modes", "gauge.position"];
+/// assert_eq!(nearest("alhpa", &names), Some("alpha"));
+/// assert_eq!(nearest("gauge.postion", &names), Some("gauge.position"));
+/// assert_eq!(nearest("temperature", &names), None);
+/// ```
 pub fn nearest<'a>(name: &str, candidates: &[&'a str]) -> Option<&'a str> {
     candidates
         .iter()

@@ -21,7 +21,14 @@ pub type FmiString = *const c_char;
 /// fmi2Byte.
 pub type Byte = c_char;
 
-/// fmi2Status.
+/// fmi2Status, numbered as the standard's `fmi2FunctionTypes.h` numbers it. The order
+/// is the severity, so the worse of two statuses is their `max`.
+///
+/// ```
+/// use dynfts_fmi::types::Status;
+/// assert_eq!([Status::Ok as i32, Status::Warning as i32, Status::Error as i32], [0, 1, 3]);
+/// assert_eq!(Status::Warning.max(Status::Discard), Status::Discard);
+/// ```
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Status {

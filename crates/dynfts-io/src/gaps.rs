@@ -85,6 +85,15 @@ pub fn fill_rows(time: &mut Vec<f64>, columns: &mut [Vec<f64>], max_gap: usize) 
 /// Fills each run of non-finite samples in `columns` (named `names`) linearly in `time`
 /// when it is at most `max_gap` long and has a finite sample on both sides. Refuses
 /// anything else with its place and the repair, naming the option as `option`.
+///
+/// ```
+/// use dynfts_io::gaps::fill_values;
+/// let time = [0.0, 1.0, 2.0, 4.0];
+/// let mut columns = vec![vec![0.0, f64::NAN, f64::NAN, 8.0]];
+/// let filled = fill_values(&time, &mut columns, &["strain"], 2, "fill_gaps").unwrap();
+/// assert_eq!(columns[0], [0.0, 2.0, 4.0, 8.0]); // linear in time
+/// assert_eq!(filled[0].samples, 2);
+/// ```
 pub fn fill_values(
     time: &[f64],
     columns: &mut [Vec<f64>],

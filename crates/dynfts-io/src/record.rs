@@ -566,6 +566,24 @@ pub struct Columns {
 }
 
 /// [`read_named_columns_at`] with the gaps of [`Reading::fill_gaps`] filled and reported.
+///
+/// ```
+/// use dynfts_io::record::{Reading, read_named_columns_with};
+/// // Tab-separated, time in ms, strain in micro-strain, one row missing at 1.5 ms.
+/// let csv = "Time (ms)\tstrain [µε]\n0\t10\n0.5\t20\n1.0\t30\n2.0\t50\n";
+/// let reading = Reading { sample_rate: None, fill_gaps: 1 };
+/// let r = read_named_columns_with("rig.csv", csv.as_bytes(), &["strain"], &reading)?;
+/// assert_eq!(r.tau, 0.5e-3);
+/// assert_eq!(r.time.len(), 5);
+/// assert!((r.columns[0][3] - 40e-6).abs() < 1e-18); // the filled sample
+/// assert_eq!(r.filled[0].describe(), "1 missing row(s) at t = 0.0015 s");
+/// // Without fill_gaps, the hole is refused with its repair.
+/// let e = read_named_columns_with("rig.csv", csv.as_bytes(), &["strain"], &Reading::default())
+///     .unwrap_err()
+///     .to_string();
+/// assert!(e.contains("1 sample(s) are missing") && e.contains("--fill-gaps 1"), "{e}");
+/// # Ok::<(), dynfts_core::error::Error>(())
+/// ```
 pub fn read_named_columns_with(
     source: &str,
     input: impl BufRead,
@@ -640,6 +658,15 @@ pub fn read_named_columns_with(
 /// Appends `v` exactly as `format!("{v:?}")` writes it (the shortest digits that read
 /// back to `v`, decimal from 1e-4 to 1e16, else exponential), several times faster: the
 /// digits from Ryu (shortest and closest, as the standard library's), laid out here.
+///
+/// ```
+/// let mut line = Vec::new();
+/// for v in [0.1, -2.5e-7, 1e16, 123456.789, f64::MIN_POSITIVE, 0.0] {
+///     line.clear();
+///     dynfts_io::record::push_f64(&mut line, v);
+///     assert_eq!(String::from_utf8(line.clone()).unwrap(), format!("{v:?}"));
+/// }
+/// ```
 pub fn push_f64(line: &mut Vec<u8>, v: f64) {
     // Where two shortest forms are equally near (an exact tie, only for values of few
     // significant binary digits), Ryu rounds to even and the standard library up: those

@@ -121,6 +121,16 @@ impl Quantity {
 /// The factor that takes column `name` with header unit `unit` to SI. Columns of no
 /// known quantity keep their values whatever their unit; a known quantity's unknown unit
 /// is refused with the units it accepts.
+///
+/// ```
+/// use dynfts_io::units::{Scale, column_scale};
+/// let s = column_scale("strain", Some("µε")).unwrap();
+/// assert_eq!(s, Scale::Divide(1e6));
+/// assert_eq!(s.apply(250.0), 250e-6);
+/// assert_eq!(column_scale("force", Some("kN")).unwrap().apply(1.5), 1500.0);
+/// assert_eq!(column_scale("strain", None).unwrap(), Scale::One);
+/// assert!(column_scale("strain", Some("mV/V")).unwrap_err().contains("'mV/V'"));
+/// ```
 pub fn column_scale(name: &str, unit: Option<&str>) -> Result<Scale, String> {
     let (Some(q), Some(unit)) = (Quantity::of_column(name), unit) else {
         return Ok(Scale::One);

@@ -251,10 +251,20 @@ enum Rows {
 pub const MAX_DELAY_STEPS: usize = 1 << 20;
 
 impl Drive {
-    /// Reads a CSV: `time` first, then columns named after inputs of the FMU.
     /// No inputs driven: the communication points from `start` to `stop` \[s\] every `step`
     /// \[s\] (the last one short when the step does not divide the span), as a master runs
     /// an FMU that needs no drive. The inputs keep their start values.
+    ///
+    /// ```
+    /// let mut drive = dynfts_logger::drive::Drive::from_times(0.0, 1.0, 0.3)?;
+    /// let mut times = vec![drive.time()];
+    /// while drive.advance() {
+    ///     times.push(drive.time());
+    /// }
+    /// assert_eq!(times.len() as u64, drive.len());
+    /// assert_eq!(times.last(), Some(&1.0)); // the last step is short: 0.9 s to 1 s
+    /// # Ok::<(), dynfts_core::error::Error>(())
+    /// ```
     pub fn from_times(start: f64, stop: f64, step: f64) -> Result<Drive> {
         let bad = |m: String| Error::Refused(m);
         if !(start.is_finite() && start >= 0.0) {

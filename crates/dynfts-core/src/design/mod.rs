@@ -50,6 +50,15 @@ pub fn invertibility_matrix(model: &ModalModel) -> DMatrix<f64> {
 /// sigma_min(M(h)) [in M's units]: f64 Jacobi to N = 5, double-double to N = 9,
 /// 4-component expansions to N = 12; all agree with mpmath to better than 1e-6 (see the
 /// tests).
+///
+/// It falls from the clamp to the free end, where the system is not invertible:
+///
+/// ```
+/// use dynfts_core::{design::sigma_min, model::ModalModel};
+/// let beam = dynfts_core::beam::unit().beam;
+/// let at = |h| sigma_min(&ModalModel::new(&beam, h, 1.0, 3).unwrap()).unwrap();
+/// assert!(at(0.1) > at(0.5) && at(0.5) > at(0.9) && at(0.9) > 0.0);
+/// ```
 pub fn sigma_min(model: &ModalModel) -> Result<f64> {
     let n = model.modes();
     check_count("N (for sigma_min)", n as i64, 1, MAX_DESIGN_MODES)?;

@@ -126,6 +126,20 @@ pub fn eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
 impl ModalModel {
     /// The N-mode model of `beam` with the gauge at h \[m\] and gauge factor c \[m\].
     /// Checks the beam, `h in (0, L)`, `c > 0` and `N in [1, MAX_MODES]`.
+    ///
+    /// Its static gain, summed over the modes, tends to the beam's closed form
+    /// `c (L - h) / EI` [1/N] as N grows:
+    ///
+    /// ```
+    /// use dynfts_core::model::ModalModel;
+    /// let p = dynfts_core::beam::steel();
+    /// let (beam, h, c) = (p.beam, p.gauge_position, p.strain_per_curvature);
+    /// let exact = c * (beam.length - h) / beam.ei;
+    /// let error = |n| (ModalModel::new(&beam, h, c, n).unwrap().static_gain() / exact - 1.0).abs();
+    /// // 3.4 % at N = 3 (the left-out modes' share), 0.07 % at N = 20.
+    /// assert!(error(3) > 0.03 && error(6) < 0.01 && error(20) < 1e-3);
+    /// assert!(ModalModel::new(&beam, beam.length, c, 3).is_err()); // h must be in (0, L)
+    /// ```
     pub fn new(beam: &Beam, h: f64, c: f64, modes: usize) -> Result<ModalModel> {
         ModalModel::with_damping(beam, h, c, modes, &Damping::Structural)
     }
@@ -386,6 +400,17 @@ impl ModalModel {
     }
 
     /// Whether every transmission zero has a negative real part (stable inverse).
+    ///
+    /// The paper's design claim on the unit beam: h = 0.5 L is admissible for N = 3 and
+    /// not for N = 4.
+    ///
+    /// ```
+    /// use dynfts_core::model::ModalModel;
+    /// let beam = dynfts_core::beam::unit().beam;
+    /// assert!(ModalModel::new(&beam, 0.5, 1.0, 3)?.is_minimum_phase()?);
+    /// assert!(!ModalModel::new(&beam, 0.5, 1.0, 4)?.is_minimum_phase()?);
+    /// # Ok::<(), dynfts_core::error::Error>(())
+    /// ```
     pub fn is_minimum_phase(&self) -> Result<bool> {
         Ok(self.max_zero_real()?.is_none_or(|m| m < 0.0))
     }

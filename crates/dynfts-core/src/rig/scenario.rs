@@ -49,6 +49,15 @@ impl Scenario {
     /// - F2: 1 on [0.5 T1, 2.5 T1), else 0.
     /// - Hammer: the seed's experiment, a train of [`HAMMER_IMPACTS`] half-sine impacts
     ///   (see [`hammer_impact`]).
+    ///
+    /// ```
+    /// use dynfts_core::rig::Scenario;
+    /// let t1 = 0.02; // [s]
+    /// assert_eq!(Scenario::F2.force(0.4 * t1, t1, 3.0), 0.0);
+    /// assert_eq!(Scenario::F2.force(0.5 * t1, t1, 3.0), 3.0); // the jump
+    /// assert_eq!(Scenario::F1.force(1.5 * t1, t1, 3.0), 3.0); // F1's plateau
+    /// assert_eq!(Scenario::from_name("hammer"), Some(Scenario::Hammer));
+    /// ```
     pub fn force(self, t: f64, t1: f64, amplitude: f64) -> f64 {
         let x = t / t1;
         let shape = match self {

@@ -68,6 +68,26 @@ fn attributes(e: &BytesStart) -> Result<HashMap<String, String>, String> {
 
 impl ModelDescription {
     /// Parses the XML text; errors say what is missing or malformed and where.
+    ///
+    /// ```
+    /// use dynfts_logger::import::description::ModelDescription;
+    /// let xml = r#"<fmiModelDescription fmiVersion="2.0" modelName="Gain" guid="{1}">
+    ///   <CoSimulation modelIdentifier="Gain" canHandleVariableCommunicationStepSize="true"/>
+    ///   <DefaultExperiment startTime="0" stopTime="2" stepSize="0.01"/>
+    ///   <ModelVariables>
+    ///     <ScalarVariable name="u" valueReference="1" causality="input">
+    ///       <Real start="0" unit="N"/></ScalarVariable>
+    ///     <ScalarVariable name="y" valueReference="2" causality="output"><Real/></ScalarVariable>
+    ///   </ModelVariables>
+    /// </fmiModelDescription>"#;
+    /// let md = ModelDescription::parse(xml).unwrap();
+    /// assert_eq!(md.model_identifier.as_deref(), Some("Gain"));
+    /// assert_eq!((md.default_stop, md.default_step), (Some(2.0), Some(0.01)));
+    /// assert_eq!(md.variable("u").unwrap().unit.as_deref(), Some("N"));
+    /// // FMI 3.0 is named, not mistaken for a broken 2.0 file.
+    /// let v3 = xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"");
+    /// assert!(ModelDescription::parse(&v3).unwrap_err().contains("FMI 2.0 only"));
+    /// ```
     pub fn parse(xml: &str) -> Result<ModelDescription, String> {
         let mut reader = Reader::from_str(xml);
         let mut md = ModelDescription::default();

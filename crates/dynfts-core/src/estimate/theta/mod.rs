@@ -591,6 +591,17 @@ impl Inverter {
 
 /// The quasi-static baseline `F = s EI / (c (L - h))` \[N\] from strain s \[1\] (the
 /// strain over the model's full static gain).
+///
+/// ```
+/// use dynfts_core::{estimate::theta::quasi_static_force, model::ModalModel};
+/// let p = dynfts_core::beam::steel();
+/// let (beam, h, c) = (p.beam, p.gauge_position, p.strain_per_curvature);
+/// let model = ModalModel::new(&beam, h, c, 3)?;
+/// // The static strain of a 10 N tip force reads back 10 N, whatever N.
+/// let strain = c * beam.static_curvature(h, 10.0);
+/// assert!((quasi_static_force(&model, strain) - 10.0).abs() < 1e-12);
+/// # Ok::<(), dynfts_core::error::Error>(())
+/// ```
 pub fn quasi_static_force(model: &ModalModel, strain: f64) -> f64 {
     strain / model.full_static_gain
 }
