@@ -1,6 +1,7 @@
 """dynfts.distributed.invert_fleet on a LocalCluster of 2 workers: 200 generated records, a few
 with bad rows; every good record inverted exactly as one-by-one `dynfts invert` runs, every bad
 one reported in its row with the command line's message, nothing clobbered."""
+import builtins
 import json
 import os
 import subprocess
@@ -142,3 +143,16 @@ def test_the_fleet_reads_mcap_logs_of_dynfts_run(tmp_path):
                        check=True, capture_output=True)
         got, ref = np.genfromtxt(r["output"], delimiter=",", names=True), np.genfromtxt(want, delimiter=",", names=True)
         assert np.allclose(got["force"], ref["force"], rtol=0, atol=1e-9 * np.max(np.abs(ref["force"])))
+
+
+def test_without_dask_the_error_says_how_to_install_it(monkeypatch):
+    real = builtins.__import__
+    def no_dask(name, *a, **k):
+        if name.startswith("dask"):
+            raise ImportError(f"No module named '{name}'")
+        return real(name, *a, **k)
+    monkeypatch.setattr(builtins, "__import__", no_dask)
+    import dynfts.distributed as dd
+    with pytest.raises(ImportError, match=r"pip install 'dynfts\[dask\]'"):
+        with dd._cluster(None, None, 1):
+            pass

@@ -124,7 +124,12 @@ def _truth(record):
 def _cluster(client, scheduler, local_workers):
     """The client to use: the given one, one connected to `scheduler`, or one on a new
     LocalCluster of `local_workers` processes; what it made is closed on the way out."""
-    from dask.distributed import Client, LocalCluster
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError as e:
+        raise ImportError(
+            "dynfts.distributed runs on dask.distributed, which is not installed: "
+            "pip install 'dynfts[dask]' (or pip install 'dask[distributed]')") from e
     if client is not None:
         yield client
         return
