@@ -17,7 +17,11 @@
 //! CantileverBeam:PLATFORM=PATH` names the model. A linux64 binary given this way replaces
 //! the one built here.
 
-use std::io::Write;
+mod system_copy;
+
+use dynfts_logger::import::description::ModelDescription;
+use dynfts_logger::system::ssd::Ssd;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use zip::write::SimpleFileOptions;
@@ -151,21 +155,85 @@ fn run() -> Result<Vec<PathBuf>, String> {
 }
 
 /// Writes `<out_dir>/SensorOnBeam.ssp` (SSP 1.0): `SystemStructure.ssd` from
-/// `modelDescription/SensorOnBeam/` and every FMU just packaged under `resources/`.
+/// `modelDescription/SensorOnBeam/`, and under `resources/` each component's copy of the
+/// FMU just packaged, carrying the system's parameter values as its start values and
+/// without the inputs the system leaves unconnected (see [`system_copy`]).
 fn package_system(root: &Path, out_dir: &Path) -> Result<PathBuf, String> {
-    let mut entries = vec![(
-        "SystemStructure.ssd".to_string(),
-        read(&root.join("modelDescription/SensorOnBeam/SystemStructure.ssd"))?,
-        0o644,
-    )];
+    let ssd_bytes = read(&root.join("modelDescription/SensorOnBeam/SystemStructure.ssd"))?;
+    let ssd_text = String::from_utf8(ssd_bytes.clone()).map_err(|e| e.to_string())?;
+    let ssd = Ssd::parse(&ssd_text).map_err(|e| format!("SystemStructure.ssd: {e}"))?;
+    let mut entries = vec![("SystemStructure.ssd".to_string(), ssd_bytes, 0o644)];
     for (model, _) in MODELS {
-        entries.push((
-            format!("resources/{model}.fmu"),
-            read(&out_dir.join(format!("{model}.fmu")))?,
-            0o644,
-        ));
+        let source = format!("resources/{model}.fmu");
+        let component = ssd
+            .components
+            .iter()
+            .find(|c| c.source == source)
+            .ok_or_else(|| format!("SystemStructure.ssd has no component with source {source}"))?;
+        let fmu = read(&out_dir.join(format!("{model}.fmu")))?;
+        entries.push((source, system_copy(&fmu, &ssd, component)?, 0o644));
     }
     write_atomically(out_dir, "SensorOnBeam.ssp", entries)
+}
+
+/// The archive `fmu` rewritten as `component`'s copy in `ssd`.
+fn system_copy(
+    fmu: &[u8],
+    ssd: &Ssd,
+    component: &dynfts_logger::system::ssd::Component,
+) -> Result<Vec<u8>, String> {
+    let mut zip = zip::ZipArchive::new(std::io::Cursor::new(fmu)).map_err(|e| e.to_string())?;
+    let mut files: Vec<(String, Vec<u8>, u32)> = Vec::new();
+    for i in 0..zip.len() {
+        let mut f = zip.by_index(i).map_err(|e| e.to_string())?;
+        let mut data = Vec::new();
+        f.read_to_end(&mut data).map_err(|e| e.to_string())?;
+        files.push((
+            f.name().to_string(),
+            data,
+            f.unix_mode().unwrap_or(0o644) & 0o777,
+        ));
+    }
+    let xml_entry = files
+        .iter_mut()
+        .find(|(n, _, _)| n == "modelDescription.xml")
+        .ok_or("the FMU has no modelDescription.xml")?;
+    let xml = String::from_utf8(xml_entry.1.clone()).map_err(|e| e.to_string())?;
+    let md = ModelDescription::parse(&xml)?;
+    let connected = |input: &str| {
+        ssd.connections.iter().any(|c| {
+            c.end.element.as_deref() == Some(component.name.as_str()) && c.end.connector == input
+        })
+    };
+    let drop: Vec<String> = md
+        .variables
+        .iter()
+        .filter(|v| v.causality == dynfts_fmi::variable::Causality::Input)
+        .filter(|v| !connected(&v.name))
+        .map(|v| v.name.clone())
+        .collect();
+    let starts: Vec<(String, String)> = component
+        .parameters
+        .iter()
+        .filter_map(|(n, v)| system_copy::value_text(v).map(|t| (n.clone(), t)))
+        .collect();
+    let copy = system_copy::model_description(&xml, &starts, &drop)
+        .map_err(|e| format!("{}'s copy: {e}", component.name))?;
+    xml_entry.1 = copy.into_bytes();
+    files.push((
+        "resources/startValues.txt".into(),
+        system_copy::start_file(&component.name, &starts).into_bytes(),
+        0o644,
+    ));
+    let tmp = std::env::temp_dir().join(format!(
+        "fmu_build-{}-{}.zip",
+        component.name,
+        std::process::id()
+    ));
+    write_zip(&tmp, files)?;
+    let bytes = read(&tmp);
+    let _ = std::fs::remove_file(&tmp);
+    bytes
 }
 
 /// Builds every model's cdylib; returns the folder under the target directory that holds

@@ -204,26 +204,29 @@ impl Library {
     }
 
     pub fn instantiate(&self, name: &str, guid: &str) -> Option<Instance<'_>> {
+        self.instantiate_at(name, guid, "file:///nonexistent/resources")
+            .map_err(|log| eprintln!("{log}"))
+            .ok()
+    }
+
+    /// fmi2Instantiate with this fmuResourceLocation; Err holds what the FMU logged.
+    pub fn instantiate_at(
+        &self,
+        name: &str,
+        guid: &str,
+        resource_location: &str,
+    ) -> Result<Instance<'_>, String> {
         let mut sink = Sink::new();
         let cb = self.callbacks(&mut sink);
         let n = CString::new(name).unwrap();
         let g = CString::new(guid).unwrap();
-        let c = unsafe {
-            (self.f.fmi2Instantiate)(
-                n.as_ptr(),
-                1,
-                g.as_ptr(),
-                c"file:///nonexistent/resources".as_ptr(),
-                &cb,
-                0,
-                0,
-            )
-        };
+        let r = CString::new(resource_location).unwrap();
+        let c =
+            unsafe { (self.f.fmi2Instantiate)(n.as_ptr(), 1, g.as_ptr(), r.as_ptr(), &cb, 0, 0) };
         if c.is_null() {
-            eprintln!("{}", sink.text());
-            None
+            Err(sink.text())
         } else {
-            Some(Instance { lib: self, c, sink })
+            Ok(Instance { lib: self, c, sink })
         }
     }
 }
@@ -250,6 +253,12 @@ impl Instance<'_> {
         let mut v = f64::NAN;
         let s = unsafe { (self.lib.f.fmi2GetReal)(self.c, &vr, 1, &mut v) };
         assert_eq!(s, OK, "GetReal({vr})");
+        v
+    }
+    pub fn integer(&self, vr: u32) -> i32 {
+        let mut v = 0;
+        let s = unsafe { (self.lib.f.fmi2GetInteger)(self.c, &vr, 1, &mut v) };
+        assert_eq!(s, OK, "GetInteger({vr})");
         v
     }
     pub fn setup(&mut self, t0: f64) -> Status {

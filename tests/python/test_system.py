@@ -311,3 +311,56 @@ def test_the_system_foxglove_layout_names_the_logs_series(tmp_path):
     subprocess.run([BIN, "run", "--system", SSP, "--scenario", "hammer", "--duration", "0.05", "--out", out],
                    check=True, capture_output=True)
     assert_layout_names_existing_series(out, "foxglove-layout-system.json")
+
+
+def ssp_copy(tmp_path, component):
+    """The SSP's copy of `component`'s FMU, unpacked: (modelDescription root, start file)."""
+    with zipfile.ZipFile(SSP) as z:
+        (tmp_path / f"{component}.fmu").write_bytes(z.read(f"resources/{component}.fmu"))
+    with zipfile.ZipFile(tmp_path / f"{component}.fmu") as f:
+        md = ET.fromstring(f.read("modelDescription.xml"))
+        starts = f.read("resources/startValues.txt").decode()
+    return md, starts
+
+
+def test_the_ssp_copies_carry_the_systems_values_and_no_unconnected_input(tmp_path):
+    from fmpy.validation import validate_fmu
+    expected = {}
+    for comp, name, value in ssd_parameters():
+        expected.setdefault(comp, {})[name] = value
+    for comp, values in expected.items():
+        md, starts = ssp_copy(tmp_path, comp)
+        assert validate_fmu(str(tmp_path / f"{comp}.fmu")) == [], comp
+        lines = dict(l.split(" = ") for l in starts.splitlines() if l and not l.startswith("#"))
+        assert {k: float(v) for k, v in lines.items()} == {k: float(v) for k, v in values.items()}, comp
+        for v in md.iter("ScalarVariable"):
+            if v.get("name") in values:
+                assert float(next(iter(v)).get("start")) == float(values[v.get("name")]), v.get("name")
+        inputs = [v.get("name") for v in md.iter("ScalarVariable") if v.get("causality") == "input"]
+        # Only the inputs the system drives: the plant's force, the sensor's gauge-1 strain.
+        assert inputs == {"CantileverBeam": ["force"], "DynamicForceSensor": ["strain"]}[comp], inputs
+
+
+def half_sine(t, start=0.1, width=0.002, peak=20.0):
+    return np.where((t >= start) & (t < start + width), peak * np.sin(np.pi * (t - start) / width), 0.0)
+
+
+def test_fmpy_simulate_ssp_runs_the_system_as_designed_with_nothing_passed():
+    from fmpy.ssp.simulation import simulate_ssp
+    r = simulate_ssp(SSP, stop_time=1.0, step_size=DT, input={"force": lambda t: 10.0})
+    assert 9.9 <= r["forceEstimate"][-1] <= 10.1, r["forceEstimate"][-1]
+    r = simulate_ssp(SSP, stop_time=0.3, step_size=DT, input={"force": lambda t: float(half_sine(np.array(t)))})
+    assert abs(np.max(r["forceEstimate"]) / 20.0 - 1.0) < 0.10, np.max(r["forceEstimate"])
+
+
+def test_an_fmucontainer_of_the_ssp_runs_as_designed_with_nothing_passed(tmp_path):
+    (tmp_path / "SensorOnBeam.ssp").write_bytes(open(SSP, "rb").read())
+    res = subprocess.run([os.path.join(os.path.dirname(os.sys.executable), "fmucontainer"), "-container",
+                          f"SensorOnBeam.ssp:{DT}", "-fmu-directory", str(tmp_path)], capture_output=True, text=True)
+    log = res.stdout + res.stderr
+    assert res.returncode == 0 and (tmp_path / "SensorOnBeam.fmu").exists(), log
+    assert "ERROR" not in log and not [l for l in log.splitlines() if "Input" in l and "not connected" in l], log
+    r = container_run(tmp_path / "SensorOnBeam.fmu", np.full(2001, 10.0))
+    assert 9.9 <= r["forceEstimate"][-1] <= 10.1, r["forceEstimate"][-1]
+    r = container_run(tmp_path / "SensorOnBeam.fmu", half_sine(np.arange(600) * DT))
+    assert abs(np.max(r["forceEstimate"]) / 20.0 - 1.0) < 0.10, np.max(r["forceEstimate"])

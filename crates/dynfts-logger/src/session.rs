@@ -261,6 +261,9 @@ struct Started<'f> {
     t0: f64,
 }
 
+/// Steps of a run with no drive and no stepSize, over its span, as fmpy takes them.
+const FREE_STEPS: f64 = 500.0;
+
 /// The drive of a run without one: the DefaultExperiment's time grid, or the flags'.
 fn free_drive(
     md: &ModelDescription,
@@ -279,17 +282,10 @@ fn free_drive(
             );
         }
     };
-    let step = match (dt, md.default_step) {
-        (Some(h), _) => h,
-        (None, Some(h)) => h,
-        (None, None) => {
-            return Err(
-                "nothing drives this run and the FMU's DefaultExperiment gives no \
-                        stepSize: give --dt (or --input)"
-                    .into(),
-            );
-        }
-    };
+    // Without a stepSize, fmpy's rule: 500 steps over the span.
+    let step = dt
+        .or(md.default_step)
+        .unwrap_or((stop - start) / FREE_STEPS);
     Drive::from_times(start, stop, step).map_err(|e| e.to_string())
 }
 

@@ -184,7 +184,7 @@ macro_rules! fmi2_functions {
             instance_name: FmiString,
             fmu_type: c_int,
             guid: FmiString,
-            _resource_location: FmiString,
+            resource_location: FmiString,
             functions: *const CallbackFunctions,
             _visible: Boolean,
             logging_on: Boolean,
@@ -198,12 +198,14 @@ macro_rules! fmi2_functions {
                 let callbacks = unsafe { *functions };
                 let name = unsafe { c_str(instance_name) }.unwrap_or_else(|| "(unnamed)".into());
                 let name = CString::new(name).unwrap_or_default();
-                // Any resource URI form is accepted: this FMU needs no resources.
+                // Any resource URI form is accepted: the resources are optional (start
+                // values of a system's copy, super::starts).
                 Inst::new(
                     callbacks,
                     name,
                     fmu_type,
                     unsafe { c_str(guid) }.as_deref(),
+                    unsafe { c_str(resource_location) }.as_deref(),
                     logging_on != 0,
                 )
             }));

@@ -1,6 +1,7 @@
 //! One FMU instance: the FMI 2.0 Co-Simulation state machine, value-reference
 //! dispatch and logging, generic over the hosted [`Model`].
 
+use super::starts::Start;
 use super::{LOG_CATEGORIES, Log, Model};
 use crate::types::{CallbackFunctions, Status};
 use crate::variable::{Causality, Kind};
@@ -74,6 +75,31 @@ pub struct Instance<M: Model> {
     state: u32,
     start_time: f64,
     model: M,
+    /// The resources' start values (see [`super::starts`]), applied to every fresh model.
+    starts: Vec<(u32, Start)>,
+}
+
+/// A new model with `starts` applied, each checked as fmi2Set* checks it before
+/// initialisation.
+fn fresh<M: Model>(starts: &[(u32, Start)]) -> Result<M, String> {
+    let mut model = M::new();
+    for &(vr, start) in starts {
+        match start {
+            Start::Real(v) => {
+                model.check_real(vr, v, false)?;
+                model.set_real(vr, v);
+            }
+            Start::Integer(v) => {
+                model.check_integer(vr, v, false)?;
+                model.set_integer(vr, v);
+            }
+            Start::Boolean(v) => {
+                model.check_boolean(vr, v, false)?;
+                model.set_boolean(vr, v);
+            }
+        }
+    }
+    Ok(model)
 }
 
 /// Version tag at the head of a serialised state.
@@ -81,11 +107,13 @@ const SERIAL_MAGIC: &[u8; 8] = b"DFSFMU02";
 
 impl<M: Model> Instance<M> {
     /// Checks the arguments of fmi2Instantiate; None (after logging) if they are wrong.
+    /// `resource_location` is fmuResourceLocation, whose start values are applied.
     pub fn new(
         callbacks: CallbackFunctions,
         instance_name: CString,
         fmu_type: c_int,
         guid: Option<&str>,
+        resource_location: Option<&str>,
         logging_on: bool,
     ) -> Option<Instance<M>> {
         let log = Log::new(callbacks, instance_name, logging_on);
@@ -113,11 +141,29 @@ impl<M: Model> Instance<M> {
             );
             return None;
         }
+        let starts = match super::starts::read(resource_location, M::variables()) {
+            Ok(s) => s,
+            Err(m) => {
+                log.log(Status::Error, &format!("fmi2Instantiate: {m}"));
+                return None;
+            }
+        };
+        let model = match fresh::<M>(&starts) {
+            Ok(model) => model,
+            Err(m) => {
+                log.log(
+                    Status::Error,
+                    &format!("fmi2Instantiate: {}: {m}", super::starts::FILE),
+                );
+                return None;
+            }
+        };
         Some(Instance {
             log,
             state: state::INSTANTIATED,
             start_time: 0.0,
-            model: M::new(),
+            model,
+            starts,
         })
     }
 
@@ -242,7 +288,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check_state("fmi2Reset", state::ANY_BUT_FATAL) {
             return s;
         }
-        self.model = M::new();
+        // The starts applied at instantiation apply again (same checks, same order).
+        self.model = match fresh::<M>(&self.starts) {
+            Ok(model) => model,
+            Err(m) => return self.fail("fmi2Reset", &m),
+        };
         self.start_time = 0.0;
         self.state = state::INSTANTIATED;
         Status::Ok

@@ -5,6 +5,7 @@
 pub mod functions;
 pub mod instance;
 mod log;
+pub mod starts;
 
 pub use log::{LOG_CATEGORIES, Log};
 
