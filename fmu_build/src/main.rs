@@ -157,7 +157,7 @@ fn run() -> Result<Vec<PathBuf>, String> {
 /// Writes `<out_dir>/SensorOnBeam.ssp` (SSP 1.0): `SystemStructure.ssd` from
 /// `modelDescription/SensorOnBeam/`, and under `resources/` each component's copy of the
 /// FMU just packaged, carrying the system's parameter values as its start values and
-/// without the inputs the system leaves unconnected (see [`system_copy`]).
+/// without the inputs the system leaves unconnected (see the module [`mod@system_copy`]).
 fn package_system(root: &Path, out_dir: &Path) -> Result<PathBuf, String> {
     let ssd_bytes = read(&root.join("modelDescription/SensorOnBeam/SystemStructure.ssd"))?;
     let ssd_text = String::from_utf8(ssd_bytes.clone()).map_err(|e| e.to_string())?;
