@@ -5,6 +5,7 @@ import builtins
 import json
 import os
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -156,3 +157,18 @@ def test_without_dask_the_error_says_how_to_install_it(monkeypatch):
     with pytest.raises(ImportError, match=r"pip install 'dynfts\[dask\]'"):
         with dd._cluster(None, None, 1):
             pass
+
+
+def test_the_books_python_snippet_runs_as_a_script(tmp_path):
+    """docs/src/python.md's first Python block, pasted into a script as a reader would."""
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    text = open(os.path.join(root, "docs", "src", "python.md")).read()
+    code = text.split("```python\n", 1)[1].split("```", 1)[0]
+    (tmp_path / "records").mkdir()
+    subprocess.run([os.environ["DYNFTS_BIN"], "simulate", "--scenario", "hammer", "--duration", "0.2",
+                    "--csv", str(tmp_path / "records" / "a.csv")], check=True, capture_output=True)
+    (tmp_path / "snippet.py").write_text(code + "\n    print(best, len(rows))\n")
+    res = subprocess.run([sys.executable, "snippet.py"], cwd=tmp_path, capture_output=True, text=True,
+                         timeout=600)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    assert res.stdout.strip().endswith(" 1"), res.stdout
