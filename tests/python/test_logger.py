@@ -141,6 +141,9 @@ def test_rerun_sees_every_signal_as_named_scalars(hammer, tmp_path):
     rrd = tmp_path / "run.rrd"
     res = run(RERUN, "mcap", "convert", out, "-o", rrd)
     assert rrd.exists() and rrd.stat().st_size > 0, res.stderr
+    # The headless route the book documents: the converted recording loads as Rerun's own.
+    res = run(RERUN, "rrd", "verify", rrd)
+    assert res.returncode == 0 and "verified without error" in res.stdout + res.stderr, res.stderr
     col = 1
     for reader in (rc.McapReader(str(out)), rc.RrdReader(str(rrd))):
         chunks = reader.stream().to_chunks()
