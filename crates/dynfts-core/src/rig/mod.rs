@@ -8,7 +8,9 @@ mod score;
 
 pub use noise::{Adc, Gaussian};
 pub use scenario::{HAMMER_IMPACTS, HAMMER_LEAD, HAMMER_SPACING, Impact, Scenario, hammer_impact};
-pub use score::{ErrorSums, ImpactError, Metrics, Score, impact_errors, metrics, score};
+pub use score::{
+    ErrorSums, ImpactError, Metrics, Score, impact_errors, impact_errors_at, metrics, score,
+};
 
 use crate::error::{Error, Result};
 use crate::model::ModalModel;

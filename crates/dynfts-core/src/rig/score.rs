@@ -70,13 +70,27 @@ pub struct ImpactError {
     pub impulse_ratio: f64,
 }
 
-/// The impacts of `reference` (runs above 5 % of its largest magnitude, closer than
-/// `gap` samples merged) and the peak and impulse ratios of `estimate` over each, in a
-/// window of 2 samples either side of the run (the estimate may lead or lag by a sample).
+/// The impacts of `reference` (runs above 5 % of its largest magnitude) and the peak and
+/// impulse ratios of `estimate` over each, in a window of 2 samples either side of the run
+/// (the estimate may lead or lag by a sample).
 pub fn impact_errors(reference: &[f64], estimate: &[f64], tau: f64) -> Vec<ImpactError> {
-    let n = reference.len().min(estimate.len());
+    impact_errors_at(reference, estimate, tau, 0, 2)
+}
+
+/// [`impact_errors`] of an `estimate` that is `delay` samples late (sample j + delay
+/// estimates reference sample j), each impact compared over `window` samples either side
+/// of its run: wide enough that a filter's spread and lag do not read as a lost impulse.
+pub fn impact_errors_at(
+    reference: &[f64],
+    estimate: &[f64],
+    tau: f64,
+    delay: usize,
+    window: usize,
+) -> Vec<ImpactError> {
+    let n = reference.len().min(estimate.len().saturating_sub(delay));
     let top = reference[..n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let threshold = 0.05 * top;
+    let estimate = &estimate[delay.min(estimate.len())..];
     let mut out = Vec::new();
     let mut j = 0;
     while j < n {
@@ -89,8 +103,8 @@ pub fn impact_errors(reference: &[f64], estimate: &[f64], tau: f64) -> Vec<Impac
             j += 1;
         }
         let end = j; // exclusive
-        let lo = start.saturating_sub(2);
-        let hi = (end + 2).min(n);
+        let lo = start.saturating_sub(window);
+        let hi = (end + window).min(n);
         let sum = |x: &[f64]| x[lo..hi].iter().sum::<f64>() * tau;
         let peak_of = |x: &[f64]| {
             x[lo..hi]

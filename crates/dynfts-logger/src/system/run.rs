@@ -523,35 +523,13 @@ fn metadata(c: &Checked, cfg: &SystemConfig, drive: &Drive) -> BTreeMap<String, 
 const IMPACT_WINDOW: usize = 10;
 
 /// (impulse ratio, peak ratio) of `estimate` (delayed by `delay`) over each impact of
-/// `truth` (runs above 5 % of its largest magnitude), in windows of [`IMPACT_WINDOW`]
-/// samples either side.
+/// `truth`: the rig's impact score, in windows of [`IMPACT_WINDOW`] samples either side.
 fn impacts(truth: &[f64], estimate: &[f64], delay: usize) -> Vec<(f64, f64)> {
-    let n = truth.len().min(estimate.len().saturating_sub(delay));
-    let top = truth[..n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let mut out = Vec::new();
-    let mut j = 0;
-    while j < n {
-        if truth[j].abs() <= 0.05 * top {
-            j += 1;
-            continue;
-        }
-        let start = j;
-        while j < n && truth[j].abs() > 0.05 * top {
-            j += 1;
-        }
-        let (lo, hi) = (
-            start.saturating_sub(IMPACT_WINDOW),
-            (j + IMPACT_WINDOW).min(n),
-        );
-        let sum = |x: &[f64]| x.iter().sum::<f64>();
-        let peak = |x: &[f64]| {
-            x.iter()
-                .fold(0.0f64, |m, v| if v.abs() > m.abs() { *v } else { m })
-        };
-        let (t, e) = (&truth[lo..hi], &estimate[lo + delay..hi + delay]);
-        out.push((sum(e) / sum(t), peak(e) / peak(t)));
-    }
-    out
+    // tau = 1: the ratios do not depend on it, and the sums stay those of the samples.
+    dynfts_core::rig::impact_errors_at(truth, estimate, 1.0, delay, IMPACT_WINDOW)
+        .iter()
+        .map(|i| (i.impulse_ratio, i.peak_ratio))
+        .collect()
 }
 
 /// Each newton output against the driven force at the delay that fits it best (0 to 8
