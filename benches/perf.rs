@@ -5,7 +5,9 @@
 //! (c) batch inversion of a 10^7-sample record, compute only,
 //! (d) the design sweep, 1,000 gauge positions,
 //! (e) the logger (`dynfts run`, f1, N = 3, 10^6 steps),
-//! (f) a long quiet tail against a busy signal.
+//! (f) a long quiet tail against a busy signal,
+//! (h) `dynfts invert` on a 10^6-row CSV, reading, inverting and writing (eq. (12), and the
+//!     Kalman filter with its tuning), as a user runs it.
 //!
 //! `-- --json` prints the figures as one JSON object (used by benches/peers.py).
 
@@ -506,6 +508,47 @@ fn main() {
         );
         figures.insert(key.into(), serde_json::json!(seconds));
     }
+    // (h) the command line on a 10^6-row record, end to end (process start included).
+    let dir = std::env::temp_dir().join(format!("dynfts-bench-rows-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let input = dir.join("strain.csv");
+    let strain = record(&steel, 0.1, tau, 1_000_000);
+    let time_col: Vec<f64> = (0..strain.len()).map(|j| j as f64 * tau).collect();
+    let file = std::fs::File::create(&input).unwrap();
+    let mut w = std::io::BufWriter::new(file);
+    dynfts::io::record::write_csv(&mut w, &["time", "strain"], &[&time_col, &strain]).unwrap();
+    drop(w);
+    for (label, key, flags) in [
+        (
+            "eq. (12)",
+            "cli_invert_1e6_rows_seed_s",
+            vec!["--alpha", "0.5"],
+        ),
+        (
+            "Kalman, tuning included",
+            "cli_invert_1e6_rows_kalman_s",
+            vec![],
+        ),
+    ] {
+        let seconds = time(5, || {
+            let o = std::process::Command::new(bin)
+                .args(["invert", "--input"])
+                .arg(&input)
+                .arg("--output")
+                .arg(dir.join("force.csv"))
+                .args(&flags)
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        });
+        println!(
+            "{:<58} {:>10.3} s",
+            format!("(h) dynfts invert, 10^6-row CSV, {label}"),
+            seconds
+        );
+        figures.insert(key.into(), serde_json::json!(seconds));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
     if json {
         println!("{}", serde_json::Value::Object(figures));
     }

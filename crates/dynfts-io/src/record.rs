@@ -174,15 +174,15 @@ fn name_and_unit(field: String) -> (String, Option<String>) {
     (field, None)
 }
 
-/// The resolution of a number as printed: 10^-(digits after the point) for plain decimals;
-/// None for exponent forms, and for values without a fractional part (a zero, an integer),
-/// which say nothing of the resolution.
-fn printed_quantum(text: &str) -> Option<f64> {
+/// The digits after the point of a number as printed, which set its resolution
+/// 10^-digits; None for exponent forms, and for values without a fractional part (a zero,
+/// an integer), which say nothing of the resolution.
+fn printed_decimals(text: &str) -> Option<i32> {
     if text.contains(['e', 'E']) {
         return None;
     }
     let decimals = text.split_once('.').map_or(0, |(_, d)| d.len());
-    (decimals > 0).then(|| 10f64.powi(-(decimals as i32)))
+    (decimals > 0).then_some(decimals as i32)
 }
 
 /// The header line: column names (quotes and units removed), the separator, the factor
@@ -321,9 +321,13 @@ fn read_table_inner(
     let (header, sep, time_scale, scales) =
         parse_header(&header, expected).map_err(|m| data(1, m))?;
     let mut columns = vec![Vec::new(); header.len()];
-    // The finest resolution any time is printed to (a fixed-format writer prints all alike;
-    // a shortest-form one prints exact values, many decimals).
-    let mut time_quantum = f64::INFINITY;
+    let is_boolean: Vec<bool> = header
+        .iter()
+        .map(|h| booleans.contains(&h.as_str()))
+        .collect();
+    // The finest resolution any time is printed to, as its most decimals (a fixed-format
+    // writer prints all alike; a shortest-form one prints exact values, many decimals).
+    let mut time_decimals: Option<i32> = None;
     let mut line = 1;
     loop {
         line += 1;
@@ -336,32 +340,27 @@ fn read_table_inner(
             continue;
         }
         // Plain numbers (no quotes) split in place; quoted fields take the full reader.
-        let quoted;
-        let fields: Vec<&str> = if l.contains(['"', '\'']) {
-            quoted = split_fields(l, sep);
-            quoted.iter().map(String::as_str).collect()
-        } else {
-            l.split(sep).map(str::trim).collect()
+        let quoted = l.contains(['"', '\'']).then(|| split_fields(l, sep));
+        let found = match &quoted {
+            Some(q) => q.len(),
+            None => l.bytes().filter(|b| *b == sep as u8).count() + 1,
         };
-        if fields.len() != header.len() {
+        if found != header.len() {
             return Err(data(
                 line,
                 format!(
                     "expected {} fields ({}), found {}",
                     header.len(),
                     names_excerpt(&header),
-                    fields.len()
+                    found
                 ),
             ));
         }
-        if let Some(q) = fields.first().and_then(|t| printed_quantum(t)) {
-            time_quantum = time_quantum.min(q);
-        }
-        for (c, (name, text)) in header.iter().zip(&fields).enumerate() {
-            let word = *text;
-            let v = if booleans.contains(&name.as_str()) && word.eq_ignore_ascii_case("true") {
+        let mut store = |c: usize, text: &str| -> Result<()> {
+            let name = &header[c];
+            let v = if is_boolean[c] && text.eq_ignore_ascii_case("true") {
                 1.0
-            } else if booleans.contains(&name.as_str()) && word.eq_ignore_ascii_case("false") {
+            } else if is_boolean[c] && text.eq_ignore_ascii_case("false") {
                 0.0
             } else if gaps && c > 0 && is_gap(text) {
                 f64::NAN
@@ -373,26 +372,39 @@ fn read_table_inner(
                     scales[c].apply(v)
                 }
             };
-            if c == 0
-                && let Some(&prev) = columns[0].last()
-                && v <= prev
-            {
-                return Err(data(
-                    line,
-                    format!("time {v} s does not increase (previous {prev} s)"),
-                ));
+            if c == 0 {
+                if let Some(d) = printed_decimals(text) {
+                    time_decimals = Some(time_decimals.map_or(d, |m| m.max(d)));
+                }
+                if let Some(&prev) = columns[0].last()
+                    && v <= prev
+                {
+                    return Err(data(
+                        line,
+                        format!("time {v} s does not increase (previous {prev} s)"),
+                    ));
+                }
             }
             columns[c].push(v);
+            Ok(())
+        };
+        match &quoted {
+            Some(fields) => {
+                for (c, text) in fields.iter().enumerate() {
+                    store(c, text)?;
+                }
+            }
+            None => {
+                for (c, text) in l.split(sep).enumerate() {
+                    store(c, text.trim())?;
+                }
+            }
         }
     }
     Ok(Table {
         header,
         columns,
-        time_quantum: if time_quantum.is_finite() {
-            time_quantum * time_scale
-        } else {
-            0.0
-        },
+        time_quantum: time_decimals.map_or(0.0, |d| 10f64.powi(-d) * time_scale),
     })
 }
 
@@ -799,19 +811,54 @@ fn itoa_small(v: i32, buf: &mut [u8; 12]) -> &[u8] {
 pub fn write_csv(out: &mut impl Write, header: &[&str], columns: &[&[f64]]) -> std::io::Result<()> {
     writeln!(out, "{}", header.join(","))?;
     let n = columns.iter().map(|c| c.len()).min().unwrap_or(0);
-    let mut line = Vec::new();
-    for j in 0..n {
-        line.clear();
-        for (i, c) in columns.iter().enumerate() {
-            if i > 0 {
-                line.push(b',');
-            }
-            push_f64(&mut line, c[j]);
+    // Formatting is most of the cost: long records are formatted in blocks of rows on
+    // every core, each block into its own buffer, and written in order (the same bytes).
+    // One round of blocks at a time, so the buffers stay small however long the record.
+    let threads = std::thread::available_parallelism().map_or(1, |t| t.get().min(8));
+    if n < PARALLEL_ROWS || threads == 1 {
+        return out.write_all(&format_rows(columns, 0..n));
+    }
+    for round in (0..n).step_by(threads * BLOCK_ROWS) {
+        let texts: Vec<Vec<u8>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..threads)
+                .map(|k| {
+                    let start = (round + k * BLOCK_ROWS).min(n);
+                    let rows = start..(start + BLOCK_ROWS).min(n);
+                    scope.spawn(move || format_rows(columns, rows))
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("formatting numbers does not panic"))
+                .collect()
+        });
+        for text in texts {
+            out.write_all(&text)?;
         }
-        line.push(b'\n');
-        out.write_all(&line)?;
     }
     Ok(())
+}
+
+/// Rows a thread of [`write_csv`] formats at a time (about 2 MB of text for 3 columns).
+const BLOCK_ROWS: usize = 1 << 15;
+
+/// Rows from which [`write_csv`] formats on several threads.
+const PARALLEL_ROWS: usize = 1 << 16;
+
+/// The CSV text of `rows` of `columns`, one line each.
+fn format_rows(columns: &[&[f64]], rows: std::ops::Range<usize>) -> Vec<u8> {
+    // About 24 bytes a number.
+    let mut text = Vec::with_capacity(rows.len() * columns.len() * 24);
+    for j in rows {
+        for (i, c) in columns.iter().enumerate() {
+            if i > 0 {
+                text.push(b',');
+            }
+            push_f64(&mut text, c[j]);
+        }
+        text.push(b'\n');
+    }
+    text
 }
 
 /// Writes a whole file under the output policy ([`super::output`]): into a sibling
