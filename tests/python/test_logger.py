@@ -133,6 +133,19 @@ def test_metadata_and_model_description_are_recorded(hammer):
     assert metadata["dynfts.summary"]["status"] == "completed"
 
 
+def test_the_newest_rerun_reads_the_log_too(hammer):
+    """The same reading with the newest Rerun (RERUN_NEWEST_PYTHON: the test command's venv
+    of it), beside the pinned one of this venv."""
+    newest = os.environ.get("RERUN_NEWEST_PYTHON")
+    if not newest:
+        pytest.skip("RERUN_NEWEST_PYTHON is not set (bash scripts/test sets it)")
+    out, table, _ = hammer
+    check = os.path.join(os.path.dirname(os.path.abspath(__file__)), "rerun_check.py")
+    for python in (sys.executable, newest):
+        res = subprocess.run([python, check, str(out), str(table)], capture_output=True, text=True)
+        assert res.returncode == 0 and res.stdout.startswith("ok"), (python, res.stdout + res.stderr)
+
+
 def test_rerun_sees_every_signal_as_named_scalars(hammer, tmp_path):
     import rerun.chunk as rc
 
