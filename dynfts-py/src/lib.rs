@@ -4,6 +4,7 @@
 //! collected in the calling thread's buffers), and the FMU's streaming estimator as a
 //! class. The Python half (`python/dynfts/__init__.py`) turns keyword arguments into flags
 //! and arrays into the CSV records those subcommands read and write.
+#![warn(missing_docs)]
 
 mod settings;
 mod tasks;
