@@ -55,7 +55,7 @@ pub struct Options {
 /// use dynfts::estimate::theta::MAX_INVERTER_MODES;
 /// let settings = Settings { alpha: Some(AlphaSetting::Fixed(0.5)), ..Settings::default() };
 /// let sensor = settings.resolve(MAX_INVERTER_MODES, Spelling::Keywords)?;
-/// // The static strain of a held 4 N, with a 2e-6 offset the first 10 ms was unloaded.
+/// // Unloaded for 10 ms, then the static strain of a held 4 N, all on a 2e-6 offset.
 /// let (h, c, beam) = (sensor.h, sensor.c, sensor.beam);
 /// let loaded = c * beam.static_curvature(h, 4.0);
 /// let tau = 0.0005;
