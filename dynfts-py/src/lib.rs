@@ -396,6 +396,7 @@ fn _dynfts(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<MultiStream>()?;
     m.add_function(wrap_pyfunction!(run_cli, m)?)?;
     m.add_function(wrap_pyfunction!(tasks::invert, m)?)?;
+    m.add_function(wrap_pyfunction!(tasks::design, m)?)?;
     m.add_function(wrap_pyfunction!(flags, m)?)?;
     m.add_class::<Stream>()?;
     Ok(())

@@ -162,3 +162,47 @@ pub fn invert<'py>(
     }
     Ok((out, notes))
 }
+
+/// `design(**settings)`: the gauge-placement study (`dynfts design`'s report). Returns the
+/// report as JSON text (the command line's `--json`, key for key), which the Python half
+/// loads into a dict.
+#[pyfunction]
+#[pyo3(signature = (**kwargs))]
+pub fn design(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<String> {
+    use dynfts::app::design::Request;
+    let (settings, extra) = from_kwargs(
+        "design",
+        kwargs,
+        &["tolerance", "points", "h", "evaluate", "min_spacing"],
+    )?;
+    let mut request = Request::default();
+    for (key, v) in extra {
+        let number = |what: &str| -> PyResult<f64> {
+            v.extract()
+                .map_err(|_| PyValueError::new_err(format!("{key}: expected {what}")))
+        };
+        match key.as_str() {
+            "tolerance" => request.tolerance = number("a number, a fraction of L")?,
+            "min_spacing" => request.min_spacing = number("a number, a fraction of L")?,
+            "evaluate" => request.evaluate = v.is_truthy()?,
+            "points" => {
+                request.points = v.extract().map_err(|_| {
+                    PyValueError::new_err("points: expected a whole number of grid points")
+                })?
+            }
+            _ => {
+                request.h = match v.extract::<f64>() {
+                    Ok(h) => vec![h],
+                    Err(_) => v.extract().map_err(|_| {
+                        PyValueError::new_err("h: expected a position [m] or a list of them")
+                    })?,
+                }
+            }
+        }
+    }
+    let sensor = dynfts::app::design::sensor(&settings, Spelling::Keywords).map_err(value_error)?;
+    let report = py
+        .allow_threads(|| dynfts::app::design::design(&sensor, &request))
+        .map_err(value_error)?;
+    serde_json::to_string(&report).map_err(value_error)
+}

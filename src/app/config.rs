@@ -472,6 +472,44 @@ impl SensorConfig {
         self.gauges.len() == 1 && self.loads == [Load::Force]
     }
 
+    /// The estimator's settings as JSON (alpha, or the Kalman tuning).
+    pub fn estimator_json(&self, e: &crate::estimate::Estimated) -> serde_json::Value {
+        serde_json::json!({
+            "estimator": e.estimator,
+            "alpha": e.alpha,
+            "alpha_auto": e.alpha_choice.as_ref().map(|c| serde_json::json!({
+                "predicted_rms_error": c.predicted_rms_error,
+                "noise": c.noise,
+            })),
+            "kalman": e.kalman,
+            "kalman_closed_loop_spectral_radius": e.kalman_closed_loop_radius,
+        })
+    }
+
+    /// The beam as JSON, with the gauge factor (and the damping ratios, or the
+    /// experimental modal model, when given).
+    pub fn beam_json(&self) -> serde_json::Value {
+        if let Some(m) = &self.modal {
+            return serde_json::json!({ "modal": m });
+        }
+        let ratios = match &self.damping {
+            Damping::Ratios(z) => Some(z.clone()),
+            Damping::Structural => None,
+        };
+        let mut json = serde_json::json!({
+            "name": self.preset.name,
+            "length": self.beam.length,
+            "ei": self.beam.ei,
+            "mass_per_length": self.beam.mass_per_length,
+            "damping": self.beam.damping,
+            "strain_per_curvature": self.c,
+        });
+        if let Some(z) = ratios {
+            json["damping_ratio"] = serde_json::json!(z);
+        }
+        json
+    }
+
     /// The setting `key` as the front end spells it.
     pub fn name(&self, key: &str) -> String {
         self.spelling.name(key)

@@ -3,5 +3,6 @@
 //! each front end turns its own input into these types and the reports into its output.
 
 pub mod config;
+pub mod design;
 pub mod invert;
 pub mod record;

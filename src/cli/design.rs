@@ -1,16 +1,16 @@
-//! `dynfts design`: the gauge-placement study (Figs. 2 and 3).
+//! `dynfts design`: the gauge-placement study (Figs. 2 and 3), for any gauges and loads.
+
+//! The flags become an [`app::design::Request`], whose report is printed here.
 
 use super::{ModelArgs, write_text};
-use crate::design::{DesignPoint, DesignSetup, MAX_DESIGN_MODES, check_tolerance};
-use crate::error::{Result, format_intervals};
+use crate::app::config::Spelling;
+use crate::app::design::{Configuration, Piece, Report, Request, Search, Sweep};
+use crate::error::{Error, Result, format_intervals};
 use crate::io::plot;
-use crate::model::multi::Load;
-use crate::validate::Bound;
 use clap::Args;
 
-/// The estimator flags of [`ModelArgs`], which the design study does not use: hidden
-/// from its help, and refused when given.
-const ESTIMATOR_FLAGS: [&str; 5] = ["alpha", "noise_std", "estimator", "lag", "force_rate_std"];
+// The estimator flags of [`ModelArgs`], which the design study does not use, are hidden
+// from its help (and refused by the study when given).
 
 #[derive(Args, Debug)]
 #[command(
@@ -60,106 +60,92 @@ pub struct DesignArgs {
 }
 
 pub fn run(a: &DesignArgs) -> Result<()> {
-    let m = &a.model;
-    let given = [
-        m.alpha.is_some(),
-        m.noise_std.is_some(),
-        m.estimator.is_some(),
-        m.lag != 1,
-        m.force_rate_std.is_some(),
-    ];
-    if let Some(i) = given.iter().position(|g| *g) {
-        return Err(crate::Error::Refused(format!(
-            "design places the gauges and does not run an estimator, so --{} does nothing \
-             here; give it to simulate, invert or compare",
-            ESTIMATOR_FLAGS[i].replace('_', "-")
-        )));
-    }
+    let s = crate::app::design::sensor(&a.model.settings(), Spelling::Flags)?;
     super::check_outputs(Some(&a.model), &[("--plot", a.plot.as_deref())], &[])?;
-    let s = a.model.resolve(MAX_DESIGN_MODES)?;
-    let tol = check_tolerance("--tolerance", a.tolerance)?;
-    if a.points < 2 || a.points > 100_000 {
-        return Err(crate::Error::InvalidParameter {
-            name: "--points".into(),
-            value: a.points.to_string(),
-            valid: "an integer in [2, 100000]".into(),
-        });
-    }
-    if s.modal.is_some() {
-        return Err(crate::Error::Refused(
-            "the design study places a gauge on the physical beam, and the --params file \
-             holds an experimental modal model (valid at its gauge only); design with a beam \
-             model (`identify --model beam`) or the beam flags"
-                .into(),
-        ));
-    }
-    if a.evaluate || s.gauges.len() > 1 || s.loads != [Load::Force] {
-        if !a.h.is_empty() {
-            return Err(crate::Error::Refused(
-                "--h sweeps one gauge; with several gauges or the moment give \
-                 --gauge-position h1,h2,... (and --evaluate for that configuration alone)"
-                    .into(),
-            ));
+    let request = Request {
+        tolerance: a.tolerance,
+        points: a.points,
+        h: a.h.clone(),
+        evaluate: a.evaluate,
+        min_spacing: a.min_spacing,
+        piece: piece(a)?,
+    };
+    match crate::app::design::design(&s, &request)? {
+        Report::Sweep(sweep) => print_sweep(a, &sweep),
+        Report::Configuration(c) => {
+            if a.json {
+                outln!("{}", pretty(&c));
+            } else {
+                outln!(
+                    "design: {} beam, N = {} modes, loads {}:",
+                    c.beam_name,
+                    c.modes,
+                    c.loads.join(", ")
+                );
+                print_configuration(&c);
+            }
+            Ok(())
         }
-        let multi = super::design_multi::MultiArgs {
-            evaluate: a.evaluate,
-            json: a.json,
-            points: a.points,
-            min_spacing: a.min_spacing,
-            plot: a.plot.as_deref(),
-            pieces: super::design_multi::Pieces {
-                tasks: a.tasks,
-                evaluate_tasks: a.evaluate_tasks.clone(),
-                from_tasks: a.from_tasks.clone(),
-            },
+        Report::Search(search) => print_search(a, &search),
+        // The pieces print compact JSON for the distributed search to read back.
+        piece => {
+            outln!("{}", serde_json::to_string(&piece).expect("finite"));
+            Ok(())
+        }
+    }
+}
+
+/// The hidden piece flags as the request's piece (the selection's file read here).
+fn piece(a: &DesignArgs) -> Result<Piece> {
+    if a.tasks {
+        return Ok(Piece::Count);
+    }
+    if let Some(range) = &a.evaluate_tasks {
+        let bad = || Error::InvalidParameter {
+            name: "--evaluate-tasks".into(),
+            value: range.clone(),
+            valid: "FROM:TO, task indices with FROM <= TO".into(),
         };
-        return super::design_multi::run(&multi, &s, tol);
-    }
-    let setup = DesignSetup::new(s.beam, s.c, s.modes)?.with_damping(s.damping.clone())?;
-    let l = s.beam.length;
-    for h in &a.h {
-        Bound::open(0.0, l).check("--h", *h, "m (the open interval (0, L))")?;
-    }
-    let sweep: Vec<DesignPoint> = if a.h.is_empty() {
-        setup.sweep(a.points)?
-    } else {
-        a.h.iter()
-            .map(|h| setup.evaluate(*h))
-            .collect::<Result<_>>()?
-    };
-    // The admissible intervals always come from a full sweep, not from the --h points.
-    let grid: Vec<(f64, bool)> = if a.h.is_empty() {
-        sweep.iter().map(|p| (p.h, p.admissible)).collect()
-    } else {
-        setup.admissibility_sweep(a.points)?
-    };
-    let intervals = setup.admissible_intervals(&grid)?;
-    let opt = if a.h.is_empty() {
-        setup.optimal_placement(&sweep, &intervals, tol)?
-    } else {
-        None
-    };
-    if a.json {
-        let out = serde_json::json!({
-            "modes": s.modes,
-            "beam": s.beam_json(),
-            "tolerance": tol,
-            "points": sweep,
-            "admissible_intervals": intervals.iter().map(|(a, b)| [a, b]).collect::<Vec<_>>(),
-            "h_opt": opt.map(|p| p.h),
-            "sigma_min_at_h_opt": opt.map(|p| p.sigma_min),
-        });
-        outln!(
-            "{}",
-            serde_json::to_string_pretty(&out).expect("JSON of finite values")
+        let (from, to) = range.split_once(':').ok_or_else(bad)?;
+        let (from, to): (usize, usize) = (
+            from.trim().parse().map_err(|_| bad())?,
+            to.trim().parse().map_err(|_| bad())?,
         );
+        return Ok(Piece::Evaluate { from, to });
+    }
+    if let Some(path) = &a.from_tasks {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+        return Ok(Piece::Select {
+            source: path.display().to_string(),
+            text,
+        });
+    }
+    Ok(Piece::Whole)
+}
+
+/// JSON with sorted keys, as every subcommand prints it.
+fn pretty(report: &impl serde::Serialize) -> String {
+    let value = serde_json::to_value(report).expect("a report of finite values");
+    serde_json::to_string_pretty(&value).expect("JSON of finite values")
+}
+
+fn print_sweep(a: &DesignArgs, r: &Sweep) -> Result<()> {
+    let intervals: Vec<(f64, f64)> = r
+        .admissible_intervals
+        .iter()
+        .map(|i| (i[0], i[1]))
+        .collect();
+    let l = r.length;
+    if a.json {
+        outln!("{}", pretty(r));
     } else {
         outln!(
             "design: {} beam, L = {l} m, N = {} modes, c = {} m, tolerance {} L",
-            s.preset.name,
-            s.modes,
-            s.c,
-            tol
+            r.beam_name,
+            r.modes,
+            r.strain_per_curvature,
+            r.tolerance
         );
         outln!(
             "{:>12} {:>16} {:>18} {:>11}",
@@ -168,9 +154,9 @@ pub fn run(a: &DesignArgs) -> Result<()> {
             "max Re(z) [rad/s]",
             "admissible"
         );
-        let stride = (sweep.len() / 25).max(1);
-        for (i, p) in sweep.iter().enumerate() {
-            if i % stride == 0 || i + 1 == sweep.len() {
+        let stride = (r.points.len() / 25).max(1);
+        for (i, p) in r.points.iter().enumerate() {
+            if i % stride == 0 || i + 1 == r.points.len() {
                 let z = p
                     .max_zero_real
                     .map_or("none".into(), |v| format!("{v:.6e}"));
@@ -184,26 +170,111 @@ pub fn run(a: &DesignArgs) -> Result<()> {
             }
         }
         outln!("admissible intervals: {}", format_intervals(&intervals));
-        match opt {
-            Some(p) => outln!(
+        match (r.h_opt, r.sigma_min_at_h_opt) {
+            (Some(h), Some(sigma_min)) => outln!(
                 "h* = {:.6} m ({:.4} L), sigma_min = {:.9e}",
-                p.h,
-                p.h / l,
-                p.sigma_min
+                h,
+                h / l,
+                sigma_min
             ),
-            None if a.h.is_empty() => {
-                outln!("h*: no admissible interval is wider than the tolerance band 2 x {tol} L")
-            }
-            None => {}
+            _ if !r.given => outln!(
+                "h*: no admissible interval is wider than the tolerance band 2 x {} L",
+                r.tolerance
+            ),
+            _ => {}
         }
     }
     if let Some(path) = &a.plot {
         let title = format!(
             "sigma_min(M(h)), N = {} ({} beam); shaded: minimum phase",
-            s.modes, s.preset.name
+            r.modes, r.beam_name
         );
-        let figure = plot::design_figure(&title, &sweep, &intervals, opt.map(|p| p.h));
+        let figure = plot::design_figure(&title, &r.points, &intervals, r.h_opt);
         write_text(path, &plot::render(&figure))?;
+    }
+    Ok(())
+}
+
+fn print_configuration(c: &Configuration) {
+    let p = &c.point;
+    for (i, g) in p.gauges.iter().enumerate() {
+        outln!(
+            "  gauge {}: h = {:.6} m, c = {:e} m",
+            i + 1,
+            g.position,
+            g.strain_per_curvature
+        );
+    }
+    outln!("  sigma_min = {:.9e}", p.sigma_min);
+    match p.max_zero_real {
+        Some(r) => outln!(
+            "  {} invariant zeros, max Re(z) = {r:.6e} rad/s: {}",
+            p.zeros.len(),
+            if p.admissible {
+                "minimum phase"
+            } else {
+                "not minimum phase"
+            }
+        ),
+        None if p.admissible => outln!("  no finite invariant zeros: minimum phase"),
+        None => outln!("  the gauges cannot tell the loads apart: not invertible"),
+    }
+}
+
+fn print_search(a: &DesignArgs, r: &Search) -> Result<()> {
+    if a.json {
+        outln!("{}", pretty(r));
+    } else {
+        outln!(
+            "design: {} beam, N = {} modes, {} gauges, loads {}, tolerance {} L, \
+             spacing >= {} L, {} over {} points per gauge ({} configurations)",
+            r.beam_name,
+            r.modes,
+            r.strain_per_curvature.len(),
+            r.loads.join(", "),
+            r.tolerance,
+            r.min_spacing,
+            r.search,
+            r.points,
+            r.evaluated
+        );
+        outln!(
+            "admissible: {:.4} of the configurations; with the whole tolerance box: {:.4}",
+            r.admissible_fraction,
+            r.box_admissible_fraction
+        );
+        match &r.best {
+            Some(b) => {
+                outln!("best configuration:");
+                print_configuration(b);
+            }
+            None => outln!("no configuration keeps its whole tolerance box admissible"),
+        }
+    }
+    if let Some(path) = &a.plot {
+        let Some(grid) = &r.placement.grid else {
+            return Err(Error::Refused(
+                "--plot draws the (h1, h2) heat map of two gauges; with more there is no \
+                 plane to draw"
+                    .into(),
+            ));
+        };
+        let svg = plot::heat_map(
+            &format!(
+                "sigma_min over (h1, h2), N = {}, loads {} (hatched: not minimum phase)",
+                r.modes,
+                r.loads.join(", ")
+            ),
+            ("h2 [m]", "h1 [m]"),
+            &grid.positions,
+            &grid.positions,
+            &grid.sigma_min,
+            &grid.admissible,
+            r.best
+                .as_ref()
+                .map(|b| (b.point.gauges[1].position, b.point.gauges[0].position)),
+        );
+        write_text(path, &svg)?;
     }
     Ok(())
 }

@@ -16,7 +16,6 @@ macro_rules! errln {
 mod compare;
 pub mod console;
 mod design;
-mod design_multi;
 mod identify;
 mod invert;
 mod multi;
@@ -28,7 +27,6 @@ pub use crate::app::config::AlphaSetting;
 use crate::app::config::{BeamPreset, EstimatorKind, SensorConfig, Settings, Spelling};
 use crate::error::{Error, Result};
 use crate::estimate::theta::MAX_INVERTER_MODES;
-use crate::model::Damping;
 use crate::model::multi::Load;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
@@ -202,46 +200,6 @@ impl ModelArgs {
     /// Checks every flag by its own name; `max_modes` is the subcommand's N range.
     pub fn resolve(&self, max_modes: usize) -> Result<SensorConfig> {
         self.settings().resolve(max_modes, Spelling::Flags)
-    }
-}
-
-impl SensorConfig {
-    /// The estimator's settings as JSON (alpha, or the Kalman tuning).
-    pub fn estimator_json(&self, e: &crate::estimate::Estimated) -> serde_json::Value {
-        serde_json::json!({
-            "estimator": e.estimator,
-            "alpha": e.alpha,
-            "alpha_auto": e.alpha_choice.as_ref().map(|c| serde_json::json!({
-                "predicted_rms_error": c.predicted_rms_error,
-                "noise": c.noise,
-            })),
-            "kalman": e.kalman,
-            "kalman_closed_loop_spectral_radius": e.kalman_closed_loop_radius,
-        })
-    }
-
-    /// The beam as JSON, with the gauge factor (and the damping ratios, or the
-    /// experimental modal model, when given).
-    pub fn beam_json(&self) -> serde_json::Value {
-        if let Some(m) = &self.modal {
-            return serde_json::json!({ "modal": m });
-        }
-        let ratios = match &self.damping {
-            Damping::Ratios(z) => Some(z.clone()),
-            Damping::Structural => None,
-        };
-        let mut json = serde_json::json!({
-            "name": self.preset.name,
-            "length": self.beam.length,
-            "ei": self.beam.ei,
-            "mass_per_length": self.beam.mass_per_length,
-            "damping": self.beam.damping,
-            "strain_per_curvature": self.c,
-        });
-        if let Some(z) = ratios {
-            json["damping_ratio"] = serde_json::json!(z);
-        }
-        json
     }
 }
 

@@ -7,6 +7,7 @@ import csv
 import json
 import os
 import random
+import re
 import subprocess
 import sys
 
@@ -103,15 +104,22 @@ def test_compare_equals_the_cli():
     ({"gauge_position": [0.3]}, ["--gauge-position", "0.3"]),
     ({"beam": "granite"}, ["--beam", "granite"]),
     ({"tolerance": -1}, ["--tolerance", "-1"]),
+    ({"points": 1}, ["--points", "1"]),
+    ({"alpha": 0.5}, ["--alpha", "0.5"]),
 ])
-def test_bad_arguments_raise_value_error_with_the_cli_message(kwargs, argv):
+def test_bad_arguments_raise_value_error_naming_the_keyword(kwargs, argv):
+    # design calls the library: the command line's refusal, with its flags spelt as keywords
+    # (the beam's name is checked by each front end's own parser, in its own words).
     res = cli("design", *argv, "--json")
     assert res.returncode != 0
     message = res.stderr.strip().removeprefix("error: ").strip()
     with pytest.raises(ValueError) as e:
         dynfts.design(**kwargs)
-    first = message.splitlines()[0]
-    assert first in str(e.value), (str(e.value), message)
+    (key,) = kwargs
+    assert key in str(e.value) and "--" not in str(e.value), str(e.value)
+    if key != "beam":
+        first = re.sub(r"--([a-z][a-z-]*)", lambda m: m.group(1).replace("-", "_"), message.splitlines()[0])
+        assert first in str(e.value), (str(e.value), message)
 
 
 def test_random_keyword_arguments_never_crash():
