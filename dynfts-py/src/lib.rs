@@ -13,8 +13,9 @@ use clap::{CommandFactory, Parser};
 use dynfts::cli;
 use dynfts::estimate::kalman::KalmanSettings;
 use dynfts::estimate::kalman_multi::MultiSettings;
-use dynfts::estimate::online::{Method, OnlineEstimator};
-use dynfts::estimate::online_multi::{MultiMethod, MultiOnline};
+use dynfts::estimate::online::Method;
+use dynfts::estimate::online_multi::MultiMethod;
+use dynfts::estimate::stream::Stream as CoreStream;
 use dynfts::model::multi::{Gauge, Load, MultiModel};
 use dynfts::model::sampled::Hold;
 use dynfts::model::{Damping, ModalModel};
@@ -105,9 +106,7 @@ fn flags(name: &str) -> PyResult<Vec<Flag>> {
 /// "kalman" (needs `noise_std` \[strain\] and `force_rate_std` [N/s], lag in samples).
 #[pyclass(module = "dynfts")]
 struct Stream {
-    inner: OnlineEstimator,
-    model: ModalModel,
-    method: Method,
+    inner: CoreStream,
     alpha: f64,
     started: bool,
 }
@@ -170,11 +169,9 @@ impl Stream {
         let c = strain_per_curvature.unwrap_or(preset.strain_per_curvature);
         let model = ModalModel::new(&preset.beam, h, c, modes).map_err(value_error)?;
         let method = method_of(estimator, noise_std, force_rate_std, lag)?;
-        let inner = OnlineEstimator::new(model.clone(), method, alpha).map_err(value_error)?;
+        let inner = CoreStream::one(model, method, alpha).map_err(value_error)?;
         Ok(Stream {
             inner,
-            model,
-            method,
             alpha,
             started: false,
         })
@@ -192,12 +189,15 @@ impl Stream {
                 )));
             }
             self.started = true;
-            return Ok(self.inner.start(strain).force);
+            let mut force = [0.0];
+            self.inner.start(&[strain], &mut force);
+            return Ok(force[0]);
         }
+        let mut force = [0.0];
         self.inner
-            .step(strain, dt, self.alpha)
-            .map(|e| e.force)
-            .map_err(|e| value_error(format!("{e:?}")))
+            .step(&[strain], dt, self.alpha, &mut force)
+            .map_err(value_error)?;
+        Ok(force[0])
     }
 
     /// The state as bytes (little-endian f64 values), for `restore`.
@@ -212,12 +212,14 @@ impl Stream {
     /// Continues from `save()`'s bytes (of a stream with the same parameters).
     fn restore(&mut self, state: Vec<u8>) -> PyResult<()> {
         let (started, mut values) = unpack(&state)?;
-        let inner = OnlineEstimator::restore(self.model.clone(), self.method, &mut || {
-            values
-                .next()
-                .ok_or_else(|| "the state is truncated".to_string())
-        })
-        .map_err(value_error)?;
+        let inner = self
+            .inner
+            .restored(&mut || {
+                values
+                    .next()
+                    .ok_or_else(|| "the state is truncated".to_string())
+            })
+            .map_err(value_error)?;
         self.inner = inner;
         self.started = started;
         Ok(())
@@ -235,9 +237,7 @@ impl Stream {
 /// `rate_std` [N/s, N m/s] per load, `lag` \[samples\]).
 #[pyclass(module = "dynfts")]
 struct MultiStream {
-    inner: MultiOnline,
-    model: MultiModel,
-    method: MultiMethod,
+    inner: CoreStream,
     alpha: f64,
     started: bool,
     out: Vec<f64>,
@@ -317,12 +317,10 @@ impl MultiStream {
                 )));
             }
         };
-        let inner = MultiOnline::new(model.clone(), method.clone()).map_err(value_error)?;
+        let inner = CoreStream::several(model, method).map_err(value_error)?;
         Ok(MultiStream {
             out: vec![0.0; loads.len()],
             inner,
-            model,
-            method,
             alpha,
             started: false,
         })
@@ -331,11 +329,11 @@ impl MultiStream {
     /// Takes one sample of every gauge \[1\], `dt` \[s\] after the previous ones; returns the
     /// loads [N, N m] (for the Kalman filter, `lag` samples back).
     fn step(&mut self, strains: Vec<f64>, dt: f64) -> PyResult<Vec<f64>> {
-        if strains.len() != self.model.outputs() {
+        if strains.len() != self.inner.gauges() {
             return Err(PyValueError::new_err(format!(
                 "{} strains for {} gauges",
                 strains.len(),
-                self.model.outputs()
+                self.inner.gauges()
             )));
         }
         if !self.started {
@@ -350,7 +348,7 @@ impl MultiStream {
         } else {
             self.inner
                 .step(&strains, dt, self.alpha, &mut self.out)
-                .map_err(|e| value_error(format!("{e:?}")))?;
+                .map_err(value_error)?;
         }
         Ok(self.out.clone())
     }
@@ -366,12 +364,14 @@ impl MultiStream {
     /// Continues from `save()`'s bytes (of a stream with the same parameters).
     fn restore(&mut self, state: Vec<u8>) -> PyResult<()> {
         let (started, mut values) = unpack(&state)?;
-        let inner = MultiOnline::restore(self.model.clone(), self.method.clone(), &mut || {
-            values
-                .next()
-                .ok_or_else(|| "the state is truncated".to_string())
-        })
-        .map_err(value_error)?;
+        let inner = self
+            .inner
+            .restored(&mut || {
+                values
+                    .next()
+                    .ok_or_else(|| "the state is truncated".to_string())
+            })
+            .map_err(value_error)?;
         if values.next().is_some() {
             return Err(PyValueError::new_err("the state has trailing values"));
         }

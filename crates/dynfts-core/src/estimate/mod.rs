@@ -7,6 +7,7 @@ pub mod kalman;
 pub mod kalman_multi;
 pub mod online;
 pub mod online_multi;
+pub mod stream;
 pub mod theta;
 
 use crate::error::Result;

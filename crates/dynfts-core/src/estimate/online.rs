@@ -66,6 +66,46 @@ pub enum StepError {
         /// The strain sample.
         strain: f64,
     },
+    /// Several gauges: the estimator cannot be built at this sampling period (or alpha).
+    Build {
+        /// The sampling period \[s\].
+        tau: f64,
+        /// Why.
+        error: Error,
+    },
+    /// Several gauges: the estimate of these strains would not be finite.
+    NonFiniteLoads,
+}
+
+impl std::fmt::Display for StepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepError::Kalman { tau, error } => {
+                write!(
+                    f,
+                    "the Kalman filter cannot run at sampling period {tau} s: {error}"
+                )
+            }
+            StepError::AutoAlpha(error) => write!(f, "the automatic alpha: {error}"),
+            StepError::Configure(error) => write!(f, "{error}"),
+            StepError::NonFinite { strain } => write!(
+                f,
+                "the estimate of strain = {strain} would not be finite; the stream is left as \
+                 before this sample"
+            ),
+            StepError::Build { tau, error } => {
+                write!(
+                    f,
+                    "the estimator cannot run at sampling period {tau} s: {error}"
+                )
+            }
+            StepError::NonFiniteLoads => write!(
+                f,
+                "the estimate of these strains would not be finite; the stream is left as \
+                 before this sample"
+            ),
+        }
+    }
 }
 
 /// The streaming estimator (module docs).

@@ -6,6 +6,7 @@
 //! restores from a stream of f64 values.
 
 use super::kalman_multi::{MultiKalman, MultiSettings};
+use super::online::StepError;
 use super::theta::TAU_MATCH;
 use super::theta::multi::MultiTheta;
 use crate::error::{Error, Result};
@@ -19,20 +20,6 @@ pub enum MultiMethod {
     Seed,
     /// The Kalman filter with these settings.
     Kalman(MultiSettings),
-}
-
-/// Why a step was refused (the stream is unchanged).
-#[derive(Clone, Debug)]
-pub enum MultiStepError {
-    /// The estimator cannot be built at this period (or alpha).
-    Build {
-        /// The sampling period \[s\].
-        tau: f64,
-        /// Why.
-        error: Error,
-    },
-    /// The estimate of these strains would not be finite.
-    NonFinite,
 }
 
 /// The stream (module docs).
@@ -87,6 +74,11 @@ impl MultiOnline {
     /// The model.
     pub fn model(&self) -> &MultiModel {
         &self.model
+    }
+
+    /// The estimator.
+    pub fn method(&self) -> &MultiMethod {
+        &self.method
     }
 
     /// Takes the first samples (again): the static equilibrium of strains `y0`; writes
@@ -162,7 +154,7 @@ impl MultiOnline {
         tau: f64,
         alpha: f64,
         out: &mut [f64],
-    ) -> std::result::Result<(), MultiStepError> {
+    ) -> std::result::Result<(), StepError> {
         match self.method {
             MultiMethod::Seed => self.seed_step(y, tau, alpha, out),
             MultiMethod::Kalman(_) => self.kalman_step(y, tau, out),
@@ -175,14 +167,14 @@ impl MultiOnline {
         tau: f64,
         alpha: f64,
         out: &mut [f64],
-    ) -> std::result::Result<(), MultiStepError> {
+    ) -> std::result::Result<(), StepError> {
         let stale = self
             .theta
             .as_ref()
             .is_none_or(|(_, t, a)| *a != alpha || (tau - t).abs() > TAU_MATCH * t);
         if stale {
             let theta = MultiTheta::new(&self.model, tau, alpha)
-                .map_err(|error| MultiStepError::Build { tau, error })?;
+                .map_err(|error| StepError::Build { tau, error })?;
             self.theta = Some((theta, tau, alpha));
         }
         let (theta, ..) = self.theta.as_ref().expect("built above");
@@ -193,7 +185,7 @@ impl MultiOnline {
             self.next.as_mut_slice(),
         );
         if !self.next.as_slice().iter().all(|v| v.is_finite()) {
-            return Err(MultiStepError::NonFinite);
+            return Err(StepError::NonFiniteLoads);
         }
         std::mem::swap(&mut self.w, &mut self.next);
         self.y_prev.copy_from_slice(y);
@@ -210,20 +202,20 @@ impl MultiOnline {
         y: &[f64],
         tau: f64,
         out: &mut [f64],
-    ) -> std::result::Result<(), MultiStepError> {
+    ) -> std::result::Result<(), StepError> {
         let stale = self
             .kalman
             .as_ref()
             .is_none_or(|k| (k.tau() - tau).abs() > TAU_MATCH * k.tau());
         if stale {
             let MultiMethod::Kalman(settings) = &self.method else {
-                return Err(MultiStepError::Build {
+                return Err(StepError::Build {
                     tau,
                     error: Error::Refused("the stream does not run the Kalman filter".into()),
                 });
             };
             let mut fresh = MultiKalman::new(&self.model, tau, settings.clone())
-                .map_err(|error| MultiStepError::Build { tau, error })?;
+                .map_err(|error| StepError::Build { tau, error })?;
             match &self.kalman {
                 None => {
                     let y0: Vec<f64> = self.y_prev.iter().copied().collect();
@@ -245,7 +237,7 @@ impl MultiOnline {
         k.step(y, out);
         if out.iter().any(|v| !v.is_finite()) {
             k.restore(&self.backup[..len], sample);
-            return Err(MultiStepError::NonFinite);
+            return Err(StepError::NonFiniteLoads);
         }
         self.y_prev.copy_from_slice(y);
         self.sample += 1;

@@ -13,7 +13,7 @@
 pub mod variables;
 
 use crate::force_sensor::ARRAY_LEN;
-use crate::force_sensor::multi::gauge_names;
+use crate::force_sensor::gauges::gauge_names;
 use crate::force_sensor::variables::BEAM_NAMES;
 use dynfts_core::beam::{self, Beam};
 use dynfts_core::error::Error;

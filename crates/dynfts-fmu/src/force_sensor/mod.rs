@@ -1,21 +1,24 @@
-//! The DynamicForceSensor FMU model: strain in, estimated tip force out. It maps FMI
-//! variables ([`variables`]) onto the core's streaming estimator
-//! ([`dynfts_core::estimate::online`]) and plugs into the generic FMI glue through [`Model`];
-//! `state` is its serialised state format.
+//! The DynamicForceSensor FMU model: strain in, estimated loads out. It maps FMI
+//! variables ([`variables`], and [`gauges`] for gauges 2..4 and the moment) onto the
+//! core's streaming estimator for any gauges and loads ([`dynfts_core::estimate::stream`])
+//! and plugs into the generic FMI glue through [`Model`]; `state` is its serialised state
+//! format.
 
-pub mod multi;
+pub mod gauges;
 mod state;
 pub mod variables;
 
 pub use variables::vr;
 
 use dynfts_core::beam::{self, Beam};
+use dynfts_core::design::multi::multi_sigma_min;
 use dynfts_core::design::{MAX_DESIGN_MODES, require_minimum_phase, sigma_min};
 use dynfts_core::error::{Error, format_intervals};
 use dynfts_core::estimate::kalman::{KalmanSettings, MAX_LAG};
-use dynfts_core::estimate::online::{Method, OnlineEstimator, StepError};
-use dynfts_core::estimate::online_multi::MultiOnline;
+use dynfts_core::estimate::online::{Method, StepError};
+use dynfts_core::estimate::stream::Stream;
 use dynfts_core::estimate::theta::ALPHA;
+use dynfts_core::model::multi::MAX_GAUGES;
 use dynfts_core::model::sampled::Hold;
 use dynfts_core::model::{Damping, ExperimentalModes, ModalModel};
 use dynfts_core::validate::{Bound, check_count};
@@ -183,15 +186,6 @@ impl ModalParameters {
     }
 }
 
-/// The estimator initialisation builds: one gauge and the force, or several.
-// The single gauge's stream unboxed: its step reads it without a pointer chase.
-#[allow(clippy::large_enum_variant)]
-#[derive(Clone, Debug)]
-enum Stream {
-    Single(OnlineEstimator),
-    Multi(Box<MultiOnline>),
-}
-
 /// What initialisation builds.
 #[derive(Clone, Debug)]
 struct Run {
@@ -223,7 +217,7 @@ pub struct ForceSensorFmu {
     kalman_force_rate_std: f64,
     kalman_lag: i32,
     modal: ModalParameters,
-    multi: multi::MultiParameters,
+    multi: gauges::GaugeParameters,
     moment: f64,
     moment_quasi_static: f64,
     run: Option<Run>,
@@ -316,6 +310,102 @@ impl ForceSensorFmu {
                 "the force estimate at t = {t} s became non-finite from strain = {strain}; the \
                  state is left as before this step"
             ),
+            StepError::Build { tau, error } => {
+                format!("at t = {t} s the estimator cannot run at sampling period {tau} s: {error}")
+            }
+            StepError::NonFiniteLoads => format!(
+                "the estimate at t = {t} s became non-finite; the state is left as before this step"
+            ),
+        }
+    }
+
+    /// The stream the parameters choose, checked and named by FMI variables, for gauges
+    /// whose first strains are `y0`: eq. (12) only where the configuration is minimum
+    /// phase. Sets the design outputs.
+    fn build_stream(&mut self, y0: &[f64]) -> Result<Stream, String> {
+        let several = self.multi.active();
+        // Either model's checks first: the beam, the gauges, N, alpha, noise, estimator.
+        let one = if several {
+            None
+        } else {
+            Some(self.build_model()?)
+        };
+        let many = if several {
+            Some(self.build_multi_model()?)
+        } else {
+            None
+        };
+        if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
+            let name = if i == 0 {
+                "strain".to_string()
+            } else {
+                format!("gauge{}.strain", i + 1)
+            };
+            return Err(format!(
+                "{name} = {} at initialisation is not finite; the estimator starts from the \
+                 static equilibrium of the first strain sample, which must be a number",
+                y0[i]
+            ));
+        }
+        let kalman = self.estimator == ESTIMATOR_KALMAN;
+        // Only eq. (12) inverts the zeros; the Kalman filter is stable whatever they are
+        // (its closed loop is checked when it is built, at the first step).
+        let (minimum_phase, omega1) = match (&one, &many) {
+            (Some(model), _) => (model.is_minimum_phase(), model.omega[0]),
+            (_, Some(model)) => (model.is_minimum_phase(), model.omega[0]),
+            _ => unreachable!("one model is built"),
+        };
+        let minimum_phase = minimum_phase.map_err(|e| e.to_string())?;
+        if !minimum_phase && !kalman {
+            return Err(match (&one, &many) {
+                (Some(model), _) => Self::not_minimum_phase(model),
+                (_, Some(model)) => format!(
+                    "the configuration (gauges = {}, loads = {}, modes = {}) is not minimum \
+                     phase: an invariant zero has real part {:.6e} rad/s >= 0, so eq. (12)'s \
+                     inverse would diverge; find admissible positions with `dynfts design \
+                     --gauge-position ... --loads ...`, lower modes, or use estimator = 1 \
+                     (kalman)",
+                    y0.len(),
+                    self.multi.loads,
+                    self.modes,
+                    model.max_zero_real().ok().flatten().unwrap_or(f64::NAN)
+                ),
+                _ => unreachable!("one model is built"),
+            });
+        }
+        self.minimum_phase = minimum_phase;
+        self.first_natural_frequency = omega1 / (2.0 * std::f64::consts::PI);
+        let e = |e: Error| e.to_string();
+        match (one, many) {
+            (Some(model), _) => {
+                self.sigma_min = sigma_min(&model).map_err(e)?;
+                Stream::one(model, self.method(), self.alpha).map_err(e)
+            }
+            (_, Some(model)) => {
+                self.sigma_min = multi_sigma_min(&model).map_err(e)?;
+                Stream::several(model, self.multi_method()).map_err(e)
+            }
+            _ => unreachable!("one model is built"),
+        }
+    }
+
+    /// The refusal of eq. (12) at a gauge that is not minimum phase, with where it may go.
+    fn not_minimum_phase(model: &ModalModel) -> String {
+        match require_minimum_phase(model).err() {
+            Some(Error::NotMinimumPhase {
+                h,
+                modes,
+                max_zero_real,
+                admissible,
+            }) => format!(
+                "gauge.position = {h} m is not minimum phase for modes = {modes}: a \
+                 transmission zero has real part {max_zero_real:.6e} rad/s >= 0, so the \
+                 inverse would diverge. Admissible gauge.position for modes = {modes}: \
+                 {}; or lower modes, or estimator = 1 (kalman)",
+                format_intervals(&admissible)
+            ),
+            Some(other) => format!("{other}; or estimator = 1 (kalman)"),
+            None => "the model is not minimum phase; use estimator = 1 (kalman)".into(),
         }
     }
 }
@@ -356,7 +446,7 @@ impl Model for ForceSensorFmu {
             kalman_force_rate_std: 1500.0,
             kalman_lag: 1,
             modal: ModalParameters::defaults().clone(),
-            multi: multi::MultiParameters::default(),
+            multi: gauges::GaugeParameters::default(),
             moment: 0.0,
             moment_quasi_static: 0.0,
             run: None,
@@ -364,9 +454,8 @@ impl Model for ForceSensorFmu {
     }
 
     fn get_real(&self, r: u32) -> f64 {
-        let modal = |k: u32, velocity: bool| match self.run.as_ref().map(|r| &r.stream) {
-            Some(Stream::Single(s)) => s.modal_coordinate(k as usize, velocity),
-            Some(Stream::Multi(s)) => s.modal_coordinate(k as usize, velocity),
+        let modal = |k: u32, velocity: bool| match self.run.as_ref() {
+            Some(run) => run.stream.modal_coordinate(k as usize, velocity),
             None => 0.0,
         };
         match r {
@@ -387,7 +476,7 @@ impl Model for ForceSensorFmu {
             vr::MOMENT => self.moment,
             vr::MOMENT_QUASI_STATIC => self.moment_quasi_static,
             vr::ALPHA_ACTIVE => match (self.run.as_ref().map(|r| &r.stream), self.method()) {
-                (Some(Stream::Single(s)), _) => s.alpha_active(self.alpha),
+                (Some(stream), _) => stream.alpha_active(self.alpha),
                 (_, Method::Kalman(_)) => 0.0,
                 (_, _) => self.alpha,
             },
@@ -476,57 +565,35 @@ impl Model for ForceSensorFmu {
     }
 
     fn exit_initialization(&mut self, start_time: f64, log: &Log) -> Result<(), String> {
+        let mut strains = [0.0; MAX_GAUGES];
+        let p = self.multi.strains(self.strain, &mut strains);
+        let mut stream = self.build_stream(&strains[..p])?;
+        let m = stream.loads();
+        let mut out = [0.0; 2];
+        stream.start(&strains[..p], &mut out[..m]);
+        (self.force, self.moment) = (out[0], out[1]);
+        stream.quasi_static(&strains[..p], &mut out[..m]);
+        (self.force_quasi_static, self.moment_quasi_static) = (out[0], out[1]);
         if self.multi.active() {
-            return self.exit_initialization_multi(start_time, log);
-        }
-        let model = self.build_model()?;
-        if !self.strain.is_finite() {
-            return Err(format!(
-                "strain = {} at initialisation is not finite; the estimator starts from the \
-                 static equilibrium of the first strain sample, which must be a number",
-                self.strain
+            log.event(&format!(
+                "initialised: {p} gauges, {m} loads, N = {}, sigma_min = {:.6e}, f1 = {:.3} Hz, \
+                 force(t0) = {} N, moment(t0) = {} N m",
+                stream.modes(),
+                self.sigma_min,
+                self.first_natural_frequency,
+                self.force + 0.0,
+                self.moment + 0.0
+            ));
+        } else {
+            log.event(&format!(
+                "initialised: N = {}, h = {} m, sigma_min = {:.6e}, f1 = {:.3} Hz, force(t0) = {} N",
+                stream.modes(),
+                self.h,
+                self.sigma_min,
+                self.first_natural_frequency,
+                self.force + 0.0 // -0 prints as 0
             ));
         }
-        // Only eq. (12) inverts the zeros; the Kalman filter is stable whatever they are
-        // (its closed loop is checked when it is built, at the first step).
-        let minimum_phase = model.is_minimum_phase().map_err(|e| e.to_string())?;
-        let kalman = matches!(self.method(), Method::Kalman(_));
-        if !minimum_phase && !kalman {
-            let refusal = require_minimum_phase(&model).err();
-            return Err(match refusal {
-                Some(Error::NotMinimumPhase {
-                    h,
-                    modes,
-                    max_zero_real,
-                    admissible,
-                }) => format!(
-                    "gauge.position = {h} m is not minimum phase for modes = {modes}: a \
-                     transmission zero has real part {max_zero_real:.6e} rad/s >= 0, so the \
-                     inverse would diverge. Admissible gauge.position for modes = {modes}: \
-                     {}; or lower modes, or estimator = 1 (kalman)",
-                    format_intervals(&admissible)
-                ),
-                Some(other) => format!("{other}; or estimator = 1 (kalman)"),
-                None => "the model is not minimum phase; use estimator = 1 (kalman)".into(),
-            });
-        }
-        self.sigma_min = sigma_min(&model).map_err(|e| e.to_string())?;
-        self.minimum_phase = minimum_phase;
-        self.first_natural_frequency = model.omega[0] / (2.0 * std::f64::consts::PI);
-        let mut stream =
-            OnlineEstimator::new(model, self.method(), self.alpha).map_err(|e| e.to_string())?;
-        self.force = stream.start(self.strain).force;
-        self.force_quasi_static = stream.quasi_static(self.strain);
-        let modes = stream.model().modes();
-        let stream = Stream::Single(stream);
-        log.event(&format!(
-            "initialised: N = {}, h = {} m, sigma_min = {:.6e}, f1 = {:.3} Hz, force(t0) = {} N",
-            modes,
-            self.h,
-            self.sigma_min,
-            self.first_natural_frequency,
-            self.force + 0.0 // -0 prints as 0
-        ));
         self.run = Some(Run {
             stream,
             last_sample_time: start_time,
@@ -549,9 +616,8 @@ impl Model for ForceSensorFmu {
                 run.time
             ));
         }
-        let (y, alpha) = (self.strain, self.alpha);
-        let mut strains = [0.0; dynfts_core::model::multi::MAX_GAUGES];
-        let p = self.multi.strains(y, &mut strains);
+        let mut strains = [0.0; MAX_GAUGES];
+        let p = self.multi.strains(self.strain, &mut strains);
         if let Some(i) = strains[..p].iter().position(|v| !v.is_finite()) {
             let name = if i == 0 {
                 "strain".to_string()
@@ -574,33 +640,19 @@ impl Model for ForceSensorFmu {
         // a new value since.
         let first = run.time == run.last_sample_time;
         let tau = t - run.last_sample_time;
-        match &mut run.stream {
-            Stream::Single(stream) => {
-                let estimate = if first {
-                    stream.start(y)
-                } else {
-                    stream
-                        .step(y, tau, alpha)
-                        .map_err(|e| Self::step_error(e, t))?
-                };
-                self.force = estimate.force;
-                self.force_quasi_static = stream.quasi_static(y);
-            }
-            Stream::Multi(stream) => {
-                let mut out = [0.0; 2];
-                let m = stream.model().inputs();
-                if first {
-                    stream.start(&strains[..p], &mut out[..m]);
-                } else {
-                    stream
-                        .step(&strains[..p], tau, alpha, &mut out[..m])
-                        .map_err(|e| multi::step_error(e, t))?;
-                }
-                (self.force, self.moment) = (out[0], out[1]);
-                stream.quasi_static(&strains[..p], &mut out[..m]);
-                (self.force_quasi_static, self.moment_quasi_static) = (out[0], out[1]);
-            }
-        }
+        let (mut loads, mut quasi_static) = ([0.0; 2], [0.0; 2]);
+        run.stream
+            .step_with_quasi_static(
+                first,
+                &strains[..p],
+                tau,
+                self.alpha,
+                &mut loads,
+                &mut quasi_static,
+            )
+            .map_err(|e| Self::step_error(e, t))?;
+        (self.force, self.moment) = (loads[0], loads[1]);
+        (self.force_quasi_static, self.moment_quasi_static) = (quasi_static[0], quasi_static[1]);
         run.last_sample_time = t;
         run.time = t + h;
         Ok(Status::Ok)

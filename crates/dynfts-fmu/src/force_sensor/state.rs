@@ -1,21 +1,20 @@
 //! The serialised FMU state: little-endian f64 values, the 19 parameters and variables
 //! in a fixed order, a 0/1 flag for "initialised", then the two times and the streaming
-//! estimator's own values ([`OnlineEstimator::save`]). The format is the one of every
+//! estimator's own values ([`Stream::save`]). The format is the one of every
 //! earlier release (a test round-trips it, the fuzz corpus holds old states); when the
 //! damping or experimental-model parameters differ from their defaults, the marker 2
 //! and their 51 values (damping.model, model.kind, the four arrays, the residual) come
 //! before the flag, which old states never hold there.
 
-use super::multi::MultiParameters;
-use super::{ARRAY_LEN, ForceSensorFmu, ModalParameters, Run, Stream};
-use dynfts_core::estimate::online_multi::MultiOnline;
+use super::gauges::GaugeParameters;
+use super::{ARRAY_LEN, ForceSensorFmu, ModalParameters, Run};
+use dynfts_core::estimate::stream::Stream;
 
 /// Marks the damping and experimental-model block.
 const EXTENSION: f64 = 2.0;
 /// Marks the several-gauges block (gauges, loads, gauges 2..4, the moment's rate and
 /// outputs).
 const MULTI_EXTENSION: f64 = 3.0;
-use dynfts_core::estimate::online::OnlineEstimator;
 use dynfts_fmi::export::Model;
 
 /// Appends the state of `m`.
@@ -55,7 +54,7 @@ pub fn save(m: &ForceSensorFmu, out: &mut Vec<u8>) {
         }
         put(m.modal.static_residual);
     }
-    if m.multi != MultiParameters::default() || m.moment != 0.0 || m.moment_quasi_static != 0.0 {
+    if m.multi != GaugeParameters::default() || m.moment != 0.0 || m.moment_quasi_static != 0.0 {
         put(MULTI_EXTENSION);
         put(m.multi.gauges as f64);
         put(m.multi.loads as f64);
@@ -74,10 +73,7 @@ pub fn save(m: &ForceSensorFmu, out: &mut Vec<u8>) {
             put(1.0);
             put(run.last_sample_time);
             put(run.time);
-            match &run.stream {
-                Stream::Single(s) => s.save(&mut put),
-                Stream::Multi(s) => s.save(&mut put),
-            }
+            run.stream.save(&mut put);
         }
     }
 }
@@ -146,15 +142,12 @@ pub fn load(bytes: &[u8]) -> Result<ForceSensorFmu, String> {
         let last_sample_time = get()?;
         let time = get()?;
         let stream = if m.multi.active() {
-            let model = m.build_multi_model()?;
-            Stream::Multi(Box::new(MultiOnline::restore(
-                model,
-                m.multi_method(),
-                &mut get,
-            )?))
+            Stream::several(m.build_multi_model()?, m.multi_method())
         } else {
-            Stream::Single(OnlineEstimator::restore(model, m.method(), &mut get)?)
-        };
+            Stream::one(model, m.method(), m.alpha)
+        }
+        .map_err(|e| e.to_string())?
+        .restored(&mut get)?;
         m.run = Some(Run {
             stream,
             last_sample_time,

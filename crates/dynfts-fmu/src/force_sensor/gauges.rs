@@ -4,25 +4,22 @@
 //! and `strain`), the outputs `moment` and `momentQuasiStatic`, and `kalman.momentRateStd`.
 
 use super::variables::vr;
-use super::{ESTIMATOR_KALMAN, ForceSensorFmu, Run, Stream};
+use super::{ESTIMATOR_KALMAN, ForceSensorFmu};
 use dynfts_core::beam::Beam;
-use dynfts_core::design::multi::multi_sigma_min;
 use dynfts_core::error::Error;
 use dynfts_core::estimate::kalman_multi::MultiSettings;
 use dynfts_core::estimate::online_multi::MultiMethod;
-use dynfts_core::estimate::online_multi::{MultiOnline, MultiStepError};
 use dynfts_core::model::Damping;
 use dynfts_core::model::multi::{Gauge, Load, MAX_GAUGES, MultiModel};
 use dynfts_core::model::sampled::Hold;
 use dynfts_core::validate::check_count;
-use dynfts_fmi::export::Log;
 
 /// The extra gauges' defaults on the steel strip: positions \[m\] (factor 1 mm each).
 const DEFAULT_POSITIONS: [f64; 3] = [0.15, 0.05, 0.18];
 
 /// The multivariable parameters and the extra gauges' inputs.
 #[derive(Clone, Debug, PartialEq)]
-pub struct MultiParameters {
+pub struct GaugeParameters {
     /// `gauges`.
     pub gauges: i32,
     /// `loads`.
@@ -33,9 +30,9 @@ pub struct MultiParameters {
     pub moment_rate_std: f64,
 }
 
-impl Default for MultiParameters {
-    fn default() -> MultiParameters {
-        MultiParameters {
+impl Default for GaugeParameters {
+    fn default() -> GaugeParameters {
+        GaugeParameters {
             gauges: 1,
             loads: 1,
             extra: DEFAULT_POSITIONS.map(|h| [h, 0.001, 0.0]),
@@ -64,7 +61,7 @@ fn locate(r: u32) -> Option<(usize, usize)> {
     (k < 3 && f < 3).then_some((k, f))
 }
 
-impl MultiParameters {
+impl GaugeParameters {
     /// Whether the FMU runs the multivariable path.
     pub fn active(&self) -> bool {
         self.gauges != 1 || self.loads != 1
@@ -164,18 +161,6 @@ impl MultiParameters {
     }
 }
 
-/// A multivariable step error in FMI terms.
-pub(super) fn step_error(e: MultiStepError, t: f64) -> String {
-    match e {
-        MultiStepError::Build { tau, error } => {
-            format!("at t = {t} s the estimator cannot run at sampling period {tau} s: {error}")
-        }
-        MultiStepError::NonFinite => format!(
-            "the estimate at t = {t} s became non-finite; the state is left as before this step"
-        ),
-    }
-}
-
 impl ForceSensorFmu {
     /// The multivariable model, checked and named by FMI variables.
     pub(super) fn build_multi_model(&self) -> Result<MultiModel, String> {
@@ -224,61 +209,5 @@ impl ForceSensorFmu {
             self.kalman_force_rate_std,
             self.kalman_lag.max(1) as usize,
         )
-    }
-
-    /// ExitInitializationMode with several gauges or the moment.
-    pub(super) fn exit_initialization_multi(
-        &mut self,
-        start_time: f64,
-        log: &Log,
-    ) -> Result<(), String> {
-        let model = self.build_multi_model()?;
-        let mut strains = [0.0; MAX_GAUGES];
-        let p = self.multi.strains(self.strain, &mut strains);
-        if let Some(i) = strains[..p].iter().position(|v| !v.is_finite()) {
-            return Err(format!(
-                "the strain of gauge {} at initialisation is {}; the estimator starts from the \
-                 static equilibrium of the first samples, which must be numbers",
-                i + 1,
-                strains[i]
-            ));
-        }
-        let minimum_phase = model.is_minimum_phase().map_err(|e| e.to_string())?;
-        if !minimum_phase && self.estimator != ESTIMATOR_KALMAN {
-            return Err(format!(
-                "the configuration (gauges = {p}, loads = {}, modes = {}) is not minimum phase: \
-                 an invariant zero has real part {:.6e} rad/s >= 0, so eq. (12)'s inverse would \
-                 diverge; find admissible positions with `dynfts design --gauge-position ... \
-                 --loads ...`, lower modes, or use estimator = 1 (kalman)",
-                self.multi.loads,
-                self.modes,
-                model.max_zero_real().ok().flatten().unwrap_or(f64::NAN)
-            ));
-        }
-        self.sigma_min = multi_sigma_min(&model).map_err(|e| e.to_string())?;
-        self.minimum_phase = minimum_phase;
-        self.first_natural_frequency = model.omega[0] / (2.0 * std::f64::consts::PI);
-        let mut stream = MultiOnline::new(model, self.multi_method()).map_err(|e| e.to_string())?;
-        let m = stream.model().inputs();
-        let mut out = [0.0; 2];
-        stream.start(&strains[..p], &mut out[..m]);
-        (self.force, self.moment) = (out[0], out[1]);
-        stream.quasi_static(&strains[..p], &mut out[..m]);
-        (self.force_quasi_static, self.moment_quasi_static) = (out[0], out[1]);
-        log.event(&format!(
-            "initialised: {p} gauges, {m} loads, N = {}, sigma_min = {:.6e}, f1 = {:.3} Hz, \
-             force(t0) = {} N, moment(t0) = {} N m",
-            self.modes,
-            self.sigma_min,
-            self.first_natural_frequency,
-            self.force + 0.0,
-            self.moment + 0.0
-        ));
-        self.run = Some(Run {
-            stream: Stream::Multi(Box::new(stream)),
-            last_sample_time: start_time,
-            time: start_time,
-        });
-        Ok(())
     }
 }

@@ -1,0 +1,208 @@
+//! The streaming estimator for any gauges and loads: one sample of every gauge in, the
+//! loads out, what the FMU and Python's `Stream` run. One gauge with the force runs the
+//! paper's kernels ([`super::online`]: eq. (12) at a given or the automatic alpha, or the
+//! augmented Kalman filter); several gauges or the moment run their multivariable forms
+//! ([`super::online_multi`]). The back end is chosen once, where the stream is built; a
+//! step allocates nothing unless its estimator is rebuilt, and a refused step changes
+//! nothing.
+
+use super::online::{Method, OnlineEstimator, StepError};
+use super::online_multi::{MultiMethod, MultiOnline};
+use crate::error::Result;
+use crate::model::ModalModel;
+use crate::model::multi::MultiModel;
+
+/// The stream (module docs).
+#[derive(Clone, Debug)]
+pub struct Stream {
+    back_end: BackEnd,
+}
+
+// One gauge's stream unboxed: its step reads it without a pointer chase.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug)]
+enum BackEnd {
+    One(OnlineEstimator),
+    Several(Box<MultiOnline>),
+}
+
+impl Stream {
+    /// One gauge with the force: `model` at `alpha` (eq. (12)'s, or the automatic
+    /// alpha's start).
+    pub fn one(model: ModalModel, method: Method, alpha: f64) -> Result<Stream> {
+        Ok(Stream {
+            back_end: BackEnd::One(OnlineEstimator::new(model, method, alpha)?),
+        })
+    }
+
+    /// Several gauges or loads (refused when the gauges cannot tell the loads apart).
+    pub fn several(model: MultiModel, method: MultiMethod) -> Result<Stream> {
+        Ok(Stream {
+            back_end: BackEnd::Several(Box::new(MultiOnline::new(model, method)?)),
+        })
+    }
+
+    /// Gauges p: the strains each sample holds.
+    pub fn gauges(&self) -> usize {
+        match &self.back_end {
+            BackEnd::One(_) => 1,
+            BackEnd::Several(s) => s.model().outputs(),
+        }
+    }
+
+    /// Loads m: the estimates each sample gives (force, then moment).
+    pub fn loads(&self) -> usize {
+        match &self.back_end {
+            BackEnd::One(_) => 1,
+            BackEnd::Several(s) => s.model().inputs(),
+        }
+    }
+
+    /// Modes N.
+    pub fn modes(&self) -> usize {
+        match &self.back_end {
+            BackEnd::One(s) => s.model().modes(),
+            BackEnd::Several(s) => s.model().modes(),
+        }
+    }
+
+    /// Samples between a strain and the loads that answer it.
+    pub fn delay(&self) -> usize {
+        match &self.back_end {
+            BackEnd::One(s) => s.method().delay_samples(),
+            BackEnd::Several(s) => s.delay(),
+        }
+    }
+
+    /// Takes the first samples (again), `y0` \[1\] one per gauge: the static equilibrium;
+    /// writes the loads [N, N m] into `loads`. Here and below, `loads` holds at least m
+    /// values, and the first m are written.
+    pub fn start(&mut self, y0: &[f64], loads: &mut [f64]) {
+        match &mut self.back_end {
+            BackEnd::One(s) => loads[0] = s.start(y0[0]).force,
+            BackEnd::Several(s) => {
+                let m = s.model().inputs();
+                s.start(y0, &mut loads[..m])
+            }
+        }
+    }
+
+    /// The quasi-static loads [N, N m] of strains `y` into `loads`.
+    #[inline]
+    pub fn quasi_static(&self, y: &[f64], loads: &mut [f64]) {
+        match &self.back_end {
+            BackEnd::One(s) => loads[0] = s.quasi_static(y[0]),
+            BackEnd::Several(s) => {
+                let m = s.model().inputs();
+                s.quasi_static(y, &mut loads[..m])
+            }
+        }
+    }
+
+    /// Takes strains `y` \[1\] sampled tau \[s\] after the previous ones, at eq. (12)'s
+    /// `alpha`; writes the loads into `loads`. On error nothing changed.
+    #[inline]
+    pub fn step(
+        &mut self,
+        y: &[f64],
+        tau: f64,
+        alpha: f64,
+        loads: &mut [f64],
+    ) -> std::result::Result<(), StepError> {
+        match &mut self.back_end {
+            BackEnd::One(s) => {
+                loads[0] = s.step(y[0], tau, alpha)?.force;
+                Ok(())
+            }
+            BackEnd::Several(s) => {
+                let m = s.model().inputs();
+                s.step(y, tau, alpha, &mut loads[..m])
+            }
+        }
+    }
+
+    /// [`Stream::step`] (or [`Stream::start`] when `first`), then the quasi-static loads of
+    /// the same strains into `quasi_static`: a master's step in one call.
+    #[inline]
+    pub fn step_with_quasi_static(
+        &mut self,
+        first: bool,
+        y: &[f64],
+        tau: f64,
+        alpha: f64,
+        loads: &mut [f64],
+        quasi_static: &mut [f64],
+    ) -> std::result::Result<(), StepError> {
+        match &mut self.back_end {
+            BackEnd::One(s) => {
+                loads[0] = if first {
+                    s.start(y[0]).force
+                } else {
+                    s.step(y[0], tau, alpha)?.force
+                };
+                quasi_static[0] = s.quasi_static(y[0]);
+            }
+            BackEnd::Several(s) => {
+                let m = s.model().inputs();
+                if first {
+                    s.start(y, &mut loads[..m]);
+                } else {
+                    s.step(y, tau, alpha, &mut loads[..m])?;
+                }
+                s.quasi_static(y, &mut quasi_static[..m]);
+            }
+        }
+        Ok(())
+    }
+
+    /// Modal coordinate q_k (`velocity`: its rate) of the running estimator, k 0-based;
+    /// 0 beyond N.
+    pub fn modal_coordinate(&self, k: usize, velocity: bool) -> f64 {
+        match &self.back_end {
+            BackEnd::One(s) => s.modal_coordinate(k, velocity),
+            BackEnd::Several(s) => s.modal_coordinate(k, velocity),
+        }
+    }
+
+    /// The alpha eq. (12) runs at with `alpha` given for the next sample (the automatic
+    /// choice where it runs), 0 for the Kalman filter.
+    pub fn alpha_active(&self, alpha: f64) -> f64 {
+        match &self.back_end {
+            BackEnd::One(s) => s.alpha_active(alpha),
+            BackEnd::Several(s) => match s.method() {
+                MultiMethod::Seed => alpha,
+                MultiMethod::Kalman(_) => 0.0,
+            },
+        }
+    }
+
+    /// Writes the state as f64 values (the back end's own layout, so that one gauge's
+    /// saved states are those of every earlier release).
+    pub fn save(&self, put: &mut impl FnMut(f64)) {
+        match &self.back_end {
+            BackEnd::One(s) => s.save(put),
+            BackEnd::Several(s) => s.save(put),
+        }
+    }
+
+    /// A stream with this one's model and estimator, in the state [`Stream::save`] wrote
+    /// (taken from `get`); errors say what does not fit.
+    pub fn restored(
+        &self,
+        get: &mut impl FnMut() -> std::result::Result<f64, String>,
+    ) -> std::result::Result<Stream, String> {
+        let back_end = match &self.back_end {
+            BackEnd::One(s) => BackEnd::One(OnlineEstimator::restore(
+                s.model().clone(),
+                s.method(),
+                get,
+            )?),
+            BackEnd::Several(s) => BackEnd::Several(Box::new(MultiOnline::restore(
+                s.model().clone(),
+                s.method().clone(),
+                get,
+            )?)),
+        };
+        Ok(Stream { back_end })
+    }
+}
