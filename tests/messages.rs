@@ -43,6 +43,13 @@ fn a_duration_too_long_is_called_too_long() {
     );
     let e = stderr(&["simulate", "--scenario", "hammer", "--duration", "1e-9"]);
     assert!(e.contains("at least one sampling period"), "{e}");
+    // Streamable but too long to hold: refused before the A/D range's pass over its
+    // 2e12 samples (which once ran for hours).
+    let e = stderr(&["simulate", "--scenario", "hammer", "--duration", "1e9"]);
+    assert!(
+        e.contains("2000000000001 samples") && e.contains("in memory (the logger streams"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -81,7 +81,8 @@ fn flags(name: &str) -> PyResult<Vec<Flag>> {
         .get_arguments()
         .filter_map(|a| {
             let long = a.get_long()?.to_string();
-            if long == "help" {
+            // The hidden flags (the design search in pieces) are the command line's own.
+            if long == "help" || a.is_hide_set() {
                 return None;
             }
             let help = a.get_help().map(|h| h.to_string()).unwrap_or_default();
@@ -397,6 +398,7 @@ fn _dynfts(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_cli, m)?)?;
     m.add_function(wrap_pyfunction!(tasks::invert, m)?)?;
     m.add_function(wrap_pyfunction!(tasks::design, m)?)?;
+    m.add_function(wrap_pyfunction!(tasks::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(flags, m)?)?;
     m.add_class::<Stream>()?;
     Ok(())

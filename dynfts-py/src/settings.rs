@@ -40,7 +40,7 @@ fn wrong(key: &str, expected: &str, value: &Bound<'_, PyAny>) -> PyErr {
 }
 
 /// A number, or its text (as the command line takes it: `"0.5"`).
-fn float(key: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
+pub fn float(key: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
     if let Ok(x) = v.extract::<f64>() {
         return Ok(x);
     }
@@ -67,7 +67,7 @@ fn floats(key: &str, v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
 }
 
 /// An integer, or its text (`"3"`); a bool is refused (True is not a count).
-fn integer(key: &str, v: &Bound<'_, PyAny>) -> PyResult<i64> {
+pub fn integer(key: &str, v: &Bound<'_, PyAny>) -> PyResult<i64> {
     if v.is_instance_of::<pyo3::types::PyBool>() {
         return Err(wrong(key, "an integer", v));
     }

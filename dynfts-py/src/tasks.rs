@@ -206,3 +206,116 @@ pub fn design(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<St
         .map_err(value_error)?;
     serde_json::to_string(&report).map_err(value_error)
 }
+
+/// The rig's own keywords (beside the sensor's), as `dynfts simulate` takes them.
+const RIG_KEYWORDS: [&str; 12] = [
+    "scenario",
+    "plant_modes",
+    "dt",
+    "duration",
+    "amplitude",
+    "noise",
+    "adc_bits",
+    "adc_range",
+    "force_adc_bits",
+    "seed",
+    "moment_amplitude",
+    "allow_unstable",
+];
+
+/// `simulate(scenario, **settings)`: the rig, the sensor and its inverse in process.
+/// Returns (report, columns): `dynfts simulate`'s report as JSON text (its `--json`, key for
+/// key), and the record's columns as arrays under the names of its `--csv`.
+#[pyfunction]
+#[pyo3(signature = (**kwargs))]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(String, Bound<'py, PyDict>)> {
+    use crate::settings::{float, integer};
+    use dynfts::app::simulate::{Report, Request, RigSettings};
+    use dynfts::rig::Scenario;
+    let (settings, extra) = from_kwargs("simulate", kwargs, &RIG_KEYWORDS)?;
+    let mut rig = RigSettings {
+        seed: 1,
+        ..RigSettings::default()
+    };
+    let (mut scenario, mut allow_unstable) = (None, false);
+    for (key, v) in extra {
+        let count = |v: &Bound<'py, PyAny>| -> PyResult<usize> {
+            usize::try_from(integer(&key, v)?)
+                .map_err(|_| PyValueError::new_err(format!("{key}: expected a count >= 0")))
+        };
+        match key.as_str() {
+            "scenario" => {
+                let name: String = v.extract().map_err(|_| {
+                    PyValueError::new_err("scenario: expected a name, such as 'hammer'")
+                })?;
+                scenario = Some(Scenario::from_name(&name).ok_or_else(|| {
+                    let names: Vec<&str> = Scenario::ALL.iter().map(|s| s.name()).collect();
+                    PyValueError::new_err(format!(
+                        "scenario = {name:?}: expected one of {}",
+                        names.join(", ")
+                    ))
+                })?);
+            }
+            "plant_modes" => rig.plant_modes = Some(count(&v)?),
+            "dt" => rig.dt = Some(float(&key, &v)?),
+            "duration" => rig.duration = Some(float(&key, &v)?),
+            "amplitude" => rig.amplitude = Some(float(&key, &v)?),
+            "noise" => rig.noise = Some(float(&key, &v)?),
+            "adc_bits" => rig.adc_bits = Some(integer(&key, &v)?),
+            "adc_range" => rig.adc_range = Some(float(&key, &v)?),
+            "force_adc_bits" => rig.force_adc_bits = Some(integer(&key, &v)?),
+            "seed" => rig.seed = count(&v)? as u64,
+            "moment_amplitude" => rig.moment_amplitude = Some(float(&key, &v)?),
+            _ => allow_unstable = v.is_truthy()?,
+        }
+    }
+    let scenario = scenario.ok_or_else(|| {
+        PyValueError::new_err("simulate() needs scenario, the test force (such as 'hammer')")
+    })?;
+    let sensor = settings
+        .resolve(
+            dynfts::estimate::theta::MAX_INVERTER_MODES,
+            Spelling::Keywords,
+        )
+        .map_err(value_error)?;
+    let request = Request {
+        scenario,
+        rig,
+        allow_unstable,
+    };
+    let report = py
+        .allow_threads(|| dynfts::app::simulate::simulate(&sensor, &request))
+        .map_err(value_error)?;
+    let text = serde_json::to_string(&report).map_err(value_error)?;
+    let columns = PyDict::new(py);
+    match report {
+        Report::One(r) => {
+            let rec = r.record;
+            columns.set_item("time", rec.time.into_pyarray(py))?;
+            columns.set_item("force", rec.force_measured.into_pyarray(py))?;
+            columns.set_item("strain", rec.strain.into_pyarray(py))?;
+            columns.set_item("force_dynamic", rec.dynamic.into_pyarray(py))?;
+            columns.set_item("force_quasi_static", rec.quasi_static.into_pyarray(py))?;
+        }
+        Report::Several(r) => {
+            let rec = r.record;
+            columns.set_item("time", rec.time.into_pyarray(py))?;
+            for (name, v) in r.loads.iter().zip(rec.loads) {
+                columns.set_item(*name, v.into_pyarray(py))?;
+            }
+            for (i, v) in rec.strain.into_iter().enumerate() {
+                columns.set_item(format!("strain_{}", i + 1), v.into_pyarray(py))?;
+            }
+            for (name, v) in r.loads.iter().zip(rec.dynamic) {
+                columns.set_item(format!("{name}_dynamic"), v.into_pyarray(py))?;
+            }
+            for (name, v) in r.loads.iter().zip(rec.quasi_static) {
+                columns.set_item(format!("{name}_quasi_static"), v.into_pyarray(py))?;
+            }
+        }
+    }
+    Ok((text, columns))
+}

@@ -6,3 +6,4 @@ pub mod config;
 pub mod design;
 pub mod invert;
 pub mod record;
+pub mod simulate;

@@ -1,7 +1,6 @@
 //! `dynfts compare`: every estimator and the quasi-static baseline on the same data, and
 //! sweeps of sample rate and gauge noise.
 
-use super::multi::multi_rig;
 use super::simulate::{RigArgs, parse_scenario};
 use super::{ModelArgs, write_text};
 use crate::app::config::SensorConfig;
@@ -435,17 +434,8 @@ fn score_all_multi(
 /// `compare` with several gauges or the moment: the several-gauge rig, every estimator
 /// scored load by load, and the sweeps of sample rate and of the gauges' A/D resolution.
 fn compare_multi(a: &CompareArgs, s: &SensorConfig) -> Result<()> {
-    let single_gauge_flags =
-        a.rig.noise.is_some() || a.rig.adc_range.is_some() || a.rig.force_adc_bits.is_some();
     let record = |rig_args: &RigArgs| -> Result<(MultiRecord, f64, usize)> {
-        let base = rig_args.rig(a.scenario, s.preset.sample_period)?;
-        let (plant, rig) = multi_rig(
-            s,
-            base,
-            a.scenario,
-            rig_args.moment_amplitude,
-            single_gauge_flags,
-        )?;
+        let (plant, rig) = rig_args.settings().several(a.scenario, s)?;
         Ok((rig.record(&plant)?, rig.dt, plant.modes()))
     };
     let inverse = model(s, s.modes)?;

@@ -18,7 +18,6 @@ pub mod console;
 mod design;
 mod identify;
 mod invert;
-mod multi;
 mod recover;
 mod run;
 mod simulate;

@@ -1,14 +1,15 @@
-//! `dynfts simulate`: plant, sensor and inverse in process (Figs. 4-7).
+//! `dynfts simulate`: plant, sensor and inverse in process (Figs. 4-7), for any gauges and
+//! loads. The flags become an [`crate::app::simulate::Request`]; its report is printed and
+//! written here.
 
 use super::{ModelArgs, write_text};
-use crate::app::config::SensorConfig;
-use crate::app::invert::inverse_model;
-use crate::error::{Error, Result};
-use crate::estimate::theta::{MAX_INVERTER_MODES, SAMPLE_PERIOD, quasi_static_force};
+use crate::app::config::{SensorConfig, Spelling};
+use crate::app::simulate::{OneGauge, Report, Request, RigSettings, Several};
+use crate::error::Result;
+use crate::estimate::theta::MAX_INVERTER_MODES;
 use crate::io::plot::{self, Panel, Series};
-use crate::model::MAX_MODES;
-use crate::rig::{Metrics, Rig, RigRecord, RigStream, Scenario, impact_errors, metrics};
-use crate::validate::{Bound, check_count};
+use crate::rig::{Rig, RigRecord, RigStream, Scenario};
+use crate::validate::Bound;
 use clap::Args;
 
 #[derive(Args, Debug)]
@@ -77,38 +78,28 @@ pub struct RigArgs {
     pub moment_amplitude: Option<f64>,
 }
 
-/// The rig's length errors in the flags' names.
-fn duration_flags(e: Error) -> Error {
-    match e {
-        Error::InvalidParameter { name, value, valid }
-            if name == "samples" || name == "duration" =>
-        {
-            Error::InvalidParameter {
-                name: "--duration / --dt".into(),
-                value,
-                valid,
-            }
-        }
-        other => other,
-    }
-}
-
-/// An A/D resolution flag: 0 means none.
-fn adc_bits(name: &str, bits: Option<i64>) -> Result<Option<u32>> {
-    match bits {
-        None | Some(0) => Ok(None),
-        Some(b) => Ok(Some(check_count(name, b, 1, 32)? as u32)),
-    }
-}
-
 impl RigArgs {
+    /// The flags as the library's rig settings.
+    pub fn settings(&self) -> RigSettings {
+        RigSettings {
+            plant_modes: self.plant_modes,
+            dt: self.dt,
+            duration: self.duration,
+            amplitude: self.amplitude,
+            noise: self.noise,
+            adc_bits: self.adc_bits,
+            adc_range: self.adc_range,
+            force_adc_bits: self.force_adc_bits,
+            seed: self.seed,
+            moment_amplitude: self.moment_amplitude,
+        }
+    }
+
     /// Checks the flags (by their names) and records `scenario` on the setup's structure
     /// (its beam with its damping, or its experimental modal model with every listed
     /// mode); the preset's sampling period applies when --dt is absent.
     pub fn record(&self, scenario: Scenario, s: &SensorConfig) -> Result<RigRecord> {
-        let rig = self.rig(scenario, s.preset.sample_period)?;
-        rig.record_plant(scenario, s.model_with(rig.plant_modes)?)
-            .map_err(duration_flags)
+        self.settings().record(scenario, s)
     }
 
     /// As [`RigArgs::record`], generated sample by sample (no length limit).
@@ -120,7 +111,7 @@ impl RigArgs {
     ) -> Result<RigStream> {
         let rig = self.rig(scenario, default_dt)?;
         rig.stream_plant(scenario, plant.model(rig.plant_modes)?)
-            .map_err(duration_flags)
+            .map_err(|e| RigSettings::length_names(e, Spelling::Flags))
     }
 
     /// The several-gauge rig's record on the FMU's plant (the logger's scenario with
@@ -148,55 +139,13 @@ impl RigArgs {
             adc_bits: base.adc_bits,
             seed: base.seed,
         };
-        rig.record(&model).map_err(duration_flags)
+        rig.record(&model)
+            .map_err(|e| RigSettings::length_names(e, Spelling::Flags))
     }
 
     /// The rig the flags describe, checked by their names.
     pub fn rig(&self, scenario: Scenario, default_dt: f64) -> Result<Rig> {
-        let defaults = Rig::defaults(scenario);
-        let plant_modes = check_count(
-            "--plant-modes",
-            self.plant_modes.unwrap_or(defaults.plant_modes) as i64,
-            1,
-            MAX_MODES,
-        )?;
-        let dt = SAMPLE_PERIOD.check("--dt", self.dt.unwrap_or(default_dt), "s")?;
-        let duration = self
-            .duration
-            .map(|d| Bound::POSITIVE.check("--duration", d, "s"))
-            .transpose()?;
-        let amplitude = Bound::open(-f64::MAX, f64::MAX).check(
-            "--amplitude",
-            self.amplitude.unwrap_or(defaults.amplitude),
-            "N",
-        )?;
-        let noise = self
-            .noise
-            .map(|n| Bound::NON_NEGATIVE.check("--noise", n, "(strain)"))
-            .transpose()?;
-        let strain_bits = match self.adc_bits {
-            Some(b) => adc_bits("--adc-bits", Some(b))?,
-            None => defaults.adc_bits,
-        };
-        let force_bits = match self.force_adc_bits {
-            Some(b) => adc_bits("--force-adc-bits", Some(b))?,
-            None => strain_bits,
-        };
-        let adc_range = self
-            .adc_range
-            .map(|r| Bound::POSITIVE.check("--adc-range", r, "(strain)"))
-            .transpose()?;
-        Ok(Rig {
-            plant_modes,
-            dt,
-            duration,
-            amplitude,
-            noise,
-            adc_bits: strain_bits,
-            adc_range,
-            force_adc_bits: force_bits,
-            seed: self.seed,
-        })
+        self.settings().rig(scenario, default_dt, Spelling::Flags)
     }
 }
 
@@ -216,57 +165,25 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         &[],
     )?;
     let s = a.model.resolve(MAX_INVERTER_MODES)?;
-    if s.gauges.len() > 1 || s.loads != [crate::model::multi::Load::Force] {
-        let multi = super::multi::SimulateMulti {
-            scenario: a.scenario,
-            base: a.rig.rig(a.scenario, s.preset.sample_period)?,
-            moment_amplitude: a.rig.moment_amplitude,
-            single_gauge_flags: a.rig.noise.is_some()
-                || a.rig.adc_range.is_some()
-                || a.rig.force_adc_bits.is_some(),
-            json: a.json,
-            csv: a.csv.as_deref(),
-            plot: a.plot.as_deref(),
-        };
-        return super::multi::simulate(&multi, &s);
-    }
-    let inverse = inverse_model(&s, a.allow_unstable)?;
-    let RigRecord {
-        time,
-        force,
-        force_measured,
-        strain,
-        adc,
-        force_adc,
-        clipped,
-        plant_modes,
-        dt,
-        noise,
-        amplitude,
-    } = a.rig.record(a.scenario, &s)?;
-    let samples = time.len();
-    let estimated = s.run_estimator(&inverse, dt, &strain)?;
-    let dynamic = estimated.force.clone();
-    let label = estimated.estimator.label();
-    let quasi: Vec<f64> = strain
-        .iter()
-        .map(|y| quasi_static_force(&inverse, *y))
-        .collect();
-    if dynamic.iter().any(|v| !v.is_finite()) {
-        return Err(Error::Numerical(
-            "the dynamic estimate became non-finite (the inverse diverged)".into(),
-        ));
-    }
-    let md = metrics(&force, &dynamic, 0);
-    let mq = metrics(&force, &quasi, 0);
-    let impacts = if a.scenario == Scenario::Hammer {
-        let d = impact_errors(&force_measured, &dynamic, dt);
-        let q = impact_errors(&force_measured, &quasi, dt);
-        d.into_iter().zip(q).collect::<Vec<_>>()
-    } else {
-        Vec::new()
+    let request = Request {
+        scenario: a.scenario,
+        rig: a.rig.settings(),
+        allow_unstable: a.allow_unstable,
     };
+    match crate::app::simulate::simulate(&s, &request)? {
+        Report::One(r) => one(a, &s, &r),
+        Report::Several(r) => several(a, &s, &r),
+    }
+}
 
+/// JSON with sorted keys, as every subcommand prints it.
+fn pretty(report: &impl serde::Serialize) -> String {
+    let value = serde_json::to_value(report).expect("a report of finite values");
+    serde_json::to_string_pretty(&value).expect("JSON of finite values")
+}
+
+fn one(a: &SimulateArgs, s: &SensorConfig, r: &OneGauge) -> Result<()> {
+    let rec = &r.record;
     if let Some(path) = &a.csv {
         super::console::write_table(
             path,
@@ -277,77 +194,55 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
                 "force_dynamic",
                 "force_quasi_static",
             ],
-            &[&time, &force_measured, &strain, &dynamic, &quasi],
+            &[
+                &rec.time,
+                &rec.force_measured,
+                &rec.strain,
+                &rec.dynamic,
+                &rec.quasi_static,
+            ],
         )?;
     }
     if let Some(path) = &a.plot {
-        let label = label.as_str();
-        plot(
-            path,
-            a,
-            &s,
-            &time,
-            [&force, &dynamic, &quasi, &strain],
-            plant_modes,
-            label,
-        )?;
+        plot(path, a, s, r)?;
     }
-    let o = Outcome {
-        estimated: &estimated,
-        label: &label,
-        plant_modes,
-        dt,
-        samples,
-        noise,
-        amplitude,
-        adc,
-        force_adc,
-        clipped,
-        md,
-        mq,
-        impacts: &impacts,
-    };
     if a.json {
-        print_json(a, &s, o);
+        outln!("{}", pretty(r));
     } else {
-        print_text(a, &s, o);
+        print_text(a, s, r);
     }
-    if clipped > 0 {
-        errln!("warning: {clipped} strain samples clipped at the A/D range; raise --adc-range");
+    if r.clipped > 0 {
+        errln!(
+            "warning: {} strain samples clipped at the A/D range; raise --adc-range",
+            r.clipped
+        );
     }
     Ok(())
 }
 
 /// Draws the forces and the strain of a simulated record.
-#[allow(clippy::too_many_arguments)]
-fn plot(
-    path: &std::path::Path,
-    a: &SimulateArgs,
-    s: &SensorConfig,
-    time: &[f64],
-    [force, dynamic, quasi, strain]: [&[f64]; 4],
-    plant_modes: usize,
-    label: &str,
-) -> Result<()> {
+fn plot(path: &std::path::Path, a: &SimulateArgs, s: &SensorConfig, r: &OneGauge) -> Result<()> {
+    let rec = &r.record;
+    let label = r.label.as_str();
     let series = |name: &str, y: &[f64]| Series {
         name: name.into(),
-        x: time.to_vec(),
+        x: rec.time.clone(),
         y: y.to_vec(),
     };
     let forces = Panel {
         title: format!(
             "{}: {}-mode plant, {}-mode model, h = {} m, {label}",
             a.scenario.name(),
-            plant_modes,
+            r.plant_modes,
             s.modes,
             s.h,
         ),
         xlabel: "time [s]".into(),
         ylabel: "force [N]".into(),
         series: vec![
-            series("true", force),
-            series(label, dynamic),
-            series("quasi-static", quasi),
+            series("true", &rec.force),
+            series(label, &rec.dynamic),
+            series("quasi-static", &rec.quasi_static),
         ],
         ..Panel::default()
     };
@@ -355,119 +250,40 @@ fn plot(
         title: "gauge strain".into(),
         xlabel: "time [s]".into(),
         ylabel: "strain [1]".into(),
-        series: vec![series("strain", strain)],
+        series: vec![series("strain", &rec.strain)],
         ..Panel::default()
     };
     write_text(path, &plot::render(&[forces, gauge]))
 }
 
-/// What a simulation produced, for the report.
-#[derive(Clone, Copy)]
-struct Outcome<'a> {
-    estimated: &'a crate::estimate::Estimated,
-    label: &'a str,
-    plant_modes: usize,
-    dt: f64,
-    samples: usize,
-    noise: f64,
-    amplitude: f64,
-    adc: Option<crate::rig::Adc>,
-    force_adc: Option<crate::rig::Adc>,
-    clipped: usize,
-    md: Metrics,
-    mq: Metrics,
-    impacts: &'a [(crate::rig::ImpactError, crate::rig::ImpactError)],
-}
-
-/// The `--json` report.
-fn print_json(a: &SimulateArgs, s: &SensorConfig, o: Outcome) {
-    let Outcome {
-        estimated,
-        label: _,
-        plant_modes,
-        dt,
-        samples,
-        noise,
-        amplitude,
-        adc,
-        force_adc,
-        clipped,
-        md,
-        mq,
-        impacts,
-    } = o;
-    let m = |m: Metrics| serde_json::json!({"rel_rms": m.rel_rms, "peak_error": m.peak_error});
-    let out = serde_json::json!({
-        "scenario": a.scenario,
-        "beam": s.beam_json(),
-        "h": s.h,
-        "modes": s.modes,
-        "plant_modes": plant_modes,
-        "estimator": s.estimator_json(estimated),
-        "alpha": estimated.alpha,
-        "alpha_auto": estimated.alpha_choice.as_ref().map(|c| serde_json::json!({
-            "predicted_rms_error": c.predicted_rms_error,
-            "noise": c.noise,
-        })),
-        "dt": dt,
-        "samples": samples,
-        "noise": noise,
-        "amplitude": amplitude,
-        "adc": adc.map(|a| serde_json::json!({"bits": a.bits, "range": a.range, "clipped_samples": clipped})),
-        "force_adc": force_adc.map(|a| serde_json::json!({"bits": a.bits, "range": a.range})),
-        "dynamic": m(md),
-        "quasi_static": m(mq),
-        "impacts": impacts.iter().map(|(d, q)| serde_json::json!({
-            "time": d.time,
-            "duration": d.duration,
-            "peak": d.peak,
-            "impulse": d.impulse,
-            "dynamic": {"peak_ratio": d.peak_ratio, "impulse_ratio": d.impulse_ratio},
-            "quasi_static": {"peak_ratio": q.peak_ratio, "impulse_ratio": q.impulse_ratio},
-        })).collect::<Vec<_>>(),
-    });
-    outln!(
-        "{}",
-        serde_json::to_string_pretty(&out).expect("JSON of finite values")
-    );
-}
-
 /// The text report.
-fn print_text(a: &SimulateArgs, s: &SensorConfig, o: Outcome) {
-    let Outcome {
-        estimated,
-        label,
-        plant_modes,
-        dt,
-        samples,
-        noise: _,
-        amplitude: _,
-        adc,
-        force_adc: _,
-        clipped,
-        md,
-        mq,
-        impacts,
-    } = o;
+fn print_text(a: &SimulateArgs, s: &SensorConfig, r: &OneGauge) {
+    let (dt, samples, label) = (r.dt, r.samples, &r.label);
     outln!(
         "simulate {}: {} beam, h = {} m, {}-mode plant, {}-mode model, {label}, dt = {dt} s, {samples} samples",
         a.scenario.name(),
         s.preset.name,
         s.h,
-        plant_modes,
+        r.plant_modes,
         s.modes,
     );
-    if let Some(line) = crate::app::invert::describe_estimated(estimated, s.spelling) {
+    if let Some(line) = &r.detail {
         outln!("{line}");
     }
-    if let Some(adc) = adc {
+    if let Some(adc) = r.adc {
         outln!(
-            "A/D: {} bits over +/-{:.4e}, LSB {:.3e}, {clipped} clipped samples",
+            "A/D: {} bits over +/-{:.4e}, LSB {:.3e}, {} clipped samples",
             adc.bits,
             adc.range,
-            adc.lsb()
+            crate::rig::Adc {
+                bits: adc.bits,
+                range: adc.range
+            }
+            .lsb(),
+            r.clipped
         );
     }
+    let (md, mq) = (r.dynamic, r.quasi_static);
     outln!("{:>14} {:>10} {:>11}", "estimate", "rel_rms", "peak_error");
     outln!(
         "{:>14} {:>10.4} {:>11.4}",
@@ -481,7 +297,7 @@ fn print_text(a: &SimulateArgs, s: &SensorConfig, o: Outcome) {
         mq.rel_rms,
         mq.peak_error
     );
-    if !impacts.is_empty() {
+    if !r.impacts.is_empty() {
         outln!(
             "per impact (estimate over hammer; window of 2 samples either side):\n{:>9} {:>8} {:>8} | {:>9} {:>9} | {:>9} {:>9}",
             "t [s]",
@@ -493,9 +309,9 @@ fn print_text(a: &SimulateArgs, s: &SensorConfig, o: Outcome) {
             "qs impl"
         );
         let t1 = s.first_period();
-        for (i, (d, q)) in impacts.iter().enumerate() {
+        for (i, d) in r.impacts.iter().enumerate() {
             // The scenario's own pulse width while the impacts are the train's.
-            let width = if impacts.len() == crate::rig::HAMMER_IMPACTS {
+            let width = if r.impacts.len() == crate::rig::HAMMER_IMPACTS {
                 crate::rig::hammer_impact(i).width * t1
             } else {
                 d.duration
@@ -505,11 +321,94 @@ fn print_text(a: &SimulateArgs, s: &SensorConfig, o: Outcome) {
                 d.time,
                 width * 1e3,
                 d.peak,
-                d.peak_ratio,
-                d.impulse_ratio,
-                q.peak_ratio,
-                q.impulse_ratio
+                d.dynamic.peak_ratio,
+                d.dynamic.impulse_ratio,
+                d.quasi_static.peak_ratio,
+                d.quasi_static.impulse_ratio
             );
         }
     }
+}
+
+/// Several gauges or the moment: the record, the plot and the scores per load.
+fn several(a: &SimulateArgs, s: &SensorConfig, r: &Several) -> Result<()> {
+    let rec = &r.record;
+    let names =
+        |suffix: &str| -> Vec<String> { r.loads.iter().map(|l| format!("{l}{suffix}")).collect() };
+    if let Some(path) = &a.csv {
+        let mut header: Vec<String> = vec!["time".into()];
+        header.extend(names(""));
+        header.extend((1..=rec.strain.len()).map(|i| format!("strain_{i}")));
+        header.extend(names("_dynamic"));
+        header.extend(names("_quasi_static"));
+        let mut columns: Vec<&[f64]> = vec![&rec.time];
+        for set in [&rec.loads, &rec.strain, &rec.dynamic, &rec.quasi_static] {
+            columns.extend(set.iter().map(|v| v.as_slice()));
+        }
+        let header: Vec<&str> = header.iter().map(|h| h.as_str()).collect();
+        super::console::write_table(path, &header, &columns)?;
+    }
+    if let Some(path) = &a.plot {
+        let panels: Vec<Panel> = r
+            .loads
+            .iter()
+            .enumerate()
+            .map(|(l, load)| {
+                let series = |name: &str, y: &[f64]| Series {
+                    name: name.into(),
+                    x: rec.time.clone(),
+                    y: y.to_vec(),
+                };
+                let unit = if *load == "force" { "N" } else { "N m" };
+                Panel {
+                    title: format!(
+                        "tip {load} from {} gauges ({} scenario)",
+                        s.gauges.len(),
+                        a.scenario.name()
+                    ),
+                    xlabel: "time [s]".into(),
+                    ylabel: format!("{load} [{unit}]"),
+                    series: vec![
+                        series("true", &rec.loads[l]),
+                        series("dynamic", &rec.dynamic[l]),
+                        series("quasi-static", &rec.quasi_static[l]),
+                    ],
+                    ..Panel::default()
+                }
+            })
+            .collect();
+        write_text(path, &plot::render(&panels))?;
+    }
+    if a.json {
+        outln!("{}", pretty(r));
+        return Ok(());
+    }
+    outln!(
+        "{} on {} gauges, loads {}, N = {} (plant {}), dt = {} s, {} samples; {}",
+        a.scenario.name(),
+        s.gauges.len(),
+        r.loads.join(", "),
+        s.modes,
+        r.plant_modes,
+        r.dt,
+        r.samples,
+        r.estimator
+    );
+    outln!(
+        "{:>14} {:>14} {:>10} {:>11}",
+        "load",
+        "estimate",
+        "rel_rms",
+        "peak_error"
+    );
+    for (name, v) in &r.scores {
+        for (kind, m) in [("dynamic", v.dynamic), ("quasi_static", v.quasi_static)] {
+            outln!(
+                "{name:>14} {kind:>14} {:>10.4} {:>11.4}",
+                m.rel_rms,
+                m.peak_error
+            );
+        }
+    }
+    Ok(())
 }

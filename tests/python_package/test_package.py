@@ -359,3 +359,32 @@ def test_tare_and_fill_gaps_equal_the_cli_and_the_offset_is_warned_of(hammer, tm
     with pytest.raises(ValueError, match=r"strain has 2 missing samples in a row .* fill_gaps 2"):
         y_gap[51] = np.nan
         dynfts.invert(strain=y_gap, time=t, alpha=0.5, fill_gaps=1)
+
+
+@pytest.mark.parametrize("kwargs, key", [
+    ({"scenario": "hammer", "dt": -1}, "dt"),
+    ({"scenario": "hammer", "plant_modes": 0}, "plant_modes"),
+    ({"scenario": "hammer", "duration": 1e9}, "duration / dt"),
+    ({"scenario": "hammer", "gauge_position": [0.03, 0.12], "noise": 1e-9}, "noise"),
+    ({"scenario": "thunder"}, "scenario"),
+    ({}, "scenario"),
+])
+def test_simulate_refusals_name_the_keyword_not_a_flag(kwargs, key):
+    # simulate calls the library directly: its messages speak of keywords.
+    with pytest.raises(ValueError) as e:
+        dynfts.simulate(**kwargs)
+    assert key in str(e.value) and "--" not in str(e.value), str(e.value)
+
+
+def test_simulate_of_two_gauges_equals_the_cli(tmp_path):
+    table = tmp_path / "two.csv"
+    args = ["--scenario", "hammer", "--duration", "0.3", "--gauge-position", "0.03,0.12", "--loads", "force,moment"]
+    want = json.loads(cli("simulate", *args, "--json", "--csv", str(table)).stdout)
+    got = dynfts.simulate(scenario="hammer", duration=0.3, gauge_position=[0.03, 0.12], loads=["force", "moment"])
+    columns = got.pop("csv")
+    assert got == want
+    with open(table) as f:
+        rows = list(csv.reader(f))
+    assert list(columns) == rows[0]
+    for i, name in enumerate(rows[0]):
+        assert np.array_equal(columns[name], np.array([float(r[i]) for r in rows[1:]])), name

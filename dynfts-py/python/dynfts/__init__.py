@@ -4,7 +4,7 @@ The rule: **the Python API mirrors the CLI**: each flag is a keyword argument (d
 underscores; ``True`` for a switch; a list for a comma-separated or repeated flag), with
 the same defaults and refusals. ``invert`` calls the Rust library directly on the numpy
 arrays (no files), and its errors name the keyword, or the array and index
-(``strain[10]``); so does ``design``. ``simulate``, ``identify`` and ``compare`` run that
+(``strain[10]``); so do ``design`` and ``simulate``. ``identify`` and ``compare`` run that
 subcommand in-process; a refusal raises ``ValueError`` with the command line's message.
 Records come back as a dict of arrays named after the CSV columns; JSON outputs come back
 as dicts with the same keys. ``Stream`` is the FMU's
@@ -23,6 +23,7 @@ import numpy as np
 from ._dynfts import MultiStream, Stream, flags
 from ._dynfts import design as _design
 from ._dynfts import invert as _invert
+from ._dynfts import simulate as _simulate
 from ._dynfts import run_cli as _run
 
 _log = logging.getLogger("dynfts")
@@ -128,10 +129,10 @@ def design(**kwargs):
 
 
 def simulate(**kwargs):
-    table = _MEMORY + "simulate.csv"
-    text, written = _run_cli(_argv("simulate", kwargs) + ["--json", "--csv", table])
+    # The library itself: the report as --json gives it, the record as arrays.
+    text, columns = _simulate(**kwargs)
     out = json.loads(text)
-    out["csv"] = _parse_record(written[table])
+    out["csv"] = columns
     return out
 
 
@@ -178,7 +179,7 @@ _RETURNS = {
 
 
 # The tasks that call the library directly on the arrays (the others run the subcommand).
-_DIRECT = {"invert", "design"}
+_DIRECT = {"invert", "design", "simulate"}
 
 
 def _document(fn, sub):
@@ -194,7 +195,8 @@ def _document(fn, sub):
     for name, help_text in _ARRAYS.get(sub, []):
         lines.append(f"    {name}: {help_text}")
     for long, help_text, default, takes_value, several in flags(sub):
-        if long in _OWNED:
+        # The direct tasks return arrays: their plots are the caller's to draw.
+        if long in _OWNED or (sub in _DIRECT and long == "plot"):
             continue
         key = long.replace("-", "_")
         kind = "list" if several else ("value" if takes_value else "bool")

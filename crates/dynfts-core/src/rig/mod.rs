@@ -103,16 +103,18 @@ impl Rig {
     /// [`Rig::record`] on a given plant (any damping, or an experimental modal model);
     /// `plant_modes` is unused, the plant's N counts.
     pub fn record_plant(&self, scenario: Scenario, plant: ModalModel) -> Result<RigRecord> {
-        let mut s = self.stream_plant(scenario, plant)?;
-        if s.samples > MAX_RECORD_SAMPLES {
+        // Counted before the stream is built: its A/D range takes a pass over every sample.
+        let samples = self.samples(scenario, &plant)?;
+        if samples > MAX_RECORD_SAMPLES {
             return Err(Error::InvalidParameter {
                 name: "samples".into(),
-                value: format!("{} samples", s.samples),
+                value: format!("{samples} samples"),
                 valid: format!(
                     "2 to {MAX_RECORD_SAMPLES} samples in memory (the logger streams longer runs)"
                 ),
             });
         }
+        let mut s = self.stream_plant(scenario, plant)?;
         let n = s.samples as usize;
         let (mut time, mut force, mut force_measured, mut strain) = (
             Vec::with_capacity(n),
@@ -153,8 +155,9 @@ impl Rig {
         self.stream_plant(scenario, ModalModel::new(beam, h, c, self.plant_modes)?)
     }
 
-    /// [`Rig::stream`] on a given plant (see [`Rig::record_plant`]).
-    pub fn stream_plant(&self, scenario: Scenario, plant_model: ModalModel) -> Result<RigStream> {
+    /// Samples of the record of `scenario` on `plant_model`: its duration (default: the
+    /// scenario's periods of mode 1) over dt, and the sample at 0.
+    pub fn samples(&self, scenario: Scenario, plant_model: &ModalModel) -> Result<u64> {
         let t1 = 2.0 * std::f64::consts::PI / plant_model.omega[0];
         let dt = Bound::POSITIVE.check("dt", self.dt, "s")?;
         let duration = self.duration.unwrap_or(scenario.default_periods() * t1);
@@ -177,7 +180,14 @@ impl Rig {
                 ),
             });
         }
-        let samples = samples as u64 + 1;
+        Ok(samples as u64 + 1)
+    }
+
+    /// [`Rig::stream`] on a given plant (see [`Rig::record_plant`]).
+    pub fn stream_plant(&self, scenario: Scenario, plant_model: ModalModel) -> Result<RigStream> {
+        let t1 = 2.0 * std::f64::consts::PI / plant_model.omega[0];
+        let dt = self.dt;
+        let samples = self.samples(scenario, &plant_model)?;
         let force_at = |j: u64| scenario.force(j as f64 * dt, t1, self.amplitude);
         let plant = Plant::new(&plant_model, dt, Hold::First)?;
         let feedthrough = match plant_model.beam {
