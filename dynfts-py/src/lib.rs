@@ -399,6 +399,7 @@ fn _dynfts(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tasks::invert, m)?)?;
     m.add_function(wrap_pyfunction!(tasks::design, m)?)?;
     m.add_function(wrap_pyfunction!(tasks::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(tasks::compare, m)?)?;
     m.add_function(wrap_pyfunction!(flags, m)?)?;
     m.add_class::<Stream>()?;
     Ok(())

@@ -207,8 +207,9 @@ pub fn design(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<St
     serde_json::to_string(&report).map_err(value_error)
 }
 
-/// The rig's own keywords (beside the sensor's), as `dynfts simulate` takes them.
-const RIG_KEYWORDS: [&str; 12] = [
+/// The rig's own keywords (beside the sensor's), as `dynfts simulate` and `compare` take
+/// them.
+const RIG_KEYWORDS: [&str; 11] = [
     "scenario",
     "plant_modes",
     "dt",
@@ -220,27 +221,29 @@ const RIG_KEYWORDS: [&str; 12] = [
     "force_adc_bits",
     "seed",
     "moment_amplitude",
-    "allow_unstable",
 ];
 
-/// `simulate(scenario, **settings)`: the rig, the sensor and its inverse in process.
-/// Returns (report, columns): `dynfts simulate`'s report as JSON text (its `--json`, key for
-/// key), and the record's columns as arrays under the names of its `--csv`.
-#[pyfunction]
-#[pyo3(signature = (**kwargs))]
-pub fn simulate<'py>(
-    py: Python<'py>,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<(String, Bound<'py, PyDict>)> {
+/// The keywords of a rig task: the rig's and `own`.
+fn rig_task_keywords(own: &[&'static str]) -> Vec<&'static str> {
+    RIG_KEYWORDS.iter().chain(own).copied().collect()
+}
+
+/// The scenario and rig settings among a task's keywords; the others are returned.
+fn rig_settings<'py>(
+    task: &str,
+    extra: crate::settings::Extra<'py>,
+) -> PyResult<(
+    dynfts::rig::Scenario,
+    dynfts::app::simulate::RigSettings,
+    crate::settings::Extra<'py>,
+)> {
     use crate::settings::{float, integer};
-    use dynfts::app::simulate::{Report, Request, RigSettings};
     use dynfts::rig::Scenario;
-    let (settings, extra) = from_kwargs("simulate", kwargs, &RIG_KEYWORDS)?;
-    let mut rig = RigSettings {
+    let mut rig = dynfts::app::simulate::RigSettings {
         seed: 1,
-        ..RigSettings::default()
+        ..Default::default()
     };
-    let (mut scenario, mut allow_unstable) = (None, false);
+    let (mut scenario, mut rest) = (None, Vec::new());
     for (key, v) in extra {
         let count = |v: &Bound<'py, PyAny>| -> PyResult<usize> {
             usize::try_from(integer(&key, v)?)
@@ -269,12 +272,34 @@ pub fn simulate<'py>(
             "force_adc_bits" => rig.force_adc_bits = Some(integer(&key, &v)?),
             "seed" => rig.seed = count(&v)? as u64,
             "moment_amplitude" => rig.moment_amplitude = Some(float(&key, &v)?),
-            _ => allow_unstable = v.is_truthy()?,
+            _ => rest.push((key, v)),
         }
     }
     let scenario = scenario.ok_or_else(|| {
-        PyValueError::new_err("simulate() needs scenario, the test force (such as 'hammer')")
+        PyValueError::new_err(format!(
+            "{task}() needs scenario, the test force (such as 'hammer')"
+        ))
     })?;
+    Ok((scenario, rig, rest))
+}
+
+/// `simulate(scenario, **settings)`: the rig, the sensor and its inverse in process.
+/// Returns (report, columns): `dynfts simulate`'s report as JSON text (its `--json`, key for
+/// key), and the record's columns as arrays under the names of its `--csv`.
+#[pyfunction]
+#[pyo3(signature = (**kwargs))]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(String, Bound<'py, PyDict>)> {
+    use dynfts::app::simulate::{Report, Request};
+    let (settings, extra) =
+        from_kwargs("simulate", kwargs, &rig_task_keywords(&["allow_unstable"]))?;
+    let (scenario, rig, rest) = rig_settings("simulate", extra)?;
+    let mut allow_unstable = false;
+    for (_, v) in rest {
+        allow_unstable = v.is_truthy()?;
+    }
     let sensor = settings
         .resolve(
             dynfts::estimate::theta::MAX_INVERTER_MODES,
@@ -318,4 +343,33 @@ pub fn simulate<'py>(
         }
     }
     Ok((text, columns))
+}
+
+/// `compare(scenario, **settings)`: every estimator on the same simulated record, with the
+/// sweeps unless `no_sweep`. Returns `dynfts compare`'s report as JSON text (its `--json`,
+/// key for key).
+#[pyfunction]
+#[pyo3(signature = (**kwargs))]
+pub fn compare<'py>(py: Python<'py>, kwargs: Option<&Bound<'py, PyDict>>) -> PyResult<String> {
+    let (settings, extra) = from_kwargs("compare", kwargs, &rig_task_keywords(&["no_sweep"]))?;
+    let (scenario, rig, rest) = rig_settings("compare", extra)?;
+    let mut sweep = true;
+    for (_, v) in rest {
+        sweep = !v.is_truthy()?;
+    }
+    let sensor = settings
+        .resolve(
+            dynfts::estimate::theta::MAX_INVERTER_MODES,
+            Spelling::Keywords,
+        )
+        .map_err(value_error)?;
+    let request = dynfts::app::compare::Request {
+        scenario,
+        rig,
+        sweep,
+    };
+    let report = py
+        .allow_threads(|| dynfts::app::compare::compare(&sensor, &request))
+        .map_err(value_error)?;
+    serde_json::to_string(&report).map_err(value_error)
 }

@@ -388,3 +388,14 @@ def test_simulate_of_two_gauges_equals_the_cli(tmp_path):
     assert list(columns) == rows[0]
     for i, name in enumerate(rows[0]):
         assert np.array_equal(columns[name], np.array([float(r[i]) for r in rows[1:]])), name
+
+
+def test_compare_of_two_gauges_equals_the_cli_and_names_keywords():
+    got = dynfts.compare(scenario="hammer", duration=0.3, gauge_position=[0.03, 0.12], loads=["force", "moment"],
+                         no_sweep=True)
+    want = json.loads(cli("compare", "--scenario", "hammer", "--duration", "0.3", "--gauge-position", "0.03,0.12",
+                          "--loads", "force,moment", "--no-sweep", "--json").stdout)
+    assert json.dumps(got, sort_keys=True) == json.dumps(want, sort_keys=True)
+    with pytest.raises(ValueError) as e:
+        dynfts.compare(scenario="hammer", gauge_position=[0.03, 0.12], noise=1e-9, no_sweep=True)
+    assert "noise" in str(e.value) and "--" not in str(e.value), str(e.value)

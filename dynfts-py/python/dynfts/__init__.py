@@ -4,7 +4,7 @@ The rule: **the Python API mirrors the CLI**: each flag is a keyword argument (d
 underscores; ``True`` for a switch; a list for a comma-separated or repeated flag), with
 the same defaults and refusals. ``invert`` calls the Rust library directly on the numpy
 arrays (no files), and its errors name the keyword, or the array and index
-(``strain[10]``); so do ``design`` and ``simulate``. ``identify`` and ``compare`` run that
+(``strain[10]``); so do ``design``, ``simulate`` and ``compare``. ``identify`` runs that
 subcommand in-process; a refusal raises ``ValueError`` with the command line's message.
 Records come back as a dict of arrays named after the CSV columns; JSON outputs come back
 as dicts with the same keys. ``Stream`` is the FMU's
@@ -21,6 +21,7 @@ import warnings
 import numpy as np
 
 from ._dynfts import MultiStream, Stream, flags
+from ._dynfts import compare as _compare
 from ._dynfts import design as _design
 from ._dynfts import invert as _invert
 from ._dynfts import simulate as _simulate
@@ -156,7 +157,8 @@ def identify(force, strain, dt=None, time=None, **kwargs):
 
 
 def compare(**kwargs):
-    return json.loads(_run_cli(_argv("compare", kwargs) + ["--json"])[0])
+    # The library itself: the report as --json gives it.
+    return json.loads(_compare(**kwargs))
 
 
 _ARRAYS = {
@@ -179,7 +181,7 @@ _RETURNS = {
 
 
 # The tasks that call the library directly on the arrays (the others run the subcommand).
-_DIRECT = {"invert", "design", "simulate"}
+_DIRECT = {"invert", "design", "simulate", "compare"}
 
 
 def _document(fn, sub):
