@@ -146,3 +146,42 @@ fn compare_sweeps_two_gauges_over_rate_and_resolution() {
         half(&bits[0])
     );
 }
+
+/// `--plot` with two gauges draws the sample-rate sweep (the loads' errors summed, as the
+/// table's sweep prints them): one curve per estimator, at the rates the JSON reports.
+#[test]
+fn the_sweep_of_two_gauges_is_plotted_with_every_estimator() {
+    let dir = std::env::temp_dir().join(format!("dynfts-compare-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let svg = dir.join("sweep.svg");
+    let args = [
+        "compare",
+        "--scenario",
+        "hammer",
+        "--duration",
+        "0.3",
+        "--gauge-position",
+        "0.05,0.15",
+        "--loads",
+        "force,moment",
+        "--json",
+        "--plot",
+        svg.to_str().unwrap(),
+    ];
+    let json: serde_json::Value = serde_json::from_str(&common::dynfts_ok(&args)).unwrap();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("force + moment errors summed"), "{text}");
+    let sweep = json["sample_rate_sweep"].as_array().unwrap();
+    assert_eq!(sweep.len(), 5);
+    // Samples per period of mode N fall as the period grows: 1 kHz has the fewest.
+    let spp: Vec<f64> = sweep
+        .iter()
+        .map(|r| r["samples_per_period"].as_f64().unwrap())
+        .collect();
+    assert!(spp.windows(2).all(|w| w[1] > w[0]), "{spp:?}");
+    for row in sweep[0]["estimators"].as_array().unwrap() {
+        let label = row["label"].as_str().unwrap();
+        // The SVG escapes '&' and the like; the labels here have none.
+        assert!(text.contains(label), "{label} not drawn");
+    }
+}

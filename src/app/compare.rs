@@ -80,6 +80,8 @@ pub struct OneGauge {
 pub struct SeveralRateRow {
     /// The sample rate \[kHz\].
     pub khz: f64,
+    /// Samples per period of the model's highest mode.
+    pub samples_per_period: f64,
     /// Every estimator's scores.
     pub estimators: Vec<LoadScores>,
 }
@@ -388,6 +390,7 @@ fn several(s: &SensorConfig, r: &Request) -> Result<Several> {
         let (rec, dt, _) = record(&rig)?;
         rate_rows.push(SeveralRateRow {
             khz,
+            samples_per_period: 2.0 * std::f64::consts::PI / (w_n * dt),
             estimators: score_all_multi(s, &inverse, &rec, dt, false),
         });
     }

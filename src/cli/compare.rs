@@ -85,40 +85,68 @@ pub fn run(a: &CompareArgs) -> Result<()> {
                 print_scores(a, &s, r);
             }
             if let Some(path) = &a.plot {
-                plot_rates(a, &s, r, path)?;
+                let rows = r.sample_rate_sweep.as_deref().unwrap_or_default();
+                let curves: Vec<(String, Vec<f64>, Vec<f64>)> = (0..r.estimators.len())
+                    .map(|i| {
+                        (
+                            rows.first()
+                                .map_or(&r.estimators[i].label, |row| &row.estimators[i].label)
+                                .clone(),
+                            rows.iter().map(|row| row.samples_per_period).collect(),
+                            rows.iter().map(|row| row.estimators[i].rel_rms).collect(),
+                        )
+                    })
+                    .collect();
+                plot_rates(a, &s, "", &curves, path)?;
             }
         }
-        Report::Several(r) if !a.json => print_several(a, &s, r),
-        Report::Several(_) => {}
+        Report::Several(r) => {
+            if !a.json {
+                print_several(a, &s, r);
+            }
+            if let Some(path) = &a.plot {
+                // The loads' relative errors summed, as the table's sweep shows them.
+                let rows = r.sample_rate_sweep.as_deref().unwrap_or_default();
+                let curves: Vec<(String, Vec<f64>, Vec<f64>)> = (0..r.estimators.len())
+                    .map(|i| {
+                        (
+                            // Labelled as the one gauge's plot is: by the sweep's first row.
+                            rows.first()
+                                .map_or(&r.estimators[i].label, |row| &row.estimators[i].label)
+                                .clone(),
+                            rows.iter().map(|row| row.samples_per_period).collect(),
+                            rows.iter().map(|row| row.estimators[i].total()).collect(),
+                        )
+                    })
+                    .collect();
+                let what = format!(", {} errors summed", r.loads.join(" + "));
+                plot_rates(a, &s, &what, &curves, path)?;
+            }
+        }
     }
     Ok(())
 }
 
-/// The error against samples per period of the highest mode, one curve per estimator.
+/// The error against samples per period of the highest mode, one curve per estimator
+/// (label, samples per period, rel. RMS error); `what` names the error.
 fn plot_rates(
     a: &CompareArgs,
     s: &crate::app::config::SensorConfig,
-    r: &OneGauge,
+    what: &str,
+    curves: &[(String, Vec<f64>, Vec<f64>)],
     path: &std::path::Path,
 ) -> Result<()> {
-    let rate_rows = r.sample_rate_sweep.as_deref().unwrap_or_default();
-    let n = rate_rows.first().map_or(0, |r| r.estimators.len());
-    let series = (0..n)
-        .map(|i| Series {
-            name: rate_rows[0].estimators[i].label.clone(),
-            x: rate_rows
-                .iter()
-                .map(|r| r.samples_per_period.log10())
-                .collect(),
-            y: rate_rows
-                .iter()
-                .map(|r| r.estimators[i].rel_rms.max(1e-6).log10())
-                .collect(),
+    let series = curves
+        .iter()
+        .map(|(name, spp, err)| Series {
+            name: name.clone(),
+            x: spp.iter().map(|v| v.log10()).collect(),
+            y: err.iter().map(|e| e.max(1e-6).log10()).collect(),
         })
         .collect();
     let panel = Panel {
         title: format!(
-            "{}: error against sampling (1-20 kHz), {}-mode model",
+            "{}: error against sampling (1-20 kHz), {}-mode model{what}",
             a.scenario.name(),
             s.modes
         ),
