@@ -5,6 +5,7 @@
 pub mod compare;
 pub mod config;
 pub mod design;
+pub mod identify;
 pub mod invert;
 pub mod record;
 pub mod simulate;

@@ -30,6 +30,18 @@ pub struct KnownGauges {
     pub modes: usize,
 }
 
+impl KnownGauges {
+    /// Gauge 1's measurements: what a one-gauge fit knows.
+    pub fn one(&self) -> super::Known {
+        super::Known {
+            length: self.length,
+            mass_per_length: self.mass_per_length,
+            gauge_position: self.positions[0],
+            modes: self.modes,
+        }
+    }
+}
+
 /// The result of [`identify_gauges`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct GaugesFit {

@@ -1,0 +1,506 @@
+//! `identify`: commissioning from a hammer record (time, force and each gauge's strain).
+//! One gauge fits the beam (EI, its damping and c, with L, m and h measured) or an
+//! experimental modal model (each mode's frequency, damping and static gain, and the
+//! residual of the modes not fitted); several gauges fit the same with every gauge's factor
+//! (the beam) or each gauge's static gains and residual (the modal model, the modes shared).
+//! A fit that explains the strain too poorly is refused with what to try.
+
+use super::config::Spelling;
+use crate::beam;
+use crate::error::{Error, Result};
+use crate::identification::gauges::{GaugesFit, KnownGauges, identify_gauges};
+use crate::identification::modal::{
+    MAX_FIT_MODES, ModalFit, identify_modal, identify_modal_gauges,
+};
+use crate::identification::{DampingModel, Fit, Known, identify_damped};
+use crate::io::params::ParamsFile;
+use crate::model::MAX_MODES;
+use crate::validate::{Bound, check_count};
+
+/// The model `identify` fits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModelKind {
+    /// The uniform clamped-free beam.
+    Beam,
+    /// The experimental modal model.
+    Modal,
+}
+
+/// What is fitted, and what is known, as a front end received it (`None`: the steel
+/// preset's value, or a start from the record).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Request {
+    /// Modes N of the fitted model.
+    pub modes: i64,
+    /// The model fitted.
+    pub model: ModelKind,
+    /// The beam's damping model (its value is fitted).
+    pub damping_model: DampingModel,
+    /// The modal model: starting natural frequencies \[Hz\], one per mode.
+    pub start_frequency: Vec<f64>,
+    /// Measured length L \[m\].
+    pub length: Option<f64>,
+    /// Measured mass per unit length m [kg/m].
+    pub mass_per_length: Option<f64>,
+    /// Measured gauge positions h \[m\], one per strain column.
+    pub gauge_position: Vec<f64>,
+    /// The beam: starting EI [N m^2].
+    pub start_ei: Option<f64>,
+    /// The beam: starting xi [N m^2 s].
+    pub start_damping: Option<f64>,
+    /// The beam: starting c \[m\].
+    pub start_strain_per_curvature: Option<f64>,
+    /// Largest normalised RMS of the strain prediction accepted as a fit.
+    pub max_normalised_rms: f64,
+}
+
+impl Default for Request {
+    fn default() -> Request {
+        Request {
+            modes: 3,
+            model: ModelKind::Beam,
+            damping_model: DampingModel::Auto,
+            start_frequency: Vec::new(),
+            length: None,
+            mass_per_length: None,
+            gauge_position: Vec::new(),
+            start_ei: None,
+            start_damping: None,
+            start_strain_per_curvature: None,
+            max_normalised_rms: 0.2,
+        }
+    }
+}
+
+/// The hammer record: its source's name (for messages and the report), the sample times
+/// \[s\], the force \[N\] and one strain column \[1\] per gauge, sampled every tau \[s\].
+#[derive(Clone, Debug)]
+pub struct Record {
+    /// Where it came from.
+    pub source: String,
+    /// Sample times \[s\].
+    pub time: Vec<f64>,
+    /// The hammer force \[N\].
+    pub force: Vec<f64>,
+    /// Each gauge's strain \[1\].
+    pub strain: Vec<Vec<f64>>,
+    /// The sampling period \[s\].
+    pub tau: f64,
+}
+
+/// A fitted model.
+#[derive(Clone, Debug)]
+pub enum Fitted {
+    /// One gauge, the beam.
+    Beam(Fit),
+    /// One gauge, the experimental modal model.
+    Modal(ModalFit),
+    /// Several gauges, the beam.
+    Gauges(GaugesFit),
+    /// Several gauges, the experimental modal model.
+    ModalGauges(ModalFit),
+}
+
+impl Fitted {
+    /// The normalised RMS of gauge 1's strain prediction \[1\].
+    pub fn normalised_rms(&self) -> f64 {
+        match self {
+            Fitted::Beam(f) => f.normalised_rms,
+            Fitted::Modal(f) | Fitted::ModalGauges(f) => f.normalised_rms,
+            Fitted::Gauges(f) => f.normalised_rms[0],
+        }
+    }
+
+    /// Gauge 1's predicted strain \[1\], where the fit keeps it (one gauge).
+    pub fn predicted(&self) -> Option<&[f64]> {
+        match self {
+            Fitted::Beam(f) => Some(&f.predicted),
+            Fitted::Modal(f) => Some(&f.predicted),
+            _ => None,
+        }
+    }
+}
+
+/// What `identify` found: the record, what was known, the fit.
+#[derive(Debug)]
+pub struct Identified {
+    /// The record.
+    pub record: Record,
+    /// What was known: L, m, the gauge positions and N.
+    pub known: KnownGauges,
+    /// The fit.
+    pub fit: Fitted,
+}
+
+impl serde::Serialize for Identified {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        self.report().serialize(s)
+    }
+}
+
+/// Fits `record` as `r` asks, each setting named as `sp` spells it.
+pub fn identify(r: &Request, record: Record, sp: Spelling) -> Result<Identified> {
+    let steel = beam::steel();
+    let modes = check_count(&sp.name("modes"), r.modes, 1, MAX_MODES)?;
+    let several = r.gauge_position.len() > 1;
+    let length = r.length.unwrap_or(steel.beam.length);
+    let mass_per_length = r.mass_per_length.unwrap_or(steel.beam.mass_per_length);
+    let positions = if r.gauge_position.is_empty() {
+        vec![steel.gauge_position]
+    } else {
+        r.gauge_position.clone()
+    };
+    Bound::POSITIVE.check(&sp.name("length"), length, "m")?;
+    Bound::POSITIVE.check(&sp.name("mass-per-length"), mass_per_length, "kg/m")?;
+    if !several {
+        Bound::open(0.0, length).check(
+            &sp.name("gauge-position"),
+            positions[0],
+            "m (the open interval (0, L))",
+        )?;
+    }
+    let known = KnownGauges {
+        length,
+        mass_per_length,
+        positions,
+        modes,
+    };
+    if record.strain.len() != known.positions.len() {
+        return Err(Error::Refused(format!(
+            "{} gives {} gauge positions and the record {} strain columns",
+            sp.name("gauge-position"),
+            known.positions.len(),
+            record.strain.len()
+        )));
+    }
+    let named = |e: Error| match e {
+        Error::Data { message, .. } => Error::Data {
+            source: record.source.clone(),
+            line: 0,
+            message,
+        },
+        other => other,
+    };
+    let limit = Bound::POSITIVE.check(&sp.name("max-normalised-rms"), r.max_normalised_rms, "")?;
+    let (tau, force) = (record.tau, &record.force);
+    let fit = match (r.model, several) {
+        (ModelKind::Beam, false) => {
+            if !r.start_frequency.is_empty() {
+                return Err(Error::Refused(format!(
+                    "{} starts the modal model; the beam takes {} (or give {})",
+                    sp.name("start-frequency"),
+                    sp.name("start-ei"),
+                    sp.given("model", "modal")
+                )));
+            }
+            let one = known.one();
+            Fitted::Beam(fit_beam(r, &one, tau, force, &record.strain[0], limit).map_err(named)?)
+        }
+        (ModelKind::Modal, false) => {
+            refuse_beam_starts(r, sp)?;
+            check_count(&sp.name("modes"), r.modes, 1, MAX_FIT_MODES)?;
+            let start = (!r.start_frequency.is_empty()).then_some(r.start_frequency.as_slice());
+            let fit = identify_modal(tau, force, &record.strain[0], modes, start).map_err(named)?;
+            if fit.normalised_rms > limit {
+                return Err(Error::Numerical(format!(
+                    "the {modes}-mode modal fit explains the strain only to a normalised RMS \
+                     of {:.3} (limit {limit}), ending at f = {:?} Hz: give the resonances \
+                     with {}, or fit another number of modes",
+                    fit.normalised_rms,
+                    fit.modes.natural_frequency_hz,
+                    sp.name("start-frequency")
+                )));
+            }
+            Fitted::Modal(fit)
+        }
+        (ModelKind::Beam, true) => {
+            let fit = identify_gauges(&known, tau, force, &record.strain, r.damping_model)?;
+            if fit.normalised_rms_all > limit {
+                return Err(Error::Numerical(format!(
+                    "the fit explains the gauges only to a normalised RMS of {:?} (limit \
+                     {limit}); check L, m and the gauge positions",
+                    fit.normalised_rms
+                )));
+            }
+            Fitted::Gauges(fit)
+        }
+        (ModelKind::Modal, true) => {
+            refuse_beam_starts(r, sp)?;
+            check_count(&sp.name("modes"), r.modes, 1, MAX_FIT_MODES)?;
+            let start = (!r.start_frequency.is_empty()).then_some(r.start_frequency.as_slice());
+            let columns: Vec<&[f64]> = record.strain.iter().map(|c| c.as_slice()).collect();
+            let fit = identify_modal_gauges(tau, force, &columns, modes, start)?;
+            let nrms = modal_nrms(&fit);
+            if nrms.iter().any(|r| *r > limit) {
+                return Err(Error::Numerical(format!(
+                    "the {modes}-mode modal fit explains the gauges only to normalised RMS \
+                     {nrms:.3?} (limit {limit}), ending at f = {:?} Hz: give the resonances \
+                     with {}, or fit another number of modes",
+                    fit.modes.natural_frequency_hz,
+                    sp.name("start-frequency")
+                )));
+            }
+            Fitted::ModalGauges(fit)
+        }
+    };
+    Ok(Identified { record, known, fit })
+}
+
+/// Each gauge's normalised RMS of a several-gauge modal fit.
+pub fn modal_nrms(fit: &ModalFit) -> Vec<f64> {
+    std::iter::once(fit.normalised_rms)
+        .chain(fit.further_gauges.iter().map(|g| g.normalised_rms))
+        .collect()
+}
+
+/// Each gauge's static-gain standard errors of a several-gauge modal fit.
+pub fn modal_gain_errors(fit: &ModalFit) -> Vec<&[f64]> {
+    std::iter::once(fit.static_gain_errors.as_slice())
+        .chain(
+            fit.further_gauges
+                .iter()
+                .map(|g| g.static_gain_errors.as_slice()),
+        )
+        .collect()
+}
+
+/// The beam fit of [`identify`], refused above the normalised RMS `limit`.
+fn fit_beam(
+    r: &Request,
+    known: &Known,
+    tau: f64,
+    force: &[f64],
+    strain: &[f64],
+    limit: f64,
+) -> Result<Fit> {
+    let start = match (r.start_ei, r.start_damping, r.start_strain_per_curvature) {
+        (None, None, None) => None,
+        (ei, damping, c) => Some(crate::identification::complete_start(
+            known, tau, force, strain, ei, damping, c,
+        )?),
+    };
+    let fit = identify_damped(known, tau, force, strain, start, r.damping_model)?;
+    if fit.normalised_rms > limit {
+        let p = fit.parameters;
+        return Err(Error::Numerical(format!(
+            "the fit did not converge to the beam: it ended at EI = {:.4e} N m^2, xi = {:.3e} \
+             N m^2 s, c = {:.3e} m with a normalised RMS of {:.3} (limit {limit}), so the \
+             {}-mode model explains only {:.0} % of the strain. A start off by a mode does \
+             this: omit the --start-* flags or start nearer the beam's values; check L, m \
+             and h. A beam that is not ideal (a compliant clamp, an added mass) needs \
+             --model modal",
+            p.ei,
+            p.damping,
+            p.strain_per_curvature,
+            fit.normalised_rms,
+            known.modes,
+            100.0 * (1.0 - fit.normalised_rms * fit.normalised_rms).max(0.0)
+        )));
+    }
+    Ok(fit)
+}
+
+/// The beam model's start settings, refused for the modal model.
+fn refuse_beam_starts(r: &Request, sp: Spelling) -> Result<()> {
+    let beam_starts = [
+        ("start-ei", r.start_ei.is_some()),
+        ("start-damping", r.start_damping.is_some()),
+        (
+            "start-strain-per-curvature",
+            r.start_strain_per_curvature.is_some(),
+        ),
+    ];
+    match beam_starts.iter().find(|(_, given)| *given) {
+        Some((key, _)) => Err(Error::Refused(format!(
+            "{} starts the beam model; the modal model takes {} (or give {})",
+            sp.name(key),
+            sp.name("start-frequency"),
+            sp.given("model", "beam")
+        ))),
+        None => Ok(()),
+    }
+}
+
+impl Identified {
+    /// The report (also the parameter file's provenance), as `--json` prints it.
+    pub fn report(&self) -> serde_json::Value {
+        let (record, known) = (&self.record, &self.known);
+        let (source, tau) = (&record.source, record.tau);
+        match &self.fit {
+            Fitted::Beam(f) => self.one_report(serde_json::json!({
+                "model": "beam",
+                "damping_model": f.damping_model,
+                "estimates": f.parameters,
+                "standard_errors": f.standard_errors,
+                "damping_ratio": f.damping_ratio,
+                "damping_ratio_errors": f.damping_ratio_errors,
+                "correlation": f.correlation,
+                "start": f.start,
+                "damping_ratio_mode1": f.damping().ratio(&f.beam(&known.one()), 1),
+                "natural_frequencies_hz": (1..=known.modes)
+                    .map(|k| f.beam(&known.one()).natural_frequency(k) / (2.0 * std::f64::consts::PI))
+                    .collect::<Vec<_>>(),
+                "normalised_rms": f.normalised_rms,
+                "residual_rms": f.residual_rms,
+                "strain_offset": f.strain_offset,
+                "strain_drift_per_s": f.strain_drift,
+                "iterations": f.iterations,
+            })),
+            Fitted::Modal(f) => self.one_report(serde_json::json!({
+                "model": "modal",
+                "modal": f.modes,
+                "standard_errors": {
+                    "natural_frequency_hz": f.frequency_errors_hz,
+                    "damping_ratio": f.damping_ratio_errors,
+                    "static_gain": f.static_gain_errors,
+                },
+                "start_frequencies_hz": f.start_frequencies_hz,
+                "normalised_rms": f.normalised_rms,
+                "residual_rms": f.residual_rms,
+                "strain_offset": f.strain_offset,
+                "strain_drift_per_s": f.strain_drift,
+                "iterations": f.iterations,
+            })),
+            Fitted::Gauges(fit) => serde_json::json!({
+                "input": source,
+                "samples": record.force.len(),
+                "tau": tau,
+                "known": known,
+                "model": "beam",
+                "fit": fit,
+            }),
+            Fitted::ModalGauges(fit) => serde_json::json!({
+                "input": source,
+                "samples": record.force.len(),
+                "tau": tau,
+                "known": known,
+                "model": "modal",
+                "modal": fit.modes,
+                "standard_errors": {
+                    "natural_frequency_hz": fit.frequency_errors_hz,
+                    "damping_ratio": fit.damping_ratio_errors,
+                    "static_gain": modal_gain_errors(fit),
+                },
+                "start_frequencies_hz": fit.start_frequencies_hz,
+                "normalised_rms": modal_nrms(fit),
+                "iterations": fit.iterations,
+                "gauges": std::iter::once(serde_json::json!({
+                    "residual_rms": fit.residual_rms,
+                    "strain_offset": fit.strain_offset,
+                    "strain_drift_per_s": fit.strain_drift,
+                }))
+                .chain(fit.further_gauges.iter().map(|g| serde_json::json!({
+                    "residual_rms": g.residual_rms,
+                    "strain_offset": g.strain_offset,
+                    "strain_drift_per_s": g.strain_drift,
+                })))
+                .collect::<Vec<_>>(),
+            }),
+        }
+    }
+
+    /// One gauge's report: the record and what was known, then the fit's entries.
+    fn one_report(&self, fit: serde_json::Value) -> serde_json::Value {
+        let mut json = serde_json::json!({
+            "input": self.record.source,
+            "samples": self.record.strain[0].len(),
+            "tau": self.record.tau,
+            "known": self.known.one(),
+        });
+        if let (Some(o), serde_json::Value::Object(m)) = (json.as_object_mut(), fit) {
+            o.extend(m);
+        }
+        json
+    }
+
+    /// The parameter file for `--params` of invert, simulate, design and run, with the
+    /// report as its provenance. A modal fit's beam fields hold its uniform-beam
+    /// equivalent (EI from mode 1 taken as the beam's, xi from its ratio, c from the full
+    /// static gain), for the record and for tools that read only the beam.
+    pub fn params_file(&self) -> ParamsFile {
+        let json = self.report();
+        let known = &self.known;
+        let h = known.positions[0];
+        match &self.fit {
+            Fitted::Beam(f) => {
+                let file = ParamsFile::new(
+                    f.beam(&known.one()),
+                    h,
+                    f.parameters.strain_per_curvature,
+                    Some(json),
+                );
+                match &f.damping_ratio {
+                    Some(z) => file.with_damping_ratios(z),
+                    None => file,
+                }
+            }
+            Fitted::Modal(f) => ParamsFile {
+                // One gauge's file names no gauge list (gauge 1 is its h and c).
+                gauges: None,
+                ..modal_params_file(known, &f.modes, json)
+            },
+            Fitted::ModalGauges(f) => modal_params_file(known, &f.modes, json),
+            Fitted::Gauges(fit) => {
+                let mut file = ParamsFile::new(
+                    fit.beam(known),
+                    h,
+                    fit.strain_per_curvature[0].abs(),
+                    Some(json),
+                );
+                if let Some(z) = &fit.damping_ratio {
+                    file = file.with_damping_ratios(z);
+                }
+                file.gauges = Some(
+                    known
+                        .positions
+                        .iter()
+                        .zip(&fit.strain_per_curvature)
+                        .map(|(h, c)| crate::model::multi::Gauge {
+                            position: *h,
+                            strain_per_curvature: *c,
+                        })
+                        .collect(),
+                );
+                file
+            }
+        }
+    }
+}
+
+/// The parameter file of a modal fit of several gauges: the modes, every gauge at its
+/// position with the uniform-beam equivalent of its full static gain (as for one gauge),
+/// and gauge 1's modes under the FMU's names (the FMU's modal model is one gauge's).
+fn modal_params_file(
+    known: &crate::identification::gauges::KnownGauges,
+    modal: &crate::model::ExperimentalModes,
+    json: serde_json::Value,
+) -> ParamsFile {
+    let (l, m) = (known.length, known.mass_per_length);
+    let w1 = 2.0 * std::f64::consts::PI * modal.natural_frequency_hz[0];
+    let b1 = beam::beta_l(1) / l;
+    let ei = m * (w1 / (b1 * b1)).powi(2);
+    let equivalent = beam::Beam {
+        length: l,
+        ei,
+        mass_per_length: m,
+        damping: modal.damping_ratio[0] * ei / w1,
+    };
+    let c = |i: usize| {
+        let (g, d) = modal.gauge(i);
+        (g.iter().sum::<f64>() + d) * ei / (l - known.positions[i])
+    };
+    let mut file = ParamsFile::new(equivalent, known.positions[0], c(0).abs(), Some(json))
+        .with_modal(modal.clone());
+    file.gauges = Some(
+        known
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(i, h)| crate::model::multi::Gauge {
+                position: *h,
+                strain_per_curvature: c(i),
+            })
+            .collect(),
+    );
+    file
+}
