@@ -1,9 +1,9 @@
-//! `dynfts._dynfts`, the native half of the Python package: `invert` on the library with
-//! numpy arrays (`tasks`, `settings`), the other subcommands through the command line run
-//! in-process (the same argument parser, defaults and refusals as `dynfts`; its reports
-//! collected in the calling thread's buffers), and the FMU's streaming estimator as a
-//! class. The Python half (`python/dynfts/__init__.py`) turns keyword arguments into flags
-//! and arrays into the CSV records those subcommands read and write.
+//! `dynfts._dynfts`, the native half of the Python package: every task (`invert`,
+//! `design`, `simulate`, `compare`, `identify`) on the library's application layer with
+//! numpy arrays (`tasks`, `settings`), the FMU's streaming estimator as a class, and
+//! `run_cli`, any subcommand in-process (the same argument parser, defaults and refusals
+//! as `dynfts`; its reports collected in the calling thread's buffers) for what has no
+//! task. The Python half (`python/dynfts/__init__.py`) loads the reports into dicts.
 #![warn(missing_docs)]
 
 mod settings;
@@ -400,6 +400,7 @@ fn _dynfts(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tasks::design, m)?)?;
     m.add_function(wrap_pyfunction!(tasks::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(tasks::compare, m)?)?;
+    m.add_function(wrap_pyfunction!(tasks::identify, m)?)?;
     m.add_function(wrap_pyfunction!(flags, m)?)?;
     m.add_class::<Stream>()?;
     Ok(())

@@ -62,11 +62,60 @@ pub fn invert<'py>(
     let config = settings
         .resolve(MAX_INVERTER_MODES, Spelling::Keywords)
         .map_err(value_error)?;
+    let prepared = prepare(py, &strain, dt, time.as_ref(), sample_rate, fill_gaps)?;
+    let columns: Vec<&[f64]> = prepared.columns.iter().map(|c| c.as_ref()).collect();
+    let (t, tau, fills) = (prepared.time, prepared.tau, prepared.fills);
+    let inverted = py
+        .allow_threads(|| dynfts::app::invert::invert(&config, &t, tau, &columns, options))
+        .map_err(value_error)?;
+    for w in &inverted.warnings {
+        let text = std::ffi::CString::new(w.as_str()).unwrap_or_default();
+        PyErr::warn(py, &py.get_type::<PyUserWarning>(), &text, 2)?;
+    }
+    let mut notes = vec![format!("inverted {}", inverted.summary)];
+    notes.extend(
+        fills
+            .iter()
+            .map(|f| format!("filled {} (linear)", f.describe())),
+    );
+    notes.extend(inverted.tare.as_ref().map(|t| t.describe()));
+    notes.extend(inverted.detail.clone());
+    let out = PyDict::new(py);
+    out.set_item("time", t.into_pyarray(py))?;
+    let loads = inverted.loads.clone();
+    for (name, v) in loads.iter().zip(inverted.estimate) {
+        out.set_item(*name, v.into_pyarray(py))?;
+    }
+    for (name, v) in loads.iter().zip(inverted.quasi_static) {
+        out.set_item(format!("{name}_quasi_static"), v.into_pyarray(py))?;
+    }
+    Ok((out, notes))
+}
+
+/// A record's columns as the library takes them: borrowed from the array (copied only
+/// where gaps were filled), with their times and period.
+struct Prepared<'a> {
+    columns: Vec<std::borrow::Cow<'a, [f64]>>,
+    time: Vec<f64>,
+    tau: f64,
+    fills: Vec<dynfts::io::gaps::Filled>,
+}
+
+/// Checks `strain` (1-D, or 2-D with one row per gauge) and its timing (`dt` or `time`,
+/// `sample_rate` overriding the times), filling gaps of up to `fill_gaps` samples first.
+fn prepare<'a, 'py>(
+    py: Python<'py>,
+    strain: &'a PyReadonlyArrayDyn<'py, f64>,
+    dt: Option<f64>,
+    time: Option<&'a PyReadonlyArray1<'py, f64>>,
+    sample_rate: Option<f64>,
+    fill_gaps: usize,
+) -> PyResult<Prepared<'a>> {
     let shape = strain.shape().to_vec();
     let flat = strain.as_slice().map_err(|_| {
         PyValueError::new_err("strain must be a contiguous float64 array (np.ascontiguousarray)")
     })?;
-    let columns: Vec<&[f64]> = match shape.as_slice() {
+    let raw: Vec<&[f64]> = match shape.as_slice() {
         [_] => vec![flat],
         [rows, n] if *rows > 0 => flat.chunks(*n.max(&1)).take(*rows).collect(),
         _ => {
@@ -76,30 +125,26 @@ pub fn invert<'py>(
             )));
         }
     };
-    let times = time
-        .as_ref()
-        .map(|t| t.as_slice())
-        .transpose()
-        .map_err(|_| {
-            PyValueError::new_err("time must be a contiguous float64 array (np.ascontiguousarray)")
-        })?;
+    let times = time.map(|t| t.as_slice()).transpose().map_err(|_| {
+        PyValueError::new_err("time must be a contiguous float64 array (np.ascontiguousarray)")
+    })?;
     // Gaps filled first, on the times given (or j dt), so every later check sees numbers.
-    let filled_columns: Vec<Vec<f64>>;
-    let mut fills = Vec::new();
-    let columns: Vec<&[f64]> = match fill_gaps {
-        0 => columns,
+    let (filled, fills) = match fill_gaps {
+        0 => (None, Vec::new()),
         max_gap => {
-            let n = columns.first().map_or(0, |c| c.len());
+            let n = raw.first().map_or(0, |c| c.len());
             let grid: Vec<f64> = match (times, dt) {
                 (Some(t), _) => t.to_vec(),
                 (None, dt) => (0..n).map(|j| j as f64 * dt.unwrap_or(1.0)).collect(),
             };
-            let (c, f) = dynfts::app::record::fill_gaps(&grid, &columns, max_gap, "fill_gaps")
+            let (c, f) = dynfts::app::record::fill_gaps(&grid, &raw, max_gap, "fill_gaps")
                 .map_err(value_error)?;
-            filled_columns = c;
-            fills = f;
-            filled_columns.iter().map(|c| c.as_slice()).collect()
+            (Some(c), f)
         }
+    };
+    let columns: Vec<&[f64]> = match &filled {
+        Some(c) => c.iter().map(|c| c.as_slice()).collect(),
+        None => raw.clone(),
     };
     let timing = match (dt, times) {
         (Some(dt), None) => Timing::Period(dt),
@@ -136,31 +181,15 @@ pub fn invert<'py>(
         let text = std::ffi::CString::new(text).unwrap_or_default();
         PyErr::warn(py, &py.get_type::<PyUserWarning>(), &text, 2)?;
     }
-    let inverted = py
-        .allow_threads(|| dynfts::app::invert::invert(&config, &t, tau, &columns, options))
-        .map_err(value_error)?;
-    for w in &inverted.warnings {
-        let text = std::ffi::CString::new(w.as_str()).unwrap_or_default();
-        PyErr::warn(py, &py.get_type::<PyUserWarning>(), &text, 2)?;
-    }
-    let mut notes = vec![format!("inverted {}", inverted.summary)];
-    notes.extend(
-        fills
-            .iter()
-            .map(|f| format!("filled {} (linear)", f.describe())),
-    );
-    notes.extend(inverted.tare.as_ref().map(|t| t.describe()));
-    notes.extend(inverted.detail.clone());
-    let out = PyDict::new(py);
-    out.set_item("time", t.into_pyarray(py))?;
-    let loads = inverted.loads.clone();
-    for (name, v) in loads.iter().zip(inverted.estimate) {
-        out.set_item(*name, v.into_pyarray(py))?;
-    }
-    for (name, v) in loads.iter().zip(inverted.quasi_static) {
-        out.set_item(format!("{name}_quasi_static"), v.into_pyarray(py))?;
-    }
-    Ok((out, notes))
+    Ok(Prepared {
+        columns: match filled {
+            Some(c) => c.into_iter().map(std::borrow::Cow::Owned).collect(),
+            None => raw.into_iter().map(std::borrow::Cow::Borrowed).collect(),
+        },
+        time: t,
+        tau,
+        fills,
+    })
 }
 
 /// `design(**settings)`: the gauge-placement study (`dynfts design`'s report). Returns the
@@ -372,4 +401,148 @@ pub fn compare<'py>(py: Python<'py>, kwargs: Option<&Bound<'py, PyDict>>) -> PyR
         .allow_threads(|| dynfts::app::compare::compare(&sensor, &request))
         .map_err(value_error)?;
     serde_json::to_string(&report).map_err(value_error)
+}
+
+/// `identify(force, strain, dt=None, time=None, **settings)`: commissioning from a hammer
+/// record. `force` \[N\] is 1-D; `strain` 1-D for one gauge or 2-D with one row per gauge;
+/// give `dt` \[s\] or `time` \[s\]; `write_params` writes the parameter file for `params=`.
+/// Returns `dynfts identify`'s report as JSON text (its `--json`, key for key; its `input`
+/// is "arrays").
+#[pyfunction]
+#[pyo3(signature = (force, strain, dt=None, time=None, **kwargs))]
+pub fn identify<'py>(
+    py: Python<'py>,
+    force: PyReadonlyArray1<'py, f64>,
+    strain: PyReadonlyArrayDyn<'py, f64>,
+    dt: Option<f64>,
+    time: Option<PyReadonlyArray1<'py, f64>>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<String> {
+    use crate::settings::{float, integer};
+    use dynfts::app::identify::{ModelKind, Record, Request};
+    use dynfts::identification::DampingModel;
+    const KEYWORDS: [&str; 14] = [
+        "write_params",
+        "modes",
+        "model",
+        "damping_model",
+        "start_frequency",
+        "length",
+        "mass_per_length",
+        "gauge_position",
+        "start_ei",
+        "start_damping",
+        "start_strain_per_curvature",
+        "max_normalised_rms",
+        "sample_rate",
+        "fill_gaps",
+    ];
+    let mut request = Request::default();
+    let (mut sample_rate, mut fill_gaps, mut write_params) = (None, 0usize, None);
+    for (k, v) in kwargs
+        .map(|k| k.iter().collect::<Vec<_>>())
+        .unwrap_or_default()
+    {
+        let key: String = k.extract()?;
+        if v.is_none() {
+            continue;
+        }
+        let word = |choices: &[&str]| -> PyResult<String> {
+            v.extract::<String>()
+                .ok()
+                .filter(|w| choices.contains(&w.as_str()))
+                .ok_or_else(|| {
+                    PyValueError::new_err(format!("{key}: expected one of {}", choices.join(", ")))
+                })
+        };
+        let numbers = || -> PyResult<Vec<f64>> {
+            match v.extract::<f64>() {
+                Ok(x) => Ok(vec![x]),
+                Err(_) => v.extract().map_err(|_| {
+                    PyValueError::new_err(format!("{key}: expected a number or a list of them"))
+                }),
+            }
+        };
+        match key.as_str() {
+            "write_params" => {
+                write_params = Some(
+                    v.extract::<std::path::PathBuf>()
+                        .map_err(|_| PyValueError::new_err("write_params: expected a path"))?,
+                )
+            }
+            "modes" => request.modes = integer(&key, &v)?,
+            "model" => {
+                request.model = match word(&["beam", "modal"])?.as_str() {
+                    "modal" => ModelKind::Modal,
+                    _ => ModelKind::Beam,
+                }
+            }
+            "damping_model" => {
+                request.damping_model = match word(&["structural", "ratios", "auto"])?.as_str() {
+                    "structural" => DampingModel::Structural,
+                    "ratios" => DampingModel::Ratios,
+                    _ => DampingModel::Auto,
+                }
+            }
+            "start_frequency" => request.start_frequency = numbers()?,
+            "gauge_position" => request.gauge_position = numbers()?,
+            "length" => request.length = Some(float(&key, &v)?),
+            "mass_per_length" => request.mass_per_length = Some(float(&key, &v)?),
+            "start_ei" => request.start_ei = Some(float(&key, &v)?),
+            "start_damping" => request.start_damping = Some(float(&key, &v)?),
+            "start_strain_per_curvature" => {
+                request.start_strain_per_curvature = Some(float(&key, &v)?)
+            }
+            "max_normalised_rms" => request.max_normalised_rms = float(&key, &v)?,
+            "sample_rate" => {
+                let rate = float(&key, &v)?;
+                sample_rate = Some(
+                    dynfts::validate::Bound::POSITIVE
+                        .check("sample_rate", rate, "Hz")
+                        .map_err(value_error)?,
+                );
+            }
+            "fill_gaps" => {
+                fill_gaps = usize::try_from(integer(&key, &v)?).map_err(|_| {
+                    PyValueError::new_err("fill_gaps: expected a whole number of samples")
+                })?
+            }
+            other => return Err(crate::settings::unknown("identify", other, &KEYWORDS)),
+        }
+    }
+    let force = force.as_slice().map_err(|_| {
+        PyValueError::new_err("force must be a contiguous float64 array (np.ascontiguousarray)")
+    })?;
+    let prepared = prepare(py, &strain, dt, time.as_ref(), sample_rate, fill_gaps)?;
+    let n = prepared.columns.first().map_or(0, |c| c.len());
+    if force.len() != n {
+        return Err(PyValueError::new_err(format!(
+            "force has {} samples and strain {n}; give one force sample per strain sample",
+            force.len()
+        )));
+    }
+    if let Some(j) = force.iter().position(|f| !f.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "force[{j}] = {} is not finite; give it a value (or cut the record there)",
+            force[j]
+        )));
+    }
+    let record = Record {
+        source: "arrays".into(),
+        time: prepared.time,
+        force: force.to_vec(),
+        strain: prepared
+            .columns
+            .into_iter()
+            .map(|c| c.into_owned())
+            .collect(),
+        tau: prepared.tau,
+    };
+    let identified = py
+        .allow_threads(|| dynfts::app::identify::identify(&request, record, Spelling::Keywords))
+        .map_err(value_error)?;
+    if let Some(path) = write_params {
+        dynfts::io::params::write(&path, &identified.params_file()).map_err(value_error)?;
+    }
+    serde_json::to_string(&identified.report()).map_err(value_error)
 }

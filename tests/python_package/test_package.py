@@ -88,8 +88,8 @@ def test_identify_equals_the_cli(hammer):
     rec, _, table = hammer
     got = dynfts.identify(force=rec["force"], strain=rec["strain"], time=rec["time"])
     want = json.loads(cli("identify", "--input", table, "--json").stdout)
-    # The record's path: the wrapper's temporary file, the CLI's own.
-    assert got.pop("input").endswith(".csv") and want.pop("input") == str(table)
+    # The record's source: the arrays, or the CLI's file.
+    assert got.pop("input") == "arrays" and want.pop("input") == str(table)
     assert got == want
 
 
@@ -399,3 +399,35 @@ def test_compare_of_two_gauges_equals_the_cli_and_names_keywords():
     with pytest.raises(ValueError) as e:
         dynfts.compare(scenario="hammer", gauge_position=[0.03, 0.12], noise=1e-9, no_sweep=True)
     assert "noise" in str(e.value) and "--" not in str(e.value), str(e.value)
+
+
+def test_identify_of_two_gauges_writes_params_that_invert_deploys(tmp_path):
+    h = [0.05, 0.12]
+    sim = dynfts.simulate(scenario="hammer", duration=1.0, gauge_position=h, strain_per_curvature=[1e-3, -0.8e-3],
+                          adc_bits=16)["csv"]
+    y = np.vstack([sim["strain_1"], sim["strain_2"]])
+    params = tmp_path / "two.json"
+    fit = dynfts.identify(force=sim["force"], strain=y, time=sim["time"], gauge_position=h, model="modal",
+                          write_params=str(params))
+    table = tmp_path / "two.csv"
+    with open(table, "w") as f:
+        f.write("time,force,strain_1,strain_2\n")
+        for row in zip(sim["time"], sim["force"], y[0], y[1]):
+            f.write(",".join(repr(float(v)) for v in row) + "\n")
+    want = json.loads(cli("identify", "--input", str(table), "--gauge-position", "0.05,0.12", "--model", "modal",
+                          "--json").stdout)
+    assert fit.pop("input") == "arrays" and want.pop("input") == str(table)
+    assert fit == want
+    # The file deploys: invert with it reads the record's force back.
+    out = dynfts.invert(strain=y, time=sim["time"], params=str(params), estimator="kalman")
+    assert np.all(np.isfinite(out["force"]))
+    with pytest.raises(ValueError) as e:
+        dynfts.identify(force=sim["force"][:-1], strain=y, time=sim["time"], gauge_position=h)
+    assert "force has" in str(e.value)
+    bad = sim["force"].copy()
+    bad[7] = np.nan
+    with pytest.raises(ValueError, match=r"force\[7\] = NaN is not finite"):
+        dynfts.identify(force=bad, strain=y, time=sim["time"], gauge_position=h)
+    with pytest.raises(ValueError) as e:
+        dynfts.identify(force=sim["force"], strain=y, time=sim["time"], gauge_position=h, model="modal", start_ei=1)
+    assert "start_ei" in str(e.value) and "--" not in str(e.value), str(e.value)

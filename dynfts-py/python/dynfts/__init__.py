@@ -4,8 +4,9 @@ The rule: **the Python API mirrors the CLI**: each flag is a keyword argument (d
 underscores; ``True`` for a switch; a list for a comma-separated or repeated flag), with
 the same defaults and refusals. ``invert`` calls the Rust library directly on the numpy
 arrays (no files), and its errors name the keyword, or the array and index
-(``strain[10]``); so do ``design``, ``simulate`` and ``compare``. ``identify`` runs that
-subcommand in-process; a refusal raises ``ValueError`` with the command line's message.
+(``strain[10]``); so do ``design``, ``simulate``, ``compare`` and ``identify``.
+``run_cli`` runs any subcommand in-process; a refusal there raises ``ValueError`` with the
+command line's message.
 Records come back as a dict of arrays named after the CSV columns; JSON outputs come back
 as dicts with the same keys. ``Stream`` is the FMU's
 streaming estimator, one sample at a time, with ``save()`` and ``restore()``. Units are SI
@@ -23,6 +24,7 @@ import numpy as np
 from ._dynfts import MultiStream, Stream, flags
 from ._dynfts import compare as _compare
 from ._dynfts import design as _design
+from ._dynfts import identify as _identify
 from ._dynfts import invert as _invert
 from ._dynfts import simulate as _simulate
 from ._dynfts import run_cli as _run
@@ -45,9 +47,6 @@ def run_cli(argv):
     go to the "dynfts" logger at INFO, its warnings ("warning: ...") to warnings.warn."""
     return _run_cli(argv)[0]
 
-
-# In-memory records: the run reads and writes these paths as bytes, never as files.
-_MEMORY = "dynfts-memory:"
 
 __all__ = ["design", "simulate", "invert", "identify", "compare", "Stream", "MultiStream", "run_cli"]
 
@@ -90,13 +89,6 @@ def _text(v):
     return str(v)
 
 
-def _record_bytes(columns):
-    names = list(columns)
-    data = np.column_stack([np.asarray(columns[n], dtype=np.float64) for n in names])
-    lines = [",".join(names)] + [",".join(repr(float(v)) for v in row) for row in data]
-    return ("\n".join(lines) + "\n").encode()
-
-
 def _read_record(path):
     with open(path, "rb") as f:
         return _parse_record(f.read())
@@ -107,21 +99,6 @@ def _parse_record(data):
     names = rows[0]
     values = np.array([[float(v) for v in r] for r in rows[1:]], dtype=np.float64).reshape(-1, len(names))
     return {n: values[:, i].copy() for i, n in enumerate(names)}
-
-
-def _times(n, dt, time):
-    if time is not None:
-        return np.asarray(time, dtype=np.float64)
-    if dt is None:
-        raise ValueError("give dt [s] (the sampling period) or time [s] (one per sample)")
-    return np.arange(n, dtype=np.float64) * float(dt)
-
-
-def _strain_columns(strain):
-    y = np.asarray(strain, dtype=np.float64)
-    if y.ndim == 1:
-        return {"strain": y}
-    return {f"strain_{i + 1}": row for i, row in enumerate(y)}
 
 
 def design(**kwargs):
@@ -148,12 +125,11 @@ def invert(strain, dt=None, time=None, **kwargs):
 
 
 def identify(force, strain, dt=None, time=None, **kwargs):
-    y = _strain_columns(strain)
-    f = np.asarray(force, dtype=np.float64)
-    src = _MEMORY + "hammer.csv"
-    files = {src: _record_bytes({"time": _times(len(f), dt, time), "force": f, **y})}
-    text, _ = _run_cli(_argv("identify", kwargs) + ["--input", src, "--json"], files)
-    return json.loads(text)
+    # The library itself, on the arrays: no files, no command line.
+    f = np.ascontiguousarray(force, dtype=np.float64)
+    y = np.ascontiguousarray(strain, dtype=np.float64)
+    t = None if time is None else np.ascontiguousarray(time, dtype=np.float64)
+    return json.loads(_identify(f, y, None if dt is None else float(dt), t, **kwargs))
 
 
 def compare(**kwargs):
@@ -181,7 +157,7 @@ _RETURNS = {
 
 
 # The tasks that call the library directly on the arrays (the others run the subcommand).
-_DIRECT = {"invert", "design", "simulate", "compare"}
+_DIRECT = {"invert", "design", "simulate", "compare", "identify"}
 
 
 def _document(fn, sub):
