@@ -98,35 +98,54 @@ fn flags(name: &str) -> PyResult<Vec<Flag>> {
         .collect())
 }
 
-/// The streaming estimator the FMU runs, one strain sample at a time.
+/// The streaming estimator the FMU runs, one sample of every gauge at a time, for any
+/// gauges and loads.
 ///
-/// `Stream(beam="steel", gauge_position=None, strain_per_curvature=None, modes=3,
-/// estimator="seed", alpha=0.5, noise_std=None, force_rate_std=1500.0, lag=1)`:
-/// `beam` a preset ("steel" or "unit"), `gauge_position` h \[m\] (default: the preset's),
-/// `strain_per_curvature` c \[m\], `modes` N, `estimator` "seed" (eq. (12) at `alpha`) or
-/// "kalman" (needs `noise_std` \[strain\] and `force_rate_std` [N/s], lag in samples).
-#[pyclass(module = "dynfts")]
+/// `Stream(beam="steel", gauge_position=None, strain_per_curvature=None, loads=None,
+/// modes=3, estimator="seed", alpha=0.5, noise_std=None, force_rate_std=1500.0,
+/// moment_rate_std=10.0, lag=1)`: `beam` a preset ("steel" or "unit"); `gauge_position`
+/// h \[m\], one or a list of 1 to 4 (default: the preset's); `strain_per_curvature` c \[m\],
+/// one for all or one per gauge; `loads` "force" and/or "moment" (default the force);
+/// `modes` N; `estimator` "seed" (eq. (12) at `alpha`) or "kalman" (needs `noise_std`
+/// \[strain\], one for all or one per gauge, the loads' rates `force_rate_std` [N/s] and
+/// `moment_rate_std` [N m/s], `lag` \[samples\]). One gauge with the force runs the
+/// paper's kernels, and `step` takes and returns numbers; otherwise it takes every gauge's
+/// strain and returns every load.
+#[pyclass(module = "dynfts", subclass)]
 struct Stream {
     inner: CoreStream,
     alpha: f64,
     started: bool,
+    /// One gauge with the force: numbers in and out.
+    single: bool,
+    out: Vec<f64>,
 }
 
-fn method_of(estimator: &str, noise: Option<f64>, rate: f64, lag: usize) -> PyResult<Method> {
-    match estimator {
-        "seed" => Ok(Method::Seed),
-        "kalman" => Ok(Method::Kalman(KalmanSettings {
-            noise_std: noise.ok_or_else(|| {
-                PyValueError::new_err("estimator=\"kalman\" needs noise_std [strain] > 0")
-            })?,
-            force_rate_std: rate,
-            lag,
-            hold: Hold::First,
-            static_correction: true,
-        })),
-        other => Err(PyValueError::new_err(format!(
-            "estimator = {other:?}: \"seed\" (eq. (12)) or \"kalman\""
+/// A number or a list of numbers.
+fn numbers(name: &str, v: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Vec<f64>>> {
+    let Some(v) = v.filter(|v| !v.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(Some(vec![x]));
+    }
+    v.extract::<Vec<f64>>()
+        .map(Some)
+        .map_err(|_| PyValueError::new_err(format!("{name}: expected a number or a list of them")))
+}
+
+/// One value per entry: one for all, or exactly `count`.
+fn per(name: &str, v: Option<Vec<f64>>, count: usize, default: Option<f64>) -> PyResult<Vec<f64>> {
+    match v {
+        Some(v) if v.len() == 1 => Ok(vec![v[0]; count]),
+        Some(v) if v.len() == count => Ok(v),
+        Some(v) => Err(PyValueError::new_err(format!(
+            "{name} has {} values; give one, or one per entry ({count})",
+            v.len()
         ))),
+        None => default
+            .map(|d| vec![d; count])
+            .ok_or_else(|| PyValueError::new_err(format!("estimator=\"kalman\" needs {name}"))),
     }
 }
 
@@ -151,148 +170,43 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
 #[pymethods]
 impl Stream {
     #[new]
-    #[pyo3(signature = (beam="steel", gauge_position=None, strain_per_curvature=None, modes=3,
-        estimator="seed", alpha=0.5, noise_std=None, force_rate_std=1500.0, lag=1))]
+    #[pyo3(signature = (beam="steel", gauge_position=None, strain_per_curvature=None, loads=None,
+        modes=3, estimator="seed", alpha=0.5, noise_std=None, force_rate_std=1500.0,
+        moment_rate_std=10.0, lag=1))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         beam: &str,
-        gauge_position: Option<f64>,
-        strain_per_curvature: Option<f64>,
+        gauge_position: Option<&Bound<'_, PyAny>>,
+        strain_per_curvature: Option<&Bound<'_, PyAny>>,
+        loads: Option<&Bound<'_, PyAny>>,
         modes: usize,
         estimator: &str,
         alpha: f64,
-        noise_std: Option<f64>,
+        noise_std: Option<&Bound<'_, PyAny>>,
         force_rate_std: f64,
+        moment_rate_std: f64,
         lag: usize,
     ) -> PyResult<Stream> {
         let preset = preset(beam)?;
-        let h = gauge_position.unwrap_or(preset.gauge_position);
-        let c = strain_per_curvature.unwrap_or(preset.strain_per_curvature);
-        let model = ModalModel::new(&preset.beam, h, c, modes).map_err(value_error)?;
-        let method = method_of(estimator, noise_std, force_rate_std, lag)?;
-        let inner = CoreStream::one(model, method, alpha).map_err(value_error)?;
-        Ok(Stream {
-            inner,
-            alpha,
-            started: false,
-        })
-    }
-
-    /// Takes one strain sample \[1\], sampled `dt` \[s\] after the previous one (ignored for
-    /// the first); returns the force estimate \[N\] (for the Kalman filter, `lag` samples
-    /// back).
-    fn step(&mut self, strain: f64, dt: f64) -> PyResult<f64> {
-        if !self.started {
-            if !strain.is_finite() {
-                return Err(PyValueError::new_err(format!(
-                    "strain = {strain} is not finite: the first sample starts the stream (its \
-                     static state), so it must be a measured value; skip the bad sample"
-                )));
-            }
-            self.started = true;
-            let mut force = [0.0];
-            self.inner.start(&[strain], &mut force);
-            return Ok(force[0]);
-        }
-        let mut force = [0.0];
-        self.inner
-            .step(&[strain], dt, self.alpha, &mut force)
-            .map_err(value_error)?;
-        Ok(force[0])
-    }
-
-    /// The state as bytes (little-endian f64 values), for `restore`.
-    fn save(&self) -> Vec<u8> {
-        let mut out = Vec::new();
-        out.extend_from_slice(&(self.started as u8 as f64).to_le_bytes());
-        self.inner
-            .save(&mut |v: f64| out.extend_from_slice(&v.to_le_bytes()));
-        out
-    }
-
-    /// Continues from `save()`'s bytes (of a stream with the same parameters).
-    fn restore(&mut self, state: Vec<u8>) -> PyResult<()> {
-        let (started, mut values) = unpack(&state)?;
-        let inner = self
-            .inner
-            .restored(&mut || {
-                values
-                    .next()
-                    .ok_or_else(|| "the state is truncated".to_string())
-            })
-            .map_err(value_error)?;
-        self.inner = inner;
-        self.started = started;
-        Ok(())
-    }
-}
-
-/// The FMU's streaming estimator for several gauges and loads, one sample of every gauge at
-/// a time.
-///
-/// `MultiStream(gauge_position, beam="steel", strain_per_curvature=None, loads=("force",),
-/// modes=3, estimator="seed", alpha=0.5, noise_std=None, rate_std=None, lag=1)`:
-/// `gauge_position` h_i \[m\] (2 to 4 gauges), `strain_per_curvature` c_i \[m\] (one for all or
-/// one per gauge; default the preset's), `loads` "force" and/or "moment", `estimator` "seed"
-/// (eq. (12) at `alpha`) or "kalman" (`noise_std` \[strain\] per gauge or one for all,
-/// `rate_std` [N/s, N m/s] per load, `lag` \[samples\]).
-#[pyclass(module = "dynfts")]
-struct MultiStream {
-    inner: CoreStream,
-    alpha: f64,
-    started: bool,
-    out: Vec<f64>,
-}
-
-fn per(name: &str, v: Option<Vec<f64>>, count: usize, default: Option<f64>) -> PyResult<Vec<f64>> {
-    match v {
-        Some(v) if v.len() == 1 => Ok(vec![v[0]; count]),
-        Some(v) if v.len() == count => Ok(v),
-        Some(v) => Err(PyValueError::new_err(format!(
-            "{name} has {} values; give one, or one per entry ({count})",
-            v.len()
-        ))),
-        None => default
-            .map(|d| vec![d; count])
-            .ok_or_else(|| PyValueError::new_err(format!("estimator=\"kalman\" needs {name}"))),
-    }
-}
-
-#[pymethods]
-impl MultiStream {
-    #[new]
-    #[pyo3(signature = (gauge_position, beam="steel", strain_per_curvature=None, loads=vec!["force".to_string()],
-        modes=3, estimator="seed", alpha=0.5, noise_std=None, rate_std=None, lag=1))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        gauge_position: Vec<f64>,
-        beam: &str,
-        strain_per_curvature: Option<Vec<f64>>,
-        loads: Vec<String>,
-        modes: usize,
-        estimator: &str,
-        alpha: f64,
-        noise_std: Option<Vec<f64>>,
-        rate_std: Option<Vec<f64>>,
-        lag: usize,
-    ) -> PyResult<MultiStream> {
-        let preset = preset(beam)?;
-        let p = gauge_position.len();
+        let positions = numbers("gauge_position", gauge_position)?
+            .unwrap_or_else(|| vec![preset.gauge_position]);
+        let p = positions.len();
         let c = per(
             "strain_per_curvature",
-            strain_per_curvature,
+            numbers("strain_per_curvature", strain_per_curvature)?,
             p,
             Some(preset.strain_per_curvature),
         )?;
-        let gauges: Vec<Gauge> = gauge_position
-            .iter()
-            .zip(&c)
-            .map(|(h, c)| Gauge {
-                position: *h,
-                strain_per_curvature: *c,
-            })
-            .collect();
-        let loads = loads
+        let names: Vec<String> = match loads.filter(|l| !l.is_none()) {
+            None => vec!["force".into()],
+            Some(l) => match l.extract::<String>() {
+                Ok(text) => text.split(',').map(|s| s.trim().to_string()).collect(),
+                Err(_) => l.extract().map_err(|_| {
+                    PyValueError::new_err("loads: expected \"force\", \"moment\" or a list of them")
+                })?,
+            },
+        };
+        let loads = names
             .iter()
             .map(|l| match l.as_str() {
                 "force" => Ok(Load::Force),
@@ -302,34 +216,78 @@ impl MultiStream {
                 ))),
             })
             .collect::<PyResult<Vec<_>>>()?;
-        let model = MultiModel::new(&preset.beam, &gauges, &loads, modes, &Damping::Structural)
-            .map_err(value_error)?;
-        let method = match estimator {
-            "seed" => MultiMethod::Seed,
-            "kalman" => MultiMethod::Kalman(MultiSettings {
-                noise_std: per("noise_std", noise_std, p, None)?,
-                rate_std: per("rate_std", rate_std, loads.len(), None)?,
-                lag,
-                hold: Hold::First,
-            }),
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "estimator = {other:?}: \"seed\" (eq. (12)) or \"kalman\""
-                )));
-            }
-        };
-        let inner = CoreStream::several(model, method).map_err(value_error)?;
-        Ok(MultiStream {
+        let noise = numbers("noise_std", noise_std)?;
+        if !matches!(estimator, "seed" | "kalman") {
+            return Err(PyValueError::new_err(format!(
+                "estimator = {estimator:?}: \"seed\" (eq. (12)) or \"kalman\""
+            )));
+        }
+        let kalman = estimator == "kalman";
+        let single = p == 1 && loads == [Load::Force];
+        let inner = if single {
+            let model =
+                ModalModel::new(&preset.beam, positions[0], c[0], modes).map_err(value_error)?;
+            let method = if kalman {
+                Method::Kalman(KalmanSettings {
+                    noise_std: per("noise_std", noise, 1, None)?[0],
+                    force_rate_std,
+                    lag,
+                    hold: Hold::First,
+                    static_correction: true,
+                })
+            } else {
+                Method::Seed
+            };
+            CoreStream::one(model, method, alpha)
+        } else {
+            let gauges: Vec<Gauge> = positions
+                .iter()
+                .zip(&c)
+                .map(|(h, c)| Gauge {
+                    position: *h,
+                    strain_per_curvature: *c,
+                })
+                .collect();
+            let model = MultiModel::new(&preset.beam, &gauges, &loads, modes, &Damping::Structural)
+                .map_err(value_error)?;
+            let method = if kalman {
+                MultiMethod::Kalman(MultiSettings {
+                    noise_std: per("noise_std", noise, p, None)?,
+                    rate_std: loads
+                        .iter()
+                        .map(|l| match l {
+                            Load::Force => force_rate_std,
+                            Load::Moment => moment_rate_std,
+                        })
+                        .collect(),
+                    lag,
+                    hold: Hold::First,
+                })
+            } else {
+                MultiMethod::Seed
+            };
+            CoreStream::several(model, method)
+        }
+        .map_err(value_error)?;
+        Ok(Stream {
             out: vec![0.0; loads.len()],
             inner,
             alpha,
             started: false,
+            single,
         })
     }
 
-    /// Takes one sample of every gauge \[1\], `dt` \[s\] after the previous ones; returns the
-    /// loads [N, N m] (for the Kalman filter, `lag` samples back).
-    fn step(&mut self, strains: Vec<f64>, dt: f64) -> PyResult<Vec<f64>> {
+    /// Takes one sample of every gauge \[1\] (a number for one gauge), `dt` \[s\] after the
+    /// previous ones (ignored for the first); returns the loads [N, N m] (the force alone,
+    /// a number, for one gauge with the force; for the Kalman filter, `lag` samples back).
+    fn step(&mut self, py: Python<'_>, strain: &Bound<'_, PyAny>, dt: f64) -> PyResult<PyObject> {
+        let strains: Vec<f64> = match strain.extract::<f64>() {
+            Ok(y) => vec![y],
+            Err(_) => strain.extract().map_err(|_| {
+                PyValueError::new_err("strain: expected a number, or one per gauge")
+            })?,
+        };
         if strains.len() != self.inner.gauges() {
             return Err(PyValueError::new_err(format!(
                 "{} strains for {} gauges",
@@ -339,9 +297,14 @@ impl MultiStream {
         }
         if !self.started {
             if let Some((i, y)) = strains.iter().enumerate().find(|(_, y)| !y.is_finite()) {
+                let name = if self.single {
+                    "strain".to_string()
+                } else {
+                    format!("strains[{i}]")
+                };
                 return Err(PyValueError::new_err(format!(
-                    "strains[{i}] = {y} is not finite: the first samples start the stream (its \
-                     static state), so they must be measured values; skip the bad sample"
+                    "{name} = {y} is not finite: the first sample starts the stream (its \
+                     static state), so it must be a measured value; skip the bad sample"
                 )));
             }
             self.started = true;
@@ -351,10 +314,14 @@ impl MultiStream {
                 .step(&strains, dt, self.alpha, &mut self.out)
                 .map_err(value_error)?;
         }
-        Ok(self.out.clone())
+        Ok(if self.single {
+            self.out[0].into_pyobject(py)?.into_any().unbind()
+        } else {
+            self.out.clone().into_pyobject(py)?.into_any().unbind()
+        })
     }
 
-    /// The state as bytes, for `restore`.
+    /// The state as bytes (little-endian f64 values), for `restore`.
     fn save(&self) -> Vec<u8> {
         let mut out = (self.started as u8 as f64).to_le_bytes().to_vec();
         self.inner
@@ -394,7 +361,6 @@ fn preset(beam: &str) -> PyResult<dynfts::beam::Preset> {
 
 #[pymodule]
 fn _dynfts(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<MultiStream>()?;
     m.add_function(wrap_pyfunction!(run_cli, m)?)?;
     m.add_function(wrap_pyfunction!(tasks::invert, m)?)?;
     m.add_function(wrap_pyfunction!(tasks::design, m)?)?;

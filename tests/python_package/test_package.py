@@ -431,3 +431,25 @@ def test_identify_of_two_gauges_writes_params_that_invert_deploys(tmp_path):
     with pytest.raises(ValueError) as e:
         dynfts.identify(force=sim["force"], strain=y, time=sim["time"], gauge_position=h, model="modal", start_ei=1)
     assert "start_ei" in str(e.value) and "--" not in str(e.value), str(e.value)
+
+
+def test_one_stream_class_serves_one_gauge_and_several():
+    # The same class: one gauge with the force takes and gives numbers, several give lists,
+    # and MultiStream (the earlier signature) is that class with lists always.
+    h = [0.1, 0.15]
+    sim = dynfts.simulate(scenario="hammer", gauge_position=h, loads=["force", "moment"], duration=0.2,
+                          adc_bits=16)["csv"]
+    y = np.vstack([sim["strain_1"], sim["strain_2"]])
+    dt = sim["time"][1] - sim["time"][0]
+    s = dynfts.Stream(gauge_position=h, loads="force,moment", alpha=2.0)
+    m = dynfts.MultiStream(h, loads=["force", "moment"], alpha=2.0)
+    assert isinstance(m, dynfts.Stream)
+    for col in y.T[:100]:
+        assert s.step(list(col), dt) == m.step(list(col), dt)
+    one = dynfts.Stream()
+    assert isinstance(one.step(1e-6, dt), float)
+    assert isinstance(dynfts.MultiStream([0.1]).step([1e-6], dt), list)
+    with pytest.raises(ValueError, match="strain_per_curvature has 3 values"):
+        dynfts.Stream(gauge_position=h, strain_per_curvature=[1e-3, 1e-3, 1e-3])
+    k = dynfts.Stream(gauge_position=h, loads=["force", "moment"], estimator="kalman", noise_std=1e-7)
+    assert np.isfinite([k.step(list(col), dt) for col in y.T[:50]]).all()

@@ -21,7 +21,7 @@ import warnings
 
 import numpy as np
 
-from ._dynfts import MultiStream, Stream, flags
+from ._dynfts import Stream, flags
 from ._dynfts import compare as _compare
 from ._dynfts import design as _design
 from ._dynfts import identify as _identify
@@ -99,6 +99,34 @@ def _parse_record(data):
     names = rows[0]
     values = np.array([[float(v) for v in r] for r in rows[1:]], dtype=np.float64).reshape(-1, len(names))
     return {n: values[:, i].copy() for i, n in enumerate(names)}
+
+
+class MultiStream(Stream):
+    """The streaming estimator with every gauge's strain in and every load out, always as
+    lists: ``Stream`` under the earlier signature, ``MultiStream(gauge_position, beam="steel",
+    strain_per_curvature=None, loads=("force",), modes=3, estimator="seed", alpha=0.5,
+    noise_std=None, rate_std=None, lag=1)``, where ``rate_std`` [N/s, N m/s] gives one rate
+    per load (or one for all). ``Stream`` takes the same keywords."""
+
+    def __new__(cls, gauge_position, beam="steel", strain_per_curvature=None, loads=("force",), modes=3,
+                estimator="seed", alpha=0.5, noise_std=None, rate_std=None, lag=1):
+        names = [loads] if isinstance(loads, str) else list(loads)
+        rates = {}
+        if rate_std is not None:
+            values = [float(rate_std)] if np.isscalar(rate_std) else [float(v) for v in rate_std]
+            if len(values) not in (1, len(names)):
+                raise ValueError(f"rate_std has {len(values)} values; give one, or one per load ({len(names)})")
+            for k, name in enumerate(names):
+                rates[f"{name}_rate_std"] = values[k if len(values) > 1 else 0]
+        rates = {k: v for k, v in rates.items() if k in ("force_rate_std", "moment_rate_std")}
+        positions = [float(gauge_position)] if np.isscalar(gauge_position) else [float(h) for h in gauge_position]
+        return super().__new__(cls, beam=beam, gauge_position=positions, strain_per_curvature=strain_per_curvature,
+                               loads=names, modes=modes, estimator=estimator, alpha=alpha, noise_std=noise_std,
+                               lag=lag, **rates)
+
+    def step(self, strains, dt):
+        loads = super().step([float(v) for v in strains], dt)
+        return loads if isinstance(loads, list) else [loads]
 
 
 def design(**kwargs):
