@@ -127,11 +127,45 @@ fn kalman_state_save_restore_and_serialise_continue_bit_identically() {
 }
 
 #[test]
-fn kalman_needs_a_noise_level_and_says_so() {
+fn without_a_noise_level_the_filter_takes_the_default_and_reads_a_held_load_at_once() {
+    let s = beam::steel();
+    let model = ModalModel::new(&s.beam, s.gauge_position, s.strain_per_curvature, 3).unwrap();
+    let static_strain = 10.0 * model.static_gain();
+    // The closed form of the beam: strain = c (L - h) F / EI.
+    let exact =
+        static_strain / (s.strain_per_curvature * (s.beam.length - s.gauge_position) / s.beam.ei);
+    let cb = common::null_callbacks();
+    let run = |noise: f64| -> Vec<f64> {
+        unsafe {
+            let c = fmi2Instantiate(c"k".as_ptr(), 1, GUID.as_ptr(), std::ptr::null(), &cb, 0, 0);
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+            assert_eq!(fmi2SetInteger(c, &17, 1, &1), Status::Ok);
+            assert_eq!(fmi2SetReal(c, &16, 1, &noise), Status::Ok);
+            assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+            assert_eq!(fmi2SetReal(c, &9, 1, &static_strain), Status::Ok);
+            assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+            let mut f = 0.0;
+            assert_eq!(fmi2GetReal(c, &10, 1, &mut f), Status::Ok);
+            let mut out = vec![f];
+            for j in 0..50 {
+                out.push(step(c, j, static_strain, 0.0005));
+            }
+            fmi2FreeInstance(c);
+            out
+        }
+    };
+    let default = run(0.0);
+    // gauge.noiseStd = 0 is the documented default noise, bit for bit.
+    assert_eq!(default, run(dynfts::fmu::DEFAULT_KALMAN_NOISE_STD));
+    // The held load from the first output on: no start at the N modes' static gain
+    // (9.67 N here) before the filter's first step.
+    for (j, f) in default.iter().enumerate() {
+        assert!(
+            (f - exact).abs() < 1e-9 * exact,
+            "output {j}: {f} vs {exact}"
+        );
+    }
     unsafe {
-        let (c, st) = kalman_instance(1, 0.0);
-        assert_eq!(st, Status::Error);
-        fmi2FreeInstance(c);
         let (c, st) = kalman_instance(0, NOISE);
         assert_eq!(st, Status::Error);
         fmi2FreeInstance(c);

@@ -121,12 +121,12 @@
     </ScalarVariable>
     <!-- 16 -->
     <ScalarVariable name="gauge.noiseStd" valueReference="16" causality="parameter" variability="fixed" initial="exact"
-      description="Gauge noise standard deviation [1] (strain) for alphaAuto, &gt;= 0; 0 estimates it from the data (A/D step or spectral floor)">
+      description="Gauge noise standard deviation [1] (strain), &gt;= 0: the Kalman filter's measurement noise (0: 1e-7, about a foil gauge through a 16-bit bridge amplifier) and alphaAuto's (0: estimated from the data, the A/D step or the spectral floor)">
       <Real start="0" min="0" unit="1"/>
     </ScalarVariable>
     <!-- 17 -->
     <ScalarVariable name="estimator" valueReference="17" causality="parameter" variability="fixed" initial="exact"
-      description="Force estimator: 0 = eq. (12) of the seed (regularised backward Euler, alpha); 1 = the augmented Kalman filter on the exactly sampled modal model (random-walk force, static correction of the truncated modes; needs gauge.noiseStd &gt; 0 and kalman.forceRateStd), whose estimate is kalman.lag samples late">
+      description="Force estimator: 0 = eq. (12) of the seed (regularised backward Euler at alpha; a held load reads the N modes' static gain); 1 = the augmented Kalman filter on the exactly sampled modal model (random-walk force, static correction of the truncated modes, so a held load reads exactly from the first output; gauge.noiseStd and kalman.forceRateStd tune it), whose estimate is kalman.lag samples late">
       <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
     <!-- 18 -->

@@ -181,9 +181,18 @@ impl OnlineEstimator {
         self.method
     }
 
-    /// Takes the first sample (again): the static equilibrium of strain y0.
+    /// Takes the first sample (again): the static equilibrium of strain y0. Its force is
+    /// the estimator's own static answer: eq. (12)'s N-mode static gain, or for the Kalman
+    /// filter with its static correction the full static gain, which its steps continue.
     pub fn start(&mut self, y0: f64) -> Estimate {
-        self.inverter.start(y0)
+        let start = self.inverter.start(y0);
+        match self.method {
+            Method::Kalman(k) if k.static_correction => Estimate {
+                force: self.quasi_static(y0),
+                ..start
+            },
+            _ => start,
+        }
     }
 
     /// The quasi-static estimate \[N\] of strain y.

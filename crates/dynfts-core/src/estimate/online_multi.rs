@@ -82,7 +82,8 @@ impl MultiOnline {
     }
 
     /// Takes the first samples (again): the static equilibrium of strains `y0`; writes
-    /// the loads into `out`.
+    /// the loads into `out` (eq. (12)'s N-mode static solve, or the Kalman filter's full
+    /// static one).
     pub fn start(&mut self, y0: &[f64], out: &mut [f64]) {
         self.y_prev.copy_from_slice(y0);
         self.sample = 0;
@@ -103,6 +104,11 @@ impl MultiOnline {
             self.w[n + k] = 0.0;
         }
         self.kalman = None;
+        // The Kalman filter's static answer is the full static gain's (its correction D
+        // holds the modes left out), which its steps continue from.
+        if let MultiMethod::Kalman(_) = self.method {
+            self.quasi_static(y0, &mut out[..m]);
+        }
     }
 
     /// Modal coordinate q_k (`velocity`: its rate) of the running estimator, k 0-based;

@@ -205,7 +205,7 @@ impl ForceSensorFmu {
     pub(super) fn multi_method(&self) -> MultiMethod {
         self.multi.method(
             self.estimator == ESTIMATOR_KALMAN,
-            self.noise_std,
+            self.kalman_noise_std(),
             self.kalman_force_rate_std,
             self.kalman_lag.max(1) as usize,
         )

@@ -51,6 +51,11 @@ const DAMPING_RATIOS: i32 = 1;
 /// `model.kind`: the beam, or the experimental modal model modal.*.
 const MODEL_BEAM: i32 = 0;
 const MODEL_MODAL: i32 = 1;
+/// The Kalman filter's gauge noise \[strain\] where `gauge.noiseStd` is 0 (its default):
+/// about a foil gauge's resolution through a 16-bit bridge amplifier. On the steel strip's
+/// hammer record (12-bit A/D) the estimate's relative RMS error is 0.133, 0.131 and 0.152
+/// at 1e-8, 1e-7 and 1e-6: flat around this value.
+pub const DEFAULT_KALMAN_NOISE_STD: f64 = 1e-7;
 /// Default damping.ratio\[k\]: the steel preset's mode-1 ratio.
 pub const DEFAULT_DAMPING_RATIO: f64 = 0.005;
 
@@ -231,11 +236,21 @@ fn same_time(a: f64, b: f64, scale: f64) -> bool {
 }
 
 impl ForceSensorFmu {
+    /// The Kalman filter's gauge noise \[strain\]: `gauge.noiseStd`, or
+    /// [`DEFAULT_KALMAN_NOISE_STD`] where it is 0.
+    fn kalman_noise_std(&self) -> f64 {
+        if self.noise_std > 0.0 {
+            self.noise_std
+        } else {
+            DEFAULT_KALMAN_NOISE_STD
+        }
+    }
+
     /// The streaming estimator the parameters choose.
     fn method(&self) -> Method {
         if self.estimator == ESTIMATOR_KALMAN {
             Method::Kalman(KalmanSettings {
-                noise_std: self.noise_std,
+                noise_std: self.kalman_noise_std(),
                 force_rate_std: self.kalman_force_rate_std,
                 lag: self.kalman_lag.max(1) as usize,
                 hold: Hold::First,
@@ -270,7 +285,7 @@ impl ForceSensorFmu {
             .check(
                 "gauge.noiseStd",
                 self.noise_std,
-                "(strain; 0 estimates it from the data)",
+                "(strain; 0: estimated from the data by alphaAuto, 1e-7 for the Kalman filter)",
             )
             .map_err(e)?;
         check_count(
@@ -284,13 +299,6 @@ impl ForceSensorFmu {
         // corrupted lag once asked for 16 GB; found by fuzzing).
         check_count("kalman.lag", self.kalman_lag as i64, 1, MAX_LAG).map_err(e)?;
         if let Method::Kalman(_) = self.method() {
-            Bound::POSITIVE
-                .check(
-                    "gauge.noiseStd",
-                    self.noise_std,
-                    "(strain) with estimator = 1 (kalman)",
-                )
-                .map_err(e)?;
             Bound::POSITIVE
                 .check("kalman.forceRateStd", self.kalman_force_rate_std, "N/s")
                 .map_err(e)?;
