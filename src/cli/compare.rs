@@ -73,11 +73,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
     };
     let report = crate::app::compare::compare(&s, &request)?;
     if a.json {
-        let value = serde_json::to_value(&report).expect("a report of finite values");
-        outln!(
-            "{}",
-            serde_json::to_string_pretty(&value).expect("JSON of finite values")
-        );
+        outln!("{}", super::pretty_json(&report));
     }
     match &report {
         Report::One(r) => {
@@ -86,17 +82,13 @@ pub fn run(a: &CompareArgs) -> Result<()> {
             }
             if let Some(path) = &a.plot {
                 let rows = r.sample_rate_sweep.as_deref().unwrap_or_default();
-                let curves: Vec<(String, Vec<f64>, Vec<f64>)> = (0..r.estimators.len())
-                    .map(|i| {
-                        (
-                            rows.first()
-                                .map_or(&r.estimators[i].label, |row| &row.estimators[i].label)
-                                .clone(),
-                            rows.iter().map(|row| row.samples_per_period).collect(),
-                            rows.iter().map(|row| row.estimators[i].rel_rms).collect(),
-                        )
-                    })
-                    .collect();
+                let curves = curves(
+                    &r.estimators,
+                    rows,
+                    |e| &e.label,
+                    |row| (row.samples_per_period, &row.estimators),
+                    |e| e.rel_rms,
+                );
                 plot_rates(a, &s, "", &curves, path)?;
             }
         }
@@ -107,24 +99,43 @@ pub fn run(a: &CompareArgs) -> Result<()> {
             if let Some(path) = &a.plot {
                 // The loads' relative errors summed, as the table's sweep shows them.
                 let rows = r.sample_rate_sweep.as_deref().unwrap_or_default();
-                let curves: Vec<(String, Vec<f64>, Vec<f64>)> = (0..r.estimators.len())
-                    .map(|i| {
-                        (
-                            // Labelled as the one gauge's plot is: by the sweep's first row.
-                            rows.first()
-                                .map_or(&r.estimators[i].label, |row| &row.estimators[i].label)
-                                .clone(),
-                            rows.iter().map(|row| row.samples_per_period).collect(),
-                            rows.iter().map(|row| row.estimators[i].total()).collect(),
-                        )
-                    })
-                    .collect();
+                let curves = curves(
+                    &r.estimators,
+                    rows,
+                    |e| &e.label,
+                    |row| (row.samples_per_period, &row.estimators),
+                    |e| e.total(),
+                );
                 let what = format!(", {} errors summed", r.loads.join(" + "));
                 plot_rates(a, &s, &what, &curves, path)?;
             }
         }
     }
     Ok(())
+}
+
+/// One curve per estimator over the sample-rate sweep's `rows`: (label, samples per
+/// period, error). Labelled as the sweep's first row names them (the base record's
+/// `estimators` when there is none), as the one-gauge plot always was.
+fn curves<E, R>(
+    estimators: &[E],
+    rows: &[R],
+    label: impl Fn(&E) -> &String,
+    row: impl Fn(&R) -> (f64, &Vec<E>),
+    error: impl Fn(&E) -> f64,
+) -> Vec<(String, Vec<f64>, Vec<f64>)> {
+    (0..estimators.len())
+        .map(|i| {
+            let name = rows
+                .first()
+                .map_or(label(&estimators[i]), |r| label(&row(r).1[i]));
+            (
+                name.clone(),
+                rows.iter().map(|r| row(r).0).collect(),
+                rows.iter().map(|r| error(&row(r).1[i])).collect(),
+            )
+        })
+        .collect()
 }
 
 /// The error against samples per period of the highest mode, one curve per estimator

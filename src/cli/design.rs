@@ -74,7 +74,7 @@ pub fn run(a: &DesignArgs) -> Result<()> {
         Report::Sweep(sweep) => print_sweep(a, &sweep),
         Report::Configuration(c) => {
             if a.json {
-                outln!("{}", pretty(&c));
+                outln!("{}", super::pretty_json(&c));
             } else {
                 outln!(
                     "design: {} beam, N = {} modes, loads {}:",
@@ -124,12 +124,6 @@ fn piece(a: &DesignArgs) -> Result<Piece> {
     Ok(Piece::Whole)
 }
 
-/// JSON with sorted keys, as every subcommand prints it.
-fn pretty(report: &impl serde::Serialize) -> String {
-    let value = serde_json::to_value(report).expect("a report of finite values");
-    serde_json::to_string_pretty(&value).expect("JSON of finite values")
-}
-
 fn print_sweep(a: &DesignArgs, r: &Sweep) -> Result<()> {
     let intervals: Vec<(f64, f64)> = r
         .admissible_intervals
@@ -138,7 +132,7 @@ fn print_sweep(a: &DesignArgs, r: &Sweep) -> Result<()> {
         .collect();
     let l = r.length;
     if a.json {
-        outln!("{}", pretty(r));
+        outln!("{}", super::pretty_json(r));
     } else {
         outln!(
             "design: {} beam, L = {l} m, N = {} modes, c = {} m, tolerance {} L",
@@ -223,7 +217,7 @@ fn print_configuration(c: &Configuration) {
 
 fn print_search(a: &DesignArgs, r: &Search) -> Result<()> {
     if a.json {
-        outln!("{}", pretty(r));
+        outln!("{}", super::pretty_json(r));
     } else {
         outln!(
             "design: {} beam, N = {} modes, {} gauges, loads {}, tolerance {} L, \

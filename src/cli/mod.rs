@@ -202,7 +202,12 @@ impl ModelArgs {
     }
 }
 
-/// Writes an SVG atomically.
+/// A report as JSON with sorted keys, as every subcommand's `--json` prints it.
+pub fn pretty_json(report: &impl serde::Serialize) -> String {
+    let value = serde_json::to_value(report).expect("a report of finite values");
+    serde_json::to_string_pretty(&value).expect("JSON of finite values")
+}
+
 /// Refuses outputs that are one of the inputs (`--params` of `model` and `inputs`).
 pub fn check_outputs(
     model: Option<&ModelArgs>,

@@ -176,12 +176,6 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     }
 }
 
-/// JSON with sorted keys, as every subcommand prints it.
-fn pretty(report: &impl serde::Serialize) -> String {
-    let value = serde_json::to_value(report).expect("a report of finite values");
-    serde_json::to_string_pretty(&value).expect("JSON of finite values")
-}
-
 fn one(a: &SimulateArgs, s: &SensorConfig, r: &OneGauge) -> Result<()> {
     let rec = &r.record;
     if let Some(path) = &a.csv {
@@ -207,7 +201,7 @@ fn one(a: &SimulateArgs, s: &SensorConfig, r: &OneGauge) -> Result<()> {
         plot(path, a, s, r)?;
     }
     if a.json {
-        outln!("{}", pretty(r));
+        outln!("{}", super::pretty_json(r));
     } else {
         print_text(a, s, r);
     }
@@ -380,7 +374,7 @@ fn several(a: &SimulateArgs, s: &SensorConfig, r: &Several) -> Result<()> {
         write_text(path, &plot::render(&panels))?;
     }
     if a.json {
-        outln!("{}", pretty(r));
+        outln!("{}", super::pretty_json(r));
         return Ok(());
     }
     outln!(
