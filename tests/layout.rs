@@ -615,3 +615,47 @@ fn nothing_includes_a_src_file_by_path() {
     assert!(tests.len() > 20 && sources.len() > 80);
     assert!(offenders.is_empty(), "{offenders:?}");
 }
+
+/// The application layer (`src/app/`) prints nothing and parses no flags: the front ends
+/// (the command line, the Python package) turn their input into its requests and its
+/// reports into their output.
+#[test]
+fn the_application_layer_neither_prints_nor_parses_flags() {
+    let mut files = Vec::new();
+    rust_files(&root().join("src/app"), &mut files);
+    assert!(files.len() >= 7, "{files:?}");
+    // Macros and paths, matched as whole words in the code (comments and strings blanked).
+    let banned = [
+        "outln!",
+        "errln!",
+        "out!",
+        "println!",
+        "print!",
+        "eprintln!",
+        "eprint!",
+        "clap",
+        "cli",
+        "stdout",
+        "stderr",
+        "args_os",
+    ];
+    for f in &files {
+        let code = code_only(&std::fs::read_to_string(f).unwrap());
+        let chars: Vec<char> = code.chars().collect();
+        for word in banned {
+            let w: Vec<char> = word.chars().collect();
+            let found = (0..chars.len().saturating_sub(w.len() - 1)).find(|&i| {
+                chars[i..i + w.len()] == w[..]
+                    && !ident_char(chars.get(i.wrapping_sub(1)))
+                    && (word.ends_with('!') || !ident_char(chars.get(i + w.len())))
+            });
+            if let Some(i) = found {
+                let line = chars[..i].iter().filter(|c| **c == '\n').count() + 1;
+                panic!(
+                    "{}:{line}: the application layer uses `{word}`",
+                    f.display()
+                );
+            }
+        }
+    }
+}
