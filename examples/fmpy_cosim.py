@@ -4,8 +4,9 @@
     .venv/bin/python examples/fmpy_cosim.py               # (the venv that scripts/test creates)
 
 The strain comes from `dynfts simulate` (an 8-mode plant of the steel beam at 2 kHz with
-12-bit A/D). fmpy sets `strain` at the start of each step; after the step `force` is the
-estimate for that sample, so the FMU's output at t_(j+1) is compared with the true force at t_j.
+12-bit A/D). The FMU runs with its defaults: the Kalman filter, whose `force` after the
+step from t_j estimates the sample `estimator.delaySamples` (1) periods before t_j, so the
+FMU's output at t_(j+1+delay) is compared with the true force at t_j.
 """
 import os
 import subprocess
@@ -29,12 +30,14 @@ signal = np.array(list(zip(t, strain)), dtype=[("time", np.float64), ("strain", 
 # For Co-Simulation fmpy steps at output_interval (step_size is for Model Exchange solvers);
 # without it fmpy doubles the DefaultExperiment step until a run has at most 1,000 steps.
 result = fmpy.simulate_fmu(fmu, start_time=0.0, stop_time=t[-1], output_interval=t[1] - t[0], input=signal,
-                           output=["force", "forceQuasiStatic", "design.sigmaMin", "design.firstNaturalFrequency"])
+                           output=["force", "forceQuasiStatic", "design.sigmaMin", "design.firstNaturalFrequency",
+                                   "estimator.delaySamples"])
 
-# One-step delay: result row j + 1 is the estimate for sample j.
-estimate = result["force"][1:]
-quasi = result["forceQuasiStatic"][1:]
-truth = true_force[:-1]
+# Result row j + 1 + delay is the estimate for sample j (the quasi-static force has no delay).
+delay = int(result["estimator.delaySamples"][0])
+estimate = result["force"][1 + delay:]
+quasi = result["forceQuasiStatic"][1:1 + estimate.size]
+truth = true_force[:estimate.size]
 impulse = lambda f: np.trapezoid(f, dx=t[1] - t[0])
 print(f"first natural frequency {result['design.firstNaturalFrequency'][0]:.1f} Hz, "
       f"sigma_min(M(h)) {result['design.sigmaMin'][0]:.4g}")

@@ -29,6 +29,8 @@ fn run_fmu(params: &[(u32, f64)], modes: i32, auto: bool, r: &RigRecord) -> (Vec
         );
         assert!(!c.is_null());
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+        // The subject is eq. (12): estimator = 0 (the default is the Kalman filter).
+        assert_eq!(fmi2SetInteger(c, &17, 1, &0), Status::Ok);
         for (vr, v) in params {
             assert_eq!(fmi2SetReal(c, vr, 1, v), Status::Ok);
         }
@@ -140,6 +142,8 @@ fn a_serialised_state_with_automatic_alpha_continues_bit_identically() {
     unsafe {
         let c = fmi2Instantiate(c"s".as_ptr(), 1, GUID.as_ptr(), std::ptr::null(), &cb, 0, 0);
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+        // The subject is eq. (12): estimator = 0 (the default is the Kalman filter).
+        assert_eq!(fmi2SetInteger(c, &17, 1, &0), Status::Ok);
         for (vr, v) in &params {
             assert_eq!(fmi2SetReal(c, vr, 1, v), Status::Ok);
         }
@@ -202,6 +206,10 @@ fn alpha_active_follows_alpha_at_once() {
                 0,
             );
             assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+            // The subject is eq. (12): estimator = 0 (the default is the Kalman filter).
+            assert_eq!(fmi2SetInteger(c, &17, 1, &0), Status::Ok);
+            // The subject is eq. (12): estimator = 0 (the default is the Kalman filter).
+            assert_eq!(fmi2SetInteger(c, &17, 1, &0), Status::Ok);
             let on = auto as i32;
             assert_eq!(fmi2SetBoolean(c, &15, 1, &on), Status::Ok);
             assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);

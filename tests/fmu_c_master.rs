@@ -36,7 +36,7 @@ fn the_fmu_reproduces_the_library_inverter_sample_by_sample() {
     let mut inv = dynfts::estimate::theta::Inverter::new(&m, TAU, 0.5).unwrap();
     inv.set_vectorised(false);
     let reference = inv.invert(&strain);
-    let mut inst = fmu().instantiate("ref", GUID).unwrap();
+    let mut inst = fmu().instantiate("ref", GUID).unwrap().seed();
     let got = run(&mut inst, &strain);
     assert_eq!(got, reference, "bit-identical to the in-process inverter");
 }
@@ -291,7 +291,7 @@ fn variable_steps_and_jittered_steps_are_handled() {
         reference.configure(taus[j - 1], 0.5).unwrap();
         expected.push(reference.step(s[j]).force);
     }
-    let mut inst = fmu().instantiate("variable", GUID).unwrap();
+    let mut inst = fmu().instantiate("variable", GUID).unwrap().seed();
     assert_eq!(inst.init(0.0, s[0]), OK);
     let mut t = 0.0;
     let mut got = Vec::new();
@@ -301,7 +301,7 @@ fn variable_steps_and_jittered_steps_are_handled() {
     }
     assert_eq!(got, expected);
     // Jitter: times accumulated in floating point with +/-1 ulp-scale noise.
-    let mut inst = fmu().instantiate("jitter", GUID).unwrap();
+    let mut inst = fmu().instantiate("jitter", GUID).unwrap().seed();
     assert_eq!(inst.init(0.0, s[0]), OK);
     let mut t = 0.0f64;
     let mut jittered = Vec::new();
@@ -310,7 +310,7 @@ fn variable_steps_and_jittered_steps_are_handled() {
         jittered.push(inst.sample(t, h, *y));
         t += h;
     }
-    let plain = run(&mut fmu().instantiate("plain", GUID).unwrap(), &s);
+    let plain = run(&mut fmu().instantiate("plain", GUID).unwrap().seed(), &s);
     for (j, (a, b)) in jittered.iter().zip(&plain).enumerate() {
         assert!(
             (a - b).abs() <= 1e-9 * b.abs().max(1e-3),
@@ -329,7 +329,7 @@ fn variable_steps_and_jittered_steps_are_handled() {
 #[test]
 fn non_finite_strain_warns_holds_and_resumes() {
     let s = strain_record(100, TAU);
-    let mut inst = fmu().instantiate("nan", GUID).unwrap();
+    let mut inst = fmu().instantiate("nan", GUID).unwrap().seed();
     assert_eq!(inst.init(0.0, s[0]), OK);
     for (j, y) in s.iter().enumerate().take(50) {
         inst.sample(j as f64 * TAU, TAU, *y);
@@ -411,8 +411,12 @@ fn invalid_parameters_and_an_unstable_gauge_are_refused_with_the_range() {
         "{}",
         inst.log()
     );
-    // h = 0.05 m is not minimum phase for 3 modes on the steel beam.
+    // h = 0.05 m is not minimum phase for 3 modes on the steel beam: the default Kalman
+    // filter runs there, eq. (12) is refused with where the gauge may go.
     let mut inst = fmu().instantiate("unstable", GUID).unwrap();
+    assert_eq!(inst.set_real(&[vr::H], &[0.05]), OK);
+    assert_eq!(inst.init(0.0, 0.0), OK, "{}", inst.log());
+    let mut inst = fmu().instantiate("unstable", GUID).unwrap().seed();
     assert_eq!(inst.set_real(&[vr::H], &[0.05]), OK);
     assert_eq!(inst.init(0.0, 0.0), ERROR);
     let log = inst.log();
@@ -457,8 +461,14 @@ fn calculated_parameters_come_from_the_design_study() {
         OK
     );
     assert_eq!(b, 1);
-    // A pre-loaded gauge: the modal coordinates start at the static deflection.
+    // A pre-loaded gauge: the modal coordinates start at the static deflection, of
+    // eq. (12)'s N modes, or with the default Kalman filter of the whole beam (its
+    // static correction): strain = c (L - h) F / EI.
     let mut inst = fmu().instantiate("preload", GUID).unwrap();
+    assert_eq!(inst.init(0.0, 2e-4), OK);
+    let exact = 2e-4 * p.beam.ei / (p.strain_per_curvature * (p.beam.length - 0.1));
+    assert!((inst.real(vr::FORCE) - exact).abs() < 1e-12 * exact);
+    let mut inst = fmu().instantiate("preload", GUID).unwrap().seed();
     assert_eq!(inst.init(0.0, 2e-4), OK);
     let force = inst.real(vr::FORCE);
     assert!((force - 2e-4 / m.static_gain()).abs() < 1e-15 * force.abs());

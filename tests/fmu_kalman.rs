@@ -135,12 +135,14 @@ fn without_a_noise_level_the_filter_takes_the_default_and_reads_a_held_load_at_o
     let exact =
         static_strain / (s.strain_per_curvature * (s.beam.length - s.gauge_position) / s.beam.ei);
     let cb = common::null_callbacks();
-    let run = |noise: f64| -> Vec<f64> {
+    // Nothing set but the noise, where given: the filter is the default estimator.
+    let run = |noise: Option<f64>| -> Vec<f64> {
         unsafe {
             let c = fmi2Instantiate(c"k".as_ptr(), 1, GUID.as_ptr(), std::ptr::null(), &cb, 0, 0);
             assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
-            assert_eq!(fmi2SetInteger(c, &17, 1, &1), Status::Ok);
-            assert_eq!(fmi2SetReal(c, &16, 1, &noise), Status::Ok);
+            if let Some(noise) = noise {
+                assert_eq!(fmi2SetReal(c, &16, 1, &noise), Status::Ok);
+            }
             assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
             assert_eq!(fmi2SetReal(c, &9, 1, &static_strain), Status::Ok);
             assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
@@ -154,9 +156,14 @@ fn without_a_noise_level_the_filter_takes_the_default_and_reads_a_held_load_at_o
             out
         }
     };
-    let default = run(0.0);
-    // gauge.noiseStd = 0 is the documented default noise, bit for bit.
-    assert_eq!(default, run(dynfts::fmu::DEFAULT_KALMAN_NOISE_STD));
+    let default = run(None);
+    assert_eq!(default, run(Some(0.0)));
+    // gauge.noiseStd = 0 is the documented default noise, bit for bit: the strain of a
+    // 2.5 mN tip force at the gauge (modelDescription.xml), by the beam's closed form.
+    let documented =
+        2.5e-3 * s.strain_per_curvature * (s.beam.length - s.gauge_position) / s.beam.ei;
+    assert_eq!(default, run(Some(documented)));
+    assert_ne!(default, run(Some(documented * 1.01)));
     // The held load from the first output on: no start at the N modes' static gain
     // (9.67 N here) before the filter's first step.
     for (j, f) in default.iter().enumerate() {
@@ -322,5 +329,45 @@ fn the_kalman_filter_needs_no_minimum_phase() {
             }
             fmi2FreeInstance(c);
         }
+    }
+}
+
+#[test]
+fn the_default_noise_scales_with_the_structure_so_the_unit_beam_reads_a_held_load() {
+    // The seed's unit beam (L = EI = m = 1, c = 1, h = 0.5): 0.5 strain per newton, so a
+    // fixed noise of 1e-7 strain would be 2e-7 N, and its filter went unstable in
+    // floating point. With the noise of the default force resolution it is as well
+    // conditioned as the steel strip's, and a held 10 N reads 10 N (closed form
+    // c (L - h) F / EI) at every output over 4000 steps at 10 ms.
+    let u = beam::unit();
+    let strain = 10.0 * u.strain_per_curvature * (u.beam.length - u.gauge_position) / u.beam.ei;
+    let cb = common::null_callbacks();
+    unsafe {
+        let c = fmi2Instantiate(c"u".as_ptr(), 1, GUID.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+        let refs = [1, 2, 3, 4, 5, 6];
+        let values = [
+            u.beam.length,
+            u.beam.ei,
+            u.beam.mass_per_length,
+            u.beam.damping,
+            u.gauge_position,
+            u.strain_per_curvature,
+        ];
+        assert_eq!(
+            fmi2SetReal(c, refs.as_ptr(), 6, values.as_ptr()),
+            Status::Ok
+        );
+        assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+        assert_eq!(fmi2SetReal(c, &9, 1, &strain), Status::Ok);
+        assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+        let mut estimator = -1;
+        assert_eq!(fmi2GetInteger(c, &17, 1, &mut estimator), Status::Ok);
+        assert_eq!(estimator, 1, "the Kalman filter is the default");
+        for j in 0..4000 {
+            let f = step(c, j, strain, 0.01);
+            assert!((f - 10.0).abs() < 1e-9 * 10.0, "step {j}: {f}");
+        }
+        fmi2FreeInstance(c);
     }
 }

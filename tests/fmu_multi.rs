@@ -57,6 +57,8 @@ unsafe fn instance(
         let c = fmi2Instantiate(c"m".as_ptr(), 1, GUID.as_ptr(), std::ptr::null(), &cb, 0, 0);
         assert!(!c.is_null());
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+        // The subject is eq. (12): estimator = 0 (the default is the Kalman filter).
+        assert_eq!(fmi2SetInteger(c, &17, 1, &0), Status::Ok);
         for (r, v) in ints {
             assert_eq!(fmi2SetInteger(c, r, 1, v), Status::Ok);
         }

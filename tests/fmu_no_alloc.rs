@@ -80,8 +80,9 @@ fn steps_allocate_nothing(auto: bool, kalman: bool) {
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
         let on = auto as i32;
         assert_eq!(fmi2SetBoolean(c, &15, 1, &on), Status::Ok);
+        let estimator = kalman as i32;
+        assert_eq!(fmi2SetInteger(c, &17, 1, &estimator), Status::Ok);
         if kalman {
-            assert_eq!(fmi2SetInteger(c, &17, 1, &1), Status::Ok);
             assert_eq!(fmi2SetReal(c, &16, 1, &1e-7), Status::Ok);
         }
         assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
@@ -139,8 +140,9 @@ fn do_step_with_two_gauges_and_the_moment_does_not_allocate_once_initialised() {
             assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
             assert_eq!(fmi2SetInteger(c, &24, 1, &2), Status::Ok);
             assert_eq!(fmi2SetInteger(c, &25, 1, &2), Status::Ok);
+            let estimator = kalman as i32;
+            assert_eq!(fmi2SetInteger(c, &17, 1, &estimator), Status::Ok);
             if kalman {
-                assert_eq!(fmi2SetInteger(c, &17, 1, &1), Status::Ok);
                 assert_eq!(fmi2SetReal(c, &16, 1, &1e-7), Status::Ok);
             } else {
                 assert_eq!(fmi2SetReal(c, &8, 1, &2.0), Status::Ok);

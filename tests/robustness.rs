@@ -1,6 +1,7 @@
 //! Numerical robustness: sampling from omega_N tau = 1e-6 to 1e3 and beams scaled over six
-//! decades in L, EI and m. The FMU either stays accurate against the dense eq. (12)
-//! reference or refuses with fmi2Error; it never reports NaN or Inf.
+//! decades in L, EI and m. The FMU, with eq. (12) or with its default Kalman filter,
+//! either stays accurate (against the dense eq. (12) reference, or the beam's static
+//! closed form) or refuses with fmi2Error; it never reports NaN or Inf.
 
 mod common;
 
@@ -12,8 +13,18 @@ use dynfts::model::ModalModel;
 
 use dynfts::fmu::GUID;
 
+/// eq. (12) (the `estimator` parameter's 0), or None for the FMU's default.
+const SEED: Option<i32> = Some(0);
+
 /// Runs the FMU; Ok(forces) or Err(at which call it refused).
-fn fmu_run(b: &Beam, h: f64, c: f64, tau: f64, strain: &[f64]) -> Result<Vec<f64>, &'static str> {
+fn fmu_run(
+    b: &Beam,
+    h: f64,
+    c: f64,
+    tau: f64,
+    strain: &[f64],
+    estimator: Option<i32>,
+) -> Result<Vec<f64>, &'static str> {
     let cb = common::null_callbacks();
     let vrs = [1u32, 2, 3, 4, 5, 6];
     let vals = [b.length, b.ei, b.mass_per_length, b.damping, h, c];
@@ -24,6 +35,9 @@ fn fmu_run(b: &Beam, h: f64, c: f64, tau: f64, strain: &[f64]) -> Result<Vec<f64
             fmi2SetReal(inst, vrs.as_ptr(), 6, vals.as_ptr()),
             Status::Ok
         );
+        if let Some(e) = estimator {
+            assert_eq!(fmi2SetInteger(inst, &17, 1, &e), Status::Ok);
+        }
         assert_eq!(fmi2EnterInitializationMode(inst), Status::Ok);
         assert_eq!(fmi2SetReal(inst, &9, 1, &strain[0]), Status::Ok);
         let result = (|| {
@@ -81,7 +95,7 @@ fn accurate_or_refused_never_non_finite_across_scales_and_sampling() {
                         .map(|j| 1.0 + (0.05 * j as f64).sin() + 0.3 * (0.31 * j as f64).cos())
                         .collect();
                     let y = theta_scheme_strain(&m, tau, 0.5, &f);
-                    match fmu_run(&b, h, c, tau, &y) {
+                    match fmu_run(&b, h, c, tau, &y, SEED) {
                         Ok(got) => {
                             for (j, (a, r)) in got.iter().zip(&f).enumerate() {
                                 assert!(
@@ -108,8 +122,53 @@ fn huge_strain_steps_give_finite_outputs() {
     let mut y = vec![0.0; 50];
     y.extend(std::iter::repeat_n(1e12, 50));
     y.extend(std::iter::repeat_n(-1e12, 50));
-    let out = fmu_run(&b.beam, 0.1, b.strain_per_curvature, 0.0005, &y).expect("runs");
-    assert!(out.iter().all(|v| v.is_finite()));
+    for estimator in [SEED, None] {
+        let out =
+            fmu_run(&b.beam, 0.1, b.strain_per_curvature, 0.0005, &y, estimator).expect("runs");
+        assert!(out.iter().all(|v| v.is_finite()));
+    }
+}
+
+#[test]
+fn the_default_filter_reads_a_held_load_or_refuses_across_scales_and_sampling() {
+    // Its default noise is the strain of a 2.5 mN force at the gauge, so its Riccati
+    // equation is as well scaled on every beam as on the steel strip.
+    let base = beam::steel();
+    let (mut accurate, mut refused) = (0, 0);
+    for ls in [1e-3, 1.0, 1e3] {
+        for es in [1e-3, 1.0, 1e3] {
+            for ms in [1e-3, 1.0, 1e3] {
+                let mut b = Beam {
+                    length: base.beam.length * ls,
+                    ei: base.beam.ei * es,
+                    mass_per_length: base.beam.mass_per_length * ms,
+                    damping: 0.0,
+                };
+                b.damping = 0.005 * b.ei / b.natural_frequency(1);
+                let (h, c) = (0.6 * b.length, base.strain_per_curvature * ls);
+                // 3 N held: strain = c (L - h) F / EI, the beam's closed form.
+                let strain = 3.0 * c * (b.length - h) / b.ei;
+                let omega3 = ModalModel::new(&b, h, c, 3).unwrap().omega[2];
+                for wt in [1e-6, 1e-3, 0.3, 3.0, 1e3] {
+                    let tau = wt / omega3;
+                    match fmu_run(&b, h, c, tau, &[strain; 300], None) {
+                        Ok(got) => {
+                            for (j, a) in got.iter().enumerate() {
+                                assert!(
+                                    (a - 3.0).abs() <= 1e-6 * 3.0,
+                                    "L x{ls} EI x{es} m x{ms} wt {wt}: sample {j}: {a}"
+                                );
+                            }
+                            accurate += 1;
+                        }
+                        Err(_) => refused += 1,
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("accurate {accurate}, refused {refused}");
+    assert!(accurate >= 3 * 27, "accurate {accurate}, refused {refused}");
 }
 
 #[test]

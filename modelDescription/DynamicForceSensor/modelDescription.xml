@@ -81,7 +81,7 @@
     </ScalarVariable>
     <!-- 8 -->
     <ScalarVariable name="alpha" valueReference="8" causality="parameter" variability="tunable" initial="exact"
-      description="Regularisation alpha of eq. (12), &gt;= 0.5 (0.5 is backward Euler; larger low-passes the estimate)">
+      description="Regularisation alpha of eq. (12) (estimator = 0), &gt;= 0.5 (0.5 is backward Euler; larger low-passes the estimate)">
       <Real start="0.5" min="0.5" unit="1"/>
     </ScalarVariable>
     <!-- 9 -->
@@ -116,18 +116,18 @@
     </ScalarVariable>
     <!-- 15 -->
     <ScalarVariable name="alphaAuto" valueReference="15" causality="parameter" variability="fixed" initial="exact"
-      description="Choose alpha automatically from the data: every 512 samples, the alpha of least predicted force error (propagated gauge noise plus smoothing and discretisation bias) over the last 4096 samples, on the grid 0.5 sqrt(2)^k, k = 0..15; alpha is the value used until the first choice (after 1024 samples)">
+      description="Choose eq. (12)'s alpha automatically from the data (estimator = 0; refused with the Kalman filter): every 512 samples, the alpha of least predicted force error (propagated gauge noise plus smoothing and discretisation bias) over the last 4096 samples, on the grid 0.5 sqrt(2)^k, k = 0..15; alpha is the value used until the first choice (after 1024 samples)">
       <Boolean start="false"/>
     </ScalarVariable>
     <!-- 16 -->
     <ScalarVariable name="gauge.noiseStd" valueReference="16" causality="parameter" variability="fixed" initial="exact"
-      description="Gauge noise standard deviation [1] (strain), &gt;= 0: the Kalman filter's measurement noise (0: 1e-7, about a foil gauge through a 16-bit bridge amplifier) and alphaAuto's (0: estimated from the data, the A/D step or the spectral floor)">
+      description="Gauge noise standard deviation [1] (strain), &gt;= 0: the Kalman filter's measurement noise (0: each gauge's strain under a 2.5 mN tip force, 9.4e-8 on the default steel strip, about a foil gauge through a 16-bit bridge amplifier) and alphaAuto's (0: estimated from the data, the A/D step or the spectral floor)">
       <Real start="0" min="0" unit="1"/>
     </ScalarVariable>
     <!-- 17 -->
     <ScalarVariable name="estimator" valueReference="17" causality="parameter" variability="fixed" initial="exact"
-      description="Force estimator: 0 = eq. (12) of the seed (regularised backward Euler at alpha; a held load reads the N modes' static gain); 1 = the augmented Kalman filter on the exactly sampled modal model (random-walk force, static correction of the truncated modes, so a held load reads exactly from the first output; gauge.noiseStd and kalman.forceRateStd tune it), whose estimate is kalman.lag samples late">
-      <Integer start="0" min="0" max="1"/>
+      description="Force estimator: 1 (the default) = the augmented Kalman filter on the exactly sampled modal model (random-walk force, static correction of the truncated modes, so a held load reads exactly from the first output; gauge.noiseStd and kalman.forceRateStd tune it), whose estimate is kalman.lag samples late; 0 = eq. (12) of the seed (regularised backward Euler at alpha, which alpha and alphaAuto tune; a held load reads the N modes' static gain)">
+      <Integer start="1" min="0" max="1"/>
     </ScalarVariable>
     <!-- 18 -->
     <ScalarVariable name="kalman.forceRateStd" valueReference="18" causality="parameter" variability="fixed" initial="exact"

@@ -40,6 +40,7 @@ pub mod vr {
     pub const MINIMUM_PHASE: u32 = vr::MINIMUM_PHASE;
     pub const F1: u32 = vr::FIRST_NATURAL_FREQUENCY;
     pub const Q1: u32 = vr::Q;
+    pub const ESTIMATOR: u32 = vr::ESTIMATOR;
 }
 
 /// Where the shim logger appends `name|status|category|message\n`.
@@ -248,6 +249,12 @@ impl Instance<'_> {
     }
     pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
         unsafe { (self.lib.f.fmi2SetInteger)(self.c, vrs.as_ptr(), vrs.len(), vals.as_ptr()) }
+    }
+    /// Chooses eq. (12) (estimator = 0; the default is the Kalman filter).
+    #[allow(dead_code)]
+    pub fn seed(mut self) -> Self {
+        assert_eq!(self.set_integer(&[vr::ESTIMATOR], &[0]), OK);
+        self
     }
     pub fn real(&self, vr: u32) -> f64 {
         let mut v = f64::NAN;

@@ -15,7 +15,12 @@ def start_values(args):
     out = {}
     for a in args:
         name, value = a.split("=", 1)
-        out[name] = int(value) if name in ("modes", "estimator", "kalman.lag", "gauges", "loads") else float(value)
+        if name in ("modes", "estimator", "kalman.lag", "gauges", "loads"):
+            out[name] = int(value)
+        elif name in ("alphaAuto",):
+            out[name] = value not in ("0", "false")
+        else:
+            out[name] = float(value)
     return out
 
 

@@ -41,9 +41,9 @@ KALMAN = ["--estimator", "kalman", "--noise-std", "6.5e-7", "--force-rate-std", 
     "flags, start, delay",
     [
         (["--scenario", "hammer", "--plant-modes", "8", "--noise", "1e-7", "--adc-bits", "12",
-          "--estimator", "seed"], [], 0),
-        (["--scenario", "f2", "--alpha", "2", "--modes", "2", "--gauge-position", "0.12"],
-         ["alpha=2", "modes=2", "gauge.position=0.12"], 0),
+          "--estimator", "seed"], ["estimator=0"], 0),
+        (["--scenario", "f2", "--alpha", "2", "--modes", "2", "--gauge-position", "0.12", "--estimator", "seed"],
+         ["estimator=0", "alpha=2", "modes=2", "gauge.position=0.12"], 0),
         (["--scenario", "hammer"] + KALMAN,
          ["estimator=1", "gauge.noiseStd=6.5e-7", "kalman.forceRateStd=1400", "kalman.lag=2"], 2),
     ],
@@ -79,7 +79,8 @@ def test_fmpy_cosimulation_reproduces_dynfts_invert(tmp_path, flags, start, dela
 @pytest.mark.parametrize(
     "start, message",
     [
-        (["gauge.position=0.05"], "Admissible gauge.position for modes = 3"),
+        (["gauge.position=0.05", "estimator=0"], "Admissible gauge.position for modes = 3"),
+        (["alphaAuto=1"], "alphaAuto = true chooses eq. (12)'s alpha"),
         (["beam.EI=-1"], "beam.EI = -1 is out of range"),
         (["modes=0"], "modes = 0 is out of range"),
     ],
@@ -104,7 +105,7 @@ def test_fmpy_cosimulation_with_two_gauges_and_the_moment_reproduces_dynfts_inve
     inverted = tmp_path / "loads.csv"
     run(BIN, "invert", "--input", strain, "--output", inverted, "--estimator", "seed", "--alpha", "2", *flags)
     cosim = tmp_path / "cosim.csv"
-    run(sys.executable, CASE, "simulate2", FMU, strain, cosim, "gauges=2", "loads=2", "alpha=2",
+    run(sys.executable, CASE, "simulate2", FMU, strain, cosim, "estimator=0", "gauges=2", "loads=2", "alpha=2",
         "gauge2.position=0.15")
     ref = np.genfromtxt(inverted, delimiter=",", names=True)
     got = np.genfromtxt(cosim, delimiter=",", names=True)

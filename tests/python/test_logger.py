@@ -315,7 +315,8 @@ def test_bad_sets_and_inputs_are_refused(tmp_path):
     assert_refused(tmp_path, ["--fmu", FMU, "--scenario", "f1", "--set", "modes=2.5"], "modes is an Integer")
     assert_refused(tmp_path, ["--fmu", FMU, "--scenario", "f1", "--set", "alpha=abc"], "alpha is a Real")
     assert_refused(tmp_path, ["--fmu", FMU, "--scenario", "f1", "--set", "force=1"], "'force' is a continuous output")
-    assert_refused(tmp_path, ["--fmu", FMU, "--scenario", "f1", "--set", "gauge.position=0.05"],
+    assert_refused(tmp_path, ["--fmu", FMU, "--scenario", "f1", "--set", "gauge.position=0.05",
+                    "--set", "estimator=0"],
                    "not minimum phase", "fmi2ExitInitializationMode returned fmi2Error")
     wrong_col = tmp_path / "wrong.csv"
     wrong_col.write_text("time,stress\n0,0\n0.0005,0\n")
@@ -361,7 +362,8 @@ def f2_record(tmp_path, name, columns):
 def test_a_rig_records_force_column_is_the_truth(tmp_path):
     rig, rows = f2_record(tmp_path, "rig.csv", [0, 1, 2])
     out, table = tmp_path / "rig.mcap", tmp_path / "rig_log.csv"
-    res = run(BIN, "run", "--fmu", FMU, "--input", rig, "--out", out, "--csv", table)
+    # eq. (12) (estimator = 0), whose estimate is one step late.
+    res = run(BIN, "run", "--fmu", FMU, "--input", rig, "--set", "estimator=0", "--out", out, "--csv", table)
     assert "force: rel. RMS error" in res.stderr, res.stderr
     h, logged = read_csv(table)
     assert h[1:4] == ["strain", "force", "forceQuasiStatic"] and "force_true" in h and "force_error" in h
@@ -395,9 +397,9 @@ def test_without_a_truth_there_are_no_error_scores(tmp_path):
 def test_csv_input_drives_the_fmu_by_column_name(tmp_path):
     drive, rows = f2_record(tmp_path, "drive.csv", [0, 2])
     out, table = tmp_path / "in.mcap", tmp_path / "in.csv"
-    run(BIN, "run", "--fmu", FMU, "--input", drive, "--out", out, "--csv", table)
+    run(BIN, "run", "--fmu", FMU, "--input", drive, "--set", "estimator=0", "--out", out, "--csv", table)
     h, logged = read_csv(table)
-    # Row j + 1 carries the estimate for sample j, which simulate computed in process
+    # With eq. (12) (estimator = 0) row j + 1 carries the estimate for sample j, which simulate computed in process
     # with the vectorised batch kernel: the FMU's step path agrees to round-off.
     force = h.index("force")
     got = np.array([r[force] for r in logged[1:]])
@@ -437,8 +439,8 @@ def test_identified_parameters_drive_the_fmu_and_auto_alpha_is_logged(tmp_path):
     run(BIN, "identify", "--input", rig, "--write-params", params)
     fitted = json.load(open(params))
     out, table = tmp_path / "p.mcap", tmp_path / "p.csv"
-    run(BIN, "run", "--fmu", FMU, "--scenario", "hammer", "--params", params, "--set", "alphaAuto=true",
-        "--out", out, "--csv", table)
+    run(BIN, "run", "--fmu", FMU, "--scenario", "hammer", "--params", params, "--set", "estimator=0",
+        "--set", "alphaAuto=true", "--out", out, "--csv", table)
     _, _, metadata, _ = decoded(out)
     meta = metadata["dynfts.run"]
     for name, value in fitted["fmu"].items():

@@ -38,6 +38,22 @@ use nalgebra::{DMatrix, DVector};
 /// Largest smoothing lag \[samples\].
 pub const MAX_LAG: usize = 64;
 
+/// The force resolution \[N\] behind [`default_noise_std`]: the gauge noise a front end
+/// assumes when it is given none is the strain this force makes at the gauge. Noise in
+/// force terms keeps the filter's noise-to-rate ratio, and with it the Riccati equation's
+/// conditioning, the same on any structure (a fixed 1e-7 strain made the unit beam's
+/// filter unstable in floating point, closed-loop radius 1.03). On the steel strip
+/// (3.75e-5 strain/N at h = 0.1 m) it is 9.4e-8 strain, about a foil gauge through a
+/// 16-bit bridge amplifier; its hammer record's relative RMS error is flat around it
+/// (0.133, 0.131, 0.152 at 1e-8, 1e-7, 1e-6 strain).
+pub const DEFAULT_FORCE_RESOLUTION: f64 = 2.5e-3;
+
+/// The default gauge noise \[strain\] for a gauge with static strain `strain_per_newton`
+/// \[strain/N\] under the tip force: the strain of [`DEFAULT_FORCE_RESOLUTION`].
+pub fn default_noise_std(strain_per_newton: f64) -> f64 {
+    DEFAULT_FORCE_RESOLUTION * strain_per_newton.abs()
+}
+
 /// The estimator's tuning, in physical units.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct KalmanSettings {

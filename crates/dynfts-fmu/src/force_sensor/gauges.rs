@@ -135,25 +135,24 @@ impl GaugeParameters {
         Ok(model)
     }
 
-    /// The stream's method: eq. (12), or the Kalman filter with the gauges' shared noise
-    /// and the loads' rates.
+    /// The stream's method: eq. (12), or the Kalman filter with each gauge's noise
+    /// `noise_std[i]` and the loads' rates.
     pub fn method(
         &self,
         kalman: bool,
-        noise_std: f64,
+        noise_std: Vec<f64>,
         force_rate_std: f64,
         lag: usize,
     ) -> MultiMethod {
         if !kalman {
             return MultiMethod::Seed;
         }
-        let p = self.gauges.clamp(1, MAX_GAUGES as i32) as usize;
         let mut rate_std = vec![force_rate_std];
         if self.loads == 2 {
             rate_std.push(self.moment_rate_std);
         }
         MultiMethod::Kalman(MultiSettings {
-            noise_std: vec![noise_std; p],
+            noise_std,
             rate_std,
             lag,
             hold: Hold::First,
@@ -201,11 +200,16 @@ impl ForceSensorFmu {
             .model(&self.beam, gauge1, self.modes.max(1) as usize, &damping)
     }
 
-    /// The stream's method from the parameters.
-    pub(super) fn multi_method(&self) -> MultiMethod {
+    /// The stream's method for `model` from the parameters: each gauge's default noise
+    /// is the strain of the default force resolution there.
+    pub(super) fn multi_method(&self, model: &MultiModel) -> MultiMethod {
+        let gains = model.full_static_gain();
+        let noise_std = (0..gains.nrows())
+            .map(|i| self.kalman_noise_std(gains[(i, 0)]))
+            .collect();
         self.multi.method(
-            self.estimator == ESTIMATOR_KALMAN,
-            self.kalman_noise_std(),
+            self.is_kalman(),
+            noise_std,
             self.kalman_force_rate_std,
             self.kalman_lag.max(1) as usize,
         )

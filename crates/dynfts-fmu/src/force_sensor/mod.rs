@@ -14,7 +14,7 @@ use dynfts_core::beam::{self, Beam};
 use dynfts_core::design::multi::multi_sigma_min;
 use dynfts_core::design::{MAX_DESIGN_MODES, require_minimum_phase, sigma_min};
 use dynfts_core::error::{Error, format_intervals};
-use dynfts_core::estimate::kalman::{KalmanSettings, MAX_LAG};
+use dynfts_core::estimate::kalman::{KalmanSettings, MAX_LAG, default_noise_std};
 use dynfts_core::estimate::online::{Method, StepError};
 use dynfts_core::estimate::stream::Stream;
 use dynfts_core::estimate::theta::ALPHA;
@@ -51,11 +51,6 @@ const DAMPING_RATIOS: i32 = 1;
 /// `model.kind`: the beam, or the experimental modal model modal.*.
 const MODEL_BEAM: i32 = 0;
 const MODEL_MODAL: i32 = 1;
-/// The Kalman filter's gauge noise \[strain\] where `gauge.noiseStd` is 0 (its default):
-/// about a foil gauge's resolution through a 16-bit bridge amplifier. On the steel strip's
-/// hammer record (12-bit A/D) the estimate's relative RMS error is 0.133, 0.131 and 0.152
-/// at 1e-8, 1e-7 and 1e-6: flat around this value.
-pub const DEFAULT_KALMAN_NOISE_STD: f64 = 1e-7;
 /// Default damping.ratio\[k\]: the steel preset's mode-1 ratio.
 pub const DEFAULT_DAMPING_RATIO: f64 = 0.005;
 
@@ -236,21 +231,27 @@ fn same_time(a: f64, b: f64, scale: f64) -> bool {
 }
 
 impl ForceSensorFmu {
-    /// The Kalman filter's gauge noise \[strain\]: `gauge.noiseStd`, or
-    /// [`DEFAULT_KALMAN_NOISE_STD`] where it is 0.
-    fn kalman_noise_std(&self) -> f64 {
+    /// The Kalman filter's gauge noise \[strain\] at a gauge with static strain
+    /// `strain_per_newton` \[strain/N\]: `gauge.noiseStd`, or where it is 0 the strain of
+    /// [`dynfts_core::estimate::kalman::DEFAULT_FORCE_RESOLUTION`] there.
+    fn kalman_noise_std(&self, strain_per_newton: f64) -> f64 {
         if self.noise_std > 0.0 {
             self.noise_std
         } else {
-            DEFAULT_KALMAN_NOISE_STD
+            default_noise_std(strain_per_newton)
         }
     }
 
-    /// The streaming estimator the parameters choose.
-    fn method(&self) -> Method {
-        if self.estimator == ESTIMATOR_KALMAN {
+    /// Whether the Kalman filter runs (estimator = 1).
+    fn is_kalman(&self) -> bool {
+        self.estimator == ESTIMATOR_KALMAN
+    }
+
+    /// The streaming estimator the parameters choose for `model`.
+    fn method(&self, model: &ModalModel) -> Method {
+        if self.is_kalman() {
             Method::Kalman(KalmanSettings {
-                noise_std: self.kalman_noise_std(),
+                noise_std: self.kalman_noise_std(model.full_static_gain),
                 force_rate_std: self.kalman_force_rate_std,
                 lag: self.kalman_lag.max(1) as usize,
                 hold: Hold::First,
@@ -298,7 +299,15 @@ impl ForceSensorFmu {
         // Checked whatever the estimator: it sizes buffers (a deserialised state with a
         // corrupted lag once asked for 16 GB; found by fuzzing).
         check_count("kalman.lag", self.kalman_lag as i64, 1, MAX_LAG).map_err(e)?;
-        if let Method::Kalman(_) = self.method() {
+        if self.is_kalman() && self.alpha_auto {
+            return Err(
+                "alphaAuto = true chooses eq. (12)'s alpha, and estimator = 1 (the \
+                 Kalman filter, the default) has none; set estimator = 0 to use alphaAuto, or \
+                 alphaAuto = false"
+                    .into(),
+            );
+        }
+        if self.is_kalman() {
             Bound::POSITIVE
                 .check("kalman.forceRateStd", self.kalman_force_rate_std, "N/s")
                 .map_err(e)?;
@@ -387,11 +396,13 @@ impl ForceSensorFmu {
         match (one, many) {
             (Some(model), _) => {
                 self.sigma_min = sigma_min(&model).map_err(e)?;
-                Stream::one(model, self.method(), self.alpha).map_err(e)
+                let method = self.method(&model);
+                Stream::one(model, method, self.alpha).map_err(e)
             }
             (_, Some(model)) => {
                 self.sigma_min = multi_sigma_min(&model).map_err(e)?;
-                Stream::several(model, self.multi_method()).map_err(e)
+                let method = self.multi_method(&model);
+                Stream::several(model, method).map_err(e)
             }
             _ => unreachable!("one model is built"),
         }
@@ -450,7 +461,7 @@ impl Model for ForceSensorFmu {
             first_natural_frequency: 0.0,
             alpha_auto: false,
             noise_std: 0.0,
-            estimator: ESTIMATOR_SEED,
+            estimator: ESTIMATOR_KALMAN,
             kalman_force_rate_std: 1500.0,
             kalman_lag: 1,
             modal: ModalParameters::defaults().clone(),
@@ -483,10 +494,10 @@ impl Model for ForceSensorFmu {
             vr::KALMAN_FORCE_RATE_STD => self.kalman_force_rate_std,
             vr::MOMENT => self.moment,
             vr::MOMENT_QUASI_STATIC => self.moment_quasi_static,
-            vr::ALPHA_ACTIVE => match (self.run.as_ref().map(|r| &r.stream), self.method()) {
-                (Some(stream), _) => stream.alpha_active(self.alpha),
-                (_, Method::Kalman(_)) => 0.0,
-                (_, _) => self.alpha,
+            vr::ALPHA_ACTIVE => match self.run.as_ref().map(|r| &r.stream) {
+                Some(stream) => stream.alpha_active(self.alpha),
+                None if self.is_kalman() => 0.0,
+                None => self.alpha,
             },
             r if (vr::Q..vr::Q + 12).contains(&r) => modal(r - vr::Q, false),
             r if (vr::QDOT..vr::QDOT + 12).contains(&r) => modal(r - vr::QDOT, true),
@@ -506,11 +517,9 @@ impl Model for ForceSensorFmu {
             vr::MODEL_KIND => self.modal.model_kind,
             vr::GAUGES => self.multi.gauges,
             vr::LOADS => self.multi.loads,
-            vr::DELAY_SAMPLES => match self.method() {
-                // Samples between the strain sample and the force estimate that answers it.
-                Method::Kalman(_) => self.kalman_lag,
-                _ => 0,
-            },
+            // Samples between the strain sample and the force estimate that answers it.
+            vr::DELAY_SAMPLES if self.is_kalman() => self.kalman_lag,
+            vr::DELAY_SAMPLES => 0,
             _ => self.modes,
         }
     }

@@ -142,9 +142,12 @@ pub fn load(bytes: &[u8]) -> Result<ForceSensorFmu, String> {
         let last_sample_time = get()?;
         let time = get()?;
         let stream = if m.multi.active() {
-            Stream::several(m.build_multi_model()?, m.multi_method())
+            let model = m.build_multi_model()?;
+            let method = m.multi_method(&model);
+            Stream::several(model, method)
         } else {
-            Stream::one(model, m.method(), m.alpha)
+            let method = m.method(&model);
+            Stream::one(model, method, m.alpha)
         }
         .map_err(|e| e.to_string())?
         .restored(&mut get)?;
