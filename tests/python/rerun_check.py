@@ -3,7 +3,8 @@ checks it against the run's CSV: `python rerun_check.py run.mcap run.csv`. The l
 through Rerun's MCAP reader and through `rerun mcap convert` to an .rrd (then `rerun rrd
 verify`); in both, every `/position` entity names its series after the CSV's columns and
 holds their values, row for row. Run by tests/python/test_logger.py with the newest Rerun,
-which lives in a venv of its own beside the pinned one."""
+which lives in a venv of its own beside the pinned one. `python rerun_check.py --components
+x.mcap` prints each entity's components instead (the schema comparison of test_logger.py)."""
 import csv
 import os
 import subprocess
@@ -42,5 +43,24 @@ def main(mcap, table):
     print("ok", rc.__name__, len(values), "rows")
 
 
+def components(mcap):
+    """Each entity's components as this Rerun's MCAP reader gives them, as JSON, and
+    whether each holds any value (an empty list counts as none)."""
+    import json
+
+    found = {}
+    for c in rc.McapReader(mcap).stream().to_chunks():
+        for row in c.to_record_batch().to_pylist():
+            for name, value in row.items():
+                if not isinstance(value, list):  # the row id and the timelines
+                    continue
+                seen = found.setdefault(c.entity_path, {})
+                seen[name] = seen.get(name, False) or any(v not in (None, []) for v in (value or []))
+    print(json.dumps(found))
+
+
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    if sys.argv[1] == "--components":
+        components(sys.argv[2])
+    else:
+        main(sys.argv[1], sys.argv[2])

@@ -5,6 +5,7 @@ import json
 import os
 import shutil
 import signal
+import struct
 import subprocess
 import sys
 import time
@@ -13,6 +14,7 @@ import zipfile
 import numpy as np
 import pytest
 from mcap.reader import NonSeekingReader, make_reader
+from mcap.writer import Writer
 from mcap_ros2.decoder import DecoderFactory
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -583,3 +585,66 @@ def test_a_scenario_drives_every_gauge_and_scores_force_and_moment(tmp_path):
     assert float(summary["moment.relRms"]) < 0.1, res.stderr
     assert float(summary["force.relRms"]) < 0.3, res.stderr
     assert metadata["dynfts.run"]["scenario.gauges"] == "2"
+
+
+def protobuf_mcap(path, names, rows):
+    """An MCAP of `rows` on /fmu as one protobuf message of double fields `names`: the
+    alternative to JointState that Foxglove recommends. The FileDescriptorSet and the
+    messages are written by hand from the protobuf wire format (no protobuf package)."""
+    def varint(n):
+        out = b""
+        while True:
+            out += bytes([(n & 0x7F) | (0x80 if n > 0x7F else 0)])
+            n >>= 7
+            if not n:
+                return out
+
+    def field(number, payload):
+        payload = payload.encode() if isinstance(payload, str) else payload
+        return varint(number << 3 | 2) + varint(len(payload)) + payload
+
+    def number(n, value):
+        return varint(n << 3) + varint(value)
+
+    # FieldDescriptorProto: name 1, number 3, label 4 (optional), type 5 (double).
+    fields = b"".join(field(2, field(1, n) + number(3, i + 1) + number(4, 1) + number(5, 1))
+                      for i, n in enumerate(names))
+    message = field(1, "Fmu") + fields
+    descriptor = field(1, field(1, "dynfts/fmu.proto") + field(2, "dynfts") + field(4, message) + field(12, "proto3"))
+    with open(path, "wb") as f:
+        w = Writer(f)
+        w.start()
+        schema = w.register_schema("dynfts.Fmu", "protobuf", descriptor)
+        channel = w.register_channel("/fmu", "protobuf", schema)
+        for j, row in enumerate(rows):
+            data = b"".join(varint((i + 1) << 3 | 1) + struct.pack("<d", v) for i, v in enumerate(row))
+            w.add_message(channel, j * 500_000, data, j * 500_000)
+        w.finish()
+
+
+def test_jointstate_is_the_schema_rerun_plots_by_name_and_protobuf_is_not(hammer, tmp_path):
+    """Why the logs stay ROS 2 JointState (issue 26, item 5: measured, in the pinned and
+    the newest Rerun). Rerun turns JointState into Scalars with the signals' names, which
+    its viewer plots on opening; beside them it always makes /velocity and /effort
+    entities, empty here. A protobuf message of named double fields, the alternative,
+    reaches Rerun as one struct component without Rerun semantics: no Scalars, so no plot
+    until the user builds a view and maps each field by hand."""
+    out, table, _ = hammer
+    header, rows = read_csv(table)
+    alt = tmp_path / "protobuf.mcap"
+    protobuf_mcap(alt, header[1:4], [r[1:4] for r in rows[:50]])
+    check = os.path.join(os.path.dirname(os.path.abspath(__file__)), "rerun_check.py")
+    pythons = [sys.executable] + [p for p in [os.environ.get("RERUN_NEWEST_PYTHON")] if p]
+    for python in pythons:
+        def components(path):
+            res = subprocess.run([python, check, "--components", str(path)], capture_output=True, text=True)
+            assert res.returncode == 0, res.stderr
+            return json.loads(res.stdout)
+
+        ours = components(out)
+        assert ours["/fmu/position"]["Scalars:scalars"] and ours["/fmu/position"]["SeriesLines:names"], ours
+        # The empty siblings: Rerun's JointState parser makes them whatever the message holds.
+        assert not ours["/fmu/velocity"]["Scalars:scalars"] and not ours["/fmu/effort"]["Scalars:scalars"]
+        theirs = components(alt)
+        assert not any(name.startswith("Scalars") for entity in theirs.values() for name in entity), theirs
+        assert theirs["/fmu"]["dynfts.Fmu:message"], theirs
