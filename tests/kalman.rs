@@ -268,3 +268,31 @@ fn a_long_mostly_quiet_record_is_tuned_on_its_active_and_spread_blocks() {
         "distinct, in order: {offsets:?}"
     );
 }
+
+#[test]
+fn a_step_whose_update_would_not_be_finite_leaves_the_filter_as_it_was() {
+    let s = beam::steel();
+    let model = ModalModel::new(&s.beam, s.gauge_position, s.strain_per_curvature, 3).unwrap();
+    let mut a = KalmanEstimator::new(&model, 5e-4, settings(1e-7, 1500.0, 2, Hold::First)).unwrap();
+    let mut b = a.clone();
+    let y: Vec<f64> = (0..200).map(|j| 3e-4 * (0.05 * j as f64).sin()).collect();
+    for v in &y[..100] {
+        assert_eq!(a.try_step(*v), Some(b.step(*v)));
+    }
+    let before = (a.state().to_vec(), a.sample());
+    // NaN, infinities, and a finite strain whose update overflows.
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX] {
+        assert_eq!(a.try_step(bad), None, "{bad}");
+        assert_eq!((a.state().to_vec(), a.sample()), before, "{bad}");
+    }
+    // It continues as the filter that never saw them, bit for bit.
+    for v in &y[100..] {
+        assert_eq!(a.try_step(*v), Some(b.step(*v)));
+    }
+    // Before the first sample too: a non-finite start is refused and changes nothing.
+    let mut fresh =
+        KalmanEstimator::new(&model, 5e-4, settings(1e-7, 1500.0, 1, Hold::First)).unwrap();
+    assert_eq!(fresh.try_step(f64::NAN), None);
+    assert_eq!(fresh.sample(), None);
+    assert!(fresh.try_step(y[0]).is_some());
+}

@@ -1,6 +1,7 @@
 /* One FMU step as a co-simulation master pays it, against two peers, in one invocation:
  *
- *   ours         SetReal(strain) + DoStep + GetReal(force) on the shipped DynamicForceSensor
+ *   ours         SetReal(strain) + DoStep + GetReal(force) on the shipped DynamicForceSensor,
+ *                with its default estimator (the Kalman filter) and with eq. (12)
  *   dense        a naive dense 7x7 recursion w <- P w + q1 y + q0 y_prev in plain C (what
  *                eq. (12) with N = 3 costs without an FMI layer)
  *   feedthrough  the same three calls on the FMI project's Reference-FMUs Feedthrough (its
@@ -31,6 +32,7 @@ typedef Status (*Setup)(Component, int, double, double, int, double);
 typedef Status (*Phase)(Component);
 typedef Status (*Values)(Component, const unsigned *, size_t, double *);
 typedef Status (*SetValues)(Component, const unsigned *, size_t, const double *);
+typedef Status (*SetIntegers)(Component, const unsigned *, size_t, const int *);
 typedef Status (*DoStep)(Component, double, double, int);
 typedef void (*FreeInstance)(Component);
 
@@ -56,7 +58,9 @@ static void *sym(void *lib, const char *name) {
     return f;
 }
 
-static Fmu open_fmu(const char *path, const char *guid, unsigned in, unsigned out) {
+/* estimator: the sensor's `estimator` parameter (value reference 17), or -1 to keep the
+ * FMU's default. */
+static Fmu open_fmu(const char *path, const char *guid, unsigned in, unsigned out, int estimator) {
     void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!lib) {
         fprintf(stderr, "%s: %s\n", path, dlerror());
@@ -67,6 +71,11 @@ static Fmu open_fmu(const char *path, const char *guid, unsigned in, unsigned ou
     f.c = ((Instantiate)sym(lib, "fmi2Instantiate"))("bench", 1, guid, "file:///tmp", &cb, 0, 0);
     if (!f.c) {
         fprintf(stderr, "%s: fmi2Instantiate failed\n", path);
+        exit(2);
+    }
+    const unsigned estimator_vr = 17;
+    if (estimator >= 0 && ((SetIntegers)sym(lib, "fmi2SetInteger"))(f.c, &estimator_vr, 1, &estimator) != 0) {
+        fprintf(stderr, "%s: estimator = %d refused\n", path, estimator);
         exit(2);
     }
     if (((Setup)sym(lib, "fmi2SetupExperiment"))(f.c, 0, 0.0, 0.0, 0, 0.0) != 0 ||
@@ -148,21 +157,23 @@ int main(int argc, char **argv) {
     double h = 0.0005;
     double *y = malloc(n * sizeof *y);
     for (long j = 0; j < n; j++) y[j] = 1e-4 * sin(0.01 * j);
-    Fmu ours = open_fmu(argv[1], "{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}", 9, 10);
-    Fmu feed = open_fmu(argv[2], "{37B954F1-CC86-4D8F-B97F-C7C36F6670D2}", 7, 8);
-    double best[3] = {1e9, 1e9, 1e9};
+    const char *guid = "{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
+    Fmu kalman = open_fmu(argv[1], guid, 9, 10, -1);
+    Fmu seed = open_fmu(argv[1], guid, 9, 10, 0);
+    Fmu feed = open_fmu(argv[2], "{37B954F1-CC86-4D8F-B97F-C7C36F6670D2}", 7, 8, -1);
+    double best[4] = {1e9, 1e9, 1e9, 1e9};
     for (int round = 0; round < 7; round++) {
-        double a = run_fmu(&ours, y, n, h) / n;
-        double b = run_dense(y, n) / n;
-        double c = run_fmu(&feed, y, n, h) / n;
-        best[0] = a < best[0] ? a : best[0];
-        best[1] = b < best[1] ? b : best[1];
-        best[2] = c < best[2] ? c : best[2];
+        double t[4] = {run_fmu(&kalman, y, n, h) / n, run_fmu(&seed, y, n, h) / n, run_dense(y, n) / n,
+                       run_fmu(&feed, y, n, h) / n};
+        for (int i = 0; i < 4; i++) best[i] = t[i] < best[i] ? t[i] : best[i];
     }
-    printf("%-58s %8.2f ns/step\n", "DynamicForceSensor: SetReal + DoStep + GetReal", 1e9 * best[0]);
-    printf("%-58s %8.2f ns/step\n", "naive dense 7x7 recursion (plain C, no FMI)", 1e9 * best[1]);
-    printf("%-58s %8.2f ns/step\n", "Reference-FMUs Feedthrough: SetReal + DoStep + GetReal", 1e9 * best[2]);
-    printf("ratio ours / dense 7x7:    %.2f\n", best[0] / best[1]);
-    printf("ratio ours / Feedthrough:  %.2f\n", best[0] / best[2]);
+    printf("%-62s %8.2f ns/step\n", "DynamicForceSensor, default (Kalman): SetReal + DoStep + GetReal", 1e9 * best[0]);
+    printf("%-62s %8.2f ns/step\n", "DynamicForceSensor, estimator = 0 (eq. (12)): the same", 1e9 * best[1]);
+    printf("%-62s %8.2f ns/step\n", "naive dense 7x7 recursion (plain C, no FMI)", 1e9 * best[2]);
+    printf("%-62s %8.2f ns/step\n", "Reference-FMUs Feedthrough: SetReal + DoStep + GetReal", 1e9 * best[3]);
+    printf("ratio Kalman / dense 7x7:       %.2f\n", best[0] / best[2]);
+    printf("ratio eq. (12) / dense 7x7:     %.2f\n", best[1] / best[2]);
+    printf("ratio Kalman / Feedthrough:     %.2f\n", best[0] / best[3]);
+    printf("ratio eq. (12) / Feedthrough:   %.2f\n", best[1] / best[3]);
     return 0;
 }

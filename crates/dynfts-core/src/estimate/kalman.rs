@@ -344,8 +344,7 @@ impl KalmanEstimator {
     /// Starts at the static equilibrium that explains strain y0 \[strain\], every force
     /// slot at that static force; returns it as the estimate of sample 0.
     pub fn start(&mut self, y0: f64) -> Estimate {
-        let force =
-            y0 / (self.static_gain + self.feedthrough * self.settings.noise_std / self.force_scale);
+        let force = self.static_force(y0);
         let n = self.modes;
         for k in 0..n {
             let w = self.omega[k];
@@ -359,6 +358,12 @@ impl KalmanEstimator {
         Estimate { sample: 0, force }
     }
 
+    /// The static force that explains strain y0 \[N\] (the full static gain, with the
+    /// static correction).
+    fn static_force(&self, y0: f64) -> f64 {
+        y0 / (self.static_gain + self.feedthrough * self.settings.noise_std / self.force_scale)
+    }
+
     /// Consumes strain sample y(j) \[strain\]; returns the estimate of sample j - lag
     /// (sample 0 until j reaches the lag, from the static start).
     #[inline]
@@ -366,7 +371,32 @@ impl KalmanEstimator {
         let Some(prev) = self.sample else {
             return self.start(y);
         };
-        let j = prev + 1;
+        self.predict_and_update(y);
+        std::mem::swap(&mut self.z, &mut self.scratch);
+        self.commit(prev + 1)
+    }
+
+    /// [`KalmanEstimator::step`], or None, leaving the filter as it was, where the updated
+    /// state would not be finite (a non-finite or overflowing strain). No copy of the
+    /// state is taken: the update is built beside it and swapped in only when finite.
+    #[inline]
+    pub fn try_step(&mut self, y: f64) -> Option<Estimate> {
+        let Some(prev) = self.sample else {
+            return self.static_force(y).is_finite().then(|| self.start(y));
+        };
+        // The sum of the updated state is finite only if every entry is (it may also
+        // overflow for finite entries near f64::MAX: refused too, conservatively).
+        if !self.predict_and_update(y).is_finite() {
+            return None;
+        }
+        std::mem::swap(&mut self.z, &mut self.scratch);
+        Some(self.commit(prev + 1))
+    }
+
+    /// The prediction from `z` and its update by y, written to `scratch`; returns the sum
+    /// of the updated state.
+    #[inline]
+    fn predict_and_update(&mut self, y: f64) -> f64 {
         let n = self.modes;
         let u = self.z[2 * n];
         let mut predicted = 0.0;
@@ -385,9 +415,18 @@ impl KalmanEstimator {
             self.scratch[2 * n + 1 + l] = self.z[2 * n + l];
         }
         let innovation = y / self.settings.noise_std - predicted;
-        for ((z, s), k) in self.z.iter_mut().zip(&self.scratch).zip(&self.gain) {
-            *z = s + k * innovation;
+        let mut sum = 0.0;
+        for (s, k) in self.scratch.iter_mut().zip(&self.gain) {
+            *s += k * innovation;
+            sum += *s;
         }
+        sum
+    }
+
+    /// Records sample j as consumed and reports the estimate of sample j - lag.
+    #[inline]
+    fn commit(&mut self, j: u64) -> Estimate {
+        let n = self.modes;
         self.sample = Some(j);
         let reported = j.saturating_sub(self.lag as u64);
         let slot = if j >= self.lag as u64 {

@@ -120,11 +120,9 @@ pub struct OnlineEstimator {
     quasi_static_gain: f64,
     /// With SeedAuto: the online choice, built at the first step (when tau is known).
     auto: Option<Box<OnlineAlpha>>,
-    /// With Kalman: the filter, built at the first step (when tau is known).
+    /// With Kalman: the filter, built at the first step (when tau is known); a failed
+    /// step leaves it untouched, as it does eq. (12)'s inverter.
     kalman: Option<Box<KalmanEstimator>>,
-    /// Preallocated copy of the Kalman filter's state, to undo a failed step (eq. (12)'s
-    /// inverter leaves itself untouched on a non-finite estimate).
-    backup: Vec<f64>,
 }
 
 impl OnlineEstimator {
@@ -154,11 +152,6 @@ impl OnlineEstimator {
         auto: Option<Box<OnlineAlpha>>,
         kalman: Option<Box<KalmanEstimator>>,
     ) -> OnlineEstimator {
-        // The Kalman filter's state: 2N modal states, u(j) and `lag` earlier forces.
-        let backup = match method {
-            Method::Kalman(k) => vec![0.0; 2 * model.modes() + 1 + k.lag],
-            _ => Vec::new(),
-        };
         OnlineEstimator {
             quasi_static_gain: quasi_static_force(&model, 1.0),
             configured: (inverter.tau(), inverter.alpha()),
@@ -167,7 +160,6 @@ impl OnlineEstimator {
             inverter,
             auto,
             kalman,
-            backup,
         }
     }
 
@@ -276,15 +268,7 @@ impl OnlineEstimator {
     /// One Kalman step on strain y, undone if the estimate is not finite.
     fn kalman_estimate(&mut self, y: f64) -> std::result::Result<Estimate, StepError> {
         let k = self.kalman.as_mut().expect("built by kalman_step");
-        let len = k.state().len();
-        self.backup[..len].copy_from_slice(k.state());
-        let sample = k.sample();
-        let e = k.step(y);
-        if !e.force.is_finite() {
-            k.restore(&self.backup[..len], sample);
-            return Err(StepError::NonFinite { strain: y });
-        }
-        Ok(e)
+        k.try_step(y).ok_or(StepError::NonFinite { strain: y })
     }
 
     /// Builds the Kalman filter at the first step (starting from the sample taken at the
