@@ -417,3 +417,42 @@ fn the_stream_equals_the_batch_estimators_and_survives_save_and_restore() {
         }
     }
 }
+
+#[test]
+fn a_step_whose_update_would_not_be_finite_leaves_the_filter_as_it_was() {
+    use dynfts::estimate::kalman_multi::MultiSettings;
+    use dynfts::model::sampled::Hold;
+    let model = steel(3);
+    let settings = MultiSettings {
+        noise_std: vec![1e-7, 1e-7],
+        rate_std: vec![1500.0, 10.0],
+        lag: 2,
+        hold: Hold::First,
+    };
+    let mut a = MultiKalman::new(&model, 5e-4, settings).unwrap();
+    let mut b = a.clone();
+    let y: Vec<[f64; 2]> = (0..200)
+        .map(|j| {
+            let s = 3e-4 * (0.05 * j as f64).sin();
+            [s, 0.4 * s + 1e-5]
+        })
+        .collect();
+    let (mut out_a, mut out_b) = ([0.0; 2], [0.0; 2]);
+    for v in &y[..100] {
+        assert_eq!(a.try_step(v, &mut out_a), Some(b.step(v, &mut out_b)));
+        assert_eq!(out_a, out_b);
+    }
+    let before = (a.state().0.to_vec(), a.state().1, out_a);
+    for bad in [f64::NAN, f64::INFINITY, f64::MAX] {
+        for g in 0..2 {
+            let mut v = y[100];
+            v[g] = bad;
+            assert_eq!(a.try_step(&v, &mut out_a), None, "{bad} at gauge {g}");
+            assert_eq!((a.state().0.to_vec(), a.state().1, out_a), before);
+        }
+    }
+    for v in &y[100..] {
+        assert_eq!(a.try_step(v, &mut out_a), Some(b.step(v, &mut out_b)));
+        assert_eq!(out_a, out_b);
+    }
+}

@@ -1,7 +1,9 @@
 /* One FMU step as a co-simulation master pays it, against two peers, in one invocation:
  *
  *   ours         SetReal(strain) + DoStep + GetReal(force) on the shipped DynamicForceSensor,
- *                with its default estimator (the Kalman filter) and with eq. (12)
+ *                with its default estimator (the Kalman filter) and with eq. (12); and with
+ *                two gauges, force and moment (gauges = loads = 2): two strains in, both
+ *                loads out
  *   dense        a naive dense 7x7 recursion w <- P w + q1 y + q0 y_prev in plain C (what
  *                eq. (12) with N = 3 costs without an FMI layer)
  *   feedthrough  the same three calls on the FMI project's Reference-FMUs Feedthrough (its
@@ -45,9 +47,16 @@ typedef struct {
     Values get;
     SetValues set;
     DoStep step;
-    unsigned in, out;
+    unsigned in[2], out[2];
+    size_t n_in, n_out;
     double t; /* its own communication point [s] */
 } Fmu;
+
+/* The sensor's parameters a bench run sets before initialisation. */
+typedef struct {
+    int estimator; /* `estimator` (vr 17), or -1 for the FMU's default */
+    int gauges;    /* 2: gauges = loads = 2 (vr 24, 25), alpha = 2 (vr 8) for eq. (12) */
+} Setup2;
 
 static void *sym(void *lib, const char *name) {
     void *f = dlsym(lib, name);
@@ -58,9 +67,7 @@ static void *sym(void *lib, const char *name) {
     return f;
 }
 
-/* estimator: the sensor's `estimator` parameter (value reference 17), or -1 to keep the
- * FMU's default. */
-static Fmu open_fmu(const char *path, const char *guid, unsigned in, unsigned out, int estimator) {
+static Fmu open_fmu(const char *path, const char *guid, unsigned in, unsigned out, Setup2 set) {
     void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!lib) {
         fprintf(stderr, "%s: %s\n", path, dlerror());
@@ -73,9 +80,15 @@ static Fmu open_fmu(const char *path, const char *guid, unsigned in, unsigned ou
         fprintf(stderr, "%s: fmi2Instantiate failed\n", path);
         exit(2);
     }
-    const unsigned estimator_vr = 17;
-    if (estimator >= 0 && ((SetIntegers)sym(lib, "fmi2SetInteger"))(f.c, &estimator_vr, 1, &estimator) != 0) {
-        fprintf(stderr, "%s: estimator = %d refused\n", path, estimator);
+    SetIntegers set_integer = (SetIntegers)sym(lib, "fmi2SetInteger");
+    const unsigned estimator_vr = 17, shape_vr[2] = {24, 25}, alpha_vr = 8;
+    const int shape[2] = {2, 2};
+    const double alpha = 2.0;
+    if ((set.estimator >= 0 && set_integer(f.c, &estimator_vr, 1, &set.estimator) != 0) ||
+        (set.gauges == 2 && set_integer(f.c, shape_vr, 2, shape) != 0) ||
+        (set.gauges == 2 && set.estimator == 0 &&
+         ((SetValues)sym(lib, "fmi2SetReal"))(f.c, &alpha_vr, 1, &alpha) != 0)) {
+        fprintf(stderr, "%s: the bench's parameters were refused\n", path);
         exit(2);
     }
     if (((Setup)sym(lib, "fmi2SetupExperiment"))(f.c, 0, 0.0, 0.0, 0, 0.0) != 0 ||
@@ -87,8 +100,14 @@ static Fmu open_fmu(const char *path, const char *guid, unsigned in, unsigned ou
     f.get = (Values)sym(lib, "fmi2GetReal");
     f.set = (SetValues)sym(lib, "fmi2SetReal");
     f.step = (DoStep)sym(lib, "fmi2DoStep");
-    f.in = in;
-    f.out = out;
+    f.in[0] = in;
+    f.out[0] = out;
+    f.n_in = f.n_out = 1;
+    if (set.gauges == 2) {
+        f.in[1] = 902;  /* gauge2.strain */
+        f.out[1] = 26;  /* moment */
+        f.n_in = f.n_out = 2;
+    }
     f.t = 0.0;
     return f;
 }
@@ -103,16 +122,17 @@ static volatile double sink;
 
 /* Steps `f` over y[0..n); returns the seconds taken. */
 static double run_fmu(Fmu *f, const double *y, long n, double h) {
-    double out = 0.0, acc = 0.0;
+    double out[2] = {0.0, 0.0}, acc = 0.0;
     double t0 = now();
     for (long j = 0; j < n; j++) {
-        if (f->set(f->c, &f->in, 1, &y[j]) != 0 || f->step(f->c, f->t, h, 1) != 0 ||
-            f->get(f->c, &f->out, 1, &out) != 0) {
+        /* Gauge 2 reads 0.6 of gauge 1's strain (y holds each sample twice, interleaved). */
+        if (f->set(f->c, f->in, f->n_in, &y[2 * j]) != 0 || f->step(f->c, f->t, h, 1) != 0 ||
+            f->get(f->c, f->out, f->n_out, out) != 0) {
             fprintf(stderr, "a step failed at %ld\n", j);
             exit(3);
         }
         f->t += h;
-        acc += out;
+        acc += out[0];
     }
     double s = now() - t0;
     sink = acc;
@@ -155,22 +175,31 @@ int main(int argc, char **argv) {
     }
     long n = argc > 3 ? atol(argv[3]) : 1000000;
     double h = 0.0005;
-    double *y = malloc(n * sizeof *y);
-    for (long j = 0; j < n; j++) y[j] = 1e-4 * sin(0.01 * j);
+    double *y = malloc(2 * n * sizeof *y);
+    for (long j = 0; j < n; j++) {
+        y[2 * j] = 1e-4 * sin(0.01 * j);
+        y[2 * j + 1] = 0.6 * y[2 * j];
+    }
+    double *y1 = malloc(n * sizeof *y1);
+    for (long j = 0; j < n; j++) y1[j] = y[2 * j];
     const char *guid = "{5f3c8a2e-9b1d-4e67-a0c4-d7f1e2b3c4a5}";
-    Fmu kalman = open_fmu(argv[1], guid, 9, 10, -1);
-    Fmu seed = open_fmu(argv[1], guid, 9, 10, 0);
-    Fmu feed = open_fmu(argv[2], "{37B954F1-CC86-4D8F-B97F-C7C36F6670D2}", 7, 8, -1);
-    double best[4] = {1e9, 1e9, 1e9, 1e9};
+    Fmu kalman = open_fmu(argv[1], guid, 9, 10, (Setup2){-1, 1});
+    Fmu seed = open_fmu(argv[1], guid, 9, 10, (Setup2){0, 1});
+    Fmu kalman2 = open_fmu(argv[1], guid, 9, 10, (Setup2){-1, 2});
+    Fmu seed2 = open_fmu(argv[1], guid, 9, 10, (Setup2){0, 2});
+    Fmu feed = open_fmu(argv[2], "{37B954F1-CC86-4D8F-B97F-C7C36F6670D2}", 7, 8, (Setup2){-1, 1});
+    double best[6] = {1e9, 1e9, 1e9, 1e9, 1e9, 1e9};
     for (int round = 0; round < 7; round++) {
-        double t[4] = {run_fmu(&kalman, y, n, h) / n, run_fmu(&seed, y, n, h) / n, run_dense(y, n) / n,
-                       run_fmu(&feed, y, n, h) / n};
-        for (int i = 0; i < 4; i++) best[i] = t[i] < best[i] ? t[i] : best[i];
+        double t[6] = {run_fmu(&kalman, y, n, h) / n, run_fmu(&seed, y, n, h) / n, run_dense(y1, n) / n,
+                       run_fmu(&feed, y, n, h) / n, run_fmu(&kalman2, y, n, h) / n, run_fmu(&seed2, y, n, h) / n};
+        for (int i = 0; i < 6; i++) best[i] = t[i] < best[i] ? t[i] : best[i];
     }
     printf("%-62s %8.2f ns/step\n", "DynamicForceSensor, default (Kalman): SetReal + DoStep + GetReal", 1e9 * best[0]);
     printf("%-62s %8.2f ns/step\n", "DynamicForceSensor, estimator = 0 (eq. (12)): the same", 1e9 * best[1]);
     printf("%-62s %8.2f ns/step\n", "naive dense 7x7 recursion (plain C, no FMI)", 1e9 * best[2]);
     printf("%-62s %8.2f ns/step\n", "Reference-FMUs Feedthrough: SetReal + DoStep + GetReal", 1e9 * best[3]);
+    printf("%-62s %8.2f ns/step\n", "gauges = loads = 2, Kalman: SetReal(2) + DoStep + GetReal(2)", 1e9 * best[4]);
+    printf("%-62s %8.2f ns/step\n", "gauges = loads = 2, eq. (12) at alpha 2: the same", 1e9 * best[5]);
     printf("ratio Kalman / dense 7x7:       %.2f\n", best[0] / best[2]);
     printf("ratio eq. (12) / dense 7x7:     %.2f\n", best[1] / best[2]);
     printf("ratio Kalman / Feedthrough:     %.2f\n", best[0] / best[3]);

@@ -310,21 +310,53 @@ impl MultiKalman {
             self.start_into(y, out);
             return 0;
         };
+        self.predict_and_update(y);
+        std::mem::swap(&mut self.z, &mut self.predicted);
+        self.commit(prev + 1, out)
+    }
+
+    /// [`MultiKalman::step`], or None, leaving the filter (and `out`) as they were, where
+    /// the updated state would not be finite. The update is built beside the state and
+    /// swapped in only when finite, so no copy of the state is taken.
+    pub fn try_step(&mut self, y: &[f64], out: &mut [f64]) -> Option<u64> {
+        let Some(prev) = self.sample else {
+            let mut loads = [0.0; 2];
+            let loads = &mut loads[..out.len()];
+            self.start_into(y, loads);
+            if loads.iter().any(|v| !v.is_finite()) {
+                self.sample = None;
+                return None;
+            }
+            out.copy_from_slice(loads);
+            return Some(0);
+        };
+        // The sum is finite only if every entry is (or refuses a finite overflow).
+        if !self.predict_and_update(y).is_finite() {
+            return None;
+        }
+        std::mem::swap(&mut self.z, &mut self.predicted);
+        Some(self.commit(prev + 1, out))
+    }
+
+    /// The prediction, updated by the innovation of y, in `predicted`; returns its sum.
+    fn predict_and_update(&mut self, y: &[f64]) -> f64 {
         self.predict_and_innovate(y);
         let p = self.gauges;
-        let (z, pred, e) = (
-            self.z.as_mut_slice(),
-            self.predicted.as_slice(),
-            self.innovation.as_slice(),
-        );
-        for ((zi, pi), g) in z.iter_mut().zip(pred).zip(self.gain_rows.chunks_exact(p)) {
+        let (pred, e) = (self.predicted.as_mut_slice(), self.innovation.as_slice());
+        let mut sum = 0.0;
+        for (pi, g) in pred.iter_mut().zip(self.gain_rows.chunks_exact(p)) {
             let mut acc = *pi;
             for r in 0..p {
                 acc += g[r] * e[r];
             }
-            *zi = acc;
+            *pi = acc;
+            sum += acc;
         }
-        let j = prev + 1;
+        sum
+    }
+
+    /// Records sample j as consumed and writes the loads of sample j - lag; returns j - lag.
+    fn commit(&mut self, j: u64, out: &mut [f64]) -> u64 {
         self.sample = Some(j);
         let lag = self.settings.lag as u64;
         let slot = if j >= lag {

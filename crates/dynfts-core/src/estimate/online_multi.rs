@@ -37,7 +37,6 @@ pub struct MultiOnline {
     w: DVector<f64>,
     next: DVector<f64>,
     y_prev: DVector<f64>,
-    backup: Vec<f64>,
     sample: u64,
 }
 
@@ -52,10 +51,6 @@ impl MultiOnline {
             .map_err(|e| Error::Numerical(e.to_string()))?;
         let (p, m) = (model.outputs(), model.inputs());
         let dim_w = 2 * model.modes() + m;
-        let dim_k = match &method {
-            MultiMethod::Kalman(s) => 2 * model.modes() + m * (1 + s.lag),
-            MultiMethod::Seed => 0,
-        };
         Ok(MultiOnline {
             quasi_static,
             static_solve,
@@ -64,7 +59,6 @@ impl MultiOnline {
             w: DVector::zeros(dim_w),
             next: DVector::zeros(dim_w),
             y_prev: DVector::zeros(p),
-            backup: vec![0.0; dim_k],
             sample: 0,
             model,
             method,
@@ -237,12 +231,7 @@ impl MultiOnline {
             self.kalman = Some(fresh);
         }
         let k = self.kalman.as_mut().expect("built above");
-        let (z, sample) = k.state();
-        let len = z.len();
-        self.backup[..len].copy_from_slice(z);
-        k.step(y, out);
-        if out.iter().any(|v| !v.is_finite()) {
-            k.restore(&self.backup[..len], sample);
+        if k.try_step(y, out).is_none() {
             return Err(StepError::NonFiniteLoads);
         }
         self.y_prev.copy_from_slice(y);
