@@ -1177,14 +1177,18 @@ fn force_and_moment_from_two_gauges_through_simulate_and_invert() {
     assert!(o.status.success(), "{}", stderr(&o));
     let got = std::fs::read_to_string(&out).unwrap();
     let mut got_lines = got.lines();
+    // The Kalman filter's standard deviations follow, one constant column per load.
     assert_eq!(
         got_lines.next().unwrap(),
-        "time,force,moment,force_quasi_static,moment_quasi_static"
+        "time,force,moment,force_quasi_static,moment_quasi_static,force_std,moment_std"
     );
+    let mut std: Option<(f64, f64)> = None;
     for (g, r) in got_lines.zip(&rows) {
         let v: Vec<f64> = g.split(',').map(|x| x.parse().unwrap()).collect();
         assert_eq!(v[1], r[fd].parse::<f64>().unwrap());
         assert_eq!(v[2], r[md].parse::<f64>().unwrap());
+        assert!(v[5] > 0.0 && v[6] > 0.0);
+        assert_eq!(*std.get_or_insert((v[5], v[6])), (v[5], v[6]));
     }
     // eq. (12) on the square system.
     let mut seed = vec![
@@ -1307,6 +1311,6 @@ fn two_gauges_are_identified_and_deployed_from_the_parameter_file() {
     assert!(
         std::fs::read_to_string(&out)
             .unwrap()
-            .starts_with("time,force,force_quasi_static\n")
+            .starts_with("time,force,force_quasi_static,force_std\n")
     );
 }

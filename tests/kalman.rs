@@ -296,3 +296,89 @@ fn a_step_whose_update_would_not_be_finite_leaves_the_filter_as_it_was() {
     assert_eq!(fresh.sample(), None);
     assert!(fresh.try_step(y[0]).is_some());
 }
+
+/// Monte Carlo on the filter's own model: a random-walk force (steps of force_rate_std
+/// tau), held first-order over each period, through the exactly sampled N modes, plus
+/// white gauge noise. The error of the estimate of sample j - lag then has the
+/// steady-state posterior variance the filter reports (here to 3 % over 200,000 samples;
+/// the sampling error of a standard deviation from n samples is about 1/sqrt(2n), 0.16 %).
+#[test]
+fn the_reported_force_std_is_the_errors_standard_deviation_on_the_filters_own_model() {
+    // SplitMix64 and Box-Muller, the test's own.
+    struct Gaussian(u64);
+    impl Gaussian {
+        fn new(seed: u64) -> Gaussian {
+            Gaussian(seed)
+        }
+        fn uniform(&mut self) -> f64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn standard(&mut self) -> f64 {
+            let (u, v) = (1.0 - self.uniform(), self.uniform());
+            (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+        }
+    }
+    let s = beam::steel();
+    let model = ModalModel::new(&s.beam, s.gauge_position, s.strain_per_curvature, 3).unwrap();
+    let (tau, noise_std, rate) = (5e-4, 2e-7, 800.0);
+    for lag in [1, 4] {
+        let mut k = KalmanEstimator::new(
+            &model,
+            tau,
+            KalmanSettings {
+                noise_std,
+                force_rate_std: rate,
+                lag,
+                hold: Hold::First,
+                static_correction: false,
+            },
+        )
+        .unwrap();
+        let n = 200_000;
+        let mut g = Gaussian::new(11 + lag as u64);
+        let mut force = vec![0.0; n];
+        for j in 1..n {
+            force[j] = force[j - 1] + rate * tau * g.standard();
+        }
+        let strain: Vec<f64> = Plant::new(&model, tau, Hold::First)
+            .unwrap()
+            .simulate(&force)
+            .into_iter()
+            .map(|y| y + noise_std * g.standard())
+            .collect();
+        let est = k.invert(&strain);
+        // Past the start-up (the filter forgets its start within a few hundred samples).
+        let errors: Vec<f64> = (1000..n - lag).map(|j| est[j] - force[j]).collect();
+        let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+        let sigma = k.force_std();
+        eprintln!("lag {lag}: error RMS {rms:.5} N, reported std {sigma:.5} N");
+        assert!(
+            (rms / sigma - 1.0).abs() < 0.03,
+            "lag {lag}: empirical {rms:.5} N against the reported {sigma:.5} N"
+        );
+        // The smoother's posterior is narrower than the filter's.
+        if lag > 1 {
+            let filter = KalmanEstimator::new(
+                &model,
+                tau,
+                KalmanSettings {
+                    noise_std,
+                    force_rate_std: rate,
+                    lag: 1,
+                    hold: Hold::First,
+                    static_correction: false,
+                },
+            )
+            .unwrap();
+            assert!(
+                sigma < filter.force_std(),
+                "{sigma} vs {}",
+                filter.force_std()
+            );
+        }
+    }
+}

@@ -73,7 +73,7 @@ fn the_moment_alone_from_one_gauge_follows_the_finite_element_beams_moment() {
     let first = std::fs::read_to_string(&output).unwrap();
     assert_eq!(
         first.lines().next(),
-        Some("time,moment,moment_quasi_static")
+        Some("time,moment,moment_quasi_static,moment_std")
     );
     let table = common::read_csv_columns(&output);
     let (moment, quasi) = (&table["moment"], &table["moment_quasi_static"]);

@@ -15,8 +15,10 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
 
 /// `invert(strain, dt=None, time=None, **settings)`: the loads from a strain record.
 /// `strain` is float64, 1-D for one gauge or 2-D with one row per gauge; give `dt` \[s\]
-/// or `time` \[s\]. Returns (columns, notes): the columns `time`, one per load and one
-/// `<load>_quasi_static` per load, as arrays; the report lines. Warnings are warned.
+/// or `time` \[s\]. Returns (columns, notes): the columns `time`, one per load, one
+/// `<load>_quasi_static` per load and, with the Kalman filter, one `<load>_std` per load
+/// (its steady-state posterior standard deviation), as arrays; the report lines.
+/// Warnings are warned.
 #[pyfunction]
 #[pyo3(signature = (strain, dt=None, time=None, **kwargs))]
 pub fn invert<'py>(
@@ -81,6 +83,7 @@ pub fn invert<'py>(
     notes.extend(inverted.tare.as_ref().map(|t| t.describe()));
     notes.extend(inverted.detail.clone());
     let out = PyDict::new(py);
+    let n = t.len();
     out.set_item("time", t.into_pyarray(py))?;
     let loads = inverted.loads.clone();
     for (name, v) in loads.iter().zip(inverted.estimate) {
@@ -88,6 +91,10 @@ pub fn invert<'py>(
     }
     for (name, v) in loads.iter().zip(inverted.quasi_static) {
         out.set_item(format!("{name}_quasi_static"), v.into_pyarray(py))?;
+    }
+    // The Kalman filter's standard deviations, as columns like the CLI's.
+    for (name, s) in loads.iter().zip(&inverted.std) {
+        out.set_item(format!("{name}_std"), vec![*s; n].into_pyarray(py))?;
     }
     Ok((out, notes))
 }

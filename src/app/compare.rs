@@ -313,7 +313,11 @@ fn score_all_multi(
     let mut rows = Vec::new();
     for e in estimators(s) {
         match estimate_with(s, e, model, dt, &r.strain) {
-            Ok((est, json)) => {
+            Ok(super::invert::MultiEstimate {
+                loads: est,
+                report: json,
+                ..
+            }) => {
                 let label = match json["alpha"].as_f64() {
                     Some(a) if e == Estimator::SeedAuto => format!("eq. (12), alpha auto ({a:.3})"),
                     _ => e.label(),
@@ -343,8 +347,9 @@ fn score_all_multi(
         .step_by(2)
         .filter(|a| *a <= 1024.0)
         .filter_map(|alpha| {
-            let (est, _) =
-                estimate_with(s, Estimator::Seed { alpha }, model, dt, &r.strain).ok()?;
+            let est = estimate_with(s, Estimator::Seed { alpha }, model, dt, &r.strain)
+                .ok()?
+                .loads;
             Some((alpha, row(String::new(), &est)))
         })
         .min_by(|a, b| a.1.total().total_cmp(&b.1.total()));

@@ -24,6 +24,11 @@ pub struct Inverted {
     pub estimate: Vec<Vec<f64>>,
     /// Each load's quasi-static solve [N or N m] (the static gain alone).
     pub quasi_static: Vec<Vec<f64>>,
+    /// Each load's standard deviation [N or N m] where the estimator reports one (the
+    /// Kalman filter: its steady-state posterior, the same for every sample, under its
+    /// own model; model error and the parameters' uncertainty are not in it); empty for
+    /// the other estimators.
+    pub std: Vec<f64>,
     /// The sampling period tau \[s\].
     pub tau: f64,
     /// What ran, in a sentence: `4000 samples at tau = 0.0005 s with N = 3, ...`.
@@ -144,6 +149,7 @@ fn invert_single(
     let detail = describe_estimated(&estimated, s.spelling);
     Ok(Inverted {
         loads: vec!["force"],
+        std: estimated.force_std.into_iter().collect(),
         estimate: vec![estimated.force],
         quasi_static: vec![quasi],
         tau,
@@ -157,7 +163,11 @@ fn invert_single(
 fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> Result<Inverted> {
     let inverse = model(s, s.modes)?;
     let strain: Vec<Vec<f64>> = strain.iter().map(|c| c.to_vec()).collect();
-    let (est, estimator) = estimate(s, &inverse, tau, &strain)?;
+    let MultiEstimate {
+        loads: est,
+        std,
+        report: estimator,
+    } = estimate(s, &inverse, tau, &strain)?;
     if let Some((l, j)) = est
         .iter()
         .enumerate()
@@ -182,6 +192,7 @@ fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> 
         loads,
         estimate: est,
         quasi_static: quasi,
+        std: std.unwrap_or_default(),
         tau,
         summary,
         detail: None,
@@ -258,7 +269,7 @@ pub fn estimate(
     model: &MultiModel,
     tau: f64,
     strain: &[Vec<f64>],
-) -> Result<(Vec<Vec<f64>>, serde_json::Value)> {
+) -> Result<MultiEstimate> {
     estimate_with(s, s.estimator, model, tau, strain)
 }
 
@@ -270,7 +281,12 @@ pub fn estimate_with(
     model: &MultiModel,
     tau: f64,
     strain: &[Vec<f64>],
-) -> Result<(Vec<Vec<f64>>, serde_json::Value)> {
+) -> Result<MultiEstimate> {
+    let plain = |loads, report| MultiEstimate {
+        loads,
+        std: None,
+        report,
+    };
     match estimator {
         Estimator::Kalman {
             lag,
@@ -301,7 +317,11 @@ pub fn estimate_with(
                 "rate_std": settings.rate_std,
                 "closed_loop_spectral_radius": k.closed_loop_radius(),
             });
-            Ok((out, json))
+            Ok(MultiEstimate {
+                loads: out,
+                std: Some(k.load_std().to_vec()),
+                report: json,
+            })
         }
         Estimator::Seed { alpha } => {
             let theta = MultiTheta::new(model, tau, alpha)?;
@@ -310,9 +330,9 @@ pub fn estimate_with(
                 "alpha": alpha,
                 "spectral_radius": theta.spectral_radius(),
             });
-            Ok((theta.invert(strain), json))
+            Ok(plain(theta.invert(strain), json))
         }
-        Estimator::QuasiStatic => Ok((
+        Estimator::QuasiStatic => Ok(plain(
             quasi_static(model, strain)?,
             serde_json::json!({"estimator": "quasi-static"}),
         )),
@@ -335,9 +355,21 @@ pub fn estimate_with(
                 },
                 "spectral_radius": theta.spectral_radius(),
             });
-            Ok((theta.invert(strain), json))
+            Ok(plain(theta.invert(strain), json))
         }
     }
+}
+
+/// What [`estimate`] gives for several gauges or the moment.
+#[derive(Clone, Debug)]
+pub struct MultiEstimate {
+    /// Each load's estimate [N or N m], sample j for strain sample j.
+    pub loads: Vec<Vec<f64>>,
+    /// Each load's standard deviation [N or N m] where the estimator reports one (the
+    /// Kalman filter's steady-state posterior).
+    pub std: Option<Vec<f64>>,
+    /// The estimator and its tuning, for the JSON reports.
+    pub report: serde_json::Value,
 }
 
 /// The least-squares quasi-static loads (rows) of every sample.

@@ -438,7 +438,11 @@ fn several(s: &SensorConfig, r: &Request) -> Result<Several> {
     let (plant, rig) = r.rig.several(r.scenario, s)?;
     let inverse = model(s, s.modes)?;
     let rec = rig.record(&plant)?;
-    let (dynamic, estimator) = estimate(s, &inverse, rig.dt, &rec.strain)?;
+    let super::invert::MultiEstimate {
+        loads: dynamic,
+        report: estimator,
+        ..
+    } = estimate(s, &inverse, rig.dt, &rec.strain)?;
     let quasi = quasi_static(&inverse, &rec.strain)?;
     let scores = s
         .loads

@@ -12,7 +12,8 @@ pub struct InvertArgs {
     /// Input CSV with the header `time,strain` and uniform time steps.
     #[arg(long)]
     pub input: std::path::PathBuf,
-    /// Output CSV `time,force,force_quasi_static`; row j is the estimate for sample j.
+    /// Output CSV `time,force,force_quasi_static` (and `force_std` with the Kalman
+    /// filter); row j is the estimate for sample j.
     #[arg(long)]
     pub output: std::path::PathBuf,
     /// Invert even when h is not minimum phase for N (the estimate may diverge).
@@ -50,9 +51,19 @@ pub fn run(a: &InvertArgs) -> Result<()> {
     let mut header: Vec<String> = vec!["time".into()];
     header.extend(inverted.loads.iter().map(|l| l.to_string()));
     header.extend(inverted.loads.iter().map(|l| format!("{l}_quasi_static")));
+    // The Kalman filter's standard deviations, one column per load (a constant).
+    header.extend(
+        inverted
+            .std
+            .iter()
+            .zip(&inverted.loads)
+            .map(|(_, l)| format!("{l}_std")),
+    );
+    let std: Vec<Vec<f64>> = inverted.std.iter().map(|s| vec![*s; time.len()]).collect();
     let mut out: Vec<&[f64]> = vec![&time];
     out.extend(inverted.estimate.iter().map(|v| v.as_slice()));
     out.extend(inverted.quasi_static.iter().map(|v| v.as_slice()));
+    out.extend(std.iter().map(|v| v.as_slice()));
     let header: Vec<&str> = header.iter().map(|h| h.as_str()).collect();
     super::console::write_table(&a.output, &header, &out)?;
     errln!("inverted {} into {}", inverted.summary, a.output.display());

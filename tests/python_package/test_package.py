@@ -252,7 +252,8 @@ def test_invert_of_two_gauges_equals_the_cli_bit_for_bit(tmp_path):
     got = dynfts.invert(strain=np.vstack([rec["strain_1"], rec["strain_2"]]), time=rec["time"],
                         gauge_position=[0.03, 0.15], strain_per_curvature=[1e-3, -0.8e-3],
                         loads=["force", "moment"])
-    assert set(got) == set(want) == {"time", "force", "moment", "force_quasi_static", "moment_quasi_static"}
+    assert set(got) == set(want) == {"time", "force", "moment", "force_quasi_static", "moment_quasi_static",
+                                     "force_std", "moment_std"}
     for k in want:
         assert np.array_equal(got[k], want[k]), k
 

@@ -74,6 +74,8 @@ pub struct KalmanSettings {
 /// The steady-state augmented Kalman filter (module docs).
 #[derive(Clone, Debug)]
 pub struct KalmanEstimator {
+    /// The steady-state posterior standard deviation of the reported force \[N\].
+    force_std: f64,
     /// Spectral radius of the closed loop (checked < 1).
     closed_loop_radius: f64,
     modes: usize,
@@ -264,7 +266,7 @@ impl KalmanEstimator {
         let p = steady_covariance(&sys)?;
         let pc = &p * &sys.c;
         let s = sys.c.dot(&pc) + 1.0;
-        let gain: Vec<f64> = (pc / s).iter().copied().collect();
+        let gain: Vec<f64> = (&pc / s).iter().copied().collect();
         if gain.iter().any(|v| !v.is_finite()) {
             return Err(Error::Numerical("the Kalman gain is not finite".into()));
         }
@@ -274,7 +276,12 @@ impl KalmanEstimator {
         let kv = DVector::from_column_slice(&gain);
         let closed = (DMatrix::identity(dim, dim) - kv * sys.c.transpose()) * &sys.a;
         let radius = stable_closed_loop(closed, "the force rate")?;
+        // The posterior variance of the reported force slot u(j - lag): P - P C C^T P / s.
+        let slot = 2 * model.modes() + settings.lag;
+        let posterior = p[(slot, slot)] - pc[slot] * pc[slot] / s;
+        let force_std = posterior.max(0.0).sqrt() * force_scale;
         Ok(KalmanEstimator {
+            force_std,
             closed_loop_radius: radius,
             modes: model.modes(),
             lag: settings.lag,
@@ -294,6 +301,14 @@ impl KalmanEstimator {
             innovation_variance: s,
             sample: None,
         })
+    }
+
+    /// The standard deviation of the reported force \[N\]: the filter's steady-state
+    /// posterior for the sample `lag` periods back, under its own model (white gauge
+    /// noise of `noise_std`, a random-walk force of `force_rate_std`). It covers neither
+    /// model error nor the uncertainty of the model's parameters.
+    pub fn force_std(&self) -> f64 {
+        self.force_std
     }
 
     /// Spectral radius of the closed-loop transition `(I - K C) A` \[1\], below 1 (checked at

@@ -35,6 +35,8 @@ pub struct MultiSettings {
 /// The steady-state filter.
 #[derive(Clone, Debug)]
 pub struct MultiKalman {
+    /// Each load's steady-state posterior standard deviation [N, N m].
+    load_std: Vec<f64>,
     settings: MultiSettings,
     tau: f64,
     modes: usize,
@@ -177,6 +179,12 @@ impl MultiKalman {
         let gain = &p * c.transpose() * &s_inv;
         let closed = (DMatrix::identity(dim, dim) - &gain * &c) * &a;
         let radius = stable_closed_loop(closed, "the load rates")?;
+        // The posterior covariance P - K C P, at the reported slots of the loads.
+        let posterior = &p - &gain * &c * &p;
+        let first = 2 * model.modes() + settings.lag * model.inputs();
+        let load_std = (0..model.inputs())
+            .map(|l| posterior[(first + l, first + l)].max(0.0).sqrt() * load_scale[l])
+            .collect();
         let log_det = s.determinant().ln();
         let (n, m, pp) = (model.modes(), model.inputs(), model.outputs());
         let phi = (0..n)
@@ -196,6 +204,7 @@ impl MultiKalman {
         let c_load = (0..pp * m).map(|x| c[(x / m, 2 * n + x % m)]).collect();
         let gain_rows = (0..dim * pp).map(|x| gain[(x / pp, x % pp)]).collect();
         Ok(MultiKalman {
+            load_std,
             phi,
             gamma,
             c_modal,
@@ -218,6 +227,13 @@ impl MultiKalman {
             settings,
             sample: None,
         })
+    }
+
+    /// Each load's standard deviation [N, N m]: the filter's steady-state posterior for
+    /// the sample `lag` periods back, under its own model; it covers neither model error
+    /// nor the uncertainty of the model's parameters.
+    pub fn load_std(&self) -> &[f64] {
+        &self.load_std
     }
 
     /// Spectral radius of the closed loop \[1\], below 1.

@@ -70,6 +70,10 @@ pub struct Estimated {
     pub kalman: Option<Tuning>,
     /// The Kalman filter's closed-loop spectral radius \[1\] (below 1: stable).
     pub kalman_closed_loop_radius: Option<f64>,
+    /// The Kalman filter's standard deviation of each estimate \[N\]
+    /// ([`kalman::KalmanEstimator::force_std`]).
+    #[serde(skip)]
+    pub force_std: Option<f64>,
 }
 
 /// Runs `estimator` with `model` on `strain` sampled at tau \[s\]; `noise_std` \[strain\],
@@ -88,6 +92,7 @@ pub fn estimate(
         alpha_choice: None,
         kalman: None,
         kalman_closed_loop_radius: None,
+        force_std: None,
     };
     match estimator {
         Estimator::QuasiStatic => {
@@ -144,6 +149,7 @@ pub fn estimate(
             out.force = k.invert(strain);
             out.kalman = Some(tuning);
             out.kalman_closed_loop_radius = Some(k.closed_loop_radius());
+            out.force_std = Some(k.force_std());
         }
     }
     Ok(out)
