@@ -371,3 +371,54 @@ fn the_default_noise_scales_with_the_structure_so_the_unit_beam_reads_a_held_loa
         fmi2FreeInstance(c);
     }
 }
+
+#[test]
+fn force_std_is_the_library_filters_posterior_and_zero_where_none_is_known() {
+    let s = beam::steel();
+    let model = ModalModel::new(&s.beam, s.gauge_position, s.strain_per_curvature, 3).unwrap();
+    let dt = 0.0005;
+    let k = KalmanEstimator::new(
+        &model,
+        dt,
+        KalmanSettings {
+            noise_std: NOISE,
+            force_rate_std: RATE,
+            lag: 2,
+            hold: Hold::First,
+            static_correction: true,
+        },
+    )
+    .unwrap();
+    let read = |c: *mut c_void| unsafe {
+        let mut v = [f64::NAN; 2];
+        assert_eq!(
+            fmi2GetReal(c, [29, 30].as_ptr(), 2, v.as_mut_ptr()),
+            Status::Ok
+        );
+        v
+    };
+    unsafe {
+        let (c, st) = kalman_instance(2, NOISE);
+        assert_eq!(st, Status::Ok);
+        // The first step re-takes the sample of initialisation; the sampling period, and
+        // with it the filter, is known from the second.
+        assert_eq!(read(c), [0.0, 0.0]);
+        step(c, 0, 1e-4, dt);
+        assert_eq!(read(c), [0.0, 0.0]);
+        step(c, 1, 1e-4, dt);
+        assert_eq!(read(c), [k.force_std(), 0.0], "the library's, bit for bit");
+        assert!(k.force_std() > 0.0);
+        fmi2FreeInstance(c);
+        // eq. (12) gives none.
+        let cb = common::null_callbacks();
+        let c = fmi2Instantiate(c"s".as_ptr(), 1, GUID.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+        assert_eq!(fmi2SetInteger(c, &17, 1, &0), Status::Ok);
+        assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+        assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+        step(c, 0, 1e-4, dt);
+        step(c, 1, 1e-4, dt);
+        assert_eq!(read(c), [0.0, 0.0]);
+        fmi2FreeInstance(c);
+    }
+}

@@ -236,7 +236,9 @@ fn identity_capabilities_and_structure_match() {
             index_of("force"),
             index_of("forceQuasiStatic"),
             index_of("moment"),
-            index_of("momentQuasiStatic")
+            index_of("momentQuasiStatic"),
+            index_of("forceStd"),
+            index_of("momentStd")
         ]
     );
     let d = identity::<CantileverBeamFmu>();

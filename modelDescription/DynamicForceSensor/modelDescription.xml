@@ -184,6 +184,16 @@
       description="Kalman with loads = 2: moment-rate standard deviation [N m/s], &gt; 0">
       <Real start="10.0" unit="N.m/s" min="0"/>
     </ScalarVariable>
+    <!-- 29 -->
+    <ScalarVariable name="forceStd" valueReference="29" causality="output" variability="continuous"
+      description="Standard deviation of force [N] with the Kalman filter: its steady-state posterior under its own model (white gauge noise, a random-walk force), which leaves out model error and the parameters' uncertainty; 0 where none is known: with eq. (12), and until the filter is built at the second step (the first re-takes the sample of initialisation; the sampling period is known from the second)">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 30 -->
+    <ScalarVariable name="momentStd" valueReference="30" causality="output" variability="continuous"
+      description="Standard deviation of moment [N m] with the Kalman filter and loads = 2, as forceStd (0 with loads = 1)">
+      <Real unit="N.m"/>
+    </ScalarVariable>
     <ScalarVariable name="estimator.q[1]" valueReference="100" causality="local" variability="continuous" initial="calculated"
       description="Estimator modal displacement of mode 1 [kg^1/2 m] (mass-normalised modes); 0 for k &gt; modes">
       <Real/>
@@ -577,6 +587,8 @@
       <Unknown index="11"/>
       <Unknown index="26"/>
       <Unknown index="27"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="10"/>
@@ -587,6 +599,8 @@
       <Unknown index="20"/>
       <Unknown index="26"/>
       <Unknown index="27"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
     </InitialUnknowns>
   </ModelStructure>
 

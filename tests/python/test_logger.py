@@ -95,7 +95,7 @@ def test_values_in_the_mcap_equal_the_csv_exactly(hammer):
     # Every input, output and local of the FMU, then the truth and each estimate's error.
     locals_ = [f"estimator.q[{k}]" for k in range(1, 13)] + [f"estimator.qdot[{k}]" for k in range(1, 13)]
     locals_ += ["alphaActive"]
-    outputs = ["force", "forceQuasiStatic", "moment", "momentQuasiStatic"]
+    outputs = ["force", "forceQuasiStatic", "moment", "momentQuasiStatic", "forceStd", "momentStd"]
     assert list(by_topic["/fmu"][0].name) == ["strain"] + outputs + locals_
     assert list(by_topic["/scenario"][0].name) == ["force_true", "force_error", "forceQuasiStatic_error"]
 
@@ -104,7 +104,8 @@ def test_one_channel_per_causality_on_request(tmp_path):
     out, table = tmp_path / "c.mcap", tmp_path / "c.csv"
     run(BIN, "run", "--fmu", FMU, "--scenario", "f2", "--channels", "causality", "--out", out, "--csv", table)
     header, by_topic = check_values(out, table, BY_CAUSALITY)
-    assert list(by_topic["/fmu/outputs"][0].name) == ["force", "forceQuasiStatic", "moment", "momentQuasiStatic"]
+    assert list(by_topic["/fmu/outputs"][0].name) == ["force", "forceQuasiStatic", "moment", "momentQuasiStatic",
+                                                      "forceStd", "momentStd"]
     assert len(by_topic["/fmu/locals"][0].name) == 25
 
 

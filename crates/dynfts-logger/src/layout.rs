@@ -167,7 +167,10 @@ impl Row {
             .with_causality(Causality::Output)
             .filter(|v| v.kind != Kind::String)
             .enumerate()
+            // A force or moment output is an estimate of that load, scored against its
+            // truth; one named ...Std is a standard deviation (forceStd), not an estimate.
             .filter_map(|(i, v)| match (v.kind, v.unit.as_deref()) {
+                _ if v.name.ends_with("Std") => None,
                 (Kind::Real, Some("N")) => Some((i, 0)),
                 (Kind::Real, Some("N.m")) if moment => Some((i, 1)),
                 _ => None,

@@ -204,6 +204,13 @@ impl OnlineEstimator {
         }
     }
 
+    /// The standard deviation of the estimate \[N\]: the Kalman filter's steady-state
+    /// posterior ([`KalmanEstimator::force_std`]) once it is built (at the first step),
+    /// else None (eq. (12) gives none).
+    pub fn force_std(&self) -> Option<f64> {
+        self.kalman.as_ref().map(|k| k.force_std())
+    }
+
     /// Modal coordinate q_k (`velocity`: its rate) of the running estimator, k 0-based;
     /// 0 beyond N.
     pub fn modal_coordinate(&self, k: usize, velocity: bool) -> f64 {

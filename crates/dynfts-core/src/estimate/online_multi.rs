@@ -105,6 +105,13 @@ impl MultiOnline {
         }
     }
 
+    /// Each load's standard deviation [N, N m]: the Kalman filter's steady-state
+    /// posterior ([`MultiKalman::load_std`]) once it is built (at the first step), else
+    /// None (eq. (12) gives none).
+    pub fn load_std(&self) -> Option<&[f64]> {
+        self.kalman.as_ref().map(|k| k.load_std())
+    }
+
     /// Modal coordinate q_k (`velocity`: its rate) of the running estimator, k 0-based;
     /// 0 beyond N.
     pub fn modal_coordinate(&self, k: usize, velocity: bool) -> f64 {

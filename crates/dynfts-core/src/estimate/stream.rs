@@ -155,6 +155,15 @@ impl Stream {
         Ok(())
     }
 
+    /// Load l's standard deviation [N or N m] where the estimator gives one (the Kalman
+    /// filter, once built at the first step), else None.
+    pub fn load_std(&self, l: usize) -> Option<f64> {
+        match &self.back_end {
+            BackEnd::One(s) => s.force_std().filter(|_| l == 0),
+            BackEnd::Several(s) => s.load_std().and_then(|v| v.get(l).copied()),
+        }
+    }
+
     /// Modal coordinate q_k (`velocity`: its rate) of the running estimator, k 0-based;
     /// 0 beyond N.
     pub fn modal_coordinate(&self, k: usize, velocity: bool) -> f64 {

@@ -493,6 +493,12 @@ impl Model for ForceSensorFmu {
             vr::GAUGE_NOISE_STD => self.noise_std,
             vr::KALMAN_FORCE_RATE_STD => self.kalman_force_rate_std,
             vr::MOMENT => self.moment,
+            // 0 where no standard deviation is known (eq. (12); before the first step).
+            vr::FORCE_STD | vr::MOMENT_STD => self
+                .run
+                .as_ref()
+                .and_then(|run| run.stream.load_std((r - vr::FORCE_STD) as usize))
+                .unwrap_or(0.0),
             vr::MOMENT_QUASI_STATIC => self.moment_quasi_static,
             vr::ALPHA_ACTIVE => match self.run.as_ref().map(|r| &r.stream) {
                 Some(stream) => stream.alpha_active(self.alpha),

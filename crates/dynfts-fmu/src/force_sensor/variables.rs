@@ -70,6 +70,10 @@ pub mod vr {
     pub const MOMENT_QUASI_STATIC: u32 = 27;
     /// `kalman.momentRateStd` \[N.m/s\].
     pub const KALMAN_MOMENT_RATE_STD: u32 = 28;
+    /// `forceStd` \[N\].
+    pub const FORCE_STD: u32 = 29;
+    /// `momentStd` \[N.m\].
+    pub const MOMENT_STD: u32 = 30;
     /// gaugeK.position is GAUGE_BLOCK + 10 (K - 2), then .strainPerCurvature and .strain.
     pub const GAUGE_BLOCK: u32 = 900;
     /// damping.ratio\[k\] is DAMPING_RATIO + k - 1.
@@ -89,7 +93,7 @@ pub mod vr {
 }
 
 /// Every variable, sorted by value reference, as `modelDescription.xml` declares them.
-pub static VARIABLES: [Variable; 110] = [
+pub static VARIABLES: [Variable; 112] = [
     fixed("beam.length", vr::BEAM_LENGTH),
     fixed("beam.EI", vr::BEAM_EI),
     fixed("beam.massPerLength", vr::BEAM_MASS_PER_LENGTH),
@@ -226,6 +230,20 @@ pub static VARIABLES: [Variable; 110] = [
         Variability::Continuous,
     ),
     fixed("kalman.momentRateStd", vr::KALMAN_MOMENT_RATE_STD),
+    var(
+        "forceStd",
+        vr::FORCE_STD,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
+    ),
+    var(
+        "momentStd",
+        vr::MOMENT_STD,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
+    ),
     local("estimator.q[1]", 100),
     local("estimator.q[2]", 101),
     local("estimator.q[3]", 102),
@@ -328,23 +346,23 @@ pub static VARIABLES: [Variable; 110] = [
     ),
 ];
 
-/// Position of value reference `r` in [`VARIABLES`]: 1..=28, then q[1..12] from 100,
+/// Position of value reference `r` in [`VARIABLES`]: 1..=30, then q[1..12] from 100,
 /// qdot[1..12] from 200, alphaActive at 300, the four 12-entry parameter arrays from
 /// 400, 500, 600 and 700, and gauges 2..4 (three variables each) from 900.
 #[inline]
 pub fn index(r: u32) -> Option<usize> {
     match r {
-        1..=28 => Some(r as usize - 1),
-        100..=111 => Some(28 + (r - 100) as usize),
-        200..=211 => Some(40 + (r - 200) as usize),
-        300 => Some(52),
-        400..=411 => Some(53 + (r - 400) as usize),
-        500..=511 => Some(65 + (r - 500) as usize),
-        600..=611 => Some(77 + (r - 600) as usize),
-        700..=711 => Some(89 + (r - 700) as usize),
-        900..=902 => Some(101 + (r - 900) as usize),
-        910..=912 => Some(104 + (r - 910) as usize),
-        920..=922 => Some(107 + (r - 920) as usize),
+        1..=30 => Some(r as usize - 1),
+        100..=111 => Some(30 + (r - 100) as usize),
+        200..=211 => Some(42 + (r - 200) as usize),
+        300 => Some(54),
+        400..=411 => Some(55 + (r - 400) as usize),
+        500..=511 => Some(67 + (r - 500) as usize),
+        600..=611 => Some(79 + (r - 600) as usize),
+        700..=711 => Some(91 + (r - 700) as usize),
+        900..=902 => Some(103 + (r - 900) as usize),
+        910..=912 => Some(106 + (r - 910) as usize),
+        920..=922 => Some(109 + (r - 920) as usize),
         _ => None,
     }
 }
