@@ -464,3 +464,77 @@ fn two_gauges_commission_as_one_modal_model_that_round_trips_through_params() {
     assert!(m.0 < b.0, "modal {m:?} beam {b:?}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// identify's stderr when it refuses (the CLI, as a user runs it).
+fn identify_refusal(args: &[&str]) -> String {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
+        .arg("identify")
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(!out.status.success(), "{args:?} was accepted");
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn a_gauge_the_beam_fit_leaves_unexplained_is_named_with_its_likely_cause() {
+    let dir = std::env::temp_dir().join(format!("dynfts-unexplained-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Two gauges on the finite-element strip, whose compliant clamp and tip cap change
+    // the mode shapes: the beam fit explains the gauge near the root, not the other.
+    let gauges = [(0.05, 1e-3), (0.15, -0.8e-3)];
+    let record = dir.join("hammer.csv");
+    two_gauge_csv(&record, &first_record(2000.0, 16, 3), &gauges, false);
+    let input = record.to_str().unwrap();
+    let why = identify_refusal(&["--input", input, "--gauge-position", "0.05,0.15"]);
+    for fragment in [
+        "the beam fit leaves gauge 2 unexplained",
+        "The experimental modal model explains it",
+        "a clamp that is not rigid, a tip body",
+        "--model modal fits the modes as measured",
+        "Gauge 2's c came out negative: a gauge on the other face reads so",
+    ] {
+        assert!(why.contains(fragment), "{fragment:?} in: {why}");
+    }
+    assert!(!why.contains("Not even"), "{why}");
+    // As the message says, the modal model takes the same record.
+    common::dynfts_ok(&[
+        "identify",
+        "--input",
+        input,
+        "--gauge-position",
+        "0.05,0.15",
+        "--model",
+        "modal",
+    ]);
+    // Gauge 2's column replaced by a signal that is not strain (a 50 Hz hum with noise
+    // on a debonded gauge): the modal model does not explain it either, and the gauge
+    // itself is named.
+    let text = std::fs::read_to_string(&record).unwrap();
+    let mut lines = text.lines();
+    let mut hum = String::from(lines.next().unwrap());
+    hum.push('\n');
+    for (j, line) in lines.enumerate() {
+        let v: Vec<&str> = line.split(',').collect();
+        let t: f64 = v[0].parse().unwrap();
+        let noise = ((j * 7919) % 1000) as f64 / 1000.0 - 0.5;
+        let y = 2e-5 * (2.0 * std::f64::consts::PI * 50.0 * t).sin() + 2e-6 * noise;
+        hum.push_str(&format!("{},{},{},{y:?}\n", v[0], v[1], v[2]));
+    }
+    let debonded = dir.join("debonded.csv");
+    std::fs::write(&debonded, hum).unwrap();
+    let why = identify_refusal(&[
+        "--input",
+        debonded.to_str().unwrap(),
+        "--gauge-position",
+        "0.05,0.15",
+    ]);
+    for fragment in [
+        "the beam fit leaves gauge 2 unexplained",
+        "Not even the experimental modal model explains it",
+        "the gauge itself",
+    ] {
+        assert!(why.contains(fragment), "{fragment:?} in: {why}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

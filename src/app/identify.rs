@@ -215,12 +215,16 @@ pub fn identify(r: &Request, record: Record, sp: Spelling) -> Result<Identified>
         }
         (ModelKind::Beam, true) => {
             let fit = identify_gauges(&known, tau, force, &record.strain, r.damping_model)?;
-            if fit.normalised_rms_all > limit {
-                return Err(Error::Numerical(format!(
-                    "the fit explains the gauges only to a normalised RMS of {:?} (limit \
-                     {limit}); check L, m and the gauge positions",
-                    fit.normalised_rms
-                )));
+            if fit.normalised_rms.iter().any(|r| *r > limit) {
+                // Which cause: the experimental modal model, free in every gauge's
+                // residues, tells a structure the beam cannot follow from a gauge whose
+                // signal is not strain.
+                let columns: Vec<&[f64]> = record.strain.iter().map(|c| c.as_slice()).collect();
+                let modal = identify_modal_gauges(tau, force, &columns, modes, None)
+                    .ok()
+                    .map(|m| modal_nrms(&m));
+                let why = unexplained_gauges(&fit, &known.positions, limit, modal, sp);
+                return Err(Error::Numerical(why));
             }
             Fitted::Gauges(fit)
         }
@@ -244,6 +248,98 @@ pub fn identify(r: &Request, record: Record, sp: Spelling) -> Result<Identified>
         }
     };
     Ok(Identified { record, known, fit })
+}
+
+/// Why a several-gauge beam fit that leaves a gauge unexplained (normalised RMS above
+/// `limit`) is refused, with the likely cause. `modal` is each gauge's normalised RMS
+/// under the experimental modal model, whose residues are free per gauge: where it
+/// explains a gauge the beam does not, the gauge is sound and the beam is what does not
+/// fit (a clamp that is not rigid or a tip body change the mode shapes and frequencies,
+/// or the gauge is not at its declared h); where it does not either, the gauge's signal
+/// is not the structure's strain.
+fn unexplained_gauges(
+    fit: &GaugesFit,
+    positions: &[f64],
+    limit: f64,
+    modal: Option<Vec<f64>>,
+    sp: Spelling,
+) -> String {
+    let nrms = &fit.normalised_rms;
+    let off: Vec<usize> = (0..nrms.len()).filter(|&k| nrms[k] > limit).collect();
+    let list = |ks: &[usize], r: &[f64]| {
+        ks.iter()
+            .map(|&k| format!("gauge {} (h = {} m) {:.3}", k + 1, positions[k], r[k]))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let all: Vec<usize> = (0..nrms.len()).collect();
+    let mut why = format!(
+        "the beam fit leaves {} unexplained: normalised RMS {} (limit {limit}).",
+        if off.len() == 1 {
+            format!("gauge {}", off[0] + 1)
+        } else {
+            format!(
+                "gauges {}",
+                off.iter()
+                    .map(|k| (k + 1).to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        },
+        list(&all, nrms)
+    );
+    let sound: Vec<usize> = match &modal {
+        Some(m) => off.iter().copied().filter(|&k| m[k] <= limit).collect(),
+        None => Vec::new(),
+    };
+    let bad: Vec<usize> = off.iter().copied().filter(|k| !sound.contains(k)).collect();
+    if let Some(m) = &modal {
+        if !sound.is_empty() {
+            why += &format!(
+                " The experimental modal model explains {} ({}): {} sound, and the beam is \
+                 what does not fit there. Likely a structure that is not an ideal cantilever \
+                 (a clamp that is not rigid, a tip body: they change the mode shapes and \
+                 frequencies), or a gauge not at its declared h ({}); {} fits the modes as \
+                 measured.",
+                if sound.len() == 1 { "it" } else { "them" },
+                list(&sound, m),
+                if sound.len() == 1 {
+                    "the gauge is"
+                } else {
+                    "the gauges are"
+                },
+                sp.name("gauge-position"),
+                sp.given("model", "modal")
+            );
+        }
+        if !bad.is_empty() {
+            why += &format!(
+                " Not even the experimental modal model explains {} ({}): the signal is \
+                 not the structure's strain. Likely the gauge itself (loose, debonded, \
+                 another channel, a broken bridge).",
+                if bad.len() == 1 { "it" } else { "them" },
+                list(&bad, m)
+            );
+        }
+    } else {
+        why += &format!(
+            " Likely its position ({}), a structure that is not an ideal cantilever (a clamp \
+             that is not rigid, a tip body: {} fits the modes as measured), or the gauge \
+             itself.",
+            sp.name("gauge-position"),
+            sp.given("model", "modal")
+        );
+    }
+    for &k in &off {
+        if fit.strain_per_curvature[k] < 0.0 {
+            why += &format!(
+                " Gauge {}'s c came out negative: a gauge on the other face reads so, and so \
+                 does one wired reversed.",
+                k + 1
+            );
+        }
+    }
+    why
 }
 
 /// Each gauge's normalised RMS of a several-gauge modal fit.
