@@ -4,9 +4,10 @@
 //! does it: the experimental modal model fitted on one hammer record, the filter tuned
 //! by maximum likelihood on a second, whose true force is the reference.
 //!
-//! What the figure covers: the filter's steady-state posterior under its own model
-//! (white gauge noise, a random-walk force). It does not cover model error or the
-//! identified parameters' uncertainty (issue 25: not yet propagated).
+//! What the figure is: the filter's steady-state posterior under its own model (white
+//! gauge noise, a random-walk force), widened where the normalised innovations say the
+//! record departs from that model (inside impacts). Not in it: the identified
+//! parameters' uncertainty (not propagated; issue 25).
 
 mod common;
 mod fe_beam;
@@ -31,7 +32,7 @@ fn record(impacts: Vec<(f64, f64, f64)>, offset: f64, seed: u64) -> Recording {
 }
 
 #[test]
-fn the_posterior_std_covers_the_errors_overall_but_not_yet_inside_impacts() {
+fn the_reported_std_covers_the_errors_overall_and_inside_impacts() {
     let beam = FeBeam::steel_on_compliant_clamp();
     let tau = 1.0 / 2000.0;
     let one = record(
@@ -65,34 +66,51 @@ fn the_posterior_std_covers_the_errors_overall_but_not_yet_inside_impacts() {
         force_rate_std: None,
     };
     let est = estimate(kalman, &model, tau, &r2.strain, None).unwrap();
-    let sigma = est.force_std.expect("the Kalman filter reports its std");
+    let sigma = est
+        .force_std
+        .clone()
+        .expect("the Kalman filter reports its std");
     let n = r2.force.len();
-    let within = |range: &mut dyn Iterator<Item = usize>| {
-        let (mut inside, mut all) = (0usize, 0usize);
-        for j in range {
+    assert_eq!(sigma.len(), n);
+    let coverage = |sigma: &dyn Fn(usize) -> f64, inside: bool| {
+        let (mut within, mut all) = (0usize, 0usize);
+        for j in (0..n).filter(|j| !inside || r2.force[*j] > 0.0) {
             all += 1;
-            if (est.force[j] - r2.force[j]).abs() <= 2.0 * sigma {
-                inside += 1;
+            if (est.force[j] - r2.force[j]).abs() <= 2.0 * sigma(j) {
+                within += 1;
             }
         }
-        inside as f64 / all as f64
+        within as f64 / all as f64
     };
-    let overall = within(&mut (0..n));
-    let impacts = within(&mut (0..n).filter(|j| r2.force[*j] > 0.0));
     let rms_force = (r2.force.iter().map(|f| f * f).sum::<f64>() / n as f64).sqrt();
-    eprintln!(
-        "sigma {sigma:.4} N ({:.1} % of the RMS force {rms_force:.3} N); |error| <= 2 sigma \
-         on {:.1} % of the samples, {:.1} % inside impacts",
-        100.0 * sigma / rms_force,
-        100.0 * overall,
-        100.0 * impacts
+    let mut sorted = sigma.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[n / 2];
+    let (overall, impacts) = (
+        coverage(&|j| sigma[j], false),
+        coverage(&|j| sigma[j], true),
     );
-    // Overall: 85-99 % within 2 sigma, and informative (under 20 % of the RMS force).
-    // Measured: 96.6 %, sigma 17.4 % of the RMS force.
+    // The posterior alone, the floor of the widened sigma.
+    let floor = sorted[0];
+    let (plain, plain_impacts) = (coverage(&|_| floor, false), coverage(&|_| floor, true));
+    let peak_sigma = sigma.iter().fold(0.0f64, |m, s| m.max(*s));
+    eprintln!(
+        "within 2 sigma: {:.1} % of the samples, {:.1} % inside impacts (the posterior \
+         {floor:.4} N alone: {:.1} %, {:.1} %); median sigma {median:.4} N = {:.1} % of the \
+         RMS force {rms_force:.3} N; largest sigma {peak_sigma:.3} N",
+        100.0 * overall,
+        100.0 * impacts,
+        100.0 * plain,
+        100.0 * plain_impacts,
+        100.0 * median / rms_force
+    );
+    // Issue 25's acceptance: 85-99 % overall, at least 70 % inside impacts, and a median
+    // sigma under 20 % of the RMS force (informative, not a blanket).
     assert!((0.85..=0.99).contains(&overall), "{overall}");
-    assert!(sigma < 0.2 * rms_force, "{sigma} vs {rms_force}");
-    // Inside impacts the errors are model error growing with the load, which a constant
-    // posterior does not cover (measured 36 %, against issue 25's 70 %): the widening by
-    // the identified parameters' uncertainty is what is missing.
-    assert!(impacts < overall);
+    assert!(impacts >= 0.70, "{impacts}");
+    assert!(median < 0.2 * rms_force, "{median} vs {rms_force}");
+    // The widening is what covers the impacts: the posterior alone does not.
+    assert!(plain_impacts < 0.5, "{plain_impacts}");
+    // Between impacts the record follows the model: there sigma is the posterior.
+    assert!((median / floor - 1.0).abs() < 1e-12, "{median} vs {floor}");
 }

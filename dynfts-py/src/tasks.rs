@@ -83,7 +83,6 @@ pub fn invert<'py>(
     notes.extend(inverted.tare.as_ref().map(|t| t.describe()));
     notes.extend(inverted.detail.clone());
     let out = PyDict::new(py);
-    let n = t.len();
     out.set_item("time", t.into_pyarray(py))?;
     let loads = inverted.loads.clone();
     for (name, v) in loads.iter().zip(inverted.estimate) {
@@ -93,8 +92,8 @@ pub fn invert<'py>(
         out.set_item(format!("{name}_quasi_static"), v.into_pyarray(py))?;
     }
     // The Kalman filter's standard deviations, as columns like the CLI's.
-    for (name, s) in loads.iter().zip(&inverted.std) {
-        out.set_item(format!("{name}_std"), vec![*s; n].into_pyarray(py))?;
+    for (name, s) in loads.iter().zip(inverted.std) {
+        out.set_item(format!("{name}_std"), s.into_pyarray(py))?;
     }
     Ok((out, notes))
 }

@@ -24,11 +24,13 @@ pub struct Inverted {
     pub estimate: Vec<Vec<f64>>,
     /// Each load's quasi-static solve [N or N m] (the static gain alone).
     pub quasi_static: Vec<Vec<f64>>,
-    /// Each load's standard deviation [N or N m] where the estimator reports one (the
-    /// Kalman filter: its steady-state posterior, the same for every sample, under its
-    /// own model; model error and the parameters' uncertainty are not in it); empty for
-    /// the other estimators.
-    pub std: Vec<f64>,
+    /// Each load's standard deviation [N or N m] per sample where the estimator reports
+    /// one (the Kalman filter), empty for the others. One gauge with the force: the
+    /// steady-state posterior widened where the record departs from the filter's model
+    /// ([`crate::estimate::kalman::KalmanEstimator::force_std_widened`]); several gauges
+    /// or the moment: the steady-state posterior. Not in it: the parameters'
+    /// uncertainty.
+    pub std: Vec<Vec<f64>>,
     /// The sampling period tau \[s\].
     pub tau: f64,
     /// What ran, in a sentence: `4000 samples at tau = 0.0005 s with N = 3, ...`.
@@ -192,7 +194,11 @@ fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> 
         loads,
         estimate: est,
         quasi_static: quasi,
-        std: std.unwrap_or_default(),
+        std: std
+            .unwrap_or_default()
+            .into_iter()
+            .map(|s| vec![s; time.len()])
+            .collect(),
         tau,
         summary,
         detail: None,

@@ -51,7 +51,7 @@ pub fn run(a: &InvertArgs) -> Result<()> {
     let mut header: Vec<String> = vec!["time".into()];
     header.extend(inverted.loads.iter().map(|l| l.to_string()));
     header.extend(inverted.loads.iter().map(|l| format!("{l}_quasi_static")));
-    // The Kalman filter's standard deviations, one column per load (a constant).
+    // The Kalman filter's standard deviations, one column per load.
     header.extend(
         inverted
             .std
@@ -59,11 +59,10 @@ pub fn run(a: &InvertArgs) -> Result<()> {
             .zip(&inverted.loads)
             .map(|(_, l)| format!("{l}_std")),
     );
-    let std: Vec<Vec<f64>> = inverted.std.iter().map(|s| vec![*s; time.len()]).collect();
     let mut out: Vec<&[f64]> = vec![&time];
     out.extend(inverted.estimate.iter().map(|v| v.as_slice()));
     out.extend(inverted.quasi_static.iter().map(|v| v.as_slice()));
-    out.extend(std.iter().map(|v| v.as_slice()));
+    out.extend(inverted.std.iter().map(|v| v.as_slice()));
     let header: Vec<&str> = header.iter().map(|h| h.as_str()).collect();
     super::console::write_table(&a.output, &header, &out)?;
     errln!("inverted {} into {}", inverted.summary, a.output.display());

@@ -71,9 +71,9 @@ pub struct Estimated {
     /// The Kalman filter's closed-loop spectral radius \[1\] (below 1: stable).
     pub kalman_closed_loop_radius: Option<f64>,
     /// The Kalman filter's standard deviation of each estimate \[N\]
-    /// ([`kalman::KalmanEstimator::force_std`]).
+    /// ([`kalman::KalmanEstimator::force_std_widened`]).
     #[serde(skip)]
-    pub force_std: Option<f64>,
+    pub force_std: Option<Vec<f64>>,
 }
 
 /// Runs `estimator` with `model` on `strain` sampled at tau \[s\]; `noise_std` \[strain\],
@@ -149,7 +149,7 @@ pub fn estimate(
             out.force = k.invert(strain);
             out.kalman = Some(tuning);
             out.kalman_closed_loop_radius = Some(k.closed_loop_radius());
-            out.force_std = Some(k.force_std());
+            out.force_std = Some(k.force_std_widened(strain));
         }
     }
     Ok(out)
