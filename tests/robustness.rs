@@ -69,10 +69,11 @@ fn fmu_run(
     }
 }
 
-#[test]
-fn accurate_or_refused_never_non_finite_across_scales_and_sampling() {
+/// The steel strip scaled by 1e-3, 1 and 1e3 in L, EI and m (27 beams), each with the
+/// seed's 0.5 % damping on mode 1 and a gauge at 0.6 L: (the three scales, beam, h, c).
+fn scaled_beams() -> Vec<(f64, f64, f64, Beam, f64, f64)> {
     let base = beam::steel();
-    let (mut accurate, mut refused) = (0, 0);
+    let mut out = Vec::new();
     for ls in [1e-3, 1.0, 1e3] {
         for es in [1e-3, 1.0, 1e3] {
             for ms in [1e-3, 1.0, 1e3] {
@@ -82,32 +83,40 @@ fn accurate_or_refused_never_non_finite_across_scales_and_sampling() {
                     mass_per_length: base.beam.mass_per_length * ms,
                     damping: 0.0,
                 };
-                // Keep the seed's 0.5 % damping on mode 1 at every scale.
                 b.damping = 0.005 * b.ei / b.natural_frequency(1);
                 let (h, c) = (0.6 * b.length, base.strain_per_curvature * ls);
-                let m = ModalModel::new(&b, h, c, 3).unwrap();
-                for wt in [1e-6, 1e-3, 0.3, 3.0, 1e3] {
-                    let tau = wt / b.natural_frequency(3);
-                    // A record eq. (12)'s own scheme made from a known force: an accurate
-                    // inverse returns that force (the output after the step from t_j
-                    // estimates sample j).
-                    let f: Vec<f64> = (0..300)
-                        .map(|j| 1.0 + (0.05 * j as f64).sin() + 0.3 * (0.31 * j as f64).cos())
-                        .collect();
-                    let y = theta_scheme_strain(&m, tau, 0.5, &f);
-                    match fmu_run(&b, h, c, tau, &y, SEED) {
-                        Ok(got) => {
-                            for (j, (a, r)) in got.iter().zip(&f).enumerate() {
-                                assert!(
-                                    (a - r).abs() <= 1e-6 * 1.8,
-                                    "L x{ls} EI x{es} m x{ms} wt {wt}: sample {j}: {a} vs {r}"
-                                );
-                            }
-                            accurate += 1;
-                        }
-                        Err(_) => refused += 1,
+                out.push((ls, es, ms, b, h, c));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn accurate_or_refused_never_non_finite_across_scales_and_sampling() {
+    let (mut accurate, mut refused) = (0, 0);
+    for (ls, es, ms, b, h, c) in scaled_beams() {
+        let m = ModalModel::new(&b, h, c, 3).unwrap();
+        for wt in [1e-6, 1e-3, 0.3, 3.0, 1e3] {
+            let tau = wt / b.natural_frequency(3);
+            // A record eq. (12)'s own scheme made from a known force: an accurate
+            // inverse returns that force (the output after the step from t_j
+            // estimates sample j).
+            let f: Vec<f64> = (0..300)
+                .map(|j| 1.0 + (0.05 * j as f64).sin() + 0.3 * (0.31 * j as f64).cos())
+                .collect();
+            let y = theta_scheme_strain(&m, tau, 0.5, &f);
+            match fmu_run(&b, h, c, tau, &y, SEED) {
+                Ok(got) => {
+                    for (j, (a, r)) in got.iter().zip(&f).enumerate() {
+                        assert!(
+                            (a - r).abs() <= 1e-6 * 1.8,
+                            "L x{ls} EI x{es} m x{ms} wt {wt}: sample {j}: {a} vs {r}"
+                        );
                     }
+                    accurate += 1;
                 }
+                Err(_) => refused += 1,
             }
         }
     }
@@ -133,37 +142,24 @@ fn huge_strain_steps_give_finite_outputs() {
 fn the_default_filter_reads_a_held_load_or_refuses_across_scales_and_sampling() {
     // Its default noise is the strain of a 2.5 mN force at the gauge, so its Riccati
     // equation is as well scaled on every beam as on the steel strip.
-    let base = beam::steel();
     let (mut accurate, mut refused) = (0, 0);
-    for ls in [1e-3, 1.0, 1e3] {
-        for es in [1e-3, 1.0, 1e3] {
-            for ms in [1e-3, 1.0, 1e3] {
-                let mut b = Beam {
-                    length: base.beam.length * ls,
-                    ei: base.beam.ei * es,
-                    mass_per_length: base.beam.mass_per_length * ms,
-                    damping: 0.0,
-                };
-                b.damping = 0.005 * b.ei / b.natural_frequency(1);
-                let (h, c) = (0.6 * b.length, base.strain_per_curvature * ls);
-                // 3 N held: strain = c (L - h) F / EI, the beam's closed form.
-                let strain = 3.0 * c * (b.length - h) / b.ei;
-                let omega3 = ModalModel::new(&b, h, c, 3).unwrap().omega[2];
-                for wt in [1e-6, 1e-3, 0.3, 3.0, 1e3] {
-                    let tau = wt / omega3;
-                    match fmu_run(&b, h, c, tau, &[strain; 300], None) {
-                        Ok(got) => {
-                            for (j, a) in got.iter().enumerate() {
-                                assert!(
-                                    (a - 3.0).abs() <= 1e-6 * 3.0,
-                                    "L x{ls} EI x{es} m x{ms} wt {wt}: sample {j}: {a}"
-                                );
-                            }
-                            accurate += 1;
-                        }
-                        Err(_) => refused += 1,
+    for (ls, es, ms, b, h, c) in scaled_beams() {
+        // 3 N held: strain = c (L - h) F / EI, the beam's closed form.
+        let strain = 3.0 * c * (b.length - h) / b.ei;
+        let omega3 = ModalModel::new(&b, h, c, 3).unwrap().omega[2];
+        for wt in [1e-6, 1e-3, 0.3, 3.0, 1e3] {
+            let tau = wt / omega3;
+            match fmu_run(&b, h, c, tau, &[strain; 300], None) {
+                Ok(got) => {
+                    for (j, a) in got.iter().enumerate() {
+                        assert!(
+                            (a - 3.0).abs() <= 1e-6 * 3.0,
+                            "L x{ls} EI x{es} m x{ms} wt {wt}: sample {j}: {a}"
+                        );
                     }
+                    accurate += 1;
                 }
+                Err(_) => refused += 1,
             }
         }
     }
