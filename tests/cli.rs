@@ -1177,19 +1177,27 @@ fn force_and_moment_from_two_gauges_through_simulate_and_invert() {
     assert!(o.status.success(), "{}", stderr(&o));
     let got = std::fs::read_to_string(&out).unwrap();
     let mut got_lines = got.lines();
-    // The Kalman filter's standard deviations follow, one constant column per load.
+    // The Kalman filter's standard deviations follow, one column per load: its
+    // posterior, widened where the record departs from the model (never below it).
     assert_eq!(
         got_lines.next().unwrap(),
         "time,force,moment,force_quasi_static,moment_quasi_static,force_std,moment_std"
     );
-    let mut std: Option<(f64, f64)> = None;
+    let mut std = Vec::new();
     for (g, r) in got_lines.zip(&rows) {
         let v: Vec<f64> = g.split(',').map(|x| x.parse().unwrap()).collect();
         assert_eq!(v[1], r[fd].parse::<f64>().unwrap());
         assert_eq!(v[2], r[md].parse::<f64>().unwrap());
-        assert!(v[5] > 0.0 && v[6] > 0.0);
-        assert_eq!(*std.get_or_insert((v[5], v[6])), (v[5], v[6]));
+        assert!(v[5].is_finite() && v[5] > 0.0 && v[6].is_finite() && v[6] > 0.0);
+        std.push((v[5], v[6]));
     }
+    // Widened somewhere (the hammer's impacts), the posterior elsewhere.
+    let floor = std
+        .iter()
+        .fold((f64::MAX, f64::MAX), |m, s| (m.0.min(s.0), m.1.min(s.1)));
+    assert!(
+        std.iter().any(|s| s.0 > floor.0) && std.iter().filter(|s| s.0 == floor.0).count() > 10
+    );
     // eq. (12) on the square system.
     let mut seed = vec![
         "simulate",

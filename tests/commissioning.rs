@@ -431,6 +431,37 @@ fn two_gauges_commission_as_one_modal_model_that_round_trips_through_params() {
         })
     };
     let modal_ratios = invert(&params);
+    // The force's standard deviation from both gauges (the filter's posterior, widened
+    // where the record departs from its model) covers the errors: at least 85 % of all
+    // samples within 2 sigma and 70 % of those inside impacts. It is conservative here
+    // (measured: 100 % and 100 %, a median of 27 % of the RMS force, where one gauge's
+    // is 17 %; the issue's 99 % and 20 % are for one gauge, tests/uncertainty.rs), and
+    // not a blanket: under half the RMS force.
+    let table = common::read_csv_columns(&dir.join("force.csv"));
+    let (force, sigma) = (&table["force"], &table["force_std"]);
+    let n = truth.len();
+    let within = |inside: bool| {
+        let rows: Vec<usize> = (0..n).filter(|j| !inside || truth[*j] > 0.0).collect();
+        let hits = rows
+            .iter()
+            .filter(|j| (force[**j] - truth[**j]).abs() <= 2.0 * sigma[**j])
+            .count();
+        hits as f64 / rows.len() as f64
+    };
+    let mut sorted = sigma.clone();
+    sorted.sort_by(f64::total_cmp);
+    let rms = (truth.iter().map(|f| f * f).sum::<f64>() / n as f64).sqrt();
+    let (overall, impacts, median) = (within(false), within(true), sorted[n / 2]);
+    println!(
+        "two gauges: within 2 sigma {:.1} % of the samples, {:.1} % inside impacts; median \
+         sigma {median:.4} N = {:.1} % of the RMS force",
+        100.0 * overall,
+        100.0 * impacts,
+        100.0 * median / rms
+    );
+    assert!(overall >= 0.85, "{overall}");
+    assert!(impacts >= 0.70, "{impacts}");
+    assert!(median < 0.5 * rms, "{median} vs {rms}");
     // The beam model fitted to the same two gauges, for comparison: its ideal clamp
     // cannot follow the compliant one.
     let beam_params = dir.join("beam.json");

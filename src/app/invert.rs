@@ -25,11 +25,10 @@ pub struct Inverted {
     /// Each load's quasi-static solve [N or N m] (the static gain alone).
     pub quasi_static: Vec<Vec<f64>>,
     /// Each load's standard deviation [N or N m] per sample where the estimator reports
-    /// one (the Kalman filter), empty for the others. One gauge with the force: the
-    /// steady-state posterior widened where the record departs from the filter's model
-    /// ([`crate::estimate::kalman::KalmanEstimator::force_std_widened`]); several gauges
-    /// or the moment: the steady-state posterior. Not in it: the parameters'
-    /// uncertainty.
+    /// one (the Kalman filter), empty for the others: the steady-state posterior widened
+    /// where the record departs from the filter's model
+    /// ([`crate::estimate::kalman::KalmanEstimator::force_std_widened`],
+    /// [`MultiKalman::load_std_widened`]). Not in it: the parameters' uncertainty.
     pub std: Vec<Vec<f64>>,
     /// The sampling period tau \[s\].
     pub tau: f64,
@@ -194,11 +193,7 @@ fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> 
         loads,
         estimate: est,
         quasi_static: quasi,
-        std: std
-            .unwrap_or_default()
-            .into_iter()
-            .map(|s| vec![s; time.len()])
-            .collect(),
+        std: std.unwrap_or_default(),
         tau,
         summary,
         detail: None,
@@ -316,6 +311,7 @@ pub fn estimate_with(
             })?;
             let mut k = MultiKalman::new(model, tau, settings.clone())?;
             let out = k.invert(strain);
+            let std = k.load_std_widened(strain);
             let json = serde_json::json!({
                 "estimator": "kalman",
                 "lag": lag,
@@ -325,7 +321,7 @@ pub fn estimate_with(
             });
             Ok(MultiEstimate {
                 loads: out,
-                std: Some(k.load_std().to_vec()),
+                std: Some(std),
                 report: json,
             })
         }
@@ -371,9 +367,9 @@ pub fn estimate_with(
 pub struct MultiEstimate {
     /// Each load's estimate [N or N m], sample j for strain sample j.
     pub loads: Vec<Vec<f64>>,
-    /// Each load's standard deviation [N or N m] where the estimator reports one (the
-    /// Kalman filter's steady-state posterior).
-    pub std: Option<Vec<f64>>,
+    /// Each load's standard deviation per sample [N or N m] where the estimator reports
+    /// one (the Kalman filter: [`MultiKalman::load_std_widened`]).
+    pub std: Option<Vec<Vec<f64>>>,
     /// The estimator and its tuning, for the JSON reports.
     pub report: serde_json::Value,
 }

@@ -572,20 +572,8 @@ impl KalmanEstimator {
     /// those inside impacts lie within 2 sigma (the posterior alone: 97 % and 36 %).
     pub fn force_std_widened(&mut self, strain: &[f64]) -> Vec<f64> {
         let nu = self.normalised_innovations(strain);
-        let n = nu.len();
-        let half = self.lag + 3;
-        // Prefix sums of nu^2, for each window's mean in O(1).
-        let mut sums = vec![0.0; n + 1];
-        for (j, v) in nu.iter().enumerate() {
-            sums[j + 1] = sums[j] + v * v;
-        }
-        (0..n)
-            .map(|j| {
-                let (a, b) = (j.saturating_sub(half), (j + 1 + half).min(n - 1));
-                let mean = (sums[b + 1] - sums[a]) / (b + 1 - a) as f64;
-                self.force_std * mean.max(1.0).sqrt()
-            })
-            .collect()
+        let nu2: Vec<f64> = nu.iter().map(|v| v * v).collect();
+        widened_std(self.force_std, &nu2, self.lag)
     }
 
     /// Runs the filter over `strain` from its static start, calling `f(j, e)` with each
@@ -610,6 +598,27 @@ impl KalmanEstimator {
             self.step(*y);
         }
     }
+}
+
+/// Each sample's standard deviation: `posterior` widened by the RMS of the normalised
+/// innovations (their squares `nu2`, one per sample, unit mean under the filter's model)
+/// over a centred window of `lag + 3` samples either side, where that RMS is above 1.
+/// One rule for every filter (one gauge, several gauges and loads).
+pub(crate) fn widened_std(posterior: f64, nu2: &[f64], lag: usize) -> Vec<f64> {
+    let n = nu2.len();
+    let half = lag + 3;
+    // Prefix sums, for each window's mean in O(1).
+    let mut sums = vec![0.0; n + 1];
+    for (j, v) in nu2.iter().enumerate() {
+        sums[j + 1] = sums[j] + v;
+    }
+    (0..n)
+        .map(|j| {
+            let (a, b) = (j.saturating_sub(half), (j + 1 + half).min(n - 1));
+            let mean = (sums[b + 1] - sums[a]) / (b + 1 - a) as f64;
+            posterior * mean.max(1.0).sqrt()
+        })
+        .collect()
 }
 
 /// The minimiser of `f` over log-ratios in [-4, 8]: a scan in half decades, then golden

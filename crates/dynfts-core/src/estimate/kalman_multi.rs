@@ -462,28 +462,57 @@ impl MultiKalman {
     /// Sum over samples after `burn_in` of `e^T S^-1 e` (scaled), the innovations'
     /// quadratic form, and the count: with `ln det S` the negative log-likelihood.
     fn innovation_sum(&mut self, strain: &[Vec<f64>], burn_in: usize) -> (f64, usize) {
+        let (mut sum, mut count) = (0.0, 0);
+        self.each_innovation_form(strain, |j, q| {
+            if j > burn_in {
+                sum += q;
+                count += 1;
+            }
+        });
+        (sum, count)
+    }
+
+    /// Each load's standard deviation per sample [N, N m] for the estimates of
+    /// [`MultiKalman::invert`] on `strain` (the filter is run again from its start): the
+    /// posterior [`MultiKalman::load_std`], widened where the record departs from the
+    /// filter's model by the innovations' quadratic form per gauge, `e^T S^-1 e / p` (unit
+    /// mean under the model), as one gauge's filter does
+    /// ([`super::kalman::KalmanEstimator::force_std_widened`]).
+    pub fn load_std_widened(&mut self, strain: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let n = strain.first().map_or(0, |s| s.len());
+        let mut nu2 = vec![0.0; n];
+        let p = self.gauges as f64;
+        self.each_innovation_form(strain, |j, q| nu2[j] = q / p);
+        let lag = self.settings.lag;
+        self.load_std
+            .iter()
+            .map(|s| super::kalman::widened_std(*s, &nu2, lag))
+            .collect()
+    }
+
+    /// Runs the filter over `strain` from the first sample's static state, calling
+    /// `f(j, q)` with the innovations' quadratic form `e^T S^-1 e` of each sample j >= 1
+    /// before its update.
+    fn each_innovation_form(&mut self, strain: &[Vec<f64>], mut f: impl FnMut(usize, f64)) {
         let n = strain.first().map_or(0, |s| s.len());
         // Each record (or block of one) starts from its own first sample's static state.
         self.sample = None;
         let mut y = vec![0.0; self.gauges];
         let mut u = vec![0.0; self.loads];
-        let (mut sum, mut count) = (0.0, 0);
         for j in 0..n {
             for (i, s) in strain.iter().enumerate() {
                 y[i] = s[j];
             }
             if j > 0 {
                 self.predict_and_innovate(&y);
-                if j > burn_in {
-                    sum += self
-                        .innovation
-                        .dot(&(&self.innovation_inverse * &self.innovation));
-                    count += 1;
-                }
+                f(
+                    j,
+                    self.innovation
+                        .dot(&(&self.innovation_inverse * &self.innovation)),
+                );
             }
             self.step(&y, &mut u);
         }
-        (sum, count)
     }
 }
 
