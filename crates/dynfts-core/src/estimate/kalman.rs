@@ -401,17 +401,17 @@ impl KalmanEstimator {
         };
         // The sum of the updated state is finite only if every entry is (it may also
         // overflow for finite entries near f64::MAX: refused too, conservatively).
-        if !self.predict_and_update(y).is_finite() {
+        if !self.predict_and_update(y).1.is_finite() {
             return None;
         }
         std::mem::swap(&mut self.z, &mut self.scratch);
         Some(self.commit(prev + 1))
     }
 
-    /// The prediction from `z` and its update by y, written to `scratch`; returns the sum
-    /// of the updated state.
+    /// The prediction from `z` and its update by y, written to `scratch`; returns the
+    /// innovation (scaled units) and the sum of the updated state.
     #[inline]
-    fn predict_and_update(&mut self, y: f64) -> f64 {
+    fn predict_and_update(&mut self, y: f64) -> (f64, f64) {
         let n = self.modes;
         let u = self.z[2 * n];
         let mut predicted = 0.0;
@@ -435,7 +435,7 @@ impl KalmanEstimator {
             *s += k * innovation;
             sum += *s;
         }
-        sum
+        (innovation, sum)
     }
 
     /// Records sample j as consumed and reports the estimate of sample j - lag.
@@ -582,20 +582,14 @@ impl KalmanEstimator {
         let Some((first, rest)) = strain.split_first() else {
             return;
         };
-        self.start(*first);
-        let n = self.modes;
+        let mut prev = self.start(*first).sample;
+        // One prediction per sample: its innovation, then the update it makes.
         for (j, y) in rest.iter().enumerate() {
-            let mut predicted = 0.0;
-            let u = self.z[2 * n];
-            for k in 0..n {
-                let p = &self.phi[k];
-                let g = &self.gamma0[k];
-                predicted +=
-                    self.output[k] * (p[0] * self.z[2 * k] + p[1] * self.z[2 * k + 1] + g[0] * u);
-            }
-            predicted += self.feedthrough * u;
-            f(j, y / self.settings.noise_std - predicted);
-            self.step(*y);
+            let (innovation, _) = self.predict_and_update(*y);
+            f(j, innovation);
+            std::mem::swap(&mut self.z, &mut self.scratch);
+            prev += 1;
+            self.commit(prev);
         }
     }
 }

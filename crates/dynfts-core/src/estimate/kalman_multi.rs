@@ -357,6 +357,12 @@ impl MultiKalman {
     /// The prediction, updated by the innovation of y, in `predicted`; returns its sum.
     fn predict_and_update(&mut self, y: &[f64]) -> f64 {
         self.predict_and_innovate(y);
+        self.update()
+    }
+
+    /// The prediction in `predicted` updated by the innovation in `innovation`; returns
+    /// its sum.
+    fn update(&mut self) -> f64 {
         let p = self.gauges;
         let (pred, e) = (self.predicted.as_mut_slice(), self.innovation.as_slice());
         let mut sum = 0.0;
@@ -503,15 +509,20 @@ impl MultiKalman {
             for (i, s) in strain.iter().enumerate() {
                 y[i] = s[j];
             }
-            if j > 0 {
-                self.predict_and_innovate(&y);
-                f(
-                    j,
-                    self.innovation
-                        .dot(&(&self.innovation_inverse * &self.innovation)),
-                );
-            }
-            self.step(&y, &mut u);
+            let Some(prev) = self.sample else {
+                self.step(&y, &mut u);
+                continue;
+            };
+            // One prediction per sample: its innovation's form, then the update it makes.
+            self.predict_and_innovate(&y);
+            f(
+                j,
+                self.innovation
+                    .dot(&(&self.innovation_inverse * &self.innovation)),
+            );
+            self.update();
+            std::mem::swap(&mut self.z, &mut self.predicted);
+            self.commit(prev + 1, &mut u);
         }
     }
 }
