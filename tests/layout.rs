@@ -145,7 +145,7 @@ fn ident_char(c: Option<&char>) -> bool {
 
 /// The workspace's library crates by their short names (`dynfts-core` is `core`), with
 /// the root package, `dynfts` (the facade and the command line), as `dynfts`.
-const CRATES: [&str; 6] = ["dynfts", "core", "fmi", "fmu", "io", "logger"];
+const CRATES: [&str; 7] = ["dynfts", "core", "fmi", "fmu", "io", "logger", "live"];
 
 /// The `src/` folder of a crate named as in [`CRATES`].
 fn src_of(krate: &str) -> PathBuf {
@@ -357,6 +357,8 @@ fn the_crates_depend_one_way() {
         deps("crates/dynfts-logger"),
         set(&["dynfts-core", "dynfts-fmi", "dynfts-io"])
     );
+    // The live view is a sink the logger is handed: the logger knows no protocol.
+    assert_eq!(deps("crates/dynfts-live"), set(&["dynfts-logger"]));
     // Each FMU binary is its model and the glue, nothing else.
     for b in [
         "fmu_build/dynamic_force_sensor",
@@ -405,12 +407,62 @@ fn the_fmu_binaries_link_none_of_the_loggers_world() {
             "cc",
             "dynfts-logger",
             "dynfts-io",
+            "dynfts-live",
+            "foxglove",
+            "tokio",
         ] {
             assert!(
                 !names.contains(banned),
                 "{package} depends on {banned}:\n{tree}"
             );
         }
+    }
+}
+
+/// The normal dependencies of a workspace package, by name, as `cargo tree` resolves them
+/// for that package alone (its own features, as `maturin` builds it).
+fn dependency_names(package: &str) -> BTreeSet<String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = std::process::Command::new(&cargo)
+        .current_dir(root())
+        .args([
+            "tree",
+            "--offline",
+            "-e",
+            "normal",
+            "--prefix",
+            "none",
+            "-p",
+            package,
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let tree = String::from_utf8(out.stdout).unwrap();
+    tree.lines()
+        .filter_map(|l| l.split(' ').next())
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn the_live_server_is_the_command_lines_and_not_the_python_packages() {
+    let cli = dependency_names("dynfts");
+    assert!(
+        cli.contains("dynfts-live") && cli.contains("foxglove"),
+        "{cli:?}"
+    );
+    let python = dependency_names("dynfts-py");
+    assert!(
+        python.contains("dynfts") && python.contains("pyo3"),
+        "{python:?}"
+    );
+    for banned in ["dynfts-live", "foxglove", "tokio"] {
+        assert!(!python.contains(banned), "dynfts-py depends on {banned}");
     }
 }
 

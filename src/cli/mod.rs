@@ -417,6 +417,9 @@ fn demo(model: &ModelArgs) -> Result<()> {
                 out: out.clone(),
                 csv: None,
                 step_timeout: None,
+                #[cfg(feature = "live")]
+                live: None,
+                realtime: None,
                 in_process: false,
             };
             outln!(
@@ -474,6 +477,9 @@ fn demo_system(dir: &std::path::Path) -> Result<bool> {
         out: out.clone(),
         csv: None,
         step_timeout: None,
+        #[cfg(feature = "live")]
+        live: None,
+        realtime: None,
         in_process: false,
     };
     run::run(&system)?;

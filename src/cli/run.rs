@@ -85,6 +85,19 @@ pub struct RunArgs {
         allow_hyphen_values = true
     )]
     pub step_timeout: Option<f64>,
+    /// Serve the run live over the Foxglove WebSocket protocol while it writes the MCAP,
+    /// with the same channels, schemas and messages: ADDR is HOST:PORT, or a port on
+    /// loopback; without one, 127.0.0.1:8765 (another interface only when given). In
+    /// Foxglove: Open connection, Foxglove WebSocket, ws://ADDR. A client that cannot keep
+    /// up loses live messages, never the file's.
+    #[cfg(feature = "live")]
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = dynfts_live::DEFAULT_ADDR)]
+    pub live: Option<String>,
+    /// Pace the run against the wall clock: FACTOR simulated seconds per second (1 = real
+    /// time, 0.1 = ten times slower), so that a person can watch it live. Without it the
+    /// run goes as fast as it can.
+    #[arg(long, value_name = "FACTOR", value_parser = parse_factor)]
+    pub realtime: Option<f64>,
     /// Run the FMU in this process instead of a supervised child process. Faster to
     /// start and what a debugger or valgrind wants, but a crashing FMU then takes the
     /// run and the unflushed part of the log with it.
@@ -96,6 +109,63 @@ fn parse_timeout(s: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
         _ => Err(format!("'{s}' is not a positive number of seconds")),
+    }
+}
+
+fn parse_factor(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!(
+            "'{s}' is not a positive factor (simulated seconds per wall-clock second; 1 is real time)"
+        )),
+    }
+}
+
+/// The live server of `--live` (started before the run, so that a bad address is refused
+/// before any file), and the view the logger takes its sink from.
+struct Live {
+    view: crate::logger::live::LiveView,
+    #[cfg(feature = "live")]
+    server: Option<dynfts_live::LiveServer>,
+}
+
+impl Live {
+    fn start(a: &RunArgs) -> Result<Live> {
+        #[cfg(feature = "live")]
+        let (sink, server) = match &a.live {
+            Some(text) => {
+                let addr = dynfts_live::parse_addr(text).map_err(crate::Error::Refused)?;
+                let mut server =
+                    dynfts_live::LiveServer::start(addr).map_err(crate::Error::Refused)?;
+                eprintln!(
+                    "live: serving the run on ws://{} (Foxglove: Open connection, Foxglove WebSocket)",
+                    server.addr()
+                );
+                let sink = server
+                    .take_sink()
+                    .map(|s| std::sync::Arc::new(std::sync::Mutex::new(Some(s))));
+                (sink, Some(server))
+            }
+            None => (None, None),
+        };
+        #[cfg(not(feature = "live"))]
+        let sink = None;
+        Ok(Live {
+            view: crate::logger::live::LiveView {
+                sink,
+                realtime: a.realtime,
+            },
+            #[cfg(feature = "live")]
+            server,
+        })
+    }
+
+    /// Says what the live view sent once the run is over.
+    fn report(&self) {
+        #[cfg(feature = "live")]
+        if let Some(s) = &self.server {
+            eprintln!("{}", s.report());
+        }
     }
 }
 
@@ -142,7 +212,8 @@ pub fn run(a: &RunArgs) -> Result<()> {
             dt: a.rig.dt,
         },
     };
-    crate::logger::run(&RunConfig {
+    let live = Live::start(a)?;
+    let r = crate::logger::run(&RunConfig {
         fmu: fmu.clone(),
         source,
         params,
@@ -156,7 +227,10 @@ pub fn run(a: &RunArgs) -> Result<()> {
         csv: a.csv.clone(),
         command_line: std::env::args().collect::<Vec<_>>().join(" "),
         supervision: supervision(a),
-    })
+        live: live.view.clone(),
+    });
+    live.report();
+    r
 }
 
 /// `dynfts run --system`: the system's own flags; the single FMU's are refused.
@@ -201,7 +275,8 @@ fn run_system(a: &RunArgs) -> Result<()> {
             ));
         }
     };
-    run_system(&SystemConfig {
+    let live = Live::start(a)?;
+    let r = run_system(&SystemConfig {
         ssp,
         source,
         master: a.master,
@@ -211,5 +286,8 @@ fn run_system(a: &RunArgs) -> Result<()> {
         csv: a.csv.clone(),
         command_line: std::env::args().collect::<Vec<_>>().join(" "),
         supervision: supervision(a),
-    })
+        live: live.view.clone(),
+    });
+    live.report();
+    r
 }

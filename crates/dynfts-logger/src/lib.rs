@@ -11,6 +11,7 @@
 pub mod drive;
 pub mod import;
 pub mod layout;
+pub mod live;
 pub mod mcap_log;
 pub mod mcap_writer;
 pub mod recover;

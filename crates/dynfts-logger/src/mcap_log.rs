@@ -136,7 +136,14 @@ impl McapLog {
     /// Under the output policy ([`dynfts_io::output`]) the bytes go to a temporary file
     /// beside `path`, which [`McapLog::finish`] renames over it; a write error keeps the
     /// temporary file (every chunk flushed so far) for `dynfts recover`.
-    pub fn create(path: &std::path::Path, start_time: f64) -> Result<McapLog> {
+    ///
+    /// The live sink, if any, is taken by the process that writes the file: this one, or
+    /// the supervisor of a child ([`super::supervise`]).
+    pub fn create(
+        path: &std::path::Path,
+        start_time: f64,
+        live: &super::live::LiveView,
+    ) -> Result<McapLog> {
         let library = format!("dynfts {}", env!("CARGO_PKG_VERSION"));
         let (mut writer, writing) = if super::supervise::in_child() {
             let r = super::supervise::Remote::create(path, &library, CHUNK_SIZE)
@@ -145,8 +152,11 @@ impl McapLog {
         } else {
             let (file, pending) = dynfts_io::output::create(path)?;
             let writing = pending.writing_to().to_path_buf();
-            let w =
+            let mut w =
                 Writer::new(file, &library, CHUNK_SIZE).map_err(|e| write_error(&writing, &e))?;
+            if let Some(sink) = live.take_sink() {
+                w.set_live(sink);
+            }
             (Backend::Local(w, pending), writing)
         };
         let mcap_err = |e: std::io::Error| write_error(&writing, &e);

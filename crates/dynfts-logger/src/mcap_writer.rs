@@ -15,6 +15,7 @@
 //! project's machine. The files are read back with the `mcap` crate and with Python's
 //! mcap and Rerun's converter in the tests.
 
+use super::live::{LiveSchema, LiveSink};
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 use std::sync::mpsc::{self, Receiver, SyncSender};
@@ -202,7 +203,13 @@ pub struct Writer {
     stats: Statistics,
     /// Messages per channel id, counted on the per-step path without a map.
     counts: Vec<u64>,
+    /// Where every channel and message also goes as it is written (`dynfts run --live`),
+    /// and the schemas (name, encoding, text) it is told with each channel.
+    live: Option<(Box<dyn LiveSink>, Vec<SchemaCopy>)>,
 }
+
+/// A schema's name, encoding and text, kept for the live sink's channels.
+type SchemaCopy = (String, String, Vec<u8>);
 
 impl Writer {
     /// Starts `file` with the magic and a header (profile [`PROFILE`]) naming `library`; chunks close at about
@@ -255,7 +262,14 @@ impl Writer {
             next_channel: 0,
             stats: Statistics::default(),
             counts: Vec::new(),
+            live: None,
         })
+    }
+
+    /// Mirrors every schema, channel and message from now on to `sink` (set before the
+    /// first schema, so that every channel reaches it).
+    pub fn set_live(&mut self, sink: Box<dyn LiveSink>) {
+        self.live = Some((sink, Vec::new()));
     }
 
     fn send(&mut self, job: Job) -> io::Result<()> {
@@ -302,6 +316,9 @@ impl Writer {
         rec.close(r);
         self.schemas.extend_from_slice(&rec);
         self.send(Job::Raw(rec, Indexed::Plain))?;
+        if let Some((_, schemas)) = &mut self.live {
+            schemas.push((name.into(), encoding.into(), data.to_vec()));
+        }
         Ok(id)
     }
 
@@ -328,6 +345,18 @@ impl Writer {
         self.open.index.resize(id as usize + 1, Vec::new());
         self.counts.resize(id as usize + 1, 0);
         self.send(Job::Raw(rec, Indexed::Plain))?;
+        if let Some((sink, schemas)) = &mut self.live
+            && let Some((name, encoding, data)) = schema_id
+                .checked_sub(1)
+                .and_then(|i| schemas.get(i as usize))
+        {
+            let schema = LiveSchema {
+                name,
+                encoding,
+                data,
+            };
+            sink.channel(id, topic, message_encoding, &schema);
+        }
         Ok(id)
     }
 
@@ -356,6 +385,9 @@ impl Writer {
         c.start = c.start.min(log_time);
         c.end = c.end.max(log_time);
         self.counts[channel as usize] += 1;
+        if let Some((sink, _)) = &mut self.live {
+            sink.message(channel, log_time, data);
+        }
         if c.records.len() >= self.chunk_size {
             self.close_chunk()?;
         }

@@ -81,6 +81,8 @@ pub struct RunConfig {
     pub command_line: String,
     /// Whether the FMU runs in a supervised child process, and its step timeout.
     pub supervision: super::supervise::Supervision,
+    /// The live view and the pace (`--live`, `--realtime`).
+    pub live: super::live::LiveView,
 }
 
 pub(super) fn fmu_error(path: &Path) -> impl Fn(String) -> Error + '_ {
@@ -413,7 +415,7 @@ fn start_twin<'f>(
 /// supervision the FMU runs in a child process ([`super::supervise`]).
 pub fn run(c: &RunConfig) -> Result<()> {
     let outputs: Vec<&Path> = c.csv.iter().map(|p| p.as_path()).collect();
-    super::supervise::run(c.supervision, &outputs, || run_here(c))
+    super::supervise::run(c.supervision, &c.live, &outputs, || run_here(c))
 }
 
 /// [`run`] in this process.
@@ -464,7 +466,7 @@ fn run_here(c: &RunConfig) -> Result<()> {
         None => None,
     };
     // A refused run leaves every output as it was (their temporary files go with them).
-    let mut log = McapLog::create(&c.out, t0)?;
+    let mut log = McapLog::create(&c.out, t0, &c.live)?;
     let mut channels: Vec<(Group, Range<usize>)> = Vec::new();
     let opened = (|| -> Result<()> {
         for (topic, r) in row.channels(c.channels, drive.has_truth(), twin.is_some()) {
@@ -517,7 +519,8 @@ fn run_here(c: &RunConfig) -> Result<()> {
         instance_name: md.model_name.clone(),
     };
     let wall = Instant::now();
-    let (outcome, steps_done, last_t) = stepper.run(&mut sinks)?;
+    let (outcome, steps_done, last_t) =
+        stepper.run(&mut sinks, &super::live::Pace::new(c.live.realtime, t0))?;
     // A failed step's messages are stamped at its end: the error they caused follows them.
     let error_t = stepper.last_message_t.max(last_t);
     let elapsed = wall.elapsed().as_secs_f64();
@@ -699,7 +702,11 @@ impl Stepper<'_, '_> {
     }
 
     /// Every row; (outcome, steps done, the last time logged \[s\]).
-    fn run(&mut self, sinks: &mut Sinks) -> Result<(std::result::Result<(), String>, usize, f64)> {
+    fn run(
+        &mut self,
+        sinks: &mut Sinks,
+        pace: &super::live::Pace,
+    ) -> Result<(std::result::Result<(), String>, usize, f64)> {
         let _signals = super::supervise::SignalGuard::interrupts();
         let n = self.drive.len();
         let progress = std::io::stderr().is_terminal().then(|| {
@@ -765,6 +772,7 @@ impl Stepper<'_, '_> {
                 outcome = Err(m);
                 break;
             }
+            pace.wait(t);
             sinks.write(t, k as usize, &values)?;
             if let Some(p) = progress.as_ref().filter(|_| k % 4096 == 0) {
                 p.set_position(k);

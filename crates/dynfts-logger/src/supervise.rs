@@ -391,7 +391,9 @@ impl<'a> Fields<'a> {
 }
 
 /// The supervisor's file: the writer and what it has seen.
-struct Replay {
+struct Replay<'l> {
+    /// The live sink, which the file's writer takes.
+    live: &'l super::live::LiveView,
     file: Option<(Writer, dynfts_io::output::Pending, PathBuf)>,
     log_channel: Option<u16>,
     next_channel: u16,
@@ -405,7 +407,7 @@ struct Replay {
     closed: bool,
 }
 
-impl Replay {
+impl Replay<'_> {
     fn reply(&self, s: &Shared, r: std::result::Result<u64, String>) {
         match r {
             Ok(v) => {
@@ -455,8 +457,11 @@ impl Replay {
             let r = dynfts_io::output::create(&path).and_then(|(file, pending)| {
                 // Chunks are compressed on this thread: the child, this loop and a
                 // compressing thread would be three on the cores.
-                let w = Writer::with_thread(file, &library, chunk, false)
+                let mut w = Writer::with_thread(file, &library, chunk, false)
                     .map_err(|e| super::mcap_writer::write_error(pending.writing_to(), &e))?;
+                if let Some(sink) = self.live.take_sink() {
+                    w.set_live(sink);
+                }
                 Ok((w, pending))
             });
             match r {
@@ -746,7 +751,12 @@ impl Drop for Map {
 /// Runs `work` (a whole logged run) under `sup`: in a child process that this one
 /// supervises, or here. `outputs` are the run's other outputs (a CSV), whose temporary
 /// files a dead child leaves behind.
-pub fn run(sup: Supervision, outputs: &[&Path], work: impl FnOnce() -> Result<()>) -> Result<()> {
+pub fn run(
+    sup: Supervision,
+    live: &super::live::LiveView,
+    outputs: &[&Path],
+    work: impl FnOnce() -> Result<()>,
+) -> Result<()> {
     if !sup.isolate || in_child() {
         return work();
     }
@@ -784,15 +794,22 @@ pub fn run(sup: Supervision, outputs: &[&Path], work: impl FnOnce() -> Result<()
         let _ = std::io::stderr().flush();
         unsafe { libc::_exit(0) };
     }
-    supervise(&map, pid, sup, outputs)
+    supervise(&map, pid, sup, live, outputs)
 }
 
 /// The supervisor's loop: writes the child's records until it ends, then reports.
-fn supervise(map: &Map, pid: libc::pid_t, sup: Supervision, outputs: &[&Path]) -> Result<()> {
+fn supervise(
+    map: &Map,
+    pid: libc::pid_t,
+    sup: Supervision,
+    live: &super::live::LiveView,
+    outputs: &[&Path],
+) -> Result<()> {
     let s = map.shared();
     let ring = ring_ptr(s);
     let _guard = SignalGuard::interrupts();
     let mut replay = Replay {
+        live,
         file: None,
         log_channel: None,
         next_channel: 0,

@@ -90,6 +90,8 @@ pub struct SystemConfig {
     pub command_line: String,
     /// Whether the FMUs run in a supervised child process, and the step timeout.
     pub supervision: crate::supervise::Supervision,
+    /// The live view and the pace (`--live`, `--realtime`).
+    pub live: crate::live::LiveView,
 }
 
 /// A value's route: where it is read and where it is written.

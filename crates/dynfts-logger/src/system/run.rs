@@ -229,7 +229,9 @@ fn warn_of_loops(c: &Checked, ssp: &std::path::Path) {
 /// the FMUs run in a child process ([`crate::supervise`]).
 pub fn run_system(cfg: &SystemConfig) -> Result<()> {
     let outputs: Vec<&std::path::Path> = cfg.csv.iter().map(|p| p.as_path()).collect();
-    crate::supervise::run(cfg.supervision, &outputs, || run_system_here(cfg))
+    crate::supervise::run(cfg.supervision, &cfg.live, &outputs, || {
+        run_system_here(cfg)
+    })
 }
 
 /// [`run_system`] in this process.
@@ -288,6 +290,7 @@ fn run_system_here(cfg: &SystemConfig) -> Result<()> {
     let mut error: Option<String> = None;
     let steps = drive.times.len();
     let _signals = crate::supervise::SignalGuard::interrupts();
+    let pace = crate::live::Pace::new(cfg.live.realtime, drive.times[0]);
     for j in 0..steps {
         let t = drive.times[j];
         if let Some(name) = crate::supervise::interrupted() {
@@ -308,6 +311,7 @@ fn run_system_here(cfg: &SystemConfig) -> Result<()> {
             error = Some(format!("at t = {t} s: {m}"));
             break;
         }
+        pace.wait(t);
         for (g, v) in groups.iter_mut().zip(&values) {
             log.write(g, t, v)?;
         }
@@ -399,7 +403,7 @@ fn open_outputs(
     drive: &Drive,
     readers: &[Reader],
 ) -> Result<Outputs> {
-    let mut log = McapLog::create(&cfg.out, drive.times[0])?;
+    let mut log = McapLog::create(&cfg.out, drive.times[0], &cfg.live)?;
     let mut groups: Vec<Group> = Vec::new();
     for (comp, r) in c.ssd.components.iter().zip(readers) {
         groups.push(log.group(&format!("/{}", comp.name), r.names.clone())?);
