@@ -369,7 +369,9 @@ fn demo(model: &ModelArgs) -> Result<()> {
     let setup = model.resolve(MAX_INVERTER_MODES)?;
     match demo_fmu() {
         Ok(fmu) => {
+            // Eq. (12) first (the FMU's default is the filter), the filter beside it.
             let set = vec![
+                "estimator=0".to_string(),
                 format!("beam.length={:?}", setup.beam.length),
                 format!("beam.EI={:?}", setup.beam.ei),
                 format!("beam.massPerLength={:?}", setup.beam.mass_per_length),

@@ -1,5 +1,6 @@
 // Boots Foxglove Studio's App with the layout under test held in memory, no accounts,
-// no telemetry, and the remote-file data source that the URL's ds parameters open.
+// no telemetry, and the data source that the URL's ds parameters open: a remote file, or
+// a Foxglove WebSocket (a live run).
 (async () => {
   const layoutData = await (await fetch("/layout.json")).json();
   const now = new Date().toISOString();
@@ -48,7 +49,8 @@
   const app = React.createElement(window.App, {
     deepLinks: [window.location.href],
     appConfiguration,
-    dataSources: [new window.RemoteDataSourceFactory(), new window.McapLocalDataSourceFactory()],
+    dataSources: [new window.RemoteDataSourceFactory(), new window.McapLocalDataSourceFactory(),
+      new window.FoxgloveWebSocketDataSourceFactory()],
     layoutStorage,
     extensionLoaders: [],
     enableLaunchPreferenceScreen: false,

@@ -3,6 +3,9 @@
 // plotted series is in its legend and draws on its own (the others hidden, the legend
 // hidden, pixels of its colour counted), and the log panel lists the FMU's messages.
 // Saves a screenshot. Usage: node check.js LOG.mcap LAYOUT.json SCREENSHOT.png
+// LOG may be ws://127.0.0.1:PORT instead, a live run (`dynfts run --live`), which Studio
+// reaches through proxy.js; its log rows are not required (they are sent before Studio
+// can subscribe, and a live connection does not replay them).
 // Exit status 0 when every check holds; the report is JSON on stdout.
 const { spawn } = require("child_process");
 const fs = require("fs");
@@ -51,16 +54,26 @@ function countColour(png, colour) {
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
-async function main() {
-  const portFile = path.join(os.tmpdir(), `dynfts-foxglove-port-${process.pid}`);
-  const server = spawn(process.execPath, [path.join(__dirname, "serve.js"), __dirname, __dirname,
-    path.resolve(mcap), path.resolve(layoutPath), portFile], { stdio: "inherit" });
+/// Starts `script` with `args` and a port file; resolves to [process, its port].
+async function start(script, args) {
+  const portFile = path.join(os.tmpdir(), `dynfts-foxglove-port-${process.pid}-${script}`);
+  const child = spawn(process.execPath, [path.join(__dirname, script), ...args, portFile], { stdio: "inherit" });
   for (let i = 0; i < 100 && !fs.existsSync(portFile); i++) await sleep(50);
   const port = fs.readFileSync(portFile, "utf8");
   fs.unlinkSync(portFile);
+  return [child, port];
+}
+
+async function main() {
+  const live = mcap.startsWith("ws://") ? new URL(mcap) : null;
+  const [server, port] = await start("serve.js", [__dirname, __dirname,
+    live ? __filename : path.resolve(mcap), path.resolve(layoutPath)]);
+  const [relay, relayPort] = live ? await start("proxy.js", [live.port]) : [null, null];
   const browser = await puppeteer.launch({
     executablePath: chromium,
     headless: true,
+    // A live run keeps the page busy drawing: give each DevTools call time.
+    protocolTimeout: 900000,
     args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
       "--disable-background-networking", "--disable-component-update", "--disable-sync",
       "--window-size=1600,1000"],
@@ -71,15 +84,18 @@ async function main() {
     await page.setViewport({ width: 1600, height: 1000 });
     page.on("pageerror", (e) => report.errors.push(String(e)));
     const base = `http://127.0.0.1:${port}`;
-    const url = `${base}/index.html?ds=remote-file&ds.url=${encodeURIComponent(`${base}/demo.mcap`)}` +
-      "&layoutId=dynfts";
+    const source = live
+      ? `ds=foxglove-websocket&ds.url=${encodeURIComponent(`ws://127.0.0.1:${relayPort}`)}`
+      : `ds=remote-file&ds.url=${encodeURIComponent(`${base}/demo.mcap`)}`;
+    const url = `${base}/index.html?${source}&layoutId=dynfts`;
     await page.goto(url, { waitUntil: "load", timeout: 180000 });
     // Loading the 56 MB bundle and the file is slow on 2 cores: wait for the log panel's
     // rows and every plot's canvas.
     const plots = Object.keys(layout.configById).filter((k) => k.startsWith("Plot!")).length;
     await page.waitForFunction((plots) => document.querySelectorAll("canvas").length >= plots &&
       window.dynftsBooted === true, { timeout: 240000 }, plots);
-    await sleep(8000);
+    // A live run's plots fill as it goes: give them the time of an impact or two.
+    await sleep(live ? 20000 : 8000);
     await page.screenshot({ path: shotPath });
     for (const [id, config] of Object.entries(layout.configById)) {
       const panel = await page.$(`[data-testid="panel-mouseenter-container ${id}"]`);
@@ -132,12 +148,13 @@ async function main() {
   } finally {
     await browser.close();
     server.kill();
+    if (relay) relay.kill();
   }
   const failures = [];
   for (const [id, p] of Object.entries(report.panels)) {
     if (!p.present) failures.push(`${id}: not on the page`);
     if (p.title === false) failures.push(`${id}: its title is not shown`);
-    if (p.rows !== undefined && p.rows < 1) failures.push(`${id}: no log rows`);
+    if (!live && p.rows !== undefined && p.rows < 1) failures.push(`${id}: no log rows`);
     for (const [label, s] of Object.entries(p.series || {})) {
       if (!s.inLegend) failures.push(`${id}: '${label}' is not in the legend`);
       if (s.pixels < MIN_PIXELS) failures.push(`${id}: '${label}' draws ${s.pixels} pixels`);
