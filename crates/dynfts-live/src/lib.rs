@@ -10,14 +10,14 @@
 #![warn(missing_docs)]
 
 use dynfts_logger::live::{LiveSchema, LiveSink};
-use foxglove::websocket::Capability;
+use foxglove::websocket::{Capability, ChannelView, Client, ServerListener};
 use foxglove::{
     ChannelBuilder, Context, PartialMetadata, RawChannel, Schema, WebSocketServer,
     WebSocketServerHandle,
 };
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 /// Where `--live` serves when given no address: loopback, Foxglove's usual port.
 pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";
@@ -38,6 +38,22 @@ struct Counts {
     unheard: AtomicU64,
     /// Channels advertised.
     channels: AtomicU64,
+}
+
+/// Subscriptions open on the server, so that a message nobody subscribed to costs one
+/// relaxed load (the SDK's own per-channel check is the precise one behind it).
+#[derive(Default)]
+struct Subscriptions(AtomicUsize);
+
+impl ServerListener for Subscriptions {
+    fn on_subscribe(&self, _client: Client, _channel: ChannelView) {
+        self.0.fetch_add(1, Ordering::Relaxed);
+    }
+    fn on_unsubscribe(&self, _client: Client, _channel: ChannelView) {
+        let _ = self
+            .0
+            .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |n| n.checked_sub(1));
+    }
 }
 
 /// A Foxglove WebSocket server for one run.
@@ -75,11 +91,13 @@ impl LiveServer {
     /// Binds `addr` and starts serving (no channel until the run's file declares them).
     pub fn start(addr: SocketAddr) -> Result<LiveServer, String> {
         let context = Context::new();
+        let subscriptions = Arc::new(Subscriptions::default());
         let handle = WebSocketServer::new()
             .name(format!("dynfts {}", env!("CARGO_PKG_VERSION")))
             .bind(addr.ip().to_string(), addr.port())
             .capabilities([Capability::Time])
             .message_backlog_size(BACKLOG)
+            .listener(subscriptions.clone())
             .context(&context)
             .start_blocking()
             .map_err(|e| {
@@ -97,6 +115,8 @@ impl LiveServer {
                 handle: Some(handle),
                 channels: Vec::new(),
                 counts: counts.clone(),
+                subscriptions,
+                pending: (0, 0),
                 next_time: 0,
             }),
             counts,
@@ -135,8 +155,23 @@ struct FoxgloveSink {
     /// The server's channel for each of the file's channel ids.
     channels: Vec<Option<Arc<RawChannel>>>,
     counts: Arc<Counts>,
+    subscriptions: Arc<Subscriptions>,
+    /// Messages not yet added to `counts` (sent, unheard): the per-message path touches
+    /// no shared cache line.
+    pending: (u64, u64),
     /// The log time from which the server's clock is next advanced \[ns\].
     next_time: u64,
+}
+
+/// Messages between additions of [`FoxgloveSink::pending`] to the shared counts.
+const COUNT_EVERY: u64 = 4096;
+
+impl FoxgloveSink {
+    fn publish_counts(&mut self) {
+        let (sent, unheard) = std::mem::take(&mut self.pending);
+        self.counts.sent.fetch_add(sent, Ordering::Relaxed);
+        self.counts.unheard.fetch_add(unheard, Ordering::Relaxed);
+    }
 }
 
 impl LiveSink for FoxgloveSink {
@@ -169,13 +204,17 @@ impl LiveSink for FoxgloveSink {
         let Some(Some(c)) = self.channels.get(channel as usize) else {
             return;
         };
-        if !c.has_sinks() {
-            self.counts.unheard.fetch_add(1, Ordering::Relaxed);
-            return;
+        let heard = self.subscriptions.0.load(Ordering::Relaxed) > 0 && c.has_sinks();
+        if heard {
+            c.log_with_meta(data, PartialMetadata::with_log_time(log_time));
+            self.pending.0 += 1;
+        } else {
+            self.pending.1 += 1;
         }
-        c.log_with_meta(data, PartialMetadata::with_log_time(log_time));
-        self.counts.sent.fetch_add(1, Ordering::Relaxed);
-        if log_time >= self.next_time {
+        if self.pending.0 + self.pending.1 >= COUNT_EVERY {
+            self.publish_counts();
+        }
+        if heard && log_time >= self.next_time {
             if let Some(h) = &self.handle {
                 h.broadcast_time(log_time);
             }
@@ -186,6 +225,7 @@ impl LiveSink for FoxgloveSink {
 
 impl Drop for FoxgloveSink {
     fn drop(&mut self) {
+        self.publish_counts();
         for c in self.channels.iter().flatten() {
             c.close();
         }
