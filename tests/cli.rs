@@ -1321,4 +1321,50 @@ fn two_gauges_are_identified_and_deployed_from_the_parameter_file() {
             .unwrap()
             .starts_with("time,force,force_quasi_static,force_std\n")
     );
+    // The file carries the fit's covariance (each gauge's c by its index), and invert
+    // propagates it into force_std, which only grows by it.
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&params).unwrap()).unwrap();
+    let names = file["covariance"]["names"].as_array().unwrap();
+    assert_eq!(names[0], "EI");
+    assert_eq!(&names[names.len() - 2..], ["c[1]", "c[2]"]);
+    assert!(
+        stderr(&o).contains("parameter covariance"),
+        "{}",
+        stderr(&o)
+    );
+    let mut bare = file.clone();
+    bare.as_object_mut().unwrap().remove("covariance");
+    let bare_path = d.join("bare.json");
+    std::fs::write(&bare_path, bare.to_string()).unwrap();
+    let out0 = d.join("f0.csv");
+    let o = dynfts(&[
+        "invert",
+        "--params",
+        bare_path.to_str().unwrap(),
+        "--input",
+        sim.to_str().unwrap(),
+        "--output",
+        out0.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let std_of = |p: &std::path::Path| -> Vec<f64> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+            .collect()
+    };
+    let (with, without) = (std_of(&out), std_of(&out0));
+    assert!(
+        with.iter()
+            .zip(&without)
+            .all(|(a, b)| *a >= *b * (1.0 - 1e-12))
+    );
+    assert!(
+        with.iter()
+            .zip(&without)
+            .any(|(a, b)| *a > *b * (1.0 + 1e-6))
+    );
 }

@@ -6,6 +6,7 @@ use crate::beam::{self, Beam, Preset};
 use crate::error::{Error, Result};
 use crate::estimate::theta::ALPHA;
 use crate::estimate::{Estimated, Estimator};
+use crate::identification::ParameterCovariance;
 use crate::io::params;
 use crate::model::multi::{Gauge, Load, MAX_GAUGES};
 use crate::model::{Damping, ExperimentalModes, ModalModel};
@@ -156,6 +157,9 @@ pub struct SensorConfig {
     pub noise_std: Option<f64>,
     /// The estimator with its settings.
     pub estimator: Estimator,
+    /// The covariance of the params file's fitted values, when those are the values in
+    /// use (no beam or gauge value given beside the file, no modal model).
+    pub covariance: Option<ParameterCovariance>,
     /// How the settings were spelt (for the messages of later refusals).
     pub spelling: Spelling,
 }
@@ -395,6 +399,19 @@ impl Settings {
             .map(|n| Bound::POSITIVE.check(&sp.name("noise-std"), n, "(strain)"))
             .transpose()?;
         let estimator = self.estimator_choice(sp, alpha, noise_std)?;
+        // The file's covariance describes the file's values: one given beside it replaces
+        // a fitted value, and the covariance no longer applies.
+        let overridden = self.length.is_some()
+            || self.ei.is_some()
+            || self.mass_per_length.is_some()
+            || self.damping.is_some()
+            || !self.damping_ratio.is_empty()
+            || !self.gauge_position.is_empty()
+            || !self.strain_per_curvature.is_empty();
+        let covariance = params
+            .as_ref()
+            .and_then(|f| f.covariance.clone())
+            .filter(|_| !overridden && modal.is_none());
         Ok(SensorConfig {
             preset,
             beam,
@@ -408,6 +425,7 @@ impl Settings {
             alpha,
             noise_std,
             estimator,
+            covariance,
             spelling: sp,
         })
     }
@@ -444,6 +462,49 @@ impl Settings {
 }
 
 impl SensorConfig {
+    /// This sensor with the fitted values named in `names` moved by `delta` (their units:
+    /// `EI`, `damping`, `dampingRatio[k]`, `c[i]`, as [`ParameterCovariance`] names them).
+    pub fn with_parameters_moved(&self, names: &[String], delta: &[f64]) -> Result<SensorConfig> {
+        let mut s = self.clone();
+        let index = |name: &str, prefix: &str| -> Option<usize> {
+            name.strip_prefix(prefix)?
+                .strip_suffix(']')?
+                .parse::<usize>()
+                .ok()?
+                .checked_sub(1)
+        };
+        for (name, d) in names.iter().zip(delta) {
+            let slot = match name.as_str() {
+                "EI" => Some(&mut s.beam.ei),
+                "damping" => {
+                    matches!(s.damping, Damping::Structural).then_some(&mut s.beam.damping)
+                }
+                n => match (index(n, "dampingRatio["), index(n, "c[")) {
+                    (Some(k), _) => match &mut s.damping {
+                        Damping::Ratios(z) => z.get_mut(k),
+                        Damping::Structural => None,
+                    },
+                    (_, Some(i)) => s.gauges.get_mut(i).map(|g| &mut g.strain_per_curvature),
+                    _ => None,
+                },
+            };
+            let Some(v) = slot else {
+                return Err(Error::Refused(format!(
+                    "the {} file's covariance names {name}, which this sensor has no fitted \
+                     value for; write the file again with identify",
+                    self.name("params")
+                )));
+            };
+            *v += d;
+        }
+        s.h = s.gauges[0].position;
+        s.c = s.gauges[0].strain_per_curvature;
+        s.beam
+            .validate_named(["length", "EI", "mass per length", "damping"])?;
+        s.damping.validate("damping ratio")?;
+        Ok(s)
+    }
+
     /// The estimator's N-mode model: the beam with its damping, or the experimental
     /// modal model's first N modes.
     pub fn model(&self) -> Result<ModalModel> {

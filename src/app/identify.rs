@@ -519,12 +519,13 @@ impl Identified {
         let h = known.positions[0];
         match &self.fit {
             Fitted::Beam(f) => {
-                let file = ParamsFile::new(
+                let mut file = ParamsFile::new(
                     f.beam(&known.one()),
                     h,
                     f.parameters.strain_per_curvature,
                     Some(json),
                 );
+                file.covariance = Some(f.covariance.clone());
                 match &f.damping_ratio {
                     Some(z) => file.with_damping_ratios(z),
                     None => file,
@@ -546,6 +547,7 @@ impl Identified {
                 if let Some(z) = &fit.damping_ratio {
                     file = file.with_damping_ratios(z);
                 }
+                file.covariance = Some(fit.covariance.clone());
                 file.gauges = Some(
                     known
                         .positions

@@ -28,8 +28,13 @@ pub struct Inverted {
     /// one (the Kalman filter), empty for the others: the steady-state posterior widened
     /// where the record departs from the filter's model
     /// ([`crate::estimate::kalman::KalmanEstimator::force_std_widened`],
-    /// [`MultiKalman::load_std_widened`]). Not in it: the parameters' uncertainty.
+    /// [`MultiKalman::load_std_widened`]), and with the params file's covariance of the
+    /// fitted values, their uncertainty propagated ([`SensorConfig::covariance`]).
     pub std: Vec<Vec<f64>>,
+    /// The directions of the parameters' covariance propagated into `std` (0: none, the
+    /// filter's own uncertainty only).
+    #[serde(skip)]
+    pub parameter_directions: usize,
     /// The sampling period tau \[s\].
     pub tau: f64,
     /// What ran, in a sentence: `4000 samples at tau = 0.0005 s with N = 3, ...`.
@@ -119,6 +124,13 @@ pub fn invert(
             .extend(super::record::offset_warning(&strain, tau, s.spelling));
     }
     inverted.tare = tare;
+    if inverted.parameter_directions > 0 {
+        inverted.summary += &format!(
+            "; the std with the {} file's parameter covariance ({} directions)",
+            s.name("params"),
+            inverted.parameter_directions
+        );
+    }
     Ok(inverted)
 }
 
@@ -148,9 +160,31 @@ fn invert_single(
         estimated.estimator.label()
     );
     let detail = describe_estimated(&estimated, s.spelling);
+    let mut std: Vec<Vec<f64>> = estimated.force_std.into_iter().collect();
+    let mut parameter_directions = 0;
+    if let (Some(cov), Some(t), Estimator::Kalman { lag, .. }, false) = (
+        &s.covariance,
+        estimated.kalman,
+        estimated.estimator,
+        std.is_empty(),
+    ) {
+        // The filter as tuned on the record, on the moved parameters.
+        let held = Estimator::Kalman {
+            lag,
+            noise_std: Some(t.noise_std),
+            force_rate_std: Some(t.force_rate_std),
+        };
+        let run = |moved: &SensorConfig| -> Result<Vec<Vec<f64>>> {
+            let m = inverse_model(moved, true)?;
+            let e = crate::estimate::estimate(held, &m, tau, strain, None)?;
+            Ok(vec![e.force])
+        };
+        parameter_directions = with_parameter_std(s, cov, &mut std, run)?;
+    }
     Ok(Inverted {
         loads: vec!["force"],
-        std: estimated.force_std.into_iter().collect(),
+        std,
+        parameter_directions,
         estimate: vec![estimated.force],
         quasi_static: vec![quasi],
         tau,
@@ -168,7 +202,17 @@ fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> 
         loads: est,
         std,
         report: estimator,
+        kalman,
     } = estimate(s, &inverse, tau, &strain)?;
+    let mut std = std.unwrap_or_default();
+    let mut parameter_directions = 0;
+    if let (Some(cov), Some(settings), false) = (&s.covariance, kalman, std.is_empty()) {
+        let run = |moved: &SensorConfig| -> Result<Vec<Vec<f64>>> {
+            let m = model(moved, moved.modes)?;
+            Ok(MultiKalman::new(&m, tau, settings.clone())?.invert(&strain))
+        };
+        parameter_directions = with_parameter_std(s, cov, &mut std, run)?;
+    }
     if let Some((l, j)) = est
         .iter()
         .enumerate()
@@ -193,7 +237,8 @@ fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> 
         loads,
         estimate: est,
         quasi_static: quasi,
-        std: std.unwrap_or_default(),
+        std,
+        parameter_directions,
         tau,
         summary,
         detail: None,
@@ -287,6 +332,7 @@ pub fn estimate_with(
         loads,
         std: None,
         report,
+        kalman: None,
     };
     match estimator {
         Estimator::Kalman {
@@ -323,6 +369,7 @@ pub fn estimate_with(
                 loads: out,
                 std: Some(std),
                 report: json,
+                kalman: Some(settings),
             })
         }
         Estimator::Seed { alpha } => {
@@ -372,6 +419,44 @@ pub struct MultiEstimate {
     pub std: Option<Vec<Vec<f64>>>,
     /// The estimator and its tuning, for the JSON reports.
     pub report: serde_json::Value,
+    /// The Kalman filter's tuning, when it ran.
+    pub kalman: Option<crate::estimate::kalman_multi::MultiSettings>,
+}
+
+/// Adds the fitted parameters' uncertainty to `std` (one row per load): each direction
+/// d_k of their covariance ([`ParameterCovariance::directions`]) moves the parameters to
+/// +d_k and -d_k, `run` estimates the loads on each (the estimator as tuned on the record),
+/// and half the difference is that direction's change of the estimate; the changes add
+/// in quadrature to the filter's own variance (first order, as the covariance is). The
+/// number of directions.
+fn with_parameter_std(
+    s: &SensorConfig,
+    cov: &crate::identification::ParameterCovariance,
+    std: &mut [Vec<f64>],
+    run: impl Fn(&SensorConfig) -> Result<Vec<Vec<f64>>>,
+) -> Result<usize> {
+    let directions = cov.directions();
+    let mut var: Vec<Vec<f64>> = std
+        .iter()
+        .map(|r| r.iter().map(|v| v * v).collect())
+        .collect();
+    for d in &directions {
+        let minus: Vec<f64> = d.iter().map(|v| -v).collect();
+        let up = run(&s.with_parameters_moved(&cov.names, d)?)?;
+        let down = run(&s.with_parameters_moved(&cov.names, &minus)?)?;
+        for ((v, a), b) in var.iter_mut().zip(&up).zip(&down) {
+            for ((v, a), b) in v.iter_mut().zip(a).zip(b) {
+                let change = 0.5 * (a - b);
+                *v += change * change;
+            }
+        }
+    }
+    for (row, v) in std.iter_mut().zip(var) {
+        for (x, v) in row.iter_mut().zip(v) {
+            *x = v.sqrt();
+        }
+    }
+    Ok(directions.len())
 }
 
 /// The least-squares quasi-static loads (rows) of every sample.

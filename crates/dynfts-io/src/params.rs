@@ -3,6 +3,7 @@
 
 use dynfts_core::beam::Beam;
 use dynfts_core::error::{Error, Result};
+use dynfts_core::identification::ParameterCovariance;
 use dynfts_core::model::multi::Gauge;
 use dynfts_core::model::{Damping, ExperimentalModes};
 use dynfts_core::validate::Bound;
@@ -39,6 +40,10 @@ pub struct ParamsFile {
     pub gauges: Option<Vec<Gauge>>,
     /// The same values under the FMU's variable names (what `dynfts run` sets).
     pub fmu: BTreeMap<String, f64>,
+    /// The covariance of the fitted values (`identify`'s), which `invert` propagates to
+    /// `force_std` and `moment_std`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub covariance: Option<ParameterCovariance>,
     /// How the values were obtained (free-form; `identify` writes its fit here).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub provenance: Option<serde_json::Value>,
@@ -66,6 +71,7 @@ impl ParamsFile {
             damping_ratio: None,
             modal: None,
             gauges: None,
+            covariance: None,
             fmu,
             provenance,
         }
@@ -163,6 +169,13 @@ pub fn parse(name: &str, text: &str) -> Result<ParamsFile> {
     }
     if let Some(m) = &f.modal {
         m.validate(&field("modal"))?;
+    }
+    if let Some(c) = &f.covariance {
+        c.check().map_err(|why| Error::Data {
+            source: name.clone(),
+            line: 0,
+            message: format!("covariance: {why}"),
+        })?;
     }
     Ok(f)
 }

@@ -8,7 +8,8 @@
 //! gauge on the other surface reads negative).
 
 use super::{
-    DampingModel, Known, Parameters, check_record, complete_start, detrended, lm, logistic, logit,
+    DampingModel, Known, ParameterCovariance, Parameters, check_record, complete_start, detrended,
+    lm, logistic, logit,
 };
 use crate::beam::{Beam, beta_l};
 use crate::error::{Error, Result};
@@ -65,6 +66,9 @@ pub struct GaugesFit {
     pub normalised_rms_all: f64,
     /// Iterations taken.
     pub iterations: usize,
+    /// The parameters' covariance in their own units (EI, xi or the ratios, each c).
+    #[serde(skip)]
+    pub covariance: ParameterCovariance,
 }
 
 impl GaugesFit {
@@ -204,6 +208,7 @@ pub fn identify_gauges(
         })? * (min.cost / dof);
         let se = |i: usize| cov[(i, i)].max(0.0).sqrt();
         let (ei, damping, xi, cs) = unpack(&min.p);
+        let cs_fitted = cs.clone();
         let n = force.len();
         let per: Vec<f64> = (0..p).map(|i| min.r.rows(i * n, n).norm()).collect();
         Ok(GaugesFit {
@@ -220,10 +225,20 @@ pub fn identify_gauges(
             },
             ei_error: ei * se(0),
             strain_per_curvature_errors: (0..p).map(|i| cs[i].abs() * se(k + i)).collect(),
-            strain_per_curvature: cs,
+            strain_per_curvature: cs.clone(),
             normalised_rms: per,
             normalised_rms_all: (min.cost / p as f64).sqrt(),
             iterations: min.iterations,
+            covariance: ParameterCovariance::of_fit(
+                &cov,
+                ei,
+                xi,
+                match &damping {
+                    Damping::Ratios(z) => Some(z.as_slice()),
+                    Damping::Structural => None,
+                },
+                &cs_fitted,
+            ),
         })
     };
     match damping {

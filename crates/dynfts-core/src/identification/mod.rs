@@ -51,6 +51,104 @@ pub struct Parameters {
     pub strain_per_curvature: f64,
 }
 
+/// The covariance of fitted parameters in their own units, by name: `EI` \[N m^2\], then
+/// `damping` (xi, \[N m^2 s\]) or `dampingRatio[k]` \[1\] of each mode k, then `c[i]` \[m\]
+/// of each gauge i (from 1). To first order in the fit's own coordinates (the logarithms,
+/// and the logits of the ratios), as the standard errors are.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ParameterCovariance {
+    /// The parameters, in the matrix's order.
+    pub names: Vec<String>,
+    /// Their covariance, row by row.
+    pub matrix: Vec<Vec<f64>>,
+}
+
+impl ParameterCovariance {
+    /// From the covariance `cov` of a fit's vector `[ln EI, ln xi | logit zeta_k.., ln |c_i|..]`
+    /// at EI = `ei`, xi = `xi` or the ratios `ratios`, and the gauges' `cs`: d EI = EI
+    /// d ln EI, d zeta = zeta (1 - zeta) d logit zeta, d c = c d ln |c|.
+    pub fn of_fit(
+        cov: &DMatrix<f64>,
+        ei: f64,
+        xi: f64,
+        ratios: Option<&[f64]>,
+        cs: &[f64],
+    ) -> ParameterCovariance {
+        let mut names = vec!["EI".to_string()];
+        let mut scale = vec![ei];
+        match ratios {
+            Some(z) => {
+                for (k, z) in z.iter().enumerate() {
+                    names.push(format!("dampingRatio[{}]", k + 1));
+                    scale.push(z * (1.0 - z));
+                }
+            }
+            None => {
+                names.push("damping".into());
+                scale.push(xi);
+            }
+        }
+        for (i, c) in cs.iter().enumerate() {
+            names.push(format!("c[{}]", i + 1));
+            scale.push(*c);
+        }
+        let n = scale.len().min(cov.nrows());
+        let matrix = (0..n)
+            .map(|a| (0..n).map(|b| scale[a] * cov[(a, b)] * scale[b]).collect())
+            .collect();
+        names.truncate(n);
+        ParameterCovariance { names, matrix }
+    }
+
+    /// Checks the shape and values (square, one row per name, finite, symmetric to
+    /// 1e-9 of the diagonal, non-negative diagonal); what is wrong, if anything.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        let n = self.names.len();
+        if n == 0 || self.matrix.len() != n || self.matrix.iter().any(|r| r.len() != n) {
+            return Err(format!(
+                "the covariance must be {n} x {n}, one row and column per name in `names`"
+            ));
+        }
+        for a in 0..n {
+            let d = self.matrix[a][a];
+            if !d.is_finite() || d < 0.0 {
+                return Err(format!(
+                    "the variance of {} is {d}: it must be finite and >= 0",
+                    self.names[a]
+                ));
+            }
+            for b in 0..n {
+                let (x, y) = (self.matrix[a][b], self.matrix[b][a]);
+                let tol = 1e-9 * (self.matrix[a][a] * self.matrix[b][b]).sqrt();
+                if !x.is_finite() || (x - y).abs() > tol.max(f64::MIN_POSITIVE) {
+                    return Err(format!(
+                        "the covariance of {} and {} is {x} one way and {y} the other: it must be \
+                         finite and symmetric",
+                        self.names[a], self.names[b]
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The directions that span the uncertainty: `sqrt(lambda_k) v_k` for each eigenpair
+    /// of the matrix with lambda_k > 0, so that the covariance is the sum of their outer
+    /// products (a linear function's variance is the sum of its squared changes along them).
+    pub fn directions(&self) -> Vec<Vec<f64>> {
+        let n = self.names.len();
+        let m = DMatrix::from_fn(n, n, |a, b| 0.5 * (self.matrix[a][b] + self.matrix[b][a]));
+        let e = nalgebra::SymmetricEigen::new(m);
+        (0..n)
+            .filter(|k| e.eigenvalues[*k] > 0.0)
+            .map(|k| {
+                let s = e.eigenvalues[k].sqrt();
+                e.eigenvectors.column(k).iter().map(|v| s * v).collect()
+            })
+            .collect()
+    }
+}
+
 /// The result of [`identify`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Fit {
@@ -67,6 +165,10 @@ pub struct Fit {
     pub damping_ratio_errors: Option<Vec<f64>>,
     /// Correlation of the estimates (EI, xi or zeta_1..N, c).
     pub correlation: Vec<Vec<f64>>,
+    /// Their covariance in their own units (what the params file carries for invert's
+    /// `force_std`; the report gives the standard errors and the correlation).
+    #[serde(skip)]
+    pub covariance: ParameterCovariance,
     /// Where the fit started.
     pub start: Parameters,
     /// `||y - y_pred|| / ||y||` \[1\] (the seed's Fig. 9).
@@ -627,6 +729,13 @@ fn fit_at(
         Some(z) => est.damping * (1.0 - z[0]) * se(1),
         None => est.damping * se(1),
     };
+    let covariance = ParameterCovariance::of_fit(
+        cov,
+        est.ei,
+        est.damping,
+        ratios.as_deref(),
+        &[est.strain_per_curvature],
+    );
     let ratio_errors = ratios.as_ref().map(|z| {
         z.iter()
             .enumerate()
@@ -648,6 +757,7 @@ fn fit_at(
         damping_ratio: ratios,
         damping_ratio_errors: ratio_errors,
         correlation,
+        covariance,
         start: est,
         normalised_rms: 0.0,
         residual_rms: 0.0,
