@@ -187,3 +187,50 @@ pub fn write(path: &Path, f: &ParamsFile) -> Result<()> {
         std::io::Write::write_all(w, (text + "\n").as_bytes())
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn file_with(covariance: serde_json::Value) -> String {
+        let mut v = serde_json::to_value(ParamsFile::new(
+            dynfts_core::beam::steel().beam,
+            0.05,
+            1e-3,
+            None,
+        ))
+        .unwrap();
+        v["covariance"] = covariance;
+        v.to_string()
+    }
+
+    #[test]
+    fn a_covariance_is_read_back_and_a_malformed_one_is_refused_by_name() {
+        let good =
+            serde_json::json!({"names": ["EI", "c[1]"], "matrix": [[4e-4, 1e-9], [1e-9, 1e-12]]});
+        let f = parse("p.json", &file_with(good)).unwrap();
+        let c = f.covariance.unwrap();
+        assert_eq!(c.names, ["EI", "c[1]"]);
+        assert_eq!(c.directions().len(), 2);
+        for (bad, says) in [
+            (
+                serde_json::json!({"names": ["EI"], "matrix": [[1.0, 0.0]]}),
+                "1 x 1",
+            ),
+            (
+                serde_json::json!({"names": ["EI"], "matrix": [[-1.0]]}),
+                "variance of EI is -1",
+            ),
+            (
+                serde_json::json!({"names": ["EI", "c[1]"], "matrix": [[1.0, 0.5], [0.2, 1.0]]}),
+                "symmetric",
+            ),
+        ] {
+            let e = parse("p.json", &file_with(bad)).unwrap_err().to_string();
+            assert!(
+                e.contains("p.json") && e.contains("covariance") && e.contains(says),
+                "{e}"
+            );
+        }
+    }
+}
