@@ -66,6 +66,19 @@ fn attributes(e: &BytesStart) -> Result<HashMap<String, String>, String> {
     Ok(out)
 }
 
+/// The refusal of a model description that is not FMI 2.0, with what to do instead.
+fn version_refused(version: &str) -> String {
+    let hint = if version.starts_with("3.") {
+        "; FMI 3.0 import is not implemented yet: export the model as FMI 2.0 \
+         Co-Simulation (most tools offer both)"
+    } else if version.starts_with("1.") {
+        "; export the model as FMI 2.0 Co-Simulation"
+    } else {
+        ""
+    };
+    format!("fmiVersion is '{version}'; this master runs FMI 2.0 only{hint}")
+}
+
 impl ModelDescription {
     /// Parses the XML text; errors say what is missing or malformed and where.
     ///
@@ -84,9 +97,13 @@ impl ModelDescription {
     /// assert_eq!(md.model_identifier.as_deref(), Some("Gain"));
     /// assert_eq!((md.default_stop, md.default_step), (Some(2.0), Some(0.01)));
     /// assert_eq!(md.variable("u").unwrap().unit.as_deref(), Some("N"));
-    /// // FMI 3.0 is named, not mistaken for a broken 2.0 file.
-    /// let v3 = xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"");
-    /// assert!(ModelDescription::parse(&v3).unwrap_err().contains("FMI 2.0 only"));
+    /// // FMI 3.0 (an instantiationToken where 2.0 has a guid) is named, not mistaken for
+    /// // a broken 2.0 file.
+    /// let v3 = xml
+    ///     .replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"")
+    ///     .replace("guid=", "instantiationToken=");
+    /// let e = ModelDescription::parse(&v3).unwrap_err();
+    /// assert!(e.contains("fmiVersion is '3.0'") && e.contains("FMI 2.0 only"), "{e}");
     /// ```
     pub fn parse(xml: &str) -> Result<ModelDescription, String> {
         let mut reader = Reader::from_str(xml);
@@ -107,6 +124,11 @@ impl ModelDescription {
                         "fmiModelDescription" => {
                             saw_root = true;
                             md.fmi_version = get("fmiVersion").unwrap_or_default();
+                            // Before any 2.0 attribute: FMI 3.0 has an instantiationToken
+                            // where 2.0 has a guid, and the version is what is wrong.
+                            if md.fmi_version != "2.0" {
+                                return Err(version_refused(&md.fmi_version));
+                            }
                             md.model_name = get("modelName").unwrap_or_default();
                             md.guid = get("guid").ok_or("fmiModelDescription has no guid")?;
                             md.generation_tool = get("generationTool").unwrap_or_default();
@@ -181,12 +203,6 @@ impl ModelDescription {
         }
         if !saw_root {
             return Err("no <fmiModelDescription> element".into());
-        }
-        if md.fmi_version != "2.0" {
-            return Err(format!(
-                "fmiVersion is '{}'; this master runs FMI 2.0 only",
-                md.fmi_version
-            ));
         }
         Ok(md)
     }
