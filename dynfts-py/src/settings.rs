@@ -184,7 +184,7 @@ pub fn from_kwargs<'py>(
                     _ => EstimatorKind::Kalman,
                 })
             }
-            "lag" => s.lag = integer(&key, &v)?,
+            "lag" => s.lag = Some(integer(&key, &v)?),
             "force_rate_std" => s.force_rate_std = Some(float(&key, &v)?),
             k if extra.contains(&k) => rest.push((key.clone(), v)),
             k => {

@@ -12,6 +12,18 @@ use crate::model::multi::{Gauge, Load, MAX_GAUGES};
 use crate::model::{Damping, ExperimentalModes, ModalModel};
 use crate::validate::{Bound, check_count};
 
+/// The Kalman filter's delay \[samples\] for one load: the estimate of sample j after
+/// sample j + 1.
+pub const DEFAULT_LAG: i64 = 1;
+
+/// The delay \[samples\] for force and moment together. One sample after an impact the
+/// filter cannot yet tell which load moved the gauges; a few samples on, the modes each
+/// load drives tell them apart. On the finite-element strip of `tests/two_loads.rs`
+/// (2 kHz, two gauges, impacts of 2-5 ms under a varying moment, true values), lag 1
+/// misses impulses by up to 13.5 % and the moment's relative RMS error is 0.021; lag 5
+/// (2.5 ms) keeps every impulse within 1.0 % and the moment's error at 0.003.
+pub const DEFAULT_LAG_BOTH_LOADS: i64 = 5;
+
 /// How a front end spells a setting, so that a message names what the user typed:
 /// `--gauge-position` on the command line, `gauge_position` in Python.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -100,8 +112,9 @@ pub struct Settings {
     pub params: Option<std::path::PathBuf>,
     /// The estimator; `None` is the Kalman filter, or eq. (12) when alpha is given.
     pub estimator: Option<EstimatorKind>,
-    /// Kalman: delay of the estimate \[samples\], >= 1.
-    pub lag: i64,
+    /// Kalman: delay of the estimate \[samples\], >= 1; `None` is [`DEFAULT_LAG`] for one
+    /// load and [`DEFAULT_LAG_BOTH_LOADS`] for force and moment together.
+    pub lag: Option<i64>,
     /// Kalman: force-rate standard deviation [N/s]; `None` is maximum likelihood.
     pub force_rate_std: Option<f64>,
 }
@@ -123,7 +136,7 @@ impl Default for Settings {
             noise_std: None,
             params: None,
             estimator: None,
-            lag: 1,
+            lag: None,
             force_rate_std: None,
         }
     }
@@ -259,7 +272,11 @@ impl Settings {
             EstimatorKind::Kalman => Estimator::Kalman {
                 lag: check_count(
                     &sp.name("lag"),
-                    self.lag,
+                    self.lag.unwrap_or(if self.loads.len() > 1 {
+                        DEFAULT_LAG_BOTH_LOADS
+                    } else {
+                        DEFAULT_LAG
+                    }),
                     1,
                     crate::estimate::kalman::MAX_LAG,
                 )?,

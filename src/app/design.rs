@@ -181,7 +181,7 @@ pub fn sensor(settings: &Settings, spelling: super::config::Spelling) -> Result<
         settings.alpha.is_some(),
         settings.noise_std.is_some(),
         settings.estimator.is_some(),
-        settings.lag != 1,
+        settings.lag.is_some(),
         settings.force_rate_std.is_some(),
     ];
     if let Some(i) = given.iter().position(|g| *g) {

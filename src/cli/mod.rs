@@ -126,8 +126,9 @@ pub struct ModelArgs {
     #[arg(long, value_enum)]
     pub estimator: Option<EstimatorName>,
     /// Kalman: delay of the estimate [samples], >= 1 (above 1 a fixed-lag smoother).
-    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
-    pub lag: i64,
+    /// Default: 1, and 5 for force and moment together (which it tells apart).
+    #[arg(long, allow_hyphen_values = true)]
+    pub lag: Option<i64>,
     /// Kalman: force-rate standard deviation [N/s]. Default: maximum likelihood.
     #[arg(long, allow_hyphen_values = true)]
     pub force_rate_std: Option<f64>,

@@ -335,3 +335,87 @@ impl FeBeam {
         }
     }
 }
+
+/// A record of several gauges under a tip force and a tip moment together.
+pub struct LoadsRecord {
+    pub time: Vec<f64>,
+    /// The true force [N] and moment [N m].
+    pub force: Vec<f64>,
+    pub moment: Vec<f64>,
+    /// Each gauge's strain: noise and A/D [strain].
+    pub strain: Vec<Vec<f64>>,
+}
+
+impl FeBeam {
+    /// This beam with `rec`'s impacts as the tip force [N] and `moment(t)` [N m] at the tip
+    /// at once, seen by gauges `(h, c)` (each on a node), every mode integrated exactly
+    /// over 16 substeps per sample; each gauge with half an LSB of noise and a
+    /// `rec.strain_bits` A/D over 1.25 times its peak (offsets, drift and the force
+    /// channel are not recorded).
+    pub fn record_loads(
+        &self,
+        gauges: &[(f64, f64)],
+        rec: &Recording,
+        moment: &dyn Fn(f64) -> f64,
+    ) -> LoadsRecord {
+        let force = |t: f64| impacts_force(t, &rec.impacts);
+        let (rate, duration, bits, seed) = (rec.rate, rec.duration, rec.strain_bits, rec.seed);
+        let modes = self.modes();
+        let strains: Vec<Vec<f64>> = gauges
+            .iter()
+            .map(|&(h, c)| {
+                FeBeam {
+                    h,
+                    c,
+                    ..self.clone()
+                }
+                .modes()
+                .strain
+            })
+            .collect();
+        let dt = 1.0 / rate;
+        let sub = 16;
+        let h = dt / sub as f64;
+        let n = (duration * rate).round() as usize;
+        let steps: Vec<_> = (0..modes.omega.len())
+            .map(|k| mode_step(modes.omega[k], modes.zeta[k], h))
+            .collect();
+        let mut q = vec![[0.0f64; 2]; modes.omega.len()];
+        let mut out = LoadsRecord {
+            time: Vec::with_capacity(n),
+            force: Vec::with_capacity(n),
+            moment: Vec::with_capacity(n),
+            strain: vec![Vec::with_capacity(n); gauges.len()],
+        };
+        for j in 0..n {
+            let t = j as f64 * dt;
+            out.time.push(t);
+            out.force.push(force(t));
+            out.moment.push(moment(t));
+            for (g, s) in strains.iter().enumerate() {
+                out.strain[g].push(q.iter().zip(s).map(|(x, s)| x[0] * s).sum::<f64>());
+            }
+            for i in 0..sub {
+                let tm = t + (i as f64 + 0.5) * h;
+                let (f, m) = (force(tm), moment(tm));
+                for (k, (phi, gamma)) in steps.iter().enumerate() {
+                    let g = modes.tip[k] * f + modes.tip_slope[k] * m;
+                    let x = q[k];
+                    q[k] = [
+                        phi[0][0] * x[0] + phi[0][1] * x[1] + gamma[0] * g,
+                        phi[1][0] * x[0] + phi[1][1] * x[1] + gamma[1] * g,
+                    ];
+                }
+            }
+        }
+        let mut noise = Noise(0x9e37_79b9_7f4a_7c15 ^ seed.wrapping_mul(0x2545_f491_4f6c_dd1d));
+        for s in &mut out.strain {
+            let range = 1.25 * s.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let lsb = 2.0 * range / 2f64.powi(bits as i32);
+            for v in s.iter_mut() {
+                *v = quantise(*v + 0.5 * lsb * noise.gaussian(), bits, range);
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,141 @@
+//! Force and moment together from two gauges, on a rig dynfts's model does not generate:
+//! the finite-element strip of `fe_beam` on a stiff clamp, struck by 2-5 ms impacts while
+//! a moment varies beneath them (a slow swing and smooth pulses), recorded at two gauges
+//! on opposite faces through 16-bit A/Ds. The model is given the strip's true values, so
+//! what is measured is the estimator: how its lag trades latency for the impacts.
+
+mod common;
+mod fe_beam;
+
+use fe_beam::{FeBeam, Recording};
+
+const IMPACTS: [(f64, f64, f64); 6] = [
+    (0.10, 0.003, 15.0),
+    (0.42, 0.002, 20.0),
+    (0.77, 0.005, 12.0),
+    (1.08, 0.004, 18.0),
+    (1.41, 0.0025, 8.0),
+    (1.73, 0.0035, 14.0),
+];
+
+/// The moment [N m]: a swing of 0.3 N m over 1.6 s and raised-cosine pulses of 0.25 N m
+/// and 60 ms.
+fn moment(t: f64) -> f64 {
+    let pulses: f64 = [0.3, 0.9, 1.5]
+        .iter()
+        .map(|c| {
+            let d = (t - c) / 0.06;
+            if d.abs() < 0.5 {
+                0.125 * (1.0 + (2.0 * std::f64::consts::PI * d).cos())
+            } else {
+                0.0
+            }
+        })
+        .sum();
+    0.3 * (2.0 * std::f64::consts::PI * t / 1.6).sin() + pulses
+}
+
+/// (impulse ratio, peak ratio) of `estimate` over each impact: its sum times tau over 20
+/// ms either side of the pulse, against the half-sine's exact impulse 2 w p / pi (a 2 ms
+/// pulse is 4 samples, whose sum is 5 % under its integral).
+fn impact_ratios(rate: f64, estimate: &[f64]) -> Vec<(f64, f64)> {
+    let window = (0.02 * rate) as usize;
+    IMPACTS
+        .iter()
+        .map(|&(t0, w, p)| {
+            let (a, b) = (
+                (t0 * rate) as usize - window,
+                ((t0 + w) * rate) as usize + window,
+            );
+            let impulse = estimate[a..b].iter().sum::<f64>() / rate;
+            let peak = estimate[a..b].iter().fold(0.0f64, |m, v| m.max(*v));
+            (impulse / (2.0 * w * p / std::f64::consts::PI), peak / p)
+        })
+        .collect()
+}
+
+#[test]
+fn both_loads_with_the_impacts_kept_while_the_moment_varies() {
+    let dir = std::env::temp_dir().join(format!("dynfts-two-loads-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let beam = FeBeam {
+        clamp_translation: 1e9 * 250.0,
+        clamp_rotation: 1e9 * 0.667,
+        tip_mass: 0.0,
+        ..FeBeam::steel_on_compliant_clamp()
+    };
+    let gauges = [(0.03, 1e-3), (0.15, -0.8e-3)];
+    let rate = 2000.0;
+    let rec = Recording {
+        rate,
+        duration: 2.0,
+        impacts: IMPACTS.to_vec(),
+        strain_bits: 16,
+        force_bits: 16,
+        strain_offset: 0.0,
+        strain_drift: 0.0,
+        force_offset: 0.0,
+        seed: 7,
+    };
+    let r = beam.record_loads(&gauges, &rec, &moment);
+    let input = dir.join("strain.csv");
+    let mut text = String::from("time,strain_1,strain_2\n");
+    for j in 0..r.time.len() {
+        text.push_str(&format!(
+            "{:?},{:?},{:?}\n",
+            r.time[j], r.strain[0][j], r.strain[1][j]
+        ));
+    }
+    std::fs::write(&input, text).unwrap();
+    // The strip's true values, its first three modes.
+    let invert = |lag: Option<&str>| {
+        let output = dir.join(format!("loads-{}.csv", lag.unwrap_or("default")));
+        let mut args = vec![
+            "invert",
+            "--input",
+            input.to_str().unwrap(),
+            "--output",
+            output.to_str().unwrap(),
+            "--gauge-position",
+            "0.03,0.15",
+            "--strain-per-curvature",
+            "1e-3,-0.8e-3",
+            "--loads",
+            "force,moment",
+            "--damping-ratio",
+            "0.006,0.004,0.008",
+        ];
+        args.extend(lag.map(|l| ["--lag", l]).into_iter().flatten());
+        common::dynfts_ok(&args);
+        common::read_csv_columns(&output)
+    };
+    let score = |t: &std::collections::BTreeMap<String, Vec<f64>>| {
+        let ratios = impact_ratios(rate, &t["force"]);
+        let worst = |f: fn(&(f64, f64)) -> f64| {
+            ratios
+                .iter()
+                .map(|x| (f(x) - 1.0).abs())
+                .fold(0.0, f64::max)
+        };
+        (
+            worst(|x| x.0),
+            worst(|x| x.1),
+            common::rel_rms(&t["moment"], &r.moment),
+        )
+    };
+    let (one, default) = (score(&invert(Some("1"))), score(&invert(None)));
+    for (label, (impulse, peak, moment)) in [("lag 1", one), ("default lag", default)] {
+        eprintln!(
+            "{label}: worst impulse error {impulse:.4}, worst peak error {peak:.4}, moment rel. RMS {moment:.4}"
+        );
+    }
+    // Issue 25's figures: every impact within 5 % in impulse, the moment within 0.10.
+    assert!(default.0 <= 0.05, "{default:?}");
+    assert!(default.2 <= 0.10, "{default:?}");
+    // The default lag is what keeps them: at lag 1 the loads are not yet told apart.
+    assert!(
+        one.0 > 2.0 * default.0 && one.2 > 2.0 * default.2,
+        "{one:?} vs {default:?}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
