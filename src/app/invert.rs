@@ -285,8 +285,11 @@ pub fn model(s: &SensorConfig, modes: usize) -> Result<MultiModel> {
             return Err(Error::Refused(format!(
                 "the {} file holds an experimental modal model, fitted to a hammer record: \
                  it gives how the force drives each mode, but not how a moment does (phi_k' \
-                 at the tip is not measured by a force); estimate the force alone \
-                 ({} force), or use the beam model",
+                 at the tip is not measured by a force). Commissioning the moment on a \
+                 modal model takes a record that drives it: a static moment calibration \
+                 or an impact at a known offset on a tip bar, which dynfts does not read \
+                 yet. Estimate the force alone ({} force), or use the beam model \
+                 (identify without --model modal), whose moment inputs follow from the beam",
                 s.name("params"),
                 s.name("loads")
             )));
