@@ -1368,3 +1368,61 @@ fn two_gauges_are_identified_and_deployed_from_the_parameter_file() {
             .any(|(a, b)| *a > *b * (1.0 + 1e-6))
     );
 }
+
+#[test]
+fn the_moment_on_an_experimental_modal_model_is_refused_with_what_commissioning_it_takes() {
+    let d = tmpdir("modal-moment");
+    let sim = d.join("sim.csv");
+    let o = dynfts(&[
+        "simulate",
+        "--scenario",
+        "hammer",
+        "--duration",
+        "2",
+        "--gauge-position",
+        "0.05,0.12",
+        "--strain-per-curvature",
+        "1e-3,-0.8e-3",
+        "--csv",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let params = d.join("modal.json");
+    let o = dynfts(&[
+        "identify",
+        "--input",
+        sim.to_str().unwrap(),
+        "--gauge-position",
+        "0.05,0.12",
+        "--model",
+        "modal",
+        "--modes",
+        "3",
+        "--write-params",
+        params.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = d.join("loads.csv");
+    let o = dynfts(&[
+        "invert",
+        "--params",
+        params.to_str().unwrap(),
+        "--input",
+        sim.to_str().unwrap(),
+        "--loads",
+        "force,moment",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    for says in [
+        "static moment calibration",
+        "known offset",
+        "--loads force",
+        "beam model",
+    ] {
+        assert!(e.contains(says), "{says}: {e}");
+    }
+    assert!(!out.exists());
+}
