@@ -286,21 +286,25 @@ pub fn read_table_with_booleans(
     expected: Option<&[&str]>,
     booleans: &[&str],
 ) -> Result<Table> {
-    read_table_inner(source, input, expected, booleans, false)
+    read_table_inner(source, input, expected, booleans, false, None)
 }
 
 /// [`read_table`], with `gaps` taking a data column's empty or non-finite field (`NaN`,
 /// `inf`) as NaN, for [`crate::gaps`] to fill; the time column stays strict.
 pub fn read_table_with_gaps(source: &str, input: impl BufRead) -> Result<Table> {
-    read_table_inner(source, input, None, &[], true)
+    read_table_inner(source, input, None, &[], true, None)
 }
 
+/// Reads a table; with `wanted`, only the time and the columns so named (exactly or in
+/// any case) are parsed, and the others stay empty: a record's other channels are ignored,
+/// whatever they hold, and cost no parsing.
 fn read_table_inner(
     source: &str,
     input: impl BufRead,
     expected: Option<&[&str]>,
     booleans: &[&str],
     gaps: bool,
+    wanted: Option<&[&str]>,
 ) -> Result<Table> {
     let data = |line: usize, message: String| Error::Data {
         source: source.to_string(),
@@ -324,6 +328,13 @@ fn read_table_inner(
     let is_boolean: Vec<bool> = header
         .iter()
         .map(|h| booleans.contains(&h.as_str()))
+        .collect();
+    let keep: Vec<bool> = header
+        .iter()
+        .enumerate()
+        .map(|(c, h)| {
+            c == 0 || wanted.is_none_or(|w| w.iter().any(|n| h == n || h.eq_ignore_ascii_case(n)))
+        })
         .collect();
     // The finest resolution any time is printed to, as its most decimals (a fixed-format
     // writer prints all alike; a shortest-form one prints exact values, many decimals).
@@ -390,12 +401,12 @@ fn read_table_inner(
         };
         match &quoted {
             Some(fields) => {
-                for (c, text) in fields.iter().enumerate() {
+                for (c, text) in fields.iter().enumerate().filter(|(c, _)| keep[*c]) {
                     store(c, text)?;
                 }
             }
             None => {
-                for (c, text) in l.split(sep).enumerate() {
+                for (c, text) in l.split(sep).enumerate().filter(|(c, _)| keep[*c]) {
                     store(c, text.trim())?;
                 }
             }
@@ -603,10 +614,7 @@ pub fn read_named_columns_with(
     reading: &Reading,
 ) -> Result<Columns> {
     let sample_rate = reading.sample_rate;
-    let table = match reading.fill_gaps {
-        0 => read_table(source, input, None)?,
-        _ => read_table_with_gaps(source, input)?,
-    };
+    let table = read_table_inner(source, input, None, &[], reading.fill_gaps > 0, Some(names))?;
     let mut picked = Vec::with_capacity(names.len());
     for name in names {
         let i = table
@@ -941,5 +949,42 @@ mod push_f64_tests {
             check(f64::from_bits(x));
             check((x % 100_000) as f64 * 10f64.powi((x >> 40) as i32 % 30 - 15));
         }
+    }
+}
+
+#[cfg(test)]
+mod named_columns_tests {
+    use super::*;
+
+    #[test]
+    fn the_other_channels_are_ignored_whatever_they_hold_and_the_named_ones_are_checked() {
+        // A DAQ file with a text channel and a NaN in a channel nobody asked for.
+        let csv = "time,strain,comment,spare\n0,1e-6,start,NaN\n0.5,2e-6,x,1\n1.0,3e-6,,2\n";
+        let r =
+            read_named_columns_with("daq.csv", csv.as_bytes(), &["strain"], &Reading::default())
+                .unwrap();
+        assert_eq!(r.columns, vec![vec![1e-6, 2e-6, 3e-6]]);
+        assert_eq!(r.tau, 0.5);
+        // The column asked for is still checked, by line and name.
+        let bad = csv.replace("2e-6", "two");
+        let e =
+            read_named_columns_with("daq.csv", bad.as_bytes(), &["strain"], &Reading::default())
+                .unwrap_err()
+                .to_string();
+        assert!(
+            e.contains("line 3") && e.contains("strain") && e.contains("'two'"),
+            "{e}"
+        );
+        // So are the field count of every row and the time.
+        let short = csv.replace("0.5,2e-6,x,1", "0.5,2e-6,x");
+        let e = read_named_columns_with(
+            "daq.csv",
+            short.as_bytes(),
+            &["strain"],
+            &Reading::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("expected 4 fields"), "{e}");
     }
 }
