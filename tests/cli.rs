@@ -1264,9 +1264,9 @@ fn force_and_moment_from_two_gauges_through_simulate_and_invert() {
 
 /// Tap, fit, deploy with two gauges: identify fits EI and both factors (signs included),
 /// its parameter file carries the gauges, and invert takes them from it.
-#[test]
-fn two_gauges_are_identified_and_deployed_from_the_parameter_file() {
-    let d = tmpdir("gauges");
+/// A simulated 2 s hammer record of two gauges (0.05 m, c = 1e-3; 0.12 m on the opposite
+/// face, c = -0.8e-3) in `d`: time, force, strain_1, strain_2.
+fn two_gauge_hammer(d: &std::path::Path) -> PathBuf {
     let sim = d.join("sim.csv");
     let o = dynfts(&[
         "simulate",
@@ -1282,6 +1282,13 @@ fn two_gauges_are_identified_and_deployed_from_the_parameter_file() {
         sim.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
+    sim
+}
+
+#[test]
+fn two_gauges_are_identified_and_deployed_from_the_parameter_file() {
+    let d = tmpdir("gauges");
+    let sim = two_gauge_hammer(&d);
     let params = d.join("p.json");
     let fit = json(&[
         "identify",
@@ -1372,21 +1379,7 @@ fn two_gauges_are_identified_and_deployed_from_the_parameter_file() {
 #[test]
 fn the_moment_on_an_experimental_modal_model_is_refused_with_what_commissioning_it_takes() {
     let d = tmpdir("modal-moment");
-    let sim = d.join("sim.csv");
-    let o = dynfts(&[
-        "simulate",
-        "--scenario",
-        "hammer",
-        "--duration",
-        "2",
-        "--gauge-position",
-        "0.05,0.12",
-        "--strain-per-curvature",
-        "1e-3,-0.8e-3",
-        "--csv",
-        sim.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let sim = two_gauge_hammer(&d);
     let params = d.join("modal.json");
     let o = dynfts(&[
         "identify",

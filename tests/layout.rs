@@ -370,32 +370,11 @@ fn the_crates_depend_one_way() {
 
 #[test]
 fn the_fmu_binaries_link_none_of_the_loggers_world() {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     for package in ["dynamic_force_sensor", "cantilever_beam"] {
-        let out = std::process::Command::new(&cargo)
-            .current_dir(root())
-            .args([
-                "tree",
-                "--offline",
-                "-e",
-                "normal,build",
-                "--prefix",
-                "none",
-                "-p",
-                package,
-            ])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let tree = String::from_utf8(out.stdout).unwrap();
-        let names: BTreeSet<&str> = tree.lines().filter_map(|l| l.split(' ').next()).collect();
+        let names = dependency_names(package, "normal,build");
         assert!(
             names.contains("dynfts-core") && names.contains("nalgebra"),
-            "{tree}"
+            "{names:?}"
         );
         for banned in [
             "mcap",
@@ -413,15 +392,16 @@ fn the_fmu_binaries_link_none_of_the_loggers_world() {
         ] {
             assert!(
                 !names.contains(banned),
-                "{package} depends on {banned}:\n{tree}"
+                "{package} depends on {banned}: {names:?}"
             );
         }
     }
 }
 
-/// The normal dependencies of a workspace package, by name, as `cargo tree` resolves them
-/// for that package alone (its own features, as `maturin` builds it).
-fn dependency_names(package: &str) -> BTreeSet<String> {
+/// The dependencies of a workspace package over `edges` (`normal`, `normal,build`), by
+/// name, as `cargo tree` resolves them for that package alone (its own features, as
+/// `maturin` builds it).
+fn dependency_names(package: &str, edges: &str) -> BTreeSet<String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = std::process::Command::new(&cargo)
         .current_dir(root())
@@ -429,7 +409,7 @@ fn dependency_names(package: &str) -> BTreeSet<String> {
             "tree",
             "--offline",
             "-e",
-            "normal",
+            edges,
             "--prefix",
             "none",
             "-p",
@@ -451,12 +431,12 @@ fn dependency_names(package: &str) -> BTreeSet<String> {
 
 #[test]
 fn the_live_server_is_the_command_lines_and_not_the_python_packages() {
-    let cli = dependency_names("dynfts");
+    let cli = dependency_names("dynfts", "normal");
     assert!(
         cli.contains("dynfts-live") && cli.contains("foxglove"),
         "{cli:?}"
     );
-    let python = dependency_names("dynfts-py");
+    let python = dependency_names("dynfts-py", "normal");
     assert!(
         python.contains("dynfts") && python.contains("pyo3"),
         "{python:?}"
