@@ -80,7 +80,7 @@ pub struct RunArgs {
     #[arg(
         long,
         value_name = "SECONDS",
-        value_parser = parse_timeout,
+        value_parser = positive("number of seconds"),
         conflicts_with = "in_process",
         allow_hyphen_values = true
     )]
@@ -96,7 +96,7 @@ pub struct RunArgs {
     /// Pace the run against the wall clock: FACTOR simulated seconds per second (1 = real
     /// time, 0.1 = ten times slower), so that a person can watch it live. Without it the
     /// run goes as fast as it can.
-    #[arg(long, value_name = "FACTOR", value_parser = parse_factor)]
+    #[arg(long, value_name = "FACTOR", value_parser = positive("factor (simulated seconds per wall-clock second; 1 is real time)"))]
     pub realtime: Option<f64>,
     /// Run the FMU in this process instead of a supervised child process. Faster to
     /// start and what a debugger or valgrind wants, but a crashing FMU then takes the
@@ -105,19 +105,11 @@ pub struct RunArgs {
     pub in_process: bool,
 }
 
-fn parse_timeout(s: &str) -> std::result::Result<f64, String> {
-    match s.parse::<f64>() {
+/// A clap parser of a positive, finite number; `what` completes "is not a positive ...".
+fn positive(what: &'static str) -> impl Fn(&str) -> std::result::Result<f64, String> + Clone {
+    move |s| match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("'{s}' is not a positive number of seconds")),
-    }
-}
-
-fn parse_factor(s: &str) -> std::result::Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!(
-            "'{s}' is not a positive factor (simulated seconds per wall-clock second; 1 is real time)"
-        )),
+        _ => Err(format!("'{s}' is not a positive {what}")),
     }
 }
 
