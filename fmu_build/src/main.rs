@@ -1,8 +1,10 @@
-//! Builds the FMU binaries and packages each as `target/fmu/<Model>.fmu`, and the system
-//! of both as `target/fmu/SensorOnBeam.ssp` (SSP 1.0). An FMU holds
-//! `modelDescription.xml`, `binaries/linux64/<Model>.so` and `documentation/index.html`
-//! (from `modelDescription/<Model>/`), with sorted entries and fixed timestamps so the
-//! archives are reproducible.
+//! Builds the FMU binaries and packages each model as `target/fmu/<Model>.fmu` (FMI 2.0)
+//! and `target/fmu/<Model>-fmi3.fmu` (FMI 3.0), and the system of both FMI 2.0 FMUs as
+//! `target/fmu/SensorOnBeam.ssp` (SSP 1.0). An FMI 2.0 FMU holds `modelDescription.xml`,
+//! `binaries/linux64/<Model>.so` and `documentation/index.html` (from
+//! `modelDescription/<Model>/`); an FMI 3.0 one its `modelDescription/<Model>/fmi3/`
+//! description and the same binary under `binaries/x86_64-linux/`. Entries are sorted
+//! and timestamps fixed, so the archives are reproducible.
 //!
 //! Run: `cargo run --release -p fmu_build [-- [--native | --native-without-zig] [--out-dir DIR] [--binary PLATFORM=PATH ...]]`
 //!
@@ -38,15 +40,21 @@ const GLIBC_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
 /// The glibc version of [`GLIBC_TARGET`].
 const GLIBC: &str = "2.17";
 
-/// Platform folders FMI 2.0 names, and each one's shared-library suffix.
-const PLATFORMS: [(&str, &str); 6] = [
-    ("linux64", "so"),
-    ("linux32", "so"),
-    ("win64", "dll"),
-    ("win32", "dll"),
-    ("darwin64", "dylib"),
-    ("darwin32", "dylib"),
+/// Platform folders FMI 2.0 names, each one's shared-library suffix, and FMI 3.0's
+/// platform tuple for it (None: FMI 3.0 names no such platform).
+const PLATFORMS: [(&str, &str, Option<&str>); 6] = [
+    ("linux64", "so", Some("x86_64-linux")),
+    ("linux32", "so", Some("x86-linux")),
+    ("win64", "dll", Some("x86_64-windows")),
+    ("win32", "dll", Some("x86-windows")),
+    ("darwin64", "dylib", Some("x86_64-darwin")),
+    ("darwin32", "dylib", None),
 ];
+
+/// The archive of a model under FMI 3.0: `<Model>-fmi3.fmu`, from
+/// `modelDescription/<Model>/fmi3/`. The binary is the FMI 2.0 archive's: it exports both
+/// standards' entry points.
+const FMI3_SUFFIX: &str = "-fmi3";
 
 fn main() -> ExitCode {
     match run() {
@@ -101,7 +109,7 @@ fn parse_binaries() -> Result<Vec<Placed>, String> {
                 MODELS.map(|m| m.0).join(", ")
             ));
         }
-        if !PLATFORMS.iter().any(|(p, _)| *p == platform) {
+        if !PLATFORMS.iter().any(|(p, _, _)| *p == platform) {
             return Err(format!(
                 "--binary {spec:?}: unknown platform {platform:?} (FMI 2.0 names: {})",
                 PLATFORMS.map(|p| p.0).join(", ")
@@ -148,7 +156,20 @@ fn run() -> Result<Vec<PathBuf>, String> {
                 binaries.push((platform.clone(), path.clone()));
             }
         }
-        written.push(package_model(&root, &out_dir, model, &binaries)?);
+        written.push(package_model(
+            &root,
+            &out_dir,
+            model,
+            Standard::Fmi2,
+            &binaries,
+        )?);
+        written.push(package_model(
+            &root,
+            &out_dir,
+            model,
+            Standard::Fmi3,
+            &binaries,
+        )?);
     }
     written.push(package_system(&root, &out_dir)?);
     Ok(written)
@@ -309,38 +330,56 @@ fn build_binaries(
     Ok(PathBuf::from("fmu-release"))
 }
 
-/// Writes `<out_dir>/<model>.fmu` with these (platform, binary) pairs.
+/// The standard an archive is packaged for.
+#[derive(Clone, Copy, PartialEq)]
+enum Standard {
+    Fmi2,
+    Fmi3,
+}
+
+/// Writes `<out_dir>/<model>.fmu` (FMI 2.0) or `<out_dir>/<model>-fmi3.fmu` (FMI 3.0)
+/// with these (FMI 2.0 platform, binary) pairs.
 fn package_model(
     root: &Path,
     out_dir: &Path,
     model: &str,
+    standard: Standard,
     binaries: &[(String, PathBuf)],
 ) -> Result<PathBuf, String> {
     let source = root.join("modelDescription").join(model);
+    let (description, archive) = match standard {
+        Standard::Fmi2 => (source.join("modelDescription.xml"), format!("{model}.fmu")),
+        Standard::Fmi3 => (
+            source.join("fmi3/modelDescription.xml"),
+            format!("{model}{FMI3_SUFFIX}.fmu"),
+        ),
+    };
     let mut entries: Vec<(String, Vec<u8>, u32)> = vec![
         (
             "documentation/index.html".into(),
             read(&source.join("documentation/index.html"))?,
             0o644,
         ),
-        (
-            "modelDescription.xml".into(),
-            read(&source.join("modelDescription.xml"))?,
-            0o644,
-        ),
+        ("modelDescription.xml".into(), read(&description)?, 0o644),
     ];
     for (platform, path) in binaries {
-        let suffix = PLATFORMS
-            .iter()
-            .find(|(p, _)| p == platform)
-            .map_or("so", |(_, s)| s);
+        let Some(&(_, suffix, tuple)) = PLATFORMS.iter().find(|(p, _, _)| p == platform) else {
+            continue;
+        };
+        let folder = match standard {
+            Standard::Fmi2 => platform.as_str(),
+            Standard::Fmi3 => match tuple {
+                Some(t) => t,
+                None => continue,
+            },
+        };
         entries.push((
-            format!("binaries/{platform}/{model}.{suffix}"),
+            format!("binaries/{folder}/{model}.{suffix}"),
             read(path)?,
             0o755,
         ));
     }
-    write_atomically(out_dir, &format!("{model}.fmu"), entries)
+    write_atomically(out_dir, &archive, entries)
 }
 
 /// Writes the zip `<out_dir>/<name>` through a temporary file, so a reader never sees half.

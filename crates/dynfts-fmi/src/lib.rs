@@ -5,5 +5,6 @@
 #![warn(missing_docs)]
 
 pub mod export;
+pub mod fmi3;
 pub mod types;
 pub mod variable;

@@ -106,3 +106,28 @@ pub struct CallbackFunctions {
     /// Passed back to the logger unchanged; may be NULL.
     pub component_environment: ComponentEnvironment,
 }
+
+/// FMI 3.0's logMessage callback: `void logMessage(instanceEnvironment, status, category,
+/// message)` (fmi3FunctionTypes.h; not variadic, no instance name).
+pub type LogMessage3 = unsafe extern "C" fn(*mut c_void, c_int, FmiString, FmiString);
+
+/// FMI 3.0's C types (fmi3PlatformTypes.h) where they differ from FMI 2.0's. Its status
+/// codes are FMI 2.0's without fmi2Pending, so [`Status`] serves both.
+pub mod fmi3 {
+    use std::ffi::c_void;
+
+    /// fmi3Instance.
+    pub type Instance = *mut c_void;
+    /// fmi3InstanceEnvironment.
+    pub type InstanceEnvironment = *mut c_void;
+    /// fmi3FMUState.
+    pub type FmuState = *mut c_void;
+    /// fmi3ValueReference.
+    pub type ValueReference = u32;
+    /// fmi3Boolean: C's `bool`.
+    pub type Boolean = bool;
+    /// fmi3Byte.
+    pub type Byte = u8;
+    /// fmi3Binary: a pointer to bytes.
+    pub type Binary = *const u8;
+}

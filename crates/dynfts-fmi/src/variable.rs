@@ -21,6 +21,9 @@ pub enum Kind {
 pub enum Causality {
     /// Set by the master before initialisation (or while stepping, if tunable).
     Parameter,
+    /// FMI 3.0: a parameter that sizes arrays (a `<Dimension>` names it), set in the
+    /// Instantiated state or Configuration Mode.
+    StructuralParameter,
     /// Computed by the FMU from parameters during initialisation.
     CalculatedParameter,
     /// Set by the master before each step.
@@ -142,6 +145,7 @@ impl Variable {
         match self.causality {
             Causality::Input => true,
             Causality::Parameter => !during_steps || self.variability == Variability::Tunable,
+            Causality::StructuralParameter => !during_steps,
             _ => false,
         }
     }
@@ -187,6 +191,7 @@ xml_names!(
     Causality,
     "causality",
     Parameter = "parameter",
+    StructuralParameter = "structuralParameter",
     CalculatedParameter = "calculatedParameter",
     Input = "input",
     Output = "output",

@@ -1,4 +1,15 @@
-//! The CantileverBeam FMU binary: exports the 34 FMI 2.0 Co-Simulation entry points for
-//! [`dynfts_fmu::cantilever_beam::CantileverBeamFmu`]. Packaged by `cargo run -p fmu_build`.
+//! The CantileverBeam FMU binary: exports the 34 FMI 2.0 and the 75 FMI 3.0 Co-Simulation
+//! entry points for [`dynfts_fmu::cantilever_beam::CantileverBeamFmu`], one binary for both standards' archives.
+//! Packaged by `cargo run -p fmu_build`.
 
-dynfts_fmi::fmi2_functions!(dynfts_fmu::cantilever_beam::CantileverBeamFmu);
+/// FMI 2.0.
+#[allow(non_snake_case)]
+mod fmi2 {
+    dynfts_fmi::fmi2_functions!(dynfts_fmu::cantilever_beam::CantileverBeamFmu);
+}
+
+/// FMI 3.0.
+#[allow(non_snake_case)]
+mod fmi3 {
+    dynfts_fmi::fmi3_functions!(dynfts_fmu::cantilever_beam::CantileverBeamFmu);
+}

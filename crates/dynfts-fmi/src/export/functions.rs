@@ -67,10 +67,11 @@ macro_rules! fmi2_functions {
         $crate::fmi2_functions!(@ $model, any());
     };
     (@ $model:ty, $export:meta) => {
-        use std::ffi::{CStr, CString, c_char, c_int};
+        use std::ffi::{CString, c_char, c_int};
         use std::panic::{AssertUnwindSafe, catch_unwind};
         use $crate::export::Model;
-        use $crate::export::instance::{Instance, Snapshot, state};
+        use $crate::export::ffi::{c_str, slice, slice_mut};
+        use $crate::export::instance::{Instance, state};
         use $crate::types::*;
         use $crate::variable::Kind;
 
@@ -78,73 +79,19 @@ macro_rules! fmi2_functions {
         type Hosted = $model;
         type Inst = Instance<Hosted>;
 
-        fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
-            p.downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into())
-        }
-
         /// Runs `f` on the instance behind `c`, with panics turned into fmi2Error.
+        #[inline]
         fn with_instance(
             c: Component,
             function: &str,
             f: impl FnOnce(&mut Inst) -> Status,
         ) -> Status {
-            if c.is_null() {
-                return Status::Error;
-            }
             // SAFETY: a non-NULL component is one this library returned from fmi2Instantiate.
-            let inst = c as *mut Inst;
-            match catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *inst }))) {
-                Ok(s) => s,
-                Err(p) => {
-                    let msg = format!(
-                        "internal error (panic: {}); the instance needs fmi2Reset",
-                        panic_text(&*p)
-                    );
-                    // SAFETY: as above; the closure's borrow ended with the unwind.
-                    let _ =
-                        catch_unwind(AssertUnwindSafe(|| unsafe { (*inst).fail(function, &msg) }));
-                    Status::Error
-                }
-            }
-        }
-
-        /// A slice from a C array; NULL is allowed only when `n == 0`.
-        unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-            if n == 0 {
-                Some(&[])
-            } else if p.is_null() {
-                None
-            } else {
-                // SAFETY: the caller promises n valid elements at p.
-                Some(unsafe { std::slice::from_raw_parts(p, n) })
-            }
-        }
-
-        unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-            if n == 0 {
-                Some(&mut [])
-            } else if p.is_null() {
-                None
-            } else {
-                // SAFETY: the caller promises n writable elements at p.
-                Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
-            }
-        }
-
-        unsafe fn c_str(p: *const c_char) -> Option<String> {
-            if p.is_null() {
-                None
-            } else {
-                // SAFETY: the master passes NUL-terminated strings.
-                Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
-            }
+            unsafe { $crate::export::ffi::with_instance::<Hosted>(c, function, f) }
         }
 
         fn null_arg(inst: &mut Inst, function: &str, what: &str) -> Status {
-            inst.fail(function, &format!("{what} is NULL while nvr > 0"))
+            $crate::export::ffi::null_arg(inst, function, what)
         }
 
         /// The platform types: "default".
@@ -381,60 +328,24 @@ macro_rules! fmi2_functions {
         /// `state_out` is a valid pointer.
         #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state_out: *mut FmuState) -> Status {
-            with_instance(c, "fmi2GetFMUstate", |inst| {
-                if state_out.is_null() {
-                    return inst.fail("fmi2GetFMUstate", "FMUstate pointer is NULL");
-                }
-                match inst.snapshot() {
-                    Ok(s) => {
-                        // SAFETY: checked non-NULL. A state already there is the master's to
-                        // free; FMI lets us reuse it, but a fresh one is simpler and safe.
-                        let old = unsafe { *state_out };
-                        if !old.is_null() {
-                            // SAFETY: a non-NULL state came from this library.
-                            unsafe { *(old as *mut Snapshot<Hosted>) = s };
-                        } else {
-                            unsafe { *state_out = Box::into_raw(Box::new(s)) as FmuState };
-                        }
-                        Status::Ok
-                    }
-                    Err(st) => st,
-                }
-            })
+            const F: &str = "fmi2GetFMUstate";
+            with_instance(c, F, |inst| unsafe { $crate::export::ffi::get_state(inst, F, state_out) })
         }
 
         /// # Safety
         /// `s` came from fmi2GetFMUstate or fmi2DeSerializeFMUstate of this library.
         #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, s: FmuState) -> Status {
-            with_instance(c, "fmi2SetFMUstate", |inst| {
-                if s.is_null() {
-                    return inst.fail("fmi2SetFMUstate", "FMUstate is NULL");
-                }
-                // SAFETY: see the function's contract.
-                inst.restore(unsafe { &*(s as *const Snapshot<Hosted>) })
-            })
+            const F: &str = "fmi2SetFMUstate";
+            with_instance(c, F, |inst| unsafe { $crate::export::ffi::set_state(inst, F, s) })
         }
 
         /// # Safety
         /// `s` points to a state from this library (or to NULL).
         #[cfg_attr($export, unsafe(no_mangle))]
         pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, s: *mut FmuState) -> Status {
-            with_instance(c, "fmi2FreeFMUstate", |inst| {
-                if let Err(st) = inst.check_state("fmi2FreeFMUstate", state::ANY_BUT_FATAL) {
-                    return st;
-                }
-                if s.is_null() {
-                    return Status::Ok;
-                }
-                // SAFETY: see the function's contract.
-                let p = unsafe { *s };
-                if !p.is_null() {
-                    drop(unsafe { Box::from_raw(p as *mut Snapshot<Hosted>) });
-                    unsafe { *s = std::ptr::null_mut() };
-                }
-                Status::Ok
-            })
+            const F: &str = "fmi2FreeFMUstate";
+            with_instance(c, F, |inst| unsafe { $crate::export::ffi::free_state(inst, F, s) })
         }
 
         /// # Safety
@@ -445,19 +356,8 @@ macro_rules! fmi2_functions {
             s: FmuState,
             size: *mut usize,
         ) -> Status {
-            with_instance(c, "fmi2SerializedFMUstateSize", |inst| {
-                if let Err(st) =
-                    inst.check_state("fmi2SerializedFMUstateSize", state::ANY_BUT_FATAL)
-                {
-                    return st;
-                }
-                if s.is_null() || size.is_null() {
-                    return inst.fail("fmi2SerializedFMUstateSize", "FMUstate or size is NULL");
-                }
-                // SAFETY: see the function's contract.
-                unsafe { *size = Inst::serialize(&*(s as *const Snapshot<Hosted>)).len() };
-                Status::Ok
-            })
+            const F: &str = "fmi2SerializedFMUstateSize";
+            with_instance(c, F, |inst| unsafe { $crate::export::ffi::state_size(inst, F, s, size) })
         }
 
         /// # Safety
@@ -469,29 +369,9 @@ macro_rules! fmi2_functions {
             out: *mut Byte,
             size: usize,
         ) -> Status {
-            with_instance(c, "fmi2SerializeFMUstate", |inst| {
-                if let Err(st) = inst.check_state("fmi2SerializeFMUstate", state::ANY_BUT_FATAL) {
-                    return st;
-                }
-                if s.is_null() || out.is_null() {
-                    return inst.fail(
-                        "fmi2SerializeFMUstate",
-                        "FMUstate or serializedState is NULL",
-                    );
-                }
-                // SAFETY: see the function's contract.
-                let bytes = Inst::serialize(unsafe { &*(s as *const Snapshot<Hosted>) });
-                if size < bytes.len() {
-                    let msg = format!(
-                        "size = {size} is too small: fmi2SerializedFMUstateSize says {}",
-                        bytes.len()
-                    );
-                    return inst.fail("fmi2SerializeFMUstate", &msg);
-                }
-                unsafe {
-                    std::ptr::copy_nonoverlapping(bytes.as_ptr() as *const Byte, out, bytes.len())
-                };
-                Status::Ok
+            const F: &str = "fmi2SerializeFMUstate";
+            with_instance(c, F, |inst| unsafe {
+                $crate::export::ffi::serialize_state(inst, F, s, out as *mut u8, size)
             })
         }
 
@@ -504,26 +384,9 @@ macro_rules! fmi2_functions {
             size: usize,
             s: *mut FmuState,
         ) -> Status {
-            with_instance(c, "fmi2DeSerializeFMUstate", |inst| {
-                if s.is_null() {
-                    return inst.fail("fmi2DeSerializeFMUstate", "FMUstate pointer is NULL");
-                }
-                let Some(data) = (unsafe { slice(bytes as *const u8, size) }) else {
-                    return inst.fail("fmi2DeSerializeFMUstate", "serializedState is NULL");
-                };
-                match inst.deserialize(data) {
-                    Ok(snap) => {
-                        // SAFETY: checked non-NULL; a state already there came from this library.
-                        let old = unsafe { *s };
-                        if old.is_null() {
-                            unsafe { *s = Box::into_raw(Box::new(snap)) as FmuState };
-                        } else {
-                            unsafe { *(old as *mut Snapshot<Hosted>) = snap };
-                        }
-                        Status::Ok
-                    }
-                    Err(st) => st,
-                }
+            const F: &str = "fmi2DeSerializeFMUstate";
+            with_instance(c, F, |inst| unsafe {
+                $crate::export::ffi::deserialize_state(inst, F, bytes as *const u8, size, s)
             })
         }
 

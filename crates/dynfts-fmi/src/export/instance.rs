@@ -1,6 +1,7 @@
 //! One FMU instance: the FMI 2.0 Co-Simulation state machine, value-reference
 //! dispatch and logging, generic over the hosted [`Model`].
 
+use super::log::Sink;
 use super::starts::Start;
 use super::{LOG_CATEGORIES, Log, Model};
 use crate::types::{CallbackFunctions, Status};
@@ -25,6 +26,9 @@ pub mod state {
     pub const ERROR: u32 = 1 << 6;
     /// After fmi2Fatal: only FreeInstance.
     pub const FATAL: u32 = 1 << 7;
+    /// FMI 3.0's Configuration Mode, between fmi3EnterConfigurationMode and
+    /// fmi3ExitConfigurationMode: structural parameters may be set.
+    pub const CONFIGURATION_MODE: u32 = 1 << 8;
 
     /// Every state an instance can be in but Fatal.
     pub const ANY_BUT_FATAL: u32 = INSTANTIATED
@@ -33,7 +37,8 @@ pub mod state {
         | STEP_FAILED
         | STEP_CANCELED
         | TERMINATED
-        | ERROR;
+        | ERROR
+        | CONFIGURATION_MODE;
     /// Where getters are allowed.
     pub const GETTERS: u32 =
         INITIALIZATION_MODE | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
@@ -53,6 +58,7 @@ pub mod state {
             TERMINATED => "Terminated",
             ERROR => "Error",
             FATAL => "Fatal",
+            CONFIGURATION_MODE => "ConfigurationMode",
             _ => "?",
         }
     }
@@ -72,11 +78,54 @@ pub struct Snapshot<M> {
 pub struct Instance<M: Model> {
     /// The logger.
     pub log: Log,
-    state: u32,
-    start_time: f64,
-    model: M,
+    /// The standard whose entry points drive it.
+    pub(crate) standard: Standard,
+    pub(crate) state: u32,
+    pub(crate) start_time: f64,
+    pub(crate) model: M,
     /// The resources' start values (see [`super::starts`]), applied to every fresh model.
     starts: Vec<(u32, Start)>,
+}
+
+/// The FMI standard an instance serves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Standard {
+    /// FMI 2.0 Co-Simulation.
+    Fmi2,
+    /// FMI 3.0 Co-Simulation.
+    Fmi3,
+}
+
+macro_rules! calls {
+    ($($call:ident = $fmi2:literal, $fmi3:literal;)*) => {
+        /// The calls the instance names in its messages, spelt per standard.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum Call {
+            $(#[doc = $fmi2] $call,)*
+        }
+        impl Call {
+            /// The call's name in `standard`.
+            pub fn name(self, standard: Standard) -> &'static str {
+                match (self, standard) {
+                    $((Call::$call, Standard::Fmi2) => $fmi2,
+                      (Call::$call, Standard::Fmi3) => $fmi3,)*
+                }
+            }
+        }
+    };
+}
+
+calls! {
+    SetDebugLogging = "fmi2SetDebugLogging", "fmi3SetDebugLogging";
+    SetupExperiment = "fmi2SetupExperiment", "fmi3EnterInitializationMode";
+    EnterInitializationMode = "fmi2EnterInitializationMode", "fmi3EnterInitializationMode";
+    ExitInitializationMode = "fmi2ExitInitializationMode", "fmi3ExitInitializationMode";
+    Terminate = "fmi2Terminate", "fmi3Terminate";
+    Reset = "fmi2Reset", "fmi3Reset";
+    DoStep = "fmi2DoStep", "fmi3DoStep";
+    GetFMUstate = "fmi2GetFMUstate", "fmi3GetFMUState";
+    SetFMUstate = "fmi2SetFMUstate", "fmi3SetFMUState";
+    DeSerializeFMUstate = "fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState";
 }
 
 /// A new model with `starts` applied, each checked as fmi2Set* checks it before
@@ -116,20 +165,7 @@ impl<M: Model> Instance<M> {
         resource_location: Option<&str>,
         logging_on: bool,
     ) -> Option<Instance<M>> {
-        let log = Log::new(callbacks, instance_name, logging_on);
-        if guid != Some(M::GUID) {
-            log.log(
-                Status::Error,
-                &format!(
-                    "fmi2Instantiate: GUID {:?} does not match this binary's {} ({}): the \
-                     modelDescription.xml and the binary come from different builds",
-                    guid.unwrap_or("(null)"),
-                    M::GUID,
-                    M::MODEL_IDENTIFIER
-                ),
-            );
-            return None;
-        }
+        let log = Log::new(Sink::Fmi2(callbacks), instance_name, logging_on);
         if fmu_type != crate::types::CO_SIMULATION {
             log.log(
                 Status::Error,
@@ -141,10 +177,39 @@ impl<M: Model> Instance<M> {
             );
             return None;
         }
+        Instance::with_log(log, Standard::Fmi2, guid, resource_location)
+    }
+
+    /// An instance logging to `log` under `standard`'s names, once `token` (the GUID or
+    /// instantiationToken) matches and the start values in `resource_location` (a URI
+    /// or, in FMI 3.0, a path) apply; None (after logging) otherwise.
+    pub fn with_log(
+        log: Log,
+        standard: Standard,
+        token: Option<&str>,
+        resource_location: Option<&str>,
+    ) -> Option<Instance<M>> {
+        let (instantiate, token_name) = match standard {
+            Standard::Fmi2 => ("fmi2Instantiate", "GUID"),
+            Standard::Fmi3 => ("fmi3InstantiateCoSimulation", "instantiationToken"),
+        };
+        if token != Some(M::GUID) {
+            log.log(
+                Status::Error,
+                &format!(
+                    "{instantiate}: {token_name} {:?} does not match this binary's {} ({}): \
+                     the modelDescription.xml and the binary come from different builds",
+                    token.unwrap_or("(null)"),
+                    M::GUID,
+                    M::MODEL_IDENTIFIER
+                ),
+            );
+            return None;
+        }
         let starts = match super::starts::read(resource_location, M::variables()) {
             Ok(s) => s,
             Err(m) => {
-                log.log(Status::Error, &format!("fmi2Instantiate: {m}"));
+                log.log(Status::Error, &format!("{instantiate}: {m}"));
                 return None;
             }
         };
@@ -153,18 +218,25 @@ impl<M: Model> Instance<M> {
             Err(m) => {
                 log.log(
                     Status::Error,
-                    &format!("fmi2Instantiate: {}: {m}", super::starts::FILE),
+                    &format!("{instantiate}: {}: {m}", super::starts::FILE),
                 );
                 return None;
             }
         };
         Some(Instance {
             log,
+            standard,
             state: state::INSTANTIATED,
             start_time: 0.0,
             model,
             starts,
         })
+    }
+
+    /// The standard's name of a call.
+    #[inline]
+    pub fn name(&self, call: Call) -> &'static str {
+        call.name(self.standard)
     }
 
     /// The current state.
@@ -199,7 +271,12 @@ impl<M: Model> Instance<M> {
 
     #[cold]
     fn wrong_state(&mut self, function: &str) -> Status {
-        let s = state::name(self.state);
+        let s = match (self.standard, self.state) {
+            (Standard::Fmi3, state::STEP_COMPLETE) => "StepMode",
+            (Standard::Fmi3, state::STEP_FAILED) => "StepDiscarded",
+            (Standard::Fmi3, state::ERROR) => "Terminated (after an error)",
+            (_, s) => state::name(s),
+        };
         self.fail(
             function,
             &format!("not allowed in state {s} (illegal call sequence)"),
@@ -208,7 +285,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetDebugLogging.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[Option<String>]) -> Status {
-        if let Err(s) = self.check_state("fmi2SetDebugLogging", state::ANY_BUT_FATAL) {
+        if let Err(s) = self.check_state(self.name(Call::SetDebugLogging), state::ANY_BUT_FATAL) {
             return s;
         }
         self.log.debug = on;
@@ -228,7 +305,7 @@ impl<M: Model> Instance<M> {
                         c.as_deref().unwrap_or("(null)"),
                         LOG_CATEGORIES.join(", ")
                     );
-                    return self.fail("fmi2SetDebugLogging", &msg);
+                    return self.fail(self.name(Call::SetDebugLogging), &msg);
                 }
             }
         }
@@ -237,12 +314,12 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetupExperiment.
     pub fn setup_experiment(&mut self, start_time: f64) -> Status {
-        if let Err(s) = self.check_state("fmi2SetupExperiment", state::INSTANTIATED) {
+        if let Err(s) = self.check_state(self.name(Call::SetupExperiment), state::INSTANTIATED) {
             return s;
         }
         if !start_time.is_finite() {
             return self.fail(
-                "fmi2SetupExperiment",
+                self.name(Call::SetupExperiment),
                 &format!("startTime = {start_time} is not finite"),
             );
         }
@@ -252,7 +329,10 @@ impl<M: Model> Instance<M> {
 
     /// fmi2EnterInitializationMode.
     pub fn enter_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.check_state("fmi2EnterInitializationMode", state::INSTANTIATED) {
+        if let Err(s) = self.check_state(
+            self.name(Call::EnterInitializationMode),
+            state::INSTANTIATED,
+        ) {
             return s;
         }
         self.state = state::INITIALIZATION_MODE;
@@ -261,7 +341,10 @@ impl<M: Model> Instance<M> {
 
     /// fmi2ExitInitializationMode: the model validates and initialises.
     pub fn exit_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.check_state("fmi2ExitInitializationMode", state::INITIALIZATION_MODE) {
+        if let Err(s) = self.check_state(
+            self.name(Call::ExitInitializationMode),
+            state::INITIALIZATION_MODE,
+        ) {
             return s;
         }
         match self.model.exit_initialization(self.start_time, &self.log) {
@@ -269,14 +352,16 @@ impl<M: Model> Instance<M> {
                 self.state = state::STEP_COMPLETE;
                 Status::Ok
             }
-            Err(m) => self.fail("fmi2ExitInitializationMode", &m),
+            Err(m) => self.fail(self.name(Call::ExitInitializationMode), &m),
         }
     }
 
     /// fmi2Terminate.
     pub fn terminate(&mut self) -> Status {
-        if let Err(s) = self.check_state("fmi2Terminate", state::STEP_COMPLETE | state::STEP_FAILED)
-        {
+        if let Err(s) = self.check_state(
+            self.name(Call::Terminate),
+            state::STEP_COMPLETE | state::STEP_FAILED,
+        ) {
             return s;
         }
         self.state = state::TERMINATED;
@@ -285,13 +370,13 @@ impl<M: Model> Instance<M> {
 
     /// fmi2Reset: back to the start values in Instantiated.
     pub fn reset(&mut self) -> Status {
-        if let Err(s) = self.check_state("fmi2Reset", state::ANY_BUT_FATAL) {
+        if let Err(s) = self.check_state(self.name(Call::Reset), state::ANY_BUT_FATAL) {
             return s;
         }
         // The starts applied at instantiation apply again (same checks, same order).
         self.model = match fresh::<M>(&self.starts) {
             Ok(model) => model,
-            Err(m) => return self.fail("fmi2Reset", &m),
+            Err(m) => return self.fail(self.name(Call::Reset), &m),
         };
         self.start_time = 0.0;
         self.state = state::INSTANTIATED;
@@ -433,18 +518,18 @@ impl<M: Model> Instance<M> {
 
     /// fmi2DoStep.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        if let Err(s) = self.check_state("fmi2DoStep", state::STEP_COMPLETE) {
+        if let Err(s) = self.check_state(self.name(Call::DoStep), state::STEP_COMPLETE) {
             return s;
         }
         match self.model.do_step(t, h, &self.log) {
             Ok(status) => status,
-            Err(m) => self.fail("fmi2DoStep", &m),
+            Err(m) => self.fail(self.name(Call::DoStep), &m),
         }
     }
 
     /// fmi2GetFMUstate.
     pub fn snapshot(&mut self) -> Result<Snapshot<M>, Status> {
-        self.check_state("fmi2GetFMUstate", state::ANY_BUT_FATAL)?;
+        self.check_state(self.name(Call::GetFMUstate), state::ANY_BUT_FATAL)?;
         Ok(Snapshot {
             state: self.state,
             start_time: self.start_time,
@@ -454,7 +539,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetFMUstate.
     pub fn restore(&mut self, s: &Snapshot<M>) -> Status {
-        if let Err(st) = self.check_state("fmi2SetFMUstate", state::ANY_BUT_FATAL) {
+        if let Err(st) = self.check_state(self.name(Call::SetFMUstate), state::ANY_BUT_FATAL) {
             return st;
         }
         self.state = s.state;
@@ -474,22 +559,28 @@ impl<M: Model> Instance<M> {
 
     /// fmi2DeSerializeFMUstate's parsing.
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
-        self.check_state("fmi2DeSerializeFMUstate", state::ANY_BUT_FATAL)?;
+        self.check_state(self.name(Call::DeSerializeFMUstate), state::ANY_BUT_FATAL)?;
         let bad = |m: &str| {
             format!(
                 "the serialized state is invalid ({m}); pass bytes from fmi2SerializeFMUstate of this FMU"
             )
         };
         if bytes.len() < 20 || &bytes[..8] != SERIAL_MAGIC {
-            return Err(self.fail("fmi2DeSerializeFMUstate", &bad("wrong header")));
+            return Err(self.fail(self.name(Call::DeSerializeFMUstate), &bad("wrong header")));
         }
         let st = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
         if st.count_ones() != 1 || st & state::ANY_BUT_FATAL == 0 {
-            return Err(self.fail("fmi2DeSerializeFMUstate", &bad("unknown machine state")));
+            return Err(self.fail(
+                self.name(Call::DeSerializeFMUstate),
+                &bad("unknown machine state"),
+            ));
         }
         let start_time = f64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
         if !start_time.is_finite() {
-            return Err(self.fail("fmi2DeSerializeFMUstate", &bad("start time not finite")));
+            return Err(self.fail(
+                self.name(Call::DeSerializeFMUstate),
+                &bad("start time not finite"),
+            ));
         }
         match M::deserialize(&bytes[20..]) {
             Ok(model) => Ok(Snapshot {
@@ -497,7 +588,7 @@ impl<M: Model> Instance<M> {
                 start_time,
                 model,
             }),
-            Err(m) => Err(self.fail("fmi2DeSerializeFMUstate", &bad(&m))),
+            Err(m) => Err(self.fail(self.name(Call::DeSerializeFMUstate), &bad(&m))),
         }
     }
 }

@@ -1,8 +1,8 @@
 //! The master's logger as the glue uses it: messages under the FMI log categories,
 //! with debug events only when the master enabled them.
 
-use crate::types::{CallbackFunctions, ComponentEnvironment, Status};
-use std::ffi::{CString, c_int};
+use crate::types::{CallbackFunctions, ComponentEnvironment, LogMessage3, Status};
+use std::ffi::{CString, c_int, c_void};
 
 /// The log categories the glue logs under; `modelDescription.xml` declares the same.
 pub const LOG_CATEGORIES: [&str; 4] = [
@@ -12,18 +12,33 @@ pub const LOG_CATEGORIES: [&str; 4] = [
     "logStatusFatal",
 ];
 
+/// Where messages go: FMI 2.0's variadic logger among the callbacks, or FMI 3.0's
+/// logMessage with its instance environment.
+#[derive(Clone, Copy)]
+pub enum Sink {
+    /// fmi2CallbackFunctions.
+    Fmi2(CallbackFunctions),
+    /// fmi3InstantiateCoSimulation's instanceEnvironment and logMessage.
+    Fmi3 {
+        /// Passed back to `log_message` unchanged.
+        environment: *mut c_void,
+        /// May be NULL: then nothing is logged.
+        log_message: Option<LogMessage3>,
+    },
+}
+
 /// The master's logger with this instance's name and the enabled categories.
 pub struct Log {
-    pub(super) callbacks: CallbackFunctions,
+    pub(super) sink: Sink,
     pub(super) instance_name: CString,
     pub(super) debug: bool,
     pub(super) enabled: [bool; LOG_CATEGORIES.len()],
 }
 
 impl Log {
-    pub(super) fn new(callbacks: CallbackFunctions, instance_name: CString, debug: bool) -> Log {
+    pub(super) fn new(sink: Sink, instance_name: CString, debug: bool) -> Log {
         Log {
-            callbacks,
+            sink,
             instance_name,
             debug,
             enabled: [true; LOG_CATEGORIES.len()],
@@ -37,7 +52,10 @@ impl Log {
 
     /// The master's componentEnvironment.
     pub fn environment(&self) -> ComponentEnvironment {
-        self.callbacks.component_environment
+        match self.sink {
+            Sink::Fmi2(c) => c.component_environment,
+            Sink::Fmi3 { environment, .. } => environment,
+        }
     }
 
     /// Logs `message` under the category that goes with `status`. Warnings and errors
@@ -52,25 +70,37 @@ impl Log {
         if category == 0 && !(self.debug && self.enabled[0]) {
             return;
         }
-        let Some(logger) = self.callbacks.logger else {
-            return;
-        };
         // '#' starts a value-reference escape in FMI messages; a literal one is "##".
         let escaped = message.replace('#', "##").replace('\0', " ");
         let msg = CString::new(escaped).unwrap_or_default();
         let cat = CString::new(LOG_CATEGORIES[category]).unwrap_or_default();
-        let fmt = c"%s";
-        // SAFETY: the master supplied a C-variadic logger; "%s" takes one C string and
-        // every pointer stays valid for the call.
-        unsafe {
-            logger(
-                self.callbacks.component_environment,
-                self.instance_name.as_ptr(),
-                status as c_int,
-                cat.as_ptr(),
-                fmt.as_ptr(),
-                msg.as_ptr(),
-            );
+        match self.sink {
+            Sink::Fmi2(callbacks) => {
+                let Some(logger) = callbacks.logger else {
+                    return;
+                };
+                let fmt = c"%s";
+                // SAFETY: the master supplied a C-variadic logger; "%s" takes one C string
+                // and every pointer stays valid for the call.
+                unsafe {
+                    logger(
+                        callbacks.component_environment,
+                        self.instance_name.as_ptr(),
+                        status as c_int,
+                        cat.as_ptr(),
+                        fmt.as_ptr(),
+                        msg.as_ptr(),
+                    );
+                }
+            }
+            Sink::Fmi3 {
+                environment,
+                log_message: Some(log_message),
+            } => {
+                // SAFETY: the master's callback; the strings live for the call.
+                unsafe { log_message(environment, status as c_int, cat.as_ptr(), msg.as_ptr()) };
+            }
+            Sink::Fmi3 { .. } => {}
         }
     }
 

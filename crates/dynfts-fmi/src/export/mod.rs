@@ -1,13 +1,19 @@
-//! The FMI 2.0 Co-Simulation export glue: the state machine, value-reference dispatch,
-//! status handling and logging, written once, with one model plugged in through the
-//! [`Model`] trait (the shape of modelica/Reference-FMUs' `fmi2Functions.c`).
+//! The Co-Simulation export glue: the state machine, value-reference dispatch, status
+//! handling and logging, written once, with one model plugged in through the [`Model`]
+//! trait, and the entry points of FMI 2.0 ([`fmi2_functions!`](crate::fmi2_functions))
+//! and FMI 3.0 ([`fmi3_functions!`](crate::fmi3_functions), for an [`fmi3::Fmi3Model`])
+//! over it (the shape of modelica/Reference-FMUs' `fmi2Functions.c` and
+//! `fmi3Functions.c`).
 
+pub mod ffi;
+pub mod fmi3;
 pub mod functions;
+pub mod functions3;
 pub mod instance;
 mod log;
 pub mod starts;
 
-pub use log::{LOG_CATEGORIES, Log};
+pub use log::{LOG_CATEGORIES, Log, Sink};
 
 use super::types::Status;
 use super::variable::{Kind, Variable};

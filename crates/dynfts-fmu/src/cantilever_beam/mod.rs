@@ -11,6 +11,7 @@
 //! default zero loads). It plugs into the same generic FMI glue as the sensor.
 
 pub mod variables;
+pub mod variables3;
 
 use crate::force_sensor::ARRAY_LEN;
 use crate::force_sensor::gauges::gauge_names;
@@ -32,6 +33,18 @@ pub use variables::vr;
 #[allow(non_snake_case)]
 pub mod exports {
     dynfts_fmi::fmi2_functions!(super::CantileverBeamFmu, in_process);
+}
+
+/// The 75 FMI 3.0 entry points hosting [`CantileverBeamFmu`], in-process, as [`exports`] for FMI 2.0.
+#[allow(non_snake_case)]
+pub mod exports3 {
+    dynfts_fmi::fmi3_functions!(super::CantileverBeamFmu, in_process);
+}
+
+impl dynfts_fmi::export::fmi3::Fmi3Model for CantileverBeamFmu {
+    fn variables3() -> &'static [dynfts_fmi::fmi3::Variable] {
+        &variables3::VARIABLES3
+    }
 }
 
 /// The GUID of `modelDescription/CantileverBeam/modelDescription.xml` (a test checks).

@@ -7,6 +7,7 @@
 pub mod gauges;
 mod state;
 pub mod variables;
+pub mod variables3;
 
 pub use variables::vr;
 
@@ -32,6 +33,18 @@ use std::ffi::CStr;
 #[allow(non_snake_case)]
 pub mod exports {
     dynfts_fmi::fmi2_functions!(super::ForceSensorFmu, in_process);
+}
+
+/// The 75 FMI 3.0 entry points hosting [`ForceSensorFmu`], in-process, as [`exports`] for FMI 2.0.
+#[allow(non_snake_case)]
+pub mod exports3 {
+    dynfts_fmi::fmi3_functions!(super::ForceSensorFmu, in_process);
+}
+
+impl dynfts_fmi::export::fmi3::Fmi3Model for ForceSensorFmu {
+    fn variables3() -> &'static [dynfts_fmi::fmi3::Variable] {
+        &variables3::VARIABLES3
+    }
 }
 
 /// The GUID of `modelDescription/DynamicForceSensor/modelDescription.xml` (a test checks they agree).
