@@ -125,6 +125,7 @@ fn variables_agree<M: Model>() {
         assert_eq!(x.kind, kind, "{}", v.name);
         let causality = match v.causality {
             Causality::Parameter => "parameter",
+            Causality::StructuralParameter => "structuralParameter",
             Causality::CalculatedParameter => "calculatedParameter",
             Causality::Input => "input",
             Causality::Output => "output",
