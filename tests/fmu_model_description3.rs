@@ -252,7 +252,12 @@ fn identity<M: Fmi3Model>() {
     assert_eq!(d.outputs, outputs);
     let initial: Vec<u32> = table
         .iter()
-        .filter(|v| matches!(v.causality, Causality::Output | Causality::CalculatedParameter))
+        .filter(|v| {
+            matches!(
+                v.causality,
+                Causality::Output | Causality::CalculatedParameter
+            )
+        })
         .map(|v| v.vr)
         .collect();
     assert_eq!(d.initial_unknowns, initial);

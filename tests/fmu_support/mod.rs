@@ -121,6 +121,20 @@ pub fn packaged_so() -> PathBuf {
 
 /// [`packaged_so`] for `model` (DynamicForceSensor or CantileverBeam).
 pub fn packaged(model: &str) -> PathBuf {
+    unpacked(model, &format!("binaries/linux64/{model}.so"))
+}
+
+/// The binary of `model`'s FMI 3.0 archive, `<model>-fmi3.fmu`, unpacked.
+pub fn packaged3(model: &str) -> PathBuf {
+    unpacked(
+        &format!("{model}-fmi3"),
+        &format!("binaries/x86_64-linux/{model}.so"),
+    )
+}
+
+/// Builds the FMUs with fmu_build (incremental), unpacks `target/fmu/<archive>.fmu`, and
+/// returns the path of its entry `binary`.
+fn unpacked(archive: &str, binary: &str) -> PathBuf {
     static BUILT: OnceLock<()> = OnceLock::new();
     BUILT.get_or_init(|| {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
@@ -134,10 +148,10 @@ pub fn packaged(model: &str) -> PathBuf {
     });
     static UNPACK: std::sync::Mutex<()> = std::sync::Mutex::new(());
     let _one_at_a_time = UNPACK.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = scratch().join(model);
-    let so = dir.join(format!("binaries/linux64/{model}.so"));
+    let dir = scratch().join(archive);
+    let so = dir.join(binary);
     if !so.exists() {
-        let fmu = root().join(format!("target/fmu/{model}.fmu"));
+        let fmu = root().join(format!("target/fmu/{archive}.fmu"));
         let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
         zip.extract(&dir).unwrap();
     }

@@ -86,28 +86,34 @@ extern "C" fn deliver(
 }
 
 macro_rules! functions {
-    ($($name:ident : $ty:ty),* $(,)?) => {
-        /// The 34 FMI 2.0 functions of a loaded binary. All are resolved, as fmpy does,
+    ($table:ident, $standard:literal, $($name:ident : $ty:ty),* $(,)?) => {
+        #[doc = concat!("The functions of a loaded ", $standard, " binary. All are resolved, as fmpy does,")]
         /// so an incomplete binary is refused up front; the logger calls a subset. Raw
         /// statuses are C ints: a foreign FMU may return any value.
         #[allow(non_snake_case, missing_docs)]
-        pub struct Functions { $(pub $name: $ty,)* }
-        impl Functions {
+        pub struct $table { $(pub $name: $ty,)* }
+        impl $table {
             /// The symbol names, in the standard's order.
             pub const SYMBOLS: &[&str] = &[$(stringify!($name)),*];
             /// Resolves every function from a dlopen handle; the error names the missing one.
             ///
             /// # Safety
-            /// `handle` is a live handle from `dlopen` of an FMI 2.0 binary.
-            pub unsafe fn resolve(handle: *mut c_void, so: &Path) -> Result<Functions, String> {
-                Ok(Functions { $($name: {
+            #[doc = concat!("`handle` is a live handle from `dlopen` of an ", $standard, " binary.")]
+            pub unsafe fn resolve(handle: *mut c_void, so: &Path) -> Result<$table, String> {
+                Ok($table { $($name: {
                     let name = CString::new(stringify!($name)).expect("no NUL");
                     // SAFETY: dlsym on a live handle.
                     let p = unsafe { libc::dlsym(handle, name.as_ptr()) };
                     if p.is_null() {
-                        return Err(format!("{} does not export {} (an FMI 2.0 binary exports all 34 functions)", so.display(), stringify!($name)));
+                        return Err(format!(
+                            "{} does not export {} (an {} binary exports all {} functions)",
+                            so.display(),
+                            stringify!($name),
+                            $standard,
+                            $table::SYMBOLS.len()
+                        ));
                     }
-                    // SAFETY: the FMI 2.0 standard fixes this symbol's signature.
+                    // SAFETY: the standard fixes this symbol's signature.
                     unsafe { std::mem::transmute::<*mut c_void, $ty>(p) }
                 },)* })
             }
@@ -115,7 +121,12 @@ macro_rules! functions {
     };
 }
 
+// After the macro it uses.
+pub mod fmi3;
+
 functions! {
+    Functions,
+    "FMI 2.0",
     fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
     fmi2GetVersion: unsafe extern "C" fn() -> *const c_char,
     fmi2SetDebugLogging: unsafe extern "C" fn(Component, c_int, usize, *const *const c_char) -> c_int,

@@ -1,0 +1,95 @@
+//! The FMI 3.0 functions a master resolves from a binary: all 75, each with the
+//! signature of fmi3FunctionTypes.h. fmi3Boolean is C's `bool`, taken as a byte so that
+//! a foreign FMU's value is never an invalid Rust `bool`.
+
+use std::ffi::{CString, c_char, c_int, c_void};
+use std::path::Path;
+
+/// fmi3Instance.
+pub type Instance3 = *mut c_void;
+/// fmi3Boolean, as a byte.
+pub type Bool3 = u8;
+/// fmi3LogMessageCallback.
+pub type LogMessage3 = unsafe extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char);
+type Vr = *const u32;
+type Ptr = *const c_void;
+
+functions! {
+    Functions3,
+    "FMI 3.0",
+    fmi3GetVersion: unsafe extern "C" fn() -> *const c_char,
+    fmi3SetDebugLogging: unsafe extern "C" fn(Instance3, Bool3, usize, *const *const c_char) -> c_int,
+    fmi3InstantiateModelExchange: unsafe extern "C" fn(*const c_char, *const c_char, *const c_char, Bool3, Bool3, *mut c_void, Option<LogMessage3>) -> Instance3,
+    fmi3InstantiateCoSimulation: unsafe extern "C" fn(*const c_char, *const c_char, *const c_char, Bool3, Bool3, Bool3, Bool3, Vr, usize, *mut c_void, Option<LogMessage3>, Ptr) -> Instance3,
+    fmi3InstantiateScheduledExecution: unsafe extern "C" fn(*const c_char, *const c_char, *const c_char, Bool3, Bool3, *mut c_void, Option<LogMessage3>, Ptr, Ptr, Ptr) -> Instance3,
+    fmi3FreeInstance: unsafe extern "C" fn(Instance3),
+    fmi3EnterInitializationMode: unsafe extern "C" fn(Instance3, Bool3, f64, f64, Bool3, f64) -> c_int,
+    fmi3ExitInitializationMode: unsafe extern "C" fn(Instance3) -> c_int,
+    fmi3EnterEventMode: unsafe extern "C" fn(Instance3) -> c_int,
+    fmi3Terminate: unsafe extern "C" fn(Instance3) -> c_int,
+    fmi3Reset: unsafe extern "C" fn(Instance3) -> c_int,
+    fmi3GetFloat32: unsafe extern "C" fn(Instance3, Vr, usize, *mut f32, usize) -> c_int,
+    fmi3GetFloat64: unsafe extern "C" fn(Instance3, Vr, usize, *mut f64, usize) -> c_int,
+    fmi3GetInt8: unsafe extern "C" fn(Instance3, Vr, usize, *mut i8, usize) -> c_int,
+    fmi3GetUInt8: unsafe extern "C" fn(Instance3, Vr, usize, *mut u8, usize) -> c_int,
+    fmi3GetInt16: unsafe extern "C" fn(Instance3, Vr, usize, *mut i16, usize) -> c_int,
+    fmi3GetUInt16: unsafe extern "C" fn(Instance3, Vr, usize, *mut u16, usize) -> c_int,
+    fmi3GetInt32: unsafe extern "C" fn(Instance3, Vr, usize, *mut i32, usize) -> c_int,
+    fmi3GetUInt32: unsafe extern "C" fn(Instance3, Vr, usize, *mut u32, usize) -> c_int,
+    fmi3GetInt64: unsafe extern "C" fn(Instance3, Vr, usize, *mut i64, usize) -> c_int,
+    fmi3GetUInt64: unsafe extern "C" fn(Instance3, Vr, usize, *mut u64, usize) -> c_int,
+    fmi3GetBoolean: unsafe extern "C" fn(Instance3, Vr, usize, *mut Bool3, usize) -> c_int,
+    fmi3GetString: unsafe extern "C" fn(Instance3, Vr, usize, *mut *const c_char, usize) -> c_int,
+    fmi3GetBinary: unsafe extern "C" fn(Instance3, Vr, usize, *mut usize, *mut *const u8, usize) -> c_int,
+    fmi3GetClock: unsafe extern "C" fn(Instance3, Vr, usize, *mut Bool3) -> c_int,
+    fmi3SetFloat32: unsafe extern "C" fn(Instance3, Vr, usize, *const f32, usize) -> c_int,
+    fmi3SetFloat64: unsafe extern "C" fn(Instance3, Vr, usize, *const f64, usize) -> c_int,
+    fmi3SetInt8: unsafe extern "C" fn(Instance3, Vr, usize, *const i8, usize) -> c_int,
+    fmi3SetUInt8: unsafe extern "C" fn(Instance3, Vr, usize, *const u8, usize) -> c_int,
+    fmi3SetInt16: unsafe extern "C" fn(Instance3, Vr, usize, *const i16, usize) -> c_int,
+    fmi3SetUInt16: unsafe extern "C" fn(Instance3, Vr, usize, *const u16, usize) -> c_int,
+    fmi3SetInt32: unsafe extern "C" fn(Instance3, Vr, usize, *const i32, usize) -> c_int,
+    fmi3SetUInt32: unsafe extern "C" fn(Instance3, Vr, usize, *const u32, usize) -> c_int,
+    fmi3SetInt64: unsafe extern "C" fn(Instance3, Vr, usize, *const i64, usize) -> c_int,
+    fmi3SetUInt64: unsafe extern "C" fn(Instance3, Vr, usize, *const u64, usize) -> c_int,
+    fmi3SetBoolean: unsafe extern "C" fn(Instance3, Vr, usize, *const Bool3, usize) -> c_int,
+    fmi3SetString: unsafe extern "C" fn(Instance3, Vr, usize, *const *const c_char, usize) -> c_int,
+    fmi3SetBinary: unsafe extern "C" fn(Instance3, Vr, usize, *const usize, *const *const u8, usize) -> c_int,
+    fmi3SetClock: unsafe extern "C" fn(Instance3, Vr, usize, *const Bool3) -> c_int,
+    fmi3GetNumberOfVariableDependencies: unsafe extern "C" fn(Instance3, u32, *mut usize) -> c_int,
+    fmi3GetVariableDependencies: unsafe extern "C" fn(Instance3, u32, *mut usize, *mut u32, *mut usize, *mut c_int, usize) -> c_int,
+    fmi3GetFMUState: unsafe extern "C" fn(Instance3, *mut *mut c_void) -> c_int,
+    fmi3SetFMUState: unsafe extern "C" fn(Instance3, *mut c_void) -> c_int,
+    fmi3FreeFMUState: unsafe extern "C" fn(Instance3, *mut *mut c_void) -> c_int,
+    fmi3SerializedFMUStateSize: unsafe extern "C" fn(Instance3, *mut c_void, *mut usize) -> c_int,
+    fmi3SerializeFMUState: unsafe extern "C" fn(Instance3, *mut c_void, *mut u8, usize) -> c_int,
+    fmi3DeserializeFMUState: unsafe extern "C" fn(Instance3, *const u8, usize, *mut *mut c_void) -> c_int,
+    fmi3GetDirectionalDerivative: unsafe extern "C" fn(Instance3, Vr, usize, Vr, usize, *const f64, usize, *mut f64, usize) -> c_int,
+    fmi3GetAdjointDerivative: unsafe extern "C" fn(Instance3, Vr, usize, Vr, usize, *const f64, usize, *mut f64, usize) -> c_int,
+    fmi3EnterConfigurationMode: unsafe extern "C" fn(Instance3) -> c_int,
+    fmi3ExitConfigurationMode: unsafe extern "C" fn(Instance3) -> c_int,
+    fmi3GetIntervalDecimal: unsafe extern "C" fn(Instance3, Vr, usize, *mut f64, *mut c_int) -> c_int,
+    fmi3GetIntervalFraction: unsafe extern "C" fn(Instance3, Vr, usize, *mut u64, *mut u64, *mut c_int) -> c_int,
+    fmi3GetShiftDecimal: unsafe extern "C" fn(Instance3, Vr, usize, *mut f64) -> c_int,
+    fmi3GetShiftFraction: unsafe extern "C" fn(Instance3, Vr, usize, *mut u64, *mut u64) -> c_int,
+    fmi3SetIntervalDecimal: unsafe extern "C" fn(Instance3, Vr, usize, *const f64) -> c_int,
+    fmi3SetIntervalFraction: unsafe extern "C" fn(Instance3, Vr, usize, *const u64, *const u64) -> c_int,
+    fmi3SetShiftDecimal: unsafe extern "C" fn(Instance3, Vr, usize, *const f64) -> c_int,
+    fmi3SetShiftFraction: unsafe extern "C" fn(Instance3, Vr, usize, *const u64, *const u64) -> c_int,
+    fmi3EvaluateDiscreteStates: unsafe extern "C" fn(Instance3) -> c_int,
+    fmi3UpdateDiscreteStates: unsafe extern "C" fn(Instance3, *mut Bool3, *mut Bool3, *mut Bool3, *mut Bool3, *mut Bool3, *mut f64) -> c_int,
+    fmi3EnterContinuousTimeMode: unsafe extern "C" fn(Instance3) -> c_int,
+    fmi3CompletedIntegratorStep: unsafe extern "C" fn(Instance3, Bool3, *mut Bool3, *mut Bool3) -> c_int,
+    fmi3SetTime: unsafe extern "C" fn(Instance3, f64) -> c_int,
+    fmi3SetContinuousStates: unsafe extern "C" fn(Instance3, *const f64, usize) -> c_int,
+    fmi3GetContinuousStateDerivatives: unsafe extern "C" fn(Instance3, *mut f64, usize) -> c_int,
+    fmi3GetEventIndicators: unsafe extern "C" fn(Instance3, *mut f64, usize) -> c_int,
+    fmi3GetContinuousStates: unsafe extern "C" fn(Instance3, *mut f64, usize) -> c_int,
+    fmi3GetNominalsOfContinuousStates: unsafe extern "C" fn(Instance3, *mut f64, usize) -> c_int,
+    fmi3GetNumberOfEventIndicators: unsafe extern "C" fn(Instance3, *mut usize) -> c_int,
+    fmi3GetNumberOfContinuousStates: unsafe extern "C" fn(Instance3, *mut usize) -> c_int,
+    fmi3EnterStepMode: unsafe extern "C" fn(Instance3) -> c_int,
+    fmi3GetOutputDerivatives: unsafe extern "C" fn(Instance3, Vr, usize, *const c_int, *mut f64, usize) -> c_int,
+    fmi3DoStep: unsafe extern "C" fn(Instance3, f64, f64, Bool3, *mut Bool3, *mut Bool3, *mut Bool3, *mut f64) -> c_int,
+    fmi3ActivateModelPartition: unsafe extern "C" fn(Instance3, u32, f64) -> c_int,
+}
