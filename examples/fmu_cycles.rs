@@ -1,10 +1,12 @@
 //! A bare C-ABI master for memory checking: 1,000 fmi2Instantiate/fmi2FreeInstance
 //! cycles, then a 2,000-step run with state save, serialise and restore, on the packaged
-//! binary. `scripts/valgrind-fmu` runs it under valgrind memcheck.
+//! binary; with `fmi3`, the same through the FMI 3.0 entry points (with the gauges set in
+//! Configuration Mode and an array input). `scripts/valgrind-fmu` runs it under valgrind
+//! memcheck.
 //!
 //! Run: `cargo run --release --example fmu_cycles -- target/fmu-unpacked/binaries/linux64/DynamicForceSensor.so`
 //! (DynamicForceSensor: strain in, force out), or with `CantileverBeam.so cantilever-beam`
-//! (CantileverBeam: force in, strain out).
+//! (CantileverBeam: force in, strain out); add `fmi3` for the FMI 3.0 entry points.
 
 use std::ffi::{CString, c_char, c_int, c_void};
 
@@ -30,10 +32,13 @@ fn main() {
     let path = std::env::args()
         .nth(1)
         .expect("usage: fmu_cycles PATH.so [cantilever-beam]");
-    let plant = std::env::args().nth(2).as_deref() == Some("cantilever-beam");
-    let c = CString::new(path).unwrap();
+    let plant = std::env::args().any(|a| a == "cantilever-beam");
+    let c = CString::new(path.clone()).unwrap();
     let lib = unsafe { libc::dlopen(c.as_ptr(), libc::RTLD_NOW) };
     assert!(!lib.is_null(), "dlopen failed");
+    if std::env::args().any(|a| a == "fmi3") {
+        return cycles3(lib, std::path::Path::new(&path), plant);
+    }
     type Inst = unsafe extern "C" fn(
         *const c_char,
         c_int,
@@ -152,5 +157,97 @@ fn main() {
         assert_eq!(terminate(c), 0);
         free(c);
         println!("1000 cycles and a 2000-step run: last output {f:.6e}");
+    }
+}
+
+/// The same cycles and run through the FMI 3.0 entry points.
+fn cycles3(lib: *mut c_void, path: &std::path::Path, plant: bool) {
+    use dynfts::logger::import::fmi3::Functions3;
+    let f = unsafe { Functions3::resolve(lib, path) }.unwrap_or_else(|m| panic!("{m}"));
+    let token = if plant {
+        dynfts::beam_fmu::GUID
+    } else {
+        dynfts::fmu::GUID
+    };
+    let instantiate = |name: &std::ffi::CStr, token: &std::ffi::CStr| unsafe {
+        (f.fmi3InstantiateCoSimulation)(
+            name.as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            0,
+            0,
+            0,
+            0,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            None,
+            std::ptr::null(),
+        )
+    };
+    unsafe {
+        for i in 0..1000 {
+            let name = CString::new(format!("cycle{i}")).unwrap();
+            let c = instantiate(&name, token);
+            assert!(!c.is_null());
+            (f.fmi3FreeInstance)(c);
+        }
+        assert!(instantiate(c"bad", c"{x}").is_null());
+        let c = instantiate(c"run", token);
+        // Two gauges: the structural parameter in Configuration Mode, the strains an array.
+        let gauges: u64 = 2;
+        assert_eq!((f.fmi3EnterConfigurationMode)(c), 0);
+        assert_eq!((f.fmi3SetUInt64)(c, &24, 1, &gauges, 1), 0);
+        assert_eq!((f.fmi3ExitConfigurationMode)(c), 0);
+        assert_eq!((f.fmi3EnterInitializationMode)(c, 0, 0.0, 0.0, 0, 0.0), 0);
+        assert_eq!((f.fmi3ExitInitializationMode)(c), 0);
+        let tau = 0.0005;
+        // The sensor: strain[2] (9) in, force (10) out; the plant: force in, strain[2] out.
+        let (input, output, n_in, n_out) = if plant {
+            (10u32, 9u32, 1, 2)
+        } else {
+            (9, 10, 2, 1)
+        };
+        let mut saved: *mut c_void = std::ptr::null_mut();
+        let mut out = [0.0; 2];
+        let (mut a, mut b, mut e, mut last) = (0u8, 0u8, 0u8, 0.0);
+        for j in 0..2000 {
+            let y = 1e-4 * (j as f64 * 0.05).sin();
+            let ys = [y, 0.6 * y];
+            assert_eq!((f.fmi3SetFloat64)(c, &input, 1, ys.as_ptr(), n_in), 0);
+            let t = j as f64 * tau;
+            assert_eq!(
+                (f.fmi3DoStep)(c, t, tau, 1, &mut a, &mut b, &mut e, &mut last),
+                0
+            );
+            assert_eq!(
+                (f.fmi3GetFloat64)(c, &output, 1, out.as_mut_ptr(), n_out),
+                0
+            );
+            if j == 1000 {
+                assert_eq!((f.fmi3GetFMUState)(c, &mut saved), 0);
+                let mut n = 0;
+                assert_eq!((f.fmi3SerializedFMUStateSize)(c, saved, &mut n), 0);
+                let mut bytes = vec![0u8; n];
+                assert_eq!(
+                    (f.fmi3SerializeFMUState)(c, saved, bytes.as_mut_ptr(), n),
+                    0
+                );
+                let mut other: *mut c_void = std::ptr::null_mut();
+                assert_eq!(
+                    (f.fmi3DeserializeFMUState)(c, bytes.as_ptr(), n, &mut other),
+                    0
+                );
+                assert_eq!((f.fmi3FreeFMUState)(c, &mut other), 0);
+            }
+        }
+        assert_eq!((f.fmi3SetFMUState)(c, saved), 0);
+        assert_eq!((f.fmi3FreeFMUState)(c, &mut saved), 0);
+        assert_eq!((f.fmi3Terminate)(c), 0);
+        (f.fmi3FreeInstance)(c);
+        println!(
+            "FMI 3.0: 1000 cycles and a 2000-step run: last output {:.6e}",
+            out[0]
+        );
     }
 }

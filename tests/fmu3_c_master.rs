@@ -288,8 +288,8 @@ fn a_serialized_state_restores_the_run_and_garbage_is_refused() {
     let mut inst = Instance3::new(ForceSensorFmu::GUID, false).unwrap();
     assert_eq!(inst.enter(0.0), OK);
     assert_eq!(inst.exit(), OK);
-    for j in 0..100 {
-        inst.sample(j as f64 * TAU, strain[j]);
+    for (j, e) in strain[..100].iter().enumerate() {
+        inst.sample(j as f64 * TAU, *e);
     }
     let mut state: *mut c_void = std::ptr::null_mut();
     assert_eq!(unsafe { (lib().fmi3GetFMUState)(inst.c, &mut state) }, OK);

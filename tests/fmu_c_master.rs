@@ -606,7 +606,7 @@ fn an_induced_panic_is_an_error_and_the_host_lives() {
 }
 
 #[test]
-fn the_binary_exports_the_34_fmi_functions_and_nothing_else() {
+fn the_binary_exports_the_34_fmi2_and_75_fmi3_functions_and_nothing_else() {
     let so = packaged_so();
     let out = std::process::Command::new("nm")
         .args(["-D", "--defined-only"])
@@ -619,7 +619,10 @@ fn the_binary_exports_the_34_fmi_functions_and_nothing_else() {
         .filter_map(|l| l.split_whitespace().nth(2).map(str::to_string))
         .collect();
     exported.sort();
-    let mut expected: Vec<String> = SYMBOLS.iter().map(|s| s.to_string()).collect();
+    // One binary serves both standards (fmu_build's one cdylib per model).
+    let fmi3 = dynfts::logger::import::fmi3::Functions3::SYMBOLS;
+    assert_eq!(fmi3.len(), 75);
+    let mut expected: Vec<String> = SYMBOLS.iter().chain(fmi3).map(|s| s.to_string()).collect();
     expected.sort();
     assert_eq!(exported, expected);
 }

@@ -29,8 +29,16 @@ fn glibc_versions(so: &std::path::Path) -> Vec<(u32, u32)> {
 
 #[test]
 fn no_shipped_binary_needs_a_glibc_above_2_17() {
-    for model in ["DynamicForceSensor", "CantileverBeam"] {
-        let so = fmu_support::packaged(model);
+    // Each model's FMI 2.0 archive and its FMI 3.0 one (binaries/x86_64-linux).
+    let archives = ["DynamicForceSensor", "CantileverBeam"]
+        .into_iter()
+        .flat_map(|m| {
+            [
+                (m, fmu_support::packaged(m)),
+                (m, fmu_support::packaged3(m)),
+            ]
+        });
+    for (model, so) in archives {
         let versions = glibc_versions(&so);
         // It links glibc at all (so the parse can fail), and nothing newer than 2.17.
         assert!(

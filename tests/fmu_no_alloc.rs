@@ -230,3 +230,164 @@ fn the_plant_steps_without_allocating_even_when_the_step_size_changes() {
         plant::fmi2FreeInstance(c);
     }
 }
+
+/// The FMI 3.0 entry points: the sensor with two gauges and the moment (the strains one
+/// array value, the arrays sized by the structural parameter), the Kalman filter and
+/// eq. (12), and the plant with four gauges: no step allocates.
+#[test]
+fn fmi3_steps_allocate_nothing_once_initialised() {
+    use dynfts::fmu::exports3 as sensor;
+    let token = dynfts::fmu::GUID;
+    for kalman in [false, true] {
+        unsafe {
+            let c = sensor::fmi3InstantiateCoSimulation(
+                c"alloc3".as_ptr(),
+                token.as_ptr(),
+                std::ptr::null(),
+                Default::default(),
+                Default::default(),
+                Default::default(),
+                Default::default(),
+                std::ptr::null(),
+                0,
+                std::ptr::null_mut(),
+                None,
+                std::ptr::null(),
+            );
+            assert!(!c.is_null());
+            assert_eq!(sensor::fmi3EnterConfigurationMode(c), Status::Ok);
+            assert_eq!(sensor::fmi3SetUInt64(c, &24, 1, &2, 1), Status::Ok);
+            assert_eq!(sensor::fmi3ExitConfigurationMode(c), Status::Ok);
+            assert_eq!(sensor::fmi3SetInt32(c, &25, 1, &2, 1), Status::Ok);
+            assert_eq!(
+                sensor::fmi3SetInt32(c, &17, 1, &(kalman as i32), 1),
+                Status::Ok
+            );
+            assert_eq!(sensor::fmi3SetFloat64(c, &16, 1, &1e-7, 1), Status::Ok);
+            assert_eq!(
+                sensor::fmi3EnterInitializationMode(
+                    c,
+                    Default::default(),
+                    0.0,
+                    0.0,
+                    Default::default(),
+                    0.0
+                ),
+                Status::Ok
+            );
+            assert_eq!(sensor::fmi3ExitInitializationMode(c), Status::Ok);
+            let tau = 0.0005;
+            let (strain, outputs) = (9u32, [10u32, 26, 0]);
+            let mut out = [0.0; 3];
+            let mut flags = [Default::default(); 3];
+            let mut last = 0.0;
+            let mut before = allocations();
+            for j in 0..10_002 {
+                // Two warm-up steps, as in FMI 2.0: the first re-takes the initial sample,
+                // the second fixes the period and builds the estimator.
+                if j == 2 {
+                    before = allocations();
+                }
+                let y = 1e-4 * (j as f64 * 0.01).sin();
+                let ys = [y, 0.4 * y + 1e-6 * (j as f64 * 0.003).cos()];
+                assert_eq!(
+                    sensor::fmi3SetFloat64(c, &strain, 1, ys.as_ptr(), 2),
+                    Status::Ok
+                );
+                let [a, b, e] = &mut flags;
+                assert_eq!(
+                    sensor::fmi3DoStep(
+                        c,
+                        j as f64 * tau,
+                        tau,
+                        Default::default(),
+                        a,
+                        b,
+                        e,
+                        &mut last
+                    ),
+                    Status::Ok
+                );
+                assert_eq!(
+                    sensor::fmi3GetFloat64(c, outputs.as_ptr(), 3, out.as_mut_ptr(), 3),
+                    Status::Ok
+                );
+            }
+            let after = allocations();
+            assert!(out.iter().all(|v| v.is_finite()) && (out[2] - 10_002.0 * tau).abs() < 1e-9);
+            assert_eq!(
+                after - before,
+                0,
+                "kalman {kalman}: allocations in 10,000 steps"
+            );
+            sensor::fmi3FreeInstance(c);
+        }
+    }
+    use dynfts::beam_fmu::exports3 as plant;
+    unsafe {
+        let c = plant::fmi3InstantiateCoSimulation(
+            c"p3".as_ptr(),
+            dynfts::beam_fmu::GUID.as_ptr(),
+            std::ptr::null(),
+            Default::default(),
+            Default::default(),
+            Default::default(),
+            Default::default(),
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            None,
+            std::ptr::null(),
+        );
+        assert!(!c.is_null());
+        assert_eq!(plant::fmi3SetUInt64(c, &24, 1, &4, 1), Status::Ok);
+        assert_eq!(
+            plant::fmi3EnterInitializationMode(
+                c,
+                Default::default(),
+                0.0,
+                0.0,
+                Default::default(),
+                0.0
+            ),
+            Status::Ok
+        );
+        assert_eq!(plant::fmi3ExitInitializationMode(c), Status::Ok);
+        let (force, strain) = (10u32, 9u32);
+        let mut strains = [0.0; 4];
+        let mut flags = [Default::default(); 3];
+        let mut last = 0.0;
+        let before = allocations();
+        for j in 0..2000 {
+            assert_eq!(
+                plant::fmi3SetFloat64(c, &force, 1, &((j % 7) as f64), 1),
+                Status::Ok
+            );
+            let [a, b, e] = &mut flags;
+            assert_eq!(
+                plant::fmi3DoStep(
+                    c,
+                    j as f64 * 5e-4,
+                    5e-4,
+                    Default::default(),
+                    a,
+                    b,
+                    e,
+                    &mut last
+                ),
+                Status::Ok
+            );
+            assert_eq!(
+                plant::fmi3GetFloat64(c, &strain, 1, strains.as_mut_ptr(), 4),
+                Status::Ok
+            );
+        }
+        assert_eq!(
+            allocations(),
+            before,
+            "the FMI 3.0 plant allocated while stepping"
+        );
+        assert!(strains.iter().all(|v| v.is_finite()) && strains[3] != 0.0);
+        plant::fmi3FreeInstance(c);
+    }
+}

@@ -8,6 +8,8 @@
  *                eq. (12) with N = 3 costs without an FMI layer)
  *   feedthrough  the same three calls on the FMI project's Reference-FMUs Feedthrough (its
  *                generic glue and a model that only copies its input)
+ *   fmi3         the same binary through its FMI 3.0 entry points: fmi3SetFloat64 +
+ *                fmi3DoStep + fmi3GetFloat64, Kalman and eq. (12), against the FMI 2.0 step
  *
  * Usage: fmu_step OURS.so FEEDTHROUGH.so [STEPS]. Prints ns per step (best of 7 rounds,
  * the three interleaved in each round) and the ratios of ours to each peer.
@@ -37,6 +39,24 @@ typedef Status (*SetValues)(Component, const unsigned *, size_t, const double *)
 typedef Status (*SetIntegers)(Component, const unsigned *, size_t, const int *);
 typedef Status (*DoStep)(Component, double, double, int);
 typedef void (*FreeInstance)(Component);
+
+/* FMI 3.0 (fmi3FunctionTypes.h); fmi3Boolean is C's bool. */
+typedef _Bool Bool3;
+typedef Component (*Instantiate3)(const char *, const char *, const char *, Bool3, Bool3, Bool3, Bool3,
+                                  const unsigned *, size_t, void *, void *, void *);
+typedef Status (*Enter3)(Component, Bool3, double, double, Bool3, double);
+typedef Status (*Values3)(Component, const unsigned *, size_t, double *, size_t);
+typedef Status (*SetValues3)(Component, const unsigned *, size_t, const double *, size_t);
+typedef Status (*SetIntegers3)(Component, const unsigned *, size_t, const int *, size_t);
+typedef Status (*DoStep3)(Component, double, double, Bool3, Bool3 *, Bool3 *, Bool3 *, double *);
+
+typedef struct {
+    Component c;
+    Values3 get;
+    SetValues3 set;
+    DoStep3 step;
+    double t;
+} Fmu3;
 
 static void quiet(void *env, const char *name, Status s, const char *cat, const char *msg, ...) {
     (void)env; (void)name; (void)s; (void)cat; (void)msg;
@@ -112,6 +132,31 @@ static Fmu open_fmu(const char *path, const char *guid, unsigned in, unsigned ou
     return f;
 }
 
+/* The sensor through its FMI 3.0 entry points, one gauge, `estimator` or -1 for the default. */
+static Fmu3 open_fmu3(const char *path, const char *token, int estimator) {
+    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!lib) {
+        fprintf(stderr, "%s: %s\n", path, dlerror());
+        exit(2);
+    }
+    Fmu3 f;
+    f.c = ((Instantiate3)sym(lib, "fmi3InstantiateCoSimulation"))("bench3", token, NULL, 0, 0, 0, 0, NULL, 0,
+                                                                  NULL, NULL, NULL);
+    const unsigned estimator_vr = 17;
+    if (!f.c || (estimator >= 0 &&
+                 ((SetIntegers3)sym(lib, "fmi3SetInt32"))(f.c, &estimator_vr, 1, &estimator, 1) != 0) ||
+        ((Enter3)sym(lib, "fmi3EnterInitializationMode"))(f.c, 0, 0.0, 0.0, 0, 0.0) != 0 ||
+        ((Phase)sym(lib, "fmi3ExitInitializationMode"))(f.c) != 0) {
+        fprintf(stderr, "%s: FMI 3.0 instantiation or initialisation failed\n", path);
+        exit(2);
+    }
+    f.get = (Values3)sym(lib, "fmi3GetFloat64");
+    f.set = (SetValues3)sym(lib, "fmi3SetFloat64");
+    f.step = (DoStep3)sym(lib, "fmi3DoStep");
+    f.t = 0.0;
+    return f;
+}
+
 static double now(void) {
     struct timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);
@@ -133,6 +178,26 @@ static double run_fmu(Fmu *f, const double *y, long n, double h) {
         }
         f->t += h;
         acc += out[0];
+    }
+    double s = now() - t0;
+    sink = acc;
+    return s;
+}
+
+static double run_fmu3(Fmu3 *f, const double *y, long n, double h) {
+    const unsigned in = 9, out_vr = 10;
+    double out = 0.0, acc = 0.0, last;
+    Bool3 event, terminate, early;
+    double t0 = now();
+    for (long j = 0; j < n; j++) {
+        if (f->set(f->c, &in, 1, &y[2 * j], 1) != 0 ||
+            f->step(f->c, f->t, h, 1, &event, &terminate, &early, &last) != 0 ||
+            f->get(f->c, &out_vr, 1, &out, 1) != 0) {
+            fprintf(stderr, "an FMI 3.0 step failed at %ld\n", j);
+            exit(3);
+        }
+        f->t += h;
+        acc += out;
     }
     double s = now() - t0;
     sink = acc;
@@ -188,11 +253,14 @@ int main(int argc, char **argv) {
     Fmu kalman2 = open_fmu(argv[1], guid, 9, 10, (Setup2){-1, 2});
     Fmu seed2 = open_fmu(argv[1], guid, 9, 10, (Setup2){0, 2});
     Fmu feed = open_fmu(argv[2], "{37B954F1-CC86-4D8F-B97F-C7C36F6670D2}", 7, 8, (Setup2){-1, 1});
-    double best[6] = {1e9, 1e9, 1e9, 1e9, 1e9, 1e9};
+    Fmu3 kalman3 = open_fmu3(argv[1], guid, -1);
+    Fmu3 seed3 = open_fmu3(argv[1], guid, 0);
+    double best[8] = {1e9, 1e9, 1e9, 1e9, 1e9, 1e9, 1e9, 1e9};
     for (int round = 0; round < 7; round++) {
-        double t[6] = {run_fmu(&kalman, y, n, h) / n, run_fmu(&seed, y, n, h) / n, run_dense(y1, n) / n,
-                       run_fmu(&feed, y, n, h) / n, run_fmu(&kalman2, y, n, h) / n, run_fmu(&seed2, y, n, h) / n};
-        for (int i = 0; i < 6; i++) best[i] = t[i] < best[i] ? t[i] : best[i];
+        double t[8] = {run_fmu(&kalman, y, n, h) / n, run_fmu(&seed, y, n, h) / n, run_dense(y1, n) / n,
+                       run_fmu(&feed, y, n, h) / n, run_fmu(&kalman2, y, n, h) / n, run_fmu(&seed2, y, n, h) / n,
+                       run_fmu3(&kalman3, y, n, h) / n, run_fmu3(&seed3, y, n, h) / n};
+        for (int i = 0; i < 8; i++) best[i] = t[i] < best[i] ? t[i] : best[i];
     }
     printf("%-62s %8.2f ns/step\n", "DynamicForceSensor, default (Kalman): SetReal + DoStep + GetReal", 1e9 * best[0]);
     printf("%-62s %8.2f ns/step\n", "DynamicForceSensor, estimator = 0 (eq. (12)): the same", 1e9 * best[1]);
@@ -200,9 +268,13 @@ int main(int argc, char **argv) {
     printf("%-62s %8.2f ns/step\n", "Reference-FMUs Feedthrough: SetReal + DoStep + GetReal", 1e9 * best[3]);
     printf("%-62s %8.2f ns/step\n", "gauges = loads = 2, Kalman: SetReal(2) + DoStep + GetReal(2)", 1e9 * best[4]);
     printf("%-62s %8.2f ns/step\n", "gauges = loads = 2, eq. (12) at alpha 2: the same", 1e9 * best[5]);
+    printf("%-62s %8.2f ns/step\n", "FMI 3.0, default (Kalman): SetFloat64 + DoStep + GetFloat64", 1e9 * best[6]);
+    printf("%-62s %8.2f ns/step\n", "FMI 3.0, estimator = 0 (eq. (12)): the same", 1e9 * best[7]);
     printf("ratio Kalman / dense 7x7:       %.2f\n", best[0] / best[2]);
     printf("ratio eq. (12) / dense 7x7:     %.2f\n", best[1] / best[2]);
     printf("ratio Kalman / Feedthrough:     %.2f\n", best[0] / best[3]);
     printf("ratio eq. (12) / Feedthrough:   %.2f\n", best[1] / best[3]);
+    printf("ratio FMI 3.0 / FMI 2.0, Kalman:    %.2f\n", best[6] / best[0]);
+    printf("ratio FMI 3.0 / FMI 2.0, eq. (12):  %.2f\n", best[7] / best[1]);
     return 0;
 }

@@ -48,7 +48,9 @@ pub enum Shape {
     /// An array of every element listed (`<Dimension start="n"/>`).
     Fixed,
     /// An array as long as the structural parameter with this FMI 3.0 value reference
-    /// says (`<Dimension valueReference="..."/>`), at most the elements listed.
+    /// says (`<Dimension valueReference="..."/>`), at most the elements listed. The
+    /// parameter is a [`scalar`], so the value reference is its model scalar's too
+    /// ([`index`] checks this at compile time).
     Structural(u32),
 }
 
@@ -116,21 +118,42 @@ pub const fn scalar(
     var(name, vr[0], ty, causality, variability, Shape::Scalar, vr)
 }
 
-impl Variable {
-    /// Whether the master may set it in `state` (the glue's state bits).
-    pub fn settable_in(&self, state: u32) -> bool {
-        use crate::export::instance::state::*;
-        let allowed = match (self.causality, self.variability) {
-            (Causality::Input, _) => INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE,
-            // Configuration Mode is where the standard sets them; the Instantiated state
-            // too, as masters that set every start value there (fmpy) do.
-            (Causality::StructuralParameter, _) => INSTANTIATED | CONFIGURATION_MODE,
-            (Causality::Parameter, Variability::Tunable) => {
-                INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE
+/// The number of value references an [`index`] covers (0 to 1023).
+pub const INDEXED: usize = 1024;
+
+/// Each value reference's place in `vars`, for lookups in O(1) on every step's calls
+/// (`u8::MAX` where there is none); built at compile time, so a table whose value
+/// references or length do not fit fails the build.
+pub const fn index(vars: &[Variable]) -> [u8; INDEXED] {
+    let mut out = [u8::MAX; INDEXED];
+    let mut i = 0;
+    while i < vars.len() {
+        let vr = vars[i].vr as usize;
+        assert!(
+            vr < INDEXED && i < u8::MAX as usize,
+            "FMI 3.0 table too large to index"
+        );
+        out[vr] = i as u8;
+        if let Shape::Structural(size) = vars[i].shape {
+            let mut j = 0;
+            while j < vars.len() && vars[j].vr != size {
+                j += 1;
             }
-            (Causality::Parameter, _) => INSTANTIATED | INITIALIZATION_MODE,
-            _ => 0,
-        };
-        allowed & state != 0
+            assert!(
+                j < vars.len() && vars[j].elements.len() == 1 && vars[j].elements[0] == size,
+                "a structural size is a scalar under its model value reference"
+            );
+        }
+        i += 1;
+    }
+    out
+}
+
+/// The place of `vr` in the table `index` was built from.
+#[inline]
+pub fn position(index: &[u8; INDEXED], vr: u32) -> Option<usize> {
+    match index.get(vr as usize) {
+        Some(&i) if i != u8::MAX => Some(i as usize),
+        _ => None,
     }
 }

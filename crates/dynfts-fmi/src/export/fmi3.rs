@@ -15,13 +15,19 @@ pub trait Fmi3Model: Model {
     /// Every FMI 3.0 variable, sorted by value reference (`time` first, at 0).
     fn variables3() -> &'static [Variable3];
 
+    /// Position of value reference `vr` in `variables3()`. The default is a binary
+    /// search; a model may answer from a [`crate::fmi3::index`] (every step's getters and
+    /// setters go through here). The glue checks the answer either way.
+    fn variable3_index(vr: u32) -> Option<usize> {
+        Self::variables3().binary_search_by_key(&vr, |v| v.vr).ok()
+    }
+
     /// The FMI 3.0 variable with value reference `vr`.
     #[inline]
     fn variable3(vr: u32) -> Option<&'static Variable3> {
-        let vars = Self::variables3();
-        vars.binary_search_by_key(&vr, |v| v.vr)
-            .ok()
-            .map(|i| &vars[i])
+        Self::variables3()
+            .get(Self::variable3_index(vr)?)
+            .filter(|v| v.vr == vr)
     }
 }
 
@@ -119,20 +125,20 @@ impl<M: Fmi3Model> Instance<M> {
     }
 
     /// The number of values of `v` now.
+    #[inline(always)]
     fn len3(&self, v: &Variable3) -> usize {
         match v.shape {
             Shape::Scalar => 1,
             Shape::Fixed => v.elements.len(),
+            // The structural parameter's model scalar has its value reference (checked
+            // where the table is indexed).
             Shape::Structural(size) => {
-                let n = M::variable3(size)
-                    .and_then(|s| s.elements.first())
-                    .map_or(0, |&e| self.model.get_integer(e).max(0) as usize);
-                n.min(v.elements.len())
+                (self.model.get_integer(size).max(0) as usize).min(v.elements.len())
             }
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn lookup3(&mut self, function: &str, vr: u32, ty: Type) -> Result<&'static Variable3, Status> {
         match M::variable3(vr) {
             Some(v) if v.ty == ty => Ok(v),
@@ -156,6 +162,7 @@ impl<M: Fmi3Model> Instance<M> {
 
     /// fmi3Get{Float64,Int32,UInt64,Boolean}: the values of `vrs`, each array element by
     /// element, into `out` (nValues long).
+    #[inline]
     pub fn get3<T: Value>(&mut self, function: &str, vrs: &[u32], out: &mut [T]) -> Status {
         if let Err(s) = self.check_state(function, GETTERS) {
             return s;
@@ -191,35 +198,52 @@ impl<M: Fmi3Model> Instance<M> {
 
     /// fmi3Set{Float64,Int32,UInt64,Boolean}. Every value is checked before any is
     /// applied, so a rejected call changes nothing.
+    #[inline]
     pub fn set3<T: Value>(&mut self, function: &str, vrs: &[u32], values: &[T]) -> Status {
         if let Err(s) = self.check_state(function, SETTERS) {
             return s;
         }
         let during_steps = self.state == state::STEP_COMPLETE;
-        for pass in [false, true] {
+        // (check, write) per pass: one variable is checked and written in one pass (the
+        // step's strain), several are all checked before any is written.
+        let passes: &[(bool, bool)] = if vrs.len() == 1 {
+            &[(true, true)]
+        } else {
+            &[(true, false), (false, true)]
+        };
+        for &(check, write) in passes {
             let mut k = 0;
             for &vr in vrs {
                 let v = match self.lookup3(function, vr, T::TYPE) {
                     Ok(v) => v,
                     Err(s) => return s,
                 };
-                if !pass && !v.settable_in(self.state) {
+                if check && !settable_in(v, self.state) {
                     return self.not_settable3(function, v);
                 }
                 let n = self.len3(v);
                 let Some(vals) = values.get(k..k + n) else {
                     return self.wrong_count(function, values.len(), k + n);
                 };
-                for (&value, &e) in vals.iter().zip(&v.elements[..n]) {
-                    if pass {
-                        T::write(&mut self.model, e, value);
-                    } else if let Err(m) = T::check(&self.model, e, value, during_steps) {
-                        return self.fail(function, &m);
+                let elements = &v.elements[..n];
+                k += n;
+                if check {
+                    if write && k != values.len() {
+                        return self.wrong_count(function, values.len(), k);
+                    }
+                    for (&value, &e) in vals.iter().zip(elements) {
+                        if let Err(m) = T::check(&self.model, e, value, during_steps) {
+                            return self.fail(function, &m);
+                        }
                     }
                 }
-                k += n;
+                if write {
+                    for (&value, &e) in vals.iter().zip(elements) {
+                        T::write(&mut self.model, e, value);
+                    }
+                }
             }
-            if !pass && k != values.len() {
+            if check && k != values.len() {
                 return self.wrong_count(function, values.len(), k);
             }
         }
@@ -274,7 +298,7 @@ impl<M: Fmi3Model> Instance<M> {
 /// fmi3Boolean as the master passes it: a C `bool`, read as a byte so that any non-zero
 /// value is true.
 #[repr(transparent)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct CBool(pub u8);
 
 impl Value for CBool {
@@ -350,4 +374,22 @@ impl<M: Fmi3Model> Instance<M> {
             ),
         }
     }
+}
+
+/// Whether the master may set `v` in `state` (the glue's state bits).
+fn settable_in(v: &Variable3, state: u32) -> bool {
+    use super::instance::state::*;
+    use crate::variable::Variability;
+    let allowed = match (v.causality, v.variability) {
+        (Causality::Input, _) => INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE,
+        // Configuration Mode is where the standard sets them; the Instantiated state
+        // too, as masters that set every start value there (fmpy) do.
+        (Causality::StructuralParameter, _) => INSTANTIATED | CONFIGURATION_MODE,
+        (Causality::Parameter, Variability::Tunable) => {
+            INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE
+        }
+        (Causality::Parameter, _) => INSTANTIATED | INITIALIZATION_MODE,
+        _ => 0,
+    };
+    allowed & state != 0
 }

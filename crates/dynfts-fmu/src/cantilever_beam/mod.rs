@@ -45,6 +45,11 @@ impl dynfts_fmi::export::fmi3::Fmi3Model for CantileverBeamFmu {
     fn variables3() -> &'static [dynfts_fmi::fmi3::Variable] {
         &variables3::VARIABLES3
     }
+
+    #[inline]
+    fn variable3_index(vr: u32) -> Option<usize> {
+        dynfts_fmi::fmi3::position(&variables3::INDEX3, vr)
+    }
 }
 
 /// The GUID of `modelDescription/CantileverBeam/modelDescription.xml` (a test checks).

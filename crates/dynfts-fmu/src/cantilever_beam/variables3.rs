@@ -9,6 +9,9 @@ use dynfts_fmi::variable::{Causality, Variability};
 /// `gauges`, whose value sizes the gauges' arrays.
 const GAUGES: Shape = Shape::Structural(24);
 
+/// Each value reference's place in [`VARIABLES3`] (the step's lookups in O(1)).
+pub static INDEX3: [u8; dynfts_fmi::fmi3::INDEXED] = dynfts_fmi::fmi3::index(&VARIABLES3);
+
 /// Every FMI 3.0 variable, sorted by value reference.
 pub static VARIABLES3: [Variable; 17] = [
     TIME,
