@@ -3,7 +3,9 @@ validation is clean, and its simulate_fmu of each equals the FMI 2.0 twin's on t
 inputs to 1e-9 of the peak: the plant on hammer force pulses, the sensor on the plant's
 hammer strain record, and the sensor with two gauges estimating force and moment (the
 structural parameter `gauges` set in fmi3EnterConfigurationMode, the strains as one
-array input). The FMU state serialised through fmpy restores a run exactly.
+array input). The FMU state serialised through fmpy restores a run exactly. An SSP that
+mixes the FMI 2.0 plant with the FMI 3.0 sensor runs under `dynfts run --system` exactly as
+the all-2.0 system.
 """
 import os
 
@@ -143,3 +145,52 @@ def test_a_serialized_fmi3_state_restores_the_run(tmp_path):
     s.freeInstance()
     assert np.array_equal(first, again)
     assert np.allclose(first[:, 1], (np.arange(300, 400) + 1) * DT, rtol=0, atol=1e-12)
+
+
+def mixed_ssp(tmp_path):
+    """SensorOnBeam.ssp with its sensor swapped for the FMI 3.0 one: the plant stays FMI 2.0,
+    and the sensor's gauge connectors and parameters become the arrays' first elements."""
+    import zipfile
+    src = os.path.join(FMU_DIR, "SensorOnBeam.ssp")
+    with zipfile.ZipFile(src) as z:
+        entries = {n: z.read(n) for n in z.namelist()}
+    ssd = entries["SystemStructure.ssd"].decode()
+    head, rest = ssd.split('<ssd:Component name="DynamicForceSensor"', 1)
+    sensor, tail = rest.split("</ssd:Component>", 1)
+    for name in ["strain", "gauge.position", "gauge.strainPerCurvature"]:
+        sensor = sensor.replace(f'name="{name}"', f'name="{name}[1]"')
+    tail = tail.replace('endElement="DynamicForceSensor" endConnector="strain"',
+                        'endElement="DynamicForceSensor" endConnector="strain[1]"')
+    assert tail.count("strain[1]") == 1
+    entries["SystemStructure.ssd"] = (head + '<ssd:Component name="DynamicForceSensor"' + sensor
+                                      + "</ssd:Component>" + tail).encode()
+    with open(twin("DynamicForceSensor", True), "rb") as f:
+        entries["resources/DynamicForceSensor.fmu"] = f.read()
+    path = tmp_path / "Mixed.ssp"
+    with zipfile.ZipFile(path, "w") as z:
+        for n, data in entries.items():
+            z.writestr(n, data)
+    return path, src
+
+
+def test_an_ssp_mixing_an_fmi2_plant_and_an_fmi3_sensor_runs_as_the_fmi2_system(tmp_path):
+    import subprocess
+    binary = os.environ.get("DYNFTS_BIN", os.path.join(ROOT, "target/release/dynfts"))
+    mixed, plain = mixed_ssp(tmp_path)
+    tables = []
+    for ssp, name in [(plain, "plain"), (mixed, "mixed")]:
+        table = tmp_path / f"{name}.csv"
+        res = subprocess.run([binary, "run", "--system", str(ssp), "--scenario", "hammer", "--out",
+                              str(tmp_path / f"{name}.mcap"), "--csv", str(table)], capture_output=True, text=True)
+        assert res.returncode == 0, res.stderr
+        tables.append(np.genfromtxt(table, delimiter=",", names=True))
+    plain_rows, mixed_rows = tables
+    assert len(plain_rows) == len(mixed_rows) > 1000
+    common = [n for n in plain_rows.dtype.names if n in mixed_rows.dtype.names]
+    assert {"systemforceEstimate", "systemforceQuasiStatic", "systemstrain"} <= set(common), common
+    for n in common:
+        assert np.array_equal(plain_rows[n], mixed_rows[n]), n
+    assert np.max(np.abs(mixed_rows["systemforceEstimate"])) > 1.0
+    # The FMI 3.0 sensor ran: its strain is an array's element (genfromtxt drops brackets).
+    assert "DynamicForceSensorstrain1" in mixed_rows.dtype.names
+    assert "DynamicForceSensorstrain1" not in plain_rows.dtype.names

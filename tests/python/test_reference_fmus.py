@@ -28,7 +28,7 @@ def fmus(tmp_path_factory):
     assert cmake, "cmake is in tests/python/requirements.txt"
     build = tmp_path_factory.mktemp("reference-fmus")
     for args in ([cmake, "-S", REF, "-B", str(build), "-DFMI_VERSION=2", "-DCMAKE_BUILD_TYPE=Release"],
-                 [cmake, "--build", str(build)]):
+                 [cmake, "--build", str(build), "--parallel", "2"]):
         res = subprocess.run(args, capture_output=True, text=True)
         assert res.returncode == 0, res.stdout[-4000:] + res.stderr[-4000:]
     return build / "fmus"

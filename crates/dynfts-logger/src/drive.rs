@@ -56,6 +56,9 @@ pub enum Value {
     Boolean(bool),
     /// For a String.
     String(String),
+    /// For an FMI 3.0 integer of any width (set as a double: exact to 2^53 and at the
+    /// type's extremes).
+    Wide(i128),
 }
 
 impl Value {
@@ -64,6 +67,7 @@ impl Value {
         match self {
             Value::Real(v) => format!("{v:?}"),
             Value::Integer(v) => v.to_string(),
+            Value::Wide(v) => v.to_string(),
             Value::Boolean(v) => v.to_string(),
             Value::String(v) => v.clone(),
         }
@@ -125,6 +129,13 @@ pub fn parse_setting(
             bad(format!("{what} '{name}'{hint}"))
         }
     })?;
+    if v.causality == Causality::StructuralParameter {
+        return Err(bad(format!(
+            "'{}' is a structural parameter (it sizes arrays); this master keeps its start \
+             value",
+            v.name
+        )));
+    }
     if !(v.causality == Causality::Parameter || v.causality == Causality::Input)
         || v.variability == Variability::Constant
     {
@@ -134,6 +145,28 @@ pub fn parse_setting(
         )));
     }
     let t = text.trim();
+    // An FMI 3.0 integer takes its type's range (Int8 to UInt64, Enumeration as Int64).
+    if let Some((lo, hi)) = v.fmi3.and_then(|s| s.ty.integer_range()) {
+        let x = t
+            .parse::<i128>()
+            .ok()
+            .or_else(|| {
+                t.parse::<f64>()
+                    .ok()
+                    .filter(|x| x.fract() == 0.0 && x.is_finite() && x.abs() < 2f64.powi(64))
+                    .map(|x| x as i128)
+            })
+            .filter(|x| (lo..=hi).contains(x))
+            .ok_or_else(|| {
+                bad(format!(
+                    "{} is an {} and takes an integer from {lo} to {hi}, not '{}'",
+                    v.name,
+                    v.fmi3.expect("FMI 3.0").ty.as_str(),
+                    dynfts_io::record::excerpt(t)
+                ))
+            })?;
+        return Ok((v.clone(), Value::Wide(x)));
+    }
     let value = match v.kind {
         Kind::Real => Value::Real(t.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(
             || {
@@ -183,6 +216,7 @@ pub fn apply(inst: &mut Instance, v: &ScalarVariable, value: &Value) -> c_int {
     match value {
         Value::Real(x) => inst.set_real(&[v.vr], &[*x]),
         Value::Integer(x) => inst.set_integer(&[v.vr], &[*x]),
+        Value::Wide(x) => inst.set_real(&[v.vr], &[*x as f64]),
         Value::Boolean(x) => inst.set_boolean(&[v.vr], &[*x as c_int]),
         Value::String(x) => {
             inst.set_string(&[v.vr], &[CString::new(x.as_str()).unwrap_or_default()])
@@ -672,6 +706,8 @@ impl Drive {
         let mut worst = Status::Ok as c_int;
         for (v, x) in self.inputs.iter().zip(&self.values) {
             let s = match v.kind {
+                // FMI 3.0's numeric types all take doubles (rounded, saturating at the type).
+                _ if v.fmi3.is_some() && v.kind != Kind::String => inst.set_real(&[v.vr], &[*x]),
                 Kind::Real => inst.set_real(&[v.vr], &[*x]),
                 Kind::Integer | Kind::Enumeration => inst.set_integer(&[v.vr], &[*x as c_int]),
                 Kind::Boolean => inst.set_boolean(&[v.vr], &[(*x != 0.0) as c_int]),

@@ -27,6 +27,8 @@ pub struct Reader {
     bool_slots: Vec<usize>,
     real_buf: Vec<f64>,
     int_buf: Vec<c_int>,
+    /// FMI 3.0 integer slots and whether each is of an unsigned type (for `text`).
+    wide_slots: Vec<(usize, bool)>,
     /// The names read, in slot order.
     pub names: Vec<String>,
 }
@@ -43,10 +45,24 @@ impl Reader {
             bool_slots: vec![],
             real_buf: vec![],
             int_buf: vec![],
+            wide_slots: vec![],
             names: vec![],
         };
         for v in vars {
             let slot = r.names.len();
+            // FMI 3.0's numeric types all read as doubles, 64-bit integers included.
+            if let Some(s) = v.fmi3 {
+                match (v.kind, s.ty.integer_range()) {
+                    (Kind::String, _) => continue,
+                    (Kind::Boolean, _) => r.bool_slots.push(slot),
+                    (_, Some((lo, _))) => r.wide_slots.push((slot, lo == 0)),
+                    _ => {}
+                }
+                r.reals.push(v.vr);
+                r.real_slots.push(slot);
+                r.names.push(v.name.clone());
+                continue;
+            }
             match v.kind {
                 Kind::Real => (r.reals.push(v.vr), r.real_slots.push(slot)),
                 Kind::Integer | Kind::Enumeration => (r.ints.push(v.vr), r.int_slots.push(slot)),
@@ -93,7 +109,16 @@ impl Reader {
     }
 
     /// Slot `i`'s value in its own type's spelling: 3 for an Integer, true for a Boolean.
+    /// An FMI 3.0 64-bit integer at its type's extreme, which a double cannot hold, reads
+    /// back as that extreme (the conversion saturates).
     pub fn text(&self, i: usize, v: f64) -> String {
+        if let Some((_, unsigned)) = self.wide_slots.iter().find(|(s, _)| *s == i) {
+            return if *unsigned {
+                format!("{}", v as u64)
+            } else {
+                format!("{}", v as i64)
+            };
+        }
         if self.bool_slots.contains(&i) {
             (v != 0.0).to_string()
         } else if self.int_slots.contains(&i) {
@@ -101,6 +126,16 @@ impl Reader {
         } else {
             format!("{v:?}")
         }
+    }
+
+    /// Per slot, whether it is an FMI 3.0 integer (`Some(unsigned)`).
+    pub fn integer_spelling(&self) -> impl Iterator<Item = Option<bool>> + '_ {
+        (0..self.names.len()).map(|i| {
+            self.wide_slots
+                .iter()
+                .find(|(s, _)| *s == i)
+                .map(|(_, u)| *u)
+        })
     }
 
     /// The delay of the estimate against the truth \[steps\]: one step, plus the FMU's own

@@ -158,13 +158,25 @@ impl Pending<'_> {
         suffix: &str,
     ) -> Result<()> {
         let s = inst.setup_experiment(t0, None);
-        self.step(inst, &format!("fmi2SetupExperiment{suffix}"), s)?;
+        self.step(
+            inst,
+            &format!("{}{suffix}", inst.call_name("SetupExperiment")),
+            s,
+        )?;
         let s = inst.enter_initialization_mode();
-        self.step(inst, &format!("fmi2EnterInitializationMode{suffix}"), s)?;
+        self.step(
+            inst,
+            &format!("{}{suffix}", inst.call_name("EnterInitializationMode")),
+            s,
+        )?;
         let s = drive.set_inputs(inst);
-        self.step(inst, &format!("fmi2SetReal{suffix}"), s)?;
+        self.step(inst, &format!("{}{suffix}", inputs_call(inst)), s)?;
         let s = inst.exit_initialization_mode();
-        self.step(inst, &format!("fmi2ExitInitializationMode{suffix}"), s)?;
+        self.step(
+            inst,
+            &format!("{}{suffix}", inst.call_name("ExitInitializationMode")),
+            s,
+        )?;
         Ok(())
     }
 }
@@ -184,6 +196,9 @@ struct Sinks {
     channels: Vec<(Group, Range<usize>)>,
     csv: Option<Csv>,
     line: String,
+    /// FMI 3.0 integer columns, spelt as integers in the CSV (`Some(unsigned)`); empty
+    /// for FMI 2.0, whose CSV spells every value as a double.
+    integers: Vec<Option<bool>>,
 }
 
 impl Sinks {
@@ -195,8 +210,13 @@ impl Sinks {
             self.line.clear();
             use std::fmt::Write as _;
             let _ = write!(self.line, "{t:?}");
-            for v in row {
-                let _ = write!(self.line, ",{v:?}");
+            for (i, v) in row.iter().enumerate() {
+                let _ = match self.integers.get(i).copied().flatten() {
+                    // Saturating: a 64-bit extreme, which no double holds, reads back exactly.
+                    Some(true) => write!(self.line, ",{}", *v as u64),
+                    Some(false) => write!(self.line, ",{}", *v as i64),
+                    None => write!(self.line, ",{v:?}"),
+                };
             }
             self.line.push('\n');
             w.write_all(self.line.as_bytes())
@@ -318,10 +338,10 @@ fn start<'f>(c: &RunConfig, fmu: &'f Fmu, pending: &mut Pending) -> Result<Start
     let mut inst = fmu
         .instantiate(&md.model_name, c.debug_logging)
         .map_err(&fail)?;
-    pending.collect(&inst, "fmi2Instantiate");
+    pending.collect(&inst, &inst.call_name("Instantiate"));
     for (v, value) in &sets {
         let s = apply(&mut inst, v, value);
-        pending.collect(&inst, "fmi2Set");
+        pending.collect(&inst, &inst.call_name("Set"));
         if failed(s) {
             pending.report();
             return Err(fail(format!(
@@ -335,9 +355,9 @@ fn start<'f>(c: &RunConfig, fmu: &'f Fmu, pending: &mut Pending) -> Result<Start
     // The drive: rows of input values from the CSV, or the rig built on the FMU's beam.
     let t0 = csv_input.as_ref().map_or(0.0, |d| d.time());
     let s = inst.setup_experiment(t0, None);
-    pending.step(&inst, "fmi2SetupExperiment", s)?;
+    pending.step(&inst, &inst.call_name("SetupExperiment"), s)?;
     let s = inst.enter_initialization_mode();
-    pending.step(&inst, "fmi2EnterInitializationMode", s)?;
+    pending.step(&inst, &inst.call_name("EnterInitializationMode"), s)?;
     let mut drive = match (&c.source, csv_input) {
         (_, Some(d)) => d,
         (
@@ -361,9 +381,9 @@ fn start<'f>(c: &RunConfig, fmu: &'f Fmu, pending: &mut Pending) -> Result<Start
     };
     drive.set_first_order_hold(c.input_hold == InputHold::First && md.can_interpolate_inputs);
     let s = drive.set_inputs(&mut inst);
-    pending.step(&inst, "fmi2SetReal", s)?;
+    pending.step(&inst, inputs_call(&inst), s)?;
     let s = inst.exit_initialization_mode();
-    pending.step(&inst, "fmi2ExitInitializationMode", s)?;
+    pending.step(&inst, &inst.call_name("ExitInitializationMode"), s)?;
     Ok(Started {
         inst,
         sets,
@@ -495,6 +515,19 @@ fn run_here(c: &RunConfig) -> Result<()> {
         channels,
         csv,
         line: String::new(),
+        integers: if fmu.is_fmi3() {
+            let inputs = drive.inputs.iter().map(|v| {
+                v.fmi3
+                    .and_then(|s| s.ty.integer_range())
+                    .map(|(lo, _)| lo == 0)
+            });
+            inputs
+                .chain(outputs.integer_spelling())
+                .chain(locals.integer_spelling())
+                .collect()
+        } else {
+            Vec::new()
+        },
     };
     let mut stepper = Stepper {
         inst: &mut started.inst,
@@ -579,6 +612,15 @@ struct Stepper<'a, 'f> {
     instance_name: String,
 }
 
+/// The call that sets a drive's inputs, as messages name it.
+fn inputs_call(inst: &Instance) -> &'static str {
+    if inst.is_fmi3() {
+        "fmi3Set"
+    } else {
+        "fmi2SetReal"
+    }
+}
+
 impl Stepper<'_, '_> {
     /// Steps both instances from the previous row to the drive's current one and sets
     /// its inputs on the twin; Err(why) stops, Ok(Some(t)) is the FMU ending the run at t
@@ -587,7 +629,7 @@ impl Stepper<'_, '_> {
         let (t_prev, t) = (self.drive.prev_time(), self.drive.time());
         let s = self.inst.do_step(t_prev, t - t_prev);
         for m in self.inst.take_log() {
-            forward(log, t, "fmi2DoStep", &m)?;
+            forward(log, t, &self.inst.call_name("DoStep"), &m)?;
             self.last_message_t = t;
         }
         if s == Status::Discard as i32 && self.inst.terminated() {
@@ -596,16 +638,18 @@ impl Stepper<'_, '_> {
                 .last_successful_time()
                 .filter(|e| (t_prev..=t).contains(e))
                 .unwrap_or(t_prev);
+            let call = self.inst.call_name("DoStep");
             let text = format!(
-                "the FMU ended the simulation at t = {end} s (fmi2DoStep from t = {t_prev} s \
-                 returned fmi2Discard with fmi2Terminated)"
+                "the FMU ended the simulation at t = {end} s ({call} from t = {t_prev} s {})",
+                self.inst.end_words()
             );
-            log.log(end, level::INFO, &self.instance_name, &text, "fmi2DoStep")?;
+            log.log(end, level::INFO, &self.instance_name, &text, &call)?;
             return Ok(Ok(Some(end)));
         }
         if failed(s) {
             return Ok(Err(format!(
-                "fmi2DoStep from t = {t_prev} s returned {}",
+                "{} from t = {t_prev} s returned {}",
+                self.inst.call_name("DoStep"),
                 Status::raw_name(s)
             )));
         }
@@ -644,7 +688,8 @@ impl Stepper<'_, '_> {
             };
             if last.as_deref() != Some(value.as_str()) {
                 let text = format!("{name} = {value}");
-                log.log(t, level::INFO, &self.instance_name, &text, "fmi2GetString")?;
+                let call = self.inst.call_name("GetString");
+                log.log(t, level::INFO, &self.instance_name, &text, &call)?;
                 *last = Some(value);
             }
         }
@@ -783,7 +828,12 @@ impl Stepper<'_, '_> {
             p.finish_and_clear();
         }
         if let Some(end) = ended {
-            eprintln!("the FMU ended the simulation at t = {end} s (fmi2Terminated)");
+            let said = if self.inst.is_fmi3() {
+                "terminateSimulation"
+            } else {
+                "fmi2Terminated"
+            };
+            eprintln!("the FMU ended the simulation at t = {end} s ({said})");
         }
         Ok((outcome, steps_done, last_t))
     }
@@ -816,10 +866,14 @@ fn finish(
     if outcome.is_ok() {
         let s = inst.terminate();
         for m in inst.take_log() {
-            forward(&mut log, last_t, "fmi2Terminate", &m)?;
+            forward(&mut log, last_t, &inst.call_name("Terminate"), &m)?;
         }
         if failed(s) {
-            outcome = Err(format!("fmi2Terminate returned {}", Status::raw_name(s)));
+            outcome = Err(format!(
+                "{} returned {}",
+                inst.call_name("Terminate"),
+                Status::raw_name(s)
+            ));
         }
     }
     if let Err(m) = &outcome {

@@ -1,5 +1,6 @@
 //! `modelDescription.xml` as a master needs it, parsed with quick-xml.
 
+use super::scalar3::Scalar3;
 use dynfts_fmi::variable::{Causality, Kind, Variability};
 use quick_xml::Reader;
 use quick_xml::events::{BytesStart, Event};
@@ -24,16 +25,19 @@ pub struct ScalarVariable {
     pub unit: Option<String>,
     /// The description attribute, as written.
     pub description: Option<String>,
+    /// FMI 3.0: the typed value's place in the FMU (then `vr` is this scalar's place in
+    /// [`ModelDescription::variables`], the handle the master's calls take).
+    pub fmi3: Option<Scalar3>,
 }
 
 /// The parts of a model description the logger uses.
 #[derive(Clone, Debug, Default)]
 pub struct ModelDescription {
-    /// fmiVersion (always "2.0" once parsed).
+    /// fmiVersion ("2.0" or "3.0" once parsed).
     pub fmi_version: String,
     /// modelName.
     pub model_name: String,
-    /// guid, passed back to fmi2Instantiate.
+    /// guid (FMI 2.0) or instantiationToken (FMI 3.0), passed back at instantiation.
     pub guid: String,
     /// generationTool.
     pub generation_tool: String,
@@ -49,11 +53,17 @@ pub struct ModelDescription {
     pub default_stop: Option<f64>,
     /// DefaultExperiment stepSize \[s\].
     pub default_step: Option<f64>,
-    /// Every ScalarVariable, in file order.
+    /// Every ScalarVariable, in file order (FMI 3.0 arrays element by element).
     pub variables: Vec<ScalarVariable>,
+    /// FMI 3.0: the FMU declares a ScheduledExecution interface.
+    pub scheduled_execution: bool,
+    /// FMI 3.0: its Clock variables, by name.
+    pub clocks: Vec<String>,
+    /// FMI 3.0: its variables that tick with clocks (name and clocks attribute).
+    pub clocked: Vec<String>,
 }
 
-fn attributes(e: &BytesStart) -> Result<HashMap<String, String>, String> {
+pub(super) fn attributes(e: &BytesStart) -> Result<HashMap<String, String>, String> {
     let mut out = HashMap::new();
     for a in e.attributes() {
         let a = a.map_err(|e| format!("malformed attribute: {e}"))?;
@@ -66,46 +76,21 @@ fn attributes(e: &BytesStart) -> Result<HashMap<String, String>, String> {
     Ok(out)
 }
 
-/// The refusal of a model description that is not FMI 2.0, with what to do instead.
+/// The refusal of a model description that is neither FMI 2.0 nor 3.0, with what to do
+/// instead.
 fn version_refused(version: &str) -> String {
-    let hint = if version.starts_with("3.") {
-        "; FMI 3.0 import is not implemented yet: export the model as FMI 2.0 \
-         Co-Simulation (most tools offer both)"
-    } else if version.starts_with("1.") {
-        "; export the model as FMI 2.0 Co-Simulation"
+    let hint = if version.starts_with("1.") {
+        "; export the model as FMI 2.0 or 3.0 Co-Simulation"
     } else {
         ""
     };
-    format!("fmiVersion is '{version}'; this master runs FMI 2.0 only{hint}")
+    format!("fmiVersion is '{version}'; this master runs FMI 2.0 and 3.0{hint}")
 }
 
 impl ModelDescription {
-    /// Parses the XML text; errors say what is missing or malformed and where.
-    ///
-    /// ```
-    /// use dynfts_logger::import::description::ModelDescription;
-    /// let xml = r#"<fmiModelDescription fmiVersion="2.0" modelName="Gain" guid="{1}">
-    ///   <CoSimulation modelIdentifier="Gain" canHandleVariableCommunicationStepSize="true"/>
-    ///   <DefaultExperiment startTime="0" stopTime="2" stepSize="0.01"/>
-    ///   <ModelVariables>
-    ///     <ScalarVariable name="u" valueReference="1" causality="input">
-    ///       <Real start="0" unit="N"/></ScalarVariable>
-    ///     <ScalarVariable name="y" valueReference="2" causality="output"><Real/></ScalarVariable>
-    ///   </ModelVariables>
-    /// </fmiModelDescription>"#;
-    /// let md = ModelDescription::parse(xml).unwrap();
-    /// assert_eq!(md.model_identifier.as_deref(), Some("Gain"));
-    /// assert_eq!((md.default_stop, md.default_step), (Some(2.0), Some(0.01)));
-    /// assert_eq!(md.variable("u").unwrap().unit.as_deref(), Some("N"));
-    /// // FMI 3.0 (an instantiationToken where 2.0 has a guid) is named, not mistaken for
-    /// // a broken 2.0 file.
-    /// let v3 = xml
-    ///     .replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"")
-    ///     .replace("guid=", "instantiationToken=");
-    /// let e = ModelDescription::parse(&v3).unwrap_err();
-    /// assert!(e.contains("fmiVersion is '3.0'") && e.contains("FMI 2.0 only"), "{e}");
-    /// ```
-    pub fn parse(xml: &str) -> Result<ModelDescription, String> {
+    /// Parses an FMI 2.0 description; errors say what is missing or malformed and
+    /// where ([`ModelDescription::parse`] takes either standard).
+    pub fn parse_fmi2(xml: &str) -> Result<ModelDescription, String> {
         let mut reader = Reader::from_str(xml);
         let mut md = ModelDescription::default();
         let mut in_variable = false;
@@ -125,7 +110,7 @@ impl ModelDescription {
                             saw_root = true;
                             md.fmi_version = get("fmiVersion").unwrap_or_default();
                             // Before any 2.0 attribute: FMI 3.0 has an instantiationToken
-                            // where 2.0 has a guid, and the version is what is wrong.
+                            // where 2.0 has a guid, and typed variables.
                             if md.fmi_version != "2.0" {
                                 return Err(version_refused(&md.fmi_version));
                             }
@@ -176,6 +161,7 @@ impl ModelDescription {
                                 start: None,
                                 unit: None,
                                 description: get("description"),
+                                fmi3: None,
                             });
                             in_variable = true;
                         }
@@ -220,5 +206,20 @@ impl ModelDescription {
         self.variables
             .iter()
             .filter(move |v| v.causality == causality)
+    }
+}
+
+/// The fmiVersion of the root element, read without parsing the rest; None if there is no
+/// readable root.
+pub fn fmi_version(xml: &str) -> Option<String> {
+    let mut reader = Reader::from_str(xml);
+    loop {
+        match reader.read_event().ok()? {
+            Event::Start(e) | Event::Empty(e) => {
+                return attributes(&e).ok()?.remove("fmiVersion");
+            }
+            Event::Eof => return None,
+            _ => {}
+        }
     }
 }

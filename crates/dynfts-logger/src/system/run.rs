@@ -20,6 +20,11 @@ fn read(from: From, insts: &mut [Instance], inputs: &[f64]) -> std::result::Resu
         From::Output(i, vr, kind) => {
             let inst = &mut insts[i];
             let (status, v) = match kind {
+                // FMI 3.0's numeric types all read as doubles.
+                _ if inst.is_fmi3() => {
+                    let mut v = [0.0];
+                    (inst.get_real(&[vr], &mut v), v[0])
+                }
                 Kind::Real => {
                     let mut v = [0.0];
                     (inst.get_real(&[vr], &mut v), v[0])
@@ -34,7 +39,10 @@ fn read(from: From, insts: &mut [Instance], inputs: &[f64]) -> std::result::Resu
                 }
             };
             if failed(status) {
-                return Err(format!("fmi2Get of value reference {vr} failed ({status})"));
+                return Err(format!(
+                    "{} of value reference {vr} failed ({status})",
+                    inst.call_name("Get")
+                ));
             }
             Ok(v)
         }
@@ -44,13 +52,15 @@ fn read(from: From, insts: &mut [Instance], inputs: &[f64]) -> std::result::Resu
 /// Writes a value into a component's input.
 fn write(inst: &mut Instance, vr: u32, kind: Kind, v: f64) -> std::result::Result<(), String> {
     let status = match kind {
+        _ if inst.is_fmi3() => inst.set_real(&[vr], &[v]),
         Kind::Real => inst.set_real(&[vr], &[v]),
         Kind::Boolean => inst.set_boolean(&[vr], &[(v != 0.0) as i32]),
         _ => inst.set_integer(&[vr], &[v as i32]),
     };
     if failed(status) {
         return Err(format!(
-            "fmi2Set of value reference {vr} to {v} failed ({status})"
+            "{} of value reference {vr} to {v} failed ({status})",
+            inst.call_name("Set")
         ));
     }
     Ok(())
