@@ -268,6 +268,13 @@ fn build_binaries(
     fallback: bool,
 ) -> Result<PathBuf, String> {
     let packages = MODELS.iter().flat_map(|(_, p)| ["-p", p]);
+    // Hot loops aligned to 32 bytes: without it the step's cost moved by up to 10 ns
+    // (a quarter) with unrelated code changes, as the kernels' loops fell across fetch
+    // boundaries (benches/fmu_step, one build against the next).
+    let rustflags = format!(
+        "{} -C llvm-args=-align-loops=32",
+        std::env::var("RUSTFLAGS").unwrap_or_default()
+    );
     // cargo-zigbuild present? Asked first, so its absence is named, not cargo's
     // "no such command".
     let has_zigbuild = || {
@@ -296,7 +303,8 @@ fn build_binaries(
                 "--target",
                 GLIBC_TARGET,
             ])
-            .args(packages.clone());
+            .args(packages.clone())
+            .env("RUSTFLAGS", rustflags.trim());
         let venv_python = root.join(".venv/bin/python");
         if std::env::var_os("CARGO_ZIGBUILD_ZIG_PATH").is_none() && venv_python.exists() {
             zig.env("CARGO_ZIGBUILD_PYTHON_PATH", &venv_python);
@@ -317,6 +325,7 @@ fn build_binaries(
         .current_dir(root)
         .args(["build", "--profile", "fmu-release"])
         .args(packages)
+        .env("RUSTFLAGS", rustflags.trim())
         .status()
         .map_err(|e| format!("running {cargo}: {e}"))?;
     if !status.success() {

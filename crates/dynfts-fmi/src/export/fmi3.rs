@@ -167,6 +167,17 @@ impl<M: Fmi3Model> Instance<M> {
         if let Err(s) = self.check_state(function, GETTERS) {
             return s;
         }
+        // One value of one variable (the step's force): read at once.
+        if let ([vr], [slot]) = (vrs, &mut *out) {
+            let v = match self.lookup3(function, *vr, T::TYPE) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            if v.causality != Causality::Independent && self.len3(v) == 1 {
+                *slot = T::read(&self.model, v.elements[0]);
+                return Status::Ok;
+            }
+        }
         let mut k = 0;
         for &vr in vrs {
             let v = match self.lookup3(function, vr, T::TYPE) {
@@ -204,6 +215,26 @@ impl<M: Fmi3Model> Instance<M> {
             return s;
         }
         let during_steps = self.state == state::STEP_COMPLETE;
+        // One value of one variable (the step's strain): checked and written at once.
+        if let ([vr], [value]) = (vrs, values) {
+            let v = match self.lookup3(function, *vr, T::TYPE) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            if !settable_in(v, self.state) {
+                return self.not_settable3(function, v);
+            }
+            let n = self.len3(v);
+            if n != 1 {
+                return self.wrong_count(function, 1, n);
+            }
+            let e = v.elements[0];
+            if let Err(m) = T::check(&self.model, e, *value, during_steps) {
+                return self.fail(function, &m);
+            }
+            T::write(&mut self.model, e, *value);
+            return Status::Ok;
+        }
         // (check, write) per pass: one variable is checked and written in one pass (the
         // step's strain), several are all checked before any is written.
         let passes: &[(bool, bool)] = if vrs.len() == 1 {

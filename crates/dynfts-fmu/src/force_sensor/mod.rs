@@ -48,7 +48,7 @@ impl dynfts_fmi::export::fmi3::Fmi3Model for ForceSensorFmu {
 
     #[inline]
     fn variable3_index(vr: u32) -> Option<usize> {
-        dynfts_fmi::fmi3::position(&variables3::INDEX3, vr)
+        variables3::index(vr)
     }
 }
 

@@ -9,8 +9,21 @@ use dynfts_fmi::variable::{Causality, Variability};
 /// `gauges`, whose value sizes the gauges' arrays.
 const GAUGES: Shape = Shape::Structural(24);
 
-/// Each value reference's place in [`VARIABLES3`] (the step's lookups in O(1)).
+/// Each value reference's place in [`VARIABLES3`], built at compile time (which checks
+/// the table); [`index`] gives the same places by formula, with no table to load.
 pub static INDEX3: [u8; dynfts_fmi::fmi3::INDEXED] = dynfts_fmi::fmi3::index(&VARIABLES3);
+
+/// Position of value reference `r` in [`VARIABLES3`]: time and the scalars 1..=30 at
+/// their own value reference, then the arrays at 100, 200, ..., 700 (a test checks this
+/// against [`INDEX3`]).
+#[inline]
+pub fn index(r: u32) -> Option<usize> {
+    match r {
+        0..=30 => Some(r as usize),
+        100 | 200 | 300 | 400 | 500 | 600 | 700 => Some(30 + (r / 100) as usize),
+        _ => None,
+    }
+}
 
 /// Every FMI 3.0 variable, sorted by value reference.
 pub static VARIABLES3: [Variable; 38] = [
@@ -349,3 +362,17 @@ pub static VARIABLES3: [Variable; 38] = [
         &[700, 701, 702, 703, 704, 705, 706, 707, 708, 709, 710, 711],
     ),
 ];
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_formula_is_the_table_index() {
+        for r in 0..dynfts_fmi::fmi3::INDEXED as u32 {
+            assert_eq!(
+                super::index(r),
+                dynfts_fmi::fmi3::position(&super::INDEX3, r),
+                "value reference {r}"
+            );
+        }
+    }
+}
