@@ -194,3 +194,27 @@ def test_an_ssp_mixing_an_fmi2_plant_and_an_fmi3_sensor_runs_as_the_fmi2_system(
     # The FMI 3.0 sensor ran: its strain is an array's element (genfromtxt drops brackets).
     assert "DynamicForceSensorstrain1" in mixed_rows.dtype.names
     assert "DynamicForceSensorstrain1" not in plain_rows.dtype.names
+
+
+def test_dynfts_run_drives_the_fmi3_sensor_on_a_scenario_as_its_fmi2_twin(tmp_path):
+    """`--scenario` reads the FMU's beam and gauge from its parameters: under FMI 3.0 the gauge
+    is element 1 of the arrays, and the run equals the FMI 2.0 twin's on every column."""
+    import subprocess
+    binary = os.environ.get("DYNFTS_BIN", os.path.join(ROOT, "target/release/dynfts"))
+    tables = {}
+    for fmi3 in (False, True):
+        table = tmp_path / f"run{int(fmi3)}.csv"
+        res = subprocess.run([binary, "run", "--fmu", twin("DynamicForceSensor", fmi3), "--scenario", "hammer",
+                              "--duration", "0.5", "--out", str(tmp_path / f"run{int(fmi3)}.mcap"), "--csv",
+                              str(table)], capture_output=True, text=True)
+        assert res.returncode == 0, res.stderr
+        with open(table) as f:
+            header = f.readline().strip().split(",")
+        tables[fmi3] = (header, np.loadtxt(table, delimiter=",", skiprows=1))
+    (h2, r2), (h3, r3) = tables[False], tables[True]
+    assert "strain[1]" in h3 and "strain" in h2
+    assert r2.shape[0] == r3.shape[0] > 900
+    for name in ["strain", "force", "forceQuasiStatic", "force_true", "force_error"]:
+        col3 = "strain[1]" if name == "strain" else name
+        assert np.array_equal(r2[:, h2.index(name)], r3[:, h3.index(col3)]), name
+    assert np.max(np.abs(r3[:, h3.index("force_true")])) > 1.0

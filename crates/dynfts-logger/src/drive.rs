@@ -474,7 +474,7 @@ impl Drive {
             .expect("a rig record has 2 samples or more");
         let len = rig.samples;
         Ok(Drive {
-            inputs: vec![md.variable(STRAIN_INPUT).expect("checked").clone()],
+            inputs: vec![sensor_variable(md, STRAIN_INPUT).expect("checked").clone()],
             describe: format!("scenario {}", scenario.name()),
             extra,
             rows: Rows::Rig {
@@ -511,7 +511,7 @@ impl Drive {
             } else {
                 format!("gauge{k}.strain")
             };
-            let v = md.variable(&name).ok_or_else(|| {
+            let v = sensor_variable(md, &name).ok_or_else(|| {
                 Error::Refused(format!(
                     "the FMU selects {} gauges but declares no input {name}",
                     plant.gauges.len()
@@ -732,9 +732,30 @@ impl Drive {
     }
 }
 
+/// The sensor's variable `name` as its FMI 2.0 description spells it. Its FMI 3.0
+/// description holds the gauges as arrays: there `strain` and `gauge.position` are element 1
+/// of `strain` and `gauge.position`, and `gauge{k}.strain` and `gauge{k}.position` element k.
+fn sensor_variable<'a>(md: &'a ModelDescription, name: &str) -> Option<&'a ScalarVariable> {
+    md.variable(name).or_else(|| {
+        if !md.fmi_version.starts_with("3.") {
+            return None;
+        }
+        let gauge = name
+            .strip_prefix("gauge")
+            .and_then(|rest| rest.split_once('.'))
+            .and_then(|(k, field)| Some((k.parse::<usize>().ok()?, field)));
+        let element = match gauge {
+            Some((k, "strain")) => format!("strain[{k}]"),
+            Some((k, field)) => format!("gauge.{field}[{k}]"),
+            None => format!("{name}[1]"),
+        };
+        md.variable(&element)
+    })
+}
+
 /// Whether the FMU has the Real input a scenario drives.
 pub fn has_strain_input(md: &ModelDescription) -> bool {
-    matches!(md.variable(STRAIN_INPUT),
+    matches!(sensor_variable(md, STRAIN_INPUT),
         Some(v) if v.causality == Causality::Input && v.kind == Kind::Real)
 }
 
@@ -786,11 +807,11 @@ impl FmuPlant {
 fn fmu_beam(inst: &mut Instance, md: &ModelDescription) -> std::result::Result<FmuPlant, String> {
     let mut v = [0.0; 6];
     for (i, n) in BEAM_PARAMETERS.iter().enumerate() {
-        let var = md.variable(n).ok_or_else(|| format!("--scenario needs the FMU parameter {n} to simulate its beam; this FMU has none (use --input)"))?;
+        let var = sensor_variable(md, n).ok_or_else(|| format!("--scenario needs the FMU parameter {n} to simulate its beam; this FMU has none (use --input)"))?;
         check("fmi2GetReal", inst.get_real(&[var.vr], &mut v[i..i + 1]))?;
     }
     let mut integer = |name: &str| -> std::result::Result<Option<i32>, String> {
-        let Some(var) = md.variable(name) else {
+        let Some(var) = sensor_variable(md, name) else {
             return Ok(None);
         };
         let mut out = [0];
@@ -852,8 +873,7 @@ fn fmu_beam(inst: &mut Instance, md: &ModelDescription) -> std::result::Result<F
         let mut g = [0.0; 2];
         for (i, field) in ["position", "strainPerCurvature"].iter().enumerate() {
             let n = format!("gauge{k}.{field}");
-            let var = md
-                .variable(&n)
+            let var = sensor_variable(md, &n)
                 .ok_or_else(|| format!("the FMU selects {p} gauges but declares no {n}"))?;
             check("fmi2GetReal", inst.get_real(&[var.vr], &mut g[i..i + 1]))?;
         }
