@@ -347,34 +347,62 @@ impl MultiKalman {
             return Some(0);
         };
         // The sum is finite only if every entry is (or refuses a finite overflow).
-        if !self.predict_and_update(y).is_finite() {
+        if !self.predict_and_update(y) {
             return None;
         }
         std::mem::swap(&mut self.z, &mut self.predicted);
         Some(self.commit(prev + 1, out))
     }
 
-    /// The prediction, updated by the innovation of y, in `predicted`; returns its sum.
-    fn predict_and_update(&mut self, y: &[f64]) -> f64 {
+    /// The prediction, updated by the innovation of y, in `predicted`; returns whether
+    /// every entry is finite.
+    fn predict_and_update(&mut self, y: &[f64]) -> bool {
         self.predict_and_innovate(y);
         self.update()
     }
 
     /// The prediction in `predicted` updated by the innovation in `innovation`; returns
-    /// its sum.
-    fn update(&mut self) -> f64 {
+    /// whether every entry is finite. The gauge count is a constant of each back end, so
+    /// the gain row's products unroll.
+    fn update(&mut self) -> bool {
+        match self.gauges {
+            1 => self.update_with::<1>(),
+            2 => self.update_with::<2>(),
+            3 => self.update_with::<3>(),
+            4 => self.update_with::<4>(),
+            _ => self.update_any(),
+        }
+    }
+
+    fn update_any(&mut self) -> bool {
         let p = self.gauges;
         let (pred, e) = (self.predicted.as_mut_slice(), self.innovation.as_slice());
-        let mut sum = 0.0;
+        let mut finite = true;
         for (pi, g) in pred.iter_mut().zip(self.gain_rows.chunks_exact(p)) {
             let mut acc = *pi;
             for r in 0..p {
                 acc += g[r] * e[r];
             }
             *pi = acc;
-            sum += acc;
+            finite &= acc.is_finite();
         }
-        sum
+        finite
+    }
+
+    fn update_with<const P: usize>(&mut self) -> bool {
+        let (pred, e) = (self.predicted.as_mut_slice(), self.innovation.as_slice());
+        let e: &[f64; P] = e.try_into().expect("one innovation per gauge");
+        // Finiteness checked entry by entry (no chain of additions through the state).
+        let mut finite = true;
+        for (pi, g) in pred.iter_mut().zip(self.gain_rows.chunks_exact(P)) {
+            let mut acc = *pi;
+            for r in 0..P {
+                acc += g[r] * e[r];
+            }
+            *pi = acc;
+            finite &= acc.is_finite();
+        }
+        finite
     }
 
     /// Records sample j as consumed and writes the loads of sample j - lag; returns j - lag.
@@ -396,35 +424,45 @@ impl MultiKalman {
     /// By the structure (module docs): each mode's 2x2 block and input columns, the
     /// loads held, the lag slots shifted; the measurement from q and u(j).
     fn predict_and_innovate(&mut self, y: &[f64]) {
-        let (n, m) = (self.modes, self.loads);
+        // The load count is a constant of each back end, so the input columns unroll.
+        match self.loads {
+            1 => self.predict_and_innovate_with::<1>(y),
+            _ => self.predict_and_innovate_with::<2>(y),
+        }
+    }
+
+    fn predict_and_innovate_with<const M: usize>(&mut self, y: &[f64]) {
+        let n = self.modes;
         let z = self.z.as_slice();
         let pred = self.predicted.as_mut_slice();
-        let u = &z[2 * n..2 * n + m];
-        for k in 0..n {
-            let (ph, g) = (&self.phi[k], &self.gamma[k * 2 * m..(k + 1) * 2 * m]);
+        let u: &[f64; M] = z[2 * n..2 * n + M].try_into().expect("M loads");
+        for (k, (ph, g)) in self
+            .phi
+            .iter()
+            .zip(self.gamma.chunks_exact(2 * M))
+            .enumerate()
+            .take(n)
+        {
             let (a, b) = (z[2 * k], z[2 * k + 1]);
             let (mut na, mut nb) = (ph[0] * a + ph[1] * b, ph[2] * a + ph[3] * b);
-            for l in 0..m {
+            for l in 0..M {
                 na += g[l] * u[l];
-                nb += g[m + l] * u[l];
+                nb += g[M + l] * u[l];
             }
             pred[2 * k] = na;
             pred[2 * k + 1] = nb;
         }
-        pred[2 * n..2 * n + m].copy_from_slice(u);
+        // The loads held; the lag slots shifted by one sample (slot s from slot s - 1).
         let slots = self.settings.lag;
-        for s in (1..=slots).rev() {
-            for l in 0..m {
-                pred[2 * n + s * m + l] = z[2 * n + (s - 1) * m + l];
-            }
-        }
+        pred[2 * n..2 * n + M].copy_from_slice(u);
+        pred[2 * n + M..2 * n + (slots + 1) * M].copy_from_slice(&z[2 * n..2 * n + slots * M]);
         for (r, e) in self.innovation.iter_mut().enumerate() {
             let mut acc = y[r] / self.settings.noise_std[r];
             for k in 0..n {
                 acc -= self.c_modal[r * n + k] * pred[2 * k];
             }
-            for l in 0..m {
-                acc -= self.c_load[r * m + l] * pred[2 * n + l];
+            for l in 0..M {
+                acc -= self.c_load[r * M + l] * pred[2 * n + l];
             }
             *e = acc;
         }
