@@ -301,4 +301,51 @@ mod tests {
             parse(&XML.replace("valueReference=\"1\"/>", "valueReference=\"9\"/>")).unwrap_err();
         assert!(e.contains("A: its <Dimension valueReference=\"9\">"), "{e}");
     }
+
+    #[test]
+    fn hostile_arrays_are_refused_by_name_before_anything_is_allocated() {
+        // A structural size of 10^12 (an FMU would have the master log a terabyte).
+        let e = parse(&XML.replace("start=\"2\"/>", "start=\"1000000000000\"/>")).unwrap_err();
+        assert!(
+            e.contains("A: an array of [1000000000000, 3] elements") && e.contains("at most 65536"),
+            "{e}"
+        );
+        // Sizes whose product overflows usize.
+        let e = parse(&XML.replace(
+            "<Dimension start=\"3\"/>",
+            "<Dimension start=\"18446744073709551615\"/>",
+        ))
+        .unwrap_err();
+        assert!(e.contains("A: an array of"), "{e}");
+        // A size that is no number, and a dimension with both attributes.
+        let e = parse(&XML.replace("<Dimension start=\"3\"/>", "<Dimension start=\"three\"/>"))
+            .unwrap_err();
+        assert!(
+            e.contains("<Dimension start=\"three\"> is not a size"),
+            "{e}"
+        );
+        let e = parse(&XML.replace(
+            "<Dimension start=\"3\"/>",
+            "<Dimension start=\"3\" valueReference=\"1\"/>",
+        ))
+        .unwrap_err();
+        assert!(e.contains("exactly one of start and valueReference"), "{e}");
+        // A zero-sized array has no elements and no names.
+        let md = parse(&XML.replace("start=\"2\"/>", "start=\"0\"/>")).unwrap();
+        assert!(md.variables.iter().all(|v| !v.name.starts_with("A[")));
+    }
+
+    #[test]
+    fn clocks_and_the_token_are_read() {
+        let e = parse(&XML.replace("instantiationToken=\"{t}\"", "")).unwrap_err();
+        assert!(e.contains("no instantiationToken"), "{e}");
+        let md = parse(&XML.replace(
+            "<Int8 name=\"i\" valueReference=\"6\" causality=\"output\"/>",
+            "<Clock name=\"tick\" valueReference=\"7\" causality=\"input\"/>\
+             <Int8 name=\"i\" valueReference=\"6\" causality=\"output\" clocks=\"7\"/>",
+        ))
+        .unwrap();
+        assert_eq!(md.clocks, ["tick"]);
+        assert_eq!(md.clocked, ["i (clocks=\"7\")"]);
+    }
 }
