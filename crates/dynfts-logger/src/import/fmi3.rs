@@ -227,6 +227,29 @@ macro_rules! by_type {
     };
 }
 
+/// Calls, of the functions named (Float32, Float64, Int8 ... UInt64, Boolean, all Get or
+/// all Set), the one of `$s`'s type on its whole variable at `$p`; the raw status.
+macro_rules! typed_call {
+    ($f:ident, $c:expr, $s:expr, $p:expr, $float32:ident, $float64:ident, $int8:ident,
+     $uint8:ident, $int16:ident, $uint16:ident, $int32:ident, $uint32:ident, $int64:ident,
+     $uint64:ident, $boolean:ident) => {
+        match $s.ty {
+            Type3::Float32 => ($f.$float32)($c, &$s.vr, 1, $p.cast(), $s.len),
+            Type3::Float64 => ($f.$float64)($c, &$s.vr, 1, $p.cast(), $s.len),
+            Type3::Int8 => ($f.$int8)($c, &$s.vr, 1, $p.cast(), $s.len),
+            Type3::UInt8 => ($f.$uint8)($c, &$s.vr, 1, $p.cast(), $s.len),
+            Type3::Int16 => ($f.$int16)($c, &$s.vr, 1, $p.cast(), $s.len),
+            Type3::UInt16 => ($f.$uint16)($c, &$s.vr, 1, $p.cast(), $s.len),
+            Type3::Int32 => ($f.$int32)($c, &$s.vr, 1, $p.cast(), $s.len),
+            Type3::UInt32 => ($f.$uint32)($c, &$s.vr, 1, $p.cast(), $s.len),
+            Type3::Int64 | Type3::Enumeration => ($f.$int64)($c, &$s.vr, 1, $p.cast(), $s.len),
+            Type3::UInt64 => ($f.$uint64)($c, &$s.vr, 1, $p.cast(), $s.len),
+            Type3::Boolean => ($f.$boolean)($c, &$s.vr, 1, $p.cast(), $s.len),
+            Type3::String | Type3::Binary => ERROR,
+        }
+    };
+}
+
 /// Reads the whole variable of `s` into `scratch`; the raw status.
 fn read(f: &Functions3, c: Instance3, s: Scalar3, scratch: &mut Vec<u64>) -> c_int {
     if scratch.len() < s.len {
@@ -235,20 +258,23 @@ fn read(f: &Functions3, c: Instance3, s: Scalar3, scratch: &mut Vec<u64>) -> c_i
     let p = scratch.as_mut_ptr();
     // SAFETY: scratch holds s.len 8-byte words, room for s.len values of any type.
     unsafe {
-        match s.ty {
-            Type3::Float32 => (f.fmi3GetFloat32)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::Float64 => (f.fmi3GetFloat64)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::Int8 => (f.fmi3GetInt8)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::UInt8 => (f.fmi3GetUInt8)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::Int16 => (f.fmi3GetInt16)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::UInt16 => (f.fmi3GetUInt16)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::Int32 => (f.fmi3GetInt32)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::UInt32 => (f.fmi3GetUInt32)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::Int64 | Type3::Enumeration => (f.fmi3GetInt64)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::UInt64 => (f.fmi3GetUInt64)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::Boolean => (f.fmi3GetBoolean)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::String | Type3::Binary => ERROR,
-        }
+        typed_call!(
+            f,
+            c,
+            s,
+            p,
+            fmi3GetFloat32,
+            fmi3GetFloat64,
+            fmi3GetInt8,
+            fmi3GetUInt8,
+            fmi3GetInt16,
+            fmi3GetUInt16,
+            fmi3GetInt32,
+            fmi3GetUInt32,
+            fmi3GetInt64,
+            fmi3GetUInt64,
+            fmi3GetBoolean
+        )
     }
 }
 
@@ -257,20 +283,23 @@ fn write(f: &Functions3, c: Instance3, s: Scalar3, scratch: &[u64]) -> c_int {
     let p = scratch.as_ptr();
     // SAFETY: scratch holds s.len values of the variable's type.
     unsafe {
-        match s.ty {
-            Type3::Float32 => (f.fmi3SetFloat32)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::Float64 => (f.fmi3SetFloat64)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::Int8 => (f.fmi3SetInt8)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::UInt8 => (f.fmi3SetUInt8)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::Int16 => (f.fmi3SetInt16)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::UInt16 => (f.fmi3SetUInt16)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::Int32 => (f.fmi3SetInt32)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::UInt32 => (f.fmi3SetUInt32)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::Int64 | Type3::Enumeration => (f.fmi3SetInt64)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::UInt64 => (f.fmi3SetUInt64)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::Boolean => (f.fmi3SetBoolean)(c, &s.vr, 1, p.cast(), s.len),
-            Type3::String | Type3::Binary => ERROR,
-        }
+        typed_call!(
+            f,
+            c,
+            s,
+            p,
+            fmi3SetFloat32,
+            fmi3SetFloat64,
+            fmi3SetInt8,
+            fmi3SetUInt8,
+            fmi3SetInt16,
+            fmi3SetUInt16,
+            fmi3SetInt32,
+            fmi3SetUInt32,
+            fmi3SetInt64,
+            fmi3SetUInt64,
+            fmi3SetBoolean
+        )
     }
 }
 
