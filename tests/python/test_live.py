@@ -37,10 +37,12 @@ def free_port():
 class Client:
     """Connects (retrying until the server is up), subscribes to every channel it is
     advertised, and keeps (topic, timestamp, payload) of every message until the server
-    closes. `pause` seconds after subscribing it reads nothing (a slow client)."""
+    closes. `pause` seconds after subscribing it reads nothing (a slow client). A slow
+    client's receive buffer is fixed at `rcvbuf` bytes: left to the kernel, receive-buffer
+    autotuning on loopback (up to tcp_rmem's 32 MiB) can hold a whole pause's messages."""
 
-    def __init__(self, url, pause=0.0):
-        self.url, self.pause = url, pause
+    def __init__(self, url, pause=0.0, rcvbuf=None):
+        self.url, self.pause, self.rcvbuf = url, pause, rcvbuf
         self.channels, self.messages, self.times, self.error = {}, [], [], None
         self.subscribed = threading.Event()
         self.thread = threading.Thread(target=self._run, daemon=True)
@@ -49,10 +51,17 @@ class Client:
     def _run(self):
         try:
             for _ in range(200):
+                sock = socket.socket()
+                if self.rcvbuf:
+                    # Before connect, so that the window is negotiated with it.
+                    sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, self.rcvbuf)
                 try:
-                    ws = connect(self.url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=5)
+                    host, port = self.url.removeprefix("ws://").rsplit(":", 1)
+                    sock.connect((host, int(port)))
+                    ws = connect(self.url, sock=sock, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=5)
                     break
                 except OSError:
+                    sock.close()
                     time.sleep(0.05)
             else:
                 raise RuntimeError(f"no server at {self.url}")
@@ -102,13 +111,13 @@ def decode(schema_name, schema_text, data):
     return DecoderFactory().decoder_for("cdr", schema)(data)
 
 
-def live_run(tmp_path, name, flags, pause=0.0, realtime="1"):
+def live_run(tmp_path, name, flags, pause=0.0, realtime="1", rcvbuf=None):
     port = free_port()
     out = tmp_path / f"{name}.mcap"
     pace = ["--realtime", realtime] if realtime else []
     proc = subprocess.Popen([BIN, "run", *flags, *pace, "--live", f"127.0.0.1:{port}", "--out", str(out)],
                             stderr=subprocess.PIPE, text=True)
-    client = Client(f"ws://127.0.0.1:{port}", pause)
+    client = Client(f"ws://127.0.0.1:{port}", pause, rcvbuf)
     return proc, client, out
 
 
@@ -196,7 +205,7 @@ def test_a_system_is_served_live(tmp_path):
 def test_a_client_that_stops_reading_loses_live_messages_and_the_file_none(tmp_path):
     # 8 * 10^4 steps at ten times real time (4 s), while the client reads nothing for 2 s.
     flags = ["--fmu", FMU, "--scenario", "f1", "--duration", "40"]
-    proc, client, out = live_run(tmp_path, "slow", flags, pause=2.0, realtime="10")
+    proc, client, out = live_run(tmp_path, "slow", flags, pause=2.0, realtime="10", rcvbuf=16384)
     code, err = finish(proc, client)
     assert code == 0, err
     _, messages, meta = read_mcap(out)
