@@ -25,6 +25,7 @@ fn fe_beam(h: f64, c: f64) -> FeBeam {
         clamp_translation: 1e6,
         clamp_rotation: 1e6,
         tip_mass: 0.0,
+        tip_inertia: 0.0,
         elements: 40,
         h,
         c,

@@ -148,6 +148,7 @@ fn stable_form_equals_the_textbook_form_where_that_is_still_accurate() {
         ei: 1.0,
         mass_per_length: 1.0,
         damping: 0.0,
+        boundary: Default::default(),
     };
     for k in 1..=4 {
         let m = b.mode(k);

@@ -986,6 +986,7 @@ fn params_files_round_trip_every_value_exactly() {
             ei: 2.6666 * mantissa,
             mass_per_length: 0.314,
             damping: 5.2e-5 * mantissa,
+            boundary: Default::default(),
         };
         let f = ParamsFile::new(beam, 0.1 * mantissa, c, None);
         let path = d.join("p.json");

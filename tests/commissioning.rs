@@ -462,8 +462,8 @@ fn two_gauges_commission_as_one_modal_model_that_round_trips_through_params() {
     assert!(overall >= 0.85, "{overall}");
     assert!(impacts >= 0.70, "{impacts}");
     assert!(median < 0.5 * rms, "{median} vs {rms}");
-    // The beam model fitted to the same two gauges, for comparison: its ideal clamp
-    // cannot follow the compliant one.
+    // The beam model fitted to the same two gauges, for comparison: with an ideal clamp
+    // it cannot follow the compliant one; with its grey-box ends (the default) it can.
     let beam_params = dir.join("beam.json");
     let beam_fit = |extra: &[&str]| {
         let mut args = vec![
@@ -481,18 +481,38 @@ fn two_gauges_commission_as_one_modal_model_that_round_trips_through_params() {
             .output()
             .unwrap()
     };
-    // By default the beam fit is refused: it explains gauge 2 poorly.
-    let refused = beam_fit(&[]);
+    // With an ideal clamp the beam fit is refused: it explains gauge 2 poorly.
+    let refused = beam_fit(&["--boundary", "ideal"]);
     assert!(!refused.status.success());
     assert!(String::from_utf8_lossy(&refused.stderr).contains("normalised RMS"));
-    assert!(beam_fit(&["--max-normalised-rms", "1"]).status.success());
+    assert!(
+        beam_fit(&["--boundary", "ideal", "--max-normalised-rms", "1"])
+            .status
+            .success()
+    );
     let beam_ratios = invert(&beam_params);
-    let (m, b) = (worst(&modal_ratios), worst(&beam_ratios));
+    let grey = beam_fit(&[]);
+    assert!(
+        grey.status.success(),
+        "{}",
+        String::from_utf8_lossy(&grey.stderr)
+    );
+    let grey_ratios = invert(&beam_params);
+    let (m, b, g) = (
+        worst(&modal_ratios),
+        worst(&beam_ratios),
+        worst(&grey_ratios),
+    );
     println!("two gauges: modal model worst |impulse - 1|, |peak - 1| {m:?} ({modal_ratios:?})");
-    println!("            beam model {b:?} ({beam_ratios:?})");
+    println!("            ideal beam {b:?} ({beam_ratios:?})");
+    println!("            grey-box beam {g:?} ({grey_ratios:?})");
     // 2-5 ms impacts are 4-10 samples at 2 kHz: the 2 ms one is the sampling limit.
     assert!(m.0 < 0.08 && m.1 < 0.12, "{modal_ratios:?}");
-    assert!(m.0 < b.0, "modal {m:?} beam {b:?}");
+    assert!(g.0 < 0.08 && g.1 < 0.12, "{grey_ratios:?}");
+    assert!(
+        m.0 < b.0 && g.0 < b.0,
+        "modal {m:?} grey-box {g:?} ideal {b:?}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -517,7 +537,14 @@ fn a_gauge_the_beam_fit_leaves_unexplained_is_named_with_its_likely_cause() {
     let record = dir.join("hammer.csv");
     two_gauge_csv(&record, &first_record(2000.0, 16, 3), &gauges, false);
     let input = record.to_str().unwrap();
-    let why = identify_refusal(&["--input", input, "--gauge-position", "0.05,0.15"]);
+    let why = identify_refusal(&[
+        "--input",
+        input,
+        "--gauge-position",
+        "0.05,0.15",
+        "--boundary",
+        "ideal",
+    ]);
     for fragment in [
         "the beam fit leaves gauge 2 unexplained",
         "The experimental modal model explains it",
@@ -528,6 +555,14 @@ fn a_gauge_the_beam_fit_leaves_unexplained_is_named_with_its_likely_cause() {
         assert!(why.contains(fragment), "{fragment:?} in: {why}");
     }
     assert!(!why.contains("Not even"), "{why}");
+    // The grey-box ends (the default) explain it.
+    common::dynfts_ok(&[
+        "identify",
+        "--input",
+        input,
+        "--gauge-position",
+        "0.05,0.15",
+    ]);
     // As the message says, the modal model takes the same record.
     common::dynfts_ok(&[
         "identify",

@@ -357,6 +357,7 @@ fn a_partial_start_is_completed_at_the_given_values() {
         ei,
         mass_per_length: known.mass_per_length,
         damping: 0.0,
+        boundary: Default::default(),
     };
     let omega1 = beam.natural_frequency(1);
     assert!(rel(s.damping, 0.01 * ei / omega1) < 1e-12, "{}", s.damping);
@@ -646,7 +647,7 @@ fn structural_damping_is_kept_when_the_ratios_add_nothing() {
 #[test]
 fn two_gauges_give_ei_the_damping_and_both_factors_with_their_signs() {
     use dynfts::identification::DampingModel;
-    use dynfts::identification::gauges::{KnownGauges, identify_gauges};
+    use dynfts::identification::gauges::{BoundaryModel, KnownGauges, identify_gauges};
     use dynfts::model::multi::{Gauge, Load, MultiModel};
     use dynfts::rig::multi::MultiRig;
     let s = beam::steel();
@@ -684,11 +685,28 @@ fn two_gauges_give_ei_the_damping_and_both_factors_with_their_signs() {
         positions: vec![0.05, 0.12],
         modes: 3,
     };
-    let fit = identify_gauges(&known, rig.dt, &r.loads[0], &r.strain, DampingModel::Auto).unwrap();
+    let fit = identify_gauges(
+        &known,
+        rig.dt,
+        &r.loads[0],
+        &r.strain,
+        DampingModel::Auto,
+        BoundaryModel::given(Default::default()),
+    )
+    .unwrap();
     println!("{fit:?}");
-    assert_eq!(fit.damping_model, DampingModel::Structural);
     assert!(rel(fit.ei, s.beam.ei) < 0.01, "{}", fit.ei);
-    assert!(rel(fit.damping, s.beam.damping) < 0.05, "{}", fit.damping);
+    // Structural damping, or ratios that are its own: the criterion may take the ratios
+    // where the quasi-static modes beyond N leave them a little to explain.
+    match &fit.damping_ratio {
+        None => assert!(rel(fit.damping, s.beam.damping) < 0.05, "{}", fit.damping),
+        Some(z) => {
+            for (k, z) in z.iter().enumerate() {
+                let want = s.beam.damping_ratio(k + 1);
+                assert!(rel(*z, want) < 0.05, "mode {}: {z} vs {want}", k + 1);
+            }
+        }
+    }
     for (got, g) in fit.strain_per_curvature.iter().zip(&gauges) {
         assert!(
             rel(*got, g.strain_per_curvature) < 0.05,

@@ -138,6 +138,7 @@ fn zeros_do_not_depend_on_units() {
         ei: 3.0,
         mass_per_length: 5.0,
         damping: 0.001 * 3.0 / f,
+        boundary: Default::default(),
     };
     let m2 = ModalModel::new(&scaled_beam, 1.2, 1.0, 4).unwrap();
     let (z1, z2) = (base.zeros().unwrap(), m2.zeros().unwrap());

@@ -17,6 +17,7 @@ fn the_moment_alone_from_one_gauge_follows_the_finite_element_beams_moment() {
         clamp_translation: 1e6 * 250.0,
         clamp_rotation: 1e6 * 0.667,
         tip_mass: 0.0,
+        tip_inertia: 0.0,
         h: 0.1,
         ..FeBeam::steel_on_compliant_clamp()
     };

@@ -82,6 +82,7 @@ fn scaled_beams() -> Vec<(f64, f64, f64, Beam, f64, f64)> {
                     ei: base.beam.ei * es,
                     mass_per_length: base.beam.mass_per_length * ms,
                     damping: 0.0,
+                    boundary: Default::default(),
                 };
                 b.damping = 0.005 * b.ei / b.natural_frequency(1);
                 let (h, c) = (0.6 * b.length, base.strain_per_curvature * ls);

@@ -62,6 +62,7 @@ fn both_loads_with_the_impacts_kept_while_the_moment_varies() {
         clamp_translation: 1e9 * 250.0,
         clamp_rotation: 1e9 * 0.667,
         tip_mass: 0.0,
+        tip_inertia: 0.0,
         ..FeBeam::steel_on_compliant_clamp()
     };
     let gauges = [(0.03, 1e-3), (0.15, -0.8e-3)];

@@ -125,6 +125,7 @@ fn write_rigid_record(path: &std::path::Path, impacts: Vec<(f64, f64, f64)>, bit
             clamp_translation: 1e9 * b.ei / b.length.powi(3),
             clamp_rotation: 1e9 * b.ei / b.length,
             tip_mass: 0.0,
+            tip_inertia: 0.0,
             ..b
         }
     };

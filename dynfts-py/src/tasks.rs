@@ -427,11 +427,16 @@ pub fn identify<'py>(
     use crate::settings::{float, integer};
     use dynfts::app::identify::{ModelKind, Record, Request};
     use dynfts::identification::DampingModel;
-    const KEYWORDS: [&str; 14] = [
+    const KEYWORDS: [&str; 19] = [
         "write_params",
         "modes",
         "model",
         "damping_model",
+        "boundary",
+        "clamp_rotation_stiffness",
+        "clamp_translation_stiffness",
+        "tip_mass",
+        "tip_inertia",
         "start_frequency",
         "length",
         "mass_per_length",
@@ -445,6 +450,7 @@ pub fn identify<'py>(
     ];
     let mut request = Request::default();
     let (mut sample_rate, mut fill_gaps, mut write_params) = (None, 0usize, None);
+    let (mut boundary, mut ends) = (None, [None; 4]);
     for (k, v) in kwargs
         .map(|k| k.iter().collect::<Vec<_>>())
         .unwrap_or_default()
@@ -490,6 +496,18 @@ pub fn identify<'py>(
                     _ => DampingModel::Auto,
                 }
             }
+            "boundary" => {
+                use dynfts::app::identify::BoundaryChoice;
+                boundary = Some(match word(&["auto", "fit", "ideal"])?.as_str() {
+                    "fit" => BoundaryChoice::Fit,
+                    "ideal" => BoundaryChoice::Ideal,
+                    _ => BoundaryChoice::Auto,
+                })
+            }
+            "clamp_rotation_stiffness" => ends[0] = Some(float(&key, &v)?),
+            "clamp_translation_stiffness" => ends[1] = Some(float(&key, &v)?),
+            "tip_mass" => ends[2] = Some(float(&key, &v)?),
+            "tip_inertia" => ends[3] = Some(float(&key, &v)?),
             "start_frequency" => request.start_frequency = numbers()?,
             "gauge_position" => request.gauge_position = numbers()?,
             "length" => request.length = Some(float(&key, &v)?),
@@ -516,6 +534,8 @@ pub fn identify<'py>(
             other => return Err(crate::settings::unknown("identify", other, &KEYWORDS)),
         }
     }
+    request.boundary = dynfts::app::identify::boundary_model(boundary, ends, Spelling::Keywords)
+        .map_err(value_error)?;
     let force = force.as_slice().map_err(|_| {
         PyValueError::new_err("force must be a contiguous float64 array (np.ascontiguousarray)")
     })?;

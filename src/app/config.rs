@@ -334,6 +334,8 @@ impl Settings {
                 self.damping.unwrap_or(p.damping),
                 "N m^2 s",
             )?,
+            // A params file's grey-box ends (ideal for a preset).
+            boundary: p.boundary,
         };
         let default_h = match &params {
             Some(f) => f.gauge_position,

@@ -8,7 +8,7 @@
 use super::config::Spelling;
 use crate::beam;
 use crate::error::{Error, Result};
-use crate::identification::gauges::{GaugesFit, KnownGauges, identify_gauges};
+use crate::identification::gauges::{BoundaryModel, GaugesFit, KnownGauges, identify_gauges};
 use crate::identification::modal::{
     MAX_FIT_MODES, ModalFit, identify_modal, identify_modal_gauges,
 };
@@ -36,6 +36,10 @@ pub struct Request {
     pub model: ModelKind,
     /// The beam's damping model (its value is fitted).
     pub damping_model: DampingModel,
+    /// The beam's grey-box ends: given, fitted, or fitted where the record needs them.
+    /// None: fitted where needed ([`BoundaryModel::AUTO`]) for several gauges, ideal for
+    /// one (whose fit then stays the closed-form beam's).
+    pub boundary: Option<BoundaryModel>,
     /// The modal model: starting natural frequencies \[Hz\], one per mode.
     pub start_frequency: Vec<f64>,
     /// Measured length L \[m\].
@@ -60,6 +64,7 @@ impl Default for Request {
             modes: 3,
             model: ModelKind::Beam,
             damping_model: DampingModel::Auto,
+            boundary: None,
             start_frequency: Vec::new(),
             length: None,
             mass_per_length: None,
@@ -70,6 +75,68 @@ impl Default for Request {
             max_normalised_rms: 0.2,
         }
     }
+}
+
+/// How the grey-box ends are treated, as a front end names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BoundaryChoice {
+    /// Each of the four where the record needs it.
+    Auto,
+    /// All four not given.
+    Fit,
+    /// A rigid clamp and a free tip.
+    Ideal,
+}
+
+/// The settings of the grey-box ends, kebab-case: the clamp's stiffnesses and the tip
+/// body, with their units.
+pub const BOUNDARY_SETTINGS: [(&str, &str); 4] = [
+    ("clamp-rotation-stiffness", "N m/rad"),
+    ("clamp-translation-stiffness", "N/m"),
+    ("tip-mass", "kg"),
+    ("tip-inertia", "kg m^2"),
+];
+
+/// The ends `identify` fits from a front end's `boundary` choice and the given values of
+/// [`BOUNDARY_SETTINGS`] (stiffnesses in their units, `inf` for rigid; each given one is
+/// not fitted), or None where neither is given (the default).
+pub fn boundary_model(
+    choice: Option<BoundaryChoice>,
+    given: [Option<f64>; 4],
+    sp: Spelling,
+) -> Result<Option<BoundaryModel>> {
+    if choice.is_none() && given.iter().all(|g| g.is_none()) {
+        return Ok(None);
+    }
+    let mut values = [0.0; 4];
+    let mut free = [choice != Some(BoundaryChoice::Ideal); 4];
+    for (i, (v, (key, unit))) in given.iter().zip(BOUNDARY_SETTINGS).enumerate() {
+        let Some(v) = *v else { continue };
+        free[i] = false;
+        values[i] = if i < 2 {
+            // A stiffness, kept as its compliance (rigid: 0).
+            if v.is_nan() || v <= 0.0 {
+                return Err(Error::InvalidParameter {
+                    name: sp.name(key),
+                    value: format!("{v} {unit}"),
+                    valid: "a positive stiffness, or inf for a rigid clamp".into(),
+                });
+            }
+            1.0 / v
+        } else {
+            Bound::NON_NEGATIVE.check(&sp.name(key), v, unit)?
+        };
+    }
+    Ok(Some(BoundaryModel {
+        given: crate::beam::Boundary {
+            clamp_rotation_compliance: values[0],
+            clamp_translation_compliance: values[1],
+            tip_mass: values[2],
+            tip_inertia: values[3],
+        },
+        free,
+        auto: choice.is_none_or(|b| b == BoundaryChoice::Auto),
+    }))
 }
 
 /// The hammer record: its source's name (for messages and the report), the sample times
@@ -183,7 +250,9 @@ pub fn identify(r: &Request, record: Record, sp: Spelling) -> Result<Identified>
     };
     let limit = Bound::POSITIVE.check(&sp.name("max-normalised-rms"), r.max_normalised_rms, "")?;
     let (tau, force) = (record.tau, &record.force);
-    let fit = match (r.model, several) {
+    // One gauge with its ends asked for is the several-gauge fit's case p = 1.
+    let grey_box = several || r.boundary.is_some();
+    let fit = match (r.model, grey_box) {
         (ModelKind::Beam, false) => {
             if !r.start_frequency.is_empty() {
                 return Err(Error::Refused(format!(
@@ -196,7 +265,8 @@ pub fn identify(r: &Request, record: Record, sp: Spelling) -> Result<Identified>
             let one = known.one();
             Fitted::Beam(fit_beam(r, &one, tau, force, &record.strain[0], limit).map_err(named)?)
         }
-        (ModelKind::Modal, false) => {
+        (ModelKind::Modal, _) if !several => {
+            refuse_boundary(r, sp)?;
             refuse_beam_starts(r, sp)?;
             check_count(&sp.name("modes"), r.modes, 1, MAX_FIT_MODES)?;
             let start = (!r.start_frequency.is_empty()).then_some(r.start_frequency.as_slice());
@@ -214,7 +284,14 @@ pub fn identify(r: &Request, record: Record, sp: Spelling) -> Result<Identified>
             Fitted::Modal(fit)
         }
         (ModelKind::Beam, true) => {
-            let fit = identify_gauges(&known, tau, force, &record.strain, r.damping_model)?;
+            let fit = identify_gauges(
+                &known,
+                tau,
+                force,
+                &record.strain,
+                r.damping_model,
+                r.boundary.unwrap_or(BoundaryModel::AUTO),
+            )?;
             if fit.normalised_rms.iter().any(|r| *r > limit) {
                 // Which cause: the experimental modal model, free in every gauge's
                 // residues, tells a structure the beam cannot follow from a gauge whose
@@ -228,7 +305,8 @@ pub fn identify(r: &Request, record: Record, sp: Spelling) -> Result<Identified>
             }
             Fitted::Gauges(fit)
         }
-        (ModelKind::Modal, true) => {
+        (ModelKind::Modal, _) => {
+            refuse_boundary(r, sp)?;
             refuse_beam_starts(r, sp)?;
             check_count(&sp.name("modes"), r.modes, 1, MAX_FIT_MODES)?;
             let start = (!r.start_frequency.is_empty()).then_some(r.start_frequency.as_slice());
@@ -248,6 +326,19 @@ pub fn identify(r: &Request, record: Record, sp: Spelling) -> Result<Identified>
         }
     };
     Ok(Identified { record, known, fit })
+}
+
+/// The experimental modal model has no clamp or tip body: its modes are measured.
+fn refuse_boundary(r: &Request, sp: Spelling) -> Result<()> {
+    if r.boundary.is_some() {
+        return Err(Error::Refused(format!(
+            "{} and the given ends are the beam's; the modal model measures each mode \
+             instead (use {} for them)",
+            sp.name("boundary"),
+            sp.given("model", "beam")
+        )));
+    }
+    Ok(())
 }
 
 /// Why a several-gauge beam fit that leaves a gauge unexplained (normalised RMS above
@@ -582,6 +673,7 @@ fn modal_params_file(
         ei,
         mass_per_length: m,
         damping: modal.damping_ratio[0] * ei / w1,
+        boundary: Default::default(),
     };
     let c = |i: usize| {
         let (g, d) = modal.gauge(i);

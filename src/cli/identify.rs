@@ -7,6 +7,7 @@ use super::write_text;
 use crate::app::config::Spelling;
 use crate::app::identify::{Fitted, Identified, Record, Request, modal_gain_errors, modal_nrms};
 use crate::error::{Error, Result};
+use crate::identification::gauges::{BoundaryModel, GaugesFit};
 use crate::identification::modal::ModalFit;
 use crate::identification::{DampingModel, Fit, Known};
 use crate::io::params;
@@ -33,6 +34,28 @@ pub struct IdentifyArgs {
     /// Bayesian information criterion).
     #[arg(long, value_enum, default_value = "auto")]
     pub damping_model: DampingChoice,
+    /// The beam's grey-box ends, fitted with EI: `auto` (each of the clamp's rotational
+    /// and translational springs and the tip body's mass and rotary inertia where the
+    /// Bayesian information criterion says the record needs it), `fit` (all four not
+    /// given), `ideal` (a rigid clamp and a free tip). Default: `auto` for several
+    /// gauges, `ideal` for one (whose results stay as they were unless asked).
+    #[arg(long, value_enum)]
+    pub boundary: Option<BoundaryChoice>,
+    /// The clamp's rotational stiffness k_r [N m/rad] (`inf`: rigid), given instead of
+    /// fitted.
+    #[arg(long, allow_hyphen_values = true)]
+    pub clamp_rotation_stiffness: Option<f64>,
+    /// The clamp's translational stiffness k_t [N/m] (`inf`: rigid), given instead of
+    /// fitted.
+    #[arg(long, allow_hyphen_values = true)]
+    pub clamp_translation_stiffness: Option<f64>,
+    /// The tip body's mass M [kg], given instead of fitted.
+    #[arg(long, allow_hyphen_values = true)]
+    pub tip_mass: Option<f64>,
+    /// The tip body's rotary inertia about the beam's end J [kg m^2], given instead of
+    /// fitted.
+    #[arg(long, allow_hyphen_values = true)]
+    pub tip_inertia: Option<f64>,
     /// `--model modal`: starting natural frequencies [Hz], one per mode, comma-separated.
     /// Default: the strain spectrum's resonances.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
@@ -83,6 +106,14 @@ pub enum ModelKind {
     Modal,
 }
 
+/// `--boundary`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BoundaryChoice {
+    Auto,
+    Fit,
+    Ideal,
+}
+
 /// `--damping-model`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum DampingChoice {
@@ -93,8 +124,8 @@ pub enum DampingChoice {
 
 impl IdentifyArgs {
     /// The flags as the library's request.
-    pub fn request(&self) -> Request {
-        Request {
+    pub fn request(&self) -> Result<Request> {
+        Ok(Request {
             modes: self.modes,
             model: match self.model {
                 ModelKind::Beam => crate::app::identify::ModelKind::Beam,
@@ -105,6 +136,7 @@ impl IdentifyArgs {
                 DampingChoice::Ratios => DampingModel::Ratios,
                 DampingChoice::Auto => DampingModel::Auto,
             },
+            boundary: self.boundary_model()?,
             start_frequency: self.start_frequency.clone(),
             length: self.length,
             mass_per_length: self.mass_per_length,
@@ -113,13 +145,31 @@ impl IdentifyArgs {
             start_damping: self.start_damping,
             start_strain_per_curvature: self.start_strain_per_curvature,
             max_normalised_rms: self.max_normalised_rms,
-        }
+        })
+    }
+
+    /// `--boundary` and the given ends, or None for the default.
+    fn boundary_model(&self) -> Result<Option<BoundaryModel>> {
+        crate::app::identify::boundary_model(
+            self.boundary.map(|b| match b {
+                BoundaryChoice::Auto => crate::app::identify::BoundaryChoice::Auto,
+                BoundaryChoice::Fit => crate::app::identify::BoundaryChoice::Fit,
+                BoundaryChoice::Ideal => crate::app::identify::BoundaryChoice::Ideal,
+            }),
+            [
+                self.clamp_rotation_stiffness,
+                self.clamp_translation_stiffness,
+                self.tip_mass,
+                self.tip_inertia,
+            ],
+            Spelling::Flags,
+        )
     }
 }
 
 /// Reads the record --input names and fits it.
 pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
-    let request = a.request();
+    let request = a.request()?;
     // N first, as the fit checks it: a wrong --modes is named before the record is read.
     crate::validate::check_count("--modes", a.modes, 1, crate::model::MAX_MODES)?;
     let p = a.gauge_position.len().max(1);
@@ -210,6 +260,7 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
                     fit.normalised_rms[i]
                 );
             }
+            print_boundary(fit);
             return Ok(());
         }
         Fitted::ModalGauges(fit) => {
@@ -219,6 +270,57 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
     }
     outln!("  (standard errors assume white residuals: a lower bound under model mismatch)");
     Ok(())
+}
+
+/// The grey-box ends: each as a stiffness or a body, with its standard error where
+/// fitted, and what the record cannot separate.
+fn print_boundary(fit: &GaugesFit) {
+    let (b, e) = (&fit.boundary, &fit.boundary_errors);
+    let fitted = |name: &str| fit.boundary_fitted.iter().any(|f| f == name);
+    if b.is_ideal() && fit.boundary_fitted.is_empty() {
+        outln!("  ends: a rigid clamp and a free tip (the record needs no more)");
+        return;
+    }
+    // A stiffness k = 1/C has the standard error se(C) / C^2.
+    let stiffness = |c: f64, se: f64, name: &str, unit: &str| {
+        if c == 0.0 {
+            "rigid".to_string()
+        } else if fitted(name) {
+            format!("{:.4e} +/- {:.1e} {unit}", 1.0 / c, se / (c * c))
+        } else {
+            format!("{:.4e} {unit} (given)", 1.0 / c)
+        }
+    };
+    let body = |v: f64, se: f64, name: &str, unit: &str| {
+        if fitted(name) {
+            format!("{v:.4e} +/- {se:.1e} {unit}")
+        } else {
+            format!("{v:.4e} {unit} (given)")
+        }
+    };
+    outln!(
+        "  clamp: k_r = {}, k_t = {}",
+        stiffness(
+            b.clamp_rotation_compliance,
+            e.clamp_rotation_compliance,
+            "clampRotationCompliance",
+            "N m/rad"
+        ),
+        stiffness(
+            b.clamp_translation_compliance,
+            e.clamp_translation_compliance,
+            "clampTranslationCompliance",
+            "N/m"
+        )
+    );
+    outln!(
+        "  tip body: M = {}, J = {}",
+        body(b.tip_mass, e.tip_mass, "tipMass", "kg"),
+        body(b.tip_inertia, e.tip_inertia, "tipInertia", "kg m^2")
+    );
+    for pair in &fit.inseparable {
+        outln!("  the record cannot separate {pair}");
+    }
 }
 
 fn print_modal_gauges(fit: &ModalFit, positions: &[f64]) {

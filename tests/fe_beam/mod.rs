@@ -19,8 +19,9 @@ pub struct FeBeam {
     /// Root springs: translational [N/m] and rotational [N m/rad].
     pub clamp_translation: f64,
     pub clamp_rotation: f64,
-    /// Tip mass [kg].
+    /// Tip mass [kg] and its rotary inertia about the tip [kg m^2].
     pub tip_mass: f64,
+    pub tip_inertia: f64,
     /// Elements.
     pub elements: usize,
     /// Gauge position [m] (a node) and strain per curvature [m].
@@ -53,6 +54,7 @@ impl FeBeam {
             clamp_translation: 1e4 * ei / 0.2f64.powi(3),
             clamp_rotation: 40.0 * ei / 0.2,
             tip_mass: 0.005,
+            tip_inertia: 0.0,
             elements: 40,
             h: 0.1,
             c: 0.001,
@@ -122,6 +124,7 @@ impl FeBeam {
         k[(0, 0)] += self.clamp_translation;
         k[(1, 1)] += self.clamp_rotation;
         m[(dof - 2, dof - 2)] += self.tip_mass;
+        m[(dof - 1, dof - 1)] += self.tip_inertia;
         (k, m)
     }
 

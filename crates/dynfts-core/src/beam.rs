@@ -5,6 +5,10 @@
 //! `omega_k^2 = (EI/m) beta_k^4` and damping ratio `zeta_k = xi omega_k / EI`
 //! (errata point 2: the damping term carries beta^4 too).
 
+mod boundary;
+
+pub use boundary::Boundary;
+
 use crate::error::Result;
 use crate::validate::Bound;
 
@@ -19,6 +23,10 @@ pub struct Beam {
     pub mass_per_length: f64,
     /// Structural (Kelvin-Voigt) damping xi of PDE (1) [N m^2 s].
     pub damping: f64,
+    /// The grey-box ends: a compliant clamp and a tip body. Ideal (and left out of
+    /// params files and reports) by default.
+    #[serde(default, skip_serializing_if = "Boundary::is_ideal")]
+    pub boundary: Boundary,
 }
 
 /// Valid range of L, EI and m: finite and positive.
@@ -56,6 +64,7 @@ pub fn steel() -> Preset {
         ei,
         mass_per_length,
         damping: 0.0,
+        boundary: Default::default(),
     };
     // zeta_1 = xi omega_1 / EI = 0.005.
     let damping = 0.005 * ei / undamped.natural_frequency(1);
@@ -80,6 +89,7 @@ pub fn unit() -> Preset {
             ei: 1.0,
             mass_per_length: 1.0,
             damping: 0.001,
+            boundary: Default::default(),
         },
         strain_per_curvature: 1.0,
         gauge_position: 0.5,
@@ -139,7 +149,8 @@ pub fn beta_l(k: usize) -> f64 {
     x
 }
 
-/// One mass-normalised mode shape: `integral_0^L m phi^2 dx = 1`.
+/// One mass-normalised mode shape: `integral_0^L m phi^2 dx = 1`, with the tip body's
+/// `M phi(L)^2 + J phi'(L)^2` added on a grey-box beam.
 ///
 /// The textbook form `cosh - cos - sigma (sinh - sin)` cancels catastrophically once
 /// e^(beta x) is large; here the hyperbolic parts are rewritten with decaying
@@ -150,14 +161,25 @@ pub struct Mode {
     pub k: usize,
     /// Wavenumber beta_k [1/m].
     pub beta: f64,
-    big_b: f64,
-    sigma: f64,
-    n_over_den: f64,
-    scale: f64,
+    shape: Shape,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Shape {
+    /// The ideal clamp and free tip, in closed form.
+    Clamped {
+        big_b: f64,
+        sigma: f64,
+        n_over_den: f64,
+        scale: f64,
+    },
+    /// A compliant clamp or a tip body.
+    Sprung(boundary::SprungShape),
 }
 
 impl Mode {
-    /// Mode k of `beam`.
+    /// Mode k of the ideal clamped-free `beam` (its [`Beam::boundary`] is not read: use
+    /// [`Beam::modes`] for any beam).
     pub fn new(beam: &Beam, k: usize) -> Mode {
         let big_b = beta_l(k);
         let beta = big_b / beam.length;
@@ -171,29 +193,40 @@ impl Mode {
         Mode {
             k,
             beta,
-            big_b,
-            sigma,
-            n_over_den: n / den,
-            scale,
+            shape: Shape::Clamped {
+                big_b,
+                sigma,
+                n_over_den: n / den,
+                scale,
+            },
         }
     }
 
     /// `[phi, phi', phi'', phi''']` at x \[m\], in [kg^-1/2 m^-1/2] times [1/m]^order.
     pub fn eval(&self, x: f64) -> [f64; 4] {
+        let (big_b, sigma, n_over_den, scale) = match &self.shape {
+            Shape::Clamped {
+                big_b,
+                sigma,
+                n_over_den,
+                scale,
+            } => (*big_b, *sigma, *n_over_den, *scale),
+            Shape::Sprung(s) => return s.eval(x),
+        };
         let u = self.beta * x;
         let emu = (-u).exp();
-        let a = (u - self.big_b).exp();
-        let b = (-u - self.big_b).exp();
-        let h0 = emu + self.n_over_den * (a - b); // cosh u - sigma sinh u
-        let h1 = -emu + self.n_over_den * (a + b); // sinh u - sigma cosh u
+        let a = (u - big_b).exp();
+        let b = (-u - big_b).exp();
+        let h0 = emu + n_over_den * (a - b); // cosh u - sigma sinh u
+        let h1 = -emu + n_over_den * (a + b); // sinh u - sigma cosh u
         let (s, c) = u.sin_cos();
-        let sg = self.sigma;
+        let sg = sigma;
         let bs = self.beta;
         [
-            self.scale * (h0 - c + sg * s),
-            self.scale * bs * (h1 + s + sg * c),
-            self.scale * bs * bs * (h0 + c - sg * s),
-            self.scale * bs * bs * bs * (h1 - s - sg * c),
+            scale * (h0 - c + sg * s),
+            scale * bs * (h1 + s + sg * c),
+            scale * bs * bs * (h0 + c - sg * s),
+            scale * bs * bs * bs * (h1 - s - sg * c),
         ]
     }
 }
@@ -206,7 +239,33 @@ impl Beam {
         POSITIVE.check(names[1], self.ei, "N m^2")?;
         POSITIVE.check(names[2], self.mass_per_length, "kg/m")?;
         DAMPING.check(names[3], self.damping, "N m^2 s")?;
-        Ok(())
+        self.boundary.validate()
+    }
+
+    /// The first `n` mass-normalised modes, each with its natural frequency omega_k
+    /// \[rad/s\]: in closed form on the ideal beam, from the grey-box frequency equation
+    /// otherwise.
+    pub fn modes(&self, n: usize) -> Result<Vec<(f64, Mode)>> {
+        if self.boundary.is_ideal() {
+            return Ok((1..=n)
+                .map(|k| (self.natural_frequency(k), Mode::new(self, k)))
+                .collect());
+        }
+        let shapes =
+            boundary::sprung_modes(self.length, self.ei, self.mass_per_length, self.boundary, n)?;
+        let speed = (self.ei / self.mass_per_length).sqrt();
+        Ok(shapes
+            .into_iter()
+            .enumerate()
+            .map(|(i, (beta, s))| {
+                let mode = Mode {
+                    k: i + 1,
+                    beta,
+                    shape: Shape::Sprung(s),
+                };
+                (beta * beta * speed, mode)
+            })
+            .collect())
     }
 
     /// [`Beam::validate_named`] with the paper's names.
@@ -226,6 +285,10 @@ impl Beam {
     /// assert!((f1 - 40.8).abs() < 0.05); // Hz
     /// ```
     pub fn natural_frequency(&self, k: usize) -> f64 {
+        if !self.boundary.is_ideal() {
+            // Only an invalid boundary fails, and validate() names it first.
+            return self.modes(k).map_or(f64::NAN, |m| m[k - 1].0);
+        }
         let b = beta_l(k) / self.length;
         b * b * (self.ei / self.mass_per_length).sqrt()
     }
@@ -235,7 +298,7 @@ impl Beam {
         self.damping * self.natural_frequency(k) / self.ei
     }
 
-    /// Mass-normalised mode k (1-based).
+    /// Mass-normalised mode k (1-based) of the ideal clamped-free beam ([`Mode::new`]).
     pub fn mode(&self, k: usize) -> Mode {
         Mode::new(self, k)
     }

@@ -890,6 +890,7 @@ fn fmu_beam(inst: &mut Instance, md: &ModelDescription) -> std::result::Result<F
             ei: v[1],
             mass_per_length: v[2],
             damping: v[3],
+            boundary: Default::default(),
         },
         h: v[4],
         c: v[5],

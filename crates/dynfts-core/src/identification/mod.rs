@@ -195,6 +195,7 @@ impl Fit {
             ei: self.parameters.ei,
             mass_per_length: known.mass_per_length,
             damping: self.parameters.damping,
+            boundary: Default::default(),
         }
     }
     /// The fitted `modes`-mode model at the known gauge position, with the fitted c.
@@ -650,6 +651,7 @@ fn start_beam(known: &Known, p: &Parameters) -> Beam {
         ei: p.ei,
         mass_per_length: known.mass_per_length,
         damping: p.damping,
+        boundary: Default::default(),
     }
 }
 

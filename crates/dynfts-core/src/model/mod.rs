@@ -12,7 +12,7 @@ pub mod zeros;
 
 pub use experimental::{ExperimentalModes, GaugeModes};
 
-use crate::beam::{Beam, Mode};
+use crate::beam::Beam;
 use crate::error::{Error, Result};
 use crate::precision::Extended;
 use crate::validate::{Bound, check_count};
@@ -62,6 +62,15 @@ impl Damping {
     pub fn ratio(&self, beam: &Beam, k: usize) -> f64 {
         match self {
             Damping::Structural => beam.damping_ratio(k),
+            Damping::Ratios(z) => z[(k - 1).min(z.len() - 1)],
+        }
+    }
+
+    /// Damping ratio of mode k (1-based) of natural frequency `omega` \[rad/s\] on `beam`
+    /// (`xi omega / EI` for structural damping).
+    pub fn ratio_at(&self, beam: &Beam, k: usize, omega: f64) -> f64 {
+        match self {
+            Damping::Structural => beam.damping * omega / beam.ei,
             Damping::Ratios(z) => z[(k - 1).min(z.len() - 1)],
         }
     }
@@ -168,10 +177,10 @@ impl ModalModel {
             input_gain: Vec::with_capacity(modes),
             output_gain: Vec::with_capacity(modes),
         };
-        for k in 1..=modes {
-            let mode = Mode::new(beam, k);
-            m.omega.push(beam.natural_frequency(k));
-            m.zeta.push(damping.ratio(beam, k));
+        for (omega, mode) in beam.modes(modes)? {
+            let k = mode.k;
+            m.omega.push(omega);
+            m.zeta.push(damping.ratio_at(beam, k, omega));
             m.input_gain.push(mode.eval(beam.length)[0]);
             m.output_gain.push(c * mode.eval(h)[2]);
         }

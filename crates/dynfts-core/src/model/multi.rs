@@ -7,7 +7,7 @@
 //! with p = m = 1 and the force this is [`ModalModel`] exactly.
 
 use super::{Damping, ExperimentalModes, ModalModel};
-use crate::beam::{Beam, Mode};
+use crate::beam::Beam;
 use crate::error::{Error, Result};
 use crate::precision::Extended;
 use crate::validate::{Bound, check_count};
@@ -112,10 +112,10 @@ impl MultiModel {
             input_gain: DMatrix::zeros(modes, m),
             output_gain: DMatrix::zeros(p, modes),
         };
-        for k in 1..=modes {
-            let mode = Mode::new(beam, k);
-            model.omega.push(beam.natural_frequency(k));
-            model.zeta.push(damping.ratio(beam, k));
+        for (omega, mode) in beam.modes(modes)? {
+            let k = mode.k;
+            model.omega.push(omega);
+            model.zeta.push(damping.ratio_at(beam, k, omega));
             let tip = mode.eval(beam.length);
             for (j, l) in loads.iter().enumerate() {
                 model.input_gain[(k - 1, j)] = match l {

@@ -448,6 +448,7 @@ impl CantileverBeamFmu {
             ei: p[1],
             mass_per_length: p[2],
             damping: p[3],
+            boundary: Default::default(),
         };
         self.modes = int("modes", p[4])?;
         self.damping_model = int("damping.model", p[5])?;

@@ -1,0 +1,202 @@
+//! `identify` of the grey-box ends on finite-element rigs (tests/fe_beam, which shares
+//! nothing with the model): the clamp's springs and the tip body recovered from one
+//! two-gauge hammer record, and nothing added on a rig that has none.
+
+mod common;
+mod fe_beam;
+
+use common::rel;
+use dynfts::identification::DampingModel;
+use dynfts::identification::gauges::{BoundaryModel, GaugesFit, KnownGauges, identify_gauges};
+use fe_beam::{FeBeam, Recording};
+
+const GAUGES: [(f64, f64); 2] = [(0.03, 1e-3), (0.15, -0.8e-3)];
+const RATE: f64 = 2000.0;
+
+/// Issue 25's strip: 200 elements of 0.2 m steel, a clamp compliant in rotation (60 EI/L)
+/// and translation (5000 EI/L^3), a 2 g tip cap 10 mm long, 0.8/0.5/0.4 % damping.
+fn rig() -> FeBeam {
+    let mut fe = FeBeam::steel_on_compliant_clamp();
+    fe.elements = 200;
+    fe.clamp_rotation = 60.0 * fe.ei / fe.length;
+    fe.clamp_translation = 5000.0 * fe.ei / fe.length.powi(3);
+    fe.tip_mass = 0.002;
+    fe.tip_inertia = 0.002 * 0.01f64.powi(2) / 3.0;
+    fe.ratios = vec![0.008, 0.005, 0.004];
+    fe
+}
+
+/// A 2 s hammer record of both gauges: taps of 2-4 ms, 16-bit strain.
+fn hammer(fe: &FeBeam, seed: u64) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let rec = Recording {
+        rate: RATE,
+        duration: 2.0,
+        impacts: vec![(0.1, 0.003, 20.0), (0.9, 0.004, 12.0), (1.5, 0.002, 8.0)],
+        strain_bits: 16,
+        force_bits: 16,
+        strain_offset: 0.0,
+        strain_drift: 0.0,
+        force_offset: 0.0,
+        seed,
+    };
+    let r = fe.record_loads(&GAUGES, &rec, &|_| 0.0);
+    (r.force, r.strain)
+}
+
+fn fit(fe: &FeBeam, boundary: BoundaryModel) -> GaugesFit {
+    let (force, strains) = hammer(fe, 11);
+    let known = KnownGauges {
+        length: fe.length,
+        mass_per_length: fe.mass_per_length,
+        positions: GAUGES.iter().map(|g| g.0).collect(),
+        modes: 3,
+    };
+    identify_gauges(
+        &known,
+        1.0 / RATE,
+        &force,
+        &strains,
+        DampingModel::Auto,
+        boundary,
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_clamp_springs_and_the_tip_mass_come_back_from_one_hammer_record() {
+    let fe = rig();
+    let ideal = fit(&fe, BoundaryModel::given(Default::default()));
+    let f = fit(&fe, BoundaryModel::AUTO);
+    let b = f.boundary;
+    eprintln!(
+        "ideal fit: EI {:.4e} ({:+.2} %), nRMS {:?}",
+        ideal.ei,
+        100.0 * (ideal.ei / fe.ei - 1.0),
+        ideal.normalised_rms
+    );
+    eprintln!(
+        "grey-box fit: EI {:.4e} +/- {:.1e} ({:+.2} %), k_r {:.4e} ({:+.1} %), k_t {:.4e} ({:+.1} %), \
+         M {:.4e} ({:+.1} %), J {:.3e}; fitted {:?}; nRMS {:?}; inseparable {:?}",
+        f.ei,
+        f.ei_error,
+        100.0 * (f.ei / fe.ei - 1.0),
+        1.0 / b.clamp_rotation_compliance,
+        100.0 * (fe.clamp_rotation * b.clamp_rotation_compliance - 1.0),
+        1.0 / b.clamp_translation_compliance,
+        100.0 * (fe.clamp_translation * b.clamp_translation_compliance - 1.0),
+        b.tip_mass,
+        100.0 * (b.tip_mass / fe.tip_mass - 1.0),
+        b.tip_inertia,
+        f.boundary_fitted,
+        f.normalised_rms,
+        f.inseparable
+    );
+    assert!(rel(f.ei, fe.ei) < 0.01, "EI {}", f.ei);
+    assert!(rel(1.0 / b.clamp_rotation_compliance, fe.clamp_rotation) < 0.10);
+    assert!(rel(1.0 / b.clamp_translation_compliance, fe.clamp_translation) < 0.10);
+    assert!(rel(b.tip_mass, fe.tip_mass) < 0.10);
+    eprintln!("c {:?}", f.strain_per_curvature);
+    for (got, g) in f.strain_per_curvature.iter().zip(&GAUGES) {
+        assert!(rel(*got, g.1) < 0.05, "c {got} vs {}", g.1);
+    }
+    // The tip cap's rotary inertia is too small to tell from the clamp's give.
+    assert!(
+        f.inseparable.iter().any(|s| s.contains("tipInertia")),
+        "{:?}",
+        f.inseparable
+    );
+}
+
+#[test]
+fn a_rigid_clamp_without_a_tip_body_gets_no_ends_and_keeps_its_figures() {
+    let mut fe = rig();
+    fe.clamp_rotation *= 1e9;
+    fe.clamp_translation *= 1e9;
+    fe.tip_mass = 0.0;
+    fe.tip_inertia = 0.0;
+    let f = fit(&fe, BoundaryModel::AUTO);
+    let b = f.boundary;
+    eprintln!(
+        "rigid rig: EI {:+.3} %, fitted {:?} ({b:?}), c {:?}, nRMS {:?}",
+        100.0 * (f.ei / fe.ei - 1.0),
+        f.boundary_fitted,
+        f.strain_per_curvature,
+        f.normalised_rms
+    );
+    assert!(rel(f.ei, fe.ei) < 0.01, "EI {}", f.ei);
+    // Whatever the criterion admits moves the first mode by under 0.1 %.
+    let beam = |boundary| dynfts::beam::Beam {
+        boundary,
+        ..f.beam(&KnownGauges {
+            length: fe.length,
+            mass_per_length: fe.mass_per_length,
+            positions: vec![],
+            modes: 3,
+        })
+    };
+    let (with, without) = (
+        beam(b).natural_frequency(1),
+        beam(Default::default()).natural_frequency(1),
+    );
+    assert!(rel(with, without) < 1e-3, "{with} vs {without}");
+    for (got, g) in f.strain_per_curvature.iter().zip(&GAUGES) {
+        assert!(rel(*got, g.1) < 0.05, "c {got} vs {}", g.1);
+    }
+    assert!(
+        f.normalised_rms.iter().all(|r| *r < 0.02),
+        "{:?}",
+        f.normalised_rms
+    );
+}
+
+#[test]
+fn given_ends_are_checked_by_name_and_the_modal_model_takes_none() {
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
+            .arg("identify")
+            .args(["--input", "no-such-record.csv"])
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{args:?} was accepted");
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let e = run(&["--tip-mass", "-0.001"]);
+    assert!(e.contains("--tip-mass") && e.contains("-0.001"), "{e}");
+    let e = run(&["--clamp-rotation-stiffness", "0"]);
+    assert!(e.contains("--clamp-rotation-stiffness") && e.contains("inf for a rigid clamp"), "{e}");
+    // The record is read after the settings are checked; the modal model's refusal
+    // comes with the record, so give it one.
+    let dir = std::env::temp_dir().join(format!("dynfts-ends-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fe = rig();
+    let (force, strains) = hammer(&fe, 3);
+    let mut text = String::from("time,force,strain\n");
+    for j in 0..force.len() {
+        text.push_str(&format!("{:?},{:?},{:?}\n", j as f64 / RATE, force[j], strains[0][j]));
+    }
+    let input = dir.join("hammer.csv");
+    std::fs::write(&input, text).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
+        .args(["identify", "--input", input.to_str().unwrap(), "--gauge-position", "0.03"])
+        .args(["--model", "modal", "--boundary", "fit"])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && e.contains("--boundary") && e.contains("--model beam"), "{e}");
+    // One gauge with its ends asked for: the same fit (p = 1), reported and written.
+    let params = dir.join("params.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
+        .args(["identify", "--input", input.to_str().unwrap(), "--gauge-position", "0.03"])
+        .args(["--boundary", "auto", "--json", "--write-params", params.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let fitted = report["fit"]["boundary_fitted"].as_array().unwrap();
+    eprintln!("one gauge: {}", report["fit"]);
+    assert!(!fitted.is_empty(), "{report}");
+    let file: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&params).unwrap()).unwrap();
+    assert!(file["beam"]["boundary"].is_object(), "{file}");
+    std::fs::remove_dir_all(&dir).ok();
+}
