@@ -164,7 +164,10 @@ fn given_ends_are_checked_by_name_and_the_modal_model_takes_none() {
     let e = run(&["--tip-mass", "-0.001"]);
     assert!(e.contains("--tip-mass") && e.contains("-0.001"), "{e}");
     let e = run(&["--clamp-rotation-stiffness", "0"]);
-    assert!(e.contains("--clamp-rotation-stiffness") && e.contains("inf for a rigid clamp"), "{e}");
+    assert!(
+        e.contains("--clamp-rotation-stiffness") && e.contains("inf for a rigid clamp"),
+        "{e}"
+    );
     // The record is read after the settings are checked; the modal model's refusal
     // comes with the record, so give it one.
     let dir = std::env::temp_dir().join(format!("dynfts-ends-{}", std::process::id()));
@@ -173,30 +176,170 @@ fn given_ends_are_checked_by_name_and_the_modal_model_takes_none() {
     let (force, strains) = hammer(&fe, 3);
     let mut text = String::from("time,force,strain\n");
     for j in 0..force.len() {
-        text.push_str(&format!("{:?},{:?},{:?}\n", j as f64 / RATE, force[j], strains[0][j]));
+        text.push_str(&format!(
+            "{:?},{:?},{:?}\n",
+            j as f64 / RATE,
+            force[j],
+            strains[0][j]
+        ));
     }
     let input = dir.join("hammer.csv");
     std::fs::write(&input, text).unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
-        .args(["identify", "--input", input.to_str().unwrap(), "--gauge-position", "0.03"])
+        .args([
+            "identify",
+            "--input",
+            input.to_str().unwrap(),
+            "--gauge-position",
+            "0.03",
+        ])
         .args(["--model", "modal", "--boundary", "fit"])
         .output()
         .unwrap();
     let e = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && e.contains("--boundary") && e.contains("--model beam"), "{e}");
+    assert!(
+        !out.status.success() && e.contains("--boundary") && e.contains("--model beam"),
+        "{e}"
+    );
     // One gauge with its ends asked for: the same fit (p = 1), reported and written.
     let params = dir.join("params.json");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
-        .args(["identify", "--input", input.to_str().unwrap(), "--gauge-position", "0.03"])
-        .args(["--boundary", "auto", "--json", "--write-params", params.to_str().unwrap()])
+        .args([
+            "identify",
+            "--input",
+            input.to_str().unwrap(),
+            "--gauge-position",
+            "0.03",
+        ])
+        .args([
+            "--boundary",
+            "auto",
+            "--json",
+            "--write-params",
+            params.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let fitted = report["fit"]["boundary_fitted"].as_array().unwrap();
     eprintln!("one gauge: {}", report["fit"]);
     assert!(!fitted.is_empty(), "{report}");
-    let file: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&params).unwrap()).unwrap();
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&params).unwrap()).unwrap();
     assert!(file["beam"]["boundary"].is_object(), "{file}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The CLI from commissioning to both loads: identify on the compliant strip's hammer
+/// record writes the grey-box params file; invert reads a second record of both loads
+/// with it.
+#[test]
+fn the_commissioned_grey_box_beam_estimates_force_and_moment_together() {
+    let compliant = commission_and_invert(&rig(), "compliant");
+    let mut rigid = rig();
+    rigid.clamp_rotation *= 1e9;
+    rigid.clamp_translation *= 1e9;
+    rigid.tip_mass = 0.0;
+    rigid.tip_inertia = 0.0;
+    let rigid = commission_and_invert(&rigid, "rigid");
+    // Issue 25: every 2-5 ms impact within 5 % in impulse, the moment within 0.10, and
+    // the rigid, bare strip at least as good (to the A/D's noise).
+    for (worst, moment) in [compliant, rigid] {
+        assert!(worst <= 0.05, "{worst}");
+        assert!(moment <= 0.10, "{moment}");
+    }
+    assert!(rigid.0 <= compliant.0 + 0.005 && rigid.1 <= compliant.1 + 0.005);
+}
+
+/// The worst impulse error and the moment's relative RMS error of `fe` commissioned by
+/// identify and inverted by invert.
+fn commission_and_invert(fe: &FeBeam, label: &str) -> (f64, f64) {
+    let dir = std::env::temp_dir().join(format!("dynfts-grey-{label}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fe = fe.clone();
+    let (force, strains) = hammer(&fe, 11);
+    let write = |path: &std::path::Path, head: &str, rows: &dyn Fn(usize) -> String, n: usize| {
+        let mut text = String::from(head);
+        for j in 0..n {
+            text.push_str(&rows(j));
+        }
+        std::fs::write(path, text).unwrap();
+    };
+    let hammer_csv = dir.join("hammer.csv");
+    write(
+        &hammer_csv,
+        "time,force,strain_1,strain_2\n",
+        &|j| {
+            format!(
+                "{:?},{:?},{:?},{:?}\n",
+                j as f64 / RATE,
+                force[j],
+                strains[0][j],
+                strains[1][j]
+            )
+        },
+        force.len(),
+    );
+    let params = dir.join("params.json");
+    let positions = format!("{},{}", GAUGES[0].0, GAUGES[1].0);
+    common::dynfts_ok(&[
+        "identify",
+        "--input",
+        hammer_csv.to_str().unwrap(),
+        "--gauge-position",
+        &positions,
+        "--write-params",
+        params.to_str().unwrap(),
+    ]);
+    let rec = Recording {
+        rate: RATE,
+        duration: 2.0,
+        impacts: fe_beam::IMPACTS.to_vec(),
+        strain_bits: 16,
+        force_bits: 16,
+        strain_offset: 0.0,
+        strain_drift: 0.0,
+        force_offset: 0.0,
+        seed: 7,
+    };
+    let r = fe.record_loads(&GAUGES, &rec, &fe_beam::moment);
+    let input = dir.join("strain.csv");
+    write(
+        &input,
+        "time,strain_1,strain_2\n",
+        &|j| {
+            format!(
+                "{:?},{:?},{:?}\n",
+                r.time[j], r.strain[0][j], r.strain[1][j]
+            )
+        },
+        r.time.len(),
+    );
+    let output = dir.join("loads.csv");
+    common::dynfts_ok(&[
+        "invert",
+        "--input",
+        input.to_str().unwrap(),
+        "--output",
+        output.to_str().unwrap(),
+        "--params",
+        params.to_str().unwrap(),
+        "--loads",
+        "force,moment",
+    ]);
+    let t = common::read_csv_columns(&output);
+    let ratios = fe_beam::impact_ratios(RATE, &t["force"]);
+    let worst = ratios.iter().map(|x| (x.0 - 1.0).abs()).fold(0.0, f64::max);
+    let moment_rms = common::rel_rms(&t["moment"], &r.moment);
+    eprintln!(
+        "{label} strip commissioned: impacts {ratios:?}, worst impulse error {worst:.4}, \
+         moment rel. RMS {moment_rms:.4}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+    (worst, moment_rms)
 }

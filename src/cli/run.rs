@@ -182,7 +182,10 @@ pub fn run(a: &RunArgs) -> Result<()> {
         &inputs,
     )?;
     let params = match &a.params {
-        Some(p) => Some((p.clone(), crate::io::params::read(p)?.fmu_settings())),
+        Some(p) => Some((
+            p.clone(),
+            crate::io::params::read(p)?.fmu_settings_for(&p.display().to_string())?,
+        )),
         None => None,
     };
     let source = match (a.scenario, &a.input) {

@@ -422,3 +422,49 @@ impl FeBeam {
         out
     }
 }
+
+/// Impacts of 2-5 ms while a moment varies: (start [s], width [s], peak [N]).
+pub const IMPACTS: [(f64, f64, f64); 6] = [
+    (0.10, 0.003, 15.0),
+    (0.42, 0.002, 20.0),
+    (0.77, 0.005, 12.0),
+    (1.08, 0.004, 18.0),
+    (1.41, 0.0025, 8.0),
+    (1.73, 0.0035, 14.0),
+];
+
+/// The moment [N m]: a swing of 0.3 N m over 1.6 s and raised-cosine pulses of 0.25 N m
+/// and 60 ms.
+pub fn moment(t: f64) -> f64 {
+    let pulses: f64 = [0.3, 0.9, 1.5]
+        .iter()
+        .map(|c| {
+            let d = (t - c) / 0.06;
+            if d.abs() < 0.5 {
+                0.125 * (1.0 + (2.0 * std::f64::consts::PI * d).cos())
+            } else {
+                0.0
+            }
+        })
+        .sum();
+    0.3 * (2.0 * std::f64::consts::PI * t / 1.6).sin() + pulses
+}
+
+/// (impulse ratio, peak ratio) of `estimate` over each impact: its sum times tau over 20
+/// ms either side of the pulse, against the half-sine's exact impulse 2 w p / pi (a 2 ms
+/// pulse is 4 samples, whose sum is 5 % under its integral).
+pub fn impact_ratios(rate: f64, estimate: &[f64]) -> Vec<(f64, f64)> {
+    let window = (0.02 * rate) as usize;
+    IMPACTS
+        .iter()
+        .map(|&(t0, w, p)| {
+            let (a, b) = (
+                (t0 * rate) as usize - window,
+                ((t0 + w) * rate) as usize + window,
+            );
+            let impulse = estimate[a..b].iter().sum::<f64>() / rate;
+            let peak = estimate[a..b].iter().fold(0.0f64, |m, v| m.max(*v));
+            (impulse / (2.0 * w * p / std::f64::consts::PI), peak / p)
+        })
+        .collect()
+}

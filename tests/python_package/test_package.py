@@ -93,6 +93,26 @@ def test_identify_equals_the_cli(hammer):
     assert got == want
 
 
+def test_identify_of_the_grey_box_ends_equals_the_cli(tmp_path):
+    # One gauge with its ends asked for (each where the record needs it), the tip body
+    # given as none: the keywords are the flags, and the report the same.
+    sim = dynfts.simulate(scenario="hammer", duration=1.0, adc_bits=16)["csv"]
+    table = tmp_path / "hammer.csv"
+    with open(table, "w") as f:
+        f.write("time,force,strain\n")
+        for row in zip(sim["time"], sim["force"], sim["strain"]):
+            f.write(",".join(repr(float(v)) for v in row) + "\n")
+    got = dynfts.identify(force=sim["force"], strain=sim["strain"], time=sim["time"], boundary="auto",
+                          tip_mass=0.0, tip_inertia=0.0)
+    want = json.loads(cli("identify", "--input", table, "--boundary", "auto", "--tip-mass", "0", "--tip-inertia", "0",
+                          "--json").stdout)
+    assert got.pop("input") == "arrays" and want.pop("input") == str(table)
+    assert got == want
+    assert "boundary_fitted" in got["fit"] and "inseparable" in got["fit"]
+    with pytest.raises(ValueError, match="clamp_rotation_stiffness"):
+        dynfts.identify(force=sim["force"], strain=sim["strain"], time=sim["time"], clamp_rotation_stiffness=-1.0)
+
+
 def test_compare_equals_the_cli():
     got = dynfts.compare(scenario="f1", no_sweep=True, duration=0.3)
     want = json.loads(cli("compare", "--scenario", "f1", "--no-sweep", "--duration", "0.3", "--json").stdout)

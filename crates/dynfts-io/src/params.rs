@@ -116,6 +116,21 @@ impl ParamsFile {
     pub fn fmu_settings(&self) -> Vec<String> {
         self.fmu.iter().map(|(k, v)| format!("{k}={v:?}")).collect()
     }
+
+    /// [`ParamsFile::fmu_settings`], or why the FMU cannot take this file: its beam's
+    /// grey-box ends have no FMU parameters, and the ideal beam with the fitted EI
+    /// would be another sensor. `name` names the file.
+    pub fn fmu_settings_for(&self, name: &str) -> Result<Vec<String>> {
+        if !self.beam.boundary.is_ideal() && self.modal.is_none() {
+            return Err(Error::Refused(format!(
+                "{name}: the beam has grey-box ends ({:?}), which the FMUs do not take as \
+                 parameters yet; for the FMU, fit `identify --model modal` (model.kind = 1) \
+                 or `identify --boundary ideal`",
+                self.beam.boundary
+            )));
+        }
+        Ok(self.fmu_settings())
+    }
 }
 
 /// Reads and checks a parameter file; every problem names the file and the field.
@@ -202,6 +217,26 @@ mod tests {
         .unwrap();
         v["covariance"] = covariance;
         v.to_string()
+    }
+
+    #[test]
+    fn a_grey_box_beam_round_trips_and_is_refused_for_the_fmu() {
+        let beam = Beam {
+            boundary: dynfts_core::beam::Boundary::from_stiffness(800.0, 1.7e6, 0.002, 0.0),
+            ..dynfts_core::beam::steel().beam
+        };
+        let f = ParamsFile::new(beam, 0.05, 1e-3, None);
+        let back = parse("p.json", &serde_json::to_string(&f).unwrap()).unwrap();
+        assert_eq!(back.beam, beam);
+        let e = back.fmu_settings_for("p.json").unwrap_err().to_string();
+        assert!(e.contains("p.json") && e.contains("grey-box ends"), "{e}");
+        // The ideal beam's file is as it was: no boundary field, and the FMU takes it.
+        let ideal = ParamsFile::new(dynfts_core::beam::steel().beam, 0.05, 1e-3, None);
+        assert!(!serde_json::to_string(&ideal).unwrap().contains("boundary"));
+        assert_eq!(
+            ideal.fmu_settings_for("p.json").unwrap(),
+            ideal.fmu_settings()
+        );
     }
 
     #[test]

@@ -4,7 +4,8 @@
 //! moment zero), by output-error least squares on all gauges at once.
 //!
 //! The ends are fitted where asked, or by forward selection on the Bayesian information
-//! criterion. Each candidate starts twice, from the fit without it and from that fit
+//! criterion; the pairs of parameters the record cannot separate are reported. Each
+//! candidate starts twice, from the fit without it and from that fit
 //! updated to the record's experimental modal model (its frequencies and per-gauge static
 //! gains, weighted by their standard errors), and keeps the better: from the ideal beam
 //! alone, output error settles with the clamp's give absorbed into EI.
@@ -154,7 +155,7 @@ pub struct BoundaryModel {
     /// Which of the four parameters ([`BOUNDARY_NAMES`]) may be fitted.
     pub free: [bool; 4],
     /// Fit only those of `free` that an information criterion says the record needs
-    /// (forward selection: each added while it lowers the BIC), instead of all of them.
+    /// (forward selection on the BIC), instead of all of them.
     pub auto: bool,
 }
 
@@ -542,8 +543,9 @@ impl Record<'_> {
 
 /// The fit of the ends `boundary` frees, from `base` (the fit without them): each
 /// candidate set from two starts, the base's values and the base's updated to the
-/// record's experimental modal model, the better kept; under `boundary.auto`, by
-/// forward selection (each parameter added while one lowers the BIC).
+/// record's experimental modal model, the better kept; under `boundary.auto`, by forward
+/// selection on the BIC (the pairs the record cannot separate are reported, not dropped:
+/// the predictions are the better for them, their split is not known).
 fn fit_ends(rec: &Record, base: GaugesFit, boundary: BoundaryModel) -> Result<GaugesFit> {
     let n = rec.residuals();
     let start_from = |fit: &GaugesFit, free: [bool; 4]| {
@@ -582,10 +584,11 @@ fn fit_ends(rec: &Record, base: GaugesFit, boundary: BoundaryModel) -> Result<Ga
     if !boundary.auto {
         return fit_set(&base, boundary.free);
     }
+    // Forward selection: add the parameter that lowers the BIC most, while one does.
     let mut best = base;
     let mut chosen = [false; 4];
     loop {
-        let mut round: Option<(GaugesFit, [bool; 4])> = None;
+        let mut round: Option<(GaugesFit, usize)> = None;
         for i in (0..4).filter(|&i| boundary.free[i] && !chosen[i]) {
             let mut free = chosen;
             free[i] = true;
@@ -596,17 +599,14 @@ fn fit_ends(rec: &Record, base: GaugesFit, boundary: BoundaryModel) -> Result<Ga
                 bic(f, parameter_count(f), n) < bic(than, parameter_count(than), n)
             };
             if better(&fit, &best) && round.as_ref().is_none_or(|(r, _)| better(&fit, r)) {
-                round = Some((fit, free));
+                round = Some((fit, i));
             }
         }
-        match round {
-            Some((fit, free)) => {
-                best = fit;
-                chosen = free;
-            }
-            None => return Ok(best),
-        }
+        let Some((fit, i)) = round else { break };
+        best = fit;
+        chosen[i] = true;
     }
+    Ok(best)
 }
 
 /// Fits EI, the damping, every c_i and the grey-box ends that `boundary` frees (module
