@@ -28,15 +28,7 @@ fn rig_boundary(fe: &FeBeam) -> Boundary {
 }
 
 fn rig() -> FeBeam {
-    let mut fe = FeBeam::steel_on_compliant_clamp();
-    fe.elements = 200;
-    fe.clamp_rotation = 60.0 * fe.ei / fe.length;
-    fe.clamp_translation = 5000.0 * fe.ei / fe.length.powi(3);
-    fe.tip_mass = 0.002;
-    // A 2 g cap 10 mm long, about the tip: M l^2 / 3.
-    fe.tip_inertia = 0.002 * 0.01f64.powi(2) / 3.0;
-    fe.h = 0.03;
-    fe
+    FeBeam::issue25_strip()
 }
 
 #[test]

@@ -13,17 +13,8 @@ use fe_beam::{FeBeam, Recording};
 const GAUGES: [(f64, f64); 2] = [(0.03, 1e-3), (0.15, -0.8e-3)];
 const RATE: f64 = 2000.0;
 
-/// Issue 25's strip: 200 elements of 0.2 m steel, a clamp compliant in rotation (60 EI/L)
-/// and translation (5000 EI/L^3), a 2 g tip cap 10 mm long, 0.8/0.5/0.4 % damping.
 fn rig() -> FeBeam {
-    let mut fe = FeBeam::steel_on_compliant_clamp();
-    fe.elements = 200;
-    fe.clamp_rotation = 60.0 * fe.ei / fe.length;
-    fe.clamp_translation = 5000.0 * fe.ei / fe.length.powi(3);
-    fe.tip_mass = 0.002;
-    fe.tip_inertia = 0.002 * 0.01f64.powi(2) / 3.0;
-    fe.ratios = vec![0.008, 0.005, 0.004];
-    fe
+    FeBeam::issue25_strip()
 }
 
 /// A 2 s hammer record of both gauges: taps of 2-4 ms, 16-bit strain.
@@ -185,17 +176,15 @@ fn given_ends_are_checked_by_name_and_the_modal_model_takes_none() {
     }
     let input = dir.join("hammer.csv");
     std::fs::write(&input, text).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
-        .args([
-            "identify",
-            "--input",
-            input.to_str().unwrap(),
-            "--gauge-position",
-            "0.03",
-        ])
-        .args(["--model", "modal", "--boundary", "fit"])
-        .output()
-        .unwrap();
+    let identify = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
+            .args(["identify", "--input", input.to_str().unwrap()])
+            .args(["--gauge-position", "0.03"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let out = identify(&["--model", "modal", "--boundary", "fit"]);
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(
         !out.status.success() && e.contains("--boundary") && e.contains("--model beam"),
@@ -203,23 +192,13 @@ fn given_ends_are_checked_by_name_and_the_modal_model_takes_none() {
     );
     // One gauge with its ends asked for: the same fit (p = 1), reported and written.
     let params = dir.join("params.json");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
-        .args([
-            "identify",
-            "--input",
-            input.to_str().unwrap(),
-            "--gauge-position",
-            "0.03",
-        ])
-        .args([
-            "--boundary",
-            "auto",
-            "--json",
-            "--write-params",
-            params.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let out = identify(&[
+        "--boundary",
+        "auto",
+        "--json",
+        "--write-params",
+        params.to_str().unwrap(),
+    ]);
     assert!(
         out.status.success(),
         "{}",

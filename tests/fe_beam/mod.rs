@@ -62,6 +62,21 @@ impl FeBeam {
         }
     }
 
+    /// Issue 25's strip: 200 elements of the seed's steel, a clamp compliant in rotation
+    /// (60 EI/L) and translation (5000 EI/L^3), a 2 g tip cap 10 mm long (J = M l^2 / 3
+    /// about the tip), 0.8/0.5/0.4 % damping, the gauge at 0.03 m.
+    pub fn issue25_strip() -> FeBeam {
+        let mut fe = FeBeam::steel_on_compliant_clamp();
+        fe.elements = 200;
+        fe.clamp_rotation = 60.0 * fe.ei / fe.length;
+        fe.clamp_translation = 5000.0 * fe.ei / fe.length.powi(3);
+        fe.tip_mass = 0.002;
+        fe.tip_inertia = 0.002 * 0.01f64.powi(2) / 3.0;
+        fe.ratios = vec![0.008, 0.005, 0.004];
+        fe.h = 0.03;
+        fe
+    }
+
     /// Assembles K and M (2 DOF per node: deflection and slope; node 0 held by springs).
     fn matrices(&self) -> (DMatrix<f64>, DMatrix<f64>) {
         let n = self.elements;
