@@ -34,10 +34,15 @@ def free_port():
         return s.getsockname()[1]
 
 
+# A slow client stops reading after this many messages.
+PAUSE_AFTER = 1000
+
+
 class Client:
     """Connects (retrying until the server is up), subscribes to every channel it is
     advertised, and keeps (topic, timestamp, payload) of every message until the server
-    closes. `pause` seconds after subscribing it reads nothing (a slow client). A slow
+    closes. For `pause` seconds after its first PAUSE_AFTER messages it reads nothing (a
+    slow client). A slow
     client's receive buffer is fixed at `rcvbuf` bytes: left to the kernel, receive-buffer
     autotuning on loopback (up to tcp_rmem's 32 MiB) can hold a whole pause's messages."""
 
@@ -77,12 +82,14 @@ class Client:
                                 subs[len(subs) + 1] = c["id"]
                                 req.append({"id": len(subs), "channelId": c["id"]})
                             ws.send(json.dumps({"op": "subscribe", "subscriptions": req}))
-                            if not self.subscribed.is_set():
-                                self.subscribed.set()
-                                time.sleep(self.pause)
+                            self.subscribed.set()
                     elif m[0] == 1:
                         sid, ts = struct.unpack_from("<IQ", m, 1)
                         self.messages.append((self.channels[subs[sid]]["topic"], ts, bytes(m[13:])))
+                        if self.pause and len(self.messages) == PAUSE_AFTER:
+                            # Inside the flow: a pause from the subscription on can pass
+                            # before the run's first step on a loaded machine.
+                            time.sleep(self.pause)
                     elif m[0] == 2:
                         self.times.append(struct.unpack_from("<Q", m, 1)[0])
         except ConnectionClosed:
