@@ -48,7 +48,11 @@ def slopes(x, dt):
 def reference(force, moment, dt, n_modes, gauges, first_order=False):
     """Strains at `gauges` [(h, c)], tip deflection and slope after each step, from rest; the
     loads held over a step, or with `first_order` ramping to the next sample."""
-    mp.mp.dps = 40
+    with mp.workdps(40):
+        return _reference(force, moment, dt, n_modes, gauges, first_order)
+
+
+def _reference(force, moment, dt, n_modes, gauges, first_order):
     md = modes(n_modes, L, EI, M, XI)
     tau = mp.mpf(dt)
     maps = []
@@ -164,12 +168,13 @@ def test_the_static_strain_is_c_l_minus_h_f_over_ei_but_for_the_left_out_modes()
     # c phi_k''(h) phi_k(L) F / omega_k^2, summed in mpmath; it shrinks as N grows.
     exact = 0.001 * (0.2 - 0.1) * 10.0 / float(EI)
     errors = []
-    mp.mp.dps = 160
-    every = modes(50, L, EI, M, XI)
+    with mp.workdps(160):
+        every = modes(50, L, EI, M, XI)
+        kept_of = {n: sum(mp.mpf("0.001") * k["y2"](mp.mpf("0.1")) * k["y"](L) * 10 / k["omega"] ** 2
+                          for k in every[:n]) for n in (3, 12, 50)}
     for n_modes in (3, 12, 50):
         got = cosimulate([10.0] * 4, [0.0] * 4, 5e-4, {"modes": n_modes, "force": 10.0})[-1, 0]
-        kept = sum(mp.mpf("0.001") * k["y2"](mp.mpf("0.1")) * k["y"](L) * 10 / k["omega"] ** 2
-                   for k in every[:n_modes])
+        kept = kept_of[n_modes]
         known = exact - float(kept)
         assert abs((exact - got) - known) < 1e-10 * exact, (n_modes, got, exact, known)
         errors.append(abs(known) / exact)

@@ -17,6 +17,13 @@ BIN = os.environ.get("DYNFTS_BIN", "target/release/dynfts")
 mp.mp.dps = 160
 
 
+@pytest.fixture(autouse=True)
+def precision():
+    """160 digits in every test here, whatever another module on the same worker set."""
+    with mp.workdps(160):
+        yield
+
+
 def roots(n):
     out = []
     for k in range(1, n + 1):

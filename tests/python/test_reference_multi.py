@@ -20,6 +20,13 @@ BIN = os.environ.get("DYNFTS_BIN", "target/release/dynfts")
 mp.mp.dps = 160
 
 
+@pytest.fixture(autouse=True)
+def precision():
+    """160 digits in every test here, whatever another module on the same worker set."""
+    with mp.workdps(160):
+        yield
+
+
 def modes(n, length, ei, m, xi):
     out = []
     for big_b in roots(n):
