@@ -190,6 +190,32 @@ fn given_ends_are_checked_by_name_and_the_modal_model_takes_none() {
         !out.status.success() && e.contains("--boundary") && e.contains("--model beam"),
         "{e}"
     );
+    // All four ends forced onto a record of the ideal beam: refused, with the remedy.
+    let ideal = dir.join("ideal.csv");
+    common::dynfts_ok(&[
+        "simulate",
+        "--scenario",
+        "hammer",
+        "--csv",
+        ideal.to_str().unwrap(),
+    ]);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
+        .args([
+            "identify",
+            "--input",
+            ideal.to_str().unwrap(),
+            "--boundary",
+            "fit",
+        ])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success()
+            && e.contains("do not fit this record")
+            && e.contains("boundary auto"),
+        "{e}"
+    );
     // One gauge with its ends asked for: the same fit (p = 1), reported and written.
     let params = dir.join("params.json");
     let out = identify(&[

@@ -582,7 +582,22 @@ fn fit_ends(rec: &Record, base: GaugesFit, boundary: BoundaryModel) -> Result<Ga
         }
     };
     if !boundary.auto {
-        return fit_set(&base, boundary.free);
+        return fit_set(&base, boundary.free).map_err(|e| {
+            let names: Vec<&str> = (0..4)
+                .filter(|&i| boundary.free[i])
+                .map(|i| BOUNDARY_NAMES[i])
+                .collect();
+            let why = match &e {
+                Error::Numerical(m) => m.clone(),
+                other => other.to_string(),
+            };
+            Error::Numerical(format!(
+                "the ends asked for ({}) do not fit this record: {why}. An end the record \
+                 does not show runs to zero; let the criterion choose (boundary auto) or give \
+                 its value",
+                names.join(", ")
+            ))
+        });
     }
     // Forward selection: add the parameter that lowers the BIC most, while one does.
     let mut best = base;
