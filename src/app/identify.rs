@@ -128,12 +128,7 @@ pub fn boundary_model(
         };
     }
     Ok(Some(BoundaryModel {
-        given: crate::beam::Boundary {
-            clamp_rotation_compliance: values[0],
-            clamp_translation_compliance: values[1],
-            tip_mass: values[2],
-            tip_inertia: values[3],
-        },
+        given: crate::beam::Boundary::from_array(values),
         free,
         auto: choice.is_none_or(|b| b == BoundaryChoice::Auto),
     }))

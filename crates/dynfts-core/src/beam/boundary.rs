@@ -57,6 +57,27 @@ impl Boundary {
         }
     }
 
+    /// The four fields in declaration order: clamp rotational and translational
+    /// compliance, tip mass, tip rotary inertia.
+    pub fn to_array(&self) -> [f64; 4] {
+        [
+            self.clamp_rotation_compliance,
+            self.clamp_translation_compliance,
+            self.tip_mass,
+            self.tip_inertia,
+        ]
+    }
+
+    /// The boundary of [`Boundary::to_array`]'s four values.
+    pub fn from_array(a: [f64; 4]) -> Boundary {
+        Boundary {
+            clamp_rotation_compliance: a[0],
+            clamp_translation_compliance: a[1],
+            tip_mass: a[2],
+            tip_inertia: a[3],
+        }
+    }
+
     /// Checks every field is finite and non-negative.
     pub fn validate(&self) -> Result<()> {
         NON_NEGATIVE.check(

@@ -180,25 +180,6 @@ impl BoundaryModel {
 /// Correlation beyond which two fitted parameters are reported as not separated.
 pub const INSEPARABLE: f64 = 0.98;
 
-/// The fields of a boundary as an array, in [`BOUNDARY_NAMES`]' order.
-fn boundary_array(b: &Boundary) -> [f64; 4] {
-    [
-        b.clamp_rotation_compliance,
-        b.clamp_translation_compliance,
-        b.tip_mass,
-        b.tip_inertia,
-    ]
-}
-
-fn boundary_of(a: [f64; 4]) -> Boundary {
-    Boundary {
-        clamp_rotation_compliance: a[0],
-        clamp_translation_compliance: a[1],
-        tip_mass: a[2],
-        tip_inertia: a[3],
-    }
-}
-
 /// Where one fit starts: EI, the damping (xi, or the ratios), each c_i and the ends.
 #[derive(Clone, Debug)]
 struct Start {
@@ -252,7 +233,7 @@ fn fit_once(rec: &Record, free: [bool; 4], start: &Start) -> Result<GaugesFit> {
     }
     let k = v.len();
     v.extend(start.cs.iter().map(|c| c.abs().ln()));
-    let given = boundary_array(&start.boundary);
+    let given = Boundary::to_array(&start.boundary);
     let fitted: Vec<usize> = (0..4).filter(|&i| free[i]).collect();
     v.extend(fitted.iter().map(|&i| (given[i] / rec.scales[i]).ln()));
     let unpack = |v: &DVector<f64>| -> (f64, Damping, f64, Vec<f64>, Boundary) {
@@ -261,7 +242,7 @@ fn fit_once(rec: &Record, free: [bool; 4], start: &Start) -> Result<GaugesFit> {
         for (j, &i) in fitted.iter().enumerate() {
             b[i] = rec.scales[i] * v[k + p + j].exp();
         }
-        let boundary = boundary_of(b);
+        let boundary = Boundary::from_array(b);
         let (damping, xi) = if ratios {
             let z: Vec<f64> = (1..k).map(|i| logistic(v[i])).collect();
             let xi = rec.xi_of(z[0], ei, boundary);
@@ -309,7 +290,7 @@ fn fit_once(rec: &Record, free: [bool; 4], start: &Start) -> Result<GaugesFit> {
     let (ei, damping, xi, cs, boundary) = unpack(&min.p);
     let n = rec.force.len();
     let per: Vec<f64> = (0..p).map(|i| min.r.rows(i * n, n).norm()).collect();
-    let b = boundary_array(&boundary);
+    let b = Boundary::to_array(&boundary);
     let mut b_err = [0.0; 4];
     for (j, &i) in fitted.iter().enumerate() {
         b_err[i] = b[i] * se(k + p + j);
@@ -370,7 +351,7 @@ fn fit_once(rec: &Record, free: [bool; 4], start: &Start) -> Result<GaugesFit> {
         strain_per_curvature_errors: (0..p).map(|i| cs[i].abs() * se(k + i)).collect(),
         strain_per_curvature: cs,
         boundary,
-        boundary_errors: boundary_of(b_err),
+        boundary_errors: Boundary::from_array(b_err),
         boundary_fitted: fitted
             .iter()
             .map(|&i| BOUNDARY_NAMES[i].to_string())
@@ -408,7 +389,7 @@ fn updated_start(rec: &Record, modal: &ModalFit, free: [bool; 4], start: &Start)
             )
         }
     };
-    let given = boundary_array(&start.boundary);
+    let given = Boundary::to_array(&start.boundary);
     let fitted: Vec<usize> = (0..4).filter(|&i| free[i]).collect();
     let mut v = vec![start.ei.ln()];
     v.extend(start.cs.iter().map(|c| c.abs().ln()));
@@ -419,7 +400,7 @@ fn updated_start(rec: &Record, modal: &ModalFit, free: [bool; 4], start: &Start)
             b[i] = rec.scales[i] * v[1 + p + j].exp();
         }
         let cs: Vec<f64> = (0..p).map(|i| rec.signs[i] * v[1 + i].exp()).collect();
-        (v[0].exp(), cs, boundary_of(b))
+        (v[0].exp(), cs, Boundary::from_array(b))
     };
     let residual = |v: &DVector<f64>| -> Option<DVector<f64>> {
         let (ei, cs, boundary) = unpack(v);
@@ -466,8 +447,9 @@ fn updated_start(rec: &Record, modal: &ModalFit, free: [bool; 4], start: &Start)
     })
 }
 
-/// The Bayesian information criterion of a fit with `params` parameters on `n` residuals.
-fn bic(fit: &GaugesFit, params: usize, n: usize) -> f64 {
+/// The Bayesian information criterion of a fit on `n` residuals.
+fn bic(fit: &GaugesFit, n: usize) -> f64 {
+    let params = parameter_count(fit);
     let n = n as f64;
     let ms = fit.normalised_rms_all * fit.normalised_rms_all / n;
     n * ms.max(1e-300).ln() + params as f64 * n.ln()
@@ -487,13 +469,7 @@ const BOUNDARY_START: [f64; 4] = [1e-2, 1e-4, 1e-2, 1e-4];
 /// or the one that succeeded.
 fn better_of(a: Result<GaugesFit>, b: Result<GaugesFit>, n: usize) -> Result<GaugesFit> {
     match (a, b) {
-        (Ok(a), Ok(b)) => Ok(
-            if bic(&b, parameter_count(&b), n) < bic(&a, parameter_count(&a), n) {
-                b
-            } else {
-                a
-            },
-        ),
+        (Ok(a), Ok(b)) => Ok(if bic(&b, n) < bic(&a, n) { b } else { a }),
         (Ok(a), Err(_)) => Ok(a),
         (Err(_), Ok(b)) => Ok(b),
         (Err(e), Err(_)) => Err(e),
@@ -549,7 +525,7 @@ impl Record<'_> {
 fn fit_ends(rec: &Record, base: GaugesFit, boundary: BoundaryModel) -> Result<GaugesFit> {
     let n = rec.residuals();
     let start_from = |fit: &GaugesFit, free: [bool; 4]| {
-        let mut b = boundary_array(&fit.boundary);
+        let mut b = Boundary::to_array(&fit.boundary);
         for i in 0..4 {
             if free[i] && b[i] == 0.0 {
                 b[i] = BOUNDARY_START[i] * rec.scales[i];
@@ -563,7 +539,7 @@ fn fit_ends(rec: &Record, base: GaugesFit, boundary: BoundaryModel) -> Result<Ga
                 .map_or(Damping::Structural, Damping::Ratios),
             xi: fit.damping,
             cs: fit.strain_per_curvature.clone(),
-            boundary: boundary_of(b),
+            boundary: Boundary::from_array(b),
         }
     };
     // Model updating first: output error alone, from the ideal beam, finds a near
@@ -610,9 +586,7 @@ fn fit_ends(rec: &Record, base: GaugesFit, boundary: BoundaryModel) -> Result<Ga
             let Ok(fit) = fit_set(&best, free) else {
                 continue;
             };
-            let better = |f: &GaugesFit, than: &GaugesFit| {
-                bic(f, parameter_count(f), n) < bic(than, parameter_count(than), n)
-            };
+            let better = |f: &GaugesFit, than: &GaugesFit| bic(f, n) < bic(than, n);
             if better(&fit, &best) && round.as_ref().is_none_or(|(r, _)| better(&fit, r)) {
                 round = Some((fit, i));
             }
