@@ -1412,7 +1412,7 @@ fn the_moment_on_an_experimental_modal_model_is_refused_with_what_commissioning_
     let e = stderr(&o);
     for says in [
         "static moment calibration",
-        "known offset",
+        "--moment-calibration FILE",
         "--loads force",
         "beam model",
     ] {

@@ -110,6 +110,7 @@ fn ratios_and_a_modal_model_give_the_librarys_numbers_and_survive_a_state_round_
         static_gain: vec![2.9e-5, 9.7e-6, 1e-7],
         static_residual: -1.3e-6,
         further_gauges: Vec::new(),
+        moment: None,
     };
     // eq. (12), the FMU's default, needs a minimum-phase model.
     assert!(

@@ -427,8 +427,9 @@ pub fn identify<'py>(
     use crate::settings::{float, integer};
     use dynfts::app::identify::{ModelKind, Record, Request};
     use dynfts::identification::DampingModel;
-    const KEYWORDS: [&str; 19] = [
+    const KEYWORDS: [&str; 20] = [
         "write_params",
+        "moment_calibration",
         "modes",
         "model",
         "damping_model",
@@ -483,6 +484,26 @@ pub fn identify<'py>(
                 )
             }
             "modes" => request.modes = integer(&key, &v)?,
+            "moment_calibration" => {
+                let bad = || {
+                    PyValueError::new_err(
+                        "moment_calibration: expected (moment, strain): the known static \
+                         moments [N m], 1-D, and each gauge's strain under them, 1-D for one \
+                         gauge or one row per gauge",
+                    )
+                };
+                let (moment, strain): (Vec<f64>, Bound<'py, PyAny>) =
+                    v.extract().map_err(|_| bad())?;
+                let strain: Vec<Vec<f64>> = match strain.extract::<Vec<f64>>() {
+                    Ok(one) => vec![one],
+                    Err(_) => strain.extract().map_err(|_| bad())?,
+                };
+                request.moment_calibration = Some(dynfts::app::identify::MomentCalibration {
+                    source: "arrays".into(),
+                    moment,
+                    strain,
+                });
+            }
             "model" => {
                 request.model = match word(&["beam", "modal"])?.as_str() {
                     "modal" => ModelKind::Modal,

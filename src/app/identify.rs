@@ -56,6 +56,37 @@ pub struct Request {
     pub start_strain_per_curvature: Option<f64>,
     /// Largest normalised RMS of the strain prediction accepted as a fit.
     pub max_normalised_rms: f64,
+    /// The modal model: a static moment calibration that commissions the tip moment.
+    pub moment_calibration: Option<MomentCalibration>,
+}
+
+/// A static moment calibration as read: its source's name, the known static tip moments
+/// T [N m] (one per row) and each gauge's strain under them \[1\].
+#[derive(Clone, Debug, PartialEq)]
+pub struct MomentCalibration {
+    /// Where it came from.
+    pub source: String,
+    /// The moments [N m].
+    pub moment: Vec<f64>,
+    /// Each gauge's strain, one value per moment \[1\].
+    pub strain: Vec<Vec<f64>>,
+}
+
+/// How the moment of a modal fit was commissioned: the calibration's fit, and the
+/// grey-box beam (fitted to the same hammer record) that gives each mode's slope per
+/// deflection.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct MomentCommissioning {
+    /// The calibration's source.
+    pub calibration: String,
+    /// Its fit per gauge.
+    pub fit: crate::identification::calibration::CalibrationFit,
+    /// Each gauge's lever arm `S_force / S_moment` \[m\]: for a cantilever, L - h.
+    pub lever_arm: Vec<f64>,
+    /// The beam's natural frequencies \[Hz\], against the modal model's.
+    pub beam_frequency_hz: Vec<f64>,
+    /// The modes' slopes per deflection [1/m] (also in the modal model).
+    pub slope_per_deflection: Vec<f64>,
 }
 
 impl Default for Request {
@@ -73,6 +104,7 @@ impl Default for Request {
             start_damping: None,
             start_strain_per_curvature: None,
             max_normalised_rms: 0.2,
+            moment_calibration: None,
         }
     }
 }
@@ -192,6 +224,8 @@ pub struct Identified {
     pub known: KnownGauges,
     /// The fit.
     pub fit: Fitted,
+    /// The moment's commissioning (a modal fit with a moment calibration).
+    pub moment: Option<MomentCommissioning>,
 }
 
 impl serde::Serialize for Identified {
@@ -245,6 +279,7 @@ pub fn identify(r: &Request, record: Record, sp: Spelling) -> Result<Identified>
     };
     let limit = Bound::POSITIVE.check(&sp.name("max-normalised-rms"), r.max_normalised_rms, "")?;
     let (tau, force) = (record.tau, &record.force);
+    check_calibration(r, &known, sp)?;
     // One gauge with its ends asked for is the several-gauge fit's case p = 1.
     let grey_box = several || r.boundary.is_some();
     let fit = match (r.model, grey_box) {
@@ -320,7 +355,241 @@ pub fn identify(r: &Request, record: Record, sp: Spelling) -> Result<Identified>
             Fitted::ModalGauges(fit)
         }
     };
-    Ok(Identified { record, known, fit })
+    let mut id = Identified {
+        record,
+        known,
+        fit,
+        moment: None,
+    };
+    if let Some(cal) = &r.moment_calibration {
+        commission_moment(&mut id, cal, sp)?;
+    }
+    Ok(id)
+}
+
+/// Commissions the moment of a modal fit: each gauge's static gain from `cal`, each
+/// mode's slope per deflection from the grey-box beam fitted to the same hammer record
+/// (a force measures neither). Refused where the calibration bends the beam against the
+/// hammer's force, or the beam does not follow the measured modes.
+fn commission_moment(id: &mut Identified, cal: &MomentCalibration, sp: Spelling) -> Result<()> {
+    let at = |e: Error| match e {
+        Error::Refused(m) => Error::Refused(format!(
+            "{}: {}: {m}",
+            sp.name("moment-calibration"),
+            cal.source
+        )),
+        other => other,
+    };
+    let fit = crate::identification::calibration::fit_static_moments(&cal.moment, &cal.strain)
+        .map_err(at)?;
+    let modal = match &mut id.fit {
+        Fitted::Modal(f) | Fitted::ModalGauges(f) => &mut f.modes,
+        _ => unreachable!("checked: the modal model"),
+    };
+    let force_gain: Vec<f64> = (0..modal.gauges())
+        .map(|i| {
+            let (g, d) = modal.gauge(i);
+            g.iter().sum::<f64>() + d
+        })
+        .collect();
+    let lever_arm: Vec<f64> = force_gain
+        .iter()
+        .zip(&fit.static_gain)
+        .map(|(f, m)| f / m)
+        .collect();
+    check_lever_arms(&lever_arm, &force_gain, &fit.static_gain, &id.known).map_err(|m| {
+        Error::Refused(format!(
+            "{}: {}: {m}",
+            sp.name("moment-calibration"),
+            cal.source
+        ))
+    })?;
+    let beam_fit = identify_gauges(
+        &id.known,
+        id.record.tau,
+        &id.record.force,
+        &id.record.strain,
+        DampingModel::Auto,
+        BoundaryModel::AUTO,
+    )
+    .map_err(|e| {
+        Error::Refused(format!(
+            "the moment's modal inputs come from the grey-box beam fitted to the hammer \
+             record, and it could not be fitted ({e}); give {} and {} as measured",
+            sp.name("length"),
+            sp.name("mass-per-length")
+        ))
+    })?;
+    let beam = beam_fit.beam(&id.known);
+    // One mode more than measured, to tell that mode k is the beam's mode k.
+    let mut modes = beam.modes(modal.modes() + 1)?;
+    let beam_frequency_hz: Vec<f64> = modes
+        .iter()
+        .map(|(w, _)| w / (2.0 * std::f64::consts::PI))
+        .collect();
+    for (k, fm) in modal.natural_frequency_hz.iter().enumerate() {
+        let nearest = (0..beam_frequency_hz.len())
+            .min_by(|&a, &b| {
+                (beam_frequency_hz[a] / fm)
+                    .ln()
+                    .abs()
+                    .total_cmp(&(beam_frequency_hz[b] / fm).ln().abs())
+            })
+            .expect("modes");
+        if nearest != k {
+            return Err(Error::Refused(format!(
+                "the moment's modal inputs come from the grey-box beam fitted to the hammer \
+                 record, and the measured mode {} ({fm:.2} Hz) is nearest its mode {} \
+                 ({:.2} Hz), not its mode {}: a mode is missing from the modal fit, or the \
+                 structure is not a beam with ends. Give {}, or fit fewer modes ({})",
+                k + 1,
+                nearest + 1,
+                beam_frequency_hz[nearest],
+                k + 1,
+                sp.name("start-frequency"),
+                sp.name("modes")
+            )));
+        }
+    }
+    modes.truncate(modal.modes());
+    let beam_frequency_hz = beam_frequency_hz[..modal.modes()].to_vec();
+    let slope_per_deflection: Vec<f64> = modes
+        .iter()
+        .map(|(_, mode)| {
+            let tip = mode.eval(beam.length);
+            tip[1] / tip[0]
+        })
+        .collect();
+    modal.moment = Some(crate::model::MomentModes {
+        static_gain: fit.static_gain.clone(),
+        static_gain_errors: fit.static_gain_errors.clone(),
+        slope_per_deflection: slope_per_deflection.clone(),
+    });
+    modal.validate("modal")?;
+    id.moment = Some(MomentCommissioning {
+        calibration: cal.source.clone(),
+        fit,
+        lever_arm,
+        beam_frequency_hz,
+        slope_per_deflection,
+    });
+    Ok(())
+}
+
+/// Largest relative difference between a gauge's lever arm `S_force / S_moment` and the
+/// geometry's L - h. The ratio is exact for a cantilever, whatever its EI, c, clamp or tip
+/// body (the static curvature is `(F (L - x) + T) / EI`); the modal fit's residual moves
+/// it by a few per cent, while a unit or column mistake moves it by far more.
+pub const LEVER_ARM_MATCH: f64 = 0.25;
+
+/// Checks each gauge's lever arm against L - h; where it fails, says whether the moments
+/// are negated or the columns out of order (the arms match so), or neither.
+fn check_lever_arms(
+    lever_arm: &[f64],
+    force_gain: &[f64],
+    moment_gain: &[f64],
+    known: &KnownGauges,
+) -> std::result::Result<(), String> {
+    let geometry: Vec<f64> = known.positions.iter().map(|h| known.length - h).collect();
+    let p = geometry.len();
+    let matches = |order: &[usize], sign: f64| {
+        (0..p).all(|i| {
+            (sign * force_gain[i] / moment_gain[order[i]] / geometry[i] - 1.0).abs()
+                <= LEVER_ARM_MATCH
+        })
+    };
+    let identity: Vec<usize> = (0..p).collect();
+    if matches(&identity, 1.0) {
+        return Ok(());
+    }
+    let arms = || {
+        (0..p)
+            .map(|i| {
+                format!(
+                    "gauge {}: S_force/S_moment = {:.4} m against L - h = {:.4} m",
+                    i + 1,
+                    lever_arm[i],
+                    geometry[i]
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    if matches(&identity, -1.0) {
+        return Err(format!(
+            "its moments bend the beam against the hammer's force ({}). A positive moment \
+             turns the tip as a positive force does: negate the moment column",
+            arms()
+        ));
+    }
+    for order in permutations(p) {
+        for sign in [1.0, -1.0] {
+            if order != identity && matches(&order, sign) {
+                let columns: Vec<String> =
+                    order.iter().map(|k| format!("strain_{}", k + 1)).collect();
+                return Err(format!(
+                    "the gauges' lever arms ({}) match the geometry with the columns in the \
+                     order {}{}: the columns are not in the hammer record's gauge order",
+                    arms(),
+                    columns.join(","),
+                    if sign < 0.0 {
+                        " and the moments negated"
+                    } else {
+                        ""
+                    }
+                ));
+            }
+        }
+    }
+    Err(format!(
+        "the static gains do not fit the geometry ({}), which a cantilever's static strain \
+         gives exactly: check the moment column's unit (N m unless its header says N mm or \
+         kN m), that the moments act at the tip, and that the gauge positions are right",
+        arms()
+    ))
+}
+
+/// Every order of 0..p.
+fn permutations(p: usize) -> Vec<Vec<usize>> {
+    if p == 0 {
+        return vec![Vec::new()];
+    }
+    let mut out = Vec::new();
+    for rest in permutations(p - 1) {
+        for at in 0..=rest.len() {
+            let mut order = rest.clone();
+            order.insert(at, p - 1);
+            out.push(order);
+        }
+    }
+    out
+}
+
+/// A moment calibration is the modal model's, with one strain column per gauge.
+fn check_calibration(r: &Request, known: &KnownGauges, sp: Spelling) -> Result<()> {
+    let Some(cal) = &r.moment_calibration else {
+        return Ok(());
+    };
+    if r.model != ModelKind::Modal {
+        return Err(Error::Refused(format!(
+            "{} commissions the moment of the modal model ({}); the beam's moment inputs \
+             follow from the fitted beam",
+            sp.name("moment-calibration"),
+            sp.given("model", "modal")
+        )));
+    }
+    if cal.strain.len() != known.positions.len() {
+        return Err(Error::Refused(format!(
+            "{}: {} holds {} strain column(s) and {} gives {} gauge(s); calibrate every \
+             gauge, in the hammer record's order",
+            sp.name("moment-calibration"),
+            cal.source,
+            cal.strain.len(),
+            sp.name("gauge-position"),
+            known.positions.len()
+        )));
+    }
+    Ok(())
 }
 
 /// The experimental modal model has no clamp or tip body: its modes are measured.
@@ -506,6 +775,17 @@ fn refuse_beam_starts(r: &Request, sp: Spelling) -> Result<()> {
 impl Identified {
     /// The report (also the parameter file's provenance), as `--json` prints it.
     pub fn report(&self) -> serde_json::Value {
+        let mut json = self.fit_report();
+        if let (Some(m), Some(o)) = (&self.moment, json.as_object_mut()) {
+            o.insert(
+                "moment_commissioning".into(),
+                serde_json::to_value(m).expect("JSON of finite values"),
+            );
+        }
+        json
+    }
+
+    fn fit_report(&self) -> serde_json::Value {
         let (record, known) = (&self.record, &self.known);
         let (source, tau) = (&record.source, record.tau);
         match &self.fit {

@@ -281,20 +281,15 @@ pub fn inverse_model(s: &SensorConfig, allow_unstable: bool) -> Result<ModalMode
 /// The setup's model with `modes` modes.
 pub fn model(s: &SensorConfig, modes: usize) -> Result<MultiModel> {
     if let Some(modal) = &s.modal {
-        if s.loads != [Load::Force] {
+        if modal.moment.is_none() && s.loads.contains(&Load::Moment) {
             return Err(Error::Refused(format!(
-                "the {} file holds an experimental modal model, fitted to a hammer record: \
-                 it gives how the force drives each mode, but not how a moment does (phi_k' \
-                 at the tip is not measured by a force). Commissioning the moment on a \
-                 modal model takes a record that drives it: a static moment calibration \
-                 or an impact at a known offset on a tip bar, which dynfts does not read \
-                 yet. Estimate the force alone ({} force), or use the beam model \
-                 (identify without --model modal), whose moment inputs follow from the beam",
+                "{} file: {}; or estimate the force alone ({} force)",
                 s.name("params"),
+                crate::model::multi::MOMENT_NOT_COMMISSIONED,
                 s.name("loads")
             )));
         }
-        let model = MultiModel::from_modes(modal, &s.gauges, modes.min(modal.modes()))?;
+        let model = MultiModel::from_modes(modal, &s.gauges, &s.loads, modes.min(modal.modes()))?;
         model.quasi_static_solver()?;
         return Ok(model);
     }

@@ -5,7 +5,9 @@
 
 use super::write_text;
 use crate::app::config::Spelling;
-use crate::app::identify::{Fitted, Identified, Record, Request, modal_gain_errors, modal_nrms};
+use crate::app::identify::{
+    Fitted, Identified, MomentCalibration, Record, Request, modal_gain_errors, modal_nrms,
+};
 use crate::error::{Error, Result};
 use crate::identification::gauges::{BoundaryModel, GaugesFit};
 use crate::identification::modal::ModalFit;
@@ -80,6 +82,13 @@ pub struct IdentifyArgs {
     /// Starting c [m]. Default: the least-squares gain at the starting EI and xi.
     #[arg(long, allow_hyphen_values = true)]
     pub start_strain_per_curvature: Option<f64>,
+    /// `--model modal`: a static moment calibration that commissions the tip moment: a
+    /// CSV with the columns moment [N m] and each gauge's strain (strain_1.., as the
+    /// record), one row per known static moment, such as a weight on a lever arm. Each
+    /// gauge's static strain per N m is fitted from it; how the moment drives each mode
+    /// comes from the grey-box beam fitted to the same hammer record.
+    #[arg(long)]
+    pub moment_calibration: Option<std::path::PathBuf>,
     /// Largest normalised RMS of the strain prediction accepted as a fit; above it the fit
     /// has found a wrong minimum (or the model cannot describe the record) and is refused.
     #[arg(long, default_value_t = 0.2, allow_hyphen_values = true)]
@@ -145,6 +154,7 @@ impl IdentifyArgs {
             start_damping: self.start_damping,
             start_strain_per_curvature: self.start_strain_per_curvature,
             max_normalised_rms: self.max_normalised_rms,
+            moment_calibration: None,
         })
     }
 
@@ -169,7 +179,7 @@ impl IdentifyArgs {
 
 /// Reads the record --input names and fits it.
 pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
-    let request = a.request()?;
+    let mut request = a.request()?;
     // N first, as the fit checks it: a wrong --modes is named before the record is read.
     crate::validate::check_count("--modes", a.modes, 1, crate::model::MAX_MODES)?;
     let p = a.gauge_position.len().max(1);
@@ -179,6 +189,16 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
         super::read_record(&a.input, &["force", "strain"], &a.record)?
     };
     let force = cols.remove(0);
+    if let Some(path) = &a.moment_calibration {
+        let source = path.display().to_string();
+        let read =
+            crate::io::calibration::read_static_moments(&source, super::console::open(path)?, p)?;
+        request.moment_calibration = Some(MomentCalibration {
+            source,
+            moment: read.moment,
+            strain: read.strain,
+        });
+    }
     let record = Record {
         source: a.input.display().to_string(),
         time,
@@ -197,7 +217,13 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
             ("--write-params", a.write_params.as_deref()),
             ("--plot", a.plot.as_deref()),
         ],
-        &[("--input", &a.input)],
+        &std::iter::once(("--input", a.input.as_path()))
+            .chain(
+                a.moment_calibration
+                    .as_deref()
+                    .map(|p| ("--moment-calibration", p)),
+            )
+            .collect::<Vec<_>>(),
     )?;
     if several && a.plot.is_some() {
         return Err(Error::Refused(
@@ -265,9 +291,11 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
         }
         Fitted::ModalGauges(fit) => {
             print_modal_gauges(fit, &known.positions);
+            print_moment(&id);
             return Ok(());
         }
     }
+    print_moment(&id);
     outln!("  (standard errors assume white residuals: a lower bound under model mismatch)");
     Ok(())
 }
@@ -321,6 +349,28 @@ fn print_boundary(fit: &GaugesFit) {
     for pair in &fit.inseparable {
         outln!("  the record cannot separate {pair}");
     }
+}
+
+/// The moment's commissioning: each gauge's static gain with its lever arm against the
+/// geometry's, and each mode's slope per deflection with the beam that gave it.
+fn print_moment(id: &Identified) {
+    let Some(m) = &id.moment else { return };
+    outln!("  moment, from the static calibration {}:", m.calibration);
+    for (i, h) in id.known.positions.iter().enumerate() {
+        outln!(
+            "    gauge {}: {:.6e} +/- {:.1e} strain/(N m), lever arm S_force/S_moment = {:.4} m (L - h = {:.4} m)",
+            i + 1,
+            m.fit.static_gain[i],
+            m.fit.static_gain_errors[i],
+            m.lever_arm[i],
+            id.known.length - h
+        );
+    }
+    outln!(
+        "    slope per deflection of each mode {:.4?} 1/m, from the grey-box beam fitted to the hammer record (its modes at {:.2?} Hz)",
+        m.slope_per_deflection,
+        m.beam_frequency_hz
+    );
 }
 
 fn print_modal_gauges(fit: &ModalFit, positions: &[f64]) {

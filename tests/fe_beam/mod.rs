@@ -189,6 +189,29 @@ impl FeBeam {
         out
     }
 
+    /// Each gauge's `(h, c)` static strain under a static tip force [N] and moment [N m]:
+    /// the sum over every element mode of its static response (K^-1 in modal form).
+    pub fn static_strains(&self, gauges: &[(f64, f64)], force: f64, moment: f64) -> Vec<f64> {
+        let modes = self.modes();
+        gauges
+            .iter()
+            .map(|&(h, c)| {
+                let at = FeBeam {
+                    h,
+                    c,
+                    ..self.clone()
+                }
+                .modes();
+                (0..modes.omega.len())
+                    .map(|k| {
+                        at.strain[k] * (modes.tip[k] * force + modes.tip_slope[k] * moment)
+                            / (modes.omega[k] * modes.omega[k])
+                    })
+                    .sum()
+            })
+            .collect()
+    }
+
     /// The exact static strain at the gauge per newton at the tip (the springs included).
     pub fn static_strain_per_newton(&self) -> f64 {
         // Curvature F (L - h) / EI does not depend on the root springs.

@@ -93,15 +93,21 @@ def test_identify_equals_the_cli(hammer):
     assert got == want
 
 
-def test_identify_of_the_grey_box_ends_equals_the_cli(tmp_path):
-    # One gauge with its ends asked for (each where the record needs it), the tip body
-    # given as none: the keywords are the flags, and the report the same.
+def hammer_table(tmp_path):
+    """A 1 s, 16-bit hammer record of the steel preset, as arrays and as a CSV."""
     sim = dynfts.simulate(scenario="hammer", duration=1.0, adc_bits=16)["csv"]
     table = tmp_path / "hammer.csv"
     with open(table, "w") as f:
         f.write("time,force,strain\n")
         for row in zip(sim["time"], sim["force"], sim["strain"]):
             f.write(",".join(repr(float(v)) for v in row) + "\n")
+    return sim, table
+
+
+def test_identify_of_the_grey_box_ends_equals_the_cli(tmp_path):
+    # One gauge with its ends asked for (each where the record needs it), the tip body
+    # given as none: the keywords are the flags, and the report the same.
+    sim, table = hammer_table(tmp_path)
     got = dynfts.identify(force=sim["force"], strain=sim["strain"], time=sim["time"], boundary="auto",
                           tip_mass=0.0, tip_inertia=0.0)
     want = json.loads(cli("identify", "--input", table, "--boundary", "auto", "--tip-mass", "0", "--tip-inertia", "0",
@@ -111,6 +117,40 @@ def test_identify_of_the_grey_box_ends_equals_the_cli(tmp_path):
     assert "boundary_fitted" in got["fit"] and "inseparable" in got["fit"]
     with pytest.raises(ValueError, match="clamp_rotation_stiffness"):
         dynfts.identify(force=sim["force"], strain=sim["strain"], time=sim["time"], clamp_rotation_stiffness=-1.0)
+
+
+def test_identify_with_a_moment_calibration_equals_the_cli(tmp_path):
+    # The modal model of one gauge, its moment commissioned by a static calibration given
+    # as arrays (moment, strain) and as the CLI's file: the same report and moment.
+    sim, table = hammer_table(tmp_path)
+    modal = json.loads(cli("identify", "--input", table, "--model", "modal", "--json").stdout)["modal"]
+    # A cantilever's static strain per N m is its strain per N over the lever arm L - h
+    # (0.1 m on the steel preset), here with a zero offset and alternating noise.
+    per_newton_metre = (sum(modal["static_gain"]) + modal["static_residual"]) / 0.1
+    moment = np.array([0.0, 0.1, 0.2, 0.3, -0.1])
+    strain = 2e-6 + per_newton_metre * moment + 1e-8 * np.array([1, -1, 1, -1, 1])
+    cal = tmp_path / "cal.csv"
+    with open(cal, "w") as f:
+        f.write("moment [N m],strain\n")
+        for m, s in zip(moment, strain):
+            f.write(f"{float(m)!r},{float(s)!r}\n")
+    got = dynfts.identify(force=sim["force"], strain=sim["strain"], time=sim["time"], model="modal",
+                          moment_calibration=(moment, strain))
+    res = cli("identify", "--input", table, "--model", "modal", "--moment-calibration", cal, "--json")
+    assert res.returncode == 0, res.stderr
+    want = json.loads(res.stdout)
+    assert got.pop("input") == "arrays" and want.pop("input") == str(table)
+    assert got["moment_commissioning"].pop("calibration") == "arrays"
+    assert want["moment_commissioning"].pop("calibration") == str(cal)
+    assert got == want
+    # The least-squares line, by numpy.
+    assert abs(got["modal"]["moment"]["static_gain"][0] / np.polyfit(moment, strain, 1)[0] - 1) < 1e-9
+    with pytest.raises(ValueError, match=r"moment_calibration: arrays: moment\[1\] = NaN N m is not finite"):
+        dynfts.identify(force=sim["force"], strain=sim["strain"], time=sim["time"], model="modal",
+                        moment_calibration=(np.array([0.0, np.nan, 0.2]), strain[:3]))
+    with pytest.raises(ValueError, match="moment_calibration: expected"):
+        dynfts.identify(force=sim["force"], strain=sim["strain"], time=sim["time"], model="modal",
+                        moment_calibration="cal.csv")
 
 
 def test_compare_equals_the_cli():

@@ -2,6 +2,7 @@
 //! output is not an input.
 #![warn(missing_docs)]
 
+pub mod calibration;
 pub mod excerpt;
 pub mod gaps;
 pub mod output;

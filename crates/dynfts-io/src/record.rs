@@ -37,7 +37,7 @@ fn names_excerpt(names: &[String]) -> String {
 
 /// Reads the next line (without its line break) into `buf`, at most [`MAX_LINE_BYTES`];
 /// false at the end of the input.
-fn next_line(
+pub(crate) fn next_line(
     input: &mut impl BufRead,
     buf: &mut Vec<u8>,
     source: &str,
@@ -105,7 +105,7 @@ fn is_gap(text: &str) -> bool {
 
 /// The separator of a header line: the most frequent of `,` `;` and tab outside quotes
 /// (`,` when none or tied).
-fn sniff_separator(header: &str) -> char {
+pub(crate) fn sniff_separator(header: &str) -> char {
     let mut counts = [(',', 0usize), (';', 0), ('\t', 0)];
     let mut quoted = false;
     for ch in header.chars() {
@@ -130,7 +130,7 @@ fn separator_name(sep: char) -> &'static str {
 }
 
 /// The fields of a line, trimmed, with surrounding double or single quotes removed.
-fn split_fields(line: &str, sep: char) -> Vec<String> {
+pub(crate) fn split_fields(line: &str, sep: char) -> Vec<String> {
     let mut out = Vec::new();
     let mut field = String::new();
     let mut quoted = false;
@@ -155,7 +155,7 @@ fn split_fields(line: &str, sep: char) -> Vec<String> {
 }
 
 /// A header field as a column name and its unit: `time [s]`, `Strain (-)` or `force`.
-fn name_and_unit(field: String) -> (String, Option<String>) {
+pub(crate) fn name_and_unit(field: String) -> (String, Option<String>) {
     for (open, close) in [('[', ']'), ('(', ')')] {
         if let Some(body) = field.strip_suffix(close)
             && let Some(i) = body.rfind(open)

@@ -861,6 +861,7 @@ fn fmu_beam(inst: &mut Instance, md: &ModelDescription) -> std::result::Result<F
                 static_gain,
                 static_residual: x[0],
                 further_gauges: Vec::new(),
+                moment: None,
             })
         }
         _ => None,

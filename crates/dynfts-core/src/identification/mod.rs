@@ -17,6 +17,7 @@ use crate::spectrum::{segment_length, welch};
 use crate::validate::{Bound, check_count};
 use nalgebra::{DMatrix, DVector};
 
+pub mod calibration;
 pub mod gauges;
 pub mod lm;
 pub mod modal;

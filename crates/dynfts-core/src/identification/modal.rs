@@ -84,6 +84,7 @@ fn mode_response(f_hz: f64, zeta: f64, tau: f64, force: &[f64]) -> Option<Vec<f6
         static_gain: vec![1.0],
         static_residual: 0.0,
         further_gauges: Vec::new(),
+        moment: None,
     };
     let model = ModalModel::from_modes(&one, 1.0, 1).ok()?;
     let y = Plant::new(&model, tau, Hold::First).ok()?.simulate(force);
@@ -435,6 +436,7 @@ fn finish(
                 static_residual: coef[modes],
             })
             .collect(),
+        moment: None,
     };
     model.validate("fitted modal model")?;
     let mut gauge_fits = gauge_fits.into_iter();

@@ -28,6 +28,26 @@ pub struct ExperimentalModes {
     /// residual (gauge 1's are `static_gain` and `static_residual`); the modes are shared.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub further_gauges: Vec<GaugeModes>,
+    /// The tip moment, when it was commissioned (a hammer record drives the force only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub moment: Option<MomentModes>,
+}
+
+/// How a tip moment T [N m] drives an experimental modal model. Its static strain per
+/// N m at each gauge is measured (a static moment calibration); how it drives each mode
+/// relative to the force, the tip's slope per deflection `phi_k'(L) / phi_k(L)`, is
+/// not revealed by a force hammer or a static load, and comes from the structure fitted
+/// to the hammer record. Mode k's moment residue at a gauge is its force residue times
+/// that ratio; what the modes leave of each measured static gain is the moment's
+/// residual there.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MomentModes {
+    /// Each gauge's static strain per newton metre of tip moment [strain/(N m)].
+    pub static_gain: Vec<f64>,
+    /// Their standard errors [strain/(N m)].
+    pub static_gain_errors: Vec<f64>,
+    /// Each mode's tip slope per tip deflection `phi_k'(L) / phi_k(L)` [1/m].
+    pub slope_per_deflection: Vec<f64>,
 }
 
 /// One more gauge of an experimental modal model: its static gain of each mode
@@ -141,6 +161,67 @@ impl ExperimentalModes {
                 valid: "at least one mode seen at the gauge".into(),
             });
         }
+        if let Some(m) = &self.moment {
+            m.validate(&format!("{name}.moment"), self.gauges(), n)?;
+        }
+        Ok(())
+    }
+}
+
+impl MomentModes {
+    /// Checks one static gain (finite, non-zero) and error (finite, >= 0) per gauge of
+    /// `gauges` and one finite ratio per mode of `modes`.
+    pub fn validate(&self, name: &str, gauges: usize, modes: usize) -> Result<()> {
+        let count = |what: &str, got: usize, want: usize, per: &str| {
+            if got == want {
+                Ok(())
+            } else {
+                Err(Error::InvalidParameter {
+                    name: format!("{name}.{what}"),
+                    value: format!("{got} values"),
+                    valid: format!("one per {per} ({want})"),
+                })
+            }
+        };
+        count("static_gain", self.static_gain.len(), gauges, "gauge")?;
+        count(
+            "static_gain_errors",
+            self.static_gain_errors.len(),
+            gauges,
+            "gauge",
+        )?;
+        count(
+            "slope_per_deflection",
+            self.slope_per_deflection.len(),
+            modes,
+            "mode",
+        )?;
+        for (i, (g, e)) in self
+            .static_gain
+            .iter()
+            .zip(&self.static_gain_errors)
+            .enumerate()
+        {
+            if !(g.is_finite() && *g != 0.0) {
+                return Err(Error::InvalidParameter {
+                    name: format!("{name}.static_gain[{}]", i + 1),
+                    value: format!("{g} strain/(N m)"),
+                    valid: "finite and non-zero: a static moment bends the whole beam".into(),
+                });
+            }
+            Bound::NON_NEGATIVE.check(
+                &format!("{name}.static_gain_errors[{}]", i + 1),
+                *e,
+                "strain/(N m)",
+            )?;
+        }
+        for (k, r) in self.slope_per_deflection.iter().enumerate() {
+            Bound::open(f64::NEG_INFINITY, f64::INFINITY).check(
+                &format!("{name}.slope_per_deflection[{}]", k + 1),
+                *r,
+                "1/m",
+            )?;
+        }
         Ok(())
     }
 }
@@ -201,6 +282,7 @@ impl ModalModel {
                 .collect(),
             static_residual: self.static_residual(),
             further_gauges: Vec::new(),
+            moment: None,
         }
     }
 }

@@ -10,7 +10,7 @@ pub mod plant;
 pub mod sampled;
 pub mod zeros;
 
-pub use experimental::{ExperimentalModes, GaugeModes};
+pub use experimental::{ExperimentalModes, GaugeModes, MomentModes};
 
 use crate::beam::Beam;
 use crate::error::{Error, Result};

@@ -16,6 +16,16 @@ use nalgebra::{DMatrix, DVector};
 /// Most gauges.
 pub const MAX_GAUGES: usize = 4;
 
+/// Why an experimental modal model without its moment commissioning cannot estimate the
+/// moment, and what commissions it.
+pub const MOMENT_NOT_COMMISSIONED: &str = "the experimental modal model has no moment \
+    commissioning. It was fitted to a hammer record, which gives how the force drives each mode, but not how a moment does (a \
+    force does not measure the tip's slope). Commission the moment with a static moment \
+    calibration (`identify --model modal --moment-calibration FILE`: known static moments, \
+    such as a weight on a lever arm, and each gauge's strain under them), estimate the force \
+    alone, or use the beam model (identify without --model modal), whose moment inputs \
+    follow from the beam";
+
 /// A tip load.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -130,21 +140,26 @@ impl MultiModel {
         Ok(model)
     }
 
-    /// The first `modes` modes of an experimental modal model of several gauges, for the
-    /// force (a hammer test cannot measure how a moment drives the modes). `gauges` name
-    /// the positions (for messages and logs); the static gains of the listed modes beyond
-    /// N join each gauge's residual, so the full static gain is the same for every N.
+    /// The first `modes` modes of an experimental modal model of several gauges, for
+    /// `loads`: the force, and the moment where the model holds its commissioning
+    /// ([`super::MomentModes`]; a hammer test alone cannot measure how a moment drives the
+    /// modes, and the moment is refused without it). `gauges` name the positions (for
+    /// messages and logs); the static gains of the listed modes beyond N join each
+    /// gauge's residual, so the full static gain is the same for every N.
     ///
-    /// Each mode's input gain is `sqrt|r_1k|` of gauge 1's residue (or of the gauge that
-    /// sees the mode most, where gauge 1 sits on its node) and each gauge's output gain
-    /// its residue over it: the transfer functions do not depend on the split.
+    /// Each mode's force input gain is `sqrt|r_1k|` of gauge 1's residue (or of the gauge
+    /// that sees the mode most, where gauge 1 sits on its node) and each gauge's output
+    /// gain its residue over it: the transfer functions do not depend on the split. The
+    /// moment's input gain is the force's times the mode's slope per deflection.
     pub fn from_modes(
         modal: &ExperimentalModes,
         gauges: &[Gauge],
+        loads: &[Load],
         modes: usize,
     ) -> Result<MultiModel> {
         modal.validate("modal")?;
         check_count("N", modes as i64, 1, modal.modes())?;
+        check_count("loads", loads.len() as i64, 1, 2)?;
         if gauges.len() != modal.gauges() {
             return Err(Error::Refused(format!(
                 "the experimental modal model describes {} gauge(s) and {} are given; give \
@@ -153,18 +168,26 @@ impl MultiModel {
                 gauges.len()
             )));
         }
-        let p = gauges.len();
-        let mut model = MultiModel {
-            beam: None,
-            measured_static_gain: Some(DMatrix::from_fn(p, 1, |i, _| {
+        let moment = match (&modal.moment, loads.contains(&Load::Moment)) {
+            (None, true) => return Err(Error::Refused(MOMENT_NOT_COMMISSIONED.into())),
+            (m, _) => m.as_ref(),
+        };
+        let (p, m) = (gauges.len(), loads.len());
+        let static_gain = |i: usize, l: Load| match l {
+            Load::Force => {
                 let (g, d) = modal.gauge(i);
                 g.iter().sum::<f64>() + d
-            })),
+            }
+            Load::Moment => moment.expect("checked above").static_gain[i],
+        };
+        let mut model = MultiModel {
+            beam: None,
+            measured_static_gain: Some(DMatrix::from_fn(p, m, |i, j| static_gain(i, loads[j]))),
             gauges: gauges.to_vec(),
-            loads: vec![Load::Force],
+            loads: loads.to_vec(),
             omega: Vec::with_capacity(modes),
             zeta: Vec::with_capacity(modes),
-            input_gain: DMatrix::zeros(modes, 1),
+            input_gain: DMatrix::zeros(modes, m),
             output_gain: DMatrix::zeros(p, modes),
         };
         for k in 0..modes {
@@ -177,14 +200,19 @@ impl MultiModel {
             };
             model.omega.push(w);
             model.zeta.push(modal.damping_ratio[k]);
-            model.input_gain[(k, 0)] = scale;
+            for (j, l) in loads.iter().enumerate() {
+                model.input_gain[(k, j)] = match l {
+                    Load::Force => scale,
+                    Load::Moment => scale * moment.expect("checked").slope_per_deflection[k],
+                };
+            }
             for (i, r) in residues.iter().enumerate() {
                 model.output_gain[(i, k)] = if scale > 0.0 { r / scale } else { 0.0 };
             }
         }
         if let Some(i) = (0..p).find(|&i| {
             let g = model.measured_static_gain.as_ref().expect("set")[(i, 0)];
-            g == 0.0 || !g.is_finite()
+            loads[0] == Load::Force && (g == 0.0 || !g.is_finite())
         }) {
             return Err(Error::InvalidParameter {
                 name: format!("modal static gain of gauge {}", i + 1),

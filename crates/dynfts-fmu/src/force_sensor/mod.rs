@@ -183,6 +183,7 @@ impl ModalParameters {
                 static_gain: self.static_gain[..n].to_vec(),
                 static_residual: self.static_residual,
                 further_gauges: Vec::new(),
+                moment: None,
             };
             // The names the FMU's variables have.
             modal.validate("modal").map_err(|e| {
