@@ -348,3 +348,198 @@ fn commission_and_invert(fe: &FeBeam, label: &str) -> (f64, f64) {
     std::fs::remove_dir_all(&dir).ok();
     (worst, moment_rms)
 }
+
+struct Normal(u64);
+
+impl Normal {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        ((self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn draw(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+    }
+}
+
+/// The grey-box ends' uncertainty reaches force_std and moment_std: the params file
+/// carries each fitted end by its logarithm (`ln(name)`, its variance the report's
+/// relative standard error squared), invert propagates it with EI, the damping and the
+/// factors, and the propagated share agrees with a Monte Carlo over the same covariance
+/// (Cholesky draws, not invert's eigen-directions; the filter as tuned on the record).
+#[test]
+fn the_ends_uncertainty_is_propagated_to_the_loads_std() {
+    use dynfts::app::config::{Settings, Spelling};
+    use dynfts::estimate::kalman_multi::{MultiKalman, tune_multi};
+    use dynfts::model::multi::Load;
+    let fe = rig();
+    let dir = std::env::temp_dir().join(format!("dynfts-grey-std-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_string();
+    let (tap, run, params, bare) = (
+        dir.join("tap.csv"),
+        dir.join("run.csv"),
+        dir.join("params.json"),
+        dir.join("bare.json"),
+    );
+    let (force, strains) = hammer(&fe, 11);
+    let mut text = String::from("time,force,strain_1,strain_2\n");
+    for j in 0..force.len() {
+        let t = j as f64 / RATE;
+        text += &format!(
+            "{t:?},{:?},{:?},{:?}\n",
+            force[j], strains[0][j], strains[1][j]
+        );
+    }
+    std::fs::write(&tap, text).unwrap();
+    let report: serde_json::Value = serde_json::from_str(&common::dynfts_ok(&[
+        "identify",
+        "--input",
+        &s(&tap),
+        "--gauge-position",
+        "0.03,0.15",
+        "--json",
+        "--write-params",
+        &s(&params),
+    ]))
+    .unwrap();
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&params).unwrap()).unwrap();
+    let cov = &file["covariance"];
+    let names: Vec<String> = cov["names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_str().unwrap().to_string())
+        .collect();
+    let fit = &report["fit"];
+    for end in fit["boundary_fitted"].as_array().unwrap() {
+        let end = end.as_str().unwrap();
+        let i = names
+            .iter()
+            .position(|n| *n == format!("ln({end})"))
+            .unwrap_or_else(|| panic!("ln({end}) in {names:?}"));
+        // The report's fields are snake_case, in BOUNDARY_NAMES's order.
+        let field = [
+            "clamp_rotation_compliance",
+            "clamp_translation_compliance",
+            "tip_mass",
+            "tip_inertia",
+        ][dynfts::identification::gauges::BOUNDARY_NAMES
+            .iter()
+            .position(|b| *b == end)
+            .unwrap()];
+        let relative = fit["boundary_errors"][field].as_f64().unwrap()
+            / fit["boundary"][field].as_f64().unwrap();
+        let sd = cov["matrix"][i][i].as_f64().unwrap().sqrt();
+        assert!(rel(sd, relative) < 1e-12, "{end}: {sd} vs {relative}");
+    }
+    assert!(names.len() > 4 + 2 + 1, "{names:?}");
+    // A record of both loads, inverted with the covariance and without it.
+    let rec = Recording {
+        rate: RATE,
+        duration: 1.0,
+        impacts: fe_beam::IMPACTS[..3].to_vec(),
+        strain_bits: 16,
+        force_bits: 16,
+        strain_offset: 0.0,
+        strain_drift: 0.0,
+        force_offset: 0.0,
+        seed: 7,
+    };
+    let r = fe.record_loads(&GAUGES, &rec, &fe_beam::moment);
+    let mut text = String::from("time,strain_1,strain_2\n");
+    for j in 0..r.time.len() {
+        text += &format!(
+            "{:?},{:?},{:?}\n",
+            r.time[j], r.strain[0][j], r.strain[1][j]
+        );
+    }
+    std::fs::write(&run, text).unwrap();
+    let mut stripped = file.clone();
+    stripped.as_object_mut().unwrap().remove("covariance");
+    std::fs::write(&bare, stripped.to_string()).unwrap();
+    let invert = |p: &std::path::Path, out: &str| {
+        let out = dir.join(out);
+        common::dynfts_ok(&[
+            "invert",
+            "--params",
+            &s(p),
+            "--input",
+            &s(&run),
+            "--loads",
+            "force,moment",
+            "--output",
+            &s(&out),
+        ]);
+        common::read_csv_columns(&out)
+    };
+    let (with, without) = (invert(&params, "with.csv"), invert(&bare, "without.csv"));
+    let sensor = Settings {
+        params: Some(params.clone()),
+        loads: vec![Load::Force, Load::Moment],
+        ..Settings::default()
+    }
+    .resolve(12, Spelling::Flags)
+    .unwrap();
+    let sigma = sensor
+        .covariance
+        .clone()
+        .expect("the file's covariance applies");
+    let n = sigma.names.len();
+    let tau = 1.0 / RATE;
+    let model = dynfts::app::invert::model(&sensor, sensor.modes).unwrap();
+    let held = tune_multi(&model, tau, &r.strain, None, 5).unwrap();
+    let l = nalgebra::DMatrix::from_fn(n, n, |a, b| sigma.matrix[a][b])
+        .cholesky()
+        .expect("a positive definite covariance")
+        .l();
+    let (draws, samples) = (150, r.time.len());
+    let mut rng = Normal(0x9e37_79b9_7f4a_7c15);
+    let mut moments = vec![[vec![0.0; samples], vec![0.0; samples]]; 2];
+    for _ in 0..draws {
+        let z = nalgebra::DVector::from_fn(n, |_, _| rng.draw());
+        let delta: Vec<f64> = (&l * z).iter().copied().collect();
+        let moved = sensor.with_parameters_moved(&sigma.names, &delta).unwrap();
+        let m = dynfts::app::invert::model(&moved, moved.modes).unwrap();
+        let est = MultiKalman::new(&m, tau, held.clone())
+            .unwrap()
+            .invert(&r.strain);
+        for (load, e) in moments.iter_mut().zip(&est) {
+            for j in 0..samples {
+                load[0][j] += e[j];
+                load[1][j] += e[j] * e[j];
+            }
+        }
+    }
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    for (load, [sum, sum2]) in ["force", "moment"].iter().zip(&moments) {
+        let mc: Vec<f64> = (0..samples)
+            .map(|j| {
+                let mean = sum[j] / draws as f64;
+                ((sum2[j] / draws as f64 - mean * mean) * draws as f64 / (draws - 1) as f64)
+                    .max(0.0)
+                    .sqrt()
+            })
+            .collect();
+        let key = format!("{load}_std");
+        let added: Vec<f64> = with[&key]
+            .iter()
+            .zip(&without[&key])
+            .map(|(a, b)| (a * a - b * b).max(0.0).sqrt())
+            .collect();
+        let ratio = rms(&added) / rms(&mc);
+        eprintln!(
+            "{load}: parameters' share of the std RMS {:.3e} propagated, {:.3e} by {draws} \
+             draws (ratio {ratio:.3}); the filter's own {:.3e}",
+            rms(&added),
+            rms(&mc),
+            rms(&without[&key])
+        );
+        // 150 draws give the variance to about 12 % (sd sqrt(2/149)).
+        assert!((0.8..=1.25).contains(&ratio), "{load}: {ratio}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -7,6 +7,7 @@ use crate::error::{Error, Result};
 use crate::estimate::theta::ALPHA;
 use crate::estimate::{Estimated, Estimator};
 use crate::identification::ParameterCovariance;
+use crate::identification::gauges::BOUNDARY_NAMES;
 use crate::io::params;
 use crate::model::multi::{Gauge, Load, MAX_GAUGES};
 use crate::model::{Damping, ExperimentalModes, ModalModel};
@@ -482,7 +483,8 @@ impl Settings {
 
 impl SensorConfig {
     /// This sensor with the fitted values named in `names` moved by `delta` (their units:
-    /// `EI`, `damping`, `dampingRatio[k]`, `c[i]`, as [`ParameterCovariance`] names them).
+    /// `EI`, `damping`, `dampingRatio[k]`, `c[i]`, and the grey-box ends' `ln(name)` by
+    /// their logarithm, as [`ParameterCovariance`] names them).
     pub fn with_parameters_moved(&self, names: &[String], delta: &[f64]) -> Result<SensorConfig> {
         let mut s = self.clone();
         let index = |name: &str, prefix: &str| -> Option<usize> {
@@ -493,6 +495,17 @@ impl SensorConfig {
                 .checked_sub(1)
         };
         for (name, d) in names.iter().zip(delta) {
+            // The grey-box ends, carried by their logarithm: a step scales them.
+            let end = name
+                .strip_prefix("ln(")
+                .and_then(|n| n.strip_suffix(')'))
+                .and_then(|n| BOUNDARY_NAMES.iter().position(|b| *b == n));
+            if let Some(i) = end {
+                let mut b = s.beam.boundary.to_array();
+                b[i] *= d.exp();
+                s.beam.boundary = crate::beam::Boundary::from_array(b);
+                continue;
+            }
             let slot = match name.as_str() {
                 "EI" => Some(&mut s.beam.ei),
                 "damping" => {
@@ -520,6 +533,7 @@ impl SensorConfig {
         s.c = s.gauges[0].strain_per_curvature;
         s.beam
             .validate_named(["length", "EI", "mass per length", "damping"])?;
+        s.beam.boundary.validate()?;
         s.damping.validate("damping ratio")?;
         Ok(s)
     }

@@ -315,7 +315,8 @@ fn fit_once(rec: &Record, free: [bool; 4], start: &Start) -> Result<GaugesFit> {
             }
         }
     }
-    let mut covariance = ParameterCovariance::of_fit(
+    let logs: Vec<&str> = fitted.iter().map(|&i| BOUNDARY_NAMES[i]).collect();
+    let covariance = ParameterCovariance::of_fit(
         &cov,
         ei,
         xi,
@@ -324,17 +325,8 @@ fn fit_once(rec: &Record, free: [bool; 4], start: &Start) -> Result<GaugesFit> {
             Damping::Structural => None,
         },
         &cs,
+        &logs,
     );
-    if !fitted.is_empty() {
-        // Only EI, the damping and the factors are carried: the params file's
-        // uncertainty propagation moves those.
-        let keep = k + p;
-        covariance.names.truncate(keep);
-        covariance.matrix.truncate(keep);
-        for row in &mut covariance.matrix {
-            row.truncate(keep);
-        }
-    }
     Ok(GaugesFit {
         ei,
         damping: xi,

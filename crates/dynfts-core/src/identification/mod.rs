@@ -65,15 +65,18 @@ pub struct ParameterCovariance {
 }
 
 impl ParameterCovariance {
-    /// From the covariance `cov` of a fit's vector `[ln EI, ln xi | logit zeta_k.., ln |c_i|..]`
-    /// at EI = `ei`, xi = `xi` or the ratios `ratios`, and the gauges' `cs`: d EI = EI
-    /// d ln EI, d zeta = zeta (1 - zeta) d logit zeta, d c = c d ln |c|.
+    /// From the covariance `cov` of a fit's vector `[ln EI, ln xi | logit zeta_k.., ln |c_i|..,
+    /// ln b_j..]` at EI = `ei`, xi = `xi` or the ratios `ratios`, the gauges' `cs` and the
+    /// parameters `logs` fitted by their logarithm: d EI = EI d ln EI, d zeta = zeta
+    /// (1 - zeta) d logit zeta, d c = c d ln |c|; each of `logs` stays in its logarithm,
+    /// named `ln(name)` (a step of it scales the value, which keeps it positive).
     pub fn of_fit(
         cov: &DMatrix<f64>,
         ei: f64,
         xi: f64,
         ratios: Option<&[f64]>,
         cs: &[f64],
+        logs: &[&str],
     ) -> ParameterCovariance {
         let mut names = vec!["EI".to_string()];
         let mut scale = vec![ei];
@@ -92,6 +95,10 @@ impl ParameterCovariance {
         for (i, c) in cs.iter().enumerate() {
             names.push(format!("c[{}]", i + 1));
             scale.push(*c);
+        }
+        for name in logs {
+            names.push(format!("ln({name})"));
+            scale.push(1.0);
         }
         let n = scale.len().min(cov.nrows());
         let matrix = (0..n)
@@ -738,6 +745,7 @@ fn fit_at(
         est.damping,
         ratios.as_deref(),
         &[est.strain_per_curvature],
+        &[],
     );
     let ratio_errors = ratios.as_ref().map(|z| {
         z.iter()
