@@ -1335,7 +1335,17 @@ fn two_gauges_are_identified_and_deployed_from_the_parameter_file() {
         serde_json::from_str(&std::fs::read_to_string(&params).unwrap()).unwrap();
     let names = file["covariance"]["names"].as_array().unwrap();
     assert_eq!(names[0], "EI");
-    assert_eq!(&names[names.len() - 2..], ["c[1]", "c[2]"]);
+    // Then each gauge's c, then any grey-box end the record asked for, by its logarithm.
+    let c1 = names.iter().position(|n| n == "c[1]").unwrap();
+    assert_eq!(names[c1 + 1], "c[2]");
+    let ends = fit["fit"]["boundary_fitted"].as_array().unwrap();
+    assert_eq!(names.len(), c1 + 2 + ends.len(), "{names:?}");
+    for (n, end) in names[c1 + 2..].iter().zip(ends) {
+        assert_eq!(
+            n.as_str().unwrap(),
+            format!("ln({})", end.as_str().unwrap())
+        );
+    }
     assert!(
         stderr(&o).contains("parameter covariance"),
         "{}",

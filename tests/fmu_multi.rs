@@ -25,7 +25,8 @@ const MOMENT_RATE: u32 = 28;
 const G2_POSITION: u32 = 900;
 const G2_STRAIN: u32 = 902;
 
-fn steel_pair(n: usize) -> MultiModel {
+/// The steel pair on `beam` (its ends included).
+fn steel_pair_on(b: beam::Beam, n: usize) -> MultiModel {
     let s = beam::steel();
     let gauges = [
         Gauge {
@@ -38,7 +39,7 @@ fn steel_pair(n: usize) -> MultiModel {
         },
     ];
     MultiModel::new(
-        &s.beam,
+        &b,
         &gauges,
         &[Load::Force, Load::Moment],
         n,
@@ -92,6 +93,32 @@ type Case = (Vec<(u32, i32)>, Vec<(u32, f64)>, MultiMethod);
 
 #[test]
 fn force_and_moment_from_two_gauges_are_the_librarys_and_survive_serialisation() {
+    the_librarys_stream_through_the_fmu(beam::steel().beam, &[]);
+}
+
+/// The grey-box ends are FMU parameters (beam.clampRotationCompliance, ... at 31..34):
+/// a compliant clamp and a tip body give the library's numbers, and come back with a
+/// serialised state into an instance that was never told them.
+#[test]
+fn the_grey_box_ends_are_fmu_parameters_and_travel_with_the_state() {
+    let ends = beam::Boundary::from_stiffness(800.0, 1.7e6, 0.002, 1e-7);
+    let compliant = beam::Beam {
+        boundary: ends,
+        ..beam::steel().beam
+    };
+    let reals: Vec<(u32, f64)> = (31..).zip(ends.to_array()).collect();
+    the_librarys_stream_through_the_fmu(compliant, &reals);
+    // A negative tip mass is refused at initialisation, by name.
+    unsafe {
+        let (c, st) = instance(&[(GAUGES, 2), (LOADS, 2)], &[(33, -1e-3)], [0.0, 0.0]);
+        assert_eq!(st, Status::Error);
+        fmi2FreeInstance(c);
+    }
+}
+
+/// The FMU with `extra` reals set beside each case's equals the library's stream on
+/// `b`, with a state serialised halfway and restored into a fresh instance.
+fn the_librarys_stream_through_the_fmu(b: beam::Beam, extra: &[(u32, f64)]) {
     let rig = MultiRig {
         force_scenario: dynfts::rig::Scenario::Hammer,
         dt: 0.0005,
@@ -101,9 +128,9 @@ fn force_and_moment_from_two_gauges_are_the_librarys_and_survive_serialisation()
         adc_bits: Some(16),
         seed: 4,
     };
-    let rec = rig.record(&steel_pair(12)).unwrap();
+    let rec = rig.record(&steel_pair_on(b, 12)).unwrap();
     let y = |j: usize| [rec.strain[0][j], rec.strain[1][j]];
-    let model = steel_pair(3);
+    let model = steel_pair_on(b, 3);
     let settings = MultiSettings {
         noise_std: vec![2e-7; 2],
         rate_std: vec![1500.0, 10.0],
@@ -122,7 +149,8 @@ fn force_and_moment_from_two_gauges_are_the_librarys_and_survive_serialisation()
             MultiMethod::Seed,
         ),
     ];
-    for (ints, reals, method) in cases {
+    for (ints, mut reals, method) in cases {
+        reals.extend_from_slice(extra);
         let mut lib = MultiOnline::new(model.clone(), method.clone()).unwrap();
         let mut want = Vec::new();
         let mut out = [0.0; 2];

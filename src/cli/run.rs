@@ -182,10 +182,7 @@ pub fn run(a: &RunArgs) -> Result<()> {
         &inputs,
     )?;
     let params = match &a.params {
-        Some(p) => Some((
-            p.clone(),
-            crate::io::params::read(p)?.fmu_settings_for(&p.display().to_string())?,
-        )),
+        Some(p) => Some((p.clone(), crate::io::params::read(p)?.fmu_settings())),
         None => None,
     };
     let source = match (a.scenario, &a.input) {

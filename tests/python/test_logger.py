@@ -649,3 +649,51 @@ def test_jointstate_is_the_schema_rerun_plots_by_name_and_protobuf_is_not(hammer
         theirs = components(alt)
         assert not any(name.startswith("Scalars") for entity in theirs.values() for name in entity), theirs
         assert theirs["/fmu"]["dynfts.Fmu:message"], theirs
+
+
+def test_grey_box_ends_drive_the_fmu_as_they_drive_invert(tmp_path):
+    """A compliant clamp and a tip body, from the params file to the FMU: `run` sets the
+    FMU's beam.clampRotationCompliance .. beam.tipInertia from the file, and the FMU's
+    eq. (12) force equals `invert`'s on the same record; the ideal beam's differs."""
+    ideal = tmp_path / "ideal.json"
+    run(BIN, "simulate", "--scenario", "hammer", "--csv", tmp_path / "tap.csv")
+    run(BIN, "identify", "--input", tmp_path / "tap.csv", "--write-params", ideal)
+    p = json.load(open(ideal))
+    ends = {"clamp_rotation_compliance": 1 / 800.0, "clamp_translation_compliance": 1 / 1.7e6,
+            "tip_mass": 0.002, "tip_inertia": 1e-7}
+    p["beam"]["boundary"] = ends
+    for k, v in zip(["clampRotationCompliance", "clampTranslationCompliance", "tipMass", "tipInertia"],
+                    ends.values()):
+        p["fmu"][f"beam.{k}"] = v
+    grey = tmp_path / "grey.json"
+    json.dump(p, open(grey, "w"))
+    # The grey-box beam's own hammer record (simulate takes the ends from the file).
+    sim, rec = tmp_path / "sim.csv", tmp_path / "rec.csv"
+    run(BIN, "simulate", "--params", grey, "--scenario", "hammer", "--duration", "0.3", "--csv", sim)
+    header, rows = read_csv(sim)
+    with open(rec, "w") as f:
+        f.write("time,force,strain\n")
+        for r in rows:
+            f.write(",".join(repr(r[header.index(k)]) for k in ("time", "force", "strain")) + "\n")
+
+    def fmu_force(params):
+        table = tmp_path / "fmu.csv"
+        run(BIN, "run", "--fmu", FMU, "--input", rec, "--params", params, "--set", "estimator=0",
+            "--out", tmp_path / "r.mcap", "--csv", table)
+        header, rows = read_csv(table)
+        return np.array([r[header.index("force")] for r in rows])
+
+    def invert_force(params):
+        out = tmp_path / "inv.csv"
+        run(BIN, "invert", "--input", rec, "--params", params, "--estimator", "seed", "--alpha", "0.5",
+            "--output", out)
+        header, rows = read_csv(out)
+        return np.array([r[header.index("force")] for r in rows])
+
+    # The log's row at t_j + dt holds the step's answer to sample j (row 0: the start).
+    got, want = fmu_force(grey)[1:], invert_force(grey)
+    n = min(len(got), len(want))
+    scale = np.abs(want).max()
+    assert n > 500 and np.abs(got[:n] - want[:n]).max() <= 1e-9 * scale
+    # The ends matter: the ideal beam's FMU answers otherwise.
+    assert np.abs(fmu_force(ideal)[1:][:n] - want[:n]).max() > 1e-2 * scale

@@ -52,7 +52,7 @@ pub struct ParamsFile {
 impl ParamsFile {
     /// A file for these values.
     pub fn new(beam: Beam, h: f64, c: f64, provenance: Option<serde_json::Value>) -> ParamsFile {
-        let fmu = [
+        let mut fmu: BTreeMap<String, f64> = [
             ("beam.length", beam.length),
             ("beam.EI", beam.ei),
             ("beam.massPerLength", beam.mass_per_length),
@@ -63,6 +63,12 @@ impl ParamsFile {
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
         .collect();
+        // The grey-box ends only where there are any: an ideal beam's file is as it was.
+        if !beam.boundary.is_ideal() {
+            for (name, v) in FMU_BOUNDARY_NAMES.iter().zip(beam.boundary.to_array()) {
+                fmu.insert(name.to_string(), v);
+            }
+        }
         ParamsFile {
             format: FORMAT.into(),
             beam,
@@ -116,22 +122,16 @@ impl ParamsFile {
     pub fn fmu_settings(&self) -> Vec<String> {
         self.fmu.iter().map(|(k, v)| format!("{k}={v:?}")).collect()
     }
-
-    /// [`ParamsFile::fmu_settings`], or why the FMU cannot take this file: its beam's
-    /// grey-box ends have no FMU parameters, and the ideal beam with the fitted EI
-    /// would be another sensor. `name` names the file.
-    pub fn fmu_settings_for(&self, name: &str) -> Result<Vec<String>> {
-        if !self.beam.boundary.is_ideal() && self.modal.is_none() {
-            return Err(Error::Refused(format!(
-                "{name}: the beam has grey-box ends ({:?}), which the FMUs do not take as \
-                 parameters yet; for the FMU, fit `identify --model modal` (model.kind = 1) \
-                 or `identify --boundary ideal`",
-                self.beam.boundary
-            )));
-        }
-        Ok(self.fmu_settings())
-    }
 }
+
+/// The DynamicForceSensor FMU's names of the grey-box ends, in
+/// [`dynfts_core::beam::Boundary`]'s field order.
+pub const FMU_BOUNDARY_NAMES: [&str; 4] = [
+    "beam.clampRotationCompliance",
+    "beam.clampTranslationCompliance",
+    "beam.tipMass",
+    "beam.tipInertia",
+];
 
 /// Reads and checks a parameter file; every problem names the file and the field.
 pub fn read(path: &Path) -> Result<ParamsFile> {
@@ -220,7 +220,7 @@ mod tests {
     }
 
     #[test]
-    fn a_grey_box_beam_round_trips_and_is_refused_for_the_fmu() {
+    fn a_grey_box_beam_round_trips_and_carries_its_ends_to_the_fmu() {
         let beam = Beam {
             boundary: dynfts_core::beam::Boundary::from_stiffness(800.0, 1.7e6, 0.002, 0.0),
             ..dynfts_core::beam::steel().beam
@@ -228,14 +228,14 @@ mod tests {
         let f = ParamsFile::new(beam, 0.05, 1e-3, None);
         let back = parse("p.json", &serde_json::to_string(&f).unwrap()).unwrap();
         assert_eq!(back.beam, beam);
-        let e = back.fmu_settings_for("p.json").unwrap_err().to_string();
-        assert!(e.contains("p.json") && e.contains("grey-box ends"), "{e}");
-        // The ideal beam's file is as it was: no boundary field, and the FMU takes it.
+        assert_eq!(back.fmu["beam.clampRotationCompliance"], 1.0 / 800.0);
+        assert_eq!(back.fmu["beam.tipMass"], 0.002);
+        // The ideal beam's file is as it was: no boundary field and no FMU end.
         let ideal = ParamsFile::new(dynfts_core::beam::steel().beam, 0.05, 1e-3, None);
-        assert!(!serde_json::to_string(&ideal).unwrap().contains("boundary"));
-        assert_eq!(
-            ideal.fmu_settings_for("p.json").unwrap(),
-            ideal.fmu_settings()
+        let text = serde_json::to_string(&ideal).unwrap();
+        assert!(
+            !text.contains("boundary") && !text.contains("clamp"),
+            "{text}"
         );
     }
 

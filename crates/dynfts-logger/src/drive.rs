@@ -19,6 +19,14 @@ use std::path::Path;
 /// The Real input a scenario drives with the rig's strain.
 pub const STRAIN_INPUT: &str = "strain";
 
+/// The sensor FMU's grey-box ends, in `Boundary`'s field order (read where declared).
+pub const BOUNDARY_PARAMETERS: [&str; 4] = [
+    "beam.clampRotationCompliance",
+    "beam.clampTranslationCompliance",
+    "beam.tipMass",
+    "beam.tipInertia",
+];
+
 /// The parameters a scenario reads to simulate the FMU's beam, in [`Beam`]'s order, then
 /// the gauge position h \[m\] and strain per curvature c \[m\] (DynamicForceSensor's names).
 pub const BEAM_PARAMETERS: [&str; 6] = [
@@ -883,6 +891,13 @@ fn fmu_beam(inst: &mut Instance, md: &ModelDescription) -> std::result::Result<F
             strain_per_curvature: g[1],
         });
     }
+    // The grey-box ends, where the FMU declares them (0: rigid clamp, free tip).
+    let mut ends = [0.0; 4];
+    for (i, n) in BOUNDARY_PARAMETERS.iter().enumerate() {
+        if let Some(var) = sensor_variable(md, n) {
+            check("fmi2GetReal", inst.get_real(&[var.vr], &mut ends[i..i + 1]))?;
+        }
+    }
     Ok(FmuPlant {
         gauges,
         loads: m,
@@ -891,7 +906,7 @@ fn fmu_beam(inst: &mut Instance, md: &ModelDescription) -> std::result::Result<F
             ei: v[1],
             mass_per_length: v[2],
             damping: v[3],
-            boundary: Default::default(),
+            boundary: dynfts_core::beam::Boundary::from_array(ends),
         },
         h: v[4],
         c: v[5],

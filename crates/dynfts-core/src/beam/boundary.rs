@@ -80,18 +80,21 @@ impl Boundary {
 
     /// Checks every field is finite and non-negative.
     pub fn validate(&self) -> Result<()> {
-        NON_NEGATIVE.check(
+        self.validate_named([
             "clamp rotational compliance",
-            self.clamp_rotation_compliance,
-            "rad/(N m)",
-        )?;
-        NON_NEGATIVE.check(
             "clamp translational compliance",
-            self.clamp_translation_compliance,
-            "m/N",
-        )?;
-        NON_NEGATIVE.check("tip mass", self.tip_mass, "kg")?;
-        NON_NEGATIVE.check("tip rotary inertia", self.tip_inertia, "kg m^2")?;
+            "tip mass",
+            "tip rotary inertia",
+        ])
+    }
+
+    /// [`Boundary::validate`], each field named in messages as `names` give them (in
+    /// field order), such as an FMU's variables.
+    pub fn validate_named(&self, names: [&str; 4]) -> Result<()> {
+        let units = ["rad/(N m)", "m/N", "kg", "kg m^2"];
+        for ((name, unit), v) in names.iter().zip(units).zip(self.to_array()) {
+            NON_NEGATIVE.check(name, v, unit)?;
+        }
         Ok(())
     }
 

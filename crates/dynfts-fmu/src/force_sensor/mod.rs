@@ -11,7 +11,7 @@ pub mod variables3;
 
 pub use variables::vr;
 
-use dynfts_core::beam::{self, Beam};
+use dynfts_core::beam::{self, Beam, Boundary};
 use dynfts_core::design::multi::multi_sigma_min;
 use dynfts_core::design::{MAX_DESIGN_MODES, require_minimum_phase, sigma_min};
 use dynfts_core::error::{Error, format_intervals};
@@ -288,6 +288,10 @@ impl ForceSensorFmu {
     /// The validated model, named by FMI variables.
     fn build_model(&self) -> Result<ModalModel, String> {
         let e = |e: Error| e.to_string();
+        self.beam
+            .boundary
+            .validate_named(variables::BOUNDARY_NAMES)
+            .map_err(e)?;
         self.beam.validate_named(variables::BEAM_NAMES).map_err(e)?;
         Bound::open(0.0, self.beam.length)
             .check(
@@ -519,6 +523,9 @@ impl Model for ForceSensorFmu {
                 .and_then(|run| run.stream.load_std((r - vr::FORCE_STD) as usize))
                 .unwrap_or(0.0),
             vr::MOMENT_QUASI_STATIC => self.moment_quasi_static,
+            r if (vr::BEAM_BOUNDARY..vr::BEAM_BOUNDARY + 4).contains(&r) => {
+                self.beam.boundary.to_array()[(r - vr::BEAM_BOUNDARY) as usize]
+            }
             vr::ALPHA_ACTIVE => match self.run.as_ref().map(|r| &r.stream) {
                 Some(stream) => stream.alpha_active(self.alpha),
                 None if self.is_kalman() => 0.0,
@@ -580,6 +587,11 @@ impl Model for ForceSensorFmu {
             vr::STRAIN => self.strain = v,
             vr::GAUGE_NOISE_STD => self.noise_std = v,
             vr::KALMAN_FORCE_RATE_STD => self.kalman_force_rate_std = v,
+            r if (vr::BEAM_BOUNDARY..vr::BEAM_BOUNDARY + 4).contains(&r) => {
+                let mut b = self.beam.boundary.to_array();
+                b[(r - vr::BEAM_BOUNDARY) as usize] = v;
+                self.beam.boundary = Boundary::from_array(b);
+            }
             r => {
                 if !self.modal.set(r, v) {
                     self.multi.set(r, v);

@@ -4,7 +4,8 @@
 //! earlier release (a test round-trips it, the fuzz corpus holds old states); when the
 //! damping or experimental-model parameters differ from their defaults, the marker 2
 //! and their 51 values (damping.model, model.kind, the four arrays, the residual) come
-//! before the flag, which old states never hold there.
+//! before the flag, which old states never hold there; so do the several gauges' block
+//! (marker 3) and the grey-box ends' four values (marker 4), each only when set.
 
 use super::gauges::GaugeParameters;
 use super::{ARRAY_LEN, ForceSensorFmu, ModalParameters, Run};
@@ -15,6 +16,8 @@ const EXTENSION: f64 = 2.0;
 /// Marks the several-gauges block (gauges, loads, gauges 2..4, the moment's rate and
 /// outputs).
 const MULTI_EXTENSION: f64 = 3.0;
+/// Marks the grey-box ends' block (the four of `beam.boundary`).
+const BOUNDARY_EXTENSION: f64 = 4.0;
 use dynfts_fmi::export::Model;
 
 /// Appends the state of `m`.
@@ -66,6 +69,12 @@ pub fn save(m: &ForceSensorFmu, out: &mut Vec<u8>) {
         put(m.multi.moment_rate_std);
         put(m.moment);
         put(m.moment_quasi_static);
+    }
+    if !m.beam.boundary.is_ideal() {
+        put(BOUNDARY_EXTENSION);
+        for v in m.beam.boundary.to_array() {
+            put(v);
+        }
     }
     match &m.run {
         None => put(0.0),
@@ -135,6 +144,14 @@ pub fn load(bytes: &[u8]) -> Result<ForceSensorFmu, String> {
         m.multi.moment_rate_std = get()?;
         m.moment = get()?;
         m.moment_quasi_static = get()?;
+        flag = get()?;
+    }
+    if flag == BOUNDARY_EXTENSION {
+        let mut b = [0.0; 4];
+        for v in &mut b {
+            *v = get()?;
+        }
+        m.beam.boundary = dynfts_core::beam::Boundary::from_array(b);
         flag = get()?;
     }
     if flag != 0.0 {

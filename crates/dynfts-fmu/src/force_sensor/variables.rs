@@ -12,6 +12,15 @@ pub const BEAM_NAMES: [&str; 4] = [
     "beam.damping",
 ];
 
+/// The beam's grey-box ends, in [`dynfts_core::beam::Boundary`]'s field order (0: a rigid
+/// clamp, a free tip).
+pub const BOUNDARY_NAMES: [&str; 4] = [
+    "beam.clampRotationCompliance",
+    "beam.clampTranslationCompliance",
+    "beam.tipMass",
+    "beam.tipInertia",
+];
+
 /// Value references.
 pub mod vr {
     /// `beam.length` \[m\].
@@ -74,6 +83,9 @@ pub mod vr {
     pub const FORCE_STD: u32 = 29;
     /// `momentStd` \[N.m\].
     pub const MOMENT_STD: u32 = 30;
+    /// `beam.clampRotationCompliance` \[rad/(N.m)\], then `.clampTranslationCompliance`
+    /// \[m/N\], `.tipMass` \[kg\] and `.tipInertia` \[kg.m2\].
+    pub const BEAM_BOUNDARY: u32 = 31;
     /// gaugeK.position is GAUGE_BLOCK + 10 (K - 2), then .strainPerCurvature and .strain.
     pub const GAUGE_BLOCK: u32 = 900;
     /// damping.ratio\[k\] is DAMPING_RATIO + k - 1.
@@ -93,7 +105,7 @@ pub mod vr {
 }
 
 /// Every variable, sorted by value reference, as `modelDescription.xml` declares them.
-pub static VARIABLES: [Variable; 112] = [
+pub static VARIABLES: [Variable; 116] = [
     fixed("beam.length", vr::BEAM_LENGTH),
     fixed("beam.EI", vr::BEAM_EI),
     fixed("beam.massPerLength", vr::BEAM_MASS_PER_LENGTH),
@@ -244,6 +256,10 @@ pub static VARIABLES: [Variable; 112] = [
         Causality::Output,
         Variability::Continuous,
     ),
+    fixed(BOUNDARY_NAMES[0], vr::BEAM_BOUNDARY),
+    fixed(BOUNDARY_NAMES[1], vr::BEAM_BOUNDARY + 1),
+    fixed(BOUNDARY_NAMES[2], vr::BEAM_BOUNDARY + 2),
+    fixed(BOUNDARY_NAMES[3], vr::BEAM_BOUNDARY + 3),
     local("estimator.q[1]", 100),
     local("estimator.q[2]", 101),
     local("estimator.q[3]", 102),
@@ -346,23 +362,23 @@ pub static VARIABLES: [Variable; 112] = [
     ),
 ];
 
-/// Position of value reference `r` in [`VARIABLES`]: 1..=30, then q[1..12] from 100,
+/// Position of value reference `r` in [`VARIABLES`]: 1..=34, then q[1..12] from 100,
 /// qdot[1..12] from 200, alphaActive at 300, the four 12-entry parameter arrays from
 /// 400, 500, 600 and 700, and gauges 2..4 (three variables each) from 900.
 #[inline]
 pub fn index(r: u32) -> Option<usize> {
     match r {
-        1..=30 => Some(r as usize - 1),
-        100..=111 => Some(30 + (r - 100) as usize),
-        200..=211 => Some(42 + (r - 200) as usize),
-        300 => Some(54),
-        400..=411 => Some(55 + (r - 400) as usize),
-        500..=511 => Some(67 + (r - 500) as usize),
-        600..=611 => Some(79 + (r - 600) as usize),
-        700..=711 => Some(91 + (r - 700) as usize),
-        900..=902 => Some(103 + (r - 900) as usize),
-        910..=912 => Some(106 + (r - 910) as usize),
-        920..=922 => Some(109 + (r - 920) as usize),
+        1..=34 => Some(r as usize - 1),
+        100..=111 => Some(34 + (r - 100) as usize),
+        200..=211 => Some(46 + (r - 200) as usize),
+        300 => Some(58),
+        400..=411 => Some(59 + (r - 400) as usize),
+        500..=511 => Some(71 + (r - 500) as usize),
+        600..=611 => Some(83 + (r - 600) as usize),
+        700..=711 => Some(95 + (r - 700) as usize),
+        900..=902 => Some(107 + (r - 900) as usize),
+        910..=912 => Some(110 + (r - 910) as usize),
+        920..=922 => Some(113 + (r - 920) as usize),
         _ => None,
     }
 }

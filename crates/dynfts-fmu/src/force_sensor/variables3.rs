@@ -13,20 +13,20 @@ const GAUGES: Shape = Shape::Structural(24);
 /// the table); [`index`] gives the same places by formula, with no table to load.
 pub static INDEX3: [u8; dynfts_fmi::fmi3::INDEXED] = dynfts_fmi::fmi3::index(&VARIABLES3);
 
-/// Position of value reference `r` in [`VARIABLES3`]: time and the scalars 1..=30 at
+/// Position of value reference `r` in [`VARIABLES3`]: time and the scalars 1..=34 at
 /// their own value reference, then the arrays at 100, 200, ..., 700 (a test checks this
 /// against [`INDEX3`]).
 #[inline]
 pub fn index(r: u32) -> Option<usize> {
     match r {
-        0..=30 => Some(r as usize),
-        100 | 200 | 300 | 400 | 500 | 600 | 700 => Some(30 + (r / 100) as usize),
+        0..=34 => Some(r as usize),
+        100 | 200 | 300 | 400 | 500 | 600 | 700 => Some(34 + (r / 100) as usize),
         _ => None,
     }
 }
 
 /// Every FMI 3.0 variable, sorted by value reference.
-pub static VARIABLES3: [Variable; 38] = [
+pub static VARIABLES3: [Variable; 42] = [
     TIME,
     var(
         "beam.length",
@@ -297,6 +297,42 @@ pub static VARIABLES3: [Variable; 38] = [
         Variability::Continuous,
         Shape::Scalar,
         &[30],
+    ),
+    var(
+        "beam.clampRotationCompliance",
+        31,
+        Type::Float64,
+        Causality::Parameter,
+        Variability::Fixed,
+        Shape::Scalar,
+        &[31],
+    ),
+    var(
+        "beam.clampTranslationCompliance",
+        32,
+        Type::Float64,
+        Causality::Parameter,
+        Variability::Fixed,
+        Shape::Scalar,
+        &[32],
+    ),
+    var(
+        "beam.tipMass",
+        33,
+        Type::Float64,
+        Causality::Parameter,
+        Variability::Fixed,
+        Shape::Scalar,
+        &[33],
+    ),
+    var(
+        "beam.tipInertia",
+        34,
+        Type::Float64,
+        Causality::Parameter,
+        Variability::Fixed,
+        Shape::Scalar,
+        &[34],
     ),
     var(
         "estimator.q",
