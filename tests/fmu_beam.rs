@@ -142,7 +142,55 @@ fn a_non_finite_input_holds_the_last_finite_value_with_a_warning() {
 
 #[test]
 fn the_state_survives_get_set_and_serialisation_bit_for_bit() {
-    let (mut a, _) = beam(&[(vr::GAUGES, 2)], &[(vr::FORCE, 1.0)]);
+    state_round_trip(&[(vr::GAUGES, 2)], &[(vr::FORCE, 1.0)]);
+}
+
+/// The grey-box ends (beam.clampRotationCompliance .. beam.tipInertia): the static tip
+/// deflection and slope of a cantilever on springs have closed forms, F (L^3 / (3 EI) +
+/// 1/k_t + L^2/k_r) and T (L / EI + 1/k_r), whatever the tip body; and the ends travel
+/// with a serialised state into an instance that was never told them.
+#[test]
+fn a_compliant_clamp_gives_the_closed_form_static_response_and_travels_with_the_state() {
+    let (kr, kt, mass, inertia) = (800.0, 1.7e6, 0.002, 1e-7);
+    let ends: Vec<(u32, f64)> = (vr::BEAM_BOUNDARY..)
+        .zip([1.0 / kr, 1.0 / kt, mass, inertia])
+        .collect();
+    let b = steel();
+    let n = 50;
+    let with = |extra: (u32, f64)| {
+        let mut reals = ends.clone();
+        reals.push(extra);
+        let (inst, s) = beam(&[(vr::MODES, n)], &reals);
+        assert_eq!(s, OK, "{}", inst.log());
+        inst
+    };
+    let deflection = with((vr::FORCE, 10.0)).real(vr::TIP_DEFLECTION);
+    let exact = 10.0 * (b.length.powi(3) / (3.0 * b.ei) + 1.0 / kt + b.length.powi(2) / kr);
+    // The ideal beam's 50-mode shortfall is 3e-7; the springs add 45 % here.
+    assert!(
+        (deflection / exact - 1.0).abs() < 1e-5,
+        "{deflection} vs {exact}"
+    );
+    let slope = with((vr::MOMENT, 2.0)).real(vr::TIP_SLOPE);
+    let exact = 2.0 * (b.length / b.ei + 1.0 / kr);
+    assert!(
+        slope < exact && slope > exact * (1.0 - 0.05 * 12.0 / n as f64),
+        "{slope} vs {exact}"
+    );
+    let mut reals = ends.clone();
+    reals.push((vr::FORCE, 1.0));
+    state_round_trip(&[(vr::GAUGES, 2)], &reals);
+    // A negative tip mass is refused by name.
+    let (inst, s) = beam(&[], &[(vr::BEAM_BOUNDARY + 2, -1.0)]);
+    assert_eq!(s, ERROR);
+    assert!(inst.log().contains("beam.tipMass"), "{}", inst.log());
+}
+
+/// Drives an instance with `ints` and `reals`, saves its state, and checks that the
+/// continuation is the same bit for bit after fmi2SetFMUstate and after serialising it
+/// into a fresh instance; a truncated state is refused.
+fn state_round_trip(ints: &[(u32, i32)], reals: &[(u32, f64)]) {
+    let (mut a, _) = beam(ints, reals);
     let h = 5e-4;
     let drive = |inst: &mut Instance, j: usize| {
         let f = if j % 50 < 3 { 20.0 } else { 0.5 };

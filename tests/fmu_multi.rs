@@ -96,7 +96,7 @@ fn force_and_moment_from_two_gauges_are_the_librarys_and_survive_serialisation()
     the_librarys_stream_through_the_fmu(beam::steel().beam, &[]);
 }
 
-/// The grey-box ends are FMU parameters (beam.clampRotationCompliance, ... at 31..34):
+/// The grey-box ends are FMU parameters (beam.clampRotationCompliance, ... at 32..35):
 /// a compliant clamp and a tip body give the library's numbers, and come back with a
 /// serialised state into an instance that was never told them.
 #[test]
@@ -106,11 +106,11 @@ fn the_grey_box_ends_are_fmu_parameters_and_travel_with_the_state() {
         boundary: ends,
         ..beam::steel().beam
     };
-    let reals: Vec<(u32, f64)> = (31..).zip(ends.to_array()).collect();
+    let reals: Vec<(u32, f64)> = (32..).zip(ends.to_array()).collect();
     the_librarys_stream_through_the_fmu(compliant, &reals);
     // A negative tip mass is refused at initialisation, by name.
     unsafe {
-        let (c, st) = instance(&[(GAUGES, 2), (LOADS, 2)], &[(33, -1e-3)], [0.0, 0.0]);
+        let (c, st) = instance(&[(GAUGES, 2), (LOADS, 2)], &[(34, -1e-3)], [0.0, 0.0]);
         assert_eq!(st, Status::Error);
         fmi2FreeInstance(c);
     }

@@ -28,6 +28,10 @@
     <Unit name="N.m2"><BaseUnit kg="1" m="3" s="-2"/></Unit>
     <Unit name="N.m2.s"><BaseUnit kg="1" m="3" s="-1"/></Unit>
     <Unit name="kg/m"><BaseUnit kg="1" m="-1"/></Unit>
+    <Unit name="rad/(N.m)"><BaseUnit kg="-1" m="-2" s="2"/></Unit>
+    <Unit name="m/N"><BaseUnit kg="-1" s="2"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
   </UnitDefinitions>
 
   <LogCategories>
@@ -116,106 +120,126 @@
       <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
     <!-- 16 -->
+    <ScalarVariable name="beam.clampRotationCompliance" valueReference="32" causality="parameter" variability="fixed" initial="exact"
+      description="Clamp rotational compliance 1/k_r [rad/(N m)], &gt;= 0; 0 (the default) is a rigid clamp in rotation">
+      <Real start="0" unit="rad/(N.m)" min="0"/>
+    </ScalarVariable>
+    <!-- 17 -->
+    <ScalarVariable name="beam.clampTranslationCompliance" valueReference="33" causality="parameter" variability="fixed" initial="exact"
+      description="Clamp translational compliance 1/k_t [m/N], &gt;= 0; 0 (the default) is a rigid clamp in translation">
+      <Real start="0" unit="m/N" min="0"/>
+    </ScalarVariable>
+    <!-- 18 -->
+    <ScalarVariable name="beam.tipMass" valueReference="34" causality="parameter" variability="fixed" initial="exact"
+      description="Mass of a body at the tip M [kg], &gt;= 0; 0 (the default) is a free tip">
+      <Real start="0" unit="kg" min="0"/>
+    </ScalarVariable>
+    <!-- 19 -->
+    <ScalarVariable name="beam.tipInertia" valueReference="35" causality="parameter" variability="fixed" initial="exact"
+      description="Rotary inertia of the tip body about the beam's end J [kg m2], &gt;= 0 (default 0)">
+      <Real start="0" unit="kg.m2" min="0"/>
+    </ScalarVariable>
+    <!-- 20 -->
     <ScalarVariable name="damping.ratio[1]" valueReference="400" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 1 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 17 -->
+    <!-- 21 -->
     <ScalarVariable name="damping.ratio[2]" valueReference="401" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 2 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 18 -->
+    <!-- 22 -->
     <ScalarVariable name="damping.ratio[3]" valueReference="402" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 3 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 19 -->
+    <!-- 23 -->
     <ScalarVariable name="damping.ratio[4]" valueReference="403" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 4 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 20 -->
+    <!-- 24 -->
     <ScalarVariable name="damping.ratio[5]" valueReference="404" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 5 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 21 -->
+    <!-- 25 -->
     <ScalarVariable name="damping.ratio[6]" valueReference="405" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 6 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 22 -->
+    <!-- 26 -->
     <ScalarVariable name="damping.ratio[7]" valueReference="406" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 7 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 23 -->
+    <!-- 27 -->
     <ScalarVariable name="damping.ratio[8]" valueReference="407" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 8 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 24 -->
+    <!-- 28 -->
     <ScalarVariable name="damping.ratio[9]" valueReference="408" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 9 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 25 -->
+    <!-- 29 -->
     <ScalarVariable name="damping.ratio[10]" valueReference="409" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 10 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 26 -->
+    <!-- 30 -->
     <ScalarVariable name="damping.ratio[11]" valueReference="410" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 11 with damping.model = 1 [1], in [0, 1)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 27 -->
+    <!-- 31 -->
     <ScalarVariable name="damping.ratio[12]" valueReference="411" causality="parameter" variability="fixed" initial="exact"
       description="Damping ratio of mode 12 with damping.model = 1 [1], in [0, 1) (also modes 13 to 50)">
       <Real start="0.005" unit="1"/>
     </ScalarVariable>
-    <!-- 28 -->
+    <!-- 32 -->
     <ScalarVariable name="gauge2.position" valueReference="900" causality="parameter" variability="fixed" initial="exact"
       description="Gauge 2: position h2 [m] from the clamp, in (0, beam.length) (used with gauges &gt;= 2)">
       <Real start="0.15" unit="m"/>
     </ScalarVariable>
-    <!-- 29 -->
+    <!-- 33 -->
     <ScalarVariable name="gauge2.strainPerCurvature" valueReference="901" causality="parameter" variability="fixed" initial="exact"
       description="Gauge 2: strain per curvature c2 [m], non-zero (used with gauges &gt;= 2)">
       <Real start="0.001" unit="m"/>
     </ScalarVariable>
-    <!-- 30 -->
+    <!-- 34 -->
     <ScalarVariable name="gauge2.strain" valueReference="902" causality="output" variability="continuous" initial="calculated"
       description="Gauge 2: strain [1] at the communication point (0 with gauges &lt; 2)">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 31 -->
+    <!-- 35 -->
     <ScalarVariable name="gauge3.position" valueReference="910" causality="parameter" variability="fixed" initial="exact"
       description="Gauge 3: position h3 [m] from the clamp, in (0, beam.length) (used with gauges &gt;= 3)">
       <Real start="0.05" unit="m"/>
     </ScalarVariable>
-    <!-- 32 -->
+    <!-- 36 -->
     <ScalarVariable name="gauge3.strainPerCurvature" valueReference="911" causality="parameter" variability="fixed" initial="exact"
       description="Gauge 3: strain per curvature c3 [m], non-zero (used with gauges &gt;= 3)">
       <Real start="0.001" unit="m"/>
     </ScalarVariable>
-    <!-- 33 -->
+    <!-- 37 -->
     <ScalarVariable name="gauge3.strain" valueReference="912" causality="output" variability="continuous" initial="calculated"
       description="Gauge 3: strain [1] at the communication point (0 with gauges &lt; 3)">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 34 -->
+    <!-- 38 -->
     <ScalarVariable name="gauge4.position" valueReference="920" causality="parameter" variability="fixed" initial="exact"
       description="Gauge 4: position h4 [m] from the clamp, in (0, beam.length) (used with gauges &gt;= 4)">
       <Real start="0.18" unit="m"/>
     </ScalarVariable>
-    <!-- 35 -->
+    <!-- 39 -->
     <ScalarVariable name="gauge4.strainPerCurvature" valueReference="921" causality="parameter" variability="fixed" initial="exact"
       description="Gauge 4: strain per curvature c4 [m], non-zero (used with gauges &gt;= 4)">
       <Real start="0.001" unit="m"/>
     </ScalarVariable>
-    <!-- 36 -->
+    <!-- 40 -->
     <ScalarVariable name="gauge4.strain" valueReference="922" causality="output" variability="continuous" initial="calculated"
       description="Gauge 4: strain [1] at the communication point (0 with gauges &lt; 4)">
       <Real unit="1"/>
@@ -227,17 +251,17 @@
       <Unknown index="8" dependencies=""/>
       <Unknown index="13" dependencies=""/>
       <Unknown index="14" dependencies=""/>
-      <Unknown index="30" dependencies=""/>
-      <Unknown index="33" dependencies=""/>
-      <Unknown index="36" dependencies=""/>
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="8"/>
       <Unknown index="13"/>
       <Unknown index="14"/>
-      <Unknown index="30"/>
-      <Unknown index="33"/>
-      <Unknown index="36"/>
+      <Unknown index="34"/>
+      <Unknown index="37"/>
+      <Unknown index="40"/>
     </InitialUnknowns>
   </ModelStructure>
 

@@ -198,23 +198,23 @@
       description="Standard deviation of moment [N m] with the Kalman filter and loads = 2, as forceStd (0 with loads = 1)">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 31 -->
-    <ScalarVariable name="beam.clampRotationCompliance" valueReference="31" causality="parameter" variability="fixed" initial="exact"
+    <!-- 32 -->
+    <ScalarVariable name="beam.clampRotationCompliance" valueReference="32" causality="parameter" variability="fixed" initial="exact"
       description="Clamp rotational compliance 1/k_r [rad/(N m)], &gt;= 0; 0 (the default) is a rigid clamp in rotation (identify's grey-box ends: clampRotationCompliance)">
       <Real start="0" unit="rad/(N.m)" min="0"/>
     </ScalarVariable>
-    <!-- 32 -->
-    <ScalarVariable name="beam.clampTranslationCompliance" valueReference="32" causality="parameter" variability="fixed" initial="exact"
+    <!-- 33 -->
+    <ScalarVariable name="beam.clampTranslationCompliance" valueReference="33" causality="parameter" variability="fixed" initial="exact"
       description="Clamp translational compliance 1/k_t [m/N], &gt;= 0; 0 (the default) is a rigid clamp in translation">
       <Real start="0" unit="m/N" min="0"/>
     </ScalarVariable>
-    <!-- 33 -->
-    <ScalarVariable name="beam.tipMass" valueReference="33" causality="parameter" variability="fixed" initial="exact"
+    <!-- 34 -->
+    <ScalarVariable name="beam.tipMass" valueReference="34" causality="parameter" variability="fixed" initial="exact"
       description="Mass of a body at the tip M [kg], &gt;= 0; 0 (the default) is a free tip">
       <Real start="0" unit="kg" min="0"/>
     </ScalarVariable>
-    <!-- 34 -->
-    <ScalarVariable name="beam.tipInertia" valueReference="34" causality="parameter" variability="fixed" initial="exact"
+    <!-- 35 -->
+    <ScalarVariable name="beam.tipInertia" valueReference="35" causality="parameter" variability="fixed" initial="exact"
       description="Rotary inertia of the tip body about the beam's end J [kg m2], &gt;= 0 (default 0)">
       <Real start="0" unit="kg.m2" min="0"/>
     </ScalarVariable>

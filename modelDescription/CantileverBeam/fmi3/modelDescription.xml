@@ -28,6 +28,10 @@
     <Unit name="N.m2"><BaseUnit kg="1" m="3" s="-2"/></Unit>
     <Unit name="N.m2.s"><BaseUnit kg="1" m="3" s="-1"/></Unit>
     <Unit name="kg/m"><BaseUnit kg="1" m="-1"/></Unit>
+    <Unit name="rad/(N.m)"><BaseUnit kg="-1" m="-2" s="2"/></Unit>
+    <Unit name="m/N"><BaseUnit kg="-1" s="2"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
   </UnitDefinitions>
 
   <LogCategories>
@@ -78,6 +82,14 @@
       initial="calculated" unit="1" description="Tip slope w'(L) [1] at the communication point"/>
     <Int32 name="input.hold" valueReference="31" causality="parameter" variability="fixed"
       initial="exact" start="0" min="0" max="1" description="How an input moves over a step the master gives no derivative for: 0 = held (zero-order hold), 1 = the straight line from its value at the previous communication point to the one set now (the first-order hold one step late: FMI 3.0 has no input derivatives)"/>
+    <Float64 name="beam.clampRotationCompliance" valueReference="32" causality="parameter" variability="fixed"
+      initial="exact" start="0" min="0" unit="rad/(N.m)" description="Clamp rotational compliance 1/k_r [rad/(N m)], &gt;= 0; 0 (the default) is a rigid clamp in rotation"/>
+    <Float64 name="beam.clampTranslationCompliance" valueReference="33" causality="parameter" variability="fixed"
+      initial="exact" start="0" min="0" unit="m/N" description="Clamp translational compliance 1/k_t [m/N], &gt;= 0; 0 (the default) is a rigid clamp in translation"/>
+    <Float64 name="beam.tipMass" valueReference="34" causality="parameter" variability="fixed"
+      initial="exact" start="0" min="0" unit="kg" description="Mass of a body at the tip M [kg], &gt;= 0; 0 (the default) is a free tip"/>
+    <Float64 name="beam.tipInertia" valueReference="35" causality="parameter" variability="fixed"
+      initial="exact" start="0" min="0" unit="kg.m2" description="Rotary inertia of the tip body about the beam's end J [kg m2], &gt;= 0 (default 0)"/>
     <Float64 name="damping.ratio" valueReference="400" causality="parameter" variability="fixed"
       initial="exact" start="0.005 0.005 0.005 0.005 0.005 0.005 0.005 0.005 0.005 0.005 0.005 0.005" unit="1" description="Damping ratio of each mode with damping.model = 1 [1], in [0, 1); element k is mode k (12 elements)">
       <Dimension start="12"/>

@@ -116,13 +116,13 @@
       unit="N" description="Standard deviation of force [N] with the Kalman filter: its steady-state posterior under its own model (white gauge noise, a random-walk force), which leaves out model error and the parameters' uncertainty; 0 where none is known: with eq. (12), and until the filter is built at the second step (the first re-takes the sample of initialisation; the sampling period is known from the second)"/>
     <Float64 name="momentStd" valueReference="30" causality="output" variability="continuous"
       unit="N.m" description="Standard deviation of moment [N m] with the Kalman filter and loads = 2, as forceStd (0 with loads = 1)"/>
-    <Float64 name="beam.clampRotationCompliance" valueReference="31" causality="parameter" variability="fixed"
+    <Float64 name="beam.clampRotationCompliance" valueReference="32" causality="parameter" variability="fixed"
       initial="exact" start="0" min="0" unit="rad/(N.m)" description="Clamp rotational compliance 1/k_r [rad/(N m)], &gt;= 0; 0 (the default) is a rigid clamp in rotation (identify's grey-box ends: clampRotationCompliance)"/>
-    <Float64 name="beam.clampTranslationCompliance" valueReference="32" causality="parameter" variability="fixed"
+    <Float64 name="beam.clampTranslationCompliance" valueReference="33" causality="parameter" variability="fixed"
       initial="exact" start="0" min="0" unit="m/N" description="Clamp translational compliance 1/k_t [m/N], &gt;= 0; 0 (the default) is a rigid clamp in translation"/>
-    <Float64 name="beam.tipMass" valueReference="33" causality="parameter" variability="fixed"
+    <Float64 name="beam.tipMass" valueReference="34" causality="parameter" variability="fixed"
       initial="exact" start="0" min="0" unit="kg" description="Mass of a body at the tip M [kg], &gt;= 0; 0 (the default) is a free tip"/>
-    <Float64 name="beam.tipInertia" valueReference="34" causality="parameter" variability="fixed"
+    <Float64 name="beam.tipInertia" valueReference="35" causality="parameter" variability="fixed"
       initial="exact" start="0" min="0" unit="kg.m2" description="Rotary inertia of the tip body about the beam's end J [kg m2], &gt;= 0 (default 0)"/>
     <Float64 name="estimator.q" valueReference="100" causality="local" variability="continuous"
       initial="calculated" description="Estimator modal displacement of each mode [kg^1/2 m] (mass-normalised modes); 0 beyond modes; element k is mode k (12 elements)">

@@ -15,8 +15,8 @@ pub mod variables3;
 
 use crate::force_sensor::ARRAY_LEN;
 use crate::force_sensor::gauges::gauge_names;
-use crate::force_sensor::variables::BEAM_NAMES;
-use dynfts_core::beam::{self, Beam};
+use crate::force_sensor::variables::{BEAM_NAMES, BOUNDARY_NAMES};
+use dynfts_core::beam::{self, Beam, Boundary};
 use dynfts_core::error::Error;
 use dynfts_core::model::multi::{Gauge, MAX_GAUGES};
 use dynfts_core::model::plant::BeamPlant;
@@ -115,6 +115,10 @@ impl CantileverBeamFmu {
     /// The checked plant, each value named by its FMI variable.
     fn build_plant(&self) -> Result<BeamPlant, String> {
         let e = |e: Error| e.to_string();
+        self.beam
+            .boundary
+            .validate_named(BOUNDARY_NAMES)
+            .map_err(e)?;
         self.beam.validate_named(BEAM_NAMES).map_err(e)?;
         let n = check_count("modes", self.modes as i64, 1, MAX_MODES).map_err(e)?;
         check_count("damping.model", self.damping_model as i64, 0, 1).map_err(e)?;
@@ -195,6 +199,9 @@ impl Model for CantileverBeamFmu {
             vr::MOMENT => self.moment,
             vr::TIP_DEFLECTION => self.tip_deflection,
             vr::TIP_SLOPE => self.tip_slope,
+            r if (vr::BEAM_BOUNDARY..vr::BEAM_BOUNDARY + 4).contains(&r) => {
+                self.beam.boundary.to_array()[(r - vr::BEAM_BOUNDARY) as usize]
+            }
             r if (vr::DAMPING_RATIO..vr::DAMPING_RATIO + ARRAY_LEN as u32).contains(&r) => {
                 self.damping_ratio[(r - vr::DAMPING_RATIO) as usize]
             }
@@ -223,6 +230,11 @@ impl Model for CantileverBeamFmu {
             vr::BEAM_DAMPING => self.beam.damping = v,
             vr::FORCE => self.force = v,
             vr::MOMENT => self.moment = v,
+            r if (vr::BEAM_BOUNDARY..vr::BEAM_BOUNDARY + 4).contains(&r) => {
+                let mut b = self.beam.boundary.to_array();
+                b[(r - vr::BEAM_BOUNDARY) as usize] = v;
+                self.beam.boundary = Boundary::from_array(b);
+            }
             r if (vr::DAMPING_RATIO..vr::DAMPING_RATIO + ARRAY_LEN as u32).contains(&r) => {
                 self.damping_ratio[(r - vr::DAMPING_RATIO) as usize] = v
             }
@@ -347,6 +359,14 @@ impl Model for CantileverBeamFmu {
         for v in self.parameters() {
             put(v);
         }
+        // The grey-box ends only where set, before the run's flag (0 or 1): older states
+        // are read as they were.
+        if !self.beam.boundary.is_ideal() {
+            put(BOUNDARY_MARKER);
+            for v in self.beam.boundary.to_array() {
+                put(v);
+            }
+        }
         match &self.run {
             None => put(0.0),
             Some(run) => {
@@ -376,7 +396,16 @@ impl Model for CantileverBeamFmu {
             *p = get()?;
         }
         m.set_parameters(&params)?;
-        if get()? != 0.0 {
+        let mut flag = get()?;
+        if flag == BOUNDARY_MARKER {
+            let mut b = [0.0; 4];
+            for v in &mut b {
+                *v = get()?;
+            }
+            m.beam.boundary = Boundary::from_array(b);
+            flag = get()?;
+        }
+        if flag != 0.0 {
             let mut plant = m.build_plant()?;
             let (time, held) = (get()?, [get()?, get()?]);
             let mut state = vec![[0.0; 2]; plant.model().modes()];
@@ -396,6 +425,9 @@ impl Model for CantileverBeamFmu {
         Ok(m)
     }
 }
+
+/// Marks the grey-box ends' four values in a state.
+const BOUNDARY_MARKER: f64 = 4.0;
 
 /// Values [`CantileverBeamFmu::parameters`] writes.
 const PARAMETER_COUNT: usize = 9 + ARRAY_LEN + 3 * MAX_GAUGES + 5;

@@ -3,6 +3,7 @@
 //! entry). Names and value references shared with DynamicForceSensor are the sensor's,
 //! so one parameter set (and one SSP parameter list) serves both.
 
+use crate::force_sensor::variables::BOUNDARY_NAMES;
 use dynfts_fmi::variable::{Variable, fixed, input, integer, output};
 
 /// Value references.
@@ -37,6 +38,8 @@ pub mod vr {
     pub const TIP_SLOPE: u32 = 30;
     /// `input.hold`.
     pub const INPUT_HOLD: u32 = 31;
+    /// `beam.clampRotationCompliance` .. `beam.tipInertia`: the sensor's 32..35.
+    pub const BEAM_BOUNDARY: u32 = 32;
     /// damping.ratio\[k\] is DAMPING_RATIO + k - 1.
     pub const DAMPING_RATIO: u32 = 400;
     /// gaugeK.position is GAUGE_BLOCK + 10 (K - 2), then .strainPerCurvature and .strain.
@@ -44,7 +47,7 @@ pub mod vr {
 }
 
 /// Every variable, sorted by value reference.
-pub static VARIABLES: [Variable; 36] = [
+pub static VARIABLES: [Variable; 40] = [
     fixed("beam.length", vr::BEAM_LENGTH),
     fixed("beam.EI", vr::BEAM_EI),
     fixed("beam.massPerLength", vr::BEAM_MASS_PER_LENGTH),
@@ -60,6 +63,10 @@ pub static VARIABLES: [Variable; 36] = [
     output("tipDeflection", vr::TIP_DEFLECTION),
     output("tipSlope", vr::TIP_SLOPE),
     integer("input.hold", vr::INPUT_HOLD),
+    fixed(BOUNDARY_NAMES[0], vr::BEAM_BOUNDARY),
+    fixed(BOUNDARY_NAMES[1], vr::BEAM_BOUNDARY + 1),
+    fixed(BOUNDARY_NAMES[2], vr::BEAM_BOUNDARY + 2),
+    fixed(BOUNDARY_NAMES[3], vr::BEAM_BOUNDARY + 3),
     fixed("damping.ratio[1]", 400),
     fixed("damping.ratio[2]", 401),
     fixed("damping.ratio[3]", 402),

@@ -13,7 +13,7 @@ const GAUGES: Shape = Shape::Structural(24);
 pub static INDEX3: [u8; dynfts_fmi::fmi3::INDEXED] = dynfts_fmi::fmi3::index(&VARIABLES3);
 
 /// Every FMI 3.0 variable, sorted by value reference.
-pub static VARIABLES3: [Variable; 17] = [
+pub static VARIABLES3: [Variable; 21] = [
     TIME,
     var(
         "beam.length",
@@ -149,6 +149,42 @@ pub static VARIABLES3: [Variable; 17] = [
         Variability::Fixed,
         Shape::Scalar,
         &[31],
+    ),
+    var(
+        "beam.clampRotationCompliance",
+        32,
+        Type::Float64,
+        Causality::Parameter,
+        Variability::Fixed,
+        Shape::Scalar,
+        &[32],
+    ),
+    var(
+        "beam.clampTranslationCompliance",
+        33,
+        Type::Float64,
+        Causality::Parameter,
+        Variability::Fixed,
+        Shape::Scalar,
+        &[33],
+    ),
+    var(
+        "beam.tipMass",
+        34,
+        Type::Float64,
+        Causality::Parameter,
+        Variability::Fixed,
+        Shape::Scalar,
+        &[34],
+    ),
+    var(
+        "beam.tipInertia",
+        35,
+        Type::Float64,
+        Causality::Parameter,
+        Variability::Fixed,
+        Shape::Scalar,
+        &[35],
     ),
     var(
         "damping.ratio",

@@ -84,8 +84,9 @@ pub mod vr {
     /// `momentStd` \[N.m\].
     pub const MOMENT_STD: u32 = 30;
     /// `beam.clampRotationCompliance` \[rad/(N.m)\], then `.clampTranslationCompliance`
-    /// \[m/N\], `.tipMass` \[kg\] and `.tipInertia` \[kg.m2\].
-    pub const BEAM_BOUNDARY: u32 = 31;
+    /// \[m/N\], `.tipMass` \[kg\] and `.tipInertia` \[kg.m2\] (31 is CantileverBeam's
+    /// `input.hold`, which shares this numbering).
+    pub const BEAM_BOUNDARY: u32 = 32;
     /// gaugeK.position is GAUGE_BLOCK + 10 (K - 2), then .strainPerCurvature and .strain.
     pub const GAUGE_BLOCK: u32 = 900;
     /// damping.ratio\[k\] is DAMPING_RATIO + k - 1.
@@ -362,13 +363,14 @@ pub static VARIABLES: [Variable; 116] = [
     ),
 ];
 
-/// Position of value reference `r` in [`VARIABLES`]: 1..=34, then q[1..12] from 100,
+/// Position of value reference `r` in [`VARIABLES`]: 1..=30 and 32..=35, then q[1..12] from 100,
 /// qdot[1..12] from 200, alphaActive at 300, the four 12-entry parameter arrays from
 /// 400, 500, 600 and 700, and gauges 2..4 (three variables each) from 900.
 #[inline]
 pub fn index(r: u32) -> Option<usize> {
     match r {
-        1..=34 => Some(r as usize - 1),
+        1..=30 => Some(r as usize - 1),
+        32..=35 => Some(r as usize - 2),
         100..=111 => Some(34 + (r - 100) as usize),
         200..=211 => Some(46 + (r - 200) as usize),
         300 => Some(58),

@@ -13,13 +13,14 @@ const GAUGES: Shape = Shape::Structural(24);
 /// the table); [`index`] gives the same places by formula, with no table to load.
 pub static INDEX3: [u8; dynfts_fmi::fmi3::INDEXED] = dynfts_fmi::fmi3::index(&VARIABLES3);
 
-/// Position of value reference `r` in [`VARIABLES3`]: time and the scalars 1..=34 at
-/// their own value reference, then the arrays at 100, 200, ..., 700 (a test checks this
-/// against [`INDEX3`]).
+/// Position of value reference `r` in [`VARIABLES3`]: time and the scalars 1..=30 at
+/// their own value reference, 32..=35 one before it, then the arrays at 100, 200, ...,
+/// 700 (a test checks this against [`INDEX3`]).
 #[inline]
 pub fn index(r: u32) -> Option<usize> {
     match r {
-        0..=34 => Some(r as usize),
+        0..=30 => Some(r as usize),
+        32..=35 => Some(r as usize - 1),
         100 | 200 | 300 | 400 | 500 | 600 | 700 => Some(34 + (r / 100) as usize),
         _ => None,
     }
@@ -300,15 +301,6 @@ pub static VARIABLES3: [Variable; 42] = [
     ),
     var(
         "beam.clampRotationCompliance",
-        31,
-        Type::Float64,
-        Causality::Parameter,
-        Variability::Fixed,
-        Shape::Scalar,
-        &[31],
-    ),
-    var(
-        "beam.clampTranslationCompliance",
         32,
         Type::Float64,
         Causality::Parameter,
@@ -317,7 +309,7 @@ pub static VARIABLES3: [Variable; 42] = [
         &[32],
     ),
     var(
-        "beam.tipMass",
+        "beam.clampTranslationCompliance",
         33,
         Type::Float64,
         Causality::Parameter,
@@ -326,13 +318,22 @@ pub static VARIABLES3: [Variable; 42] = [
         &[33],
     ),
     var(
-        "beam.tipInertia",
+        "beam.tipMass",
         34,
         Type::Float64,
         Causality::Parameter,
         Variability::Fixed,
         Shape::Scalar,
         &[34],
+    ),
+    var(
+        "beam.tipInertia",
+        35,
+        Type::Float64,
+        Causality::Parameter,
+        Variability::Fixed,
+        Shape::Scalar,
+        &[35],
     ),
     var(
         "estimator.q",
