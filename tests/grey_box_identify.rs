@@ -349,21 +349,6 @@ fn commission_and_invert(fe: &FeBeam, label: &str) -> (f64, f64) {
     (worst, moment_rms)
 }
 
-struct Normal(u64);
-
-impl Normal {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        ((self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn draw(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-    }
-}
-
 /// The grey-box ends' uncertainty reaches force_std and moment_std: the params file
 /// carries each fitted end by its logarithm (`ln(name)`, its variance the report's
 /// relative standard error squared), invert propagates it with EI, the damping and the
@@ -497,7 +482,7 @@ fn the_ends_uncertainty_is_propagated_to_the_loads_std() {
         .expect("a positive definite covariance")
         .l();
     let (draws, samples) = (150, r.time.len());
-    let mut rng = Normal(0x9e37_79b9_7f4a_7c15);
+    let mut rng = common::Normal(0x9e37_79b9_7f4a_7c15);
     let mut moments = vec![[vec![0.0; samples], vec![0.0; samples]]; 2];
     for _ in 0..draws {
         let z = nalgebra::DVector::from_fn(n, |_, _| rng.draw());

@@ -143,22 +143,6 @@ fn write_rigid_record(path: &std::path::Path, impacts: Vec<(f64, f64, f64)>, bit
     std::fs::write(path, text).unwrap();
 }
 
-/// Standard normal draws (xorshift64* and Box-Muller), independent of dynfts's generator.
-struct Normal(u64);
-
-impl Normal {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        ((self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn draw(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-    }
-}
-
 #[test]
 fn the_identified_parameters_uncertainty_is_propagated_to_force_std() {
     use dynfts::app::config::{Settings, Spelling};
@@ -283,7 +267,7 @@ fn the_identified_parameters_uncertainty_is_propagated_to_force_std() {
     let m = nalgebra::DMatrix::from_fn(n, n, |a, b| sigma.matrix[a][b]);
     let l = m.cholesky().expect("a positive definite covariance").l();
     let draws = 200;
-    let mut rng = Normal(0x9e37_79b9_7f4a_7c15);
+    let mut rng = common::Normal(0x9e37_79b9_7f4a_7c15);
     let samples = strain.len();
     let (mut sum, mut sum2) = (vec![0.0; samples], vec![0.0; samples]);
     for _ in 0..draws {

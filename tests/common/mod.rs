@@ -128,3 +128,22 @@ pub fn read_csv_columns(path: &std::path::Path) -> std::collections::BTreeMap<St
     }
     names.into_iter().zip(cols).collect()
 }
+
+/// Standard normal draws (xorshift64* and Box-Muller), independent of dynfts's generator.
+pub struct Normal(pub u64);
+
+impl Normal {
+    /// A uniform draw in (0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        ((self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+
+    /// A standard normal draw.
+    pub fn draw(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+    }
+}

@@ -3,6 +3,7 @@
 //! the same scalars as the FMI 2.0 table, with the gauges' as arrays sized by the
 //! structural parameter `gauges` and the per-mode ones as arrays of 12.
 
+use crate::force_sensor::variables3::BOUNDARY3;
 use dynfts_fmi::fmi3::{Shape, TIME, Type, Variable, var};
 use dynfts_fmi::variable::{Causality, Variability};
 
@@ -150,42 +151,10 @@ pub static VARIABLES3: [Variable; 21] = [
         Shape::Scalar,
         &[31],
     ),
-    var(
-        "beam.clampRotationCompliance",
-        32,
-        Type::Float64,
-        Causality::Parameter,
-        Variability::Fixed,
-        Shape::Scalar,
-        &[32],
-    ),
-    var(
-        "beam.clampTranslationCompliance",
-        33,
-        Type::Float64,
-        Causality::Parameter,
-        Variability::Fixed,
-        Shape::Scalar,
-        &[33],
-    ),
-    var(
-        "beam.tipMass",
-        34,
-        Type::Float64,
-        Causality::Parameter,
-        Variability::Fixed,
-        Shape::Scalar,
-        &[34],
-    ),
-    var(
-        "beam.tipInertia",
-        35,
-        Type::Float64,
-        Causality::Parameter,
-        Variability::Fixed,
-        Shape::Scalar,
-        &[35],
-    ),
+    BOUNDARY3[0],
+    BOUNDARY3[1],
+    BOUNDARY3[2],
+    BOUNDARY3[3],
     var(
         "damping.ratio",
         400,

@@ -3,6 +3,7 @@
 //! the same scalars as the FMI 2.0 table, with the gauges' as arrays sized by the
 //! structural parameter `gauges` and the per-mode ones as arrays of 12.
 
+use super::variables::BOUNDARY_NAMES;
 use dynfts_fmi::fmi3::{Shape, TIME, Type, Variable, var};
 use dynfts_fmi::variable::{Causality, Variability};
 
@@ -24,6 +25,27 @@ pub fn index(r: u32) -> Option<usize> {
         100 | 200 | 300 | 400 | 500 | 600 | 700 => Some(34 + (r / 100) as usize),
         _ => None,
     }
+}
+
+/// The grey-box ends, Float64 fixed parameters at 32..35 (CantileverBeam's too), each
+/// the FMI 2.0 scalar of its value reference.
+pub const BOUNDARY3: [Variable; 4] = [
+    end(BOUNDARY_NAMES[0], 32, &[32]),
+    end(BOUNDARY_NAMES[1], 33, &[33]),
+    end(BOUNDARY_NAMES[2], 34, &[34]),
+    end(BOUNDARY_NAMES[3], 35, &[35]),
+];
+
+const fn end(name: &'static str, vr: u32, elements: &'static [u32]) -> Variable {
+    var(
+        name,
+        vr,
+        Type::Float64,
+        Causality::Parameter,
+        Variability::Fixed,
+        Shape::Scalar,
+        elements,
+    )
 }
 
 /// Every FMI 3.0 variable, sorted by value reference.
@@ -299,42 +321,10 @@ pub static VARIABLES3: [Variable; 42] = [
         Shape::Scalar,
         &[30],
     ),
-    var(
-        "beam.clampRotationCompliance",
-        32,
-        Type::Float64,
-        Causality::Parameter,
-        Variability::Fixed,
-        Shape::Scalar,
-        &[32],
-    ),
-    var(
-        "beam.clampTranslationCompliance",
-        33,
-        Type::Float64,
-        Causality::Parameter,
-        Variability::Fixed,
-        Shape::Scalar,
-        &[33],
-    ),
-    var(
-        "beam.tipMass",
-        34,
-        Type::Float64,
-        Causality::Parameter,
-        Variability::Fixed,
-        Shape::Scalar,
-        &[34],
-    ),
-    var(
-        "beam.tipInertia",
-        35,
-        Type::Float64,
-        Causality::Parameter,
-        Variability::Fixed,
-        Shape::Scalar,
-        &[35],
-    ),
+    BOUNDARY3[0],
+    BOUNDARY3[1],
+    BOUNDARY3[2],
+    BOUNDARY3[3],
     var(
         "estimator.q",
         100,
