@@ -19,19 +19,24 @@ fn rig() -> FeBeam {
 
 /// A 2 s hammer record of both gauges: taps of 2-4 ms, 16-bit strain.
 fn hammer(fe: &FeBeam, seed: u64) -> (Vec<f64>, Vec<Vec<f64>>) {
-    let rec = Recording {
-        rate: RATE,
-        duration: 2.0,
-        impacts: vec![(0.1, 0.003, 20.0), (0.9, 0.004, 12.0), (1.5, 0.002, 8.0)],
-        strain_bits: 16,
-        force_bits: 16,
-        strain_offset: 0.0,
-        strain_drift: 0.0,
-        force_offset: 0.0,
-        seed,
-    };
-    let r = fe.record_loads(&GAUGES, &rec, &|_| 0.0);
+    let impacts = vec![(0.1, 0.003, 20.0), (0.9, 0.004, 12.0), (1.5, 0.002, 8.0)];
+    let r = fe.record_loads(
+        &GAUGES,
+        &Recording::at_16_bits(RATE, 2.0, impacts, seed),
+        &|_| 0.0,
+    );
     (r.force, r.strain)
+}
+
+/// [`hammer`]'s record (seed 11) as the CSV identify reads.
+fn write_hammer(fe: &FeBeam, path: &std::path::Path) {
+    let (force, strains) = hammer(fe, 11);
+    let time: Vec<f64> = (0..force.len()).map(|j| j as f64 / RATE).collect();
+    common::write_columns(
+        path,
+        "time,force,strain_1,strain_2",
+        &[&time, &force, &strains[0], &strains[1]],
+    );
 }
 
 fn fit(fe: &FeBeam, boundary: BoundaryModel) -> GaugesFit {
@@ -266,30 +271,8 @@ fn the_commissioned_grey_box_beam_estimates_force_and_moment_together() {
 fn commission_and_invert(fe: &FeBeam, label: &str) -> (f64, f64) {
     let dir = std::env::temp_dir().join(format!("dynfts-grey-{label}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let fe = fe.clone();
-    let (force, strains) = hammer(&fe, 11);
-    let write = |path: &std::path::Path, head: &str, rows: &dyn Fn(usize) -> String, n: usize| {
-        let mut text = String::from(head);
-        for j in 0..n {
-            text.push_str(&rows(j));
-        }
-        std::fs::write(path, text).unwrap();
-    };
     let hammer_csv = dir.join("hammer.csv");
-    write(
-        &hammer_csv,
-        "time,force,strain_1,strain_2\n",
-        &|j| {
-            format!(
-                "{:?},{:?},{:?},{:?}\n",
-                j as f64 / RATE,
-                force[j],
-                strains[0][j],
-                strains[1][j]
-            )
-        },
-        force.len(),
-    );
+    write_hammer(fe, &hammer_csv);
     let params = dir.join("params.json");
     let positions = format!("{},{}", GAUGES[0].0, GAUGES[1].0);
     common::dynfts_ok(&[
@@ -301,29 +284,13 @@ fn commission_and_invert(fe: &FeBeam, label: &str) -> (f64, f64) {
         "--write-params",
         params.to_str().unwrap(),
     ]);
-    let rec = Recording {
-        rate: RATE,
-        duration: 2.0,
-        impacts: fe_beam::IMPACTS.to_vec(),
-        strain_bits: 16,
-        force_bits: 16,
-        strain_offset: 0.0,
-        strain_drift: 0.0,
-        force_offset: 0.0,
-        seed: 7,
-    };
+    let rec = Recording::at_16_bits(RATE, 2.0, fe_beam::IMPACTS.to_vec(), 7);
     let r = fe.record_loads(&GAUGES, &rec, &fe_beam::moment);
     let input = dir.join("strain.csv");
-    write(
+    common::write_columns(
         &input,
-        "time,strain_1,strain_2\n",
-        &|j| {
-            format!(
-                "{:?},{:?},{:?}\n",
-                r.time[j], r.strain[0][j], r.strain[1][j]
-            )
-        },
-        r.time.len(),
+        "time,strain_1,strain_2",
+        &[&r.time, &r.strain[0], &r.strain[1]],
     );
     let output = dir.join("loads.csv");
     common::dynfts_ok(&[
@@ -369,16 +336,7 @@ fn the_ends_uncertainty_is_propagated_to_the_loads_std() {
         dir.join("params.json"),
         dir.join("bare.json"),
     );
-    let (force, strains) = hammer(&fe, 11);
-    let mut text = String::from("time,force,strain_1,strain_2\n");
-    for j in 0..force.len() {
-        let t = j as f64 / RATE;
-        text += &format!(
-            "{t:?},{:?},{:?},{:?}\n",
-            force[j], strains[0][j], strains[1][j]
-        );
-    }
-    std::fs::write(&tap, text).unwrap();
+    write_hammer(&fe, &tap);
     let report: serde_json::Value = serde_json::from_str(&common::dynfts_ok(&[
         "identify",
         "--input",
@@ -423,26 +381,13 @@ fn the_ends_uncertainty_is_propagated_to_the_loads_std() {
     }
     assert!(names.len() > 4 + 2 + 1, "{names:?}");
     // A record of both loads, inverted with the covariance and without it.
-    let rec = Recording {
-        rate: RATE,
-        duration: 1.0,
-        impacts: fe_beam::IMPACTS[..3].to_vec(),
-        strain_bits: 16,
-        force_bits: 16,
-        strain_offset: 0.0,
-        strain_drift: 0.0,
-        force_offset: 0.0,
-        seed: 7,
-    };
+    let rec = Recording::at_16_bits(RATE, 1.0, fe_beam::IMPACTS[..3].to_vec(), 7);
     let r = fe.record_loads(&GAUGES, &rec, &fe_beam::moment);
-    let mut text = String::from("time,strain_1,strain_2\n");
-    for j in 0..r.time.len() {
-        text += &format!(
-            "{:?},{:?},{:?}\n",
-            r.time[j], r.strain[0][j], r.strain[1][j]
-        );
-    }
-    std::fs::write(&run, text).unwrap();
+    common::write_columns(
+        &run,
+        "time,strain_1,strain_2",
+        &[&r.time, &r.strain[0], &r.strain[1]],
+    );
     let mut stripped = file.clone();
     stripped.as_object_mut().unwrap().remove("covariance");
     std::fs::write(&bare, stripped.to_string()).unwrap();

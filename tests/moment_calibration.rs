@@ -19,28 +19,8 @@ fn dir(label: &str) -> PathBuf {
     d
 }
 
-fn write_columns(path: &Path, header: &str, columns: &[&[f64]]) {
-    let mut text = format!("{header}\n");
-    for j in 0..columns[0].len() {
-        let row: Vec<String> = columns.iter().map(|c| format!("{:?}", c[j])).collect();
-        text.push_str(&row.join(","));
-        text.push('\n');
-    }
-    std::fs::write(path, text).unwrap();
-}
-
 fn recording(impacts: Vec<(f64, f64, f64)>, seed: u64) -> Recording {
-    Recording {
-        rate: RATE,
-        duration: 2.0,
-        impacts,
-        strain_bits: 16,
-        force_bits: 16,
-        strain_offset: 0.0,
-        strain_drift: 0.0,
-        force_offset: 0.0,
-        seed,
-    }
+    Recording::at_16_bits(RATE, 2.0, impacts, seed)
 }
 
 /// The hammer record of `gauges` (time, force, strain columns).
@@ -56,7 +36,7 @@ fn hammer(fe: &FeBeam, gauges: &[(f64, f64)], path: &Path) {
     let time: Vec<f64> = (0..r.force.len()).map(|j| j as f64 / RATE).collect();
     let mut cols: Vec<&[f64]> = vec![&time, &r.force];
     cols.extend(r.strain.iter().map(|s| s.as_slice()));
-    write_columns(path, &header("time,force", gauges.len()), &cols);
+    common::write_columns(path, &header("time,force", gauges.len()), &cols);
 }
 
 fn header(lead: &str, gauges: usize) -> String {
@@ -90,7 +70,7 @@ fn calibration(fe: &FeBeam, gauges: &[(f64, f64)], path: &Path, sign: f64) {
     let signed: Vec<f64> = moments.iter().map(|m| sign * m).collect();
     let mut cols: Vec<&[f64]> = vec![&signed];
     cols.extend(strains.iter().map(|s| s.as_slice()));
-    write_columns(
+    common::write_columns(
         path,
         &header("moment [N m]", gauges.len()).replacen("time,", "", 1),
         &cols,
@@ -132,7 +112,7 @@ fn modal_route(fe: &FeBeam, gauges: &[(f64, f64)], loads: &str, label: &str) -> 
     let input = d.join("strain.csv");
     let mut cols: Vec<&[f64]> = vec![&r.time];
     cols.extend(r.strain.iter().map(|s| s.as_slice()));
-    write_columns(&input, &header("time", gauges.len()), &cols);
+    common::write_columns(&input, &header("time", gauges.len()), &cols);
     let output = d.join("loads.csv");
     common::dynfts_ok(&[
         "invert",
@@ -212,7 +192,7 @@ fn the_moment_without_its_commissioning_or_against_the_force_is_refused_by_name(
     ]);
     let r = fe.record_loads(&GAUGES, &recording(vec![], 7), &fe_beam::moment);
     let input = d.join("strain.csv");
-    write_columns(
+    common::write_columns(
         &input,
         "time,strain_1,strain_2",
         &[&r.time, &r.strain[0], &r.strain[1]],

@@ -147,3 +147,15 @@ impl Normal {
         (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
     }
 }
+
+/// Writes a CSV: `header`, then one row per sample of `columns` (shortest round-trip
+/// decimals).
+pub fn write_columns(path: &std::path::Path, header: &str, columns: &[&[f64]]) {
+    let mut text = format!("{header}\n");
+    for j in 0..columns[0].len() {
+        let row: Vec<String> = columns.iter().map(|c| format!("{:?}", c[j])).collect();
+        text.push_str(&row.join(","));
+        text.push('\n');
+    }
+    std::fs::write(path, text).unwrap();
+}

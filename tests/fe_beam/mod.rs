@@ -258,6 +258,29 @@ pub struct Recording {
     pub seed: u64,
 }
 
+impl Recording {
+    /// A record of `impacts` at `rate` [Hz] for `duration` [s], both channels on 16-bit
+    /// A/Ds, with no offsets or drift.
+    pub fn at_16_bits(
+        rate: f64,
+        duration: f64,
+        impacts: Vec<(f64, f64, f64)>,
+        seed: u64,
+    ) -> Recording {
+        Recording {
+            rate,
+            duration,
+            impacts,
+            strain_bits: 16,
+            force_bits: 16,
+            strain_offset: 0.0,
+            strain_drift: 0.0,
+            force_offset: 0.0,
+            seed,
+        }
+    }
+}
+
 fn quantise(x: f64, bits: u32, range: f64) -> f64 {
     let lsb = 2.0 * range / 2f64.powi(bits as i32);
     (x / lsb).round().clamp(
