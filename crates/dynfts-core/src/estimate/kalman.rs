@@ -413,25 +413,32 @@ impl KalmanEstimator {
     #[inline]
     fn predict_and_update(&mut self, y: f64) -> (f64, f64) {
         let n = self.modes;
-        let u = self.z[2 * n];
+        // Every slice cut to its length once, so the loops below carry no bounds checks.
+        let dim = 2 * n + 1 + self.lag;
+        let (z, scratch, gain) = (&self.z[..dim], &mut self.scratch[..dim], &self.gain[..dim]);
+        let u = z[2 * n];
         let mut predicted = 0.0;
-        for k in 0..n {
-            let (p, g) = (&self.phi[k], &self.gamma0[k]);
-            let (a, b) = (self.z[2 * k], self.z[2 * k + 1]);
+        let modes = scratch[..2 * n]
+            .chunks_exact_mut(2)
+            .zip(z[..2 * n].chunks_exact(2))
+            .zip(self.phi[..n].iter().zip(&self.gamma0[..n]))
+            .zip(&self.output[..n]);
+        for (((s, q), (p, g)), c) in modes {
+            let (a, b) = (q[0], q[1]);
             let na = p[0] * a + p[1] * b + g[0] * u;
             let nb = p[2] * a + p[3] * b + g[1] * u;
-            self.scratch[2 * k] = na;
-            self.scratch[2 * k + 1] = nb;
-            predicted += self.output[k] * na;
+            s[0] = na;
+            s[1] = nb;
+            predicted += c * na;
         }
-        self.scratch[2 * n] = u;
+        scratch[2 * n] = u;
         predicted += self.feedthrough * u;
-        for l in 0..self.lag {
-            self.scratch[2 * n + 1 + l] = self.z[2 * n + l];
+        for (s, q) in scratch[2 * n + 1..].iter_mut().zip(&z[2 * n..dim - 1]) {
+            *s = *q;
         }
         let innovation = y / self.settings.noise_std - predicted;
         let mut sum = 0.0;
-        for (s, k) in self.scratch.iter_mut().zip(&self.gain) {
+        for (s, k) in scratch.iter_mut().zip(gain) {
             *s += k * innovation;
             sum += *s;
         }

@@ -228,6 +228,7 @@ impl OnlineEstimator {
 
     /// Takes strain y sampled tau \[s\] after the previous sample, at `alpha` for eq. (12)
     /// (the automatic alpha's start). On error nothing changed.
+    #[inline]
     pub fn step(
         &mut self,
         y: f64,
@@ -247,6 +248,7 @@ impl OnlineEstimator {
         }
     }
 
+    #[inline(always)]
     fn seed_step(
         &mut self,
         y: f64,
@@ -259,10 +261,7 @@ impl OnlineEstimator {
         // an exact comparison sent two steps in three through configure().
         let (tau0, alpha0) = self.configured;
         if alpha != alpha0 || (tau - tau0).abs() > TAU_MATCH * tau0 {
-            self.inverter
-                .configure(tau, alpha)
-                .map_err(StepError::Configure)?;
-            self.configured = (self.inverter.tau(), self.inverter.alpha());
+            self.configure(tau, alpha)?;
         }
         // A non-finite estimate leaves the inverter as it was (Inverter::step).
         let e = self.inverter.step(y);
@@ -272,7 +271,20 @@ impl OnlineEstimator {
         Ok(e)
     }
 
+    /// eq. (12)'s kernel for a new (tau, alpha): out of line, since most steps repeat the
+    /// last pair.
+    #[cold]
+    #[inline(never)]
+    fn configure(&mut self, tau: f64, alpha: f64) -> std::result::Result<(), StepError> {
+        self.inverter
+            .configure(tau, alpha)
+            .map_err(StepError::Configure)?;
+        self.configured = (self.inverter.tau(), self.inverter.alpha());
+        Ok(())
+    }
+
     /// One Kalman step on strain y, undone if the estimate is not finite.
+    #[inline]
     fn kalman_estimate(&mut self, y: f64) -> std::result::Result<Estimate, StepError> {
         let k = self.kalman.as_mut().expect("built by kalman_step");
         k.try_step(y).ok_or(StepError::NonFinite { strain: y })
@@ -280,6 +292,7 @@ impl OnlineEstimator {
 
     /// Builds the Kalman filter at the first step (starting from the sample taken at the
     /// start) and again when the sampling period changes (carrying the state over).
+    #[inline]
     fn kalman_step(
         &mut self,
         tau: f64,
@@ -289,9 +302,20 @@ impl OnlineEstimator {
             .kalman
             .as_ref()
             .is_none_or(|k| (k.tau() - tau).abs() > TAU_MATCH * k.tau());
-        if !stale {
-            return Ok(());
+        if stale {
+            self.build_kalman(tau, settings)?;
         }
+        Ok(())
+    }
+
+    /// [`OnlineEstimator::kalman_step`]'s (re)build: out of line, as it is rare.
+    #[cold]
+    #[inline(never)]
+    fn build_kalman(
+        &mut self,
+        tau: f64,
+        settings: KalmanSettings,
+    ) -> std::result::Result<(), StepError> {
         let mut fresh = KalmanEstimator::new(&self.model, tau, settings)
             .map_err(|error| StepError::Kalman { tau, error })?;
         match &self.kalman {

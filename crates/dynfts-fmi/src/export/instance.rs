@@ -395,6 +395,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2GetReal / fmi2GetInteger / fmi2GetBoolean: `read` fills `out[i]` for `vrs[i]`.
+    #[inline]
     pub fn get<T>(
         &mut self,
         function: &str,
@@ -419,6 +420,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetReal / fmi2SetInteger / fmi2SetBoolean. All values are checked before
     /// any is applied, so a rejected call changes nothing.
+    #[inline]
     pub fn set<T: Copy>(
         &mut self,
         function: &str,

@@ -245,6 +245,17 @@ pub struct ForceSensorFmu {
 /// Relative tolerance for "the same communication point".
 const TIME_MATCH: f64 = 1e-9;
 
+/// alpha set while stepping: out of line, so that every step's SetReal of the strain
+/// inlines the test that it is not alpha.
+#[cold]
+#[inline(never)]
+fn check_alpha(v: f64) -> Result<(), String> {
+    ALPHA
+        .check("alpha", v, "")
+        .map(|_| ())
+        .map_err(|e| e.to_string())
+}
+
 fn same_time(a: f64, b: f64, scale: f64) -> bool {
     (a - b).abs() <= TIME_MATCH * scale.max(a.abs()).max(f64::MIN_POSITIVE)
 }
@@ -569,7 +580,7 @@ impl Model for ForceSensorFmu {
         // parameters are checked together at ExitInitializationMode; a non-finite strain
         // is accepted here and handled by fmi2DoStep.
         if r == vr::ALPHA && during_steps {
-            ALPHA.check("alpha", v, "").map_err(|e| e.to_string())?;
+            return check_alpha(v);
         }
         Ok(())
     }

@@ -320,11 +320,14 @@ impl ModalMap {
     #[inline(always)]
     fn step_fixed<const P: usize>(&self, s: &mut [f64], y: f64, y_prev: f64) -> f64 {
         let k = 2 * P;
+        // Cut to their lengths once: the unrolled loops then carry no bounds checks.
         let s = &mut s[..k + 2];
-        let (x, cx) = (s[k], self.c[k]);
+        let (c, e0, e1) = (&self.c[..k + 1], &self.e0[..k + 1], &self.e1[..k + 1]);
+        let (re, im, lam) = (&self.re[..P], &self.im[..P], self.lam[0]);
+        let (x, cx) = (s[k], c[k]);
         let mut acc = self.d0 * y + self.d1 * y_prev + cx * x;
         for p in 0..P {
-            acc += self.c[2 * p] * s[2 * p] + self.c[2 * p + 1] * s[2 * p + 1];
+            acc += c[2 * p] * s[2 * p] + c[2 * p + 1] * s[2 * p + 1];
         }
         let u = self.rho * s[k + 1] + acc;
         if !u.is_finite() {
@@ -332,11 +335,11 @@ impl ModalMap {
         }
         for p in 0..P {
             let (r, i) = (s[2 * p], s[2 * p + 1]);
-            let (a, b) = (self.re[p], self.im[p]);
-            s[2 * p] = a * r + (b * i + (self.e0[2 * p] * y + self.e1[2 * p] * y_prev));
-            s[2 * p + 1] = a * i + ((self.e0[2 * p + 1] * y + self.e1[2 * p + 1] * y_prev) - b * r);
+            let (a, b) = (re[p], im[p]);
+            s[2 * p] = a * r + (b * i + (e0[2 * p] * y + e1[2 * p] * y_prev));
+            s[2 * p + 1] = a * i + ((e0[2 * p + 1] * y + e1[2 * p + 1] * y_prev) - b * r);
         }
-        s[k] = self.lam[0] * x + (self.e0[k] * y + self.e1[k] * y_prev);
+        s[k] = lam * x + (e0[k] * y + e1[k] * y_prev);
         s[k + 1] = u;
         u
     }
