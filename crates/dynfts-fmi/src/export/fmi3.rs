@@ -142,11 +142,18 @@ impl<M: Fmi3Model> Instance<M> {
     fn lookup3(&mut self, function: &str, vr: u32, ty: Type) -> Result<&'static Variable3, Status> {
         match M::variable3(vr) {
             Some(v) if v.ty == ty => Ok(v),
-            _ => Err(self.fail(
-                function,
-                &format!("unknown {} value reference {vr}", ty.as_str()),
-            )),
+            _ => Err(self.unknown3(function, vr, ty)),
         }
+    }
+
+    /// An unknown value reference (out of line, as [`Instance::lookup`]'s).
+    #[cold]
+    #[inline(never)]
+    fn unknown3(&mut self, function: &str, vr: u32, ty: Type) -> Status {
+        self.fail(
+            function,
+            &format!("unknown {} value reference {vr}", ty.as_str()),
+        )
     }
 
     #[cold]

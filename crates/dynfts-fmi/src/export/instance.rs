@@ -390,8 +390,18 @@ impl<M: Model> Instance<M> {
         vr: u32,
         kind: Kind,
     ) -> Result<&'static super::Variable, Status> {
-        M::variable(vr, kind)
-            .ok_or_else(|| self.fail(function, &format!("unknown {kind:?} value reference {vr}")))
+        match M::variable(vr, kind) {
+            Some(v) => Ok(v),
+            None => Err(self.unknown(function, vr, kind)),
+        }
+    }
+
+    /// An unknown value reference: out of line, so that every step's getters and setters
+    /// stay small.
+    #[cold]
+    #[inline(never)]
+    fn unknown(&mut self, function: &str, vr: u32, kind: Kind) -> Status {
+        self.fail(function, &format!("unknown {kind:?} value reference {vr}"))
     }
 
     /// fmi2GetReal / fmi2GetInteger / fmi2GetBoolean: `read` fills `out[i]` for `vrs[i]`.
@@ -434,6 +444,21 @@ impl<M: Model> Instance<M> {
             return s;
         }
         let during_steps = self.state == state::STEP_COMPLETE;
+        // One value (the step's strain): checked and written at once.
+        if let ([vr], [value]) = (vrs, values) {
+            let v = match self.lookup(function, *vr, kind) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            if !v.settable(during_steps) {
+                return self.not_settable(function, v, *vr, during_steps);
+            }
+            if let Err(m) = check(&self.model, *vr, *value, during_steps) {
+                return self.fail(function, &m);
+            }
+            write(&mut self.model, *vr, *value);
+            return Status::Ok;
+        }
         // Every value is checked (one pass) before any is written.
         for (vr, value) in vrs.iter().zip(values) {
             let v = match self.lookup(function, *vr, kind) {

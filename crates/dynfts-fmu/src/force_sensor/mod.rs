@@ -603,9 +603,10 @@ impl Model for ForceSensorFmu {
                 b[(r - vr::BEAM_BOUNDARY) as usize] = v;
                 self.beam.boundary = Boundary::from_array(b);
             }
+            // The further gauges first: a several-gauge run sets their strains every step.
             r => {
-                if !self.modal.set(r, v) {
-                    self.multi.set(r, v);
+                if !self.multi.set(r, v) {
+                    self.modal.set(r, v);
                 }
             }
         }

@@ -363,24 +363,39 @@ pub static VARIABLES: [Variable; 116] = [
     ),
 ];
 
-/// Position of value reference `r` in [`VARIABLES`]: 1..=30 and 32..=35, then q[1..12] from 100,
-/// qdot[1..12] from 200, alphaActive at 300, the four 12-entry parameter arrays from
-/// 400, 500, 600 and 700, and gauges 2..4 (three variables each) from 900.
+/// Position of value reference `r` in [`VARIABLES`]: 1..=30 and 32..=35, then gauges
+/// 2..4 (three variables each) from 900, q[1..12] from 100, qdot[1..12] from 200,
+/// alphaActive at 300, and the four 12-entry parameter arrays from 400, 500, 600 and 700.
+/// The gauges' strains come right after the scalars, as every step of a several-gauge
+/// run sets them (a test checks the formula against the table).
 #[inline]
 pub fn index(r: u32) -> Option<usize> {
     match r {
         1..=30 => Some(r as usize - 1),
         32..=35 => Some(r as usize - 2),
-        100..=111 => Some(34 + (r - 100) as usize),
-        200..=211 => Some(46 + (r - 200) as usize),
+        900..=922 if (r - 900) % 10 < 3 => {
+            Some(107 + 3 * ((r - 900) / 10) as usize + (r % 10) as usize)
+        }
         300 => Some(58),
-        400..=411 => Some(59 + (r - 400) as usize),
-        500..=511 => Some(71 + (r - 500) as usize),
-        600..=611 => Some(83 + (r - 600) as usize),
-        700..=711 => Some(95 + (r - 700) as usize),
-        900..=902 => Some(107 + (r - 900) as usize),
-        910..=912 => Some(110 + (r - 910) as usize),
-        920..=922 => Some(113 + (r - 920) as usize),
+        100..=711 if r % 100 < 12 => match r / 100 {
+            1 | 2 => Some(34 + 12 * (r / 100 - 1) as usize + (r % 100) as usize),
+            4..=7 => Some(59 + 12 * (r / 100 - 4) as usize + (r % 100) as usize),
+            _ => None,
+        },
         _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_formula_is_the_table_index() {
+        for r in 0..2000 {
+            assert_eq!(
+                super::index(r),
+                super::VARIABLES.iter().position(|v| v.vr == r),
+                "value reference {r}"
+            );
+        }
     }
 }
