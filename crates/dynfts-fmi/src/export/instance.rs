@@ -446,36 +446,41 @@ impl<M: Model> Instance<M> {
         let during_steps = self.state == state::STEP_COMPLETE;
         // One value (the step's strain): checked and written at once.
         if let ([vr], [value]) = (vrs, values) {
-            let v = match self.lookup(function, *vr, kind) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
-            if !v.settable(during_steps) {
-                return self.not_settable(function, v, *vr, during_steps);
-            }
-            if let Err(m) = check(&self.model, *vr, *value, during_steps) {
-                return self.fail(function, &m);
+            if let Err(s) = self.settable(function, kind, *vr, *value, during_steps, &check) {
+                return s;
             }
             write(&mut self.model, *vr, *value);
             return Status::Ok;
         }
         // Every value is checked (one pass) before any is written.
         for (vr, value) in vrs.iter().zip(values) {
-            let v = match self.lookup(function, *vr, kind) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
-            if !v.settable(during_steps) {
-                return self.not_settable(function, v, *vr, during_steps);
-            }
-            if let Err(m) = check(&self.model, *vr, *value, during_steps) {
-                return self.fail(function, &m);
+            if let Err(s) = self.settable(function, kind, *vr, *value, during_steps, &check) {
+                return s;
             }
         }
         for (vr, value) in vrs.iter().zip(values) {
             write(&mut self.model, *vr, *value);
         }
         Status::Ok
+    }
+
+    /// Whether `value` may be set to `vr` now: a known, settable variable the model's
+    /// `check` accepts.
+    #[inline(always)]
+    fn settable<T: Copy>(
+        &mut self,
+        function: &str,
+        kind: Kind,
+        vr: u32,
+        value: T,
+        during_steps: bool,
+        check: &impl Fn(&M, u32, T, bool) -> Result<(), String>,
+    ) -> Result<(), Status> {
+        let v = self.lookup(function, vr, kind)?;
+        if !v.settable(during_steps) {
+            return Err(self.not_settable(function, v, vr, during_steps));
+        }
+        check(&self.model, vr, value, during_steps).map_err(|m| self.fail(function, &m))
     }
 
     /// fmi2SetRealInputDerivatives. Every entry is checked (a Real input, an order the
