@@ -1,0 +1,100 @@
+//! One gauge with the force is the case p = m = 1 of the general stream: the multivariable
+//! estimators (`online_multi`: the dense eq. (12) map and the p x m Kalman filter) run on a
+//! one-gauge, force-only model give the one-gauge back end's estimates (`online`: the
+//! modal eq. (12) kernel and the scalar Kalman filter), so the latter is a fast path of the
+//! former and not a second sensor. The record is the finite-element strip's (tests/fe_beam),
+//! which neither model made.
+
+mod fe_beam;
+
+use dynfts::estimate::kalman::KalmanSettings;
+use dynfts::estimate::kalman_multi::MultiSettings;
+use dynfts::estimate::online::{Method, OnlineEstimator};
+use dynfts::estimate::online_multi::{MultiMethod, MultiOnline};
+use dynfts::model::multi::{Gauge, Load, MultiModel};
+use dynfts::model::sampled::Hold;
+use dynfts::model::{Damping, ModalModel};
+
+const TAU: f64 = 0.0005;
+const H: f64 = 0.1;
+
+/// The seed's steel strip on a compliant clamp with a tip cap, tapped (tests/fe_beam),
+/// at 2 kHz on 16-bit A/Ds.
+fn record() -> Vec<f64> {
+    let fe = fe_beam::FeBeam::steel_on_compliant_clamp();
+    let rec = fe_beam::Recording::at_16_bits(1.0 / TAU, 2.0, fe_beam::IMPACTS.to_vec(), 3);
+    fe.record(&rec).strain
+}
+
+/// Both streams over `y`; returns (one-gauge, general) force estimates.
+fn both(method: Method, multi: MultiMethod, alpha: f64, y: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let p = dynfts::beam::steel();
+    let one = ModalModel::with_damping(&p.beam, H, p.strain_per_curvature, 3, &Damping::Structural)
+        .unwrap();
+    let general = MultiModel::new(
+        &p.beam,
+        &[Gauge {
+            position: H,
+            strain_per_curvature: p.strain_per_curvature,
+        }],
+        &[Load::Force],
+        3,
+        &Damping::Structural,
+    )
+    .unwrap();
+    let mut a = OnlineEstimator::new(one, method, alpha).unwrap();
+    let mut b = MultiOnline::new(general, multi).unwrap();
+    let (mut fa, mut fb) = (vec![a.start(y[0]).force], vec![0.0]);
+    b.start(&y[..1], &mut fb[..1]);
+    for v in &y[1..] {
+        fa.push(a.step(*v, TAU, alpha).unwrap().force);
+        let mut out = [0.0];
+        b.step(std::slice::from_ref(v), TAU, alpha, &mut out)
+            .unwrap();
+        fb.push(out[0]);
+    }
+    (fa, fb)
+}
+
+fn worst_relative(a: &[f64], b: &[f64]) -> f64 {
+    let peak = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let worst = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    println!("peak {peak:.4} N, largest difference {worst:.3e} N");
+    worst / peak
+}
+
+#[test]
+fn eq12_of_one_gauge_is_the_general_map_at_p_1() {
+    let y = record();
+    for alpha in [0.5, 1.0, 2.0] {
+        let (one, general) = both(Method::Seed, MultiMethod::Seed, alpha, &y);
+        let e = worst_relative(&one, &general);
+        assert!(e < 1e-11, "alpha {alpha}: relative difference {e:e}");
+    }
+}
+
+#[test]
+fn the_scalar_kalman_filter_is_the_general_filter_at_p_1() {
+    let y = record();
+    for lag in [1, 4] {
+        let one = KalmanSettings {
+            noise_std: 2e-8,
+            force_rate_std: 1500.0,
+            lag,
+            hold: Hold::First,
+            static_correction: true,
+        };
+        let general = MultiSettings {
+            noise_std: vec![one.noise_std],
+            rate_std: vec![one.force_rate_std],
+            lag,
+            hold: Hold::First,
+        };
+        let (a, b) = both(Method::Kalman(one), MultiMethod::Kalman(general), 0.5, &y);
+        let e = worst_relative(&a, &b);
+        assert!(e < 1e-11, "lag {lag}: relative difference {e:e}");
+    }
+}
