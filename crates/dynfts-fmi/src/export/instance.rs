@@ -417,6 +417,14 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check_state(function, state::GETTERS) {
             return s;
         }
+        // One value (the step's force): read at once.
+        if let ([vr], [o]) = (vrs, &mut *out) {
+            if let Err(s) = self.lookup(function, *vr, kind) {
+                return s;
+            }
+            *o = read(&self.model, *vr);
+            return Status::Ok;
+        }
         // One pass; on an unknown reference the values before it are already filled,
         // which the standard leaves open (the status is fmi2Error either way).
         for (o, vr) in out.iter_mut().zip(vrs) {
