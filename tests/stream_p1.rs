@@ -1,16 +1,19 @@
-//! One gauge with the force is the case p = m = 1 of the general stream: the multivariable
-//! estimators (`online_multi`: the dense eq. (12) map and the p x m Kalman filter) run on a
-//! one-gauge, force-only model give the one-gauge back end's estimates (`online`: the
-//! modal eq. (12) kernel and the scalar Kalman filter), so the latter is a fast path of the
-//! former and not a second sensor. The record is the finite-element strip's (tests/fe_beam),
-//! which neither model made.
+//! One gauge with the force is the case p = m = 1 of the general estimators: the
+//! multivariable ones (the stream `online_multi`, and the batch `MultiTheta` and
+//! `MultiKalman`: the dense eq. (12) map and the p x m Kalman filter) run on a one-gauge,
+//! force-only model give the one-gauge back ends' estimates (`online`, `Inverter` and
+//! `KalmanEstimator`: the modal eq. (12) kernel and the scalar Kalman filter), so the latter
+//! are fast paths of the former and not a second sensor. The record is the finite-element
+//! strip's (tests/fe_beam), which neither model made.
 
 mod fe_beam;
 
-use dynfts::estimate::kalman::KalmanSettings;
-use dynfts::estimate::kalman_multi::MultiSettings;
+use dynfts::estimate::kalman::{KalmanEstimator, KalmanSettings};
+use dynfts::estimate::kalman_multi::{MultiKalman, MultiSettings};
 use dynfts::estimate::online::{Method, OnlineEstimator};
 use dynfts::estimate::online_multi::{MultiMethod, MultiOnline};
+use dynfts::estimate::theta::Inverter;
+use dynfts::estimate::theta::multi::MultiTheta;
 use dynfts::model::multi::{Gauge, Load, MultiModel};
 use dynfts::model::sampled::Hold;
 use dynfts::model::{Damping, ModalModel};
@@ -26,8 +29,8 @@ fn record() -> Vec<f64> {
     fe.record(&rec).strain
 }
 
-/// Both streams over `y`; returns (one-gauge, general) force estimates.
-fn both(method: Method, multi: MultiMethod, alpha: f64, y: &[f64]) -> (Vec<f64>, Vec<f64>) {
+/// The steel preset's 3-mode model at h: as the one-gauge model and as the general one.
+fn models() -> (ModalModel, MultiModel) {
     let p = dynfts::beam::steel();
     let one = ModalModel::with_damping(&p.beam, H, p.strain_per_curvature, 3, &Damping::Structural)
         .unwrap();
@@ -42,6 +45,30 @@ fn both(method: Method, multi: MultiMethod, alpha: f64, y: &[f64]) -> (Vec<f64>,
         &Damping::Structural,
     )
     .unwrap();
+    (one, general)
+}
+
+/// Kalman settings, as the scalar filter's and the general filter's.
+fn kalman(lag: usize) -> (KalmanSettings, MultiSettings) {
+    let one = KalmanSettings {
+        noise_std: 2e-8,
+        force_rate_std: 1500.0,
+        lag,
+        hold: Hold::First,
+        static_correction: true,
+    };
+    let general = MultiSettings {
+        noise_std: vec![one.noise_std],
+        rate_std: vec![one.force_rate_std],
+        lag,
+        hold: Hold::First,
+    };
+    (one, general)
+}
+
+/// Both streams over `y`; returns (one-gauge, general) force estimates.
+fn both(method: Method, multi: MultiMethod, alpha: f64, y: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let (one, general) = models();
     let mut a = OnlineEstimator::new(one, method, alpha).unwrap();
     let mut b = MultiOnline::new(general, multi).unwrap();
     let (mut fa, mut fb) = (vec![a.start(y[0]).force], vec![0.0]);
@@ -80,21 +107,30 @@ fn eq12_of_one_gauge_is_the_general_map_at_p_1() {
 fn the_scalar_kalman_filter_is_the_general_filter_at_p_1() {
     let y = record();
     for lag in [1, 4] {
-        let one = KalmanSettings {
-            noise_std: 2e-8,
-            force_rate_std: 1500.0,
-            lag,
-            hold: Hold::First,
-            static_correction: true,
-        };
-        let general = MultiSettings {
-            noise_std: vec![one.noise_std],
-            rate_std: vec![one.force_rate_std],
-            lag,
-            hold: Hold::First,
-        };
+        let (one, general) = kalman(lag);
         let (a, b) = both(Method::Kalman(one), MultiMethod::Kalman(general), 0.5, &y);
         let e = worst_relative(&a, &b);
         assert!(e < 1e-11, "lag {lag}: relative difference {e:e}");
     }
+}
+
+#[test]
+fn the_batch_estimators_of_one_gauge_are_the_general_ones_at_p_1() {
+    let y = record();
+    let (one, general) = models();
+    let rows = [y.clone()];
+    for alpha in [0.5, 2.0] {
+        let a = Inverter::new(&one, TAU, alpha).unwrap().invert(&y);
+        let b = MultiTheta::new(&general, TAU, alpha).unwrap().invert(&rows);
+        let e = worst_relative(&a, &b[0]);
+        assert!(
+            e < 1e-11,
+            "eq. (12) at alpha {alpha}: relative difference {e:e}"
+        );
+    }
+    let (s1, sm) = kalman(2);
+    let a = KalmanEstimator::new(&one, TAU, s1).unwrap().invert(&y);
+    let b = MultiKalman::new(&general, TAU, sm).unwrap().invert(&rows);
+    let e = worst_relative(&a, &b[0]);
+    assert!(e < 1e-11, "Kalman: relative difference {e:e}");
 }
