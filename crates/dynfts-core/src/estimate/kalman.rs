@@ -412,7 +412,20 @@ impl KalmanEstimator {
     /// innovation (scaled units) and the sum of the updated state.
     #[inline]
     fn predict_and_update(&mut self, y: f64) -> (f64, f64) {
-        let n = self.modes;
+        // The common mode counts as constants, so the loops below unroll (the same
+        // operations in the same order for every count).
+        match self.modes {
+            1 => self.predict_and_update_with(y, 1),
+            2 => self.predict_and_update_with(y, 2),
+            3 => self.predict_and_update_with(y, 3),
+            4 => self.predict_and_update_with(y, 4),
+            n => self.predict_and_update_with(y, n),
+        }
+    }
+
+    /// [`KalmanEstimator::predict_and_update`] with `n` the filter's mode count.
+    #[inline(always)]
+    fn predict_and_update_with(&mut self, y: f64, n: usize) -> (f64, f64) {
         // Every slice cut to its length once, so the loops below carry no bounds checks.
         let dim = 2 * n + 1 + self.lag;
         let (z, scratch, gain) = (&self.z[..dim], &mut self.scratch[..dim], &self.gain[..dim]);
