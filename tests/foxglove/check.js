@@ -6,7 +6,8 @@
 // LOG may be ws://127.0.0.1:PORT instead, a live run (`dynfts run --live`), which Studio
 // reaches through proxy.js; its log rows are not required (they are sent before Studio
 // can subscribe, and a live connection does not replay them).
-// Exit status 0 when every check holds; the report is JSON on stdout.
+// Exit status 0 when every check holds; the report is JSON on stdout. Each phase is marked on
+// stderr with its time; the check gives up, naming the phase, after CHECK_DEADLINE_S (480) s.
 const { spawn } = require("child_process");
 const fs = require("fs");
 const os = require("os");
@@ -53,11 +54,21 @@ function countColour(png, colour) {
 }
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+const t0 = Date.now();
+let phase = "starting";
+/// Marks the phase on stderr with the seconds since the start, so a slow or stuck run says where.
+function mark(what) {
+  phase = what;
+  console.error(`check.js ${((Date.now() - t0) / 1000).toFixed(1)} s: ${what}`);
+}
+
+const children = [];
 
 /// Starts `script` with `args` and a port file; resolves to [process, its port].
 async function start(script, args) {
   const portFile = path.join(os.tmpdir(), `dynfts-foxglove-port-${process.pid}-${script}`);
   const child = spawn(process.execPath, [path.join(__dirname, script), ...args, portFile], { stdio: "inherit" });
+  children.push(child);
   for (let i = 0; i < 100 && !fs.existsSync(portFile); i++) await sleep(50);
   const port = fs.readFileSync(portFile, "utf8");
   fs.unlinkSync(portFile);
@@ -69,11 +80,12 @@ async function main() {
   const [server, port] = await start("serve.js", [__dirname, __dirname,
     live ? __filename : path.resolve(mcap), path.resolve(layoutPath)]);
   const [relay, relayPort] = live ? await start("proxy.js", [live.port]) : [null, null];
+  mark("launching Chromium");
   const browser = await puppeteer.launch({
     executablePath: chromium,
     headless: true,
-    // A live run keeps the page busy drawing: give each DevTools call time.
-    protocolTimeout: 900000,
+    // A DevTools call that hangs fails the check in time to say where (see the watchdog).
+    protocolTimeout: 120000,
     args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
       "--disable-background-networking", "--disable-component-update", "--disable-sync",
       "--window-size=1600,1000"],
@@ -88,16 +100,28 @@ async function main() {
       ? `ds=foxglove-websocket&ds.url=${encodeURIComponent(`ws://127.0.0.1:${relayPort}`)}`
       : `ds=remote-file&ds.url=${encodeURIComponent(`${base}/demo.mcap`)}`;
     const url = `${base}/index.html?${source}&layoutId=dynfts`;
+    mark(`loading ${url}`);
     await page.goto(url, { waitUntil: "load", timeout: 180000 });
     // Loading the 56 MB bundle and the file is slow on 2 cores: wait for the log panel's
     // rows and every plot's canvas.
+    mark("waiting for the layout's canvases");
     const plots = Object.keys(layout.configById).filter((k) => k.startsWith("Plot!")).length;
     await page.waitForFunction((plots) => document.querySelectorAll("canvas").length >= plots &&
       window.dynftsBooted === true, { timeout: 240000 }, plots);
     // A live run's plots fill as it goes: give them the time of an impact or two.
+    mark("letting the plots fill");
     await sleep(live ? 20000 : 8000);
+    if (relay) {
+      // Hold the live stream: a page that redraws for every message answers DevTools slowly
+      // (on CI, past the test's 10 minutes). The plots keep what came in live.
+      mark("holding the live stream");
+      relay.kill("SIGUSR2");
+      await sleep(2000);
+    }
+    mark("taking the screenshot");
     await page.screenshot({ path: shotPath });
     for (const [id, config] of Object.entries(layout.configById)) {
+      mark(`checking ${id}`);
       const panel = await page.$(`[data-testid="panel-mouseenter-container ${id}"]`);
       const entry = { present: panel !== null };
       report.panels[id] = entry;
@@ -146,6 +170,7 @@ async function main() {
       });
     }
   } finally {
+    mark("closing Chromium");
     await browser.close();
     server.kill();
     if (relay) relay.kill();
@@ -165,7 +190,16 @@ async function main() {
   process.exit(failures.length === 0 ? 0 : 1);
 }
 
+// The caller's timeout would end this process silently: end it first, naming the phase.
+const DEADLINE_S = Number(process.env.CHECK_DEADLINE_S || 480);
+setTimeout(() => {
+  console.error(`check.js: still ${phase} after ${DEADLINE_S} s; giving up`);
+  // The helpers share this process's stdout and stderr: the caller waits for them too.
+  for (const child of children) child.kill();
+  process.exit(3);
+}, DEADLINE_S * 1000).unref();
+
 main().catch((e) => {
-  console.error(e);
+  console.error(`check.js: failed while ${phase}:`, e);
   process.exit(2);
 });

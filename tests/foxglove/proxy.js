@@ -3,6 +3,8 @@
 // serves the same protocol under its newer name, `foxglove.sdk.v1` (Foxglove: "identical
 // except for the name"; Lichtblick and Flora accept both). The relay renames it in the
 // handshake's two headers and passes every other byte through unchanged.
+// SIGUSR2 holds the server's bytes (the run goes on; the server drops what a slow client
+// misses), so that check.js counts pixels on a page that has stopped redrawing.
 // Usage: node proxy.js UPSTREAM_PORT PORT_FILE
 const net = require("net");
 const fs = require("fs");
@@ -24,6 +26,16 @@ function readHead(socket, done) {
   socket.on("data", onData);
 }
 
+const upstreams = [];
+let held = false;
+process.on("SIGUSR2", () => {
+  held = true;
+  for (const [upstream, client] of upstreams) {
+    upstream.unpipe(client);
+    upstream.pause();
+  }
+});
+
 const server = net.createServer((client) => {
   const upstream = net.connect(Number(upstreamPort), "127.0.0.1");
   const close = () => { client.destroy(); upstream.destroy(); };
@@ -36,9 +48,12 @@ const server = net.createServer((client) => {
       client.write(reply.split(NEW).join(OLD), "latin1");
       if (more.length) client.write(more);
       client.pipe(upstream);
-      upstream.pipe(client);
       client.resume();
-      upstream.resume();
+      upstreams.push([upstream, client]);
+      if (!held) {
+        upstream.pipe(client);
+        upstream.resume();
+      }
     });
   });
 });

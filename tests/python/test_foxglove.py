@@ -38,6 +38,20 @@ DEMOS = {
 }
 
 
+def _check(source, layout, shot):
+    """Runs check.js on `source` (a log or ws://) with `layout`. It gives up by itself after
+    480 s, saying in which phase; the timeout here is a last resort that still shows its
+    stderr, the phases it went through."""
+    try:
+        return subprocess.run(["node", os.path.join(CHECK, "check.js"), source,
+                               os.path.join(ROOT, "examples", layout), shot],
+                              capture_output=True, text=True, env={**os.environ, "CHROMIUM": CHROMIUM},
+                              timeout=600)
+    except subprocess.TimeoutExpired as e:
+        err = e.stderr.decode(errors="replace") if isinstance(e.stderr, bytes) else (e.stderr or "")
+        pytest.fail(f"check.js did not end in 600 s; its stderr:\n{err[-3000:]}")
+
+
 @pytest.mark.parametrize("layout", sorted(DEMOS))
 def test_the_layout_shows_every_panel_and_series_in_foxglove(tmp_path, layout):
     if not os.path.exists(CHROMIUM):
@@ -50,9 +64,7 @@ def test_the_layout_shows_every_panel_and_series_in_foxglove(tmp_path, layout):
                     *flags, "--out", str(log)], check=True, capture_output=True)
     shot = os.path.join(ROOT, "target", "foxglove", layout.replace(".json", ".png"))
     os.makedirs(os.path.dirname(shot), exist_ok=True)
-    res = subprocess.run(["node", os.path.join(CHECK, "check.js"), str(log),
-                          os.path.join(ROOT, "examples", layout), shot],
-                         capture_output=True, text=True, env={**os.environ, "CHROMIUM": CHROMIUM}, timeout=600)
+    res = _check(str(log), layout, shot)
     assert res.returncode == 0, res.stdout[-4000:] + res.stderr[-2000:]
     report = json.loads(res.stdout)
     assert set(report["panels"]) == panels
@@ -86,9 +98,7 @@ def test_foxglove_plots_a_live_run_with_the_layout(tmp_path):
     try:
         shot = os.path.join(ROOT, "target", "foxglove", "foxglove-layout-live.png")
         os.makedirs(os.path.dirname(shot), exist_ok=True)
-        res = subprocess.run(["node", os.path.join(CHECK, "check.js"), f"ws://127.0.0.1:{port}",
-                              os.path.join(ROOT, "examples", layout), shot],
-                             capture_output=True, text=True, env={**os.environ, "CHROMIUM": CHROMIUM}, timeout=600)
+        res = _check(f"ws://127.0.0.1:{port}", layout, shot)
     finally:
         run.send_signal(signal.SIGINT)
         _, err = run.communicate(timeout=60)
