@@ -489,7 +489,7 @@ fn main() {
         ),
     ] {
         let u = beam::unit();
-        let setup = dynfts::design::multi::MultiSetup {
+        let setup = dynfts::design::DesignSetup {
             beam: u.beam,
             damping: dynfts::model::Damping::Structural,
             strain_per_curvature: vec![u.strain_per_curvature; 2],
@@ -497,7 +497,7 @@ fn main() {
             modes: n,
         };
         let start = std::time::Instant::now();
-        let found = dynfts::design::multi::pair_search(&setup, 200, 0.05, 0.02).unwrap();
+        let found = dynfts::design::search::pair_search(&setup, 200, 0.05, 0.02).unwrap();
         let seconds = start.elapsed().as_secs_f64();
         println!(
             "{:<58} {:>10.3} s ({} configurations, {} cores)",

@@ -7,7 +7,8 @@
 //! Run: `cargo run --release --example force_torque_sensor`
 
 use dynfts::beam;
-use dynfts::design::multi::{MultiSetup, pair_search};
+use dynfts::design::DesignSetup;
+use dynfts::design::search::pair_search;
 use dynfts::estimate::kalman_multi::{MultiKalman, tune_multi};
 use dynfts::io::plot::{self, Panel, Series};
 use dynfts::model::Damping;
@@ -27,7 +28,7 @@ fn main() -> dynfts::Result<()> {
     let loads = [Load::Force, Load::Moment];
     // 1. Design: both gauges on the top surface, every (h1, h2) with 2 % spacing and a
     // 3 % placement tolerance.
-    let setup = MultiSetup {
+    let setup = DesignSetup {
         beam: s.beam,
         damping: Damping::Structural,
         strain_per_curvature: vec![s.strain_per_curvature; 2],

@@ -21,7 +21,7 @@ fn main() -> dynfts::Result<()> {
         let iv = d.admissible_intervals(&grid)?;
         let opt = d.optimal_placement(&sweep, &iv, 0.05)?;
         lefts.push(iv.last().map_or(f64::NAN, |i| i.0));
-        let at_half = d.evaluate(0.5)?;
+        let at_half = d.point(0.5)?;
         println!("N = {n} ({fig}):");
         println!("  admissible region       ours: {}", format_intervals(&iv));
         match n {

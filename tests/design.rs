@@ -140,10 +140,10 @@ fn paper_h_star_is_half_the_beam_for_three_modes() {
 
 #[test]
 fn paper_half_beam_is_not_admissible_for_four_modes() {
-    let p = setup(4).evaluate(0.5).unwrap();
+    let p = setup(4).point(0.5).unwrap();
     assert!(!p.admissible, "{p:?}");
     assert!(p.max_zero_real.unwrap() > 0.0);
-    assert!(setup(3).evaluate(0.5).unwrap().admissible);
+    assert!(setup(3).point(0.5).unwrap().admissible);
 }
 
 #[test]
@@ -215,8 +215,8 @@ fn interval_boundaries_are_where_admissibility_flips() {
         .admissible_intervals(&d.admissibility_sweep(100).unwrap())
         .unwrap();
     let a = iv[0].0;
-    assert!(d.evaluate(a + 1e-6).unwrap().admissible);
-    assert!(!d.evaluate(a - 1e-6).unwrap().admissible);
+    assert!(d.point(a + 1e-6).unwrap().admissible);
+    assert!(!d.point(a - 1e-6).unwrap().admissible);
 }
 
 #[test]

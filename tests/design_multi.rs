@@ -2,14 +2,14 @@
 //! placement search, and the admissible fractions that two gauges open up.
 
 use dynfts::beam;
-use dynfts::design::multi::{MultiSetup, coordinate_search, multi_sigma_min, pair_search};
-use dynfts::design::{DesignSetup, sigma_min};
+use dynfts::design::search::{coordinate_search, pair_search};
+use dynfts::design::{DesignSetup, multi_sigma_min, sigma_min};
 use dynfts::model::Damping;
 use dynfts::model::multi::Load;
 
-fn unit_setup(p: usize, loads: &[Load], n: usize) -> MultiSetup {
+fn unit_setup(p: usize, loads: &[Load], n: usize) -> DesignSetup {
     let u = beam::unit();
-    MultiSetup {
+    DesignSetup {
         beam: u.beam,
         damping: Damping::Structural,
         strain_per_curvature: vec![u.strain_per_curvature; p],
@@ -25,7 +25,7 @@ fn one_gauge_and_the_force_give_the_seeds_sigma_min_exactly() {
         let single = DesignSetup::new(u.beam, u.strain_per_curvature, n).unwrap();
         let multi = unit_setup(1, &[Load::Force], n);
         for h in [0.2, 0.5, 0.8] {
-            let a = sigma_min(&single.model(h).unwrap()).unwrap();
+            let a = sigma_min(&single.channel(h).unwrap().unwrap()).unwrap();
             let b = multi_sigma_min(&multi.model(&[h]).unwrap()).unwrap();
             assert_eq!(a, b, "N = {n}, h = {h}");
         }
@@ -143,5 +143,73 @@ fn the_coordinate_search_for_three_gauges_beats_every_start_it_had() {
                 assert!(!boxed, "{t:?} beats {h:?}");
             }
         }
+    }
+}
+
+#[test]
+fn one_gauge_with_the_moment_sweeps_h_with_the_scalar_zeros_and_the_pair_search_optimum() {
+    // The sweep of one gauge under the moment runs the invariant zeros of the general
+    // model; the moment's single channel, a SISO modal model, has its zeros from the
+    // scalar algorithm (model::ModalModel::zeros). They agree, the admissible interval's
+    // end is where the scalar zeros cross, and h* is the one-gauge coordinate ascent's
+    // best to a grid step.
+    let steel = beam::steel();
+    let c = steel.strain_per_curvature;
+    for n in [2, 3, 4] {
+        let setup =
+            DesignSetup::gauges_and_loads(steel.beam, vec![c], vec![Load::Moment], n).unwrap();
+        assert!(setup.channel(0.1).unwrap().is_none());
+        let sweep = setup.sweep(120).unwrap();
+        let scalar = |h: f64| setup.model(&[h]).unwrap().channel(0, 0);
+        for p in &sweep {
+            let z = scalar(p.h).max_zero_real().unwrap();
+            match (p.max_zero_real, z) {
+                (Some(a), Some(b)) => {
+                    assert!(
+                        (a - b).abs() <= 1e-6 * b.abs().max(1.0),
+                        "N = {n}, h = {}: {a} vs {b}",
+                        p.h
+                    )
+                }
+                (a, b) => assert_eq!(a.is_some(), b.is_some(), "N = {n}, h = {}", p.h),
+            }
+        }
+        let grid: Vec<(f64, bool)> = sweep.iter().map(|p| (p.h, p.admissible)).collect();
+        let intervals = setup.admissible_intervals(&grid).unwrap();
+        assert!(!intervals.is_empty(), "N = {n}");
+        // The end is where a zero passes through infinity (the first Markov parameter
+        // changes sign). Within 1e-5 L of it the pencil of the invariant zeros takes the
+        // zero, beyond 3e5 rad/s, for an infinite one while the scalar algorithm still
+        // finds it: the two ends agree to 1e-4 L.
+        let l = steel.beam.length;
+        for (a, b) in &intervals {
+            for (end, inside) in [(*a, 1.0), (*b, -1.0)] {
+                if end > 0.0 && end < l {
+                    assert!(
+                        scalar(end + inside * 1e-4 * l).is_minimum_phase().unwrap(),
+                        "N = {n}"
+                    );
+                    assert!(
+                        !scalar(end - inside * 1e-4 * l).is_minimum_phase().unwrap(),
+                        "N = {n}"
+                    );
+                }
+            }
+        }
+        let best = setup
+            .optimal_placement(&sweep, &intervals, 0.05)
+            .unwrap()
+            .unwrap();
+        let ascent = coordinate_search(&setup, 120, 0.05, 0.02)
+            .unwrap()
+            .best
+            .unwrap();
+        let step = l / 121.0;
+        assert!(
+            (best.h - ascent.gauges[0].position).abs() <= step + 1e-12,
+            "N = {n}: sweep h* {} vs coordinate ascent {}",
+            best.h,
+            ascent.gauges[0].position
+        );
     }
 }

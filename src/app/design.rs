@@ -1,16 +1,19 @@
-//! `design`: gauge placement for any gauges and loads. One gauge with the force is the
-//! paper's study (Figs. 2 and 3): sigma_min(M(h)) over h, the admissible intervals and
-//! h*. Several gauges or the moment search the configurations (the pair grid for two
-//! gauges, coordinate ascent for more), or evaluate the given one alone. The search can
+//! `design`: gauge placement for any gauges and loads, on one [`DesignSetup`]. One gauge
+//! sweeps h, the paper's study (Figs. 2 and 3): sigma_min(M(h)), the admissible intervals
+//! and h*, for the force or the moment. Several gauges search the configurations (the
+//! pair grid for two gauges, coordinate ascent for more). Any configuration can be
+//! evaluated alone. The search can
 //! also run in pieces (its tasks counted, evaluated and selected apart), which
 //! `python -m dynfts.distributed design` shares out.
 
 use super::config::{SensorConfig, Settings};
-use crate::design::multi::{
-    MultiPoint, MultiSetup, Placement, STARTS, StartResult, coordinate_run, coordinate_search,
-    coordinate_select, pair_evaluate, pair_search, pair_select, pair_tasks,
+use crate::design::search::{
+    Placement, STARTS, StartResult, coordinate_run, coordinate_search, coordinate_select,
+    pair_evaluate, pair_search, pair_select, pair_tasks,
 };
-use crate::design::{DesignPoint, DesignSetup, MAX_DESIGN_MODES, check_tolerance};
+use crate::design::{
+    ConfigurationPoint, DesignPoint, DesignSetup, MAX_DESIGN_MODES, check_tolerance,
+};
 use crate::error::{Error, Result};
 use crate::validate::Bound;
 use serde::Serialize;
@@ -74,6 +77,9 @@ pub enum Piece {
 pub struct Sweep {
     /// N.
     pub modes: usize,
+    /// The load, by name (the report names it for the moment only).
+    #[serde(skip_serializing_if = "is_force")]
+    pub loads: Vec<&'static str>,
     /// The beam and its gauge factor.
     pub beam: serde_json::Value,
     /// The placement tolerance (fraction of L).
@@ -100,7 +106,11 @@ pub struct Sweep {
     pub given: bool,
 }
 
-/// One configuration of several gauges (or the moment), evaluated alone.
+fn is_force(loads: &[&'static str]) -> bool {
+    loads == ["force"]
+}
+
+/// One configuration of the gauges and loads, evaluated alone.
 #[derive(Clone, Debug, Serialize)]
 pub struct Configuration {
     /// N.
@@ -109,7 +119,7 @@ pub struct Configuration {
     pub loads: Vec<&'static str>,
     /// The configuration and its figures.
     #[serde(flatten)]
-    pub point: MultiPoint,
+    pub point: ConfigurationPoint,
     /// The beam's name, for the report's head.
     #[serde(skip)]
     pub beam_name: &'static str,
@@ -166,7 +176,7 @@ pub enum Report {
         tasks: usize,
     },
     /// A piece: the pair grid's cells evaluated.
-    Cells(Vec<MultiPoint>),
+    Cells(Vec<ConfigurationPoint>),
     /// A piece: the coordinate ascent's starts run.
     Starts(Vec<StartResult>),
 }
@@ -212,32 +222,56 @@ pub fn design(s: &SensorConfig, r: &Request) -> Result<Report> {
                 .replace("--params", &s.name("params")),
         ));
     }
-    if r.evaluate || !s.is_single() {
+    let (p, m) = (s.gauges.len(), s.loads.len());
+    if p < m {
+        return Err(Error::Refused(format!(
+            "{m} loads need at least {m} gauges, and {} gives {p}; add gauge positions \
+             (h1,h2,...)",
+            s.name("gauge-position")
+        )));
+    }
+    if r.evaluate || p > 1 {
         if !r.h.is_empty() {
-            return Err(Error::Refused(format!(
-                "{} sweeps one gauge; with several gauges or the moment give {} h1,h2,... \
-                 (and {} for that configuration alone)",
-                s.name("h"),
-                s.name("gauge-position"),
-                s.name("evaluate")
-            )));
+            return Err(Error::Refused(if p > 1 {
+                format!(
+                    "{} lists one gauge's positions to sweep; with several gauges give {} \
+                     h1,h2,... (and {} for that configuration alone)",
+                    s.name("h"),
+                    s.name("gauge-position"),
+                    s.name("evaluate")
+                )
+            } else {
+                format!(
+                    "{} lists positions to sweep and {} evaluates the {} configuration \
+                     alone: give one of them",
+                    s.name("h"),
+                    s.name("evaluate"),
+                    s.name("gauge-position")
+                )
+            }));
         }
         return configurations(s, r, tolerance);
+    }
+    if r.piece != Piece::Whole {
+        return Err(Error::Refused(format!(
+            "one gauge sweeps h whole ({} points); the search runs in pieces for several \
+             gauges ({} h1,h2,...)",
+            r.points,
+            s.name("gauge-position")
+        )));
     }
     sweep(s, r, tolerance)
 }
 
 fn sweep(s: &SensorConfig, r: &Request, tolerance: f64) -> Result<Report> {
-    let setup = DesignSetup::new(s.beam, s.c, s.modes)?.with_damping(s.damping.clone())?;
+    let setup = design_setup(s)?;
     let l = s.beam.length;
     for h in &r.h {
         Bound::open(0.0, l).check(&s.name("h"), *h, "m (the open interval (0, L))")?;
     }
     let given = !r.h.is_empty();
     let points: Vec<DesignPoint> = if given {
-        r.h.iter()
-            .map(|h| setup.evaluate(*h))
-            .collect::<Result<_>>()?
+        r.h.iter().map(|h| setup.point(*h)).collect::<Result<_>>()?
     } else {
         setup.sweep(r.points)?
     };
@@ -255,6 +289,7 @@ fn sweep(s: &SensorConfig, r: &Request, tolerance: f64) -> Result<Report> {
     };
     Ok(Report::Sweep(Sweep {
         modes: s.modes,
+        loads: load_names(s),
         beam: s.beam_json(),
         tolerance,
         points,
@@ -268,11 +303,22 @@ fn sweep(s: &SensorConfig, r: &Request, tolerance: f64) -> Result<Report> {
     }))
 }
 
+/// The study's setup for the sensor's gauges (their factors) and loads.
+fn design_setup(s: &SensorConfig) -> Result<DesignSetup> {
+    DesignSetup::gauges_and_loads(
+        s.beam,
+        s.gauges.iter().map(|g| g.strain_per_curvature).collect(),
+        s.loads.clone(),
+        s.modes,
+    )?
+    .with_damping(s.damping.clone())
+}
+
 fn load_names(s: &SensorConfig) -> Vec<&'static str> {
     s.loads.iter().map(|l| l.name()).collect()
 }
 
-fn configuration(s: &SensorConfig, point: MultiPoint) -> Configuration {
+fn configuration(s: &SensorConfig, point: ConfigurationPoint) -> Configuration {
     Configuration {
         modes: s.modes,
         loads: load_names(s),
@@ -282,21 +328,8 @@ fn configuration(s: &SensorConfig, point: MultiPoint) -> Configuration {
 }
 
 fn configurations(s: &SensorConfig, r: &Request, tolerance: f64) -> Result<Report> {
-    let (p, m) = (s.gauges.len(), s.loads.len());
-    if p < m {
-        return Err(Error::Refused(format!(
-            "{m} loads need at least {m} gauges, and {} gives {p}; add gauge positions \
-             (h1,h2,...)",
-            s.name("gauge-position")
-        )));
-    }
-    let setup = MultiSetup {
-        beam: s.beam,
-        damping: s.damping.clone(),
-        strain_per_curvature: s.gauges.iter().map(|g| g.strain_per_curvature).collect(),
-        loads: s.loads.clone(),
-        modes: s.modes,
-    };
+    let p = s.gauges.len();
+    let setup = design_setup(s)?;
     if r.evaluate {
         let positions: Vec<f64> = s.gauges.iter().map(|g| g.position).collect();
         return Ok(Report::Configuration(configuration(
@@ -345,7 +378,7 @@ fn configurations(s: &SensorConfig, r: &Request, tolerance: f64) -> Result<Repor
 fn piece(
     s: &SensorConfig,
     r: &Request,
-    setup: &MultiSetup,
+    setup: &DesignSetup,
     tolerance: f64,
     piece: &Piece,
 ) -> Result<std::result::Result<Placement, Report>> {
@@ -398,7 +431,7 @@ fn piece(
                 }
                 return Ok(Ok(coordinate_select(runs)));
             }
-            let evaluated: Vec<MultiPoint> = serde_json::from_str(text).map_err(data)?;
+            let evaluated: Vec<ConfigurationPoint> = serde_json::from_str(text).map_err(data)?;
             Ok(Ok(pair_select(
                 setup,
                 r.points,

@@ -134,8 +134,13 @@ fn print_sweep(a: &DesignArgs, r: &Sweep) -> Result<()> {
     if a.json {
         outln!("{}", super::pretty_json(r));
     } else {
+        // The force is the paper's study; another load is named.
+        let load = match r.loads.as_slice() {
+            ["force"] => String::new(),
+            loads => format!(", load {}", loads.join(",")),
+        };
         outln!(
-            "design: {} beam, L = {l} m, N = {} modes, c = {} m, tolerance {} L",
+            "design: {} beam, L = {l} m, N = {} modes, c = {} m{load}, tolerance {} L",
             r.beam_name,
             r.modes,
             r.strain_per_curvature,

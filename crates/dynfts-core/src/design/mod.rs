@@ -1,7 +1,12 @@
-//! Gauge placement (Section 3): the invertibility matrix M(h), its smallest singular
-//! value, the minimum-phase test, the admissible intervals of h and the optimum (10).
+//! Gauge placement (Section 3) for any gauges and loads: the invertibility matrix M, its
+//! smallest singular value, the minimum-phase test, and the placement: for one gauge the
+//! paper's sweep over h with the admissible intervals and the optimum (10), for several
+//! the search of [`search`].
 //!
-//! M is (4N-1) x 2N with `M[i][j] = C A^(i-j) B` for i >= j (errata point 5). Row i
+//! M is p(4N-1) x 2Nm, block row i and block column j holding `C A^(i-j) B` (p x m) for
+//! i >= j (errata point 5); one gauge with the force is the seed's (4N-1) x 2N M, and
+//! runs the single-channel kernels ([`sigma_min`], the scalar zeros), which give its
+//! figures to the last bit as they always have. Row i
 //! grows like omega_N^i, so its singular values span 16 decades at N = 3 and over 80 at
 //! N = 8. sigma_min is then ill-conditioned with respect to unstructured perturbations
 //! of the entries (one f64 ulp moves it by percents at N = 6) but well-conditioned with
@@ -12,14 +17,15 @@
 
 use crate::beam::Beam;
 use crate::error::{Error, Result};
+use crate::model::multi::{Gauge, Load, MultiModel};
 use crate::model::{Damping, ModalModel};
 use crate::precision::dd::Dd;
 use crate::precision::mf::Mf;
-use crate::precision::svd::toeplitz_log2_singular_values;
+use crate::precision::svd::{block_toeplitz_log2_singular_values, toeplitz_log2_singular_values};
 use crate::validate::check_count;
 use nalgebra::DMatrix;
 
-pub mod multi;
+pub mod search;
 
 /// Largest N for which sigma_min is computed (zeros and admissibility work for any N).
 pub const MAX_DESIGN_MODES: usize = 12;
@@ -77,6 +83,38 @@ pub fn sigma_min(model: &ModalModel) -> Result<f64> {
     Ok(s[0].exp2())
 }
 
+/// With several gauges and the force, double-double suffices to this N (mpmath: within
+/// 1e-6 at N = 3..6 for two and three gauges, 1.4e-5 at N = 7, wrong at N = 8).
+pub const MAX_DOUBLE_DOUBLE_GAUGES: usize = 6;
+/// With force and moment, double-double suffices to this N (mpmath: 1e-12 at N = 4,
+/// 4e-5 at N = 5, 0.4 % at N = 6), so from N = 5 the 4-component expansions take over.
+pub const MAX_DOUBLE_DOUBLE_TWO_LOADS: usize = 4;
+
+/// sigma_min of the block Toeplitz M (module docs). One gauge and the force is the
+/// single gauge's computation; otherwise Jacobi runs in double-double up to N = 6 for
+/// the force alone (to N = 4 with the moment too, whose M is far worse conditioned) and
+/// in 4-component expansions beyond, on Markov parameters with exact residues (the f64
+/// tier of the single gauge loses the residues' rank-one structure).
+pub fn multi_sigma_min(model: &MultiModel) -> Result<f64> {
+    let n = model.modes();
+    check_count("N (for sigma_min)", n as i64, 1, MAX_DESIGN_MODES)?;
+    if model.outputs() == 1 && model.inputs() == 1 && model.loads[0] == Load::Force {
+        return sigma_min(&model.channel(0, 0));
+    }
+    let count = 4 * n - 1;
+    let dd_limit = if model.inputs() == 1 {
+        MAX_DOUBLE_DOUBLE_GAUGES
+    } else {
+        MAX_DOUBLE_DOUBLE_TWO_LOADS
+    };
+    let s = if n <= dd_limit {
+        block_toeplitz_log2_singular_values(&model.markov::<Dd>(count), 2 * n, true)?
+    } else {
+        block_toeplitz_log2_singular_values(&model.markov::<Mf<4>>(count), 2 * n, true)?
+    };
+    Ok(s[0].exp2())
+}
+
 /// One gauge position of the design sweep.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct DesignPoint {
@@ -90,28 +128,65 @@ pub struct DesignPoint {
     pub admissible: bool,
 }
 
-/// Everything the design study needs besides h.
+/// One configuration of the gauges, evaluated.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ConfigurationPoint {
+    /// The gauges.
+    pub gauges: Vec<Gauge>,
+    /// sigma_min of M (0 when the loads cannot be told apart).
+    pub sigma_min: f64,
+    /// Largest real part of the invariant zeros [rad/s], None without finite zeros.
+    pub max_zero_real: Option<f64>,
+    /// The invariant zeros [rad/s] as (re, im).
+    pub zeros: Vec<[f64; 2]>,
+    /// Minimum phase (and left-invertible).
+    pub admissible: bool,
+}
+
+/// Everything the study needs besides the gauges' positions.
 #[derive(Clone, Debug)]
 pub struct DesignSetup {
     /// The beam.
     pub beam: Beam,
     /// How its modes are damped.
     pub damping: Damping,
-    /// Gauge factor c \[m\].
-    pub c: f64,
+    /// Strain per curvature c of each gauge \[m\] (one entry per gauge).
+    pub strain_per_curvature: Vec<f64>,
+    /// The loads.
+    pub loads: Vec<Load>,
     /// Number of modes N.
     pub modes: usize,
 }
 
 impl DesignSetup {
+    /// One gauge of factor c \[m\] under the force, structurally damped: the paper's study.
     /// Checks the beam and N against the model's range (sigma_min narrows it further).
     pub fn new(beam: Beam, c: f64, modes: usize) -> Result<DesignSetup> {
+        DesignSetup::gauges_and_loads(beam, vec![c], vec![Load::Force], modes)
+    }
+
+    /// Gauges of factors `strain_per_curvature` \[m\] under `loads`, structurally damped
+    /// (the beam, N and the counts checked).
+    pub fn gauges_and_loads(
+        beam: Beam,
+        strain_per_curvature: Vec<f64>,
+        loads: Vec<Load>,
+        modes: usize,
+    ) -> Result<DesignSetup> {
         check_count("N", modes as i64, 1, crate::model::MAX_MODES)?;
+        check_count(
+            "gauges",
+            strain_per_curvature.len() as i64,
+            1,
+            crate::model::multi::MAX_GAUGES,
+        )?;
+        check_count("loads", loads.len() as i64, 1, 2)?;
         beam.validate()?;
         Ok(DesignSetup {
             beam,
             damping: Damping::Structural,
-            c,
+            strain_per_curvature,
+            loads,
             modes,
         })
     }
@@ -123,28 +198,61 @@ impl DesignSetup {
         Ok(self)
     }
 
-    /// The model at h.
-    pub fn model(&self, h: f64) -> Result<ModalModel> {
-        ModalModel::with_damping(&self.beam, h, self.c, self.modes, &self.damping)
+    /// Gauges p.
+    pub fn gauges(&self) -> usize {
+        self.strain_per_curvature.len()
     }
 
-    /// The design point at h.
-    pub fn evaluate(&self, h: f64) -> Result<DesignPoint> {
-        let m = self.model(h)?;
-        let max_zero_real = m.max_zero_real()?;
-        Ok(DesignPoint {
-            h,
-            sigma_min: sigma_min(&m)?,
-            max_zero_real,
-            admissible: max_zero_real.is_none_or(|r| r < 0.0),
-        })
+    /// The model with the gauges at `positions` \[m\].
+    pub fn model(&self, positions: &[f64]) -> Result<MultiModel> {
+        let gauges: Vec<Gauge> = positions
+            .iter()
+            .zip(&self.strain_per_curvature)
+            .map(|(h, c)| Gauge {
+                position: *h,
+                strain_per_curvature: *c,
+            })
+            .collect();
+        MultiModel::new(&self.beam, &gauges, &self.loads, self.modes, &self.damping)
     }
 
-    fn admissible_at(&self, h: f64) -> Result<bool> {
-        self.model(h)?.is_minimum_phase()
+    /// The configuration at `positions` \[m\]: a system whose loads cannot be told apart is
+    /// inadmissible with sigma_min 0, not an error.
+    pub fn evaluate(&self, positions: &[f64]) -> Result<ConfigurationPoint> {
+        let m = self.model(positions)?;
+        match m.zeros() {
+            Ok(zeros) => {
+                let max_zero_real = zeros.iter().map(|z| z.re).reduce(f64::max);
+                Ok(ConfigurationPoint {
+                    sigma_min: multi_sigma_min(&m)?,
+                    admissible: max_zero_real.is_none_or(|r| r < 0.0),
+                    max_zero_real,
+                    zeros: zeros.iter().map(|z| [z.re, z.im]).collect(),
+                    gauges: m.gauges,
+                })
+            }
+            Err(Error::Refused(_)) => Ok(ConfigurationPoint {
+                sigma_min: 0.0,
+                admissible: false,
+                max_zero_real: None,
+                zeros: Vec::new(),
+                gauges: m.gauges,
+            }),
+            Err(e) => Err(e),
+        }
     }
 
-    /// `points` gauge positions spread evenly over the open interval (0, L).
+    /// Admissibility alone.
+    pub(crate) fn admissible(&self, positions: &[f64]) -> Result<bool> {
+        let m = self.model(positions)?;
+        match m.zeros() {
+            Ok(z) => Ok(z.iter().all(|z| z.re < 0.0)),
+            Err(Error::Refused(_)) => Ok(false),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// `points` positions spread evenly over the open interval (0, L), per gauge.
     pub fn grid(&self, points: usize) -> Vec<f64> {
         let l = self.beam.length;
         (1..=points)
@@ -152,48 +260,75 @@ impl DesignSetup {
             .collect()
     }
 
-    /// The sweep over the grid, its positions shared out over the machine's cores (each
-    /// position is independent; the result is in grid order and identical to a serial run).
-    pub fn sweep(&self, points: usize) -> Result<Vec<DesignPoint>> {
-        let grid = self.grid(points);
-        let threads = std::thread::available_parallelism()
-            .map_or(1, |n| n.get())
-            .min(8)
-            .min(grid.len().max(1));
-        if threads <= 1 || grid.len() < 16 {
-            return grid.into_iter().map(|h| self.evaluate(h)).collect();
+    /// One gauge with the force: its single-channel model at h \[m\], which the sweep's
+    /// kernels take; None for other gauges and loads.
+    pub fn channel(&self, h: f64) -> Result<Option<ModalModel>> {
+        if self.gauges() != 1 || self.loads != [Load::Force] {
+            return Ok(None);
         }
-        let chunk = grid.len().div_ceil(threads);
-        let parts: Vec<Result<Vec<DesignPoint>>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = grid
-                .chunks(chunk)
-                .map(|hs| scope.spawn(move || hs.iter().map(|h| self.evaluate(*h)).collect()))
-                .collect();
-            handles
-                .into_iter()
-                .map(|t| {
-                    t.join().unwrap_or_else(|_| {
-                        Err(Error::Numerical("a design sweep worker panicked".into()))
-                    })
-                })
-                .collect()
-        });
-        let mut out = Vec::with_capacity(grid.len());
-        for p in parts {
-            out.extend(p?);
-        }
-        Ok(out)
+        let c = self.strain_per_curvature[0];
+        ModalModel::with_damping(&self.beam, h, c, self.modes, &self.damping).map(Some)
     }
 
-    /// Admissibility alone (no sigma_min) over `points` grid positions.
+    fn one_gauge(&self) -> Result<()> {
+        if self.gauges() != 1 {
+            return Err(Error::InvalidParameter {
+                name: "gauges".into(),
+                value: self.gauges().to_string(),
+                valid: "1 for the sweep over h (several gauges are searched: design::search)"
+                    .into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// One gauge: the sweep's point at h \[m\].
+    pub fn point(&self, h: f64) -> Result<DesignPoint> {
+        self.one_gauge()?;
+        if let Some(m) = self.channel(h)? {
+            let max_zero_real = m.max_zero_real()?;
+            return Ok(DesignPoint {
+                h,
+                sigma_min: sigma_min(&m)?,
+                max_zero_real,
+                admissible: max_zero_real.is_none_or(|r| r < 0.0),
+            });
+        }
+        let p = self.evaluate(&[h])?;
+        Ok(DesignPoint {
+            h,
+            sigma_min: p.sigma_min,
+            max_zero_real: p.max_zero_real,
+            admissible: p.admissible,
+        })
+    }
+
+    fn admissible_at(&self, h: f64) -> Result<bool> {
+        match self.channel(h)? {
+            Some(m) => m.is_minimum_phase(),
+            None => self.admissible(&[h]),
+        }
+    }
+
+    /// One gauge: the sweep over the grid, its positions shared out over the machine's
+    /// cores (each position is independent; the result is in grid order and identical to a
+    /// serial run).
+    pub fn sweep(&self, points: usize) -> Result<Vec<DesignPoint>> {
+        self.one_gauge()?;
+        let grid = self.grid(points);
+        parallel(grid.len(), &|i| self.point(grid[i]))
+    }
+
+    /// One gauge: admissibility alone (no sigma_min) over `points` grid positions.
     pub fn admissibility_sweep(&self, points: usize) -> Result<Vec<(f64, bool)>> {
+        self.one_gauge()?;
         self.grid(points)
             .into_iter()
             .map(|h| Ok((h, self.admissible_at(h)?)))
             .collect()
     }
 
-    /// Admissible intervals \[m\] from a sweep of (h, admissible): runs of admissible
+    /// One gauge: the admissible intervals \[m\] from a sweep of (h, admissible): runs of admissible
     /// points, with each interior boundary refined by bisection to 1e-9 L. A run that
     /// reaches the grid's end is extended to the beam's end (0 or L), which itself is
     /// excluded (open interval).
@@ -239,7 +374,7 @@ impl DesignSetup {
         Ok(good)
     }
 
-    /// The optimum (10) with a placement tolerance `tol_fraction * L`: the h maximising
+    /// One gauge: the optimum (10) with a placement tolerance `tol_fraction * L`: the h maximising
     /// sigma_min among positions whose whole tolerance band lies in one admissible
     /// interval. Candidates are the sweep points and each interval's left end plus the
     /// band (where a sigma_min falling with h peaks). `None` if no band fits.
@@ -267,11 +402,52 @@ impl DesignSetup {
         for (a, _) in intervals {
             let h = a + band;
             if h > 0.0 && h < self.beam.length && fits(h) {
-                consider(self.evaluate(h)?);
+                consider(self.point(h)?);
             }
         }
         Ok(best)
     }
+}
+
+/// Runs `f` over `0..count` on the machine's cores, results in order.
+pub(crate) fn parallel<T: Send>(
+    count: usize,
+    f: &(dyn Fn(usize) -> Result<T> + Sync),
+) -> Result<Vec<T>> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(8)
+        .min(count.max(1));
+    if threads <= 1 || count < 16 {
+        return (0..count).map(f).collect();
+    }
+    let chunk = count.div_ceil(threads);
+    let parts: Vec<Result<Vec<T>>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                scope.spawn(move || {
+                    (t * chunk..((t + 1) * chunk).min(count))
+                        .map(f)
+                        .collect::<Result<Vec<T>>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join().unwrap_or_else(|_| {
+                    Err(Error::Numerical(
+                        "a placement search worker panicked".into(),
+                    ))
+                })
+            })
+            .collect()
+    });
+    let mut out = Vec::with_capacity(count);
+    for p in parts {
+        out.extend(p?);
+    }
+    Ok(out)
 }
 
 /// Checks a placement tolerance fraction in [0, 0.5).

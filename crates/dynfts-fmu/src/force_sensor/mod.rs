@@ -12,7 +12,7 @@ pub mod variables3;
 pub use variables::vr;
 
 use dynfts_core::beam::{self, Beam, Boundary};
-use dynfts_core::design::multi::multi_sigma_min;
+use dynfts_core::design::multi_sigma_min;
 use dynfts_core::design::{MAX_DESIGN_MODES, require_minimum_phase, sigma_min};
 use dynfts_core::error::{Error, format_intervals};
 use dynfts_core::estimate::kalman::{KalmanSettings, MAX_LAG, default_noise_std};

@@ -1,13 +1,7 @@
-//! The design study for several gauges and loads: sigma_min of the block Toeplitz
-//! invertibility matrix, the invariant zeros, and the placement search.
-//!
-//! M is p(4N-1) x 2Nm, block row i and block column j holding `C A^(i-j) B` (p x m) for
-//! i >= j; for p = m = 1 it is the seed's M. Its singular values come from the same
-//! one-sided Jacobi in the same extended arithmetic as the single gauge's.
-//!
-//! The placement search maximises sigma_min over configurations whose whole tolerance
-//! box (+/- tolerance L around every gauge) is admissible (minimum phase) and whose
-//! gauges are at least `min_spacing` apart. Two gauges: the exhaustive grid, every
+//! The placement search over several gauges' positions (one gauge sweeps h instead:
+//! [`super::DesignSetup::sweep`]). It maximises sigma_min over configurations whose whole
+//! tolerance box (+/- tolerance L around every gauge) is admissible (minimum phase) and
+//! whose gauges are at least `min_spacing` apart. Two gauges: the exhaustive grid, every
 //! ordered pair (the gauges may differ in c), boxes checked on the grid. Three or more:
 //! coordinate ascent on the grid (each gauge in turn moved to its best grid position
 //! with the others held; every accepted move strictly raises sigma_min, so it ends)
@@ -15,142 +9,8 @@
 //! deterministic pseudo-random admissible configurations), the box checked at its 3^p
 //! corner-and-centre lattice.
 
-use super::MAX_DESIGN_MODES;
-use crate::beam::Beam;
+use super::{ConfigurationPoint, DesignSetup, parallel};
 use crate::error::{Error, Result};
-use crate::model::Damping;
-use crate::model::multi::{Gauge, Load, MultiModel};
-use crate::precision::dd::Dd;
-use crate::precision::mf::Mf;
-use crate::precision::svd::block_toeplitz_log2_singular_values;
-use crate::validate::check_count;
-
-/// With several gauges and the force, double-double suffices to this N (mpmath: within
-/// 1e-6 at N = 3..6 for two and three gauges, 1.4e-5 at N = 7, wrong at N = 8).
-pub const MAX_DOUBLE_DOUBLE_GAUGES: usize = 6;
-/// With force and moment, double-double suffices to this N (mpmath: 1e-12 at N = 4,
-/// 4e-5 at N = 5, 0.4 % at N = 6), so from N = 5 the 4-component expansions take over.
-pub const MAX_DOUBLE_DOUBLE_TWO_LOADS: usize = 4;
-
-/// sigma_min of the block Toeplitz M (module docs). One gauge and the force is the
-/// single gauge's computation; otherwise Jacobi runs in double-double up to N = 6 for
-/// the force alone (to N = 4 with the moment too, whose M is far worse conditioned) and
-/// in 4-component expansions beyond, on Markov parameters with exact residues (the f64
-/// tier of the single gauge loses the residues' rank-one structure).
-pub fn multi_sigma_min(model: &MultiModel) -> Result<f64> {
-    let n = model.modes();
-    check_count("N (for sigma_min)", n as i64, 1, MAX_DESIGN_MODES)?;
-    if model.outputs() == 1 && model.inputs() == 1 && model.loads[0] == Load::Force {
-        return super::sigma_min(&model.channel(0, 0));
-    }
-    let count = 4 * n - 1;
-    let dd_limit = if model.inputs() == 1 {
-        MAX_DOUBLE_DOUBLE_GAUGES
-    } else {
-        MAX_DOUBLE_DOUBLE_TWO_LOADS
-    };
-    let s = if n <= dd_limit {
-        block_toeplitz_log2_singular_values(&model.markov::<Dd>(count), 2 * n, true)?
-    } else {
-        block_toeplitz_log2_singular_values(&model.markov::<Mf<4>>(count), 2 * n, true)?
-    };
-    Ok(s[0].exp2())
-}
-
-/// One configuration of the study.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct MultiPoint {
-    /// The gauges.
-    pub gauges: Vec<Gauge>,
-    /// sigma_min of M (0 when the loads cannot be told apart).
-    pub sigma_min: f64,
-    /// Largest real part of the invariant zeros [rad/s], None without finite zeros.
-    pub max_zero_real: Option<f64>,
-    /// The invariant zeros [rad/s] as (re, im).
-    pub zeros: Vec<[f64; 2]>,
-    /// Minimum phase (and left-invertible).
-    pub admissible: bool,
-}
-
-/// Everything the study needs besides the positions.
-#[derive(Clone, Debug)]
-pub struct MultiSetup {
-    /// The beam.
-    pub beam: Beam,
-    /// Its damping.
-    pub damping: Damping,
-    /// Strain per curvature of each gauge \[m\].
-    pub strain_per_curvature: Vec<f64>,
-    /// The loads.
-    pub loads: Vec<Load>,
-    /// Modes N.
-    pub modes: usize,
-}
-
-impl MultiSetup {
-    /// Gauges p.
-    pub fn gauges(&self) -> usize {
-        self.strain_per_curvature.len()
-    }
-
-    /// The model with the gauges at `positions` \[m\].
-    pub fn model(&self, positions: &[f64]) -> Result<MultiModel> {
-        let gauges: Vec<Gauge> = positions
-            .iter()
-            .zip(&self.strain_per_curvature)
-            .map(|(h, c)| Gauge {
-                position: *h,
-                strain_per_curvature: *c,
-            })
-            .collect();
-        MultiModel::new(&self.beam, &gauges, &self.loads, self.modes, &self.damping)
-    }
-
-    /// The configuration at `positions` \[m\]: a system whose loads cannot be told apart is
-    /// inadmissible with sigma_min 0, not an error.
-    pub fn evaluate(&self, positions: &[f64]) -> Result<MultiPoint> {
-        let m = self.model(positions)?;
-        match m.zeros() {
-            Ok(zeros) => {
-                let max_zero_real = zeros.iter().map(|z| z.re).reduce(f64::max);
-                Ok(MultiPoint {
-                    sigma_min: multi_sigma_min(&m)?,
-                    admissible: max_zero_real.is_none_or(|r| r < 0.0),
-                    max_zero_real,
-                    zeros: zeros.iter().map(|z| [z.re, z.im]).collect(),
-                    gauges: m.gauges,
-                })
-            }
-            Err(Error::Refused(_)) => Ok(MultiPoint {
-                sigma_min: 0.0,
-                admissible: false,
-                max_zero_real: None,
-                zeros: Vec::new(),
-                gauges: m.gauges,
-            }),
-            Err(e) => Err(e),
-        }
-    }
-
-    /// Admissibility alone.
-    fn admissible(&self, positions: &[f64]) -> Result<bool> {
-        let m = self.model(positions)?;
-        match m.zeros() {
-            Ok(z) => Ok(z.iter().all(|z| z.re < 0.0)),
-            Err(Error::Refused(_)) => Ok(false),
-            Err(e) => Err(e),
-        }
-    }
-
-    /// `points` positions spread evenly over the open interval (0, L) (the single
-    /// gauge's grid).
-    pub fn grid(&self, points: usize) -> Vec<f64> {
-        let l = self.beam.length;
-        (1..=points)
-            .map(|i| l * i as f64 / (points + 1) as f64)
-            .collect()
-    }
-}
 
 /// The pair grid of a two-gauge search.
 #[derive(Clone, Debug)]
@@ -167,7 +27,7 @@ pub struct PairGrid {
 #[derive(Clone, Debug)]
 pub struct Placement {
     /// The best configuration, None when no box fits.
-    pub best: Option<MultiPoint>,
+    pub best: Option<ConfigurationPoint>,
     /// The fraction of evaluated configurations (spacing respected) that are admissible.
     pub admissible_fraction: f64,
     /// The fraction whose whole tolerance box is admissible.
@@ -176,44 +36,6 @@ pub struct Placement {
     pub evaluated: usize,
     /// The pair grid (two gauges only).
     pub grid: Option<PairGrid>,
-}
-
-/// Runs `f` over `0..count` on the machine's cores, results in order.
-fn parallel<T: Send>(count: usize, f: &(dyn Fn(usize) -> Result<T> + Sync)) -> Result<Vec<T>> {
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(8)
-        .min(count.max(1));
-    if threads <= 1 || count < 16 {
-        return (0..count).map(f).collect();
-    }
-    let chunk = count.div_ceil(threads);
-    let parts: Vec<Result<Vec<T>>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..threads)
-            .map(|t| {
-                scope.spawn(move || {
-                    (t * chunk..((t + 1) * chunk).min(count))
-                        .map(f)
-                        .collect::<Result<Vec<T>>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join().unwrap_or_else(|_| {
-                    Err(Error::Numerical(
-                        "a placement search worker panicked".into(),
-                    ))
-                })
-            })
-            .collect()
-    });
-    let mut out = Vec::with_capacity(count);
-    for p in parts {
-        out.extend(p?);
-    }
-    Ok(out)
 }
 
 /// `k / of`, 0 when nothing was counted.
@@ -239,7 +61,7 @@ fn check_fractions(tolerance: f64, min_spacing: f64) -> Result<()> {
 /// outputs swapped, a row permutation of M with the same singular values and zeros), else
 /// every cell. Chunks of this list can be evaluated anywhere ([`pair_evaluate`]) and
 /// reduced by [`pair_select`] to exactly [`pair_search`]'s result.
-pub fn pair_tasks(setup: &MultiSetup, points: usize) -> Vec<(usize, usize)> {
+pub fn pair_tasks(setup: &DesignSetup, points: usize) -> Vec<(usize, usize)> {
     let n = points;
     let c = &setup.strain_per_curvature;
     if c[0] == c[1] {
@@ -249,7 +71,7 @@ pub fn pair_tasks(setup: &MultiSetup, points: usize) -> Vec<(usize, usize)> {
     }
 }
 
-fn check_pair(setup: &MultiSetup) -> Result<()> {
+fn check_pair(setup: &DesignSetup) -> Result<()> {
     if setup.gauges() != 2 {
         return Err(Error::InvalidParameter {
             name: "gauges".into(),
@@ -262,10 +84,10 @@ fn check_pair(setup: &MultiSetup) -> Result<()> {
 
 /// Evaluates the tasks `range` of [`pair_tasks`] (on the machine's cores), in order.
 pub fn pair_evaluate(
-    setup: &MultiSetup,
+    setup: &DesignSetup,
     points: usize,
     range: std::ops::Range<usize>,
-) -> Result<Vec<MultiPoint>> {
+) -> Result<Vec<ConfigurationPoint>> {
     check_pair(setup)?;
     let tasks = pair_tasks(setup, points);
     let grid = setup.grid(points);
@@ -284,7 +106,7 @@ pub fn pair_evaluate(
 
 /// The two-gauge search on a `points` x `points` grid (module docs).
 pub fn pair_search(
-    setup: &MultiSetup,
+    setup: &DesignSetup,
     points: usize,
     tolerance: f64,
     min_spacing: f64,
@@ -298,11 +120,11 @@ pub fn pair_search(
 
 /// The search's result from every task of [`pair_tasks`] evaluated, in order.
 pub fn pair_select(
-    setup: &MultiSetup,
+    setup: &DesignSetup,
     points: usize,
     tolerance: f64,
     min_spacing: f64,
-    evaluated: Vec<MultiPoint>,
+    evaluated: Vec<ConfigurationPoint>,
 ) -> Result<Placement> {
     check_fractions(tolerance, min_spacing)?;
     check_pair(setup)?;
@@ -316,7 +138,7 @@ pub fn pair_select(
     }
     let grid = setup.grid(points);
     let n = grid.len();
-    let mut filled: Vec<Option<MultiPoint>> = vec![None; n * n];
+    let mut filled: Vec<Option<ConfigurationPoint>> = vec![None; n * n];
     for ((i, j), point) in tasks.into_iter().zip(evaluated) {
         if i != j {
             let mut swapped = point.clone();
@@ -325,7 +147,7 @@ pub fn pair_select(
         }
         filled[i * n + j] = Some(point);
     }
-    let cells: Vec<MultiPoint> = filled
+    let cells: Vec<ConfigurationPoint> = filled
         .into_iter()
         .map(|c| c.expect("every cell filled"))
         .collect();
@@ -343,7 +165,7 @@ pub fn pair_select(
         Some((a, b))
     };
     let (mut spaced_count, mut admissible_count, mut box_count) = (0usize, 0usize, 0usize);
-    let mut best: Option<&MultiPoint> = None;
+    let mut best: Option<&ConfigurationPoint> = None;
     for i in 0..n {
         for j in 0..n {
             if i == j || !spaced(i, j) {
@@ -385,7 +207,7 @@ pub const STARTS: usize = 6;
 
 /// The starts of the coordinate search (grid indices per gauge): the spread start, then
 /// pseudo-random ones from a fixed seed.
-pub fn coordinate_starts(setup: &MultiSetup, points: usize) -> Vec<Vec<usize>> {
+pub fn coordinate_starts(setup: &DesignSetup, points: usize) -> Vec<Vec<usize>> {
     let (p, n) = (setup.gauges(), points);
     let mut starts: Vec<Vec<usize>> = vec![(0..p).map(|g| (g + 1) * n / (p + 1)).collect()];
     let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
@@ -409,14 +231,14 @@ pub fn coordinate_starts(setup: &MultiSetup, points: usize) -> Vec<Vec<usize>> {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StartResult {
     /// The best configuration the start reached, if any.
-    pub best: Option<MultiPoint>,
+    pub best: Option<ConfigurationPoint>,
     /// Configurations evaluated, admissible, and with an admissible box.
     pub counts: [usize; 3],
 }
 
 /// Runs start `start` of [`coordinate_starts`] (module docs).
 pub fn coordinate_run(
-    setup: &MultiSetup,
+    setup: &DesignSetup,
     points: usize,
     tolerance: f64,
     min_spacing: f64,
@@ -460,7 +282,7 @@ pub fn coordinate_run(
         }
         Ok(true)
     };
-    let mut value = |idx: &[usize]| -> Result<Option<MultiPoint>> {
+    let mut value = |idx: &[usize]| -> Result<Option<ConfigurationPoint>> {
         if !spaced(idx) {
             return Ok(None);
         }
@@ -508,7 +330,7 @@ pub fn coordinate_run(
 
 /// The search for three or more gauges (module docs); `points` grid positions per gauge.
 pub fn coordinate_search(
-    setup: &MultiSetup,
+    setup: &DesignSetup,
     points: usize,
     tolerance: f64,
     min_spacing: f64,
