@@ -12,6 +12,7 @@ use dynfts::estimate::kalman::{KalmanEstimator, KalmanSettings};
 use dynfts::estimate::kalman_multi::{MultiKalman, MultiSettings};
 use dynfts::estimate::online::{Method, OnlineEstimator};
 use dynfts::estimate::online_multi::{MultiMethod, MultiOnline};
+use dynfts::estimate::stream::{Stream, StreamMethod};
 use dynfts::estimate::theta::Inverter;
 use dynfts::estimate::theta::multi::MultiTheta;
 use dynfts::model::multi::{Gauge, Load, MultiModel};
@@ -29,15 +30,20 @@ fn record() -> Vec<f64> {
     fe.record(&rec).strain
 }
 
-/// The steel preset's 3-mode model at h: as the one-gauge model and as the general one.
+/// The steel preset's 3-mode model at H: as the one-gauge model and as the general one.
 fn models() -> (ModalModel, MultiModel) {
+    models_at(H)
+}
+
+/// [`models`] at h \[m\].
+fn models_at(h: f64) -> (ModalModel, MultiModel) {
     let p = dynfts::beam::steel();
-    let one = ModalModel::with_damping(&p.beam, H, p.strain_per_curvature, 3, &Damping::Structural)
+    let one = ModalModel::with_damping(&p.beam, h, p.strain_per_curvature, 3, &Damping::Structural)
         .unwrap();
     let general = MultiModel::new(
         &p.beam,
         &[Gauge {
-            position: H,
+            position: h,
             strain_per_curvature: p.strain_per_curvature,
         }],
         &[Load::Force],
@@ -133,4 +139,73 @@ fn the_batch_estimators_of_one_gauge_are_the_general_ones_at_p_1() {
     let b = MultiKalman::new(&general, TAU, sm).unwrap().invert(&rows);
     let e = worst_relative(&a, &b[0]);
     assert!(e < 1e-11, "Kalman: relative difference {e:e}");
+}
+
+/// A stream's loads over `y` (one per sample; the first load) and its saved state.
+fn run(mut s: Stream, y: &[f64], alpha: f64) -> (Vec<u64>, Vec<u64>) {
+    let mut out = [0.0; 2];
+    s.start(&y[..1], &mut out);
+    let mut f = vec![out[0].to_bits()];
+    for v in &y[1..] {
+        s.step(std::slice::from_ref(v), TAU, alpha, &mut out)
+            .unwrap();
+        f.push(out[0].to_bits());
+    }
+    let mut state = Vec::new();
+    s.save(&mut |v| state.push(v.to_bits()));
+    (f, state)
+}
+
+#[test]
+fn the_general_stream_picks_the_one_gauge_kernels_bit_for_bit() {
+    // Stream::new takes the general model and settings for any gauges and loads; at
+    // p = m = 1 it runs the scalar back end on the model's channel, which must be the
+    // one-gauge model to the last bit (the Python package and the FMU rely on it).
+    // At h = 0.05 m c (L - h) / EI rounds differently from c * ((L - h) / EI), and the
+    // Kalman filter's feedthrough shows it (eq. (12) is not minimum phase there).
+    let y = record();
+    let (k1, km) = kalman(2);
+    let auto = StreamMethod::SeedAuto { noise_std: 0.0 };
+    let cases = [
+        (H, Method::Seed, StreamMethod::Seed, 0.7),
+        (H, Method::Kalman(k1), StreamMethod::Kalman(km.clone()), 0.5),
+        (0.05, Method::Kalman(k1), StreamMethod::Kalman(km), 0.5),
+        (H, Method::SeedAuto { noise_std: 0.0 }, auto, 1.0),
+    ];
+    for (h, a, b, alpha) in cases {
+        let label = format!("h = {h} m, {a:?}");
+        let (one, general) = models_at(h);
+        let lone = run(Stream::one(one, a, alpha).unwrap(), &y, alpha);
+        let new = run(Stream::new(general, b, alpha).unwrap(), &y, alpha);
+        assert!(lone == new, "{label}: the streams differ");
+    }
+    // Two gauges run the multivariable stream; the automatic alpha is refused there.
+    let p = dynfts::beam::steel();
+    let gauges: Vec<Gauge> = [0.03, 0.15]
+        .iter()
+        .map(|h| Gauge {
+            position: *h,
+            strain_per_curvature: p.strain_per_curvature,
+        })
+        .collect();
+    let two = MultiModel::new(&p.beam, &gauges, &[Load::Force], 3, &Damping::Structural).unwrap();
+    let s = Stream::new(two.clone(), StreamMethod::Seed, 0.5).unwrap();
+    assert_eq!((s.gauges(), s.loads()), (2, 1));
+    let e = Stream::new(two.clone(), StreamMethod::SeedAuto { noise_std: 0.0 }, 0.5)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("2 gauge(s)") && e.contains("fixed alpha"), "{e}");
+    let short = MultiSettings {
+        noise_std: vec![1e-8],
+        rate_std: vec![1e3],
+        lag: 1,
+        hold: Hold::First,
+    };
+    let e = Stream::new(two, StreamMethod::Kalman(short), 0.5)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("noise_std") && e.contains("one per gauge"),
+        "{e}"
+    );
 }

@@ -11,14 +11,11 @@ mod tasks;
 
 use clap::{CommandFactory, Parser};
 use dynfts::cli;
-use dynfts::estimate::kalman::KalmanSettings;
 use dynfts::estimate::kalman_multi::MultiSettings;
-use dynfts::estimate::online::Method;
-use dynfts::estimate::online_multi::MultiMethod;
-use dynfts::estimate::stream::Stream as CoreStream;
+use dynfts::estimate::stream::{Stream as CoreStream, StreamMethod};
+use dynfts::model::Damping;
 use dynfts::model::multi::{Gauge, Load, MultiModel};
 use dynfts::model::sampled::Hold;
-use dynfts::model::{Damping, ModalModel};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -222,53 +219,34 @@ impl Stream {
                 "estimator = {estimator:?}: \"seed\" (eq. (12)) or \"kalman\""
             )));
         }
-        let kalman = estimator == "kalman";
-        let single = p == 1 && loads == [Load::Force];
-        let inner = if single {
-            let model =
-                ModalModel::new(&preset.beam, positions[0], c[0], modes).map_err(value_error)?;
-            let method = if kalman {
-                Method::Kalman(KalmanSettings {
-                    noise_std: per("noise_std", noise, 1, None)?[0],
-                    force_rate_std,
-                    lag,
-                    hold: Hold::First,
-                    static_correction: true,
-                })
-            } else {
-                Method::Seed
-            };
-            CoreStream::one(model, method, alpha)
+        let gauges: Vec<Gauge> = positions
+            .iter()
+            .zip(&c)
+            .map(|(h, c)| Gauge {
+                position: *h,
+                strain_per_curvature: *c,
+            })
+            .collect();
+        let model = MultiModel::new(&preset.beam, &gauges, &loads, modes, &Damping::Structural)
+            .map_err(value_error)?;
+        let method = if estimator == "kalman" {
+            StreamMethod::Kalman(MultiSettings {
+                noise_std: per("noise_std", noise, p, None)?,
+                rate_std: loads
+                    .iter()
+                    .map(|l| match l {
+                        Load::Force => force_rate_std,
+                        Load::Moment => moment_rate_std,
+                    })
+                    .collect(),
+                lag,
+                hold: Hold::First,
+            })
         } else {
-            let gauges: Vec<Gauge> = positions
-                .iter()
-                .zip(&c)
-                .map(|(h, c)| Gauge {
-                    position: *h,
-                    strain_per_curvature: *c,
-                })
-                .collect();
-            let model = MultiModel::new(&preset.beam, &gauges, &loads, modes, &Damping::Structural)
-                .map_err(value_error)?;
-            let method = if kalman {
-                MultiMethod::Kalman(MultiSettings {
-                    noise_std: per("noise_std", noise, p, None)?,
-                    rate_std: loads
-                        .iter()
-                        .map(|l| match l {
-                            Load::Force => force_rate_std,
-                            Load::Moment => moment_rate_std,
-                        })
-                        .collect(),
-                    lag,
-                    hold: Hold::First,
-                })
-            } else {
-                MultiMethod::Seed
-            };
-            CoreStream::several(model, method)
-        }
-        .map_err(value_error)?;
+            StreamMethod::Seed
+        };
+        let single = p == 1 && loads == [Load::Force];
+        let inner = CoreStream::new(model, method, alpha).map_err(value_error)?;
         Ok(Stream {
             out: vec![0.0; loads.len()],
             inner,

@@ -6,9 +6,11 @@
 //! step allocates nothing unless its estimator is rebuilt, and a refused step changes
 //! nothing.
 
+use super::kalman::KalmanSettings;
+use super::kalman_multi::MultiSettings;
 use super::online::{Method, OnlineEstimator, StepError};
 use super::online_multi::{MultiMethod, MultiOnline};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model::ModalModel;
 use crate::model::multi::MultiModel;
 
@@ -26,7 +28,65 @@ enum BackEnd {
     Several(Box<MultiOnline>),
 }
 
+/// The estimator a stream runs, for any gauges and loads.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StreamMethod {
+    /// Eq. (12) at the alpha given with each sample.
+    Seed,
+    /// Eq. (12) at the automatic alpha (one gauge with the force), starting from the grid
+    /// point nearest the alpha given with the sample that builds it.
+    SeedAuto {
+        /// Gauge noise \[strain\]; 0 to estimate it from the data.
+        noise_std: f64,
+    },
+    /// The Kalman filter: each gauge's noise, each load's rate, the lag and the hold. The
+    /// truncated modes' static strain is always the filter's feedthrough.
+    Kalman(MultiSettings),
+}
+
 impl Stream {
+    /// A stream on `model`, any gauges and loads, eq. (12) at `alpha` (or the automatic
+    /// alpha's start). One gauge with the force runs the paper's kernels on the model's
+    /// single channel (bit for bit [`Stream::one`] on the same beam); the rest run the
+    /// multivariable forms. Refused when the gauges cannot tell the loads apart, and for
+    /// the automatic alpha beyond one gauge with the force (its online rule is the
+    /// scalar inverse's; with several gauges choose alpha on a record, `alpha auto`).
+    pub fn new(model: MultiModel, method: StreamMethod, alpha: f64) -> Result<Stream> {
+        let (p, m) = (model.outputs(), model.inputs());
+        if p == 1 && model.loads == [crate::model::multi::Load::Force] {
+            let one = match method {
+                StreamMethod::Seed => Method::Seed,
+                StreamMethod::SeedAuto { noise_std } => Method::SeedAuto { noise_std },
+                StreamMethod::Kalman(k) => {
+                    check_sizes(&k, p, m)?;
+                    Method::Kalman(KalmanSettings {
+                        noise_std: k.noise_std[0],
+                        force_rate_std: k.rate_std[0],
+                        lag: k.lag,
+                        hold: k.hold,
+                        static_correction: true,
+                    })
+                }
+            };
+            return Stream::one(model.channel(0, 0), one, alpha);
+        }
+        let several = match method {
+            StreamMethod::Seed => MultiMethod::Seed,
+            StreamMethod::SeedAuto { .. } => {
+                return Err(Error::Refused(format!(
+                    "the automatic alpha streams for one gauge with the force, and this model \
+                     has {p} gauge(s) and {m} load(s); give a fixed alpha (or choose one on \
+                     a record: alpha auto), or run the Kalman filter"
+                )));
+            }
+            StreamMethod::Kalman(k) => {
+                check_sizes(&k, p, m)?;
+                MultiMethod::Kalman(k)
+            }
+        };
+        Stream::several(model, several)
+    }
+
     /// One gauge with the force: `model` at `alpha` (eq. (12)'s, or the automatic
     /// alpha's start).
     pub fn one(model: ModalModel, method: Method, alpha: f64) -> Result<Stream> {
@@ -214,4 +274,24 @@ impl Stream {
         };
         Ok(Stream { back_end })
     }
+}
+
+/// The Kalman settings' noises (one per gauge) and rates (one per load).
+fn check_sizes(k: &MultiSettings, p: usize, m: usize) -> Result<()> {
+    for (name, len, want) in [
+        ("noise_std", k.noise_std.len(), p),
+        ("rate_std", k.rate_std.len(), m),
+    ] {
+        if len != want {
+            return Err(Error::InvalidParameter {
+                name: name.into(),
+                value: format!("{len} values"),
+                valid: format!(
+                    "{want} (one per {})",
+                    if name == "noise_std" { "gauge" } else { "load" }
+                ),
+            });
+        }
+    }
+    Ok(())
 }

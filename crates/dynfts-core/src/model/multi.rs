@@ -268,11 +268,11 @@ impl MultiModel {
         };
         DMatrix::from_fn(self.outputs(), self.inputs(), |i, j| {
             let g = &self.gauges[i];
-            let curvature = match self.loads[j] {
-                Load::Force => beam.length - g.position,
-                Load::Moment => 1.0,
-            };
-            g.strain_per_curvature * curvature / beam.ei
+            // The force's as the single channel's (ModalModel::new), to the last bit.
+            match self.loads[j] {
+                Load::Force => g.strain_per_curvature * beam.static_curvature(g.position, 1.0),
+                Load::Moment => g.strain_per_curvature * 1.0 / beam.ei,
+            }
         })
     }
 
