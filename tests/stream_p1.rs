@@ -209,3 +209,55 @@ fn the_general_stream_picks_the_one_gauge_kernels_bit_for_bit() {
         "{e}"
     );
 }
+
+/// Every number of a one-gauge model, as bits.
+fn bits(m: &ModalModel) -> Vec<u64> {
+    let mut v = vec![m.h.to_bits(), m.c.to_bits(), m.full_static_gain.to_bits()];
+    for x in [&m.omega, &m.zeta, &m.input_gain, &m.output_gain] {
+        v.extend(x.iter().map(|x| x.to_bits()));
+    }
+    v
+}
+
+#[test]
+fn one_gauge_models_round_trip_through_the_general_model_to_the_bit() {
+    // The FMU builds its one-gauge model (the beam with any ends and damping, or an
+    // experimental modal model) and hands it to the general stream as MultiModel::
+    // from_channel; channel(0, 0) must give it back exactly, or the stream's kernels
+    // would run on a different model.
+    let p = dynfts::beam::steel();
+    let mut ends = p.beam;
+    ends.boundary = dynfts::beam::Boundary::from_array([1e-3, 1e-7, 2e-3, 1e-8]);
+    let mut models = Vec::new();
+    for beam in [p.beam, ends] {
+        for h in [0.013, 0.05, 0.1, 0.17] {
+            for d in [
+                Damping::Structural,
+                Damping::Ratios(vec![0.004, 0.01, 0.02]),
+            ] {
+                models.push(ModalModel::with_damping(&beam, h, 3e-4, 3, &d).unwrap());
+            }
+        }
+    }
+    let modal = dynfts::model::ExperimentalModes {
+        natural_frequency_hz: vec![41.3, 258.9, 725.0],
+        damping_ratio: vec![0.006, 0.004, 0.008],
+        static_gain: vec![6.1e-6, -7.3e-7, 2.2e-7],
+        static_residual: 3.3e-8,
+        further_gauges: Vec::new(),
+        moment: None,
+    };
+    models.push(ModalModel::from_modes(&modal, 0.1, 3).unwrap());
+    for m in &models {
+        let general = MultiModel::from_channel(m);
+        let back = general.single_channel().expect("one gauge with the force");
+        assert_eq!(
+            bits(&back),
+            bits(m),
+            "h = {}, beam {}",
+            m.h,
+            m.beam.is_some()
+        );
+        assert_eq!(back.beam.is_some(), m.beam.is_some());
+    }
+}

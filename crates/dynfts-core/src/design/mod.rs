@@ -98,8 +98,8 @@ pub const MAX_DOUBLE_DOUBLE_TWO_LOADS: usize = 4;
 pub fn multi_sigma_min(model: &MultiModel) -> Result<f64> {
     let n = model.modes();
     check_count("N (for sigma_min)", n as i64, 1, MAX_DESIGN_MODES)?;
-    if model.outputs() == 1 && model.inputs() == 1 && model.loads[0] == Load::Force {
-        return sigma_min(&model.channel(0, 0));
+    if let Some(channel) = model.single_channel() {
+        return sigma_min(&channel);
     }
     let count = 4 * n - 1;
     let dd_limit = if model.inputs() == 1 {
@@ -113,6 +113,16 @@ pub fn multi_sigma_min(model: &MultiModel) -> Result<f64> {
         block_toeplitz_log2_singular_values(&model.markov::<Mf<4>>(count), 2 * n, true)?
     };
     Ok(s[0].exp2())
+}
+
+/// Whether eq. (12)'s inverse of `model` is stable: one gauge with the force by the
+/// scalar zeros (the paper's test, as [`ModalModel::is_minimum_phase`]), otherwise by the
+/// invariant zeros.
+pub fn is_minimum_phase(model: &MultiModel) -> Result<bool> {
+    match model.single_channel() {
+        Some(channel) => channel.is_minimum_phase(),
+        None => model.is_minimum_phase(),
+    }
 }
 
 /// One gauge position of the design sweep.

@@ -53,7 +53,7 @@ impl Stream {
     /// scalar inverse's; with several gauges choose alpha on a record, `alpha auto`).
     pub fn new(model: MultiModel, method: StreamMethod, alpha: f64) -> Result<Stream> {
         let (p, m) = (model.outputs(), model.inputs());
-        if p == 1 && model.loads == [crate::model::multi::Load::Force] {
+        if let Some(channel) = model.single_channel() {
             let one = match method {
                 StreamMethod::Seed => Method::Seed,
                 StreamMethod::SeedAuto { noise_std } => Method::SeedAuto { noise_std },
@@ -68,7 +68,7 @@ impl Stream {
                     })
                 }
             };
-            return Stream::one(model.channel(0, 0), one, alpha);
+            return Stream::one(channel, one, alpha);
         }
         let several = match method {
             StreamMethod::Seed => MultiMethod::Seed,

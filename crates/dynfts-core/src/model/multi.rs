@@ -225,6 +225,35 @@ impl MultiModel {
         Ok(model)
     }
 
+    /// One gauge with the force as the general model: `channel`'s gauge, modes and static
+    /// gain, so that [`MultiModel::channel`]`(0, 0)` gives it back to the last bit.
+    pub fn from_channel(channel: &ModalModel) -> MultiModel {
+        let n = channel.modes();
+        MultiModel {
+            beam: channel.beam,
+            // A beam's full static gain is formed from it as the channel's was.
+            measured_static_gain: channel
+                .beam
+                .is_none()
+                .then(|| DMatrix::from_element(1, 1, channel.full_static_gain)),
+            gauges: vec![Gauge {
+                position: channel.h,
+                strain_per_curvature: channel.c,
+            }],
+            loads: vec![Load::Force],
+            omega: channel.omega.clone(),
+            zeta: channel.zeta.clone(),
+            input_gain: DMatrix::from_column_slice(n, 1, &channel.input_gain),
+            output_gain: DMatrix::from_row_slice(1, n, &channel.output_gain),
+        }
+    }
+
+    /// The single channel when this is one gauge with the force (the paper's sensor, whose
+    /// kernels are the scalar ones), else None.
+    pub fn single_channel(&self) -> Option<ModalModel> {
+        (self.outputs() == 1 && self.loads == [Load::Force]).then(|| self.channel(0, 0))
+    }
+
     /// Number of modes N.
     pub fn modes(&self) -> usize {
         self.omega.len()

@@ -7,11 +7,8 @@ use super::variables::vr;
 use super::{ESTIMATOR_KALMAN, ForceSensorFmu};
 use dynfts_core::beam::Beam;
 use dynfts_core::error::Error;
-use dynfts_core::estimate::kalman_multi::MultiSettings;
-use dynfts_core::estimate::online_multi::MultiMethod;
 use dynfts_core::model::Damping;
 use dynfts_core::model::multi::{Gauge, Load, MAX_GAUGES, MultiModel};
-use dynfts_core::model::sampled::Hold;
 use dynfts_core::validate::check_count;
 
 /// The extra gauges' defaults on the steel strip: positions \[m\] (factor 1 mm each).
@@ -134,30 +131,6 @@ impl GaugeParameters {
         model.quasi_static_solver().map_err(e)?;
         Ok(model)
     }
-
-    /// The stream's method: eq. (12), or the Kalman filter with each gauge's noise
-    /// `noise_std[i]` and the loads' rates.
-    pub fn method(
-        &self,
-        kalman: bool,
-        noise_std: Vec<f64>,
-        force_rate_std: f64,
-        lag: usize,
-    ) -> MultiMethod {
-        if !kalman {
-            return MultiMethod::Seed;
-        }
-        let mut rate_std = vec![force_rate_std];
-        if self.loads == 2 {
-            rate_std.push(self.moment_rate_std);
-        }
-        MultiMethod::Kalman(MultiSettings {
-            noise_std,
-            rate_std,
-            lag,
-            hold: Hold::First,
-        })
-    }
 }
 
 impl ForceSensorFmu {
@@ -198,20 +171,5 @@ impl ForceSensorFmu {
         };
         self.multi
             .model(&self.beam, gauge1, self.modes.max(1) as usize, &damping)
-    }
-
-    /// The stream's method for `model` from the parameters: each gauge's default noise
-    /// is the strain of the default force resolution there.
-    pub(super) fn multi_method(&self, model: &MultiModel) -> MultiMethod {
-        let gains = model.full_static_gain();
-        let noise_std = (0..gains.nrows())
-            .map(|i| self.kalman_noise_std(gains[(i, 0)]))
-            .collect();
-        self.multi.method(
-            self.is_kalman(),
-            noise_std,
-            self.kalman_force_rate_std,
-            self.kalman_lag.max(1) as usize,
-        )
     }
 }

@@ -12,14 +12,16 @@ pub mod variables3;
 pub use variables::vr;
 
 use dynfts_core::beam::{self, Beam, Boundary};
-use dynfts_core::design::multi_sigma_min;
-use dynfts_core::design::{MAX_DESIGN_MODES, require_minimum_phase, sigma_min};
+use dynfts_core::design::{
+    MAX_DESIGN_MODES, is_minimum_phase, multi_sigma_min, require_minimum_phase,
+};
 use dynfts_core::error::{Error, format_intervals};
-use dynfts_core::estimate::kalman::{KalmanSettings, MAX_LAG, default_noise_std};
-use dynfts_core::estimate::online::{Method, StepError};
-use dynfts_core::estimate::stream::Stream;
+use dynfts_core::estimate::kalman::{MAX_LAG, default_noise_std};
+use dynfts_core::estimate::kalman_multi::MultiSettings;
+use dynfts_core::estimate::online::StepError;
+use dynfts_core::estimate::stream::{Stream, StreamMethod};
 use dynfts_core::estimate::theta::ALPHA;
-use dynfts_core::model::multi::MAX_GAUGES;
+use dynfts_core::model::multi::{MAX_GAUGES, MultiModel};
 use dynfts_core::model::sampled::Hold;
 use dynfts_core::model::{Damping, ExperimentalModes, ModalModel};
 use dynfts_core::validate::{Bound, check_count};
@@ -277,22 +279,42 @@ impl ForceSensorFmu {
         self.estimator == ESTIMATOR_KALMAN
     }
 
-    /// The streaming estimator the parameters choose for `model`.
-    fn method(&self, model: &ModalModel) -> Method {
+    /// The streaming estimator the parameters choose for `model`: eq. (12) at the given
+    /// or the automatic alpha, or the Kalman filter with each gauge's noise (where
+    /// `gauge.noiseStd` is 0, the default force resolution's strain there) and the loads'
+    /// rates.
+    pub(super) fn stream_method(&self, model: &MultiModel) -> StreamMethod {
         if self.is_kalman() {
-            Method::Kalman(KalmanSettings {
-                noise_std: self.kalman_noise_std(model.full_static_gain),
-                force_rate_std: self.kalman_force_rate_std,
+            let gains = model.full_static_gain();
+            let mut rate_std = vec![self.kalman_force_rate_std];
+            if model.inputs() == 2 {
+                rate_std.push(self.multi.moment_rate_std);
+            }
+            StreamMethod::Kalman(MultiSettings {
+                noise_std: (0..gains.nrows())
+                    .map(|i| self.kalman_noise_std(gains[(i, 0)]))
+                    .collect(),
+                rate_std,
                 lag: self.kalman_lag.max(1) as usize,
                 hold: Hold::First,
-                static_correction: true,
             })
         } else if self.alpha_auto {
-            Method::SeedAuto {
+            StreamMethod::SeedAuto {
                 noise_std: self.noise_std,
             }
         } else {
-            Method::Seed
+            StreamMethod::Seed
+        }
+    }
+
+    /// The model the parameters choose, checked and named by FMI variables: one gauge's
+    /// (the beam's, or its experimental modal model) as the general model, or several
+    /// gauges' and loads'.
+    pub(super) fn sensor_model(&self) -> Result<MultiModel, String> {
+        if self.multi.active() {
+            self.build_multi_model()
+        } else {
+            Ok(MultiModel::from_channel(&self.build_model()?))
         }
     }
 
@@ -374,18 +396,8 @@ impl ForceSensorFmu {
     /// whose first strains are `y0`: eq. (12) only where the configuration is minimum
     /// phase. Sets the design outputs.
     fn build_stream(&mut self, y0: &[f64]) -> Result<Stream, String> {
-        let several = self.multi.active();
-        // Either model's checks first: the beam, the gauges, N, alpha, noise, estimator.
-        let one = if several {
-            None
-        } else {
-            Some(self.build_model()?)
-        };
-        let many = if several {
-            Some(self.build_multi_model()?)
-        } else {
-            None
-        };
+        // The model's checks first: the beam, the gauges, N, alpha, noise, estimator.
+        let model = self.sensor_model()?;
         if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
             let name = if i == 0 {
                 "strain".to_string()
@@ -401,16 +413,11 @@ impl ForceSensorFmu {
         let kalman = self.estimator == ESTIMATOR_KALMAN;
         // Only eq. (12) inverts the zeros; the Kalman filter is stable whatever they are
         // (its closed loop is checked when it is built, at the first step).
-        let (minimum_phase, omega1) = match (&one, &many) {
-            (Some(model), _) => (model.is_minimum_phase(), model.omega[0]),
-            (_, Some(model)) => (model.is_minimum_phase(), model.omega[0]),
-            _ => unreachable!("one model is built"),
-        };
-        let minimum_phase = minimum_phase.map_err(|e| e.to_string())?;
+        let minimum_phase = is_minimum_phase(&model).map_err(|e| e.to_string())?;
         if !minimum_phase && !kalman {
-            return Err(match (&one, &many) {
-                (Some(model), _) => Self::not_minimum_phase(model),
-                (_, Some(model)) => format!(
+            return Err(match model.single_channel() {
+                Some(channel) => Self::not_minimum_phase(&channel),
+                None => format!(
                     "the configuration (gauges = {}, loads = {}, modes = {}) is not minimum \
                      phase: an invariant zero has real part {:.6e} rad/s >= 0, so eq. (12)'s \
                      inverse would diverge; find admissible positions with `dynfts design \
@@ -421,25 +428,14 @@ impl ForceSensorFmu {
                     self.modes,
                     model.max_zero_real().ok().flatten().unwrap_or(f64::NAN)
                 ),
-                _ => unreachable!("one model is built"),
             });
         }
         self.minimum_phase = minimum_phase;
-        self.first_natural_frequency = omega1 / (2.0 * std::f64::consts::PI);
+        self.first_natural_frequency = model.omega[0] / (2.0 * std::f64::consts::PI);
         let e = |e: Error| e.to_string();
-        match (one, many) {
-            (Some(model), _) => {
-                self.sigma_min = sigma_min(&model).map_err(e)?;
-                let method = self.method(&model);
-                Stream::one(model, method, self.alpha).map_err(e)
-            }
-            (_, Some(model)) => {
-                self.sigma_min = multi_sigma_min(&model).map_err(e)?;
-                let method = self.multi_method(&model);
-                Stream::several(model, method).map_err(e)
-            }
-            _ => unreachable!("one model is built"),
-        }
+        self.sigma_min = multi_sigma_min(&model).map_err(e)?;
+        let method = self.stream_method(&model);
+        Stream::new(model, method, self.alpha).map_err(e)
     }
 
     /// The refusal of eq. (12) at a gauge that is not minimum phase, with where it may go.

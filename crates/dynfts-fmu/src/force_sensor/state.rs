@@ -155,19 +155,13 @@ pub fn load(bytes: &[u8]) -> Result<ForceSensorFmu, String> {
         flag = get()?;
     }
     if flag != 0.0 {
-        let model = m.build_model()?;
+        let model = m.sensor_model()?;
         let last_sample_time = get()?;
         let time = get()?;
-        let stream = if m.multi.active() {
-            let model = m.build_multi_model()?;
-            let method = m.multi_method(&model);
-            Stream::several(model, method)
-        } else {
-            let method = m.method(&model);
-            Stream::one(model, method, m.alpha)
-        }
-        .map_err(|e| e.to_string())?
-        .restored(&mut get)?;
+        let method = m.stream_method(&model);
+        let stream = Stream::new(model, method, m.alpha)
+            .map_err(|e| e.to_string())?
+            .restored(&mut get)?;
         m.run = Some(Run {
             stream,
             last_sample_time,
