@@ -156,6 +156,17 @@ fn run(mut s: Stream, y: &[f64], alpha: f64) -> (Vec<u64>, Vec<u64>) {
     (f, state)
 }
 
+/// [`run`] on the one-gauge stream itself.
+fn run_one(mut s: OnlineEstimator, y: &[f64], alpha: f64) -> (Vec<u64>, Vec<u64>) {
+    let mut f = vec![s.start(y[0]).force.to_bits()];
+    for v in &y[1..] {
+        f.push(s.step(*v, TAU, alpha).unwrap().force.to_bits());
+    }
+    let mut state = Vec::new();
+    s.save(&mut |v| state.push(v.to_bits()));
+    (f, state)
+}
+
 #[test]
 fn the_general_stream_picks_the_one_gauge_kernels_bit_for_bit() {
     // Stream::new takes the general model and settings for any gauges and loads; at
@@ -175,7 +186,7 @@ fn the_general_stream_picks_the_one_gauge_kernels_bit_for_bit() {
     for (h, a, b, alpha) in cases {
         let label = format!("h = {h} m, {a:?}");
         let (one, general) = models_at(h);
-        let lone = run(Stream::one(one, a, alpha).unwrap(), &y, alpha);
+        let lone = run_one(OnlineEstimator::new(one, a, alpha).unwrap(), &y, alpha);
         let new = run(Stream::new(general, b, alpha).unwrap(), &y, alpha);
         assert!(lone == new, "{label}: the streams differ");
     }

@@ -47,7 +47,7 @@ pub enum StreamMethod {
 impl Stream {
     /// A stream on `model`, any gauges and loads, eq. (12) at `alpha` (or the automatic
     /// alpha's start). One gauge with the force runs the paper's kernels on the model's
-    /// single channel (bit for bit [`Stream::one`] on the same beam); the rest run the
+    /// single channel (bit for bit the one-gauge stream on the same beam, `online`); the rest run the
     /// multivariable forms. Refused when the gauges cannot tell the loads apart, and for
     /// the automatic alpha beyond one gauge with the force (its online rule is the
     /// scalar inverse's; with several gauges choose alpha on a record, `alpha auto`).
@@ -89,14 +89,14 @@ impl Stream {
 
     /// One gauge with the force: `model` at `alpha` (eq. (12)'s, or the automatic
     /// alpha's start).
-    pub fn one(model: ModalModel, method: Method, alpha: f64) -> Result<Stream> {
+    fn one(model: ModalModel, method: Method, alpha: f64) -> Result<Stream> {
         Ok(Stream {
             back_end: BackEnd::One(OnlineEstimator::new(model, method, alpha)?),
         })
     }
 
     /// Several gauges or loads (refused when the gauges cannot tell the loads apart).
-    pub fn several(model: MultiModel, method: MultiMethod) -> Result<Stream> {
+    fn several(model: MultiModel, method: MultiMethod) -> Result<Stream> {
         Ok(Stream {
             back_end: BackEnd::Several(Box::new(MultiOnline::new(model, method)?)),
         })
