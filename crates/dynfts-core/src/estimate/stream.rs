@@ -46,11 +46,12 @@ pub enum StreamMethod {
 
 impl Stream {
     /// A stream on `model`, any gauges and loads, eq. (12) at `alpha` (or the automatic
-    /// alpha's start). One gauge with the force runs the paper's kernels on the model's
-    /// single channel (bit for bit the one-gauge stream on the same beam, `online`); the rest run the
-    /// multivariable forms. Refused when the gauges cannot tell the loads apart, and for
-    /// the automatic alpha beyond one gauge with the force (its online rule is the
-    /// scalar inverse's; with several gauges choose alpha on a record, `alpha auto`).
+    /// alpha's start). One gauge with the force runs the paper's kernels ([`super::online`])
+    /// on the model's single channel, bit for bit; the rest run the multivariable forms.
+    /// Refused when the gauges cannot tell the loads apart, when the Kalman settings do not
+    /// give one noise per gauge and one rate per load, and for the automatic alpha beyond
+    /// one gauge with the force (its online rule is the scalar inverse's; with several
+    /// gauges the batch estimators choose alpha on a record).
     pub fn new(model: MultiModel, method: StreamMethod, alpha: f64) -> Result<Stream> {
         let (p, m) = (model.outputs(), model.inputs());
         if let Some(channel) = model.single_channel() {
@@ -75,8 +76,9 @@ impl Stream {
             StreamMethod::SeedAuto { .. } => {
                 return Err(Error::Refused(format!(
                     "the automatic alpha streams for one gauge with the force, and this model \
-                     has {p} gauge(s) and {m} load(s); give a fixed alpha (or choose one on \
-                     a record: alpha auto), or run the Kalman filter"
+                     has {p} gauge(s) and {m} load(s); give a fixed alpha (the batch \
+                     estimators' automatic alpha chooses one on a record), or run the Kalman \
+                     filter"
                 )));
             }
             StreamMethod::Kalman(k) => {
