@@ -118,6 +118,93 @@ pub const fn scalar(
     var(name, vr[0], ty, causality, variability, Shape::Scalar, vr)
 }
 
+/// A fixed scalar parameter of type `ty` (the model's variable `vr`).
+pub const fn parameter(name: &'static str, vr: &'static [u32; 1], ty: Type) -> Variable {
+    scalar(name, vr, ty, Causality::Parameter, Variability::Fixed)
+}
+
+/// A scalar the model calculates from its parameters at initialisation.
+pub const fn calculated(name: &'static str, vr: &'static [u32; 1], ty: Type) -> Variable {
+    scalar(
+        name,
+        vr,
+        ty,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+    )
+}
+
+/// A continuous Float64 input.
+pub const fn input(name: &'static str, vr: &'static [u32; 1]) -> Variable {
+    scalar(
+        name,
+        vr,
+        Type::Float64,
+        Causality::Input,
+        Variability::Continuous,
+    )
+}
+
+/// A continuous Float64 output.
+pub const fn output(name: &'static str, vr: &'static [u32; 1]) -> Variable {
+    scalar(
+        name,
+        vr,
+        Type::Float64,
+        Causality::Output,
+        Variability::Continuous,
+    )
+}
+
+/// A continuous Float64 local.
+pub const fn local(name: &'static str, vr: &'static [u32; 1]) -> Variable {
+    scalar(
+        name,
+        vr,
+        Type::Float64,
+        Causality::Local,
+        Variability::Continuous,
+    )
+}
+
+/// A fixed Float64 parameter array of `shape`, its elements the model's variables
+/// `elements`.
+pub const fn parameter_array(
+    name: &'static str,
+    vr: u32,
+    shape: Shape,
+    elements: &'static [u32],
+) -> Variable {
+    var(
+        name,
+        vr,
+        Type::Float64,
+        Causality::Parameter,
+        Variability::Fixed,
+        shape,
+        elements,
+    )
+}
+
+/// A continuous Float64 array (an input, output or local) of `shape`.
+pub const fn continuous_array(
+    name: &'static str,
+    vr: u32,
+    causality: Causality,
+    shape: Shape,
+    elements: &'static [u32],
+) -> Variable {
+    var(
+        name,
+        vr,
+        Type::Float64,
+        causality,
+        Variability::Continuous,
+        shape,
+        elements,
+    )
+}
+
 /// The number of value references an [`index`] covers (0 to 1023).
 pub const INDEXED: usize = 1024;
 
