@@ -3,7 +3,7 @@
 //! the same scalars as the FMI 2.0 table, with the gauges' as arrays sized by the
 //! structural parameter `gauges` and the per-mode ones as arrays of 12.
 
-use crate::force_sensor::variables3::BOUNDARY3;
+use crate::force_sensor::variables3::{BEAM3, BOUNDARY3};
 use dynfts_fmi::fmi3::{
     Shape, TIME, Type, Variable, continuous_array, input, output, parameter, parameter_array,
     scalar,
@@ -19,13 +19,13 @@ pub static INDEX3: [u8; dynfts_fmi::fmi3::INDEXED] = dynfts_fmi::fmi3::index(&VA
 /// Every FMI 3.0 variable, sorted by value reference.
 pub static VARIABLES3: [Variable; 21] = [
     TIME,
-    parameter("beam.length", &[1], Type::Float64),
-    parameter("beam.EI", &[2], Type::Float64),
-    parameter("beam.massPerLength", &[3], Type::Float64),
-    parameter("beam.damping", &[4], Type::Float64),
-    parameter_array("gauge.position", 5, GAUGES, &[5, 900, 910, 920]),
-    parameter_array("gauge.strainPerCurvature", 6, GAUGES, &[6, 901, 911, 921]),
-    parameter("modes", &[7], Type::Int32),
+    BEAM3[0],
+    BEAM3[1],
+    BEAM3[2],
+    BEAM3[3],
+    BEAM3[4],
+    BEAM3[5],
+    BEAM3[6],
     continuous_array("strain", 9, Causality::Output, GAUGES, &[9, 902, 912, 922]),
     input("force", &[10]),
     parameter("damping.model", &[21], Type::Int32),

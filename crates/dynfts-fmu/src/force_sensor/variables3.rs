@@ -39,9 +39,9 @@ pub const BOUNDARY3: [Variable; 4] = [
     parameter(BOUNDARY_NAMES[3], &[35], Type::Float64),
 ];
 
-/// Every FMI 3.0 variable, sorted by value reference.
-pub static VARIABLES3: [Variable; 42] = [
-    TIME,
+/// The beam, the gauges' positions and factors, and N: value references 1..7, the same
+/// in CantileverBeam.
+pub const BEAM3: [Variable; 7] = [
     parameter("beam.length", &[1], Type::Float64),
     parameter("beam.EI", &[2], Type::Float64),
     parameter("beam.massPerLength", &[3], Type::Float64),
@@ -49,6 +49,18 @@ pub static VARIABLES3: [Variable; 42] = [
     parameter_array("gauge.position", 5, GAUGES, &[5, 900, 910, 920]),
     parameter_array("gauge.strainPerCurvature", 6, GAUGES, &[6, 901, 911, 921]),
     parameter("modes", &[7], Type::Int32),
+];
+
+/// Every FMI 3.0 variable, sorted by value reference.
+pub static VARIABLES3: [Variable; 42] = [
+    TIME,
+    BEAM3[0],
+    BEAM3[1],
+    BEAM3[2],
+    BEAM3[3],
+    BEAM3[4],
+    BEAM3[5],
+    BEAM3[6],
     scalar(
         "alpha",
         &[8],
