@@ -30,27 +30,29 @@
 //! One sample at a time, as the FMU runs it, with a save and restore in between:
 //!
 //! ```
-//! use dynfts::estimate::online::{Method, OnlineEstimator};
+//! use dynfts::estimate::stream::{Stream, StreamMethod};
 //! use dynfts::model::ModalModel;
+//! use dynfts::model::multi::MultiModel;
 //! use dynfts::model::sampled::{Hold, Plant};
 //!
 //! let p = dynfts::beam::steel();
 //! let model = ModalModel::new(&p.beam, p.gauge_position, p.strain_per_curvature, 3)?;
 //! let tau = 0.0005; // [s], learnt by the stream from the sample times
 //! let strain = Plant::new(&model, tau, Hold::First)?.simulate(&vec![2.0; 2000]);
-//! let mut stream = OnlineEstimator::new(model.clone(), Method::Seed, 0.5)?;
-//! stream.start(strain[0]);
+//! // Any gauges and loads; one gauge with the force runs the paper's kernels.
+//! let mut stream = Stream::new(MultiModel::from_channel(&model), StreamMethod::Seed, 0.5)?;
+//! let mut force = [0.0];
+//! stream.start(&strain[..1], &mut force);
 //! let mut saved = Vec::new();
 //! for y in &strain[1..] {
-//!     let e = stream.step(*y, tau, 0.5).expect("a finite estimate");
-//!     assert!((e.force - 2.0).abs() < 1e-9); // the 2 N step, sample by sample
+//!     stream.step(&[*y], tau, 0.5, &mut force).expect("a finite estimate");
+//!     assert!((force[0] - 2.0).abs() < 1e-9); // the 2 N step, sample by sample
 //! }
 //! stream.save(&mut |v| saved.push(v));
 //! let mut values = saved.into_iter();
-//! let again = OnlineEstimator::restore(model, Method::Seed, &mut || {
-//!     values.next().ok_or_else(|| "truncated".to_string())
-//! })
-//! .expect("restores");
+//! let again = stream
+//!     .restored(&mut || values.next().ok_or_else(|| "truncated".to_string()))
+//!     .expect("restores");
 //! assert_eq!(again.alpha_active(0.5), 0.5);
 //! # Ok::<(), dynfts::Error>(())
 //! ```

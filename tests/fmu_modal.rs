@@ -6,10 +6,11 @@
 mod common;
 mod fmu_support;
 
-use dynfts::estimate::online::{Method, OnlineEstimator};
+use dynfts::estimate::stream::{Stream, StreamMethod};
 use dynfts::fmi::types::Status;
 use dynfts::fmu::GUID;
 use dynfts::fmu::exports::*;
+use dynfts::model::multi::MultiModel;
 use dynfts::model::{Damping, ExperimentalModes, ModalModel};
 use std::ffi::c_void;
 
@@ -55,10 +56,12 @@ unsafe fn run(c: *mut c_void, strain: &[f64], dt: f64) -> Vec<f64> {
 }
 
 fn library(model: ModalModel, strain: &[f64], dt: f64) -> Vec<f64> {
-    let mut s = OnlineEstimator::new(model, Method::Seed, 0.5).unwrap();
-    let mut out = vec![s.start(strain[0]).force];
-    for y in &strain[1..] {
-        out.push(s.step(*y, dt, 0.5).unwrap().force);
+    let model = MultiModel::from_channel(&model);
+    let mut s = Stream::new(model, StreamMethod::Seed, 0.5).unwrap();
+    let mut out = vec![0.0; strain.len()];
+    s.start(&strain[..1], &mut out[..1]);
+    for (y, f) in strain.iter().zip(out.iter_mut()).skip(1) {
+        s.step(&[*y], dt, 0.5, std::slice::from_mut(f)).unwrap();
     }
     out
 }

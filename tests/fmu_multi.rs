@@ -7,7 +7,7 @@ mod fmu_support;
 
 use dynfts::beam;
 use dynfts::estimate::kalman_multi::MultiSettings;
-use dynfts::estimate::online_multi::{MultiMethod, MultiOnline};
+use dynfts::estimate::stream::{Stream, StreamMethod};
 use dynfts::fmi::types::Status;
 use dynfts::fmu::GUID;
 use dynfts::fmu::exports::*;
@@ -89,7 +89,7 @@ unsafe fn step(c: *mut c_void, j: usize, y: [f64; 2], dt: f64) -> [f64; 4] {
 }
 
 /// Integer settings, real settings and the library method they describe.
-type Case = (Vec<(u32, i32)>, Vec<(u32, f64)>, MultiMethod);
+type Case = (Vec<(u32, i32)>, Vec<(u32, f64)>, StreamMethod);
 
 #[test]
 fn force_and_moment_from_two_gauges_are_the_librarys_and_survive_serialisation() {
@@ -141,17 +141,17 @@ fn the_librarys_stream_through_the_fmu(b: beam::Beam, extra: &[(u32, f64)]) {
         (
             vec![(GAUGES, 2), (LOADS, 2), (17, 1), (19, 2)],
             vec![(16, 2e-7), (18, 1500.0), (MOMENT_RATE, 10.0)],
-            MultiMethod::Kalman(settings),
+            StreamMethod::Kalman(settings),
         ),
         (
             vec![(GAUGES, 2), (LOADS, 2)],
             vec![(8, 2.0)],
-            MultiMethod::Seed,
+            StreamMethod::Seed,
         ),
     ];
     for (ints, mut reals, method) in cases {
         reals.extend_from_slice(extra);
-        let mut lib = MultiOnline::new(model.clone(), method.clone()).unwrap();
+        let mut lib = Stream::new(model.clone(), method.clone(), 2.0).unwrap();
         let mut want = Vec::new();
         let mut out = [0.0; 2];
         lib.start(&y(0), &mut out);

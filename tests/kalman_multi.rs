@@ -332,7 +332,7 @@ fn eq_12_for_force_and_moment_follows_the_zeros_of_the_square_system() {
 #[test]
 fn the_stream_equals_the_batch_estimators_and_survives_save_and_restore() {
     use dynfts::estimate::kalman_multi::MultiSettings;
-    use dynfts::estimate::online_multi::{MultiMethod, MultiOnline};
+    use dynfts::estimate::stream::{Stream, StreamMethod};
     use dynfts::estimate::theta::multi::MultiTheta;
     use dynfts::model::sampled::Hold;
     let u = beam::unit();
@@ -383,10 +383,10 @@ fn the_stream_equals_the_batch_estimators_and_survives_save_and_restore() {
         .invert(&rec.strain);
     let n = rec.time.len();
     for (method, batch, delay) in [
-        (MultiMethod::Kalman(settings), batch_k, 2usize),
-        (MultiMethod::Seed, batch_t, 0usize),
+        (StreamMethod::Kalman(settings), batch_k, 2usize),
+        (StreamMethod::Seed, batch_t, 0usize),
     ] {
-        let mut s = MultiOnline::new(model.clone(), method.clone()).unwrap();
+        let mut s = Stream::new(model.clone(), method.clone(), 2.0).unwrap();
         let mut out = [0.0; 2];
         let y = |j: usize| [rec.strain[0][j], rec.strain[1][j]];
         s.start(&y(0), &mut out);
@@ -399,10 +399,10 @@ fn the_stream_equals_the_batch_estimators_and_survives_save_and_restore() {
         let mut saved = Vec::new();
         s.save(&mut |v| saved.push(v));
         let mut it = saved.into_iter();
-        let mut r = MultiOnline::restore(model.clone(), method.clone(), &mut || {
-            it.next().ok_or("short".to_string())
-        })
-        .unwrap();
+        let mut r = Stream::new(model.clone(), method.clone(), 2.0)
+            .unwrap()
+            .restored(&mut || it.next().ok_or("short".to_string()))
+            .unwrap();
         for j in cut..n {
             r.step(&y(j), rig.dt, 2.0, &mut out).unwrap();
             got.push(out.to_vec());

@@ -1,11 +1,13 @@
-//! The streaming estimator of the core (`estimate::online`): sample by sample it is the
-//! batch estimators' result, a save/restore anywhere continues exactly as an
-//! uninterrupted run, and a sample it cannot take leaves it as it was.
+//! The streaming estimator of the core (`estimate::stream`) on one gauge with the force:
+//! sample by sample it is the batch estimators' result, a save/restore anywhere continues
+//! exactly as an uninterrupted run, and a sample it cannot take leaves it as it was.
 
 use dynfts::estimate::kalman::{KalmanEstimator, KalmanSettings};
-use dynfts::estimate::online::{Method, OnlineEstimator, StepError};
+use dynfts::estimate::kalman_multi::MultiSettings;
+use dynfts::estimate::stream::{StepError, Stream, StreamMethod as Method};
 use dynfts::estimate::theta::Inverter;
 use dynfts::model::ModalModel;
+use dynfts::model::multi::MultiModel;
 use dynfts::model::sampled::{Hold, Plant};
 use dynfts::rig::Scenario;
 
@@ -45,14 +47,37 @@ fn kalman_settings(lag: usize) -> KalmanSettings {
     }
 }
 
+/// [`kalman_settings`] as the stream takes them.
+fn kalman(lag: usize) -> Method {
+    let k = kalman_settings(lag);
+    Method::Kalman(MultiSettings {
+        noise_std: vec![k.noise_std],
+        rate_std: vec![k.force_rate_std],
+        lag,
+        hold: k.hold,
+    })
+}
+
+/// The stream on the one-gauge model `m`.
+fn stream(m: &ModalModel, method: &Method, alpha: f64) -> Stream {
+    Stream::new(MultiModel::from_channel(m), method.clone(), alpha).unwrap()
+}
+
+/// One step on strain y; returns (the sample it answers, its force).
+fn step(stream: &mut Stream, j: usize, y: f64, alpha: f64) -> (usize, f64) {
+    let mut force = [0.0];
+    stream.step(&[y], TAU, alpha, &mut force).unwrap();
+    (j.saturating_sub(stream.delay()), force[0])
+}
+
 /// Runs the stream over `strain` (the first sample is the start), collecting each
 /// estimate at its sample index.
-fn run(stream: &mut OnlineEstimator, strain: &[f64], alpha: f64) -> Vec<f64> {
+fn run(stream: &mut Stream, strain: &[f64], alpha: f64) -> Vec<f64> {
     let mut out = vec![f64::NAN; strain.len()];
-    out[0] = stream.start(strain[0]).force;
-    for y in &strain[1..] {
-        let e = stream.step(*y, TAU, alpha).unwrap();
-        out[e.sample as usize] = e.force;
+    stream.start(&strain[..1], &mut out[..1]);
+    for (j, y) in strain.iter().enumerate().skip(1) {
+        let (i, f) = step(stream, j, *y, alpha);
+        out[i] = f;
     }
     out
 }
@@ -65,18 +90,17 @@ fn first_difference(got: &[f64], expected: &[f64]) -> Option<(usize, f64, f64)> 
         .map(|i| (i, got[i], expected[i]))
 }
 
-fn saved(stream: &OnlineEstimator) -> Vec<f64> {
+fn saved(stream: &Stream) -> Vec<f64> {
     let mut v = Vec::new();
     stream.save(&mut |x| v.push(x));
     v
 }
 
-fn restored(model: &ModalModel, method: Method, values: &[f64]) -> OnlineEstimator {
+fn restored(model: &ModalModel, method: &Method, values: &[f64]) -> Stream {
     let mut it = values.iter();
-    let s = OnlineEstimator::restore(model.clone(), method, &mut || {
-        it.next().copied().ok_or_else(|| "truncated".to_string())
-    })
-    .unwrap();
+    let s = stream(model, method, 0.5)
+        .restored(&mut || it.next().copied().ok_or_else(|| "truncated".to_string()))
+        .unwrap();
     assert!(it.next().is_none(), "restore reads every saved value");
     s
 }
@@ -92,7 +116,7 @@ fn the_seed_stream_is_eq_12_within_round_off() {
             let mut reference = Inverter::new(&m, TAU, alpha).unwrap();
             reference.set_vectorised(false);
             let expected = reference.invert(&strain);
-            let mut s = OnlineEstimator::new(m.clone(), Method::Seed, alpha).unwrap();
+            let mut s = stream(&m, &Method::Seed, alpha);
             let got = run(&mut s, &strain, alpha);
             let peak = expected.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let worst = got
@@ -116,13 +140,13 @@ fn the_kalman_stream_is_the_batch_kalman_filter() {
     let expected = KalmanEstimator::new(&m, TAU, settings)
         .unwrap()
         .invert(&strain);
-    let mut s = OnlineEstimator::new(m.clone(), Method::Kalman(settings), 0.5).unwrap();
+    let mut s = stream(&m, &kalman(1), 0.5);
     let got = run(&mut s, &strain, 0.5);
     // The batch fills the last sample from the lagged state; the stream has not seen it.
     let last = strain.len() - 1;
     assert_eq!(first_difference(&got[..last], &expected[..last]), None);
     assert_eq!(s.alpha_active(0.5), 0.0);
-    assert_eq!(Method::Kalman(settings).delay_samples(), 1);
+    assert_eq!(s.delay(), 1);
 }
 
 #[test]
@@ -133,21 +157,21 @@ fn a_save_and_restore_anywhere_continues_exactly() {
         Method::Seed,
         Method::SeedAuto { noise_std: 0.0 },
         Method::SeedAuto { noise_std: 5e-8 },
-        Method::Kalman(kalman_settings(1)),
-        Method::Kalman(kalman_settings(4)),
+        kalman(1),
+        kalman(4),
     ] {
-        let mut whole = OnlineEstimator::new(m.clone(), method, 0.5).unwrap();
+        let mut whole = stream(&m, &method, 0.5);
         let expected = run(&mut whole, &strain, 0.5);
         for cut in [1, 2, 700, 1800] {
-            let mut first = OnlineEstimator::new(m.clone(), method, 0.5).unwrap();
+            let mut first = stream(&m, &method, 0.5);
             let mut got = run(&mut first, &strain[..cut], 0.5);
             let values = saved(&first);
-            let mut second = restored(&m, method, &values);
+            let mut second = restored(&m, &method, &values);
             assert_eq!(saved(&second), values, "{method:?}: save of a restore");
             got.resize(strain.len(), f64::NAN);
-            for y in &strain[cut..] {
-                let e = second.step(*y, TAU, 0.5).unwrap();
-                got[e.sample as usize] = e.force;
+            for (j, y) in strain.iter().enumerate().skip(cut) {
+                let (i, f) = step(&mut second, j, *y, 0.5);
+                got[i] = f;
             }
             assert_eq!(
                 first_difference(&got, &expected),
@@ -168,25 +192,25 @@ fn a_save_and_restore_anywhere_continues_exactly() {
 fn a_sample_it_cannot_take_changes_nothing() {
     let strain = record(1500);
     let m = steel(3);
-    for method in [Method::Seed, Method::Kalman(kalman_settings(2))] {
-        let mut clean = OnlineEstimator::new(m.clone(), method, 0.5).unwrap();
+    for method in [Method::Seed, kalman(2)] {
+        let mut clean = stream(&m, &method, 0.5);
         let expected = run(&mut clean, &strain, 0.5);
-        let mut s = OnlineEstimator::new(m.clone(), method, 0.5).unwrap();
+        let mut s = stream(&m, &method, 0.5);
         let mut got = vec![f64::NAN; strain.len()];
-        got[0] = s.start(strain[0]).force;
+        s.start(&strain[..1], &mut got[..1]);
         for (j, y) in strain.iter().enumerate().skip(1) {
             if j == 600 {
                 let before = saved(&s);
                 let huge = f64::MAX;
                 assert_eq!(
-                    s.step(huge, TAU, 0.5).unwrap_err(),
+                    s.step(&[huge], TAU, 0.5, &mut [0.0]).unwrap_err(),
                     StepError::NonFinite { strain: huge },
                     "{method:?}"
                 );
                 assert_eq!(saved(&s), before, "{method:?}: untouched");
             }
-            let e = s.step(*y, TAU, 0.5).unwrap();
-            got[e.sample as usize] = e.force;
+            let (i, f) = step(&mut s, j, *y, 0.5);
+            got[i] = f;
         }
         assert_eq!(first_difference(&got, &expected), None, "{method:?}");
     }
@@ -195,21 +219,17 @@ fn a_sample_it_cannot_take_changes_nothing() {
 #[test]
 fn restore_refuses_what_does_not_fit() {
     let m = steel(3);
-    let mut s = OnlineEstimator::new(m.clone(), Method::Kalman(kalman_settings(1)), 0.5).unwrap();
+    let mut s = stream(&m, &kalman(1), 0.5);
     run(&mut s, &record(50), 0.5);
     let values = saved(&s);
     let restore = |method: Method, v: &[f64]| {
         let mut it = v.iter();
-        OnlineEstimator::restore(m.clone(), method, &mut || {
-            it.next().copied().ok_or_else(|| "truncated".to_string())
-        })
-        .map(|_| ())
+        stream(&m, &method, 0.5)
+            .restored(&mut || it.next().copied().ok_or_else(|| "truncated".to_string()))
+            .map(|_| ())
     };
     assert_eq!(
-        restore(
-            Method::Kalman(kalman_settings(1)),
-            &values[..values.len() - 1]
-        ),
+        restore(kalman(1), &values[..values.len() - 1]),
         Err("truncated".into())
     );
     assert_eq!(
@@ -217,14 +237,11 @@ fn restore_refuses_what_does_not_fit() {
         Err("a Kalman state for another estimator".into())
     );
     assert!(
-        restore(Method::Kalman(kalman_settings(3)), &values)
+        restore(kalman(3), &values)
             .unwrap_err()
             .contains("does not match")
     );
     let mut bad = values.clone();
     bad[0] = 0.0;
-    assert_eq!(
-        restore(Method::Kalman(kalman_settings(1)), &bad),
-        Err("bad cache size".into())
-    );
+    assert_eq!(restore(kalman(1), &bad), Err("bad cache size".into()));
 }

@@ -1,8 +1,9 @@
 //! One gauge with the force is the case p = m = 1 of the general estimators: the
-//! multivariable ones (the stream `online_multi`, and the batch `MultiTheta` and
+//! multivariable ones (the stream's `Stream::multivariable`, and the batch `MultiTheta` and
 //! `MultiKalman`: the dense eq. (12) map and the p x m Kalman filter) run on a one-gauge,
-//! force-only model give the one-gauge back ends' estimates (`online`, `Inverter` and
-//! `KalmanEstimator`: the modal eq. (12) kernel and the scalar Kalman filter), so the latter
+//! force-only model give the one-gauge back ends' estimates (`Stream::new`'s scalar back
+//! end, `Inverter` and `KalmanEstimator`: the modal eq. (12) kernel and the scalar Kalman
+//! filter), so the latter
 //! are fast paths of the former and not a second sensor. The record is the finite-element
 //! strip's (tests/fe_beam), which neither model made.
 
@@ -10,8 +11,6 @@ mod fe_beam;
 
 use dynfts::estimate::kalman::{KalmanEstimator, KalmanSettings};
 use dynfts::estimate::kalman_multi::{MultiKalman, MultiSettings};
-use dynfts::estimate::online::{Method, OnlineEstimator};
-use dynfts::estimate::online_multi::{MultiMethod, MultiOnline};
 use dynfts::estimate::stream::{Stream, StreamMethod};
 use dynfts::estimate::theta::Inverter;
 use dynfts::estimate::theta::multi::MultiTheta;
@@ -72,21 +71,24 @@ fn kalman(lag: usize) -> (KalmanSettings, MultiSettings) {
     (one, general)
 }
 
-/// Both streams over `y`; returns (one-gauge, general) force estimates.
-fn both(method: Method, multi: MultiMethod, alpha: f64, y: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let (one, general) = models();
-    let mut a = OnlineEstimator::new(one, method, alpha).unwrap();
-    let mut b = MultiOnline::new(general, multi).unwrap();
-    let (mut fa, mut fb) = (vec![a.start(y[0]).force], vec![0.0]);
-    b.start(&y[..1], &mut fb[..1]);
-    for v in &y[1..] {
-        fa.push(a.step(*v, TAU, alpha).unwrap().force);
+/// The one-gauge stream and the multivariable one over `y`; returns (one-gauge, general)
+/// force estimates.
+fn both(method: StreamMethod, alpha: f64, y: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let (_, general) = models();
+    let a = Stream::new(general.clone(), method.clone(), alpha).unwrap();
+    let b = Stream::multivariable(general, method).unwrap();
+    let forces = |mut s: Stream| {
         let mut out = [0.0];
-        b.step(std::slice::from_ref(v), TAU, alpha, &mut out)
-            .unwrap();
-        fb.push(out[0]);
-    }
-    (fa, fb)
+        s.start(&y[..1], &mut out);
+        let mut f = vec![out[0]];
+        for v in &y[1..] {
+            s.step(std::slice::from_ref(v), TAU, alpha, &mut out)
+                .unwrap();
+            f.push(out[0]);
+        }
+        f
+    };
+    (forces(a), forces(b))
 }
 
 fn worst_relative(a: &[f64], b: &[f64]) -> f64 {
@@ -103,7 +105,7 @@ fn worst_relative(a: &[f64], b: &[f64]) -> f64 {
 fn eq12_of_one_gauge_is_the_general_map_at_p_1() {
     let y = record();
     for alpha in [0.5, 1.0, 2.0] {
-        let (one, general) = both(Method::Seed, MultiMethod::Seed, alpha, &y);
+        let (one, general) = both(StreamMethod::Seed, alpha, &y);
         let e = worst_relative(&one, &general);
         assert!(e < 1e-11, "alpha {alpha}: relative difference {e:e}");
     }
@@ -113,8 +115,8 @@ fn eq12_of_one_gauge_is_the_general_map_at_p_1() {
 fn the_scalar_kalman_filter_is_the_general_filter_at_p_1() {
     let y = record();
     for lag in [1, 4] {
-        let (one, general) = kalman(lag);
-        let (a, b) = both(Method::Kalman(one), MultiMethod::Kalman(general), 0.5, &y);
+        let (_, general) = kalman(lag);
+        let (a, b) = both(StreamMethod::Kalman(general), 0.5, &y);
         let e = worst_relative(&a, &b);
         assert!(e < 1e-11, "lag {lag}: relative difference {e:e}");
     }
@@ -156,39 +158,47 @@ fn run(mut s: Stream, y: &[f64], alpha: f64) -> (Vec<u64>, Vec<u64>) {
     (f, state)
 }
 
-/// [`run`] on the one-gauge stream itself.
-fn run_one(mut s: OnlineEstimator, y: &[f64], alpha: f64) -> (Vec<u64>, Vec<u64>) {
-    let mut f = vec![s.start(y[0]).force.to_bits()];
-    for v in &y[1..] {
-        f.push(s.step(*v, TAU, alpha).unwrap().force.to_bits());
-    }
-    let mut state = Vec::new();
-    s.save(&mut |v| state.push(v.to_bits()));
-    (f, state)
+/// The scalar Kalman filter's own estimates of samples 1.. (from its static start at
+/// y\[0\]), as bits.
+fn kalman_kernel(one: &ModalModel, settings: KalmanSettings, y: &[f64]) -> Vec<u64> {
+    let mut k = KalmanEstimator::new(one, TAU, settings).unwrap();
+    k.start(y[0]);
+    y[1..]
+        .iter()
+        .map(|v| k.try_step(*v).unwrap().force.to_bits())
+        .collect()
 }
 
 #[test]
 fn the_general_stream_picks_the_one_gauge_kernels_bit_for_bit() {
     // Stream::new takes the general model and settings for any gauges and loads; at
     // p = m = 1 it runs the scalar back end on the model's channel, which must be the
-    // one-gauge model to the last bit (the Python package and the FMU rely on it).
-    // At h = 0.05 m c (L - h) / EI rounds differently from c * ((L - h) / EI), and the
-    // Kalman filter's feedthrough shows it (eq. (12) is not minimum phase there).
+    // one-gauge model to the last bit (the Python package and the FMU rely on it): the
+    // stream on the general model equals the stream on the one-gauge model handed over
+    // by MultiModel::from_channel (the FMU's path), and the Kalman filter's steps are the
+    // scalar kernel's own. At h = 0.05 m c (L - h) / EI rounds differently from
+    // c * ((L - h) / EI), and the Kalman filter's feedthrough shows it (eq. (12) is not
+    // minimum phase there).
     let y = record();
     let (k1, km) = kalman(2);
     let auto = StreamMethod::SeedAuto { noise_std: 0.0 };
     let cases = [
-        (H, Method::Seed, StreamMethod::Seed, 0.7),
-        (H, Method::Kalman(k1), StreamMethod::Kalman(km.clone()), 0.5),
-        (0.05, Method::Kalman(k1), StreamMethod::Kalman(km), 0.5),
-        (H, Method::SeedAuto { noise_std: 0.0 }, auto, 1.0),
+        (H, None, StreamMethod::Seed, 0.7),
+        (H, Some(k1), StreamMethod::Kalman(km.clone()), 0.5),
+        (0.05, Some(k1), StreamMethod::Kalman(km), 0.5),
+        (H, None, auto, 1.0),
     ];
-    for (h, a, b, alpha) in cases {
-        let label = format!("h = {h} m, {a:?}");
+    for (h, kernel, method, alpha) in cases {
+        let label = format!("h = {h} m, {method:?}");
         let (one, general) = models_at(h);
-        let lone = run_one(OnlineEstimator::new(one, a, alpha).unwrap(), &y, alpha);
-        let new = run(Stream::new(general, b, alpha).unwrap(), &y, alpha);
+        let handed = Stream::new(MultiModel::from_channel(&one), method.clone(), alpha);
+        let lone = run(handed.unwrap(), &y, alpha);
+        let new = run(Stream::new(general, method, alpha).unwrap(), &y, alpha);
         assert!(lone == new, "{label}: the streams differ");
+        if let Some(settings) = kernel {
+            // The stream answers sample j - lag after sample j, as the kernel does.
+            assert_eq!(new.0[1..], kalman_kernel(&one, settings, &y)[..], "{label}");
+        }
     }
     // Two gauges run the multivariable stream; the automatic alpha is refused there.
     let p = dynfts::beam::steel();

@@ -5,8 +5,6 @@
 
 pub mod kalman;
 pub mod kalman_multi;
-pub mod online;
-pub mod online_multi;
 pub mod stream;
 pub mod theta;
 

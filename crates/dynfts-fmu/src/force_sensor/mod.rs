@@ -18,7 +18,7 @@ use dynfts_core::design::{
 use dynfts_core::error::{Error, format_intervals};
 use dynfts_core::estimate::kalman::{MAX_LAG, default_noise_std};
 use dynfts_core::estimate::kalman_multi::MultiSettings;
-use dynfts_core::estimate::online::StepError;
+use dynfts_core::estimate::stream::StepError;
 use dynfts_core::estimate::stream::{Stream, StreamMethod};
 use dynfts_core::estimate::theta::ALPHA;
 use dynfts_core::model::multi::{MAX_GAUGES, MultiModel};

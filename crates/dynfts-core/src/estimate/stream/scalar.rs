@@ -1,9 +1,9 @@
-//! The streaming estimator: one strain sample in, one force estimate out, with the
-//! sampling period learnt from the sample times. It runs eq. (12) at a given or the
-//! automatic alpha, or the augmented Kalman filter, and saves and restores its whole
-//! state as a sequence of f64 values. The DynamicForceSensor FMU is a thin map of FMI
-//! variables onto it.
+//! The stream's back end for one gauge with the force (p = m = 1): the paper's kernels,
+//! eq. (12) at a given or the automatic alpha on the modal inverter, or the scalar
+//! augmented Kalman filter. Its saved state is the layout of every earlier release, so
+//! the FMU's one-gauge states restore.
 
+use super::StepError;
 use crate::error::{Error, Result};
 use crate::estimate::kalman::{KalmanEstimator, KalmanSettings};
 use crate::estimate::theta::alpha::{ONLINE_GRID, OnlineAlpha, online_alpha};
@@ -12,7 +12,7 @@ use crate::model::ModalModel;
 
 /// Which estimator the stream runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Method {
+pub(super) enum Method {
     /// Eq. (12) at the alpha given with each sample.
     Seed,
     /// Eq. (12) at the automatic alpha (`theta::alpha::OnlineAlpha`), starting from the
@@ -27,7 +27,7 @@ pub enum Method {
 
 impl Method {
     /// Samples between a strain sample and the estimate that answers it.
-    pub fn delay_samples(&self) -> usize {
+    pub(super) fn delay_samples(&self) -> usize {
         match self {
             Method::Kalman(k) => k.lag,
             _ => 0,
@@ -47,70 +47,9 @@ fn nearest_on_grid(alpha: f64) -> usize {
         .unwrap_or(0)
 }
 
-/// Why a sample could not be taken; the estimator is left as before it.
-#[derive(Clone, Debug, PartialEq)]
-pub enum StepError {
-    /// The Kalman filter cannot be built at this sampling period \[s\].
-    Kalman {
-        /// The sampling period \[s\].
-        tau: f64,
-        /// Why.
-        error: Error,
-    },
-    /// The automatic alpha cannot be built at this sampling period.
-    AutoAlpha(Error),
-    /// Eq. (12)'s kernel cannot be configured at this (tau, alpha).
-    Configure(Error),
-    /// The estimate of this strain \[strain\] would not be finite.
-    NonFinite {
-        /// The strain sample.
-        strain: f64,
-    },
-    /// Several gauges: the estimator cannot be built at this sampling period (or alpha).
-    Build {
-        /// The sampling period \[s\].
-        tau: f64,
-        /// Why.
-        error: Error,
-    },
-    /// Several gauges: the estimate of these strains would not be finite.
-    NonFiniteLoads,
-}
-
-impl std::fmt::Display for StepError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            StepError::Kalman { tau, error } => {
-                write!(
-                    f,
-                    "the Kalman filter cannot run at sampling period {tau} s: {error}"
-                )
-            }
-            StepError::AutoAlpha(error) => write!(f, "the automatic alpha: {error}"),
-            StepError::Configure(error) => write!(f, "{error}"),
-            StepError::NonFinite { strain } => write!(
-                f,
-                "the estimate of strain = {strain} would not be finite; the stream is left as \
-                 before this sample"
-            ),
-            StepError::Build { tau, error } => {
-                write!(
-                    f,
-                    "the estimator cannot run at sampling period {tau} s: {error}"
-                )
-            }
-            StepError::NonFiniteLoads => write!(
-                f,
-                "the estimate of these strains would not be finite; the stream is left as \
-                 before this sample"
-            ),
-        }
-    }
-}
-
-/// The streaming estimator (module docs).
+/// The one-gauge stream (module docs).
 #[derive(Clone, Debug)]
-pub struct OnlineEstimator {
+pub(super) struct OneGauge {
     model: ModalModel,
     method: Method,
     inverter: Inverter,
@@ -125,12 +64,12 @@ pub struct OnlineEstimator {
     kalman: Option<Box<KalmanEstimator>>,
 }
 
-impl OnlineEstimator {
+impl OneGauge {
     /// A stream on `model` at alpha (of eq. (12); the inverter's start for the others).
     /// The sampling period is only known from the second sample on; until then the
     /// inverter holds the well-conditioned omega_N tau = 1 (the static start does not
     /// depend on it).
-    pub fn new(model: ModalModel, method: Method, alpha: f64) -> Result<OnlineEstimator> {
+    pub(super) fn new(model: ModalModel, method: Method, alpha: f64) -> Result<OneGauge> {
         let tau0 = 1.0 / model.omega[model.modes() - 1];
         let inverter = match (Inverter::new(&model, tau0, alpha), method) {
             // The Kalman filter only starts from the inverter's static start, which also
@@ -140,9 +79,7 @@ impl OnlineEstimator {
             }
             (built, _) => built?,
         };
-        Ok(OnlineEstimator::assemble(
-            model, method, inverter, None, None,
-        ))
+        Ok(OneGauge::assemble(model, method, inverter, None, None))
     }
 
     fn assemble(
@@ -151,8 +88,8 @@ impl OnlineEstimator {
         inverter: Inverter,
         auto: Option<Box<OnlineAlpha>>,
         kalman: Option<Box<KalmanEstimator>>,
-    ) -> OnlineEstimator {
-        OnlineEstimator {
+    ) -> OneGauge {
+        OneGauge {
             quasi_static_gain: quasi_static_force(&model, 1.0),
             configured: (inverter.tau(), inverter.alpha()),
             model,
@@ -164,19 +101,19 @@ impl OnlineEstimator {
     }
 
     /// The model.
-    pub fn model(&self) -> &ModalModel {
+    pub(super) fn model(&self) -> &ModalModel {
         &self.model
     }
 
     /// The estimator.
-    pub fn method(&self) -> Method {
+    pub(super) fn method(&self) -> Method {
         self.method
     }
 
     /// Takes the first sample (again): the static equilibrium of strain y0. Its force is
     /// the estimator's own static answer: eq. (12)'s N-mode static gain, or for the Kalman
     /// filter with its static correction the full static gain, which its steps continue.
-    pub fn start(&mut self, y0: f64) -> Estimate {
+    pub(super) fn start(&mut self, y0: f64) -> Estimate {
         let start = self.inverter.start(y0);
         match self.method {
             Method::Kalman(k) if k.static_correction => Estimate {
@@ -188,14 +125,14 @@ impl OnlineEstimator {
     }
 
     /// The quasi-static estimate \[N\] of strain y.
-    pub fn quasi_static(&self, y: f64) -> f64 {
+    pub(super) fn quasi_static(&self, y: f64) -> f64 {
         y * self.quasi_static_gain
     }
 
     /// The alpha eq. (12) runs at with `alpha` given for the next sample: `alpha` itself
     /// (it takes effect at once), the automatic choice once it runs (before, the grid
     /// point nearest `alpha`, where it starts), 0 for the Kalman filter.
-    pub fn alpha_active(&self, alpha: f64) -> f64 {
+    pub(super) fn alpha_active(&self, alpha: f64) -> f64 {
         match self.method {
             Method::Kalman(_) => 0.0,
             Method::Seed => alpha,
@@ -207,13 +144,13 @@ impl OnlineEstimator {
     /// The standard deviation of the estimate \[N\]: the Kalman filter's steady-state
     /// posterior ([`KalmanEstimator::force_std`]) once it is built (at the first step),
     /// else None (eq. (12) gives none).
-    pub fn force_std(&self) -> Option<f64> {
+    pub(super) fn force_std(&self) -> Option<f64> {
         self.kalman.as_ref().map(|k| k.force_std())
     }
 
     /// Modal coordinate q_k (`velocity`: its rate) of the running estimator, k 0-based;
     /// 0 beyond N.
-    pub fn modal_coordinate(&self, k: usize, velocity: bool) -> f64 {
+    pub(super) fn modal_coordinate(&self, k: usize, velocity: bool) -> f64 {
         let n = self.model.modes();
         if k >= n {
             return 0.0;
@@ -229,7 +166,7 @@ impl OnlineEstimator {
     /// Takes strain y sampled tau \[s\] after the previous sample, at `alpha` for eq. (12)
     /// (the automatic alpha's start). On error nothing changed.
     #[inline]
-    pub fn step(
+    pub(super) fn step(
         &mut self,
         y: f64,
         tau: f64,
@@ -308,7 +245,7 @@ impl OnlineEstimator {
         Ok(())
     }
 
-    /// [`OnlineEstimator::kalman_step`]'s (re)build: out of line, as it is rare.
+    /// [`OneGauge::kalman_step`]'s (re)build: out of line, as it is rare.
     #[cold]
     #[inline(never)]
     fn build_kalman(
@@ -367,7 +304,7 @@ impl OnlineEstimator {
 
     /// Writes the state: the inverter's kernel cache and history, then the automatic
     /// alpha's and the Kalman filter's state, each behind a 0/1 flag.
-    pub fn save(&self, put: &mut impl FnMut(f64)) {
+    pub(super) fn save(&self, put: &mut impl FnMut(f64)) {
         let (keys, active, evict) = self.inverter.cache_layout();
         put(keys.len() as f64);
         for (tau, alpha) in keys {
@@ -405,13 +342,13 @@ impl OnlineEstimator {
         }
     }
 
-    /// Rebuilds a stream on `model` running `method` from [`OnlineEstimator::save`]'s
+    /// Rebuilds a stream on `model` running `method` from [`OneGauge::save`]'s
     /// values, taken from `get`; errors say what does not fit.
-    pub fn restore(
+    pub(super) fn restore(
         model: ModalModel,
         method: Method,
         get: &mut impl FnMut() -> std::result::Result<f64, String>,
-    ) -> std::result::Result<OnlineEstimator, String> {
+    ) -> std::result::Result<OneGauge, String> {
         let nkeys = get()? as usize;
         if nkeys == 0 || nkeys > CACHE_SLOTS {
             return Err("bad cache size".into());
@@ -461,8 +398,6 @@ impl OnlineEstimator {
         } else {
             None
         };
-        Ok(OnlineEstimator::assemble(
-            model, method, inverter, auto, kalman,
-        ))
+        Ok(OneGauge::assemble(model, method, inverter, auto, kalman))
     }
 }

@@ -1,18 +1,83 @@
 //! The streaming estimator for any gauges and loads: one sample of every gauge in, the
-//! loads out, what the FMU and Python's `Stream` run. One gauge with the force runs the
-//! paper's kernels ([`super::online`]: eq. (12) at a given or the automatic alpha, or the
+//! loads out, with the sampling period learnt from the sample times. It is what the FMU
+//! and Python's `Stream` run. One gauge with the force runs the paper's kernels (the
+//! private `scalar` back end: eq. (12) at a given or the automatic alpha, or the
 //! augmented Kalman filter); several gauges or the moment run their multivariable forms
-//! ([`super::online_multi`]). The back end is chosen once, where the stream is built; a
-//! step allocates nothing unless its estimator is rebuilt, and a refused step changes
-//! nothing.
+//! (`general`). The back end is chosen once, where the stream is built; a step allocates
+//! nothing unless its estimator is rebuilt, and a refused step changes nothing. The whole
+//! state saves to and restores from a sequence of f64 values.
 
-use super::kalman::KalmanSettings;
-use super::kalman_multi::MultiSettings;
-use super::online::{Method, OnlineEstimator, StepError};
-use super::online_multi::{MultiMethod, MultiOnline};
+mod general;
+mod scalar;
+
 use crate::error::{Error, Result};
+use crate::estimate::kalman::KalmanSettings;
+use crate::estimate::kalman_multi::MultiSettings;
 use crate::model::ModalModel;
 use crate::model::multi::MultiModel;
+use general::Gauges;
+use scalar::{Method, OneGauge};
+
+/// Why a sample could not be taken; the estimator is left as before it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepError {
+    /// The Kalman filter cannot be built at this sampling period \[s\].
+    Kalman {
+        /// The sampling period \[s\].
+        tau: f64,
+        /// Why.
+        error: Error,
+    },
+    /// The automatic alpha cannot be built at this sampling period.
+    AutoAlpha(Error),
+    /// Eq. (12)'s kernel cannot be configured at this (tau, alpha).
+    Configure(Error),
+    /// The estimate of this strain \[strain\] would not be finite.
+    NonFinite {
+        /// The strain sample.
+        strain: f64,
+    },
+    /// Several gauges: the estimator cannot be built at this sampling period (or alpha).
+    Build {
+        /// The sampling period \[s\].
+        tau: f64,
+        /// Why.
+        error: Error,
+    },
+    /// Several gauges: the estimate of these strains would not be finite.
+    NonFiniteLoads,
+}
+
+impl std::fmt::Display for StepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepError::Kalman { tau, error } => {
+                write!(
+                    f,
+                    "the Kalman filter cannot run at sampling period {tau} s: {error}"
+                )
+            }
+            StepError::AutoAlpha(error) => write!(f, "the automatic alpha: {error}"),
+            StepError::Configure(error) => write!(f, "{error}"),
+            StepError::NonFinite { strain } => write!(
+                f,
+                "the estimate of strain = {strain} would not be finite; the stream is left as \
+                 before this sample"
+            ),
+            StepError::Build { tau, error } => {
+                write!(
+                    f,
+                    "the estimator cannot run at sampling period {tau} s: {error}"
+                )
+            }
+            StepError::NonFiniteLoads => write!(
+                f,
+                "the estimate of these strains would not be finite; the stream is left as \
+                 before this sample"
+            ),
+        }
+    }
+}
 
 /// The stream (module docs).
 #[derive(Clone, Debug)]
@@ -24,8 +89,8 @@ pub struct Stream {
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 enum BackEnd {
-    One(OnlineEstimator),
-    Several(Box<MultiOnline>),
+    One(OneGauge),
+    Several(Box<Gauges>),
 }
 
 /// The estimator a stream runs, for any gauges and loads.
@@ -46,7 +111,7 @@ pub enum StreamMethod {
 
 impl Stream {
     /// A stream on `model`, any gauges and loads, eq. (12) at `alpha` (or the automatic
-    /// alpha's start). One gauge with the force runs the paper's kernels ([`super::online`])
+    /// alpha's start). One gauge with the force runs the paper's kernels
     /// on the model's single channel, bit for bit; the rest run the multivariable forms.
     /// Refused when the gauges cannot tell the loads apart, when the Kalman settings do not
     /// give one noise per gauge and one rate per load, and for the automatic alpha beyond
@@ -71,8 +136,8 @@ impl Stream {
             };
             return Stream::one(channel, one, alpha);
         }
-        let several = match method {
-            StreamMethod::Seed => MultiMethod::Seed,
+        match &method {
+            StreamMethod::Seed => {}
             StreamMethod::SeedAuto { .. } => {
                 return Err(Error::Refused(format!(
                     "the automatic alpha streams for one gauge with the force, and this model \
@@ -81,26 +146,42 @@ impl Stream {
                      filter"
                 )));
             }
-            StreamMethod::Kalman(k) => {
-                check_sizes(&k, p, m)?;
-                MultiMethod::Kalman(k)
+            StreamMethod::Kalman(k) => check_sizes(k, p, m)?,
+        }
+        Stream::several(model, method)
+    }
+
+    /// [`Stream::new`] on the multivariable forms whatever the gauges and loads: at
+    /// p = m = 1 the reference that the one-gauge kernels are checked against (they agree
+    /// to round-off, not to the bit). The automatic alpha is refused, as beyond one gauge.
+    pub fn multivariable(model: MultiModel, method: StreamMethod) -> Result<Stream> {
+        let (p, m) = (model.outputs(), model.inputs());
+        match &method {
+            StreamMethod::SeedAuto { .. } => {
+                return Err(Error::Refused(
+                    "the multivariable stream runs eq. (12) at a given alpha or the Kalman \
+                     filter"
+                        .into(),
+                ));
             }
-        };
-        Stream::several(model, several)
+            StreamMethod::Kalman(k) => check_sizes(k, p, m)?,
+            StreamMethod::Seed => {}
+        }
+        Stream::several(model, method)
     }
 
     /// One gauge with the force: `model` at `alpha` (eq. (12)'s, or the automatic
     /// alpha's start).
     fn one(model: ModalModel, method: Method, alpha: f64) -> Result<Stream> {
         Ok(Stream {
-            back_end: BackEnd::One(OnlineEstimator::new(model, method, alpha)?),
+            back_end: BackEnd::One(OneGauge::new(model, method, alpha)?),
         })
     }
 
     /// Several gauges or loads (refused when the gauges cannot tell the loads apart).
-    fn several(model: MultiModel, method: MultiMethod) -> Result<Stream> {
+    fn several(model: MultiModel, method: StreamMethod) -> Result<Stream> {
         Ok(Stream {
-            back_end: BackEnd::Several(Box::new(MultiOnline::new(model, method)?)),
+            back_end: BackEnd::Several(Box::new(Gauges::new(model, method)?)),
         })
     }
 
@@ -241,8 +322,8 @@ impl Stream {
         match &self.back_end {
             BackEnd::One(s) => s.alpha_active(alpha),
             BackEnd::Several(s) => match s.method() {
-                MultiMethod::Seed => alpha,
-                MultiMethod::Kalman(_) => 0.0,
+                StreamMethod::Kalman(_) => 0.0,
+                _ => alpha,
             },
         }
     }
@@ -263,12 +344,8 @@ impl Stream {
         get: &mut impl FnMut() -> std::result::Result<f64, String>,
     ) -> std::result::Result<Stream, String> {
         let back_end = match &self.back_end {
-            BackEnd::One(s) => BackEnd::One(OnlineEstimator::restore(
-                s.model().clone(),
-                s.method(),
-                get,
-            )?),
-            BackEnd::Several(s) => BackEnd::Several(Box::new(MultiOnline::restore(
+            BackEnd::One(s) => BackEnd::One(OneGauge::restore(s.model().clone(), s.method(), get)?),
+            BackEnd::Several(s) => BackEnd::Several(Box::new(Gauges::restore(
                 s.model().clone(),
                 s.method().clone(),
                 get,

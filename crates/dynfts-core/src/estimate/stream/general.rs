@@ -1,32 +1,20 @@
-//! The streaming estimator for several gauges and loads (what the FMU runs): one sample
-//! of every gauge at a time, eq. (12) or the Kalman filter, built at the first step (when
-//! the sampling period is known) and rebuilt, with the state carried over, when the
-//! period (or eq. (12)'s alpha) changes. A step allocates nothing unless it rebuilds; a
-//! step whose estimate would not be finite changes nothing. The state saves to and
-//! restores from a stream of f64 values.
+//! The stream's back end for several gauges or the moment: eq. (12)'s dense map or the
+//! p x m Kalman filter, built at the first step (when the sampling period is known) and
+//! rebuilt, with the state carried over, when the period (or eq. (12)'s alpha) changes.
 
-use super::kalman_multi::{MultiKalman, MultiSettings};
-use super::online::StepError;
-use super::theta::TAU_MATCH;
-use super::theta::multi::MultiTheta;
+use super::{StepError, StreamMethod};
 use crate::error::{Error, Result};
+use crate::estimate::kalman_multi::MultiKalman;
+use crate::estimate::theta::TAU_MATCH;
+use crate::estimate::theta::multi::MultiTheta;
 use crate::model::multi::MultiModel;
 use nalgebra::{DMatrix, DVector};
 
-/// The estimator a stream runs.
-#[derive(Clone, Debug, PartialEq)]
-pub enum MultiMethod {
-    /// Eq. (12) at the alpha of each step.
-    Seed,
-    /// The Kalman filter with these settings.
-    Kalman(MultiSettings),
-}
-
-/// The stream (module docs).
+/// The several-gauge stream (module docs).
 #[derive(Clone, Debug)]
-pub struct MultiOnline {
+pub(super) struct Gauges {
     model: MultiModel,
-    method: MultiMethod,
+    method: StreamMethod,
     /// The quasi-static solve (m x p), and the N-mode model's (the start's).
     quasi_static: DMatrix<f64>,
     static_solve: DMatrix<f64>,
@@ -40,9 +28,9 @@ pub struct MultiOnline {
     sample: u64,
 }
 
-impl MultiOnline {
+impl Gauges {
     /// A stream on `model` (refused when the gauges cannot tell the loads apart).
-    pub fn new(model: MultiModel, method: MultiMethod) -> Result<MultiOnline> {
+    pub(super) fn new(model: MultiModel, method: StreamMethod) -> Result<Gauges> {
         let quasi_static = model.quasi_static_solver()?;
         let static_solve = model
             .static_gain()
@@ -51,7 +39,7 @@ impl MultiOnline {
             .map_err(|e| Error::Numerical(e.to_string()))?;
         let (p, m) = (model.outputs(), model.inputs());
         let dim_w = 2 * model.modes() + m;
-        Ok(MultiOnline {
+        Ok(Gauges {
             quasi_static,
             static_solve,
             theta: None,
@@ -66,19 +54,19 @@ impl MultiOnline {
     }
 
     /// The model.
-    pub fn model(&self) -> &MultiModel {
+    pub(super) fn model(&self) -> &MultiModel {
         &self.model
     }
 
     /// The estimator.
-    pub fn method(&self) -> &MultiMethod {
+    pub(super) fn method(&self) -> &StreamMethod {
         &self.method
     }
 
     /// Takes the first samples (again): the static equilibrium of strains `y0`; writes
     /// the loads into `out` (eq. (12)'s N-mode static solve, or the Kalman filter's full
     /// static one).
-    pub fn start(&mut self, y0: &[f64], out: &mut [f64]) {
+    pub(super) fn start(&mut self, y0: &[f64], out: &mut [f64]) {
         self.y_prev.copy_from_slice(y0);
         self.sample = 0;
         let n = self.model.modes();
@@ -100,7 +88,7 @@ impl MultiOnline {
         self.kalman = None;
         // The Kalman filter's static answer is the full static gain's (its correction D
         // holds the modes left out), which its steps continue from.
-        if let MultiMethod::Kalman(_) = self.method {
+        if let StreamMethod::Kalman(_) = self.method {
             self.quasi_static(y0, &mut out[..m]);
         }
     }
@@ -108,13 +96,13 @@ impl MultiOnline {
     /// Each load's standard deviation [N, N m]: the Kalman filter's steady-state
     /// posterior ([`MultiKalman::load_std`]) once it is built (at the first step), else
     /// None (eq. (12) gives none).
-    pub fn load_std(&self) -> Option<&[f64]> {
+    pub(super) fn load_std(&self) -> Option<&[f64]> {
         self.kalman.as_ref().map(|k| k.load_std())
     }
 
     /// Modal coordinate q_k (`velocity`: its rate) of the running estimator, k 0-based;
     /// 0 beyond N.
-    pub fn modal_coordinate(&self, k: usize, velocity: bool) -> f64 {
+    pub(super) fn modal_coordinate(&self, k: usize, velocity: bool) -> f64 {
         let n = self.model.modes();
         if k >= n {
             return 0.0;
@@ -133,7 +121,7 @@ impl MultiOnline {
     }
 
     /// The quasi-static loads of strains `y` into `out`.
-    pub fn quasi_static(&self, y: &[f64], out: &mut [f64]) {
+    pub(super) fn quasi_static(&self, y: &[f64], out: &mut [f64]) {
         let (m, a) = (self.quasi_static.nrows(), self.quasi_static.as_slice());
         for (l, o) in out.iter_mut().enumerate() {
             // Column-major: row l is every m-th element from l.
@@ -146,16 +134,16 @@ impl MultiOnline {
     }
 
     /// Samples between a strain and the loads that answer it.
-    pub fn delay(&self) -> usize {
+    pub(super) fn delay(&self) -> usize {
         match &self.method {
-            MultiMethod::Kalman(s) => s.lag,
-            MultiMethod::Seed => 0,
+            StreamMethod::Kalman(s) => s.lag,
+            _ => 0,
         }
     }
 
     /// Takes strains `y` sampled tau \[s\] after the previous ones (eq. (12) at alpha);
     /// writes the loads into `out`. On error nothing changed.
-    pub fn step(
+    pub(super) fn step(
         &mut self,
         y: &[f64],
         tau: f64,
@@ -163,8 +151,8 @@ impl MultiOnline {
         out: &mut [f64],
     ) -> std::result::Result<(), StepError> {
         match self.method {
-            MultiMethod::Seed => self.seed_step(y, tau, alpha, out),
-            MultiMethod::Kalman(_) => self.kalman_step(y, tau, out),
+            StreamMethod::Kalman(_) => self.kalman_step(y, tau, out),
+            _ => self.seed_step(y, tau, alpha, out),
         }
     }
 
@@ -215,7 +203,7 @@ impl MultiOnline {
             .as_ref()
             .is_none_or(|k| (k.tau() - tau).abs() > TAU_MATCH * k.tau());
         if stale {
-            let MultiMethod::Kalman(settings) = &self.method else {
+            let StreamMethod::Kalman(settings) = &self.method else {
                 return Err(StepError::Build {
                     tau,
                     error: Error::Refused("the stream does not run the Kalman filter".into()),
@@ -249,7 +237,7 @@ impl MultiOnline {
     /// Writes the state: the sample count, the previous strains, eq. (12)'s state, and
     /// the Kalman filter's (period, sample, state) behind a 0/1 flag. Eq. (12)'s map is
     /// rebuilt from the model at the next step.
-    pub fn save(&self, put: &mut impl FnMut(f64)) {
+    pub(super) fn save(&self, put: &mut impl FnMut(f64)) {
         put(self.sample as f64);
         for v in self.y_prev.iter().chain(self.w.iter()) {
             put(*v);
@@ -268,13 +256,13 @@ impl MultiOnline {
         }
     }
 
-    /// Rebuilds a stream from [`MultiOnline::save`]'s values.
-    pub fn restore(
+    /// Rebuilds a stream from [`Gauges::save`]'s values.
+    pub(super) fn restore(
         model: MultiModel,
-        method: MultiMethod,
+        method: StreamMethod,
         get: &mut impl FnMut() -> std::result::Result<f64, String>,
-    ) -> std::result::Result<MultiOnline, String> {
-        let mut s = MultiOnline::new(model, method.clone()).map_err(|e| e.to_string())?;
+    ) -> std::result::Result<Gauges, String> {
+        let mut s = Gauges::new(model, method.clone()).map_err(|e| e.to_string())?;
         s.sample = get()? as u64;
         for i in 0..s.y_prev.len() {
             s.y_prev[i] = get()?;
@@ -283,7 +271,7 @@ impl MultiOnline {
             s.w[i] = get()?;
         }
         if get()? != 0.0 {
-            let MultiMethod::Kalman(settings) = method else {
+            let StreamMethod::Kalman(settings) = method else {
                 return Err("a Kalman state for another estimator".into());
             };
             let tau = get()?;
