@@ -172,3 +172,143 @@ fn the_cli_takes_alpha_auto_with_two_gauges_and_both_loads() {
         score(&auto)
     );
 }
+
+/// The stream at the automatic alpha over a record (one column per gauge): each load's
+/// estimate of every sample, and the alphas it ran at.
+fn stream_auto(
+    model: &MultiModel,
+    dt: f64,
+    strain: &[Vec<f64>],
+    cut: Option<usize>,
+) -> (Vec<Vec<f64>>, Vec<f64>) {
+    use dynfts::estimate::stream::{Stream, StreamMethod};
+    let method = StreamMethod::SeedAuto { noise_std: 0.0 };
+    let mut s = Stream::new(model.clone(), method.clone(), 0.5).unwrap();
+    let (p, m) = (strain.len(), model.inputs());
+    let y = |j: usize| -> Vec<f64> { (0..p).map(|i| strain[i][j]).collect() };
+    let mut out = vec![0.0; m];
+    let mut loads = vec![Vec::new(); m];
+    let mut alphas = Vec::new();
+    s.start(&y(0), &mut out);
+    for (l, o) in out.iter().enumerate() {
+        loads[l].push(*o);
+    }
+    for j in 1..strain[0].len() {
+        if Some(j) == cut {
+            // Saved and restored into a fresh stream: it goes on as if never stopped.
+            let mut saved = Vec::new();
+            s.save(&mut |v| saved.push(v));
+            let mut it = saved.iter();
+            s = Stream::new(model.clone(), method.clone(), 0.5)
+                .unwrap()
+                .restored(&mut || it.next().copied().ok_or("short".to_string()))
+                .unwrap();
+            assert!(it.next().is_none(), "the restore reads every value");
+            // A sample it cannot take changes nothing.
+            let before = saved.clone();
+            let huge = vec![f64::MAX; p];
+            assert!(s.step(&huge, dt, 0.5, &mut out).is_err());
+            let mut after = Vec::new();
+            s.save(&mut |v| after.push(v));
+            assert!(
+                before
+                    .iter()
+                    .zip(&after)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "a refused sample left the stream as it was"
+            );
+        }
+        s.step(&y(j), dt, 0.5, &mut out).unwrap();
+        alphas.push(s.alpha_active(0.5));
+        for (l, o) in out.iter().enumerate() {
+            loads[l].push(*o);
+        }
+    }
+    (loads, alphas)
+}
+
+#[test]
+fn the_streaming_choice_for_two_gauges_lands_near_the_best_fixed_alpha() {
+    // What the FMU's alphaAuto runs with several gauges: the choice on the last 4096
+    // samples, every 512, over the grid 0.5 sqrt(2)^k. It starts at 0.5 and first
+    // chooses after 1024 samples, so it is scored from 2 s on (the impacts at 3.5 and
+    // 6 s), against every fixed grid alpha scored there too.
+    use dynfts::estimate::theta::alpha::{ONLINE_GRID, online_alpha};
+    let model = model();
+    for bits in [10, 12, 16] {
+        let (dt, strain, force) = record(bits);
+        let from = (2.0 / dt) as usize;
+        let (auto, alphas) = stream_auto(&model, dt, &strain, None);
+        let auto_error = common::rel_rms(&auto[0][from..], &force[from..]);
+        let (best_alpha, best) = (0..ONLINE_GRID)
+            .filter_map(|k| {
+                let t = MultiTheta::new(&model, dt, online_alpha(k)).ok()?;
+                let e = common::rel_rms(&t.invert(&strain)[0][from..], &force[from..]);
+                Some((online_alpha(k), e))
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        let used: std::collections::BTreeSet<u64> =
+            alphas[from..].iter().map(|a| a.to_bits()).collect();
+        eprintln!(
+            "{bits} bits: best fixed alpha {best_alpha:.3} error {best:.4}; streaming choice \
+             error {auto_error:.4} at alphas {:?}",
+            used.iter().map(|b| f64::from_bits(*b)).collect::<Vec<_>>()
+        );
+        assert!(alphas[..1000].iter().all(|a| *a == 0.5), "the start");
+        assert!(
+            auto_error <= 1.25 * best,
+            "{bits} bits: streaming choice {auto_error} best {best}"
+        );
+    }
+}
+
+#[test]
+fn the_streaming_choice_for_force_and_moment_survives_save_restore_and_bad_samples() {
+    // Force and moment from two gauges on the seed's steel strip as 40 finite elements
+    // on a stiff clamp, 16-bit.
+    let fe = FeBeam {
+        clamp_translation: 1e6 * FeBeam::steel_on_compliant_clamp().clamp_translation,
+        clamp_rotation: 1e6 * FeBeam::steel_on_compliant_clamp().clamp_rotation,
+        tip_mass: 0.0,
+        ..FeBeam::steel_on_compliant_clamp()
+    };
+    let gauges = [(0.04, 1e-3), (0.135, 1e-3)];
+    let rec = Recording::at_16_bits(2000.0, 4.0, fe_beam::IMPACTS.to_vec(), 5);
+    let r = fe.record_loads(&gauges, &rec, &fe_beam::moment);
+    let steel = dynfts::beam::steel();
+    let model = MultiModel::new(
+        &steel.beam,
+        &gauges
+            .iter()
+            .map(|(h, c)| Gauge {
+                position: *h,
+                strain_per_curvature: *c,
+            })
+            .collect::<Vec<_>>(),
+        &[Load::Force, Load::Moment],
+        3,
+        &Damping::Structural,
+    )
+    .unwrap();
+    let dt = 1.0 / rec.rate;
+    let (whole, alphas) = stream_auto(&model, dt, &r.strain, None);
+    assert!(whole.iter().flatten().all(|v| v.is_finite()));
+    // The choice has run (after 1024 samples) before the later cut; both cuts go on
+    // exactly as the uninterrupted run.
+    for cut in [300, 6000] {
+        let (again, again_alphas) = stream_auto(&model, dt, &r.strain, Some(cut));
+        for l in 0..2 {
+            let same = whole[l]
+                .iter()
+                .zip(&again[l])
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same, "load {l}, cut at {cut}");
+        }
+        assert_eq!(alphas, again_alphas);
+    }
+    assert!(
+        alphas.iter().any(|a| *a != 0.5),
+        "the choice ran: it left its start"
+    );
+}

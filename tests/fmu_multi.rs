@@ -24,6 +24,8 @@ const MOMENT_QS: u32 = 27;
 const MOMENT_RATE: u32 = 28;
 const G2_POSITION: u32 = 900;
 const G2_STRAIN: u32 = 902;
+/// `alphaAuto`, the one Boolean the cases set (through their integer list).
+const ALPHA_AUTO: u32 = 15;
 
 /// The steel pair on `beam` (its ends included).
 fn steel_pair_on(b: beam::Beam, n: usize) -> MultiModel {
@@ -61,7 +63,11 @@ unsafe fn instance(
         // The subject is eq. (12): estimator = 0 (the default is the Kalman filter).
         assert_eq!(fmi2SetInteger(c, &17, 1, &0), Status::Ok);
         for (r, v) in ints {
-            assert_eq!(fmi2SetInteger(c, r, 1, v), Status::Ok);
+            if *r == ALPHA_AUTO {
+                assert_eq!(fmi2SetBoolean(c, r, 1, v), Status::Ok);
+            } else {
+                assert_eq!(fmi2SetInteger(c, r, 1, v), Status::Ok);
+            }
         }
         for (r, v) in reals {
             assert_eq!(fmi2SetReal(c, r, 1, v), Status::Ok);
@@ -122,7 +128,8 @@ fn the_librarys_stream_through_the_fmu(b: beam::Beam, extra: &[(u32, f64)]) {
     let rig = MultiRig {
         force_scenario: dynfts::rig::Scenario::Hammer,
         dt: 0.0005,
-        duration: 0.4,
+        // Past 1024 samples, where the automatic alpha first chooses.
+        duration: 1.2,
         force_amplitude: 20.0,
         moment_amplitude: 0.4,
         adc_bits: Some(16),
@@ -148,6 +155,11 @@ fn the_librarys_stream_through_the_fmu(b: beam::Beam, extra: &[(u32, f64)]) {
             vec![(8, 2.0)],
             StreamMethod::Seed,
         ),
+        (
+            vec![(GAUGES, 2), (LOADS, 2), (ALPHA_AUTO, 1)],
+            vec![(8, 2.0)],
+            StreamMethod::SeedAuto { noise_std: 0.0 },
+        ),
     ];
     for (ints, mut reals, method) in cases {
         reals.extend_from_slice(extra);
@@ -156,9 +168,14 @@ fn the_librarys_stream_through_the_fmu(b: beam::Beam, extra: &[(u32, f64)]) {
         let mut out = [0.0; 2];
         lib.start(&y(0), &mut out);
         want.push(out);
+        let mut alphas = std::collections::BTreeSet::new();
         for j in 1..rec.time.len() {
             lib.step(&y(j), rig.dt, 2.0, &mut out).unwrap();
             want.push(out);
+            alphas.insert(lib.alpha_active(2.0).to_bits());
+        }
+        if let StreamMethod::SeedAuto { .. } = method {
+            assert!(alphas.len() > 1, "the automatic alpha chose (it left 2)");
         }
         unsafe {
             let (c, st) = instance(&ints, &reals, y(0));

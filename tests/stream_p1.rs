@@ -123,6 +123,34 @@ fn the_scalar_kalman_filter_is_the_general_filter_at_p_1() {
 }
 
 #[test]
+fn the_automatic_alpha_of_one_gauge_is_the_general_choice_at_p_1() {
+    // The online choice for any gauges and loads (its tables from the p x m responses,
+    // its reference the dense map) makes the scalar choice's decisions at p = m = 1.
+    let y = record();
+    for noise_std in [0.0, 4e-8] {
+        let (one, general) = both(StreamMethod::SeedAuto { noise_std }, 1.0, &y);
+        let e = worst_relative(&one, &general);
+        assert!(e < 1e-11, "noise {noise_std}: relative difference {e:e}");
+        // The choice left its start, so both made (the same) decisions.
+        let (_, model) = models();
+        let method = StreamMethod::SeedAuto { noise_std };
+        let mut s = Stream::multivariable(model, method).unwrap();
+        let mut out = [0.0];
+        s.start(&y[..1], &mut out);
+        let mut alphas = Vec::new();
+        for v in &y[1..] {
+            s.step(&[*v], TAU, 1.0, &mut out).unwrap();
+            alphas.push(s.alpha_active(1.0));
+        }
+        assert!(
+            alphas.iter().any(|a| *a != alphas[0]),
+            "{:?}",
+            alphas.last()
+        );
+    }
+}
+
+#[test]
 fn the_batch_estimators_of_one_gauge_are_the_general_ones_at_p_1() {
     let y = record();
     let (one, general) = models();
@@ -200,7 +228,7 @@ fn the_general_stream_picks_the_one_gauge_kernels_bit_for_bit() {
             assert_eq!(new.0[1..], kalman_kernel(&one, settings, &y)[..], "{label}");
         }
     }
-    // Two gauges run the multivariable stream; the automatic alpha is refused there.
+    // Two gauges run the multivariable stream.
     let p = dynfts::beam::steel();
     let gauges: Vec<Gauge> = [0.03, 0.15]
         .iter()
@@ -212,10 +240,6 @@ fn the_general_stream_picks_the_one_gauge_kernels_bit_for_bit() {
     let two = MultiModel::new(&p.beam, &gauges, &[Load::Force], 3, &Damping::Structural).unwrap();
     let s = Stream::new(two.clone(), StreamMethod::Seed, 0.5).unwrap();
     assert_eq!((s.gauges(), s.loads()), (2, 1));
-    let e = Stream::new(two.clone(), StreamMethod::SeedAuto { noise_std: 0.0 }, 0.5)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("2 gauge(s)") && e.contains("fixed alpha"), "{e}");
     let short = MultiSettings {
         noise_std: vec![1e-8],
         rate_std: vec![1e3],

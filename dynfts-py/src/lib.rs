@@ -103,7 +103,9 @@ fn flags(name: &str) -> PyResult<Vec<Flag>> {
 /// moment_rate_std=10.0, lag=1)`: `beam` a preset ("steel" or "unit"); `gauge_position`
 /// h \[m\], one or a list of 1 to 4 (default: the preset's); `strain_per_curvature` c \[m\],
 /// one for all or one per gauge; `loads` "force" and/or "moment" (default the force);
-/// `modes` N; `estimator` "seed" (eq. (12) at `alpha`) or "kalman" (needs `noise_std`
+/// `modes` N; `estimator` "seed" (eq. (12) at `alpha`, or at the automatic alpha with
+/// `alpha="auto"`, chosen every 512 samples from the last 4096, with `noise_std` the gauges'
+/// noise if given, one for all) or "kalman" (needs `noise_std`
 /// \[strain\], one for all or one per gauge, the loads' rates `force_rate_std` [N/s] and
 /// `moment_rate_std` [N m/s], `lag` \[samples\]). One gauge with the force runs the
 /// paper's kernels, and `step` takes and returns numbers; otherwise it takes every gauge's
@@ -116,6 +118,13 @@ struct Stream {
     /// One gauge with the force: numbers in and out.
     single: bool,
     out: Vec<f64>,
+}
+
+/// `alpha`: a number, or the word "auto".
+#[derive(FromPyObject)]
+enum AlphaArg {
+    Number(f64),
+    Word(String),
 }
 
 /// A number or a list of numbers.
@@ -168,7 +177,7 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
 impl Stream {
     #[new]
     #[pyo3(signature = (beam="steel", gauge_position=None, strain_per_curvature=None, loads=None,
-        modes=3, estimator="seed", alpha=0.5, noise_std=None, force_rate_std=1500.0,
+        modes=3, estimator="seed", alpha=AlphaArg::Number(0.5), noise_std=None, force_rate_std=1500.0,
         moment_rate_std=10.0, lag=1))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -178,7 +187,7 @@ impl Stream {
         loads: Option<&Bound<'_, PyAny>>,
         modes: usize,
         estimator: &str,
-        alpha: f64,
+        alpha: AlphaArg,
         noise_std: Option<&Bound<'_, PyAny>>,
         force_rate_std: f64,
         moment_rate_std: f64,
@@ -214,6 +223,15 @@ impl Stream {
             })
             .collect::<PyResult<Vec<_>>>()?;
         let noise = numbers("noise_std", noise_std)?;
+        let (alpha, auto) = match alpha {
+            AlphaArg::Number(a) => (a, false),
+            AlphaArg::Word(w) if w == "auto" => (0.5, true),
+            AlphaArg::Word(w) => {
+                return Err(PyValueError::new_err(format!(
+                    "alpha = {w:?}: expected a number (>= 0) or \"auto\""
+                )));
+            }
+        };
         if !matches!(estimator, "seed" | "kalman") {
             return Err(PyValueError::new_err(format!(
                 "estimator = {estimator:?}: \"seed\" (eq. (12)) or \"kalman\""
@@ -242,6 +260,18 @@ impl Stream {
                 lag,
                 hold: Hold::First,
             })
+        } else if auto {
+            let noise_std = match noise.as_deref() {
+                None => 0.0,
+                Some([sigma]) => *sigma,
+                Some(v) => {
+                    return Err(PyValueError::new_err(format!(
+                        "noise_std has {} values; alpha=\"auto\" takes one for all gauges",
+                        v.len()
+                    )));
+                }
+            };
+            StreamMethod::SeedAuto { noise_std }
         } else {
             StreamMethod::Seed
         };

@@ -120,7 +120,7 @@
     </ScalarVariable>
     <!-- 15 -->
     <ScalarVariable name="alphaAuto" valueReference="15" causality="parameter" variability="fixed" initial="exact"
-      description="Choose eq. (12)'s alpha automatically from the data (estimator = 0; refused with the Kalman filter): every 512 samples, the alpha of least predicted force error (propagated gauge noise plus smoothing and discretisation bias) over the last 4096 samples, on the grid 0.5 sqrt(2)^k, k = 0..15; alpha is the value used until the first choice (after 1024 samples)">
+      description="Choose eq. (12)'s alpha automatically from the data (estimator = 0; refused with the Kalman filter): every 512 samples, the alpha of least predicted force error (propagated gauge noise plus smoothing and discretisation bias) over the last 4096 samples, on the grid 0.5 sqrt(2)^k, k = 0..15 (with several gauges or the moment: the least sum of each load's predicted error relative to its power, over the grid points where eq. (12) is stable); alpha is the value used until the first choice (after 1024 samples)">
       <Boolean start="false"/>
     </ScalarVariable>
     <!-- 16 -->

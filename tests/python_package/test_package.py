@@ -272,6 +272,31 @@ def test_the_multi_stream_equals_the_batch_for_two_gauges_and_both_loads(tmp_pat
     assert np.isfinite([k.step(list(col), dt) for col in y.T[:50]]).all()
 
 
+def test_the_stream_takes_the_automatic_alpha_for_any_gauges_and_loads():
+    # alpha="auto" chooses among 0.5 sqrt(2)^k every 512 samples from the last 4096; the
+    # first choice comes after 1024, so the record is 1.5 s at 2 kHz.
+    h = [0.1, 0.15]
+    sim = dynfts.simulate(scenario="hammer", gauge_position=h, loads=["force", "moment"], duration=1.5,
+                          adc_bits=12)["csv"]
+    y = np.vstack([sim["strain_1"], sim["strain_2"]])
+    dt = sim["time"][1] - sim["time"][0]
+    s = dynfts.Stream(gauge_position=h, loads=["force", "moment"], alpha="auto")
+    got = np.array([s.step(list(col), dt) for col in y.T[:2000]])
+    assert got.shape == (2000, 2) and np.isfinite(got).all()
+    saved = s.save()
+    rest = [s.step(list(col), dt) for col in y.T[2000:]]
+    again = dynfts.Stream(gauge_position=h, loads=["force", "moment"], alpha="auto")
+    again.restore(saved)
+    assert [again.step(list(col), dt) for col in y.T[2000:]] == rest
+    # One gauge: a number in, a number out; a word other than "auto" is refused by name.
+    one = dynfts.Stream(alpha="auto", noise_std=1e-8)
+    assert np.isfinite([one.step(v, dt) for v in sim["strain_1"][:1500]]).all()
+    with pytest.raises(ValueError, match="alpha"):
+        dynfts.Stream(alpha="best")
+    with pytest.raises(ValueError, match="one for all"):
+        dynfts.Stream(gauge_position=h, alpha="auto", noise_std=[1e-8, 2e-8])
+
+
 def test_a_non_finite_first_sample_is_refused_and_the_stream_still_starts():
     s = dynfts.Stream(beam="steel", modes=3, estimator="seed", alpha=0.5)
     with pytest.raises(ValueError, match="first sample"):

@@ -145,13 +145,6 @@ impl ForceSensorFmu {
                 self.modal.model_kind, self.multi.gauges, self.multi.loads
             ));
         }
-        if self.alpha_auto {
-            return Err(format!(
-                "alphaAuto = true chooses alpha for one gauge; with gauges = {} or loads = {} \
-                 give a fixed alpha, or estimator = 1 (kalman)",
-                self.multi.gauges, self.multi.loads
-            ));
-        }
         if self.estimator == ESTIMATOR_KALMAN
             && !(self.multi.moment_rate_std > 0.0 && self.multi.moment_rate_std.is_finite())
         {

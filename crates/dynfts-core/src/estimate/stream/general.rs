@@ -1,14 +1,31 @@
-//! The stream's back end for several gauges or the moment: eq. (12)'s dense map or the
-//! p x m Kalman filter, built at the first step (when the sampling period is known) and
-//! rebuilt, with the state carried over, when the period (or eq. (12)'s alpha) changes.
+//! The stream's back end for several gauges or the moment: eq. (12)'s dense map (at a
+//! given or the automatic alpha) or the p x m Kalman filter, built at the first step
+//! (when the sampling period is known) and rebuilt, with the state carried over, when the
+//! period (or eq. (12)'s alpha) changes.
 
-use super::{StepError, StreamMethod};
+use super::{StepError, StreamMethod, nearest_on_grid};
 use crate::error::{Error, Result};
 use crate::estimate::kalman_multi::MultiKalman;
 use crate::estimate::theta::TAU_MATCH;
+use crate::estimate::theta::alpha::{ONLINE_GRID, OnlineAlpha, online_alpha};
 use crate::estimate::theta::multi::MultiTheta;
 use crate::model::multi::MultiModel;
 use nalgebra::{DMatrix, DVector};
+
+/// The automatic alpha at one sampling period: the choice, and eq. (12) at each point of
+/// its grid (None where unstable, so no candidate).
+#[derive(Clone, Debug)]
+struct Auto {
+    chooser: OnlineAlpha,
+    grid: Vec<Option<MultiTheta>>,
+}
+
+/// eq. (12) on `model` at tau \[s\] for each point of the automatic alpha's grid.
+fn grid_at(model: &MultiModel, tau: f64) -> Vec<Option<MultiTheta>> {
+    (0..ONLINE_GRID)
+        .map(|k| MultiTheta::new(model, tau, online_alpha(k)).ok())
+        .collect()
+}
 
 /// The several-gauge stream (module docs).
 #[derive(Clone, Debug)]
@@ -19,6 +36,9 @@ pub(super) struct Gauges {
     quasi_static: DMatrix<f64>,
     static_solve: DMatrix<f64>,
     theta: Option<(MultiTheta, f64, f64)>,
+    /// With the automatic alpha: the choice and eq. (12) at each of its grid points,
+    /// built at the first step (when tau is known) and again when tau changes.
+    auto: Option<Box<Auto>>,
     kalman: Option<MultiKalman>,
     /// eq. (12)'s state [x; u] (also the static start of both), its next value, and the
     /// previous strains.
@@ -43,6 +63,7 @@ impl Gauges {
             quasi_static,
             static_solve,
             theta: None,
+            auto: None,
             kalman: None,
             w: DVector::zeros(dim_w),
             next: DVector::zeros(dim_w),
@@ -86,6 +107,7 @@ impl Gauges {
             self.w[n + k] = 0.0;
         }
         self.kalman = None;
+        self.auto = None;
         // The Kalman filter's static answer is the full static gain's (its correction D
         // holds the modes left out), which its steps continue from.
         if let StreamMethod::Kalman(_) = self.method {
@@ -163,16 +185,34 @@ impl Gauges {
         alpha: f64,
         out: &mut [f64],
     ) -> std::result::Result<(), StepError> {
-        let stale = self
-            .theta
-            .as_ref()
-            .is_none_or(|(_, t, a)| *a != alpha || (tau - t).abs() > TAU_MATCH * t);
-        if stale {
-            let theta = MultiTheta::new(&self.model, tau, alpha)
-                .map_err(|error| StepError::Build { tau, error })?;
-            self.theta = Some((theta, tau, alpha));
-        }
-        let (theta, ..) = self.theta.as_ref().expect("built above");
+        let theta = match self.method {
+            StreamMethod::SeedAuto { noise_std } => {
+                let stale = self.auto.as_ref().is_none_or(|a| {
+                    let t = a.chooser.tau();
+                    (tau - t).abs() > TAU_MATCH * t
+                });
+                if stale {
+                    self.build_auto(tau, alpha, noise_std)?;
+                }
+                let auto = self.auto.as_mut().expect("built above");
+                let k = auto.chooser.push(y);
+                auto.grid[k]
+                    .as_ref()
+                    .expect("the choice takes stable points only")
+            }
+            _ => {
+                let stale = self
+                    .theta
+                    .as_ref()
+                    .is_none_or(|(_, t, a)| *a != alpha || (tau - t).abs() > TAU_MATCH * t);
+                if stale {
+                    let theta = MultiTheta::new(&self.model, tau, alpha)
+                        .map_err(|error| StepError::Build { tau, error })?;
+                    self.theta = Some((theta, tau, alpha));
+                }
+                &self.theta.as_ref().expect("built above").0
+            }
+        };
         theta.step_into(
             self.w.as_slice(),
             y,
@@ -180,6 +220,10 @@ impl Gauges {
             self.next.as_mut_slice(),
         );
         if !self.next.as_slice().iter().all(|v| v.is_finite()) {
+            // The sample is not taken: the choice forgets it too.
+            if let Some(auto) = self.auto.as_mut() {
+                auto.chooser.undo();
+            }
             return Err(StepError::NonFiniteLoads);
         }
         std::mem::swap(&mut self.w, &mut self.next);
@@ -190,6 +234,43 @@ impl Gauges {
             *o = self.w[2 * n + l];
         }
         Ok(())
+    }
+
+    /// The automatic alpha at tau \[s\] (out of line: it is rare), starting from the
+    /// grid point nearest `alpha` and from the strains of the last sample taken.
+    #[cold]
+    #[inline(never)]
+    fn build_auto(
+        &mut self,
+        tau: f64,
+        alpha: f64,
+        noise_std: f64,
+    ) -> std::result::Result<(), StepError> {
+        let grid = grid_at(&self.model, tau);
+        let sigma = (noise_std > 0.0).then_some(noise_std);
+        let chooser = OnlineAlpha::general(
+            &self.model,
+            tau,
+            self.y_prev.as_slice(),
+            sigma,
+            nearest_on_grid(alpha),
+            &grid,
+        )
+        .map_err(StepError::AutoAlpha)?;
+        self.auto = Some(Box::new(Auto { chooser, grid }));
+        Ok(())
+    }
+
+    /// The alpha eq. (12) runs at with `alpha` given for the next sample: `alpha`, or the
+    /// automatic choice (before it runs, the grid point nearest `alpha`); 0 for the
+    /// Kalman filter.
+    pub(super) fn alpha_active(&self, alpha: f64) -> f64 {
+        match (&self.method, &self.auto) {
+            (StreamMethod::Kalman(_), _) => 0.0,
+            (StreamMethod::Seed, _) => alpha,
+            (StreamMethod::SeedAuto { .. }, Some(a)) => online_alpha(a.chooser.chosen()),
+            (StreamMethod::SeedAuto { .. }, None) => online_alpha(nearest_on_grid(alpha)),
+        }
     }
 
     fn kalman_step(
@@ -234,8 +315,9 @@ impl Gauges {
         Ok(())
     }
 
-    /// Writes the state: the sample count, the previous strains, eq. (12)'s state, and
-    /// the Kalman filter's (period, sample, state) behind a 0/1 flag. Eq. (12)'s map is
+    /// Writes the state: the sample count, the previous strains, eq. (12)'s state, the
+    /// Kalman filter's (period, sample, state) behind a 0/1 flag, and with the automatic
+    /// alpha its choice's state behind another. Eq. (12)'s map is
     /// rebuilt from the model at the next step.
     pub(super) fn save(&self, put: &mut impl FnMut(f64)) {
         put(self.sample as f64);
@@ -251,6 +333,18 @@ impl Gauges {
                 put(sample.map_or(-1.0, |s| s as f64));
                 for v in z {
                     put(*v);
+                }
+            }
+        }
+        // The automatic alpha's block only where it runs, so the other layouts stay.
+        if let StreamMethod::SeedAuto { .. } = self.method {
+            match &self.auto {
+                None => put(0.0),
+                Some(a) => {
+                    put(1.0);
+                    for v in a.chooser.to_values() {
+                        put(v);
+                    }
                 }
             }
         }
@@ -283,6 +377,14 @@ impl Gauges {
             }
             k.restore(&z, (sample >= 0.0).then_some(sample as u64));
             s.kalman = Some(k);
+        }
+        if let StreamMethod::SeedAuto { .. } = s.method
+            && get()? != 0.0
+        {
+            let tau = get()?;
+            let grid = grid_at(&s.model, tau);
+            let chooser = OnlineAlpha::from_values_general(&s.model, tau, &grid, &mut *get)?;
+            s.auto = Some(Box::new(Auto { chooser, grid }));
         }
         Ok(s)
     }

@@ -13,6 +13,7 @@ mod scalar;
 use crate::error::{Error, Result};
 use crate::estimate::kalman::KalmanSettings;
 use crate::estimate::kalman_multi::MultiSettings;
+use crate::estimate::theta::alpha;
 use crate::model::ModalModel;
 use crate::model::multi::MultiModel;
 use general::Gauges;
@@ -98,8 +99,9 @@ enum BackEnd {
 pub enum StreamMethod {
     /// Eq. (12) at the alpha given with each sample.
     Seed,
-    /// Eq. (12) at the automatic alpha (one gauge with the force), starting from the grid
-    /// point nearest the alpha given with the sample that builds it.
+    /// Eq. (12) at the automatic alpha (`theta::alpha::OnlineAlpha`: for several loads the
+    /// least sum of each load's predicted error relative to its power), starting from the
+    /// grid point nearest the alpha given with the sample that builds it.
     SeedAuto {
         /// Gauge noise \[strain\]; 0 to estimate it from the data.
         noise_std: f64,
@@ -113,10 +115,8 @@ impl Stream {
     /// A stream on `model`, any gauges and loads, eq. (12) at `alpha` (or the automatic
     /// alpha's start). One gauge with the force runs the paper's kernels
     /// on the model's single channel, bit for bit; the rest run the multivariable forms.
-    /// Refused when the gauges cannot tell the loads apart, when the Kalman settings do not
-    /// give one noise per gauge and one rate per load, and for the automatic alpha beyond
-    /// one gauge with the force (its online rule is the scalar inverse's; with several
-    /// gauges the batch estimators choose alpha on a record).
+    /// Refused when the gauges cannot tell the loads apart, and when the Kalman settings do
+    /// not give one noise per gauge and one rate per load.
     pub fn new(model: MultiModel, method: StreamMethod, alpha: f64) -> Result<Stream> {
         let (p, m) = (model.outputs(), model.inputs());
         if let Some(channel) = model.single_channel() {
@@ -136,36 +136,15 @@ impl Stream {
             };
             return Stream::one(channel, one, alpha);
         }
-        match &method {
-            StreamMethod::Seed => {}
-            StreamMethod::SeedAuto { .. } => {
-                return Err(Error::Refused(format!(
-                    "the automatic alpha streams for one gauge with the force, and this model \
-                     has {p} gauge(s) and {m} load(s); give a fixed alpha (the batch \
-                     estimators' automatic alpha chooses one on a record), or run the Kalman \
-                     filter"
-                )));
-            }
-            StreamMethod::Kalman(k) => check_sizes(k, p, m)?,
-        }
-        Stream::several(model, method)
+        Stream::multivariable(model, method)
     }
 
     /// [`Stream::new`] on the multivariable forms whatever the gauges and loads: at
     /// p = m = 1 the reference that the one-gauge kernels are checked against (they agree
-    /// to round-off, not to the bit). The automatic alpha is refused, as beyond one gauge.
+    /// to round-off, not to the bit).
     pub fn multivariable(model: MultiModel, method: StreamMethod) -> Result<Stream> {
-        let (p, m) = (model.outputs(), model.inputs());
-        match &method {
-            StreamMethod::SeedAuto { .. } => {
-                return Err(Error::Refused(
-                    "the multivariable stream runs eq. (12) at a given alpha or the Kalman \
-                     filter"
-                        .into(),
-                ));
-            }
-            StreamMethod::Kalman(k) => check_sizes(k, p, m)?,
-            StreamMethod::Seed => {}
+        if let StreamMethod::Kalman(k) = &method {
+            check_sizes(k, model.outputs(), model.inputs())?;
         }
         Stream::several(model, method)
     }
@@ -178,7 +157,7 @@ impl Stream {
         })
     }
 
-    /// Several gauges or loads (refused when the gauges cannot tell the loads apart).
+    /// The multivariable back end (refused when the gauges cannot tell the loads apart).
     fn several(model: MultiModel, method: StreamMethod) -> Result<Stream> {
         Ok(Stream {
             back_end: BackEnd::Several(Box::new(Gauges::new(model, method)?)),
@@ -321,10 +300,7 @@ impl Stream {
     pub fn alpha_active(&self, alpha: f64) -> f64 {
         match &self.back_end {
             BackEnd::One(s) => s.alpha_active(alpha),
-            BackEnd::Several(s) => match s.method() {
-                StreamMethod::Kalman(_) => 0.0,
-                _ => alpha,
-            },
+            BackEnd::Several(s) => s.alpha_active(alpha),
         }
     }
 
@@ -353,6 +329,18 @@ impl Stream {
         };
         Ok(Stream { back_end })
     }
+}
+
+/// The point of the automatic alpha's grid nearest `alpha` (in ratio).
+pub(super) fn nearest_on_grid(alpha: f64) -> usize {
+    (0..alpha::ONLINE_GRID)
+        .min_by(|a, b| {
+            (alpha::online_alpha(*a) / alpha)
+                .ln()
+                .abs()
+                .total_cmp(&(alpha::online_alpha(*b) / alpha).ln().abs())
+        })
+        .unwrap_or(0)
 }
 
 /// The Kalman settings' noises (one per gauge) and rates (one per load).

@@ -3,7 +3,7 @@
 //! augmented Kalman filter. Its saved state is the layout of every earlier release, so
 //! the FMU's one-gauge states restore.
 
-use super::StepError;
+use super::{StepError, nearest_on_grid};
 use crate::error::{Error, Result};
 use crate::estimate::kalman::{KalmanEstimator, KalmanSettings};
 use crate::estimate::theta::alpha::{ONLINE_GRID, OnlineAlpha, online_alpha};
@@ -33,18 +33,6 @@ impl Method {
             _ => 0,
         }
     }
-}
-
-/// The point of the automatic alpha's grid nearest `alpha` (in ratio).
-fn nearest_on_grid(alpha: f64) -> usize {
-    (0..ONLINE_GRID)
-        .min_by(|a, b| {
-            (online_alpha(*a) / alpha)
-                .ln()
-                .abs()
-                .total_cmp(&(online_alpha(*b) / alpha).ln().abs())
-        })
-        .unwrap_or(0)
 }
 
 /// The one-gauge stream (module docs).
@@ -180,7 +168,12 @@ impl OneGauge {
             Method::Seed => self.seed_step(y, tau, alpha),
             Method::SeedAuto { noise_std } => {
                 let alpha = self.auto_alpha(tau, alpha, noise_std, y)?;
-                self.seed_step(y, tau, alpha)
+                let e = self.seed_step(y, tau, alpha);
+                if e.is_err() {
+                    // The sample is not taken: the choice forgets it too.
+                    self.auto.as_mut().expect("built by auto_alpha").undo();
+                }
+                e
             }
         }
     }
@@ -299,7 +292,7 @@ impl OneGauge {
             self.auto = Some(Box::new(auto));
         }
         let auto = self.auto.as_mut().expect("built above");
-        Ok(online_alpha(auto.push(y)))
+        Ok(online_alpha(auto.push(std::slice::from_ref(&y))))
     }
 
     /// Writes the state: the inverter's kernel cache and history, then the automatic

@@ -22,7 +22,7 @@ use crate::model::ModalModel;
 use crate::model::multi::MultiModel;
 use crate::model::sampled::{Hold, Plant};
 use crate::spectrum::{Spectrum, segment_length, welch};
-use nalgebra::{Complex, DMatrix};
+use nalgebra::{Complex, DMatrix, DVector};
 
 fn record_error(message: String) -> Error {
     Error::Data {
@@ -257,6 +257,17 @@ pub fn choose_alpha(
     })
 }
 
+/// Every channel of `model` (gauge i, load j) exactly sampled at tau \[s\], first-order hold.
+fn sampled_channels(model: &MultiModel, tau: f64) -> Result<Vec<Vec<Plant>>> {
+    (0..model.outputs())
+        .map(|i| {
+            (0..model.inputs())
+                .map(|j| Plant::new(&model.channel(i, j), tau, Hold::First))
+                .collect()
+        })
+        .collect()
+}
+
 /// The automatic choice for several gauges or loads, and the risk curve behind it.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct MultiAlphaChoice {
@@ -320,13 +331,7 @@ pub fn choose_alpha_multi(
         .min(longest);
     let seg = segment_length(n).max(wanted);
     let spectra: Vec<Spectrum> = estimate.iter().map(|u| welch(u, seg)).collect();
-    let plants = (0..p)
-        .map(|i| {
-            (0..m)
-                .map(|j| Plant::new(&model.channel(i, j), tau, Hold::First))
-                .collect::<Result<Vec<_>>>()
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let plants = sampled_channels(model, tau)?;
     // Per bin: weight, z and G_d(z); then each load's estimated power.
     let bins: Vec<(f64, Complex<f64>, DMatrix<Complex<f64>>)> = (1..=seg / 2)
         .map(|k| {
@@ -417,25 +422,129 @@ pub fn online_alpha(k: usize) -> f64 {
     0.5 * 2f64.powf(k as f64 / 2.0)
 }
 
+/// The alpha = 1/2 estimate whose spectrum estimates the loads'.
+#[derive(Clone, Debug)]
+enum Reference {
+    /// One gauge with the force: the modal inverter.
+    Scalar(Inverter),
+    /// Any gauges and loads: eq. (12)'s dense map.
+    General(GeneralReference),
+}
+
+/// eq. (12) at alpha = 1/2 for any gauges and loads, with its state `[x; u]` and the
+/// previous strains.
+#[derive(Clone, Debug)]
+struct GeneralReference {
+    theta: MultiTheta,
+    w: DVector<f64>,
+    next: DVector<f64>,
+    y_prev: DVector<f64>,
+    modes: usize,
+}
+
+impl Reference {
+    /// Takes strains `y` and writes the loads into `loads`; where the step would not be
+    /// finite (an overflowing sample) it restarts from the static equilibrium of `y`
+    /// rather than carry a NaN through the window.
+    fn push(&mut self, y: &[f64], loads: &mut [f64]) {
+        match self {
+            Reference::Scalar(inv) => {
+                let mut v = inv.step(y[0]).force;
+                if !v.is_finite() {
+                    v = inv.start(y[0]).force;
+                }
+                loads[0] = v;
+            }
+            Reference::General(g) => {
+                g.theta.step_into(
+                    g.w.as_slice(),
+                    y,
+                    g.y_prev.as_slice(),
+                    g.next.as_mut_slice(),
+                );
+                g.y_prev.as_mut_slice().copy_from_slice(y);
+                if g.next.iter().all(|v| v.is_finite()) {
+                    std::mem::swap(&mut g.w, &mut g.next);
+                } else {
+                    g.theta.start_into(&g.y_prev, &mut g.w);
+                }
+                let at = 2 * g.modes;
+                loads.copy_from_slice(&g.w.as_slice()[at..at + loads.len()]);
+            }
+        }
+    }
+
+    /// Its state into `undo` (for [`OnlineAlpha::undo`]).
+    fn keep(&self, undo: &mut Undo) {
+        undo.state.clear();
+        undo.y_prev.clear();
+        match self {
+            Reference::Scalar(inv) => {
+                undo.state.extend_from_slice(inv.state());
+                let (y_prev, sample) = inv.history();
+                undo.y_prev.push(y_prev);
+                undo.sample = sample;
+            }
+            Reference::General(g) => {
+                undo.state.extend_from_slice(g.w.as_slice());
+                undo.y_prev.extend_from_slice(g.y_prev.as_slice());
+            }
+        }
+    }
+
+    /// Back to the state [`Reference::keep`] wrote.
+    fn restore(&mut self, undo: &Undo) {
+        match self {
+            Reference::Scalar(inv) => inv.restore(&undo.state, undo.y_prev[0], undo.sample),
+            Reference::General(g) => {
+                g.w.as_mut_slice().copy_from_slice(&undo.state);
+                g.y_prev.as_mut_slice().copy_from_slice(&undo.y_prev);
+            }
+        }
+    }
+}
+
+/// What the last [`OnlineAlpha::push`] changed, so that [`OnlineAlpha::undo`] can take it
+/// back (buffers sized at construction).
+#[derive(Clone, Debug, Default)]
+struct Undo {
+    counters: [usize; 4],
+    /// The ring entries the push overwrote: each gauge's strain, then each load's estimate.
+    overwritten: Vec<f64>,
+    state: Vec<f64>,
+    y_prev: Vec<f64>,
+    sample: Option<u64>,
+}
+
 /// The automatic choice of alpha while streaming (the FMU's `alphaAuto`): the rule of
-/// [`choose_alpha`] on the last [`ONLINE_WINDOW`] samples, re-evaluated every
-/// [`ONLINE_EVERY`] samples over the fixed grid [`online_alpha`]. Everything is
+/// [`choose_alpha`] (one gauge with the force) or [`choose_alpha_multi`] (any gauges and
+/// loads: the sum over the loads of each one's predicted error relative to its power) on
+/// the last [`ONLINE_WINDOW`] samples, re-evaluated every [`ONLINE_EVERY`] samples over
+/// the fixed grid [`online_alpha`], without the batch rule's signal band. Everything is
 /// precomputed for one sampling period, so [`OnlineAlpha::push`] allocates nothing.
+/// With several gauges a grid point whose eq. (12) is unstable is no candidate.
 #[derive(Clone, Debug)]
 pub struct OnlineAlpha {
     tau: f64,
-    /// The backward-Euler estimate, whose spectrum estimates the force's.
-    reference: Inverter,
+    /// The alpha = 1/2 estimate, whose spectrum estimates the loads'.
+    reference: Reference,
+    gauges: usize,
+    loads: usize,
     /// Gauge noise variance [strain^2]; None to estimate it from the window.
     given_variance: Option<f64>,
+    /// Rings of [`ONLINE_WINDOW`] samples, one after another: each gauge's strain, and
+    /// each load's reference estimate.
     strain: Vec<f64>,
     force: Vec<f64>,
     head: usize,
     filled: usize,
     since: usize,
     chosen: usize,
-    // Per bin k = 1..=ONLINE_SEG/2: weight, |H_1/2|^2 and |H_1/2 G_d|^2; per grid point and
-    // bin, |H_alpha G_d - 1|^2 and |H_alpha|^2.
+    /// The grid points that are candidates (eq. (12) stable there).
+    available: [bool; ONLINE_GRID],
+    // Per bin k = 1..=ONLINE_SEG/2: the weight; per bin, load l and gauge i |H_1/2|_li^2;
+    // per bin and load |H_1/2 G_d|_ll^2; per grid point, bin and load pair (l, j)
+    // |H_alpha G_d - I|_lj^2; per grid point, bin, load l and gauge i |H_alpha|_li^2.
     weight: Vec<f64>,
     reference_gain: Vec<f64>,
     reference_fidelity: Vec<f64>,
@@ -445,12 +554,28 @@ pub struct OnlineAlpha {
     buf: Vec<Complex<f64>>,
     power: Vec<f64>,
     scratch: Vec<f64>,
+    /// Per gauge its noise variance, per load and bin its estimated power, per load its
+    /// total and its risk: the choice's working space.
+    variance: Vec<f64>,
+    load_power: Vec<f64>,
+    total: Vec<f64>,
+    risk: Vec<f64>,
+    estimate: Vec<f64>,
+    undo: Undo,
 }
 
+/// The tables of one bin: the sampled plant G_d (p x m), eq. (12)'s response at alpha =
+/// 1/2 and at each candidate grid point (m x p).
+type BinResponses = (
+    DMatrix<Complex<f64>>,
+    DMatrix<Complex<f64>>,
+    Vec<Option<DMatrix<Complex<f64>>>>,
+);
+
 impl OnlineAlpha {
-    /// The online choice for `model` at sampling period tau \[s\], starting from the
-    /// static equilibrium of strain y0 (as the inverter does) and from grid point `start`.
-    /// `sigma` \[strain\] is the gauge noise, None to estimate it.
+    /// The online choice for the one-gauge `model` at sampling period tau \[s\], starting
+    /// from the static equilibrium of strain y0 (as the inverter does) and from grid point
+    /// `start`. `sigma` \[strain\] is the gauge noise, None to estimate it.
     pub fn new(
         model: &ModalModel,
         tau: f64,
@@ -461,38 +586,14 @@ impl OnlineAlpha {
         let mut reference = Inverter::new(model, tau, 0.5)?;
         reference.start(y0);
         let plant = Plant::new(model, tau, Hold::First)?;
+        let mut o = OnlineAlpha::empty(tau, Reference::Scalar(reference), 1, 1, &[y0], sigma);
+        o.chosen = start.min(ONLINE_GRID - 1);
         let bins = ONLINE_SEG / 2;
-        let mut o = OnlineAlpha {
-            tau,
-            reference,
-            given_variance: sigma.map(|s| s * s),
-            strain: vec![y0; ONLINE_WINDOW],
-            force: vec![0.0; ONLINE_WINDOW],
-            head: 0,
-            filled: 0,
-            since: 0,
-            chosen: start.min(ONLINE_GRID - 1),
-            weight: Vec::with_capacity(bins),
-            reference_gain: Vec::with_capacity(bins),
-            reference_fidelity: Vec::with_capacity(bins),
-            bias: vec![0.0; ONLINE_GRID * bins],
-            amplification: vec![0.0; ONLINE_GRID * bins],
-            window: (0..ONLINE_SEG)
-                .map(|t| {
-                    0.5 - 0.5 * (2.0 * std::f64::consts::PI * t as f64 / ONLINE_SEG as f64).cos()
-                })
-                .collect(),
-            buf: vec![Complex::new(0.0, 0.0); ONLINE_SEG],
-            power: vec![0.0; bins + 1],
-            scratch: vec![0.0; bins + 1],
-        };
         for k in 1..=bins {
             let w = 2.0 * std::f64::consts::PI * k as f64 / ONLINE_SEG as f64;
             let z = Complex::from_polar(1.0, w);
             let g = plant.frequency_response(z);
             let h = inverse_response(model, tau, 0.5, z);
-            o.weight
-                .push(if k == bins { 1.0 } else { 2.0 } / ONLINE_SEG as f64);
             o.reference_gain.push(h.norm_sqr());
             o.reference_fidelity.push((h * g).norm_sqr());
             for i in 0..ONLINE_GRID {
@@ -501,16 +602,180 @@ impl OnlineAlpha {
                 o.amplification[i * bins + k - 1] = ha.norm_sqr();
             }
         }
-        if o.bias
-            .iter()
-            .chain(&o.amplification)
-            .any(|v| !v.is_finite())
-        {
-            return Err(Error::Numerical(format!(
-                "automatic alpha: the frequency responses at tau = {tau} s are not finite"
+        o.check_tables()?;
+        Ok(o)
+    }
+
+    /// The online choice for any gauges and loads: `grid[k]` is eq. (12) on `model` at
+    /// tau \[s\] and [`online_alpha`]`(k)`, None where it is unstable (no candidate). It
+    /// starts from the static equilibrium of strains `y0`, at the available grid point
+    /// nearest `start`. `sigma` \[strain\] is every gauge's noise, None to estimate each.
+    /// Refused where no grid point is stable, or alpha = 1/2 (the reference) is not.
+    pub fn general(
+        model: &MultiModel,
+        tau: f64,
+        y0: &[f64],
+        sigma: Option<f64>,
+        start: usize,
+        grid: &[Option<MultiTheta>],
+    ) -> Result<OnlineAlpha> {
+        let (p, m) = (model.outputs(), model.inputs());
+        let Some(theta) = grid.first().cloned().flatten() else {
+            return Err(Error::Refused(format!(
+                "the automatic alpha estimates the loads' spectra with eq. (12) at alpha = \
+                 1/2, which is unstable for these gauges at tau = {tau} s; give a fixed \
+                 alpha, or run the Kalman filter"
+            )));
+        };
+        let y_prev = DVector::from_column_slice(y0);
+        let mut w = DVector::zeros(2 * model.modes() + m);
+        theta.start_into(&y_prev, &mut w);
+        let reference = Reference::General(GeneralReference {
+            next: w.clone(),
+            w,
+            y_prev,
+            modes: model.modes(),
+            theta: theta.clone(),
+        });
+        let mut o = OnlineAlpha::empty(tau, reference, p, m, y0, sigma);
+        let plants = sampled_channels(model, tau)?;
+        let responses = |z: Complex<f64>| -> BinResponses {
+            let g = DMatrix::from_fn(p, m, |i, j| plants[i][j].frequency_response(z));
+            let h = theta.frequency_response(z);
+            let ha = grid
+                .iter()
+                .map(|t| t.as_ref().map(|t| t.frequency_response(z)))
+                .collect();
+            (g, h, ha)
+        };
+        o.fill_general(&responses, grid.iter().map(|t| t.is_some()));
+        if !o.available.iter().any(|a| *a) {
+            return Err(Error::Refused(format!(
+                "no alpha of the automatic choice's grid gives a stable eq. (12) at tau = \
+                 {tau} s"
             )));
         }
+        o.chosen = o.nearest_available(start.min(ONLINE_GRID - 1));
+        o.check_tables()?;
         Ok(o)
+    }
+
+    /// The chooser with its rings at y0 and its tables empty (one gauge) or zero.
+    fn empty(
+        tau: f64,
+        reference: Reference,
+        gauges: usize,
+        loads: usize,
+        y0: &[f64],
+        sigma: Option<f64>,
+    ) -> OnlineAlpha {
+        let bins = ONLINE_SEG / 2;
+        let mut undo = Undo {
+            overwritten: vec![0.0; gauges + loads],
+            ..Undo::default()
+        };
+        reference.keep(&mut undo);
+        OnlineAlpha {
+            tau,
+            reference,
+            gauges,
+            loads,
+            given_variance: sigma.map(|s| s * s),
+            strain: y0
+                .iter()
+                .flat_map(|y| std::iter::repeat_n(*y, ONLINE_WINDOW))
+                .collect(),
+            force: vec![0.0; loads * ONLINE_WINDOW],
+            head: 0,
+            filled: 0,
+            since: 0,
+            chosen: 0,
+            available: [true; ONLINE_GRID],
+            weight: (1..=bins)
+                .map(|k| if k == bins { 1.0 } else { 2.0 } / ONLINE_SEG as f64)
+                .collect(),
+            reference_gain: Vec::with_capacity(bins * loads * gauges),
+            reference_fidelity: Vec::with_capacity(bins * loads),
+            bias: vec![0.0; ONLINE_GRID * bins * loads * loads],
+            amplification: vec![0.0; ONLINE_GRID * bins * loads * gauges],
+            window: (0..ONLINE_SEG)
+                .map(|t| {
+                    0.5 - 0.5 * (2.0 * std::f64::consts::PI * t as f64 / ONLINE_SEG as f64).cos()
+                })
+                .collect(),
+            buf: vec![Complex::new(0.0, 0.0); ONLINE_SEG],
+            power: vec![0.0; bins + 1],
+            scratch: vec![0.0; bins + 1],
+            variance: vec![0.0; gauges],
+            load_power: vec![0.0; loads * bins],
+            total: vec![0.0; loads],
+            risk: vec![0.0; loads],
+            estimate: vec![0.0; loads],
+            undo,
+        }
+    }
+
+    /// The tables from each bin's responses (any gauges and loads).
+    fn fill_general(
+        &mut self,
+        responses: &dyn Fn(Complex<f64>) -> BinResponses,
+        available: impl Iterator<Item = bool>,
+    ) {
+        let (p, m, bins) = (self.gauges, self.loads, ONLINE_SEG / 2);
+        for (a, on) in self.available.iter_mut().zip(available) {
+            *a = on;
+        }
+        for k in 1..=bins {
+            let w = 2.0 * std::f64::consts::PI * k as f64 / ONLINE_SEG as f64;
+            let (g, h, ha) = responses(Complex::from_polar(1.0, w));
+            let hg = &h * &g;
+            for l in 0..m {
+                self.reference_fidelity.push(hg[(l, l)].norm_sqr());
+                for i in 0..p {
+                    self.reference_gain.push(h[(l, i)].norm_sqr());
+                }
+            }
+            for (i, ha) in ha.iter().enumerate() {
+                let Some(ha) = ha else { continue };
+                let e = ha * &g - DMatrix::<Complex<f64>>::identity(m, m);
+                let at = i * bins + k - 1;
+                for l in 0..m {
+                    for j in 0..m {
+                        self.bias[(at * m + l) * m + j] = e[(l, j)].norm_sqr();
+                    }
+                    for g in 0..p {
+                        self.amplification[(at * m + l) * p + g] = ha[(l, g)].norm_sqr();
+                    }
+                }
+            }
+        }
+    }
+
+    /// Refuses tables that are not finite.
+    fn check_tables(&self) -> Result<()> {
+        let finite = self
+            .bias
+            .iter()
+            .chain(&self.amplification)
+            .chain(&self.reference_gain)
+            .chain(&self.reference_fidelity)
+            .all(|v| v.is_finite());
+        if finite {
+            Ok(())
+        } else {
+            Err(Error::Numerical(format!(
+                "automatic alpha: the frequency responses at tau = {} s are not finite",
+                self.tau
+            )))
+        }
+    }
+
+    /// The available grid point nearest `k`.
+    fn nearest_available(&self, k: usize) -> usize {
+        (0..ONLINE_GRID)
+            .filter(|i| self.available[*i])
+            .min_by_key(|i| i.abs_diff(k))
+            .unwrap_or(k)
     }
 
     /// The sampling period the tables were built for \[s\].
@@ -518,16 +783,26 @@ impl OnlineAlpha {
         self.tau
     }
 
-    /// Consumes strain sample y; returns the grid point to use from this sample on.
-    pub fn push(&mut self, y: f64) -> usize {
-        let mut v = self.reference.step(y).force;
-        if !v.is_finite() {
-            // An overflowing sample: restart the reference there rather than carry a NaN
-            // through the window.
-            v = self.reference.start(y).force;
+    /// The grid point in use.
+    pub fn chosen(&self) -> usize {
+        self.chosen
+    }
+
+    /// Consumes strain sample y (one per gauge); returns the grid point to use from this
+    /// sample on. [`OnlineAlpha::undo`] takes it back.
+    pub fn push(&mut self, y: &[f64]) -> usize {
+        self.undo.counters = [self.head, self.filled, self.since, self.chosen];
+        self.reference.keep(&mut self.undo);
+        self.reference.push(y, &mut self.estimate);
+        let (p, head) = (self.gauges, self.head);
+        for (i, v) in y.iter().enumerate() {
+            self.undo.overwritten[i] = self.strain[i * ONLINE_WINDOW + head];
+            self.strain[i * ONLINE_WINDOW + head] = *v;
         }
-        self.strain[self.head] = y;
-        self.force[self.head] = v;
+        for (l, v) in self.estimate.iter().enumerate() {
+            self.undo.overwritten[p + l] = self.force[l * ONLINE_WINDOW + head];
+            self.force[l * ONLINE_WINDOW + head] = *v;
+        }
         self.head = (self.head + 1) % ONLINE_WINDOW;
         self.filled = (self.filled + 1).min(ONLINE_WINDOW);
         self.since += 1;
@@ -540,8 +815,23 @@ impl OnlineAlpha {
         self.chosen
     }
 
-    /// Welch power of the last `filled` samples of `ring` (in time order) into `power`.
-    fn welch_ring(&mut self, use_strain: bool) -> usize {
+    /// Takes back the last [`OnlineAlpha::push`] (once): the sample the stream could not
+    /// take leaves the choice as it was.
+    pub fn undo(&mut self) {
+        [self.head, self.filled, self.since, self.chosen] = self.undo.counters;
+        let (p, head) = (self.gauges, self.head);
+        for i in 0..p {
+            self.strain[i * ONLINE_WINDOW + head] = self.undo.overwritten[i];
+        }
+        for l in 0..self.loads {
+            self.force[l * ONLINE_WINDOW + head] = self.undo.overwritten[p + l];
+        }
+        self.reference.restore(&self.undo);
+    }
+
+    /// Welch power of the last `filled` samples of ring `r` of `rings` (in time order)
+    /// into `power`.
+    fn welch_ring(&mut self, strain: bool, r: usize) -> usize {
         let n = self.filled;
         let first = (self.head + ONLINE_WINDOW - n) % ONLINE_WINDOW;
         let w2: f64 = self.window.iter().map(|w| w * w).sum();
@@ -549,11 +839,8 @@ impl OnlineAlpha {
         let mut segments = 0;
         let mut start = 0;
         while start + ONLINE_SEG <= n {
-            let ring = if use_strain {
-                &self.strain
-            } else {
-                &self.force
-            };
+            let rings = if strain { &self.strain } else { &self.force };
+            let ring = &rings[r * ONLINE_WINDOW..(r + 1) * ONLINE_WINDOW];
             let at = |t: usize| ring[(first + start + t) % ONLINE_WINDOW];
             let mean = (0..ONLINE_SEG).map(at).sum::<f64>() / ONLINE_SEG as f64;
             for t in 0..ONLINE_SEG {
@@ -572,14 +859,15 @@ impl OnlineAlpha {
         segments
     }
 
-    /// The noise variance of the window: given, or as [`noise_level`] estimates it.
-    fn variance(&mut self) -> f64 {
+    /// Gauge i's noise variance over the window: given, or as [`noise_level`] estimates it.
+    fn variance_of(&mut self, gauge: usize) -> f64 {
         if let Some(v) = self.given_variance {
             return v;
         }
         let n = self.filled;
         let first = (self.head + ONLINE_WINDOW - n) % ONLINE_WINDOW;
-        let at = |t: usize| self.strain[(first + t) % ONLINE_WINDOW];
+        let ring = &self.strain[gauge * ONLINE_WINDOW..(gauge + 1) * ONLINE_WINDOW];
+        let at = |t: usize| ring[(first + t) % ONLINE_WINDOW];
         let mut step = f64::INFINITY;
         for t in 1..n {
             let d = (at(t) - at(t - 1)).abs();
@@ -593,7 +881,7 @@ impl OnlineAlpha {
                 (k - k.round()).abs() <= 1e-6 * k.abs().max(1.0)
             });
         let quantisation = if on_grid { step * step / 12.0 } else { 0.0 };
-        self.welch_ring(true);
+        self.welch_ring(true, gauge);
         let bins = ONLINE_SEG / 2;
         let upper = &mut self.scratch[..bins + 1 - bins / 2];
         upper.copy_from_slice(&self.power[bins / 2..]);
@@ -604,27 +892,62 @@ impl OnlineAlpha {
 
     /// The grid point of least predicted error over the window, if the window allows one.
     fn choose(&mut self) -> Option<usize> {
-        let var = self.variance();
-        if !(var.is_finite() && var > 0.0) {
-            return None;
+        let (p, m, bins) = (self.gauges, self.loads, ONLINE_SEG / 2);
+        for i in 0..p {
+            let var = self.variance_of(i);
+            if !(var.is_finite() && var > 0.0) {
+                return None;
+            }
+            self.variance[i] = var;
         }
-        self.welch_ring(false);
-        let bins = ONLINE_SEG / 2;
-        let mut best = (f64::INFINITY, self.chosen);
-        for i in 0..ONLINE_GRID {
-            let mut risk = 0.0;
+        // Each load's power per bin, less the propagated noise, through the reference.
+        for l in 0..m {
+            self.welch_ring(false, l);
+            let mut total = 0.0;
             for k in 1..=bins {
-                let noise = var * self.reference_gain[k - 1];
-                let p = self.power[k];
-                let force = if p > SIGNAL_THRESHOLD * noise {
-                    (p - noise) / self.reference_fidelity[k - 1]
+                let gains = &self.reference_gain[((k - 1) * m + l) * p..][..p];
+                let noise: f64 = gains.iter().zip(&self.variance).map(|(h, v)| v * h).sum();
+                let power = self.power[k];
+                let force = if power > SIGNAL_THRESHOLD * noise {
+                    (power - noise) / self.reference_fidelity[(k - 1) * m + l]
                 } else {
                     0.0
                 };
-                risk += self.weight[k - 1]
-                    * (self.bias[i * bins + k - 1] * force
-                        + var * self.amplification[i * bins + k - 1]);
+                self.load_power[l * bins + k - 1] = force;
+                total += self.weight[k - 1] * force;
             }
+            self.total[l] = total;
+        }
+        let mut best = (f64::INFINITY, self.chosen);
+        for i in (0..ONLINE_GRID).filter(|i| self.available[*i]) {
+            self.risk.iter_mut().for_each(|r| *r = 0.0);
+            for k in 1..=bins {
+                let at = i * bins + k - 1;
+                for l in 0..m {
+                    let bias: f64 = (0..m)
+                        .map(|j| {
+                            self.bias[(at * m + l) * m + j] * self.load_power[j * bins + k - 1]
+                        })
+                        .sum();
+                    let amplification = &self.amplification[(at * m + l) * p..][..p];
+                    let noise: f64 = amplification
+                        .iter()
+                        .zip(&self.variance)
+                        .map(|(a, v)| v * a)
+                        .sum();
+                    self.risk[l] += self.weight[k - 1] * (bias + noise);
+                }
+            }
+            // One load: its error; several: each relative to the load's power.
+            let risk = if m == 1 {
+                self.risk[0]
+            } else {
+                self.risk
+                    .iter()
+                    .zip(&self.total)
+                    .map(|(r, t)| if *t > 0.0 { r / t } else { *r })
+                    .sum()
+            };
             if risk < best.0 {
                 best = (risk, i);
             }
@@ -635,7 +958,8 @@ impl OnlineAlpha {
 
 impl OnlineAlpha {
     /// The state as numbers (for the FMU's serialised state); tables are not included,
-    /// [`OnlineAlpha::from_values`] rebuilds them.
+    /// [`OnlineAlpha::from_values`] (one gauge) or [`OnlineAlpha::from_values_general`]
+    /// rebuilds them. Both begin with tau.
     pub fn to_values(&self) -> Vec<f64> {
         let mut v = vec![
             self.tau,
@@ -645,44 +969,72 @@ impl OnlineAlpha {
             self.since as f64,
             self.chosen as f64,
         ];
-        let (keys, active, evict) = self.reference.cache_layout();
-        v.push(keys.len() as f64);
-        for (tau, alpha) in keys {
-            v.push(tau);
-            v.push(alpha);
+        match &self.reference {
+            Reference::Scalar(inv) => {
+                let (keys, active, evict) = inv.cache_layout();
+                v.push(keys.len() as f64);
+                for (tau, alpha) in keys {
+                    v.push(tau);
+                    v.push(alpha);
+                }
+                v.push(active as f64);
+                v.push(evict as f64);
+                let (y_prev, sample) = inv.history();
+                v.push(y_prev);
+                v.push(sample.map_or(-1.0, |s| s as f64));
+                v.push(inv.state().len() as f64);
+                v.extend_from_slice(inv.state());
+            }
+            Reference::General(g) => {
+                v.extend_from_slice(g.y_prev.as_slice());
+                v.extend_from_slice(g.w.as_slice());
+            }
         }
-        v.push(active as f64);
-        v.push(evict as f64);
-        let (y_prev, sample) = self.reference.history();
-        v.push(y_prev);
-        v.push(sample.map_or(-1.0, |s| s as f64));
-        v.push(self.reference.state().len() as f64);
-        v.extend_from_slice(self.reference.state());
         v.extend_from_slice(&self.strain);
         v.extend_from_slice(&self.force);
         v
     }
 
-    /// Rebuilds a chooser from [`OnlineAlpha::to_values`], taking its numbers from `get`.
-    pub fn from_values(
-        model: &ModalModel,
-        mut get: impl FnMut() -> std::result::Result<f64, String>,
-    ) -> std::result::Result<OnlineAlpha, String> {
-        let count = |v: f64, max: usize| -> std::result::Result<usize, String> {
-            if v.is_finite() && v >= 0.0 && v <= max as f64 && v.fract() == 0.0 {
-                Ok(v as usize)
-            } else {
-                Err(format!("count {v} out of range"))
-            }
-        };
-        let tau = get()?;
+    /// The counters of [`OnlineAlpha::to_values`] after tau: sigma, head, filled, since,
+    /// chosen.
+    fn counters_from(
+        get: &mut impl FnMut() -> std::result::Result<f64, String>,
+    ) -> std::result::Result<(Option<f64>, [usize; 4]), String> {
         let sigma = get()?;
-        let sigma = (sigma >= 0.0).then_some(sigma);
         let head = count(get()?, ONLINE_WINDOW - 1)?;
         let filled = count(get()?, ONLINE_WINDOW)?;
         let since = count(get()?, ONLINE_WINDOW)?;
         let chosen = count(get()?, ONLINE_GRID - 1)?;
-        let mut o = OnlineAlpha::new(model, tau, 0.0, sigma, chosen).map_err(|e| e.to_string())?;
+        Ok((
+            (sigma >= 0.0).then_some(sigma),
+            [head, filled, since, chosen],
+        ))
+    }
+
+    /// The rings and counters from `get`, into a chooser rebuilt with its tables.
+    fn rings_from(
+        &mut self,
+        counters: [usize; 4],
+        get: &mut impl FnMut() -> std::result::Result<f64, String>,
+    ) -> std::result::Result<(), String> {
+        for v in self.strain.iter_mut().chain(self.force.iter_mut()) {
+            *v = get()?;
+        }
+        [self.head, self.filled, self.since, self.chosen] = counters;
+        self.reference.keep(&mut self.undo);
+        Ok(())
+    }
+
+    /// Rebuilds a one-gauge chooser from [`OnlineAlpha::to_values`], taking its numbers
+    /// from `get`.
+    pub fn from_values(
+        model: &ModalModel,
+        mut get: impl FnMut() -> std::result::Result<f64, String>,
+    ) -> std::result::Result<OnlineAlpha, String> {
+        let tau = get()?;
+        let (sigma, counters) = OnlineAlpha::counters_from(&mut get)?;
+        let mut o =
+            OnlineAlpha::new(model, tau, 0.0, sigma, counters[3]).map_err(|e| e.to_string())?;
         let nkeys = count(get()?, crate::estimate::theta::CACHE_SLOTS)?;
         let mut keys = Vec::with_capacity(nkeys);
         for _ in 0..nkeys {
@@ -703,16 +1055,42 @@ impl OnlineAlpha {
             *s = get()?;
         }
         reference.restore(&state, y_prev, (sample >= 0.0).then_some(sample as u64));
-        for i in 0..ONLINE_WINDOW {
-            o.strain[i] = get()?;
-        }
-        for i in 0..ONLINE_WINDOW {
-            o.force[i] = get()?;
-        }
-        o.reference = reference;
-        o.head = head;
-        o.filled = filled;
-        o.since = since;
+        o.reference = Reference::Scalar(reference);
+        o.rings_from(counters, &mut get)?;
         Ok(o)
+    }
+
+    /// Rebuilds a chooser for any gauges and loads from [`OnlineAlpha::to_values`] after
+    /// its tau (read by the caller, who built `grid` at it: see [`OnlineAlpha::general`]).
+    pub fn from_values_general(
+        model: &MultiModel,
+        tau: f64,
+        grid: &[Option<MultiTheta>],
+        mut get: impl FnMut() -> std::result::Result<f64, String>,
+    ) -> std::result::Result<OnlineAlpha, String> {
+        let (sigma, counters) = OnlineAlpha::counters_from(&mut get)?;
+        let p = model.outputs();
+        let y0 = vec![0.0; p];
+        let mut o = OnlineAlpha::general(model, tau, &y0, sigma, counters[3], grid)
+            .map_err(|e| e.to_string())?;
+        if !o.available[counters[3]] {
+            return Err("the chosen alpha is not stable at this sampling period".into());
+        }
+        if let Reference::General(g) = &mut o.reference {
+            for v in g.y_prev.iter_mut().chain(g.w.iter_mut()) {
+                *v = get()?;
+            }
+        }
+        o.rings_from(counters, &mut get)?;
+        Ok(o)
+    }
+}
+
+/// A count read from a saved state, at most `max`.
+fn count(v: f64, max: usize) -> std::result::Result<usize, String> {
+    if v.is_finite() && v >= 0.0 && v <= max as f64 && v.fract() == 0.0 {
+        Ok(v as usize)
+    } else {
+        Err(format!("count {v} out of range"))
     }
 }
