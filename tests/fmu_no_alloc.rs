@@ -120,10 +120,12 @@ fn steps_allocate_nothing(auto: bool, kalman: bool) {
     }
 }
 
-/// Two gauges, force and moment: eq. (12) and the Kalman filter step without allocating.
+/// Two gauges, force and moment: eq. (12) at a fixed and at the automatic alpha (its
+/// choice, about 19 in these steps, and its 16 prepared maps) and the Kalman filter step
+/// without allocating.
 #[test]
 fn do_step_with_two_gauges_and_the_moment_does_not_allocate_once_initialised() {
-    for kalman in [false, true] {
+    for (kalman, auto) in [(false, false), (false, true), (true, false)] {
         let cb = common::null_callbacks();
         let guid = dynfts::fmu::GUID;
         unsafe {
@@ -147,6 +149,8 @@ fn do_step_with_two_gauges_and_the_moment_does_not_allocate_once_initialised() {
             } else {
                 assert_eq!(fmi2SetReal(c, &8, 1, &2.0), Status::Ok);
             }
+            let on = auto as i32;
+            assert_eq!(fmi2SetBoolean(c, &15, 1, &on), Status::Ok);
             assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
             assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
             let tau = 0.0005;
@@ -174,8 +178,14 @@ fn do_step_with_two_gauges_and_the_moment_does_not_allocate_once_initialised() {
             assert_eq!(
                 after - before,
                 0,
-                "kalman {kalman}: allocations in 9998 steps"
+                "kalman {kalman}, auto {auto}: allocations in 9998 steps"
             );
+            let (alpha_active, mut active) = (300u32, 0.0);
+            assert_eq!(fmi2GetReal(c, &alpha_active, 1, &mut active), Status::Ok);
+            if auto {
+                // The choice ran and left the alpha of 2 it started near.
+                assert!(active.is_finite() && active != 2.0, "{active}");
+            }
             fmi2FreeInstance(c);
         }
     }
