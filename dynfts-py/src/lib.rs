@@ -329,6 +329,36 @@ impl Stream {
         })
     }
 
+    /// The alpha eq. (12) runs at for the next sample [1]: `alpha`, or with `alpha="auto"`
+    /// the automatic choice (0.5 until it first runs, after 1024 samples); 0 for the
+    /// Kalman filter.
+    #[getter]
+    fn alpha_active(&self) -> f64 {
+        self.inner.alpha_active(self.alpha)
+    }
+
+    /// Samples between a strain sample and the loads that answer it: `lag` for the Kalman
+    /// filter, 0 for eq. (12).
+    #[getter]
+    fn delay(&self) -> usize {
+        self.inner.delay()
+    }
+
+    /// Each load's standard deviation [N, N m] from the Kalman filter's steady state
+    /// (a number for one gauge with the force), None before the first step and for
+    /// eq. (12), which gives none.
+    #[getter]
+    fn load_std(&self, py: Python<'_>) -> PyResult<PyObject> {
+        let std: Option<Vec<f64>> = (0..self.inner.loads())
+            .map(|l| self.inner.load_std(l))
+            .collect();
+        Ok(match std {
+            None => py.None(),
+            Some(v) if self.single => v[0].into_pyobject(py)?.into_any().unbind(),
+            Some(v) => v.into_pyobject(py)?.into_any().unbind(),
+        })
+    }
+
     /// The state as bytes (little-endian f64 values), for `restore`.
     fn save(&self) -> Vec<u8> {
         let mut out = (self.started as u8 as f64).to_le_bytes().to_vec();

@@ -286,8 +286,16 @@ def test_the_stream_takes_the_automatic_alpha_for_any_gauges_and_loads():
     saved = s.save()
     rest = [s.step(list(col), dt) for col in y.T[2000:]]
     again = dynfts.Stream(gauge_position=h, loads=["force", "moment"], alpha="auto")
+    assert again.alpha_active == 0.5 and again.delay == 0 and again.load_std is None
     again.restore(saved)
     assert [again.step(list(col), dt) for col in y.T[2000:]] == rest
+    assert again.alpha_active == s.alpha_active and s.alpha_active != 0.5
+    # The Kalman filter reports its delay and, once built, each load's std.
+    k = dynfts.Stream(gauge_position=h, loads=["force", "moment"], estimator="kalman", noise_std=1e-7, lag=3)
+    k.step(list(y.T[0]), dt)
+    k.step(list(y.T[1]), dt)
+    assert k.delay == 3 and k.alpha_active == 0.0
+    assert len(k.load_std) == 2 and all(v > 0 for v in k.load_std)
     # One gauge: a number in, a number out; a word other than "auto" is refused by name.
     one = dynfts.Stream(alpha="auto", noise_std=1e-8)
     assert np.isfinite([one.step(v, dt) for v in sim["strain_1"][:1500]]).all()
