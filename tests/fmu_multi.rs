@@ -264,7 +264,22 @@ fn impossible_configurations_are_refused_by_name() {
             vec![(G2_POSITION, 0.1)],
             vec!["rank-deficient"],
         ),
-        (vec![(GAUGES, 2), (22, 1)], vec![], vec!["model.kind = 1"]),
+        // The experimental model's further gauges and moment, by their FMI names.
+        (
+            vec![(GAUGES, 2), (LOADS, 2), (22, 1)],
+            vec![(943, 0.0)],
+            vec!["gauge2.modal.momentStaticGain", "non-zero"],
+        ),
+        (
+            vec![(GAUGES, 3), (22, 1)],
+            vec![(970 - 20 + 2, f64::INFINITY)],
+            vec!["gauge3.modal.staticGain[3]"],
+        ),
+        (
+            vec![(GAUGES, 2), (LOADS, 2), (22, 1)],
+            vec![(1001, f64::NAN)],
+            vec!["modal.slopePerDeflection[2]"],
+        ),
     ] {
         let mut i = lib.instantiate("bad", GUID.to_str().unwrap()).unwrap();
         assert_eq!(i.setup(0.0), Status::Ok as i32);
@@ -280,5 +295,161 @@ fn impossible_configurations_are_refused_by_name() {
         for f in &fragments {
             assert!(log.contains(f), "{f}: {log}");
         }
+    }
+}
+
+/// Runs `ints`/`reals` as an instance over strains `y(j)` at `dt`, serialising its state
+/// halfway into a fresh instance; returns [force, moment] per sample.
+fn fmu_run(
+    ints: &[(u32, i32)],
+    reals: &[(u32, f64)],
+    y: &dyn Fn(usize) -> [f64; 2],
+    samples: usize,
+    dt: f64,
+) -> Vec<[f64; 2]> {
+    unsafe {
+        let (c, st) = instance(ints, reals, y(0));
+        assert_eq!(st, Status::Ok);
+        let half = samples / 2;
+        let mut got: Vec<[f64; 4]> = (0..half).map(|j| step(c, j, y(j), dt)).collect();
+        let mut state = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut state), Status::Ok);
+        let mut size = 0usize;
+        assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), Status::Ok);
+        let mut bytes = vec![0u8; size];
+        assert_eq!(
+            fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr().cast(), size),
+            Status::Ok
+        );
+        let (d, _) = instance(&[], &[], [0.0, 0.0]);
+        let mut restored = std::ptr::null_mut();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(d, bytes.as_ptr().cast(), size, &mut restored),
+            Status::Ok
+        );
+        assert_eq!(fmi2SetFMUstate(d, restored), Status::Ok);
+        got.extend((half..samples).map(|j| step(d, j, y(j), dt)));
+        assert_eq!(fmi2FreeFMUstate(c, &mut state), Status::Ok);
+        assert_eq!(fmi2FreeFMUstate(d, &mut restored), Status::Ok);
+        fmi2FreeInstance(c);
+        fmi2FreeInstance(d);
+        got.iter().map(|g| [g[0], g[1]]).collect()
+    }
+}
+
+/// The experimental modal model of two gauges under force and moment (`model.kind = 1`
+/// with `gaugeK.modal.*`, `modal.momentStaticGain` and `modal.slopePerDeflection`): with
+/// its defaults it is the default beam's; with every value moved it is the library's
+/// stream on `MultiModel::from_modes` of the same numbers, through a serialised state
+/// (which then holds the values: the fresh instance was never told them).
+#[test]
+fn the_experimental_model_of_two_gauges_and_the_moment_is_the_librarys() {
+    use dynfts::fmu::ModalParameters;
+    use dynfts::fmu::gauges::ModalGaugeParameters;
+    use dynfts::model::{ExperimentalModes, GaugeModes, MomentModes};
+    let rig = MultiRig {
+        force_scenario: dynfts::rig::Scenario::Hammer,
+        dt: 0.0005,
+        duration: 0.4,
+        force_amplitude: 20.0,
+        moment_amplitude: 0.4,
+        adc_bits: Some(16),
+        seed: 9,
+    };
+    let rec = rig.record(&steel_pair_on(beam::steel().beam, 12)).unwrap();
+    let y = |j: usize| [rec.strain[0][j], rec.strain[1][j]];
+    let n = rec.time.len();
+    let shape = [(GAUGES, 2), (LOADS, 2)];
+    let max_rel = |a: &[[f64; 2]], b: &[[f64; 2]], l: usize| {
+        let scale = b.iter().fold(0.0f64, |m, w| m.max(w[l].abs()));
+        a.iter()
+            .zip(b)
+            .fold(0.0f64, |m, (x, w)| m.max((x[l] - w[l]).abs()))
+            / scale
+    };
+    // The defaults: the steel strip's modes at the default gauges, as the beam's model.
+    let alpha = [(8, 2.0)];
+    let beam_run = fmu_run(&shape, &alpha, &y, n, rig.dt);
+    let modal_default = fmu_run(&[(GAUGES, 2), (LOADS, 2), (22, 1)], &alpha, &y, n, rig.dt);
+    for l in 0..2 {
+        let e = max_rel(&modal_default, &beam_run, l);
+        assert!(
+            e < 1e-9,
+            "load {l}: the defaults differ from the beam by {e:e}"
+        );
+    }
+    // Every value moved: another structure's modes.
+    let (m1, mg) = (
+        ModalParameters::defaults(),
+        ModalGaugeParameters::defaults(),
+    );
+    let modes = 3;
+    let modal = ExperimentalModes {
+        natural_frequency_hz: m1.frequency[..modes].iter().map(|f| 0.93 * f).collect(),
+        damping_ratio: vec![0.007, 0.005, 0.009],
+        static_gain: m1.static_gain[..modes].iter().map(|g| 1.08 * g).collect(),
+        static_residual: 0.7 * m1.static_residual,
+        further_gauges: vec![GaugeModes {
+            static_gain: mg.static_gain[0][..modes]
+                .iter()
+                .map(|g| 0.95 * g)
+                .collect(),
+            static_residual: 1.3 * mg.static_residual[0],
+        }],
+        moment: Some(MomentModes {
+            static_gain: vec![
+                1.1 * mg.moment_static_gain[0],
+                0.9 * mg.moment_static_gain[1],
+            ],
+            static_gain_errors: vec![0.0; 2],
+            slope_per_deflection: mg.slope_per_deflection[..modes]
+                .iter()
+                .map(|r| 1.04 * r)
+                .collect(),
+        }),
+    };
+    let mut reals: Vec<(u32, f64)> = alpha.to_vec();
+    for k in 0..modes as u32 {
+        let i = k as usize;
+        reals.push((500 + k, modal.natural_frequency_hz[i]));
+        reals.push((600 + k, modal.damping_ratio[i]));
+        reals.push((700 + k, modal.static_gain[i]));
+        reals.push((930 + k, modal.further_gauges[0].static_gain[i]));
+        reals.push((
+            1000 + k,
+            modal.moment.as_ref().unwrap().slope_per_deflection[i],
+        ));
+    }
+    let moment = modal.moment.as_ref().unwrap();
+    reals.extend([
+        (23, modal.static_residual),
+        (942, modal.further_gauges[0].static_residual),
+        (990, moment.static_gain[0]),
+        (943, moment.static_gain[1]),
+    ]);
+    let ints = [(GAUGES, 2), (LOADS, 2), (22, 1), (7, modes as i32)];
+    let got = fmu_run(&ints, &reals, &y, n, rig.dt);
+    let gauges = [0.1, 0.15].map(|h| Gauge {
+        position: h,
+        strain_per_curvature: 0.001,
+    });
+    let model =
+        MultiModel::from_modes(&modal, &gauges, &[Load::Force, Load::Moment], modes).unwrap();
+    let mut lib = Stream::new(model, StreamMethod::Seed, 2.0).unwrap();
+    let mut want = vec![[0.0; 2]];
+    lib.start(&y(0), &mut want[0]);
+    for j in 1..n {
+        let mut out = [0.0; 2];
+        lib.step(&y(j), rig.dt, 2.0, &mut out).unwrap();
+        want.push(out);
+    }
+    for l in 0..2 {
+        let e = max_rel(&got, &want, l);
+        assert!(
+            e < 1e-12,
+            "load {l}: the FMU differs from the library by {e:e}"
+        );
+        // And it is not the beam's: the moved values took effect.
+        assert!(max_rel(&got, &beam_run, l) > 1e-3, "load {l}");
     }
 }

@@ -260,3 +260,133 @@ fn invert_refused(input: &Path, params: &Path, d: &Path) -> String {
     assert!(!d.join("loads.csv").exists());
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
+
+/// The FMU takes what the modal route commissions: `identify --model modal` with two
+/// gauges and a moment calibration writes every gauge's modes and the moment's under the
+/// FMU's names, and the DynamicForceSensor FMU (model.kind = 1, loads = 2) set from that
+/// file alone inverts a record as `invert --params` does.
+#[test]
+fn the_fmu_runs_the_modal_route_of_two_gauges_and_the_moment_as_invert_does() {
+    use dynfts::fmi::types::Status;
+    use dynfts::fmi::variable::Kind;
+    use dynfts::fmu::exports::*;
+    let fe = FeBeam::issue25_strip();
+    let d = dir("fmu");
+    let (hammer_csv, cal, params) = (d.join("hammer.csv"), d.join("cal.csv"), d.join("p.json"));
+    hammer(&fe, &GAUGES, &hammer_csv);
+    calibration(&fe, &GAUGES, &cal, 1.0);
+    let out = identify(&hammer_csv, &cal, "0.03,0.15", &params);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let file = dynfts::io::params::read(&params).unwrap();
+    for name in [
+        "gauges",
+        "gauge2.position",
+        "gauge2.modal.staticGain[1]",
+        "gauge2.modal.staticResidual",
+        "modal.momentStaticGain",
+        "gauge2.modal.momentStaticGain",
+        "modal.slopePerDeflection[1]",
+    ] {
+        assert!(
+            file.fmu.contains_key(name),
+            "the params file's fmu section lacks {name}"
+        );
+    }
+    let r = fe.record_loads(
+        &GAUGES,
+        &recording(fe_beam::IMPACTS.to_vec(), 7),
+        &fe_beam::moment,
+    );
+    let input = d.join("strain.csv");
+    common::write_columns(
+        &input,
+        "time,strain_1,strain_2",
+        &[&r.time, &r.strain[0], &r.strain[1]],
+    );
+    let output = d.join("loads.csv");
+    common::dynfts_ok(&[
+        "invert",
+        "--input",
+        input.to_str().unwrap(),
+        "--output",
+        output.to_str().unwrap(),
+        "--params",
+        params.to_str().unwrap(),
+        "--loads",
+        "force,moment",
+        "--estimator",
+        "seed",
+        "--alpha",
+        "2",
+    ]);
+    let want = common::read_csv_columns(&output);
+    // The FMU, set by name from the file's fmu section, as `dynfts run --params` sets it.
+    let cb = common::null_callbacks();
+    let vr = |name: &str| {
+        dynfts::fmu::variables::VARIABLES
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap_or_else(|| panic!("the FMU declares no {name}"))
+    };
+    let mut force = Vec::new();
+    let mut moment = Vec::new();
+    unsafe {
+        let c = fmi2Instantiate(
+            c"modal".as_ptr(),
+            1,
+            dynfts::fmu::GUID.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        );
+        assert!(!c.is_null());
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), Status::Ok);
+        let mut settings: Vec<(String, f64)> = file.fmu.clone().into_iter().collect();
+        settings.extend([
+            ("loads".to_string(), 2.0),
+            ("estimator".to_string(), 0.0),
+            ("alpha".to_string(), 2.0),
+        ]);
+        for (name, value) in &settings {
+            let v = vr(name);
+            let st = match v.kind {
+                Kind::Integer => fmi2SetInteger(c, &v.vr, 1, &(*value as i32)),
+                _ => fmi2SetReal(c, &v.vr, 1, value),
+            };
+            assert_eq!(st, Status::Ok, "{name} = {value}");
+        }
+        assert_eq!(fmi2EnterInitializationMode(c), Status::Ok);
+        let (s1, s2) = (vr("strain").vr, vr("gauge2.strain").vr);
+        assert_eq!(fmi2SetReal(c, &s1, 1, &r.strain[0][0]), Status::Ok);
+        assert_eq!(fmi2SetReal(c, &s2, 1, &r.strain[1][0]), Status::Ok);
+        assert_eq!(fmi2ExitInitializationMode(c), Status::Ok);
+        let dt = 1.0 / RATE;
+        let outs = [vr("force").vr, vr("moment").vr];
+        for j in 0..r.time.len() {
+            assert_eq!(fmi2SetReal(c, &s1, 1, &r.strain[0][j]), Status::Ok);
+            assert_eq!(fmi2SetReal(c, &s2, 1, &r.strain[1][j]), Status::Ok);
+            assert_eq!(fmi2DoStep(c, j as f64 * dt, dt, 1), Status::Ok);
+            let mut v = [0.0; 2];
+            assert_eq!(fmi2GetReal(c, outs.as_ptr(), 2, v.as_mut_ptr()), Status::Ok);
+            force.push(v[0]);
+            moment.push(v[1]);
+        }
+        fmi2FreeInstance(c);
+    }
+    for (name, got) in [("force", &force), ("moment", &moment)] {
+        let w = &want[name];
+        let peak = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = got
+            .iter()
+            .zip(w)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        eprintln!("{name}: peak {peak:.4}, FMU vs invert {worst:.3e}");
+        assert!(worst <= 1e-9 * peak, "{name}: {worst:e} of {peak}");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}

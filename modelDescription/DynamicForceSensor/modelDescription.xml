@@ -36,6 +36,8 @@
     <Unit name="m/N"><BaseUnit kg="-1" s="2"/></Unit>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
     <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="1/(N.m)"><BaseUnit kg="-1" m="-2" s="2"/></Unit>
+    <Unit name="1/m"><BaseUnit m="-1"/></Unit>
   </UnitDefinitions>
 
   <LogCategories>
@@ -155,7 +157,7 @@
     </ScalarVariable>
     <!-- 22 -->
     <ScalarVariable name="model.kind" valueReference="22" causality="parameter" variability="fixed" initial="exact"
-      description="The model inverted: 0 = the beam (beam.*, gauge.*), 1 = the experimental modal model modal.* (its first modes entries; gauge.position for the record only)">
+      description="The model inverted: 0 = the beam (beam.*, gauge.*), 1 = the experimental modal model modal.* (its first modes entries; with gauges &gt;= 2 also gaugeK.modal.*, with loads = 2 also modal.momentStaticGain and modal.slopePerDeflection; the gauges' positions for the record only)">
       <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
     <!-- 23 -->
@@ -602,6 +604,281 @@
     <ScalarVariable name="gauge4.strain" valueReference="922" causality="input" variability="continuous"
       description="Gauge 4: measured strain [1] (used with gauges &gt;= 4)">
       <Real start="0" unit="1"/>
+    </ScalarVariable>
+    <!-- 930 -->
+    <ScalarVariable name="gauge2.modal.staticGain[1]" valueReference="930" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 2: static strain per newton at the tip of mode 1 [1/N] (default: the steel beam's at gauge2.position's default)">
+      <Real start="8.300800843383001e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 931 -->
+    <ScalarVariable name="gauge2.modal.staticGain[2]" valueReference="931" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 2: static strain per newton at the tip of mode 2 [1/N] (default: the steel beam's at gauge2.position's default)">
+      <Real start="5.680990091503934e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 932 -->
+    <ScalarVariable name="gauge2.modal.staticGain[3]" valueReference="932" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 2: static strain per newton at the tip of mode 3 [1/N] (default: the steel beam's at gauge2.position's default)">
+      <Real start="3.522848820583209e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 933 -->
+    <ScalarVariable name="gauge2.modal.staticGain[4]" valueReference="933" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 2: static strain per newton at the tip of mode 4 [1/N] (default: the steel beam's at gauge2.position's default)">
+      <Real start="1.7001200154977927e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 934 -->
+    <ScalarVariable name="gauge2.modal.staticGain[5]" valueReference="934" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 2: static strain per newton at the tip of mode 5 [1/N] (default: the steel beam's at gauge2.position's default)">
+      <Real start="4.281009843694518e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 935 -->
+    <ScalarVariable name="gauge2.modal.staticGain[6]" valueReference="935" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 2: static strain per newton at the tip of mode 6 [1/N] (default: the steel beam's at gauge2.position's default)">
+      <Real start="-2.652242690841893e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 936 -->
+    <ScalarVariable name="gauge2.modal.staticGain[7]" valueReference="936" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 2: static strain per newton at the tip of mode 7 [1/N] (default: the steel beam's at gauge2.position's default)">
+      <Real start="-4.678149895622459e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 937 -->
+    <ScalarVariable name="gauge2.modal.staticGain[8]" valueReference="937" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 2: static strain per newton at the tip of mode 8 [1/N] (default: the steel beam's at gauge2.position's default)">
+      <Real start="-3.522727764880377e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 938 -->
+    <ScalarVariable name="gauge2.modal.staticGain[9]" valueReference="938" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 2: static strain per newton at the tip of mode 9 [1/N] (default: the steel beam's at gauge2.position's default)">
+      <Real start="-1.13578271831862e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 939 -->
+    <ScalarVariable name="gauge2.modal.staticGain[10]" valueReference="939" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 2: static strain per newton at the tip of mode 10 [1/N] (default: the steel beam's at gauge2.position's default)">
+      <Real start="9.12347049913331e-8" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 940 -->
+    <ScalarVariable name="gauge2.modal.staticGain[11]" valueReference="940" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 2: static strain per newton at the tip of mode 11 [1/N] (default: the steel beam's at gauge2.position's default)">
+      <Real start="1.8014838795027415e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 941 -->
+    <ScalarVariable name="gauge2.modal.staticGain[12]" valueReference="941" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 2: static strain per newton at the tip of mode 12 [1/N] (default: the steel beam's at gauge2.position's default)">
+      <Real start="1.5016402500793808e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 942 -->
+    <ScalarVariable name="gauge2.modal.staticResidual" valueReference="942" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 2: static strain per newton at the tip of the modes beyond modes [1/N] (default: the steel beam's 3-mode residual at gauge2.position's default)">
+      <Real start="1.2453602445298608e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 943 -->
+    <ScalarVariable name="gauge2.modal.momentStaticGain" valueReference="943" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2, gauge 2: static strain per newton metre of tip moment [1/(N.m)], non-zero (a static moment calibration; default: the steel beam's)">
+      <Real start="0.000375" unit="1/(N.m)"/>
+    </ScalarVariable>
+    <!-- 950 -->
+    <ScalarVariable name="gauge3.modal.staticGain[1]" valueReference="950" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 3: static strain per newton at the tip of mode 1 [1/N] (default: the steel beam's at gauge3.position's default)">
+      <Real start="5.612153993131839e-5" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 951 -->
+    <ScalarVariable name="gauge3.modal.staticGain[2]" valueReference="951" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 3: static strain per newton at the tip of mode 2 [1/N] (default: the steel beam's at gauge3.position's default)">
+      <Real start="1.8378043253228849e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 952 -->
+    <ScalarVariable name="gauge3.modal.staticGain[3]" valueReference="952" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 3: static strain per newton at the tip of mode 3 [1/N] (default: the steel beam's at gauge3.position's default)">
+      <Real start="-2.8272830486735525e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 953 -->
+    <ScalarVariable name="gauge3.modal.staticGain[4]" valueReference="953" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 3: static strain per newton at the tip of mode 4 [1/N] (default: the steel beam's at gauge3.position's default)">
+      <Real start="1.5419634543244407e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 954 -->
+    <ScalarVariable name="gauge3.modal.staticGain[5]" valueReference="954" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 3: static strain per newton at the tip of mode 5 [1/N] (default: the steel beam's at gauge3.position's default)">
+      <Real start="-3.8426385170190277e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 955 -->
+    <ScalarVariable name="gauge3.modal.staticGain[6]" valueReference="955" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 3: static strain per newton at the tip of mode 6 [1/N] (default: the steel beam's at gauge3.position's default)">
+      <Real start="-2.785902793976471e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 956 -->
+    <ScalarVariable name="gauge3.modal.staticGain[7]" valueReference="956" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 3: static strain per newton at the tip of mode 7 [1/N] (default: the steel beam's at gauge3.position's default)">
+      <Real start="4.721791348382801e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 957 -->
+    <ScalarVariable name="gauge3.modal.staticGain[8]" valueReference="957" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 3: static strain per newton at the tip of mode 8 [1/N] (default: the steel beam's at gauge3.position's default)">
+      <Real start="-3.537672561091483e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 958 -->
+    <ScalarVariable name="gauge3.modal.staticGain[9]" valueReference="958" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 3: static strain per newton at the tip of mode 9 [1/N] (default: the steel beam's at gauge3.position's default)">
+      <Real start="1.1410877086476428e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 959 -->
+    <ScalarVariable name="gauge3.modal.staticGain[10]" valueReference="959" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 3: static strain per newton at the tip of mode 10 [1/N] (default: the steel beam's at gauge3.position's default)">
+      <Real start="9.104107157191542e-8" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 960 -->
+    <ScalarVariable name="gauge3.modal.staticGain[11]" valueReference="960" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 3: static strain per newton at the tip of mode 11 [1/N] (default: the steel beam's at gauge3.position's default)">
+      <Real start="-1.8007611845657133e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 961 -->
+    <ScalarVariable name="gauge3.modal.staticGain[12]" valueReference="961" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 3: static strain per newton at the tip of mode 12 [1/N] (default: the steel beam's at gauge3.position's default)">
+      <Real start="1.501365559474863e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 962 -->
+    <ScalarVariable name="gauge3.modal.staticResidual" valueReference="962" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 3: static strain per newton at the tip of the modes beyond modes [1/N] (default: the steel beam's 3-mode residual at gauge3.position's default)">
+      <Real start="1.117938792032288e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 963 -->
+    <ScalarVariable name="gauge3.modal.momentStaticGain" valueReference="963" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2, gauge 3: static strain per newton metre of tip moment [1/(N.m)], non-zero (a static moment calibration; default: the steel beam's)">
+      <Real start="0.000375" unit="1/(N.m)"/>
+    </ScalarVariable>
+    <!-- 970 -->
+    <ScalarVariable name="gauge4.modal.staticGain[1]" valueReference="970" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 4: static strain per newton at the tip of mode 1 [1/N] (default: the steel beam's at gauge4.position's default)">
+      <Real start="1.4311797754615283e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 971 -->
+    <ScalarVariable name="gauge4.modal.staticGain[2]" valueReference="971" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 4: static strain per newton at the tip of mode 2 [1/N] (default: the steel beam's at gauge4.position's default)">
+      <Real start="1.2611495644452699e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 972 -->
+    <ScalarVariable name="gauge4.modal.staticGain[3]" valueReference="972" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 4: static strain per newton at the tip of mode 3 [1/N] (default: the steel beam's at gauge4.position's default)">
+      <Real start="1.1089750346832635e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 973 -->
+    <ScalarVariable name="gauge4.modal.staticGain[4]" valueReference="973" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 4: static strain per newton at the tip of mode 4 [1/N] (default: the steel beam's at gauge4.position's default)">
+      <Real start="9.553399094434205e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 974 -->
+    <ScalarVariable name="gauge4.modal.staticGain[5]" valueReference="974" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 4: static strain per newton at the tip of mode 5 [1/N] (default: the steel beam's at gauge4.position's default)">
+      <Real start="8.064361046560555e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 975 -->
+    <ScalarVariable name="gauge4.modal.staticGain[6]" valueReference="975" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 4: static strain per newton at the tip of mode 6 [1/N] (default: the steel beam's at gauge4.position's default)">
+      <Real start="6.64089553696841e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 976 -->
+    <ScalarVariable name="gauge4.modal.staticGain[7]" valueReference="976" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 4: static strain per newton at the tip of mode 7 [1/N] (default: the steel beam's at gauge4.position's default)">
+      <Real start="5.30501424792317e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 977 -->
+    <ScalarVariable name="gauge4.modal.staticGain[8]" valueReference="977" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 4: static strain per newton at the tip of mode 8 [1/N] (default: the steel beam's at gauge4.position's default)">
+      <Real start="4.0771476420698294e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 978 -->
+    <ScalarVariable name="gauge4.modal.staticGain[9]" valueReference="978" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 4: static strain per newton at the tip of mode 9 [1/N] (default: the steel beam's at gauge4.position's default)">
+      <Real start="2.97489812050432e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 979 -->
+    <ScalarVariable name="gauge4.modal.staticGain[10]" valueReference="979" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 4: static strain per newton at the tip of mode 10 [1/N] (default: the steel beam's at gauge4.position's default)">
+      <Real start="2.0118630500481372e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 980 -->
+    <ScalarVariable name="gauge4.modal.staticGain[11]" valueReference="980" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 4: static strain per newton at the tip of mode 11 [1/N] (default: the steel beam's at gauge4.position's default)">
+      <Real start="1.196811398352999e-7" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 981 -->
+    <ScalarVariable name="gauge4.modal.staticGain[12]" valueReference="981" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 4: static strain per newton at the tip of mode 12 [1/N] (default: the steel beam's at gauge4.position's default)">
+      <Real start="5.3321915975671254e-8" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 982 -->
+    <ScalarVariable name="gauge4.modal.staticResidual" valueReference="982" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model, gauge 4: static strain per newton at the tip of the modes beyond modes [1/N] (default: the steel beam's 3-mode residual at gauge4.position's default)">
+      <Real start="3.6986956254099453e-6" unit="1/N"/>
+    </ScalarVariable>
+    <!-- 983 -->
+    <ScalarVariable name="gauge4.modal.momentStaticGain" valueReference="983" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2, gauge 4: static strain per newton metre of tip moment [1/(N.m)], non-zero (a static moment calibration; default: the steel beam's)">
+      <Real start="0.000375" unit="1/(N.m)"/>
+    </ScalarVariable>
+    <!-- 990 -->
+    <ScalarVariable name="modal.momentStaticGain" valueReference="990" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2: gauge 1's static strain per newton metre of tip moment [1/(N.m)], non-zero (a static moment calibration; default: the steel beam's)">
+      <Real start="0.000375" unit="1/(N.m)"/>
+    </ScalarVariable>
+    <!-- 1000 -->
+    <ScalarVariable name="modal.slopePerDeflection[1]" valueReference="1000" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2: mode 1's tip slope per tip deflection phi'(L)/phi(L) [1/m], how the moment drives it relative to the force (from the beam fitted to the hammer record; default: the steel beam's)">
+      <Real start="6.882527423362676" unit="1/m"/>
+    </ScalarVariable>
+    <!-- 1001 -->
+    <ScalarVariable name="modal.slopePerDeflection[2]" valueReference="1001" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2: mode 2's tip slope per tip deflection phi'(L)/phi(L) [1/m], how the moment drives it relative to the force (from the beam fitted to the hammer record; default: the steel beam's)">
+      <Real start="23.903892051058158" unit="1/m"/>
+    </ScalarVariable>
+    <!-- 1002 -->
+    <ScalarVariable name="modal.slopePerDeflection[3]" valueReference="1002" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2: mode 3's tip slope per tip deflection phi'(L)/phi(L) [1/m], how the moment drives it relative to the force (from the beam fitted to the hammer record; default: the steel beam's)">
+      <Real start="39.24333023244751" unit="1/m"/>
+    </ScalarVariable>
+    <!-- 1003 -->
+    <ScalarVariable name="modal.slopePerDeflection[4]" valueReference="1003" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2: mode 4's tip slope per tip deflection phi'(L)/phi(L) [1/m], how the moment drives it relative to the force (from the beam fitted to the hammer record; default: the steel beam's)">
+      <Real start="54.979548355107326" unit="1/m"/>
+    </ScalarVariable>
+    <!-- 1004 -->
+    <ScalarVariable name="modal.slopePerDeflection[5]" valueReference="1004" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2: mode 5's tip slope per tip deflection phi'(L)/phi(L) [1/m], how the moment drives it relative to the force (from the beam fitted to the hammer record; default: the steel beam's)">
+      <Real start="70.68573946844153" unit="1/m"/>
+    </ScalarVariable>
+    <!-- 1005 -->
+    <ScalarVariable name="modal.slopePerDeflection[6]" valueReference="1005" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2: mode 6's tip slope per tip deflection phi'(L)/phi(L) [1/m], how the moment drives it relative to the force (from the beam fitted to the hammer record; default: the steel beam's)">
+      <Real start="86.39380307349877" unit="1/m"/>
+    </ScalarVariable>
+    <!-- 1006 -->
+    <ScalarVariable name="modal.slopePerDeflection[7]" valueReference="1006" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2: mode 7's tip slope per tip deflection phi'(L)/phi(L) [1/m], how the moment drives it relative to the force (from the beam fitted to the hammer record; default: the steel beam's)">
+      <Real start="102.10176097875603" unit="1/m"/>
+    </ScalarVariable>
+    <!-- 1007 -->
+    <ScalarVariable name="modal.slopePerDeflection[8]" valueReference="1007" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2: mode 8's tip slope per tip deflection phi'(L)/phi(L) [1/m], how the moment drives it relative to the force (from the beam fitted to the hammer record; default: the steel beam's)">
+      <Real start="117.80972452281648" unit="1/m"/>
+    </ScalarVariable>
+    <!-- 1008 -->
+    <ScalarVariable name="modal.slopePerDeflection[9]" valueReference="1008" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2: mode 9's tip slope per tip deflection phi'(L)/phi(L) [1/m], how the moment drives it relative to the force (from the beam fitted to the hammer record; default: the steel beam's)">
+      <Real start="133.51768777691686" unit="1/m"/>
+    </ScalarVariable>
+    <!-- 1009 -->
+    <ScalarVariable name="modal.slopePerDeflection[10]" valueReference="1009" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2: mode 10's tip slope per tip deflection phi'(L)/phi(L) [1/m], how the moment drives it relative to the force (from the beam fitted to the hammer record; default: the steel beam's)">
+      <Real start="149.2256510455469" unit="1/m"/>
+    </ScalarVariable>
+    <!-- 1010 -->
+    <ScalarVariable name="modal.slopePerDeflection[11]" valueReference="1010" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2: mode 11's tip slope per tip deflection phi'(L)/phi(L) [1/m], how the moment drives it relative to the force (from the beam fitted to the hammer record; default: the steel beam's)">
+      <Real start="164.9336143134629" unit="1/m"/>
+    </ScalarVariable>
+    <!-- 1011 -->
+    <ScalarVariable name="modal.slopePerDeflection[12]" valueReference="1011" causality="parameter" variability="fixed" initial="exact"
+      description="Experimental model with loads = 2: mode 12's tip slope per tip deflection phi'(L)/phi(L) [1/m], how the moment drives it relative to the force (from the beam fitted to the hammer record; default: the steel beam's)">
+      <Real start="180.64157758141369" unit="1/m"/>
     </ScalarVariable>
   </ModelVariables>
 

@@ -914,7 +914,7 @@ impl Identified {
                     file = file.with_damping_ratios(z);
                 }
                 file.covariance = Some(fit.covariance.clone());
-                file.gauges = Some(
+                file.with_gauges(
                     known
                         .positions
                         .iter()
@@ -924,8 +924,7 @@ impl Identified {
                             strain_per_curvature: *c,
                         })
                         .collect(),
-                );
-                file
+                )
             }
         }
     }
@@ -933,7 +932,7 @@ impl Identified {
 
 /// The parameter file of a modal fit of several gauges: the modes, every gauge at its
 /// position with the uniform-beam equivalent of its full static gain (as for one gauge),
-/// and gauge 1's modes under the FMU's names (the FMU's modal model is one gauge's).
+/// and every gauge's modes (and the moment's, where commissioned) under the FMU's names.
 fn modal_params_file(
     known: &crate::identification::gauges::KnownGauges,
     modal: &crate::model::ExperimentalModes,
@@ -954,18 +953,17 @@ fn modal_params_file(
         let (g, d) = modal.gauge(i);
         (g.iter().sum::<f64>() + d) * ei / (l - known.positions[i])
     };
-    let mut file = ParamsFile::new(equivalent, known.positions[0], c(0).abs(), Some(json))
-        .with_modal(modal.clone());
-    file.gauges = Some(
-        known
-            .positions
-            .iter()
-            .enumerate()
-            .map(|(i, h)| crate::model::multi::Gauge {
-                position: *h,
-                strain_per_curvature: c(i),
-            })
-            .collect(),
-    );
-    file
+    ParamsFile::new(equivalent, known.positions[0], c(0).abs(), Some(json))
+        .with_modal(modal.clone())
+        .with_gauges(
+            known
+                .positions
+                .iter()
+                .enumerate()
+                .map(|(i, h)| crate::model::multi::Gauge {
+                    position: *h,
+                    strain_per_curvature: c(i),
+                })
+                .collect(),
+        )
 }

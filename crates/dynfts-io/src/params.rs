@@ -114,7 +114,49 @@ impl ParamsFile {
         }
         self.fmu
             .insert("modal.staticResidual".into(), modal.static_residual);
+        // Gauges 2..p (gaugeK.modal.*) and the moment, where the model has them.
+        for (i, g) in modal.further_gauges.iter().enumerate() {
+            let gauge = format!("gauge{}.modal", i + 2);
+            for (k, v) in g.static_gain.iter().enumerate() {
+                self.fmu
+                    .insert(format!("{gauge}.staticGain[{}]", k + 1), *v);
+            }
+            self.fmu
+                .insert(format!("{gauge}.staticResidual"), g.static_residual);
+        }
+        if let Some(moment) = &modal.moment {
+            for (i, v) in moment.static_gain.iter().enumerate() {
+                let name = match i {
+                    0 => "modal.momentStaticGain".to_string(),
+                    _ => format!("gauge{}.modal.momentStaticGain", i + 1),
+                };
+                self.fmu.insert(name, *v);
+            }
+            for (k, v) in moment.slope_per_deflection.iter().enumerate() {
+                self.fmu
+                    .insert(format!("modal.slopePerDeflection[{}]", k + 1), *v);
+            }
+        }
         self.modal = Some(modal);
+        self
+    }
+
+    /// The file with its gauges' list; with several gauges also under the FMU's names
+    /// (`gauges`, `gaugeK.position`, `gaugeK.strainPerCurvature`; gauge 1 is the file's h
+    /// and c), so that `dynfts run --params` sets them.
+    pub fn with_gauges(mut self, gauges: Vec<Gauge>) -> ParamsFile {
+        if gauges.len() >= 2 {
+            self.fmu.insert("gauges".into(), gauges.len() as f64);
+            for (i, g) in gauges.iter().enumerate().skip(1) {
+                let k = i + 1;
+                self.fmu.insert(format!("gauge{k}.position"), g.position);
+                self.fmu.insert(
+                    format!("gauge{k}.strainPerCurvature"),
+                    g.strain_per_curvature,
+                );
+            }
+        }
+        self.gauges = Some(gauges);
         self
     }
 

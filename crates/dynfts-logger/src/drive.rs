@@ -6,7 +6,7 @@ use super::import::{Instance, check};
 use dynfts_core::beam::Beam;
 use dynfts_core::error::{Error, Result};
 use dynfts_core::model::multi::{Gauge, Load, MultiModel};
-use dynfts_core::model::{Damping, ExperimentalModes, ModalModel};
+use dynfts_core::model::{Damping, ExperimentalModes, GaugeModes, ModalModel, MomentModes};
 use dynfts_core::rig::multi::MultiRecord;
 use dynfts_core::rig::{RigStream, Scenario};
 use dynfts_fmi::types::Status;
@@ -797,7 +797,11 @@ impl FmuPlant {
         } else {
             &[Load::Force]
         };
-        MultiModel::new(&self.beam, &self.gauges, loads, plant_modes, &self.damping)
+        match &self.modal {
+            // An experimental model gives its own modes, as for one gauge.
+            Some(m) => MultiModel::from_modes(m, &self.gauges, loads, m.modes()),
+            None => MultiModel::new(&self.beam, &self.gauges, loads, plant_modes, &self.damping),
+        }
     }
 
     /// The rig's plant with `plant_modes` modes (an experimental model gives its own).
@@ -809,6 +813,15 @@ impl FmuPlant {
             }
         }
     }
+}
+
+/// The array parameter `name[1..=count]`, read by `real`.
+fn entries(
+    real: &mut impl FnMut(&str) -> std::result::Result<f64, String>,
+    name: &str,
+    count: usize,
+) -> std::result::Result<Vec<f64>, String> {
+    (1..=count).map(|k| real(&format!("{name}[{k}]"))).collect()
 }
 
 /// The plant the FMU models, read in initialisation mode (parameters set by then).
@@ -835,41 +848,61 @@ fn fmu_beam(inst: &mut Instance, md: &ModelDescription) -> std::result::Result<F
         integer("gauges")?.unwrap_or(1).clamp(1, 4) as usize,
         integer("loads")?.unwrap_or(1).clamp(1, 2) as usize,
     );
-    let mut reals = |name: &str, count: usize| -> std::result::Result<Vec<f64>, String> {
-        let mut out = Vec::with_capacity(count);
-        for k in 1..=count {
-            let n = format!("{name}[{k}]");
-            let var = md
-                .variable(&n)
-                .ok_or_else(|| format!("the FMU selects its {name} but declares no {n}"))?;
-            let mut x = [0.0];
-            check("fmi2GetReal", inst.get_real(&[var.vr], &mut x))?;
-            out.push(x[0]);
-        }
-        Ok(out)
+    // A real parameter by name (an array entry's name holds its [k]).
+    let mut real = |name: &str| -> std::result::Result<f64, String> {
+        let var = md.variable(name).ok_or_else(|| {
+            format!("the FMU selects the model that reads {name} but declares no {name}")
+        })?;
+        let mut x = [0.0];
+        check("fmi2GetReal", inst.get_real(&[var.vr], &mut x))?;
+        Ok(x[0])
     };
+
     let n = modes.unwrap_or(1).max(1) as usize;
     let damping = match damping_model {
-        Some(1) => Damping::Ratios(reals("damping.ratio", n)?),
+        Some(1) => Damping::Ratios(entries(&mut real, "damping.ratio", n)?),
         _ => Damping::Structural,
     };
     let modal = match model_kind {
         Some(1) => {
-            let natural_frequency_hz = reals("modal.frequency", n)?;
-            let damping_ratio = reals("modal.dampingRatio", n)?;
-            let static_gain = reals("modal.staticGain", n)?;
-            let var = md
-                .variable("modal.staticResidual")
-                .ok_or("the FMU selects its modal model but declares no modal.staticResidual")?;
-            let mut x = [0.0];
-            check("fmi2GetReal", inst.get_real(&[var.vr], &mut x))?;
+            let natural_frequency_hz = entries(&mut real, "modal.frequency", n)?;
+            let damping_ratio = entries(&mut real, "modal.dampingRatio", n)?;
+            let static_gain = entries(&mut real, "modal.staticGain", n)?;
+            let static_residual = real("modal.staticResidual")?;
+            // Gauges 2..p and the moment: their own entries (gaugeK.modal.*, modal.moment*).
+            let mut residuals = Vec::new();
+            let mut moment_gains = Vec::new();
+            if m == 2 {
+                moment_gains.push(real("modal.momentStaticGain")?);
+            }
+            for k in 2..=p {
+                residuals.push(real(&format!("gauge{k}.modal.staticResidual"))?);
+                if m == 2 {
+                    moment_gains.push(real(&format!("gauge{k}.modal.momentStaticGain"))?);
+                }
+            }
+            let mut further_gauges = Vec::new();
+            for (k, static_residual) in (2..=p).zip(residuals) {
+                further_gauges.push(GaugeModes {
+                    static_gain: entries(&mut real, &format!("gauge{k}.modal.staticGain"), n)?,
+                    static_residual,
+                });
+            }
+            let moment = match m {
+                2 => Some(MomentModes {
+                    static_gain_errors: vec![0.0; p],
+                    static_gain: moment_gains,
+                    slope_per_deflection: entries(&mut real, "modal.slopePerDeflection", n)?,
+                }),
+                _ => None,
+            };
             Some(ExperimentalModes {
                 natural_frequency_hz,
                 damping_ratio,
                 static_gain,
-                static_residual: x[0],
-                further_gauges: Vec::new(),
-                moment: None,
+                static_residual,
+                further_gauges,
+                moment,
             })
         }
         _ => None,

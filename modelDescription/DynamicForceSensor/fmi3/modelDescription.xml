@@ -36,6 +36,8 @@
     <Unit name="m/N"><BaseUnit kg="-1" s="2"/></Unit>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
     <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="1/(N.m)"><BaseUnit kg="-1" m="-2" s="2"/></Unit>
+    <Unit name="1/m"><BaseUnit m="-1"/></Unit>
   </UnitDefinitions>
 
   <LogCategories>
@@ -99,7 +101,7 @@
     <Int32 name="damping.model" valueReference="21" causality="parameter" variability="fixed"
       initial="exact" start="0" min="0" max="1" description="How the beam's modes are damped: 0 = PDE (1)'s structural damping beam.damping, 1 = one ratio per mode damping.ratio[k] (k &lt;= modes)"/>
     <Int32 name="model.kind" valueReference="22" causality="parameter" variability="fixed"
-      initial="exact" start="0" min="0" max="1" description="The model inverted: 0 = the beam (beam.*, gauge.*), 1 = the experimental modal model modal.* (its first modes entries; gauge.position for the record only)"/>
+      initial="exact" start="0" min="0" max="1" description="The model inverted: 0 = the beam (beam.*, gauge.*), 1 = the experimental modal model modal.* (its first modes entries; with gauges &gt;= 2 also gaugeK.modal.*, with loads = 2 also modal.momentStaticGain and modal.slopePerDeflection; the gauges' positions for the record only)"/>
     <Float64 name="modal.staticResidual" valueReference="23" causality="parameter" variability="fixed"
       initial="exact" start="-1.2817263169341377e-6" unit="1/N" description="Experimental model: static strain per newton at the tip of the modes beyond modes [1/N] (the default is the steel beam's 3-mode residual)"/>
     <UInt64 name="gauges" valueReference="24" causality="structuralParameter" variability="fixed"
@@ -148,6 +150,32 @@
     </Float64>
     <Float64 name="modal.staticGain" valueReference="700" causality="parameter" variability="fixed"
       initial="exact" start="2.8969423077348284e-5 9.716573172957664e-6 9.573006662819083e-8 -1.7546090266577175e-6 1.2780533024589647e-9 7.105279219380002e-7 2.647107903824328e-11 -3.821061121933208e-7 6.689353615603232e-13 2.381547790515901e-7 1.8943797801399692e-14 -1.625215032847131e-7" unit="1/N" description="Experimental model: static strain per newton at the tip of each mode at the gauge [1/N] (default: the steel beam's); element k is mode k (12 elements)">
+      <Dimension start="12"/>
+    </Float64>
+    <Float64 name="gauge2.modal.staticGain" valueReference="930" causality="parameter" variability="fixed"
+      initial="exact" start="8.300800843383001e-6 5.680990091503934e-6 3.522848820583209e-6 1.7001200154977927e-6 4.281009843694518e-7 -2.652242690841893e-7 -4.678149895622459e-7 -3.522727764880377e-7 -1.13578271831862e-7 9.12347049913331e-8 1.8014838795027415e-7 1.5016402500793808e-7" unit="1/N" description="Experimental model, gauge 2 (gauges &gt;= 2): static strain per newton at the tip of each mode [1/N] (default: the steel beam's at gauge 2's default position); element k is mode k (12 elements)">
+      <Dimension start="12"/>
+    </Float64>
+    <Float64 name="gauge2.modal.staticResidual" valueReference="942" causality="parameter" variability="fixed"
+      initial="exact" start="1.2453602445298608e-6" unit="1/N" description="Experimental model, gauge 2: static strain per newton at the tip of the modes beyond modes [1/N] (default: the steel beam's 3-mode residual at gauge 2's default position)"/>
+    <Float64 name="gauge3.modal.staticGain" valueReference="950" causality="parameter" variability="fixed"
+      initial="exact" start="5.612153993131839e-5 1.8378043253228849e-6 -2.8272830486735525e-6 1.5419634543244407e-6 -3.8426385170190277e-7 -2.785902793976471e-7 4.721791348382801e-7 -3.537672561091483e-7 1.1410877086476428e-7 9.104107157191542e-8 -1.8007611845657133e-7 1.501365559474863e-7" unit="1/N" description="Experimental model, gauge 3 (gauges &gt;= 3): static strain per newton at the tip of each mode [1/N] (default: the steel beam's at gauge 3's default position); element k is mode k (12 elements)">
+      <Dimension start="12"/>
+    </Float64>
+    <Float64 name="gauge3.modal.staticResidual" valueReference="962" causality="parameter" variability="fixed"
+      initial="exact" start="1.117938792032288e-6" unit="1/N" description="Experimental model, gauge 3: static strain per newton at the tip of the modes beyond modes [1/N] (default: the steel beam's 3-mode residual at gauge 3's default position)"/>
+    <Float64 name="gauge4.modal.staticGain" valueReference="970" causality="parameter" variability="fixed"
+      initial="exact" start="1.4311797754615283e-6 1.2611495644452699e-6 1.1089750346832635e-6 9.553399094434205e-7 8.064361046560555e-7 6.64089553696841e-7 5.30501424792317e-7 4.0771476420698294e-7 2.97489812050432e-7 2.0118630500481372e-7 1.196811398352999e-7 5.3321915975671254e-8" unit="1/N" description="Experimental model, gauge 4 (gauges &gt;= 4): static strain per newton at the tip of each mode [1/N] (default: the steel beam's at gauge 4's default position); element k is mode k (12 elements)">
+      <Dimension start="12"/>
+    </Float64>
+    <Float64 name="gauge4.modal.staticResidual" valueReference="982" causality="parameter" variability="fixed"
+      initial="exact" start="3.6986956254099453e-6" unit="1/N" description="Experimental model, gauge 4: static strain per newton at the tip of the modes beyond modes [1/N] (default: the steel beam's 3-mode residual at gauge 4's default position)"/>
+    <Float64 name="modal.momentStaticGain" valueReference="990" causality="parameter" variability="fixed"
+      initial="exact" start="0.000375" unit="1/(N.m)" description="Experimental model with loads = 2: each gauge's static strain per newton metre of tip moment [1/(N.m)], non-zero (a static moment calibration; default: the steel beam's, the same at every gauge); one element per gauge, gauges of them">
+      <Dimension valueReference="24"/>
+    </Float64>
+    <Float64 name="modal.slopePerDeflection" valueReference="1000" causality="parameter" variability="fixed"
+      initial="exact" start="6.882527423362676 23.903892051058158 39.24333023244751 54.979548355107326 70.68573946844153 86.39380307349877 102.10176097875603 117.80972452281648 133.51768777691686 149.2256510455469 164.9336143134629 180.64157758141369" unit="1/m" description="Experimental model with loads = 2: each mode's tip slope per tip deflection phi'(L)/phi(L) [1/m], how the moment drives it relative to the force (from the beam fitted to the hammer record; default: the steel beam's); element k is mode k (12 elements)">
       <Dimension start="12"/>
     </Float64>
   </ModelVariables>

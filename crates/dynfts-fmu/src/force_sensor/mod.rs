@@ -239,6 +239,8 @@ pub struct ForceSensorFmu {
     kalman_lag: i32,
     modal: ModalParameters,
     multi: gauges::GaugeParameters,
+    /// The experimental model's further gauges and moment (model.kind = 1).
+    modal_gauges: gauges::ModalGaugeParameters,
     moment: f64,
     moment_quasi_static: f64,
     run: Option<Run>,
@@ -496,6 +498,7 @@ impl Model for ForceSensorFmu {
             kalman_lag: 1,
             modal: ModalParameters::defaults().clone(),
             multi: gauges::GaugeParameters::default(),
+            modal_gauges: gauges::ModalGaugeParameters::defaults().clone(),
             moment: 0.0,
             moment_quasi_static: 0.0,
             run: None,
@@ -544,6 +547,7 @@ impl Model for ForceSensorFmu {
                 .modal
                 .get(r)
                 .or_else(|| self.multi.get(r))
+                .or_else(|| self.modal_gauges.get(r))
                 .unwrap_or(0.0),
         }
     }
@@ -601,8 +605,8 @@ impl Model for ForceSensorFmu {
             }
             // The further gauges first: a several-gauge run sets their strains every step.
             r => {
-                if !self.multi.set(r, v) {
-                    self.modal.set(r, v);
+                if !self.multi.set(r, v) && !self.modal.set(r, v) {
+                    self.modal_gauges.set(r, v);
                 }
             }
         }

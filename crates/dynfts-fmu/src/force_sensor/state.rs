@@ -5,9 +5,10 @@
 //! damping or experimental-model parameters differ from their defaults, the marker 2
 //! and their 51 values (damping.model, model.kind, the four arrays, the residual) come
 //! before the flag, which old states never hold there; so do the several gauges' block
-//! (marker 3) and the grey-box ends' four values (marker 4), each only when set.
+//! (marker 3), the grey-box ends' four values (marker 4) and the experimental model's
+//! further gauges and moment (marker 5, its 55 values), each only when set.
 
-use super::gauges::GaugeParameters;
+use super::gauges::{GaugeParameters, ModalGaugeParameters};
 use super::{ARRAY_LEN, ForceSensorFmu, ModalParameters, Run};
 use dynfts_core::estimate::stream::Stream;
 
@@ -18,6 +19,8 @@ const EXTENSION: f64 = 2.0;
 const MULTI_EXTENSION: f64 = 3.0;
 /// Marks the grey-box ends' block (the four of `beam.boundary`).
 const BOUNDARY_EXTENSION: f64 = 4.0;
+/// Marks the experimental model's further gauges and moment ([`ModalGaugeParameters`]).
+const MODAL_GAUGES_EXTENSION: f64 = 5.0;
 use dynfts_fmi::export::Model;
 
 /// Appends the state of `m`.
@@ -74,6 +77,12 @@ pub fn save(m: &ForceSensorFmu, out: &mut Vec<u8>) {
         put(BOUNDARY_EXTENSION);
         for v in m.beam.boundary.to_array() {
             put(v);
+        }
+    }
+    if m.modal_gauges != *ModalGaugeParameters::defaults() {
+        put(MODAL_GAUGES_EXTENSION);
+        for v in m.modal_gauges.values() {
+            put(*v);
         }
     }
     match &m.run {
@@ -152,6 +161,12 @@ pub fn load(bytes: &[u8]) -> Result<ForceSensorFmu, String> {
             *v = get()?;
         }
         m.beam.boundary = dynfts_core::beam::Boundary::from_array(b);
+        flag = get()?;
+    }
+    if flag == MODAL_GAUGES_EXTENSION {
+        for v in m.modal_gauges.values_mut() {
+            *v = get()?;
+        }
         flag = get()?;
     }
     if flag != 0.0 {

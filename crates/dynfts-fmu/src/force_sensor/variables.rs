@@ -99,6 +99,13 @@ pub mod vr {
     pub const MODAL_STATIC_GAIN: u32 = 700;
     /// After the modal coordinates, so their positions in a logged group stay put.
     pub const ALPHA_ACTIVE: u32 = 300;
+    /// gaugeK.modal.staticGain\[k\] is MODAL_GAUGE_BLOCK + 20 (K - 2) + k - 1, then
+    /// gaugeK.modal.staticResidual at + 12 and gaugeK.modal.momentStaticGain at + 13.
+    pub const MODAL_GAUGE_BLOCK: u32 = 930;
+    /// `modal.momentStaticGain`: gauge 1's static strain per N m of tip moment.
+    pub const MODAL_MOMENT_STATIC_GAIN: u32 = 990;
+    /// modal.slopePerDeflection\[k\] is MODAL_SLOPE_PER_DEFLECTION + k - 1.
+    pub const MODAL_SLOPE_PER_DEFLECTION: u32 = 1000;
     /// estimator.q\[k\] is Q + k - 1.
     pub const Q: u32 = 100;
     /// estimator.qdot\[k\] is QDOT + k - 1.
@@ -106,7 +113,7 @@ pub mod vr {
 }
 
 /// Every variable, sorted by value reference, as `modelDescription.xml` declares them.
-pub static VARIABLES: [Variable; 116] = [
+pub static VARIABLES: [Variable; 171] = [
     fixed("beam.length", vr::BEAM_LENGTH),
     fixed("beam.EI", vr::BEAM_EI),
     fixed("beam.massPerLength", vr::BEAM_MASS_PER_LENGTH),
@@ -361,18 +368,79 @@ pub static VARIABLES: [Variable; 116] = [
         Causality::Input,
         Variability::Continuous,
     ),
+    fixed("gauge2.modal.staticGain[1]", 930),
+    fixed("gauge2.modal.staticGain[2]", 931),
+    fixed("gauge2.modal.staticGain[3]", 932),
+    fixed("gauge2.modal.staticGain[4]", 933),
+    fixed("gauge2.modal.staticGain[5]", 934),
+    fixed("gauge2.modal.staticGain[6]", 935),
+    fixed("gauge2.modal.staticGain[7]", 936),
+    fixed("gauge2.modal.staticGain[8]", 937),
+    fixed("gauge2.modal.staticGain[9]", 938),
+    fixed("gauge2.modal.staticGain[10]", 939),
+    fixed("gauge2.modal.staticGain[11]", 940),
+    fixed("gauge2.modal.staticGain[12]", 941),
+    fixed("gauge2.modal.staticResidual", 942),
+    fixed("gauge2.modal.momentStaticGain", 943),
+    fixed("gauge3.modal.staticGain[1]", 950),
+    fixed("gauge3.modal.staticGain[2]", 951),
+    fixed("gauge3.modal.staticGain[3]", 952),
+    fixed("gauge3.modal.staticGain[4]", 953),
+    fixed("gauge3.modal.staticGain[5]", 954),
+    fixed("gauge3.modal.staticGain[6]", 955),
+    fixed("gauge3.modal.staticGain[7]", 956),
+    fixed("gauge3.modal.staticGain[8]", 957),
+    fixed("gauge3.modal.staticGain[9]", 958),
+    fixed("gauge3.modal.staticGain[10]", 959),
+    fixed("gauge3.modal.staticGain[11]", 960),
+    fixed("gauge3.modal.staticGain[12]", 961),
+    fixed("gauge3.modal.staticResidual", 962),
+    fixed("gauge3.modal.momentStaticGain", 963),
+    fixed("gauge4.modal.staticGain[1]", 970),
+    fixed("gauge4.modal.staticGain[2]", 971),
+    fixed("gauge4.modal.staticGain[3]", 972),
+    fixed("gauge4.modal.staticGain[4]", 973),
+    fixed("gauge4.modal.staticGain[5]", 974),
+    fixed("gauge4.modal.staticGain[6]", 975),
+    fixed("gauge4.modal.staticGain[7]", 976),
+    fixed("gauge4.modal.staticGain[8]", 977),
+    fixed("gauge4.modal.staticGain[9]", 978),
+    fixed("gauge4.modal.staticGain[10]", 979),
+    fixed("gauge4.modal.staticGain[11]", 980),
+    fixed("gauge4.modal.staticGain[12]", 981),
+    fixed("gauge4.modal.staticResidual", 982),
+    fixed("gauge4.modal.momentStaticGain", 983),
+    fixed("modal.momentStaticGain", vr::MODAL_MOMENT_STATIC_GAIN),
+    fixed("modal.slopePerDeflection[1]", 1000),
+    fixed("modal.slopePerDeflection[2]", 1001),
+    fixed("modal.slopePerDeflection[3]", 1002),
+    fixed("modal.slopePerDeflection[4]", 1003),
+    fixed("modal.slopePerDeflection[5]", 1004),
+    fixed("modal.slopePerDeflection[6]", 1005),
+    fixed("modal.slopePerDeflection[7]", 1006),
+    fixed("modal.slopePerDeflection[8]", 1007),
+    fixed("modal.slopePerDeflection[9]", 1008),
+    fixed("modal.slopePerDeflection[10]", 1009),
+    fixed("modal.slopePerDeflection[11]", 1010),
+    fixed("modal.slopePerDeflection[12]", 1011),
 ];
 
-/// Position of value reference `r` in [`VARIABLES`]: 1..=30 and 32..=35, then gauges
-/// 2..4 (three variables each) from 900, q[1..12] from 100, qdot[1..12] from 200,
-/// alphaActive at 300, and the four 12-entry parameter arrays from 400, 500, 600 and 700.
-/// The gauges' strains come right after the scalars, as every step of a several-gauge
-/// run sets them (a test checks the formula against the table).
+/// Position of value reference `r` in [`VARIABLES`]: 1..=30 and 32..=35, q[1..12] from
+/// 100, qdot[1..12] from 200, alphaActive at 300, the four 12-entry parameter arrays from
+/// 400, 500, 600 and 700, gauges 2..4 (three variables each) from 900, then the
+/// experimental model's further gauges and moment (each further gauge's 12 static gains,
+/// residual and moment gain from 930, 950 and 970, gauge 1's moment gain at 990 and the
+/// slopes from 1000; a test checks the formula against the table).
 #[inline]
 pub fn index(r: u32) -> Option<usize> {
     match r {
         1..=30 => Some(r as usize - 1),
         32..=35 => Some(r as usize - 2),
+        930..=983 if (r - 930) % 20 < 14 => {
+            Some(116 + 14 * ((r - 930) / 20) as usize + ((r - 930) % 20) as usize)
+        }
+        990 => Some(158),
+        1000..=1011 => Some(159 + (r - 1000) as usize),
         900..=922 if (r - 900) % 10 < 3 => {
             Some(107 + 3 * ((r - 900) / 10) as usize + (r % 10) as usize)
         }

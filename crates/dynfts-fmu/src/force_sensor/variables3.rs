@@ -19,13 +19,19 @@ pub static INDEX3: [u8; dynfts_fmi::fmi3::INDEXED] = dynfts_fmi::fmi3::index(&VA
 
 /// Position of value reference `r` in [`VARIABLES3`]: time and the scalars 1..=30 at
 /// their own value reference, 32..=35 one before it, then the arrays at 100, 200, ...,
-/// 700 (a test checks this against [`INDEX3`]).
+/// 700, and the experimental model's further gauges (930, 950 and 970, each with its
+/// residual at + 12) and moment (990, 1000) (a test checks this against [`INDEX3`]).
 #[inline]
 pub fn index(r: u32) -> Option<usize> {
     match r {
         0..=30 => Some(r as usize),
         32..=35 => Some(r as usize - 1),
         100 | 200 | 300 | 400 | 500 | 600 | 700 => Some(34 + (r / 100) as usize),
+        930 | 942 | 950 | 962 | 970 | 982 => {
+            Some(42 + ((r - 930) / 20 * 2 + (r - 930) % 20 / 12) as usize)
+        }
+        990 => Some(48),
+        1000 => Some(49),
         _ => None,
     }
 }
@@ -52,7 +58,7 @@ pub const BEAM3: [Variable; 7] = [
 ];
 
 /// Every FMI 3.0 variable, sorted by value reference.
-pub static VARIABLES3: [Variable; 42] = [
+pub static VARIABLES3: [Variable; 50] = [
     TIME,
     BEAM3[0],
     BEAM3[1],
@@ -138,6 +144,36 @@ pub static VARIABLES3: [Variable; 42] = [
         700,
         Shape::Fixed,
         &[700, 701, 702, 703, 704, 705, 706, 707, 708, 709, 710, 711],
+    ),
+    parameter_array(
+        "gauge2.modal.staticGain",
+        930,
+        Shape::Fixed,
+        &[930, 931, 932, 933, 934, 935, 936, 937, 938, 939, 940, 941],
+    ),
+    parameter("gauge2.modal.staticResidual", &[942], Type::Float64),
+    parameter_array(
+        "gauge3.modal.staticGain",
+        950,
+        Shape::Fixed,
+        &[950, 951, 952, 953, 954, 955, 956, 957, 958, 959, 960, 961],
+    ),
+    parameter("gauge3.modal.staticResidual", &[962], Type::Float64),
+    parameter_array(
+        "gauge4.modal.staticGain",
+        970,
+        Shape::Fixed,
+        &[970, 971, 972, 973, 974, 975, 976, 977, 978, 979, 980, 981],
+    ),
+    parameter("gauge4.modal.staticResidual", &[982], Type::Float64),
+    parameter_array("modal.momentStaticGain", 990, GAUGES, &[990, 943, 963, 983]),
+    parameter_array(
+        "modal.slopePerDeflection",
+        1000,
+        Shape::Fixed,
+        &[
+            1000, 1001, 1002, 1003, 1004, 1005, 1006, 1007, 1008, 1009, 1010, 1011,
+        ],
     ),
 ];
 
