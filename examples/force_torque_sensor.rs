@@ -67,6 +67,9 @@ fn main() -> dynfts::Result<()> {
         force_amplitude: 20.0,
         moment_amplitude: 0.4,
         adc_bits: Some(16),
+        adc_range: None,
+        noise: None,
+        force_adc_bits: None,
         seed: 1,
     };
     let rec = rig.record(&plant)?;

@@ -1,5 +1,7 @@
 //! The `dynfts` binary: interfaces (JSON keys, CSV columns), bad input, no partial files.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -1429,4 +1431,92 @@ fn the_moment_on_an_experimental_modal_model_is_refused_with_what_commissioning_
         assert!(e.contains(says), "{says}: {e}");
     }
     assert!(!out.exists());
+}
+
+/// The single gauge's rig options hold for several gauges: `--noise` sets every gauge's
+/// noise, `--adc-range` every gauge's A/D full scale (clipping reported per gauge and
+/// warned of), and `--force-adc-bits` the recorded force's A/D (the CSV's force column,
+/// as for one gauge); the scores stay against the true loads.
+#[test]
+fn the_rig_options_hold_for_several_gauges() {
+    let d = tmpdir("multi-rig");
+    let csv = d.join("sim.csv");
+    let args = |extra: &[&str]| -> Vec<String> {
+        let mut a: Vec<String> = [
+            "simulate",
+            "--scenario",
+            "hammer",
+            "--gauge-position",
+            "0.03,0.12",
+            "--loads",
+            "force,moment",
+            "--duration",
+            "0.5",
+            "--json",
+            "--csv",
+            csv.to_str().unwrap(),
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let run = |extra: &[&str]| {
+        let a = args(extra);
+        let a: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
+        dynfts(&a)
+    };
+    let o = run(&[
+        "--noise",
+        "3e-8",
+        "--adc-bits",
+        "16",
+        "--force-adc-bits",
+        "8",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["noise"], serde_json::json!([3e-8, 3e-8]));
+    assert_eq!(v["adc"].as_array().unwrap().len(), 2);
+    assert_eq!(v["adc"][0]["bits"], 16);
+    assert_eq!(v["adc"][0]["clipped_samples"], 0);
+    let amplitude = 20.0; // the hammer's default peak [N]
+    assert_eq!(v["force_adc"]["bits"], 8);
+    assert_eq!(v["force_adc"]["range"], 1.25 * amplitude);
+    // The CSV's force column is on the 8-bit A/D's grid, and not the truth.
+    let t = common::read_csv_columns(&csv);
+    let lsb = 2.0 * 1.25 * amplitude / 256.0;
+    assert!(
+        t["force"]
+            .iter()
+            .all(|f| ((f / lsb) - (f / lsb).round()).abs() < 1e-9)
+    );
+    let truth = run(&[]);
+    assert!(truth.status.success(), "{}", stderr(&truth));
+    let exact = common::read_csv_columns(&csv);
+    assert!(
+        t["force"]
+            .iter()
+            .zip(&exact["force"])
+            .any(|(q, f)| (q - f).abs() > 0.1 * lsb)
+    );
+    // The same true force drives both records.
+    assert_eq!(t["strain_2"].len(), exact["strain_2"].len());
+    // An A/D range below the strain's peak clips, and says so.
+    let o = run(&["--adc-range", "1e-6"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["adc"][0]["range"], 1e-6);
+    assert!(
+        v["adc"][0]["clipped_samples"].as_u64().unwrap() > 0,
+        "{}",
+        v["adc"]
+    );
+    assert!(
+        stderr(&o).contains("clipped at the A/D range"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::remove_dir_all(&d).ok();
 }

@@ -15,6 +15,9 @@ fn compare_scores_two_gauges_as_the_other_doors_and_the_closed_form_do() {
         "hammer",
         "--duration",
         "0.5",
+        // No force A/D: the CSV's force column is then the true force the scores use.
+        "--force-adc-bits",
+        "0",
         "--gauge-position",
         "0.05,0.15",
         "--strain-per-curvature",
@@ -68,7 +71,7 @@ fn compare_scores_two_gauges_as_the_other_doors_and_the_closed_form_do() {
                 "--output",
                 out.to_str().unwrap(),
             ],
-            &rig[4..],
+            &rig[6..],
         ]
         .concat(),
     );

@@ -133,6 +133,9 @@ fn the_librarys_stream_through_the_fmu(b: beam::Beam, extra: &[(u32, f64)]) {
         force_amplitude: 20.0,
         moment_amplitude: 0.4,
         adc_bits: Some(16),
+        adc_range: None,
+        noise: None,
+        force_adc_bits: None,
         seed: 4,
     };
     let rec = rig.record(&steel_pair_on(b, 12)).unwrap();
@@ -354,6 +357,9 @@ fn the_experimental_model_of_two_gauges_and_the_moment_is_the_librarys() {
         force_amplitude: 20.0,
         moment_amplitude: 0.4,
         adc_bits: Some(16),
+        adc_range: None,
+        noise: None,
+        force_adc_bits: None,
         seed: 9,
     };
     let rec = rig.record(&steel_pair_on(beam::steel().beam, 12)).unwrap();

@@ -676,6 +676,9 @@ fn two_gauges_give_ei_the_damping_and_both_factors_with_their_signs() {
         force_amplitude: 20.0,
         moment_amplitude: 0.0,
         adc_bits: Some(12),
+        adc_range: None,
+        noise: None,
+        force_adc_bits: None,
         seed: 3,
     };
     let r = rig.record(&plant).unwrap();

@@ -44,6 +44,9 @@ fn force_and_moment_from_two_gauges_on_the_12_mode_rig() {
         force_amplitude: 20.0,
         moment_amplitude: 0.5,
         adc_bits: Some(16),
+        adc_range: None,
+        noise: None,
+        force_adc_bits: None,
         seed: 7,
     };
     let record = rig.record(&steel(12)).unwrap();
@@ -234,6 +237,9 @@ fn eq_12_for_one_gauge_is_the_dense_reference_and_a_pair_inverts_where_one_gauge
         force_amplitude: 1.0,
         moment_amplitude: 0.0,
         adc_bits: Some(16),
+        adc_range: None,
+        noise: None,
+        force_adc_bits: None,
         seed: 1,
     };
     let rec = rig.record(&plant).unwrap();
@@ -264,6 +270,9 @@ fn eq_12_for_one_gauge_is_the_dense_reference_and_a_pair_inverts_where_one_gauge
     .unwrap();
     let rec = MultiRig {
         adc_bits: None,
+        adc_range: None,
+        noise: None,
+        force_adc_bits: None,
         ..rig
     }
     .record(&plant4)
@@ -355,6 +364,9 @@ fn the_stream_equals_the_batch_estimators_and_survives_save_and_restore() {
         force_amplitude: 1.0,
         moment_amplitude: 0.3,
         adc_bits: Some(16),
+        adc_range: None,
+        noise: None,
+        force_adc_bits: None,
         seed: 2,
     };
     let rec = rig

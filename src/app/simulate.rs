@@ -128,33 +128,41 @@ impl RigSettings {
     pub fn several(&self, scenario: Scenario, s: &SensorConfig) -> Result<(MultiModel, MultiRig)> {
         let base = self.rig(scenario, s.preset.sample_period, s.spelling)?;
         let plant = model(s, base.plant_modes)?;
+        let rig = self.multi_rig(scenario, &base, &plant, s.beam.length, s.spelling)?;
+        Ok((plant, rig))
+    }
+
+    /// The several-gauge rig of `base` (the single gauge's rig these settings describe)
+    /// on `plant`, of a beam `length` \[m\] long: every option of the single gauge's rig,
+    /// for each gauge, and the moment drive at the moment amplitude (default: 0.1 x the
+    /// force amplitude x the length).
+    pub fn multi_rig(
+        &self,
+        scenario: Scenario,
+        base: &Rig,
+        plant: &MultiModel,
+        length: f64,
+        sp: Spelling,
+    ) -> Result<MultiRig> {
         let t1 = 2.0 * std::f64::consts::PI / plant.omega[0];
         let moment_amplitude = Bound::open(-f64::MAX, f64::MAX).check(
-            &s.name("moment-amplitude"),
+            &sp.name("moment-amplitude"),
             self.moment_amplitude
-                .unwrap_or(0.1 * base.amplitude * s.beam.length),
+                .unwrap_or(0.1 * base.amplitude * length),
             "N m",
         )?;
-        if self.noise.is_some() || self.adc_range.is_some() || self.force_adc_bits.is_some() {
-            return Err(Error::Refused(format!(
-                "with several gauges the rig's noise is half an LSB of each gauge's A/D \
-                 ({}), scaled to its own peak; {}, {} and {} are the single gauge's",
-                s.name("adc-bits"),
-                s.name("noise"),
-                s.name("adc-range"),
-                s.name("force-adc-bits")
-            )));
-        }
-        let rig = MultiRig {
+        Ok(MultiRig {
             force_scenario: scenario,
             dt: base.dt,
             duration: base.duration.unwrap_or(scenario.default_periods() * t1),
             force_amplitude: base.amplitude,
             moment_amplitude,
             adc_bits: base.adc_bits,
+            adc_range: base.adc_range,
+            noise: base.noise,
+            force_adc_bits: base.force_adc_bits,
             seed: base.seed,
-        };
-        Ok((plant, rig))
+        })
     }
 }
 
@@ -306,6 +314,15 @@ pub struct Several {
     pub moment_amplitude: f64,
     /// Each gauge's noise \[strain\].
     pub noise: Vec<f64>,
+    /// Each gauge's strain A/D (none without one).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub adc: Vec<AdcReport>,
+    /// The recorded force's A/D.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub force_adc: Option<AdcReport>,
+    /// Strain samples clipped at the A/D ranges, over every gauge.
+    #[serde(skip)]
+    pub clipped: usize,
     /// The estimator and its settings.
     pub estimator: serde_json::Value,
     /// Each load's scores, by name.
@@ -325,6 +342,8 @@ pub struct SeveralRecord {
     pub time: Vec<f64>,
     /// Each load's truth [N, N m].
     pub loads: Vec<Vec<f64>>,
+    /// The force as the rig's A/D records it \[N\] (empty without the force).
+    pub force_measured: Vec<f64>,
     /// Each gauge's strain \[1\].
     pub strain: Vec<Vec<f64>>,
     /// Each load's dynamic estimate.
@@ -472,12 +491,31 @@ fn several(s: &SensorConfig, r: &Request) -> Result<Several> {
         samples: rec.time.len(),
         moment_amplitude: rig.moment_amplitude,
         noise: rec.noise.clone(),
+        adc: rec
+            .adc
+            .iter()
+            .zip(&rec.clipped)
+            .filter_map(|(a, c)| {
+                a.map(|a| AdcReport {
+                    bits: a.bits,
+                    range: a.range,
+                    clipped_samples: Some(*c),
+                })
+            })
+            .collect(),
+        force_adc: rec.force_adc.map(|a| AdcReport {
+            bits: a.bits,
+            range: a.range,
+            clipped_samples: None,
+        }),
+        clipped: rec.clipped.iter().sum(),
         estimator,
         scores,
         impacts,
         record: SeveralRecord {
             time: rec.time,
             loads: rec.loads,
+            force_measured: rec.force_measured,
             strain: rec.strain,
             dynamic,
             quasi_static: quasi,

@@ -9,7 +9,6 @@ use crate::error::Result;
 use crate::estimate::theta::MAX_INVERTER_MODES;
 use crate::io::plot::{self, Panel, Series};
 use crate::rig::{Rig, RigRecord, RigStream, Scenario};
-use crate::validate::Bound;
 use clap::Args;
 
 #[derive(Args, Debug)]
@@ -124,21 +123,13 @@ impl RigArgs {
     ) -> Result<crate::rig::multi::MultiRecord> {
         let base = self.rig(scenario, default_dt)?;
         let model = plant.multi_model(base.plant_modes)?;
-        let t1 = 2.0 * std::f64::consts::PI / model.omega[0];
-        let rig = crate::rig::multi::MultiRig {
-            force_scenario: scenario,
-            dt: base.dt,
-            duration: base.duration.unwrap_or(scenario.default_periods() * t1),
-            force_amplitude: base.amplitude,
-            moment_amplitude: Bound::open(-f64::MAX, f64::MAX).check(
-                "--moment-amplitude",
-                self.moment_amplitude
-                    .unwrap_or(0.1 * base.amplitude * plant.beam.length),
-                "N m",
-            )?,
-            adc_bits: base.adc_bits,
-            seed: base.seed,
-        };
+        let rig = self.settings().multi_rig(
+            scenario,
+            &base,
+            &model,
+            plant.beam.length,
+            Spelling::Flags,
+        )?;
         rig.record(&model)
             .map_err(|e| RigSettings::length_names(e, Spelling::Flags))
     }
@@ -335,8 +326,17 @@ fn several(a: &SimulateArgs, s: &SensorConfig, r: &Several) -> Result<()> {
         header.extend((1..=rec.strain.len()).map(|i| format!("strain_{i}")));
         header.extend(names("_dynamic"));
         header.extend(names("_quasi_static"));
+        // The force as the rig's A/D records it (the truth without a force A/D), as for
+        // one gauge; the moment's truth.
         let mut columns: Vec<&[f64]> = vec![&rec.time];
-        for set in [&rec.loads, &rec.strain, &rec.dynamic, &rec.quasi_static] {
+        columns.extend(r.loads.iter().zip(&rec.loads).map(|(l, truth)| {
+            if *l == "force" {
+                rec.force_measured.as_slice()
+            } else {
+                truth.as_slice()
+            }
+        }));
+        for set in [&rec.strain, &rec.dynamic, &rec.quasi_static] {
             columns.extend(set.iter().map(|v| v.as_slice()));
         }
         let header: Vec<&str> = header.iter().map(|h| h.as_str()).collect();
@@ -372,6 +372,12 @@ fn several(a: &SimulateArgs, s: &SensorConfig, r: &Several) -> Result<()> {
             })
             .collect();
         write_text(path, &plot::render(&panels))?;
+    }
+    if r.clipped > 0 {
+        errln!(
+            "warning: {} strain samples clipped at the A/D range; raise --adc-range",
+            r.clipped
+        );
     }
     if a.json {
         outln!("{}", super::pretty_json(r));

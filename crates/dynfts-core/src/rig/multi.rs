@@ -2,7 +2,8 @@
 //! varying moment with a few smooth pulses, every gauge's strain from the exactly sampled
 //! plant by superposition (one single-input single-output plant per gauge and load,
 //! plus the static strain of the modes beyond it),
-//! gauge noise and an A/D per gauge.
+//! gauge noise and an A/D per gauge, and the force through its own A/D (the options of
+//! the single gauge's rig, [`super::Rig`]).
 
 use super::noise::{Adc, Gaussian};
 use super::scenario::Scenario;
@@ -41,6 +42,15 @@ pub struct MultiRecord {
     pub strain: Vec<Vec<f64>>,
     /// Gauge noise standard deviation \[strain\] of each gauge.
     pub noise: Vec<f64>,
+    /// Each gauge's strain A/D, if any.
+    pub adc: Vec<Option<Adc>>,
+    /// Each gauge's strain samples clipped at its A/D range.
+    pub clipped: Vec<usize>,
+    /// The force as the rig's A/D records it [N] (the true force without a force A/D;
+    /// empty when the plant has no force).
+    pub force_measured: Vec<f64>,
+    /// The force A/D, if any.
+    pub force_adc: Option<Adc>,
 }
 
 /// How the rig records.
@@ -56,9 +66,17 @@ pub struct MultiRig {
     pub force_amplitude: f64,
     /// Moment amplitude [N m] of [`moment_drive`].
     pub moment_amplitude: f64,
-    /// Strain A/D bits over +/- 1.25 x each gauge's noise-free peak; None for none.
+    /// Strain A/D bits over +/- 1.25 x each gauge's noise-free peak (or `adc_range`);
+    /// None for none.
     pub adc_bits: Option<u32>,
-    /// Seed of the gauge noise (half an LSB, or none without an A/D).
+    /// Every gauge's strain A/D full scale \[strain\]; None for 1.25 x its noise-free peak.
+    pub adc_range: Option<f64>,
+    /// Every gauge's noise standard deviation \[strain\]; None for half an LSB of its A/D
+    /// (none without an A/D).
+    pub noise: Option<f64>,
+    /// Force A/D resolution \[bits\] over +/- 1.25 x the force amplitude, None for none.
+    pub force_adc_bits: Option<u32>,
+    /// Seed of the gauge noise.
     pub seed: u64,
 }
 
@@ -66,6 +84,12 @@ impl MultiRig {
     /// Records on `plant` (its loads driven as the module docs say).
     pub fn record(&self, plant: &MultiModel) -> Result<MultiRecord> {
         let dt = Bound::POSITIVE.check("dt", self.dt, "s")?;
+        if let Some(r) = self.adc_range {
+            Bound::POSITIVE.check("adc_range", r, "(strain)")?;
+        }
+        if let Some(sigma) = self.noise {
+            Bound::NON_NEGATIVE.check("noise", sigma, "(strain)")?;
+        }
         let n = (Bound::POSITIVE.check("duration", self.duration, "s")? / dt).round() as usize + 1;
         let t1 = 2.0 * std::f64::consts::PI / plant.omega[0];
         let time: Vec<f64> = (0..n).map(|j| j as f64 * dt).collect();
@@ -82,12 +106,13 @@ impl MultiRig {
             })
             .collect();
         let mut rng = Gaussian::new(self.seed);
-        let mut strain = Vec::with_capacity(plant.outputs());
-        let mut noise = Vec::with_capacity(plant.outputs());
+        let p = plant.outputs();
+        let (mut strain, mut noise) = (Vec::with_capacity(p), Vec::with_capacity(p));
+        let (mut adcs, mut clipped) = (Vec::with_capacity(p), Vec::with_capacity(p));
         // The modes beyond the plant's still bend the beam statically (for the moment, by
         // percents at 12 modes): their static strain is added, so the rig is the beam.
         let residual = plant.full_static_gain() - plant.static_gain();
-        for i in 0..plant.outputs() {
+        for i in 0..p {
             let mut clean = vec![0.0; n];
             for (j, u) in loads.iter().enumerate() {
                 let y = Plant::new(&plant.channel(i, j), dt, Hold::First)?.simulate(u);
@@ -98,24 +123,58 @@ impl MultiRig {
             let peak = clean.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let adc = self.adc_bits.map(|bits| Adc {
                 bits,
-                range: if peak > 0.0 { 1.25 * peak } else { 1.0 },
+                range: match self.adc_range {
+                    Some(r) => r,
+                    None if peak > 0.0 => 1.25 * peak,
+                    None => 1.0,
+                },
             });
-            let sigma = adc.map_or(0.0, |a| 0.5 * a.lsb());
+            let sigma = match (self.noise, adc) {
+                (Some(sigma), _) => sigma,
+                (None, Some(a)) => 0.5 * a.lsb(),
+                (None, None) => 0.0,
+            };
+            let mut clips = 0;
             let recorded: Vec<f64> = clean
                 .iter()
                 .map(|v| {
                     let y = v + sigma * rng.standard();
-                    adc.map_or(y, |a| a.quantise(y).0)
+                    adc.map_or(y, |a| {
+                        let (q, c) = a.quantise(y);
+                        clips += c as usize;
+                        q
+                    })
                 })
                 .collect();
             strain.push(recorded);
             noise.push(sigma);
+            adcs.push(adc);
+            clipped.push(clips);
         }
+        let force_adc = self.force_adc_bits.map(|bits| Adc {
+            bits,
+            range: if self.force_amplitude != 0.0 {
+                1.25 * self.force_amplitude.abs()
+            } else {
+                1.0
+            },
+        });
+        let force_measured = match plant.loads.iter().position(|l| *l == Load::Force) {
+            Some(f) => loads[f]
+                .iter()
+                .map(|v| force_adc.map_or(*v, |a| a.quantise(*v).0))
+                .collect(),
+            None => Vec::new(),
+        };
         Ok(MultiRecord {
             time,
             loads,
             strain,
             noise,
+            adc: adcs,
+            clipped,
+            force_measured,
+            force_adc,
         })
     }
 }
