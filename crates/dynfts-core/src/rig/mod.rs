@@ -204,8 +204,7 @@ impl Rig {
                     let f = force_at(j);
                     peak = peak.max((p.step(f) + feedthrough * f).abs());
                 }
-                let range = if peak > 0.0 { 1.25 * peak } else { 1.0 };
-                Some(Adc { bits, range })
+                Some(Adc::over_peak(bits, peak))
             }
         };
         let noise = match (self.noise, adc) {
@@ -213,14 +212,9 @@ impl Rig {
             (None, Some(adc)) if scenario == Scenario::Hammer => 0.5 * adc.lsb(),
             (None, _) => 0.0,
         };
-        let force_adc = self.force_adc_bits.map(|bits| Adc {
-            bits,
-            range: if self.amplitude != 0.0 {
-                1.25 * self.amplitude.abs()
-            } else {
-                1.0
-            },
-        });
+        let force_adc = self
+            .force_adc_bits
+            .map(|bits| Adc::over_peak(bits, self.amplitude));
         Ok(RigStream {
             scenario,
             t1,

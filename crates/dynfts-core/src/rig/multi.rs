@@ -121,13 +121,9 @@ impl MultiRig {
                 }
             }
             let peak = clean.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let adc = self.adc_bits.map(|bits| Adc {
-                bits,
-                range: match self.adc_range {
-                    Some(r) => r,
-                    None if peak > 0.0 => 1.25 * peak,
-                    None => 1.0,
-                },
+            let adc = self.adc_bits.map(|bits| match self.adc_range {
+                Some(range) => Adc { bits, range },
+                None => Adc::over_peak(bits, peak),
             });
             let sigma = match (self.noise, adc) {
                 (Some(sigma), _) => sigma,
@@ -151,14 +147,9 @@ impl MultiRig {
             adcs.push(adc);
             clipped.push(clips);
         }
-        let force_adc = self.force_adc_bits.map(|bits| Adc {
-            bits,
-            range: if self.force_amplitude != 0.0 {
-                1.25 * self.force_amplitude.abs()
-            } else {
-                1.0
-            },
-        });
+        let force_adc = self
+            .force_adc_bits
+            .map(|bits| Adc::over_peak(bits, self.force_amplitude));
         let force_measured = match plant.loads.iter().position(|l| *l == Load::Force) {
             Some(f) => loads[f]
                 .iter()

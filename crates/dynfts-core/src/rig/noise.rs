@@ -53,6 +53,15 @@ pub struct Adc {
 }
 
 impl Adc {
+    /// `bits` bits over +/- 1.25 x `peak` (over +/- 1 where the peak is 0): the rigs'
+    /// A/D for a signal of that peak.
+    pub fn over_peak(bits: u32, peak: f64) -> Adc {
+        Adc {
+            bits,
+            range: if peak != 0.0 { 1.25 * peak.abs() } else { 1.0 },
+        }
+    }
+
     /// One least significant bit.
     pub fn lsb(&self) -> f64 {
         2.0 * self.range / 2f64.powi(self.bits as i32)
