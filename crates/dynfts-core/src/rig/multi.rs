@@ -46,7 +46,7 @@ pub struct MultiRecord {
     pub adc: Vec<Option<Adc>>,
     /// Each gauge's strain samples clipped at its A/D range.
     pub clipped: Vec<usize>,
-    /// The force as the rig's A/D records it [N] (the true force without a force A/D;
+    /// The force as the rig's A/D records it \[N\] (the true force without a force A/D;
     /// empty when the plant has no force).
     pub force_measured: Vec<f64>,
     /// The force A/D, if any.
