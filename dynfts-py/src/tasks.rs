@@ -361,19 +361,8 @@ pub fn simulate<'py>(
             columns.set_item("force_quasi_static", rec.quasi_static.into_pyarray(py))?;
         }
         Report::Several(r) => {
-            let rec = r.record;
-            columns.set_item("time", rec.time.into_pyarray(py))?;
-            for (name, v) in r.loads.iter().zip(rec.loads) {
-                columns.set_item(*name, v.into_pyarray(py))?;
-            }
-            for (i, v) in rec.strain.into_iter().enumerate() {
-                columns.set_item(format!("strain_{}", i + 1), v.into_pyarray(py))?;
-            }
-            for (name, v) in r.loads.iter().zip(rec.dynamic) {
-                columns.set_item(format!("{name}_dynamic"), v.into_pyarray(py))?;
-            }
-            for (name, v) in r.loads.iter().zip(rec.quasi_static) {
-                columns.set_item(format!("{name}_quasi_static"), v.into_pyarray(py))?;
+            for (name, v) in r.columns() {
+                columns.set_item(name, v.to_vec().into_pyarray(py))?;
             }
         }
     }

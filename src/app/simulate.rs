@@ -352,6 +352,36 @@ pub struct SeveralRecord {
     pub quasi_static: Vec<Vec<f64>>,
 }
 
+impl Several {
+    /// The record's columns, named as the CSV names them: `time`, each load (the force as
+    /// the rig's A/D records it, as for one gauge; the moment's truth), `strain_i`, then
+    /// each load's `_dynamic` estimate and `_quasi_static` solve.
+    pub fn columns(&self) -> Vec<(String, &[f64])> {
+        let rec = &self.record;
+        let mut out: Vec<(String, &[f64])> = vec![("time".into(), &rec.time)];
+        for (l, truth) in self.loads.iter().zip(&rec.loads) {
+            let v = if *l == "force" {
+                &rec.force_measured
+            } else {
+                truth
+            };
+            out.push((l.to_string(), v));
+        }
+        for (i, v) in rec.strain.iter().enumerate() {
+            out.push((format!("strain_{}", i + 1), v));
+        }
+        for (suffix, set) in [
+            ("_dynamic", &rec.dynamic),
+            ("_quasi_static", &rec.quasi_static),
+        ] {
+            for (l, v) in self.loads.iter().zip(set) {
+                out.push((format!("{l}{suffix}"), v));
+            }
+        }
+        out
+    }
+}
+
 /// What a simulation found.
 #[derive(Clone, Debug, Serialize)]
 #[serde(untagged)]

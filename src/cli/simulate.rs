@@ -318,29 +318,11 @@ fn print_text(a: &SimulateArgs, s: &SensorConfig, r: &OneGauge) {
 /// Several gauges or the moment: the record, the plot and the scores per load.
 fn several(a: &SimulateArgs, s: &SensorConfig, r: &Several) -> Result<()> {
     let rec = &r.record;
-    let names =
-        |suffix: &str| -> Vec<String> { r.loads.iter().map(|l| format!("{l}{suffix}")).collect() };
     if let Some(path) = &a.csv {
-        let mut header: Vec<String> = vec!["time".into()];
-        header.extend(names(""));
-        header.extend((1..=rec.strain.len()).map(|i| format!("strain_{i}")));
-        header.extend(names("_dynamic"));
-        header.extend(names("_quasi_static"));
-        // The force as the rig's A/D records it (the truth without a force A/D), as for
-        // one gauge; the moment's truth.
-        let mut columns: Vec<&[f64]> = vec![&rec.time];
-        columns.extend(r.loads.iter().zip(&rec.loads).map(|(l, truth)| {
-            if *l == "force" {
-                rec.force_measured.as_slice()
-            } else {
-                truth.as_slice()
-            }
-        }));
-        for set in [&rec.strain, &rec.dynamic, &rec.quasi_static] {
-            columns.extend(set.iter().map(|v| v.as_slice()));
-        }
-        let header: Vec<&str> = header.iter().map(|h| h.as_str()).collect();
-        super::console::write_table(path, &header, &columns)?;
+        let columns = r.columns();
+        let header: Vec<&str> = columns.iter().map(|(n, _)| n.as_str()).collect();
+        let data: Vec<&[f64]> = columns.iter().map(|(_, v)| *v).collect();
+        super::console::write_table(path, &header, &data)?;
     }
     if let Some(path) = &a.plot {
         let panels: Vec<Panel> = r

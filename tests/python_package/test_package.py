@@ -459,7 +459,7 @@ def test_tare_and_fill_gaps_equal_the_cli_and_the_offset_is_warned_of(hammer, tm
     ({"scenario": "hammer", "dt": -1}, "dt"),
     ({"scenario": "hammer", "plant_modes": 0}, "plant_modes"),
     ({"scenario": "hammer", "duration": 1e9}, "duration / dt"),
-    ({"scenario": "hammer", "gauge_position": [0.03, 0.12], "noise": 1e-9}, "noise"),
+    ({"scenario": "hammer", "gauge_position": [0.03, 0.12], "noise": -1e-9}, "noise"),
     ({"scenario": "thunder"}, "scenario"),
     ({}, "scenario"),
 ])
@@ -491,7 +491,7 @@ def test_compare_of_two_gauges_equals_the_cli_and_names_keywords():
                           "--loads", "force,moment", "--no-sweep", "--json").stdout)
     assert json.dumps(got, sort_keys=True) == json.dumps(want, sort_keys=True)
     with pytest.raises(ValueError) as e:
-        dynfts.compare(scenario="hammer", gauge_position=[0.03, 0.12], noise=1e-9, no_sweep=True)
+        dynfts.compare(scenario="hammer", gauge_position=[0.03, 0.12], noise=-1e-9, no_sweep=True)
     assert "noise" in str(e.value) and "--" not in str(e.value), str(e.value)
 
 
