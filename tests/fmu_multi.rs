@@ -180,46 +180,20 @@ fn the_librarys_stream_through_the_fmu(b: beam::Beam, extra: &[(u32, f64)]) {
         if let StreamMethod::SeedAuto { .. } = method {
             assert!(alphas.len() > 1, "the automatic alpha chose (it left 2)");
         }
-        unsafe {
-            let (c, st) = instance(&ints, &reals, y(0));
-            assert_eq!(st, Status::Ok, "{method:?}");
-            let half = rec.time.len() / 2;
-            let mut got: Vec<[f64; 4]> = (0..half).map(|j| step(c, j, y(j), rig.dt)).collect();
-            let mut state = std::ptr::null_mut();
-            assert_eq!(fmi2GetFMUstate(c, &mut state), Status::Ok);
-            let mut size = 0usize;
-            assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), Status::Ok);
-            let mut bytes = vec![0u8; size];
-            assert_eq!(
-                fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr().cast(), size),
-                Status::Ok
+        let got = fmu_run(&ints, &reals, &y, rec.time.len(), rig.dt);
+        // After DoStep(t_j) the FMU reports the stream's answer to sample j.
+        let scale = want.iter().fold(0.0f64, |m, w| m.max(w[0].abs()));
+        for (j, g) in got.iter().enumerate() {
+            assert!(
+                (g[0] - want[j][0]).abs() <= 1e-12 * scale,
+                "{method:?} force {j}"
             );
-            let (d, _) = instance(&[], &[], [0.0, 0.0]);
-            let mut restored = std::ptr::null_mut();
-            assert_eq!(
-                fmi2DeSerializeFMUstate(d, bytes.as_ptr().cast(), size, &mut restored),
-                Status::Ok
+            assert!(
+                (g[1] - want[j][1]).abs() <= 1e-12 * scale,
+                "{method:?} moment {j}"
             );
-            assert_eq!(fmi2SetFMUstate(d, restored), Status::Ok);
-            got.extend((half..rec.time.len()).map(|j| step(d, j, y(j), rig.dt)));
-            // After DoStep(t_j) the FMU reports the stream's answer to sample j.
-            let scale = want.iter().fold(0.0f64, |m, w| m.max(w[0].abs()));
-            for (j, g) in got.iter().enumerate() {
-                assert!(
-                    (g[0] - want[j][0]).abs() <= 1e-12 * scale,
-                    "{method:?} force {j}"
-                );
-                assert!(
-                    (g[1] - want[j][1]).abs() <= 1e-12 * scale,
-                    "{method:?} moment {j}"
-                );
-            }
-            assert!(got.iter().any(|g| g[1] != 0.0 && g[3] != 0.0));
-            assert_eq!(fmi2FreeFMUstate(c, &mut state), Status::Ok);
-            assert_eq!(fmi2FreeFMUstate(d, &mut restored), Status::Ok);
-            fmi2FreeInstance(c);
-            fmi2FreeInstance(d);
         }
+        assert!(got.iter().any(|g| g[1] != 0.0 && g[3] != 0.0));
     }
 }
 
@@ -302,17 +276,18 @@ fn impossible_configurations_are_refused_by_name() {
 }
 
 /// Runs `ints`/`reals` as an instance over strains `y(j)` at `dt`, serialising its state
-/// halfway into a fresh instance; returns [force, moment] per sample.
+/// halfway into a fresh instance that was never told them; returns [force, moment,
+/// forceQuasiStatic, momentQuasiStatic] per sample.
 fn fmu_run(
     ints: &[(u32, i32)],
     reals: &[(u32, f64)],
     y: &dyn Fn(usize) -> [f64; 2],
     samples: usize,
     dt: f64,
-) -> Vec<[f64; 2]> {
+) -> Vec<[f64; 4]> {
     unsafe {
         let (c, st) = instance(ints, reals, y(0));
-        assert_eq!(st, Status::Ok);
+        assert_eq!(st, Status::Ok, "{ints:?} {reals:?}");
         let half = samples / 2;
         let mut got: Vec<[f64; 4]> = (0..half).map(|j| step(c, j, y(j), dt)).collect();
         let mut state = std::ptr::null_mut();
@@ -336,7 +311,7 @@ fn fmu_run(
         assert_eq!(fmi2FreeFMUstate(d, &mut restored), Status::Ok);
         fmi2FreeInstance(c);
         fmi2FreeInstance(d);
-        got.iter().map(|g| [g[0], g[1]]).collect()
+        got
     }
 }
 
@@ -366,7 +341,7 @@ fn the_experimental_model_of_two_gauges_and_the_moment_is_the_librarys() {
     let y = |j: usize| [rec.strain[0][j], rec.strain[1][j]];
     let n = rec.time.len();
     let shape = [(GAUGES, 2), (LOADS, 2)];
-    let max_rel = |a: &[[f64; 2]], b: &[[f64; 2]], l: usize| {
+    let max_rel = |a: &[[f64; 4]], b: &[[f64; 4]], l: usize| {
         let scale = b.iter().fold(0.0f64, |m, w| m.max(w[l].abs()));
         a.iter()
             .zip(b)
@@ -442,11 +417,11 @@ fn the_experimental_model_of_two_gauges_and_the_moment_is_the_librarys() {
     let model =
         MultiModel::from_modes(&modal, &gauges, &[Load::Force, Load::Moment], modes).unwrap();
     let mut lib = Stream::new(model, StreamMethod::Seed, 2.0).unwrap();
-    let mut want = vec![[0.0; 2]];
-    lib.start(&y(0), &mut want[0]);
+    let mut want = vec![[0.0; 4]];
+    lib.start(&y(0), &mut want[0][..2]);
     for j in 1..n {
-        let mut out = [0.0; 2];
-        lib.step(&y(j), rig.dt, 2.0, &mut out).unwrap();
+        let mut out = [0.0; 4];
+        lib.step(&y(j), rig.dt, 2.0, &mut out[..2]).unwrap();
         want.push(out);
     }
     for l in 0..2 {
