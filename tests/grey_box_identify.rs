@@ -473,3 +473,64 @@ fn the_ends_uncertainty_is_propagated_to_the_loads_std() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The two-gauge fits keep each gauge's predicted strain: it tracks the strip's own
+/// noise-free strain at both gauges (the record is 16-bit), and `identify --plot` draws
+/// one measured-against-predicted panel per gauge, for the beam and the modal model.
+#[test]
+fn each_gauge_of_a_two_gauge_fit_is_predicted_and_plotted() {
+    let fe = rig();
+    let f = fit(&fe, BoundaryModel::AUTO);
+    let impacts = vec![(0.1, 0.003, 20.0), (0.9, 0.004, 12.0), (1.5, 0.002, 8.0)];
+    let exact = Recording {
+        strain_bits: 48,
+        ..Recording::at_16_bits(RATE, 2.0, impacts, 11)
+    };
+    let truth = fe.record_loads(&GAUGES, &exact, &|_| 0.0).strain;
+    let (_, measured) = hammer(&fe, 11);
+    assert_eq!(f.predicted.len(), 2);
+    for i in 0..2 {
+        let (prediction, noise) = (
+            common::rel_rms(&f.predicted[i], &truth[i]),
+            common::rel_rms(&measured[i], &truth[i]),
+        );
+        eprintln!(
+            "gauge {}: prediction against the strip's strain {prediction:.4}, the record's \
+             own {noise:.2e}, nRMS {:.4}",
+            i + 1,
+            f.normalised_rms[i]
+        );
+        assert!(prediction < 0.05, "gauge {}: {prediction}", i + 1);
+        // The fit's figure is the prediction's misfit to the record.
+        assert!(
+            (common::rel_rms(&f.predicted[i], &measured[i]) - f.normalised_rms[i]).abs()
+                < 0.2 * f.normalised_rms[i],
+            "gauge {}",
+            i + 1
+        );
+    }
+    let dir = std::env::temp_dir().join(format!("dynfts-fit-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let tap = dir.join("tap.csv");
+    write_hammer(&fe, &tap);
+    for model in ["beam", "modal"] {
+        let svg = dir.join(format!("{model}.svg"));
+        common::dynfts_ok(&[
+            "identify",
+            "--input",
+            tap.to_str().unwrap(),
+            "--gauge-position",
+            "0.03,0.15",
+            "--model",
+            model,
+            "--plot",
+            svg.to_str().unwrap(),
+        ]);
+        let picture = std::fs::read_to_string(&svg).unwrap();
+        assert!(picture.starts_with("<svg"), "{model}");
+        for title in ["gauge 1 (h = 0.03 m)", "gauge 2 (h = 0.15 m)"] {
+            assert!(picture.contains(title), "{model}: {title}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

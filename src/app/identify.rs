@@ -196,21 +196,26 @@ pub enum Fitted {
 }
 
 impl Fitted {
-    /// The normalised RMS of gauge 1's strain prediction \[1\].
-    pub fn normalised_rms(&self) -> f64 {
+    /// Each gauge's predicted strain \[1\] with its normalised RMS \[1\], in the
+    /// gauges' order.
+    pub fn predicted(&self) -> Vec<(&[f64], f64)> {
         match self {
-            Fitted::Beam(f) => f.normalised_rms,
-            Fitted::Modal(f) | Fitted::ModalGauges(f) => f.normalised_rms,
-            Fitted::Gauges(f) => f.normalised_rms[0],
-        }
-    }
-
-    /// Gauge 1's predicted strain \[1\], where the fit keeps it (one gauge).
-    pub fn predicted(&self) -> Option<&[f64]> {
-        match self {
-            Fitted::Beam(f) => Some(&f.predicted),
-            Fitted::Modal(f) => Some(&f.predicted),
-            _ => None,
+            Fitted::Beam(f) => vec![(&f.predicted, f.normalised_rms)],
+            Fitted::Modal(f) | Fitted::ModalGauges(f) => {
+                std::iter::once((f.predicted.as_slice(), f.normalised_rms))
+                    .chain(
+                        f.further_gauges
+                            .iter()
+                            .map(|g| (g.predicted.as_slice(), g.normalised_rms)),
+                    )
+                    .collect()
+            }
+            Fitted::Gauges(f) => f
+                .predicted
+                .iter()
+                .zip(&f.normalised_rms)
+                .map(|(y, r)| (y.as_slice(), *r))
+                .collect(),
         }
     }
 }

@@ -8,7 +8,7 @@ use crate::app::config::Spelling;
 use crate::app::identify::{
     Fitted, Identified, MomentCalibration, Record, Request, modal_gain_errors, modal_nrms,
 };
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::identification::gauges::{BoundaryModel, GaugesFit};
 use crate::identification::modal::ModalFit;
 use crate::identification::{DampingModel, Fit, Known};
@@ -98,7 +98,7 @@ pub struct IdentifyArgs {
     /// Print the result as JSON on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Plot the measured against the predicted strain (SVG).
+    /// Plot the measured against the predicted strain at each gauge (SVG).
     #[arg(long)]
     pub plot: Option<std::path::PathBuf>,
     /// Write the fitted parameters for `--params` of invert, simulate, design and run.
@@ -210,7 +210,6 @@ pub fn fit(a: &IdentifyArgs) -> Result<Identified> {
 }
 
 pub fn run(a: &IdentifyArgs) -> Result<()> {
-    let several = a.gauge_position.len() > 1;
     super::check_outputs(
         None,
         &[
@@ -225,13 +224,6 @@ pub fn run(a: &IdentifyArgs) -> Result<()> {
             )
             .collect::<Vec<_>>(),
     )?;
-    if several && a.plot.is_some() {
-        return Err(Error::Refused(
-            "several gauges are fitted without --plot (the plot shows one gauge); drop --plot, \
-             or fit one gauge's column"
-                .into(),
-        ));
-    }
     let id = fit(a)?;
     if let Some(path) = &a.write_params {
         params::write(path, &id.params_file())?;
@@ -459,7 +451,8 @@ fn print_modal(f: &ModalFit) {
     );
 }
 
-/// Measured against predicted strain (the seed's Fig. 9), and the force (Fig. 8).
+/// Measured against predicted strain at each gauge (the seed's Fig. 9), and the force
+/// (Fig. 8).
 pub fn strain_plot(id: &Identified) -> String {
     let series = |name: &str, y: &[f64]| Series {
         name: name.into(),
@@ -473,19 +466,34 @@ pub fn strain_plot(id: &Identified) -> String {
         series: vec![series("hammer", &id.record.force)],
         ..Panel::default()
     };
-    let strain = Panel {
-        title: format!(
-            "strain: measured and predicted by the fitted {}-mode model (Fig. 9), normalised RMS {:.3}",
-            id.known.modes,
-            id.fit.normalised_rms()
-        ),
-        xlabel: "time [s]".into(),
-        ylabel: "strain [1]".into(),
-        series: vec![
-            series("measured", &id.record.strain[0]),
-            series("predicted", id.fit.predicted().unwrap_or_default()),
-        ],
-        ..Panel::default()
-    };
-    plot::render(&[force, strain])
+    let predicted = id.fit.predicted();
+    let mut panels = vec![force];
+    for (i, (y, rms)) in predicted.iter().enumerate() {
+        // One gauge keeps the seed's title; several name theirs.
+        let title = if predicted.len() == 1 {
+            format!(
+                "strain: measured and predicted by the fitted {}-mode model (Fig. 9), normalised RMS {:.3}",
+                id.known.modes, rms
+            )
+        } else {
+            format!(
+                "gauge {} (h = {} m): measured and predicted strain by the fitted {}-mode model, normalised RMS {:.3}",
+                i + 1,
+                id.known.positions[i],
+                id.known.modes,
+                rms
+            )
+        };
+        panels.push(Panel {
+            title,
+            xlabel: "time [s]".into(),
+            ylabel: "strain [1]".into(),
+            series: vec![
+                series("measured", &id.record.strain[i]),
+                series("predicted", y),
+            ],
+            ..Panel::default()
+        });
+    }
+    plot::render(&panels)
 }

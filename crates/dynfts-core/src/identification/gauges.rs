@@ -87,6 +87,10 @@ pub struct GaugesFit {
     /// The parameters' covariance in their own units (EI, xi or the ratios, each c).
     #[serde(skip)]
     pub covariance: ParameterCovariance,
+    /// Each gauge's predicted strain, with the line the fit left to its record
+    /// \[strain\].
+    #[serde(skip)]
+    pub predicted: Vec<Vec<f64>>,
 }
 
 impl GaugesFit {
@@ -290,6 +294,16 @@ fn fit_once(rec: &Record, free: [bool; 4], start: &Start) -> Result<GaugesFit> {
     let (ei, damping, xi, cs, boundary) = unpack(&min.p);
     let n = rec.force.len();
     let per: Vec<f64> = (0..p).map(|i| min.r.rows(i * n, n).norm()).collect();
+    // The residual is each gauge's detrended misfit over its norm.
+    let predicted: Vec<Vec<f64>> = (0..p)
+        .map(|i| {
+            rec.strains[i]
+                .iter()
+                .zip(min.r.rows(i * n, n).iter())
+                .map(|(y, r)| y - r * rec.norms[i])
+                .collect()
+        })
+        .collect();
     let b = Boundary::to_array(&boundary);
     let mut b_err = [0.0; 4];
     for (j, &i) in fitted.iter().enumerate() {
@@ -353,6 +367,7 @@ fn fit_once(rec: &Record, free: [bool; 4], start: &Start) -> Result<GaugesFit> {
         normalised_rms_all: (min.cost / p as f64).sqrt(),
         iterations: min.iterations,
         covariance,
+        predicted,
     })
 }
 
