@@ -9,7 +9,7 @@
 use dynfts::beam;
 use dynfts::design::DesignSetup;
 use dynfts::design::search::pair_search;
-use dynfts::estimate::kalman_multi::{MultiKalman, tune_multi};
+use dynfts::estimate::kalman::Kalman;
 use dynfts::io::plot::{self, Panel, Series};
 use dynfts::model::Damping;
 use dynfts::model::multi::{Load, MultiModel};
@@ -75,8 +75,8 @@ fn main() -> dynfts::Result<()> {
     let rec = rig.record(&plant)?;
     // 3. Invert: the Kalman filter on the 3-mode model, tuned from the record.
     let model = MultiModel::new(&s.beam, &best.gauges, &loads, 3, &Damping::Structural)?;
-    let settings = tune_multi(&model, rig.dt, &rec.strain, None, 1)?;
-    let est = MultiKalman::new(&model, rig.dt, settings)?.invert(&rec.strain);
+    let settings = Kalman::tune(&model, rig.dt, &rec.strain, None, 1)?;
+    let est = Kalman::new(&model, rig.dt, settings)?.invert(&rec.strain);
     let qs = model.quasi_static_solver()?;
     let quasi: Vec<Vec<f64>> = (0..2)
         .map(|l| {

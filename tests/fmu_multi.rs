@@ -6,7 +6,7 @@ mod common;
 mod fmu_support;
 
 use dynfts::beam;
-use dynfts::estimate::kalman_multi::MultiSettings;
+use dynfts::estimate::kalman::MultiSettings;
 use dynfts::estimate::stream::{Stream, StreamMethod};
 use dynfts::fmi::types::Status;
 use dynfts::fmu::GUID;

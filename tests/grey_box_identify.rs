@@ -324,7 +324,7 @@ fn commission_and_invert(fe: &FeBeam, label: &str) -> (f64, f64) {
 #[test]
 fn the_ends_uncertainty_is_propagated_to_the_loads_std() {
     use dynfts::app::config::{Settings, Spelling};
-    use dynfts::estimate::kalman_multi::{MultiKalman, tune_multi};
+    use dynfts::estimate::kalman::{MultiKalman, tune_multi};
     use dynfts::model::multi::Load;
     let fe = rig();
     let dir = std::env::temp_dir().join(format!("dynfts-grey-std-{}", std::process::id()));

@@ -1,7 +1,7 @@
 //! The Kalman filter with several gauges and both loads, on a rig with a 12-mode truth.
 
 use dynfts::beam;
-use dynfts::estimate::kalman_multi::{MultiKalman, tune_multi};
+use dynfts::estimate::kalman::{MultiKalman, tune_multi};
 use dynfts::model::Damping;
 use dynfts::model::multi::{Gauge, Load, MultiModel};
 use dynfts::rig::impact_errors;
@@ -98,8 +98,8 @@ fn force_and_moment_from_two_gauges_on_the_12_mode_rig() {
 
 #[test]
 fn one_gauge_and_the_force_is_the_single_gauge_filter() {
+    use dynfts::estimate::kalman::MultiSettings;
     use dynfts::estimate::kalman::{KalmanEstimator, KalmanSettings};
-    use dynfts::estimate::kalman_multi::MultiSettings;
     use dynfts::model::ModalModel;
     use dynfts::model::sampled::Hold;
     let s = beam::steel();
@@ -340,7 +340,7 @@ fn eq_12_for_force_and_moment_follows_the_zeros_of_the_square_system() {
 
 #[test]
 fn the_stream_equals_the_batch_estimators_and_survives_save_and_restore() {
-    use dynfts::estimate::kalman_multi::MultiSettings;
+    use dynfts::estimate::kalman::MultiSettings;
     use dynfts::estimate::stream::{Stream, StreamMethod};
     use dynfts::estimate::theta::multi::MultiTheta;
     use dynfts::model::sampled::Hold;
@@ -432,7 +432,7 @@ fn the_stream_equals_the_batch_estimators_and_survives_save_and_restore() {
 
 #[test]
 fn a_step_whose_update_would_not_be_finite_leaves_the_filter_as_it_was() {
-    use dynfts::estimate::kalman_multi::MultiSettings;
+    use dynfts::estimate::kalman::MultiSettings;
     use dynfts::model::sampled::Hold;
     let model = steel(3);
     let settings = MultiSettings {

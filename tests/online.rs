@@ -2,8 +2,8 @@
 //! sample by sample it is the batch estimators' result, a save/restore anywhere continues
 //! exactly as an uninterrupted run, and a sample it cannot take leaves it as it was.
 
+use dynfts::estimate::kalman::MultiSettings;
 use dynfts::estimate::kalman::{KalmanEstimator, KalmanSettings};
-use dynfts::estimate::kalman_multi::MultiSettings;
 use dynfts::estimate::stream::{StepError, Stream, StreamMethod as Method};
 use dynfts::estimate::theta::Inverter;
 use dynfts::model::ModalModel;

@@ -1,6 +1,7 @@
 //! One gauge with the force is the case p = m = 1 of the general estimators: the
 //! multivariable ones (the stream's `Stream::multivariable`, and the batch `MultiTheta` and
-//! `MultiKalman`: the dense eq. (12) map and the p x m Kalman filter) run on a one-gauge,
+//! `MultiKalman`: the dense eq. (12) map and the p x m Kalman filter, and `Kalman`, the
+//! filter for any gauges and loads) run on a one-gauge,
 //! force-only model give the one-gauge back ends' estimates (`Stream::new`'s scalar back
 //! end, `Inverter` and `KalmanEstimator`: the modal eq. (12) kernel and the scalar Kalman
 //! filter), so the latter
@@ -9,8 +10,8 @@
 
 mod fe_beam;
 
+use dynfts::estimate::kalman::{Kalman, MultiKalman, MultiSettings, tune};
 use dynfts::estimate::kalman::{KalmanEstimator, KalmanSettings};
-use dynfts::estimate::kalman_multi::{MultiKalman, MultiSettings};
 use dynfts::estimate::stream::{Stream, StreamMethod};
 use dynfts::estimate::theta::Inverter;
 use dynfts::estimate::theta::multi::MultiTheta;
@@ -169,6 +170,67 @@ fn the_batch_estimators_of_one_gauge_are_the_general_ones_at_p_1() {
     let b = MultiKalman::new(&general, TAU, sm).unwrap().invert(&rows);
     let e = worst_relative(&a, &b[0]);
     assert!(e < 1e-11, "Kalman: relative difference {e:e}");
+}
+
+/// `Kalman`, the filter for any gauges and loads, runs the scalar kernel at p = m = 1: its
+/// tuning is the scalar `tune`'s, its estimates and their widened standard deviations
+/// are the kernel's to the bit, and they are the p x m kernel's (`Kalman::multivariable`)
+/// to round-off.
+#[test]
+fn the_kalman_filter_of_any_gauges_runs_the_scalar_kernel_for_one_gauge() {
+    let y = record();
+    let (one, general) = models();
+    let rows = [y.clone()];
+    for lag in [1, 3] {
+        let settings = Kalman::tune(&general, TAU, &rows, None, lag).unwrap();
+        let t = tune(&one, TAU, &y, None, lag, Hold::First, true).unwrap();
+        assert_eq!(
+            (settings.noise_std.clone(), settings.rate_std.clone()),
+            (vec![t.noise_std], vec![t.force_rate_std])
+        );
+        let mut front = Kalman::new(&general, TAU, settings.clone()).unwrap();
+        let mut kernel = KalmanEstimator::new(
+            &one,
+            TAU,
+            KalmanSettings {
+                noise_std: t.noise_std,
+                force_rate_std: t.force_rate_std,
+                lag,
+                hold: Hold::First,
+                static_correction: true,
+            },
+        )
+        .unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let estimate = front.invert(&rows);
+        assert_eq!(bits(&estimate[0]), bits(&kernel.invert(&y)), "lag {lag}");
+        assert_eq!(
+            bits(&front.load_std_widened(&rows)[0]),
+            bits(&kernel.force_std_widened(&y)),
+            "lag {lag}"
+        );
+        assert_eq!(front.load_std(), vec![kernel.force_std()]);
+        assert_eq!(front.closed_loop_radius(), kernel.closed_loop_radius());
+        let mut general_kernel = Kalman::multivariable(&general, TAU, settings).unwrap();
+        let e = worst_relative(&estimate[0], &general_kernel.invert(&rows)[0]);
+        assert!(e < 1e-11, "lag {lag}: relative difference {e:e}");
+        // The smoothed posterior is a small difference of the Riccati solution's entries:
+        // the two doublings agree to a few parts in 1e9 there.
+        assert!(
+            (general_kernel.load_std()[0] / front.load_std()[0] - 1.0).abs() < 1e-7,
+            "lag {lag}: {:?} {:?}",
+            general_kernel.load_std(),
+            front.load_std()
+        );
+    }
+    // The settings must give one noise per gauge and one rate per load.
+    let (_, mut wrong) = kalman(1);
+    wrong.noise_std.push(1e-8);
+    let e = Kalman::new(&general, TAU, wrong).unwrap_err().to_string();
+    assert!(
+        e.contains("noise_std") && e.contains("one per gauge"),
+        "{e}"
+    );
 }
 
 /// A stream's loads over `y` (one per sample; the first load) and its saved state.

@@ -11,7 +11,7 @@ mod tasks;
 
 use clap::{CommandFactory, Parser};
 use dynfts::cli;
-use dynfts::estimate::kalman_multi::MultiSettings;
+use dynfts::estimate::kalman::MultiSettings;
 use dynfts::estimate::stream::{Stream as CoreStream, StreamMethod};
 use dynfts::model::Damping;
 use dynfts::model::multi::{Gauge, Load, MultiModel};

@@ -8,7 +8,7 @@ use super::record::Tare;
 use crate::design::require_minimum_phase;
 use crate::error::{Error, Result};
 use crate::estimate::Estimator;
-use crate::estimate::kalman_multi::{MultiKalman, tune_multi};
+use crate::estimate::kalman::Kalman;
 use crate::estimate::theta::alpha::choose_alpha_multi;
 use crate::estimate::theta::multi::MultiTheta;
 use crate::estimate::theta::quasi_static_force;
@@ -28,7 +28,7 @@ pub struct Inverted {
     /// one (the Kalman filter), empty for the others: the steady-state posterior widened
     /// where the record departs from the filter's model
     /// ([`crate::estimate::kalman::KalmanEstimator::force_std_widened`],
-    /// [`MultiKalman::load_std_widened`]), and with the params file's covariance of the
+    /// [`Kalman::load_std_widened`]), and with the params file's covariance of the
     /// fitted values, their uncertainty propagated ([`SensorConfig::covariance`]).
     pub std: Vec<Vec<f64>>,
     /// The directions of the parameters' covariance propagated into `std` (0: none, the
@@ -209,7 +209,7 @@ fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> 
     if let (Some(cov), Some(settings), false) = (&s.covariance, kalman, std.is_empty()) {
         let run = |moved: &SensorConfig| -> Result<Vec<Vec<f64>>> {
             let m = model(moved, moved.modes)?;
-            Ok(MultiKalman::new(&m, tau, settings.clone())?.invert(&strain))
+            Ok(Kalman::new(&m, tau, settings.clone())?.invert(&strain))
         };
         parameter_directions = with_parameter_std(s, cov, &mut std, run)?;
     }
@@ -346,14 +346,14 @@ pub fn estimate_with(
                     s.name("noise-std")
                 )));
             }
-            let settings = tune_multi(model, tau, strain, noise_std, lag).map_err(|e| {
+            let settings = Kalman::tune(model, tau, strain, noise_std, lag).map_err(|e| {
                 Error::Refused(format!(
                     "{}: {e}; give {}",
                     s.spelling.given("estimator", "kalman"),
                     s.name("noise-std")
                 ))
             })?;
-            let mut k = MultiKalman::new(model, tau, settings.clone())?;
+            let mut k = Kalman::new(model, tau, settings.clone())?;
             let out = k.invert(strain);
             let std = k.load_std_widened(strain);
             let json = serde_json::json!({
@@ -413,12 +413,12 @@ pub struct MultiEstimate {
     /// Each load's estimate [N or N m], sample j for strain sample j.
     pub loads: Vec<Vec<f64>>,
     /// Each load's standard deviation per sample [N or N m] where the estimator reports
-    /// one (the Kalman filter: [`MultiKalman::load_std_widened`]).
+    /// one (the Kalman filter: [`Kalman::load_std_widened`]).
     pub std: Option<Vec<Vec<f64>>>,
     /// The estimator and its tuning, for the JSON reports.
     pub report: serde_json::Value,
     /// The Kalman filter's tuning, when it ran.
-    pub kalman: Option<crate::estimate::kalman_multi::MultiSettings>,
+    pub kalman: Option<crate::estimate::kalman::MultiSettings>,
 }
 
 /// Adds the fitted parameters' uncertainty to `std` (one row per load): each direction

@@ -4,7 +4,6 @@
 //! `compare_estimators` example.
 
 pub mod kalman;
-pub mod kalman_multi;
 pub mod stream;
 pub mod theta;
 

@@ -16,8 +16,8 @@ use dynfts_core::design::{
     MAX_DESIGN_MODES, is_minimum_phase, multi_sigma_min, require_minimum_phase,
 };
 use dynfts_core::error::{Error, format_intervals};
+use dynfts_core::estimate::kalman::MultiSettings;
 use dynfts_core::estimate::kalman::{MAX_LAG, default_noise_std};
-use dynfts_core::estimate::kalman_multi::MultiSettings;
 use dynfts_core::estimate::stream::StepError;
 use dynfts_core::estimate::stream::{Stream, StreamMethod};
 use dynfts_core::estimate::theta::ALPHA;

@@ -5,7 +5,7 @@
 
 use super::{StepError, StreamMethod, nearest_on_grid};
 use crate::error::{Error, Result};
-use crate::estimate::kalman_multi::MultiKalman;
+use crate::estimate::kalman::MultiKalman;
 use crate::estimate::theta::TAU_MATCH;
 use crate::estimate::theta::alpha::{ONLINE_GRID, OnlineAlpha, online_alpha};
 use crate::estimate::theta::multi::MultiTheta;

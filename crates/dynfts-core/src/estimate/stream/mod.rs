@@ -11,8 +11,7 @@ mod general;
 mod scalar;
 
 use crate::error::{Error, Result};
-use crate::estimate::kalman::KalmanSettings;
-use crate::estimate::kalman_multi::MultiSettings;
+use crate::estimate::kalman::MultiSettings;
 use crate::estimate::theta::alpha;
 use crate::model::ModalModel;
 use crate::model::multi::MultiModel;
@@ -124,14 +123,8 @@ impl Stream {
                 StreamMethod::Seed => Method::Seed,
                 StreamMethod::SeedAuto { noise_std } => Method::SeedAuto { noise_std },
                 StreamMethod::Kalman(k) => {
-                    check_sizes(&k, p, m)?;
-                    Method::Kalman(KalmanSettings {
-                        noise_std: k.noise_std[0],
-                        force_rate_std: k.rate_std[0],
-                        lag: k.lag,
-                        hold: k.hold,
-                        static_correction: true,
-                    })
+                    k.check_sizes(p, m)?;
+                    Method::Kalman(k.one_gauge())
                 }
             };
             return Stream::one(channel, one, alpha);
@@ -144,7 +137,7 @@ impl Stream {
     /// to round-off, not to the bit).
     pub fn multivariable(model: MultiModel, method: StreamMethod) -> Result<Stream> {
         if let StreamMethod::Kalman(k) = &method {
-            check_sizes(k, model.outputs(), model.inputs())?;
+            k.check_sizes(model.outputs(), model.inputs())?;
         }
         Stream::several(model, method)
     }
@@ -341,24 +334,4 @@ pub(super) fn nearest_on_grid(alpha: f64) -> usize {
                 .total_cmp(&(alpha::online_alpha(*b) / alpha).ln().abs())
         })
         .unwrap_or(0)
-}
-
-/// The Kalman settings' noises (one per gauge) and rates (one per load).
-fn check_sizes(k: &MultiSettings, p: usize, m: usize) -> Result<()> {
-    for (name, len, want) in [
-        ("noise_std", k.noise_std.len(), p),
-        ("rate_std", k.rate_std.len(), m),
-    ] {
-        if len != want {
-            return Err(Error::InvalidParameter {
-                name: name.into(),
-                value: format!("{len} values"),
-                valid: format!(
-                    "{want} (one per {})",
-                    if name == "noise_std" { "gauge" } else { "load" }
-                ),
-            });
-        }
-    }
-    Ok(())
 }

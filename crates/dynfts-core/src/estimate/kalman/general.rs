@@ -1,5 +1,5 @@
-//! The augmented Kalman filter for several gauges and loads: the single gauge's filter
-//! (`kalman.rs`, whose module docs give the reasons for it) with m random-walk loads and
+//! The p x m kernel of the augmented Kalman filter: the scalar kernel
+//! (`scalar.rs`; the module docs give the reasons for the filter) with m random-walk loads and
 //! p measurements.
 //!
 //! Scaled state `z = [x; u(j); u(j-1); ...; u(j-lag)]`, x = (omega_k q_k, qdot_k) per
@@ -11,7 +11,7 @@
 //! doubling; the closed loop `(I - K C) A` is checked to be stable. A step is a dense
 //! prediction, p innovations and one gain product, into buffers made at construction.
 
-use super::kalman::{check_finite, riccati_doubling, stable_closed_loop};
+use super::{check_finite, likeliest_noise, riccati_doubling, stable_closed_loop};
 use crate::error::{Error, Result};
 use crate::model::ModalModel;
 use crate::model::multi::MultiModel;
@@ -139,7 +139,7 @@ impl MultiKalman {
     /// The filter for `model` sampled at tau \[s\].
     pub fn new(model: &MultiModel, tau: f64, settings: MultiSettings) -> Result<MultiKalman> {
         Bound::POSITIVE.check("tau", tau, "s")?;
-        check_count("lag", settings.lag as i64, 1, super::kalman::MAX_LAG)?;
+        check_count("lag", settings.lag as i64, 1, super::MAX_LAG)?;
         if settings.noise_std.len() != model.outputs() || settings.rate_std.len() != model.inputs()
         {
             return Err(Error::InvalidParameter {
@@ -521,7 +521,7 @@ impl MultiKalman {
     /// posterior [`MultiKalman::load_std`], widened where the record departs from the
     /// filter's model by the innovations' quadratic form per gauge, `e^T S^-1 e / p` (unit
     /// mean under the model), as one gauge's filter does
-    /// ([`super::kalman::KalmanEstimator::force_std_widened`]).
+    /// ([`super::KalmanEstimator::force_std_widened`]).
     pub fn load_std_widened(&mut self, strain: &[Vec<f64>]) -> Vec<Vec<f64>> {
         let n = strain.first().map_or(0, |s| s.len());
         let mut nu2 = vec![0.0; n];
@@ -530,7 +530,7 @@ impl MultiKalman {
         let lag = self.settings.lag;
         self.load_std
             .iter()
-            .map(|s| super::kalman::widened_std(*s, &nu2, lag))
+            .map(|s| super::widened_std(*s, &nu2, lag))
             .collect()
     }
 
@@ -590,7 +590,7 @@ pub fn tune_multi(
     let (p, m) = (model.outputs(), model.inputs());
     // A long record's likelihood is summed over blocks of it, each with its own burn-in.
     let refs: Vec<&[f64]> = strain.iter().map(|s| s.as_slice()).collect();
-    let ranges = super::kalman::tuning_ranges(&refs);
+    let ranges = super::tuning_ranges(&refs);
     let windows: Vec<Vec<Vec<f64>>> = if ranges.len() == 1 {
         Vec::new()
     } else {
@@ -661,21 +661,12 @@ pub fn tune_multi(
                 t[l] = x;
                 evaluate(&t).0
             };
-            logs[l] = super::kalman::scan_then_golden(&|x| at(x, &logs), 30).ok_or_else(|| {
+            logs[l] = super::scan_then_golden(&|x| at(x, &logs), 30).ok_or_else(|| {
                 Error::Numerical("the innovation likelihood is not finite for any load rate".into())
             })?;
         }
     }
     let (_, kappa) = evaluate(&logs);
-    let sigma = match noise_std {
-        Some(s) => s,
-        None => (sigma0 * kappa.sqrt()).max(floor),
-    };
-    if !(sigma.is_finite() && sigma > 0.0) {
-        return Err(Error::Numerical(format!(
-            "the maximum-likelihood gauge noise is not positive and finite ({sigma}); give \
-             the noise level"
-        )));
-    }
+    let sigma = likeliest_noise(noise_std, sigma0, kappa, floor)?;
     Ok(settings(&logs, sigma))
 }
