@@ -312,3 +312,83 @@ fn the_streaming_choice_for_force_and_moment_survives_save_restore_and_bad_sampl
         "the choice ran: it left its start"
     );
 }
+
+/// Where eq. (12) at alpha = 1/2 is unstable for the gauges (the steel strip's gauges at
+/// 0.05 and 0.12 m with N = 4 at 2 kHz, force and moment), the automatic alpha takes
+/// the loads' spectra through the least stable alpha of its grid: the batch choice lands
+/// near the best stable fixed alpha that the true loads know, and the stream runs from
+/// the first stable grid point. Both were refused before. The record is the FE strip's.
+#[test]
+fn the_choice_runs_where_alpha_one_half_is_unstable() {
+    use dynfts::estimate::stream::{Stream, StreamMethod};
+    let fe = FeBeam {
+        clamp_translation: 1e6 * FeBeam::steel_on_compliant_clamp().clamp_translation,
+        clamp_rotation: 1e6 * FeBeam::steel_on_compliant_clamp().clamp_rotation,
+        tip_mass: 0.0,
+        ..FeBeam::steel_on_compliant_clamp()
+    };
+    let gauges = [(0.05, 1e-3), (0.12, 1e-3)];
+    let rec = Recording::at_16_bits(2000.0, 2.0, fe_beam::IMPACTS.to_vec(), 9);
+    let r = fe.record_loads(&gauges, &rec, &fe_beam::moment);
+    let steel = dynfts::beam::steel();
+    let model = MultiModel::new(
+        &steel.beam,
+        &gauges
+            .iter()
+            .map(|(h, c)| Gauge {
+                position: *h,
+                strain_per_curvature: *c,
+            })
+            .collect::<Vec<_>>(),
+        &[Load::Force, Load::Moment],
+        4,
+        &Damping::Ratios(vec![0.006, 0.004, 0.008, 0.011]),
+    )
+    .unwrap();
+    let dt = 1.0 / rec.rate;
+    let e = MultiTheta::new(&model, dt, 0.5).unwrap_err().to_string();
+    assert!(e.contains("unstable"), "the premise: {e}");
+    let truth = [&r.force, &r.moment];
+    // The batch criterion's own measure: each load's error relative to its power, summed.
+    let score = |est: &[Vec<f64>]| -> f64 {
+        (0..2)
+            .map(|l| common::rel_rms(&est[l], truth[l]).powi(2))
+            .sum::<f64>()
+    };
+    let choice = choose_alpha_multi(&model, dt, &r.strain, None).unwrap();
+    let chosen = score(
+        &MultiTheta::new(&model, dt, choice.alpha)
+            .unwrap()
+            .invert(&r.strain),
+    );
+    let (best_alpha, best) = alpha_grid()
+        .into_iter()
+        .filter_map(|a| {
+            Some((
+                a,
+                score(&MultiTheta::new(&model, dt, a).ok()?.invert(&r.strain)),
+            ))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    eprintln!(
+        "alpha 1/2 unstable: the choice {:.3} scores {chosen:.4}, the best stable alpha \
+         {best_alpha:.3} {best:.4}",
+        choice.alpha
+    );
+    assert!(
+        choice.alpha > 0.5 && chosen <= 1.5 * best,
+        "{chosen} vs {best}"
+    );
+    // The stream: built, stepped through the record, every estimate finite.
+    let method = StreamMethod::SeedAuto { noise_std: 0.0 };
+    let mut s = Stream::new(model.clone(), method, 0.5).unwrap();
+    let y = |j: usize| [r.strain[0][j], r.strain[1][j]];
+    let mut out = [0.0; 2];
+    s.start(&y(0), &mut out);
+    for j in 1..r.strain[0].len() {
+        s.step(&y(j), dt, 0.5, &mut out).unwrap();
+        assert!(out.iter().all(|v| v.is_finite()), "sample {j}");
+        assert!(s.alpha_active(0.5) > 0.5, "sample {j}: a stable grid point");
+    }
+}

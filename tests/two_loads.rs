@@ -97,3 +97,93 @@ fn both_loads_with_the_impacts_kept_while_the_moment_varies() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `--allow-unstable` with several gauges, as with one: the steel strip's gauges at 0.05
+/// and 0.12 m with N = 4 make eq. (12) at alpha = 1/2 unstable at 2 kHz. `invert` refuses
+/// it naming the option, and inverts with it (a 200-sample stretch of the FE strip's
+/// record, whose estimate grows but stays finite); `simulate` with it reports the
+/// divergence instead of printing NaN.
+#[test]
+fn allow_unstable_takes_several_gauges_and_a_divergence_is_an_error() {
+    let dir = std::env::temp_dir().join(format!("dynfts-unstable-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let beam = FeBeam {
+        clamp_translation: 1e9 * 250.0,
+        clamp_rotation: 1e9 * 0.667,
+        tip_mass: 0.0,
+        tip_inertia: 0.0,
+        ..FeBeam::steel_on_compliant_clamp()
+    };
+    let gauges = [(0.05, 1e-3), (0.12, 1e-3)];
+    let rec = Recording::at_16_bits(2000.0, 0.1, IMPACTS[..1].to_vec(), 3);
+    let r = beam.record_loads(&gauges, &rec, &moment);
+    let input = dir.join("strain.csv");
+    common::write_columns(
+        &input,
+        "time,strain_1,strain_2",
+        &[&r.time, &r.strain[0], &r.strain[1]],
+    );
+    let output = dir.join("loads.csv");
+    let run = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
+            .args([
+                "invert",
+                "--input",
+                input.to_str().unwrap(),
+                "--output",
+                output.to_str().unwrap(),
+                "--gauge-position",
+                "0.05,0.12",
+                "--loads",
+                "force,moment",
+                "--modes",
+                "4",
+                "--estimator",
+                "seed",
+            ])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let refused = run(&[]);
+    let e = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        !refused.status.success() && e.contains("unstable") && e.contains("--allow-unstable"),
+        "{e}"
+    );
+    assert!(!output.exists());
+    let forced = run(&["--allow-unstable"]);
+    assert!(
+        forced.status.success(),
+        "{}",
+        String::from_utf8_lossy(&forced.stderr)
+    );
+    let t = common::read_csv_columns(&output);
+    assert_eq!(t["force"].len(), r.time.len());
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dynfts"))
+        .args([
+            "simulate",
+            "--scenario",
+            "hammer",
+            "--gauge-position",
+            "0.05,0.12",
+            "--loads",
+            "force,moment",
+            "--modes",
+            "4",
+            "--estimator",
+            "seed",
+            "--allow-unstable",
+        ])
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(
+        !out.status.success() && stderr.contains("non-finite") && !stdout.contains("NaN"),
+        "{stdout}{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -312,7 +312,7 @@ fn score_all_multi(
     };
     let mut rows = Vec::new();
     for e in estimators(s) {
-        match estimate_with(s, e, model, dt, &r.strain) {
+        match estimate_with(s, e, model, dt, &r.strain, None) {
             Ok(super::invert::MultiEstimate {
                 loads: est,
                 report: json,
@@ -347,7 +347,7 @@ fn score_all_multi(
         .step_by(2)
         .filter(|a| *a <= 1024.0)
         .filter_map(|alpha| {
-            let est = estimate_with(s, Estimator::Seed { alpha }, model, dt, &r.strain)
+            let est = estimate_with(s, Estimator::Seed { alpha }, model, dt, &r.strain, None)
                 .ok()?
                 .loads;
             Some((alpha, row(String::new(), &est)))

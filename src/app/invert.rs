@@ -50,7 +50,8 @@ pub struct Inverted {
 /// How [`invert`] treats its record.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Options {
-    /// Invert even when eq. (12)'s inverse is unstable (h not minimum phase for N).
+    /// Invert even when eq. (12)'s inverse is unstable (h not minimum phase for N; several
+    /// gauges: its recursion's spectral radius above 1).
     pub allow_unstable: bool,
     /// The record's first seconds \[s\] are unloaded: subtract each gauge's mean over them.
     pub tare: Option<f64>,
@@ -116,7 +117,7 @@ pub fn invert(
     let mut inverted = if s.is_single() {
         invert_single(s, time, tau, strain[0], options.allow_unstable)
     } else {
-        invert_multi(s, time, tau, &strain)
+        invert_multi(s, time, tau, &strain, options.allow_unstable)
     }?;
     if tare.is_none() {
         inverted
@@ -195,7 +196,13 @@ fn invert_single(
     })
 }
 
-fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> Result<Inverted> {
+fn invert_multi(
+    s: &SensorConfig,
+    time: &[f64],
+    tau: f64,
+    strain: &[&[f64]],
+    allow_unstable: bool,
+) -> Result<Inverted> {
     let inverse = model(s, s.modes)?;
     let strain: Vec<Vec<f64>> = strain.iter().map(|c| c.to_vec()).collect();
     let MultiEstimate {
@@ -203,7 +210,7 @@ fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> 
         std,
         report: estimator,
         kalman,
-    } = estimate(s, &inverse, tau, &strain)?;
+    } = estimate(s, &inverse, tau, &strain, Some(allow_unstable))?;
     let mut std = std.unwrap_or_default();
     let mut parameter_directions = 0;
     if let (Some(cov), Some(settings), false) = (&s.covariance, kalman, std.is_empty()) {
@@ -213,17 +220,7 @@ fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> 
         };
         parameter_directions = with_parameter_std(s, cov, &mut std, run)?;
     }
-    if let Some((l, j)) = est
-        .iter()
-        .enumerate()
-        .find_map(|(l, e)| e.iter().position(|v| !v.is_finite()).map(|j| (l, j)))
-    {
-        return Err(Error::Numerical(format!(
-            "the {} estimate became non-finite at sample {j} (t = {} s)",
-            s.loads[l].name(),
-            time[j]
-        )));
-    }
+    finite_loads(s, &est, time)?;
     let quasi = quasi_static(&inverse, &strain)?;
     let loads: Vec<&'static str> = s.loads.iter().map(|l| l.name()).collect();
     let summary = format!(
@@ -245,6 +242,23 @@ fn invert_multi(s: &SensorConfig, time: &[f64], tau: f64, strain: &[&[f64]]) -> 
         tare: None,
         warnings: Vec::new(),
     })
+}
+
+/// Refuses estimates (one row per load) that became non-finite (a diverging inverse),
+/// naming the load and the sample's time \[s\].
+pub(super) fn finite_loads(s: &SensorConfig, est: &[Vec<f64>], time: &[f64]) -> Result<()> {
+    match est
+        .iter()
+        .enumerate()
+        .find_map(|(l, e)| e.iter().position(|v| !v.is_finite()).map(|j| (l, j)))
+    {
+        Some((l, j)) => Err(Error::Numerical(format!(
+            "the {} estimate became non-finite at sample {j} (t = {} s)",
+            s.loads[l].name(),
+            time[j]
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// The inverse model for a setup, refusing an unstable inverse unless allowed. Only eq.
@@ -307,14 +321,18 @@ pub fn model(s: &SensorConfig, modes: usize) -> Result<MultiModel> {
     Ok(model)
 }
 
-/// The estimates of every load (rows) from every gauge's strain, with a description.
+/// The estimates of every load (rows) from every gauge's strain, with a description. An
+/// unstable eq. (12) is inverted with `allow_unstable` = Some(true), and refused
+/// otherwise: with Some(false) the refusal names the option (`allow-unstable`), with None
+/// (a front end without it) it does not.
 pub fn estimate(
     s: &SensorConfig,
     model: &MultiModel,
     tau: f64,
     strain: &[Vec<f64>],
+    allow_unstable: Option<bool>,
 ) -> Result<MultiEstimate> {
-    estimate_with(s, s.estimator, model, tau, strain)
+    estimate_with(s, s.estimator, model, tau, strain, allow_unstable)
 }
 
 /// [`estimate`] with `estimator` instead of the configured one (the other settings, such
@@ -325,6 +343,7 @@ pub fn estimate_with(
     model: &MultiModel,
     tau: f64,
     strain: &[Vec<f64>],
+    allow_unstable: Option<bool>,
 ) -> Result<MultiEstimate> {
     let plain = |loads, report| MultiEstimate {
         loads,
@@ -371,7 +390,18 @@ pub fn estimate_with(
             })
         }
         Estimator::Seed { alpha } => {
-            let theta = MultiTheta::new(model, tau, alpha)?;
+            let theta = MultiTheta::allowing_unstable(model, tau, alpha)?;
+            match allow_unstable {
+                Some(true) => {}
+                None => theta.check_stable()?,
+                Some(false) => theta.check_stable().map_err(|e| match e {
+                    Error::Refused(m) => Error::Refused(format!(
+                        "{m}; or pass {} to invert anyway",
+                        s.name("allow-unstable")
+                    )),
+                    other => other,
+                })?,
+            }
             let json = serde_json::json!({
                 "estimator": "seed",
                 "alpha": alpha,

@@ -173,7 +173,7 @@ pub struct Request {
     pub scenario: Scenario,
     /// The rig.
     pub rig: RigSettings,
-    /// One gauge: invert even where h is not minimum phase for N.
+    /// Invert even where eq. (12) is unstable (as [`super::invert::Options::allow_unstable`]).
     pub allow_unstable: bool,
 }
 
@@ -491,7 +491,8 @@ fn several(s: &SensorConfig, r: &Request) -> Result<Several> {
         loads: dynamic,
         report: estimator,
         ..
-    } = estimate(s, &inverse, rig.dt, &rec.strain)?;
+    } = estimate(s, &inverse, rig.dt, &rec.strain, Some(r.allow_unstable))?;
+    super::invert::finite_loads(s, &dynamic, &rec.time)?;
     let quasi = quasi_static(&inverse, &rec.strain)?;
     let scores = s
         .loads

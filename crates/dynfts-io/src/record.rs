@@ -289,12 +289,6 @@ pub fn read_table_with_booleans(
     read_table_inner(source, input, expected, booleans, false, None)
 }
 
-/// [`read_table`], with `gaps` taking a data column's empty or non-finite field (`NaN`,
-/// `inf`) as NaN, for [`crate::gaps`] to fill; the time column stays strict.
-pub fn read_table_with_gaps(source: &str, input: impl BufRead) -> Result<Table> {
-    read_table_inner(source, input, None, &[], true, None)
-}
-
 /// Reads a table; with `wanted`, only the time and the columns so named (exactly or in
 /// any case) are parsed, and the others stay empty: a record's other channels are ignored,
 /// whatever they hold, and cost no parsing.

@@ -187,18 +187,6 @@ impl ModalModel {
         Ok(m)
     }
 
-    /// The physical beam, or a refusal naming `what` needs it (an experimental modal
-    /// model has no beam).
-    pub fn physical_beam(&self, what: &str) -> Result<&Beam> {
-        self.beam.as_ref().ok_or_else(|| {
-            Error::Refused(format!(
-                "{what} needs the physical beam (L, EI, m), and this is an experimental modal \
-                 model (natural frequencies, damping ratios and gains); use a beam model \
-                 (`identify --model beam`) for it"
-            ))
-        })
-    }
-
     /// The static strain per newton of the modes beyond N [strain/N] (the truncated
     /// modes' share of [`ModalModel::full_static_gain`]).
     pub fn static_residual(&self) -> f64 {

@@ -285,7 +285,8 @@ pub struct MultiAlphaChoice {
 /// [`choose_alpha`] for several gauges and loads: eq. (12)'s recursion is the LTI filter
 /// `H_alpha(z)` (m x p, [`MultiTheta::frequency_response`]) and the sampled plant
 /// `G_d(z)` (p x m, one exactly sampled channel per gauge and load). Each load's power
-/// spectrum is estimated from the alpha = 1/2 estimate as for one gauge, and load l's
+/// spectrum is estimated from the alpha = 1/2 estimate as for one gauge (from the least
+/// stable alpha of the grid where 1/2 is unstable for these gauges), and load l's
 /// expected squared error is `sum_f |(H G_d - I)_l|^2 S_u + sum_i |H_li|^2 sigma_i^2`
 /// (the loads taken as uncorrelated). Force and moment differ in units, so alpha
 /// minimises the sum of the loads' errors relative to their powers; for one load this
@@ -321,7 +322,15 @@ pub fn choose_alpha_multi(
     };
     let var: Vec<f64> = noise.iter().map(|l| l.sigma * l.sigma).collect();
     let (p, m) = (model.outputs(), model.inputs());
-    let reference = MultiTheta::new(model, tau, 0.5)?;
+    // The loads' spectra through eq. (12) at alpha = 1/2, or at the least alpha of the
+    // grid where 1/2 is unstable for these gauges.
+    let reference = match MultiTheta::allowing_unstable(model, tau, 0.5)? {
+        t if t.check_stable().is_ok() => t,
+        _ => alpha_grid()
+            .into_iter()
+            .find_map(|a| MultiTheta::new(model, tau, a).ok())
+            .ok_or_else(|| no_stable_alpha(tau))?,
+    };
     let estimate = reference.invert(strain);
     let first_period = 2.0 * std::f64::consts::PI / (model.omega[0] * tau);
     let longest = 1usize << (usize::BITS - 1 - n.leading_zeros());
@@ -431,7 +440,8 @@ enum Reference {
     General(GeneralReference),
 }
 
-/// eq. (12) at alpha = 1/2 for any gauges and loads, with its state `[x; u]` and the
+/// eq. (12) at alpha = 1/2 (or the least stable alpha of the grid) for any gauges and
+/// loads, with its state `[x; u]` and the
 /// previous strains.
 #[derive(Clone, Debug)]
 struct GeneralReference {
@@ -610,7 +620,7 @@ impl OnlineAlpha {
     /// tau \[s\] and [`online_alpha`]`(k)`, None where it is unstable (no candidate). It
     /// starts from the static equilibrium of strains `y0`, at the available grid point
     /// nearest `start`. `sigma` \[strain\] is every gauge's noise, None to estimate each.
-    /// Refused where no grid point is stable, or alpha = 1/2 (the reference) is not.
+    /// Refused where no grid point is stable.
     pub fn general(
         model: &MultiModel,
         tau: f64,
@@ -620,12 +630,10 @@ impl OnlineAlpha {
         grid: &[Option<MultiTheta>],
     ) -> Result<OnlineAlpha> {
         let (p, m) = (model.outputs(), model.inputs());
-        let Some(theta) = grid.first().cloned().flatten() else {
-            return Err(Error::Refused(format!(
-                "the automatic alpha estimates the loads' spectra with eq. (12) at alpha = \
-                 1/2, which is unstable for these gauges at tau = {tau} s; give a fixed \
-                 alpha, or run the Kalman filter"
-            )));
+        // The loads' spectra through the least stable alpha of the grid (1/2 where it is
+        // stable), as in the batch choice.
+        let Some(theta) = grid.iter().flatten().next().cloned() else {
+            return Err(no_stable_alpha(tau));
         };
         let y_prev = DVector::from_column_slice(y0);
         let mut w = DVector::zeros(2 * model.modes() + m);
@@ -649,12 +657,6 @@ impl OnlineAlpha {
             (g, h, ha)
         };
         o.fill_general(&responses, grid.iter().map(|t| t.is_some()));
-        if !o.available.iter().any(|a| *a) {
-            return Err(Error::Refused(format!(
-                "no alpha of the automatic choice's grid gives a stable eq. (12) at tau = \
-                 {tau} s"
-            )));
-        }
         o.chosen = o.nearest_available(start.min(ONLINE_GRID - 1));
         o.check_tables()?;
         Ok(o)
@@ -1084,6 +1086,14 @@ impl OnlineAlpha {
         o.rings_from(counters, &mut get)?;
         Ok(o)
     }
+}
+
+/// The refusal of the automatic alpha where no alpha of its grid gives a stable eq. (12).
+fn no_stable_alpha(tau: f64) -> Error {
+    Error::Refused(format!(
+        "no alpha of the automatic choice's grid gives a stable eq. (12) for these gauges at \
+         tau = {tau} s; move the gauges (dynfts design), or run the Kalman filter"
+    ))
 }
 
 /// A count read from a saved state, at most `max`.

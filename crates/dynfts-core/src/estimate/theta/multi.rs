@@ -29,6 +29,9 @@ pub struct MultiTheta {
     /// `[P Q1 Q0]` column-major, for the per-step product in one pass.
     g: Vec<f64>,
     radius: f64,
+    /// The sampling period \[s\] and alpha it was prepared for.
+    tau: f64,
+    alpha: f64,
     modes: usize,
     loads: usize,
     /// The N-mode static solve (m x p) and the modes, for the static start.
@@ -40,7 +43,14 @@ pub struct MultiTheta {
 impl MultiTheta {
     /// Prepares eq. (12) for `model` at tau \[s\] and alpha (theta = 1/2 + alpha).
     pub fn new(model: &MultiModel, tau: f64, alpha: f64) -> Result<MultiTheta> {
-        MultiTheta::with_combination(model, tau, alpha, None)
+        MultiTheta::build(model, tau, alpha, None, true)
+    }
+
+    /// [`MultiTheta::new`] without the refusal of an unstable recursion, for a caller that
+    /// was asked to invert anyway (`--allow-unstable`): the estimate then grows with
+    /// [`MultiTheta::spectral_radius`] per sample.
+    pub fn allowing_unstable(model: &MultiModel, tau: f64, alpha: f64) -> Result<MultiTheta> {
+        MultiTheta::build(model, tau, alpha, None, false)
     }
 
     /// [`MultiTheta::new`] with the gauges' equations combined by `combination` (m x p)
@@ -50,6 +60,16 @@ impl MultiTheta {
         tau: f64,
         alpha: f64,
         combination: Option<&DMatrix<f64>>,
+    ) -> Result<MultiTheta> {
+        MultiTheta::build(model, tau, alpha, combination, true)
+    }
+
+    fn build(
+        model: &MultiModel,
+        tau: f64,
+        alpha: f64,
+        combination: Option<&DMatrix<f64>>,
+        refuse_unstable: bool,
     ) -> Result<MultiTheta> {
         let theta = 0.5 + alpha;
         let (a, b, c) = model.matrices();
@@ -124,13 +144,10 @@ impl MultiTheta {
             .iter()
             .map(|l| l.norm())
             .fold(0.0, f64::max);
-        if radius.is_nan() || radius > 1.0 + 1e-9 {
-            return Err(Error::Refused(format!(
-                "eq. (12) with these gauges is unstable at tau = {tau} s, alpha = {alpha}: its \
-                 recursion has spectral radius {radius:.6} > 1 (a zero outside the left \
-                 half-plane, or the least squares of a tall system); raise alpha, move the \
-                 gauges (dynfts design), or use the Kalman filter"
-            )));
+        if radius.is_nan() {
+            return Err(Error::Numerical(
+                "eq. (12)'s recursion has no finite spectral radius".into(),
+            ));
         }
         let static_solve = gain
             .svd(true, true)
@@ -139,18 +156,38 @@ impl MultiTheta {
         let mut g = pm.as_slice().to_vec();
         g.extend_from_slice(q1.as_slice());
         g.extend_from_slice(q0.as_slice());
-        Ok(MultiTheta {
+        let theta = MultiTheta {
             g,
             p: pm,
             q1,
             q0,
             radius,
+            tau,
+            alpha,
             modes: model.modes(),
             loads: m,
             static_solve,
             omega: model.omega.clone(),
             input_gain: model.input_gain.clone(),
-        })
+        };
+        if refuse_unstable {
+            theta.check_stable()?;
+        }
+        Ok(theta)
+    }
+
+    /// Refuses an unstable recursion (spectral radius above 1), with the reason.
+    pub fn check_stable(&self) -> Result<()> {
+        let (tau, alpha, radius) = (self.tau, self.alpha, self.radius);
+        if radius > 1.0 + 1e-9 {
+            return Err(Error::Refused(format!(
+                "eq. (12) with these gauges is unstable at tau = {tau} s, alpha = {alpha}: its \
+                 recursion has spectral radius {radius:.6} > 1 (a zero outside the left \
+                 half-plane, or the least squares of a tall system); raise alpha, move the \
+                 gauges (dynfts design), or use the Kalman filter"
+            )));
+        }
+        Ok(())
     }
 
     /// One step into `next`: `P w + Q1 y + Q0 y_prev` (allocation-free). Rows go in
