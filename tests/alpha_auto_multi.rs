@@ -263,19 +263,25 @@ fn the_streaming_choice_for_two_gauges_lands_near_the_best_fixed_alpha() {
     }
 }
 
-#[test]
-fn the_streaming_choice_for_force_and_moment_survives_save_restore_and_bad_samples() {
-    // Force and moment from two gauges on the seed's steel strip as 40 finite elements
-    // on a stiff clamp, 16-bit.
+/// The seed's steel strip as 40 finite elements on a stiff clamp, struck by
+/// `fe_beam::IMPACTS` under `fe_beam::moment` for `duration` \[s\] at 2 kHz and 16 bits at
+/// `gauges` (h, c), and the steel preset's force-and-moment model of them with `modes`
+/// modes and `damping`.
+fn steel_strip(
+    gauges: &[(f64, f64)],
+    duration: f64,
+    seed: u64,
+    modes: usize,
+    damping: &Damping,
+) -> (fe_beam::LoadsRecord, MultiModel, f64) {
     let fe = FeBeam {
         clamp_translation: 1e6 * FeBeam::steel_on_compliant_clamp().clamp_translation,
         clamp_rotation: 1e6 * FeBeam::steel_on_compliant_clamp().clamp_rotation,
         tip_mass: 0.0,
         ..FeBeam::steel_on_compliant_clamp()
     };
-    let gauges = [(0.04, 1e-3), (0.135, 1e-3)];
-    let rec = Recording::at_16_bits(2000.0, 4.0, fe_beam::IMPACTS.to_vec(), 5);
-    let r = fe.record_loads(&gauges, &rec, &fe_beam::moment);
+    let rec = Recording::at_16_bits(2000.0, duration, fe_beam::IMPACTS.to_vec(), seed);
+    let r = fe.record_loads(gauges, &rec, &fe_beam::moment);
     let steel = dynfts::beam::steel();
     let model = MultiModel::new(
         &steel.beam,
@@ -287,11 +293,19 @@ fn the_streaming_choice_for_force_and_moment_survives_save_restore_and_bad_sampl
             })
             .collect::<Vec<_>>(),
         &[Load::Force, Load::Moment],
-        3,
-        &Damping::Structural,
+        modes,
+        damping,
     )
     .unwrap();
-    let dt = 1.0 / rec.rate;
+    (r, model, 1.0 / rec.rate)
+}
+
+#[test]
+fn the_streaming_choice_for_force_and_moment_survives_save_restore_and_bad_samples() {
+    // Force and moment from two gauges on the seed's steel strip as 40 finite elements
+    // on a stiff clamp, 16-bit.
+    let gauges = [(0.04, 1e-3), (0.135, 1e-3)];
+    let (r, model, dt) = steel_strip(&gauges, 4.0, 5, 3, &Damping::Structural);
     let (whole, alphas) = stream_auto(&model, dt, &r.strain, None);
     assert!(whole.iter().flatten().all(|v| v.is_finite()));
     // The choice has run (after 1024 samples) before the later cut; both cuts go on
@@ -321,31 +335,9 @@ fn the_streaming_choice_for_force_and_moment_survives_save_restore_and_bad_sampl
 #[test]
 fn the_choice_runs_where_alpha_one_half_is_unstable() {
     use dynfts::estimate::stream::{Stream, StreamMethod};
-    let fe = FeBeam {
-        clamp_translation: 1e6 * FeBeam::steel_on_compliant_clamp().clamp_translation,
-        clamp_rotation: 1e6 * FeBeam::steel_on_compliant_clamp().clamp_rotation,
-        tip_mass: 0.0,
-        ..FeBeam::steel_on_compliant_clamp()
-    };
     let gauges = [(0.05, 1e-3), (0.12, 1e-3)];
-    let rec = Recording::at_16_bits(2000.0, 2.0, fe_beam::IMPACTS.to_vec(), 9);
-    let r = fe.record_loads(&gauges, &rec, &fe_beam::moment);
-    let steel = dynfts::beam::steel();
-    let model = MultiModel::new(
-        &steel.beam,
-        &gauges
-            .iter()
-            .map(|(h, c)| Gauge {
-                position: *h,
-                strain_per_curvature: *c,
-            })
-            .collect::<Vec<_>>(),
-        &[Load::Force, Load::Moment],
-        4,
-        &Damping::Ratios(vec![0.006, 0.004, 0.008, 0.011]),
-    )
-    .unwrap();
-    let dt = 1.0 / rec.rate;
+    let damping = Damping::Ratios(vec![0.006, 0.004, 0.008, 0.011]);
+    let (r, model, dt) = steel_strip(&gauges, 2.0, 9, 4, &damping);
     let e = MultiTheta::new(&model, dt, 0.5).unwrap_err().to_string();
     assert!(e.contains("unstable"), "the premise: {e}");
     let truth = [&r.force, &r.moment];
