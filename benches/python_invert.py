@@ -8,13 +8,19 @@ command's wheel venv:
 
 It prints the seconds of each, and the ratio dynfts / lfilter.
 """
+import os
 import sys
 import time
 
-import numpy as np
-import scipy.signal
+# OpenBLAS's worker threads (started by numpy and scipy, unused by lfilter and by dynfts)
+# spin on a core after each call; on a small machine they take it from whichever side runs
+# next. One thread for both sides keeps the comparison about the two filters.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import dynfts
+import numpy as np  # noqa: E402
+import scipy.signal  # noqa: E402
+
+import dynfts  # noqa: E402
 
 
 def best(f, runs=5):
