@@ -6,8 +6,8 @@
 mod common;
 mod fe_beam;
 
+use dynfts::estimate::theta::MultiTheta;
 use dynfts::estimate::theta::alpha::{alpha_grid, choose_alpha_multi};
-use dynfts::estimate::theta::multi::MultiTheta;
 use dynfts::model::Damping;
 use dynfts::model::multi::{Gauge, Load, MultiModel};
 use fe_beam::{FeBeam, Recording};

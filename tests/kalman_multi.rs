@@ -158,8 +158,8 @@ fn one_gauge_and_the_force_is_the_single_gauge_filter() {
 
 #[test]
 fn eq_12_for_one_gauge_is_the_dense_reference_and_a_pair_inverts_where_one_gauge_cannot() {
+    use dynfts::estimate::theta::MultiTheta;
     use dynfts::estimate::theta::dense::invert_dense;
-    use dynfts::estimate::theta::multi::MultiTheta;
     use dynfts::model::ModalModel;
     let u = beam::unit();
     let r = {
@@ -302,7 +302,7 @@ fn eq_12_for_one_gauge_is_the_dense_reference_and_a_pair_inverts_where_one_gauge
 
 #[test]
 fn eq_12_for_force_and_moment_follows_the_zeros_of_the_square_system() {
-    use dynfts::estimate::theta::multi::MultiTheta;
+    use dynfts::estimate::theta::MultiTheta;
     let u = beam::unit();
     let gauge = |h: f64| Gauge {
         position: h,
@@ -342,7 +342,7 @@ fn eq_12_for_force_and_moment_follows_the_zeros_of_the_square_system() {
 fn the_stream_equals_the_batch_estimators_and_survives_save_and_restore() {
     use dynfts::estimate::kalman::MultiSettings;
     use dynfts::estimate::stream::{Stream, StreamMethod};
-    use dynfts::estimate::theta::multi::MultiTheta;
+    use dynfts::estimate::theta::MultiTheta;
     use dynfts::model::sampled::Hold;
     let u = beam::unit();
     let gauge = |h: f64| Gauge {

@@ -13,8 +13,8 @@ mod fe_beam;
 use dynfts::estimate::kalman::{Kalman, MultiKalman, MultiSettings, tune};
 use dynfts::estimate::kalman::{KalmanEstimator, KalmanSettings};
 use dynfts::estimate::stream::{Stream, StreamMethod};
-use dynfts::estimate::theta::Inverter;
-use dynfts::estimate::theta::multi::MultiTheta;
+use dynfts::estimate::theta::MultiTheta;
+use dynfts::estimate::theta::{Eq12, Inverter};
 use dynfts::model::multi::{Gauge, Load, MultiModel};
 use dynfts::model::sampled::Hold;
 use dynfts::model::{Damping, ModalModel};
@@ -231,6 +231,50 @@ fn the_kalman_filter_of_any_gauges_runs_the_scalar_kernel_for_one_gauge() {
         e.contains("noise_std") && e.contains("one per gauge"),
         "{e}"
     );
+}
+
+/// `Eq12`, eq. (12) for any gauges and loads, runs the modal kernel at p = m = 1: its
+/// estimates are `Inverter`'s to the bit and the p x m recursion's (`Eq12::multivariable`)
+/// to round-off, with the recursion's spectral radius; and one stability rule refuses a
+/// gauge that is not minimum phase (the unit beam at h = 0.5 with N = 4, errata), which
+/// `allowing_unstable` inverts anyway.
+#[test]
+fn eq12_of_any_gauges_runs_the_modal_kernel_for_one_gauge() {
+    let y = record();
+    let (one, general) = models();
+    let rows = [y.clone()];
+    for alpha in [0.5, 2.0] {
+        let mut front = Eq12::new(&general, TAU, alpha).unwrap();
+        let a = front.invert(&rows);
+        let kernel = Inverter::new(&one, TAU, alpha).unwrap().invert(&y);
+        assert!(
+            a[0].iter()
+                .zip(&kernel)
+                .all(|(x, k)| x.to_bits() == k.to_bits()),
+            "alpha {alpha}"
+        );
+        let mut reference = Eq12::multivariable(&general, TAU, alpha).unwrap();
+        let e = worst_relative(&a[0], &reference.invert(&rows)[0]);
+        assert!(e < 1e-11, "alpha {alpha}: relative difference {e:e}");
+        assert_eq!(front.spectral_radius(), reference.spectral_radius());
+        assert!(front.spectral_radius() < 1.0);
+    }
+    let unit = dynfts::beam::unit();
+    let gauge = [Gauge {
+        position: 0.5,
+        strain_per_curvature: unit.strain_per_curvature,
+    }];
+    let four =
+        MultiModel::new(&unit.beam, &gauge, &[Load::Force], 4, &Damping::Structural).unwrap();
+    let e = Eq12::new(&four, 1e-3, 0.5).unwrap_err().to_string();
+    assert!(
+        e.contains("unstable") && e.contains("spectral radius"),
+        "{e}"
+    );
+    let mut forced = Eq12::allowing_unstable(&four, 1e-3, 0.5).unwrap();
+    assert!(forced.spectral_radius() > 1.0);
+    let short: Vec<f64> = (0..50).map(|j| 1e-3 * (j as f64 * 0.1).sin()).collect();
+    assert_eq!(forced.invert(&[short])[0].len(), 50);
 }
 
 /// A stream's loads over `y` (one per sample; the first load) and its saved state.

@@ -9,8 +9,8 @@ use crate::design::require_minimum_phase;
 use crate::error::{Error, Result};
 use crate::estimate::Estimator;
 use crate::estimate::kalman::Kalman;
+use crate::estimate::theta::Eq12;
 use crate::estimate::theta::alpha::choose_alpha_multi;
-use crate::estimate::theta::multi::MultiTheta;
 use crate::estimate::theta::quasi_static_force;
 use crate::model::ModalModel;
 use crate::model::multi::{Load, MultiModel};
@@ -390,7 +390,7 @@ pub fn estimate_with(
             })
         }
         Estimator::Seed { alpha } => {
-            let theta = MultiTheta::allowing_unstable(model, tau, alpha)?;
+            let mut theta = Eq12::allowing_unstable(model, tau, alpha)?;
             match allow_unstable {
                 Some(true) => {}
                 None => theta.check_stable()?,
@@ -422,7 +422,7 @@ pub fn estimate_with(
                     s.name("noise-std")
                 ))
             })?;
-            let theta = MultiTheta::new(model, tau, choice.alpha)?;
+            let mut theta = Eq12::new(model, tau, choice.alpha)?;
             let json = serde_json::json!({
                 "estimator": "seed",
                 "alpha": choice.alpha,

@@ -6,9 +6,9 @@
 use super::{StepError, StreamMethod, nearest_on_grid};
 use crate::error::{Error, Result};
 use crate::estimate::kalman::MultiKalman;
+use crate::estimate::theta::MultiTheta;
 use crate::estimate::theta::TAU_MATCH;
 use crate::estimate::theta::alpha::{ONLINE_GRID, OnlineAlpha, online_alpha};
-use crate::estimate::theta::multi::MultiTheta;
 use crate::model::multi::MultiModel;
 use nalgebra::{DMatrix, DVector};
 

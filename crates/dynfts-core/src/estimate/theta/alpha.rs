@@ -16,7 +16,7 @@
 //! it uses the model and the noise level, never the true force.
 
 use crate::error::{Error, Result};
-use crate::estimate::theta::multi::MultiTheta;
+use crate::estimate::theta::MultiTheta;
 use crate::estimate::theta::{ALPHA, Inverter};
 use crate::model::ModalModel;
 use crate::model::multi::MultiModel;

@@ -8,18 +8,25 @@
 //! Each (tau, alpha) is prepared once and cached, so alpha may change at every step and a
 //! step allocates nothing. The kernel is the decoupled modal form of [`modal`]; the dense
 //! map of [`dense`] is the reference and the fallback where the modal form is refused.
+//!
+//! One eq. (12) for any gauges and loads: [`Eq12`] runs this one-gauge kernel
+//! ([`Inverter`]) for one gauge with the force, bit for bit, and the p x m recursion
+//! ([`MultiTheta`], module `general`) for several gauges or the moment. Both kernels are
+//! public for code that steps one directly.
 
 pub mod alpha;
 pub mod dense;
 mod forward;
+mod general;
 mod lanes;
 pub mod modal;
-pub mod multi;
 
 pub use forward::theta_scheme_strain;
+pub use general::MultiTheta;
 
 use crate::error::{Error, Result};
 use crate::model::ModalModel;
+use crate::model::multi::MultiModel;
 use crate::validate::{Bound, check_count};
 use dense::DenseMap;
 use modal::ModalMap;
@@ -585,6 +592,86 @@ impl Inverter {
                     *o = self.step(*y).force;
                 }
             }
+        }
+    }
+}
+
+/// Eq. (12) for any gauges and loads (module docs), for whole records; a stream of
+/// samples is [`crate::estimate::stream::Stream`]. Stability is one rule for every
+/// configuration: the spectral radius of the recursion, at most 1.
+#[derive(Clone, Debug)]
+pub struct Eq12 {
+    back_end: BackEnd,
+    radius: f64,
+}
+
+#[derive(Clone, Debug)]
+enum BackEnd {
+    One(Box<Inverter>),
+    Several(Box<MultiTheta>),
+}
+
+impl Eq12 {
+    /// Eq. (12) for `model` at tau \[s\] and alpha, refused where its recursion is
+    /// unstable: one gauge with the force on the modal kernel, the rest on the p x m
+    /// recursion.
+    pub fn new(model: &MultiModel, tau: f64, alpha: f64) -> Result<Eq12> {
+        let e = Eq12::allowing_unstable(model, tau, alpha)?;
+        e.check_stable()?;
+        Ok(e)
+    }
+
+    /// [`Eq12::new`] without the refusal of an unstable recursion, for a caller that was
+    /// asked to invert anyway: the estimate then grows with the spectral radius per
+    /// sample.
+    pub fn allowing_unstable(model: &MultiModel, tau: f64, alpha: f64) -> Result<Eq12> {
+        let general = MultiTheta::allowing_unstable(model, tau, alpha)?;
+        let radius = general.spectral_radius();
+        let back_end = match model.single_channel() {
+            Some(channel) => BackEnd::One(Box::new(Inverter::new(&channel, tau, alpha)?)),
+            None => BackEnd::Several(Box::new(general)),
+        };
+        Ok(Eq12 { back_end, radius })
+    }
+
+    /// The p x m recursion at any gauges and loads, one gauge with the force included
+    /// (the reference the modal kernel is tested against), refused where unstable.
+    pub fn multivariable(model: &MultiModel, tau: f64, alpha: f64) -> Result<Eq12> {
+        let general = MultiTheta::new(model, tau, alpha)?;
+        Ok(Eq12 {
+            radius: general.spectral_radius(),
+            back_end: BackEnd::Several(Box::new(general)),
+        })
+    }
+
+    /// The spectral radius of the recursion \[1\] (the estimate's growth per sample
+    /// where it is above 1).
+    pub fn spectral_radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// Refuses an unstable recursion (spectral radius above 1), with the reason.
+    pub fn check_stable(&self) -> Result<()> {
+        match &self.back_end {
+            BackEnd::Several(t) => t.check_stable(),
+            BackEnd::One(i) if self.radius > 1.0 + 1e-9 => Err(Error::Refused(format!(
+                "eq. (12) is unstable at tau = {} s, alpha = {}: its recursion has spectral \
+                 radius {:.6} > 1 (a zero of the gauge outside the left half-plane); raise \
+                 alpha, move the gauge (dynfts design), or use the Kalman filter",
+                i.tau(),
+                i.alpha(),
+                self.radius
+            ))),
+            BackEnd::One(_) => Ok(()),
+        }
+    }
+
+    /// Each load's estimate [N, N m] (rows) from `strain` (one row per gauge), sample j
+    /// for strain sample j, each record from its static start.
+    pub fn invert(&mut self, strain: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        match &mut self.back_end {
+            BackEnd::One(i) => strain.iter().take(1).map(|s| i.invert(s)).collect(),
+            BackEnd::Several(t) => t.invert(strain),
         }
     }
 }
