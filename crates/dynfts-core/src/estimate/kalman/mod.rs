@@ -179,24 +179,31 @@ impl Kalman {
         }
     }
 
-    /// Each load's estimate [N, N m] (rows) from `strain` (one row per gauge), sample j
-    /// for strain sample j.
+    /// Each load's estimate [N, N m] (rows) from `strain` (one row per gauge; panics
+    /// otherwise), sample j for strain sample j.
     pub fn invert(&mut self, strain: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        assert_eq!(
+            strain.len(),
+            self.settings.noise_std.len(),
+            "one row per gauge"
+        );
         match &mut self.back_end {
-            BackEnd::One(k) => strain.iter().take(1).map(|s| k.invert(s)).collect(),
+            BackEnd::One(k) => vec![k.invert(&strain[0])],
             BackEnd::Several(k) => k.invert(strain),
         }
     }
 
     /// Each load's standard deviation per sample [N, N m]: the posterior widened where
-    /// the record departs from the filter's model (one rule for every kernel).
+    /// the record departs from the filter's model (one rule for every kernel). One row
+    /// of `strain` per gauge; panics otherwise.
     pub fn load_std_widened(&mut self, strain: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        assert_eq!(
+            strain.len(),
+            self.settings.noise_std.len(),
+            "one row per gauge"
+        );
         match &mut self.back_end {
-            BackEnd::One(k) => strain
-                .iter()
-                .take(1)
-                .map(|s| k.force_std_widened(s))
-                .collect(),
+            BackEnd::One(k) => vec![k.force_std_widened(&strain[0])],
             BackEnd::Several(k) => k.load_std_widened(strain),
         }
     }

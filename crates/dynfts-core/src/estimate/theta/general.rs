@@ -176,6 +176,11 @@ impl MultiTheta {
         Ok(theta)
     }
 
+    /// Gauges p (the strains a step takes).
+    pub fn gauges(&self) -> usize {
+        self.q1.ncols()
+    }
+
     /// Refuses an unstable recursion (spectral radius above 1), with the reason.
     pub fn check_stable(&self) -> Result<()> {
         let (tau, alpha, radius) = (self.tau, self.alpha, self.radius);

@@ -666,12 +666,18 @@ impl Eq12 {
         }
     }
 
-    /// Each load's estimate [N, N m] (rows) from `strain` (one row per gauge), sample j
-    /// for strain sample j, each record from its static start.
+    /// Each load's estimate [N, N m] (rows) from `strain` (one row per gauge; panics
+    /// otherwise), sample j for strain sample j, each record from its static start.
     pub fn invert(&mut self, strain: &[Vec<f64>]) -> Vec<Vec<f64>> {
         match &mut self.back_end {
-            BackEnd::One(i) => strain.iter().take(1).map(|s| i.invert(s)).collect(),
-            BackEnd::Several(t) => t.invert(strain),
+            BackEnd::One(i) => {
+                assert_eq!(strain.len(), 1, "one row per gauge");
+                vec![i.invert(&strain[0])]
+            }
+            BackEnd::Several(t) => {
+                assert_eq!(strain.len(), t.gauges(), "one row per gauge");
+                t.invert(strain)
+            }
         }
     }
 }
