@@ -264,11 +264,12 @@ fn the_streaming_choice_for_two_gauges_lands_near_the_best_fixed_alpha() {
 }
 
 /// The seed's steel strip as 40 finite elements on a stiff clamp, struck by
-/// `fe_beam::IMPACTS` under `fe_beam::moment` for `duration` \[s\] at 2 kHz and 16 bits at
-/// `gauges` (h, c), and the steel preset's force-and-moment model of them with `modes`
-/// modes and `damping`.
+/// `fe_beam::IMPACTS` (and with the moment among `loads`, under `fe_beam::moment`) for
+/// `duration` \[s\] at 2 kHz and 16 bits at `gauges` (h, c), and the steel preset's model
+/// of them for `loads` with `modes` modes and `damping`.
 fn steel_strip(
     gauges: &[(f64, f64)],
+    loads: &[Load],
     duration: f64,
     seed: u64,
     modes: usize,
@@ -281,7 +282,13 @@ fn steel_strip(
         ..FeBeam::steel_on_compliant_clamp()
     };
     let rec = Recording::at_16_bits(2000.0, duration, fe_beam::IMPACTS.to_vec(), seed);
-    let r = fe.record_loads(gauges, &rec, &fe_beam::moment);
+    let none = |_: f64| 0.0;
+    let moment: &dyn Fn(f64) -> f64 = if loads.contains(&Load::Moment) {
+        &fe_beam::moment
+    } else {
+        &none
+    };
+    let r = fe.record_loads(gauges, &rec, moment);
     let steel = dynfts::beam::steel();
     let model = MultiModel::new(
         &steel.beam,
@@ -292,7 +299,7 @@ fn steel_strip(
                 strain_per_curvature: *c,
             })
             .collect::<Vec<_>>(),
-        &[Load::Force, Load::Moment],
+        loads,
         modes,
         damping,
     )
@@ -305,7 +312,8 @@ fn the_streaming_choice_for_force_and_moment_survives_save_restore_and_bad_sampl
     // Force and moment from two gauges on the seed's steel strip as 40 finite elements
     // on a stiff clamp, 16-bit.
     let gauges = [(0.04, 1e-3), (0.135, 1e-3)];
-    let (r, model, dt) = steel_strip(&gauges, 4.0, 5, 3, &Damping::Structural);
+    let both = [Load::Force, Load::Moment];
+    let (r, model, dt) = steel_strip(&gauges, &both, 4.0, 5, 3, &Damping::Structural);
     let (whole, alphas) = stream_auto(&model, dt, &r.strain, None);
     assert!(whole.iter().flatten().all(|v| v.is_finite()));
     // The choice has run (after 1024 samples) before the later cut; both cuts go on
@@ -327,26 +335,23 @@ fn the_streaming_choice_for_force_and_moment_survives_save_restore_and_bad_sampl
     );
 }
 
-/// Where eq. (12) at alpha = 1/2 is unstable for the gauges (the steel strip's gauges at
-/// 0.05 and 0.12 m with N = 4 at 2 kHz, force and moment), the automatic alpha takes
-/// the loads' spectra through the least stable alpha of its grid: the batch choice lands
-/// near the best stable fixed alpha that the true loads know, and the stream runs from
-/// the first stable grid point. Both were refused before. The record is the FE strip's.
+/// Where eq. (12) at alpha = 1/2 is unstable for the gauges, the automatic alpha takes the
+/// loads' spectra through the least stable alpha of its grid: the batch choice lands near
+/// the best stable fixed alpha that the true force knows, and the stream runs at stable
+/// grid points. Both were refused before. The gauges are a tall pair for the force alone
+/// (0.02 and 0.05 m on the steel strip, N = 3, 2 kHz): no finite zeros, so minimum phase,
+/// but the least squares of the pair make the recursion unstable at 1/2. The record is the
+/// FE strip's.
 #[test]
 fn the_choice_runs_where_alpha_one_half_is_unstable() {
     use dynfts::estimate::stream::{Stream, StreamMethod};
-    let gauges = [(0.05, 1e-3), (0.12, 1e-3)];
-    let damping = Damping::Ratios(vec![0.006, 0.004, 0.008, 0.011]);
-    let (r, model, dt) = steel_strip(&gauges, 2.0, 9, 4, &damping);
+    let gauges = [(0.02, 1e-3), (0.05, 1e-3)];
+    let damping = Damping::Ratios(vec![0.006, 0.004, 0.008]);
+    let (r, model, dt) = steel_strip(&gauges, &[Load::Force], 2.0, 9, 3, &damping);
+    assert!(dynfts::design::is_minimum_phase(&model).unwrap());
     let e = MultiTheta::new(&model, dt, 0.5).unwrap_err().to_string();
     assert!(e.contains("unstable"), "the premise: {e}");
-    let truth = [&r.force, &r.moment];
-    // The batch criterion's own measure: each load's error relative to its power, summed.
-    let score = |est: &[Vec<f64>]| -> f64 {
-        (0..2)
-            .map(|l| common::rel_rms(&est[l], truth[l]).powi(2))
-            .sum::<f64>()
-    };
+    let score = |est: &[Vec<f64>]| common::rel_rms(&est[0], &r.force);
     let choice = choose_alpha_multi(&model, dt, &r.strain, None).unwrap();
     let chosen = score(
         &MultiTheta::new(&model, dt, choice.alpha)
@@ -369,18 +374,18 @@ fn the_choice_runs_where_alpha_one_half_is_unstable() {
         choice.alpha
     );
     assert!(
-        choice.alpha > 0.5 && chosen <= 1.5 * best,
+        choice.alpha > 0.5 && chosen <= 1.25 * best,
         "{chosen} vs {best}"
     );
     // The stream: built, stepped through the record, every estimate finite.
     let method = StreamMethod::SeedAuto { noise_std: 0.0 };
     let mut s = Stream::new(model.clone(), method, 0.5).unwrap();
     let y = |j: usize| [r.strain[0][j], r.strain[1][j]];
-    let mut out = [0.0; 2];
+    let mut out = [0.0; 1];
     s.start(&y(0), &mut out);
     for j in 1..r.strain[0].len() {
         s.step(&y(j), dt, 0.5, &mut out).unwrap();
-        assert!(out.iter().all(|v| v.is_finite()), "sample {j}");
+        assert!(out[0].is_finite(), "sample {j}");
         assert!(s.alpha_active(0.5) > 0.5, "sample {j}: a stable grid point");
     }
 }

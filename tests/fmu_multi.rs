@@ -434,3 +434,61 @@ fn the_experimental_model_of_two_gauges_and_the_moment_is_the_librarys() {
         assert!(max_rel(&got, &beam_run, l) > 1e-3, "load {l}");
     }
 }
+
+/// `alphaAuto` with two gauges where eq. (12) at alpha = 1/2 is unstable: a tall pair for
+/// the force alone (the steel strip's gauges at 0.02 and 0.05 m, N = 3; minimum phase, but
+/// the pair's least squares make the recursion unstable at 1/2). The FMU was refused at
+/// its first step; it now runs the automatic choice from the least stable grid alpha, as
+/// the library's stream does, every output finite, through a serialised state.
+#[test]
+fn alpha_auto_runs_where_alpha_one_half_is_unstable() {
+    let s = beam::steel();
+    let gauges = [
+        Gauge {
+            position: 0.02,
+            strain_per_curvature: s.strain_per_curvature,
+        },
+        Gauge {
+            position: 0.05,
+            strain_per_curvature: 0.001,
+        },
+    ];
+    let pair =
+        |n| MultiModel::new(&s.beam, &gauges, &[Load::Force], n, &Damping::Structural).unwrap();
+    let model = pair(3);
+    assert!(dynfts::estimate::theta::MultiTheta::new(&model, 0.0005, 0.5).is_err());
+    let rig = MultiRig {
+        force_scenario: dynfts::rig::Scenario::Hammer,
+        dt: 0.0005,
+        duration: 1.2,
+        force_amplitude: 20.0,
+        moment_amplitude: 0.0,
+        adc_bits: Some(16),
+        adc_range: None,
+        noise: None,
+        force_adc_bits: None,
+        seed: 5,
+    };
+    let rec = rig.record(&pair(12)).unwrap();
+    let y = |j: usize| [rec.strain[0][j], rec.strain[1][j]];
+    let mut lib = Stream::new(model, StreamMethod::SeedAuto { noise_std: 0.0 }, 0.5).unwrap();
+    let mut want = vec![[0.0; 1]];
+    lib.start(&y(0), &mut want[0]);
+    for j in 1..rec.time.len() {
+        let mut out = [0.0; 1];
+        lib.step(&y(j), rig.dt, 0.5, &mut out).unwrap();
+        want.push(out);
+    }
+    let got = fmu_run(
+        &[(GAUGES, 2), (ALPHA_AUTO, 1)],
+        &[(5, 0.02), (G2_POSITION, 0.05)],
+        &y,
+        rec.time.len(),
+        rig.dt,
+    );
+    let scale = want.iter().fold(0.0f64, |m, w| m.max(w[0].abs()));
+    for (j, (g, w)) in got.iter().zip(&want).enumerate() {
+        assert!(g.iter().all(|v| v.is_finite()), "sample {j}");
+        assert!((g[0] - w[0]).abs() <= 1e-12 * scale, "force {j}");
+    }
+}

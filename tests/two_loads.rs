@@ -99,8 +99,9 @@ fn both_loads_with_the_impacts_kept_while_the_moment_varies() {
 }
 
 /// `--allow-unstable` with several gauges, as with one: the steel strip's gauges at 0.05
-/// and 0.12 m with N = 4 make eq. (12) at alpha = 1/2 unstable at 2 kHz. `invert` refuses
-/// it naming the option, and inverts with it (a 200-sample stretch of the FE strip's
+/// and 0.12 m with N = 4, force and moment, are not minimum phase (an invariant zero at
+/// +2.5e3 rad/s). `invert` refuses eq. (12) there naming the zero and the option, fixed
+/// alpha or automatic, and inverts with the option (a 200-sample stretch of the FE strip's
 /// record, whose estimate grows but stays finite); `simulate` with it reports the
 /// divergence instead of printing NaN.
 #[test]
@@ -145,13 +146,18 @@ fn allow_unstable_takes_several_gauges_and_a_divergence_is_an_error() {
             .output()
             .unwrap()
     };
-    let refused = run(&[]);
-    let e = String::from_utf8_lossy(&refused.stderr);
-    assert!(
-        !refused.status.success() && e.contains("unstable") && e.contains("--allow-unstable"),
-        "{e}"
-    );
-    assert!(!output.exists());
+    for alpha in ["0.5", "auto"] {
+        let refused = run(&["--alpha", alpha]);
+        let e = String::from_utf8_lossy(&refused.stderr);
+        assert!(
+            !refused.status.success()
+                && e.contains("not minimum phase")
+                && e.contains("rad/s >= 0")
+                && e.contains("--allow-unstable"),
+            "{alpha}: {e}"
+        );
+        assert!(!output.exists());
+    }
     let forced = run(&["--allow-unstable"]);
     assert!(
         forced.status.success(),

@@ -390,6 +390,7 @@ pub fn estimate_with(
             })
         }
         Estimator::Seed { alpha } => {
+            require_minimum_phase_multi(s, model, allow_unstable)?;
             let mut theta = Eq12::allowing_unstable(model, tau, alpha)?;
             match allow_unstable {
                 Some(true) => {}
@@ -414,6 +415,7 @@ pub fn estimate_with(
             serde_json::json!({"estimator": "quasi-static"}),
         )),
         Estimator::SeedAuto => {
+            require_minimum_phase_multi(s, model, allow_unstable)?;
             let choice = choose_alpha_multi(model, tau, strain, s.noise_std).map_err(|e| {
                 Error::Refused(format!(
                     "{}: {e}; give a fixed {} (or {})",
@@ -435,6 +437,42 @@ pub fn estimate_with(
             Ok(plain(theta.invert(strain), json))
         }
     }
+}
+
+/// Refuses eq. (12) for gauges that are not minimum phase (an invariant zero in the right
+/// half-plane: its inverse diverges, and the larger alphas that damp the recursion into
+/// stability distort the estimate instead), as for one gauge ([`inverse_model`]), unless
+/// `allow_unstable` is Some(true); with Some(false) the refusal names that option.
+fn require_minimum_phase_multi(
+    s: &SensorConfig,
+    model: &MultiModel,
+    allow_unstable: Option<bool>,
+) -> Result<()> {
+    if allow_unstable == Some(true) || crate::design::is_minimum_phase(model)? {
+        return Ok(());
+    }
+    let zero = model.max_zero_real()?.unwrap_or(f64::NAN);
+    let mut m = format!(
+        "these gauges ({}) are not minimum phase with N = {} and the loads {}: an invariant zero has \
+         real part {zero:.6e} rad/s >= 0, so eq. (12)'s inverse would diverge; find \
+         admissible positions with `dynfts design`, lower {}, or use the Kalman filter",
+        s.gauges
+            .iter()
+            .map(|g| format!("{} m", g.position))
+            .collect::<Vec<_>>()
+            .join(", "),
+        model.modes(),
+        s.loads
+            .iter()
+            .map(|l| l.name())
+            .collect::<Vec<_>>()
+            .join(", "),
+        s.name("modes")
+    );
+    if allow_unstable == Some(false) {
+        m += &format!("; or pass {} to invert anyway", s.name("allow-unstable"));
+    }
+    Err(Error::Refused(m))
 }
 
 /// What [`estimate`] gives for several gauges or the moment.

@@ -352,8 +352,8 @@ def test_invert_of_two_gauges_equals_the_cli_bit_for_bit(tmp_path):
 
 
 def test_allow_unstable_takes_two_gauges_as_the_cli_does(tmp_path):
-    # The steel strip's gauges at 0.05 and 0.12 m with N = 4: eq. (12) at alpha = 1/2 is
-    # unstable at 2 kHz. Refused, naming the keyword; inverted with it, as the CLI does (a
+    # The steel strip's gauges at 0.05 and 0.12 m with N = 4, force and moment, are not
+    # minimum phase. Refused, naming the keyword; inverted with it, as the CLI does (a
     # 0.1 s record, whose estimate grows but stays finite).
     h = "0.05,0.12"
     table, out = tmp_path / "sim.csv", tmp_path / "inv.csv"
@@ -362,7 +362,7 @@ def test_allow_unstable_takes_two_gauges_as_the_cli_does(tmp_path):
     rec = read_csv(table)
     args = dict(strain=np.vstack([rec["strain_1"], rec["strain_2"]]), time=rec["time"],
                 gauge_position=[0.05, 0.12], loads=["force", "moment"], modes=4, estimator="seed")
-    with pytest.raises(ValueError, match=r"unstable.*allow_unstable"):
+    with pytest.raises(ValueError, match=r"not minimum phase.*allow_unstable"):
         dynfts.invert(**args)
     res = cli("invert", "--input", table, "--output", out, "--gauge-position", h, "--loads",
               "force,moment", "--modes", "4", "--estimator", "seed", "--allow-unstable")

@@ -597,8 +597,11 @@ impl Inverter {
 }
 
 /// Eq. (12) for any gauges and loads (module docs), for whole records; a stream of
-/// samples is [`crate::estimate::stream::Stream`]. Stability is one rule for every
-/// configuration: the spectral radius of the recursion, at most 1.
+/// samples is [`crate::estimate::stream::Stream`]. Its refusal is one numerical rule for
+/// every configuration: the spectral radius of the recursion, at most 1. The paper's
+/// condition, minimum phase ([`crate::design::is_minimum_phase`]), is the front ends' to
+/// check: a large alpha can damp the recursion of gauges that are not minimum phase into
+/// stability, and distorts the estimate instead.
 #[derive(Clone, Debug)]
 pub struct Eq12 {
     back_end: BackEnd,
