@@ -50,8 +50,8 @@ pub struct Inverted {
 /// How [`invert`] treats its record.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Options {
-    /// Invert even when eq. (12)'s inverse is unstable (h not minimum phase for N; several
-    /// gauges: its recursion's spectral radius above 1).
+    /// Invert even when eq. (12)'s inverse is unstable: the gauges not minimum phase for N
+    /// (or, with several, its recursion's spectral radius above 1).
     pub allow_unstable: bool,
     /// The record's first seconds \[s\] are unloaded: subtract each gauge's mean over them.
     pub tare: Option<f64>,

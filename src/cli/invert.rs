@@ -16,8 +16,8 @@ pub struct InvertArgs {
     /// filter); row j is the estimate for sample j.
     #[arg(long)]
     pub output: std::path::PathBuf,
-    /// Invert even when eq. (12) is unstable: h not minimum phase for N (several gauges:
-    /// its recursion's spectral radius above 1). The estimate may diverge.
+    /// Invert even when eq. (12) is unstable: the gauges not minimum phase for N (or,
+    /// with several, its recursion's spectral radius above 1). The estimate may diverge.
     #[arg(long)]
     pub allow_unstable: bool,
     #[command(flatten)]

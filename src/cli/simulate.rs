@@ -20,8 +20,8 @@ pub struct SimulateArgs {
     pub scenario: Scenario,
     #[command(flatten)]
     pub rig: RigArgs,
-    /// Invert even when eq. (12) is unstable: h not minimum phase for N (several gauges:
-    /// its recursion's spectral radius above 1). The estimate may diverge.
+    /// Invert even when eq. (12) is unstable: the gauges not minimum phase for N (or,
+    /// with several, its recursion's spectral radius above 1). The estimate may diverge.
     #[arg(long)]
     pub allow_unstable: bool,
     /// Emit the metrics as JSON on stdout.
