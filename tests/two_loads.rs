@@ -11,17 +11,22 @@ use fe_beam::{FeBeam, Recording};
 
 use fe_beam::{IMPACTS, impact_ratios, moment};
 
-#[test]
-fn both_loads_with_the_impacts_kept_while_the_moment_varies() {
-    let dir = std::env::temp_dir().join(format!("dynfts-two-loads-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let beam = FeBeam {
+/// The seed's steel strip on a clamp 10^9 times stiffer than the compliant one, bare.
+fn stiff_strip() -> FeBeam {
+    FeBeam {
         clamp_translation: 1e9 * 250.0,
         clamp_rotation: 1e9 * 0.667,
         tip_mass: 0.0,
         tip_inertia: 0.0,
         ..FeBeam::steel_on_compliant_clamp()
-    };
+    }
+}
+
+#[test]
+fn both_loads_with_the_impacts_kept_while_the_moment_varies() {
+    let dir = std::env::temp_dir().join(format!("dynfts-two-loads-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let beam = stiff_strip();
     let gauges = [(0.03, 1e-3), (0.15, -0.8e-3)];
     let rate = 2000.0;
     let rec = Recording {
@@ -108,13 +113,7 @@ fn both_loads_with_the_impacts_kept_while_the_moment_varies() {
 fn allow_unstable_takes_several_gauges_and_a_divergence_is_an_error() {
     let dir = std::env::temp_dir().join(format!("dynfts-unstable-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let beam = FeBeam {
-        clamp_translation: 1e9 * 250.0,
-        clamp_rotation: 1e9 * 0.667,
-        tip_mass: 0.0,
-        tip_inertia: 0.0,
-        ..FeBeam::steel_on_compliant_clamp()
-    };
+    let beam = stiff_strip();
     let gauges = [(0.05, 1e-3), (0.12, 1e-3)];
     let rec = Recording::at_16_bits(2000.0, 0.1, IMPACTS[..1].to_vec(), 3);
     let r = beam.record_loads(&gauges, &rec, &moment);

@@ -140,22 +140,7 @@ impl MultiKalman {
     pub fn new(model: &MultiModel, tau: f64, settings: MultiSettings) -> Result<MultiKalman> {
         Bound::POSITIVE.check("tau", tau, "s")?;
         check_count("lag", settings.lag as i64, 1, super::MAX_LAG)?;
-        if settings.noise_std.len() != model.outputs() || settings.rate_std.len() != model.inputs()
-        {
-            return Err(Error::InvalidParameter {
-                name: "Kalman tuning".into(),
-                value: format!(
-                    "{} noise levels, {} rates",
-                    settings.noise_std.len(),
-                    settings.rate_std.len()
-                ),
-                valid: format!(
-                    "one per gauge ({}), one per load ({})",
-                    model.outputs(),
-                    model.inputs()
-                ),
-            });
-        }
+        settings.check_sizes(model.outputs(), model.inputs())?;
         for (i, v) in settings.noise_std.iter().enumerate() {
             Bound::POSITIVE.check(&format!("noise_std[{}]", i + 1), *v, "(strain)")?;
         }
